@@ -1,0 +1,1 @@
+fmi2::export_fmu!(fmu_stand::ThrustStand);

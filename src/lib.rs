@@ -1,0 +1,1 @@
+//! Root package: owns the workspace integration tests in `tests/`.
