@@ -6,6 +6,7 @@
 //!   macro and the `modelDescription.xml` writer.
 
 pub mod model;
+pub mod units;
 pub mod variables;
 
 pub use model::{DefaultExperiment, Model, ModelError, ModelInfo};
