@@ -1,0 +1,61 @@
+//! Displacement sensors (A9 sign convention, Appendix B): front sensor
+//! z_front = Z − ℓf ψ, rear sensor z_rear = Z + ℓr ψ, and the summed signal
+//! fed to the comparator z_sensor = z_front + z_rear; optional white
+//! measurement noise from a deterministic generator.
+
+/// Front, rear and summed sensor displacements, m.
+pub fn sensors(z: f64, pitch: f64, l_front: f64, l_rear: f64) -> (f64, f64, f64) {
+    let front = z - l_front * pitch;
+    let rear = z + l_rear * pitch;
+    (front, rear, front + rear)
+}
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a small, good 64-bit mixer.
+pub fn splitmix64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^ (x >> 31)
+}
+
+/// Uniform in (0, 1] from the top 53 bits.
+fn unit_interval(x: u64) -> f64 {
+    ((x >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+}
+
+/// Standard normal sample for (`seed`, `index`): a pure function, so the
+/// noise at internal step `index` does not depend on how the steps were
+/// grouped into communication steps. Box–Muller on two hashed uniforms.
+pub fn sensor_noise(seed: i32, index: u64) -> f64 {
+    let key = splitmix64(u64::from(seed as u32) ^ 0xD1B5_4A32_D192_ED03);
+    let a = splitmix64(key ^ index.wrapping_mul(2));
+    let b = splitmix64(key ^ index.wrapping_mul(2).wrapping_add(1));
+    let (u1, u2) = (unit_interval(a), unit_interval(b));
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sign_convention() {
+        let (f, r, s) = sensors(1.0, 0.1, 2.0, 3.0);
+        assert!((f - 0.8).abs() < 1e-15 && (r - 1.3).abs() < 1e-15 && (s - 2.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn noise_is_standard_normal() {
+        let n = 200_000u64;
+        let xs: Vec<f64> = (0..n).map(|i| sensor_noise(7, i)).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        println!("noise mean {mean:.5}, variance {var:.5} over {n} samples");
+        // Standard error of the mean is 1/sqrt(n) = 0.0022; of the variance
+        // sqrt(2/n) = 0.0032; 4 standard errors.
+        assert!(mean.abs() < 0.009);
+        assert!((var - 1.0).abs() < 0.013);
+        assert_eq!(sensor_noise(7, 5), sensor_noise(7, 5));
+        assert_ne!(sensor_noise(7, 5), sensor_noise(8, 5));
+    }
+}
