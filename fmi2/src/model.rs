@@ -24,11 +24,17 @@ pub struct ModelError {
 impl ModelError {
     /// An error (fmi2Error) with this message.
     pub fn error(message: impl Into<String>) -> Self {
-        ModelError { discard: false, message: message.into() }
+        ModelError {
+            discard: false,
+            message: message.into(),
+        }
     }
     /// A rejected step (fmi2Discard) with this message.
     pub fn discard(message: impl Into<String>) -> Self {
-        ModelError { discard: true, message: message.into() }
+        ModelError {
+            discard: true,
+            message: message.into(),
+        }
     }
 }
 

@@ -57,36 +57,139 @@ const fn d(name: &'static str, size: f64) -> DisplayUnit {
 
 /// Every unit a skytop variable may name.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "m", base: b(0, 1, 0, 0, 0), display: &[d("ft", FT), d("in", 0.0254), d("mm", 1e-3)] },
-    Unit { name: "m/s", base: b(0, 1, -1, 0, 0), display: &[d("ft/s", FT)] },
-    Unit { name: "m/s2", base: b(0, 1, -2, 0, 0), display: &[d("ft/s2", FT), d("g", G0)] },
-    Unit { name: "kg", base: b(1, 0, 0, 0, 0), display: &[d("slug", SLUG), d("lbm", 0.453_592_37)] },
-    Unit { name: "kg.m", base: b(1, 1, 0, 0, 0), display: &[d("slug.ft", SLUG * FT)] },
-    Unit { name: "kg.m2", base: b(1, 2, 0, 0, 0), display: &[d("slug.ft2", SLUG * FT * FT)] },
-    Unit { name: "N", base: b(1, 1, -2, 0, 0), display: &[d("lbf", LBF)] },
-    Unit { name: "N.s", base: b(1, 1, -1, 0, 0), display: &[d("lbf.s", LBF)] },
-    Unit { name: "N/m", base: b(1, 0, -2, 0, 0), display: &[d("lbf/ft", LBF / FT)] },
-    Unit { name: "N.s/m", base: b(1, 0, -1, 0, 0), display: &[d("lbf.s/ft", LBF / FT)] },
-    Unit { name: "N.m", base: b(1, 2, -2, 0, 0), display: &[d("lbf.ft", LBF * FT)] },
-    Unit { name: "N.m/rad", base: b(1, 2, -2, 0, -1), display: &[d("lbf.ft/rad", LBF * FT)] },
-    Unit { name: "N.m.s/rad", base: b(1, 2, -1, 0, -1), display: &[d("lbf.ft.s/rad", LBF * FT)] },
-    Unit { name: "s", base: b(0, 0, 1, 0, 0), display: &[d("ms", 1e-3)] },
-    Unit { name: "1/s", base: b(0, 0, -1, 0, 0), display: &[] },
-    Unit { name: "Hz", base: b(0, 0, -1, 0, 0), display: &[] },
-    Unit { name: "rad", base: b(0, 0, 0, 0, 1), display: &[d("deg", std::f64::consts::PI / 180.0)] },
+    Unit {
+        name: "m",
+        base: b(0, 1, 0, 0, 0),
+        display: &[d("ft", FT), d("in", 0.0254), d("mm", 1e-3)],
+    },
+    Unit {
+        name: "m/s",
+        base: b(0, 1, -1, 0, 0),
+        display: &[d("ft/s", FT)],
+    },
+    Unit {
+        name: "m/s2",
+        base: b(0, 1, -2, 0, 0),
+        display: &[d("ft/s2", FT), d("g", G0)],
+    },
+    Unit {
+        name: "kg",
+        base: b(1, 0, 0, 0, 0),
+        display: &[d("slug", SLUG), d("lbm", 0.453_592_37)],
+    },
+    Unit {
+        name: "kg.m",
+        base: b(1, 1, 0, 0, 0),
+        display: &[d("slug.ft", SLUG * FT)],
+    },
+    Unit {
+        name: "kg.m2",
+        base: b(1, 2, 0, 0, 0),
+        display: &[d("slug.ft2", SLUG * FT * FT)],
+    },
+    Unit {
+        name: "N",
+        base: b(1, 1, -2, 0, 0),
+        display: &[d("lbf", LBF)],
+    },
+    Unit {
+        name: "N.s",
+        base: b(1, 1, -1, 0, 0),
+        display: &[d("lbf.s", LBF)],
+    },
+    Unit {
+        name: "N/m",
+        base: b(1, 0, -2, 0, 0),
+        display: &[d("lbf/ft", LBF / FT)],
+    },
+    Unit {
+        name: "N.s/m",
+        base: b(1, 0, -1, 0, 0),
+        display: &[d("lbf.s/ft", LBF / FT)],
+    },
+    Unit {
+        name: "N.m",
+        base: b(1, 2, -2, 0, 0),
+        display: &[d("lbf.ft", LBF * FT)],
+    },
+    Unit {
+        name: "N.m/rad",
+        base: b(1, 2, -2, 0, -1),
+        display: &[d("lbf.ft/rad", LBF * FT)],
+    },
+    Unit {
+        name: "N.m.s/rad",
+        base: b(1, 2, -1, 0, -1),
+        display: &[d("lbf.ft.s/rad", LBF * FT)],
+    },
+    Unit {
+        name: "s",
+        base: b(0, 0, 1, 0, 0),
+        display: &[d("ms", 1e-3)],
+    },
+    Unit {
+        name: "1/s",
+        base: b(0, 0, -1, 0, 0),
+        display: &[],
+    },
+    Unit {
+        name: "Hz",
+        base: b(0, 0, -1, 0, 0),
+        display: &[],
+    },
+    Unit {
+        name: "rad",
+        base: b(0, 0, 0, 0, 1),
+        display: &[d("deg", std::f64::consts::PI / 180.0)],
+    },
     Unit {
         name: "rad/s",
         base: b(0, 0, -1, 0, 1),
-        display: &[d("rpm", std::f64::consts::PI / 30.0), d("cps", 2.0 * std::f64::consts::PI)],
+        display: &[
+            d("rpm", std::f64::consts::PI / 30.0),
+            d("cps", 2.0 * std::f64::consts::PI),
+        ],
     },
-    Unit { name: "rad/s2", base: b(0, 0, -2, 0, 1), display: &[] },
-    Unit { name: "A", base: b(0, 0, 0, 1, 0), display: &[d("mA", 1e-3)] },
-    Unit { name: "V", base: b(1, 2, -3, -1, 0), display: &[] },
-    Unit { name: "Ohm", base: b(1, 2, -3, -2, 0), display: &[] },
-    Unit { name: "V.s/rad", base: b(1, 2, -2, -1, -1), display: &[] },
-    Unit { name: "V/A", base: b(1, 2, -3, -2, 0), display: &[] },
-    Unit { name: "A/V", base: b(-1, -2, 3, 2, 0), display: &[d("mA/V", 1e-3)] },
-    Unit { name: "A.s/rad", base: b(0, 0, 1, 1, -1), display: &[] },
+    Unit {
+        name: "rad/s2",
+        base: b(0, 0, -2, 0, 1),
+        display: &[],
+    },
+    Unit {
+        name: "A",
+        base: b(0, 0, 0, 1, 0),
+        display: &[d("mA", 1e-3)],
+    },
+    Unit {
+        name: "V",
+        base: b(1, 2, -3, -1, 0),
+        display: &[],
+    },
+    Unit {
+        name: "Ohm",
+        base: b(1, 2, -3, -2, 0),
+        display: &[],
+    },
+    Unit {
+        name: "V.s/rad",
+        base: b(1, 2, -2, -1, -1),
+        display: &[],
+    },
+    Unit {
+        name: "V/A",
+        base: b(1, 2, -3, -2, 0),
+        display: &[],
+    },
+    Unit {
+        name: "A/V",
+        base: b(-1, -2, 3, 2, 0),
+        display: &[d("mA/V", 1e-3)],
+    },
+    Unit {
+        name: "A.s/rad",
+        base: b(0, 0, 1, 1, -1),
+        display: &[],
+    },
 ];
 
 /// The unit with this name.

@@ -82,7 +82,12 @@ pub struct Variable {
 }
 
 impl Variable {
-    const fn new(name: &'static str, causality: Causality, variability: Variability, start: Start) -> Self {
+    const fn new(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        start: Start,
+    ) -> Self {
         Variable {
             name,
             description: "",
@@ -98,39 +103,84 @@ impl Variable {
 
     /// A fixed Real parameter with a start value.
     pub const fn parameter(name: &'static str, start: f64) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Start::Real(start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Start::Real(start),
+        )
     }
     /// A tunable Real parameter (may be set between steps).
     pub const fn tunable(name: &'static str, start: f64) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Tunable, Start::Real(start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Tunable,
+            Start::Real(start),
+        )
     }
     /// A fixed Integer parameter (e.g. a mode selector).
     pub const fn integer_parameter(name: &'static str, start: i32) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Start::Integer(start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Start::Integer(start),
+        )
     }
     /// A fixed Boolean parameter.
     pub const fn boolean_parameter(name: &'static str, start: bool) -> Self {
-        Self::new(name, Causality::Parameter, Variability::Fixed, Start::Boolean(start))
+        Self::new(
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Start::Boolean(start),
+        )
     }
     /// A continuous Real input with a start value.
     pub const fn input(name: &'static str, start: f64) -> Self {
-        Self::new(name, Causality::Input, Variability::Continuous, Start::Real(start))
+        Self::new(
+            name,
+            Causality::Input,
+            Variability::Continuous,
+            Start::Real(start),
+        )
     }
     /// A discrete Boolean input with a start value.
     pub const fn boolean_input(name: &'static str, start: bool) -> Self {
-        Self::new(name, Causality::Input, Variability::Discrete, Start::Boolean(start))
+        Self::new(
+            name,
+            Causality::Input,
+            Variability::Discrete,
+            Start::Boolean(start),
+        )
     }
     /// A continuous Real output (initial = calculated).
     pub const fn output(name: &'static str) -> Self {
-        Self::new(name, Causality::Output, Variability::Continuous, Start::Real(0.0))
+        Self::new(
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            Start::Real(0.0),
+        )
     }
     /// A discrete Boolean output (initial = calculated).
     pub const fn boolean_output(name: &'static str) -> Self {
-        Self::new(name, Causality::Output, Variability::Discrete, Start::Boolean(false))
+        Self::new(
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            Start::Boolean(false),
+        )
     }
     /// A Real parameter computed from others at initialization.
     pub const fn calculated_parameter(name: &'static str) -> Self {
-        Self::new(name, Causality::CalculatedParameter, Variability::Fixed, Start::Real(0.0))
+        Self::new(
+            name,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Start::Real(0.0),
+        )
     }
 
     /// Sets the description.
@@ -198,7 +248,11 @@ impl Variable {
     /// the variable and the allowed range.
     pub fn check_real(&self, value: f64) -> Result<(), String> {
         if value.is_nan() {
-            return Err(format!("{} = NaN is not a number; allowed range {}", self.name, self.range_text()));
+            return Err(format!(
+                "{} = NaN is not a number; allowed range {}",
+                self.name,
+                self.range_text()
+            ));
         }
         let below = self.min.is_some_and(|m| value < m);
         let above = self.max.is_some_and(|m| value > m);
@@ -293,7 +347,11 @@ impl Values {
     /// Values at their declared start values.
     pub fn from_table(table: &[Variable]) -> Self {
         let n = table.len();
-        let mut v = Values { real: vec![0.0; n], integer: vec![0; n], boolean: vec![false; n] };
+        let mut v = Values {
+            real: vec![0.0; n],
+            integer: vec![0; n],
+            boolean: vec![false; n],
+        };
         for (i, var) in table.iter().enumerate() {
             match var.start {
                 Start::Real(x) => v.real[i] = x,
@@ -302,6 +360,15 @@ impl Values {
             }
         }
         v
+    }
+
+    /// Number of variables.
+    pub fn len(&self) -> usize {
+        self.real.len()
+    }
+    /// Whether the table is empty.
+    pub fn is_empty(&self) -> bool {
+        self.real.is_empty()
     }
 
     /// The Real value of `var`.

@@ -1,0 +1,1233 @@
+//! The generic bodies of the FMI 2.0 co-simulation functions. The
+//! [`crate::export_fmu!`] macro emits the 34 `extern "C"` symbols of one
+//! binary, each a one-line call into this module.
+//!
+//! Every body runs inside [`guard`]: the component pointer is checked, the
+//! call-sequence table is consulted, and `catch_unwind` turns any panic into
+//! fmi2Error (the instance then goes to the error state), so no panic ever
+//! crosses the C ABI. Every pointer and length is checked, and every
+//! failure is logged through the importer's logger naming the function and,
+//! where there is one, the variable and its allowed range.
+
+use std::ffi::{CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use serde::{Deserialize, Serialize};
+
+use crate::abi::*;
+use crate::model::Model;
+use crate::states::{Function, State};
+use crate::variables::{Causality, Values, VarType, Variability, Variable};
+
+/// Tag at the start of every live instance, checked on each call to catch
+/// a freed or foreign component pointer early.
+const MAGIC: u64 = 0x736b_7974_6f70_4649; // "skytopFI"
+
+/// Header of a serialized FMU state.
+const STATE_HEADER: &[u8; 8] = b"SKYTOPS1";
+
+/// The log categories every skytop FMU declares.
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    (
+        "logEvents",
+        "Instance life cycle and mode changes (debug logging)",
+    ),
+    ("logStatusWarning", "Messages with status fmi2Warning"),
+    ("logStatusDiscard", "Messages with status fmi2Discard"),
+    (
+        "logStatusError",
+        "Messages with status fmi2Error: bad arguments, illegal calls, invalid parameters",
+    ),
+    ("logAll", "All messages"),
+];
+
+/// The serializable part of an instance: everything an FMU state holds.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(bound = "M: Model")]
+struct Core<M: Model> {
+    state: State,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    values: Values,
+    model: M,
+}
+
+/// One FMU instance (behind an `fmi2Component`).
+struct Instance<M: Model> {
+    magic: u64,
+    name: CString,
+    logger: fmi2CallbackLogger,
+    env: fmi2ComponentEnvironment,
+    logging_on: bool,
+    core: Core<M>,
+}
+
+/// What a function body reports: the status and an optional message.
+type Outcome = Result<fmi2Status, (fmi2Status, String)>;
+
+fn to_cstring(text: &str) -> CString {
+    // A message with an interior NUL is cut there rather than dropped.
+    let bytes: Vec<u8> = text.bytes().take_while(|&b| b != 0).collect();
+    CString::new(bytes).unwrap_or_default()
+}
+
+fn category_of(status: fmi2Status) -> &'static CStr {
+    match status {
+        fmi2Status::fmi2Warning => c"logStatusWarning",
+        fmi2Status::fmi2Discard => c"logStatusDiscard",
+        fmi2Status::fmi2Error | fmi2Status::fmi2Fatal => c"logStatusError",
+        _ => c"logEvents",
+    }
+}
+
+/// Calls the importer's logger with format "%s", so a '%' in a message can
+/// never be read as a conversion.
+fn call_logger(
+    logger: fmi2CallbackLogger,
+    env: fmi2ComponentEnvironment,
+    name: &CStr,
+    status: fmi2Status,
+    message: &str,
+) {
+    let Some(log) = logger else { return };
+    let msg = to_cstring(message);
+    // SAFETY: the logger was supplied by the importer for this purpose; all
+    // strings are valid NUL-terminated C strings that outlive the call, and
+    // the format "%s" consumes exactly the one variadic argument.
+    unsafe {
+        log(
+            env,
+            name.as_ptr(),
+            status,
+            category_of(status).as_ptr(),
+            c"%s".as_ptr(),
+            msg.as_ptr(),
+        );
+    }
+}
+
+impl<M: Model> Instance<M> {
+    fn log(&self, status: fmi2Status, message: &str) {
+        let debug = matches!(status, fmi2Status::fmi2OK | fmi2Status::fmi2Pending);
+        if debug && !self.logging_on {
+            return;
+        }
+        call_logger(self.logger, self.env, &self.name, status, message);
+    }
+
+    fn fresh_core(start: &Values) -> Core<M> {
+        Core {
+            state: State::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            values: start.clone(),
+            model: M::new(start),
+        }
+    }
+
+    fn variable(
+        &self,
+        f: Function,
+        vr: fmi2ValueReference,
+        ty: VarType,
+    ) -> Result<&'static Variable, String> {
+        let table = M::INFO.variables;
+        let var = table.get(vr as usize).ok_or_else(|| {
+            format!(
+                "{}: unknown value reference {vr} (this FMU has 0..{})",
+                f.name(),
+                table.len()
+            )
+        })?;
+        if var.var_type() != ty {
+            return Err(format!(
+                "{}: variable '{}' (vr {vr}) is of type {:?}, not {ty:?}",
+                f.name(),
+                var.name,
+                var.var_type()
+            ));
+        }
+        Ok(var)
+    }
+
+    /// Whether `var` may be set in the current state (FMI 2.0 table 4.2.4).
+    fn check_settable(
+        &self,
+        f: Function,
+        vr: fmi2ValueReference,
+        var: &Variable,
+    ) -> Result<(), String> {
+        let state = self.core.state;
+        let before_init_done = matches!(state, State::Instantiated | State::InitializationMode);
+        let ok = match (var.causality, var.variability) {
+            (_, Variability::Constant) => false,
+            (Causality::Parameter, Variability::Tunable) => true,
+            (Causality::Parameter, _) => before_init_done,
+            (Causality::Input, _) => true,
+            _ => false,
+        };
+        if ok {
+            return Ok(());
+        }
+        let what = match (var.causality, var.variability) {
+            (Causality::Parameter, Variability::Fixed) => {
+                "a fixed parameter and can only be set before fmi2ExitInitializationMode"
+            }
+            (Causality::Output, _) => "an output and cannot be set",
+            (Causality::CalculatedParameter, _) => "a calculated parameter and cannot be set",
+            _ => "not settable",
+        };
+        Err(format!(
+            "{}: variable '{}' (vr {vr}) is {what}",
+            f.name(),
+            var.name
+        ))
+    }
+}
+
+/// Turns a possibly NULL `(pointer, length)` pair into a slice.
+///
+/// # Safety
+/// If `ptr` is not NULL it must point to `n` valid, initialized elements.
+unsafe fn slice<'a, T>(
+    f: Function,
+    what: &str,
+    ptr: *const T,
+    n: usize,
+) -> Result<&'a [T], String> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(format!(
+            "{}: argument {what} is NULL but its length is {n}",
+            f.name()
+        ));
+    }
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(format!(
+            "{}: length {n} of {what} is not a valid array length",
+            f.name()
+        ));
+    }
+    // SAFETY: non-NULL, length bounded, validity guaranteed by the caller.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// Like [`slice`] for an output array.
+///
+/// # Safety
+/// If `ptr` is not NULL it must point to `n` writable elements.
+unsafe fn slice_mut<'a, T>(
+    f: Function,
+    what: &str,
+    ptr: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], String> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(format!(
+            "{}: argument {what} is NULL but its length is {n}",
+            f.name()
+        ));
+    }
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(format!(
+            "{}: length {n} of {what} is not a valid array length",
+            f.name()
+        ));
+    }
+    // SAFETY: as above, and the caller guarantees the memory is writable.
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// Runs one function body for instance `c`: NULL and tag check, the
+/// call-sequence check, `catch_unwind`, and logging of the outcome.
+///
+/// # Safety
+/// `c` must be NULL or a component returned by [`instantiate`] for the
+/// same model type and not yet freed.
+unsafe fn guard<M: Model>(
+    c: fmi2Component,
+    f: Function,
+    body: impl FnOnce(&mut Instance<M>) -> Outcome,
+) -> fmi2Status {
+    if c.is_null() {
+        return fmi2Status::fmi2Error;
+    }
+    let inst = c as *mut Instance<M>;
+    // SAFETY: non-NULL; the caller guarantees it came from instantiate.
+    let inst = unsafe { &mut *inst };
+    if inst.magic != MAGIC {
+        return fmi2Status::fmi2Error;
+    }
+    if !f.allowed_in(inst.core.state) {
+        inst.log(
+            fmi2Status::fmi2Error,
+            &format!(
+                "{}: illegal call sequence (the instance is in state {:?})",
+                f.name(),
+                inst.core.state
+            ),
+        );
+        return fmi2Status::fmi2Error;
+    }
+    let result = catch_unwind(AssertUnwindSafe(|| body(&mut *inst)));
+    match result {
+        Ok(Ok(status)) => status,
+        Ok(Err((status, message))) => {
+            inst.log(status, &message);
+            status
+        }
+        Err(payload) => {
+            inst.core.state = State::Error;
+            let text = panic_text(payload.as_ref());
+            inst.log(
+                fmi2Status::fmi2Error,
+                &format!(
+                    "{}: internal error ({text}); the instance is now in the error state",
+                    f.name()
+                ),
+            );
+            fmi2Status::fmi2Error
+        }
+    }
+}
+
+fn err(message: String) -> (fmi2Status, String) {
+    (fmi2Status::fmi2Error, message)
+}
+
+// ---------------------------------------------------------------------------
+// Inquiry, instantiation, logging
+// ---------------------------------------------------------------------------
+
+pub fn get_types_platform() -> fmi2String {
+    TYPES_PLATFORM.as_ptr()
+}
+
+pub fn get_version() -> fmi2String {
+    VERSION.as_ptr()
+}
+
+/// # Safety
+/// Arguments as in the FMI 2.0 standard: C strings NUL-terminated or NULL,
+/// `functions` NULL or pointing to a valid `fmi2CallbackFunctions`.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-NULL, points to the importer's callback struct.
+        let cb = unsafe { *functions };
+        let fail = |name: &CStr, message: String| {
+            call_logger(
+                cb.logger,
+                cb.componentEnvironment,
+                name,
+                fmi2Status::fmi2Error,
+                &message,
+            );
+            std::ptr::null_mut()
+        };
+        if instance_name.is_null() {
+            return fail(
+                c"?",
+                "fmi2Instantiate: argument instanceName is NULL".to_string(),
+            );
+        }
+        // SAFETY: non-NULL C string from the importer.
+        let name = unsafe { CStr::from_ptr(instance_name) }.to_owned();
+        if name.is_empty() {
+            return fail(
+                c"?",
+                "fmi2Instantiate: argument instanceName is empty".to_string(),
+            );
+        }
+        if fmu_type != fmi2CoSimulation {
+            return fail(
+                &name,
+                format!(
+                    "fmi2Instantiate: fmuType {fmu_type} is not supported; {} provides CoSimulation (fmuType 1) only",
+                    M::INFO.model_identifier
+                ),
+            );
+        }
+        let expected = crate::xml::guid(&M::INFO);
+        if guid.is_null() {
+            return fail(
+                &name,
+                format!("fmi2Instantiate: argument fmuGUID is NULL; expected {expected}"),
+            );
+        }
+        // SAFETY: non-NULL C string from the importer.
+        let given = unsafe { CStr::from_ptr(guid) }
+            .to_string_lossy()
+            .into_owned();
+        if given != expected {
+            return fail(
+                &name,
+                format!("fmi2Instantiate: fmuGUID {given} does not match this binary's {expected}; the modelDescription.xml belongs to another build"),
+            );
+        }
+        let start = Values::from_table(M::INFO.variables);
+        let inst = Box::new(Instance::<M> {
+            magic: MAGIC,
+            name,
+            logger: cb.logger,
+            env: cb.componentEnvironment,
+            logging_on: logging_on != fmi2False,
+            core: Instance::<M>::fresh_core(&start),
+        });
+        inst.log(fmi2Status::fmi2OK, "fmi2Instantiate: instance created");
+        Box::into_raw(inst) as fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this model; after the call it is freed.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    // SAFETY: forwarded contract.
+    let status = unsafe { guard::<M>(c, Function::FreeInstance, |_| Ok(fmi2Status::fmi2OK)) };
+    if status == fmi2Status::fmi2OK {
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            // SAFETY: guard verified c is a live instance of M; we take back
+            // ownership of the Box created in instantiate.
+            let mut inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
+            inst.magic = 0;
+            drop(inst);
+        }));
+    }
+}
+
+/// # Safety
+/// `categories` is NULL or points to `n` C strings.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    let f = Function::SetDebugLogging;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            // SAFETY: forwarded contract.
+            let cats = slice(f, "categories", categories, n).map_err(err)?;
+            for &cat in cats {
+                if cat.is_null() {
+                    return Err(err(format!("{}: a category is NULL", f.name())));
+                }
+                // SAFETY: non-NULL C string.
+                let cat = CStr::from_ptr(cat).to_string_lossy();
+                if !LOG_CATEGORIES.iter().any(|(name, _)| *name == cat) {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    return Err(err(format!(
+                        "{}: unknown log category '{cat}'; known: {}",
+                        f.name(),
+                        known.join(", ")
+                    )));
+                }
+            }
+            inst.logging_on = on != fmi2False;
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Initialization, termination, reset
+// ---------------------------------------------------------------------------
+
+/// # Safety
+/// `c` is NULL or a live component of this model.
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let f = Function::SetupExperiment;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            if !start_time.is_finite() {
+                return Err(err(format!(
+                    "{}: startTime = {start_time} is not finite",
+                    f.name()
+                )));
+            }
+            let stop = if stop_time_defined != fmi2False {
+                if !(stop_time.is_finite() && stop_time >= start_time) {
+                    return Err(err(format!(
+                        "{}: stopTime = {stop_time} must be finite and >= startTime = {start_time}",
+                        f.name()
+                    )));
+                }
+                Some(stop_time)
+            } else {
+                None
+            };
+            inst.core.start_time = start_time;
+            inst.core.time = start_time;
+            inst.core.stop_time = stop;
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this model.
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, Function::EnterInitializationMode, |inst| {
+            inst.core.state = State::InitializationMode;
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this model.
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    let f = Function::ExitInitializationMode;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            // Values were range-checked when set; check again so that no
+            // path (reset, deserialized state) can skip the check.
+            for (vr, var) in M::INFO.variables.iter().enumerate() {
+                let checked = match var.var_type() {
+                    VarType::Real => var.check_real(inst.core.values.real(vr)),
+                    VarType::Integer => var.check_integer(inst.core.values.integer(vr)),
+                    VarType::Boolean => Ok(()),
+                };
+                checked.map_err(|m| err(format!("{}: {m}", f.name())))?;
+            }
+            // Initialize a copy, so a rejected parameter set loses nothing:
+            // the instance stays in initialization mode with its values.
+            let mut core = inst.core.clone();
+            core.model
+                .initialize(&mut core.values, core.start_time)
+                .map_err(|e| err(format!("{}: {}", f.name(), e.message)))?;
+            core.state = State::StepComplete;
+            core.time = core.start_time;
+            inst.core = core;
+            inst.log(
+                fmi2Status::fmi2OK,
+                "fmi2ExitInitializationMode: initialized",
+            );
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this model.
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, Function::Terminate, |inst| {
+            inst.core.state = State::Terminated;
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this model.
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, Function::Reset, |inst| {
+            let start = Values::from_table(M::INFO.variables);
+            inst.core = Instance::<M>::fresh_core(&start);
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Get and set
+// ---------------------------------------------------------------------------
+
+/// Shared body of fmi2GetReal/Integer/Boolean.
+///
+/// # Safety
+/// `vr` and `value` are NULL or point to `n` elements (`value` writable).
+unsafe fn get_values<M: Model, T>(
+    c: fmi2Component,
+    f: Function,
+    ty: VarType,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
+    read: impl Fn(&Values, usize) -> T,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
+            let out = slice_mut(f, "value[]", value, n).map_err(err)?;
+            for (slot, &r) in out.iter_mut().zip(vrs) {
+                inst.variable(f, r, ty).map_err(err)?;
+                *slot = read(&inst.core.values, r as usize);
+            }
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// Shared body of fmi2SetReal/Integer/Boolean: every value is checked
+/// before any is stored, so a rejected call changes nothing.
+///
+/// # Safety
+/// `vr` and `value` are NULL or point to `n` elements.
+unsafe fn set_values<M: Model, T: Copy>(
+    c: fmi2Component,
+    f: Function,
+    ty: VarType,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+    check: impl Fn(&Variable, T) -> Result<(), String>,
+    write: impl Fn(&mut Values, usize, T),
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
+            let vals = slice(f, "value[]", value, n).map_err(err)?;
+            for (&r, &v) in vrs.iter().zip(vals) {
+                let var = inst.variable(f, r, ty).map_err(err)?;
+                inst.check_settable(f, r, var).map_err(err)?;
+                check(var, v).map_err(|m| err(format!("{}: {m}", f.name())))?;
+            }
+            for (&r, &v) in vrs.iter().zip(vals) {
+                write(&mut inst.core.values, r as usize, v);
+            }
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2GetReal.
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        get_values::<M, _>(c, Function::GetReal, VarType::Real, vr, n, value, |v, i| {
+            v.real(i)
+        })
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2GetInteger.
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        get_values::<M, _>(
+            c,
+            Function::GetInteger,
+            VarType::Integer,
+            vr,
+            n,
+            value,
+            |v, i| v.integer(i),
+        )
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2GetBoolean.
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        get_values::<M, _>(
+            c,
+            Function::GetBoolean,
+            VarType::Boolean,
+            vr,
+            n,
+            value,
+            |v, i| {
+                if v.boolean(i) {
+                    fmi2True
+                } else {
+                    fmi2False
+                }
+            },
+        )
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2GetString.
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    let f = Function::GetString;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
+            slice_mut(f, "value[]", value, n).map_err(err)?;
+            match vrs.first() {
+                None => Ok(fmi2Status::fmi2OK),
+                Some(&r) => inst
+                    .variable(f, r, VarType::Real)
+                    .and(Err(format!(
+                        "{}: this FMU has no String variables (vr {r})",
+                        f.name()
+                    )))
+                    .map_err(err),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetReal.
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        set_values::<M, _>(
+            c,
+            Function::SetReal,
+            VarType::Real,
+            vr,
+            n,
+            value,
+            |var, v| var.check_real(v),
+            |vals, i, v| vals.set_real(i, v),
+        )
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetInteger.
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        set_values::<M, _>(
+            c,
+            Function::SetInteger,
+            VarType::Integer,
+            vr,
+            n,
+            value,
+            |var, v| var.check_integer(v),
+            |vals, i, v| vals.set_integer(i, v),
+        )
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetBoolean.
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        set_values::<M, _>(
+            c,
+            Function::SetBoolean,
+            VarType::Boolean,
+            vr,
+            n,
+            value,
+            |_, _| Ok(()),
+            |vals, i, v| vals.set_boolean(i, v != fmi2False),
+        )
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetString.
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    let f = Function::SetString;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
+            slice(f, "value[]", value, n).map_err(err)?;
+            match vrs.first() {
+                None => Ok(fmi2Status::fmi2OK),
+                Some(&r) => Err(err(format!(
+                    "{}: this FMU has no String variables (vr {r})",
+                    f.name()
+                ))),
+            }
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// FMU state
+// ---------------------------------------------------------------------------
+
+fn serialize_core<M: Model>(core: &Core<M>) -> Result<Vec<u8>, String> {
+    let mut bytes = STATE_HEADER.to_vec();
+    bytes.extend_from_slice(crate::xml::guid(&M::INFO).as_bytes());
+    let body =
+        postcard::to_allocvec(core).map_err(|e| format!("cannot serialize the state: {e}"))?;
+    bytes.extend_from_slice(&body);
+    Ok(bytes)
+}
+
+fn deserialize_core<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
+    let guid = crate::xml::guid(&M::INFO);
+    let head_len = STATE_HEADER.len() + guid.len();
+    if bytes.len() < head_len || &bytes[..STATE_HEADER.len()] != STATE_HEADER {
+        return Err("the bytes are not a serialized skytop FMU state".to_string());
+    }
+    if &bytes[STATE_HEADER.len()..head_len] != guid.as_bytes() {
+        return Err(format!(
+            "the serialized state belongs to another model or build (expected GUID {guid})"
+        ));
+    }
+    let core: Core<M> = postcard::from_bytes(&bytes[head_len..])
+        .map_err(|e| format!("the serialized state is corrupt: {e}"))?;
+    if core.values.len() != M::INFO.variables.len() {
+        return Err("the serialized state has a different variable table".to_string());
+    }
+    Ok(core)
+}
+
+/// # Safety
+/// `state` is NULL or points to an `fmi2FMUstate` that is NULL or was made
+/// by this model's fmi2GetFMUstate / fmi2DeSerializeFMUstate.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    let f = Function::GetFMUstate;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            if state.is_null() {
+                return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
+            }
+            let snapshot = inst.core.clone();
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
+            } else {
+                // Overwrite the state the importer handed back for reuse.
+                *(*state as *mut Core<M>) = snapshot;
+            }
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `state` is NULL or a state made by this model.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    let f = Function::SetFMUstate;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            if state.is_null() {
+                return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
+            }
+            inst.core = (*(state as *const Core<M>)).clone();
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `state` is NULL or points to an `fmi2FMUstate` that is NULL or made by
+/// this model.
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    let f = Function::FreeFMUstate;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if state.is_null() {
+                return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
+            }
+            if !(*state).is_null() {
+                drop(Box::from_raw(*state as *mut Core<M>));
+                *state = std::ptr::null_mut();
+            }
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `state` is NULL or a state made by this model; `size` NULL or writable.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    let f = Function::SerializedFMUstateSize;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if state.is_null() || size.is_null() {
+                return Err(err(format!(
+                    "{}: argument FMUstate or size is NULL",
+                    f.name()
+                )));
+            }
+            let bytes = serialize_core(&*(state as *const Core<M>))
+                .map_err(|m| err(format!("{}: {m}", f.name())))?;
+            *size = bytes.len();
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `state` is NULL or a state made by this model; `bytes` NULL or `size`
+/// writable bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    let f = Function::SerializeFMUstate;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if state.is_null() {
+                return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
+            }
+            let data = serialize_core(&*(state as *const Core<M>))
+                .map_err(|m| err(format!("{}: {m}", f.name())))?;
+            if size < data.len() {
+                return Err(err(format!(
+                    "{}: buffer of {size} bytes is too small; fmi2SerializedFMUstateSize gives {}",
+                    f.name(),
+                    data.len()
+                )));
+            }
+            let out = slice_mut(f, "serializedState", bytes as *mut u8, data.len()).map_err(err)?;
+            out.copy_from_slice(&data);
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+/// # Safety
+/// `bytes` NULL or `size` readable bytes; `state` NULL or pointing to an
+/// `fmi2FMUstate` that is NULL or made by this model.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    let f = Function::DeSerializeFMUstate;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if state.is_null() {
+                return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
+            }
+            let data = slice(f, "serializedState", bytes as *const u8, size).map_err(err)?;
+            let core =
+                deserialize_core::<M>(data).map_err(|m| err(format!("{}: {m}", f.name())))?;
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(core)) as fmi2FMUstate;
+            } else {
+                *(*state as *mut Core<M>) = core;
+            }
+            Ok(fmi2Status::fmi2OK)
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Unsupported optional functions
+// ---------------------------------------------------------------------------
+
+fn unsupported<M: Model>(c: fmi2Component, f: Function, why: &'static str) -> fmi2Status {
+    // SAFETY: callers pass the component they were given; guard checks it.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            Err(err(format!("{}: not supported ({why})", f.name())))
+        })
+    }
+}
+
+/// Not provided (`providesDirectionalDerivative` is false).
+pub fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsupported::<M>(
+        c,
+        Function::GetDirectionalDerivative,
+        "providesDirectionalDerivative=\"false\"",
+    )
+}
+
+/// Not provided (`canInterpolateInputs` is false).
+pub fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsupported::<M>(
+        c,
+        Function::SetRealInputDerivatives,
+        "canInterpolateInputs=\"false\"",
+    )
+}
+
+/// Not provided (`maxOutputDerivativeOrder` is 0).
+pub fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsupported::<M>(
+        c,
+        Function::GetRealOutputDerivatives,
+        "maxOutputDerivativeOrder=\"0\"",
+    )
+}
+
+/// fmi2DoStep is synchronous, so there is never a step to cancel.
+pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsupported::<M>(c, Function::CancelStep, "fmi2DoStep is synchronous")
+}
+
+// ---------------------------------------------------------------------------
+// Stepping
+// ---------------------------------------------------------------------------
+
+/// Tolerance on the communication point: the master's time may differ from
+/// the instance's by rounding only.
+fn time_tolerance(t: f64) -> f64 {
+    1e-9 * t.abs().max(1.0)
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this model.
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_set_state_prior: fmi2Boolean,
+) -> fmi2Status {
+    let f = Function::DoStep;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(err(format!(
+                    "{}: communicationStepSize = {h} must be positive and finite",
+                    f.name()
+                )));
+            }
+            if !t.is_finite() || (t - inst.core.time).abs() > time_tolerance(inst.core.time) {
+                return Err(err(format!(
+                    "{}: currentCommunicationPoint = {t} does not match the instance time {}",
+                    f.name(),
+                    inst.core.time
+                )));
+            }
+            let core = &mut inst.core;
+            match core.model.do_step(&mut core.values, t, h) {
+                Ok(()) => {
+                    core.time = t + h;
+                    Ok(fmi2Status::fmi2OK)
+                }
+                Err(e) if e.discard => {
+                    core.state = State::StepFailed;
+                    Err((
+                        fmi2Status::fmi2Discard,
+                        format!("{}: step from t = {t} rejected: {}", f.name(), e.message),
+                    ))
+                }
+                Err(e) => {
+                    core.state = State::Error;
+                    Err(err(format!(
+                        "{}: step from t = {t} failed: {}",
+                        f.name(),
+                        e.message
+                    )))
+                }
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `value` NULL or writable.
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    let f = Function::GetStatus;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if value.is_null() {
+                return Err(err(format!("{}: argument value is NULL", f.name())));
+            }
+            Err((
+                fmi2Status::fmi2Discard,
+                format!(
+                    "{}: status kind {kind} is not available (fmi2DoStep is synchronous)",
+                    f.name()
+                ),
+            ))
+        })
+    }
+}
+
+/// # Safety
+/// `value` NULL or writable.
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let f = Function::GetRealStatus;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            if value.is_null() {
+                return Err(err(format!("{}: argument value is NULL", f.name())));
+            }
+            if kind == fmi2LastSuccessfulTime {
+                *value = inst.core.time;
+                Ok(fmi2Status::fmi2OK)
+            } else {
+                Err((
+                    fmi2Status::fmi2Discard,
+                    format!("{}: status kind {kind} is not available", f.name()),
+                ))
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `value` NULL or writable.
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    let f = Function::GetIntegerStatus;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if value.is_null() {
+                return Err(err(format!("{}: argument value is NULL", f.name())));
+            }
+            Err((
+                fmi2Status::fmi2Discard,
+                format!("{}: status kind {kind} is not available", f.name()),
+            ))
+        })
+    }
+}
+
+/// # Safety
+/// `value` NULL or writable.
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let f = Function::GetBooleanStatus;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if value.is_null() {
+                return Err(err(format!("{}: argument value is NULL", f.name())));
+            }
+            if kind == fmi2Terminated {
+                // The slave never asks to end the simulation early.
+                *value = fmi2False;
+                Ok(fmi2Status::fmi2OK)
+            } else {
+                Err((
+                    fmi2Status::fmi2Discard,
+                    format!("{}: status kind {kind} is not available", f.name()),
+                ))
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `value` NULL or writable.
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    let f = Function::GetStringStatus;
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |_| {
+            if value.is_null() {
+                return Err(err(format!("{}: argument value is NULL", f.name())));
+            }
+            Err((
+                fmi2Status::fmi2Discard,
+                format!("{}: status kind {kind} is not available", f.name()),
+            ))
+        })
+    }
+}
