@@ -234,6 +234,34 @@ impl StandParams {
         } else {
             positive("shaker_time_constant", self.shaker_time_constant, "s")?;
         }
+        // RK4 is stable for |λh| < 2.78; require |λh| <= 2 for the fastest
+        // structural mode (ω² <= K/M + K_θ/J bounds both 2-DOF modes) and
+        // for the fastest actuator lag.
+        let mut w2 = self.k / (lightest + self.mass_step.min(0.0));
+        if self.dof == Dof::Two {
+            let j = self
+                .two_dof
+                .inertia_pitch
+                .live
+                .min(self.two_dof.inertia_pitch.burnout);
+            if j > 0.0 {
+                w2 += self.two_dof.k_pitch / j;
+            }
+        }
+        let tau = match self.actuator {
+            Actuator::PowerTrain => self.magamp_time_constant.min(self.motor_time_constant()),
+            Actuator::Shaker => self.shaker_time_constant,
+        };
+        let h_max = (2.0 / w2.sqrt()).min(2.0 * tau);
+        if self.internal_step > h_max {
+            return Err(format!(
+                "internal_step = {} is too coarse for this stand (fastest mode {:.4} rad/s, fastest lag {} s); \
+                 allowed (0, {h_max}] s",
+                self.internal_step,
+                w2.sqrt(),
+                tau
+            ));
+        }
         if self.dof == Dof::Two {
             let c = &self.two_dof;
             positive("inertia_pitch_live", c.inertia_pitch.live, "kg.m2")?;
