@@ -1,0 +1,235 @@
+//! Communication-step independence, sensor-noise determinism and
+//! parameter validation, all through the fmi2::Model trait.
+
+mod common;
+use common::*;
+use fmi2::Values;
+use fmu_stand::Var;
+
+const OUTPUTS: [Var; 12] = [
+    Var::Z,
+    Var::ZFront,
+    Var::ZRear,
+    Var::ZSensor,
+    Var::Pitch,
+    Var::Force,
+    Var::ForceSin,
+    Var::ForceCos,
+    Var::DriveSpeed,
+    Var::Acceleration,
+    Var::Mass,
+    Var::OmegaN,
+];
+
+/// Outputs every 10 ms up to `stop` with communication step `h`.
+fn record(setup: impl Fn(&mut Values), h: f64, stop: f64) -> Vec<[f64; 12]> {
+    let mut sim = Sim::new(setup);
+    let per = (0.01 / h).round() as usize;
+    let mut out = Vec::new();
+    let mut count = 0usize;
+    sim.run(h, (stop / h).round() as usize, |s| {
+        count += 1;
+        if count % per == 0 {
+            out.push(OUTPUTS.map(|v| s.real(v)));
+        }
+    });
+    out
+}
+
+/// Largest difference relative to each signal's peak magnitude.
+fn max_rel_diff(a: &[[f64; 12]], b: &[[f64; 12]]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let mut worst = 0.0f64;
+    for k in 0..12 {
+        let scale = a.iter().map(|r| r[k].abs()).fold(1e-300, f64::max);
+        for (ra, rb) in a.iter().zip(b) {
+            worst = worst.max((ra[k] - rb[k]).abs() / scale);
+        }
+    }
+    worst
+}
+
+fn busy_stand(v: &mut Values) {
+    // Everything on: 2-DOF, power train, burning from 0.1 s, jetavator
+    // square wave, external force, noise.
+    v.set_integer(Var::Dof_, 2);
+    v.set_integer(Var::Actuator_, 1);
+    v.set_real(Var::TIgnition, 0.1);
+    v.set_integer(Var::JetavatorWaveform, 3);
+    v.set_real(Var::JetavatorFrequency, TWO_PI * 7.0);
+    v.set_real(Var::ForceExternal, 100.0);
+    v.set_real(Var::NoiseStd, 1e-5);
+    v.set_real(Var::DriveCurrent, 0.045);
+}
+
+#[test]
+fn result_does_not_depend_on_communication_step() {
+    for (name, setup) in [
+        ("defaults", (|_: &mut Values| {}) as fn(&mut Values)),
+        ("2-DOF power train", busy_stand),
+    ] {
+        let reference = record(setup, 1e-4, 0.5);
+        for h in [2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2] {
+            let d = max_rel_diff(&reference, &record(setup, h, 0.5));
+            println!("{name}: h = {h:e} s vs 1e-4 s: max relative difference {d:.2e}");
+            // The internal steps are identical (same grid, same inputs), so
+            // the difference is zero; 1e-9 is the requirement.
+            assert!(d <= 1e-9);
+        }
+    }
+}
+
+#[test]
+fn non_multiple_step_ends_with_a_shorter_step() {
+    let mut sim = Sim::new(|_| {});
+    sim.run(2.5e-4, 4, |_| {});
+    // 2.5e-4 = 2 full steps of 1e-4 + one of 0.5e-4, four times.
+    assert_eq!(sim.model.stand().steps(), 12);
+    assert!((sim.model.stand().time() - 1e-3).abs() < 1e-15);
+    let reference = Sim::new(|_| {});
+    let mut reference = reference;
+    reference.run(1e-3, 1, |_| {});
+    let d = (sim.real(Var::Z) - reference.real(Var::Z)).abs() / reference.real(Var::Z).abs();
+    println!("h = 2.5e-4 (not a multiple) vs 1e-3: relative difference in z {d:.2e}");
+    // Different grids, both RK4 at ωh < 0.01: agree to ~1e-9.
+    assert!(d < 1e-6);
+}
+
+fn noisy(seed: i32) -> impl Fn(&mut Values) {
+    move |v: &mut Values| {
+        v.set_real(Var::NoiseStd, 1e-5);
+        v.set_integer(Var::NoiseSeed, seed);
+    }
+}
+
+#[test]
+fn noise_is_deterministic_per_seed() {
+    let noise = |seed: i32, h: f64| -> Vec<f64> {
+        let clean = record(|_| {}, h, 0.2);
+        let dirty = record(noisy(seed), h, 0.2);
+        clean.iter().zip(&dirty).map(|(c, d)| d[3] - c[3]).collect()
+    };
+    let a = noise(1, 1e-3);
+    let b = noise(1, 1e-3);
+    let c = noise(2, 1e-3);
+    let a_coarse = noise(1, 5e-3);
+    let rms = (a.iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
+    let differs = a.iter().zip(&c).filter(|(x, y)| x != y).count();
+    println!(
+        "noise rms {rms:.3e} m over {} samples (std 1e-5); seed 2 differs in {differs}",
+        a.len()
+    );
+    assert_eq!(a, b);
+    // Same seed, other communication step: same noise at the same instants.
+    assert_eq!(a, a_coarse);
+    assert_eq!(differs, a.len());
+    // 20 samples: rms within a factor 2 of the std-dev (chi-square, 20 dof).
+    assert!(rms > 0.5e-5 && rms < 2e-5);
+    // Only z_sensor carries noise.
+    let clean = record(|_| {}, 1e-3, 0.05);
+    let dirty = record(noisy(1), 1e-3, 0.05);
+    for (c, d) in clean.iter().zip(&dirty) {
+        assert_eq!(c[0], d[0]);
+        assert_eq!(c[1], d[1]);
+    }
+}
+
+fn init_error(setup: impl FnOnce(&mut Values)) -> String {
+    match Sim::try_new(setup) {
+        Ok(_) => String::from("<accepted>"),
+        Err(e) => {
+            assert!(!e.discard);
+            e.message
+        }
+    }
+}
+
+#[test]
+fn invalid_parameters_are_rejected_by_name() {
+    let cases: Vec<(&str, Box<dyn Fn(&mut Values)>)> = vec![
+        ("mass_live", Box::new(|v| v.set_real(Var::MassLive, -5.0))),
+        ("mass_live", Box::new(|v| v.set_real(Var::MassLive, 0.0))),
+        (
+            "mass_burnout",
+            Box::new(|v| v.set_real(Var::MassBurnout, f64::NAN)),
+        ),
+        ("K", Box::new(|v| v.set_real(Var::K, 0.0))),
+        ("K", Box::new(|v| v.set_real(Var::K, f64::INFINITY))),
+        ("t_burn", Box::new(|v| v.set_real(Var::TBurn, 0.0))),
+        (
+            "internal_step",
+            Box::new(|v| v.set_real(Var::InternalStep, 0.0)),
+        ),
+        (
+            "internal_step",
+            Box::new(|v| {
+                // Stable RK4 needs h <= 2·τ of the 1 ms mag-amp lag.
+                v.set_integer(Var::Actuator_, 1);
+                v.set_real(Var::MagampTimeConstant, 1e-3);
+                v.set_real(Var::InternalStep, 5e-3);
+            }),
+        ),
+        ("dof", Box::new(|v| v.set_integer(Var::Dof_, 3))),
+        ("actuator", Box::new(|v| v.set_integer(Var::Actuator_, 0))),
+        (
+            "jetavator_waveform",
+            Box::new(|v| v.set_integer(Var::JetavatorWaveform, 4)),
+        ),
+        (
+            "damping_live",
+            Box::new(|v| v.set_real(Var::DampingLive, -1.0)),
+        ),
+        ("mass_step", Box::new(|v| v.set_real(Var::MassStep, -1e5))),
+        ("noise_std", Box::new(|v| v.set_real(Var::NoiseStd, -1e-3))),
+        (
+            "motor_inertia",
+            Box::new(|v| {
+                v.set_integer(Var::Actuator_, 1);
+                v.set_real(Var::MotorInertia, 0.0);
+            }),
+        ),
+        (
+            "lrkr_minus_lfkf_burnout",
+            Box::new(|v| {
+                v.set_integer(Var::Dof_, 2);
+                v.set_real(Var::LrKrMinusLfKfBurnout, 1e9);
+            }),
+        ),
+        (
+            "inertia_pitch_live",
+            Box::new(|v| {
+                v.set_integer(Var::Dof_, 2);
+                v.set_real(Var::InertiaPitchLive, 0.0);
+            }),
+        ),
+        (
+            "drive_frequency",
+            Box::new(|v| v.set_real(Var::DriveFrequency, f64::NAN)),
+        ),
+    ];
+    for (name, setup) in cases {
+        let msg = init_error(setup);
+        println!("{name}: {msg}");
+        assert!(msg.starts_with(name), "{name}: {msg}");
+        assert!(msg.contains("allowed"), "{name}: {msg}");
+    }
+    // The defaults and the 2-DOF / power-train variants are accepted.
+    assert!(Sim::try_new(|_| {}).is_ok());
+    assert!(Sim::try_new(|v| {
+        v.set_integer(Var::Dof_, 2);
+        v.set_integer(Var::Actuator_, 1);
+    })
+    .is_ok());
+}
+
+#[test]
+fn invalid_tunable_or_step_is_an_error() {
+    let mut sim = Sim::new(|_| {});
+    sim.values.set_real(Var::JetavatorAmplitude, f64::NAN);
+    let e = fmi2::Model::do_step(&mut sim.model, &mut sim.values, 0.0, 1e-3).unwrap_err();
+    println!("{}", e.message);
+    assert!(e.message.starts_with("jetavator_amplitude"));
+    sim.values.set_real(Var::JetavatorAmplitude, 1.0);
+    let e = fmi2::Model::do_step(&mut sim.model, &mut sim.values, 0.0, -1.0).unwrap_err();
+    assert!(e.message.contains("communicationStepSize"));
+}
