@@ -1,0 +1,631 @@
+//! The co-simulation master algorithm.
+//!
+//! Seams (after libcosim): a [`Slave`] is the raw unit (an FMU instance or a
+//! mock); the [`Master`] is the algorithm; [`Observer`]s record; timed
+//! [`Action`]s (the manipulators) change inputs and parameters.
+//!
+//! # The step
+//! Gauss–Seidel in declaration order: for each slave, copy the connected
+//! outputs of the others into its inputs (their latest values), apply the
+//! actions due, and step it. The first slave is the stand.
+//!
+//! # Event location
+//! A communication point lands on every zero crossing of one Real output of
+//! the first slave (the stand's `z_sensor`: the comparator's sampling
+//! instant). Before a stand step its FMU state is saved; if the output
+//! changes sign over the step, the stand is rolled back and the step size is
+//! root-found (Illinois regula falsi on the step size, in ticks) until the
+//! bracket is no wider than the tolerance; the stand then stands at the right
+//! end of the bracket (the first instant with the new sign, so the controller
+//! sees the crossing at that communication point), and the other slaves step
+//! to the same point. Without `canGetAndSetFMUstate` the master falls back to
+//! fixed steps (crossings are counted, not located).
+//!
+//! # Time
+//! Time is an integer count of ticks, t = n·tick, with [`TICKS_PER_SECOND`]
+//! = 10⁹ (1 ns). Step sizes, breakpoints and located crossings are integer
+//! tick counts, so nothing accumulates rounding; seconds are computed from
+//! ticks at each FMI call. The located crossing is rounded to ticks, which
+//! bounds the usable time tolerance from below at 1 ns.
+//!
+//! # Error contract
+//! Any slave error aborts the run with the slave's name and the time.
+
+use std::any::Any;
+use std::fmt;
+
+use anyhow::{bail, Context, Result};
+
+use crate::fmu::{StepOutcome, VarType};
+
+/// Ticks per second: one tick is 1 ns.
+pub const TICKS_PER_SECOND: i64 = 1_000_000_000;
+
+/// Time as an integer number of ticks.
+pub type Ticks = i64;
+
+/// Seconds → ticks, rounded to the nearest tick.
+pub fn to_ticks(seconds: f64) -> Ticks {
+    (seconds * TICKS_PER_SECOND as f64).round() as Ticks
+}
+
+/// Ticks → seconds.
+pub fn to_seconds(t: Ticks) -> f64 {
+    // Split so that large tick counts keep full precision.
+    let whole = t.div_euclid(TICKS_PER_SECOND);
+    let frac = t.rem_euclid(TICKS_PER_SECOND);
+    whole as f64 + frac as f64 / TICKS_PER_SECOND as f64
+}
+
+/// A scalar value exchanged with a slave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl Value {
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Value::Real(v) => v,
+            Value::Integer(v) => v as f64,
+            Value::Boolean(v) => v as i32 as f64,
+        }
+    }
+
+    /// Converts to the given type (Real ← Integer/Boolean, Integer ← Boolean
+    /// or an integral Real, Boolean ← Integer/Real by ≠ 0).
+    pub fn convert(self, to: VarType) -> Option<Value> {
+        Some(match (self, to) {
+            (v, VarType::Real) => Value::Real(v.as_f64()),
+            (Value::Integer(i), VarType::Integer) => Value::Integer(i),
+            (Value::Boolean(b), VarType::Integer) => Value::Integer(b as i32),
+            (Value::Real(r), VarType::Integer)
+                if r.fract() == 0.0 && r.abs() <= i32::MAX as f64 =>
+            {
+                Value::Integer(r as i32)
+            }
+            (Value::Boolean(b), VarType::Boolean) => Value::Boolean(b),
+            (Value::Integer(i), VarType::Boolean) => Value::Boolean(i != 0),
+            (Value::Real(r), VarType::Boolean) => Value::Boolean(r != 0.0),
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(v) => write!(f, "{v}"),
+            Value::Integer(v) => write!(f, "{v}"),
+            Value::Boolean(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+/// A variable of one slave: its value reference and type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VarRef {
+    pub vr: u32,
+    pub ty: VarType,
+}
+
+/// What a slave supports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capabilities {
+    /// Get/SetFMUstate: needed for rollback.
+    pub can_get_set_state: bool,
+    pub can_handle_variable_step: bool,
+}
+
+/// A saved slave state, opaque to the master (an `FmuState` for an FMU).
+pub struct SavedState(pub Box<dyn Any + Send>);
+
+impl fmt::Debug for SavedState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("SavedState")
+    }
+}
+
+/// One co-simulation unit.
+///
+/// Call sequence: `setup_experiment` → `enter_initialization_mode` →
+/// (`set`/`get`)* → `exit_initialization_mode` → (`set`/`get`/`do_step`/
+/// `save_state`/`restore_state`)* → `terminate`. Errors name the slave.
+pub trait Slave: Send {
+    fn name(&self) -> &str;
+    fn capabilities(&self) -> Capabilities;
+    /// The variable called `name`; an error names it and the slave.
+    fn lookup(&self, name: &str) -> Result<VarRef>;
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()>;
+    fn enter_initialization_mode(&mut self) -> Result<()>;
+    fn exit_initialization_mode(&mut self) -> Result<()>;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome>;
+    fn get(&mut self, var: VarRef) -> Result<Value>;
+    fn set(&mut self, var: VarRef, value: Value) -> Result<()>;
+    fn save_state(&mut self) -> Result<SavedState>;
+    fn restore_state(&mut self, state: &SavedState) -> Result<()>;
+    fn terminate(&mut self) -> Result<()>;
+}
+
+/// `from` output of slave `from.0` → `to` input of slave `to.0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Connection {
+    pub from: (usize, VarRef),
+    pub to: (usize, VarRef),
+}
+
+/// What an action does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ActionKind {
+    /// Set the variable to `value` at `at`.
+    Set { at: Ticks, value: Value },
+    /// From `from` to `to`, set the variable to the linear interpolation
+    /// between `v0` and `v1` at every communication point (held at `v1`
+    /// from `to` on).
+    Ramp {
+        from: Ticks,
+        to: Ticks,
+        v0: f64,
+        v1: f64,
+    },
+}
+
+/// A timed change of one variable of one slave (a manipulator). Actions
+/// are applied after the connections are copied, so they override them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Action {
+    pub slave: usize,
+    pub var: VarRef,
+    pub kind: ActionKind,
+}
+
+impl Action {
+    /// The value due at `t`, if any; `fired` tracks a Set already applied.
+    fn due(&self, t: Ticks, fired: bool) -> Option<Value> {
+        match self.kind {
+            ActionKind::Set { at, value } => (t >= at && !fired).then_some(value),
+            ActionKind::Ramp { from, to, v0, v1 } => {
+                if t < from {
+                    None
+                } else if t >= to {
+                    // Applied once more at `to`, then every point (cheap, keeps it held).
+                    Some(Value::Real(v1))
+                } else {
+                    let s = (t - from) as f64 / (to - from) as f64;
+                    Some(Value::Real(v0 + (v1 - v0) * s))
+                }
+            }
+        }
+    }
+
+    /// Times the master must land on.
+    fn breakpoints(&self) -> Vec<Ticks> {
+        match self.kind {
+            ActionKind::Set { at, .. } => vec![at],
+            ActionKind::Ramp { from, to, .. } => vec![from, to],
+        }
+    }
+}
+
+/// Zero-crossing location settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EventLocation {
+    /// The Real output of slave 0 whose sign changes are located.
+    pub var: VarRef,
+    /// Stop when the bracket is at most this wide (≥ 1 tick).
+    pub tolerance: Ticks,
+}
+
+/// Master settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MasterConfig {
+    pub start: Ticks,
+    pub stop: Ticks,
+    /// Maximum communication step.
+    pub max_step: Ticks,
+    /// `None`: fixed steps of `max_step`.
+    pub event: Option<EventLocation>,
+}
+
+/// Default maximum step: 1 ms.
+pub const DEFAULT_MAX_STEP: Ticks = TICKS_PER_SECOND / 1000;
+/// Default time tolerance of the crossing location: 1 ns (one tick).
+pub const DEFAULT_TOLERANCE: Ticks = 1;
+
+/// Counters of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    /// Accepted communication steps.
+    pub steps: u64,
+    /// Zero crossings (located, or counted in fixed-step mode).
+    pub crossings: u64,
+    /// Stand steps taken and rolled back while locating crossings.
+    pub rejected_steps: u64,
+    /// All `do_step` calls, over all slaves.
+    pub do_step_calls: u64,
+    /// Whether crossings were located (false: fixed-step fallback).
+    pub event_location: bool,
+}
+
+/// Sees every communication point (a recorder).
+pub trait Observer {
+    /// Called at the start time (after initialization) and after every step.
+    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> Result<()>;
+}
+
+/// Observes nothing.
+#[derive(Debug, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe(&mut self, _t: Ticks, _slaves: &mut [Box<dyn Slave>]) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Sign change from `a` to `b`: strictly opposite signs, or landing on zero.
+fn crossed(a: f64, b: f64) -> bool {
+    (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0)
+}
+
+/// The master: slaves, connections, actions, settings.
+pub struct Master {
+    slaves: Vec<Box<dyn Slave>>,
+    connections: Vec<Connection>,
+    actions: Vec<Action>,
+    fired: Vec<bool>,
+    breakpoints: Vec<Ticks>,
+    config: MasterConfig,
+    stats: Stats,
+    t: Ticks,
+    /// Value of the event signal at the current communication point.
+    event_value: f64,
+}
+
+impl fmt::Debug for Master {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Master")
+            .field(
+                "slaves",
+                &self
+                    .slaves
+                    .iter()
+                    .map(|s| s.name().to_owned())
+                    .collect::<Vec<_>>(),
+            )
+            .field("config", &self.config)
+            .field("t", &self.t)
+            .finish()
+    }
+}
+
+impl Master {
+    pub fn new(
+        slaves: Vec<Box<dyn Slave>>,
+        connections: Vec<Connection>,
+        actions: Vec<Action>,
+        config: MasterConfig,
+    ) -> Result<Self> {
+        if slaves.is_empty() {
+            bail!("no slaves to simulate");
+        }
+        if config.stop < config.start {
+            bail!("stop time is before the start time");
+        }
+        if config.max_step <= 0 {
+            bail!("the maximum step must be positive");
+        }
+        for c in &connections {
+            if c.from.0 >= slaves.len() || c.to.0 >= slaves.len() {
+                bail!("connection refers to a slave that does not exist");
+            }
+        }
+        if let Some(ev) = config.event {
+            if ev.var.ty != VarType::Real {
+                bail!("the event signal must be a Real output");
+            }
+            if ev.tolerance < 1 {
+                bail!("the event time tolerance must be at least one tick (1 ns)");
+            }
+        }
+        let mut breakpoints: Vec<Ticks> = actions.iter().flat_map(Action::breakpoints).collect();
+        breakpoints.sort_unstable();
+        breakpoints.dedup();
+        let fired = vec![false; actions.len()];
+        let mut stats = Stats::default();
+        let caps = slaves[0].capabilities();
+        stats.event_location =
+            config.event.is_some() && caps.can_get_set_state && caps.can_handle_variable_step;
+        let t = config.start;
+        Ok(Master {
+            slaves,
+            connections,
+            actions,
+            fired,
+            breakpoints,
+            config,
+            stats,
+            t,
+            event_value: 0.0,
+        })
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    pub fn time(&self) -> Ticks {
+        self.t
+    }
+
+    pub fn slaves_mut(&mut self) -> &mut [Box<dyn Slave>] {
+        &mut self.slaves
+    }
+
+    /// Gives the slaves back (e.g. to read their logs).
+    pub fn into_slaves(self) -> Vec<Box<dyn Slave>> {
+        self.slaves
+    }
+
+    /// Copies the connections into slave `i`, then applies the actions due.
+    fn update_inputs(&mut self, i: usize) -> Result<()> {
+        for k in 0..self.connections.len() {
+            let c = self.connections[k];
+            if c.to.0 != i {
+                continue;
+            }
+            let v = self.slaves[c.from.0].get(c.from.1)?;
+            let v = v.convert(c.to.1.ty).with_context(|| {
+                format!(
+                    "connection {} → {}: cannot convert {v} to {}",
+                    self.slaves[c.from.0].name(),
+                    self.slaves[c.to.0].name(),
+                    c.to.1.ty.as_str()
+                )
+            })?;
+            self.slaves[i].set(c.to.1, v)?;
+        }
+        for k in 0..self.actions.len() {
+            let a = self.actions[k];
+            if a.slave != i {
+                continue;
+            }
+            if let Some(v) = a.due(self.t, self.fired[k]) {
+                let v = v.convert(a.var.ty).with_context(|| {
+                    format!(
+                        "action on {}: cannot convert {v} to {}",
+                        self.slaves[i].name(),
+                        a.var.ty.as_str()
+                    )
+                })?;
+                self.slaves[i].set(a.var, v)?;
+                self.fired[k] = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets up and initializes all slaves. `parameters` are applied before
+    /// initialization mode and again inside it (FMI 2.0 allows both; some
+    /// FMUs only accept parameters in one of them).
+    pub fn initialize(&mut self, parameters: &[(usize, VarRef, Value)]) -> Result<()> {
+        let start = to_seconds(self.config.start);
+        let stop = to_seconds(self.config.stop);
+        for (i, var, value) in parameters {
+            let s = &mut self.slaves[*i];
+            s.set(*var, *value)
+                .with_context(|| format!("setting a parameter of '{}'", s.name()))?;
+        }
+        for s in &mut self.slaves {
+            s.setup_experiment(start, Some(stop))?;
+            s.enter_initialization_mode()?;
+        }
+        for i in 0..self.slaves.len() {
+            self.update_inputs(i)?;
+        }
+        for s in &mut self.slaves {
+            s.exit_initialization_mode()?;
+        }
+        if let Some(ev) = self.config.event {
+            self.event_value = self.slaves[0].get(ev.var)?.as_f64();
+        }
+        Ok(())
+    }
+
+    /// The next step size from the current time: to the next point of the
+    /// grid start + n·max_step (so a crossing or a breakpoint off the grid
+    /// does not shift it), cut at the stop time and at the next action
+    /// breakpoint.
+    fn next_step(&self) -> Ticks {
+        let h = self.config.max_step;
+        let n = (self.t - self.config.start).div_euclid(h) + 1;
+        let mut end = (self.config.start + n * h).min(self.config.stop);
+        if let Some(&b) = self.breakpoints.iter().find(|&&b| b > self.t) {
+            end = end.min(b);
+        }
+        end - self.t
+    }
+
+    fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
+        let ts = to_seconds(t);
+        let hs = to_seconds(t + h) - ts;
+        self.stats.do_step_calls += 1;
+        let name = self.slaves[i].name().to_owned();
+        self.slaves[i]
+            .do_step(ts, hs)
+            .with_context(|| format!("step of '{name}' from t = {ts} s (h = {hs} s) failed"))?;
+        Ok(())
+    }
+
+    /// Steps the stand by `h` from the current time; on a sign change of
+    /// the event signal, rolls back and locates the crossing. Returns the
+    /// step actually taken (the stand is left at `t + step`).
+    fn step_stand(&mut self, h: Ticks) -> Result<Ticks> {
+        let t = self.t;
+        let ev = match self.config.event {
+            Some(ev) if self.stats.event_location => ev,
+            Some(ev) => {
+                // Fixed-step fallback: count crossings, do not locate them.
+                self.step_slave(0, t, h)?;
+                let z = self.slaves[0].get(ev.var)?.as_f64();
+                if crossed(self.event_value, z) {
+                    self.stats.crossings += 1;
+                }
+                self.event_value = z;
+                return Ok(h);
+            }
+            None => {
+                self.step_slave(0, t, h)?;
+                return Ok(h);
+            }
+        };
+        let state = self.slaves[0].save_state()?;
+        let z0 = self.event_value;
+        self.step_slave(0, t, h)?;
+        let z1 = self.slaves[0].get(ev.var)?.as_f64();
+        if !crossed(z0, z1) {
+            self.event_value = z1;
+            return Ok(h);
+        }
+        // Illinois on the step size: [a, b] brackets the crossing, with
+        // f(a) on the old side and f(b) on the new side (or zero).
+        let mut stand_steps = 1u64; // the full step above, now rejected
+        let (mut a, mut b) = (0 as Ticks, h);
+        let (mut fa, mut fb) = (z0, z1);
+        let mut fb_true = z1;
+        let mut last = b; // where the stand stands now
+        let mut side = 0i8;
+        let mut iterations = 0;
+        while b - a > ev.tolerance {
+            iterations += 1;
+            if iterations > 200 {
+                bail!(
+                    "crossing of '{}' near t = {} s not located after 200 iterations",
+                    self.slaves[0].name(),
+                    to_seconds(t + b)
+                );
+            }
+            let mut x = if fa != fb {
+                a as f64 + (b - a) as f64 * fa / (fa - fb)
+            } else {
+                (a + b) as f64 / 2.0
+            };
+            if !x.is_finite() {
+                x = (a + b) as f64 / 2.0;
+            }
+            let x = (x.round() as Ticks).clamp(a + 1, b - 1);
+            self.slaves[0].restore_state(&state)?;
+            self.step_slave(0, t, x)?;
+            stand_steps += 1;
+            last = x;
+            let fx = self.slaves[0].get(ev.var)?.as_f64();
+            if crossed(z0, fx) {
+                b = x;
+                fb = fx;
+                fb_true = fx;
+                if side == 1 {
+                    fa /= 2.0;
+                }
+                side = 1;
+            } else {
+                a = x;
+                fa = fx;
+                if side == -1 {
+                    fb /= 2.0;
+                }
+                side = -1;
+            }
+        }
+        if last != b {
+            self.slaves[0].restore_state(&state)?;
+            self.step_slave(0, t, b)?;
+            stand_steps += 1;
+            fb_true = self.slaves[0].get(ev.var)?.as_f64();
+        }
+        // All stand steps but the last (the accepted one) were rolled back.
+        self.stats.rejected_steps += stand_steps - 1;
+        drop(state); // the rollback state is freed as soon as it is not needed
+        self.stats.crossings += 1;
+        self.event_value = fb_true;
+        Ok(b)
+    }
+
+    /// One communication step. Returns false at the stop time.
+    pub fn step(&mut self) -> Result<bool> {
+        if self.t >= self.config.stop {
+            return Ok(false);
+        }
+        let h = self.next_step();
+        self.update_inputs(0)?;
+        let h = self.step_stand(h)?;
+        let t = self.t;
+        for i in 1..self.slaves.len() {
+            self.update_inputs(i)?;
+            self.step_slave(i, t, h)?;
+        }
+        self.t = t + h;
+        self.stats.steps += 1;
+        Ok(true)
+    }
+
+    /// Runs from the current time to the stop time. `progress` is called
+    /// after every step with the current time.
+    pub fn run(
+        &mut self,
+        observer: &mut dyn Observer,
+        progress: &mut dyn FnMut(Ticks),
+    ) -> Result<Stats> {
+        observer.observe(self.t, &mut self.slaves)?;
+        while self.step()? {
+            observer.observe(self.t, &mut self.slaves)?;
+            progress(self.t);
+        }
+        Ok(self.stats)
+    }
+
+    pub fn terminate(&mut self) -> Result<()> {
+        for s in &mut self.slaves {
+            s.terminate()?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_round_trip() {
+        assert_eq!(to_ticks(1.0), TICKS_PER_SECOND);
+        assert_eq!(to_ticks(0.001), 1_000_000);
+        assert_eq!(to_seconds(60 * TICKS_PER_SECOND + 1), 60.000_000_001);
+        // 60 s in 1 ms steps: exact, unlike a float sum of 0.001.
+        let n: i64 = 60_000;
+        assert_eq!(to_seconds(n * to_ticks(0.001)), 60.0);
+    }
+
+    #[test]
+    fn crossing_rule() {
+        assert!(crossed(-1.0, 1.0));
+        assert!(crossed(1.0, 0.0));
+        assert!(!crossed(0.0, 1.0)); // a point landed on zero is not crossed again
+        assert!(!crossed(1.0, 2.0));
+    }
+
+    #[test]
+    fn value_conversion() {
+        assert_eq!(
+            Value::Boolean(true).convert(VarType::Real),
+            Some(Value::Real(1.0))
+        );
+        assert_eq!(
+            Value::Real(2.0).convert(VarType::Integer),
+            Some(Value::Integer(2))
+        );
+        assert_eq!(Value::Real(2.5).convert(VarType::Integer), None);
+        assert_eq!(Value::Real(1.0).convert(VarType::String), None);
+    }
+}

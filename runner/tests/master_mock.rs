@@ -1,0 +1,315 @@
+//! The master algorithm against pure-Rust mock slaves (no FMU).
+
+use std::sync::{Arc, Mutex};
+
+use skytop::master::{
+    to_seconds, to_ticks, Action, ActionKind, Connection, EventLocation, Master, MasterConfig,
+    Observer, Slave, Ticks, Value,
+};
+use skytop::mock::{Oscillator, Sampler};
+
+/// Records the sampler's samples: a shared view, since the master owns the slaves.
+struct Crossings {
+    /// Times at which the oscillator's z changed sign (communication points).
+    times: Arc<Mutex<Vec<f64>>>,
+    last: Option<f64>,
+}
+
+impl Observer for Crossings {
+    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> anyhow::Result<()> {
+        let z_ref = slaves[0].lookup("z")?;
+        let z = slaves[0].get(z_ref)?.as_f64();
+        if let Some(prev) = self.last {
+            if (prev < 0.0 && z >= 0.0) || (prev > 0.0 && z <= 0.0) {
+                self.times
+                    .lock()
+                    .map_err(|_| anyhow::anyhow!("poisoned"))?
+                    .push(to_seconds(t));
+            }
+        }
+        self.last = Some(z);
+        Ok(())
+    }
+}
+
+struct Setup {
+    master: Master,
+    crossings: Arc<Mutex<Vec<f64>>>,
+    osc: Oscillator,
+}
+
+const F_HZ: f64 = 10.88; // the live motor's natural frequency
+const ZETA: f64 = 0.01;
+const PHASE: f64 = 0.3;
+
+fn setup(osc: Oscillator, stop_s: f64, max_step_s: f64, tolerance: Option<Ticks>) -> Setup {
+    let z = osc.lookup("z").expect("z");
+    let x = Sampler::new("controller").lookup("x").expect("x");
+    let config = MasterConfig {
+        start: 0,
+        stop: to_ticks(stop_s),
+        max_step: to_ticks(max_step_s),
+        event: tolerance.map(|tolerance| EventLocation { var: z, tolerance }),
+    };
+    let slaves: Vec<Box<dyn Slave>> =
+        vec![Box::new(osc.clone()), Box::new(Sampler::new("controller"))];
+    let connections = vec![Connection {
+        from: (0, z),
+        to: (1, x),
+    }];
+    let master = Master::new(slaves, connections, vec![], config).expect("master");
+    Setup {
+        master,
+        crossings: Arc::new(Mutex::new(Vec::new())),
+        osc,
+    }
+}
+
+fn run(s: &mut Setup) -> skytop::master::Stats {
+    s.master.initialize(&[]).expect("init");
+    let mut obs = Crossings {
+        times: s.crossings.clone(),
+        last: None,
+    };
+    s.master.run(&mut obs, &mut |_| {}).expect("run")
+}
+
+#[test]
+fn crossings_located_to_the_tolerance() {
+    let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+    let mut s = setup(osc, 2.0, 1e-3, Some(1));
+    let stats = run(&mut s);
+    let exact = s.osc.crossings(0.0, 2.0);
+    let found = s.crossings.lock().expect("lock").clone();
+    // 2 crossings per cycle: 2 s × 10.88 Hz × 2 = 43.5.
+    assert_eq!(found.len(), exact.len());
+    assert_eq!(stats.crossings as usize, exact.len());
+    for (f, e) in found.iter().zip(&exact) {
+        // The communication point is the right end of a bracket ≤ 1 tick wide,
+        // rounded to ticks: within 2 ns of the analytic instant (1 ns bracket +
+        // the float evaluation of the analytic time).
+        assert!(
+            f - e >= -1e-9 && f - e <= 2e-9,
+            "found {f}, exact {e}, diff {}",
+            f - e
+        );
+    }
+    // Step count: 2000 max steps plus one extra communication point per
+    // crossing (the crossing splits a step in two).
+    assert_eq!(stats.steps as usize, 2000 + exact.len());
+    // Illinois converges in a handful of trial steps per crossing.
+    let per_crossing = stats.rejected_steps as f64 / exact.len() as f64;
+    assert!(
+        per_crossing <= 8.0,
+        "{per_crossing} rejected steps per crossing"
+    );
+}
+
+#[test]
+fn looser_tolerance_gives_fewer_trials() {
+    let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+    let mut tight = setup(osc.clone(), 1.0, 1e-3, Some(1));
+    let mut loose = setup(osc, 1.0, 1e-3, Some(to_ticks(1e-5)));
+    let a = run(&mut tight);
+    let b = run(&mut loose);
+    assert_eq!(a.crossings, b.crossings);
+    assert!(
+        b.rejected_steps < a.rejected_steps,
+        "{} vs {}",
+        b.rejected_steps,
+        a.rejected_steps
+    );
+    let exact = loose.osc.crossings(0.0, 1.0);
+    let found = loose.crossings.lock().expect("lock").clone();
+    for (f, e) in found.iter().zip(&exact) {
+        // Right end of a bracket at most 10 µs wide.
+        assert!(
+            f - e >= -1e-9 && f - e <= 1e-5 + 1e-9,
+            "found {f}, exact {e}"
+        );
+    }
+}
+
+#[test]
+fn controller_samples_at_the_crossing() {
+    // The sampler (controller) must see z ≈ 0 at every crossing point: with
+    // |dz/dt| ≤ 2π·10.88·1e-3 m/s ≈ 0.068 m/s, 1 ns off gives < 1e-10 m.
+    let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+    let mut s = setup(osc, 1.0, 1e-3, Some(1));
+    run(&mut s);
+    let found = s.crossings.lock().expect("lock").clone();
+    assert!(!found.is_empty());
+    let slaves = s.master.into_slaves();
+    assert_eq!(slaves.len(), 2);
+    // Re-evaluate z at the found points on a fresh oscillator.
+    let fresh = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+    for t in &found {
+        assert!(fresh.z_at(*t).abs() < 1e-10, "z({t}) = {}", fresh.z_at(*t));
+    }
+}
+
+#[test]
+fn fixed_step_fallback_without_state_support() {
+    let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE).without_state();
+    let mut s = setup(osc, 2.0, 1e-3, Some(1));
+    let stats = run(&mut s);
+    assert!(!stats.event_location);
+    // Exactly the fixed steps, none rolled back.
+    assert_eq!(stats.steps, 2000);
+    assert_eq!(stats.rejected_steps, 0);
+    // Crossings are still counted, on the fixed grid.
+    let exact = s.osc.crossings(0.0, 2.0);
+    assert_eq!(stats.crossings as usize, exact.len());
+    let found = s.crossings.lock().expect("lock").clone();
+    for (f, e) in found.iter().zip(&exact) {
+        // First grid point after the crossing: within one 1 ms step.
+        assert!(f - e >= 0.0 && f - e <= 1e-3 + 1e-9, "found {f}, exact {e}");
+        // And on the 1 ms grid (time from ticks, no float drift).
+        assert_eq!(to_ticks(*f) % to_ticks(1e-3), 0);
+    }
+}
+
+#[test]
+fn event_located_agrees_with_fine_fixed_step() {
+    // 10 µs fixed steps locate each crossing to within 10 µs; the event-located
+    // run with 1 ms max steps must agree to that bound.
+    let located = {
+        let mut s = setup(
+            Oscillator::new("stand", F_HZ, ZETA, PHASE),
+            0.5,
+            1e-3,
+            Some(1),
+        );
+        run(&mut s);
+        let v = s.crossings.lock().expect("lock").clone();
+        v
+    };
+    let fine = {
+        let mut s = setup(
+            Oscillator::new("stand", F_HZ, ZETA, PHASE).without_state(),
+            0.5,
+            1e-5,
+            Some(1),
+        );
+        let st = run(&mut s);
+        assert_eq!(st.steps, 50_000);
+        let v = s.crossings.lock().expect("lock").clone();
+        v
+    };
+    assert_eq!(located.len(), fine.len());
+    for (a, b) in located.iter().zip(&fine) {
+        assert!(
+            (b - a) >= -1e-9 && (b - a) <= 1e-5 + 1e-9,
+            "located {a}, fine {b}"
+        );
+    }
+}
+
+#[test]
+fn no_event_location_is_plain_fixed_step() {
+    let mut s = setup(Oscillator::new("stand", F_HZ, ZETA, PHASE), 1.0, 1e-3, None);
+    let stats = run(&mut s);
+    assert_eq!(stats.steps, 1000);
+    assert_eq!(stats.crossings, 0);
+    assert_eq!(stats.do_step_calls, 2000); // two slaves
+}
+
+/// Reads `u` of the oscillator at every communication point.
+struct InputLog(Arc<Mutex<Vec<(Ticks, f64, bool)>>>);
+
+impl Observer for InputLog {
+    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> anyhow::Result<()> {
+        let u = slaves[0].lookup("u")?;
+        let e = slaves[0].lookup("enable")?;
+        let uv = slaves[0].get(u)?.as_f64();
+        let ev = slaves[0].get(e)?.as_f64() != 0.0;
+        self.0
+            .lock()
+            .map_err(|_| anyhow::anyhow!("poisoned"))?
+            .push((t, uv, ev));
+        Ok(())
+    }
+}
+
+#[test]
+fn timed_set_and_ramp_actions_land_on_their_times() {
+    let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+    let u = osc.lookup("u").expect("u");
+    let enable = osc.lookup("enable").expect("enable");
+    let actions = vec![
+        // A set at a time off the 1 ms grid: the master must land on it.
+        Action {
+            slave: 0,
+            var: enable,
+            kind: ActionKind::Set {
+                at: to_ticks(0.2505),
+                value: Value::Boolean(true),
+            },
+        },
+        Action {
+            slave: 0,
+            var: u,
+            kind: ActionKind::Ramp {
+                from: to_ticks(0.1),
+                to: to_ticks(0.3),
+                v0: 1.0,
+                v1: 3.0,
+            },
+        },
+    ];
+    let config = MasterConfig {
+        start: 0,
+        stop: to_ticks(0.5),
+        max_step: to_ticks(1e-3),
+        event: None,
+    };
+    let mut master = Master::new(vec![Box::new(osc)], vec![], actions, config).expect("master");
+    master.initialize(&[]).expect("init");
+    let log = Arc::new(Mutex::new(Vec::new()));
+    master
+        .run(&mut InputLog(log.clone()), &mut |_| {})
+        .expect("run");
+    let log = log.lock().expect("lock");
+    // 500 grid steps + the extra point at 0.2505 s.
+    assert_eq!(log.len(), 1 + 501);
+    // Actions are applied before the step from t, so the value set at t is
+    // observed from the next communication point on.
+    let at = |t: f64| {
+        log.iter()
+            .find(|r| r.0 == to_ticks(t))
+            .copied()
+            .expect("point")
+    };
+    assert!(!at(0.2505).2);
+    assert!(at(0.251).2);
+    assert!(!at(0.25).2);
+    // The ramp value applied at 0.2 s (midway) is 2.0, seen at 0.201 s.
+    assert!((at(0.201).1 - 2.0).abs() < 1e-12);
+    assert_eq!(at(0.05).1, 0.0); // before the ramp: untouched
+    assert_eq!(at(0.4).1, 3.0); // held at the end value
+}
+
+#[test]
+fn master_rejects_bad_configuration() {
+    let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+    let v = osc.lookup("enable").expect("enable");
+    let bad_event = MasterConfig {
+        start: 0,
+        stop: 10,
+        max_step: 1,
+        event: Some(EventLocation {
+            var: v,
+            tolerance: 1,
+        }),
+    };
+    let e = Master::new(vec![Box::new(osc.clone())], vec![], vec![], bad_event)
+        .expect_err("Boolean event");
+    assert!(e.to_string().contains("Real"), "{e}");
+    let bad_step = MasterConfig {
+        start: 0,
+        stop: 10,
+        max_step: 0,
+        event: None,
+    };
+    assert!(Master::new(vec![Box::new(osc)], vec![], vec![], bad_step).is_err());
+}
