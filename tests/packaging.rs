@@ -1,0 +1,60 @@
+//! `skytop package`: the archive layout, byte-identical output from the same
+//! sources, and the exported symbol set of each binary.
+
+use std::io::Read;
+use std::process::Command;
+
+use skytop::package::{builtin_fmus, find_library, package};
+
+#[test]
+fn fmus_have_the_standard_layout_and_are_reproducible() {
+    for fmu in builtin_fmus() {
+        let lib = find_library(&fmu).expect("the FMU binaries are built (cargo build --workspace)");
+        let a = tempfile::tempdir().unwrap();
+        let b = tempfile::tempdir().unwrap();
+        let pa = package(&fmu, &lib, a.path()).unwrap();
+        let pb = package(&fmu, &lib, b.path()).unwrap();
+        let bytes_a = std::fs::read(&pa).unwrap();
+        assert_eq!(bytes_a, std::fs::read(&pb).unwrap(), "{}: two packagings differ", fmu.identifier());
+        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes_a)).unwrap();
+        let names: Vec<String> = zip.file_names().map(str::to_string).collect();
+        let id = fmu.identifier();
+        for required in [
+            "modelDescription.xml".to_string(),
+            format!("binaries/linux64/{id}.so"),
+            "documentation/index.html".to_string(),
+        ] {
+            assert!(names.contains(&required), "{id}.fmu lacks {required}: {names:?}");
+        }
+        let mut xml = String::new();
+        zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+        assert_eq!(xml, fmi2::xml::model_description(&fmu.info).unwrap());
+        let mut doc = String::new();
+        zip.by_name("documentation/index.html").unwrap().read_to_string(&mut doc).unwrap();
+        for v in fmu.info.variables {
+            assert!(doc.contains(&format!("<code>{}</code>", v.name)), "documentation lacks variable {}", v.name);
+        }
+    }
+}
+
+#[test]
+fn binaries_export_exactly_the_34_cosimulation_functions() {
+    for fmu in builtin_fmus() {
+        let lib = find_library(&fmu).unwrap();
+        let out = Command::new("nm").args(["-D", "--defined-only"]).arg(&lib).output().expect("nm (binutils) is installed");
+        assert!(out.status.success(), "nm failed on {}", lib.display());
+        let text = String::from_utf8_lossy(&out.stdout);
+        let mut exported: Vec<&str> = text
+            .lines()
+            .filter_map(|l| {
+                let mut parts = l.split_whitespace();
+                let (_addr, kind, name) = (parts.next()?, parts.next()?, parts.next()?);
+                (kind == "T").then_some(name)
+            })
+            .collect();
+        exported.sort_unstable();
+        let mut expected: Vec<&str> = fmi2::abi::COSIMULATION_FUNCTIONS.to_vec();
+        expected.sort_unstable();
+        assert_eq!(exported, expected, "{}: exported functions differ from the FMI 2.0 co-simulation set", lib.display());
+    }
+}
