@@ -1,0 +1,369 @@
+//! Linear blocks of the 1963 control loop (NAVWEPS Report 8354, Figs 7, 13;
+//! eqs (37)-(43); Appendix C), discretized exactly:
+//!
+//! * integrator `K1/s` (Fig. 7, eq 39: K1 = 1 s⁻¹ in the report);
+//! * lead compensation `(s+1)²/((s+11)(s+50))` (Fig. 13, DC gain 1/550);
+//! * preamp `A1` [A/V] (3 mA/V, Fig. 8);
+//! * tachometer minor loop `K4 s(s+1)/(s+2)²` on the drive speed θ' (eq 37).
+//!
+//! Every block is a single-input single-output state-space system
+//! `x' = A x + B u, y = C x + D u`. A step of length `dt` is taken with the
+//! matrix exponential of the augmented matrix `[[A, B, 0], [0, 0, 1/dt],
+//! [0, 0, 0]]·dt`, which is exact for an input that is constant (zero-order
+//! hold) or linear (first-order hold) over the step. Nothing depends on the
+//! communication step except through the input's own interpolation.
+
+use serde::{Deserialize, Serialize};
+
+/// A small dense square matrix (row-major), enough for the few states here.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mat {
+    pub n: usize,
+    pub a: Vec<f64>,
+}
+
+impl Mat {
+    pub fn zeros(n: usize) -> Self {
+        Mat { n, a: vec![0.0; n * n] }
+    }
+    pub fn identity(n: usize) -> Self {
+        let mut m = Self::zeros(n);
+        for i in 0..n {
+            m.a[i * n + i] = 1.0;
+        }
+        m
+    }
+    #[inline]
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        self.a[i * self.n + j]
+    }
+    #[inline]
+    pub fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.a[i * self.n + j] = v;
+    }
+    fn mul(&self, o: &Mat) -> Mat {
+        let n = self.n;
+        let mut r = Mat::zeros(n);
+        for i in 0..n {
+            for k in 0..n {
+                let x = self.a[i * n + k];
+                if x != 0.0 {
+                    for j in 0..n {
+                        r.a[i * n + j] += x * o.a[k * n + j];
+                    }
+                }
+            }
+        }
+        r
+    }
+    fn norm_inf(&self) -> f64 {
+        (0..self.n)
+            .map(|i| (0..self.n).map(|j| self.get(i, j).abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+    /// Matrix exponential by scaling and squaring with a Taylor series of
+    /// degree 18 on a matrix of norm ≤ 0.5 (truncation error < 1e-20).
+    pub fn exp(&self) -> Mat {
+        let norm = self.norm_inf();
+        let mut s = 0;
+        if norm > 0.5 {
+            s = (norm / 0.5).log2().ceil() as i32;
+        }
+        let scale = 0.5_f64.powi(s);
+        let mut x = self.clone();
+        for v in &mut x.a {
+            *v *= scale;
+        }
+        let mut result = Mat::identity(self.n);
+        let mut term = Mat::identity(self.n);
+        for k in 1..=18 {
+            term = term.mul(&x);
+            let inv = 1.0 / k as f64;
+            for v in &mut term.a {
+                *v *= inv;
+            }
+            for (r, t) in result.a.iter_mut().zip(&term.a) {
+                *r += t;
+            }
+        }
+        for _ in 0..s {
+            result = result.mul(&result);
+        }
+        result
+    }
+}
+
+/// The exact discretization of a block for one step length.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct Discrete {
+    dt: f64,
+    phi: Mat,
+    /// Response to a constant input (zero-order hold).
+    gamma0: Vec<f64>,
+    /// Extra response to an input ramping by 1 over the step (first-order hold).
+    gamma1: Vec<f64>,
+}
+
+/// A SISO linear block `x' = A x + B u`, `y = C x + D u`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StateSpace {
+    pub a: Mat,
+    pub b: Vec<f64>,
+    pub c: Vec<f64>,
+    pub d: f64,
+    /// State.
+    pub x: Vec<f64>,
+    /// The discretization of the most recent step length (reused while the
+    /// step does not change, as under a fixed-step master).
+    cache: Option<Discrete>,
+}
+
+impl StateSpace {
+    pub fn new(a: Mat, b: Vec<f64>, c: Vec<f64>, d: f64) -> Self {
+        let n = a.n;
+        assert!(b.len() == n && c.len() == n, "state-space dimensions");
+        StateSpace { a, b, c, d, x: vec![0.0; n], cache: None }
+    }
+
+    /// A static gain `y = k u` (no state).
+    pub fn gain(k: f64) -> Self {
+        Self::new(Mat::zeros(0), vec![], vec![], k)
+    }
+
+    /// Number of states.
+    pub fn order(&self) -> usize {
+        self.a.n
+    }
+
+    /// Output for input `u` at the current state.
+    pub fn output(&self, u: f64) -> f64 {
+        self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum::<f64>() + self.d * u
+    }
+
+    /// Resets the state to zero.
+    pub fn reset(&mut self) {
+        self.x.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Sets the state to the equilibrium for a constant input `u` (needs A
+    /// invertible; used for the filters with no free integrator).
+    pub fn set_steady_state(&mut self, u: f64) {
+        let n = self.order();
+        if n == 0 {
+            return;
+        }
+        // Solve A x = -B u by Gaussian elimination with partial pivoting.
+        let mut m = self.a.a.clone();
+        let mut rhs: Vec<f64> = self.b.iter().map(|b| -b * u).collect();
+        for col in 0..n {
+            let piv = (col..n)
+                .max_by(|&i, &j| m[i * n + col].abs().total_cmp(&m[j * n + col].abs()))
+                .unwrap_or(col);
+            if m[piv * n + col] == 0.0 {
+                return;
+            }
+            for j in 0..n {
+                m.swap(col * n + j, piv * n + j);
+            }
+            rhs.swap(col, piv);
+            for i in col + 1..n {
+                let f = m[i * n + col] / m[col * n + col];
+                for j in col..n {
+                    m[i * n + j] -= f * m[col * n + j];
+                }
+                rhs[i] -= f * rhs[col];
+            }
+        }
+        for i in (0..n).rev() {
+            let s: f64 = rhs[i] - (i + 1..n).map(|j| m[i * n + j] * rhs[j]).sum::<f64>();
+            rhs[i] = s / m[i * n + i];
+        }
+        self.x = rhs;
+    }
+
+    fn discretize(&self, dt: f64) -> Discrete {
+        let n = self.order();
+        let m = n + 2;
+        let mut f = Mat::zeros(m);
+        for i in 0..n {
+            for j in 0..n {
+                f.set(i, j, self.a.get(i, j) * dt);
+            }
+            f.set(i, n, self.b[i] * dt);
+        }
+        f.set(n, n + 1, 1.0);
+        let e = f.exp();
+        let mut phi = Mat::zeros(n);
+        for i in 0..n {
+            for j in 0..n {
+                phi.set(i, j, e.get(i, j));
+            }
+        }
+        let gamma0 = (0..n).map(|i| e.get(i, n)).collect();
+        let gamma1 = (0..n).map(|i| e.get(i, n + 1)).collect();
+        Discrete { dt, phi, gamma0, gamma1 }
+    }
+
+    /// Advances the state by `dt` with the input going linearly from `u0`
+    /// to `u1` (exact). Returns the output at the end, `C x + D u1`.
+    pub fn step_foh(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
+        let n = self.order();
+        if n > 0 && dt > 0.0 {
+            let cached = self.cache.as_ref().is_some_and(|c| c.dt == dt);
+            let disc = if cached {
+                self.cache.take()
+            } else {
+                Some(self.discretize(dt))
+            };
+            if let Some(disc) = disc {
+                let w = u1 - u0;
+                let mut xn = vec![0.0; n];
+                for (i, xi) in xn.iter_mut().enumerate() {
+                    let mut s = disc.gamma0[i] * u0 + disc.gamma1[i] * w;
+                    for j in 0..n {
+                        s += disc.phi.get(i, j) * self.x[j];
+                    }
+                    *xi = s;
+                }
+                self.x = xn;
+                self.cache = Some(disc);
+            }
+        }
+        self.output(u1)
+    }
+
+    /// Advances the state by `dt` with the input held at `u` (exact).
+    pub fn step_zoh(&mut self, u: f64, dt: f64) -> f64 {
+        self.step_foh(u, u, dt)
+    }
+
+    /// The series connection `other ∘ self` (self's output feeds other).
+    /// The states of `self` come first.
+    pub fn then(&self, other: &StateSpace) -> StateSpace {
+        let (n1, n2) = (self.order(), other.order());
+        let n = n1 + n2;
+        let mut a = Mat::zeros(n);
+        let mut b = vec![0.0; n];
+        let mut c = vec![0.0; n];
+        for i in 0..n1 {
+            for j in 0..n1 {
+                a.set(i, j, self.a.get(i, j));
+            }
+            b[i] = self.b[i];
+        }
+        for i in 0..n2 {
+            for j in 0..n1 {
+                a.set(n1 + i, j, other.b[i] * self.c[j]);
+            }
+            for j in 0..n2 {
+                a.set(n1 + i, n1 + j, other.a.get(i, j));
+            }
+            b[n1 + i] = other.b[i] * self.d;
+        }
+        for j in 0..n1 {
+            c[j] = other.d * self.c[j];
+        }
+        for j in 0..n2 {
+            c[n1 + j] = other.c[j];
+        }
+        let mut s = StateSpace::new(a, b, c, other.d * self.d);
+        s.x[..n1].copy_from_slice(&self.x);
+        s.x[n1..].copy_from_slice(&other.x);
+        s
+    }
+
+    /// Frequency response `C (jω I − A)⁻¹ B + D` (magnitude, phase [rad]).
+    pub fn frequency_response(&self, omega: f64) -> (f64, f64) {
+        // Solve (jωI − A) v = B in complex arithmetic, as a 2n real system.
+        let n = self.order();
+        if n == 0 {
+            return (self.d.abs(), if self.d < 0.0 { std::f64::consts::PI } else { 0.0 });
+        }
+        let m = 2 * n;
+        let mut mat = vec![0.0; m * m];
+        let mut rhs = vec![0.0; m];
+        for i in 0..n {
+            for j in 0..n {
+                let re = -self.a.get(i, j);
+                mat[i * m + j] = re;
+                mat[(n + i) * m + (n + j)] = re;
+            }
+            mat[i * m + (n + i)] = -omega;
+            mat[(n + i) * m + i] = omega;
+            rhs[i] = self.b[i];
+        }
+        let v = solve(&mut mat, &mut rhs, m);
+        let re: f64 = (0..n).map(|i| self.c[i] * v[i]).sum::<f64>() + self.d;
+        let im: f64 = (0..n).map(|i| self.c[i] * v[n + i]).sum();
+        (re.hypot(im), im.atan2(re))
+    }
+}
+
+fn solve(mat: &mut [f64], rhs: &mut [f64], m: usize) -> Vec<f64> {
+    for col in 0..m {
+        let piv = (col..m)
+            .max_by(|&i, &j| mat[i * m + col].abs().total_cmp(&mat[j * m + col].abs()))
+            .unwrap_or(col);
+        for j in 0..m {
+            mat.swap(col * m + j, piv * m + j);
+        }
+        rhs.swap(col, piv);
+        let p = mat[col * m + col];
+        for i in col + 1..m {
+            let f = mat[i * m + col] / p;
+            for j in col..m {
+                mat[i * m + j] -= f * mat[col * m + j];
+            }
+            rhs[i] -= f * rhs[col];
+        }
+    }
+    let mut x = vec![0.0; m];
+    for i in (0..m).rev() {
+        let mut s = rhs[i];
+        for j in i + 1..m {
+            s -= mat[i * m + j] * x[j];
+        }
+        x[i] = s / mat[i * m + i];
+    }
+    x
+}
+
+/// A second-order block `(b2 s² + b1 s + b0)/(s² + a1 s + a0)` in
+/// controllable canonical form.
+fn biquad(b2: f64, b1: f64, b0: f64, a1: f64, a0: f64) -> StateSpace {
+    let mut a = Mat::zeros(2);
+    a.set(0, 1, 1.0);
+    a.set(1, 0, -a0);
+    a.set(1, 1, -a1);
+    // Strictly proper remainder: (b1 − b2 a1) s + (b0 − b2 a0).
+    StateSpace::new(a, vec![0.0, 1.0], vec![b0 - b2 * a0, b1 - b2 * a1], b2)
+}
+
+/// Integrator `K1/s` (Fig. 7).
+pub fn integrator(k1: f64) -> StateSpace {
+    StateSpace::new(Mat::zeros(1), vec![1.0], vec![k1], 0.0)
+}
+
+/// Lead compensation `(s+1)²/((s+11)(s+50))` (Fig. 13, "determined
+/// experimentally"; DC gain 1/550, high-frequency gain 1).
+pub fn lead_compensation() -> StateSpace {
+    biquad(1.0, 2.0, 1.0, 61.0, 550.0)
+}
+
+/// Preamp `i4/e3 = A1` [A/V] (Fig. 8: 3 mA/V).
+pub fn preamp(a1: f64) -> StateSpace {
+    StateSpace::gain(a1)
+}
+
+/// Tachometer minor loop `i7/θ' = K4 s(s+1)/(s+2)²` [A per rad/s] (eq 37,
+/// Appendix C: differentiator with filter, lead circuit).
+pub fn tach_minor_loop(k4: f64) -> StateSpace {
+    biquad(k4, k4, 0.0, 4.0, 4.0)
+}
+
+/// First-order lag `1/(τ s + 1)`.
+pub fn first_order_lag(tau: f64) -> StateSpace {
+    let mut a = Mat::zeros(1);
+    a.set(0, 0, -1.0 / tau);
+    StateSpace::new(a, vec![1.0 / tau], vec![1.0], 0.0)
+}

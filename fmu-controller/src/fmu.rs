@@ -1,0 +1,358 @@
+//! The MassController FMU model: the mass-measuring controller of NAVWEPS
+//! Report 8354 behind the `fmi2::Model` interface.
+//!
+//! * mode 1, straight sampling (the 1963 evaluation firing, Figs 6, 7, 13):
+//!   comparator pulses (eqs 15-18) → K1/s → (s+1)²/((s+11)(s+50)) → A1 →
+//!   mag-amp control current, minus the tachometer minor loop
+//!   K4 s(s+1)/(s+2)² on the drive speed (bias winding, eq 37);
+//! * mode 2, relay with sampling (Fig. 6, eqs 35-36): the pulses set a
+//!   flip-flop whose ±F output feeds the integrator;
+//! * mode 3, continuous phase tracking (pp. 41-42): synchronous phase
+//!   detector and a type-2 loop filter driving the shaker frequency.
+//!
+//! In every mode: M = K/ω² (eq 3) from the measured drive frequency.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use fmi2::{DefaultExperiment, Model, ModelError, ModelInfo, Values, Variable};
+
+use crate::blocks::{integrator, lead_compensation, preamp, tach_minor_loop, StateSpace};
+use crate::flip_flop::FlipFlop;
+use crate::phase_comparator::{PhaseComparator, Segment};
+use crate::phase_tracker::{LoopFilter, SynchronousDemodulator};
+
+/// K = 3.72e6 lbf/ft in N/m (report's specification table).
+pub const K_DEFAULT: f64 = 3.72e6 * fmi2::units::LBF / fmi2::units::FT;
+/// Current per unit speed of the 1963 power train: 1/(3000 V/A / 1.68 V·s/rad).
+pub const CURRENT_PER_SPEED_DEFAULT: f64 = 1.68 / 3000.0;
+
+fmi2::variables! {
+    /// The MassController variable table (value reference = index).
+    pub enum Var {
+        ZSensor = Variable::input("z_sensor", 0.0).unit_display("m", "in")
+            .describe("Summed front+rear displacement sensor signal"),
+        ForceSin = Variable::input("force_sin", 0.0).range(-1.5, 1.5)
+            .describe("sin of the force phase (force = F0 sin theta)"),
+        ForceCos = Variable::input("force_cos", 1.0).range(-1.5, 1.5)
+            .describe("cos of the force phase (the 90 deg leading reference)"),
+        DriveSpeed = Variable::input("drive_speed", 0.0).unit_display("rad/s", "cps")
+            .describe("Tachometer: actual drive speed"),
+        Enable = Variable::boolean_input("enable", true)
+            .describe("true = loop closed; false = drive held at the start frequency"),
+        DriveCurrent = Variable::output("drive_current").unit_display("A", "mA")
+            .describe("Mag-amp net control current (1963 power train)"),
+        DriveFrequency = Variable::output("drive_frequency").unit_display("rad/s", "cps")
+            .describe("Electrodynamic shaker frequency command"),
+        Mass = Variable::output("mass").unit_display("kg", "slug")
+            .describe("Measured mass K/omega^2 from the measured drive frequency"),
+        Frequency = Variable::output("frequency").unit("Hz")
+            .describe("Measured drive frequency"),
+        PhaseError = Variable::output("phase_error").unit_display("rad", "deg")
+            .describe("Phase error 90 deg - lag of z behind the force (positive below resonance)"),
+        Locked = Variable::boolean_output("locked")
+            .describe("Loop closed, frequency in range and mean |phase error| below lock_phase"),
+        Mode = Variable::integer_parameter("mode", 1).range(1.0, 3.0)
+            .describe("1 straight sampling, 2 relay with sampling, 3 continuous phase tracking"),
+        K = Variable::parameter("K", K_DEFAULT).unit_display("N/m", "lbf/ft").range(1e-3, 1e13)
+            .describe("Spring constant for M = K/omega^2"),
+        FMin = Variable::parameter("f_min", 8.0).unit("Hz").range(1e-3, 1e5)
+            .describe("Lowest drive frequency (clamp and lock range)"),
+        FMax = Variable::parameter("f_max", 20.0).unit("Hz").range(1e-3, 1e5)
+            .describe("Highest drive frequency (clamp and lock range)"),
+        FStart = Variable::parameter("f_start", 10.88).unit("Hz").range(1e-3, 1e5)
+            .describe("Start frequency: drive frequency while the loop is open"),
+        PulseAmplitude = Variable::parameter("pulse_amplitude", 300.0).unit("V").range(1e-9, 1e9)
+            .describe("Mode 1: comparator error-pulse amplitude into the integrator (outer-loop gain)"),
+        RelayOutput = Variable::parameter("relay_output", 30.0).unit("V").range(1e-9, 1e9)
+            .describe("Mode 2: flip-flop output amplitude"),
+        K1 = Variable::parameter("K1", 1.0).unit("1/s").range(1e-9, 1e9)
+            .describe("Integrator gain K1/s"),
+        A1 = Variable::parameter("A1", 3e-3).unit_display("A/V", "mA/V").range(1e-12, 1e6)
+            .describe("Preamp gain i4/e3"),
+        K4 = Variable::parameter("K4", 1.568e-4).unit("A.s/rad").range(0.0, 1e3)
+            .describe("Tachometer minor-loop gain K4 s(s+1)/(s+2)^2"),
+        CurrentPerSpeed = Variable::parameter("current_per_speed", CURRENT_PER_SPEED_DEFAULT)
+            .unit("A.s/rad").range(1e-12, 1e3)
+            .describe("Control current per unit steady drive speed (bias and mode-3 current)"),
+        Kp = Variable::parameter("kp", 12.0).unit("1/s").range(1e-6, 1e4)
+            .describe("Mode 3: loop-filter gain (rad/s per rad), about the crossover"),
+        Ti = Variable::parameter("ti", 0.33).unit("s").range(1e-4, 1e6)
+            .describe("Mode 3: first integral time (zero at 1/ti)"),
+        Tii = Variable::parameter("tii", 1.0).unit("s").range(1e-4, 1e6)
+            .describe("Mode 3: second integral time (zero at 1/tii)"),
+        LockPhase = Variable::parameter("lock_phase", 0.785).unit_display("rad", "deg").range(1e-6, 1.5708)
+            .describe("Locked when the mean |phase error| is below this"),
+        LockTime = Variable::parameter("lock_time", 0.5).unit("s").range(1e-4, 1e4)
+            .describe("Averaging time constant of |phase error| for the locked flag"),
+    }
+}
+
+/// Validated parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct Params {
+    mode: i32,
+    k: f64,
+    w_min: f64,
+    w_max: f64,
+    w_start: f64,
+    pulse_amplitude: f64,
+    relay_output: f64,
+    k1: f64,
+    a1: f64,
+    k4: f64,
+    current_per_speed: f64,
+    kp: f64,
+    ti: f64,
+    tii: f64,
+    lock_phase: f64,
+    lock_time: f64,
+}
+
+impl Params {
+    fn read(v: &Values) -> Self {
+        Params {
+            mode: v.integer(Var::Mode),
+            k: v.real(Var::K),
+            w_min: 2.0 * PI * v.real(Var::FMin),
+            w_max: 2.0 * PI * v.real(Var::FMax),
+            w_start: 2.0 * PI * v.real(Var::FStart),
+            pulse_amplitude: v.real(Var::PulseAmplitude),
+            relay_output: v.real(Var::RelayOutput),
+            k1: v.real(Var::K1),
+            a1: v.real(Var::A1),
+            k4: v.real(Var::K4),
+            current_per_speed: v.real(Var::CurrentPerSpeed),
+            kp: v.real(Var::Kp),
+            ti: v.real(Var::Ti),
+            tii: v.real(Var::Tii),
+            lock_phase: v.real(Var::LockPhase),
+            lock_time: v.real(Var::LockTime),
+        }
+    }
+
+    /// Declared ranges and cross checks.
+    fn validate(v: &Values) -> Result<Self, ModelError> {
+        for (i, var) in Var::VARIABLES.iter().enumerate() {
+            if var.causality != fmi2::Causality::Parameter {
+                continue;
+            }
+            let r = match var.var_type() {
+                fmi2::VarType::Real => var.check_real(v.real(i)),
+                fmi2::VarType::Integer => var.check_integer(v.integer(i)),
+                fmi2::VarType::Boolean => Ok(()),
+            };
+            r.map_err(ModelError::error)?;
+        }
+        let (f_min, f_max, f_start) = (v.real(Var::FMin), v.real(Var::FMax), v.real(Var::FStart));
+        if f_max <= f_min {
+            return Err(ModelError::error(format!(
+                "f_max = {f_max} is out of range; allowed (f_min = {f_min}, 1e5] Hz"
+            )));
+        }
+        if f_start < f_min || f_start > f_max {
+            return Err(ModelError::error(format!(
+                "f_start = {f_start} is out of range; allowed [f_min, f_max] = [{f_min}, {f_max}] Hz"
+            )));
+        }
+        Ok(Self::read(v))
+    }
+}
+
+/// The mass-measuring controller (see the crate documentation).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct MassController {
+    p: Params,
+    comparator: PhaseComparator,
+    flip_flop: FlipFlop,
+    /// K1/s → lead compensation → A1 (integrator state first).
+    forward: StateSpace,
+    /// Tachometer minor loop on the drive speed.
+    tach: StateSpace,
+    demod: SynchronousDemodulator,
+    filter: LoopFilter,
+    /// Unwrapped force phase and the last raw phase.
+    theta: f64,
+    theta_raw: f64,
+    /// Previous offset-free displacement, drive speed, mode-3 phase error.
+    prev_c: f64,
+    prev_speed: f64,
+    prev_e: f64,
+    enabled: bool,
+    /// Exponential mean of |phase error| for the locked flag.
+    lock_mean: f64,
+    #[serde(skip)]
+    pulses: Vec<Segment>,
+    #[serde(skip)]
+    relay: Vec<Segment>,
+}
+
+fn wrap(x: f64) -> f64 {
+    let y = (x + PI).rem_euclid(2.0 * PI) - PI;
+    if y <= -PI {
+        y + 2.0 * PI
+    } else {
+        y
+    }
+}
+
+impl MassController {
+    fn build(p: Params) -> Self {
+        let forward = integrator(p.k1).then(&lead_compensation()).then(&preamp(p.a1));
+        MassController {
+            comparator: PhaseComparator::new(),
+            flip_flop: FlipFlop::new(),
+            forward,
+            tach: tach_minor_loop(p.k4),
+            demod: SynchronousDemodulator::new(),
+            filter: LoopFilter::new(p.kp, p.ti, p.tii),
+            theta: 0.0,
+            theta_raw: 0.0,
+            prev_c: 0.0,
+            prev_speed: 0.0,
+            prev_e: 0.0,
+            enabled: false,
+            lock_mean: FRAC_PI_2,
+            pulses: Vec::new(),
+            relay: Vec::new(),
+            p,
+        }
+    }
+
+    /// Bias current for the start frequency (the "51.5 mA bias" of Fig. 6).
+    fn bias(&self) -> f64 {
+        self.p.current_per_speed * self.p.w_start
+    }
+
+    /// Integrator limits that keep the commanded speed in [ω_min, ω_max] at DC.
+    fn integrator_limits(&self) -> (f64, f64) {
+        let dc = self.p.a1 * self.p.k1 / 550.0;
+        let c = self.p.current_per_speed;
+        ((c * self.p.w_min - self.bias()) / dc, (c * self.p.w_max - self.bias()) / dc)
+    }
+
+    fn write_outputs(&self, v: &mut Values, current: f64, w_cmd: f64, w_meas: f64, e: f64) {
+        v.set_real(Var::DriveCurrent, current);
+        v.set_real(Var::DriveFrequency, w_cmd);
+        let mass = if w_meas > 0.0 { self.p.k / (w_meas * w_meas) } else { 0.0 };
+        v.set_real(Var::Mass, mass);
+        v.set_real(Var::Frequency, w_meas / (2.0 * PI));
+        v.set_real(Var::PhaseError, e);
+        let in_range = w_meas >= self.p.w_min && w_meas <= self.p.w_max;
+        v.set_boolean(Var::Locked, self.enabled && in_range && self.lock_mean < self.p.lock_phase);
+    }
+}
+
+impl Model for MassController {
+    const INFO: ModelInfo = ModelInfo {
+        model_identifier: "MassController",
+        description: "Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator \
+                      with flip-flop and compensation, or continuous phase tracking; M = K/omega^2",
+        variables: Var::VARIABLES,
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 60.0, step_size: 1e-3 },
+    };
+
+    fn new(values: &Values) -> Self {
+        Self::build(Params::read(values))
+    }
+
+    fn initialize(&mut self, values: &mut Values, _start_time: f64) -> Result<(), ModelError> {
+        let p = Params::validate(values)?;
+        *self = Self::build(p);
+        let (s, c) = (values.real(Var::ForceSin), values.real(Var::ForceCos));
+        self.theta_raw = s.atan2(c);
+        self.theta = self.theta_raw;
+        let z = values.real(Var::ZSensor);
+        self.demod.update(self.theta, z);
+        self.prev_c = z;
+        let speed = values.real(Var::DriveSpeed);
+        self.prev_speed = speed;
+        self.tach.set_steady_state(speed);
+        let current = self.bias() - self.tach.output(speed);
+        let w = self.p.w_start;
+        self.write_outputs(values, current, w, w, 0.0);
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
+        if !(h > 0.0) {
+            return Err(ModelError::discard(format!("communication step h = {h} must be > 0")));
+        }
+        let z = v.real(Var::ZSensor);
+        let (s, c) = (v.real(Var::ForceSin), v.real(Var::ForceCos));
+        let speed = v.real(Var::DriveSpeed);
+        let enable = v.boolean(Var::Enable);
+        for (name, x) in [("z_sensor", z), ("force_sin", s), ("force_cos", c), ("drive_speed", speed)] {
+            if !x.is_finite() {
+                return Err(ModelError::discard(format!("{name} = {x} is not finite")));
+            }
+        }
+        if enable && !self.enabled {
+            self.lock_mean = FRAC_PI_2;
+        }
+        self.enabled = enable;
+
+        // Force phase, unwrapped (needs |ω h| < π).
+        let raw = if s == 0.0 && c == 0.0 { self.theta_raw } else { s.atan2(c) };
+        let theta0 = self.theta;
+        let theta1 = theta0 + wrap(raw - self.theta_raw);
+        self.theta_raw = raw;
+        self.theta = theta1;
+        let w_phase = (theta1 - theta0) / h;
+
+        // Displacement offset (mean over the last cycle) and mode-3 detector.
+        self.demod.update(theta1, z);
+        let c1 = z - self.demod.offset;
+        let c0 = self.prev_c;
+        self.prev_c = c1;
+
+        let (w_lo, w_hi) = (self.p.w_min, self.p.w_max);
+        let (current, w_cmd, w_meas, e) = match self.p.mode {
+            1 | 2 => {
+                self.comparator.step(theta0, theta1, c0, c1, &mut self.pulses);
+                let (amp, segs) = if self.p.mode == 1 {
+                    (self.p.pulse_amplitude, &self.pulses)
+                } else {
+                    self.flip_flop.apply(&self.pulses, &mut self.relay);
+                    (self.p.relay_output, &self.relay)
+                };
+                let mut u_last = 0.0;
+                if self.enabled {
+                    for seg in segs.iter() {
+                        u_last = amp * f64::from(seg.value);
+                        self.forward.step_zoh(u_last, (seg.end - seg.start) * h);
+                    }
+                    let (lo, hi) = self.integrator_limits();
+                    self.forward.x[0] = self.forward.x[0].clamp(lo, hi);
+                } else {
+                    self.forward.reset();
+                    self.flip_flop.reset();
+                }
+                let i4 = self.forward.output(u_last);
+                let i7 = self.tach.step_foh(self.prev_speed, speed, h);
+                let i_cmd = self.bias() + i4;
+                let w_cmd = (i_cmd / self.p.current_per_speed).clamp(w_lo, w_hi);
+                (i_cmd - i7, w_cmd, speed, self.comparator.last_width)
+            }
+            _ => {
+                let e1 = if self.demod.valid { self.demod.phase_error.clamp(-FRAC_PI_2, FRAC_PI_2) } else { 0.0 };
+                let dw = if self.enabled {
+                    let ws = self.p.w_start;
+                    self.filter.step(self.prev_e, e1, h, w_lo - ws, w_hi - ws)
+                } else {
+                    self.filter.reset();
+                    0.0
+                };
+                self.prev_e = e1;
+                let w_cmd = self.p.w_start + dw;
+                self.tach.step_foh(self.prev_speed, speed, h);
+                (self.p.current_per_speed * w_cmd, w_cmd, w_phase, e1)
+            }
+        };
+        self.prev_speed = speed;
+        let a = 1.0 - (-h / self.p.lock_time).exp();
+        self.lock_mean += a * (e.abs() - self.lock_mean);
+        self.write_outputs(v, current, w_cmd, w_meas, e);
+        Ok(())
+    }
+}

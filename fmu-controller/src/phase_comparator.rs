@@ -1,0 +1,131 @@
+//! Sampling phase comparator, NAVWEPS Report 8354 eqs (15)-(18), Fig. 4
+//! (logic as reconstructed in the reference sheet, A2).
+//!
+//! Signals: A = sin θ (force), B = cos θ (the reference, leading A by 90°),
+//! C = the displacement (summed sensors, offset removed). With X meaning
+//! "X is positive":
+//!
+//! ```text
+//! (15) A·B·C = 1,  (16) Ā·B̄·C̄ = 1  -> positive pulse (lag φ < 90°, drive below ωn)
+//! (17) A·B̄·C̄ = 1,  (18) Ā·B·C  = 1  -> negative pulse (φ > 90°, drive above ωn)
+//! ```
+//!
+//! The pulse is on while sign(B) = sign(C); its polarity is sign(A·B). Two
+//! pulses per cycle, one at each zero crossing of C, each as wide (in phase)
+//! as the phase error |φ − 90°|.
+//!
+//! Within a communication step the force phase θ is taken linear in time
+//! (its increment is recovered from sin/cos at both ends) and C is
+//! interpolated linearly, so the zero-crossing instants of A, B and C and
+//! hence the pulse edges are located inside the step, independent of the
+//! step size.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// A piece of a step on which the comparator output is constant.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// Start and end as fractions of the step, 0 ≤ start < end ≤ 1.
+    pub start: f64,
+    pub end: f64,
+    /// −1, 0 or +1 (times the pulse amplitude).
+    pub value: i8,
+}
+
+/// Eqs (15)-(18): the comparator output (−1, 0, +1) for one instant.
+pub fn logic(a: f64, b: f64, c: f64) -> i8 {
+    let (sa, sb, sc) = (a >= 0.0, b >= 0.0, c >= 0.0);
+    if sb != sc {
+        0
+    } else if sa == sb {
+        1
+    } else {
+        -1
+    }
+}
+
+/// The comparator with its pulse bookkeeping across steps.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PhaseComparator {
+    /// Polarity of the pulse in progress (0: none).
+    pulse_sign: i8,
+    /// Phase width of the pulse in progress so far [rad].
+    pulse_width: f64,
+    /// Signed width of the last completed pulse [rad]: the sampled phase
+    /// error, positive below resonance.
+    pub last_width: f64,
+    /// Number of completed pulses (samples).
+    pub samples: u64,
+}
+
+impl PhaseComparator {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Processes one step in which the force phase goes from `theta0` to
+    /// `theta1` (unwrapped, rad) and the displacement from `c0` to `c1`.
+    /// Writes the constant-output pieces of the step into `out` (cleared
+    /// first) and returns the number of pulses completed in the step.
+    pub fn step(&mut self, theta0: f64, theta1: f64, c0: f64, c1: f64, out: &mut Vec<Segment>) -> u32 {
+        out.clear();
+        let dtheta = theta1 - theta0;
+        let mut events: Vec<f64> = vec![0.0, 1.0];
+        if dtheta != 0.0 {
+            // Zero crossings of A (θ = kπ) and B (θ = π/2 + kπ).
+            let (lo, hi) = if dtheta > 0.0 { (theta0, theta1) } else { (theta1, theta0) };
+            for offset in [0.0, FRAC_PI_2] {
+                let mut k = ((lo - offset) / PI).ceil();
+                loop {
+                    let th = offset + k * PI;
+                    if th >= hi {
+                        break;
+                    }
+                    let u = (th - theta0) / dtheta;
+                    if u > 0.0 && u < 1.0 {
+                        events.push(u);
+                    }
+                    k += 1.0;
+                }
+            }
+        }
+        if (c0 < 0.0) != (c1 < 0.0) && c0 != c1 {
+            let u = c0 / (c0 - c1);
+            if u > 0.0 && u < 1.0 {
+                events.push(u);
+            }
+        }
+        events.sort_by(f64::total_cmp);
+        events.dedup();
+        let mut completed = 0;
+        for w in events.windows(2) {
+            let (u0, u1) = (w[0], w[1]);
+            if u1 <= u0 {
+                continue;
+            }
+            let um = 0.5 * (u0 + u1);
+            let th = theta0 + um * dtheta;
+            let c = c0 + um * (c1 - c0);
+            let value = logic(th.sin(), th.cos(), c);
+            // Pulse bookkeeping.
+            if value != self.pulse_sign {
+                if self.pulse_sign != 0 {
+                    self.last_width = f64::from(self.pulse_sign) * self.pulse_width;
+                    self.samples += 1;
+                    completed += 1;
+                }
+                self.pulse_sign = value;
+                self.pulse_width = 0.0;
+            }
+            if value != 0 {
+                self.pulse_width += (u1 - u0) * dtheta.abs();
+            }
+            match out.last_mut() {
+                Some(last) if last.value == value => last.end = u1,
+                _ => out.push(Segment { start: u0, end: u1, value }),
+            }
+        }
+        completed
+    }
+}

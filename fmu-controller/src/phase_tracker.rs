@@ -1,0 +1,187 @@
+//! Continuous phase tracking (mode 3): the "continuous comparison of the
+//! phases of two sinusoidal waveforms, one of which exhibits a variable
+//! amplitude" recommended for the operational system (NAVWEPS Report 8354,
+//! pp. 41-42), holding the displacement 90° behind the force (eq 14) so
+//! that M = K/ωn² (eq 3).
+//!
+//! **Phase detector.** Synchronous (quadrature) demodulation of the
+//! displacement z against the force reference, integrated over the force
+//! phase θ rather than time:
+//!
+//! ```text
+//! I = ∫ z sin θ dθ,  Q = ∫ z cos θ dθ   over the last half cycle [θ−π, θ]
+//! z = a sin(θ − φ) + d  ⇒  I = (π/2) a cos φ − 2d cos θ,  Q = −(π/2) a sin φ + 2d sin θ
+//! e = atan2(I, −Q) = 90° − φ            (positive below resonance)
+//! ```
+//!
+//! A half cycle cancels the 2θ ripple of the products exactly; the offset d
+//! (static sag of the stand) is the mean of z over the last full cycle and
+//! its contribution is removed analytically. The ratio makes e independent
+//! of the amplitude a. The window delays e by a quarter period (15-23 ms at
+//! 17-11 Hz) and does not depend on the communication step.
+//!
+//! **Loop filter.** Near resonance the phase error obeys
+//! `e' = −ζωn e + (ωn − ω)` (eq 12 linearized; time constant 1/(ζωn) ≈
+//! 1-2.5 s), i.e. a lag `1/(s + ζωn)`, close to an integrator above ζωn.
+//! The filter `C(s) = kp (s + 1/ti)(s + 1/tii)/s²` makes the open loop
+//! `kp (s+1/ti)(s+1/tii)/(s²(s+ζωn))`: it follows a ramp of ωn (the burn)
+//! with zero steady error (type 2 in the integrators, plus the resonator's
+//! near-integrator), with a crossover near kp.
+
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+
+use crate::blocks::{Mat, StateSpace};
+
+/// One history point of the running integrals.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Point {
+    theta: f64,
+    sz: f64,
+    ss: f64,
+    sc: f64,
+}
+
+/// Longest history kept (points), a guard against a stalled drive.
+const MAX_HISTORY: usize = 200_000;
+
+/// Synchronous demodulator over the force phase (also provides the
+/// displacement offset used by the sampling comparator).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SynchronousDemodulator {
+    history: VecDeque<Point>,
+    prev: Option<(f64, f64)>,
+    sums: (f64, f64, f64),
+    /// Offset of z (mean over the last full cycle); 0 until one cycle is seen.
+    pub offset: f64,
+    /// In-phase and quadrature integrals over the last half cycle (offset removed).
+    pub i: f64,
+    pub q: f64,
+    /// Phase error e = 90° − φ [rad], valid once a half cycle is seen.
+    pub phase_error: f64,
+    /// Whether a half cycle of history is available.
+    pub valid: bool,
+}
+
+impl SynchronousDemodulator {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn at(&self, theta: f64) -> Option<Point> {
+        let h = &self.history;
+        let k = h.partition_point(|p| p.theta < theta);
+        if k == 0 {
+            return None;
+        }
+        if k >= h.len() {
+            return h.back().copied();
+        }
+        let (p0, p1) = (h[k - 1], h[k]);
+        let u = (theta - p0.theta) / (p1.theta - p0.theta);
+        let lerp = |a: f64, b: f64| a + u * (b - a);
+        Some(Point { theta, sz: lerp(p0.sz, p1.sz), ss: lerp(p0.ss, p1.ss), sc: lerp(p0.sc, p1.sc) })
+    }
+
+    /// Adds a sample: unwrapped force phase `theta` [rad], displacement `z`.
+    pub fn update(&mut self, theta: f64, z: f64) {
+        if let Some((th0, z0)) = self.prev {
+            let d = theta - th0;
+            // Trapezoidal rule in θ; its errors on the 2θ ripple cancel over
+            // the half-cycle window.
+            self.sums.0 += 0.5 * (z0 + z) * d;
+            self.sums.1 += 0.5 * (z0 * th0.sin() + z * theta.sin()) * d;
+            self.sums.2 += 0.5 * (z0 * th0.cos() + z * theta.cos()) * d;
+        }
+        self.prev = Some((theta, z));
+        let point = Point { theta, sz: self.sums.0, ss: self.sums.1, sc: self.sums.2 };
+        match self.history.back() {
+            Some(last) if theta <= last.theta => {
+                // Phase not advancing: keep the history monotonic.
+                if theta < last.theta - 2.0 * PI {
+                    self.history.clear();
+                    self.history.push_back(point);
+                }
+            }
+            _ => self.history.push_back(point),
+        }
+        // Keep one point at or before θ − 2π.
+        while self.history.len() > 2 && self.history[1].theta <= theta - 2.0 * PI {
+            self.history.pop_front();
+        }
+        while self.history.len() > MAX_HISTORY {
+            self.history.pop_front();
+        }
+        let now = point;
+        self.offset = match self.at(theta - 2.0 * PI) {
+            Some(p) if self.history.front().is_some_and(|f| f.theta <= theta - 2.0 * PI) => {
+                (now.sz - p.sz) / (2.0 * PI)
+            }
+            _ => 0.0,
+        };
+        let half = self.history.front().is_some_and(|f| f.theta <= theta - PI);
+        if let (true, Some(p)) = (half, self.at(theta - PI)) {
+            // Offset terms: ∫ sin over [θ−π, θ] = −2 cos θ, ∫ cos = 2 sin θ.
+            self.i = (now.ss - p.ss) + 2.0 * self.offset * theta.cos();
+            self.q = (now.sc - p.sc) - 2.0 * self.offset * theta.sin();
+            self.phase_error = self.i.atan2(-self.q);
+            self.valid = true;
+        } else {
+            self.valid = false;
+        }
+    }
+
+    /// Forgets the history (e.g. after a discontinuity).
+    pub fn reset(&mut self) {
+        *self = Self::new();
+    }
+}
+
+/// Loop filter `C(s) = kp (s + 1/ti)(s + 1/tii)/s²` from the phase error
+/// [rad] to the drive-frequency correction [rad/s], with exact
+/// discretization for a phase error linear over each step and anti-windup
+/// at the frequency limits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LoopFilter {
+    ss: StateSpace,
+}
+
+impl LoopFilter {
+    pub fn new(kp: f64, ti: f64, tii: f64) -> Self {
+        let (z1, z2) = (1.0 / ti, 1.0 / tii);
+        let mut a = Mat::zeros(2);
+        a.set(0, 1, 1.0);
+        // x1' = kp(z1+z2) e + x2, x2' = kp z1 z2 e, y = x1 + kp e.
+        let ss = StateSpace::new(a, vec![kp * (z1 + z2), kp * z1 * z2], vec![1.0, 0.0], kp);
+        LoopFilter { ss }
+    }
+
+    /// The filter as a state-space block (for frequency-response checks).
+    pub fn block(&self) -> &StateSpace {
+        &self.ss
+    }
+
+    pub fn reset(&mut self) {
+        self.ss.reset();
+    }
+
+    /// One step with the error going from `e0` to `e1`; the output is the
+    /// frequency offset, clamped to `[lo, hi]` (the integrators stop
+    /// winding up beyond the limits).
+    pub fn step(&mut self, e0: f64, e1: f64, dt: f64, lo: f64, hi: f64) -> f64 {
+        let y = self.ss.step_foh(e0, e1, dt);
+        let p = self.ss.d * e1;
+        if y > hi {
+            self.ss.x[0] = hi - p;
+            self.ss.x[1] = self.ss.x[1].min(0.0);
+            hi
+        } else if y < lo {
+            self.ss.x[0] = lo - p;
+            self.ss.x[1] = self.ss.x[1].max(0.0);
+            lo
+        } else {
+            y
+        }
+    }
+}
