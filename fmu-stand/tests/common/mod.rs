@@ -4,6 +4,7 @@
 use fmi2::{Model, Values};
 use fmu_stand::{ThrustStand, Var};
 
+#[allow(unused_imports)]
 pub use fmi2::units::{FT, LBF, SLUG};
 pub const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
