@@ -24,7 +24,10 @@ pub struct Mat {
 
 impl Mat {
     pub fn zeros(n: usize) -> Self {
-        Mat { n, a: vec![0.0; n * n] }
+        Mat {
+            n,
+            a: vec![0.0; n * n],
+        }
     }
     pub fn identity(n: usize) -> Self {
         let mut m = Self::zeros(n);
@@ -122,7 +125,14 @@ impl StateSpace {
     pub fn new(a: Mat, b: Vec<f64>, c: Vec<f64>, d: f64) -> Self {
         let n = a.n;
         assert!(b.len() == n && c.len() == n, "state-space dimensions");
-        StateSpace { a, b, c, d, x: vec![0.0; n], cache: None }
+        StateSpace {
+            a,
+            b,
+            c,
+            d,
+            x: vec![0.0; n],
+            cache: None,
+        }
     }
 
     /// A static gain `y = k u` (no state).
@@ -201,7 +211,12 @@ impl StateSpace {
         }
         let gamma0 = (0..n).map(|i| e.get(i, n)).collect();
         let gamma1 = (0..n).map(|i| e.get(i, n + 1)).collect();
-        Discrete { dt, phi, gamma0, gamma1 }
+        Discrete {
+            dt,
+            phi,
+            gamma0,
+            gamma1,
+        }
     }
 
     /// Advances the state by `dt` with the input going linearly from `u0`
@@ -277,7 +292,14 @@ impl StateSpace {
         // Solve (jωI − A) v = B in complex arithmetic, as a 2n real system.
         let n = self.order();
         if n == 0 {
-            return (self.d.abs(), if self.d < 0.0 { std::f64::consts::PI } else { 0.0 });
+            return (
+                self.d.abs(),
+                if self.d < 0.0 {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                },
+            );
         }
         let m = 2 * n;
         let mut mat = vec![0.0; m * m];

@@ -36,7 +36,11 @@ impl FlipFlop {
             }
             match out.last_mut() {
                 Some(last) if last.value == self.state => last.end = seg.end,
-                _ => out.push(Segment { start: seg.start, end: seg.end, value: self.state }),
+                _ => out.push(Segment {
+                    start: seg.start,
+                    end: seg.end,
+                    value: self.state,
+                }),
             }
         }
     }

@@ -62,11 +62,11 @@ fmi2::variables! {
             .describe("Highest drive frequency (clamp and lock range)"),
         FStart = Variable::parameter("f_start", 10.88).unit("Hz").range(1e-3, 1e5)
             .describe("Start frequency: drive frequency while the loop is open"),
-        PulseAmplitude = Variable::parameter("pulse_amplitude", 300.0).unit("V").range(1e-9, 1e9)
+        PulseAmplitude = Variable::parameter("pulse_amplitude", 30.0).unit("V").range(1e-9, 1e9)
             .describe("Mode 1: comparator error-pulse amplitude into the integrator (outer-loop gain)"),
-        RelayOutput = Variable::parameter("relay_output", 30.0).unit("V").range(1e-9, 1e9)
+        RelayOutput = Variable::parameter("relay_output", 3.0).unit("V").range(1e-9, 1e9)
             .describe("Mode 2: flip-flop output amplitude"),
-        K1 = Variable::parameter("K1", 1.0).unit("1/s").range(1e-9, 1e9)
+        K1 = Variable::parameter("K1", 20.0).unit("1/s").range(1e-9, 1e9)
             .describe("Integrator gain K1/s"),
         A1 = Variable::parameter("A1", 3e-3).unit_display("A/V", "mA/V").range(1e-12, 1e6)
             .describe("Preamp gain i4/e3"),
@@ -198,7 +198,9 @@ fn wrap(x: f64) -> f64 {
 
 impl MassController {
     fn build(p: Params) -> Self {
-        let forward = integrator(p.k1).then(&lead_compensation()).then(&preamp(p.a1));
+        let forward = integrator(p.k1)
+            .then(&lead_compensation())
+            .then(&preamp(p.a1));
         MassController {
             comparator: PhaseComparator::new(),
             flip_flop: FlipFlop::new(),
@@ -228,42 +230,57 @@ impl MassController {
     fn integrator_limits(&self) -> (f64, f64) {
         let dc = self.p.a1 * self.p.k1 / 550.0;
         let c = self.p.current_per_speed;
-        ((c * self.p.w_min - self.bias()) / dc, (c * self.p.w_max - self.bias()) / dc)
+        (
+            (c * self.p.w_min - self.bias()) / dc,
+            (c * self.p.w_max - self.bias()) / dc,
+        )
     }
 
     fn write_outputs(&self, v: &mut Values, current: f64, w_cmd: f64, w_meas: f64, e: f64) {
         v.set_real(Var::DriveCurrent, current);
         v.set_real(Var::DriveFrequency, w_cmd);
-        let mass = if w_meas > 0.0 { self.p.k / (w_meas * w_meas) } else { 0.0 };
+        let mass = if w_meas > 0.0 {
+            self.p.k / (w_meas * w_meas)
+        } else {
+            0.0
+        };
         v.set_real(Var::Mass, mass);
         v.set_real(Var::Frequency, w_meas / (2.0 * PI));
         v.set_real(Var::PhaseError, e);
         let in_range = w_meas >= self.p.w_min && w_meas <= self.p.w_max;
-        v.set_boolean(Var::Locked, self.enabled && in_range && self.lock_mean < self.p.lock_phase);
+        v.set_boolean(
+            Var::Locked,
+            self.enabled && in_range && self.lock_mean < self.p.lock_phase,
+        );
     }
 }
 
 impl Model for MassController {
     const INFO: ModelInfo = ModelInfo {
         model_identifier: "MassController",
-        description: "Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator \
+        description:
+            "Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator \
                       with flip-flop and compensation, or continuous phase tracking; M = K/omega^2",
         variables: Var::VARIABLES,
-        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 60.0, step_size: 1e-3 },
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 60.0,
+            step_size: 1e-3,
+        },
     };
 
     fn new(values: &Values) -> Self {
         Self::build(Params::read(values))
     }
 
-    fn initialize(&mut self, values: &mut Values, _start_time: f64) -> Result<(), ModelError> {
+    fn initialize(&mut self, values: &mut Values, start_time: f64) -> Result<(), ModelError> {
         let p = Params::validate(values)?;
         *self = Self::build(p);
         let (s, c) = (values.real(Var::ForceSin), values.real(Var::ForceCos));
         self.theta_raw = s.atan2(c);
         self.theta = self.theta_raw;
         let z = values.real(Var::ZSensor);
-        self.demod.update(self.theta, z);
+        self.demod.update(start_time, self.theta, z);
         self.prev_c = z;
         let speed = values.real(Var::DriveSpeed);
         self.prev_speed = speed;
@@ -274,15 +291,22 @@ impl Model for MassController {
         Ok(())
     }
 
-    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), ModelError> {
         if !(h > 0.0) {
-            return Err(ModelError::discard(format!("communication step h = {h} must be > 0")));
+            return Err(ModelError::discard(format!(
+                "communication step h = {h} must be > 0"
+            )));
         }
         let z = v.real(Var::ZSensor);
         let (s, c) = (v.real(Var::ForceSin), v.real(Var::ForceCos));
         let speed = v.real(Var::DriveSpeed);
         let enable = v.boolean(Var::Enable);
-        for (name, x) in [("z_sensor", z), ("force_sin", s), ("force_cos", c), ("drive_speed", speed)] {
+        for (name, x) in [
+            ("z_sensor", z),
+            ("force_sin", s),
+            ("force_cos", c),
+            ("drive_speed", speed),
+        ] {
             if !x.is_finite() {
                 return Err(ModelError::discard(format!("{name} = {x} is not finite")));
             }
@@ -293,7 +317,11 @@ impl Model for MassController {
         self.enabled = enable;
 
         // Force phase, unwrapped (needs |ω h| < π).
-        let raw = if s == 0.0 && c == 0.0 { self.theta_raw } else { s.atan2(c) };
+        let raw = if s == 0.0 && c == 0.0 {
+            self.theta_raw
+        } else {
+            s.atan2(c)
+        };
         let theta0 = self.theta;
         let theta1 = theta0 + wrap(raw - self.theta_raw);
         self.theta_raw = raw;
@@ -301,7 +329,7 @@ impl Model for MassController {
         let w_phase = (theta1 - theta0) / h;
 
         // Displacement offset (mean over the last cycle) and mode-3 detector.
-        self.demod.update(theta1, z);
+        self.demod.update(time + h, theta1, z);
         let c1 = z - self.demod.offset;
         let c0 = self.prev_c;
         self.prev_c = c1;
@@ -309,7 +337,8 @@ impl Model for MassController {
         let (w_lo, w_hi) = (self.p.w_min, self.p.w_max);
         let (current, w_cmd, w_meas, e) = match self.p.mode {
             1 | 2 => {
-                self.comparator.step(theta0, theta1, c0, c1, &mut self.pulses);
+                self.comparator
+                    .step(theta0, theta1, c0, c1, &mut self.pulses);
                 let (amp, segs) = if self.p.mode == 1 {
                     (self.p.pulse_amplitude, &self.pulses)
                 } else {
@@ -335,7 +364,11 @@ impl Model for MassController {
                 (i_cmd - i7, w_cmd, speed, self.comparator.last_width)
             }
             _ => {
-                let e1 = if self.demod.valid { self.demod.phase_error.clamp(-FRAC_PI_2, FRAC_PI_2) } else { 0.0 };
+                let e1 = if self.demod.valid {
+                    self.demod.phase_error.clamp(-FRAC_PI_2, FRAC_PI_2)
+                } else {
+                    0.0
+                };
                 let dw = if self.enabled {
                     let ws = self.p.w_start;
                     self.filter.step(self.prev_e, e1, h, w_lo - ws, w_hi - ws)
@@ -346,7 +379,12 @@ impl Model for MassController {
                 self.prev_e = e1;
                 let w_cmd = self.p.w_start + dw;
                 self.tach.step_foh(self.prev_speed, speed, h);
-                (self.p.current_per_speed * w_cmd, w_cmd, w_phase, e1)
+                let w_meas = if self.demod.frequency > 0.0 {
+                    self.demod.frequency
+                } else {
+                    w_phase
+                };
+                (self.p.current_per_speed * w_cmd, w_cmd, w_meas, e1)
             }
         };
         self.prev_speed = speed;

@@ -68,13 +68,24 @@ impl PhaseComparator {
     /// `theta1` (unwrapped, rad) and the displacement from `c0` to `c1`.
     /// Writes the constant-output pieces of the step into `out` (cleared
     /// first) and returns the number of pulses completed in the step.
-    pub fn step(&mut self, theta0: f64, theta1: f64, c0: f64, c1: f64, out: &mut Vec<Segment>) -> u32 {
+    pub fn step(
+        &mut self,
+        theta0: f64,
+        theta1: f64,
+        c0: f64,
+        c1: f64,
+        out: &mut Vec<Segment>,
+    ) -> u32 {
         out.clear();
         let dtheta = theta1 - theta0;
         let mut events: Vec<f64> = vec![0.0, 1.0];
         if dtheta != 0.0 {
             // Zero crossings of A (θ = kπ) and B (θ = π/2 + kπ).
-            let (lo, hi) = if dtheta > 0.0 { (theta0, theta1) } else { (theta1, theta0) };
+            let (lo, hi) = if dtheta > 0.0 {
+                (theta0, theta1)
+            } else {
+                (theta1, theta0)
+            };
             for offset in [0.0, FRAC_PI_2] {
                 let mut k = ((lo - offset) / PI).ceil();
                 loop {
@@ -123,7 +134,11 @@ impl PhaseComparator {
             }
             match out.last_mut() {
                 Some(last) if last.value == value => last.end = u1,
-                _ => out.push(Segment { start: u0, end: u1, value }),
+                _ => out.push(Segment {
+                    start: u0,
+                    end: u1,
+                    value,
+                }),
             }
         }
         completed

@@ -15,8 +15,9 @@
 //! ```
 //!
 //! A half cycle cancels the 2θ ripple of the products exactly; the offset d
-//! (static sag of the stand) is the mean of z over the last full cycle and
-//! its contribution is removed analytically. The ratio makes e independent
+//! (static sag of the stand, drifting as the mass burns) is estimated as a
+//! straight line in θ from the means of z over the last two full cycles
+//! and its contribution is removed analytically. The ratio makes e independent
 //! of the amplitude a. The window delays e by a quarter period (15-23 ms at
 //! 17-11 Hz) and does not depend on the communication step.
 //!
@@ -38,6 +39,7 @@ use crate::blocks::{Mat, StateSpace};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Point {
     theta: f64,
+    t: f64,
     sz: f64,
     ss: f64,
     sc: f64,
@@ -62,6 +64,9 @@ pub struct SynchronousDemodulator {
     pub phase_error: f64,
     /// Whether a half cycle of history is available.
     pub valid: bool,
+    /// Drive frequency [rad/s] from the phase advance over the last two half
+    /// cycles (ripple at 2θ cancels), extrapolated to now; 0 if unknown.
+    pub frequency: f64,
 }
 
 impl SynchronousDemodulator {
@@ -81,11 +86,18 @@ impl SynchronousDemodulator {
         let (p0, p1) = (h[k - 1], h[k]);
         let u = (theta - p0.theta) / (p1.theta - p0.theta);
         let lerp = |a: f64, b: f64| a + u * (b - a);
-        Some(Point { theta, sz: lerp(p0.sz, p1.sz), ss: lerp(p0.ss, p1.ss), sc: lerp(p0.sc, p1.sc) })
+        Some(Point {
+            theta,
+            t: lerp(p0.t, p1.t),
+            sz: lerp(p0.sz, p1.sz),
+            ss: lerp(p0.ss, p1.ss),
+            sc: lerp(p0.sc, p1.sc),
+        })
     }
 
-    /// Adds a sample: unwrapped force phase `theta` [rad], displacement `z`.
-    pub fn update(&mut self, theta: f64, z: f64) {
+    /// Adds a sample at time `t`: unwrapped force phase `theta` [rad],
+    /// displacement `z`.
+    pub fn update(&mut self, t: f64, theta: f64, z: f64) {
         if let Some((th0, z0)) = self.prev {
             let d = theta - th0;
             // Trapezoidal rule in θ; its errors on the 2θ ripple cancel over
@@ -95,7 +107,13 @@ impl SynchronousDemodulator {
             self.sums.2 += 0.5 * (z0 * th0.cos() + z * theta.cos()) * d;
         }
         self.prev = Some((theta, z));
-        let point = Point { theta, sz: self.sums.0, ss: self.sums.1, sc: self.sums.2 };
+        let point = Point {
+            theta,
+            t,
+            sz: self.sums.0,
+            ss: self.sums.1,
+            sc: self.sums.2,
+        };
         match self.history.back() {
             Some(last) if theta <= last.theta => {
                 // Phase not advancing: keep the history monotonic.
@@ -106,25 +124,55 @@ impl SynchronousDemodulator {
             }
             _ => self.history.push_back(point),
         }
-        // Keep one point at or before θ − 2π.
-        while self.history.len() > 2 && self.history[1].theta <= theta - 2.0 * PI {
+        // Keep one point at or before θ − 4π (two cycles for the offset trend).
+        while self.history.len() > 2 && self.history[1].theta <= theta - 4.0 * PI {
             self.history.pop_front();
         }
         while self.history.len() > MAX_HISTORY {
             self.history.pop_front();
         }
         let now = point;
-        self.offset = match self.at(theta - 2.0 * PI) {
-            Some(p) if self.history.front().is_some_and(|f| f.theta <= theta - 2.0 * PI) => {
-                (now.sz - p.sz) / (2.0 * PI)
-            }
-            _ => 0.0,
+        let seen = |span: f64| {
+            self.history
+                .front()
+                .is_some_and(|f| f.theta <= theta - span)
         };
-        let half = self.history.front().is_some_and(|f| f.theta <= theta - PI);
-        if let (true, Some(p)) = (half, self.at(theta - PI)) {
-            // Offset terms: ∫ sin over [θ−π, θ] = −2 cos θ, ∫ cos = 2 sin θ.
-            self.i = (now.ss - p.ss) + 2.0 * self.offset * theta.cos();
-            self.q = (now.sc - p.sc) - 2.0 * self.offset * theta.sin();
+        // Offset d(θ') ≈ d0 + d1 (θ' − θ): the cycle means over [θ−2π, θ] and
+        // [θ−4π, θ−2π] are exact values of a linear d at θ−π and θ−3π (the
+        // sinusoid cancels over whole cycles).
+        let (mut d0, mut d1) = (0.0, 0.0);
+        if seen(2.0 * PI) {
+            if let Some(p1) = self.at(theta - 2.0 * PI) {
+                let m1 = (now.sz - p1.sz) / (2.0 * PI);
+                d0 = m1;
+                if seen(4.0 * PI) {
+                    if let Some(p2) = self.at(theta - 4.0 * PI) {
+                        let m2 = (p1.sz - p2.sz) / (2.0 * PI);
+                        d1 = (m1 - m2) / (2.0 * PI);
+                        d0 = m1 + d1 * PI;
+                    }
+                }
+            }
+        }
+        self.offset = d0;
+        self.frequency = 0.0;
+        if seen(2.0 * PI) {
+            if let (Some(p1), Some(p2)) = (self.at(theta - PI), self.at(theta - 2.0 * PI)) {
+                let (d1t, d2t) = (t - p1.t, p1.t - p2.t);
+                if d1t > 0.0 && d2t > 0.0 {
+                    let (w1, w2) = (PI / d1t, PI / d2t);
+                    let (c1, c2) = (0.5 * (t + p1.t), 0.5 * (p1.t + p2.t));
+                    self.frequency = w1 + (w1 - w2) * (t - c1) / (c1 - c2);
+                }
+            }
+        }
+        if let (true, Some(p)) = (seen(PI), self.at(theta - PI)) {
+            // Offset terms over [θ−π, θ], with θc = θ − π/2 the centre:
+            // ∫ d sin = −2 dc cos θ + 2 d1 cos θc, ∫ d cos = 2 dc sin θ − 2 d1 sin θc.
+            let dc = d0 - d1 * PI / 2.0;
+            let thc = theta - PI / 2.0;
+            self.i = (now.ss - p.ss) + 2.0 * dc * theta.cos() - 2.0 * d1 * thc.cos();
+            self.q = (now.sc - p.sc) - 2.0 * dc * theta.sin() + 2.0 * d1 * thc.sin();
             self.phase_error = self.i.atan2(-self.q);
             self.valid = true;
         } else {
