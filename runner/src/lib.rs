@@ -3,10 +3,21 @@
 //! * [`fmu`]: the importer (safe unzip, model description, binary, instances);
 //! * [`master`]: the algorithm behind the [`master::Slave`] trait;
 //! * [`mock`]: pure-Rust slaves for tests;
+//! * [`scenario`]: TOML scenarios and the built-in experiments;
+//! * [`run`]: [`run_scenario`]; [`output`]: CSV, JSON, plots, summary table;
+//! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
 //! * [`package`]: packaging of the skytop FMUs.
 
+pub mod cli;
 pub mod fmu;
 pub mod master;
 pub mod mock;
+pub mod output;
 pub mod package;
+pub mod run;
+pub mod scenario;
 mod slave;
+pub mod validate;
+
+pub use run::{run_scenario, RunOptions, RunSummary};
+pub use scenario::Scenario;

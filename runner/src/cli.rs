@@ -1,0 +1,206 @@
+//! The `skytop` command line.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+
+use crate::fmu::Fmu;
+use crate::run::{run_scenario, RunOptions};
+use crate::scenario::{Scenario, BUILTIN, DEFAULT};
+
+const EXAMPLES: &str = "\
+Examples:
+  skytop list
+  skytop run                                   # the default scenario, live-firing
+  skytop run step-response-live --out out
+  skytop run live-firing --set stand.dof=1 --set controller.mode=3
+  skytop run my-experiment.toml --step 5e-4
+  skytop package --out fmus
+  skytop validate fmus/ThrustStand.fmu
+  skytop info fmus/MassController.fmu";
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "skytop",
+    version,
+    about = "FMI 2.0 co-simulation master for the resonance thrust stand (NAVWEPS Report 8354)",
+    after_help = EXAMPLES
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a built-in scenario or a scenario file.
+    #[command(after_help = EXAMPLES)]
+    Run {
+        /// A built-in scenario name (see `skytop list`) or a TOML file.
+        #[arg(default_value = DEFAULT)]
+        scenario: String,
+        /// Override a parameter: INSTANCE.VARIABLE=VALUE (repeatable).
+        #[arg(long = "set", value_name = "INST.VAR=VALUE")]
+        set: Vec<String>,
+        /// Parent directory of the result directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Maximum communication step [s].
+        #[arg(long)]
+        step: Option<f64>,
+        /// Directory with the built-in FMUs (ThrustStand.fmu, MassController.fmu).
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+        /// Turn on the FMUs' debug logging.
+        #[arg(long)]
+        log: bool,
+    },
+    /// List the built-in scenarios.
+    List,
+    /// Build and package the skytop FMUs.
+    Package {
+        #[arg(long, default_value = "fmus")]
+        out: PathBuf,
+    },
+    /// Structural checks and a smoke run of an FMU.
+    Validate { fmu: PathBuf },
+    /// Model name, GUID, capabilities and variables of an FMU.
+    Info { fmu: PathBuf },
+}
+
+/// Runs the parsed command.
+pub fn execute(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Run {
+            scenario,
+            set,
+            out,
+            step,
+            fmu_dir,
+            log,
+        } => {
+            let mut s = Scenario::resolve(&scenario)?;
+            for a in &set {
+                s.apply_override(a)?;
+            }
+            let options = RunOptions {
+                out_dir: Some(out),
+                fmu_dir,
+                max_step: step,
+                progress: true,
+                logging: log,
+            };
+            let summary = run_scenario(&s, &options)?;
+            print!("{}", crate::output::summary_table(&summary));
+            Ok(())
+        }
+        Command::List => {
+            let width = BUILTIN.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+            for (name, _) in BUILTIN {
+                let desc = Scenario::builtin(name)
+                    .and_then(Result::ok)
+                    .map(|s| s.description)
+                    .unwrap_or_default();
+                let mark = if *name == DEFAULT { "*" } else { " " };
+                println!("{mark} {name:<width$}  {desc}");
+            }
+            Ok(())
+        }
+        Command::Package { out } => {
+            let paths = crate::package::package_all(&out)?;
+            for p in paths {
+                println!("{}", p.display());
+            }
+            Ok(())
+        }
+        Command::Validate { fmu } => {
+            let checks = crate::validate::validate(&fmu);
+            let mut failed = 0;
+            for c in &checks {
+                match &c.problem {
+                    None => println!("ok    {}", c.name),
+                    Some(p) => {
+                        failed += 1;
+                        println!("FAIL  {}: {p}", c.name);
+                    }
+                }
+            }
+            if failed > 0 {
+                let first = checks
+                    .iter()
+                    .find_map(|c| c.problem.clone())
+                    .unwrap_or_default();
+                bail!("{first}");
+            }
+            Ok(())
+        }
+        Command::Info { fmu } => {
+            let f = Fmu::load(&fmu)?;
+            let md = f.model_description();
+            println!("file          {}", fmu.display());
+            println!("model name    {}", md.model_name);
+            println!("guid          {}", md.guid);
+            println!("identifier    {}", md.co_simulation.model_identifier);
+            println!(
+                "FMI version   {} (binary reports {})",
+                md.fmi_version,
+                f.version()
+            );
+            if let Some(t) = &md.generation_tool {
+                println!("generated by  {t}");
+            }
+            println!(
+                "capabilities  canGetAndSetFMUstate={} canSerializeFMUstate={} canHandleVariableCommunicationStepSize={}",
+                md.co_simulation.can_get_and_set_fmu_state,
+                md.co_simulation.can_serialize_fmu_state,
+                md.co_simulation.can_handle_variable_communication_step_size
+            );
+            if let Some(de) = &md.default_experiment {
+                println!(
+                    "experiment    start={:?} stop={:?} step={:?} tolerance={:?}",
+                    de.start_time, de.stop_time, de.step_size, de.tolerance
+                );
+            }
+            println!();
+            let w = md
+                .variables
+                .iter()
+                .map(|v| v.name.len())
+                .max()
+                .unwrap_or(4)
+                .max(4);
+            println!(
+                "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {}",
+                "name", "vr", "type", "causality", "variability", "unit", "start"
+            );
+            for v in &md.variables {
+                println!(
+                    "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {}",
+                    v.name,
+                    v.value_reference,
+                    v.var_type.as_str(),
+                    v.causality.as_str(),
+                    v.variability.as_str(),
+                    v.unit.as_deref().unwrap_or(""),
+                    v.start.as_deref().unwrap_or("")
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Entry point: parse, execute, map errors to a one-line message and exit 1.
+pub fn main_with_args() -> i32 {
+    let cli = Cli::parse();
+    match execute(cli).context("skytop") {
+        Ok(()) => 0,
+        Err(e) => {
+            // One line: the chain without the leading "skytop" context.
+            let msg: Vec<String> = e.chain().skip(1).map(|c| c.to_string()).collect();
+            eprintln!("error: {}", msg.join(": "));
+            1
+        }
+    }
+}
