@@ -1,0 +1,137 @@
+//! Scenario parsing: typos rejected with the key named; run errors named.
+
+use skytop::scenario::Scenario;
+use skytop::{run_scenario, RunOptions};
+
+const GOOD: &str = r#"
+name = "t"
+stop = 1.0
+
+[[instance]]
+name = "stand"
+fmu = "ThrustStand"
+parameters = { dof = 1 }
+
+[[instance]]
+name = "controller"
+fmu = "MassController"
+
+[[connection]]
+from = "stand.z_sensor"
+to = "controller.z_sensor"
+
+[[action]]
+kind = "set"
+at = 0.5
+variable = "controller.enable"
+value = true
+"#;
+
+fn err(text: &str) -> String {
+    match Scenario::parse(text, "typo.toml") {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => format!("{e:#}"),
+    }
+}
+
+#[test]
+fn good_scenario_parses_with_defaults() {
+    let s = Scenario::parse(GOOD, "good.toml").expect("parses");
+    assert_eq!(s.step, 1e-3);
+    assert!(s.event.enabled);
+    assert_eq!(s.event.signal, "stand.z_sensor");
+    assert_eq!(s.event.tolerance, 1e-9);
+    assert_eq!(s.metrics_window(), (0.5, 1.0)); // from the loop closure
+}
+
+#[test]
+fn top_level_typo_names_the_key() {
+    let e = err(&GOOD.replace("stop = 1.0", "stop = 1.0\nstpe = 2.0"));
+    assert!(e.contains("typo.toml") && e.contains("stpe"), "{e}");
+}
+
+#[test]
+fn nested_typos_name_the_key() {
+    let e = err(&GOOD.replace(
+        "fmu = \"MassController\"",
+        "fmu = \"MassController\"\nparamters = {}",
+    ));
+    assert!(e.contains("paramters"), "{e}");
+    let e = err(&GOOD.replace(
+        "to = \"controller.z_sensor\"",
+        "too = \"controller.z_sensor\"",
+    ));
+    assert!(e.contains("too") || e.contains("to"), "{e}");
+    let e = err(&GOOD.replace("at = 0.5", "at = 0.5\nwhen = 1.0"));
+    assert!(e.contains("when"), "{e}");
+    let e = err(&GOOD.replace("kind = \"set\"", "kind = \"sett\""));
+    assert!(e.contains("sett"), "{e}");
+    let e = err(&format!("{GOOD}\n[event]\ntolerence = 1e-9\n"));
+    assert!(e.contains("tolerence"), "{e}");
+}
+
+#[test]
+fn structural_errors_are_named() {
+    let e = err(&GOOD.replace("from = \"stand.z_sensor\"", "from = \"stnad.z_sensor\""));
+    assert!(e.contains("stnad"), "{e}");
+    let e = err(&GOOD.replace("stop = 1.0", "stop = -1.0"));
+    assert!(e.contains("stop"), "{e}");
+    let e = err(&GOOD.replace("from = \"stand.z_sensor\"", "from = \"z_sensor\""));
+    assert!(e.contains("instance.variable"), "{e}");
+    let e = err(&format!("{GOOD}\n[event]\ntolerance = 1e-12\n"));
+    assert!(e.contains("tolerance"), "{e}");
+}
+
+#[test]
+fn overrides() {
+    let mut s = Scenario::parse(GOOD, "good.toml").expect("parses");
+    s.apply_override("stand.dof=2").expect("override");
+    assert_eq!(
+        s.instances[0].parameters.get("dof"),
+        Some(&toml::Value::Integer(2))
+    );
+    s.apply_override("controller.mode=3").expect("override");
+    let e = s
+        .apply_override("nobody.x=1")
+        .expect_err("unknown instance");
+    assert!(e.to_string().contains("nobody"), "{e}");
+    assert!(s.apply_override("stand.dof").is_err());
+}
+
+#[test]
+fn missing_builtin_fmu_is_a_clear_error() {
+    let s = Scenario::parse(GOOD, "good.toml").expect("parses");
+    let dir = tempfile::tempdir().expect("tmp");
+    let opts = RunOptions {
+        out_dir: Some(dir.path().join("out")),
+        fmu_dir: Some(dir.path().to_path_buf()),
+        ..RunOptions::default()
+    };
+    let e = format!("{:#}", run_scenario(&s, &opts).expect_err("no FMU"));
+    assert!(e.contains("ThrustStand") && e.contains("not found"), "{e}");
+    // Nothing was left behind.
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn missing_fmu_file_is_named() {
+    let text = GOOD.replace("fmu = \"ThrustStand\"", "fmu = \"nowhere/Stand.fmu\"");
+    let s = Scenario::parse(&text, "x.toml").expect("parses");
+    let e = format!(
+        "{:#}",
+        run_scenario(&s, &RunOptions::default()).expect_err("no FMU")
+    );
+    assert!(e.contains("nowhere/Stand.fmu"), "{e}");
+}
+
+#[test]
+fn builtin_list_resolves() {
+    let s = Scenario::resolve("live-firing").expect("builtin");
+    assert_eq!(s.name, "live-firing");
+    assert_eq!(s.instances.len(), 2);
+    let e = Scenario::resolve("no-such-scenario").expect_err("unknown");
+    assert!(
+        e.to_string().contains("no-such-scenario") && e.to_string().contains("live-firing"),
+        "{e}"
+    );
+}
