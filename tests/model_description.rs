@@ -27,3 +27,8 @@ fn check(info: &ModelInfo) {
 fn thrust_stand_model_description_is_up_to_date() {
     check(&<fmu_stand::ThrustStand as fmi2::Model>::INFO);
 }
+
+#[test]
+fn mass_controller_model_description_is_up_to_date() {
+    check(&<fmu_controller::MassController as fmi2::Model>::INFO);
+}

@@ -1,0 +1,190 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{1022b6b3-f629-92cc-7199-bed7cfdf4fc9}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="ft" factor="3.280839895013123"/>
+      <DisplayUnit name="in" factor="39.37007874015748"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+      <DisplayUnit name="slug" factor="0.06852176585679176"/>
+      <DisplayUnit name="lbm" factor="2.2046226218487757"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+      <DisplayUnit name="lbf/ft" factor="0.06852176585679176"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000.0"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="rpm" factor="9.549296585513721"/>
+      <DisplayUnit name="cps" factor="0.15915494309189535"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+      <DisplayUnit name="mA" factor="1000.0"/>
+    </Unit>
+    <Unit name="V">
+      <BaseUnit kg="1" m="2" s="-3" A="-1"/>
+    </Unit>
+    <Unit name="A/V">
+      <BaseUnit kg="-1" m="-2" s="3" A="2"/>
+      <DisplayUnit name="mA/V" factor="1000.0"/>
+    </Unit>
+    <Unit name="A.s/rad">
+      <BaseUnit s="1" A="1" rad="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Instance life cycle and mode changes (debug logging)"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error: bad arguments, illegal calls, invalid parameters"/>
+    <Category name="logAll" description="All messages"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="z_sensor" valueReference="0" description="Summed front+rear displacement sensor signal" causality="input" variability="continuous">
+      <Real start="0.0" unit="m" displayUnit="in"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="force_sin" valueReference="1" description="sin of the force phase (force = F0 sin theta)" causality="input" variability="continuous">
+      <Real start="0.0" min="-1.5" max="1.5"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="force_cos" valueReference="2" description="cos of the force phase (the 90 deg leading reference)" causality="input" variability="continuous">
+      <Real start="1.0" min="-1.5" max="1.5"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="drive_speed" valueReference="3" description="Tachometer: actual drive speed" causality="input" variability="continuous">
+      <Real start="0.0" unit="rad/s" displayUnit="cps"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="enable" valueReference="4" description="true = loop closed; false = drive held at the start frequency" causality="input" variability="discrete">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="drive_current" valueReference="5" description="Mag-amp net control current (1963 power train)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A" displayUnit="mA"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="drive_frequency" valueReference="6" description="Electrodynamic shaker frequency command" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="cps"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="mass" valueReference="7" description="Measured mass K/omega^2 from the measured drive frequency" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg" displayUnit="slug"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="frequency" valueReference="8" description="Measured drive frequency" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="phase_error" valueReference="9" description="Phase error 90 deg - lag of z behind the force (positive below resonance)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="locked" valueReference="10" description="Loop closed, frequency in range and mean |phase error| below lock_phase" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="mode" valueReference="11" description="1 straight sampling, 2 relay with sampling, 3 continuous phase tracking" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="1" max="3"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="K" valueReference="12" description="Spring constant for M = K/omega^2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="54289318.926407665" unit="N/m" displayUnit="lbf/ft" min="0.001" max="10000000000000.0"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="f_min" valueReference="13" description="Lowest drive frequency (clamp and lock range)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="8.0" unit="Hz" min="0.001" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="f_max" valueReference="14" description="Highest drive frequency (clamp and lock range)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="20.0" unit="Hz" min="0.001" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="f_start" valueReference="15" description="Start frequency: drive frequency while the loop is open" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.88" unit="Hz" min="0.001" max="100000.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="pulse_amplitude" valueReference="16" description="Mode 1: comparator error-pulse amplitude into the integrator (outer-loop gain)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="30.0" unit="V" min="1e-9" max="1000000000.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="relay_output" valueReference="17" description="Mode 2: flip-flop output amplitude" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.0" unit="V" min="1e-9" max="1000000000.0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="K1" valueReference="18" description="Integrator gain K1/s" causality="parameter" variability="fixed" initial="exact">
+      <Real start="20.0" unit="1/s" min="1e-9" max="1000000000.0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="A1" valueReference="19" description="Preamp gain i4/e3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.003" unit="A/V" displayUnit="mA/V" min="1e-12" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="K4" valueReference="20" description="Tachometer minor-loop gain K4 s(s+1)/(s+2)^2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0001568" unit="A.s/rad" min="0.0" max="1000.0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="current_per_speed" valueReference="21" description="Control current per unit steady drive speed (bias and mode-3 current)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.00056" unit="A.s/rad" min="1e-12" max="1000.0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="kp" valueReference="22" description="Mode 3: loop-filter gain (rad/s per rad), about the crossover" causality="parameter" variability="fixed" initial="exact">
+      <Real start="12.0" unit="1/s" min="1e-6" max="10000.0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="ti" valueReference="23" description="Mode 3: first integral time (zero at 1/ti)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.33" unit="s" min="0.0001" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="tii" valueReference="24" description="Mode 3: second integral time (zero at 1/tii)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0" unit="s" min="0.0001" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="lock_phase" valueReference="25" description="Locked when the mean |phase error| is below this" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.785" unit="rad" displayUnit="deg" min="1e-6" max="1.5708"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="lock_time" valueReference="26" description="Averaging time constant of |phase error| for the locked flag" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="s" min="0.0001" max="10000.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
