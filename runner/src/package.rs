@@ -37,10 +37,16 @@ impl BuiltinFmu {
 
 /// The FMUs of this workspace.
 pub fn builtin_fmus() -> Vec<BuiltinFmu> {
-    vec![BuiltinFmu {
-        info: fmu_stand::ThrustStand::INFO,
-        readme: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../fmu-stand/README.md")),
-    }]
+    vec![
+        BuiltinFmu {
+            info: fmu_stand::ThrustStand::INFO,
+            readme: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../fmu-stand/README.md")),
+        },
+        BuiltinFmu {
+            info: fmu_controller::MassController::INFO,
+            readme: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../fmu-controller/README.md")),
+        },
+    ]
 }
 
 /// The built-in FMU with this model identifier.
