@@ -1108,6 +1108,42 @@ pub unsafe fn do_step<M: Model>(
     }
 }
 
+/// Shared body of the fmi2Get*Status functions: `answer` gives the value
+/// for a status kind this synchronous slave can report, or `None`
+/// (fmi2Discard: the kind is not available).
+///
+/// # Safety
+/// `value` NULL or writable.
+unsafe fn status_query<M: Model, T>(
+    c: fmi2Component,
+    f: Function,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>) -> Option<T>,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            if value.is_null() {
+                return Err(err(format!("{}: argument value is NULL", f.name())));
+            }
+            match answer(inst) {
+                Some(v) => {
+                    *value = v;
+                    Ok(fmi2Status::fmi2OK)
+                }
+                None => Err((
+                    fmi2Status::fmi2Discard,
+                    format!(
+                        "{}: status kind {kind} is not available (fmi2DoStep is synchronous)",
+                        f.name()
+                    ),
+                )),
+            }
+        })
+    }
+}
+
 /// # Safety
 /// `value` NULL or writable.
 pub unsafe fn get_status<M: Model>(
@@ -1115,22 +1151,8 @@ pub unsafe fn get_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    let f = Function::GetStatus;
     // SAFETY: forwarded contract.
-    unsafe {
-        guard::<M>(c, f, |_| {
-            if value.is_null() {
-                return Err(err(format!("{}: argument value is NULL", f.name())));
-            }
-            Err((
-                fmi2Status::fmi2Discard,
-                format!(
-                    "{}: status kind {kind} is not available (fmi2DoStep is synchronous)",
-                    f.name()
-                ),
-            ))
-        })
-    }
+    unsafe { status_query::<M, _>(c, Function::GetStatus, kind, value, |_| None) }
 }
 
 /// # Safety
@@ -1140,22 +1162,10 @@ pub unsafe fn get_real_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    let f = Function::GetRealStatus;
     // SAFETY: forwarded contract.
     unsafe {
-        guard::<M>(c, f, |inst| {
-            if value.is_null() {
-                return Err(err(format!("{}: argument value is NULL", f.name())));
-            }
-            if kind == fmi2LastSuccessfulTime {
-                *value = inst.core.time;
-                Ok(fmi2Status::fmi2OK)
-            } else {
-                Err((
-                    fmi2Status::fmi2Discard,
-                    format!("{}: status kind {kind} is not available", f.name()),
-                ))
-            }
+        status_query::<M, _>(c, Function::GetRealStatus, kind, value, |inst| {
+            (kind == fmi2LastSuccessfulTime).then_some(inst.core.time)
         })
     }
 }
@@ -1167,19 +1177,8 @@ pub unsafe fn get_integer_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    let f = Function::GetIntegerStatus;
     // SAFETY: forwarded contract.
-    unsafe {
-        guard::<M>(c, f, |_| {
-            if value.is_null() {
-                return Err(err(format!("{}: argument value is NULL", f.name())));
-            }
-            Err((
-                fmi2Status::fmi2Discard,
-                format!("{}: status kind {kind} is not available", f.name()),
-            ))
-        })
-    }
+    unsafe { status_query::<M, _>(c, Function::GetIntegerStatus, kind, value, |_| None) }
 }
 
 /// # Safety
@@ -1189,23 +1188,11 @@ pub unsafe fn get_boolean_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    let f = Function::GetBooleanStatus;
     // SAFETY: forwarded contract.
     unsafe {
-        guard::<M>(c, f, |_| {
-            if value.is_null() {
-                return Err(err(format!("{}: argument value is NULL", f.name())));
-            }
-            if kind == fmi2Terminated {
-                // The slave never asks to end the simulation early.
-                *value = fmi2False;
-                Ok(fmi2Status::fmi2OK)
-            } else {
-                Err((
-                    fmi2Status::fmi2Discard,
-                    format!("{}: status kind {kind} is not available", f.name()),
-                ))
-            }
+        // The slave never asks to end the simulation early.
+        status_query::<M, _>(c, Function::GetBooleanStatus, kind, value, |_| {
+            (kind == fmi2Terminated).then_some(fmi2False)
         })
     }
 }
@@ -1217,17 +1204,6 @@ pub unsafe fn get_string_status<M: Model>(
     kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    let f = Function::GetStringStatus;
     // SAFETY: forwarded contract.
-    unsafe {
-        guard::<M>(c, f, |_| {
-            if value.is_null() {
-                return Err(err(format!("{}: argument value is NULL", f.name())));
-            }
-            Err((
-                fmi2Status::fmi2Discard,
-                format!("{}: status kind {kind} is not available", f.name()),
-            ))
-        })
-    }
+    unsafe { status_query::<M, _>(c, Function::GetStringStatus, kind, value, |_| None) }
 }

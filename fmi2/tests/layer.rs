@@ -519,3 +519,42 @@ fn model_description_is_complete_and_guid_stable() {
     );
     assert_eq!(fmi2::xml::guid(&Lag::INFO), fmi2::xml::guid(&Lag::INFO));
 }
+
+#[test]
+fn status_queries_report_what_a_synchronous_slave_knows() {
+    let c = initialized();
+    assert_eq!(step(c, 0.0, 0.25), fmi2Status::fmi2OK);
+    let mut t = 0.0;
+    let mut b: fmi2Boolean = 7;
+    let mut s = fmi2Status::fmi2OK;
+    let mut i: fmi2Integer = 0;
+    unsafe {
+        assert_eq!(
+            x::get_real_status::<Lag>(c, fmi2LastSuccessfulTime, &mut t),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(t, 0.25);
+        assert_eq!(
+            x::get_boolean_status::<Lag>(c, fmi2Terminated, &mut b),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(b, fmi2False);
+        assert_eq!(
+            x::get_status::<Lag>(c, fmi2DoStepStatus, &mut s),
+            fmi2Status::fmi2Discard
+        );
+        assert_eq!(
+            x::get_integer_status::<Lag>(c, fmi2DoStepStatus, &mut i),
+            fmi2Status::fmi2Discard
+        );
+        assert_eq!(
+            x::get_real_status::<Lag>(c, fmi2DoStepStatus, &mut t),
+            fmi2Status::fmi2Discard
+        );
+        assert_eq!(
+            x::get_real_status::<Lag>(c, fmi2LastSuccessfulTime, null_mut()),
+            fmi2Status::fmi2Error
+        );
+        x::free_instance::<Lag>(c);
+    }
+}
