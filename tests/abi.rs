@@ -20,16 +20,24 @@ struct Packaged {
 
 fn packaged() -> Packaged {
     let dir = tempfile::tempdir().unwrap();
-    let paths = skytop::package::package_all(dir.path()).expect("package the FMUs (cargo build --workspace first)");
+    let paths = skytop::package::package_all(dir.path())
+        .expect("package the FMUs (cargo build --workspace first)");
     Packaged { _dir: dir, paths }
 }
 
 fn path_of<'a>(p: &'a Packaged, id: &str) -> &'a Path {
-    p.paths.iter().find(|f| f.file_stem().is_some_and(|s| s == id)).expect("FMU packaged")
+    p.paths
+        .iter()
+        .find(|f| f.file_stem().is_some_and(|s| s == id))
+        .expect("FMU packaged")
 }
 
 fn messages(inst: &Instance) -> String {
-    inst.log().iter().map(|r| format!("[{:?}] {}", r.status, r.message)).collect::<Vec<_>>().join("\n")
+    inst.log()
+        .iter()
+        .map(|r| format!("[{:?}] {}", r.status, r.message))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 fn initialized(fmu: &Fmu, name: &str) -> Instance {
@@ -55,25 +63,61 @@ fn illegal_calls_and_bad_values_are_logged_errors() {
     for id in ["ThrustStand", "MassController"] {
         let fmu = Fmu::load(path_of(&p, id)).unwrap();
         let mut inst = fmu.instantiate("abi", false).unwrap();
-        assert!(inst.do_step(0.0, 1e-3).is_err(), "{id}: DoStep before initialization");
-        assert!(messages(&inst).contains("fmi2DoStep: illegal call sequence"), "{id}: {}", messages(&inst));
+        assert!(
+            inst.do_step(0.0, 1e-3).is_err(),
+            "{id}: DoStep before initialization"
+        );
+        assert!(
+            messages(&inst).contains("fmi2DoStep: illegal call sequence"),
+            "{id}: {}",
+            messages(&inst)
+        );
 
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
-        assert!(inst.set_real_by_name("mass", 1.0).is_err(), "{id}: set on an output");
-        assert!(messages(&inst).contains("'mass'") && messages(&inst).contains("output"), "{id}: {}", messages(&inst));
-        assert!(inst.set_real_by_name("K", -1.0).is_err(), "{id}: negative K");
-        assert!(messages(&inst).contains("K = -1") && messages(&inst).contains("allowed range"), "{id}: {}", messages(&inst));
+        assert!(
+            inst.set_real_by_name("mass", 1.0).is_err(),
+            "{id}: set on an output"
+        );
+        assert!(
+            messages(&inst).contains("'mass'") && messages(&inst).contains("output"),
+            "{id}: {}",
+            messages(&inst)
+        );
+        assert!(
+            inst.set_real_by_name("K", -1.0).is_err(),
+            "{id}: negative K"
+        );
+        assert!(
+            messages(&inst).contains("K = -1") && messages(&inst).contains("allowed range"),
+            "{id}: {}",
+            messages(&inst)
+        );
         assert!(inst.set_real_by_name("K", f64::NAN).is_err(), "{id}: NaN K");
         assert!(messages(&inst).contains("NaN"), "{id}: {}", messages(&inst));
         // The rejected values changed nothing: initialization succeeds.
         inst.exit_initialization_mode().unwrap();
         assert!(inst.get_real_by_name("K").unwrap() > 0.0);
-        assert!(inst.set_real_by_name("K", 1.0).is_err(), "{id}: fixed parameter after initialization");
-        assert!(messages(&inst).contains("fixed parameter"), "{id}: {}", messages(&inst));
-        assert!(inst.do_step(0.5, 1e-3).is_err(), "{id}: wrong communication point");
-        assert!(messages(&inst).contains("does not match the instance time"), "{id}: {}", messages(&inst));
-        inst.do_step(0.0, 1e-3).expect("the instance is still usable");
+        assert!(
+            inst.set_real_by_name("K", 1.0).is_err(),
+            "{id}: fixed parameter after initialization"
+        );
+        assert!(
+            messages(&inst).contains("fixed parameter"),
+            "{id}: {}",
+            messages(&inst)
+        );
+        assert!(
+            inst.do_step(0.5, 1e-3).is_err(),
+            "{id}: wrong communication point"
+        );
+        assert!(
+            messages(&inst).contains("does not match the instance time"),
+            "{id}: {}",
+            messages(&inst)
+        );
+        inst.do_step(0.0, 1e-3)
+            .expect("the instance is still usable");
     }
 }
 
@@ -96,12 +140,16 @@ fn a_wrong_guid_is_rejected_with_a_message() {
             let start = text.find("guid=\"{").unwrap() + 7;
             data = format!("{}00000000{}", &text[..start], &text[start + 8..]).into_bytes();
         }
-        zout.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+        zout.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
         zout.write_all(&data).unwrap();
     }
     zout.finish().unwrap();
     let fmu = Fmu::load(&dst).unwrap();
-    let err = fmu.instantiate("wrong-guid", false).unwrap_err().to_string();
+    let err = fmu
+        .instantiate("wrong-guid", false)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("does not match this binary"), "{err}");
 }
 
@@ -132,15 +180,24 @@ fn fmu_state_round_trips_are_bit_identical_within_and_across_instances() {
         let first = run(&mut a, t1, 300, h, probe);
         a.set_state(&state).unwrap();
         let again = run(&mut a, t1, 300, h, probe);
-        assert_eq!(first, again, "{id}: get/set state does not continue bit-identically");
+        assert_eq!(
+            first, again,
+            "{id}: get/set state does not continue bit-identically"
+        );
 
         let bytes = a.serialize(&state).unwrap();
         let mut b = initialized(&fmu, "b");
         let restored = b.deserialize(&bytes).unwrap();
         b.set_state(&restored).unwrap();
         let other = run(&mut b, t1, 300, h, probe);
-        assert_eq!(first, other, "{id}: serialized state does not continue bit-identically in another instance");
-        assert!(b.deserialize(&bytes[..bytes.len() / 2]).is_err(), "{id}: a truncated state is rejected");
+        assert_eq!(
+            first, other,
+            "{id}: serialized state does not continue bit-identically in another instance"
+        );
+        assert!(
+            b.deserialize(&bytes[..bytes.len() / 2]).is_err(),
+            "{id}: a truncated state is rejected"
+        );
     }
 }
 
@@ -182,14 +239,29 @@ struct SinkEnv {
 
 extern "C" {
     /// The importer's variadic logger (runner/csrc/logger.c).
-    fn skytop_logger(env: *mut c_void, instance: fmi2String, status: fmi2Status, category: fmi2String, message: fmi2String, ...);
+    fn skytop_logger(
+        env: *mut c_void,
+        instance: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    );
 }
 
-unsafe extern "C" fn collect(user: *mut c_void, _instance: *const c_char, _status: c_int, _category: *const c_char, message: *const c_char) {
+unsafe extern "C" fn collect(
+    user: *mut c_void,
+    _instance: *const c_char,
+    _status: c_int,
+    _category: *const c_char,
+    message: *const c_char,
+) {
     // SAFETY: `user` is the Mutex<Vec<String>> of the test below, alive for the whole test.
     let log = unsafe { &*(user as *const Mutex<Vec<String>>) };
     // SAFETY: the shim passes a NUL-terminated message.
-    let text = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
+    let text = unsafe { CStr::from_ptr(message) }
+        .to_string_lossy()
+        .into_owned();
     log.lock().unwrap().push(text);
 }
 
@@ -204,7 +276,10 @@ fn null_pointers_never_crash_and_are_logged() {
     // SAFETY: our own FMU binary; it runs no code at load time beyond Rust's std set-up.
     let lib = unsafe { libloading::Library::new(&so) }.unwrap();
     let log: Mutex<Vec<String>> = Mutex::new(Vec::new());
-    let mut env = SinkEnv { sink: collect, user: &log as *const _ as *mut c_void };
+    let mut env = SinkEnv {
+        sink: collect,
+        user: &log as *const _ as *mut c_void,
+    };
     let callbacks = fmi2CallbackFunctions {
         logger: Some(skytop_logger),
         allocateMemory: None,
@@ -217,9 +292,23 @@ fn null_pointers_never_crash_and_are_logged() {
     // SAFETY: the symbols are FMI 2.0 functions with these signatures; every
     // pointer passed is either valid for the call or deliberately NULL.
     unsafe {
-        type Instantiate = unsafe extern "C" fn(fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
-        type GetReal = unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> fmi2Status;
-        type DoStep = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+        type Instantiate = unsafe extern "C" fn(
+            fmi2String,
+            fmi2Type,
+            fmi2String,
+            fmi2String,
+            *const fmi2CallbackFunctions,
+            fmi2Boolean,
+            fmi2Boolean,
+        ) -> fmi2Component;
+        type GetReal = unsafe extern "C" fn(
+            fmi2Component,
+            *const fmi2ValueReference,
+            usize,
+            *mut fmi2Real,
+        ) -> fmi2Status;
+        type DoStep =
+            unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
         type Simple = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
         type GetState = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
         type Free = unsafe extern "C" fn(fmi2Component);
@@ -231,27 +320,90 @@ fn null_pointers_never_crash_and_are_logged() {
         let get_state: libloading::Symbol<GetState> = lib.get(b"fmi2GetFMUstate").unwrap();
         let free: libloading::Symbol<Free> = lib.get(b"fmi2FreeInstance").unwrap();
 
-        assert!(instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), null(), 0, 0).is_null());
-        assert!(instantiate(name.as_ptr(), fmi2ModelExchange, guid.as_ptr(), null(), &callbacks, 0, 0).is_null());
-        assert!(log.lock().unwrap().last().unwrap().contains("CoSimulation"), "{:?}", log.lock().unwrap());
-        assert!(instantiate(null(), fmi2CoSimulation, guid.as_ptr(), null(), &callbacks, 0, 0).is_null());
-        assert!(log.lock().unwrap().last().unwrap().contains("instanceName is NULL"));
+        assert!(instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            null(),
+            null(),
+            0,
+            0
+        )
+        .is_null());
+        assert!(instantiate(
+            name.as_ptr(),
+            fmi2ModelExchange,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            0
+        )
+        .is_null());
+        assert!(
+            log.lock().unwrap().last().unwrap().contains("CoSimulation"),
+            "{:?}",
+            log.lock().unwrap()
+        );
+        assert!(instantiate(
+            null(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            0
+        )
+        .is_null());
+        assert!(log
+            .lock()
+            .unwrap()
+            .last()
+            .unwrap()
+            .contains("instanceName is NULL"));
 
-        let c = instantiate(name.as_ptr(), fmi2CoSimulation, guid.as_ptr(), null(), &callbacks, 0, 0);
+        let c = instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            0,
+        );
         assert!(!c.is_null());
         assert_eq!(enter(c), fmi2Status::fmi2OK);
         assert_eq!(exit(c), fmi2Status::fmi2OK);
         let vr: fmi2ValueReference = 0;
         let mut v = 0.0;
         assert_eq!(get_real(c, null(), 1, &mut v), fmi2Status::fmi2Error);
-        assert!(log.lock().unwrap().last().unwrap().contains("fmi2GetReal: argument vr[] is NULL"));
+        assert!(log
+            .lock()
+            .unwrap()
+            .last()
+            .unwrap()
+            .contains("fmi2GetReal: argument vr[] is NULL"));
         assert_eq!(get_real(c, &vr, 1, null_mut()), fmi2Status::fmi2Error);
-        assert!(log.lock().unwrap().last().unwrap().contains("fmi2GetReal: argument value[] is NULL"));
+        assert!(log
+            .lock()
+            .unwrap()
+            .last()
+            .unwrap()
+            .contains("fmi2GetReal: argument value[] is NULL"));
         assert_eq!(get_state(c, null_mut()), fmi2Status::fmi2Error);
-        assert!(log.lock().unwrap().last().unwrap().contains("fmi2GetFMUstate: argument FMUstate is NULL"));
+        assert!(log
+            .lock()
+            .unwrap()
+            .last()
+            .unwrap()
+            .contains("fmi2GetFMUstate: argument FMUstate is NULL"));
         assert_eq!(do_step(null_mut(), 0.0, 1e-3, 0), fmi2Status::fmi2Error);
         assert_eq!(get_real(null_mut(), &vr, 1, &mut v), fmi2Status::fmi2Error);
-        assert_eq!(do_step(c, 0.0, 1e-3, 0), fmi2Status::fmi2OK, "the instance survived all of it");
+        assert_eq!(
+            do_step(c, 0.0, 1e-3, 0),
+            fmi2Status::fmi2OK,
+            "the instance survived all of it"
+        );
         free(c);
         free(null_mut());
     }

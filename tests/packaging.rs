@@ -15,7 +15,12 @@ fn fmus_have_the_standard_layout_and_are_reproducible() {
         let pa = package(&fmu, &lib, a.path()).unwrap();
         let pb = package(&fmu, &lib, b.path()).unwrap();
         let bytes_a = std::fs::read(&pa).unwrap();
-        assert_eq!(bytes_a, std::fs::read(&pb).unwrap(), "{}: two packagings differ", fmu.identifier());
+        assert_eq!(
+            bytes_a,
+            std::fs::read(&pb).unwrap(),
+            "{}: two packagings differ",
+            fmu.identifier()
+        );
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes_a)).unwrap();
         let names: Vec<String> = zip.file_names().map(str::to_string).collect();
         let id = fmu.identifier();
@@ -24,15 +29,28 @@ fn fmus_have_the_standard_layout_and_are_reproducible() {
             format!("binaries/linux64/{id}.so"),
             "documentation/index.html".to_string(),
         ] {
-            assert!(names.contains(&required), "{id}.fmu lacks {required}: {names:?}");
+            assert!(
+                names.contains(&required),
+                "{id}.fmu lacks {required}: {names:?}"
+            );
         }
         let mut xml = String::new();
-        zip.by_name("modelDescription.xml").unwrap().read_to_string(&mut xml).unwrap();
+        zip.by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut xml)
+            .unwrap();
         assert_eq!(xml, fmi2::xml::model_description(&fmu.info).unwrap());
         let mut doc = String::new();
-        zip.by_name("documentation/index.html").unwrap().read_to_string(&mut doc).unwrap();
+        zip.by_name("documentation/index.html")
+            .unwrap()
+            .read_to_string(&mut doc)
+            .unwrap();
         for v in fmu.info.variables {
-            assert!(doc.contains(&format!("<code>{}</code>", v.name)), "documentation lacks variable {}", v.name);
+            assert!(
+                doc.contains(&format!("<code>{}</code>", v.name)),
+                "documentation lacks variable {}",
+                v.name
+            );
         }
     }
 }
@@ -41,7 +59,11 @@ fn fmus_have_the_standard_layout_and_are_reproducible() {
 fn binaries_export_exactly_the_34_cosimulation_functions() {
     for fmu in builtin_fmus() {
         let lib = find_library(&fmu).unwrap();
-        let out = Command::new("nm").args(["-D", "--defined-only"]).arg(&lib).output().expect("nm (binutils) is installed");
+        let out = Command::new("nm")
+            .args(["-D", "--defined-only"])
+            .arg(&lib)
+            .output()
+            .expect("nm (binutils) is installed");
         assert!(out.status.success(), "nm failed on {}", lib.display());
         let text = String::from_utf8_lossy(&out.stdout);
         let mut exported: Vec<&str> = text
@@ -55,6 +77,11 @@ fn binaries_export_exactly_the_34_cosimulation_functions() {
         exported.sort_unstable();
         let mut expected: Vec<&str> = fmi2::abi::COSIMULATION_FUNCTIONS.to_vec();
         expected.sort_unstable();
-        assert_eq!(exported, expected, "{}: exported functions differ from the FMI 2.0 co-simulation set", lib.display());
+        assert_eq!(
+            exported,
+            expected,
+            "{}: exported functions differ from the FMI 2.0 co-simulation set",
+            lib.display()
+        );
     }
 }

@@ -26,9 +26,20 @@ fn fmpy_libcosim_and_fmutool_accept_the_fmus() {
     let fmus = skytop::package::package_all(dir.path()).expect("package the FMUs");
     assert!(!fmus.is_empty());
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/python/third_party.py");
-    let out = Command::new(python()).arg(&script).arg(dir.path()).output().expect("run the Python checks");
+    let out = Command::new(python())
+        .arg(&script)
+        .arg(dir.path())
+        .output()
+        .expect("run the Python checks");
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}");
-    assert!(out.status.success(), "third-party checks failed:\n{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains(&format!("{} FMUs passed the third-party checks", fmus.len())));
+    assert!(
+        out.status.success(),
+        "third-party checks failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains(&format!(
+        "{} FMUs passed the third-party checks",
+        fmus.len()
+    )));
 }
