@@ -40,9 +40,47 @@ use crate::blocks::{Mat, StateSpace};
 struct Point {
     theta: f64,
     t: f64,
+    z: f64,
     sz: f64,
     ss: f64,
     sc: f64,
+}
+
+/// Exact integrals of z, z sin θ and z cos θ over θ from `th0` to `tha`
+/// (th0 ≤ tha ≤ th1) for z linear in θ from (th0, z0) to (th1, z1):
+///
+/// ```text
+/// z(θ) = z0 + g (θ − th0),  g = (z1 − z0)/(th1 − th0)
+/// ∫ z dθ     = (z0 + z(tha))/2 · (tha − th0)
+/// ∫ z sin θ dθ = z0 cos th0 − z(tha) cos tha + g (sin tha − sin th0)
+/// ∫ z cos θ dθ = z(tha) sin tha − z0 sin th0 + g (cos tha − cos th0)
+/// ```
+///
+/// (integration by parts). Because θ and z are both taken linear in time
+/// over a communication step, this is the exact integral of the
+/// interpolated signal; the 2θ ripple and the offset terms cancel over the
+/// half-cycle window to rounding, for any phase advance per step.
+pub fn segment_integrals(th0: f64, z0: f64, th1: f64, z1: f64, tha: f64) -> (f64, f64, f64) {
+    let d = th1 - th0;
+    if !(d > 0.0) {
+        return (0.0, 0.0, 0.0);
+    }
+    let g = (z1 - z0) / d;
+    let w = tha - th0;
+    let za = z0 + g * w;
+    // Differences of sin/cos written with half-angle products, which keep
+    // full relative precision for a small step w.
+    let sh = (0.5 * w).sin();
+    let (sm, cm) = (th0 + 0.5 * w).sin_cos();
+    let dsin = 2.0 * cm * sh; // sin tha − sin th0
+    let dcos = -2.0 * sm * sh; // cos tha − cos th0
+    let (s0, c0) = th0.sin_cos();
+    // z0 cos th0 − za cos tha = −z0 dcos − (za − z0) cos tha
+    let cos_a = c0 + dcos;
+    let sin_a = s0 + dsin;
+    let i_sin = -z0 * dcos - (za - z0) * cos_a + g * dsin;
+    let i_cos = z0 * dsin + (za - z0) * sin_a + g * dcos;
+    (0.5 * (z0 + za) * w, i_sin, i_cos)
 }
 
 /// Longest history kept (points), a guard against a stalled drive.
@@ -74,6 +112,9 @@ impl SynchronousDemodulator {
         Self::default()
     }
 
+    /// The running integrals at phase `theta` (inside the history): the
+    /// sums at the sample before it plus the exact integral over the part
+    /// of the following step up to `theta`, with z linear in θ there.
     fn at(&self, theta: f64) -> Option<Point> {
         let h = &self.history;
         let k = h.partition_point(|p| p.theta < theta);
@@ -85,13 +126,14 @@ impl SynchronousDemodulator {
         }
         let (p0, p1) = (h[k - 1], h[k]);
         let u = (theta - p0.theta) / (p1.theta - p0.theta);
-        let lerp = |a: f64, b: f64| a + u * (b - a);
+        let (dz, ds, dc) = segment_integrals(p0.theta, p0.z, p1.theta, p1.z, theta);
         Some(Point {
             theta,
-            t: lerp(p0.t, p1.t),
-            sz: lerp(p0.sz, p1.sz),
-            ss: lerp(p0.ss, p1.ss),
-            sc: lerp(p0.sc, p1.sc),
+            t: p0.t + u * (p1.t - p0.t),
+            z: p0.z + u * (p1.z - p0.z),
+            sz: p0.sz + dz,
+            ss: p0.ss + ds,
+            sc: p0.sc + dc,
         })
     }
 
@@ -99,17 +141,19 @@ impl SynchronousDemodulator {
     /// displacement `z`.
     pub fn update(&mut self, t: f64, theta: f64, z: f64) {
         if let Some((th0, z0)) = self.prev {
-            let d = theta - th0;
-            // Trapezoidal rule in θ; its errors on the 2θ ripple cancel over
-            // the half-cycle window.
-            self.sums.0 += 0.5 * (z0 + z) * d;
-            self.sums.1 += 0.5 * (z0 * th0.sin() + z * theta.sin()) * d;
-            self.sums.2 += 0.5 * (z0 * th0.cos() + z * theta.cos()) * d;
+            // Exact integrals over the step for θ and z both linear in time
+            // (z linear in θ): no quadrature error, whatever the phase
+            // advance per step.
+            let (dz, ds, dc) = segment_integrals(th0, z0, theta, z, theta);
+            self.sums.0 += dz;
+            self.sums.1 += ds;
+            self.sums.2 += dc;
         }
         self.prev = Some((theta, z));
         let point = Point {
             theta,
             t,
+            z,
             sz: self.sums.0,
             ss: self.sums.1,
             sc: self.sums.2,

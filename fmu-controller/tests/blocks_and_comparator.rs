@@ -101,3 +101,65 @@ fn comparator_two_pulses_per_cycle_width_equals_phase_error() {
         }
     }
 }
+
+#[test]
+fn segment_integrals_match_fine_quadrature() {
+    use fmu_controller::phase_tracker::segment_integrals;
+    // z linear in θ over one step of 0.5 rad, partial window to 0.3 rad.
+    let (th0, z0, th1, z1, tha) = (1.1_f64, 0.7, 1.6, -0.2, 1.4);
+    let n = 200_000;
+    let (mut iz, mut is, mut ic) = (0.0, 0.0, 0.0);
+    let d = (tha - th0) / n as f64;
+    for k in 0..n {
+        // Midpoint rule, error O(d²) ≈ 1e-12.
+        let th = th0 + (k as f64 + 0.5) * d;
+        let z = z0 + (z1 - z0) * (th - th0) / (th1 - th0);
+        iz += z * d;
+        is += z * th.sin() * d;
+        ic += z * th.cos() * d;
+    }
+    let (ez, es, ec) = segment_integrals(th0, z0, th1, z1, tha);
+    println!(
+        "segment integrals: {ez:.12} {es:.12} {ec:.12} vs quadrature {iz:.12} {is:.12} {ic:.12}"
+    );
+    assert!((ez - iz).abs() < 1e-10 && (es - is).abs() < 1e-10 && (ec - ic).abs() < 1e-10);
+}
+
+/// Phase error of the demodulator on z = a sin(θ − φ) + d0 + d1 t at 17 Hz
+/// with a large phase advance per step.
+fn demod_error(phi: f64, h: f64) -> f64 {
+    use fmu_controller::phase_tracker::SynchronousDemodulator;
+    let w = 2.0 * PI * 17.0;
+    let mut dm = SynchronousDemodulator::new();
+    let mut worst: f64 = 0.0;
+    let n = (1.0 / h).round() as usize;
+    for k in 0..=n {
+        let t = k as f64 * h;
+        let th = w * t + 0.3;
+        // Offset 4× the amplitude, drifting (as the static sag of a burning motor).
+        let z = 1e-3 * (th - phi).sin() + 4e-3 - 1e-3 * t;
+        dm.update(t, th, z);
+        if t > 0.2 {
+            worst = worst.max((dm.phase_error - (PI / 2.0 - phi)).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn demodulator_phase_independent_of_step() {
+    for h in [1e-4, 2e-3, 5e-3] {
+        for deg in [60.0, 89.0, 95.0] {
+            let e = demod_error(deg * PI / 180.0, h);
+            println!(
+                "demodulator, φ = {deg}°, h = {h} (Δθ = {:.3} rad): worst phase error {e:.2e} rad",
+                2.0 * PI * 17.0 * h
+            );
+            // Exact in-step integrals: what remains is the chord (linear
+            // interpolation) error of the sinusoid itself, nearly the same
+            // for I and Q, so the ratio keeps only an O(Δθ³) part (measured
+            // 3.5e-5 rad at 0.21 rad, 5.8e-4 at 0.53 rad); 2e-3 rad = 0.11°.
+            assert!(e < 2e-3, "h = {h}, φ = {deg}: {e}");
+        }
+    }
+}

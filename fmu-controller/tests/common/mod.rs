@@ -3,6 +3,8 @@
 //! Gauss–Seidel coupling with MassController through `fmi2::Model`.
 #![allow(dead_code)]
 
+pub mod real;
+
 use fmi2::{Model, Values};
 use fmu_controller::{MassController, Var};
 use std::f64::consts::PI;
@@ -172,6 +174,8 @@ pub struct Record {
     pub locked: Vec<bool>,
     pub drive_frequency: Vec<f64>,
     pub drive_current: Vec<f64>,
+    /// Tachometer (the stand's drive speed) [rad/s].
+    pub drive_speed: Vec<f64>,
 }
 
 /// A controller parameter setting.
@@ -220,6 +224,7 @@ pub fn run(stand: &mut TestStand, params: &[P], h: f64, t_end: f64, t_close: f64
         r.locked.push(v.boolean(Var::Locked));
         r.drive_frequency.push(v.real(Var::DriveFrequency));
         r.drive_current.push(v.real(Var::DriveCurrent));
+        r.drive_speed.push(stand.x[3]);
     }
     r
 }

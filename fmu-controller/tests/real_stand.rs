@@ -1,0 +1,124 @@
+//! Closed loop with the real stand, `fmu_stand::ThrustStand`, coupled
+//! in-process through `fmi2::Model` (Gauss–Seidel, fixed communication
+//! step; see tests/common/real.rs). Stand defaults throughout (1-DOF,
+//! t_ignition 2 s, 60 s burn, fn 10.88 → 16.88 Hz, C = 680 lbf·s/ft)
+//! unless a test says otherwise. Each test prints its measured figures.
+mod common;
+use common::real::*;
+use common::*;
+use fmu_controller::Var;
+use fmu_stand::Var as S;
+use std::f64::consts::PI;
+
+/// Ignition and burnout of the stand's default burn.
+fn burn_window() -> (f64, f64) {
+    let t_ign = stand_default(S::TIgnition);
+    (t_ign, t_ign + stand_default(S::TBurn))
+}
+
+/// Mode 3, shaker (actuator 2): drive starting 3 % below the live fn, loop
+/// closed at 0.5 s, run to 1 s after burnout.
+fn mode3_shaker_burn(h: f64) -> Record {
+    let (_, t_bo) = burn_window();
+    let f0 = 10.88 * 0.97;
+    run_real(
+        &[
+            SP::I(S::Actuator_, 2),
+            SP::R(S::DriveSpeedStart, 2.0 * PI * f0),
+        ],
+        &[P::I(Var::Mode, 3), P::R(Var::FStart, f0)],
+        h,
+        t_bo + 1.0,
+        0.5,
+    )
+}
+
+#[test]
+fn mode3_shaker_burn_mass_within_0p1_percent() {
+    let (t_ign, t_bo) = burn_window();
+    let r = mode3_shaker_burn(1e-3);
+    let err = r.max_mass_error(t_ign + 2.0, t_bo);
+    let locked = r.idx(t_ign, t_bo + 1.0).all(|i| r.locked[i]);
+    println!(
+        "real stand, mode 3 + shaker, h = 1 ms: max |mass error| {:.0}..{:.0} s = {:.4} %, \
+         locked from ignition on: {locked}",
+        t_ign + 2.0,
+        t_bo,
+        100.0 * err
+    );
+    // Target: 0.1 % from 2 s after ignition to burnout.
+    assert!(err <= 1e-3, "max mass error {:.4} %", 100.0 * err);
+    assert!(locked);
+}
+
+#[test]
+fn mode3_independent_of_communication_step() {
+    let (t_ign, t_bo) = burn_window();
+    let errs: Vec<(f64, f64)> = [1e-4, 2e-3, 5e-3]
+        .iter()
+        .map(|&h| (h, mode3_shaker_burn(h).max_mass_error(t_ign + 2.0, t_bo)))
+        .collect();
+    for (h, e) in &errs {
+        println!(
+            "real stand, mode 3, h = {:.1} ms: max |mass error| {:.4} %",
+            1e3 * h,
+            100.0 * e
+        );
+    }
+    let spread =
+        errs.iter().map(|e| e.1).fold(0.0, f64::max) - errs.iter().map(|e| e.1).fold(1.0, f64::min);
+    println!("spread over h = 0.1, 2, 5 ms: {:.4} %", 100.0 * spread);
+    // Target: each ≤ 0.1 %, the same within 0.02 % (of mass) for any sane step.
+    assert!(errs.iter().all(|e| e.1 <= 1e-3));
+    assert!(spread <= 2e-4, "spread {:.4} %", 100.0 * spread);
+}
+
+#[test]
+fn mode3_settles_within_0p3_s_after_closing() {
+    // Carcass (constant mass, 16.88 Hz), shaker oscillating at 16.1 Hz
+    // (4.6 % low, phase error ≈ 80°) when `enable` goes true at 5 s.
+    let m = stand_default(S::MassBurnout);
+    let f0 = 16.1;
+    let r = run_real(
+        &[
+            SP::I(S::Actuator_, 2),
+            SP::R(S::MassLive, m),
+            SP::R(S::DriveSpeedStart, 2.0 * PI * f0),
+        ],
+        &[P::I(Var::Mode, 3), P::R(Var::FStart, f0)],
+        1e-3,
+        8.0,
+        5.0,
+    );
+    let ts = r.settling_time(5.0, 8.0, 0.01);
+    let ts01 = r.settling_time(5.0, 8.0, 0.001);
+    println!("real stand, mode 3, closed at 16.1 Hz (fn 16.88): 1 % settling {ts:.3} s, 0.1 % {ts01:.3} s");
+    // Target: ≤ 0.3 s (10× the 1963 system's 2.1-3 s, A8 recommendation).
+    assert!(ts <= 0.3);
+}
+
+#[test]
+fn mode1_power_train_burn_locked_within_2_percent() {
+    // The 1963 evaluation firing (A9): straight sampling, power train,
+    // loop closed from the start at the live fn.
+    let (t_ign, t_bo) = burn_window();
+    let r = run_real(
+        &[SP::I(S::Actuator_, 1)],
+        &[P::I(Var::Mode, 1)],
+        1e-3,
+        t_bo + 2.0,
+        0.0,
+    );
+    let locked = r.idx(t_ign, t_bo + 2.0).all(|i| r.locked[i]);
+    let err = r.max_mass_error(t_ign + 3.0, t_bo + 2.0);
+    let err_end = r.max_mass_error(t_bo - 1.0, t_bo);
+    println!(
+        "real stand, mode 1 + power train: locked from ignition to burnout + 2 s: {locked}; \
+         max |mass error| from 3 s after ignition {:.3} % (at burnout {:.3} %)",
+        100.0 * err,
+        100.0 * err_end
+    );
+    // Target (the 1962 firing, A9): locked throughout, mass within 2 %.
+    assert!(locked);
+    assert!(err <= 0.02, "max mass error {:.3} %", 100.0 * err);
+}
