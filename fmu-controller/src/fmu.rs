@@ -26,6 +26,13 @@ use crate::phase_tracker::{LoopFilter, SynchronousDemodulator};
 pub const K_DEFAULT: f64 = 3.72e6 * fmi2::units::LBF / fmi2::units::FT;
 /// Current per unit speed of the 1963 power train: 1/(3000 V/A / 1.68 V·s/rad).
 pub const CURRENT_PER_SPEED_DEFAULT: f64 = 1.68 / 3000.0;
+/// Mode-3 speed loop, proportional gain [A·s/rad]. With the integral time
+/// 0.1 s cancelling the mag-amp lag, the open speed loop on the contract's
+/// power train c/((0.1 s+1)²) (c = current per speed) is
+/// (kp/c)/(0.1 s (0.1 s + 1)); kp = 2.14·c = 1.2e-3 crosses over at
+/// 13.5 rad/s with 53° phase margin (calibrated for the default power
+/// train; scale with c for another one).
+pub const SPEED_KP_DEFAULT: f64 = 1.2e-3;
 
 fmi2::variables! {
     /// The MassController variable table (value reference = index).
@@ -81,6 +88,10 @@ fmi2::variables! {
             .describe("Mode 3: first integral time (zero at 1/ti)"),
         Tii = Variable::parameter("tii", 1.0).unit("s").range(1e-4, 1e6)
             .describe("Mode 3: second integral time (zero at 1/tii)"),
+        SpeedKp = Variable::parameter("speed_kp", SPEED_KP_DEFAULT).unit("A.s/rad").range(0.0, 1e3)
+            .describe("Mode 3 with the power train: speed-loop proportional gain on drive_frequency - drive_speed"),
+        SpeedTi = Variable::parameter("speed_ti", 0.1).unit("s").range(1e-4, 1e6)
+            .describe("Mode 3 with the power train: speed-loop integral time"),
         LockPhase = Variable::parameter("lock_phase", 0.785).unit_display("rad", "deg").range(1e-6, 1.5708)
             .describe("Locked when the mean |phase error| is below this"),
         LockTime = Variable::parameter("lock_time", 0.5).unit("s").range(1e-4, 1e4)
@@ -105,6 +116,8 @@ struct Params {
     kp: f64,
     ti: f64,
     tii: f64,
+    speed_kp: f64,
+    speed_ti: f64,
     lock_phase: f64,
     lock_time: f64,
 }
@@ -126,6 +139,8 @@ impl Params {
             kp: v.real(Var::Kp),
             ti: v.real(Var::Ti),
             tii: v.real(Var::Tii),
+            speed_kp: v.real(Var::SpeedKp),
+            speed_ti: v.real(Var::SpeedTi),
             lock_phase: v.real(Var::LockPhase),
             lock_time: v.real(Var::LockTime),
         }
@@ -178,6 +193,9 @@ pub struct MassController {
     prev_c: f64,
     prev_speed: f64,
     prev_e: f64,
+    /// Mode 3 speed loop: previous speed error and its integral [rad].
+    prev_speed_error: f64,
+    speed_integral: f64,
     enabled: bool,
     /// Exponential mean of |phase error| for the locked flag.
     lock_mean: f64,
@@ -213,6 +231,8 @@ impl MassController {
             prev_c: 0.0,
             prev_speed: 0.0,
             prev_e: 0.0,
+            prev_speed_error: 0.0,
+            speed_integral: 0.0,
             enabled: false,
             lock_mean: FRAC_PI_2,
             pulses: Vec::new(),
@@ -234,6 +254,38 @@ impl MassController {
             (c * self.p.w_min - self.bias()) / dc,
             (c * self.p.w_max - self.bias()) / dc,
         )
+    }
+
+    /// Mode 3 with the 1963 power train: the drive current that makes the
+    /// drive speed follow `w_cmd`, i.e. the feed-forward `current_per_speed`·ω_cmd
+    /// plus a PI on the speed error ω_cmd − drive_speed (tachometer),
+    /// `speed_kp` (1 + 1/(`speed_ti` s)). The error is taken linear over
+    /// the step (exact integral). The current is limited to
+    /// [0, 2·current_per_speed·ω_max] and the integral stops while it is.
+    fn speed_loop(&mut self, w_cmd: f64, speed: f64, h: f64) -> f64 {
+        let err = w_cmd - speed;
+        let ff = self.p.current_per_speed * w_cmd;
+        let hi = 2.0 * self.p.current_per_speed * self.p.w_max;
+        let integral = self.speed_integral + 0.5 * (self.prev_speed_error + err) * h;
+        self.prev_speed_error = err;
+        let kp = self.p.speed_kp;
+        let i = ff + kp * (err + integral / self.p.speed_ti);
+        if i > hi || i < 0.0 {
+            // Conditional integration: hold the integral at the limit.
+            let i_lim = i.clamp(0.0, hi);
+            if kp > 0.0 {
+                let held = (i_lim - ff - kp * err) * self.p.speed_ti / kp;
+                self.speed_integral = if i > hi {
+                    held.min(self.speed_integral)
+                } else {
+                    held.max(self.speed_integral)
+                };
+            }
+            i_lim
+        } else {
+            self.speed_integral = integral;
+            i
+        }
     }
 
     fn write_outputs(&self, v: &mut Values, current: f64, w_cmd: f64, w_meas: f64, e: f64) {
@@ -284,6 +336,7 @@ impl Model for MassController {
         self.prev_c = z;
         let speed = values.real(Var::DriveSpeed);
         self.prev_speed = speed;
+        self.prev_speed_error = self.p.w_start - speed;
         self.tach.set_steady_state(speed);
         let current = self.bias() - self.tach.output(speed);
         let w = self.p.w_start;
@@ -384,7 +437,8 @@ impl Model for MassController {
                 } else {
                     w_phase
                 };
-                (self.p.current_per_speed * w_cmd, w_cmd, w_meas, e1)
+                let current = self.speed_loop(w_cmd, speed, h);
+                (current, w_cmd, w_meas, e1)
             }
         };
         self.prev_speed = speed;

@@ -122,3 +122,60 @@ fn mode1_power_train_burn_locked_within_2_percent() {
     assert!(locked);
     assert!(err <= 0.02, "max mass error {:.3} %", 100.0 * err);
 }
+
+/// Mode-3 loop-filter gains for the 1963 power train: the shaker's
+/// defaults (kp 12 1/s, zeros at 3 and 1 rad/s) scaled down by 3 so the
+/// phase loop crosses over (≈4 rad/s) below the speed loop (13.5 rad/s)
+/// and its two 0.1 s lags.
+const MODE3_POWER_TRAIN: [P; 3] = [P::R(Var::Kp, 4.0), P::R(Var::Ti, 1.0), P::R(Var::Tii, 3.0)];
+
+#[test]
+fn mode3_power_train_burn_and_step() {
+    let (t_ign, t_bo) = burn_window();
+    let f0 = 10.88 * 0.97;
+    let mut ctrl = vec![P::I(Var::Mode, 3), P::R(Var::FStart, f0)];
+    ctrl.extend(MODE3_POWER_TRAIN);
+    let r = run_real(
+        &[
+            SP::I(S::Actuator_, 1),
+            SP::R(S::DriveSpeedStart, 2.0 * PI * f0),
+        ],
+        &ctrl,
+        1e-3,
+        t_bo + 1.0,
+        0.5,
+    );
+    let err = r.max_mass_error(t_ign + 2.0, t_bo);
+    let locked = r.idx(t_ign, t_bo + 1.0).all(|i| r.locked[i]);
+    // Loop closed at the carcass while oscillating at 16.1 Hz (Fig. 17).
+    let m = stand_default(S::MassBurnout);
+    let f1 = 16.1;
+    let mut ctrl = vec![P::I(Var::Mode, 3), P::R(Var::FStart, f1)];
+    ctrl.extend(MODE3_POWER_TRAIN);
+    let s = run_real(
+        &[
+            SP::I(S::Actuator_, 1),
+            SP::R(S::MassLive, m),
+            SP::R(S::DriveSpeedStart, 2.0 * PI * f1),
+        ],
+        &ctrl,
+        1e-3,
+        10.0,
+        5.0,
+    );
+    let ts = s.settling_time(5.0, 10.0, 0.01);
+    let (amp, _) = s.oscillation(8.0, 10.0);
+    println!(
+        "real stand, mode 3 + power train (speed loop): max |mass error| {:.0}..{:.0} s = {:.4} %, \
+         locked: {locked}; closed at 16.1 Hz: 1 % settling {ts:.3} s, then within ±{:.4} %",
+        t_ign + 2.0,
+        t_bo,
+        100.0 * err,
+        100.0 * amp
+    );
+    // Same accuracy target as with the shaker (0.1 %); settling at least
+    // as fast as the 1963 straight-sampling system's best (2.1 s, A8).
+    assert!(locked);
+    assert!(err <= 1e-3, "max mass error {:.4} %", 100.0 * err);
+    assert!(ts <= 2.1, "settling {ts}");
+}
