@@ -73,11 +73,13 @@ fmi2::variables! {
             .describe("Mode 1: comparator error-pulse amplitude into the integrator (outer-loop gain)"),
         RelayOutput = Variable::parameter("relay_output", 3.0).unit("V").range(1e-9, 1e9)
             .describe("Mode 2: flip-flop output amplitude"),
-        K1 = Variable::parameter("K1", 20.0).unit("1/s").range(1e-9, 1e9)
+        K1 = Variable::parameter("K1", 30.0).unit("1/s").range(1e-9, 1e9)
             .describe("Integrator gain K1/s"),
         A1 = Variable::parameter("A1", 3e-3).unit_display("A/V", "mA/V").range(1e-12, 1e6)
             .describe("Preamp gain i4/e3"),
-        K4 = Variable::parameter("K4", 1.568e-4).unit("A.s/rad").range(0.0, 1e3)
+        PreampLimit = Variable::parameter("preamp_limit", 0.05).unit_display("A", "mA").range(1e-9, 1e3)
+            .describe("Preamp output limit |i4| (linear range to 50 mA at 16 V, Fig. 8)"),
+        K4 = Variable::parameter("K4", 10.8e-3).unit("A.s/rad").range(0.0, 1e3)
             .describe("Tachometer minor-loop gain K4 s(s+1)/(s+2)^2"),
         CurrentPerSpeed = Variable::parameter("current_per_speed", CURRENT_PER_SPEED_DEFAULT)
             .unit("A.s/rad").range(1e-12, 1e3)
@@ -111,6 +113,7 @@ struct Params {
     relay_output: f64,
     k1: f64,
     a1: f64,
+    preamp_limit: f64,
     k4: f64,
     current_per_speed: f64,
     kp: f64,
@@ -134,6 +137,7 @@ impl Params {
             relay_output: v.real(Var::RelayOutput),
             k1: v.real(Var::K1),
             a1: v.real(Var::A1),
+            preamp_limit: v.real(Var::PreampLimit),
             k4: v.real(Var::K4),
             current_per_speed: v.real(Var::CurrentPerSpeed),
             kp: v.real(Var::Kp),
@@ -410,7 +414,9 @@ impl Model for MassController {
                     self.forward.reset();
                     self.flip_flop.reset();
                 }
-                let i4 = self.forward.output(u_last);
+                // The preamp saturates outside its linear range (Fig. 8).
+                let lim = self.p.preamp_limit;
+                let i4 = self.forward.output(u_last).clamp(-lim, lim);
                 let i7 = self.tach.step_foh(self.prev_speed, speed, h);
                 let i_cmd = self.bias() + i4;
                 let w_cmd = (i_cmd / self.p.current_per_speed).clamp(w_lo, w_hi);

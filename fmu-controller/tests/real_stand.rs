@@ -179,3 +179,78 @@ fn mode3_power_train_burn_and_step() {
     assert!(err <= 1e-3, "max mass error {:.4} %", 100.0 * err);
     assert!(ts <= 2.1, "settling {ts}");
 }
+
+/// Step response of the 1963 loop on the real stand with the power train
+/// (A8, Figs 17/18): a step in mass approximated by closing the loop at
+/// 8 s while the drive oscillates off resonance (carcass 16.1 Hz vs 16.88,
+/// live 10.6 Hz vs 10.88; no burn). Returns (peak time, peak overshoot
+/// f/fn − 1, 1 % settling, |f/fn − 1| max over 8-16 s after closing and
+/// its mean-crossing frequency, the same over 30-40 s).
+fn step_1963(mode: i32, live: bool) -> (f64, f64, f64, (f64, f64), (f64, f64)) {
+    let f0 = if live { 10.6 } else { 16.1 };
+    let mut stand = vec![
+        SP::I(S::Actuator_, 1),
+        SP::R(S::DriveSpeedStart, 2.0 * PI * f0),
+        SP::R(S::TIgnition, 1e5),
+    ];
+    if !live {
+        stand.push(SP::R(S::MassLive, stand_default(S::MassBurnout)));
+    }
+    let t_close = 8.0;
+    let r = run_real(
+        &stand,
+        &[P::I(Var::Mode, mode), P::R(Var::FStart, f0)],
+        1e-3,
+        t_close + 40.0,
+        t_close,
+    );
+    let (tp, fp) = r.peak_time(t_close, t_close + 8.0);
+    let fnat = r.f_n[r.f_n.len() - 1];
+    let ts = r.settling_time(t_close, t_close + 40.0, 0.01);
+    let early = r.oscillation(t_close + 8.0, t_close + 16.0);
+    let late = r.oscillation(t_close + 30.0, t_close + 40.0);
+    println!(
+        "real stand, mode {mode}, {}: closed at {f0} Hz (fn {fnat:.2}): peak {fp:.3} Hz ({:+.2} %) at \
+         {tp:.2} s, 1 % settling {ts:.2} s, 8-16 s after: ±{:.3} % at {:.2} cps, 30-40 s after: \
+         ±{:.3} % at {:.2} cps",
+        if live { "live (Fig. 18)" } else { "carcass (Fig. 17)" },
+        100.0 * (fp / fnat - 1.0),
+        100.0 * early.0,
+        early.1,
+        100.0 * late.0,
+        late.1
+    );
+    (tp, fp / fnat - 1.0, ts, early, late)
+}
+
+#[test]
+fn mode1_step_response_carcass_and_live() {
+    for live in [false, true] {
+        let (tp, over, ts, _, late) = step_1963(1, live);
+        // A8: settling to 1 % of fn in 2.1 s (carcass) / 3 s (live); max
+        // deviation 0.5-0.8 %. Asserted: settling within the report's 3 s,
+        // overshoot below 1 % of fn (the 1 % system), and the peak is the
+        // loop's overshoot, not a power-train kick in the first 0.5 s.
+        assert!(ts <= 3.0, "settling {ts}");
+        assert!(over > 0.0 && over <= 0.01, "overshoot {over}");
+        assert!(tp >= 0.5, "peak at {tp} s");
+        // A stable linear loop: no sustained oscillation (the report's
+        // 1/3-1/2 cps at 0.5-0.8 % is not reproduced; see README).
+        assert!(late.0 < 1e-3);
+    }
+}
+
+#[test]
+fn mode2_relay_limit_cycle_more_pronounced() {
+    let (_, _, _, _, late1) = step_1963(1, false);
+    let (tp2, _, ts2, _, late2) = step_1963(2, false);
+    println!("mode 2 peak at {tp2:.2} s, settles (1 %) in {ts2:.2} s");
+    // A8: the relay mode shows a sustained, more pronounced limit cycle.
+    assert!(
+        late2.0 > 10.0 * late1.0 && late2.0 >= 1e-3,
+        "limit cycle ±{}",
+        late2.0
+    );
+    // ... that stays inside the 1 % band (the 1 % system).
+    assert!(late2.0 <= 0.01);
+}
