@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{1022b6b3-f629-92cc-7199-bed7cfdf4fc9}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{505996b7-3ede-786f-5945-8840e41bf176}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -134,38 +134,50 @@
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="K1" valueReference="18" description="Integrator gain K1/s" causality="parameter" variability="fixed" initial="exact">
-      <Real start="20.0" unit="1/s" min="1e-9" max="1000000000.0"/>
+      <Real start="30.0" unit="1/s" min="1e-9" max="1000000000.0"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="A1" valueReference="19" description="Preamp gain i4/e3" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.003" unit="A/V" displayUnit="mA/V" min="1e-12" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="K4" valueReference="20" description="Tachometer minor-loop gain K4 s(s+1)/(s+2)^2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0001568" unit="A.s/rad" min="0.0" max="1000.0"/>
+    <ScalarVariable name="preamp_limit" valueReference="20" description="Preamp output limit |i4| (linear range to 50 mA at 16 V, Fig. 8)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.05" unit="A" displayUnit="mA" min="1e-9" max="1000.0"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="current_per_speed" valueReference="21" description="Control current per unit steady drive speed (bias and mode-3 current)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.00056" unit="A.s/rad" min="1e-12" max="1000.0"/>
+    <ScalarVariable name="K4" valueReference="21" description="Tachometer minor-loop gain K4 s(s+1)/(s+2)^2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0108" unit="A.s/rad" min="0.0" max="1000.0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="kp" valueReference="22" description="Mode 3: loop-filter gain (rad/s per rad), about the crossover" causality="parameter" variability="fixed" initial="exact">
-      <Real start="12.0" unit="1/s" min="1e-6" max="10000.0"/>
+    <ScalarVariable name="current_per_speed" valueReference="22" description="Control current per unit steady drive speed (bias and mode-3 current)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.00056" unit="A.s/rad" min="1e-12" max="1000.0"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="ti" valueReference="23" description="Mode 3: first integral time (zero at 1/ti)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.33" unit="s" min="0.0001" max="1000000.0"/>
+    <ScalarVariable name="kp" valueReference="23" description="Mode 3: loop-filter gain (rad/s per rad), about the crossover" causality="parameter" variability="fixed" initial="exact">
+      <Real start="12.0" unit="1/s" min="1e-6" max="10000.0"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="tii" valueReference="24" description="Mode 3: second integral time (zero at 1/tii)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="s" min="0.0001" max="1000000.0"/>
+    <ScalarVariable name="ti" valueReference="24" description="Mode 3: first integral time (zero at 1/ti)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.33" unit="s" min="0.0001" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="lock_phase" valueReference="25" description="Locked when the mean |phase error| is below this" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.785" unit="rad" displayUnit="deg" min="1e-6" max="1.5708"/>
+    <ScalarVariable name="tii" valueReference="25" description="Mode 3: second integral time (zero at 1/tii)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0" unit="s" min="0.0001" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="lock_time" valueReference="26" description="Averaging time constant of |phase error| for the locked flag" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="speed_kp" valueReference="26" description="Mode 3 with the power train: speed-loop proportional gain on drive_frequency - drive_speed" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0012" unit="A.s/rad" min="0.0" max="1000.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="speed_ti" valueReference="27" description="Mode 3 with the power train: speed-loop integral time" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" unit="s" min="0.0001" max="1000000.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="lock_phase" valueReference="28" description="Locked when the mean |phase error| is below this" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.785" unit="rad" displayUnit="deg" min="1e-6" max="1.5708"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="lock_time" valueReference="29" description="Averaging time constant of |phase error| for the locked flag" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5" unit="s" min="0.0001" max="10000.0"/>
     </ScalarVariable>
   </ModelVariables>
