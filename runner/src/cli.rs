@@ -6,6 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 
 use crate::fmu::Fmu;
+use crate::master::Coupling;
 use crate::run::{run_scenario, RunOptions};
 use crate::scenario::{Scenario, BUILTIN, DEFAULT};
 
@@ -16,6 +17,8 @@ Examples:
   skytop run step-response-live --out out
   skytop run live-firing --set stand.dof=1 --set controller.mode=3
   skytop run my-experiment.toml --step 5e-4
+  skytop run live-firing --stop 10 --fixed-step --coupling jacobi
+  skytop bench                                 # skytop vs fmpy vs libcosim, live-firing
   skytop package --out fmus
   skytop validate fmus/ThrustStand.fmu
   skytop info fmus/MassController.fmu";
@@ -30,6 +33,22 @@ Examples:
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+}
+
+/// `--coupling` values.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum CouplingArg {
+    GaussSeidel,
+    Jacobi,
+}
+
+impl From<CouplingArg> for Coupling {
+    fn from(c: CouplingArg) -> Self {
+        match c {
+            CouplingArg::GaussSeidel => Coupling::GaussSeidel,
+            CouplingArg::Jacobi => Coupling::Jacobi,
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -49,12 +68,41 @@ pub enum Command {
         /// Maximum communication step [s].
         #[arg(long)]
         step: Option<f64>,
-        /// Directory with the built-in FMUs (ThrustStand.fmu, MassController.fmu).
+        /// Stop time [s] instead of the scenario's.
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Fixed communication steps of --step: no zero-crossing location.
+        #[arg(long)]
+        fixed_step: bool,
+        /// Coupling order: gauss-seidel (stand, then controller with the
+        /// stand's new outputs) or jacobi (both from the outputs at the start
+        /// of the step, as libcosim's fixed-step algorithm).
+        #[arg(long, value_enum)]
+        coupling: Option<CouplingArg>,
+        /// Directory with the built-in FMUs (ThrustStand.fmu, MassController.fmu);
+        /// default $SKYTOP_FMU_DIR; if neither holds them they are packaged
+        /// from the binaries built beside skytop.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
         /// Turn on the FMUs' debug logging.
         #[arg(long)]
         log: bool,
+    },
+    /// Wall time of a scenario under skytop, fmpy and libcosim (the same
+    /// FMUs, the same fixed step), and the ratios.
+    Bench {
+        /// A built-in scenario name or a TOML file.
+        #[arg(default_value = DEFAULT)]
+        scenario: String,
+        /// Stop time [s] instead of the scenario's (e.g. a short smoke run).
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Python with fmpy and libcosimpy; default $SKYTOP_PYTHON, else .venv/bin/python.
+        #[arg(long)]
+        python: Option<PathBuf>,
+        /// Only time skytop.
+        #[arg(long)]
+        skytop_only: bool,
     },
     /// List the built-in scenarios.
     List,
@@ -77,6 +125,9 @@ pub fn execute(cli: Cli) -> Result<()> {
             set,
             out,
             step,
+            stop,
+            fixed_step,
+            coupling,
             fmu_dir,
             log,
         } => {
@@ -90,9 +141,28 @@ pub fn execute(cli: Cli) -> Result<()> {
                 max_step: step,
                 progress: true,
                 logging: log,
+                stop,
+                fixed_step,
+                coupling: coupling.map(Coupling::from),
             };
             let summary = run_scenario(&s, &options)?;
             print!("{}", crate::output::summary_table(&summary));
+            Ok(())
+        }
+        Command::Bench {
+            scenario,
+            stop,
+            python,
+            skytop_only,
+        } => {
+            let s = Scenario::resolve(&scenario)?;
+            let options = crate::bench::BenchOptions {
+                stop,
+                python,
+                skytop_only,
+            };
+            let report = crate::bench::bench(&s, &options)?;
+            print!("{report}");
             Ok(())
         }
         Command::List => {

@@ -6,8 +6,10 @@
 //! * [`scenario`]: TOML scenarios and the built-in experiments;
 //! * [`run`]: [`run_scenario`]; [`output`]: CSV, JSON, plots, summary table;
 //! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
-//! * [`package`]: packaging of the skytop FMUs.
+//! * [`package`]: packaging of the skytop FMUs;
+//! * [`bench`]: wall time against fmpy and libcosim.
 
+pub mod bench;
 pub mod cli;
 pub mod fmu;
 pub mod master;

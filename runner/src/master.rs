@@ -9,6 +9,10 @@
 //! outputs of the others into its inputs (their latest values), apply the
 //! actions due, and step it. The first slave is the stand.
 //!
+//! [`Coupling::Jacobi`] instead sets every slave's inputs from the outputs
+//! at the start of the step, then steps them all (libcosim's fixed-step
+//! algorithm).
+//!
 //! # Event location
 //! A communication point lands on every zero crossing of one Real output of
 //! the first slave (the stand's `z_sensor`: the comparator's sampling
@@ -218,6 +222,21 @@ pub struct EventLocation {
     pub tolerance: Ticks,
 }
 
+/// The order in which a communication step exchanges values.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coupling {
+    /// Each slave's inputs are set just before it steps, from the latest
+    /// outputs: the controller sees the stand at the end of the step
+    /// (the default; what the 1963 loop does).
+    #[default]
+    GaussSeidel,
+    /// All inputs are set from the outputs at the start of the step, then
+    /// every slave steps: libcosim's fixed-step algorithm (every simulator
+    /// steps, then the values are transferred).
+    Jacobi,
+}
+
 /// Master settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MasterConfig {
@@ -227,6 +246,7 @@ pub struct MasterConfig {
     pub max_step: Ticks,
     /// `None`: fixed steps of `max_step`.
     pub event: Option<EventLocation>,
+    pub coupling: Coupling,
 }
 
 /// Default maximum step: 1 ms.
@@ -558,11 +578,17 @@ impl Master {
             return Ok(false);
         }
         let h = self.next_step();
-        self.update_inputs(0)?;
+        let jacobi = self.config.coupling == Coupling::Jacobi;
+        let n = self.slaves.len();
+        for i in 0..if jacobi { n } else { 1 } {
+            self.update_inputs(i)?;
+        }
         let h = self.step_stand(h)?;
         let t = self.t;
-        for i in 1..self.slaves.len() {
-            self.update_inputs(i)?;
+        for i in 1..n {
+            if !jacobi {
+                self.update_inputs(i)?;
+            }
             self.step_slave(i, t, h)?;
         }
         self.t = t + h;

@@ -40,18 +40,26 @@ pub fn builtin_fmus() -> Vec<BuiltinFmu> {
     vec![
         BuiltinFmu {
             info: fmu_stand::ThrustStand::INFO,
-            readme: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../fmu-stand/README.md")),
+            readme: include_str!(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../fmu-stand/README.md"
+            )),
         },
         BuiltinFmu {
             info: fmu_controller::MassController::INFO,
-            readme: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../fmu-controller/README.md")),
+            readme: include_str!(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../fmu-controller/README.md"
+            )),
         },
     ]
 }
 
 /// The built-in FMU with this model identifier.
 pub fn builtin(identifier: &str) -> Option<BuiltinFmu> {
-    builtin_fmus().into_iter().find(|f| f.identifier() == identifier)
+    builtin_fmus()
+        .into_iter()
+        .find(|f| f.identifier() == identifier)
 }
 
 /// Directories searched for the built shared libraries: `$SKYTOP_LIB_DIR`
@@ -98,7 +106,9 @@ fn options(unix_mode: u32) -> SimpleFileOptions {
 }
 
 fn html_escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// `documentation/index.html`: the description, the variable table and the
@@ -121,7 +131,11 @@ pub fn documentation_html(fmu: &BuiltinFmu) -> String {
         } else {
             "calculated".to_string()
         };
-        let range = if v.min.is_some() || v.max.is_some() { v.range_text() } else { String::new() };
+        let range = if v.min.is_some() || v.max.is_some() {
+            v.range_text()
+        } else {
+            String::new()
+        };
         rows.push_str(&format!(
             "<tr><td>{vr}</td><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             html_escape(v.name),
@@ -152,24 +166,47 @@ pub fn documentation_html(fmu: &BuiltinFmu) -> String {
 pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathBuf> {
     let id = fmu.identifier();
     let xml = fmi2::xml::model_description(&fmu.info).map_err(|e| anyhow::anyhow!("{id}: {e}"))?;
-    let binary = std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
+    let binary =
+        std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
     let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let entries: [(String, Vec<u8>, u32); 4] = [
         ("modelDescription.xml".to_string(), xml.into_bytes(), 0o644),
         (format!("binaries/linux64/{id}.so"), binary, 0o755),
-        ("documentation/index.html".to_string(), documentation_html(fmu).into_bytes(), 0o644),
-        ("documentation/variables.md".to_string(), fmi2::xml::variable_table_markdown(&fmu.info).into_bytes(), 0o644),
+        (
+            "documentation/index.html".to_string(),
+            documentation_html(fmu).into_bytes(),
+            0o644,
+        ),
+        (
+            "documentation/variables.md".to_string(),
+            fmi2::xml::variable_table_markdown(&fmu.info).into_bytes(),
+            0o644,
+        ),
     ];
     for (name, data, mode) in entries {
-        zip.start_file(name.as_str(), options(mode)).with_context(|| format!("{id}.fmu: adding {name}"))?;
-        zip.write_all(&data).with_context(|| format!("{id}.fmu: writing {name}"))?;
+        zip.start_file(name.as_str(), options(mode))
+            .with_context(|| format!("{id}.fmu: adding {name}"))?;
+        zip.write_all(&data)
+            .with_context(|| format!("{id}.fmu: writing {name}"))?;
     }
-    let bytes = zip.finish().with_context(|| format!("{id}.fmu: finishing the archive"))?.into_inner();
+    let bytes = zip
+        .finish()
+        .with_context(|| format!("{id}.fmu: finishing the archive"))?
+        .into_inner();
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let target = out_dir.join(format!("{id}.fmu"));
-    let tmp = out_dir.join(format!(".{id}.fmu.partial"));
+    // Unchanged: leave the file alone (another run may be reading it).
+    if std::fs::read(&target).is_ok_and(|old| old == bytes) {
+        return Ok(target);
+    }
+    // A temporary name of its own per process and call, so that concurrent
+    // runs packaging into the same directory never write the same file.
+    static SEQ: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let seq = SEQ.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = out_dir.join(format!(".{id}.fmu.{}.{seq}.partial", std::process::id()));
     std::fs::write(&tmp, &bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, &target).with_context(|| format!("renaming {} to {}", tmp.display(), target.display()))?;
+    std::fs::rename(&tmp, &target)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), target.display()))?;
     Ok(target)
 }
 
@@ -189,9 +226,15 @@ pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>> {
 pub fn builtin_fmu_path(identifier: &str) -> Result<PathBuf> {
     let fmu = builtin(identifier).with_context(|| {
         let known: Vec<&str> = builtin_fmus().iter().map(|f| f.identifier()).collect();
-        format!("'{identifier}' is not a built-in FMU (built-in: {})", known.join(", "))
+        format!(
+            "'{identifier}' is not a built-in FMU (built-in: {})",
+            known.join(", ")
+        )
     })?;
     let lib = find_library(&fmu)?;
-    let dir = lib.parent().map(|d| d.join("fmus")).unwrap_or_else(|| PathBuf::from("fmus"));
+    let dir = lib
+        .parent()
+        .map(|d| d.join("fmus"))
+        .unwrap_or_else(|| PathBuf::from("fmus"));
     package(&fmu, &lib, &dir)
 }

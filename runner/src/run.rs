@@ -9,8 +9,8 @@ use anyhow::{anyhow, bail, Context, Result};
 
 use crate::fmu::{Fmu, VarType};
 use crate::master::{
-    to_seconds, to_ticks, Action, ActionKind, Connection, EventLocation, Master, MasterConfig,
-    Observer, Slave, Stats, Ticks, VarRef,
+    to_seconds, to_ticks, Action, ActionKind, Connection, Coupling, EventLocation, Master,
+    MasterConfig, Observer, Slave, Stats, Ticks, VarRef,
 };
 use crate::output;
 use crate::scenario::{split_var, toml_to_value, ActionSpec, Scenario};
@@ -23,8 +23,8 @@ pub const BUILTIN_FMUS: &[&str] = &["ThrustStand", "MassController"];
 pub struct RunOptions {
     /// Where the result directory goes; `None`: write nothing.
     pub out_dir: Option<PathBuf>,
-    /// Where built-in FMUs (`<Name>.fmu`) are looked up; default:
-    /// `$SKYTOP_FMU_DIR`, else `fmus/` beside the executable.
+    /// Where built-in FMUs (`<Name>.fmu`) are looked up first; default:
+    /// `$SKYTOP_FMU_DIR`. Not found there: packaged from the built binaries.
     pub fmu_dir: Option<PathBuf>,
     /// Override the scenario's maximum step [s].
     pub max_step: Option<f64>,
@@ -32,6 +32,12 @@ pub struct RunOptions {
     pub progress: bool,
     /// Turn on the FMUs' debug logging.
     pub logging: bool,
+    /// Override the scenario's stop time [s].
+    pub stop: Option<f64>,
+    /// Fixed steps of the maximum step: no event location.
+    pub fixed_step: bool,
+    /// Override the scenario's coupling order.
+    pub coupling: Option<Coupling>,
 }
 
 /// Figures of merit of a run (None where the signals are not recorded).
@@ -61,7 +67,9 @@ pub struct RunSummary {
     pub start_s: f64,
     pub stop_s: f64,
     pub max_step_s: f64,
+    /// `None`: fixed steps.
     pub event_tolerance_s: Option<f64>,
+    pub coupling: Coupling,
     pub stats: Stats,
     pub metrics: Metrics,
     pub wall_time_s: f64,
@@ -106,27 +114,31 @@ impl Observer for Recorder {
     }
 }
 
-fn resolve_fmu(spec: &str, scenario: &Scenario, options: &RunOptions) -> Result<PathBuf> {
+/// The file of an FMU a scenario names: a built-in name (`ThrustStand`,
+/// `MassController`) is looked up as `<Name>.fmu` in `--fmu-dir`, else in
+/// `$SKYTOP_FMU_DIR`; if neither is given or holds it, the built-in FMU is
+/// (re)packaged from the binaries built beside the runner
+/// ([`crate::package::builtin_fmu_path`]). Anything else is a path,
+/// relative to the scenario file.
+pub fn resolve_fmu(spec: &str, scenario: &Scenario, options: &RunOptions) -> Result<PathBuf> {
     if BUILTIN_FMUS.contains(&spec) {
         let dir = options
             .fmu_dir
             .clone()
-            .or_else(|| std::env::var_os("SKYTOP_FMU_DIR").map(PathBuf::from))
-            .or_else(|| {
-                std::env::current_exe()
-                    .ok()
-                    .and_then(|e| e.parent().map(|d| d.join("fmus")))
-            })
-            .unwrap_or_else(|| PathBuf::from("fmus"));
-        let p = dir.join(format!("{spec}.fmu"));
-        if !p.is_file() {
-            bail!(
-                "built-in FMU '{spec}' not found at {} (run `skytop package --out {}`, or set --fmu-dir / SKYTOP_FMU_DIR)",
-                p.display(),
-                dir.display()
-            );
+            .or_else(|| std::env::var_os("SKYTOP_FMU_DIR").map(PathBuf::from));
+        if let Some(dir) = &dir {
+            let p = dir.join(format!("{spec}.fmu"));
+            if p.is_file() {
+                return Ok(p);
+            }
         }
-        return Ok(p);
+        return crate::package::builtin_fmu_path(spec).with_context(|| match &dir {
+            Some(d) => format!(
+                "built-in FMU '{spec}': not in {} and cannot be packaged",
+                d.display()
+            ),
+            None => format!("built-in FMU '{spec}': cannot be packaged"),
+        });
     }
     let p = Path::new(spec);
     Ok(match (&scenario.base_dir, p.is_relative()) {
@@ -137,7 +149,29 @@ fn resolve_fmu(spec: &str, scenario: &Scenario, options: &RunOptions) -> Result<
 
 /// Runs a scenario to its stop time.
 pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunSummary> {
+    run_scenario_recorded(scenario, options).map(|(summary, _)| summary)
+}
+
+/// Runs a scenario to its stop time and also returns the recorded series.
+pub fn run_scenario_recorded(
+    scenario: &Scenario,
+    options: &RunOptions,
+) -> Result<(RunSummary, Recording)> {
     let origin = format!("scenario '{}'", scenario.name);
+    let mut scenario = scenario.clone();
+    if let Some(stop) = options.stop {
+        scenario.stop = stop;
+        if let Some(w) = &mut scenario.metrics.window {
+            w[1] = w[1].min(stop);
+        }
+    }
+    if options.fixed_step {
+        scenario.event.enabled = false;
+    }
+    if let Some(c) = options.coupling {
+        scenario.coupling = c;
+    }
+    let scenario = &scenario;
     scenario.check().with_context(|| origin.clone())?;
     let wall = Instant::now();
 
@@ -258,6 +292,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunSumm
         stop: to_ticks(scenario.stop),
         max_step: to_ticks(max_step).max(1),
         event,
+        coupling: scenario.coupling,
     };
     let mut master =
         Master::new(slaves, connections, actions, config).with_context(|| origin.clone())?;
@@ -324,6 +359,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunSumm
         stop_s: scenario.stop,
         max_step_s: max_step,
         event_tolerance_s: scenario.event.enabled.then_some(scenario.event.tolerance),
+        coupling: scenario.coupling,
         stats,
         metrics,
         wall_time_s: wall.elapsed().as_secs_f64(),
@@ -335,7 +371,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunSumm
         let dir = output::write_results(parent, &mut summary, &rec)?;
         summary.out_dir = Some(dir);
     }
-    Ok(summary)
+    Ok((summary, rec))
 }
 
 fn master_time_hint(rec: &Recorder) -> Ticks {

@@ -79,6 +79,9 @@ pub struct Scenario {
     pub step: f64,
     #[serde(default)]
     pub event: EventSpec,
+    /// Gauss–Seidel (default) or Jacobi (`coupling = "jacobi"`).
+    #[serde(default)]
+    pub coupling: crate::master::Coupling,
     #[serde(rename = "instance")]
     pub instances: Vec<InstanceSpec>,
     #[serde(default, rename = "connection")]

@@ -3,8 +3,8 @@
 use std::sync::{Arc, Mutex};
 
 use skytop::master::{
-    to_seconds, to_ticks, Action, ActionKind, Connection, EventLocation, Master, MasterConfig,
-    Observer, Slave, Ticks, Value,
+    to_seconds, to_ticks, Action, ActionKind, Connection, Coupling, EventLocation, Master,
+    MasterConfig, Observer, Slave, Ticks, Value,
 };
 use skytop::mock::{Oscillator, Sampler};
 
@@ -50,6 +50,7 @@ fn setup(osc: Oscillator, stop_s: f64, max_step_s: f64, tolerance: Option<Ticks>
         stop: to_ticks(stop_s),
         max_step: to_ticks(max_step_s),
         event: tolerance.map(|tolerance| EventLocation { var: z, tolerance }),
+        coupling: Coupling::GaussSeidel,
     };
     let slaves: Vec<Box<dyn Slave>> =
         vec![Box::new(osc.clone()), Box::new(Sampler::new("controller"))];
@@ -262,6 +263,7 @@ fn timed_set_and_ramp_actions_land_on_their_times() {
         stop: to_ticks(0.5),
         max_step: to_ticks(1e-3),
         event: None,
+        coupling: Coupling::GaussSeidel,
     };
     let mut master = Master::new(vec![Box::new(osc)], vec![], actions, config).expect("master");
     master.initialize(&[]).expect("init");
@@ -301,6 +303,7 @@ fn master_rejects_bad_configuration() {
             var: v,
             tolerance: 1,
         }),
+        coupling: Coupling::GaussSeidel,
     };
     let e = Master::new(vec![Box::new(osc.clone())], vec![], vec![], bad_event)
         .expect_err("Boolean event");
@@ -310,6 +313,7 @@ fn master_rejects_bad_configuration() {
         stop: 10,
         max_step: 0,
         event: None,
+        coupling: Coupling::GaussSeidel,
     };
     assert!(Master::new(vec![Box::new(osc)], vec![], vec![], bad_step).is_err());
 }
