@@ -577,6 +577,17 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 // Get and set
 // ---------------------------------------------------------------------------
 
+/// In initialization mode, outputs and calculated parameters are the ones
+/// the current parameters and inputs give (FMI 2.0: initial unknowns are
+/// computed on request): the model is initialized on a copy. `None` if
+/// that fails; the failure is reported by fmi2ExitInitializationMode.
+fn initial_values<M: Model>(core: &Core<M>) -> Option<Values> {
+    let mut values = core.values.clone();
+    let mut model = core.model.clone();
+    model.initialize(&mut values, core.start_time).ok()?;
+    Some(values)
+}
+
 /// Shared body of fmi2GetReal/Integer/Boolean.
 ///
 /// # Safety
@@ -595,9 +606,13 @@ unsafe fn get_values<M: Model, T>(
         guard::<M>(c, f, |inst| {
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let out = slice_mut(f, "value[]", value, n).map_err(err)?;
+            let initial = (inst.core.state == State::InitializationMode && n > 0)
+                .then(|| initial_values(&inst.core))
+                .flatten();
+            let values = initial.as_ref().unwrap_or(&inst.core.values);
             for (slot, &r) in out.iter_mut().zip(vrs) {
                 inst.variable(f, r, ty).map_err(err)?;
-                *slot = read(&inst.core.values, r as usize);
+                *slot = read(values, r as usize);
             }
             Ok(fmi2Status::fmi2OK)
         })

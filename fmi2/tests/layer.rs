@@ -20,6 +20,7 @@ variables! {
         Y = Variable::output("y"),
         PanicAt = Variable::tunable("panic_at", -1.0).describe("test hook: panic when t >= panic_at >= 0"),
         Flag = Variable::boolean_input("flag", false),
+        TwoTau = Variable::calculated_parameter("two_tau").unit("s"),
     }
 }
 
@@ -55,6 +56,7 @@ impl Model for Lag {
         }
         self.y = 0.0;
         values.set_real(V::Y, self.y);
+        values.set_real(V::TwoTau, 2.0 * self.tau);
         Ok(())
     }
 
@@ -555,6 +557,29 @@ fn status_queries_report_what_a_synchronous_slave_knows() {
             x::get_real_status::<Lag>(c, fmi2LastSuccessfulTime, null_mut()),
             fmi2Status::fmi2Error
         );
+        x::free_instance::<Lag>(c);
+    }
+}
+
+#[test]
+fn calculated_values_read_in_initialization_mode_follow_the_parameters() {
+    let c = instance();
+    let vr = V::TwoTau.vr();
+    let mut v = f64::NAN;
+    unsafe {
+        assert_eq!(x::enter_initialization_mode::<Lag>(c), fmi2Status::fmi2OK);
+        assert_eq!(set(c, V::Tau, 0.25), fmi2Status::fmi2OK);
+        assert_eq!(x::get_real::<Lag>(c, &vr, 1, &mut v), fmi2Status::fmi2OK);
+        assert_eq!(
+            v, 0.5,
+            "computed from the parameter set in initialization mode"
+        );
+        assert_eq!(set(c, V::Tau, 0.3), fmi2Status::fmi2OK);
+        assert_eq!(x::get_real::<Lag>(c, &vr, 1, &mut v), fmi2Status::fmi2OK);
+        assert_eq!(v, 0.6);
+        assert_eq!(x::exit_initialization_mode::<Lag>(c), fmi2Status::fmi2OK);
+        assert_eq!(x::get_real::<Lag>(c, &vr, 1, &mut v), fmi2Status::fmi2OK);
+        assert_eq!(v, 0.6);
         x::free_instance::<Lag>(c);
     }
 }
