@@ -588,18 +588,76 @@ fn initial_values<M: Model>(core: &Core<M>) -> Option<Values> {
     Some(values)
 }
 
+/// How one FMI base type is read, checked and stored.
+trait BaseType {
+    /// The C type of the value arrays.
+    type C: Copy;
+    const TYPE: VarType;
+    fn load(values: &Values, vr: usize) -> Self::C;
+    fn check(var: &Variable, value: Self::C) -> Result<(), String>;
+    fn store(values: &mut Values, vr: usize, value: Self::C);
+}
+
+struct RealType;
+struct IntegerType;
+struct BooleanType;
+
+impl BaseType for RealType {
+    type C = fmi2Real;
+    const TYPE: VarType = VarType::Real;
+    fn load(values: &Values, vr: usize) -> fmi2Real {
+        values.real(vr)
+    }
+    fn check(var: &Variable, value: fmi2Real) -> Result<(), String> {
+        var.check_real(value)
+    }
+    fn store(values: &mut Values, vr: usize, value: fmi2Real) {
+        values.set_real(vr, value);
+    }
+}
+
+impl BaseType for IntegerType {
+    type C = fmi2Integer;
+    const TYPE: VarType = VarType::Integer;
+    fn load(values: &Values, vr: usize) -> fmi2Integer {
+        values.integer(vr)
+    }
+    fn check(var: &Variable, value: fmi2Integer) -> Result<(), String> {
+        var.check_integer(value)
+    }
+    fn store(values: &mut Values, vr: usize, value: fmi2Integer) {
+        values.set_integer(vr, value);
+    }
+}
+
+impl BaseType for BooleanType {
+    type C = fmi2Boolean;
+    const TYPE: VarType = VarType::Boolean;
+    fn load(values: &Values, vr: usize) -> fmi2Boolean {
+        if values.boolean(vr) {
+            fmi2True
+        } else {
+            fmi2False
+        }
+    }
+    fn check(_var: &Variable, _value: fmi2Boolean) -> Result<(), String> {
+        Ok(())
+    }
+    fn store(values: &mut Values, vr: usize, value: fmi2Boolean) {
+        values.set_boolean(vr, value != fmi2False);
+    }
+}
+
 /// Shared body of fmi2GetReal/Integer/Boolean.
 ///
 /// # Safety
 /// `vr` and `value` are NULL or point to `n` elements (`value` writable).
-unsafe fn get_values<M: Model, T>(
+unsafe fn get_values<M: Model, B: BaseType>(
     c: fmi2Component,
     f: Function,
-    ty: VarType,
     vr: *const fmi2ValueReference,
     n: usize,
-    value: *mut T,
-    read: impl Fn(&Values, usize) -> T,
+    value: *mut B::C,
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -611,8 +669,8 @@ unsafe fn get_values<M: Model, T>(
                 .flatten();
             let values = initial.as_ref().unwrap_or(&inst.core.values);
             for (slot, &r) in out.iter_mut().zip(vrs) {
-                inst.variable(f, r, ty).map_err(err)?;
-                *slot = read(values, r as usize);
+                inst.variable(f, r, B::TYPE).map_err(err)?;
+                *slot = B::load(values, r as usize);
             }
             Ok(fmi2Status::fmi2OK)
         })
@@ -624,15 +682,12 @@ unsafe fn get_values<M: Model, T>(
 ///
 /// # Safety
 /// `vr` and `value` are NULL or point to `n` elements.
-unsafe fn set_values<M: Model, T: Copy>(
+unsafe fn set_values<M: Model, B: BaseType>(
     c: fmi2Component,
     f: Function,
-    ty: VarType,
     vr: *const fmi2ValueReference,
     n: usize,
-    value: *const T,
-    check: impl Fn(&Variable, T) -> Result<(), String>,
-    write: impl Fn(&mut Values, usize, T),
+    value: *const B::C,
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -640,12 +695,12 @@ unsafe fn set_values<M: Model, T: Copy>(
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let vals = slice(f, "value[]", value, n).map_err(err)?;
             for (&r, &v) in vrs.iter().zip(vals) {
-                let var = inst.variable(f, r, ty).map_err(err)?;
+                let var = inst.variable(f, r, B::TYPE).map_err(err)?;
                 inst.check_settable(f, r, var).map_err(err)?;
-                check(var, v).map_err(|m| err(format!("{}: {m}", f.name())))?;
+                B::check(var, v).map_err(|m| err(format!("{}: {m}", f.name())))?;
             }
             for (&r, &v) in vrs.iter().zip(vals) {
-                write(&mut inst.core.values, r as usize, v);
+                B::store(&mut inst.core.values, r as usize, v);
             }
             Ok(fmi2Status::fmi2OK)
         })
@@ -661,11 +716,7 @@ pub unsafe fn get_real<M: Model>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        get_values::<M, _>(c, Function::GetReal, VarType::Real, vr, n, value, |v, i| {
-            v.real(i)
-        })
-    }
+    unsafe { get_values::<M, RealType>(c, Function::GetReal, vr, n, value) }
 }
 
 /// # Safety
@@ -677,17 +728,7 @@ pub unsafe fn get_integer<M: Model>(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        get_values::<M, _>(
-            c,
-            Function::GetInteger,
-            VarType::Integer,
-            vr,
-            n,
-            value,
-            |v, i| v.integer(i),
-        )
-    }
+    unsafe { get_values::<M, IntegerType>(c, Function::GetInteger, vr, n, value) }
 }
 
 /// # Safety
@@ -699,131 +740,22 @@ pub unsafe fn get_boolean<M: Model>(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        get_values::<M, _>(
-            c,
-            Function::GetBoolean,
-            VarType::Boolean,
-            vr,
-            n,
-            value,
-            |v, i| {
-                if v.boolean(i) {
-                    fmi2True
-                } else {
-                    fmi2False
-                }
-            },
-        )
-    }
+    unsafe { get_values::<M, BooleanType>(c, Function::GetBoolean, vr, n, value) }
 }
 
+/// Shared body of fmi2GetString/SetString: the skytop FMUs have no String
+/// variables, so an empty request succeeds and any other is an error
+/// naming the first value reference.
+///
 /// # Safety
-/// FMI 2.0 contract for fmi2GetString.
-pub unsafe fn get_string<M: Model>(
+/// `vr` and `value` are NULL or point to `n` elements.
+unsafe fn no_strings<M: Model>(
     c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    let f = Function::GetString;
-    // SAFETY: forwarded contract.
-    unsafe {
-        guard::<M>(c, f, |inst| {
-            let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
-            slice_mut(f, "value[]", value, n).map_err(err)?;
-            match vrs.first() {
-                None => Ok(fmi2Status::fmi2OK),
-                Some(&r) => inst
-                    .variable(f, r, VarType::Real)
-                    .and(Err(format!(
-                        "{}: this FMU has no String variables (vr {r})",
-                        f.name()
-                    )))
-                    .map_err(err),
-            }
-        })
-    }
-}
-
-/// # Safety
-/// FMI 2.0 contract for fmi2SetReal.
-pub unsafe fn set_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        set_values::<M, _>(
-            c,
-            Function::SetReal,
-            VarType::Real,
-            vr,
-            n,
-            value,
-            |var, v| var.check_real(v),
-            |vals, i, v| vals.set_real(i, v),
-        )
-    }
-}
-
-/// # Safety
-/// FMI 2.0 contract for fmi2SetInteger.
-pub unsafe fn set_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        set_values::<M, _>(
-            c,
-            Function::SetInteger,
-            VarType::Integer,
-            vr,
-            n,
-            value,
-            |var, v| var.check_integer(v),
-            |vals, i, v| vals.set_integer(i, v),
-        )
-    }
-}
-
-/// # Safety
-/// FMI 2.0 contract for fmi2SetBoolean.
-pub unsafe fn set_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        set_values::<M, _>(
-            c,
-            Function::SetBoolean,
-            VarType::Boolean,
-            vr,
-            n,
-            value,
-            |_, _| Ok(()),
-            |vals, i, v| vals.set_boolean(i, v != fmi2False),
-        )
-    }
-}
-
-/// # Safety
-/// FMI 2.0 contract for fmi2SetString.
-pub unsafe fn set_string<M: Model>(
-    c: fmi2Component,
+    f: Function,
     vr: *const fmi2ValueReference,
     n: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    let f = Function::SetString;
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, f, |_| {
@@ -838,6 +770,66 @@ pub unsafe fn set_string<M: Model>(
             }
         })
     }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2GetString.
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { no_strings::<M>(c, Function::GetString, vr, n, value) }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetReal.
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { set_values::<M, RealType>(c, Function::SetReal, vr, n, value) }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetInteger.
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { set_values::<M, IntegerType>(c, Function::SetInteger, vr, n, value) }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetBoolean.
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { set_values::<M, BooleanType>(c, Function::SetBoolean, vr, n, value) }
+}
+
+/// # Safety
+/// FMI 2.0 contract for fmi2SetString.
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { no_strings::<M>(c, Function::SetString, vr, n, value) }
 }
 
 // ---------------------------------------------------------------------------

@@ -583,3 +583,28 @@ fn calculated_values_read_in_initialization_mode_follow_the_parameters() {
         x::free_instance::<Lag>(c);
     }
 }
+
+#[test]
+fn string_requests_are_errors_except_empty_ones() {
+    let c = initialized();
+    let vr = 0;
+    let mut s: fmi2String = null();
+    unsafe {
+        assert_eq!(
+            x::get_string::<Lag>(c, &vr, 1, &mut s),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(
+            x::get_string::<Lag>(c, null(), 0, null_mut()),
+            fmi2Status::fmi2OK
+        );
+        let text = CString::new("x").unwrap();
+        let p = text.as_ptr();
+        assert_eq!(x::set_string::<Lag>(c, &vr, 1, &p), fmi2Status::fmi2Error);
+        assert_eq!(
+            x::set_string::<Lag>(c, &vr, 1, null()),
+            fmi2Status::fmi2Error
+        );
+        x::free_instance::<Lag>(c);
+    }
+}
