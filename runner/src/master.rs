@@ -445,8 +445,16 @@ impl Master {
         for i in 0..self.slaves.len() {
             self.update_inputs(i)?;
         }
-        for s in &mut self.slaves {
-            s.exit_initialization_mode()?;
+        // Exit in declaration order, each slave after copying the outputs of
+        // those already initialized: a slave whose outputs are only
+        // computed at exit (the stand's drive speed and force phase read 0
+        // in initialization mode) still initializes the next one (the
+        // controller's tachometer filter) from its real start values.
+        for i in 0..self.slaves.len() {
+            if i > 0 {
+                self.update_inputs(i)?;
+            }
+            self.slaves[i].exit_initialization_mode()?;
         }
         if let Some(ev) = self.config.event {
             self.event_value = self.slaves[0].get(ev.var)?.as_f64();
