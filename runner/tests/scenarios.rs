@@ -98,19 +98,20 @@ fn overrides() {
     assert!(s.apply_override("stand.dof").is_err());
 }
 
+/// A built-in FMU that `--fmu-dir` does not hold is packaged from the
+/// binaries built beside the runner (needs `cargo build --workspace`).
 #[test]
-fn missing_builtin_fmu_is_a_clear_error() {
+fn builtin_fmu_not_in_fmu_dir_is_packaged() {
     let s = Scenario::parse(GOOD, "good.toml").expect("parses");
     let dir = tempfile::tempdir().expect("tmp");
     let opts = RunOptions {
-        out_dir: Some(dir.path().join("out")),
         fmu_dir: Some(dir.path().to_path_buf()),
         ..RunOptions::default()
     };
-    let e = format!("{:#}", run_scenario(&s, &opts).expect_err("no FMU"));
-    assert!(e.contains("ThrustStand") && e.contains("not found"), "{e}");
-    // Nothing was left behind.
-    assert!(!dir.path().join("out").exists());
+    let summary = run_scenario(&s, &opts).unwrap_or_else(|e| panic!("{e:#}"));
+    assert!(summary.stats.steps > 0);
+    // Packaged beside the binaries, not into the given directory.
+    assert!(!dir.path().join("ThrustStand.fmu").exists());
 }
 
 #[test]
