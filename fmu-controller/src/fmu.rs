@@ -71,9 +71,9 @@ fmi2::variables! {
             .describe("Start frequency: drive frequency while the loop is open"),
         PulseAmplitude = Variable::parameter("pulse_amplitude", 30.0).unit("V").range(1e-9, 1e9)
             .describe("Mode 1: comparator error-pulse amplitude into the integrator (outer-loop gain)"),
-        RelayOutput = Variable::parameter("relay_output", 3.0).unit("V").range(1e-9, 1e9)
+        RelayOutput = Variable::parameter("relay_output", 0.75).unit("V").range(1e-9, 1e9)
             .describe("Mode 2: flip-flop output amplitude"),
-        K1 = Variable::parameter("K1", 30.0).unit("1/s").range(1e-9, 1e9)
+        K1 = Variable::parameter("K1", 80.0).unit("1/s").range(1e-9, 1e9)
             .describe("Integrator gain K1/s"),
         A1 = Variable::parameter("A1", 3e-3).unit_display("A/V", "mA/V").range(1e-12, 1e6)
             .describe("Preamp gain i4/e3"),
@@ -98,6 +98,8 @@ fmi2::variables! {
             .describe("Locked when the mean |phase error| is below this"),
         LockTime = Variable::parameter("lock_time", 0.5).unit("s").range(1e-4, 1e4)
             .describe("Averaging time constant of |phase error| for the locked flag"),
+        PreloadOnEnable = Variable::boolean_parameter("preload_on_enable", true)
+            .describe("Modes 1/2: on closing the loop, start the integrator and lead at their steady ramp for the sampled phase error"),
     }
 }
 
@@ -112,6 +114,7 @@ struct Params {
     pulse_amplitude: f64,
     relay_output: f64,
     k1: f64,
+    preload_on_enable: bool,
     a1: f64,
     preamp_limit: f64,
     k4: f64,
@@ -136,6 +139,7 @@ impl Params {
             pulse_amplitude: v.real(Var::PulseAmplitude),
             relay_output: v.real(Var::RelayOutput),
             k1: v.real(Var::K1),
+            preload_on_enable: v.boolean(Var::PreloadOnEnable),
             a1: v.real(Var::A1),
             preamp_limit: v.real(Var::PreampLimit),
             k4: v.real(Var::K4),
@@ -248,6 +252,33 @@ impl MassController {
     /// Bias current for the start frequency (the "51.5 mA bias" of Fig. 6).
     fn bias(&self) -> f64 {
         self.p.current_per_speed * self.p.w_start
+    }
+
+    /// Modes 1/2, on closing the loop: the integrator K1/s and the lead
+    /// (s+1)²/((s+11)(s+50)) are set to their steady response to the
+    /// comparator's present mean output u0 (mode 1: E·e/π for the last
+    /// sampled error e; mode 2: ±F, and the flip-flop set to sign e): the
+    /// integrator output at 0, ramping at K1·u0, and the lead's states on
+    /// that ramp, so its output is K1·u0·(t + 1.889 s)/550 (1.889 s =
+    /// 2 − 1/11 − 1/50, from the lead's zeros and poles). Without this the
+    /// lead starts from rest and its high-frequency gain (550× its DC gain)
+    /// turns the sudden ramp into a current pulse of ≈ A1·K1·u0·0.02 s, the
+    /// "kick" on closing. The preamp current steps by A1·K1·u0·1.889/550
+    /// instead (≈ 8 mA at K1 80, E 30 V, e 75°).
+    fn preload_compensator(&mut self) {
+        let e0 = self.comparator.last_width;
+        let u0 = if self.p.mode == 1 {
+            self.p.pulse_amplitude * e0 / PI
+        } else {
+            self.flip_flop.state = if e0 >= 0.0 { 1 } else { -1 };
+            self.p.relay_output * f64::from(self.flip_flop.state)
+        };
+        // Lead in controllable canonical form: z1' = z2, z2' = −550 z1 − 61 z2 + x;
+        // for x = r t the particular solution is z1 = (r/550)(t − 61/550), z2 = r/550.
+        let r = self.p.k1 * u0;
+        self.forward.x[0] = 0.0;
+        self.forward.x[1] = -61.0 * r / (550.0 * 550.0);
+        self.forward.x[2] = r / 550.0;
     }
 
     /// Integrator limits that keep the commanded speed in [ω_min, ω_max] at DC.
@@ -370,6 +401,9 @@ impl Model for MassController {
         }
         if enable && !self.enabled {
             self.lock_mean = FRAC_PI_2;
+            if self.p.preload_on_enable && (self.p.mode == 1 || self.p.mode == 2) {
+                self.preload_compensator();
+            }
         }
         self.enabled = enable;
 

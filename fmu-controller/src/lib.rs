@@ -12,6 +12,7 @@
 pub mod blocks;
 pub mod flip_flop;
 pub mod fmu;
+pub mod loop_analysis;
 pub mod phase_comparator;
 pub mod phase_tracker;
 

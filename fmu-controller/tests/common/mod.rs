@@ -179,9 +179,11 @@ pub struct Record {
 }
 
 /// A controller parameter setting.
+#[derive(Clone, Copy)]
 pub enum P {
     R(Var, f64),
     I(Var, i32),
+    B(Var, bool),
 }
 
 /// Couples the stand and the controller (Gauss–Seidel, fixed step h):
@@ -194,6 +196,7 @@ pub fn run(stand: &mut TestStand, params: &[P], h: f64, t_end: f64, t_close: f64
         match *p {
             P::R(var, x) => v.set_real(var, x),
             P::I(var, x) => v.set_integer(var, x),
+            P::B(var, x) => v.set_boolean(var, x),
         }
     }
     let set_inputs = |v: &mut Values, s: &TestStand| {

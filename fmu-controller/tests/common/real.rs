@@ -37,6 +37,7 @@ pub fn run_real(stand: &[SP], ctrl: &[P], h: f64, t_end: f64, t_close: f64) -> R
         match *p {
             P::R(var, x) => cv.set_real(var, x),
             P::I(var, x) => cv.set_integer(var, x),
+            P::B(var, x) => cv.set_boolean(var, x),
         }
     }
     let to_ctrl = |sv: &Values, cv: &mut Values| {
@@ -76,6 +77,65 @@ pub fn run_real(stand: &[SP], ctrl: &[P], h: f64, t_end: f64, t_close: f64) -> R
         r.phase_error.push(cv.real(Var::PhaseError));
         r.locked.push(cv.boolean(Var::Locked));
         r.drive_frequency.push(cv.real(Var::DriveFrequency));
+        r.drive_current.push(cv.real(Var::DriveCurrent));
+        r.drive_speed.push(sv.real(S::DriveSpeed));
+    }
+    r
+}
+
+/// Open loop on the real stand: the stand's `drive_frequency` input
+/// follows `drive(t)` (shaker), `drive_current` is the controller's; the
+/// controller runs with `enable` false and its comparator measures the
+/// phase error (`phase_error`: signed width of the last pulse).
+pub fn run_real_open(
+    stand: &[SP],
+    ctrl: &[P],
+    h: f64,
+    t_end: f64,
+    drive: impl Fn(f64) -> f64,
+) -> Record {
+    let mut sv = Values::from_table(S::VARIABLES);
+    for p in stand {
+        match *p {
+            SP::R(var, x) => sv.set_real(var, x),
+            SP::I(var, x) => sv.set_integer(var, x),
+        }
+    }
+    let mut cv = Values::from_table(Var::VARIABLES);
+    for p in ctrl {
+        match *p {
+            P::R(var, x) => cv.set_real(var, x),
+            P::I(var, x) => cv.set_integer(var, x),
+            P::B(var, x) => cv.set_boolean(var, x),
+        }
+    }
+    cv.set_boolean(Var::Enable, false);
+    let mut stand = ThrustStand::new(&sv);
+    stand.initialize(&mut sv, 0.0).expect("stand initialize");
+    let mut ctrl = MassController::new(&cv);
+    ctrl.initialize(&mut cv, 0.0)
+        .expect("controller initialize");
+    let n = (t_end / h).round() as usize;
+    let mut r = Record::default();
+    for k in 0..n {
+        let t = k as f64 * h;
+        let t1 = (k + 1) as f64 * h;
+        sv.set_real(S::DriveFrequency, drive(t));
+        sv.set_real(S::DriveCurrent, cv.real(Var::DriveCurrent));
+        stand.do_step(&mut sv, t, h).expect("stand do_step");
+        cv.set_real(Var::ZSensor, sv.real(S::ZSensor));
+        cv.set_real(Var::ForceSin, sv.real(S::ForceSin));
+        cv.set_real(Var::ForceCos, sv.real(S::ForceCos));
+        cv.set_real(Var::DriveSpeed, sv.real(S::DriveSpeed));
+        ctrl.do_step(&mut cv, t, h).expect("controller do_step");
+        r.t.push(t1);
+        r.mass.push(cv.real(Var::Mass));
+        r.true_mass.push(sv.real(S::Mass));
+        r.f.push(cv.real(Var::Frequency));
+        r.f_n.push(sv.real(S::OmegaN) / (2.0 * PI));
+        r.phase_error.push(cv.real(Var::PhaseError));
+        r.locked.push(cv.boolean(Var::Locked));
+        r.drive_frequency.push(drive(t));
         r.drive_current.push(cv.real(Var::DriveCurrent));
         r.drive_speed.push(sv.real(S::DriveSpeed));
     }
