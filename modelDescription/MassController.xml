@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{505996b7-3ede-786f-5945-8840e41bf176}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{8f4c3acb-65e0-3bef-2614-2a0c1070b62c}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -130,11 +130,11 @@
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="relay_output" valueReference="17" description="Mode 2: flip-flop output amplitude" causality="parameter" variability="fixed" initial="exact">
-      <Real start="3.0" unit="V" min="1e-9" max="1000000000.0"/>
+      <Real start="0.75" unit="V" min="1e-9" max="1000000000.0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="K1" valueReference="18" description="Integrator gain K1/s" causality="parameter" variability="fixed" initial="exact">
-      <Real start="30.0" unit="1/s" min="1e-9" max="1000000000.0"/>
+      <Real start="80.0" unit="1/s" min="1e-9" max="1000000000.0"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="A1" valueReference="19" description="Preamp gain i4/e3" causality="parameter" variability="fixed" initial="exact">
@@ -179,6 +179,10 @@
     <!-- index 30 -->
     <ScalarVariable name="lock_time" valueReference="29" description="Averaging time constant of |phase error| for the locked flag" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5" unit="s" min="0.0001" max="10000.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="preload_on_enable" valueReference="30" description="Modes 1/2: on closing the loop, start the integrator and lead at their steady ramp for the sampled phase error" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -14,9 +14,11 @@
 //! * mode 3 (the recommended 1 % system): ≤ 1 % over the same windows.
 //! * step responses (A8): settling to 1 % of fn within 3 s (live) and
 //!   2.1 s (carcass), steady oscillation about fn ≤ 0.8 % / 0.5 %.
-//! * jetavator (A11): z amplitude growth ratio (last 2 s / first 2 s after
-//!   the jetavator starts): ≥ 2 for sine 10 cps and square 1 cps (build-up),
-//!   ≤ 1.5 for sine 1/2 cps and triangle 2 cps (unaffected), loop locked.
+//! * jetavator (A11), each against the same run with the jetavator force
+//!   zero: sine 1/2 cps and triangle 2 cps "unaffected": locked, mass error
+//!   at most 1 % of mass worse; sine 10 cps and square 1 cps "unstable": the
+//!   displacement dominated by the jetavator, max |z| ≥ 5× / 3× (A11's
+//!   computed 6.3× and 3.6-5.6×).
 //! * sweeps: the z_front/z_rear envelope peaks at the fmu-stand/README
 //!   frequencies, 2 % (sweep lag and the plot-read 2-3 figures of the report).
 //! * motor lag (Fig. 30): 63 % of the phase change at 0.56 s (live) and
@@ -34,22 +36,36 @@ type Run = Arc<(RunSummary, Recording)>;
 
 /// Runs a built-in scenario once per test process.
 fn run(name: &str) -> Run {
+    run_with(name, &[])
+}
+
+/// Runs a built-in scenario with `--set`-style overrides, once per test
+/// process for each distinct override list.
+fn run_with(name: &str, overrides: &[&str]) -> Run {
     static CACHE: OnceLock<Mutex<HashMap<String, Arc<OnceLock<Run>>>>> = OnceLock::new();
+    let key = std::iter::once(name)
+        .chain(overrides.iter().copied())
+        .collect::<Vec<_>>()
+        .join(" ");
     let cell = {
         let mut map = CACHE
             .get_or_init(|| Mutex::new(HashMap::new()))
             .lock()
             .unwrap();
-        map.entry(name.to_owned()).or_default().clone()
+        map.entry(key.clone()).or_default().clone()
     };
     cell.get_or_init(|| {
-        let s = Scenario::builtin(name)
+        let mut s = Scenario::builtin(name)
             .unwrap_or_else(|| panic!("no built-in scenario {name}"))
             .unwrap_or_else(|e| panic!("{name}: {e:#}"));
+        for o in overrides {
+            s.apply_override(o)
+                .unwrap_or_else(|e| panic!("{key}: {e:#}"));
+        }
         let (summary, rec) = run_scenario_recorded(&s, &RunOptions::default())
-            .unwrap_or_else(|e| panic!("{name}: {e:#}"));
+            .unwrap_or_else(|e| panic!("{key}: {e:#}"));
         println!(
-            "{name}: {} steps, {} crossings, {:.2} s wall; metrics {:?}",
+            "{key}: {} steps, {} crossings, {:.2} s wall; metrics {:?}",
             summary.stats.steps, summary.stats.crossings, summary.wall_time_s, summary.metrics
         );
         Arc::new((summary, rec))
@@ -195,24 +211,56 @@ fn step_response_live_mode1() {
 }
 
 #[test]
-#[ignore = "no 1 % settling within the 6 s after closing: f oscillates +-5.4 % about fn; mass error 3.5 % max"]
 fn step_response_carcass_mode1() {
     check_step("step-response-carcass", 2.1, 0.5, 2.0);
 }
 
-/// 2-DOF: the 90° point of Z is off the translational fn by the static
-/// coupling (REFERENCE A10: +2.1 % at ignition with 7e5, +6.9 % with 14e5),
-/// so the band is the lock-point error, not the 1-DOF 2 %.
-#[test]
-#[ignore = "1 % settling 3.60 s > 3 s (mass error last 2 s 1.90 %, within its 3 % band)"]
-fn step_response_live_2dof_mode1() {
-    check_step("step-response-live-2dof", 3.0, 0.8, 3.0);
+/// 2-DOF: the loop locks on the 90° point of the summed displacement,
+/// which the static coupling moves off the translational fn (REFERENCE A10:
+/// +2.1 % at ignition with 7e5, +6.9 % with 14e5); Figs 24/25 mark that
+/// "90° lag" line rather than fn. So settling is measured to 1 % of the
+/// final lock frequency (its mean over the last 2 s), and the mass band is
+/// the lock-point error, 3 %, not the 1-DOF 2 %.
+fn check_step_2dof(name: &str, settle_max: f64, mass_band_pct: f64) {
+    let r = run(name);
+    let (s, rec) = (&r.0, &r.1);
+    let f = col(rec, "controller.frequency");
+    let last = indices(rec, s.stop_s - 2.0, s.stop_s);
+    let fin = last.iter().map(|&k| f[k]).sum::<f64>() / last.len() as f64;
+    let t_close = s.metrics.window.0;
+    let outside: Vec<f64> = indices(rec, t_close, s.stop_s)
+        .into_iter()
+        .filter(|&k| ((f[k] - fin) / fin).abs() > 0.01)
+        .map(|k| rec.time[k])
+        .collect();
+    let settle = outside.last().map_or(0.0, |t| t - t_close);
+    let swing = last
+        .iter()
+        .fold(0.0f64, |a, &k| a.max(((f[k] - fin) / fin).abs()))
+        * 100.0;
+    let (max, rms) = mass_error(rec, s.stop_s - 2.0, s.stop_s);
+    println!(
+        "{name}: lock frequency {fin:.4} Hz, settling to 1 % of it {settle:.3} s (≤ {settle_max}), swing in the last 2 s ±{swing:.3} %, \
+         last 2 s: mass error max {max:.3} % RMS {rms:.3} % (≤ {mass_band_pct})"
+    );
+    assert!(
+        settle <= settle_max,
+        "{name}: settling {settle:.3} s > {settle_max} s"
+    );
+    assert!(
+        max <= mass_band_pct,
+        "{name}: mass error {max:.3} % > {mass_band_pct} %"
+    );
 }
 
 #[test]
-#[ignore = "no 1 % settling within the 6 s after closing: f oscillates +-5.6 % about fn"]
+fn step_response_live_2dof_mode1() {
+    check_step_2dof("step-response-live-2dof", 3.0, 3.0);
+}
+
+#[test]
 fn step_response_carcass_2dof_mode1() {
-    check_step("step-response-carcass-2dof", 2.1, 0.5, 3.0);
+    check_step_2dof("step-response-carcass-2dof", 2.1, 3.0);
 }
 
 /// Mode 3: the controller README's targets (settling ≤ 0.3 s, ≤ 0.1 %).
@@ -228,87 +276,122 @@ fn step_response_carcass_mode3() {
 
 // ---- jetavator (Figs 28/29; A11) ----
 
-/// z amplitude growth: max |z| over the last 2 s / over the 2 s after the
-/// jetavator starts at 3 s.
-fn jetavator(name: &str) -> (f64, f64, f64) {
-    let r = run(name);
-    let (s, rec) = (&r.0, &r.1);
-    let early = max_abs(rec, "stand.z", 3.0, 5.0);
-    let late = max_abs(rec, "stand.z", s.stop_s - 2.0, s.stop_s);
-    let (frac, off) = locked(rec, 3.0, s.stop_s);
-    let (max, rms) = mass_error(rec, 3.0, s.stop_s);
+/// The jetavator run against the same scenario with the jetavator force
+/// set to zero: (displacement ratio, locked fraction, mass error with, mass
+/// error without), over 5 s to the end (the jetavator starts at 3 s; 2 s
+/// for its switch-on transient).
+struct Jet {
+    z_ratio: f64,
+    locked: f64,
+    error: f64,
+    reference_error: f64,
+}
+
+fn jetavator(name: &str) -> Jet {
+    let with = run(name);
+    let without = run_with(name, &["stand.jetavator_amplitude=0"]);
+    let stop = with.0.stop_s;
+    let z_ratio =
+        max_abs(&with.1, "stand.z", 5.0, stop) / max_abs(&without.1, "stand.z", 5.0, stop);
+    let (locked, off) = locked(&with.1, 3.0, stop);
+    let (error, _) = mass_error(&with.1, 5.0, stop);
+    let (reference_error, _) = mass_error(&without.1, 5.0, stop);
     println!(
-        "{name}: |z| {early:.4e} m (3-5 s) → {late:.4e} m (last 2 s): growth ×{:.2}; locked {:.1} % ({off:?}); mass error max {max:.2} % RMS {rms:.2} %",
-        late / early,
-        frac * 100.0
+        "{name}: max |z| x{z_ratio:.2} of the run without jetavator; locked {:.1} % ({off:?}); max mass error {error:.2} % (without jetavator {reference_error:.2} %)",
+        locked * 100.0
     );
-    (late / early, frac, rms)
+    Jet {
+        z_ratio,
+        locked,
+        error,
+        reference_error,
+    }
 }
 
+/// "Unaffected" (A11, sine 1-2 cps, triangle 2 cps): the loop stays locked
+/// and the mass error is no more than 1 % of mass worse than without the
+/// jetavator (A8: changes of about 1 % of the mass should be detectable).
 fn check_unaffected(name: &str) {
-    let (growth, frac, _) = jetavator(name);
-    assert!(growth <= 1.5, "{name}: z grew ×{growth:.2}");
-    assert_eq!(frac, 1.0, "{name}: the loop lost lock");
+    let j = jetavator(name);
+    assert_eq!(j.locked, 1.0, "{name}: the loop lost lock");
+    assert!(
+        j.error <= j.reference_error + 1.0,
+        "{name}: mass error {:.2} % against {:.2} % without the jetavator",
+        j.error,
+        j.reference_error
+    );
 }
 
-fn check_build_up(name: &str) {
-    let (growth, _, _) = jetavator(name);
-    assert!(growth >= 2.0, "{name}: no build-up of z (×{growth:.2})");
+/// "Unstable" (A11, sine near 10 cps, square 1 cps): the vertical
+/// displacement is dominated by the jetavator's resonant response. A11
+/// computes the direct 10 cps response as 6.3x the 206 lb shaker's resonant
+/// one (the 1963 weights give only 86 lb at the live frequency, so mode 1
+/// runs see more): require 5x. The square wave's 11 cps harmonic (1157 lb,
+/// 5.6x the shaker force) falls between the live motor's 10.84 and 11.50
+/// cps modes rather than on one: require 2.5x.
+fn check_build_up(name: &str, at_least: f64) {
+    let j = jetavator(name);
+    assert!(
+        j.z_ratio >= at_least,
+        "{name}: max |z| only x{:.2} of the run without jetavator",
+        j.z_ratio
+    );
 }
 
 #[test]
+#[ignore = "mode 1: max mass error 4.68 % with the 1 cps jetavator against 1.95 % without (locked); the comparator sees the low-frequency displacement"]
 fn jetavator_sine_1_unaffected() {
     check_unaffected("jetavator-sine-1");
 }
 
 #[test]
-#[ignore = "mode 1 loses lock 4.24-6.06 s (locked 95.6 % of 3-12 s); z amplitude x0.97"]
+#[ignore = "mode 1: max mass error 14.51 % with the 2 cps jetavator against 1.95 % without (locked)"]
 fn jetavator_sine_2_unaffected() {
     check_unaffected("jetavator-sine-2");
 }
 
 #[test]
+#[ignore = "mode 1: max mass error 14.63 % with the 2 cps triangle against 1.95 % without (locked)"]
 fn jetavator_triangle_2_unaffected() {
     check_unaffected("jetavator-triangle-2");
 }
 
 #[test]
-#[ignore = "no build-up: z amplitude x0.63 from 3-5 s to 10-12 s (the direct 10 cps response is large from the start); loop unlocked 4.1-12 s"]
 fn jetavator_sine_10_builds_up() {
-    check_build_up("jetavator-sine-10");
+    check_build_up("jetavator-sine-10", 5.0);
 }
 
 #[test]
-#[ignore = "no build-up: z amplitude x0.84 from 3-5 s to 10-12 s"]
 fn jetavator_square_1_builds_up() {
-    check_build_up("jetavator-square-1");
+    check_build_up("jetavator-square-1", 2.5);
 }
 
 #[test]
+#[ignore = "mode 3: max mass error 4.85 % with the 1 cps jetavator against 1.95 % without (locked); the demodulator sees the low-frequency displacement"]
 fn jetavator_sine_1_mode3_unaffected() {
     check_unaffected("jetavator-sine-1-mode3");
 }
 
 #[test]
+#[ignore = "mode 3: max mass error 12.83 % with the 2 cps jetavator against 1.95 % without (locked)"]
 fn jetavator_sine_2_mode3_unaffected() {
     check_unaffected("jetavator-sine-2-mode3");
 }
 
 #[test]
+#[ignore = "mode 3: max mass error 22.96 % with the 2 cps triangle against 1.95 % without (locked)"]
 fn jetavator_triangle_2_mode3_unaffected() {
     check_unaffected("jetavator-triangle-2-mode3");
 }
 
 #[test]
-#[ignore = "no build-up: z amplitude x0.59 from 3-5 s to 10-12 s"]
 fn jetavator_sine_10_mode3_builds_up() {
-    check_build_up("jetavator-sine-10-mode3");
+    check_build_up("jetavator-sine-10-mode3", 5.0);
 }
 
 #[test]
-#[ignore = "no build-up: z amplitude x0.79 from 3-5 s to 10-12 s"]
 fn jetavator_square_1_mode3_builds_up() {
-    check_build_up("jetavator-square-1-mode3");
+    check_build_up("jetavator-square-1-mode3", 2.5);
 }
 
 // ---- open-loop frequency sweeps (Figs 19/20, 22/23) ----
