@@ -10,8 +10,12 @@
 //! actions due, and step it. The first slave is the stand.
 //!
 //! [`Coupling::Jacobi`] instead sets every slave's inputs from the outputs
-//! at the start of the step, then steps them all (libcosim's fixed-step
-//! algorithm).
+//! at the start of the step, then steps them all: libcosim's fixed-step
+//! algorithm (step every simulator, then transfer every connection). With
+//! fixed steps the runner and libcosim give bit-identical results
+//! (`tests/libcosim_agreement.rs`): same initialization order, same
+//! action timing (an override between two `simulate_until` calls acts on
+//! the next step), same time conversion ([`to_seconds`]).
 //!
 //! # Event location
 //! A communication point lands on every zero crossing of one Real output of
@@ -53,9 +57,18 @@ pub fn to_ticks(seconds: f64) -> Ticks {
     (seconds * TICKS_PER_SECOND as f64).round() as Ticks
 }
 
-/// Ticks → seconds.
+/// Ticks → seconds: the nearest double to t / 10⁹, the same conversion as
+/// libcosim's `to_double_time_point` (nanoseconds as a double, divided by
+/// 10⁹), so both masters pass the same bits to fmi2DoStep.
 pub fn to_seconds(t: Ticks) -> f64 {
-    // Split so that large tick counts keep full precision.
+    // Below 2⁵³ ns (104 days) the tick count is exact as a double and one
+    // division rounds once. (Adding a whole-second part and a fraction
+    // rounds twice: off by an ulp at e.g. 1.118 s.)
+    const EXACT: Ticks = 1 << f64::MANTISSA_DIGITS;
+    if t.abs() < EXACT {
+        return t as f64 / TICKS_PER_SECOND as f64;
+    }
+    // Beyond, split so that the fraction keeps full precision.
     let whole = t.div_euclid(TICKS_PER_SECOND);
     let frac = t.rem_euclid(TICKS_PER_SECOND);
     whole as f64 + frac as f64 / TICKS_PER_SECOND as f64
@@ -427,9 +440,9 @@ impl Master {
         Ok(())
     }
 
-    /// Sets up and initializes all slaves. `parameters` are applied before
-    /// initialization mode and again inside it (FMI 2.0 allows both; some
-    /// FMUs only accept parameters in one of them).
+    /// Sets up and initializes all slaves. `parameters` are applied in the
+    /// instantiated state, before fmi2SetupExperiment (as libcosim applies
+    /// start values: some FMUs only see them there).
     pub fn initialize(&mut self, parameters: &[(usize, VarRef, Value)]) -> Result<()> {
         let start = to_seconds(self.config.start);
         let stop = to_seconds(self.config.stop);
@@ -639,6 +652,16 @@ mod tests {
         // 60 s in 1 ms steps: exact, unlike a float sum of 0.001.
         let n: i64 = 60_000;
         assert_eq!(to_seconds(n * to_ticks(0.001)), 60.0);
+        // Rounded once, as libcosim does: 1 + 0.118 is an ulp off.
+        assert_eq!(to_seconds(1_118_000_000), 1.118);
+        assert_ne!(1.0 + 0.118, 1.118);
+        for k in [1i64, 999, 1_118, 2_119, 59_999, 3_600_000] {
+            let t = k * 1_000_000;
+            assert_eq!(to_seconds(t), t as f64 / 1e9, "{k} ms");
+        }
+        // Past 2^53 ns the split takes over, continuously.
+        let big: Ticks = 1 << 53;
+        assert!((to_seconds(big) - to_seconds(big - 1) - 1e-9).abs() < 1e-8);
     }
 
     #[test]
