@@ -145,7 +145,7 @@ fn live_firing_1dof_mode1_locked_within_2_percent() {
 }
 
 #[test]
-#[ignore = "2-DOF mode 1 follows the lower (pitch-like) mode branch until ~40 s: mass error 9.92 % max over 15-65 s, unlocked 39.75-42.51 s"]
+#[ignore = "Fig. 21 band not reproduced by the A10 coefficients: with the default coupling ramp (7e5 to 14e5 lbf) the 90-degree lock point itself is several % off (REFERENCE A10 computes up to 3 % even at a constant 7e5; see two_dof_lock_point_error_matches_the_reference_computation); measured 8.1 % max over 15-65 s"]
 fn live_firing_2dof_mode1_within_2_percent_after_15s() {
     check_firing("live-firing", 15.0, 2.0);
 }
@@ -153,7 +153,7 @@ fn live_firing_2dof_mode1_within_2_percent_after_15s() {
 /// What 2-DOF mode 1 does meet: after it has switched to the translational
 /// mode, the last 20 s of the burn are within the 2 % band.
 #[test]
-#[ignore = "mass error 3.36 % max (RMS 1.50 %) over 45-65 s"]
+#[ignore = "the lock-point error of the 14e5 lbf burnout coupling: 2.67 % max over 45-65 s (locked)"]
 fn live_firing_2dof_mode1_end_of_burn_within_2_percent() {
     let r = run("live-firing");
     let (max, rms) = mass_error(&r.1, 45.0, 65.0);
@@ -167,9 +167,50 @@ fn live_firing_2dof_mode1_end_of_burn_within_2_percent() {
 }
 
 #[test]
-#[ignore = "2-DOF mode 3 also follows the pitch-like branch: mass error 9.65 % max over 15-65 s (locked throughout)"]
+#[ignore = "as for mode 1: the lock point of the A10 coefficients with the default coupling ramp is up to 9.6 % off over 15-65 s (locked throughout); mode 3 follows it to 0.01 %"]
 fn live_firing_2dof_mode3_within_1_percent_after_15s() {
     check_firing("live-firing-mode3", 15.0, 1.0);
+}
+
+/// The 2-DOF stand's 90° lock point against the independent computation in
+/// REFERENCE A10: with the static coupling (lrKr - lfKf) held at 7e5 lbf
+/// through the burn, the lock-point mass error is +2.1, +3.0, -3.0, -1.7,
+/// -1.0, -0.6, -0.4 % at 0, 10, ..., 60 s after ignition. Mode 3 tracks the
+/// 90° point closely (its own error is below 0.01 %), so the run must show
+/// the same errors. 20 s is left out: between 10 and 20 s the two modes
+/// veer past each other and the computed lock point switches branch, a
+/// timing the frozen-coefficient computation cannot place. Tolerance 0.5 %
+/// of mass: the reference is printed to 2 digits from frozen coefficients
+/// at each instant, while the run follows coefficients that move during the
+/// resonator's own settling time (1/(ζωn) ≈ 3 s on the live motor).
+#[test]
+fn two_dof_lock_point_error_matches_the_reference_computation() {
+    // 7e5 lbf in N: the default ramps it to 14e5 at burnout.
+    let coupling = 7.0e5 * fmi2::units::LBF;
+    let r = run_with(
+        "live-firing-mode3",
+        &[&format!("stand.lrkr_minus_lfkf_burnout={coupling}")],
+    );
+    let rec = &r.1;
+    let (est, truth) = (col(rec, "controller.mass"), col(rec, "stand.mass"));
+    let t_ignition = 5.0;
+    let reference = [
+        (0.0, 2.1),
+        (10.0, 3.0),
+        (30.0, -1.7),
+        (40.0, -1.0),
+        (50.0, -0.6),
+        (60.0, -0.4),
+    ];
+    for (after, expected) in reference {
+        let k = rec.time.partition_point(|&t| t < t_ignition + after);
+        let err = (est[k] - truth[k]) / truth[k] * 100.0;
+        println!("2-DOF, coupling 7e5 lbf: {after:>4} s after ignition: lock-point mass error {err:+.2} % (REFERENCE A10 {expected:+.1} %)");
+        assert!(
+            (err - expected).abs() <= 0.5,
+            "{after} s after ignition: {err:+.2} % against {expected:+.1} %"
+        );
+    }
 }
 
 // ---- step responses (Figs 17/18, 24/25; A8) ----
