@@ -167,7 +167,7 @@ fn live_firing_2dof_mode1_end_of_burn_within_2_percent() {
 }
 
 #[test]
-#[ignore = "as for mode 1: the lock point of the A10 coefficients with the default coupling ramp is up to 9.6 % off over 15-65 s (locked throughout); mode 3 follows it to 0.01 %"]
+#[ignore = "as for mode 1: the lock point of the A10 coefficients with the default coupling ramp is up to 9.6 % off over 15-65 s (locked throughout); mode 3 follows that lock point"]
 fn live_firing_2dof_mode3_within_1_percent_after_15s() {
     check_firing("live-firing-mode3", 15.0, 1.0);
 }
