@@ -29,6 +29,7 @@ impl Waveform {
 
 /// Unit-amplitude waveform of phase `phase` (rad); all three waveforms are
 /// in phase with sin(phase) (same zero crossings and sign).
+#[inline]
 pub fn waveform(w: Waveform, phase: f64) -> f64 {
     match w {
         Waveform::Off => 0.0,
@@ -48,6 +49,7 @@ pub fn waveform(w: Waveform, phase: f64) -> f64 {
 }
 
 /// Jetavator force F1(t) = amplitude · w(ω1 t), eq (74), N.
+#[inline]
 pub fn jetavator(w: Waveform, amplitude: f64, frequency: f64, t: f64) -> f64 {
     amplitude * waveform(w, frequency * t)
 }

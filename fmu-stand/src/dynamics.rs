@@ -8,7 +8,7 @@
 //! with every coefficient except Kf+Kr and K_θ varying linearly over the
 //! burn (A10 table). F is the total vertical force, Mψ the pitching moment.
 
-use crate::mass::{burn, burn_fraction};
+use crate::mass::{burn_at, burn_fraction};
 use crate::params::{Dof, StandParams};
 
 /// The structural coefficients at one instant.
@@ -33,9 +33,10 @@ pub struct Coefficients {
 }
 
 /// The coefficients at time `t`, evaluated from the burn schedule.
+#[inline]
 pub fn coefficients(p: &StandParams, t: f64) -> Coefficients {
     let s = burn_fraction(t, p.t_ignition, p.t_burn);
-    let mass = burn(p, t);
+    let mass = burn_at(p, t, s);
     match p.dof {
         Dof::One => Coefficients {
             mass,
@@ -64,11 +65,13 @@ pub fn coefficients(p: &StandParams, t: f64) -> Coefficients {
 }
 
 /// Vertical acceleration Z'' of the 1-DOF stand, eq (4)/(29).
+#[inline]
 pub fn one_dof(c: &Coefficients, z: f64, z_rate: f64, force: f64) -> f64 {
     (force - c.k * z - c.c * z_rate) / c.mass
 }
 
 /// (Z'', ψ'') of the 2-DOF stand, eqs (54)-(55).
+#[inline]
 pub fn two_dof(
     c: &Coefficients,
     z: f64,

@@ -6,14 +6,21 @@
 use crate::params::StandParams;
 
 /// Burn fraction s(t): 0 before ignition, linear to 1 over `t_burn`, 1 after.
+#[inline]
 pub fn burn_fraction(t: f64, t_ignition: f64, t_burn: f64) -> f64 {
     ((t - t_ignition) / t_burn).clamp(0.0, 1.0)
 }
 
 /// The burn schedule: M(t) = mass_live → mass_burnout linearly over the
 /// burn, plus `mass_step` from `t_mass_step` on (if non-zero).
+#[inline]
 pub fn burn(p: &StandParams, t: f64) -> f64 {
-    let s = burn_fraction(t, p.t_ignition, p.t_burn);
+    burn_at(p, t, burn_fraction(t, p.t_ignition, p.t_burn))
+}
+
+/// [`burn`] at time `t` with its burn fraction `s` = s(t) already known.
+#[inline]
+pub fn burn_at(p: &StandParams, t: f64, s: f64) -> f64 {
     let m = p.mass_live + (p.mass_burnout - p.mass_live) * s;
     if p.mass_step != 0.0 && t >= p.t_mass_step {
         m + p.mass_step

@@ -92,6 +92,7 @@ impl Burning {
         Burning { live, burnout }
     }
     /// The value at burn fraction `s` ∈ [0, 1].
+    #[inline]
     pub fn at(&self, s: f64) -> f64 {
         self.live + (self.burnout - self.live) * s
     }

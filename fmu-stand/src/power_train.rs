@@ -6,13 +6,16 @@
 /// Mag-amp: first-order lag from the net control current `current` (A) to
 /// the armature voltage `voltage` (V): T·e6' = gain·i − e6, i.e. the
 /// A2/(s+10) block with T = 0.1 s. Returns de6/dt, V/s.
+#[inline]
 pub fn mag_amp(voltage: f64, current: f64, gain: f64, time_constant: f64) -> f64 {
     (gain * current - voltage) / time_constant
 }
 
-/// Eccentric weights' vertical force, eqs (19)-(20): F = mℓ·θ'²·sin θ, N.
-pub fn eccentric_weights(unbalance: f64, speed: f64, theta: f64) -> f64 {
-    unbalance * speed * speed * theta.sin()
+/// Eccentric weights' vertical force, eqs (19)-(20): F = mℓ·θ'²·sin θ, N
+/// (`sin_theta` = sin θ, computed once per right-hand side).
+#[inline]
+pub fn eccentric_weights(unbalance: f64, speed: f64, sin_theta: f64) -> f64 {
+    unbalance * speed * speed * sin_theta
 }
 
 /// The DC drive motor and what it turns.
@@ -44,10 +47,23 @@ impl DriveMotor {
     /// `z`, `z_accel` are the vertical displacement and acceleration of the
     /// rotor's centre (Z, Z'').
     pub fn acceleration(&self, voltage: f64, speed: f64, theta: f64, z: f64, z_accel: f64) -> f64 {
+        self.acceleration_sin_cos(voltage, speed, theta.sin_cos(), z, z_accel)
+    }
+
+    /// [`DriveMotor::acceleration`] with (sin θ, cos θ) given, so the right-hand
+    /// side computes them once for the force and the torque.
+    #[inline]
+    pub fn acceleration_sin_cos(
+        &self,
+        voltage: f64,
+        speed: f64,
+        (s, c): (f64, f64),
+        z: f64,
+        z_accel: f64,
+    ) -> f64 {
         let armature_current = (voltage - self.constant * speed) / self.resistance;
         let torque = self.constant * armature_current;
         let ml = self.unbalance;
-        let (s, c) = theta.sin_cos();
         let load = ml * (z_accel + z * speed * speed) * c;
         (torque - self.damping * speed - load) / (self.inertia + ml * self.arm + ml * z * s)
     }

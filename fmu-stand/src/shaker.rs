@@ -5,11 +5,13 @@
 //! power-train lags of eqs (32)-(33).
 
 /// Rate of change of the shaker's frequency, rad/s².
+#[inline]
 pub fn shaker_rate(omega: f64, command: f64, time_constant: f64) -> f64 {
     (command - omega) / time_constant
 }
 
-/// Shaker force F0 sin θ, N.
-pub fn shaker_force(amplitude: f64, theta: f64) -> f64 {
-    amplitude * theta.sin()
+/// Shaker force F0 sin θ, N (`sin_theta` = sin θ).
+#[inline]
+pub fn shaker_force(amplitude: f64, sin_theta: f64) -> f64 {
+    amplitude * sin_theta
 }

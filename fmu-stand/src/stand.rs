@@ -10,7 +10,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::jetavator;
-use crate::dynamics::{coefficients, one_dof, two_dof};
+use crate::dynamics::{coefficients, one_dof, two_dof, Coefficients};
 use crate::integrator::rk4_step;
 use crate::mass::{burn, omega_n};
 use crate::params::{Actuator, Dof, StandParams};
@@ -128,24 +128,27 @@ impl Stand {
             ratio.floor().max(0.0) as u64
         };
         let t_end = self.time() + h;
-        let p = self.params;
-        let f = |t: f64, x: &State| derivatives(&p, t, x, u).0;
+        let p = &self.params;
+        let at = |t: f64| schedule(p, t);
+        let f = |s: &Schedule, x: &[f64; N]| rhs(p, s, x, u).0;
+        let mut x: [f64; N] = self.state.into();
         for _ in 0..full {
-            let t = self.time();
-            self.state = rk4_step(f, t, &self.state, dt);
+            let t = self.origin + self.k as f64 * dt;
+            x = rk4_step(at, f, t, &x, dt);
             self.k += 1;
             self.steps += 1;
         }
         if !multiple {
-            let t = self.time();
+            let t = self.origin + self.k as f64 * dt;
             let rest = t_end - t;
             if rest > 0.0 {
-                self.state = rk4_step(f, t, &self.state, rest);
+                x = rk4_step(at, f, t, &x, rest);
                 self.steps += 1;
             }
             self.origin = t_end;
             self.k = 0;
         }
+        self.state = x.into();
     }
 
     /// The outputs at the current state with inputs `u`.
@@ -187,6 +190,7 @@ pub struct Aux {
 }
 
 /// The drive motor described by the parameters.
+#[inline]
 pub fn drive_motor(p: &StandParams) -> DriveMotor {
     DriveMotor {
         resistance: p.motor_resistance,
@@ -198,29 +202,59 @@ pub fn drive_motor(p: &StandParams) -> DriveMotor {
     }
 }
 
+/// The time-dependent part of the right-hand side at one instant: the
+/// structural coefficients of the burn schedule (A10) and the jetavator
+/// force F1(t) of eq (74). RK4 evaluates it once per stage time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Schedule {
+    pub coefficients: Coefficients,
+    /// Jetavator force, N.
+    pub jet: f64,
+}
+
+/// The [`Schedule`] at time `t`.
+#[inline(always)]
+pub fn schedule(p: &StandParams, t: f64) -> Schedule {
+    Schedule {
+        coefficients: coefficients(p, t),
+        jet: jetavator(
+            p.jetavator_waveform,
+            p.jetavator_amplitude,
+            p.jetavator_frequency,
+            t,
+        ),
+    }
+}
+
 /// The right-hand side x' = f(t, x, u).
 pub fn derivatives(p: &StandParams, t: f64, x: &State, u: &Inputs) -> (State, Aux) {
-    let c = coefficients(p, t);
+    let (dx, aux) = rhs(p, &schedule(p, t), &(*x).into(), u);
+    (dx.into(), aux)
+}
+
+/// The right-hand side x' = f(t, x, u) with the time-dependent part `s` at t.
+#[inline(always)]
+pub fn rhs(p: &StandParams, s: &Schedule, x: &[f64; N], u: &Inputs) -> ([f64; N], Aux) {
+    let c = &s.coefficients;
     let (theta, speed) = (x[THETA], x[SPEED]);
-    let force = match p.actuator {
-        Actuator::PowerTrain => eccentric_weights(p.unbalance, speed, theta),
-        Actuator::Shaker => shaker_force(p.shaker_force, theta),
+    // sin θ, cos θ once: the force uses sin θ, the motor's load torque both.
+    let (force, sin_cos) = match p.actuator {
+        Actuator::PowerTrain => {
+            let sc = theta.sin_cos();
+            (eccentric_weights(p.unbalance, speed, sc.0), sc)
+        }
+        Actuator::Shaker => (shaker_force(p.shaker_force, theta.sin()), (0.0, 0.0)),
     };
-    let jet = jetavator(
-        p.jetavator_waveform,
-        p.jetavator_amplitude,
-        p.jetavator_frequency,
-        t,
-    );
+    let jet = s.jet;
     let vertical = force + u.force_external - jet;
-    let mut dx = State::zeros();
+    let mut dx = [0.0; N];
     dx[Z] = x[Z_RATE];
     let z_accel = match p.dof {
-        Dof::One => one_dof(&c, x[Z], x[Z_RATE], vertical),
+        Dof::One => one_dof(c, x[Z], x[Z_RATE], vertical),
         Dof::Two => {
             let moment = -(p.l_rear + p.l_jetavator) * jet;
             let (za, pa) = two_dof(
-                &c,
+                c,
                 x[Z],
                 x[Z_RATE],
                 x[PITCH],
@@ -243,7 +277,8 @@ pub fn derivatives(p: &StandParams, t: f64, x: &State, u: &Inputs) -> (State, Au
                 p.magamp_gain,
                 p.magamp_time_constant,
             );
-            dx[SPEED] = drive_motor(p).acceleration(x[VOLTAGE], speed, theta, x[Z], z_accel);
+            dx[SPEED] =
+                drive_motor(p).acceleration_sin_cos(x[VOLTAGE], speed, sin_cos, x[Z], z_accel);
         }
         Actuator::Shaker => {
             dx[SPEED] = shaker_rate(speed, u.drive_frequency, p.shaker_time_constant);
