@@ -251,7 +251,7 @@ pub fn execute(cli: Cli) -> Result<()> {
                     v.value_reference,
                     v.var_type.as_str(),
                     v.causality.as_str(),
-                    v.variability.as_str(),
+                    crate::fmu::variability_name(v.variability),
                     v.unit.as_deref().unwrap_or(""),
                     v.start.as_deref().unwrap_or("")
                 );

@@ -2,42 +2,29 @@
 //! co-simulation functions resolved from the shared library, and the logger
 //! glue (`csrc/logger.c`). All `unsafe` of the runner lives in this file.
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::Path;
 use std::ptr;
 use std::sync::{Arc, Mutex};
 
+use fmi2::abi::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
+    fmi2ComponentEnvironment, fmi2FMUstate, fmi2False, fmi2Integer, fmi2Real, fmi2Status,
+    fmi2StatusKind, fmi2String, fmi2True, fmi2Type, fmi2ValueReference,
+};
 use libloading::Library;
 
 use crate::fmu::{FmuError, LogRecord, Status};
 
-pub type Component = *mut c_void;
-pub type ComponentEnvironment = *mut c_void;
-pub type FmuStatePtr = *mut c_void;
-pub type ValueReference = c_uint;
-pub type Fmi2Status = c_int;
-pub type Fmi2Boolean = c_int;
-pub type Fmi2String = *const c_char;
+/// An `fmi2Status` as a foreign binary returns it: read as the C enum's
+/// `int`, because an out-of-range code stored in [`fmi2Status`] (a Rust
+/// enum) would be undefined behaviour. [`Status::from_raw`] maps it (the
+/// codes are `fmi2Status`'s discriminants).
+pub type RawStatus = c_int;
 
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-pub const FMI2_COSIMULATION: c_int = 1;
-
-pub type CallbackLogger =
-    unsafe extern "C" fn(ComponentEnvironment, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...);
-pub type CallbackAllocate = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-pub type CallbackFree = unsafe extern "C" fn(*mut c_void);
-pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, Fmi2Status);
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: CallbackLogger,
-    pub allocate_memory: CallbackAllocate,
-    pub free_memory: CallbackFree,
-    pub step_finished: Option<StepFinished>,
-    pub component_environment: ComponentEnvironment,
-}
+/// The 34 co-simulation function names (`fmi2::abi`'s list, shared with the
+/// export layer's conformance tests).
+pub const SYMBOLS: &[&str] = &fmi2::abi::COSIMULATION_FUNCTIONS;
 
 type LogSink =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
@@ -49,13 +36,15 @@ pub struct LoggerEnv {
     user: *mut c_void,
 }
 
+// `csrc/logger.c`. The logger is declared with the `fmi2CallbackLogger`
+// prototype of `fmi2::abi` (the C side reads the status as the enum's int).
 extern "C" {
     fn skytop_logger(
-        env: ComponentEnvironment,
-        instance: Fmi2String,
-        status: Fmi2Status,
-        category: Fmi2String,
-        message: Fmi2String,
+        env: fmi2ComponentEnvironment,
+        instance: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
         ...
     );
     fn skytop_calloc(nobj: usize, size: usize) -> *mut c_void;
@@ -133,8 +122,11 @@ macro_rules! fmi_functions {
             $( pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?, )*
         }
 
-        /// Names of all co-simulation functions, for validation.
-        pub const SYMBOLS: &[&str] = &[$($sym),*];
+        impl Functions {
+            /// The symbols of the table, in order (checked against [`SYMBOLS`]).
+            #[cfg(test)]
+            const TABLE_SYMBOLS: &'static [&'static str] = &[$($sym),*];
+        }
 
         impl Functions {
             fn resolve(lib: &Library, path: &Path) -> Result<Self, FmuError> {
@@ -159,38 +151,40 @@ macro_rules! fmi_functions {
 fmi_functions! {
     get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
     get_version: "fmi2GetVersion" => fn() -> *const c_char;
-    set_debug_logging: "fmi2SetDebugLogging" => fn(Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
-    instantiate: "fmi2Instantiate" => fn(Fmi2String, c_int, Fmi2String, Fmi2String, *const CallbackFunctions, Fmi2Boolean, Fmi2Boolean) -> Component;
-    free_instance: "fmi2FreeInstance" => fn(Component);
-    setup_experiment: "fmi2SetupExperiment" => fn(Component, Fmi2Boolean, f64, f64, Fmi2Boolean, f64) -> Fmi2Status;
-    enter_initialization_mode: "fmi2EnterInitializationMode" => fn(Component) -> Fmi2Status;
-    exit_initialization_mode: "fmi2ExitInitializationMode" => fn(Component) -> Fmi2Status;
-    terminate: "fmi2Terminate" => fn(Component) -> Fmi2Status;
-    reset: "fmi2Reset" => fn(Component) -> Fmi2Status;
-    get_real: "fmi2GetReal" => fn(Component, *const ValueReference, usize, *mut f64) -> Fmi2Status;
-    get_integer: "fmi2GetInteger" => fn(Component, *const ValueReference, usize, *mut c_int) -> Fmi2Status;
-    get_boolean: "fmi2GetBoolean" => fn(Component, *const ValueReference, usize, *mut Fmi2Boolean) -> Fmi2Status;
-    get_string: "fmi2GetString" => fn(Component, *const ValueReference, usize, *mut Fmi2String) -> Fmi2Status;
-    set_real: "fmi2SetReal" => fn(Component, *const ValueReference, usize, *const f64) -> Fmi2Status;
-    set_integer: "fmi2SetInteger" => fn(Component, *const ValueReference, usize, *const c_int) -> Fmi2Status;
-    set_boolean: "fmi2SetBoolean" => fn(Component, *const ValueReference, usize, *const Fmi2Boolean) -> Fmi2Status;
-    set_string: "fmi2SetString" => fn(Component, *const ValueReference, usize, *const Fmi2String) -> Fmi2Status;
-    get_fmu_state: "fmi2GetFMUstate" => fn(Component, *mut FmuStatePtr) -> Fmi2Status;
-    set_fmu_state: "fmi2SetFMUstate" => fn(Component, FmuStatePtr) -> Fmi2Status;
-    free_fmu_state: "fmi2FreeFMUstate" => fn(Component, *mut FmuStatePtr) -> Fmi2Status;
-    serialized_fmu_state_size: "fmi2SerializedFMUstateSize" => fn(Component, FmuStatePtr, *mut usize) -> Fmi2Status;
-    serialize_fmu_state: "fmi2SerializeFMUstate" => fn(Component, FmuStatePtr, *mut c_char, usize) -> Fmi2Status;
-    deserialize_fmu_state: "fmi2DeSerializeFMUstate" => fn(Component, *const c_char, usize, *mut FmuStatePtr) -> Fmi2Status;
-    get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(Component, *const ValueReference, usize, *const ValueReference, usize, *const f64, *mut f64) -> Fmi2Status;
-    set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(Component, *const ValueReference, usize, *const c_int, *const f64) -> Fmi2Status;
-    get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(Component, *const ValueReference, usize, *const c_int, *mut f64) -> Fmi2Status;
-    do_step: "fmi2DoStep" => fn(Component, f64, f64, Fmi2Boolean) -> Fmi2Status;
-    cancel_step: "fmi2CancelStep" => fn(Component) -> Fmi2Status;
-    get_status: "fmi2GetStatus" => fn(Component, c_int, *mut Fmi2Status) -> Fmi2Status;
-    get_real_status: "fmi2GetRealStatus" => fn(Component, c_int, *mut f64) -> Fmi2Status;
-    get_integer_status: "fmi2GetIntegerStatus" => fn(Component, c_int, *mut c_int) -> Fmi2Status;
-    get_boolean_status: "fmi2GetBooleanStatus" => fn(Component, c_int, *mut Fmi2Boolean) -> Fmi2Status;
-    get_string_status: "fmi2GetStringStatus" => fn(Component, c_int, *mut Fmi2String) -> Fmi2Status;
+    set_debug_logging: "fmi2SetDebugLogging" => fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> RawStatus;
+    instantiate: "fmi2Instantiate" => fn(fmi2String, fmi2Type, fmi2String, fmi2String, *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
+    free_instance: "fmi2FreeInstance" => fn(fmi2Component);
+    setup_experiment: "fmi2SetupExperiment" => fn(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> RawStatus;
+    enter_initialization_mode: "fmi2EnterInitializationMode" => fn(fmi2Component) -> RawStatus;
+    exit_initialization_mode: "fmi2ExitInitializationMode" => fn(fmi2Component) -> RawStatus;
+    terminate: "fmi2Terminate" => fn(fmi2Component) -> RawStatus;
+    reset: "fmi2Reset" => fn(fmi2Component) -> RawStatus;
+    get_real: "fmi2GetReal" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> RawStatus;
+    get_integer: "fmi2GetInteger" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Integer) -> RawStatus;
+    get_boolean: "fmi2GetBoolean" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Boolean) -> RawStatus;
+    get_string: "fmi2GetString" => fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> RawStatus;
+    set_real: "fmi2SetReal" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> RawStatus;
+    set_integer: "fmi2SetInteger" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer) -> RawStatus;
+    set_boolean: "fmi2SetBoolean" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Boolean) -> RawStatus;
+    set_string: "fmi2SetString" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2String) -> RawStatus;
+    get_fmu_state: "fmi2GetFMUstate" => fn(fmi2Component, *mut fmi2FMUstate) -> RawStatus;
+    set_fmu_state: "fmi2SetFMUstate" => fn(fmi2Component, fmi2FMUstate) -> RawStatus;
+    free_fmu_state: "fmi2FreeFMUstate" => fn(fmi2Component, *mut fmi2FMUstate) -> RawStatus;
+    serialized_fmu_state_size: "fmi2SerializedFMUstateSize" => fn(fmi2Component, fmi2FMUstate, *mut usize) -> RawStatus;
+    serialize_fmu_state: "fmi2SerializeFMUstate" => fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> RawStatus;
+    deserialize_fmu_state: "fmi2DeSerializeFMUstate" => fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> RawStatus;
+    get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2ValueReference, usize, *const fmi2Real, *mut fmi2Real) -> RawStatus;
+    set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *const fmi2Real) -> RawStatus;
+    get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Integer, *mut fmi2Real) -> RawStatus;
+    do_step: "fmi2DoStep" => fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> RawStatus;
+    cancel_step: "fmi2CancelStep" => fn(fmi2Component) -> RawStatus;
+    // The status queries' out-parameter is an fmi2Status from the FMU: read
+    // as its int, like the return values.
+    get_status: "fmi2GetStatus" => fn(fmi2Component, fmi2StatusKind, *mut RawStatus) -> RawStatus;
+    get_real_status: "fmi2GetRealStatus" => fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> RawStatus;
+    get_integer_status: "fmi2GetIntegerStatus" => fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> RawStatus;
+    get_boolean_status: "fmi2GetBooleanStatus" => fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> RawStatus;
+    get_string_status: "fmi2GetStringStatus" => fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> RawStatus;
 }
 
 /// A loaded shared library and its function table.
@@ -264,11 +258,11 @@ impl Binary {
 /// at once (FMI 2.0 allows one call at a time per instance).
 pub struct RawInstance {
     binary: Arc<Binary>,
-    component: Component,
+    component: fmi2Component,
     lock: Mutex<()>,
     // The FMU may keep these pointers until fmi2FreeInstance: boxed so they
     // do not move, dropped after the component is freed (see Drop).
-    _callbacks: Box<CallbackFunctions>,
+    _callbacks: Box<fmi2CallbackFunctions>,
     _env: Box<LoggerEnv>,
     _target: Box<LogTarget>,
 }
@@ -305,12 +299,12 @@ impl RawInstance {
             sink: log_sink,
             user: (&mut *target) as *mut LogTarget as *mut c_void,
         });
-        let callbacks = Box::new(CallbackFunctions {
-            logger: skytop_logger,
-            allocate_memory: skytop_calloc,
-            free_memory: skytop_free,
-            step_finished: None,
-            component_environment: (&mut *env) as *mut LoggerEnv as *mut c_void,
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(skytop_logger),
+            allocateMemory: Some(skytop_calloc),
+            freeMemory: Some(skytop_free),
+            stepFinished: None,
+            componentEnvironment: (&mut *env) as *mut LoggerEnv as fmi2ComponentEnvironment,
         });
         // SAFETY: all strings are NUL-terminated and live across the call;
         // `callbacks` (and the environment and target it points to) are boxed
@@ -318,16 +312,12 @@ impl RawInstance {
         let component = unsafe {
             (binary.functions.instantiate)(
                 name.as_ptr(),
-                FMI2_COSIMULATION,
+                fmi2CoSimulation,
                 guid.as_ptr(),
                 uri.as_ptr(),
                 &*callbacks,
-                FMI2_FALSE, // visible
-                if args.logging_on {
-                    FMI2_TRUE
-                } else {
-                    FMI2_FALSE
-                },
+                fmi2False, // visible
+                if args.logging_on { fmi2True } else { fmi2False },
             )
         };
         if component.is_null() {
@@ -351,7 +341,7 @@ impl RawInstance {
         })
     }
 
-    fn call<R>(&self, f: impl FnOnce(&Functions, Component) -> R) -> R {
+    fn call<R>(&self, f: impl FnOnce(&Functions, fmi2Component) -> R) -> R {
         let _guard = self.lock.lock().unwrap_or_else(|p| p.into_inner());
         f(&self.binary.functions, self.component)
     }
@@ -361,66 +351,66 @@ impl RawInstance {
         tolerance: Option<f64>,
         start: f64,
         stop: Option<f64>,
-    ) -> Fmi2Status {
+    ) -> RawStatus {
         // SAFETY: `component` is a live instance of this binary.
         self.call(|f, c| unsafe {
             (f.setup_experiment)(
                 c,
-                tolerance.is_some() as Fmi2Boolean,
+                tolerance.is_some() as fmi2Boolean,
                 tolerance.unwrap_or(0.0),
                 start,
-                stop.is_some() as Fmi2Boolean,
+                stop.is_some() as fmi2Boolean,
                 stop.unwrap_or(0.0),
             )
         })
     }
 
-    pub fn enter_initialization_mode(&self) -> Fmi2Status {
+    pub fn enter_initialization_mode(&self) -> RawStatus {
         // SAFETY: `component` is a live instance of this binary.
         self.call(|f, c| unsafe { (f.enter_initialization_mode)(c) })
     }
 
-    pub fn exit_initialization_mode(&self) -> Fmi2Status {
+    pub fn exit_initialization_mode(&self) -> RawStatus {
         // SAFETY: `component` is a live instance of this binary.
         self.call(|f, c| unsafe { (f.exit_initialization_mode)(c) })
     }
 
-    pub fn terminate(&self) -> Fmi2Status {
+    pub fn terminate(&self) -> RawStatus {
         // SAFETY: `component` is a live instance of this binary.
         self.call(|f, c| unsafe { (f.terminate)(c) })
     }
 
-    pub fn reset(&self) -> Fmi2Status {
+    pub fn reset(&self) -> RawStatus {
         // SAFETY: `component` is a live instance of this binary.
         self.call(|f, c| unsafe { (f.reset)(c) })
     }
 
-    pub fn do_step(&self, t: f64, h: f64) -> Fmi2Status {
+    pub fn do_step(&self, t: f64, h: f64) -> RawStatus {
         // SAFETY: `component` is a live instance of this binary.
-        self.call(|f, c| unsafe { (f.do_step)(c, t, h, FMI2_TRUE) })
+        self.call(|f, c| unsafe { (f.do_step)(c, t, h, fmi2True) })
     }
 
-    pub fn get_real(&self, vr: &[ValueReference], out: &mut [f64]) -> Fmi2Status {
+    pub fn get_real(&self, vr: &[fmi2ValueReference], out: &mut [f64]) -> RawStatus {
         debug_assert_eq!(vr.len(), out.len());
         let n = vr.len().min(out.len());
         // SAFETY: both buffers hold at least `n` elements.
         self.call(|f, c| unsafe { (f.get_real)(c, vr.as_ptr(), n, out.as_mut_ptr()) })
     }
 
-    pub fn get_integer(&self, vr: &[ValueReference], out: &mut [c_int]) -> Fmi2Status {
+    pub fn get_integer(&self, vr: &[fmi2ValueReference], out: &mut [fmi2Integer]) -> RawStatus {
         let n = vr.len().min(out.len());
         // SAFETY: both buffers hold at least `n` elements.
         self.call(|f, c| unsafe { (f.get_integer)(c, vr.as_ptr(), n, out.as_mut_ptr()) })
     }
 
-    pub fn get_boolean(&self, vr: &[ValueReference], out: &mut [Fmi2Boolean]) -> Fmi2Status {
+    pub fn get_boolean(&self, vr: &[fmi2ValueReference], out: &mut [fmi2Boolean]) -> RawStatus {
         let n = vr.len().min(out.len());
         // SAFETY: both buffers hold at least `n` elements.
         self.call(|f, c| unsafe { (f.get_boolean)(c, vr.as_ptr(), n, out.as_mut_ptr()) })
     }
 
-    pub fn get_string(&self, vr: ValueReference) -> (Fmi2Status, String) {
-        let mut p: Fmi2String = ptr::null();
+    pub fn get_string(&self, vr: fmi2ValueReference) -> (RawStatus, String) {
+        let mut p: fmi2String = ptr::null();
         // SAFETY: one value reference, one output slot. The returned string is
         // owned by the FMU and valid until the next call: it is copied while
         // the lock is still held.
@@ -430,25 +420,25 @@ impl RawInstance {
         })
     }
 
-    pub fn set_real(&self, vr: &[ValueReference], v: &[f64]) -> Fmi2Status {
+    pub fn set_real(&self, vr: &[fmi2ValueReference], v: &[f64]) -> RawStatus {
         let n = vr.len().min(v.len());
         // SAFETY: both buffers hold at least `n` elements.
         self.call(|f, c| unsafe { (f.set_real)(c, vr.as_ptr(), n, v.as_ptr()) })
     }
 
-    pub fn set_integer(&self, vr: &[ValueReference], v: &[c_int]) -> Fmi2Status {
+    pub fn set_integer(&self, vr: &[fmi2ValueReference], v: &[fmi2Integer]) -> RawStatus {
         let n = vr.len().min(v.len());
         // SAFETY: both buffers hold at least `n` elements.
         self.call(|f, c| unsafe { (f.set_integer)(c, vr.as_ptr(), n, v.as_ptr()) })
     }
 
-    pub fn set_boolean(&self, vr: &[ValueReference], v: &[Fmi2Boolean]) -> Fmi2Status {
+    pub fn set_boolean(&self, vr: &[fmi2ValueReference], v: &[fmi2Boolean]) -> RawStatus {
         let n = vr.len().min(v.len());
         // SAFETY: both buffers hold at least `n` elements.
         self.call(|f, c| unsafe { (f.set_boolean)(c, vr.as_ptr(), n, v.as_ptr()) })
     }
 
-    pub fn set_string(&self, vr: ValueReference, v: &str) -> Result<Fmi2Status, FmuError> {
+    pub fn set_string(&self, vr: fmi2ValueReference, v: &str) -> Result<RawStatus, FmuError> {
         let s = CString::new(v).map_err(|_| FmuError::Instantiate {
             instance: String::new(),
             message: "string value contains a NUL byte".into(),
@@ -459,24 +449,24 @@ impl RawInstance {
         Ok(self.call(|f, c| unsafe { (f.set_string)(c, &vr, 1, &p) }))
     }
 
-    pub fn get_fmu_state(&self, state: &mut FmuStatePtr) -> Fmi2Status {
+    pub fn get_fmu_state(&self, state: &mut fmi2FMUstate) -> RawStatus {
         // SAFETY: `state` is a valid out-pointer; a NULL input asks the FMU
         // for a new state, a non-NULL one is a state of this component.
         self.call(|f, c| unsafe { (f.get_fmu_state)(c, state) })
     }
 
-    pub fn set_fmu_state(&self, state: FmuStatePtr) -> Fmi2Status {
+    pub fn set_fmu_state(&self, state: fmi2FMUstate) -> RawStatus {
         // SAFETY: `state` was returned by fmi2GetFMUstate/DeSerializeFMUstate
         // of this component and has not been freed (owned by an `FmuState`).
         self.call(|f, c| unsafe { (f.set_fmu_state)(c, state) })
     }
 
-    pub fn free_fmu_state(&self, state: &mut FmuStatePtr) -> Fmi2Status {
+    pub fn free_fmu_state(&self, state: &mut fmi2FMUstate) -> RawStatus {
         // SAFETY: as for `set_fmu_state`; the FMU sets `*state` to NULL.
         self.call(|f, c| unsafe { (f.free_fmu_state)(c, state) })
     }
 
-    pub fn serialize_fmu_state(&self, state: FmuStatePtr) -> (Fmi2Status, Vec<u8>) {
+    pub fn serialize_fmu_state(&self, state: fmi2FMUstate) -> (RawStatus, Vec<u8>) {
         self.call(|f, c| {
             let mut size = 0usize;
             // SAFETY: `state` is a live state of this component; `size` is a
@@ -487,17 +477,18 @@ impl RawInstance {
             }
             let mut buf = vec![0u8; size];
             // SAFETY: `buf` holds exactly `size` bytes, the size the FMU asked for.
-            let s =
-                unsafe { (f.serialize_fmu_state)(c, state, buf.as_mut_ptr() as *mut c_char, size) };
+            let s = unsafe {
+                (f.serialize_fmu_state)(c, state, buf.as_mut_ptr() as *mut fmi2Byte, size)
+            };
             (s, buf)
         })
     }
 
-    pub fn deserialize_fmu_state(&self, bytes: &[u8], state: &mut FmuStatePtr) -> Fmi2Status {
+    pub fn deserialize_fmu_state(&self, bytes: &[u8], state: &mut fmi2FMUstate) -> RawStatus {
         // SAFETY: `bytes` is a valid buffer of `bytes.len()` bytes; `state`
         // is a valid out-pointer.
         self.call(|f, c| unsafe {
-            (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), state)
+            (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), state)
         })
     }
 }
@@ -508,5 +499,15 @@ impl Drop for RawInstance {
         // `FmuState` holds an `Arc` to the owner of this instance, so none
         // outlives it. The callback boxes are dropped after this call.
         self.call(|f, c| unsafe { (f.free_instance)(c) });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_function_table_resolves_every_cosimulation_function() {
+        assert_eq!(Functions::TABLE_SYMBOLS, SYMBOLS);
     }
 }

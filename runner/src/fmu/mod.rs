@@ -14,18 +14,22 @@ pub mod archive;
 mod ffi;
 pub mod model_description;
 
-use std::ffi::c_int;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 pub use archive::Limits;
 pub use ffi::SYMBOLS;
-pub use model_description::{Causality, ModelDescription, ScalarVariable, VarType, Variability};
+pub use model_description::{
+    variability_name, Causality, ModelDescription, ScalarVariable, VarType, Variability,
+};
 
-use ffi::{Binary, FmuStatePtr, InstantiateArgs, LogTarget, RawInstance};
+use fmi2::abi::{fmi2Boolean, fmi2FMUstate, fmi2Status};
 
-/// `fmi2Status`.
+use ffi::{Binary, InstantiateArgs, LogTarget, RawInstance, RawStatus};
+
+/// `fmi2Status` on the importer's side: every code a binary may return,
+/// mapped safely (see [`Status::from_raw`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
 pub enum Status {
     Ok,
@@ -37,14 +41,21 @@ pub enum Status {
 }
 
 impl Status {
-    pub fn from_raw(s: c_int) -> Self {
+    /// The status a binary returned (`fmi2::abi::fmi2Status` codes).
+    pub fn from_raw(s: RawStatus) -> Self {
+        const OK: RawStatus = fmi2Status::fmi2OK as RawStatus;
+        const WARNING: RawStatus = fmi2Status::fmi2Warning as RawStatus;
+        const DISCARD: RawStatus = fmi2Status::fmi2Discard as RawStatus;
+        const ERROR: RawStatus = fmi2Status::fmi2Error as RawStatus;
+        const FATAL: RawStatus = fmi2Status::fmi2Fatal as RawStatus;
+        const PENDING: RawStatus = fmi2Status::fmi2Pending as RawStatus;
         match s {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            4 => Status::Fatal,
-            5 => Status::Pending,
+            OK => Status::Ok,
+            WARNING => Status::Warning,
+            DISCARD => Status::Discard,
+            ERROR => Status::Error,
+            FATAL => Status::Fatal,
+            PENDING => Status::Pending,
             // Unknown codes are treated as the worst.
             _ => Status::Fatal,
         }
@@ -322,7 +333,7 @@ impl fmt::Debug for Instance {
 /// A saved FMU state; `fmi2FreeFMUstate` is called on drop.
 pub struct FmuState {
     raw: Arc<RawInstance>,
-    ptr: FmuStatePtr,
+    ptr: fmi2FMUstate,
 }
 
 // SAFETY: the state pointer is only used through `RawInstance` calls, which
@@ -370,7 +381,7 @@ impl Instance {
             .unwrap_or_default()
     }
 
-    fn check(&self, function: &'static str, raw: c_int) -> Result<StepOutcome, FmuError> {
+    fn check(&self, function: &'static str, raw: RawStatus) -> Result<StepOutcome, FmuError> {
         match Status::from_raw(raw) {
             Status::Ok => Ok(StepOutcome::Ok),
             Status::Warning => Ok(StepOutcome::Warning),
@@ -482,7 +493,7 @@ impl Instance {
     }
 
     pub fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), FmuError> {
-        let s = self.raw.set_boolean(&[vr], &[value as c_int]);
+        let s = self.raw.set_boolean(&[vr], &[value as fmi2Boolean]);
         self.check("fmi2SetBoolean", s).map(drop)
     }
 
@@ -533,7 +544,7 @@ impl Instance {
     /// `fmi2GetFMUstate` into a new state.
     pub fn get_state(&mut self) -> Result<FmuState, FmuError> {
         self.require_state_support("fmi2GetFMUstate")?;
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
+        let mut ptr: fmi2FMUstate = std::ptr::null_mut();
         let s = self.raw.get_fmu_state(&mut ptr);
         let state = FmuState {
             raw: self.raw.clone(),
@@ -591,7 +602,7 @@ impl Instance {
                 flag: "canSerializeFMUstate",
             });
         }
-        let mut ptr: FmuStatePtr = std::ptr::null_mut();
+        let mut ptr: fmi2FMUstate = std::ptr::null_mut();
         let s = self.raw.deserialize_fmu_state(bytes, &mut ptr);
         let state = FmuState {
             raw: self.raw.clone(),

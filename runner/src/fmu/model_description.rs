@@ -34,6 +34,11 @@ impl VarType {
     }
 }
 
+pub use fmi2::Variability;
+
+/// The `causality` of an imported variable. Not `fmi2::Causality`: that is
+/// the exporter's, which never declares `independent` (the time variable),
+/// while FMUs from other tools do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
     Parameter,
@@ -44,59 +49,50 @@ pub enum Causality {
     Independent,
 }
 
+/// `causality` attribute values (FMI 2.0 §2.2.7).
+const CAUSALITIES: [(&str, Causality); 6] = [
+    ("parameter", Causality::Parameter),
+    ("calculatedParameter", Causality::CalculatedParameter),
+    ("input", Causality::Input),
+    ("output", Causality::Output),
+    ("local", Causality::Local),
+    ("independent", Causality::Independent),
+];
+
+/// `variability` attribute values (FMI 2.0 §2.2.7).
+const VARIABILITIES: [(&str, Variability); 5] = [
+    ("constant", Variability::Constant),
+    ("fixed", Variability::Fixed),
+    ("tunable", Variability::Tunable),
+    ("discrete", Variability::Discrete),
+    ("continuous", Variability::Continuous),
+];
+
+/// The value of `attribute` that `table` maps to `value`.
+fn name_of<T: PartialEq + Copy>(table: &[(&'static str, T)], value: T) -> &'static str {
+    table
+        .iter()
+        .find(|(_, v)| *v == value)
+        .map_or("", |(name, _)| name)
+}
+
+/// The value `table` maps the attribute text `s` to; `None` if unknown.
+fn parse_with<T: Copy>(table: &[(&'static str, T)], s: &str) -> Option<T> {
+    table.iter().find(|(name, _)| *name == s).map(|(_, v)| *v)
+}
+
 impl Causality {
     fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "parameter" => Causality::Parameter,
-            "calculatedParameter" => Causality::CalculatedParameter,
-            "input" => Causality::Input,
-            "output" => Causality::Output,
-            "local" => Causality::Local,
-            "independent" => Causality::Independent,
-            _ => return None,
-        })
+        parse_with(&CAUSALITIES, s)
     }
     pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-            Causality::Independent => "independent",
-        }
+        name_of(&CAUSALITIES, self)
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "constant" => Variability::Constant,
-            "fixed" => Variability::Fixed,
-            "tunable" => Variability::Tunable,
-            "discrete" => Variability::Discrete,
-            "continuous" => Variability::Continuous,
-            _ => return None,
-        })
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
+/// The `variability` attribute text of `v`.
+pub fn variability_name(v: Variability) -> &'static str {
+    name_of(&VARIABILITIES, v)
 }
 
 /// One `ScalarVariable`.
@@ -168,6 +164,14 @@ impl ModelDescription {
         Parser::new(text, path).run()
     }
 }
+
+/// A `ScalarVariable` being read: its attributes, its line, and the type
+/// element once seen (type, `start`, `unit`).
+type PendingVariable = (
+    HashMap<String, String>,
+    usize,
+    Option<(VarType, Option<String>, Option<String>)>,
+);
 
 struct Parser<'a> {
     text: &'a str,
@@ -269,11 +273,7 @@ impl<'a> Parser<'a> {
         // The element path, to know where we are.
         let mut stack: Vec<String> = Vec::new();
         // The ScalarVariable being read: (attributes, line, type element seen).
-        let mut current: Option<(
-            HashMap<String, String>,
-            usize,
-            Option<(VarType, Option<String>, Option<String>)>,
-        )> = None;
+        let mut current: Option<PendingVariable> = None;
 
         loop {
             let pos = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
@@ -447,15 +447,7 @@ impl<'a> Parser<'a> {
         })
     }
 
-    #[allow(clippy::type_complexity)]
-    fn finish_variable(
-        &self,
-        (a, line, ty): (
-            HashMap<String, String>,
-            usize,
-            Option<(VarType, Option<String>, Option<String>)>,
-        ),
-    ) -> Result<ScalarVariable, FmuError> {
+    fn finish_variable(&self, (a, line, ty): PendingVariable) -> Result<ScalarVariable, FmuError> {
         let name = a
             .get("name")
             .filter(|s| !s.is_empty())
@@ -484,7 +476,7 @@ impl<'a> Parser<'a> {
         };
         let variability = match a.get("variability") {
             None => Variability::Continuous,
-            Some(v) => Variability::parse(v).ok_or_else(|| {
+            Some(v) => parse_with(&VARIABILITIES, v).ok_or_else(|| {
                 self.err(
                     Some(line),
                     format!("variable '{name}': unknown variability \"{v}\""),
@@ -559,6 +551,39 @@ mod tests {
         assert_eq!(
             md.default_experiment.as_ref().and_then(|d| d.stop_time),
             Some(10.0)
+        );
+    }
+
+    #[test]
+    fn attribute_names_round_trip() {
+        for (name, c) in CAUSALITIES {
+            assert_eq!(Causality::parse(name), Some(c));
+            assert_eq!(c.as_str(), name);
+        }
+        for (name, v) in VARIABILITIES {
+            assert_eq!(parse_with(&VARIABILITIES, name), Some(v));
+            assert_eq!(variability_name(v), name);
+        }
+        assert_eq!(Causality::parse("Output"), None);
+    }
+
+    #[test]
+    fn unknown_attribute_values_are_errors_naming_them() {
+        let e = err_of(&MINIMAL.replace(r#"variability="fixed""#, r#"variability="sometimes""#));
+        assert!(
+            e.contains("unknown variability \"sometimes\"") && e.contains("'K'"),
+            "{e}"
+        );
+        let e = err_of(&MINIMAL.replace(r#"causality="output""#, r#"causality="outlet""#));
+        assert!(e.contains("unknown causality \"outlet\""), "{e}");
+        let md = ModelDescription::parse(
+            &MINIMAL.replace(r#"causality="output""#, r#"causality="independent""#),
+            Path::new("md.xml"),
+        )
+        .expect("independent is FMI 2.0");
+        assert_eq!(
+            md.variable("z").map(|v| v.causality),
+            Some(Causality::Independent)
         );
     }
 
