@@ -62,17 +62,10 @@ const STOP: f64 = 5.0;
 /// loop is closed.
 const TOLERANCE: f64 = 1e-6;
 
+/// `$SKYTOP_PYTHON`, else the workspace's `.venv/bin/python` (as `skytop
+/// bench` finds it).
 fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("SKYTOP_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    assert!(
-        venv.is_file(),
-        "no Python environment with libcosimpy: run `bash .ci/setup-python` \
-         (creates .venv/) or set SKYTOP_PYTHON"
-    );
-    venv
+    skytop::bench::python(None).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The libcosim spec of `scenario`: the FMU files the runner used, the
