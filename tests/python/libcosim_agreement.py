@@ -13,19 +13,22 @@ SPEC (written by tests/libcosim_agreement.rs from a scenario):
 OUT.csv: `time` (libcosim's own time points, ns / 1e9) and one column per
 recorded variable, one row per step (t = h, 2h, ..., stop).
 
-What this relies on in libcosim (0.10, through libcosimpy 0.0.6):
-* Parameters are `*_initial_value`s: applied by libcosim in
-  initialization mode (after fmi2EnterInitializationMode).
-* Initialization: setup + enter initialization mode for every slave, then
-  N rounds (N = number of slaves) of "set inputs, read outputs, transfer the
-  connections", then fmi2ExitInitializationMode for every slave.
+What this relies on in libcosim (its fixed_step_algorithm and time.hpp, as
+bundled by libcosimpy 0.0.6; the bit-identical results confirm each point):
+* Parameters are `*_initial_value`s: start values, set in the instantiated
+  state, before fmi2SetupExperiment / fmi2EnterInitializationMode.
+* Initialization: N rounds (N = number of slaves) of "set inputs, read
+  outputs" in initialization mode, each followed by a transfer of every
+  connection; then fmi2ExitInitializationMode for every slave and one more
+  transfer, so the first step sees the outputs after initialization.
 * The fixed-step algorithm steps every slave from t to t + h with the
   inputs it was given, then transfers every connection (outputs at t + h
   become inputs of the step from t + h): Jacobi coupling.
 * An override (CosimManipulator.create_override) set between two calls of
-  simulate_until is applied to the slave's input before its next step, and
-  held from then on (a `set` action at that time).
-* Time is integer nanoseconds; the step is passed to the FMU as seconds.
+  simulate_until acts on the slave's input from its next step on, and
+  holds (a `set` action at that time).
+* Time is integer nanoseconds; fmi2DoStep gets t = ns / 1e9 (one rounding)
+  and h = t(k+1) - t(k) computed in doubles.
 """
 
 import csv
