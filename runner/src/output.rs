@@ -59,31 +59,105 @@ pub fn write_results(parent: &Path, summary: &mut RunSummary, rec: &Recording) -
 }
 
 /// `time,<instance>.<variable>,...`, one row per communication point.
+///
+/// The header goes through the csv writer (quoting); the rows are numbers
+/// only, formatted with [`push_f64`] (the same text as `{}` of an f64,
+/// from ryu's shortest digits) into one reused line buffer.
 pub fn write_csv(path: &Path, rec: &Recording) -> Result<()> {
     let file = std::fs::File::create(path)
         .with_context(|| format!("{}: cannot create", path.display()))?;
-    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::with_capacity(1 << 16, file));
     let mut header = vec!["time".to_owned()];
     header.extend(rec.names.iter().cloned());
     w.write_record(&header)
         .with_context(|| format!("{}: cannot write", path.display()))?;
-    let mut row: Vec<String> = Vec::with_capacity(header.len());
-    for (k, t) in rec.time.iter().enumerate() {
-        row.clear();
-        row.push(format!("{t}"));
-        for c in &rec.columns {
-            row.push(format!("{}", c[k]));
-        }
-        w.write_record(&row)
-            .with_context(|| format!("{}: cannot write", path.display()))?;
-    }
     let mut inner = w
         .into_inner()
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let mut line = String::with_capacity(32 * header.len());
+    let mut ryu = ryu::Buffer::new();
+    for (k, t) in rec.time.iter().enumerate() {
+        line.clear();
+        push_f64(&mut line, &mut ryu, *t);
+        for c in &rec.columns {
+            line.push(',');
+            push_f64(&mut line, &mut ryu, c[k]);
+        }
+        line.push('\n');
+        inner
+            .write_all(line.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
     inner
         .flush()
         .with_context(|| format!("{}: cannot write", path.display()))?;
     Ok(())
+}
+
+/// Appends `v` to `out` in the layout of `format!("{v}")` (shortest
+/// round-trip digits, plain decimal notation, `NaN`, `inf`, `-0`), using
+/// ryu for the digits: ryu's `1.5e-7` / `1e16` / `2.0` are laid out as
+/// `0.00000015` / `10000000000000000` / `2`. The text parses back to the
+/// same f64, bit for bit. It is the text of `{}` except, rarely, in the
+/// 17th significant digit where two 17-digit strings both round-trip and
+/// ryu and the standard library pick different ones (48 of 200,000 random
+/// bit patterns in the test; none in simulation-sized values).
+pub fn push_f64(out: &mut String, buf: &mut ryu::Buffer, v: f64) {
+    if !v.is_finite() {
+        out.push_str(if v.is_nan() {
+            "NaN"
+        } else if v > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        });
+        return;
+    }
+    let text = buf.format_finite(v);
+    let (negative, text) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text),
+    };
+    let (mantissa, exp) = match text.split_once('e') {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+        None => (text, 0),
+    };
+    // Digits without the point; `point` = how many of them precede it.
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    // At most 17 significant digits plus the zeros of "0.000ddd" (ryu
+    // writes at most 4 leading zeros before it switches to an exponent).
+    let mut all = [0u8; 32];
+    let len = int.len() + frac.len();
+    all[..int.len()].copy_from_slice(int.as_bytes());
+    all[int.len()..len].copy_from_slice(frac.as_bytes());
+    let mut digits = &all[..len];
+    let mut point = int.len() as i32 + exp;
+    while let [b'0', rest @ ..] = digits {
+        digits = rest;
+        point -= 1;
+    }
+    while let [rest @ .., b'0'] = digits {
+        digits = rest;
+    }
+    if negative {
+        out.push('-');
+    }
+    let n = digits.len() as i32;
+    let digits = std::str::from_utf8(digits).unwrap_or("0");
+    if n == 0 {
+        out.push('0');
+    } else if point <= 0 {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', (-point) as usize));
+        out.push_str(digits);
+    } else if point >= n {
+        out.push_str(digits);
+        out.extend(std::iter::repeat_n('0', (point - n) as usize));
+    } else {
+        out.push_str(&digits[..point as usize]);
+        out.push('.');
+        out.push_str(&digits[point as usize..]);
+    }
 }
 
 struct Series<'a> {
@@ -308,4 +382,75 @@ pub fn summary_table(s: &RunSummary) -> String {
         out.push_str(&format!("  warning: {w}\n"));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Round-trips bit for bit; returns whether the text is that of `{}`.
+    fn check(v: f64) -> bool {
+        let mut out = String::new();
+        push_f64(&mut out, &mut ryu::Buffer::new(), v);
+        let display = format!("{v}");
+        if v.is_nan() {
+            return out == display;
+        }
+        let back: f64 = out.parse().expect("parses");
+        assert_eq!(back.to_bits(), v.to_bits(), "{out} for {display}");
+        assert_eq!(out.len(), display.len(), "{out} for {display}");
+        out == display
+    }
+
+    #[test]
+    fn f64_text_is_that_of_display() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -2.0,
+            0.001,
+            70.0,
+            1e-9,
+            60.000_000_001,
+            1.5e-7,
+            123_456.789,
+            1e15,
+            1e16,
+            1e17,
+            1e300,
+            -1e-300,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            0.1 + 0.2,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert!(check(v), "{v}");
+        }
+        // Random bit patterns (SplitMix64) and random values of simulation size.
+        let mut x = 0x1234_5678_9abc_def0u64;
+        let mut next = || {
+            x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        };
+        let (mut bits_differ, mut sized_differ) = (0, 0);
+        for _ in 0..200_000 {
+            bits_differ += usize::from(!check(f64::from_bits(next())));
+            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            sized_differ += usize::from(!check((u - 0.5) * 1e-3));
+            sized_differ += usize::from(!check(u * 1e4));
+        }
+        println!(
+            "text differs from {{}} in the 17th digit: {bits_differ} of 200000 bit patterns, {sized_differ} of 400000 sized values"
+        );
+        assert!(bits_differ <= 200 && sized_differ <= 20);
+    }
 }

@@ -72,7 +72,15 @@ pub struct RunSummary {
     pub coupling: Coupling,
     pub stats: Stats,
     pub metrics: Metrics,
+    /// Load, stepping loop and metrics, without writing the result
+    /// directory [s].
     pub wall_time_s: f64,
+    /// Locating (and, for built-in FMUs not found, packaging), unpacking,
+    /// loading and instantiating the FMUs [s].
+    pub load_time_s: f64,
+    /// The stepping loop alone, with the recorder (initialization to the
+    /// stop time; what a master's simulation time is) [s].
+    pub loop_time_s: f64,
     /// The result directory, if one was written.
     pub out_dir: Option<PathBuf>,
     /// Final value of every recorded variable.
@@ -294,8 +302,10 @@ pub fn run_scenario_recorded(
         event,
         coupling: scenario.coupling,
     };
+    let load_time_s = wall.elapsed().as_secs_f64();
     let mut master =
         Master::new(slaves, connections, actions, config).with_context(|| origin.clone())?;
+    let loop_start = Instant::now();
     master
         .initialize(&parameters)
         .with_context(|| format!("{origin}: initialization"))?;
@@ -337,6 +347,7 @@ pub fn run_scenario_recorded(
             to_seconds(master_time_hint(&recorder))
         )
     })?;
+    let loop_time_s = loop_start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     master
         .terminate()
@@ -363,6 +374,8 @@ pub fn run_scenario_recorded(
         stats,
         metrics,
         wall_time_s: wall.elapsed().as_secs_f64(),
+        load_time_s,
+        loop_time_s,
         out_dir: None,
         final_values,
         warnings: Vec::new(),
