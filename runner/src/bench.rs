@@ -5,6 +5,49 @@
 //! written to a temporary file), run with `$SKYTOP_PYTHON` or the
 //! workspace's `.venv/bin/python`; the spec it reads is built from the
 //! scenario by [`cosim_spec`].
+//!
+//! # What is timed
+//! Every master runs the whole scenario (by default the 70 s live firing,
+//! 1 ms step) on the same `.fmu` files, packaged once before any timing.
+//! The compared time is the stepping loop: skytop's
+//! [`RunSummary::loop_time_s`] (initialization to the stop time, with the
+//! recorder sampling the scenario's 13 variables at every communication
+//! point), fmpy's loop over `doStep` and the six transfers (no recording),
+//! libcosim's `simulate_until` (with its last-value observer). Loading —
+//! unzip, `dlopen`, instantiation, and for Python the interpreter start and
+//! imports — is reported separately for all of them (for Python: the
+//! process time minus the loop) and is not in the ratios. skytop is timed
+//! twice: with event location (a communication point on every zero
+//! crossing of `z_sensor`, more stand steps than the fixed grid, the
+//! rolled-back ones included) and fixed-step Jacobi, the algorithm the
+//! other two run.
+//!
+//! # Where the time goes, and the ≥ 50× target
+//! At a 1 ms step all three masters call the same two FMUs for the same
+//! work, so the FMUs' own compute is a floor common to all of them; a ratio
+//! R = fmpy / skytop is bounded by (fmpy's per-step master overhead + the
+//! FMU compute) / the FMU compute. Measured on the 70 s live firing (2
+//! shared cores, so wall times vary by ±20 %; instruction counts from
+//! callgrind on a 10 s cut):
+//!
+//! * fmpy: 6.3 s, 90 µs per communication step, of which ~17 µs are the two
+//!   FMUs and the rest the Python loop (2 `doStep` + 6 `getReal`/`setReal`
+//!   through ctypes and the Python code around them).
+//! * libcosim: 2.2 s, 31 µs per step.
+//! * skytop: 1.4 s, 19.5 µs per step (event-located; 1.3 s fixed-step),
+//!   ≈ 97,000 instructions per step: 71 % MassController's `do_step`
+//!   (`StateSpace::step_foh` recomputes a matrix exponential, `Mat::exp`
+//!   over heap-allocated `Mat::mul`, ≈ 45,000 instructions a call, 13,683
+//!   calls in the 10,216 steps of the 10 s cut), 17 %
+//!   ThrustStand's (10 RK4 steps of 0.1 ms, ≈ 16,000 instructions), 12 %
+//!   the master (connections, the rollback state, the recorder).
+//!
+//! So R ≤ 90 / 17 ≈ 5 even for a master that costs nothing: ≥ 50× over
+//! fmpy at the same step is out of reach while the FMUs' own work is ~17 µs
+//! per step; it would need that work cut ~10×, most of it in the
+//! controller (caching its discretization per step size: the step is 1 ms
+//! except at located crossings). The step, the scenario and the
+//! stand's internal step are not changed to move the ratio.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -14,7 +57,7 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context, Result};
 
 use crate::master::Coupling;
-use crate::run::{resolve_fmu, run_scenario, RunOptions, RunSummary};
+use crate::run::{resolve_fmu, run_scenario, RunOptions, RunSummary, BUILTIN_FMUS};
 use crate::scenario::{split_var, ActionSpec, Scenario};
 
 /// The Python driver of fmpy and libcosim.
@@ -175,56 +218,134 @@ pub fn run_python(python: &Path, spec: &serde_json::Value) -> Result<PythonRun> 
     })
 }
 
-fn skytop_run(s: &Scenario, fixed: bool) -> Result<RunSummary> {
+fn skytop_run(s: &Scenario, fmu_dir: Option<&Path>, fixed: bool) -> Result<RunSummary> {
     let options = RunOptions {
         fixed_step: fixed,
         coupling: fixed.then_some(Coupling::Jacobi),
+        fmu_dir: fmu_dir.map(Path::to_path_buf),
         ..RunOptions::default()
     };
     run_scenario(s, &options)
 }
 
+/// Packages the built-in FMUs the scenario uses once, so that no timed run
+/// packages them; returns the directory that holds them (`None` if the
+/// scenario uses none or they come from `--fmu-dir`/`$SKYTOP_FMU_DIR`).
+fn prepare_fmus(s: &Scenario) -> Result<Option<PathBuf>> {
+    let mut dir = None;
+    for i in &s.instances {
+        if BUILTIN_FMUS.contains(&i.fmu.as_str()) {
+            let path = resolve_fmu(&i.fmu, s, &RunOptions::default())?;
+            if dir.is_none() {
+                dir = path.parent().map(Path::to_path_buf);
+            }
+        }
+    }
+    Ok(dir)
+}
+
+/// One row of the table.
+struct Row {
+    master: String,
+    load_s: Option<f64>,
+    loop_s: f64,
+    steps: u64,
+    note: String,
+}
+
 /// Times the scenario under skytop (event location, and fixed-step Jacobi
-/// as the others do), fmpy and libcosim; returns the printed report.
+/// as the others do), fmpy and libcosim; returns the printed report: a
+/// table of load and loop wall times, the time per communication step and
+/// the ratios of the others' loop time to skytop's.
 pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
     let mut s = scenario.clone();
     if let Some(stop) = options.stop {
         s.stop = stop;
     }
     s.check()?;
+    let fmu_dir = prepare_fmus(&s)?;
     let mut out = String::new();
     let steps = (s.stop - s.start) / s.step;
     writeln!(
         out,
-        "scenario {}: {} → {} s, step {} s ({steps:.0} communication steps)",
+        "scenario {}: {} → {} s, step {} s ({steps:.0} communication steps); loop = stepping loop only, load = unzip/load/instantiate (Python: process − loop)",
         s.name, s.start, s.stop, s.step
     )?;
-    let event = skytop_run(&s, false)?;
-    let fixed = skytop_run(&s, true)?;
-    writeln!(
-        out,
-        "skytop   event-located     {:8.3} s  ({} steps, {} rolled back, {} do_step calls)",
-        event.wall_time_s, event.stats.steps, event.stats.rejected_steps, event.stats.do_step_calls
-    )?;
-    writeln!(
-        out,
-        "skytop   fixed-step Jacobi {:8.3} s  ({} steps, {} do_step calls)",
-        fixed.wall_time_s, fixed.stats.steps, fixed.stats.do_step_calls
-    )?;
-    if options.skytop_only {
-        return Ok(out);
+    let event = skytop_run(&s, fmu_dir.as_deref(), false)?;
+    let fixed = skytop_run(&s, fmu_dir.as_deref(), true)?;
+    let mut rows = vec![
+        Row {
+            master: "skytop event-located".into(),
+            load_s: Some(event.load_time_s),
+            loop_s: event.loop_time_s,
+            steps: event.stats.steps,
+            note: format!(
+                "{} crossings located, {} stand steps rolled back, {} do_step calls, recording {} variables",
+                event.stats.crossings,
+                event.stats.rejected_steps,
+                event.stats.do_step_calls,
+                s.record.len()
+            ),
+        },
+        Row {
+            master: "skytop fixed-step Jacobi".into(),
+            load_s: Some(fixed.load_time_s),
+            loop_s: fixed.loop_time_s,
+            steps: fixed.stats.steps,
+            note: format!(
+                "{} do_step calls, recording {} variables",
+                fixed.stats.do_step_calls,
+                s.record.len()
+            ),
+        },
+    ];
+    if !options.skytop_only {
+        let py = python(options.python.as_deref())?;
+        for (tool, label) in [
+            ("fmpy", "fmpy FMU2Slave loop"),
+            ("libcosim", "libcosim fixed-step"),
+        ] {
+            let spec = cosim_spec(&s, tool, &[], None)?;
+            let r = run_python(&py, &spec)?;
+            rows.push(Row {
+                master: label.into(),
+                load_s: Some((r.process_s - r.loop_s).max(0.0)),
+                loop_s: r.loop_s,
+                steps: r.steps,
+                note: format!("process {:.3} s, Jacobi", r.process_s),
+            });
+        }
     }
-    let py = python(options.python.as_deref())?;
-    for tool in ["fmpy", "libcosim"] {
-        let spec = cosim_spec(&s, tool, &[], None)?;
-        let r = run_python(&py, &spec)?;
+    let width = rows.iter().map(|r| r.master.len()).max().unwrap_or(0);
+    writeln!(
+        out,
+        "{:<width$}  {:>9}  {:>9}  {:>8}  {:>8}  {:>11}  {:>11}  notes",
+        "master", "load [s]", "loop [s]", "steps", "µs/step", "÷ skytop ev", "÷ skytop fx"
+    )?;
+    for r in &rows {
         writeln!(
             out,
-            "{tool:<8} fixed-step Jacobi {:8.3} s  (process {:.3} s); skytop is {:.1}× faster fixed-step, {:.1}× event-located",
+            "{:<width$}  {:>9}  {:>9.3}  {:>8}  {:>8.2}  {:>10.2}×  {:>10.2}×  {}",
+            r.master,
+            r.load_s
+                .map(|l| format!("{l:.3}"))
+                .unwrap_or_else(|| "–".into()),
             r.loop_s,
-            r.process_s,
-            r.loop_s / fixed.wall_time_s,
-            r.loop_s / event.wall_time_s
+            r.steps,
+            r.loop_s / r.steps.max(1) as f64 * 1e6,
+            r.loop_s / event.loop_time_s,
+            r.loop_s / fixed.loop_time_s,
+            r.note
+        )?;
+    }
+    if let (Some(fmpy), Some(libcosim)) = (rows.get(2), rows.get(3)) {
+        writeln!(
+            out,
+            "skytop event-located is {:.1}× faster than fmpy and {:.2}× than libcosim; fixed-step Jacobi {:.1}× and {:.2}× (loop times)",
+            fmpy.loop_s / event.loop_time_s,
+            libcosim.loop_s / event.loop_time_s,
+            fmpy.loop_s / fixed.loop_time_s,
+            libcosim.loop_s / fixed.loop_time_s,
         )?;
     }
     Ok(out)
