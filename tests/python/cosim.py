@@ -125,7 +125,11 @@ def run_libcosim(spec):
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimSlave import CosimLocalSlave
+
+    REAL, INTEGER, BOOLEAN = (CosimVariableType.REAL.value, CosimVariableType.INTEGER.value,
+                              CosimVariableType.BOOLEAN.value)
 
     log_output_level(CosimLogLevel.WARNING)
     h, n = spec["step"], steps_of(spec)
@@ -140,7 +144,7 @@ def run_libcosim(spec):
         index[inst["name"]] = i
         refs[inst["name"]] = {v.name.decode(): (v.reference, int(v.type))
                               for v in ex.slave_variables(slave_index=i)}
-    # libcosim variable types: 0 Real, 1 Integer, 2 Boolean, 3 String.
+    # libcosim variable types (CosimVariableType): REAL, INTEGER, STRING, BOOLEAN.
     def typed(inst, var):
         try:
             return refs[inst][var]
@@ -151,12 +155,14 @@ def run_libcosim(spec):
         for k, val in inst["parameters"].items():
             vr, ty = typed(inst["name"], k)
             i = index[inst["name"]]
-            if ty == 0:
+            if ty == REAL:
                 ex.real_initial_value(slave_index=i, variable_reference=vr, value=float(val))
-            elif ty == 1:
+            elif ty == INTEGER:
                 ex.integer_initial_value(slave_index=i, variable_reference=vr, value=int(val))
-            elif ty == 2:
+            elif ty == BOOLEAN:
                 ex.boolean_initial_value(slave_index=i, variable_reference=vr, value=bool(val))
+            else:
+                raise SystemExit(f"libcosim: {inst['name']}.{k}: variable type {ty} not supported")
     for fi, fv, ti, tv in spec["connections"]:
         rc = ex.connect_real_variables(output_slave_index=index[fi], output_variable_reference=typed(fi, fv)[0],
                                        input_slave_index=index[ti], input_variable_reference=typed(ti, tv)[0])
@@ -173,12 +179,14 @@ def run_libcosim(spec):
     def apply(act):
         i = index[act["instance"]]
         vr, ty = typed(act["instance"], act["variable"])
-        if ty == 0:
+        if ty == REAL:
             manip.slave_real_values(i, [vr], [float(act["value"])])
-        elif ty == 1:
+        elif ty == INTEGER:
             manip.slave_integer_values(i, [vr], [int(act["value"])])
-        else:
+        elif ty == BOOLEAN:
             manip.slave_boolean_values(i, [vr], [bool(act["value"])])
+        else:
+            raise SystemExit(f"libcosim: {act['instance']}.{act['variable']}: variable type {ty} not supported")
 
     def sample(t):
         return [t] + [obs.last_real_values(slave_index=i, variable_references=[vr])[0] for i, vr in rec]
