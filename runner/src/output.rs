@@ -188,16 +188,19 @@ fn write_plots(dir: &Path, rec: &Recording) -> Vec<String> {
     if !mass.is_empty() {
         figures.push(("mass", "mass [kg]", mass));
     }
+    // The drive frequency the stand actually runs at (tachometer or shaker
+    // speed); the controller's `drive_frequency` output is only the shaker
+    // command, unused by the 1963 power train.
     let mut freq = Vec::new();
-    if let Some(c) = rec.column("controller.drive_frequency") {
+    if let Some(c) = rec.column("stand.drive_speed") {
         freq.push(Series {
             label: "drive frequency",
             values: c.iter().map(|w| w / two_pi).collect(),
             color: BLUE,
         });
-    } else if let Some(c) = rec.column("stand.drive_speed") {
+    } else if let Some(c) = rec.column("controller.drive_frequency") {
         freq.push(Series {
-            label: "drive speed",
+            label: "drive frequency command",
             values: c.iter().map(|w| w / two_pi).collect(),
             color: BLUE,
         });
