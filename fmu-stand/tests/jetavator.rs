@@ -6,32 +6,9 @@
 
 mod common;
 
-use common::{Fit, Sim, TWO_PI};
+use common::{Cx, Fit, Sim, TWO_PI};
 use fmu_stand::Var;
 use std::f64::consts::PI;
-
-/// A complex number, enough for a 2×2 solve.
-#[derive(Clone, Copy, Debug)]
-struct Cx(f64, f64);
-
-impl Cx {
-    fn add(self, o: Cx) -> Cx {
-        Cx(self.0 + o.0, self.1 + o.1)
-    }
-    fn sub(self, o: Cx) -> Cx {
-        Cx(self.0 - o.0, self.1 - o.1)
-    }
-    fn mul(self, o: Cx) -> Cx {
-        Cx(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
-    }
-    fn div(self, o: Cx) -> Cx {
-        let d = o.0 * o.0 + o.1 * o.1;
-        Cx(
-            (self.0 * o.0 + self.1 * o.1) / d,
-            (self.1 * o.0 - self.0 * o.1) / d,
-        )
-    }
-}
 
 const F1_HZ: f64 = 1.0;
 /// Damping raised tenfold over the A10 values so the 10-11 cps modes ring
@@ -103,7 +80,7 @@ fn closed_form(sim: &Sim, dof: i32, fundamental: f64) -> [Cx; 2] {
     let det = z(0, 0).mul(z(1, 1)).sub(z(0, 1).mul(z(1, 0)));
     let x0 = f[0].mul(z(1, 1)).sub(z(0, 1).mul(f[1])).div(det);
     let x1 = z(0, 0).mul(f[1]).sub(f[0].mul(z(1, 0))).div(det);
-    [x0, x1.add(Cx(0.0, 0.0))]
+    [x0, x1]
 }
 
 #[test]

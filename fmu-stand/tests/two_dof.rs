@@ -6,32 +6,7 @@ mod common;
 use common::*;
 use fmu_stand::Var;
 
-#[derive(Clone, Copy, Debug)]
-struct C(f64, f64);
-impl C {
-    fn add(self, o: C) -> C {
-        C(self.0 + o.0, self.1 + o.1)
-    }
-    fn sub(self, o: C) -> C {
-        C(self.0 - o.0, self.1 - o.1)
-    }
-    fn mul(self, o: C) -> C {
-        C(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
-    }
-    fn div(self, o: C) -> C {
-        let d = o.0 * o.0 + o.1 * o.1;
-        C(
-            (self.0 * o.0 + self.1 * o.1) / d,
-            (self.1 * o.0 - self.0 * o.1) / d,
-        )
-    }
-    fn abs(self) -> f64 {
-        self.0.hypot(self.1)
-    }
-    fn scale(self, k: f64) -> C {
-        C(self.0 * k, self.1 * k)
-    }
-}
+use common::Cx as C;
 
 /// One frozen coefficient set (SI).
 #[derive(Clone, Copy)]

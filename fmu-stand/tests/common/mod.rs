@@ -147,3 +147,31 @@ pub fn wrap(a: f64) -> f64 {
     }
     x
 }
+
+/// A complex number, enough for the closed-form frequency responses.
+#[derive(Clone, Copy, Debug)]
+pub struct Cx(pub f64, pub f64);
+impl Cx {
+    pub fn add(self, o: Cx) -> Cx {
+        Cx(self.0 + o.0, self.1 + o.1)
+    }
+    pub fn sub(self, o: Cx) -> Cx {
+        Cx(self.0 - o.0, self.1 - o.1)
+    }
+    pub fn mul(self, o: Cx) -> Cx {
+        Cx(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+    }
+    pub fn div(self, o: Cx) -> Cx {
+        let d = o.0 * o.0 + o.1 * o.1;
+        Cx(
+            (self.0 * o.0 + self.1 * o.1) / d,
+            (self.1 * o.0 - self.0 * o.1) / d,
+        )
+    }
+    pub fn abs(self) -> f64 {
+        self.0.hypot(self.1)
+    }
+    pub fn scale(self, k: f64) -> Cx {
+        Cx(self.0 * k, self.1 * k)
+    }
+}
