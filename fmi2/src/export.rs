@@ -506,8 +506,23 @@ pub unsafe fn setup_experiment<M: Model>(
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
-        guard::<M>(c, Function::EnterInitializationMode, |inst| {
-            inst.core.state = State::InitializationMode;
+        transition::<M>(
+            c,
+            Function::EnterInitializationMode,
+            State::InitializationMode,
+        )
+    }
+}
+
+/// A body whose only effect is the state change to `to`.
+///
+/// # Safety
+/// `c` is NULL or a live component of this model.
+unsafe fn transition<M: Model>(c: fmi2Component, f: Function, to: State) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        guard::<M>(c, f, |inst| {
+            inst.core.state = to;
             Ok(fmi2Status::fmi2OK)
         })
     }
@@ -552,12 +567,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 /// `c` is NULL or a live component of this model.
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe {
-        guard::<M>(c, Function::Terminate, |inst| {
-            inst.core.state = State::Terminated;
-            Ok(fmi2Status::fmi2OK)
-        })
-    }
+    unsafe { transition::<M>(c, Function::Terminate, State::Terminated) }
 }
 
 /// # Safety
