@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{8f4c3acb-65e0-3bef-2614-2a0c1070b62c}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{379e1d9a-a34e-4000-f3a3-924190991c15}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -154,11 +154,11 @@
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="kp" valueReference="23" description="Mode 3: loop-filter gain (rad/s per rad), about the crossover" causality="parameter" variability="fixed" initial="exact">
-      <Real start="12.0" unit="1/s" min="1e-6" max="10000.0"/>
+      <Real start="8.0" unit="1/s" min="1e-6" max="10000.0"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="ti" valueReference="24" description="Mode 3: first integral time (zero at 1/ti)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.33" unit="s" min="0.0001" max="1000000.0"/>
+      <Real start="0.5" unit="s" min="0.0001" max="1000000.0"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="tii" valueReference="25" description="Mode 3: second integral time (zero at 1/tii)" causality="parameter" variability="fixed" initial="exact">
@@ -183,6 +183,18 @@
     <!-- index 31 -->
     <ScalarVariable name="preload_on_enable" valueReference="30" description="Modes 1/2: on closing the loop, start the integrator and lead at their steady ramp for the sampled phase error" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="hold_compensation" valueReference="31" description="Modes 1/2: output drive_current half a step ahead (first order) so the importer&apos;s hold over the next step gives its mean" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="tracking_filter_order" valueReference="32" description="Sections of the tracking high-pass (s/(s+a))^n in the force phase on z_sensor and the references; 0 = off" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="3" min="0" max="4"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="tracking_filter_corner" valueReference="33" description="Corner a of the tracking high-pass as a fraction of the drive frequency" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" min="0.001" max="10.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -150,6 +150,18 @@ impl StateSpace {
         self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum::<f64>() + self.d * u
     }
 
+    /// Rate of change of the output, `C (A x + B u) + D u'`, for input `u`
+    /// changing at `du` per unit time.
+    pub fn output_rate(&self, u: f64, du: f64) -> f64 {
+        let n = self.order();
+        let mut r = self.d * du;
+        for i in 0..n {
+            let xd: f64 = (0..n).map(|j| self.a.get(i, j) * self.x[j]).sum::<f64>() + self.b[i] * u;
+            r += self.c[i] * xd;
+        }
+        r
+    }
+
     /// Resets the state to zero.
     pub fn reset(&mut self) {
         self.x.iter_mut().for_each(|v| *v = 0.0);
@@ -285,6 +297,31 @@ impl StateSpace {
         s.x[..n1].copy_from_slice(&self.x);
         s.x[n1..].copy_from_slice(&other.x);
         s
+    }
+
+    /// The state response to the phasor input e^{jωt}: v = (jωI − A)⁻¹ B,
+    /// as (real parts, imaginary parts). In steady state the input cos ωt
+    /// gives x = Re(v e^{jωt}) and sin ωt gives x = Im(v e^{jωt}).
+    pub fn phasor_state(&self, omega: f64) -> (Vec<f64>, Vec<f64>) {
+        let n = self.order();
+        let m = 2 * n;
+        let mut mat = vec![0.0; m * m];
+        let mut rhs = vec![0.0; m];
+        for i in 0..n {
+            for j in 0..n {
+                let re = -self.a.get(i, j);
+                mat[i * m + j] = re;
+                mat[(n + i) * m + (n + j)] = re;
+            }
+            mat[i * m + (n + i)] = -omega;
+            mat[(n + i) * m + i] = omega;
+            rhs[i] = self.b[i];
+        }
+        if n == 0 {
+            return (vec![], vec![]);
+        }
+        let v = solve(&mut mat, &mut rhs, m);
+        (v[..n].to_vec(), v[n..].to_vec())
     }
 
     /// Frequency response `C (jω I − A)⁻¹ B + D` (magnitude, phase [rad]).

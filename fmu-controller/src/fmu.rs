@@ -21,6 +21,7 @@ use crate::blocks::{integrator, lead_compensation, preamp, tach_minor_loop, Stat
 use crate::flip_flop::FlipFlop;
 use crate::phase_comparator::{PhaseComparator, Segment};
 use crate::phase_tracker::{LoopFilter, SynchronousDemodulator};
+use crate::tracking_filter::TrackingFilter;
 
 /// K = 3.72e6 lbf/ft in N/m (report's specification table).
 pub const K_DEFAULT: f64 = 3.72e6 * fmi2::units::LBF / fmi2::units::FT;
@@ -33,6 +34,10 @@ pub const CURRENT_PER_SPEED_DEFAULT: f64 = 1.68 / 3000.0;
 /// 13.5 rad/s with 53° phase margin (calibrated for the default power
 /// train; scale with c for another one).
 pub const SPEED_KP_DEFAULT: f64 = 1.2e-3;
+/// Tracking high-pass on the displacement (see `tracking_filter`): three
+/// sections with the corner at half the drive frequency.
+pub const TRACKING_ORDER_DEFAULT: i32 = 3;
+pub const TRACKING_CORNER_DEFAULT: f64 = 0.5;
 
 fmi2::variables! {
     /// The MassController variable table (value reference = index).
@@ -84,9 +89,9 @@ fmi2::variables! {
         CurrentPerSpeed = Variable::parameter("current_per_speed", CURRENT_PER_SPEED_DEFAULT)
             .unit("A.s/rad").range(1e-12, 1e3)
             .describe("Control current per unit steady drive speed (bias and mode-3 current)"),
-        Kp = Variable::parameter("kp", 12.0).unit("1/s").range(1e-6, 1e4)
+        Kp = Variable::parameter("kp", 8.0).unit("1/s").range(1e-6, 1e4)
             .describe("Mode 3: loop-filter gain (rad/s per rad), about the crossover"),
-        Ti = Variable::parameter("ti", 0.33).unit("s").range(1e-4, 1e6)
+        Ti = Variable::parameter("ti", 0.5).unit("s").range(1e-4, 1e6)
             .describe("Mode 3: first integral time (zero at 1/ti)"),
         Tii = Variable::parameter("tii", 1.0).unit("s").range(1e-4, 1e6)
             .describe("Mode 3: second integral time (zero at 1/tii)"),
@@ -100,6 +105,12 @@ fmi2::variables! {
             .describe("Averaging time constant of |phase error| for the locked flag"),
         PreloadOnEnable = Variable::boolean_parameter("preload_on_enable", true)
             .describe("Modes 1/2: on closing the loop, start the integrator and lead at their steady ramp for the sampled phase error"),
+        HoldCompensation = Variable::boolean_parameter("hold_compensation", true)
+            .describe("Modes 1/2: output drive_current half a step ahead (first order) so the importer's hold over the next step gives its mean"),
+        TrackingFilterOrder = Variable::integer_parameter("tracking_filter_order", TRACKING_ORDER_DEFAULT).range(0.0, 4.0)
+            .describe("Sections of the tracking high-pass (s/(s+a))^n in the force phase on z_sensor and the references; 0 = off"),
+        TrackingFilterCorner = Variable::parameter("tracking_filter_corner", TRACKING_CORNER_DEFAULT).range(1e-3, 10.0)
+            .describe("Corner a of the tracking high-pass as a fraction of the drive frequency"),
     }
 }
 
@@ -126,6 +137,9 @@ struct Params {
     speed_ti: f64,
     lock_phase: f64,
     lock_time: f64,
+    tracking_order: i32,
+    tracking_corner: f64,
+    hold_compensation: bool,
 }
 
 impl Params {
@@ -151,6 +165,9 @@ impl Params {
             speed_ti: v.real(Var::SpeedTi),
             lock_phase: v.real(Var::LockPhase),
             lock_time: v.real(Var::LockTime),
+            tracking_order: v.integer(Var::TrackingFilterOrder),
+            tracking_corner: v.real(Var::TrackingFilterCorner),
+            hold_compensation: v.boolean(Var::HoldCompensation),
         }
     }
 
@@ -194,9 +211,19 @@ pub struct MassController {
     tach: StateSpace,
     demod: SynchronousDemodulator,
     filter: LoopFilter,
+    /// Tracking high-pass on z (in the force phase).
+    tracking: TrackingFilter,
     /// Unwrapped force phase and the last raw phase.
     theta: f64,
     theta_raw: f64,
+    /// Previous raw displacement and force references (tracking-filter
+    /// inputs).
+    prev_z: f64,
+    prev_sin: f64,
+    prev_cos: f64,
+    /// Phase of the filtered references (unwrapped) and its last raw value.
+    theta_f: f64,
+    theta_f_raw: f64,
     /// Previous offset-free displacement, drive speed, mode-3 phase error.
     prev_c: f64,
     prev_speed: f64,
@@ -234,8 +261,14 @@ impl MassController {
             tach: tach_minor_loop(p.k4),
             demod: SynchronousDemodulator::new(),
             filter: LoopFilter::new(p.kp, p.ti, p.tii),
+            tracking: TrackingFilter::new(p.tracking_order.max(0) as u32, p.tracking_corner),
             theta: 0.0,
             theta_raw: 0.0,
+            prev_z: 0.0,
+            prev_sin: 0.0,
+            prev_cos: 1.0,
+            theta_f: 0.0,
+            theta_f_raw: 0.0,
             prev_c: 0.0,
             prev_speed: 0.0,
             prev_e: 0.0,
@@ -367,8 +400,13 @@ impl Model for MassController {
         self.theta_raw = s.atan2(c);
         self.theta = self.theta_raw;
         let z = values.real(Var::ZSensor);
-        self.demod.update(start_time, self.theta, z);
-        self.prev_c = z;
+        self.prev_z = z;
+        (self.prev_sin, self.prev_cos) = (s, c);
+        let (zf, sf, cf) = self.tracking.settle(z, self.theta);
+        self.theta_f_raw = sf.atan2(cf);
+        self.theta_f = self.theta_f_raw;
+        self.demod.update(start_time, self.theta_f, zf);
+        self.prev_c = zf;
         let speed = values.real(Var::DriveSpeed);
         self.prev_speed = speed;
         self.prev_speed_error = self.p.w_start - speed;
@@ -419,17 +457,35 @@ impl Model for MassController {
         self.theta = theta1;
         let w_phase = (theta1 - theta0) / h;
 
+        // Tracking high-pass on z and, identically, on the references; the
+        // comparator and the detector use the phase of the filtered
+        // references (see `tracking_filter`).
+        let (zf, sf, cf) = self.tracking.step(
+            (self.prev_z, z),
+            (self.prev_sin, s),
+            (self.prev_cos, c),
+            theta1 - theta0,
+        );
+        (self.prev_z, self.prev_sin, self.prev_cos) = (z, s, c);
+        let raw_f = if sf == 0.0 && cf == 0.0 {
+            self.theta_f_raw
+        } else {
+            sf.atan2(cf)
+        };
+        let thf0 = self.theta_f;
+        let thf1 = thf0 + wrap(raw_f - self.theta_f_raw);
+        self.theta_f_raw = raw_f;
+        self.theta_f = thf1;
         // Displacement offset (mean over the last cycle) and mode-3 detector.
-        self.demod.update(time + h, theta1, z);
-        let c1 = z - self.demod.offset;
+        self.demod.update(time + h, thf1, zf);
+        let c1 = zf - self.demod.offset;
         let c0 = self.prev_c;
         self.prev_c = c1;
 
         let (w_lo, w_hi) = (self.p.w_min, self.p.w_max);
         let (current, w_cmd, w_meas, e) = match self.p.mode {
             1 | 2 => {
-                self.comparator
-                    .step(theta0, theta1, c0, c1, &mut self.pulses);
+                self.comparator.step(thf0, thf1, c0, c1, &mut self.pulses);
                 let (amp, segs) = if self.p.mode == 1 {
                     (self.p.pulse_amplitude, &self.pulses)
                 } else {
@@ -450,8 +506,20 @@ impl Model for MassController {
                 }
                 // The preamp saturates outside its linear range (Fig. 8).
                 let lim = self.p.preamp_limit;
-                let i4 = self.forward.output(u_last).clamp(-lim, lim);
-                let i7 = self.tach.step_foh(self.prev_speed, speed, h);
+                let i4_lin = self.forward.output(u_last);
+                let mut i4 = i4_lin.clamp(-lim, lim);
+                let mut i7 = self.tach.step_foh(self.prev_speed, speed, h);
+                if self.p.hold_compensation {
+                    // The importer holds drive_current over the next step:
+                    // output its value half a step ahead (first order,
+                    // assuming the next step is as long as this one), so
+                    // the held value is the step's mean to second order.
+                    let half = 0.5 * h;
+                    if i4_lin.abs() < lim && self.enabled {
+                        i4 = (i4 + half * self.forward.output_rate(u_last, 0.0)).clamp(-lim, lim);
+                    }
+                    i7 += half * self.tach.output_rate(speed, (speed - self.prev_speed) / h);
+                }
                 let i_cmd = self.bias() + i4;
                 let w_cmd = (i_cmd / self.p.current_per_speed).clamp(w_lo, w_hi);
                 (i_cmd - i7, w_cmd, speed, self.comparator.last_width)

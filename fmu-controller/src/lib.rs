@@ -7,6 +7,7 @@
 //! * [`blocks`]: integrator, lead compensation, preamp, tachometer minor
 //!   loop, exactly discretized;
 //! * [`phase_tracker`]: continuous phase detector and loop filter (mode 3);
+//! * [`tracking_filter`]: tracking high-pass on the displacement (all modes);
 //! * [`fmu`]: the variable table and the model.
 
 pub mod blocks;
@@ -15,5 +16,6 @@ pub mod fmu;
 pub mod loop_analysis;
 pub mod phase_comparator;
 pub mod phase_tracker;
+pub mod tracking_filter;
 
 pub use fmu::{MassController, Var};

@@ -17,6 +17,11 @@
 //! The comparator's mean output is E·e/π: a pulse of width |e| (phase) in
 //! every half cycle π. Its samples come at the zero crossings of the
 //! displacement, on average a quarter period late.
+//!
+//! The tracking high-pass (`tracking_filter`, (s_θ/(s_θ + a))ⁿ in the force
+//! phase) passes a phase modulation of z at Ω (x = Ω/ωn) with the
+//! narrow-band response ½[G(1 + x) + conj G(1 − x)], G(ν) = H(jν)/H(j):
+//! its envelope lag, n·a/(1 + a²) rad of θ at low x.
 
 use nalgebra::Complex;
 use std::f64::consts::PI;
@@ -44,6 +49,8 @@ pub struct LoopModel {
     /// Resonance frequency ωn [rad/s] (for the sampling delay and for
     /// converting a speed amplitude into a fraction of fn).
     pub omega_n: f64,
+    /// Tracking high-pass (order n, corner a); n = 0: off.
+    pub tracking: (u32, f64),
 }
 
 impl LoopModel {
@@ -60,7 +67,24 @@ impl LoopModel {
             tau_motor: 0.1,
             zeta_wn: c / (2.0 * m),
             omega_n: (k / m).sqrt(),
+            tracking: (
+                crate::fmu::TRACKING_ORDER_DEFAULT as u32,
+                crate::fmu::TRACKING_CORNER_DEFAULT,
+            ),
         }
+    }
+
+    /// Response of the measured phase error to a phase modulation of z at
+    /// `w` through the tracking high-pass (1 when it is off).
+    pub fn tracking_response(&self, w: f64) -> C {
+        let (n, a) = self.tracking;
+        let h = |nu: f64| {
+            let s = C::new(0.0, nu);
+            (s / (s + a)).powu(n)
+        };
+        let h1 = h(1.0);
+        let x = w / self.omega_n;
+        (h(1.0 + x) / h1 + (h(1.0 - x) / h1).conj()) * 0.5
     }
 
     fn jw(w: f64) -> C {
@@ -86,11 +110,12 @@ impl LoopModel {
     }
 
     /// Phase plant e/(ωn − ω) = 1/(s + ζωn), times the sampling delay
-    /// e^(−sT/4) (T = 2π/ωn).
+    /// e^(−sT/4) (T = 2π/ωn) and the tracking high-pass's envelope
+    /// response.
     pub fn plant(&self, w: f64) -> C {
         let s = Self::jw(w);
         let delay = 0.25 * 2.0 * PI / self.omega_n;
-        (s * (-delay)).exp() / (s + self.zeta_wn)
+        (s * (-delay)).exp() / (s + self.zeta_wn) * self.tracking_response(w)
     }
 
     /// Mode 1 open loop L(jω) (dimensionless, negative feedback).

@@ -63,19 +63,28 @@ fn mode3_drop_in_other_stand() {
     let f_start = 0.9 * fn0;
     sp.w0 = 2.0 * PI * f_start;
     let mut s = TestStand::new(sp);
-    let params = [
+    // The mass halves in 20 s (ωn ramps at 5.4 rad/s², 9× the report's
+    // burn, with ζωn 5-7 1/s): the ramp error of the type-2 loop scales as
+    // ω̇/(kp/(ti·tii)), so this stand uses the stiffer integral action
+    // kp 12, ti 0.33 s (kp/(ti·tii) 36 against the defaults' 16, which
+    // favour the closing transient; measured with the defaults: printed).
+    let mut params = vec![
         P::I(Var::Mode, 3),
         P::R(Var::K, 8e6),
         P::R(Var::FMin, 30.0),
         P::R(Var::FMax, 70.0),
         P::R(Var::FStart, f_start),
     ];
+    let r0 = run(&mut TestStand::new(s.p.clone()), &params, 1e-3, 22.0, 0.5);
+    params.extend([P::R(Var::Kp, 12.0), P::R(Var::Ti, 0.33)]);
     let r = run(&mut s, &params, 1e-3, 22.0, 0.5);
     let err = r.max_mass_error(4.0, 22.0);
     let ts = r.settling_time(0.5, 2.0, 0.01);
     println!(
-        "drop-in stand: locks (1 %) in {ts:.3} s from 10 % off; max |mass error| 4..22 s = {:.4} %",
-        100.0 * err
+        "drop-in stand, kp 12, ti 0.33: locks (1 %) in {ts:.3} s from 10 % off; max |mass error| 4..22 s = {:.4} % \
+         (controller defaults: {:.4} %)",
+        100.0 * err,
+        100.0 * r0.max_mass_error(4.0, 22.0)
     );
     assert!(err <= 1e-3);
     assert!(r.idx(4.0, 22.0).all(|i| r.locked[i]));

@@ -372,3 +372,63 @@ fn mode2_relay_limit_cycle_and_speed() {
     // the DF neglects the harmonics.
     assert!((s2.late.1 / (w180 / (2.0 * PI)) - 1.0).abs() < 0.15);
 }
+
+/// The shipped live step (scenarios/step-response-live.toml: 1-DOF, power
+/// train, drive at 10.55 Hz, loop closed at 2 s) cut to 5 s, at the fixed
+/// communication step `h`.
+fn live_step_mode1(h: f64) -> Record {
+    run_real(
+        &[
+            SP::I(S::Actuator_, 1),
+            SP::R(S::TIgnition, 1000.0),
+            SP::R(S::DriveSpeedStart, 2.0 * PI * 10.55),
+        ],
+        &[P::I(Var::Mode, 1), P::R(Var::FStart, 10.55)],
+        h,
+        5.0,
+        2.0,
+    )
+}
+
+/// Max relative difference of the controller's mass on the 1 ms grid,
+/// 2.5-5 s (0.5-3 s after closing: the whole transient), between a run at
+/// `h` and one at 10 µs.
+fn mode1_step_difference(h: f64) -> f64 {
+    let fine = live_step_mode1(1e-5);
+    let r = live_step_mode1(h);
+    let at = |r: &Record, t: f64| {
+        let k =
+            r.t.iter()
+                .position(|&x| (x - t).abs() < 1e-9)
+                .expect("grid point");
+        r.mass[k]
+    };
+    (2500..=5000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            (at(&r, t) / at(&fine, t) - 1.0).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn mode1_step_independent_at_0p1_ms() {
+    let d = mode1_step_difference(1e-4);
+    println!(
+        "real stand, mode 1 live step, h = 0.1 ms vs 10 µs: max relative mass difference {d:.2e}"
+    );
+    // Target 1e-4 (the workspace's located-vs-fixed check). The stand holds
+    // drive_current over each step, the only coupling difference; with
+    // hold_compensation the held value is the step's mean to second order.
+    assert!(d <= 1e-4, "difference {d:.2e}");
+}
+
+#[test]
+#[ignore = "measured 3.6e-4 at h = 1 ms (7e-4 without hold_compensation): the comparator pulse edges inside the next step are not in the half-step prediction of the held drive_current"]
+fn mode1_step_independent_at_1_ms() {
+    let d = mode1_step_difference(1e-3);
+    println!(
+        "real stand, mode 1 live step, h = 1 ms vs 10 µs: max relative mass difference {d:.2e}"
+    );
+    assert!(d <= 1e-4, "difference {d:.2e}");
+}

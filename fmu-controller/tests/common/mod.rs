@@ -176,6 +176,11 @@ pub struct Record {
     pub drive_current: Vec<f64>,
     /// Tachometer (the stand's drive speed) [rad/s].
     pub drive_speed: Vec<f64>,
+    /// The stand's summed displacement and force references (real-stand
+    /// runs only).
+    pub z_sensor: Vec<f64>,
+    pub force_sin: Vec<f64>,
+    pub force_cos: Vec<f64>,
 }
 
 /// A controller parameter setting.
@@ -216,7 +221,7 @@ pub fn run(stand: &mut TestStand, params: &[P], h: f64, t_end: f64, t_close: f64
         stand.step(h, v.real(Var::DriveCurrent), v.real(Var::DriveFrequency));
         set_inputs(&mut v, stand);
         let t1 = (k + 1) as f64 * h;
-        v.set_boolean(Var::Enable, t1 >= t_close - 1e-12);
+        v.set_boolean(Var::Enable, t >= t_close - 1e-12);
         ctrl.do_step(&mut v, t, h).expect("do_step");
         r.t.push(t1);
         r.mass.push(v.real(Var::Mass));

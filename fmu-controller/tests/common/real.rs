@@ -25,6 +25,20 @@ pub fn stand_default(var: S) -> f64 {
 
 /// A coupled run with the real stand; `h` fixed, `t_end` stop time.
 pub fn run_real(stand: &[SP], ctrl: &[P], h: f64, t_end: f64, t_close: f64) -> Record {
+    run_real_with(stand, ctrl, h, t_end, t_close, |_, _| {})
+}
+
+/// As [`run_real`], with `actions(t, stand values)` called before every
+/// stand step at its start time t (tunable stand inputs, e.g. switching the
+/// jetavator on).
+pub fn run_real_with(
+    stand: &[SP],
+    ctrl: &[P],
+    h: f64,
+    t_end: f64,
+    t_close: f64,
+    mut actions: impl FnMut(f64, &mut Values),
+) -> Record {
     let mut sv = Values::from_table(S::VARIABLES);
     for p in stand {
         match *p {
@@ -64,9 +78,10 @@ pub fn run_real(stand: &[SP], ctrl: &[P], h: f64, t_end: f64, t_close: f64) -> R
         // Time from the step count, never summed.
         let t = k as f64 * h;
         let t1 = (k + 1) as f64 * h;
+        actions(t, &mut sv);
         stand.do_step(&mut sv, t, h).expect("stand do_step");
         to_ctrl(&sv, &mut cv);
-        cv.set_boolean(Var::Enable, t1 >= t_close - 1e-12);
+        cv.set_boolean(Var::Enable, t >= t_close - 1e-12);
         ctrl.do_step(&mut cv, t, h).expect("controller do_step");
         to_stand(&cv, &mut sv);
         r.t.push(t1);
@@ -78,6 +93,9 @@ pub fn run_real(stand: &[SP], ctrl: &[P], h: f64, t_end: f64, t_close: f64) -> R
         r.locked.push(cv.boolean(Var::Locked));
         r.drive_frequency.push(cv.real(Var::DriveFrequency));
         r.drive_current.push(cv.real(Var::DriveCurrent));
+        r.z_sensor.push(sv.real(S::ZSensor));
+        r.force_sin.push(sv.real(S::ForceSin));
+        r.force_cos.push(sv.real(S::ForceCos));
         r.drive_speed.push(sv.real(S::DriveSpeed));
     }
     r
