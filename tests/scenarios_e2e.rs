@@ -380,13 +380,11 @@ fn check_build_up(name: &str, at_least: f64) {
 }
 
 #[test]
-#[ignore = "mode 1: max mass error 4.68 % with the 1 cps jetavator against 1.95 % without (locked); the comparator sees the low-frequency displacement"]
 fn jetavator_sine_1_unaffected() {
     check_unaffected("jetavator-sine-1");
 }
 
 #[test]
-#[ignore = "mode 1: max mass error 14.51 % with the 2 cps jetavator against 1.95 % without (locked)"]
 fn jetavator_sine_2_unaffected() {
     check_unaffected("jetavator-sine-2");
 }
@@ -408,13 +406,11 @@ fn jetavator_square_1_builds_up() {
 }
 
 #[test]
-#[ignore = "mode 3: max mass error 4.85 % with the 1 cps jetavator against 1.95 % without (locked); the demodulator sees the low-frequency displacement"]
 fn jetavator_sine_1_mode3_unaffected() {
     check_unaffected("jetavator-sine-1-mode3");
 }
 
 #[test]
-#[ignore = "mode 3: max mass error 12.83 % with the 2 cps jetavator against 1.95 % without (locked)"]
 fn jetavator_sine_2_mode3_unaffected() {
     check_unaffected("jetavator-sine-2-mode3");
 }

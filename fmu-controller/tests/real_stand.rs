@@ -124,7 +124,7 @@ fn mode1_power_train_burn_locked_within_2_percent() {
     assert!(err <= 0.02, "max mass error {:.3} %", 100.0 * err);
 }
 
-/// Mode-3 loop-filter gains for the 1963 power train: the shaker's
+/// Mode-3 loop-filter gains for the 1963 power train: the former shaker
 /// defaults (kp 12 1/s, zeros at 3 and 1 rad/s) scaled down by 3 so the
 /// phase loop crosses over (≈4 rad/s) below the speed loop (13.5 rad/s)
 /// and its two 0.1 s lags.
