@@ -390,7 +390,7 @@ fn jetavator_sine_2_unaffected() {
 }
 
 #[test]
-#[ignore = "mode 1: max mass error 14.63 % with the 2 cps triangle against 1.95 % without (locked)"]
+#[ignore = "mode 1: max mass error 9.49 % with the 2 cps triangle against 1.98 % without (locked): its 5th harmonic (324 lbf at 10 cps) lies 0.88 cps below the live fn of this no-burn scenario, its 3rd (901 lbf at 6 cps) in the loop band; A11 counted only harmonics inside the 10.9-16.9 cps burn band"]
 fn jetavator_triangle_2_unaffected() {
     check_unaffected("jetavator-triangle-2");
 }
@@ -416,7 +416,7 @@ fn jetavator_sine_2_mode3_unaffected() {
 }
 
 #[test]
-#[ignore = "mode 3: max mass error 22.96 % with the 2 cps triangle against 1.95 % without (locked)"]
+#[ignore = "mode 3: max mass error 8.16 % with the 2 cps triangle against 1.96 % without (locked): the 5th harmonic (324 lbf at 10 cps) next to the live fn and the 3rd (901 lbf at 6 cps) in the loop band"]
 fn jetavator_triangle_2_mode3_unaffected() {
     check_unaffected("jetavator-triangle-2-mode3");
 }
