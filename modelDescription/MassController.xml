@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{379e1d9a-a34e-4000-f3a3-924190991c15}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{4a658918-07a9-cd13-7c42-330a2a2a084c}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -153,16 +153,16 @@
       <Real start="0.00056" unit="A.s/rad" min="1e-12" max="1000.0"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="kp" valueReference="23" description="Mode 3: loop-filter gain (rad/s per rad), about the crossover" causality="parameter" variability="fixed" initial="exact">
-      <Real start="8.0" unit="1/s" min="1e-6" max="10000.0"/>
+    <ScalarVariable name="kp_rel" valueReference="23" description="Mode 3: loop-filter gain per unit start drive frequency, kp = kp_rel*2*pi*f_start [1/s] (about the crossover as a fraction of omega)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.12" min="1e-9" max="1000.0"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="ti" valueReference="24" description="Mode 3: first integral time (zero at 1/ti)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="s" min="0.0001" max="1000000.0"/>
+    <ScalarVariable name="ti_cycles" valueReference="24" description="Mode 3: first integral time in drive periods at f_start, ti = ti_cycles/f_start (zero at 1/ti)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="5.3" min="0.0001" max="100000000.0"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="tii" valueReference="25" description="Mode 3: second integral time (zero at 1/tii)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="s" min="0.0001" max="1000000.0"/>
+    <ScalarVariable name="tii_cycles" valueReference="25" description="Mode 3: second integral time in drive periods at f_start, tii = tii_cycles/f_start (zero at 1/tii)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.5" min="0.0001" max="100000000.0"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="speed_kp" valueReference="26" description="Mode 3 with the power train: speed-loop proportional gain on drive_frequency - drive_speed" causality="parameter" variability="fixed" initial="exact">

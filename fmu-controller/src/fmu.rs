@@ -34,6 +34,13 @@ pub const CURRENT_PER_SPEED_DEFAULT: f64 = 1.68 / 3000.0;
 /// 13.5 rad/s with 53° phase margin (calibrated for the default power
 /// train; scale with c for another one).
 pub const SPEED_KP_DEFAULT: f64 = 1.2e-3;
+/// Mode 3 loop filter, normalized to the start drive frequency (see
+/// `Params::loop_gains`). Calibrated as kp 8 1/s, ti 0.5 s, tii 1.0 s at the
+/// live start frequency 10.55 Hz (ω 66.29 rad/s): kp_rel 0.12 (kp 7.95 1/s),
+/// ti 5.3 cycles (0.502 s), tii 10.5 cycles (0.995 s).
+pub const KP_REL_DEFAULT: f64 = 0.12;
+pub const TI_CYCLES_DEFAULT: f64 = 5.3;
+pub const TII_CYCLES_DEFAULT: f64 = 10.5;
 /// Tracking high-pass on the displacement (see `tracking_filter`): three
 /// sections with the corner at half the drive frequency.
 pub const TRACKING_ORDER_DEFAULT: i32 = 3;
@@ -89,12 +96,12 @@ fmi2::variables! {
         CurrentPerSpeed = Variable::parameter("current_per_speed", CURRENT_PER_SPEED_DEFAULT)
             .unit("A.s/rad").range(1e-12, 1e3)
             .describe("Control current per unit steady drive speed (bias and mode-3 current)"),
-        Kp = Variable::parameter("kp", 8.0).unit("1/s").range(1e-6, 1e4)
-            .describe("Mode 3: loop-filter gain (rad/s per rad), about the crossover"),
-        Ti = Variable::parameter("ti", 0.5).unit("s").range(1e-4, 1e6)
-            .describe("Mode 3: first integral time (zero at 1/ti)"),
-        Tii = Variable::parameter("tii", 1.0).unit("s").range(1e-4, 1e6)
-            .describe("Mode 3: second integral time (zero at 1/tii)"),
+        KpRel = Variable::parameter("kp_rel", KP_REL_DEFAULT).range(1e-9, 1e3)
+            .describe("Mode 3: loop-filter gain per unit start drive frequency, kp = kp_rel*2*pi*f_start [1/s] (about the crossover as a fraction of omega)"),
+        TiCycles = Variable::parameter("ti_cycles", TI_CYCLES_DEFAULT).range(1e-4, 1e8)
+            .describe("Mode 3: first integral time in drive periods at f_start, ti = ti_cycles/f_start (zero at 1/ti)"),
+        TiiCycles = Variable::parameter("tii_cycles", TII_CYCLES_DEFAULT).range(1e-4, 1e8)
+            .describe("Mode 3: second integral time in drive periods at f_start, tii = tii_cycles/f_start (zero at 1/tii)"),
         SpeedKp = Variable::parameter("speed_kp", SPEED_KP_DEFAULT).unit("A.s/rad").range(0.0, 1e3)
             .describe("Mode 3 with the power train: speed-loop proportional gain on drive_frequency - drive_speed"),
         SpeedTi = Variable::parameter("speed_ti", 0.1).unit("s").range(1e-4, 1e6)
@@ -130,9 +137,9 @@ struct Params {
     preamp_limit: f64,
     k4: f64,
     current_per_speed: f64,
-    kp: f64,
-    ti: f64,
-    tii: f64,
+    kp_rel: f64,
+    ti_cycles: f64,
+    tii_cycles: f64,
     speed_kp: f64,
     speed_ti: f64,
     lock_phase: f64,
@@ -158,9 +165,9 @@ impl Params {
             preamp_limit: v.real(Var::PreampLimit),
             k4: v.real(Var::K4),
             current_per_speed: v.real(Var::CurrentPerSpeed),
-            kp: v.real(Var::Kp),
-            ti: v.real(Var::Ti),
-            tii: v.real(Var::Tii),
+            kp_rel: v.real(Var::KpRel),
+            ti_cycles: v.real(Var::TiCycles),
+            tii_cycles: v.real(Var::TiiCycles),
             speed_kp: v.real(Var::SpeedKp),
             speed_ti: v.real(Var::SpeedTi),
             lock_phase: v.real(Var::LockPhase),
@@ -169,6 +176,23 @@ impl Params {
             tracking_corner: v.real(Var::TrackingFilterCorner),
             hold_compensation: v.boolean(Var::HoldCompensation),
         }
+    }
+
+    /// Mode 3's absolute loop-filter gains (kp [1/s], ti [s], tii [s]) from
+    /// the normalized parameters, evaluated at the start frequency:
+    /// kp = kp_rel·ω_start, ti = ti_cycles/f_start, tii = tii_cycles/f_start.
+    /// The whole loop C(s)/(s + ζωn) with the detector's delay (a quarter
+    /// period plus the tracking high-pass's 1.2 rad of θ, both ∝ 1/ω) is
+    /// then the same function of s/ω_start on any stand, up to the
+    /// resonator pole ζωn: crossover, margins and settling in drive cycles
+    /// carry over, and the integral gain kp/(ti·tii) grows as ω³.
+    pub(crate) fn loop_gains(&self) -> (f64, f64, f64) {
+        let f_start = self.w_start / (2.0 * PI);
+        (
+            self.kp_rel * self.w_start,
+            self.ti_cycles / f_start,
+            self.tii_cycles / f_start,
+        )
     }
 
     /// Declared ranges and cross checks.
@@ -260,7 +284,10 @@ impl MassController {
             forward,
             tach: tach_minor_loop(p.k4),
             demod: SynchronousDemodulator::new(),
-            filter: LoopFilter::new(p.kp, p.ti, p.tii),
+            filter: {
+                let (kp, ti, tii) = p.loop_gains();
+                LoopFilter::new(kp, ti, tii)
+            },
             tracking: TrackingFilter::new(p.tracking_order.max(0) as u32, p.tracking_corner),
             theta: 0.0,
             theta_raw: 0.0,

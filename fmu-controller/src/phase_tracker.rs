@@ -28,6 +28,9 @@
 //! `kp (s+1/ti)(s+1/tii)/(s²(s+ζωn))`: it follows a ramp of ωn (the burn)
 //! with zero steady error (type 2 in the integrators, plus the resonator's
 //! near-integrator), with a crossover near kp.
+//! The model sets kp ∝ ω_start and ti, tii ∝ 1/ω_start (parameters
+//! `kp_rel`, `ti_cycles`, `tii_cycles`): the detector's delay is a fixed
+//! phase of the drive, so the loop is one function of s/ω on any stand.
 
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;

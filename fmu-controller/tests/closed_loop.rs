@@ -64,28 +64,26 @@ fn mode3_drop_in_other_stand() {
     sp.w0 = 2.0 * PI * f_start;
     let mut s = TestStand::new(sp);
     // The mass halves in 20 s (ωn ramps at 5.4 rad/s², 9× the report's
-    // burn, with ζωn 5-7 1/s): the ramp error of the type-2 loop scales as
-    // ω̇/(kp/(ti·tii)), so this stand uses the stiffer integral action
-    // kp 12, ti 0.33 s (kp/(ti·tii) 36 against the defaults' 16, which
-    // favour the closing transient; measured with the defaults: printed).
-    let mut params = vec![
+    // burn, with ζωn 5-7 1/s). Only K and the frequency range (f_min,
+    // f_max, f_start) are changed: mode 3's loop gains are normalized to
+    // the start frequency (kp ∝ ω, ti, tii ∝ 1/ω), so at f_start ≈ 37 Hz
+    // the defaults give kp 28 1/s, ti 0.143 s, tii 0.283 s.
+    let params = [
         P::I(Var::Mode, 3),
         P::R(Var::K, 8e6),
         P::R(Var::FMin, 30.0),
         P::R(Var::FMax, 70.0),
         P::R(Var::FStart, f_start),
     ];
-    let r0 = run(&mut TestStand::new(s.p.clone()), &params, 1e-3, 22.0, 0.5);
-    params.extend([P::R(Var::Kp, 12.0), P::R(Var::Ti, 0.33)]);
     let r = run(&mut s, &params, 1e-3, 22.0, 0.5);
     let err = r.max_mass_error(4.0, 22.0);
     let ts = r.settling_time(0.5, 2.0, 0.01);
     println!(
-        "drop-in stand, kp 12, ti 0.33: locks (1 %) in {ts:.3} s from 10 % off; max |mass error| 4..22 s = {:.4} % \
-         (controller defaults: {:.4} %)",
-        100.0 * err,
-        100.0 * r0.max_mass_error(4.0, 22.0)
+        "drop-in stand, controller defaults (only K, f_min, f_max, f_start set; f_start {f_start:.2} Hz): \
+         locks (1 %) in {ts:.3} s from 10 % off; max |mass error| 4..22 s = {:.4} %",
+        100.0 * err
     );
+    // Target: within 0.1 % (of mass) from 2 s after ignition, locked throughout.
     assert!(err <= 1e-3);
     assert!(r.idx(4.0, 22.0).all(|i| r.locked[i]));
 }

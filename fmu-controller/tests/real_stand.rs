@@ -124,18 +124,27 @@ fn mode1_power_train_burn_locked_within_2_percent() {
     assert!(err <= 0.02, "max mass error {:.3} %", 100.0 * err);
 }
 
-/// Mode-3 loop-filter gains for the 1963 power train: the former shaker
-/// defaults (kp 12 1/s, zeros at 3 and 1 rad/s) scaled down by 3 so the
-/// phase loop crosses over (≈4 rad/s) below the speed loop (13.5 rad/s)
-/// and its two 0.1 s lags.
-const MODE3_POWER_TRAIN: [P; 3] = [P::R(Var::Kp, 4.0), P::R(Var::Ti, 1.0), P::R(Var::Tii, 3.0)];
+/// Mode-3 loop-filter gains for the 1963 power train: kp 4 1/s, ti 1 s,
+/// tii 3 s (the former shaker gains kp 12 1/s, zeros at 3 and 1 rad/s,
+/// scaled down by 3) so the phase loop crosses over (≈4 rad/s) below the
+/// speed loop (13.5 rad/s) and its two 0.1 s lags. That limit is absolute
+/// (the power train's, not the drive frequency's), so the normalized
+/// parameters are set for these absolute gains at the run's start
+/// frequency `f0` [Hz].
+fn mode3_power_train(f0: f64) -> [P; 3] {
+    [
+        P::R(Var::KpRel, 4.0 / (2.0 * PI * f0)),
+        P::R(Var::TiCycles, 1.0 * f0),
+        P::R(Var::TiiCycles, 3.0 * f0),
+    ]
+}
 
 #[test]
 fn mode3_power_train_burn_and_step() {
     let (t_ign, t_bo) = burn_window();
     let f0 = 10.88 * 0.97;
     let mut ctrl = vec![P::I(Var::Mode, 3), P::R(Var::FStart, f0)];
-    ctrl.extend(MODE3_POWER_TRAIN);
+    ctrl.extend(mode3_power_train(f0));
     let r = run_real(
         &[
             SP::I(S::Actuator_, 1),
@@ -152,7 +161,7 @@ fn mode3_power_train_burn_and_step() {
     let m = stand_default(S::MassBurnout);
     let f1 = 16.1;
     let mut ctrl = vec![P::I(Var::Mode, 3), P::R(Var::FStart, f1)];
-    ctrl.extend(MODE3_POWER_TRAIN);
+    ctrl.extend(mode3_power_train(f1));
     let s = run_real(
         &[
             SP::I(S::Actuator_, 1),
