@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{4a658918-07a9-cd13-7c42-330a2a2a084c}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3016ea92-2791-3bc8-d8b2-072493933a9b}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -129,8 +129,8 @@
       <Real start="30.0" unit="V" min="1e-9" max="1000000000.0"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="relay_output" valueReference="17" description="Mode 2: flip-flop output amplitude" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.75" unit="V" min="1e-9" max="1000000000.0"/>
+    <ScalarVariable name="relay_output" valueReference="17" description="Mode 2: flip-flop output amplitude (calibrated: reaches fn earlier than mode 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="9.0" unit="V" min="1e-9" max="1000000000.0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="K1" valueReference="18" description="Integrator gain K1/s" causality="parameter" variability="fixed" initial="exact">

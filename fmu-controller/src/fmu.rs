@@ -83,8 +83,8 @@ fmi2::variables! {
             .describe("Start frequency: drive frequency while the loop is open"),
         PulseAmplitude = Variable::parameter("pulse_amplitude", 30.0).unit("V").range(1e-9, 1e9)
             .describe("Mode 1: comparator error-pulse amplitude into the integrator (outer-loop gain)"),
-        RelayOutput = Variable::parameter("relay_output", 0.75).unit("V").range(1e-9, 1e9)
-            .describe("Mode 2: flip-flop output amplitude"),
+        RelayOutput = Variable::parameter("relay_output", 9.0).unit("V").range(1e-9, 1e9)
+            .describe("Mode 2: flip-flop output amplitude (calibrated: reaches fn earlier than mode 1)"),
         K1 = Variable::parameter("K1", 80.0).unit("1/s").range(1e-9, 1e9)
             .describe("Integrator gain K1/s"),
         A1 = Variable::parameter("A1", 3e-3).unit_display("A/V", "mA/V").range(1e-12, 1e6)

@@ -59,7 +59,7 @@ impl LoopModel {
     pub fn stand_default(k: f64, m: f64, c: f64) -> Self {
         LoopModel {
             pulse_amplitude: 30.0,
-            k1: 30.0,
+            k1: 80.0,
             a1: 3e-3,
             k4: 10.8e-3,
             speed_gain: 3000.0 / 1.68,

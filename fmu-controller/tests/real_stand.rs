@@ -195,6 +195,8 @@ fn mode3_power_train_burn_and_step() {
 struct Step {
     /// First time within 1 % of fn.
     first_in_band: f64,
+    /// First arrival at fn: the first time f ≥ fn.
+    first_arrival: f64,
     /// First overshoot peak: the maximum of f between its first crossing
     /// of fn and its return below fn (NaN if it never crosses).
     first_peak: f64,
@@ -240,7 +242,9 @@ fn step_1963(mode: i32, live: bool, extra: &[P]) -> Step {
         .find(|&&i| dev(i).abs() <= 0.01)
         .map_or(f64::NAN, |&i| r.t[i] - t_close);
     let mut first_peak = f64::NAN;
+    let mut first_arrival = f64::NAN;
     if let Some(c) = idx.iter().position(|&i| dev(i) >= 0.0) {
+        first_arrival = r.t[idx[c]] - t_close;
         let mut best = idx[c];
         for &i in &idx[c..] {
             if dev(i) < 0.0 {
@@ -259,6 +263,7 @@ fn step_1963(mode: i32, live: bool, extra: &[P]) -> Step {
         .fold(f64::MIN, f64::max);
     let s = Step {
         first_in_band,
+        first_arrival,
         first_peak,
         peak: fp / fnat - 1.0,
         peak_time: tp,
@@ -267,11 +272,12 @@ fn step_1963(mode: i32, live: bool, extra: &[P]) -> Step {
         late: r.oscillation(t_close + 10.0, t_end),
     };
     println!(
-        "real stand, mode {mode}, {}: closed at {f0} Hz (fn {fnat:.2}): in 1 % band at {:.2} s, first \
-         peak at {:.2} s, max {:+.2} % at {:.2} s, max in 0.5 s {:+.2} %, 1 % settling {:.2} s, 10-20 s \
+        "real stand, mode {mode}, {}: closed at {f0} Hz (fn {fnat:.2}): in 1 % band at {:.2} s, at fn \
+         at {:.2} s, first peak at {:.2} s, max {:+.2} % at {:.2} s, max in 0.5 s {:+.2} %, 1 % settling {:.2} s, 10-20 s \
          after: ±{:.3} % at {:.2} cps",
         if live { "live (Fig. 18)" } else { "carcass (Fig. 17)" },
         s.first_in_band,
+        s.first_arrival,
         s.first_peak,
         100.0 * s.peak,
         s.peak_time,
@@ -329,57 +335,105 @@ fn mode1_kick_without_compensator_preload() {
 
 #[test]
 fn mode2_relay_limit_cycle_and_speed() {
+    // A8: relay with sampling, carcass: peak ≈0.8 s against 1.5 s for
+    // straight sampling, limit cycle ≈1 cps "more pronounced". Measure of
+    // speed: the first arrival at fn (the first time f ≥ fn) after closing.
+    let k = stand_default(S::K);
+    let c = stand_default(S::DampingLive);
+    let f = fmi2::Values::from_table(Var::VARIABLES).real(Var::RelayOutput);
+    for live in [false, true] {
+        let m = stand_default(if live { S::MassLive } else { S::MassBurnout });
+        let lm = LoopModel::stand_default(k, m, c);
+        let s1 = step_1963(1, live, &[]);
+        let s2 = step_1963(2, live, &[]);
+        let (w180, _, dev) = lm.relay_limit_cycle(f).expect("DF");
+        let f180 = w180 / (2.0 * PI);
+        println!(
+            "mode 2 default relay {f} V, {}: at fn at {:.2} s (mode 1 {:.2} s), first peak {:.2} s \
+             (mode 1 {:.2} s); limit cycle ±{:.3} % at {:.2} cps (DF: ±{:.3} % at {:.2} cps, {:+.1} %; \
+             report ≈1 cps); mode 1 ±{:.4} %",
+            if live { "live" } else { "carcass" },
+            s2.first_arrival,
+            s1.first_arrival,
+            s2.first_peak,
+            s1.first_peak,
+            100.0 * s2.late.0,
+            s2.late.1,
+            100.0 * dev,
+            f180,
+            100.0 * (s2.late.1 / f180 - 1.0),
+            100.0 * s1.late.0
+        );
+        // Faster than mode 1: reaches fn earlier (calibration criterion:
+        // at least 10 % earlier on both carcass and live).
+        assert!(
+            s2.first_arrival < 0.9 * s1.first_arrival,
+            "at fn at {} s, mode 1 {} s",
+            s2.first_arrival,
+            s1.first_arrival
+        );
+        // A sustained limit cycle, more pronounced than mode 1's residual
+        // oscillation.
+        assert!(s2.late.0 > 2.0 * s1.late.0 && s2.late.0 >= 1e-3);
+        // Its frequency is the describing function's (the −180° point of
+        // the linear part) within 15 %: the relay switches only at the
+        // samples (2 per drive cycle) and the DF neglects the harmonics.
+        assert!((s2.late.1 / f180 - 1.0).abs() < 0.15, "{} cps", s2.late.1);
+        // Its amplitude: the DF's to within +50 % (the measured figure is
+        // the peak of a sample-switched cycle plus the pulse ripple).
+        assert!((1.0..1.5).contains(&(s2.late.0 / dev)), "±{}", s2.late.0);
+    }
+    // The former default, 0.75 V: the limit cycle stays inside the 1 %
+    // band, but the relay's slew rate (∝ F·K1, like its cycle) makes it
+    // slower than mode 1, into the band and to fn.
+    let s1 = step_1963(1, false, &[]);
+    let s2 = step_1963(2, false, &[P::R(Var::RelayOutput, 0.75)]);
+    println!(
+        "mode 2 relay 0.75 V, carcass: in band at {:.2} s (mode 1 {:.2} s), limit cycle ±{:.3} % at \
+         {:.2} cps",
+        s2.first_in_band,
+        s1.first_in_band,
+        100.0 * s2.late.0,
+        s2.late.1
+    );
+    assert!(s2.late.0 <= 0.01 && s2.late.0 > 2.0 * s1.late.0);
+    assert!(s2.first_in_band > s1.first_in_band);
+}
+
+/// Calibration scan of the relay output (README "Gain choice"): mode 2
+/// step figures against mode 1 on carcass and live, K1 80.
+#[test]
+#[ignore = "calibration scan (≈1 min); figures in the README"]
+fn mode2_relay_output_scan() {
     let k = stand_default(S::K);
     let c = stand_default(S::DampingLive);
     for live in [false, true] {
         let m = stand_default(if live { S::MassLive } else { S::MassBurnout });
         let lm = LoopModel::stand_default(k, m, c);
         let s1 = step_1963(1, live, &[]);
-        let s2 = step_1963(2, live, &[]);
-        let f = fmi2::Values::from_table(Var::VARIABLES).real(Var::RelayOutput);
-        let (w180, _, dev) = lm.relay_limit_cycle(f).expect("DF");
-        println!(
-            "mode 2 default relay {f} V: limit cycle ±{:.3} % at {:.2} cps (DF: ±{:.3} % at {:.2} cps; \
-             report ≈1 cps); mode 1 ±{:.4} %",
-            100.0 * s2.late.0,
-            s2.late.1,
-            100.0 * dev,
-            w180 / (2.0 * PI),
-            100.0 * s1.late.0
-        );
-        // A8: the relay mode's limit cycle is sustained and more
-        // pronounced than mode 1's steady oscillation ...
-        assert!(s2.late.0 > 2.0 * s1.late.0 && s2.late.0 >= 1e-3);
-        // ... and (default relay_output, calibrated so) inside the 1 % band.
-        assert!(s2.late.0 <= 0.01, "limit cycle ±{}", s2.late.0);
-        // The relay is slower into the band than mode 1 at this setting.
-        assert!(s2.first_in_band > s1.first_in_band);
+        for f in [
+            0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0,
+        ] {
+            let s2 = step_1963(2, live, &[P::R(Var::RelayOutput, f)]);
+            let (w180, _, dev) = lm.relay_limit_cycle(f).expect("DF");
+            println!(
+                "scan, {}, relay {f} V: at fn {:.2} s (mode 1 {:.2} s), first peak {:.2} s (mode 1 \
+                 {:.2} s), in band {:.2} s (mode 1 {:.2} s), cycle ±{:.2} % at {:.2} cps (DF ±{:.2} % \
+                 at {:.2} cps)",
+                if live { "live" } else { "carcass" },
+                s2.first_arrival,
+                s1.first_arrival,
+                s2.first_peak,
+                s1.first_peak,
+                s2.first_in_band,
+                s1.first_in_band,
+                100.0 * s2.late.0,
+                s2.late.1,
+                100.0 * dev,
+                w180 / (2.0 * PI)
+            );
+        }
     }
-    // Faster than mode 1 needs a relay output 16× the default: into the
-    // 1 % band earlier than mode 1, but a limit cycle far outside it.
-    let fast = 12.0;
-    let s1 = step_1963(1, false, &[]);
-    let s2 = step_1963(2, false, &[P::R(Var::RelayOutput, fast)]);
-    let m = stand_default(S::MassBurnout);
-    let (w180, _, dev) = LoopModel::stand_default(k, m, c)
-        .relay_limit_cycle(fast)
-        .expect("DF");
-    println!(
-        "mode 2 relay {fast} V, carcass: in band at {:.2} s (mode 1 {:.2} s), limit cycle ±{:.2} % at \
-         {:.2} cps (DF ±{:.2} % at {:.2} cps)",
-        s2.first_in_band,
-        s1.first_in_band,
-        100.0 * s2.late.0,
-        s2.late.1,
-        100.0 * dev,
-        w180 / (2.0 * PI)
-    );
-    assert!(s2.first_in_band < s1.first_in_band);
-    assert!(s2.late.0 > 0.01);
-    // DF frequency within 15 %: the relay switches only at the samples
-    // (34/s, a half cycle of the 5.4 cps limit cycle is 3.2 samples) and
-    // the DF neglects the harmonics.
-    assert!((s2.late.1 / (w180 / (2.0 * PI)) - 1.0).abs() < 0.15);
 }
 
 /// The shipped live step (scenarios/step-response-live.toml: 1-DOF, power
