@@ -66,7 +66,19 @@ impl Mat {
     }
     /// Matrix exponential by scaling and squaring with a Taylor series of
     /// degree 18 on a matrix of norm ≤ 0.5 (truncation error < 1e-20).
+    /// Up to [`MAX_EXP`] rows on the stack ([`exp_small`], the same
+    /// operations in the same order, so the same result to the bit).
     pub fn exp(&self) -> Mat {
+        if self.n <= MAX_EXP {
+            let e = exp_small(&self.a, self.n);
+            return Mat {
+                n: self.n,
+                a: e[..self.n * self.n].to_vec(),
+            };
+        }
+        self.exp_heap()
+    }
+    fn exp_heap(&self) -> Mat {
         let norm = self.norm_inf();
         let mut s = 0;
         if norm > 0.5 {
@@ -96,6 +108,79 @@ impl Mat {
     }
 }
 
+/// Largest matrix [`exp_small`] takes (the augmented matrix of a block of up
+/// to 6 states; the controller's largest block has 3).
+pub const MAX_EXP: usize = 8;
+/// Largest block order stepped without allocation.
+const MAX_STATES: usize = MAX_EXP - 2;
+
+type Small = [f64; MAX_EXP * MAX_EXP];
+
+/// `r = p·q` for m×m row-major matrices (`r` zeroed first), the loop order
+/// and zero skip of `Mat::mul`.
+#[inline]
+fn mul_small(p: &Small, q: &Small, r: &mut Small, m: usize) {
+    r[..m * m].iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..m {
+        for k in 0..m {
+            let x = p[i * m + k];
+            if x != 0.0 {
+                for j in 0..m {
+                    r[i * m + j] += x * q[k * m + j];
+                }
+            }
+        }
+    }
+}
+
+/// [`Mat::exp`] of the m×m row-major matrix `f` (m ≤ [`MAX_EXP`]) on the
+/// stack: scaling and squaring, Taylor degree 18, every operation as in the
+/// heap version.
+fn exp_small(f: &[f64], m: usize) -> Small {
+    debug_assert!(m <= MAX_EXP && f.len() >= m * m);
+    let norm = (0..m)
+        .map(|i| (0..m).map(|j| f[i * m + j].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut s = 0;
+    if norm > 0.5 {
+        s = (norm / 0.5).log2().ceil() as i32;
+    }
+    let scale = 0.5_f64.powi(s);
+    let mut x: Small = [0.0; MAX_EXP * MAX_EXP];
+    for (xv, fv) in x[..m * m].iter_mut().zip(&f[..m * m]) {
+        *xv = fv * scale;
+    }
+    let mut result: Small = [0.0; MAX_EXP * MAX_EXP];
+    let mut term: Small = [0.0; MAX_EXP * MAX_EXP];
+    for i in 0..m {
+        result[i * m + i] = 1.0;
+        term[i * m + i] = 1.0;
+    }
+    let mut tmp: Small = [0.0; MAX_EXP * MAX_EXP];
+    for k in 1..=18 {
+        mul_small(&term, &x, &mut tmp, m);
+        std::mem::swap(&mut term, &mut tmp);
+        let inv = 1.0 / k as f64;
+        for v in &mut term[..m * m] {
+            *v *= inv;
+        }
+        for (r, t) in result[..m * m].iter_mut().zip(&term[..m * m]) {
+            *r += t;
+        }
+    }
+    for _ in 0..s {
+        mul_small(&result, &result, &mut tmp, m);
+        std::mem::swap(&mut result, &mut tmp);
+    }
+    result
+}
+
+/// Number of step lengths whose discretization a block keeps: the
+/// nominal communication step, the partial steps of a step cut at an
+/// event, and the pieces of a step split at the comparator's pulse edges
+/// (least recently used dropped).
+const CACHE: usize = 4;
+
 /// The exact discretization of a block for one step length.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct Discrete {
@@ -116,9 +201,10 @@ pub struct StateSpace {
     pub d: f64,
     /// State.
     pub x: Vec<f64>,
-    /// The discretization of the most recent step length (reused while the
-    /// step does not change, as under a fixed-step master).
-    cache: Option<Discrete>,
+    /// The discretizations of the most recent step lengths, most recently
+    /// used first (reused while a step length recurs: the nominal step of a
+    /// master that cuts steps at events, or a fixed-step master's only one).
+    cache: Vec<Discrete>,
 }
 
 impl StateSpace {
@@ -131,7 +217,7 @@ impl StateSpace {
             c,
             d,
             x: vec![0.0; n],
-            cache: None,
+            cache: Vec::with_capacity(CACHE),
         }
     }
 
@@ -206,6 +292,27 @@ impl StateSpace {
     fn discretize(&self, dt: f64) -> Discrete {
         let n = self.order();
         let m = n + 2;
+        if m <= MAX_EXP {
+            let mut f: Small = [0.0; MAX_EXP * MAX_EXP];
+            for i in 0..n {
+                for j in 0..n {
+                    f[i * m + j] = self.a.get(i, j) * dt;
+                }
+                f[i * m + n] = self.b[i] * dt;
+            }
+            f[n * m + n + 1] = 1.0;
+            let e = exp_small(&f, m);
+            let mut phi = Mat::zeros(n);
+            for i in 0..n {
+                phi.a[i * n..(i + 1) * n].copy_from_slice(&e[i * m..i * m + n]);
+            }
+            return Discrete {
+                dt,
+                phi,
+                gamma0: (0..n).map(|i| e[i * m + n]).collect(),
+                gamma1: (0..n).map(|i| e[i * m + n + 1]).collect(),
+            };
+        }
         let mut f = Mat::zeros(m);
         for i in 0..n {
             for j in 0..n {
@@ -214,7 +321,7 @@ impl StateSpace {
             f.set(i, n, self.b[i] * dt);
         }
         f.set(n, n + 1, 1.0);
-        let e = f.exp();
+        let e = f.exp_heap();
         let mut phi = Mat::zeros(n);
         for i in 0..n {
             for j in 0..n {
@@ -236,25 +343,35 @@ impl StateSpace {
     pub fn step_foh(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
         let n = self.order();
         if n > 0 && dt > 0.0 {
-            let cached = self.cache.as_ref().is_some_and(|c| c.dt == dt);
-            let disc = if cached {
-                self.cache.take()
-            } else {
-                Some(self.discretize(dt))
-            };
-            if let Some(disc) = disc {
-                let w = u1 - u0;
-                let mut xn = vec![0.0; n];
-                for (i, xi) in xn.iter_mut().enumerate() {
-                    let mut s = disc.gamma0[i] * u0 + disc.gamma1[i] * w;
-                    for j in 0..n {
-                        s += disc.phi.get(i, j) * self.x[j];
+            // Most recently used first; a miss replaces the least recent.
+            match self.cache.iter().position(|c| c.dt == dt) {
+                Some(k) => self.cache[..=k].rotate_right(1),
+                None => {
+                    let disc = self.discretize(dt);
+                    if self.cache.len() == CACHE {
+                        self.cache.pop();
                     }
-                    *xi = s;
+                    self.cache.insert(0, disc);
                 }
-                self.x = xn;
-                self.cache = Some(disc);
             }
+            let disc = &self.cache[0];
+            let w = u1 - u0;
+            let mut stack = [0.0; MAX_STATES];
+            let mut heap = Vec::new();
+            let xn: &mut [f64] = if n <= MAX_STATES {
+                &mut stack[..n]
+            } else {
+                heap.resize(n, 0.0);
+                &mut heap
+            };
+            for (i, xi) in xn.iter_mut().enumerate() {
+                let mut s = disc.gamma0[i] * u0 + disc.gamma1[i] * w;
+                for j in 0..n {
+                    s += disc.phi.get(i, j) * self.x[j];
+                }
+                *xi = s;
+            }
+            self.x.copy_from_slice(xn);
         }
         self.output(u1)
     }
@@ -425,4 +542,36 @@ pub fn first_order_lag(tau: f64) -> StateSpace {
     let mut a = Mat::zeros(1);
     a.set(0, 0, -1.0 / tau);
     StateSpace::new(a, vec![1.0 / tau], vec![1.0], 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stack exponential is the heap one to the bit, and a block's
+    /// cached discretizations step exactly as fresh ones.
+    #[test]
+    fn stack_exp_and_cache_bit_identical() {
+        for m in 1..=MAX_EXP {
+            let mut f = Mat::zeros(m);
+            for i in 0..m {
+                for j in 0..m {
+                    let v = ((i * 7 + j * 3) % 11) as f64 - 5.0;
+                    f.set(i, j, if (i + j) % 3 == 0 { 0.0 } else { 0.37 * v });
+                }
+            }
+            assert_eq!(f.exp(), f.exp_heap(), "m = {m}");
+        }
+        let mut a = lead_compensation();
+        let mut b = a.clone();
+        for k in 0..40 {
+            let dt = [1e-3, 3.7e-4, 6.3e-4, 1e-3, 2.1e-5, 5e-4][k % 6];
+            let u = (k as f64 * 0.3).sin();
+            let ya = a.step_foh(u, u + 0.1, dt);
+            b.cache.clear();
+            let yb = b.step_foh(u, u + 0.1, dt);
+            assert_eq!(ya.to_bits(), yb.to_bits());
+            assert_eq!(a.x, b.x);
+        }
+    }
 }
