@@ -116,63 +116,78 @@ const MAX_STATES: usize = MAX_EXP - 2;
 
 type Small = [f64; MAX_EXP * MAX_EXP];
 
-/// `r = p·q` for m×m row-major matrices (`r` zeroed first), the loop order
-/// and zero skip of `Mat::mul`.
-#[inline]
-fn mul_small(p: &Small, q: &Small, r: &mut Small, m: usize) {
-    r[..m * m].iter_mut().for_each(|v| *v = 0.0);
-    for i in 0..m {
-        for k in 0..m {
-            let x = p[i * m + k];
+/// `p·q` for M×M matrices: the loop order and zero skip of `Mat::mul`.
+#[inline(always)]
+fn mul_fixed<const M: usize>(p: &[[f64; M]; M], q: &[[f64; M]; M]) -> [[f64; M]; M] {
+    let mut r = [[0.0; M]; M];
+    for i in 0..M {
+        for k in 0..M {
+            let x = p[i][k];
             if x != 0.0 {
-                for j in 0..m {
-                    r[i * m + j] += x * q[k * m + j];
+                for j in 0..M {
+                    r[i][j] += x * q[k][j];
                 }
             }
         }
     }
+    r
 }
 
-/// [`Mat::exp`] of the m×m row-major matrix `f` (m ≤ [`MAX_EXP`]) on the
-/// stack: scaling and squaring, Taylor degree 18, every operation as in the
-/// heap version.
-fn exp_small(f: &[f64], m: usize) -> Small {
-    debug_assert!(m <= MAX_EXP && f.len() >= m * m);
-    let norm = (0..m)
-        .map(|i| (0..m).map(|j| f[i * m + j].abs()).sum::<f64>())
+/// [`Mat::exp`] of an M×M matrix (row-major slice) with the size known
+/// at compile time: every operation as in the heap version.
+fn exp_fixed<const M: usize>(f: &[f64]) -> Small {
+    let norm = (0..M)
+        .map(|i| (0..M).map(|j| f[i * M + j].abs()).sum::<f64>())
         .fold(0.0, f64::max);
     let mut s = 0;
     if norm > 0.5 {
         s = (norm / 0.5).log2().ceil() as i32;
     }
     let scale = 0.5_f64.powi(s);
-    let mut x: Small = [0.0; MAX_EXP * MAX_EXP];
-    for (xv, fv) in x[..m * m].iter_mut().zip(&f[..m * m]) {
-        *xv = fv * scale;
-    }
-    let mut result: Small = [0.0; MAX_EXP * MAX_EXP];
-    let mut term: Small = [0.0; MAX_EXP * MAX_EXP];
-    for i in 0..m {
-        result[i * m + i] = 1.0;
-        term[i * m + i] = 1.0;
-    }
-    let mut tmp: Small = [0.0; MAX_EXP * MAX_EXP];
-    for k in 1..=18 {
-        mul_small(&term, &x, &mut tmp, m);
-        std::mem::swap(&mut term, &mut tmp);
-        let inv = 1.0 / k as f64;
-        for v in &mut term[..m * m] {
-            *v *= inv;
+    let mut x = [[0.0; M]; M];
+    let mut result = [[0.0; M]; M];
+    for i in 0..M {
+        for j in 0..M {
+            x[i][j] = f[i * M + j] * scale;
         }
-        for (r, t) in result[..m * m].iter_mut().zip(&term[..m * m]) {
-            *r += t;
+        result[i][i] = 1.0;
+    }
+    let mut term = result;
+    for k in 1..=18 {
+        term = mul_fixed(&term, &x);
+        let inv = 1.0 / k as f64;
+        for i in 0..M {
+            for j in 0..M {
+                term[i][j] *= inv;
+                result[i][j] += term[i][j];
+            }
         }
     }
     for _ in 0..s {
-        mul_small(&result, &result, &mut tmp, m);
-        std::mem::swap(&mut result, &mut tmp);
+        result = mul_fixed(&result, &result);
     }
-    result
+    let mut out: Small = [0.0; MAX_EXP * MAX_EXP];
+    for i in 0..M {
+        out[i * M..(i + 1) * M].copy_from_slice(&result[i]);
+    }
+    out
+}
+
+/// [`Mat::exp`] of the m×m row-major matrix `f` (m ≤ [`MAX_EXP`]) on the
+/// stack (result row-major with stride m).
+fn exp_small(f: &[f64], m: usize) -> Small {
+    assert!(m <= MAX_EXP && f.len() >= m * m);
+    match m {
+        0 => [0.0; MAX_EXP * MAX_EXP],
+        1 => exp_fixed::<1>(f),
+        2 => exp_fixed::<2>(f),
+        3 => exp_fixed::<3>(f),
+        4 => exp_fixed::<4>(f),
+        5 => exp_fixed::<5>(f),
+        6 => exp_fixed::<6>(f),
+        7 => exp_fixed::<7>(f),
+        _ => exp_fixed::<8>(f),
+    }
 }
 
 /// Number of step lengths whose discretization a block keeps: the
