@@ -403,19 +403,24 @@ fn mode2_relay_limit_cycle_and_speed() {
 /// Calibration scan of the relay output (README "Gain choice"): mode 2
 /// step figures against mode 1 on carcass and live, K1 80.
 #[test]
-#[ignore = "calibration scan (≈1 min); figures in the README"]
+#[ignore = "calibration scan (≈30 s in release); checks that the default relay_output is the one the README's criterion selects"]
 fn mode2_relay_output_scan() {
     let k = stand_default(S::K);
     let c = stand_default(S::DampingLive);
+    let scan = [
+        0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0,
+    ];
+    // For each relay output: faster than mode 1 (first arrival at fn at
+    // least 10 % earlier) on both carcass and live?
+    let mut faster = vec![true; scan.len()];
     for live in [false, true] {
         let m = stand_default(if live { S::MassLive } else { S::MassBurnout });
         let lm = LoopModel::stand_default(k, m, c);
         let s1 = step_1963(1, live, &[]);
-        for f in [
-            0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0,
-        ] {
+        for (i, &f) in scan.iter().enumerate() {
             let s2 = step_1963(2, live, &[P::R(Var::RelayOutput, f)]);
             let (w180, _, dev) = lm.relay_limit_cycle(f).expect("DF");
+            faster[i] &= s2.first_arrival <= 0.9 * s1.first_arrival;
             println!(
                 "scan, {}, relay {f} V: at fn {:.2} s (mode 1 {:.2} s), first peak {:.2} s (mode 1 \
                  {:.2} s), in band {:.2} s (mode 1 {:.2} s), cycle ±{:.2} % at {:.2} cps (DF ±{:.2} % \
@@ -434,6 +439,18 @@ fn mode2_relay_output_scan() {
             );
         }
     }
+    // The default is what the documented criterion selects: the smallest
+    // scanned relay output that is faster than mode 1 on both.
+    let chosen = scan
+        .iter()
+        .zip(&faster)
+        .find(|(_, &ok)| ok)
+        .map(|(&f, _)| f);
+    let default = fmi2::Values::from_table(Var::VARIABLES).real(Var::RelayOutput);
+    println!(
+        "smallest relay output faster than mode 1 on both: {chosen:?} V (default {default} V)"
+    );
+    assert_eq!(chosen, Some(default));
 }
 
 /// The shipped live step (scenarios/step-response-live.toml: 1-DOF, power

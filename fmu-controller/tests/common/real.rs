@@ -39,21 +39,8 @@ pub fn run_real_with(
     t_close: f64,
     mut actions: impl FnMut(f64, &mut Values),
 ) -> Record {
-    let mut sv = Values::from_table(S::VARIABLES);
-    for p in stand {
-        match *p {
-            SP::R(var, x) => sv.set_real(var, x),
-            SP::I(var, x) => sv.set_integer(var, x),
-        }
-    }
-    let mut cv = Values::from_table(Var::VARIABLES);
-    for p in ctrl {
-        match *p {
-            P::R(var, x) => cv.set_real(var, x),
-            P::I(var, x) => cv.set_integer(var, x),
-            P::B(var, x) => cv.set_boolean(var, x),
-        }
-    }
+    let mut sv = stand_values(stand);
+    let mut cv = controller_values(ctrl);
     let to_ctrl = |sv: &Values, cv: &mut Values| {
         cv.set_real(Var::ZSensor, sv.real(S::ZSensor));
         cv.set_real(Var::ForceSin, sv.real(S::ForceSin));
@@ -112,21 +99,8 @@ pub fn run_real_open(
     t_end: f64,
     drive: impl Fn(f64) -> f64,
 ) -> Record {
-    let mut sv = Values::from_table(S::VARIABLES);
-    for p in stand {
-        match *p {
-            SP::R(var, x) => sv.set_real(var, x),
-            SP::I(var, x) => sv.set_integer(var, x),
-        }
-    }
-    let mut cv = Values::from_table(Var::VARIABLES);
-    for p in ctrl {
-        match *p {
-            P::R(var, x) => cv.set_real(var, x),
-            P::I(var, x) => cv.set_integer(var, x),
-            P::B(var, x) => cv.set_boolean(var, x),
-        }
-    }
+    let mut sv = stand_values(stand);
+    let mut cv = controller_values(ctrl);
     cv.set_boolean(Var::Enable, false);
     let mut stand = ThrustStand::new(&sv);
     stand.initialize(&mut sv, 0.0).expect("stand initialize");
@@ -158,4 +132,29 @@ pub fn run_real_open(
         r.drive_speed.push(sv.real(S::DriveSpeed));
     }
     r
+}
+
+/// The stand's start values with the settings applied.
+fn stand_values(stand: &[SP]) -> Values {
+    let mut sv = Values::from_table(S::VARIABLES);
+    for p in stand {
+        match *p {
+            SP::R(var, x) => sv.set_real(var, x),
+            SP::I(var, x) => sv.set_integer(var, x),
+        }
+    }
+    sv
+}
+
+/// The controller's start values with the settings applied.
+fn controller_values(ctrl: &[P]) -> Values {
+    let mut cv = Values::from_table(Var::VARIABLES);
+    for p in ctrl {
+        match *p {
+            P::R(var, x) => cv.set_real(var, x),
+            P::I(var, x) => cv.set_integer(var, x),
+            P::B(var, x) => cv.set_boolean(var, x),
+        }
+    }
+    cv
 }
