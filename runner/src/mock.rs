@@ -19,6 +19,18 @@ const U: u32 = 2;
 const U_OUT: u32 = 3;
 const ENABLE: u32 = 4;
 
+/// The DoStep checks an FMU makes: the communication point must match the
+/// instance time and the step must be positive. Returns the new time.
+fn advance(name: &str, now: f64, t: f64, h: f64) -> Result<f64> {
+    if (t - now).abs() > 1e-12 * t.abs().max(1.0) {
+        bail!("instance '{name}': communication point {t} ≠ instance time {now}");
+    }
+    if h <= 0.0 {
+        bail!("instance '{name}': step size {h} ≤ 0");
+    }
+    Ok(t + h)
+}
+
 /// A damped oscillator, evaluated in closed form.
 #[derive(Debug, Clone)]
 pub struct Oscillator {
@@ -117,19 +129,8 @@ impl Slave for Oscillator {
         Ok(())
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome> {
-        // Like an FMU's DoStep check: the communication point must match.
-        if (t - self.t).abs() > 1e-12 * t.abs().max(1.0) {
-            bail!(
-                "instance '{}': communication point {t} ≠ instance time {}",
-                self.name,
-                self.t
-            );
-        }
-        if h <= 0.0 {
-            bail!("instance '{}': step size {h} ≤ 0", self.name);
-        }
+        self.t = advance(&self.name, self.t, t, h)?;
         self.do_step_calls += 1;
-        self.t = t + h;
         Ok(StepOutcome::Ok)
     }
     fn get(&mut self, var: VarRef) -> Result<Value> {
@@ -240,14 +241,7 @@ impl Slave for Sampler {
         Ok(())
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome> {
-        if (t - self.t).abs() > 1e-12 * t.abs().max(1.0) {
-            bail!(
-                "instance '{}': communication point {t} ≠ instance time {}",
-                self.name,
-                self.t
-            );
-        }
-        self.t = t + h;
+        self.t = advance(&self.name, self.t, t, h)?;
         self.y = self.x;
         self.samples.push((self.t, self.x));
         Ok(StepOutcome::Ok)
