@@ -408,3 +408,243 @@ fn null_pointers_never_crash_and_are_logged() {
         free(null_mut());
     }
 }
+
+/// A small deterministic generator for the random call sequences.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    /// A value an importer might pass: ordinary, extreme or not a number.
+    fn real(&mut self) -> f64 {
+        match self.below(8) {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => -1.0e300,
+            3 => 0.0,
+            4 => -(self.below(1000) as f64),
+            _ => (self.below(1_000_000) as f64) * 1e-3,
+        }
+    }
+}
+
+/// 20,000 random FMI calls per binary, in any order, with random value
+/// references, values (NaN, ±inf, negative), step sizes and communication
+/// points: every call returns a valid status and the host survives. FMU
+/// states are only ever passed as the FMU made them (the standard leaves
+/// anything else undefined).
+#[test]
+fn random_call_sequences_never_crash_the_host() {
+    let p = packaged();
+    for id in ["ThrustStand", "MassController"] {
+        let fmu = Fmu::load(path_of(&p, id)).unwrap();
+        let n_vars = fmu.model_description().variables.len() as u64;
+        let dir = tempfile::tempdir().unwrap();
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu.path()).unwrap()).unwrap();
+        zip.extract(dir.path()).unwrap();
+        let so = dir.path().join(format!("binaries/linux64/{id}.so"));
+        // SAFETY: our own FMU binary.
+        let lib = unsafe { libloading::Library::new(&so) }.unwrap();
+        let log: Mutex<Vec<String>> = Mutex::new(Vec::new());
+        let mut env = SinkEnv {
+            sink: collect,
+            user: &log as *const _ as *mut c_void,
+        };
+        let callbacks = fmi2CallbackFunctions {
+            logger: Some(skytop_logger),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: &mut env as *mut SinkEnv as *mut c_void,
+        };
+        let guid = CString::new(fmu.model_description().guid.clone()).unwrap();
+        let name = CString::new("random").unwrap();
+        let mut rng = XorShift(0x9e37_79b9_7f4a_7c15 ^ n_vars);
+        let mut counts = [0usize; 6];
+        // SAFETY: FMI 2.0 signatures; pointers valid for each call or NULL
+        // where the call checks for it; states only as the FMU made them.
+        unsafe {
+            type Instantiate = unsafe extern "C" fn(
+                fmi2String,
+                fmi2Type,
+                fmi2String,
+                fmi2String,
+                *const fmi2CallbackFunctions,
+                fmi2Boolean,
+                fmi2Boolean,
+            ) -> fmi2Component;
+            type Simple = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+            type Setup = unsafe extern "C" fn(
+                fmi2Component,
+                fmi2Boolean,
+                fmi2Real,
+                fmi2Real,
+                fmi2Boolean,
+                fmi2Real,
+            ) -> fmi2Status;
+            type DoStep =
+                unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+            type GetReal = unsafe extern "C" fn(
+                fmi2Component,
+                *const fmi2ValueReference,
+                usize,
+                *mut fmi2Real,
+            ) -> fmi2Status;
+            type SetReal = unsafe extern "C" fn(
+                fmi2Component,
+                *const fmi2ValueReference,
+                usize,
+                *const fmi2Real,
+            ) -> fmi2Status;
+            type GetInt = unsafe extern "C" fn(
+                fmi2Component,
+                *const fmi2ValueReference,
+                usize,
+                *mut fmi2Integer,
+            ) -> fmi2Status;
+            type SetInt = unsafe extern "C" fn(
+                fmi2Component,
+                *const fmi2ValueReference,
+                usize,
+                *const fmi2Integer,
+            ) -> fmi2Status;
+            type GetState = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
+            type SetState = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
+            type RealStatus =
+                unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
+            type Free = unsafe extern "C" fn(fmi2Component);
+            let instantiate: libloading::Symbol<Instantiate> = lib.get(b"fmi2Instantiate").unwrap();
+            let setup: libloading::Symbol<Setup> = lib.get(b"fmi2SetupExperiment").unwrap();
+            let enter: libloading::Symbol<Simple> =
+                lib.get(b"fmi2EnterInitializationMode").unwrap();
+            let exit: libloading::Symbol<Simple> = lib.get(b"fmi2ExitInitializationMode").unwrap();
+            let terminate: libloading::Symbol<Simple> = lib.get(b"fmi2Terminate").unwrap();
+            let reset: libloading::Symbol<Simple> = lib.get(b"fmi2Reset").unwrap();
+            let cancel: libloading::Symbol<Simple> = lib.get(b"fmi2CancelStep").unwrap();
+            let do_step: libloading::Symbol<DoStep> = lib.get(b"fmi2DoStep").unwrap();
+            let get_real: libloading::Symbol<GetReal> = lib.get(b"fmi2GetReal").unwrap();
+            let set_real: libloading::Symbol<SetReal> = lib.get(b"fmi2SetReal").unwrap();
+            let get_int: libloading::Symbol<GetInt> = lib.get(b"fmi2GetInteger").unwrap();
+            let set_int: libloading::Symbol<SetInt> = lib.get(b"fmi2SetInteger").unwrap();
+            let get_state: libloading::Symbol<GetState> = lib.get(b"fmi2GetFMUstate").unwrap();
+            let set_state: libloading::Symbol<SetState> = lib.get(b"fmi2SetFMUstate").unwrap();
+            let free_state: libloading::Symbol<GetState> = lib.get(b"fmi2FreeFMUstate").unwrap();
+            let real_status: libloading::Symbol<RealStatus> =
+                lib.get(b"fmi2GetRealStatus").unwrap();
+            let free: libloading::Symbol<Free> = lib.get(b"fmi2FreeInstance").unwrap();
+
+            let c = instantiate(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                null(),
+                &callbacks,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            let mut states: Vec<fmi2FMUstate> = Vec::new();
+            let mut t = 0.0;
+            for _ in 0..20_000 {
+                let vr = rng.below(n_vars + 3) as fmi2ValueReference;
+                let status = match rng.below(15) {
+                    0 => setup(c, 0, 0.0, 0.0, 0, 0.0),
+                    1 => enter(c),
+                    2 => exit(c),
+                    3..=5 => {
+                        // Mostly the right point and a sane step, sometimes a
+                        // step that must be refused (a long valid step would
+                        // only cost time).
+                        let bad = [f64::NAN, f64::INFINITY, -1e-3, 0.0];
+                        let h = if rng.below(10) == 0 {
+                            bad[rng.below(4) as usize]
+                        } else {
+                            1e-3 * (1 + rng.below(5)) as f64
+                        };
+                        let at = if rng.below(10) == 0 { rng.real() } else { t };
+                        let s = do_step(c, at, h, 0);
+                        if s == fmi2Status::fmi2OK {
+                            t = at + h;
+                        }
+                        s
+                    }
+                    6 => {
+                        let mut v = 0.0;
+                        get_real(c, &vr, 1, &mut v)
+                    }
+                    7 | 8 => set_real(c, &vr, 1, &rng.real()),
+                    9 => {
+                        let mut v = 0;
+                        get_int(c, &vr, 1, &mut v)
+                    }
+                    10 => set_int(c, &vr, 1, &(rng.below(7) as i32 - 3)),
+                    11 => {
+                        let mut s: fmi2FMUstate = null_mut();
+                        let st = get_state(c, &mut s);
+                        if !s.is_null() {
+                            states.push(s);
+                        }
+                        st
+                    }
+                    12 => match states.len() {
+                        0 => set_state(c, null_mut()),
+                        n => {
+                            let s = set_state(c, states[rng.below(n as u64) as usize]);
+                            if s == fmi2Status::fmi2OK {
+                                let mut now = 0.0;
+                                real_status(c, fmi2LastSuccessfulTime, &mut now);
+                                t = now;
+                            }
+                            s
+                        }
+                    },
+                    13 => match rng.below(4) {
+                        0 => terminate(c),
+                        1 => {
+                            let s = reset(c);
+                            t = 0.0;
+                            s
+                        }
+                        2 => cancel(c),
+                        _ => {
+                            let mut now = 0.0;
+                            real_status(c, fmi2LastSuccessfulTime, &mut now)
+                        }
+                    },
+                    _ => match states.pop() {
+                        Some(mut s) => free_state(c, &mut s),
+                        None => free_state(c, null_mut()),
+                    },
+                };
+                counts[status as usize] += 1;
+            }
+            for mut s in states {
+                assert_eq!(free_state(c, &mut s), fmi2Status::fmi2OK);
+            }
+            free(c);
+        }
+        let logged = log.lock().unwrap().len();
+        println!("{id}: 20000 random calls: OK {}, Warning {}, Discard {}, Error {}, Fatal {}; {logged} messages logged", counts[0], counts[1], counts[2], counts[3], counts[4]);
+        assert_eq!(
+            counts[4] + counts[5],
+            0,
+            "{id}: fmi2Fatal or fmi2Pending returned"
+        );
+        assert!(
+            counts[0] > 1000 && counts[3] > 1000,
+            "{id}: the sequence did not exercise both outcomes"
+        );
+        assert!(
+            logged >= counts[3],
+            "{id}: {} errors but only {logged} messages",
+            counts[3]
+        );
+    }
+}
