@@ -226,19 +226,30 @@ fn write_plots(dir: &Path, rec: &Recording) -> Vec<String> {
             }],
         ));
     }
-    for (name, ylabel, series) in &figures {
+    let time_axis = Axis {
+        values: rec.time.clone(),
+        label: "time [s]",
+    };
+    let mut plots: Vec<(&str, &str, Axis, Vec<Series<'_>>)> = figures
+        .into_iter()
+        .map(|(n, y, s)| (n, y, time_axis.clone(), s))
+        .collect();
+    if let Some(p) = sweep_response(rec) {
+        plots.push(p);
+    }
+    for (name, ylabel, x, series) in &plots {
         let png = dir.join(format!("{name}.png"));
         let svg = dir.join(format!("{name}.svg"));
         let r = draw(
             BitMapBackend::new(&png, (1000, 600)).into_drawing_area(),
-            &rec.time,
+            x,
             ylabel,
             series,
         )
         .and_then(|_| {
             draw(
                 SVGBackend::new(&svg, (1000, 600)).into_drawing_area(),
-                &rec.time,
+                x,
                 ylabel,
                 series,
             )
@@ -250,9 +261,55 @@ fn write_plots(dir: &Path, rec: &Recording) -> Vec<String> {
     warnings
 }
 
+/// The abscissa of a figure.
+#[derive(Clone)]
+struct Axis {
+    values: Vec<f64>,
+    label: &'static str,
+}
+
+/// For a frequency sweep (the drive frequency spans more than 10 % of its
+/// mean): the front and rear displacements against the drive frequency, the
+/// report's Figs 19/20 (their envelope is the resonance curve).
+fn sweep_response(
+    rec: &Recording,
+) -> Option<(&'static str, &'static str, Axis, Vec<Series<'static>>)> {
+    let w = rec.column("stand.drive_speed")?;
+    let (lo, hi) = w
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    if !(hi - lo > 0.1 * 0.5 * (hi + lo)) {
+        return None;
+    }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let series: Vec<Series<'static>> = [
+        ("stand.z_front", "front displacement", BLUE),
+        ("stand.z_rear", "rear displacement", RED),
+    ]
+    .into_iter()
+    .filter_map(|(n, label, color)| {
+        rec.column(n).map(|c| Series {
+            label,
+            values: c.to_vec(),
+            color,
+        })
+    })
+    .collect();
+    if series.is_empty() {
+        return None;
+    }
+    let x = Axis {
+        values: w.iter().map(|v| v / two_pi).collect(),
+        label: "drive frequency [Hz]",
+    };
+    Some(("response", "displacement [m]", x, series))
+}
+
 fn draw<DB: DrawingBackend>(
     area: DrawingArea<DB, plotters::coord::Shift>,
-    time: &[f64],
+    x: &Axis,
     ylabel: &str,
     series: &[Series<'_>],
 ) -> std::result::Result<(), String>
@@ -261,13 +318,17 @@ where
 {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     area.fill(&WHITE).map_err(|e| err(&e))?;
-    let (t0, t1) = (
-        time.first().copied().unwrap_or(0.0),
-        time.last()
-            .copied()
-            .unwrap_or(1.0)
-            .max(time.first().copied().unwrap_or(0.0) + 1e-9),
-    );
+    let time = &x.values;
+    let (t0, t1) = time
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    if !t0.is_finite() {
+        return Err("no finite abscissa".into());
+    }
+    let t1 = t1.max(t0 + 1e-9);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
         for v in s.values.iter().filter(|v| v.is_finite()) {
@@ -287,7 +348,7 @@ where
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
-        .x_desc("time [s]")
+        .x_desc(x.label)
         .y_desc(ylabel)
         .draw()
         .map_err(|e| err(&e))?;
