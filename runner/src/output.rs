@@ -452,6 +452,36 @@ pub fn summary_table(s: &RunSummary) -> String {
 mod tests {
     use super::*;
 
+    fn recording(speeds: impl Fn(f64) -> f64) -> Recording {
+        let time: Vec<f64> = (0..100).map(|k| k as f64 * 0.1).collect();
+        let names = ["stand.drive_speed", "stand.z_front", "stand.z_rear"];
+        let columns = vec![
+            time.iter().map(|&t| speeds(t)).collect(),
+            time.iter().map(|&t| (10.0 * t).sin()).collect(),
+            time.iter().map(|&t| (10.0 * t).cos()).collect(),
+        ];
+        Recording {
+            names: names.iter().map(|n| n.to_string()).collect(),
+            time,
+            columns,
+        }
+    }
+
+    #[test]
+    fn a_sweep_gets_its_response_figure_and_a_fixed_drive_none() {
+        // 9.5 → 13 cps: a sweep; plotted against the drive frequency in Hz.
+        let sweep = recording(|t| 2.0 * std::f64::consts::PI * (9.5 + 0.35 * t));
+        let (name, _, x, series) = sweep_response(&sweep).expect("a sweep");
+        assert_eq!(name, "response");
+        assert!(
+            (x.values[0] - 9.5).abs() < 1e-12 && (x.values[99] - (9.5 + 0.35 * 9.9)).abs() < 1e-12
+        );
+        assert_eq!(series.len(), 2);
+        // A drive held at 10.88 cps (±1 %) is not a sweep.
+        let fixed = recording(|t| 2.0 * std::f64::consts::PI * 10.88 * (1.0 + 0.001 * t));
+        assert!(sweep_response(&fixed).is_none());
+    }
+
     /// Round-trips bit for bit; returns whether the text is that of `{}`.
     fn check(v: f64) -> bool {
         let mut out = String::new();
