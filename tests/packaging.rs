@@ -85,3 +85,42 @@ fn binaries_export_exactly_the_34_cosimulation_functions() {
         );
     }
 }
+
+#[test]
+fn the_coupled_system_ssp_holds_both_fmus_and_is_reproducible() {
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    let fa = skytop::package::package_all(a.path()).unwrap();
+    let fb = skytop::package::package_all(b.path()).unwrap();
+    let sa = skytop::package::package_ssp(a.path(), &fa).unwrap();
+    let sb = skytop::package::package_ssp(b.path(), &fb).unwrap();
+    let bytes = std::fs::read(&sa).unwrap();
+    assert_eq!(
+        bytes,
+        std::fs::read(&sb).unwrap(),
+        "two packagings of the SSP differ"
+    );
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    for (i, fmu) in fa.iter().enumerate() {
+        let name = format!("resources/{}", fmu.file_name().unwrap().to_string_lossy());
+        let mut inner = Vec::new();
+        zip.by_name(&name).unwrap().read_to_end(&mut inner).unwrap();
+        assert_eq!(
+            inner,
+            std::fs::read(&fa[i]).unwrap(),
+            "{name} is not the packaged FMU"
+        );
+    }
+    let mut ssd = String::new();
+    zip.by_name("SystemStructure.ssd")
+        .unwrap()
+        .read_to_string(&mut ssd)
+        .unwrap();
+    assert_eq!(ssd, skytop::package::system_structure().unwrap());
+    for needle in [
+        r#"<ssd:Connection startElement="controller" startConnector="drive_frequency" endElement="stand" endConnector="drive_frequency"/>"#,
+        r#"<ssv:Parameter name="mode">"#,
+    ] {
+        assert!(ssd.contains(needle), "SystemStructure.ssd lacks {needle}");
+    }
+}

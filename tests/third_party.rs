@@ -1,5 +1,6 @@
 //! The packaged FMUs in third-party FMI tools: fmpy (validate, simulate),
-//! libcosim (libcosimpy) and fmu-manipulation-toolbox (`fmutool -check`).
+//! libcosim (libcosimpy) and fmu-manipulation-toolbox (`fmutool -check`);
+//! the coupled system's SSP in fmpy's SSP simulation and in libcosim.
 //! The checks themselves are in `tests/python/third_party.py`; this test
 //! packages the FMUs and runs it with the Python environment that
 //! `.ci/run` installs (`.venv/`, or `$SKYTOP_PYTHON`).
@@ -25,6 +26,7 @@ fn fmpy_libcosim_and_fmutool_accept_the_fmus() {
     let dir = tempfile::tempdir().unwrap();
     let fmus = skytop::package::package_all(dir.path()).expect("package the FMUs");
     assert!(!fmus.is_empty());
+    skytop::package::package_ssp(dir.path(), &fmus).expect("package the coupled system");
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/python/third_party.py");
     let out = Command::new(python())
         .arg(&script)

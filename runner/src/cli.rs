@@ -106,7 +106,7 @@ pub enum Command {
     },
     /// List the built-in scenarios.
     List,
-    /// Build and package the skytop FMUs.
+    /// Package the skytop FMUs, and the coupled system as an SSP.
     Package {
         #[arg(long, default_value = "fmus")]
         out: PathBuf,
@@ -179,7 +179,8 @@ pub fn execute(cli: Cli) -> Result<()> {
         }
         Command::Package { out } => {
             let paths = crate::package::package_all(&out)?;
-            for p in paths {
+            let ssp = crate::package::package_ssp(&out, &paths)?;
+            for p in paths.iter().chain(std::iter::once(&ssp)) {
                 println!("{}", p.display());
             }
             Ok(())

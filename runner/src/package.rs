@@ -168,7 +168,6 @@ pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathB
     let xml = fmi2::xml::model_description(&fmu.info).map_err(|e| anyhow::anyhow!("{id}: {e}"))?;
     let binary =
         std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
-    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let entries: [(String, Vec<u8>, u32); 4] = [
         ("modelDescription.xml".to_string(), xml.into_bytes(), 0o644),
         (format!("binaries/linux64/{id}.so"), binary, 0o755),
@@ -183,19 +182,34 @@ pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathB
             0o644,
         ),
     ];
+    let bytes = zip_entries(&format!("{id}.fmu"), entries)?;
+    write_archive(out_dir, &format!("{id}.fmu"), &bytes)
+}
+
+/// A deterministic zip archive of `(name, data, unix mode)` entries.
+fn zip_entries(
+    archive: &str,
+    entries: impl IntoIterator<Item = (String, Vec<u8>, u32)>,
+) -> Result<Vec<u8>> {
+    let mut zip = ZipWriter::new(std::io::Cursor::new(Vec::new()));
     for (name, data, mode) in entries {
         zip.start_file(name.as_str(), options(mode))
-            .with_context(|| format!("{id}.fmu: adding {name}"))?;
+            .with_context(|| format!("{archive}: adding {name}"))?;
         zip.write_all(&data)
-            .with_context(|| format!("{id}.fmu: writing {name}"))?;
+            .with_context(|| format!("{archive}: writing {name}"))?;
     }
-    let bytes = zip
+    Ok(zip
         .finish()
-        .with_context(|| format!("{id}.fmu: finishing the archive"))?
-        .into_inner();
+        .with_context(|| format!("{archive}: finishing the archive"))?
+        .into_inner())
+}
+
+/// Writes `out_dir/file_name` through a temporary file renamed into place,
+/// so a failed run never leaves a truncated archive; an unchanged file is
+/// left alone (another run may be reading it).
+fn write_archive(out_dir: &Path, file_name: &str, bytes: &[u8]) -> Result<PathBuf> {
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
-    let target = out_dir.join(format!("{id}.fmu"));
-    // Unchanged: leave the file alone (another run may be reading it).
+    let target = out_dir.join(file_name);
     if std::fs::read(&target).is_ok_and(|old| old == bytes) {
         return Ok(target);
     }
@@ -203,11 +217,236 @@ pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathB
     // runs packaging into the same directory never write the same file.
     static SEQ: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let seq = SEQ.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = out_dir.join(format!(".{id}.fmu.{}.{seq}.partial", std::process::id()));
-    std::fs::write(&tmp, &bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    let tmp = out_dir.join(format!(".{file_name}.{}.{seq}.partial", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, &target)
         .with_context(|| format!("renaming {} to {}", tmp.display(), target.display()))?;
     Ok(target)
+}
+
+/// File name of the coupled system that `skytop package` writes beside the
+/// FMUs.
+pub const SSP_FILE: &str = "StandWithController.ssp";
+
+/// The operational system as an SSP: the connections from stand outputs to
+/// controller inputs and back (`(from instance, variable, to instance,
+/// variable)`), with the shaker stand and the controller's mode 3.
+const SSP_CONNECTIONS: [(&str, &str, &str, &str); 5] = [
+    ("stand", "z_sensor", "controller", "z_sensor"),
+    ("stand", "force_sin", "controller", "force_sin"),
+    ("stand", "force_cos", "controller", "force_cos"),
+    ("stand", "drive_speed", "controller", "drive_speed"),
+    ("controller", "drive_frequency", "stand", "drive_frequency"),
+];
+/// Outputs exposed as connectors for recording, beyond the connected ones.
+const SSP_RECORDED: [(&str, &str); 4] = [
+    ("stand", "mass"),
+    ("stand", "omega_n"),
+    ("controller", "mass"),
+    ("controller", "frequency"),
+];
+/// Parameters bound in the SSD (`(instance, variable, Integer value)`).
+const SSP_PARAMETERS: [(&str, &str, i32); 2] =
+    [("stand", "actuator", 2), ("controller", "mode", 3)];
+
+fn ssp_instances() -> [(&'static str, BuiltinFmu); 2] {
+    let get = |id: &str| builtin(id).expect("a built-in FMU");
+    [
+        ("stand", get("ThrustStand")),
+        ("controller", get("MassController")),
+    ]
+}
+
+/// `SystemStructure.ssd` of [`SSP_FILE`]: SSP 1.0, connector types taken
+/// from the FMUs' variable tables.
+pub fn system_structure() -> Result<String> {
+    use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+    let instances = ssp_instances();
+    let type_of = |inst: &str, var: &str| -> Result<&'static str> {
+        let (_, fmu) = instances
+            .iter()
+            .find(|(n, _)| *n == inst)
+            .context("SSP instance")?;
+        let v = fmu
+            .info
+            .variables
+            .iter()
+            .find(|v| v.name == var)
+            .with_context(|| format!("SSP: {} has no variable '{var}'", fmu.identifier()))?;
+        Ok(match v.var_type() {
+            fmi2::VarType::Real => "Real",
+            fmi2::VarType::Integer => "Integer",
+            fmi2::VarType::Boolean => "Boolean",
+        })
+    };
+    let mut w = quick_xml::Writer::new_with_indent(Vec::new(), b' ', 2);
+    let io = |e: std::io::Error| anyhow::anyhow!("writing SystemStructure.ssd: {e}");
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .map_err(io)?;
+    let root = BytesStart::new("ssd:SystemStructureDescription").with_attributes([
+        (
+            "xmlns:ssc",
+            "http://ssp-standard.org/SSP1/SystemStructureCommon",
+        ),
+        (
+            "xmlns:ssd",
+            "http://ssp-standard.org/SSP1/SystemStructureDescription",
+        ),
+        (
+            "xmlns:ssv",
+            "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+        ),
+        ("version", "1.0"),
+        ("name", "ResonanceMassMeasurement"),
+    ]);
+    w.write_event(Event::Start(root)).map_err(io)?;
+    w.write_event(Event::Start(BytesStart::new("ssd:System").with_attributes([
+        ("name", "stand_and_controller"),
+        ("description", "ThrustStand with the electrodynamic shaker, MassController in the operational mode 3"),
+    ])))
+    .map_err(io)?;
+    w.write_event(Event::Start(BytesStart::new("ssd:Elements")))
+        .map_err(io)?;
+    for (inst, fmu) in &instances {
+        let source = format!("resources/{}.fmu", fmu.identifier());
+        w.write_event(Event::Start(
+            BytesStart::new("ssd:Component").with_attributes([
+                ("name", *inst),
+                ("type", "application/x-fmu-sharedlibrary"),
+                ("source", source.as_str()),
+            ]),
+        ))
+        .map_err(io)?;
+        w.write_event(Event::Start(BytesStart::new("ssd:Connectors")))
+            .map_err(io)?;
+        let mut connectors: Vec<(&str, &str)> = Vec::new();
+        for (fi, fv, ti, tv) in SSP_CONNECTIONS {
+            if fi == *inst {
+                connectors.push((fv, "output"));
+            }
+            if ti == *inst {
+                connectors.push((tv, "input"));
+            }
+        }
+        connectors.extend(
+            SSP_RECORDED
+                .iter()
+                .filter(|(i, _)| i == inst)
+                .map(|(_, v)| (*v, "output")),
+        );
+        for (var, kind) in connectors {
+            w.write_event(Event::Start(
+                BytesStart::new("ssd:Connector").with_attributes([("name", var), ("kind", kind)]),
+            ))
+            .map_err(io)?;
+            let ty = format!("ssc:{}", type_of(inst, var)?);
+            w.write_event(Event::Empty(BytesStart::new(ty.as_str())))
+                .map_err(io)?;
+            w.write_event(Event::End(BytesEnd::new("ssd:Connector")))
+                .map_err(io)?;
+        }
+        w.write_event(Event::End(BytesEnd::new("ssd:Connectors")))
+            .map_err(io)?;
+        let params: Vec<_> = SSP_PARAMETERS
+            .iter()
+            .filter(|(i, _, _)| i == inst)
+            .collect();
+        if !params.is_empty() {
+            for tag in [
+                "ssd:ParameterBindings",
+                "ssd:ParameterBinding",
+                "ssd:ParameterValues",
+            ] {
+                w.write_event(Event::Start(BytesStart::new(tag)))
+                    .map_err(io)?;
+            }
+            w.write_event(Event::Start(
+                BytesStart::new("ssv:ParameterSet")
+                    .with_attributes([("version", "1.0"), ("name", *inst)]),
+            ))
+            .map_err(io)?;
+            w.write_event(Event::Start(BytesStart::new("ssv:Parameters")))
+                .map_err(io)?;
+            for (_, var, value) in params {
+                type_of(inst, var)?;
+                w.write_event(Event::Start(
+                    BytesStart::new("ssv:Parameter").with_attributes([("name", *var)]),
+                ))
+                .map_err(io)?;
+                let value = value.to_string();
+                w.write_event(Event::Empty(
+                    BytesStart::new("ssv:Integer").with_attributes([("value", value.as_str())]),
+                ))
+                .map_err(io)?;
+                w.write_event(Event::End(BytesEnd::new("ssv:Parameter")))
+                    .map_err(io)?;
+            }
+            for tag in [
+                "ssv:Parameters",
+                "ssv:ParameterSet",
+                "ssd:ParameterValues",
+                "ssd:ParameterBinding",
+                "ssd:ParameterBindings",
+            ] {
+                w.write_event(Event::End(BytesEnd::new(tag))).map_err(io)?;
+            }
+        }
+        w.write_event(Event::End(BytesEnd::new("ssd:Component")))
+            .map_err(io)?;
+    }
+    w.write_event(Event::End(BytesEnd::new("ssd:Elements")))
+        .map_err(io)?;
+    w.write_event(Event::Start(BytesStart::new("ssd:Connections")))
+        .map_err(io)?;
+    for (fi, fv, ti, tv) in SSP_CONNECTIONS {
+        type_of(fi, fv)?;
+        type_of(ti, tv)?;
+        w.write_event(Event::Empty(
+            BytesStart::new("ssd:Connection").with_attributes([
+                ("startElement", fi),
+                ("startConnector", fv),
+                ("endElement", ti),
+                ("endConnector", tv),
+            ]),
+        ))
+        .map_err(io)?;
+    }
+    w.write_event(Event::End(BytesEnd::new("ssd:Connections")))
+        .map_err(io)?;
+    w.write_event(Event::End(BytesEnd::new("ssd:System")))
+        .map_err(io)?;
+    w.write_event(Event::Empty(
+        BytesStart::new("ssd:DefaultExperiment")
+            .with_attributes([("startTime", "0"), ("stopTime", "70")]),
+    ))
+    .map_err(io)?;
+    w.write_event(Event::End(BytesEnd::new("ssd:SystemStructureDescription")))
+        .map_err(io)?;
+    let mut xml = String::from_utf8(w.into_inner()).context("SystemStructure.ssd is not UTF-8")?;
+    xml.push('\n');
+    Ok(xml)
+}
+
+/// Writes `out_dir/`[`SSP_FILE`]: the stand and the controller coupled as
+/// the operational system, for fmpy (`fmpy.ssp.simulation.simulate_ssp`),
+/// libcosim and other SSP tools. `fmus` are the packaged FMUs.
+pub fn package_ssp(out_dir: &Path, fmus: &[PathBuf]) -> Result<PathBuf> {
+    let mut entries = vec![(
+        "SystemStructure.ssd".to_string(),
+        system_structure()?.into_bytes(),
+        0o644,
+    )];
+    for (_, fmu) in ssp_instances() {
+        let name = format!("{}.fmu", fmu.identifier());
+        let path = fmus
+            .iter()
+            .find(|p| p.file_name().is_some_and(|f| f == name.as_str()))
+            .with_context(|| format!("{SSP_FILE}: {name} was not packaged"))?;
+        let data = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        entries.push((format!("resources/{name}"), data, 0o644));
+    }
+    let bytes = zip_entries(SSP_FILE, entries)?;
+    write_archive(out_dir, SSP_FILE, &bytes)
 }
 
 /// Packages every skytop FMU into `out_dir`; returns the paths.

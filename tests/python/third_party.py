@@ -90,6 +90,58 @@ def check_stand_default_experiment(fmu):
           f"fn {wn[-1] / (2 * math.pi):.3f} Hz")
 
 
+def check_ssp(ssp):
+    """The coupled operational system (stand with shaker, controller mode 3)
+    in fmpy's SSP simulation and in libcosim: locked onto the burning
+    motor, mass within 0.1 % from 2 s after ignition."""
+    import tempfile
+    import zipfile
+    from fmpy.ssp.ssd import read_ssd
+    from fmpy.ssp.simulation import simulate_ssp
+
+    stop = 12.0
+    ssd = read_ssd(ssp)
+    # fmpy applies a parameter set whose names carry the component path.
+    parameters = None
+    for component in ssd.system.elements:
+        for binding in component.parameterBindings:
+            for pset in binding.parameterValues:
+                for p in pset.parameters:
+                    p.name = component.name + "." + p.name
+                if parameters is None:
+                    parameters = pset
+                else:
+                    parameters.parameters.extend(pset.parameters)
+    r = simulate_ssp(ssp, stop_time=stop, step_size=1e-3, parameter_set=parameters)
+    window = r["time"] >= 4.0
+    err = np.max(np.abs(r["controller.mass"][window] / r["stand.mass"][window] - 1.0))
+    if not err < 1e-3:
+        fail(ssp, f"fmpy simulate_ssp: mass error {100 * err:.4f} % over 4-{stop} s")
+    print(f"ok   fmpy simulate_ssp {os.path.basename(ssp)}: mass error {100 * err:.4f} % over 4-{stop} s")
+
+    with tempfile.TemporaryDirectory() as d:
+        with zipfile.ZipFile(ssp) as z:
+            z.extractall(d)
+        execution = CosimExecution.from_ssp_file(d, step_size=1_000_000)
+        observer = CosimObserver.create_last_value()
+        execution.add_observer(observer=observer)
+        index = {i.name.decode(): i.index for i in execution.slave_infos()}
+        refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(slave_index=i)}
+                for n, i in index.items()}
+        worst = 0.0
+        for t in np.arange(4.0, stop + 1e-9, 0.5):
+            if not execution.simulate_until(target_time=int(round(t * 1e9))):
+                fail(ssp, f"libcosim simulate_until {t} s failed")
+            est = observer.last_real_values(slave_index=index["controller"],
+                                            variable_references=[refs["controller"]["mass"]])[0]
+            true = observer.last_real_values(slave_index=index["stand"],
+                                             variable_references=[refs["stand"]["mass"]])[0]
+            worst = max(worst, abs(est / true - 1.0))
+        if not worst < 1e-3:
+            fail(ssp, f"libcosim SSP: mass error {100 * worst:.4f} % over 4-{stop} s")
+        print(f"ok   libcosim SSP {os.path.basename(ssp)}: mass error {100 * worst:.4f} % at 0.5 s samples over 4-{stop} s")
+
+
 def main():
     log_output_level(CosimLogLevel.WARNING)
     fmu_dir = sys.argv[1]
@@ -107,6 +159,8 @@ def main():
         check_libcosim(fmu, outputs[os.path.basename(fmu)])
         if os.path.basename(fmu) == "ThrustStand.fmu":
             check_stand_default_experiment(fmu)
+    for ssp in sorted(os.path.join(fmu_dir, f) for f in os.listdir(fmu_dir) if f.endswith(".ssp")):
+        check_ssp(ssp)
     print(f"{len(fmus)} FMUs passed the third-party checks")
 
 
