@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3016ea92-2791-3bc8-d8b2-072493933a9b}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{1c32d16e-f3c5-4319-b198-7e7afed2eadc}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -185,8 +185,8 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="hold_compensation" valueReference="31" description="Modes 1/2: output drive_current half a step ahead (first order) so the importer&apos;s hold over the next step gives its mean" causality="parameter" variability="fixed" initial="exact">
-      <Boolean start="true"/>
+    <ScalarVariable name="hold_compensation" valueReference="31" description="Modes 1/2, the importer&apos;s hold of drive_current over the next step: 0 none; 1 output half a step ahead (first order); 2 output the predicted mean over the next step (its comparator edges included); 3 as 2 plus the last step&apos;s hold error" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="3" min="0" max="3"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="tracking_filter_order" valueReference="32" description="Sections of the tracking high-pass (s/(s+a))^n in the force phase on z_sensor and the references; 0 = off" causality="parameter" variability="fixed" initial="exact">

@@ -431,6 +431,30 @@ impl StateSpace {
         s
     }
 
+    /// The block with one more state, the integral of its output:
+    /// q' = C x + D u, appended last; the new output is q. Stepping it from
+    /// q = 0 over an interval gives the exact integral of the original
+    /// output over it (for the inputs `step_zoh`/`step_foh` take).
+    pub fn with_output_integral(&self) -> StateSpace {
+        let n = self.order();
+        let mut a = Mat::zeros(n + 1);
+        for i in 0..n {
+            for j in 0..n {
+                a.set(i, j, self.a.get(i, j));
+            }
+        }
+        for j in 0..n {
+            a.set(n, j, self.c[j]);
+        }
+        let mut b = self.b.clone();
+        b.push(self.d);
+        let mut c = vec![0.0; n + 1];
+        c[n] = 1.0;
+        let mut s = StateSpace::new(a, b, c, 0.0);
+        s.x[..n].copy_from_slice(&self.x);
+        s
+    }
+
     /// The state response to the phasor input e^{jωt}: v = (jωI − A)⁻¹ B,
     /// as (real parts, imaginary parts). In steady state the input cos ωt
     /// gives x = Re(v e^{jωt}) and sin ωt gives x = Im(v e^{jωt}).

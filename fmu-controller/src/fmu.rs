@@ -45,6 +45,13 @@ pub const TII_CYCLES_DEFAULT: f64 = 10.5;
 /// sections with the corner at half the drive frequency.
 pub const TRACKING_ORDER_DEFAULT: i32 = 3;
 pub const TRACKING_CORNER_DEFAULT: f64 = 0.5;
+/// `hold_compensation` settings (modes 1/2): none; half a step ahead
+/// (first order); the predicted mean over the next step; that plus the
+/// carry of the last step's hold error (default).
+pub const HOLD_NONE: i32 = 0;
+pub const HOLD_HALF_STEP: i32 = 1;
+pub const HOLD_STEP_MEAN: i32 = 2;
+pub const HOLD_STEP_MEAN_CARRY: i32 = 3;
 
 fmi2::variables! {
     /// The MassController variable table (value reference = index).
@@ -112,8 +119,8 @@ fmi2::variables! {
             .describe("Averaging time constant of |phase error| for the locked flag"),
         PreloadOnEnable = Variable::boolean_parameter("preload_on_enable", true)
             .describe("Modes 1/2: on closing the loop, start the integrator and lead at their steady ramp for the sampled phase error"),
-        HoldCompensation = Variable::boolean_parameter("hold_compensation", true)
-            .describe("Modes 1/2: output drive_current half a step ahead (first order) so the importer's hold over the next step gives its mean"),
+        HoldCompensation = Variable::integer_parameter("hold_compensation", HOLD_STEP_MEAN_CARRY).range(0.0, 3.0)
+            .describe("Modes 1/2, the importer's hold of drive_current over the next step: 0 none; 1 output half a step ahead (first order); 2 output the predicted mean over the next step (its comparator edges included); 3 as 2 plus the last step's hold error"),
         TrackingFilterOrder = Variable::integer_parameter("tracking_filter_order", TRACKING_ORDER_DEFAULT).range(0.0, 4.0)
             .describe("Sections of the tracking high-pass (s/(s+a))^n in the force phase on z_sensor and the references; 0 = off"),
         TrackingFilterCorner = Variable::parameter("tracking_filter_corner", TRACKING_CORNER_DEFAULT).range(1e-3, 10.0)
@@ -146,7 +153,7 @@ struct Params {
     lock_time: f64,
     tracking_order: i32,
     tracking_corner: f64,
-    hold_compensation: bool,
+    hold_compensation: i32,
 }
 
 impl Params {
@@ -174,7 +181,7 @@ impl Params {
             lock_time: v.real(Var::LockTime),
             tracking_order: v.integer(Var::TrackingFilterOrder),
             tracking_corner: v.real(Var::TrackingFilterCorner),
-            hold_compensation: v.boolean(Var::HoldCompensation),
+            hold_compensation: v.integer(Var::HoldCompensation),
         }
     }
 
@@ -233,6 +240,18 @@ pub struct MassController {
     forward: StateSpace,
     /// Tachometer minor loop on the drive speed.
     tach: StateSpace,
+    /// `forward` and `tach` with the integral of their output appended
+    /// (scratch for `hold_compensation` 2: the exact mean of the output
+    /// over the predicted next step).
+    forward_mean: StateSpace,
+    tach_mean: StateSpace,
+    /// `hold_compensation` 3: the i4 output at the last communication
+    /// point (held by the importer over this step), the accumulated hold
+    /// error ∫(i4 − held) dt [A·s] not yet returned, and the longest step
+    /// seen (the horizon over which it is returned).
+    held_i4: f64,
+    hold_error: f64,
+    h_nominal: f64,
     demod: SynchronousDemodulator,
     filter: LoopFilter,
     /// Tracking high-pass on z (in the force phase).
@@ -262,6 +281,10 @@ pub struct MassController {
     pulses: Vec<Segment>,
     #[serde(skip)]
     relay: Vec<Segment>,
+    #[serde(skip)]
+    pred_pulses: Vec<Segment>,
+    #[serde(skip)]
+    pred_relay: Vec<Segment>,
 }
 
 fn wrap(x: f64) -> f64 {
@@ -278,11 +301,17 @@ impl MassController {
         let forward = integrator(p.k1)
             .then(&lead_compensation())
             .then(&preamp(p.a1));
+        let tach = tach_minor_loop(p.k4);
         MassController {
             comparator: PhaseComparator::new(),
             flip_flop: FlipFlop::new(),
+            forward_mean: forward.with_output_integral(),
+            tach_mean: tach.with_output_integral(),
             forward,
-            tach: tach_minor_loop(p.k4),
+            tach,
+            held_i4: 0.0,
+            hold_error: 0.0,
+            h_nominal: 0.0,
             demod: SynchronousDemodulator::new(),
             filter: {
                 let (kp, ti, tii) = p.loop_gains();
@@ -305,6 +334,8 @@ impl MassController {
             lock_mean: FRAC_PI_2,
             pulses: Vec::new(),
             relay: Vec::new(),
+            pred_pulses: Vec::new(),
+            pred_relay: Vec::new(),
             p,
         }
     }
@@ -339,6 +370,43 @@ impl MassController {
         self.forward.x[0] = 0.0;
         self.forward.x[1] = -61.0 * r / (550.0 * 550.0);
         self.forward.x[2] = r / 550.0;
+    }
+
+    /// `hold_compensation` 2: the mean of the forward path's output i4
+    /// over the next communication step, which an importer's zero-order
+    /// hold must carry so that its integral equals the continuous signal's.
+    /// The controller's own model is run forward over the step from its
+    /// present state on predicted inputs: the filtered force phase goes on
+    /// at this step's rate, the offset-free displacement on its chord
+    /// through this step (its zero crossing is then located to third order
+    /// in ω·h: a sinusoid has no curvature at its zero), the next step as
+    /// long as this one (`h`). The comparator (and flip-flop) give the
+    /// pulse pieces of that step, the forward block with the integral of
+    /// its output appended is stepped exactly over each piece.
+    fn predicted_mean_i4(&mut self, thf0: f64, thf1: f64, c0: f64, c1: f64, h: f64) -> f64 {
+        let mut comparator = self.comparator.clone();
+        comparator.step(
+            thf1,
+            2.0 * thf1 - thf0,
+            c1,
+            2.0 * c1 - c0,
+            &mut self.pred_pulses,
+        );
+        let (amp, segs) = if self.p.mode == 1 {
+            (self.p.pulse_amplitude, &self.pred_pulses)
+        } else {
+            let mut ff = self.flip_flop.clone();
+            ff.apply(&self.pred_pulses, &mut self.pred_relay);
+            (self.p.relay_output, &self.pred_relay)
+        };
+        let n = self.forward.order();
+        self.forward_mean.x[..n].copy_from_slice(&self.forward.x);
+        self.forward_mean.x[n] = 0.0;
+        for seg in segs.iter() {
+            self.forward_mean
+                .step_zoh(amp * f64::from(seg.value), (seg.end - seg.start) * h);
+        }
+        self.forward_mean.x[n] / h
     }
 
     /// Integrator limits that keep the commanded speed in [ω_min, ω_max] at DC.
@@ -520,7 +588,24 @@ impl Model for MassController {
                     (self.p.relay_output, &self.relay)
                 };
                 let mut u_last = 0.0;
-                if self.enabled {
+                let carry = self.p.hold_compensation == HOLD_STEP_MEAN_CARRY;
+                if self.enabled && carry {
+                    // The same exact pieces on the block with its output
+                    // integral appended: the integral of the continuous i4
+                    // over this step, against what the importer held.
+                    let n = self.forward.order();
+                    self.forward_mean.x[..n].copy_from_slice(&self.forward.x);
+                    self.forward_mean.x[n] = 0.0;
+                    for seg in segs.iter() {
+                        u_last = amp * f64::from(seg.value);
+                        self.forward_mean
+                            .step_zoh(u_last, (seg.end - seg.start) * h);
+                    }
+                    self.forward.x.copy_from_slice(&self.forward_mean.x[..n]);
+                    self.hold_error += self.forward_mean.x[n] - self.held_i4 * h;
+                    let (lo, hi) = self.integrator_limits();
+                    self.forward.x[0] = self.forward.x[0].clamp(lo, hi);
+                } else if self.enabled {
                     for seg in segs.iter() {
                         u_last = amp * f64::from(seg.value);
                         self.forward.step_zoh(u_last, (seg.end - seg.start) * h);
@@ -536,16 +621,43 @@ impl Model for MassController {
                 let i4_lin = self.forward.output(u_last);
                 let mut i4 = i4_lin.clamp(-lim, lim);
                 let mut i7 = self.tach.step_foh(self.prev_speed, speed, h);
-                if self.p.hold_compensation {
-                    // The importer holds drive_current over the next step:
-                    // output its value half a step ahead (first order,
-                    // assuming the next step is as long as this one), so
-                    // the held value is the step's mean to second order.
-                    let half = 0.5 * h;
-                    if i4_lin.abs() < lim && self.enabled {
-                        i4 = (i4 + half * self.forward.output_rate(u_last, 0.0)).clamp(-lim, lim);
+                let in_range = i4_lin.abs() < lim && self.enabled;
+                let dspeed = (speed - self.prev_speed) / h;
+                match self.p.hold_compensation {
+                    HOLD_HALF_STEP => {
+                        // Output half a step ahead (first order, the next
+                        // step assumed as long as this one): the held value
+                        // is the step's mean to second order between pulse
+                        // edges.
+                        let half = 0.5 * h;
+                        if in_range {
+                            i4 = (i4 + half * self.forward.output_rate(u_last, 0.0))
+                                .clamp(-lim, lim);
+                        }
+                        i7 += half * self.tach.output_rate(speed, dspeed);
                     }
-                    i7 += half * self.tach.output_rate(speed, (speed - self.prev_speed) / h);
+                    HOLD_STEP_MEAN | HOLD_STEP_MEAN_CARRY => {
+                        if in_range {
+                            let mut mean = self.predicted_mean_i4(thf0, thf1, c0, c1, h);
+                            if carry {
+                                // Return the hold error accumulated so far
+                                // over the longest step seen: a step at
+                                // most that long returns a fraction ≤ 1 of
+                                // it, so a short step (cut at an event)
+                                // followed by a long one never over-corrects.
+                                self.h_nominal = self.h_nominal.max(h);
+                                mean += self.hold_error / self.h_nominal;
+                            }
+                            i4 = mean.clamp(-lim, lim);
+                        } else {
+                            self.hold_error = 0.0;
+                        }
+                        self.held_i4 = i4;
+                        self.tach_mean.x[..2].copy_from_slice(&self.tach.x);
+                        self.tach_mean.x[2] = 0.0;
+                        i7 = self.tach_mean.step_foh(speed, speed + dspeed * h, h) / h;
+                    }
+                    _ => {}
                 }
                 let i_cmd = self.bias() + i4;
                 let w_cmd = (i_cmd / self.p.current_per_speed).clamp(w_lo, w_hi);

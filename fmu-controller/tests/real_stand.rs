@@ -456,14 +456,16 @@ fn mode2_relay_output_scan() {
 /// The shipped live step (scenarios/step-response-live.toml: 1-DOF, power
 /// train, drive at 10.55 Hz, loop closed at 2 s) cut to 5 s, at the fixed
 /// communication step `h`.
-fn live_step_mode1(h: f64) -> Record {
+fn live_step_mode1_with(h: f64, extra: &[P]) -> Record {
+    let mut ctrl = vec![P::I(Var::Mode, 1), P::R(Var::FStart, 10.55)];
+    ctrl.extend_from_slice(extra);
     run_real(
         &[
             SP::I(S::Actuator_, 1),
             SP::R(S::TIgnition, 1000.0),
             SP::R(S::DriveSpeedStart, 2.0 * PI * 10.55),
         ],
-        &[P::I(Var::Mode, 1), P::R(Var::FStart, 10.55)],
+        &ctrl,
         h,
         5.0,
         2.0,
@@ -474,8 +476,12 @@ fn live_step_mode1(h: f64) -> Record {
 /// 2.5-5 s (0.5-3 s after closing: the whole transient), between a run at
 /// `h` and one at 10 µs.
 fn mode1_step_difference(h: f64) -> f64 {
-    let fine = live_step_mode1(1e-5);
-    let r = live_step_mode1(h);
+    mode1_step_difference_with(h, &[])
+}
+
+fn mode1_step_difference_with(h: f64, extra: &[P]) -> f64 {
+    let fine = live_step_mode1_with(1e-5, extra);
+    let r = live_step_mode1_with(h, extra);
     let at = |r: &Record, t: f64| {
         let k =
             r.t.iter()
@@ -499,16 +505,34 @@ fn mode1_step_independent_at_0p1_ms() {
     );
     // Target 1e-4 (the workspace's located-vs-fixed check). The stand holds
     // drive_current over each step, the only coupling difference; with
-    // hold_compensation the held value is the step's mean to second order.
+    // hold_compensation 3 (default) the held value is the predicted mean
+    // over the step plus the last step's hold error. Measured 1.9e-7.
     assert!(d <= 1e-4, "difference {d:.2e}");
 }
 
 #[test]
-#[ignore = "measured 3.6e-4 at h = 1 ms (7e-4 without hold_compensation): the comparator pulse edges inside the next step are not in the half-step prediction of the held drive_current"]
 fn mode1_step_independent_at_1_ms() {
     let d = mode1_step_difference(1e-3);
     println!(
         "real stand, mode 1 live step, h = 1 ms vs 10 µs: max relative mass difference {d:.2e}"
     );
+    // Target 1e-4, as at 0.1 ms. Measured 1.7e-5 (hold_compensation 3;
+    // 5.1e-5 with 2, 3.6e-4 with 1, 7.2e-4 with 0).
     assert!(d <= 1e-4, "difference {d:.2e}");
+}
+
+/// The four `hold_compensation` settings at h = 1 and 0.1 ms (printed;
+/// README "Hold compensation").
+#[test]
+#[ignore = "measurement table (README, hold compensation)"]
+fn mode1_step_difference_by_hold_compensation() {
+    for hc in [0, 1, 2, 3] {
+        for h in [1e-3, 1e-4] {
+            let d = mode1_step_difference_with(h, &[P::I(Var::HoldCompensation, hc)]);
+            println!(
+                "hold_compensation {hc}, h = {:.1} ms vs 10 µs: {d:.2e}",
+                1e3 * h
+            );
+        }
+    }
 }
