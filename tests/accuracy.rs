@@ -23,10 +23,11 @@ fn at(rec: &Recording, name: &str, t: f64) -> f64 {
 /// 1 ns; the fixed run's linear interpolation is exact to (ωh)² ≈ 5e-7) but
 /// the stand's hold of `drive_current` over each communication step: the
 /// comparator's pulses reach the mag-amp through a zero-order hold as long
-/// as the step. That error shrinks with the maximum step, which the test
-/// shows (the difference falls at 1, 0.5 and 0.2 ms), and at 0.2 ms the
-/// event-located run is within 1e-4 with 20x fewer steps (asserted: at least 10x). At the default
-/// 1 ms it is 3.3e-4 (printed).
+/// as the step, which the controller compensates (`hold_compensation`: it
+/// outputs the predicted mean over the coming step and carries the hold
+/// error). The remaining difference shrinks with the maximum step, which the
+/// test shows at 1, 0.5 and 0.2 ms, and at the default 1 ms the event-located
+/// run is within 1e-4 with 100x fewer steps (asserted: at least 10x).
 #[test]
 fn event_location_matches_a_fixed_10us_run_with_far_fewer_steps() {
     let s = Scenario::builtin("step-response-live")
@@ -69,9 +70,9 @@ fn event_location_matches_a_fixed_10us_run_with_far_fewer_steps() {
         "the hold error does not shrink with the step: {diffs:?}"
     );
     assert!(
-        diffs[2] <= 1e-4,
-        "max relative difference {:.3e} > 1e-4 at 0.2 ms",
-        diffs[2]
+        diffs[0] <= 1e-4,
+        "max relative difference {:.3e} > 1e-4 at the default 1 ms",
+        diffs[0]
     );
 }
 
