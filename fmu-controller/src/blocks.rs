@@ -482,7 +482,6 @@ impl StateSpace {
 
     /// Frequency response `C (jω I − A)⁻¹ B + D` (magnitude, phase [rad]).
     pub fn frequency_response(&self, omega: f64) -> (f64, f64) {
-        // Solve (jωI − A) v = B in complex arithmetic, as a 2n real system.
         let n = self.order();
         if n == 0 {
             return (
@@ -494,22 +493,9 @@ impl StateSpace {
                 },
             );
         }
-        let m = 2 * n;
-        let mut mat = vec![0.0; m * m];
-        let mut rhs = vec![0.0; m];
-        for i in 0..n {
-            for j in 0..n {
-                let re = -self.a.get(i, j);
-                mat[i * m + j] = re;
-                mat[(n + i) * m + (n + j)] = re;
-            }
-            mat[i * m + (n + i)] = -omega;
-            mat[(n + i) * m + i] = omega;
-            rhs[i] = self.b[i];
-        }
-        let v = solve(&mut mat, &mut rhs, m);
-        let re: f64 = (0..n).map(|i| self.c[i] * v[i]).sum::<f64>() + self.d;
-        let im: f64 = (0..n).map(|i| self.c[i] * v[n + i]).sum();
+        let (vr, vi) = self.phasor_state(omega);
+        let re: f64 = (0..n).map(|i| self.c[i] * vr[i]).sum::<f64>() + self.d;
+        let im: f64 = (0..n).map(|i| self.c[i] * vi[i]).sum();
         (re.hypot(im), im.atan2(re))
     }
 }
