@@ -166,25 +166,36 @@ struct Series<'a> {
     color: RGBColor,
 }
 
+/// The recorded ones of `(column, label, color)`, as plot series.
+fn recorded_series(
+    rec: &Recording,
+    wanted: [(&str, &'static str, RGBColor); 2],
+) -> Vec<Series<'static>> {
+    wanted
+        .into_iter()
+        .filter_map(|(n, label, color)| {
+            rec.column(n).map(|c| Series {
+                label,
+                values: c.to_vec(),
+                color,
+            })
+        })
+        .collect()
+}
+
 /// One figure per available signal group; returns warnings for the ones
 /// that could not be drawn.
 fn write_plots(dir: &Path, rec: &Recording) -> Vec<String> {
     let mut warnings = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut figures: Vec<(&str, &str, Vec<Series<'_>>)> = Vec::new();
-    let mass: Vec<Series<'_>> = [
-        ("controller.mass", "mass estimate", BLUE),
-        ("stand.mass", "true mass", RED),
-    ]
-    .into_iter()
-    .filter_map(|(n, label, color)| {
-        rec.column(n).map(|c| Series {
-            label,
-            values: c.to_vec(),
-            color,
-        })
-    })
-    .collect();
+    let mass = recorded_series(
+        rec,
+        [
+            ("controller.mass", "mass estimate", BLUE),
+            ("stand.mass", "true mass", RED),
+        ],
+    );
     if !mass.is_empty() {
         figures.push(("mass", "mass [kg]", mass));
     }
@@ -284,19 +295,13 @@ fn sweep_response(
         return None;
     }
     let two_pi = 2.0 * std::f64::consts::PI;
-    let series: Vec<Series<'static>> = [
-        ("stand.z_front", "front displacement", BLUE),
-        ("stand.z_rear", "rear displacement", RED),
-    ]
-    .into_iter()
-    .filter_map(|(n, label, color)| {
-        rec.column(n).map(|c| Series {
-            label,
-            values: c.to_vec(),
-            color,
-        })
-    })
-    .collect();
+    let series = recorded_series(
+        rec,
+        [
+            ("stand.z_front", "front displacement", BLUE),
+            ("stand.z_rear", "rear displacement", RED),
+        ],
+    );
     if series.is_empty() {
         return None;
     }
