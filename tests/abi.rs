@@ -265,53 +265,109 @@ unsafe extern "C" fn collect(
     log.lock().unwrap().push(text);
 }
 
+type Instantiate = unsafe extern "C" fn(
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
+type Simple = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+type Setup = unsafe extern "C" fn(
+    fmi2Component,
+    fmi2Boolean,
+    fmi2Real,
+    fmi2Real,
+    fmi2Boolean,
+    fmi2Real,
+) -> fmi2Status;
+type DoStep = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
+type GetReal = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *mut fmi2Real,
+) -> fmi2Status;
+type SetReal = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2Real,
+) -> fmi2Status;
+type GetInt = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *mut fmi2Integer,
+) -> fmi2Status;
+type SetInt = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2Integer,
+) -> fmi2Status;
+type GetState = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
+type SetState = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
+type RealStatus = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
+type Free = unsafe extern "C" fn(fmi2Component);
+
+/// A packaged FMU's binary loaded directly, with the importer's logger
+/// shim collecting the messages. The log, the shim's environment and the
+/// callbacks are boxed so the pointers the FMU keeps stay valid.
+struct RawBinary {
+    lib: libloading::Library,
+    log: Box<Mutex<Vec<String>>>,
+    _env: Box<SinkEnv>,
+    callbacks: Box<fmi2CallbackFunctions>,
+    guid: CString,
+    _dir: tempfile::TempDir,
+}
+
+impl RawBinary {
+    fn open(fmu: &Fmu) -> Self {
+        let id = &fmu.model_description().co_simulation.model_identifier;
+        let dir = tempfile::tempdir().unwrap();
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu.path()).unwrap()).unwrap();
+        zip.extract(dir.path()).unwrap();
+        let so = dir.path().join(format!("binaries/linux64/{id}.so"));
+        // SAFETY: our own FMU binary; it runs no code at load time beyond Rust's std set-up.
+        let lib = unsafe { libloading::Library::new(&so) }.unwrap();
+        let log = Box::new(Mutex::new(Vec::new()));
+        let mut env = Box::new(SinkEnv {
+            sink: collect,
+            user: &*log as *const Mutex<Vec<String>> as *mut c_void,
+        });
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(skytop_logger),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: &mut *env as *mut SinkEnv as *mut c_void,
+        });
+        let guid = CString::new(fmu.model_description().guid.clone()).unwrap();
+        RawBinary {
+            lib,
+            log,
+            _env: env,
+            callbacks,
+            guid,
+            _dir: dir,
+        }
+    }
+}
+
 #[test]
 fn null_pointers_never_crash_and_are_logged() {
     let p = packaged();
     let fmu = Fmu::load(path_of(&p, "ThrustStand")).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu.path()).unwrap()).unwrap();
-    zip.extract(dir.path()).unwrap();
-    let so = dir.path().join("binaries/linux64/ThrustStand.so");
-    // SAFETY: our own FMU binary; it runs no code at load time beyond Rust's std set-up.
-    let lib = unsafe { libloading::Library::new(&so) }.unwrap();
-    let log: Mutex<Vec<String>> = Mutex::new(Vec::new());
-    let mut env = SinkEnv {
-        sink: collect,
-        user: &log as *const _ as *mut c_void,
-    };
-    let callbacks = fmi2CallbackFunctions {
-        logger: Some(skytop_logger),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: &mut env as *mut SinkEnv as *mut c_void,
-    };
-    let guid = CString::new(fmu.model_description().guid.clone()).unwrap();
+    let raw = RawBinary::open(&fmu);
+    let (lib, callbacks, log, guid) = (&raw.lib, &*raw.callbacks, &*raw.log, &raw.guid);
     let name = CString::new("raw").unwrap();
     // SAFETY: the symbols are FMI 2.0 functions with these signatures; every
     // pointer passed is either valid for the call or deliberately NULL.
     unsafe {
-        type Instantiate = unsafe extern "C" fn(
-            fmi2String,
-            fmi2Type,
-            fmi2String,
-            fmi2String,
-            *const fmi2CallbackFunctions,
-            fmi2Boolean,
-            fmi2Boolean,
-        ) -> fmi2Component;
-        type GetReal = unsafe extern "C" fn(
-            fmi2Component,
-            *const fmi2ValueReference,
-            usize,
-            *mut fmi2Real,
-        ) -> fmi2Status;
-        type DoStep =
-            unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-        type Simple = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-        type GetState = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-        type Free = unsafe extern "C" fn(fmi2Component);
         let instantiate: libloading::Symbol<Instantiate> = lib.get(b"fmi2Instantiate").unwrap();
         let get_real: libloading::Symbol<GetReal> = lib.get(b"fmi2GetReal").unwrap();
         let do_step: libloading::Symbol<DoStep> = lib.get(b"fmi2DoStep").unwrap();
@@ -335,7 +391,7 @@ fn null_pointers_never_crash_and_are_logged() {
             fmi2ModelExchange,
             guid.as_ptr(),
             null(),
-            &callbacks,
+            callbacks,
             0,
             0
         )
@@ -350,7 +406,7 @@ fn null_pointers_never_crash_and_are_logged() {
             fmi2CoSimulation,
             guid.as_ptr(),
             null(),
-            &callbacks,
+            callbacks,
             0,
             0
         )
@@ -367,7 +423,7 @@ fn null_pointers_never_crash_and_are_logged() {
             fmi2CoSimulation,
             guid.as_ptr(),
             null(),
-            &callbacks,
+            callbacks,
             0,
             0,
         );
@@ -446,80 +502,14 @@ fn random_call_sequences_never_crash_the_host() {
     for id in ["ThrustStand", "MassController"] {
         let fmu = Fmu::load(path_of(&p, id)).unwrap();
         let n_vars = fmu.model_description().variables.len() as u64;
-        let dir = tempfile::tempdir().unwrap();
-        let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu.path()).unwrap()).unwrap();
-        zip.extract(dir.path()).unwrap();
-        let so = dir.path().join(format!("binaries/linux64/{id}.so"));
-        // SAFETY: our own FMU binary.
-        let lib = unsafe { libloading::Library::new(&so) }.unwrap();
-        let log: Mutex<Vec<String>> = Mutex::new(Vec::new());
-        let mut env = SinkEnv {
-            sink: collect,
-            user: &log as *const _ as *mut c_void,
-        };
-        let callbacks = fmi2CallbackFunctions {
-            logger: Some(skytop_logger),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: &mut env as *mut SinkEnv as *mut c_void,
-        };
-        let guid = CString::new(fmu.model_description().guid.clone()).unwrap();
+        let raw = RawBinary::open(&fmu);
+        let (lib, callbacks, log, guid) = (&raw.lib, &*raw.callbacks, &*raw.log, &raw.guid);
         let name = CString::new("random").unwrap();
         let mut rng = XorShift(0x9e37_79b9_7f4a_7c15 ^ n_vars);
         let mut counts = [0usize; 6];
         // SAFETY: FMI 2.0 signatures; pointers valid for each call or NULL
         // where the call checks for it; states only as the FMU made them.
         unsafe {
-            type Instantiate = unsafe extern "C" fn(
-                fmi2String,
-                fmi2Type,
-                fmi2String,
-                fmi2String,
-                *const fmi2CallbackFunctions,
-                fmi2Boolean,
-                fmi2Boolean,
-            ) -> fmi2Component;
-            type Simple = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-            type Setup = unsafe extern "C" fn(
-                fmi2Component,
-                fmi2Boolean,
-                fmi2Real,
-                fmi2Real,
-                fmi2Boolean,
-                fmi2Real,
-            ) -> fmi2Status;
-            type DoStep =
-                unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-            type GetReal = unsafe extern "C" fn(
-                fmi2Component,
-                *const fmi2ValueReference,
-                usize,
-                *mut fmi2Real,
-            ) -> fmi2Status;
-            type SetReal = unsafe extern "C" fn(
-                fmi2Component,
-                *const fmi2ValueReference,
-                usize,
-                *const fmi2Real,
-            ) -> fmi2Status;
-            type GetInt = unsafe extern "C" fn(
-                fmi2Component,
-                *const fmi2ValueReference,
-                usize,
-                *mut fmi2Integer,
-            ) -> fmi2Status;
-            type SetInt = unsafe extern "C" fn(
-                fmi2Component,
-                *const fmi2ValueReference,
-                usize,
-                *const fmi2Integer,
-            ) -> fmi2Status;
-            type GetState = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
-            type SetState = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
-            type RealStatus =
-                unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
-            type Free = unsafe extern "C" fn(fmi2Component);
             let instantiate: libloading::Symbol<Instantiate> = lib.get(b"fmi2Instantiate").unwrap();
             let setup: libloading::Symbol<Setup> = lib.get(b"fmi2SetupExperiment").unwrap();
             let enter: libloading::Symbol<Simple> =
@@ -545,7 +535,7 @@ fn random_call_sequences_never_crash_the_host() {
                 fmi2CoSimulation,
                 guid.as_ptr(),
                 null(),
-                &callbacks,
+                callbacks,
                 0,
                 0,
             );
