@@ -91,3 +91,60 @@ pub fn two_dof(
         / c.inertia;
     (z_acc, pitch_acc)
 }
+
+/// Steady-state response of the summed sensor z_front + z_rear to a unit
+/// vertical force at ω (rad/s), with the coefficients frozen: the 2×2
+/// complex system of eqs (54)-(55) at s = jω (1-DOF, whose pitch terms
+/// are zero: 2·Z/F).
+pub fn sensor_response(
+    c: &Coefficients,
+    l_front: f64,
+    l_rear: f64,
+    w: f64,
+) -> nalgebra::Complex<f64> {
+    use nalgebra::Complex;
+    let s = Complex::new(0.0, w);
+    let a11 = Complex::new(c.k - c.mass * w * w, 0.0) + s * c.c;
+    let a12 = Complex::new(c.k_coupling, 0.0) + s * c.c_coupling;
+    let a22 = Complex::new(c.k_pitch - c.inertia * w * w, 0.0) + s * c.c_pitch;
+    let det = a11 * a22 - a12 * a12;
+    let z = a22 / det;
+    let pitch = -a12 / det;
+    2.0 * z + (l_rear - l_front) * pitch
+}
+
+/// The drive frequencies (rad/s, ascending) in [w_lo, w_hi] at which the
+/// summed sensor lags the force by exactly 90° with the coefficients frozen:
+/// the points a phase-locked loop on z_sensor can hold. 1-DOF has one, ωn;
+/// a coupled 2-DOF stand can have one or three (either side of and between
+/// its two modes). Found on a 4000-point grid and refined by bisection.
+pub fn lock_points(c: &Coefficients, l_front: f64, l_rear: f64, w_lo: f64, w_hi: f64) -> Vec<f64> {
+    const GRID: usize = 4000;
+    // 90° lag: Re H = 0 with Im H < 0.
+    let re = |w: f64| sensor_response(c, l_front, l_rear, w).re;
+    let at = |i: usize| w_lo + (w_hi - w_lo) * i as f64 / GRID as f64;
+    let mut out = Vec::new();
+    let (mut a, mut fa) = (at(0), re(at(0)));
+    for i in 1..=GRID {
+        let b = at(i);
+        let fb = re(b);
+        if fa.signum() != fb.signum() {
+            let (mut lo, mut hi, mut flo) = (a, b, fa);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                let fm = re(mid);
+                if fm.signum() == flo.signum() {
+                    (lo, flo) = (mid, fm);
+                } else {
+                    hi = mid;
+                }
+            }
+            let w = 0.5 * (lo + hi);
+            if sensor_response(c, l_front, l_rear, w).im < 0.0 {
+                out.push(w);
+            }
+        }
+        (a, fa) = (b, fb);
+    }
+    out
+}

@@ -261,3 +261,54 @@ fn carcass_sweep_shows_translation_and_pitch_peaks() {
         false,
     );
 }
+
+/// `dynamics::lock_points` against REFERENCE A10's independent 90° lock-point
+/// computation (the A10 masses 783.37 → 320.48 slug, the static coupling
+/// ℓrKr − ℓfKf held constant): at ignition +2.1 % of mass with 7e5 lbf and
+/// +6.9 % with 14e5; through the burn at 7e5, +2.1, +3.0, −3.0, −1.7, −1.0,
+/// −0.6, −0.4 % at 0, 10, …, 60 s. Where the stand has three lock points
+/// the reference's value must be one of them. Tolerance 0.1 % of mass: the
+/// reference is printed to one decimal.
+#[test]
+fn lock_points_match_the_reference_computation() {
+    use fmi2::units::{LBF, SLUG};
+    use fmu_stand::dynamics::{coefficients, lock_points};
+    use fmu_stand::params::{Burning, Dof};
+    let mut p = fmu_stand::StandParams::DEFAULT;
+    p.dof = Dof::Two;
+    p.mass_live = 783.37 * SLUG;
+    p.mass_burnout = 320.48 * SLUG;
+    p.t_ignition = 0.0;
+    p.t_burn = 60.0;
+    let errors = |p: &fmu_stand::StandParams, t: f64| -> Vec<f64> {
+        let c = coefficients(p, t);
+        lock_points(&c, p.l_front, p.l_rear, TWO_PI * 9.0, TWO_PI * 19.0)
+            .into_iter()
+            .map(|w| 100.0 * (p.k / (w * w) / c.mass - 1.0))
+            .collect()
+    };
+    let mut cases = vec![(14e5, 0.0, 6.9)];
+    cases.extend(
+        [2.1, 3.0, -3.0, -1.7, -1.0, -0.6, -0.4]
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| (7e5, 10.0 * i as f64, e)),
+    );
+    for (coupling, t, expected) in cases {
+        p.two_dof.lrkr_minus_lfkf = Burning::new(coupling * LBF, coupling * LBF);
+        let e = errors(&p, t);
+        println!(
+            "coupling {coupling:.1e} lbf, {t:>4} s: lock-point mass errors {e:+.2?} % (REFERENCE {expected:+.1} %)"
+        );
+        assert!(
+            e.iter().any(|x| (x - expected).abs() <= 0.1),
+            "{t} s, {coupling:e} lbf: {e:?} % has no lock point at {expected:+.1} %"
+        );
+    }
+    // 1-DOF: the only lock point is ωn itself.
+    p.dof = Dof::One;
+    let c = coefficients(&p, 30.0);
+    let w = lock_points(&c, p.l_front, p.l_rear, TWO_PI * 9.0, TWO_PI * 19.0);
+    assert_eq!(w.len(), 1);
+    assert!((w[0] / (p.k / c.mass).sqrt() - 1.0).abs() < 1e-12, "{w:?}");
+}
