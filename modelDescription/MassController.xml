@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{1c32d16e-f3c5-4319-b198-7e7afed2eadc}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{07977830-6028-ef4f-c300-cfa469da9b5a}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -174,7 +174,7 @@
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="lock_phase" valueReference="28" description="Locked when the mean |phase error| is below this" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.785" unit="rad" displayUnit="deg" min="1e-6" max="1.5708"/>
+      <Real start="0.785" unit="rad" displayUnit="deg" min="1e-6" max="1.5707963267948966"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="lock_time" valueReference="29" description="Averaging time constant of |phase error| for the locked flag" causality="parameter" variability="fixed" initial="exact">

@@ -533,7 +533,7 @@ fn motor_lag(name: &str, t_step: f64, expected_t63: f64) {
         .iter()
         .filter(|p| p.0 < 0.0)
         .map(|p| p.1)
-        .last()
+        .next_back()
         .expect("crossings before the step");
     // The new steady lag from the stand's own figures after the step.
     let k_end = rec.time.len() - 1;

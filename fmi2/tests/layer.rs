@@ -84,12 +84,12 @@ fn callbacks() -> fmi2CallbackFunctions {
 }
 
 fn guid() -> CString {
-    CString::new(fmi2::xml::guid(&Lag::INFO)).unwrap()
+    CString::new(fmi2::xml::guid(&Lag::INFO)).expect("GUID without NUL")
 }
 
 fn instance() -> fmi2Component {
     let cb = callbacks();
-    let name = CString::new("lag").unwrap();
+    let name = CString::new("lag").expect("name without NUL");
     let c = unsafe {
         x::instantiate::<Lag>(
             name.as_ptr(),

@@ -408,8 +408,8 @@ impl StateSpace {
             for j in 0..n1 {
                 a.set(i, j, self.a.get(i, j));
             }
-            b[i] = self.b[i];
         }
+        b[..n1].copy_from_slice(&self.b);
         for i in 0..n2 {
             for j in 0..n1 {
                 a.set(n1 + i, j, other.b[i] * self.c[j]);
@@ -419,12 +419,10 @@ impl StateSpace {
             }
             b[n1 + i] = other.b[i] * self.d;
         }
-        for j in 0..n1 {
-            c[j] = other.d * self.c[j];
+        for (cj, sj) in c[..n1].iter_mut().zip(&self.c) {
+            *cj = other.d * sj;
         }
-        for j in 0..n2 {
-            c[n1 + j] = other.c[j];
-        }
+        c[n1..].copy_from_slice(&other.c);
         let mut s = StateSpace::new(a, b, c, other.d * self.d);
         s.x[..n1].copy_from_slice(&self.x);
         s.x[n1..].copy_from_slice(&other.x);

@@ -113,7 +113,7 @@ fmi2::variables! {
             .describe("Mode 3 with the power train: speed-loop proportional gain on drive_frequency - drive_speed"),
         SpeedTi = Variable::parameter("speed_ti", 0.1).unit("s").range(1e-4, 1e6)
             .describe("Mode 3 with the power train: speed-loop integral time"),
-        LockPhase = Variable::parameter("lock_phase", 0.785).unit_display("rad", "deg").range(1e-6, 1.5708)
+        LockPhase = Variable::parameter("lock_phase", 0.785).unit_display("rad", "deg").range(1e-6, std::f64::consts::FRAC_PI_2)
             .describe("Locked when the mean |phase error| is below this"),
         LockTime = Variable::parameter("lock_time", 0.5).unit("s").range(1e-4, 1e4)
             .describe("Averaging time constant of |phase error| for the locked flag"),
@@ -513,7 +513,7 @@ impl Model for MassController {
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), ModelError> {
-        if !(h > 0.0) {
+        if h.is_nan() || h <= 0.0 {
             return Err(ModelError::discard(format!(
                 "communication step h = {h} must be > 0"
             )));

@@ -65,7 +65,7 @@ struct Point {
 /// half-cycle window to rounding, for any phase advance per step.
 pub fn segment_integrals(th0: f64, z0: f64, th1: f64, z1: f64, tha: f64) -> (f64, f64, f64) {
     let d = th1 - th0;
-    if !(d > 0.0) {
+    if d.is_nan() || d <= 0.0 {
         return (0.0, 0.0, 0.0);
     }
     let g = (z1 - z0) / d;

@@ -97,7 +97,8 @@ fn design_comparison() {
         }
     };
     let nu2 = 2.0 / 10.88;
-    let designs: Vec<(String, Box<dyn Fn(f64) -> C>)> = vec![
+    type Response = Box<dyn Fn(f64) -> C>;
+    let designs: Vec<(String, Response)> = vec![
         ("band-pass Q 1".into(), Box::new(bp(1.0))),
         ("band-pass Q 5".into(), Box::new(bp(5.0))),
         ("high-pass 2 x 0.5".into(), Box::new(hp(2, 0.5))),

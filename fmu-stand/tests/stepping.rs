@@ -29,7 +29,7 @@ fn record(setup: impl Fn(&mut Values), h: f64, stop: f64) -> Vec<[f64; 12]> {
     let mut count = 0usize;
     sim.run(h, (stop / h).round() as usize, |s| {
         count += 1;
-        if count % per == 0 {
+        if count.is_multiple_of(per) {
             out.push(OUTPUTS.map(|v| s.real(v)));
         }
     });
@@ -146,7 +146,8 @@ fn init_error(setup: impl FnOnce(&mut Values)) -> String {
 
 #[test]
 fn invalid_parameters_are_rejected_by_name() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut Values)>)> = vec![
+    type Setter = Box<dyn Fn(&mut Values)>;
+    let cases: Vec<(&str, Setter)> = vec![
         ("mass_live", Box::new(|v| v.set_real(Var::MassLive, -5.0))),
         ("mass_live", Box::new(|v| v.set_real(Var::MassLive, 0.0))),
         (

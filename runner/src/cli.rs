@@ -242,8 +242,8 @@ pub fn execute(cli: Cli) -> Result<()> {
                 .unwrap_or(4)
                 .max(4);
             println!(
-                "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {}",
-                "name", "vr", "type", "causality", "variability", "unit", "start"
+                "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  start",
+                "name", "vr", "type", "causality", "variability", "unit"
             );
             for v in &md.variables {
                 println!(

@@ -291,7 +291,7 @@ fn sweep_response(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
             (a.min(x), b.max(x))
         });
-    if !(hi - lo > 0.1 * 0.5 * (hi + lo)) {
+    if (hi - lo).partial_cmp(&(0.1 * 0.5 * (hi + lo))) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let two_pi = 2.0 * std::f64::consts::PI;

@@ -427,7 +427,7 @@ impl Scenario {
         if !(self.step.is_finite() && self.step > 0.0) {
             bail!("step must be positive, not {}", self.step);
         }
-        if self.event.enabled && !(self.event.tolerance >= 1e-9) {
+        if self.event.enabled && (self.event.tolerance.is_nan() || self.event.tolerance < 1e-9) {
             bail!(
                 "event.tolerance must be at least 1e-9 s (one tick), not {}",
                 self.event.tolerance
@@ -468,7 +468,7 @@ impl Scenario {
                 }
                 ActionSpec::Ramp(r) => {
                     known(&r.variable, "action.variable")?;
-                    if !(r.to > r.from) {
+                    if r.to.partial_cmp(&r.from) != Some(std::cmp::Ordering::Greater) {
                         bail!(
                             "ramp on '{}': 'to' ({}) must be after 'from' ({})",
                             r.variable,

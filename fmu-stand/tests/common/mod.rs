@@ -105,8 +105,9 @@ pub fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
         r.swap(col, piv);
         for row in col + 1..3 {
             let f = m[row][col] / m[col][col];
-            for k in col..3 {
-                m[row][k] -= f * m[col][k];
+            let pivot = m[col];
+            for (x, p) in m[row][col..].iter_mut().zip(&pivot[col..]) {
+                *x -= f * p;
             }
             r[row] -= f * r[col];
         }
