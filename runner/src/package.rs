@@ -160,15 +160,13 @@ pub fn documentation_html(fmu: &BuiltinFmu) -> String {
     )
 }
 
-/// Writes `out_dir/<id>.fmu` for `fmu` with the binary `library`.
-/// The archive is assembled in memory and written through a temporary file
-/// renamed into place, so a failed run never leaves a truncated FMU.
-pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathBuf> {
+/// The files of the FMU `fmu` with the binary `library`: (name, data, unix mode).
+fn fmu_entries(fmu: &BuiltinFmu, library: &Path) -> Result<[(String, Vec<u8>, u32); 4]> {
     let id = fmu.identifier();
     let xml = fmi2::xml::model_description(&fmu.info).map_err(|e| anyhow::anyhow!("{id}: {e}"))?;
     let binary =
         std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
-    let entries: [(String, Vec<u8>, u32); 4] = [
+    Ok([
         ("modelDescription.xml".to_string(), xml.into_bytes(), 0o644),
         (format!("binaries/linux64/{id}.so"), binary, 0o755),
         (
@@ -181,9 +179,48 @@ pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathB
             fmi2::xml::variable_table_markdown(&fmu.info).into_bytes(),
             0o644,
         ),
-    ];
-    let bytes = zip_entries(&format!("{id}.fmu"), entries)?;
+    ])
+}
+
+/// Writes `out_dir/<id>.fmu` for `fmu` with the binary `library`.
+/// The archive is assembled in memory and written through a temporary file
+/// renamed into place, so a failed run never leaves a truncated FMU.
+pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathBuf> {
+    let id = fmu.identifier();
+    let bytes = zip_entries(&format!("{id}.fmu"), fmu_entries(fmu, library)?)?;
     write_archive(out_dir, &format!("{id}.fmu"), &bytes)
+}
+
+/// [`package`], skipped when `out_dir` already holds the FMU of exactly
+/// these contents: a key file beside it records a hash of the entries and
+/// the archive's size and modification time, written after the archive.
+/// Compressing the binary is most of a short run's time, and `skytop run`
+/// packages the built-in FMUs on every run.
+pub fn package_reusing(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathBuf> {
+    use std::hash::{Hash, Hasher};
+    let id = fmu.identifier();
+    let entries = fmu_entries(fmu, library)?;
+    let mut h = std::hash::DefaultHasher::new();
+    entries.hash(&mut h);
+    let contents = h.finish();
+    let target = out_dir.join(format!("{id}.fmu"));
+    let key_file = format!(".{id}.fmu.key");
+    let key_of = |target: &Path| -> Option<String> {
+        let m = std::fs::metadata(target).ok()?;
+        let mtime = m.modified().ok()?.duration_since(std::time::UNIX_EPOCH).ok()?;
+        Some(format!("{contents:016x} {} {}", m.len(), mtime.as_nanos()))
+    };
+    if let (Some(key), Ok(stored)) = (key_of(&target), std::fs::read_to_string(out_dir.join(&key_file))) {
+        if stored == key {
+            return Ok(target);
+        }
+    }
+    let bytes = zip_entries(&format!("{id}.fmu"), entries)?;
+    let target = write_archive(out_dir, &format!("{id}.fmu"), &bytes)?;
+    if let Some(key) = key_of(&target) {
+        write_archive(out_dir, &key_file, key.as_bytes())?;
+    }
+    Ok(target)
 }
 
 /// A deterministic zip archive of `(name, data, unix mode)` entries.
@@ -475,5 +512,5 @@ pub fn builtin_fmu_path(identifier: &str) -> Result<PathBuf> {
         .parent()
         .map(|d| d.join("fmus"))
         .unwrap_or_else(|| PathBuf::from("fmus"));
-    package(&fmu, &lib, &dir)
+    package_reusing(&fmu, &lib, &dir)
 }
