@@ -207,10 +207,17 @@ pub fn package_reusing(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Resu
     let key_file = format!(".{id}.fmu.key");
     let key_of = |target: &Path| -> Option<String> {
         let m = std::fs::metadata(target).ok()?;
-        let mtime = m.modified().ok()?.duration_since(std::time::UNIX_EPOCH).ok()?;
+        let mtime = m
+            .modified()
+            .ok()?
+            .duration_since(std::time::UNIX_EPOCH)
+            .ok()?;
         Some(format!("{contents:016x} {} {}", m.len(), mtime.as_nanos()))
     };
-    if let (Some(key), Ok(stored)) = (key_of(&target), std::fs::read_to_string(out_dir.join(&key_file))) {
+    if let (Some(key), Ok(stored)) = (
+        key_of(&target),
+        std::fs::read_to_string(out_dir.join(&key_file)),
+    ) {
         if stored == key {
             return Ok(target);
         }
@@ -513,4 +520,41 @@ pub fn builtin_fmu_path(identifier: &str) -> Result<PathBuf> {
         .map(|d| d.join("fmus"))
         .unwrap_or_else(|| PathBuf::from("fmus"));
     package_reusing(&fmu, &lib, &dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A second packaging of the same contents leaves the archive alone; a
+    /// changed binary is packaged anew.
+    #[test]
+    fn reuses_an_unchanged_package_and_repackages_a_changed_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let lib = dir.path().join("libThrustStand.so");
+        std::fs::write(&lib, b"first binary").unwrap();
+        let fmu = builtin("ThrustStand").unwrap();
+        let out = dir.path().join("fmus");
+        let path = package_reusing(&fmu, &lib, &out).unwrap();
+        let first = std::fs::read(&path).unwrap();
+        let stamp = std::fs::metadata(&path).unwrap().modified().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        assert_eq!(package_reusing(&fmu, &lib, &out).unwrap(), path);
+        assert_eq!(std::fs::metadata(&path).unwrap().modified().unwrap(), stamp);
+        assert_eq!(std::fs::read(&path).unwrap(), first);
+        // The reused archive is what `package` writes.
+        let fresh = dir.path().join("fresh");
+        assert_eq!(
+            std::fs::read(package(&fmu, &lib, &fresh).unwrap()).unwrap(),
+            first
+        );
+        std::fs::write(&lib, b"second binary").unwrap();
+        package_reusing(&fmu, &lib, &out).unwrap();
+        let second = std::fs::read(&path).unwrap();
+        assert_ne!(second, first);
+        assert_eq!(
+            std::fs::read(package(&fmu, &lib, &fresh).unwrap()).unwrap(),
+            second
+        );
+    }
 }
