@@ -9,7 +9,7 @@
 //! Every block is a single-input single-output state-space system
 //! `x' = A x + B u, y = C x + D u`. A step of length `dt` is taken with the
 //! matrix exponential of the augmented matrix `[[A, B, 0], [0, 0, 1/dt],
-//! [0, 0, 0]]·dt`, which is exact for an input that is constant (zero-order
+//! [0, 0, 0]]·dt` (its ramp column scaled, see `discretize`), which is exact for an input that is constant (zero-order
 //! hold) or linear (first-order hold) over the step. Nothing depends on the
 //! communication step except through the input's own interpolation.
 
@@ -64,8 +64,10 @@ impl Mat {
             .map(|i| (0..self.n).map(|j| self.get(i, j).abs()).sum::<f64>())
             .fold(0.0, f64::max)
     }
-    /// Matrix exponential by scaling and squaring with a Taylor series of
-    /// degree 18 on a matrix of norm ≤ 0.5 (truncation error < 1e-20).
+    /// Matrix exponential by scaling and squaring with a Taylor series on a
+    /// matrix of norm ≤ 0.5, summed until every entry's latest term is below
+    /// the unit roundoff of that entry (at most degree 18, truncation
+    /// error < 1e-20).
     /// Up to [`MAX_EXP`] rows on the stack ([`exp_small`], the same
     /// operations in the same order, so the same result to the bit).
     pub fn exp(&self) -> Mat {
@@ -91,7 +93,7 @@ impl Mat {
         }
         let mut result = Mat::identity(self.n);
         let mut term = Mat::identity(self.n);
-        for k in 1..=18 {
+        for k in 1..=MAX_TERMS {
             term = term.mul(&x);
             let inv = 1.0 / k as f64;
             for v in &mut term.a {
@@ -100,12 +102,34 @@ impl Mat {
             for (r, t) in result.a.iter_mut().zip(&term.a) {
                 *r += t;
             }
+            if k >= 3 && converged(self.n, |i, j| term.get(i, j), |i, j| result.get(i, j)) {
+                break;
+            }
         }
         for _ in 0..s {
             result = result.mul(&result);
         }
         result
     }
+}
+
+/// The ramp entry of the augmented matrix ([`StateSpace::discretize`]).
+const RAMP: f64 = 1.0 / 1024.0;
+
+/// Most Taylor terms of the exponential (at norm ≤ 0.5: error < 1e-20).
+const MAX_TERMS: usize = 18;
+
+/// Whether every entry of the latest Taylor term is within half the unit
+/// roundoff of the same entry of the sum so far (entries, not norms: a
+/// column of the augmented matrix holds the ramp entry beside the much
+/// smaller Γ1). From the third term on, when the ramp column has started.
+#[inline(always)]
+fn converged(
+    m: usize,
+    term: impl Fn(usize, usize) -> f64,
+    sum: impl Fn(usize, usize) -> f64,
+) -> bool {
+    (0..m).all(|i| (0..m).all(|j| term(i, j).abs() <= 0.5 * f64::EPSILON * sum(i, j).abs()))
 }
 
 /// Largest matrix [`exp_small`] takes (the augmented matrix of a block of up
@@ -153,7 +177,7 @@ fn exp_fixed<const M: usize>(f: &[f64]) -> Small {
         result[i][i] = 1.0;
     }
     let mut term = result;
-    for k in 1..=18 {
+    for k in 1..=MAX_TERMS {
         term = mul_fixed(&term, &x);
         let inv = 1.0 / k as f64;
         for i in 0..M {
@@ -161,6 +185,9 @@ fn exp_fixed<const M: usize>(f: &[f64]) -> Small {
                 term[i][j] *= inv;
                 result[i][j] += term[i][j];
             }
+        }
+        if k >= 3 && converged(M, |i, j| term[i][j], |i, j| result[i][j]) {
+            break;
         }
     }
     for _ in 0..s {
@@ -304,6 +331,11 @@ impl StateSpace {
         self.x = rhs;
     }
 
+    /// The exact discretization for a step of `dt`: the exponential of the
+    /// augmented matrix `[[A dt, B dt, 0], [0, 0, c], [0, 0, 0]]`, whose last
+    /// column is `c` times (Γ1; 1), with `c` = [`RAMP`] rather than 1 so that
+    /// the ramp entry does not set the matrix norm (no scaling and squaring
+    /// for the usual steps); a power of two, so dividing by it is exact.
     fn discretize(&self, dt: f64) -> Discrete {
         let n = self.order();
         let m = n + 2;
@@ -315,7 +347,7 @@ impl StateSpace {
                 }
                 f[i * m + n] = self.b[i] * dt;
             }
-            f[n * m + n + 1] = 1.0;
+            f[n * m + n + 1] = RAMP;
             let e = exp_small(&f, m);
             let mut phi = Mat::zeros(n);
             for i in 0..n {
@@ -325,7 +357,7 @@ impl StateSpace {
                 dt,
                 phi,
                 gamma0: (0..n).map(|i| e[i * m + n]).collect(),
-                gamma1: (0..n).map(|i| e[i * m + n + 1]).collect(),
+                gamma1: (0..n).map(|i| e[i * m + n + 1] / RAMP).collect(),
             };
         }
         let mut f = Mat::zeros(m);
@@ -335,7 +367,7 @@ impl StateSpace {
             }
             f.set(i, n, self.b[i] * dt);
         }
-        f.set(n, n + 1, 1.0);
+        f.set(n, n + 1, RAMP);
         let e = f.exp_heap();
         let mut phi = Mat::zeros(n);
         for i in 0..n {
@@ -344,7 +376,7 @@ impl StateSpace {
             }
         }
         let gamma0 = (0..n).map(|i| e.get(i, n)).collect();
-        let gamma1 = (0..n).map(|i| e.get(i, n + 1)).collect();
+        let gamma1 = (0..n).map(|i| e.get(i, n + 1) / RAMP).collect();
         Discrete {
             dt,
             phi,
@@ -570,6 +602,47 @@ pub fn first_order_lag(tau: f64) -> StateSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The discretization of a first-order lag against its closed form,
+    /// from 1e-9 s to 10 s steps (|a dt| from 1e-8 to 100): Φ = e^x,
+    /// Γ0 = b (e^x − 1)/a, Γ1 = b (e^x − 1 − x)/(a x) with x = a dt. Within
+    /// 8 units of roundoff of each entry (the series is summed until every
+    /// entry has converged, Γ1 too, of size b·dt/2 beside the ramp entry),
+    /// or 1e-30 where Φ = e^-100 vanishes and squaring costs relative
+    /// digits.
+    #[test]
+    fn discretization_matches_the_closed_form_to_roundoff() {
+        // (e^x − 1 − x)/x², by its series where it cancels.
+        let ramp = |x: f64| -> f64 {
+            if x.abs() <= 1.0 {
+                let (mut term, mut sum) = (0.5, 0.0);
+                for k in 0..30 {
+                    sum += term;
+                    term *= x / (k + 3) as f64;
+                }
+                sum
+            } else {
+                (x.exp_m1() - x) / (x * x)
+            }
+        };
+        for tau in [0.01, 0.1, 1.0] {
+            let block = first_order_lag(tau);
+            let (a, b) = (-1.0 / tau, 1.0 / tau);
+            for dt in [1e-9, 1e-7, 1e-5, 3.7e-4, 1e-3, 2e-3, 1e-2, 0.1, 1.0, 10.0] {
+                let d = block.discretize(dt);
+                let x = a * dt;
+                let close = |got: f64, want: f64, what: &str| {
+                    assert!(
+                        (got - want).abs() <= 8.0 * f64::EPSILON * want.abs() + 1e-30,
+                        "tau {tau}, dt {dt}: {what} {got:e} vs {want:e}"
+                    );
+                };
+                close(d.phi.get(0, 0), x.exp(), "phi");
+                close(d.gamma0[0], b * x.exp_m1() / a, "gamma0");
+                close(d.gamma1[0], b * ramp(x) * x / a, "gamma1");
+            }
+        }
+    }
 
     /// The stack exponential is the heap one to the bit, and a block's
     /// cached discretizations step exactly as fresh ones.
