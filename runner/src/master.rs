@@ -161,6 +161,28 @@ pub trait Slave: Send {
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome>;
     fn get(&mut self, var: VarRef) -> Result<Value>;
     fn set(&mut self, var: VarRef, value: Value) -> Result<()>;
+    /// The values of the variables `vrs`, all of type `ty`, as f64 (Boolean
+    /// 0/1): one `get` each unless the slave reads them in one call.
+    fn get_f64s(&mut self, ty: VarType, vrs: &[u32], out: &mut [f64]) -> Result<()> {
+        for (&vr, o) in vrs.iter().zip(out) {
+            *o = self.get(VarRef { vr, ty })?.as_f64();
+        }
+        Ok(())
+    }
+    /// Sets the Real variables `vrs`: one `set` each unless the slave
+    /// writes them in one call.
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        for (&vr, &v) in vrs.iter().zip(values) {
+            self.set(
+                VarRef {
+                    vr,
+                    ty: VarType::Real,
+                },
+                Value::Real(v),
+            )?;
+        }
+        Ok(())
+    }
     fn save_state(&mut self) -> Result<SavedState>;
     fn restore_state(&mut self, state: &SavedState) -> Result<()>;
     fn terminate(&mut self) -> Result<()>;
@@ -171,6 +193,48 @@ pub trait Slave: Send {
 pub struct Connection {
     pub from: (usize, VarRef),
     pub to: (usize, VarRef),
+}
+
+/// The Real → Real connections from one slave into another, copied with
+/// one read and one write.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct RealGroup {
+    from: usize,
+    to: usize,
+    from_vrs: Vec<u32>,
+    to_vrs: Vec<u32>,
+}
+
+/// Groups the Real → Real connections by (source, destination) slave;
+/// returns the groups and the other connections (copied one by one, with
+/// type conversion).
+fn group_connections(connections: &[Connection]) -> (Vec<RealGroup>, Vec<Connection>) {
+    let mut groups: Vec<RealGroup> = Vec::new();
+    let mut single = Vec::new();
+    for c in connections {
+        if c.from.1.ty != VarType::Real || c.to.1.ty != VarType::Real {
+            single.push(*c);
+            continue;
+        }
+        let k = match groups
+            .iter()
+            .position(|g| g.from == c.from.0 && g.to == c.to.0)
+        {
+            Some(k) => k,
+            None => {
+                groups.push(RealGroup {
+                    from: c.from.0,
+                    to: c.to.0,
+                    from_vrs: Vec::new(),
+                    to_vrs: Vec::new(),
+                });
+                groups.len() - 1
+            }
+        };
+        groups[k].from_vrs.push(c.from.1.vr);
+        groups[k].to_vrs.push(c.to.1.vr);
+    }
+    (groups, single)
 }
 
 /// What an action does.
@@ -306,7 +370,12 @@ fn crossed(a: f64, b: f64) -> bool {
 /// The master: slaves, connections, actions, settings.
 pub struct Master {
     slaves: Vec<Box<dyn Slave>>,
-    connections: Vec<Connection>,
+    /// The connections: Real → Real ones grouped by slave pair, the rest
+    /// one by one.
+    groups: Vec<RealGroup>,
+    single: Vec<Connection>,
+    /// Values in transit through a group.
+    scratch: Vec<f64>,
     actions: Vec<Action>,
     fired: Vec<bool>,
     breakpoints: Vec<Ticks>,
@@ -372,9 +441,13 @@ impl Master {
         stats.event_location =
             config.event.is_some() && caps.can_get_set_state && caps.can_handle_variable_step;
         let t = config.start;
+        let (groups, single) = group_connections(&connections);
+        let scratch = vec![0.0; groups.iter().map(|g| g.from_vrs.len()).max().unwrap_or(0)];
         Ok(Master {
             slaves,
-            connections,
+            groups,
+            single,
+            scratch,
             actions,
             fired,
             breakpoints,
@@ -404,8 +477,16 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
-        for k in 0..self.connections.len() {
-            let c = self.connections[k];
+        for g in &self.groups {
+            if g.to != i {
+                continue;
+            }
+            let buf = &mut self.scratch[..g.from_vrs.len()];
+            self.slaves[g.from].get_f64s(VarType::Real, &g.from_vrs, buf)?;
+            self.slaves[i].set_reals(&g.to_vrs, buf)?;
+        }
+        for k in 0..self.single.len() {
+            let c = self.single[k];
             if c.to.0 != i {
                 continue;
             }
@@ -493,10 +574,13 @@ impl Master {
         let ts = to_seconds(t);
         let hs = to_seconds(t + h) - ts;
         self.stats.do_step_calls += 1;
-        let name = self.slaves[i].name().to_owned();
-        self.slaves[i]
-            .do_step(ts, hs)
-            .with_context(|| format!("step of '{name}' from t = {ts} s (h = {hs} s) failed"))?;
+        let outcome = self.slaves[i].do_step(ts, hs);
+        outcome.with_context(|| {
+            format!(
+                "step of '{}' from t = {ts} s (h = {hs} s) failed",
+                self.slaves[i].name()
+            )
+        })?;
         Ok(())
     }
 
@@ -670,6 +754,40 @@ mod tests {
         assert!(crossed(1.0, 0.0));
         assert!(!crossed(0.0, 1.0)); // a point landed on zero is not crossed again
         assert!(!crossed(1.0, 2.0));
+    }
+
+    #[test]
+    fn connections_grouped_by_slave_pair_and_real_type() {
+        let r = |vr| VarRef {
+            vr,
+            ty: VarType::Real,
+        };
+        let b = |vr| VarRef {
+            vr,
+            ty: VarType::Boolean,
+        };
+        let c = |from: (usize, VarRef), to: (usize, VarRef)| Connection { from, to };
+        let conns = [
+            c((0, r(1)), (1, r(10))),
+            c((1, r(2)), (0, r(20))),
+            c((0, r(3)), (1, r(11))),
+            c((0, b(4)), (1, r(12))),
+            c((2, r(5)), (1, r(13))),
+        ];
+        let (groups, single) = group_connections(&conns);
+        let summary: Vec<(usize, usize, Vec<u32>, Vec<u32>)> = groups
+            .into_iter()
+            .map(|g| (g.from, g.to, g.from_vrs, g.to_vrs))
+            .collect();
+        assert_eq!(
+            summary,
+            vec![
+                (0, 1, vec![1, 3], vec![10, 11]),
+                (1, 0, vec![2], vec![20]),
+                (2, 1, vec![5], vec![13]),
+            ]
+        );
+        assert_eq!(single, vec![conns[3]]);
     }
 
     #[test]

@@ -107,16 +107,50 @@ impl Recording {
 }
 
 struct Recorder {
-    vars: Vec<(usize, VarRef)>,
+    groups: Vec<ReadGroup>,
+    /// Values read by one group.
+    scratch: Vec<f64>,
     rec: Recording,
+}
+
+/// The recorded variables of one slave and one type, read in one call.
+struct ReadGroup {
+    slave: usize,
+    ty: VarType,
+    vrs: Vec<u32>,
+    /// The recording's column of each.
+    columns: Vec<usize>,
+}
+
+/// Groups `vars` (slave, variable) by slave and type.
+fn read_groups(vars: &[(usize, VarRef)]) -> Vec<ReadGroup> {
+    let mut groups: Vec<ReadGroup> = Vec::new();
+    for (column, &(slave, v)) in vars.iter().enumerate() {
+        match groups.iter_mut().find(|g| g.slave == slave && g.ty == v.ty) {
+            Some(g) => {
+                g.vrs.push(v.vr);
+                g.columns.push(column);
+            }
+            None => groups.push(ReadGroup {
+                slave,
+                ty: v.ty,
+                vrs: vec![v.vr],
+                columns: vec![column],
+            }),
+        }
+    }
+    groups
 }
 
 impl Observer for Recorder {
     fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> Result<()> {
         self.rec.time.push(to_seconds(t));
-        for (k, (i, v)) in self.vars.iter().enumerate() {
-            let value = slaves[*i].get(*v)?.as_f64();
-            self.rec.columns[k].push(value);
+        for g in &self.groups {
+            let buf = &mut self.scratch[..g.vrs.len()];
+            slaves[g.slave].get_f64s(g.ty, &g.vrs, buf)?;
+            for (&column, &value) in g.columns.iter().zip(buf.iter()) {
+                self.rec.columns[column].push(value);
+            }
         }
         Ok(())
     }
@@ -310,8 +344,10 @@ pub fn run_scenario_recorded(
         .initialize(&parameters)
         .with_context(|| format!("{origin}: initialization"))?;
 
+    let groups = read_groups(&recorded);
     let mut recorder = Recorder {
-        vars: recorded,
+        scratch: vec![0.0; groups.iter().map(|g| g.vrs.len()).max().unwrap_or(0)],
+        groups,
         rec: Recording {
             names: scenario.record.clone(),
             time: Vec::new(),

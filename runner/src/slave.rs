@@ -70,6 +70,22 @@ impl Slave for Instance {
         Ok(())
     }
 
+    fn get_f64s(&mut self, ty: VarType, vrs: &[u32], out: &mut [f64]) -> Result<()> {
+        match ty {
+            VarType::Real => Ok(self.get_reals(vrs, out)?),
+            _ => {
+                for (&vr, o) in vrs.iter().zip(out) {
+                    *o = Slave::get(self, VarRef { vr, ty })?.as_f64();
+                }
+                Ok(())
+            }
+        }
+    }
+
+    fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        Ok(Instance::set_reals(self, vrs, values)?)
+    }
+
     fn save_state(&mut self) -> Result<SavedState> {
         Ok(SavedState(Box::new(self.get_state()?)))
     }

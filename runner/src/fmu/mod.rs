@@ -482,6 +482,11 @@ impl Instance {
         self.check("fmi2GetString", s).map(|_| v)
     }
 
+    pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        let s = self.raw.set_real(vrs, values);
+        self.check("fmi2SetReal", s).map(drop)
+    }
+
     pub fn set_real(&mut self, vr: u32, value: f64) -> Result<(), FmuError> {
         let s = self.raw.set_real(&[vr], &[value]);
         self.check("fmi2SetReal", s).map(drop)
