@@ -27,27 +27,26 @@
 //! work, so the FMUs' own compute is a floor common to all of them; a ratio
 //! R = fmpy / skytop is bounded by (fmpy's per-step master overhead + the
 //! FMU compute) / the FMU compute. Measured on the 70 s live firing (2
-//! shared cores, so wall times vary by ±20 %; instruction counts from
-//! callgrind on a 10 s cut):
+//! shared cores; medians of 7 runs, single runs vary by ±25 %; instruction
+//! counts from callgrind on a 10 s cut):
 //!
-//! * fmpy: 6.3 s, 90 µs per communication step, of which ~17 µs are the two
-//!   FMUs and the rest the Python loop (2 `doStep` + 6 `getReal`/`setReal`
-//!   through ctypes and the Python code around them).
-//! * libcosim: 2.2 s, 31 µs per step.
-//! * skytop: 1.4 s, 19.5 µs per step (event-located; 1.3 s fixed-step),
-//!   ≈ 97,000 instructions per step: 71 % MassController's `do_step`
-//!   (`StateSpace::step_foh` recomputes a matrix exponential, `Mat::exp`
-//!   over heap-allocated `Mat::mul`, ≈ 45,000 instructions a call, 13,683
-//!   calls in the 10,216 steps of the 10 s cut), 17 %
-//!   ThrustStand's (10 RK4 steps of 0.1 ms, ≈ 16,000 instructions), 12 %
-//!   the master (connections, the rollback state, the recorder).
+//! * fmpy: 34 µs per communication step: 2 `doStep` + 6 `getReal`/`setReal`
+//!   through ctypes and the Python code around them, plus the FMUs' work.
+//! * libcosim: 89 µs per step (its fixed-step algorithm hands every step
+//!   to a worker pool; it was 36 µs on another machine of this kind).
+//! * skytop: 6.1 µs per step event-located (5.6 fixed-step), ≈ 41,000
+//!   instructions per step: 18,000 MassController's `do_step` (its exact
+//!   discretizations: a matrix exponential for every new sub-step length,
+//!   ≈ 5,400 instructions each, 1.3 per step, since the comparator's pulse
+//!   edges cut the steps at arbitrary points), 16,000 ThrustStand's (ten
+//!   RK4 steps of 0.1 ms), 7,000 the master (connections, the rollback
+//!   state, the recorder).
 //!
-//! So R ≤ 90 / 17 ≈ 5 even for a master that costs nothing: ≥ 50× over
-//! fmpy at the same step is out of reach while the FMUs' own work is ~17 µs
-//! per step; it would need that work cut ~10×, most of it in the
-//! controller (caching its discretization per step size: the step is 1 ms
-//! except at located crossings). The step, the scenario and the
-//! stand's internal step are not changed to move the ratio.
+//! The FMUs' 34,000 instructions alone take more than 34/50 µs, so ≥ 50×
+//! over fmpy at the same step is out of reach for any master while the
+//! models do this work; it would need the stand and controller themselves
+//! several times cheaper. The step, the scenario and the stand's internal
+//! step are not changed to move the ratio.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
