@@ -97,6 +97,51 @@ pub struct Scenario {
     pub base_dir: Option<PathBuf>,
 }
 
+/// A scenario written as another one with some parameters changed:
+/// `based_on` names a built-in scenario or a file (relative to this one),
+/// `set` lists `instance.variable=value` assignments as `skytop run --set`
+/// takes them, and `name`/`description` replace the base's.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct Variant {
+    name: String,
+    #[serde(default)]
+    description: String,
+    based_on: String,
+    #[serde(default)]
+    set: Vec<String>,
+}
+
+/// How many `based_on` links a scenario may follow (a cycle stops here).
+const MAX_VARIANT_DEPTH: usize = 8;
+
+impl Variant {
+    fn resolve(self, origin: &str, dir: Option<&Path>, depth: usize) -> Result<Scenario> {
+        if depth >= MAX_VARIANT_DEPTH {
+            bail!(
+                "{origin}: based_on '{}': more than {MAX_VARIANT_DEPTH} scenarios deep (a cycle?)",
+                self.based_on
+            );
+        }
+        let mut s = match Scenario::builtin_at(&self.based_on, depth + 1) {
+            Some(s) => s,
+            None => match dir {
+                Some(d) => Scenario::from_file_at(&d.join(&self.based_on), depth + 1),
+                None => Err(anyhow!("not a built-in scenario")),
+            },
+        }
+        .with_context(|| format!("{origin}: based_on '{}'", self.based_on))?;
+        for a in &self.set {
+            s.apply_override(a)
+                .with_context(|| format!("{origin}: set"))?;
+        }
+        s.name = self.name;
+        s.description = self.description;
+        s.check().with_context(|| origin.to_owned())?;
+        Ok(s)
+    }
+}
+
 fn default_step() -> f64 {
     1e-3
 }
@@ -288,6 +333,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../scenarios/live-firing-mode3.toml"),
     ),
     (
+        "live-firing-1dof-mode3",
+        include_str!("../../scenarios/live-firing-1dof-mode3.toml"),
+    ),
+    (
         "step-response-carcass",
         include_str!("../../scenarios/step-response-carcass.toml"),
     ),
@@ -300,6 +349,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../scenarios/step-response-carcass-mode3.toml"),
     ),
     (
+        "step-response-carcass-2dof-mode3",
+        include_str!("../../scenarios/step-response-carcass-2dof-mode3.toml"),
+    ),
+    (
         "step-response-live",
         include_str!("../../scenarios/step-response-live.toml"),
     ),
@@ -310,6 +363,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     (
         "step-response-live-mode3",
         include_str!("../../scenarios/step-response-live-mode3.toml"),
+    ),
+    (
+        "step-response-live-2dof-mode3",
+        include_str!("../../scenarios/step-response-live-2dof-mode3.toml"),
     ),
     (
         "frequency-sweep-carcass",
@@ -341,12 +398,28 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../scenarios/jetavator-sine-1-mode3.toml"),
     ),
     (
+        "jetavator-sine-1-1dof",
+        include_str!("../../scenarios/jetavator-sine-1-1dof.toml"),
+    ),
+    (
+        "jetavator-sine-1-1dof-mode3",
+        include_str!("../../scenarios/jetavator-sine-1-1dof-mode3.toml"),
+    ),
+    (
         "jetavator-sine-2",
         include_str!("../../scenarios/jetavator-sine-2.toml"),
     ),
     (
         "jetavator-sine-2-mode3",
         include_str!("../../scenarios/jetavator-sine-2-mode3.toml"),
+    ),
+    (
+        "jetavator-sine-2-1dof",
+        include_str!("../../scenarios/jetavator-sine-2-1dof.toml"),
+    ),
+    (
+        "jetavator-sine-2-1dof-mode3",
+        include_str!("../../scenarios/jetavator-sine-2-1dof-mode3.toml"),
     ),
     (
         "jetavator-sine-10",
@@ -357,12 +430,28 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../scenarios/jetavator-sine-10-mode3.toml"),
     ),
     (
+        "jetavator-sine-10-1dof",
+        include_str!("../../scenarios/jetavator-sine-10-1dof.toml"),
+    ),
+    (
+        "jetavator-sine-10-1dof-mode3",
+        include_str!("../../scenarios/jetavator-sine-10-1dof-mode3.toml"),
+    ),
+    (
         "jetavator-triangle-2",
         include_str!("../../scenarios/jetavator-triangle-2.toml"),
     ),
     (
         "jetavator-triangle-2-mode3",
         include_str!("../../scenarios/jetavator-triangle-2-mode3.toml"),
+    ),
+    (
+        "jetavator-triangle-2-1dof",
+        include_str!("../../scenarios/jetavator-triangle-2-1dof.toml"),
+    ),
+    (
+        "jetavator-triangle-2-1dof-mode3",
+        include_str!("../../scenarios/jetavator-triangle-2-1dof-mode3.toml"),
     ),
     (
         "jetavator-square-1",
@@ -372,6 +461,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "jetavator-square-1-mode3",
         include_str!("../../scenarios/jetavator-square-1-mode3.toml"),
     ),
+    (
+        "jetavator-square-1-1dof",
+        include_str!("../../scenarios/jetavator-square-1-1dof.toml"),
+    ),
+    (
+        "jetavator-square-1-1dof-mode3",
+        include_str!("../../scenarios/jetavator-square-1-1dof-mode3.toml"),
+    ),
 ];
 
 /// The default scenario.
@@ -380,6 +477,20 @@ pub const DEFAULT: &str = "live-firing";
 impl Scenario {
     /// Parses TOML text; `origin` (a file or `builtin:NAME`) names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self> {
+        Self::parse_in(text, origin, None, 0)
+    }
+
+    /// [`Scenario::parse`] of a file in `dir` (where a `based_on` file is
+    /// looked for), `depth` variants deep.
+    fn parse_in(text: &str, origin: &str, dir: Option<&Path>, depth: usize) -> Result<Self> {
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| anyhow!("{origin}: {}", one_line(&e.to_string())))?;
+        if table.contains_key("based_on") {
+            let v: Variant = table
+                .try_into()
+                .map_err(|e| anyhow!("{origin}: {}", one_line(&e.to_string())))?;
+            return v.resolve(origin, dir, depth);
+        }
         let s: Scenario =
             toml::from_str(text).map_err(|e| anyhow!("{origin}: {}", one_line(&e.to_string())))?;
         s.check().with_context(|| origin.to_owned())?;
@@ -388,19 +499,30 @@ impl Scenario {
 
     /// Reads a scenario file.
     pub fn from_file(path: &Path) -> Result<Self> {
+        Self::from_file_at(path, 0)
+    }
+
+    fn from_file_at(path: &Path, depth: usize) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{}: cannot read", path.display()))?;
-        let mut s = Self::parse(&text, &path.display().to_string())?;
-        s.base_dir = path.parent().map(Path::to_path_buf);
+        let dir = path.parent();
+        let mut s = Self::parse_in(&text, &path.display().to_string(), dir, depth)?;
+        if s.base_dir.is_none() {
+            s.base_dir = dir.map(Path::to_path_buf);
+        }
         Ok(s)
     }
 
     /// A built-in scenario by name.
     pub fn builtin(name: &str) -> Option<Result<Self>> {
+        Self::builtin_at(name, 0)
+    }
+
+    fn builtin_at(name: &str, depth: usize) -> Option<Result<Self>> {
         BUILTIN
             .iter()
             .find(|(n, _)| *n == name)
-            .map(|(n, text)| Self::parse(text, &format!("builtin scenario '{n}'")))
+            .map(|(n, text)| Self::parse_in(text, &format!("builtin scenario '{n}'"), None, depth))
     }
 
     /// A built-in name, else a file path.

@@ -136,3 +136,55 @@ fn builtin_list_resolves() {
         "{e}"
     );
 }
+
+/// A `based_on` variant is its base with the `set` assignments applied and
+/// its own name and description; bases may be built-in or files relative
+/// to the variant, and chains stop at a cycle with a clear error.
+#[test]
+fn variants_resolve_and_fail_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let v = write(
+        "v.toml",
+        "name = \"mine\"\ndescription = \"live firing, 1-DOF, mode 3\"\nbased_on = \"live-firing\"\nset = [\"stand.dof=1\", \"controller.mode=3\"]\n",
+    );
+    let s = Scenario::from_file(&v).unwrap();
+    let mut expected = Scenario::builtin("live-firing").unwrap().unwrap();
+    expected.apply_override("stand.dof=1").unwrap();
+    expected.apply_override("controller.mode=3").unwrap();
+    expected.name = "mine".into();
+    expected.description = "live firing, 1-DOF, mode 3".into();
+    expected.base_dir = Some(dir.path().to_path_buf());
+    assert_eq!(s, expected);
+
+    // A variant of a variant file, relative to it.
+    let w = write(
+        "w.toml",
+        "name = \"mine2\"\nbased_on = \"v.toml\"\nset = [\"stand.t_burn=30.5\"]\n",
+    );
+    let s2 = Scenario::from_file(&w).unwrap();
+    let stand = &s2.instances[0].parameters;
+    assert_eq!(stand["dof"].as_integer(), Some(1));
+    assert_eq!(stand["t_burn"].as_float(), Some(30.5));
+
+    let e = |p: &std::path::Path| format!("{:#}", Scenario::from_file(p).unwrap_err());
+    let a = write("a.toml", "name = \"a\"\nbased_on = \"b.toml\"\n");
+    write("b.toml", "name = \"b\"\nbased_on = \"a.toml\"\n");
+    assert!(e(&a).contains("deep (a cycle?)"), "{}", e(&a));
+    let typo = write(
+        "t.toml",
+        "name = \"t\"\nbased_on = \"live-firing\"\nsett = []\n",
+    );
+    assert!(e(&typo).contains("sett"), "{}", e(&typo));
+    let nobase = write("n.toml", "name = \"n\"\nbased_on = \"no-such-scenario\"\n");
+    assert!(e(&nobase).contains("no-such-scenario"), "{}", e(&nobase));
+    let badset = write(
+        "s.toml",
+        "name = \"s\"\nbased_on = \"live-firing\"\nset = [\"rig.dof=1\"]\n",
+    );
+    assert!(e(&badset).contains("no instance 'rig'"), "{}", e(&badset));
+}
