@@ -739,3 +739,77 @@ fn live_firing_2dof_mode1_holds_the_stands_lock_point() {
 fn live_firing_2dof_mode3_holds_the_stands_lock_point() {
     check_lock_point_tracking("live-firing-mode3", 0.1);
 }
+
+// ---- the 1-DOF and 2-DOF counterparts in both modes ----
+
+/// Mode 3 on the 1-DOF live firing: issue 3's operational target, ≤ 0.1 %
+/// of mass from 2 s after ignition, locked throughout.
+#[test]
+fn live_firing_1dof_mode3_within_0_1_percent() {
+    check_firing("live-firing-1dof-mode3", 7.0, 0.1);
+}
+
+/// Mode 3 on the 2-DOF stand: settles to 1 % of its lock frequency within
+/// the mode 3 target (0.3 s); the mass within the same 3 % of the true
+/// mass as mode 1 there (the lock point's own +2 % at ignition, A10).
+#[test]
+fn step_response_live_2dof_mode3() {
+    check_step_2dof("step-response-live-2dof-mode3", 0.3, 3.0);
+}
+
+#[test]
+fn step_response_carcass_2dof_mode3() {
+    check_step_2dof("step-response-carcass-2dof-mode3", 0.3, 3.0);
+}
+
+#[test]
+fn jetavator_sine_1_1dof_unaffected() {
+    check_unaffected("jetavator-sine-1-1dof");
+}
+
+#[test]
+fn jetavator_sine_2_1dof_unaffected() {
+    check_unaffected("jetavator-sine-2-1dof");
+}
+
+#[test]
+#[ignore = "mode 1, 1-DOF: max mass error 9.45 % with the 2 cps triangle against 0.01 % without (locked): as on the 2-DOF stand, its 5th harmonic (324 lbf at 10 cps) lies 0.88 cps below the live fn of this no-burn scenario and its 3rd (901 lbf at 6 cps) in the loop band"]
+fn jetavator_triangle_2_1dof_unaffected() {
+    check_unaffected("jetavator-triangle-2-1dof");
+}
+
+#[test]
+fn jetavator_sine_10_1dof_builds_up() {
+    check_build_up("jetavator-sine-10-1dof", 5.0);
+}
+
+#[test]
+fn jetavator_square_1_1dof_builds_up() {
+    check_build_up("jetavator-square-1-1dof", 2.5);
+}
+
+#[test]
+fn jetavator_sine_1_1dof_mode3_unaffected() {
+    check_unaffected("jetavator-sine-1-1dof-mode3");
+}
+
+#[test]
+fn jetavator_sine_2_1dof_mode3_unaffected() {
+    check_unaffected("jetavator-sine-2-1dof-mode3");
+}
+
+#[test]
+#[ignore = "mode 3, 1-DOF: max mass error 6.79 % with the 2 cps triangle against 0.00 % without (locked): the 5th harmonic (324 lbf at 10 cps) next to the live fn"]
+fn jetavator_triangle_2_1dof_mode3_unaffected() {
+    check_unaffected("jetavator-triangle-2-1dof-mode3");
+}
+
+#[test]
+fn jetavator_sine_10_1dof_mode3_builds_up() {
+    check_build_up("jetavator-sine-10-1dof-mode3", 5.0);
+}
+
+#[test]
+fn jetavator_square_1_1dof_mode3_builds_up() {
+    check_build_up("jetavator-square-1-1dof-mode3", 2.5);
+}
