@@ -456,8 +456,7 @@ impl Instance {
 
     pub fn get_real(&self, vr: u32) -> Result<f64, FmuError> {
         let mut v = [0.0];
-        let s = self.raw.get_real(&[vr], &mut v);
-        self.check("fmi2GetReal", s).map(|_| v[0])
+        self.get_reals(&[vr], &mut v).map(|_| v[0])
     }
 
     pub fn get_reals(&self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
@@ -488,8 +487,7 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vr: u32, value: f64) -> Result<(), FmuError> {
-        let s = self.raw.set_real(&[vr], &[value]);
-        self.check("fmi2SetReal", s).map(drop)
+        self.set_reals(&[vr], &[value])
     }
 
     pub fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), FmuError> {
