@@ -622,12 +622,13 @@ struct LockSample {
     flatness: f64,
 }
 
-/// Per second of the burn, the run against the lock points of the frozen
-/// coefficients (`fmu_stand::dynamics::lock_points`).
-fn against_lock_points(name: &str, overrides: &[&str]) -> Vec<LockSample> {
+/// The run of a built-in scenario, its stand structure, and per second of
+/// the burn the run against the lock points of the frozen coefficients
+/// (`fmu_stand::dynamics::lock_points`).
+fn against_lock_points(name: &str) -> (fmu_stand::StandParams, Run, Vec<LockSample>) {
     use fmu_stand::dynamics::{coefficients, lock_points, sensor_response};
-    let p = structure_of(name, overrides);
-    let r = run_with(name, overrides);
+    let p = structure_of(name, &[]);
+    let r = run(name);
     let rec = &r.1;
     let (est, truth) = (col(rec, "controller.mass"), col(rec, "stand.mass"));
     let slope = |c: &fmu_stand::dynamics::Coefficients, w: f64| {
@@ -635,7 +636,7 @@ fn against_lock_points(name: &str, overrides: &[&str]) -> Vec<LockSample> {
         let phase = |w| sensor_response(c, p.l_front, p.l_rear, w).arg();
         ((phase(w + dw) - phase(w - dw)) / (2.0 * dw)).abs()
     };
-    (1..=60)
+    let samples = (1..=60)
         .map(|i| {
             let t = p.t_ignition + i as f64;
             let k = rec.time.partition_point(|&x| x < t);
@@ -664,7 +665,8 @@ fn against_lock_points(name: &str, overrides: &[&str]) -> Vec<LockSample> {
                 flatness,
             }
         })
-        .collect()
+        .collect();
+    (p, r, samples)
 }
 
 /// The controller on the default 2-DOF live firing holds the stand's own
@@ -685,7 +687,7 @@ fn against_lock_points(name: &str, overrides: &[&str]) -> Vec<LockSample> {
 /// then.
 fn check_lock_point_tracking(name: &str, band: f64) {
     const RECAPTURE: f64 = 8.0;
-    let rows = against_lock_points(name, &[]);
+    let (p, r, rows) = against_lock_points(name);
     let mut vanished_at = f64::NEG_INFINITY;
     let mut checked = 0;
     let mut worst: f64 = 0.0;
@@ -714,8 +716,6 @@ fn check_lock_point_tracking(name: &str, band: f64) {
             worst = worst.max(r.distance / r.flatness);
         }
     }
-    let p = structure_of(name, &[]);
-    let r = run(name);
     let (frac, off) = locked(&r.1, p.t_ignition, p.t_ignition + p.t_burn);
     let (max, _) = mass_error(&r.1, p.t_ignition + 15.0, p.t_ignition + p.t_burn);
     println!(
