@@ -491,6 +491,8 @@ impl Scenario {
                 .map_err(|e| anyhow!("{origin}: {}", one_line(&e.to_string())))?;
             return v.resolve(origin, dir, depth);
         }
+        // Parsed again from the text rather than from `table`: the text's
+        // errors carry the line and column of a typo.
         let s: Scenario =
             toml::from_str(text).map_err(|e| anyhow!("{origin}: {}", one_line(&e.to_string())))?;
         s.check().with_context(|| origin.to_owned())?;
