@@ -9,7 +9,7 @@
 //! * [`shaker`] — the electrodynamic shaker;
 //! * [`disturbance`] — the jetavator, eq (74);
 //! * [`sensors`] — front/rear/summed displacement sensors and noise;
-//! * [`integrator`] — RK4;
+//! * [`integrator`] — RK4 (from `numerics`);
 //! * [`stand`] — the assembled system and its fixed-step time grid;
 //! * [`fmu`] — the variable table and `impl fmi2::Model for ThrustStand`.
 
