@@ -1,8 +1,10 @@
-//! ABI conformance of the packaged binaries (ThrustStand and
-//! MassController): illegal call sequences, NULL pointers, wrong GUID, sets
-//! on outputs, bad parameter values: each is fmi2Error with a logged message
-//! naming the function and the variable, never a crash; FMU state round
-//! trips continue bit-identically, also across instances and threads.
+//! ABI conformance of the packaged binaries of every FMU of the registry
+//! (`skytop::registry::FMUS`): illegal call sequences, NULL pointers, wrong
+//! GUID, sets on outputs, bad parameter values: each is fmi2Error with a
+//! logged message naming the function and the variable, never a crash; FMU
+//! state round trips continue bit-identically, also across instances and
+//! threads. The variables each check uses are taken from the FMU's variable
+//! table.
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::io::{Read, Write};
@@ -11,7 +13,9 @@ use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
 use fmi2::abi::*;
+use fmi2::{Causality, Start, VarType, Variability, Variable};
 use skytop::fmu::{Fmu, Instance};
+use skytop::registry::{FmuEntry, FMUS};
 
 struct Packaged {
     _dir: tempfile::TempDir,
@@ -25,10 +29,10 @@ fn packaged() -> Packaged {
     Packaged { _dir: dir, paths }
 }
 
-fn path_of<'a>(p: &'a Packaged, id: &str) -> &'a Path {
+fn path_of<'a>(p: &'a Packaged, fmu: &FmuEntry) -> &'a Path {
     p.paths
         .iter()
-        .find(|f| f.file_stem().is_some_and(|s| s == id))
+        .find(|f| f.file_name().is_some_and(|s| *s == *fmu.fmu_file_name()))
         .expect("FMU packaged")
 }
 
@@ -48,20 +52,63 @@ fn initialized(fmu: &Fmu, name: &str) -> Instance {
     inst
 }
 
-/// An output every FMU has, used for the state round trips.
-fn probe(id: &str) -> &'static str {
-    if id == "ThrustStand" {
-        "z_sensor"
-    } else {
-        "drive_frequency"
+/// The variables of `fmu` (value reference, variable) that `keep` selects.
+fn variables(
+    fmu: &FmuEntry,
+    keep: impl Fn(&Variable) -> bool,
+) -> impl Iterator<Item = (u32, &'static Variable)> {
+    let table: &'static [Variable] = fmu.info.variables;
+    (0u32..).zip(table).filter(move |(_, v)| keep(v))
+}
+
+/// The value references of the Real outputs: what the state round trips
+/// compare, all of them at every step.
+fn real_outputs(fmu: &FmuEntry) -> Vec<u32> {
+    let vrs: Vec<u32> = variables(fmu, |v| {
+        v.causality == Causality::Output && v.var_type() == VarType::Real
+    })
+    .map(|(vr, _)| vr)
+    .collect();
+    assert!(
+        !vrs.is_empty(),
+        "{} has no Real output",
+        fmu.model_identifier()
+    );
+    vrs
+}
+
+/// A fixed Real parameter: the first one with a lower bound if `bounded`.
+fn fixed_real_parameter(fmu: &FmuEntry, bounded: bool) -> Option<&'static Variable> {
+    variables(fmu, |v| {
+        v.causality == Causality::Parameter
+            && v.variability == Variability::Fixed
+            && v.var_type() == VarType::Real
+            && (!bounded || v.min.is_some_and(f64::is_finite))
+    })
+    .map(|(_, v)| v)
+    .next()
+}
+
+/// Moves every continuous Real input off its start value (by 1e-4, where
+/// its range allows), so that the model's state depends on its inputs.
+fn move_inputs(fmu: &FmuEntry, inst: &mut Instance) {
+    for (vr, v) in variables(fmu, |v| {
+        v.causality == Causality::Input && v.var_type() == VarType::Real
+    }) {
+        if let Start::Real(x) = v.start {
+            if v.check_real(x + 1e-4).is_ok() {
+                inst.set_real(vr, x + 1e-4).unwrap();
+            }
+        }
     }
 }
 
 #[test]
 fn illegal_calls_and_bad_values_are_logged_errors() {
     let p = packaged();
-    for id in ["ThrustStand", "MassController"] {
-        let fmu = Fmu::load(path_of(&p, id)).unwrap();
+    for entry in FMUS {
+        let id = entry.model_identifier();
+        let fmu = Fmu::load(path_of(&p, entry)).unwrap();
         let mut inst = fmu.instantiate("abi", false).unwrap();
         assert!(
             inst.do_step(0.0, 1e-3).is_err(),
@@ -75,31 +122,52 @@ fn illegal_calls_and_bad_values_are_logged_errors() {
 
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
+        let vr = real_outputs(entry)[0];
+        let output = (vr, entry.info.variables[vr as usize].name);
         assert!(
-            inst.set_real_by_name("mass", 1.0).is_err(),
+            inst.set_real(output.0, 1.0).is_err(),
             "{id}: set on an output"
         );
         assert!(
-            messages(&inst).contains("'mass'") && messages(&inst).contains("output"),
+            messages(&inst).contains(&format!("'{}'", output.1))
+                && messages(&inst).contains("output"),
             "{id}: {}",
             messages(&inst)
         );
+        let fixed = fixed_real_parameter(entry, false).expect("a fixed Real parameter");
+        match fixed_real_parameter(entry, true) {
+            Some(bounded) => {
+                let min = bounded.min.expect("bounded");
+                let bad = min - 1.0 - min.abs();
+                assert!(
+                    inst.set_real_by_name(bounded.name, bad).is_err(),
+                    "{id}: {} below its minimum",
+                    bounded.name
+                );
+                assert!(
+                    messages(&inst).contains(&format!("{} = {bad}", bounded.name))
+                        && messages(&inst).contains("allowed range"),
+                    "{id}: {}",
+                    messages(&inst)
+                );
+            }
+            None => println!("{id}: no fixed Real parameter with a lower bound to violate"),
+        }
         assert!(
-            inst.set_real_by_name("K", -1.0).is_err(),
-            "{id}: negative K"
+            inst.set_real_by_name(fixed.name, f64::NAN).is_err(),
+            "{id}: NaN {}",
+            fixed.name
         );
-        assert!(
-            messages(&inst).contains("K = -1") && messages(&inst).contains("allowed range"),
-            "{id}: {}",
-            messages(&inst)
-        );
-        assert!(inst.set_real_by_name("K", f64::NAN).is_err(), "{id}: NaN K");
         assert!(messages(&inst).contains("NaN"), "{id}: {}", messages(&inst));
-        // The rejected values changed nothing: initialization succeeds.
+        // The rejected values changed nothing: initialization succeeds and
+        // the parameter keeps its start value.
         inst.exit_initialization_mode().unwrap();
-        assert!(inst.get_real_by_name("K").unwrap() > 0.0);
+        let Start::Real(start) = fixed.start else {
+            unreachable!("a Real parameter")
+        };
+        assert_eq!(inst.get_real_by_name(fixed.name).unwrap(), start);
         assert!(
-            inst.set_real_by_name("K", 1.0).is_err(),
+            inst.set_real_by_name(fixed.name, start).is_err(),
             "{id}: fixed parameter after initialization"
         );
         assert!(
@@ -124,62 +192,75 @@ fn illegal_calls_and_bad_values_are_logged_errors() {
 #[test]
 fn a_wrong_guid_is_rejected_with_a_message() {
     let p = packaged();
-    let src = path_of(&p, "ThrustStand");
-    let dir = tempfile::tempdir().unwrap();
-    let dst = dir.path().join("ThrustStand.fmu");
-    // Copy the FMU with a modelDescription.xml whose GUID was changed.
-    let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
-    let mut zout = zip::ZipWriter::new(std::fs::File::create(&dst).unwrap());
-    for i in 0..zin.len() {
-        let mut entry = zin.by_index(i).unwrap();
-        let name = entry.name().to_string();
-        let mut data = Vec::new();
-        entry.read_to_end(&mut data).unwrap();
-        if name == "modelDescription.xml" {
-            let text = String::from_utf8(data).unwrap();
-            let start = text.find("guid=\"{").unwrap() + 7;
-            data = format!("{}00000000{}", &text[..start], &text[start + 8..]).into_bytes();
+    for entry in FMUS {
+        let src = path_of(&p, entry);
+        let dir = tempfile::tempdir().unwrap();
+        let dst = dir.path().join(entry.fmu_file_name());
+        // Copy the FMU with a modelDescription.xml whose GUID was changed.
+        let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
+        let mut zout = zip::ZipWriter::new(std::fs::File::create(&dst).unwrap());
+        for i in 0..zin.len() {
+            let mut entry = zin.by_index(i).unwrap();
+            let name = entry.name().to_string();
+            let mut data = Vec::new();
+            entry.read_to_end(&mut data).unwrap();
+            if name == "modelDescription.xml" {
+                let text = String::from_utf8(data).unwrap();
+                let start = text.find("guid=\"{").unwrap() + 7;
+                data = format!("{}00000000{}", &text[..start], &text[start + 8..]).into_bytes();
+            }
+            zout.start_file(name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            zout.write_all(&data).unwrap();
         }
-        zout.start_file(name, zip::write::SimpleFileOptions::default())
-            .unwrap();
-        zout.write_all(&data).unwrap();
+        zout.finish().unwrap();
+        let fmu = Fmu::load(&dst).unwrap();
+        let err = fmu
+            .instantiate("wrong-guid", false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("does not match this binary"),
+            "{}: {err}",
+            entry.model_identifier()
+        );
     }
-    zout.finish().unwrap();
-    let fmu = Fmu::load(&dst).unwrap();
-    let err = fmu
-        .instantiate("wrong-guid", false)
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("does not match this binary"), "{err}");
 }
 
-fn run(inst: &mut Instance, t0: f64, steps: usize, h: f64, probe: &str) -> Vec<u64> {
-    (0..steps)
-        .map(|k| {
-            inst.do_step(t0 + k as f64 * h, h).unwrap();
-            inst.get_real_by_name(probe).unwrap().to_bits()
-        })
-        .collect()
+/// `steps` steps of `h` from `t0`; the bits of the Real outputs `vrs` after
+/// each.
+fn run(inst: &mut Instance, t0: f64, steps: usize, h: f64, vrs: &[u32]) -> Vec<u64> {
+    let mut values = vec![0.0; vrs.len()];
+    let mut bits = Vec::with_capacity(steps * vrs.len());
+    for k in 0..steps {
+        inst.do_step(t0 + k as f64 * h, h).unwrap();
+        inst.get_reals(vrs, &mut values).unwrap();
+        bits.extend(values.iter().map(|v| v.to_bits()));
+    }
+    bits
 }
 
 #[test]
 fn fmu_state_round_trips_are_bit_identical_within_and_across_instances() {
     let p = packaged();
-    for id in ["ThrustStand", "MassController"] {
-        let fmu = Fmu::load(path_of(&p, id)).unwrap();
-        let probe = probe(id);
+    for entry in FMUS {
+        let id = entry.model_identifier();
+        let fmu = Fmu::load(path_of(&p, entry)).unwrap();
+        let outputs = real_outputs(entry);
         let h = 1e-3;
         let mut a = initialized(&fmu, "a");
-        if id == "MassController" {
-            // Give the controller a moving input so its state matters.
-            a.set_real_by_name("z_sensor", 1e-4).unwrap();
-        }
-        run(&mut a, 0.0, 500, h, probe);
+        move_inputs(entry, &mut a);
+        let before = run(&mut a, 0.0, 500, h, &outputs);
         let t1 = 500.0 * h;
         let state = a.get_state().unwrap();
-        let first = run(&mut a, t1, 300, h, probe);
+        let first = run(&mut a, t1, 300, h, &outputs);
+        assert_ne!(
+            before[before.len() - outputs.len()..],
+            first[first.len() - outputs.len()..],
+            "{id}: the outputs do not move, the round trip would test nothing"
+        );
         a.set_state(&state).unwrap();
-        let again = run(&mut a, t1, 300, h, probe);
+        let again = run(&mut a, t1, 300, h, &outputs);
         assert_eq!(
             first, again,
             "{id}: get/set state does not continue bit-identically"
@@ -189,7 +270,7 @@ fn fmu_state_round_trips_are_bit_identical_within_and_across_instances() {
         let mut b = initialized(&fmu, "b");
         let restored = b.deserialize(&bytes).unwrap();
         b.set_state(&restored).unwrap();
-        let other = run(&mut b, t1, 300, h, probe);
+        let other = run(&mut b, t1, 300, h, &outputs);
         assert_eq!(
             first, other,
             "{id}: serialized state does not continue bit-identically in another instance"
@@ -204,23 +285,31 @@ fn fmu_state_round_trips_are_bit_identical_within_and_across_instances() {
 #[test]
 fn instances_run_independently_on_several_threads() {
     let p = packaged();
-    let path = path_of(&p, "ThrustStand").to_path_buf();
-    let fmu = std::sync::Arc::new(Fmu::load(&path).unwrap());
-    let reference = {
-        let mut inst = initialized(&fmu, "reference");
-        run(&mut inst, 0.0, 2000, 1e-3, "z_sensor")
-    };
-    let handles: Vec<_> = (0..4)
-        .map(|k| {
-            let fmu = fmu.clone();
-            std::thread::spawn(move || {
-                let mut inst = initialized(&fmu, &format!("thread{k}"));
-                run(&mut inst, 0.0, 2000, 1e-3, "z_sensor")
+    for entry in FMUS {
+        let outputs = real_outputs(entry);
+        let path = path_of(&p, entry).to_path_buf();
+        let fmu = std::sync::Arc::new(Fmu::load(&path).unwrap());
+        let reference = {
+            let mut inst = initialized(&fmu, "reference");
+            run(&mut inst, 0.0, 2000, 1e-3, &outputs)
+        };
+        let handles: Vec<_> = (0..4)
+            .map(|k| {
+                let (fmu, outputs) = (fmu.clone(), outputs.clone());
+                std::thread::spawn(move || {
+                    let mut inst = initialized(&fmu, &format!("thread{k}"));
+                    run(&mut inst, 0.0, 2000, 1e-3, &outputs)
+                })
             })
-        })
-        .collect();
-    for h in handles {
-        assert_eq!(h.join().unwrap(), reference);
+            .collect();
+        for h in handles {
+            assert_eq!(
+                h.join().unwrap(),
+                reference,
+                "{}: a thread's run differs",
+                entry.model_identifier()
+            );
+        }
     }
 }
 
@@ -361,7 +450,13 @@ impl RawBinary {
 #[test]
 fn null_pointers_never_crash_and_are_logged() {
     let p = packaged();
-    let fmu = Fmu::load(path_of(&p, "ThrustStand")).unwrap();
+    for entry in FMUS {
+        null_pointers_never_crash(&p, entry);
+    }
+}
+
+fn null_pointers_never_crash(p: &Packaged, entry: &FmuEntry) {
+    let fmu = Fmu::load(path_of(p, entry)).unwrap();
     let raw = RawBinary::open(&fmu);
     let (lib, callbacks, log, guid) = (&raw.lib, &*raw.callbacks, &*raw.log, &raw.guid);
     let name = CString::new("raw").unwrap();
@@ -430,7 +525,7 @@ fn null_pointers_never_crash_and_are_logged() {
         assert!(!c.is_null());
         assert_eq!(enter(c), fmi2Status::fmi2OK);
         assert_eq!(exit(c), fmi2Status::fmi2OK);
-        let vr: fmi2ValueReference = 0;
+        let vr: fmi2ValueReference = real_outputs(entry)[0];
         let mut v = 0.0;
         assert_eq!(get_real(c, null(), 1, &mut v), fmi2Status::fmi2Error);
         assert!(log
@@ -499,8 +594,9 @@ impl XorShift {
 #[test]
 fn random_call_sequences_never_crash_the_host() {
     let p = packaged();
-    for id in ["ThrustStand", "MassController"] {
-        let fmu = Fmu::load(path_of(&p, id)).unwrap();
+    for entry in FMUS {
+        let id = entry.model_identifier();
+        let fmu = Fmu::load(path_of(&p, entry)).unwrap();
         let n_vars = fmu.model_description().variables.len() as u64;
         let raw = RawBinary::open(&fmu);
         let (lib, callbacks, log, guid) = (&raw.lib, &*raw.callbacks, &*raw.log, &raw.guid);

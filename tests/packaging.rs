@@ -1,29 +1,31 @@
-//! `skytop package`: the archive layout, byte-identical output from the same
-//! sources, and the exported symbol set of each binary.
+//! `skytop package` for every FMU of the registry (`skytop::registry::FMUS`):
+//! the archive layout, byte-identical output from the same sources, the
+//! exported symbol set of each binary, and `skytop validate`'s checks.
 
 use std::io::Read;
 use std::process::Command;
 
-use skytop::package::{builtin_fmus, find_library, package};
+use skytop::package::{find_library, package};
+use skytop::registry::FMUS;
 
 #[test]
 fn fmus_have_the_standard_layout_and_are_reproducible() {
-    for fmu in builtin_fmus() {
-        let lib = find_library(&fmu).expect("the FMU binaries are built (cargo build --workspace)");
+    for fmu in FMUS {
+        let lib = find_library(fmu).expect("the FMU binaries are built (cargo build --workspace)");
         let a = tempfile::tempdir().unwrap();
         let b = tempfile::tempdir().unwrap();
-        let pa = package(&fmu, &lib, a.path()).unwrap();
-        let pb = package(&fmu, &lib, b.path()).unwrap();
+        let pa = package(fmu, &lib, a.path()).unwrap();
+        let pb = package(fmu, &lib, b.path()).unwrap();
         let bytes_a = std::fs::read(&pa).unwrap();
         assert_eq!(
             bytes_a,
             std::fs::read(&pb).unwrap(),
             "{}: two packagings differ",
-            fmu.identifier()
+            fmu.model_identifier()
         );
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes_a)).unwrap();
         let names: Vec<String> = zip.file_names().map(str::to_string).collect();
-        let id = fmu.identifier();
+        let id = fmu.model_identifier();
         for required in [
             "modelDescription.xml".to_string(),
             format!("binaries/linux64/{id}.so"),
@@ -57,8 +59,8 @@ fn fmus_have_the_standard_layout_and_are_reproducible() {
 
 #[test]
 fn binaries_export_exactly_the_34_cosimulation_functions() {
-    for fmu in builtin_fmus() {
-        let lib = find_library(&fmu).unwrap();
+    for fmu in FMUS {
+        let lib = find_library(fmu).unwrap();
         let out = Command::new("nm")
             .args(["-D", "--defined-only"])
             .arg(&lib)
@@ -82,6 +84,31 @@ fn binaries_export_exactly_the_34_cosimulation_functions() {
             expected,
             "{}: exported functions differ from the FMI 2.0 co-simulation set",
             lib.display()
+        );
+    }
+}
+
+#[test]
+fn every_packaged_fmu_passes_validate() {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = skytop::package::package_all(dir.path()).unwrap();
+    assert_eq!(paths.len(), FMUS.len());
+    for (fmu, path) in FMUS.iter().zip(&paths) {
+        assert_eq!(
+            path.file_name().unwrap().to_string_lossy(),
+            fmu.fmu_file_name()
+        );
+        let checks = skytop::validate::validate(path);
+        for c in &checks {
+            println!("{}: {} {:?}", fmu.model_identifier(), c.name, c.problem);
+        }
+        // The five checks: archive, model description, binary, symbols,
+        // smoke run (validate stops early only on a failure).
+        assert_eq!(checks.len(), 5, "{}: {checks:?}", fmu.model_identifier());
+        assert!(
+            checks.iter().all(|c| c.problem.is_none()),
+            "{}: {checks:?}",
+            fmu.model_identifier()
         );
     }
 }

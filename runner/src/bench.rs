@@ -56,7 +56,7 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context, Result};
 
 use crate::master::Coupling;
-use crate::run::{resolve_fmu, run_scenario, RunOptions, RunSummary, BUILTIN_FMUS};
+use crate::run::{resolve_fmu, run_scenario, RunOptions, RunSummary};
 use crate::scenario::{split_var, ActionSpec, Scenario};
 
 /// The Python driver of fmpy and libcosim.
@@ -233,7 +233,7 @@ fn skytop_run(s: &Scenario, fmu_dir: Option<&Path>, fixed: bool) -> Result<RunSu
 fn prepare_fmus(s: &Scenario) -> Result<Option<PathBuf>> {
     let mut dir = None;
     for i in &s.instances {
-        if BUILTIN_FMUS.contains(&i.fmu.as_str()) {
+        if crate::registry::find(&i.fmu).is_some() {
             let path = resolve_fmu(&i.fmu, s, &RunOptions::default())?;
             if dir.is_none() {
                 dir = path.parent().map(Path::to_path_buf);

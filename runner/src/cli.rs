@@ -21,6 +21,7 @@ Examples:
   skytop bench                                 # skytop vs fmpy vs libcosim, live-firing
   skytop package --out fmus
   skytop validate fmus/ThrustStand.fmu
+  skytop validate                              # every built-in FMU
   skytop info fmus/MassController.fmu";
 
 #[derive(Debug, Parser)]
@@ -79,7 +80,7 @@ pub enum Command {
         /// of the step, as libcosim's fixed-step algorithm).
         #[arg(long, value_enum)]
         coupling: Option<CouplingArg>,
-        /// Directory with the built-in FMUs (ThrustStand.fmu, MassController.fmu);
+        /// Directory with the built-in FMUs (`<modelIdentifier>.fmu`);
         /// default $SKYTOP_FMU_DIR; if neither holds them they are packaged
         /// from the binaries built beside skytop.
         #[arg(long)]
@@ -111,8 +112,9 @@ pub enum Command {
         #[arg(long, default_value = "fmus")]
         out: PathBuf,
     },
-    /// Structural checks and a smoke run of an FMU.
-    Validate { fmu: PathBuf },
+    /// Structural checks and a smoke run of FMUs: files, or built-in FMU
+    /// names (packaged from the built binaries); none: every built-in FMU.
+    Validate { fmus: Vec<String> },
     /// Model name, GUID, capabilities and variables of an FMU.
     Info { fmu: PathBuf },
 }
@@ -185,23 +187,36 @@ pub fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Validate { fmu } => {
-            let checks = crate::validate::validate(&fmu);
-            let mut failed = 0;
-            for c in &checks {
-                match &c.problem {
-                    None => println!("ok    {}", c.name),
-                    Some(p) => {
-                        failed += 1;
-                        println!("FAIL  {}: {p}", c.name);
+        Command::Validate { fmus } => {
+            let paths = if fmus.is_empty() {
+                crate::registry::FMUS
+                    .iter()
+                    .map(crate::package::builtin_fmu_path)
+                    .collect::<Result<Vec<_>>>()?
+            } else {
+                fmus.iter()
+                    .map(|f| match crate::registry::find(f) {
+                        Some(fmu) => crate::package::builtin_fmu_path(fmu),
+                        None => Ok(PathBuf::from(f)),
+                    })
+                    .collect::<Result<Vec<_>>>()?
+            };
+            let mut first = None;
+            for path in &paths {
+                if paths.len() > 1 {
+                    println!("{}", path.display());
+                }
+                for c in crate::validate::validate(path) {
+                    match &c.problem {
+                        None => println!("ok    {}", c.name),
+                        Some(p) => {
+                            println!("FAIL  {}: {p}", c.name);
+                            first.get_or_insert_with(|| p.clone());
+                        }
                     }
                 }
             }
-            if failed > 0 {
-                let first = checks
-                    .iter()
-                    .find_map(|c| c.problem.clone())
-                    .unwrap_or_default();
+            if let Some(first) = first {
                 bail!("{first}");
             }
             Ok(())

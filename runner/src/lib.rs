@@ -6,7 +6,8 @@
 //! * [`scenario`]: TOML scenarios and the built-in experiments;
 //! * [`run`]: [`run_scenario`]; [`output`]: CSV, JSON, plots, summary table;
 //! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
-//! * [`package`]: packaging of the skytop FMUs;
+//! * [`registry`]: the FMUs of this workspace, one entry each;
+//! * [`package`]: packaging of the registered FMUs;
 //! * [`bench`]: wall time against fmpy and libcosim.
 
 pub mod bench;
@@ -16,6 +17,7 @@ pub mod master;
 pub mod mock;
 pub mod output;
 pub mod package;
+pub mod registry;
 pub mod run;
 pub mod scenario;
 mod slave;

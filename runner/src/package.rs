@@ -1,4 +1,4 @@
-//! Packaging of the skytop FMUs: `DIR/<modelIdentifier>.fmu` with
+//! Packaging of the FMUs of [`registry::FMUS`]: `DIR/<modelIdentifier>.fmu` with
 //! `modelDescription.xml` (generated from the model's variable table),
 //! `binaries/linux64/<modelIdentifier>.so` (the built `cdylib`) and
 //! `documentation/` (equations and the variable table).
@@ -10,57 +10,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use fmi2::{Model, ModelInfo};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
-/// One FMU this workspace builds.
-#[derive(Clone, Copy, Debug)]
-pub struct BuiltinFmu {
-    /// The model's static facts (identifier, variable table).
-    pub info: ModelInfo,
-    /// The model crate's README: equations, choices, defaults.
-    pub readme: &'static str,
-}
-
-impl BuiltinFmu {
-    /// The model identifier, also the FMU's file stem.
-    pub fn identifier(&self) -> &'static str {
-        self.info.model_identifier
-    }
-
-    /// File name of the shared library cargo builds for this FMU.
-    pub fn library_file_name(&self) -> String {
-        format!("lib{}.so", self.identifier())
-    }
-}
-
-/// The FMUs of this workspace.
-pub fn builtin_fmus() -> Vec<BuiltinFmu> {
-    vec![
-        BuiltinFmu {
-            info: fmu_stand::ThrustStand::INFO,
-            readme: include_str!(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../fmu-stand/README.md"
-            )),
-        },
-        BuiltinFmu {
-            info: fmu_controller::MassController::INFO,
-            readme: include_str!(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../fmu-controller/README.md"
-            )),
-        },
-    ]
-}
-
-/// The built-in FMU with this model identifier.
-pub fn builtin(identifier: &str) -> Option<BuiltinFmu> {
-    builtin_fmus()
-        .into_iter()
-        .find(|f| f.identifier() == identifier)
-}
+use crate::registry::{self, FmuEntry};
 
 /// Directories searched for the built shared libraries: `$SKYTOP_LIB_DIR`
 /// if set, then the directory of the running executable and its parent
@@ -82,7 +35,7 @@ pub fn library_search_dirs() -> Vec<PathBuf> {
 }
 
 /// Finds the shared library of `fmu` in [`library_search_dirs`].
-pub fn find_library(fmu: &BuiltinFmu) -> Result<PathBuf> {
+pub fn find_library(fmu: &FmuEntry) -> Result<PathBuf> {
     let name = fmu.library_file_name();
     let dirs = library_search_dirs();
     for d in &dirs {
@@ -113,7 +66,7 @@ fn html_escape(text: &str) -> String {
 
 /// `documentation/index.html`: the description, the variable table and the
 /// equations (the model crate's README, shown as text).
-pub fn documentation_html(fmu: &BuiltinFmu) -> String {
+pub fn documentation_html(fmu: &FmuEntry) -> String {
     let info = &fmu.info;
     let mut rows = String::new();
     for (vr, v) in info.variables.iter().enumerate() {
@@ -161,8 +114,8 @@ pub fn documentation_html(fmu: &BuiltinFmu) -> String {
 }
 
 /// The files of the FMU `fmu` with the binary `library`: (name, data, unix mode).
-fn fmu_entries(fmu: &BuiltinFmu, library: &Path) -> Result<[(String, Vec<u8>, u32); 4]> {
-    let id = fmu.identifier();
+fn fmu_entries(fmu: &FmuEntry, library: &Path) -> Result<[(String, Vec<u8>, u32); 4]> {
+    let id = fmu.model_identifier();
     let xml = fmi2::xml::model_description(&fmu.info).map_err(|e| anyhow::anyhow!("{id}: {e}"))?;
     let binary =
         std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
@@ -185,10 +138,10 @@ fn fmu_entries(fmu: &BuiltinFmu, library: &Path) -> Result<[(String, Vec<u8>, u3
 /// Writes `out_dir/<id>.fmu` for `fmu` with the binary `library`.
 /// The archive is assembled in memory and written through a temporary file
 /// renamed into place, so a failed run never leaves a truncated FMU.
-pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathBuf> {
-    let id = fmu.identifier();
-    let bytes = zip_entries(&format!("{id}.fmu"), fmu_entries(fmu, library)?)?;
-    write_archive(out_dir, &format!("{id}.fmu"), &bytes)
+pub fn package(fmu: &FmuEntry, library: &Path, out_dir: &Path) -> Result<PathBuf> {
+    let name = fmu.fmu_file_name();
+    let bytes = zip_entries(&name, fmu_entries(fmu, library)?)?;
+    write_archive(out_dir, &name, &bytes)
 }
 
 /// [`package`], skipped when `out_dir` already holds the FMU of exactly
@@ -196,15 +149,15 @@ pub fn package(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathB
 /// the archive's size and modification time, written after the archive.
 /// Compressing the binary is most of a short run's time, and `skytop run`
 /// packages the built-in FMUs on every run.
-pub fn package_reusing(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Result<PathBuf> {
+pub fn package_reusing(fmu: &FmuEntry, library: &Path, out_dir: &Path) -> Result<PathBuf> {
     use std::hash::{Hash, Hasher};
-    let id = fmu.identifier();
+    let name = fmu.fmu_file_name();
     let entries = fmu_entries(fmu, library)?;
     let mut h = std::hash::DefaultHasher::new();
     entries.hash(&mut h);
     let contents = h.finish();
-    let target = out_dir.join(format!("{id}.fmu"));
-    let key_file = format!(".{id}.fmu.key");
+    let target = out_dir.join(&name);
+    let key_file = format!(".{name}.key");
     let key_of = |target: &Path| -> Option<String> {
         let m = std::fs::metadata(target).ok()?;
         let mtime = m
@@ -222,8 +175,8 @@ pub fn package_reusing(fmu: &BuiltinFmu, library: &Path, out_dir: &Path) -> Resu
             return Ok(target);
         }
     }
-    let bytes = zip_entries(&format!("{id}.fmu"), entries)?;
-    let target = write_archive(out_dir, &format!("{id}.fmu"), &bytes)?;
+    let bytes = zip_entries(&name, entries)?;
+    let target = write_archive(out_dir, &name, &bytes)?;
     if let Some(key) = key_of(&target) {
         write_archive(out_dir, &key_file, key.as_bytes())?;
     }
@@ -293,8 +246,8 @@ const SSP_RECORDED: [(&str, &str); 4] = [
 const SSP_PARAMETERS: [(&str, &str, i32); 2] =
     [("stand", "actuator", 2), ("controller", "mode", 3)];
 
-fn ssp_instances() -> [(&'static str, BuiltinFmu); 2] {
-    let get = |id: &str| builtin(id).expect("a built-in FMU");
+fn ssp_instances() -> [(&'static str, &'static FmuEntry); 2] {
+    let get = |id: &str| registry::find(id).expect("a registered FMU");
     [
         ("stand", get("ThrustStand")),
         ("controller", get("MassController")),
@@ -316,7 +269,7 @@ pub fn system_structure() -> Result<String> {
             .variables
             .iter()
             .find(|v| v.name == var)
-            .with_context(|| format!("SSP: {} has no variable '{var}'", fmu.identifier()))?;
+            .with_context(|| format!("SSP: {} has no variable '{var}'", fmu.model_identifier()))?;
         Ok(match v.var_type() {
             fmi2::VarType::Real => "Real",
             fmi2::VarType::Integer => "Integer",
@@ -352,7 +305,7 @@ pub fn system_structure() -> Result<String> {
     w.write_event(Event::Start(BytesStart::new("ssd:Elements")))
         .map_err(io)?;
     for (inst, fmu) in &instances {
-        let source = format!("resources/{}.fmu", fmu.identifier());
+        let source = format!("resources/{}", fmu.fmu_file_name());
         w.write_event(Event::Start(
             BytesStart::new("ssd:Component").with_attributes([
                 ("name", *inst),
@@ -481,7 +434,7 @@ pub fn package_ssp(out_dir: &Path, fmus: &[PathBuf]) -> Result<PathBuf> {
         0o644,
     )];
     for (_, fmu) in ssp_instances() {
-        let name = format!("{}.fmu", fmu.identifier());
+        let name = fmu.fmu_file_name();
         let path = fmus
             .iter()
             .find(|p| p.file_name().is_some_and(|f| f == name.as_str()))
@@ -493,9 +446,10 @@ pub fn package_ssp(out_dir: &Path, fmus: &[PathBuf]) -> Result<PathBuf> {
     write_archive(out_dir, SSP_FILE, &bytes)
 }
 
-/// Packages every skytop FMU into `out_dir`; returns the paths.
+/// Packages every FMU of [`registry::FMUS`] into `out_dir`; returns the
+/// paths, in registry order.
 pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>> {
-    builtin_fmus()
+    registry::FMUS
         .iter()
         .map(|fmu| {
             let lib = find_library(fmu)?;
@@ -504,22 +458,15 @@ pub fn package_all(out_dir: &Path) -> Result<Vec<PathBuf>> {
         .collect()
 }
 
-/// The packaged built-in FMU `identifier`, (re)packaged into
+/// The packaged built-in FMU `fmu`, (re)packaged into
 /// `<executable dir>/fmus/` from the binaries built beside the runner.
-pub fn builtin_fmu_path(identifier: &str) -> Result<PathBuf> {
-    let fmu = builtin(identifier).with_context(|| {
-        let known: Vec<&str> = builtin_fmus().iter().map(|f| f.identifier()).collect();
-        format!(
-            "'{identifier}' is not a built-in FMU (built-in: {})",
-            known.join(", ")
-        )
-    })?;
-    let lib = find_library(&fmu)?;
+pub fn builtin_fmu_path(fmu: &FmuEntry) -> Result<PathBuf> {
+    let lib = find_library(fmu)?;
     let dir = lib
         .parent()
         .map(|d| d.join("fmus"))
         .unwrap_or_else(|| PathBuf::from("fmus"));
-    package_reusing(&fmu, &lib, &dir)
+    package_reusing(fmu, &lib, &dir)
 }
 
 #[cfg(test)]
@@ -531,29 +478,29 @@ mod tests {
     #[test]
     fn reuses_an_unchanged_package_and_repackages_a_changed_one() {
         let dir = tempfile::tempdir().unwrap();
-        let lib = dir.path().join("libThrustStand.so");
+        let lib = dir.path().join("libAny.so");
         std::fs::write(&lib, b"first binary").unwrap();
-        let fmu = builtin("ThrustStand").unwrap();
+        let fmu = &registry::FMUS[0];
         let out = dir.path().join("fmus");
-        let path = package_reusing(&fmu, &lib, &out).unwrap();
+        let path = package_reusing(fmu, &lib, &out).unwrap();
         let first = std::fs::read(&path).unwrap();
         let stamp = std::fs::metadata(&path).unwrap().modified().unwrap();
         std::thread::sleep(std::time::Duration::from_millis(20));
-        assert_eq!(package_reusing(&fmu, &lib, &out).unwrap(), path);
+        assert_eq!(package_reusing(fmu, &lib, &out).unwrap(), path);
         assert_eq!(std::fs::metadata(&path).unwrap().modified().unwrap(), stamp);
         assert_eq!(std::fs::read(&path).unwrap(), first);
         // The reused archive is what `package` writes.
         let fresh = dir.path().join("fresh");
         assert_eq!(
-            std::fs::read(package(&fmu, &lib, &fresh).unwrap()).unwrap(),
+            std::fs::read(package(fmu, &lib, &fresh).unwrap()).unwrap(),
             first
         );
         std::fs::write(&lib, b"second binary").unwrap();
-        package_reusing(&fmu, &lib, &out).unwrap();
+        package_reusing(fmu, &lib, &out).unwrap();
         let second = std::fs::read(&path).unwrap();
         assert_ne!(second, first);
         assert_eq!(
-            std::fs::read(package(&fmu, &lib, &fresh).unwrap()).unwrap(),
+            std::fs::read(package(fmu, &lib, &fresh).unwrap()).unwrap(),
             second
         );
     }

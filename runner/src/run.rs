@@ -15,9 +15,6 @@ use crate::master::{
 use crate::output;
 use crate::scenario::{split_var, toml_to_value, ActionSpec, Scenario};
 
-/// The built-in FMU names a scenario may use instead of a path.
-pub const BUILTIN_FMUS: &[&str] = &["ThrustStand", "MassController"];
-
 /// How to run.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -156,25 +153,26 @@ impl Observer for Recorder {
     }
 }
 
-/// The file of an FMU a scenario names: a built-in name (`ThrustStand`,
-/// `MassController`) is looked up as `<Name>.fmu` in `--fmu-dir`, else in
+/// The file of an FMU a scenario names: a built-in name (the model
+/// identifier of an FMU of [`crate::registry::FMUS`], e.g. `ThrustStand`)
+/// is looked up as `<Name>.fmu` in `--fmu-dir`, else in
 /// `$SKYTOP_FMU_DIR`; if neither is given or holds it, the built-in FMU is
 /// (re)packaged from the binaries built beside the runner
 /// ([`crate::package::builtin_fmu_path`]). Anything else is a path,
 /// relative to the scenario file.
 pub fn resolve_fmu(spec: &str, scenario: &Scenario, options: &RunOptions) -> Result<PathBuf> {
-    if BUILTIN_FMUS.contains(&spec) {
+    if let Some(fmu) = crate::registry::find(spec) {
         let dir = options
             .fmu_dir
             .clone()
             .or_else(|| std::env::var_os("SKYTOP_FMU_DIR").map(PathBuf::from));
         if let Some(dir) = &dir {
-            let p = dir.join(format!("{spec}.fmu"));
+            let p = dir.join(fmu.fmu_file_name());
             if p.is_file() {
                 return Ok(p);
             }
         }
-        return crate::package::builtin_fmu_path(spec).with_context(|| match &dir {
+        return crate::package::builtin_fmu_path(fmu).with_context(|| match &dir {
             Some(d) => format!(
                 "built-in FMU '{spec}': not in {} and cannot be packaged",
                 d.display()

@@ -185,7 +185,8 @@ impl Default for EventSpec {
 #[serde(deny_unknown_fields)]
 pub struct InstanceSpec {
     pub name: String,
-    /// A built-in FMU name (`ThrustStand`, `MassController`) or a path.
+    /// A built-in FMU name (a model identifier of `registry::FMUS`, e.g.
+    /// `ThrustStand`) or a path.
     pub fmu: String,
     #[serde(default)]
     pub parameters: BTreeMap<String, toml::Value>,

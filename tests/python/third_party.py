@@ -47,6 +47,13 @@ def check_fmutool(fmu):
     print(f"ok   fmutool -check {os.path.basename(fmu)}: compliant, no semantic error")
 
 
+def real_outputs(fmu):
+    """The Real outputs of the FMU's model description (for FMUs without a
+    chosen list)."""
+    md = fmpy.read_model_description(fmu)
+    return [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+
+
 def check_libcosim(fmu, outputs, seconds=1.0):
     step_ns = 1_000_000
     execution = CosimExecution.from_step_size(step_size=step_ns)
@@ -156,7 +163,7 @@ def main():
     for fmu in fmus:
         check_fmpy_validate(fmu)
         check_fmutool(fmu)
-        check_libcosim(fmu, outputs[os.path.basename(fmu)])
+        check_libcosim(fmu, outputs.get(os.path.basename(fmu)) or real_outputs(fmu))
         if os.path.basename(fmu) == "ThrustStand.fmu":
             check_stand_default_experiment(fmu)
     for ssp in sorted(os.path.join(fmu_dir, f) for f in os.listdir(fmu_dir) if f.endswith(".ssp")):
