@@ -128,14 +128,22 @@ fn the_coupled_system_ssp_holds_both_fmus_and_is_reproducible() {
         "two packagings of the SSP differ"
     );
     let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
-    for (i, fmu) in fa.iter().enumerate() {
-        let name = format!("resources/{}", fmu.file_name().unwrap().to_string_lossy());
+    // The system's two FMUs, each exactly as packaged.
+    for id in ["ThrustStand", "MassController"] {
+        let name = format!("{id}.fmu");
+        let packaged = fa
+            .iter()
+            .find(|p| p.file_name().is_some_and(|f| *f == *name))
+            .unwrap();
         let mut inner = Vec::new();
-        zip.by_name(&name).unwrap().read_to_end(&mut inner).unwrap();
+        zip.by_name(&format!("resources/{name}"))
+            .unwrap()
+            .read_to_end(&mut inner)
+            .unwrap();
         assert_eq!(
             inner,
-            std::fs::read(&fa[i]).unwrap(),
-            "{name} is not the packaged FMU"
+            std::fs::read(packaged).unwrap(),
+            "resources/{name} is not the packaged FMU"
         );
     }
     let mut ssd = String::new();
