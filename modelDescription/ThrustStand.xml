@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ThrustStand" guid="{7775260a-5b04-e7e9-a9f0-95731db05fa8}" description="Resonance thrust stand of NAVWEPS Report 8354 (1963): burning rocket motor on springs, 1-DOF or 2-DOF, driven by the 1963 mag-amp/DC-motor/eccentric-weight power train or an electrodynamic shaker" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ThrustStand" guid="{b008557c-cc3c-f3c6-4da3-feda814fb7c1}" description="Resonance thrust stand of NAVWEPS Report 8354 (1963): burning rocket motor on springs, 1-DOF or 2-DOF, driven by the 1963 mag-amp/DC-motor/eccentric-weight power train or an electrodynamic shaker" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ThrustStand" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -98,7 +98,7 @@
       <Real start="68.36105614211391" unit="rad/s" displayUnit="cps" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 3 -->
-    <ScalarVariable name="force_external" valueReference="2" description="External vertical force added to the generator force" causality="input" variability="continuous">
+    <ScalarVariable name="force_external" valueReference="2" description="External vertical force added to the generator force (a probe excitation); included in force" causality="input" variability="continuous">
       <Real start="0.0" unit="N" displayUnit="lbf"/>
     </ScalarVariable>
     <!-- index 4 -->
@@ -106,15 +106,15 @@
       <Real unit="m" displayUnit="ft"/>
     </ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="z_front" valueReference="4" description="Front sensor displacement Z - l_front*pitch" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z_front" valueReference="4" description="Front sensor displacement Z - l_front*pitch (+ noise)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="ft"/>
     </ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="z_rear" valueReference="5" description="Rear sensor displacement Z + l_rear*pitch" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z_rear" valueReference="5" description="Rear sensor displacement Z + l_rear*pitch (+ noise)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="ft"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="z_sensor" valueReference="6" description="Summed sensor signal z_front + z_rear (+ noise) seen by the comparator" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="z_sensor" valueReference="6" description="Summed sensor signal z_front + z_rear (both with their noise) seen by the comparator" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="ft"/>
     </ScalarVariable>
     <!-- index 8 -->
@@ -122,7 +122,7 @@
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="force" valueReference="8" description="Force-generator force F0*sin(theta)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="force" valueReference="8" description="Measured drive force: generator F0*sin(theta) + force_external (not the jetavator)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="lbf"/>
     </ScalarVariable>
     <!-- index 10 -->
@@ -310,7 +310,7 @@
       <Real start="6.283185307179586" unit="rad/s" displayUnit="cps" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="noise_std" valueReference="55" description="Std-dev of white noise on z_sensor (one sample per internal step)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="noise_std" valueReference="55" description="Std-dev of the white noise on each of z_front and z_rear, independent (one sample per internal step)" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="m" displayUnit="in" min="0.0" max="1.0"/>
     </ScalarVariable>
     <!-- index 57 -->
@@ -332,6 +332,58 @@
     <!-- index 61 -->
     <ScalarVariable name="drive_speed_start" valueReference="60" description="Initial force-generator speed (both actuators); default the live frequency" causality="parameter" variability="fixed" initial="exact">
       <Real start="68.36105614211391" unit="rad/s" displayUnit="cps" min="0.0" max="10000.0"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="burn_profile" valueReference="61" description="Propellant burn: 0 linear, 1 tabulated (burn_table_1..9), 2 progressive preset, 3 regressive preset" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="3"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="burn_table_1" valueReference="62" description="Remaining propellant fraction at 10 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.9" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="burn_table_2" valueReference="63" description="Remaining propellant fraction at 20 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.8" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="burn_table_3" valueReference="64" description="Remaining propellant fraction at 30 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.7" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="burn_table_4" valueReference="65" description="Remaining propellant fraction at 40 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.6" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="burn_table_5" valueReference="66" description="Remaining propellant fraction at 50 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="burn_table_6" valueReference="67" description="Remaining propellant fraction at 60 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.4" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="burn_table_7" valueReference="68" description="Remaining propellant fraction at 70 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.3" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="burn_table_8" valueReference="69" description="Remaining propellant fraction at 80 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.2" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="burn_table_9" valueReference="70" description="Remaining propellant fraction at 90 % of t_burn (burn_profile = 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="chunk_fraction" valueReference="71" description="Irregular burning: fraction of the propellant mass expelled as a chunk; 0 = off" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="chunk_time" valueReference="72" description="Start of the chunk&apos;s expulsion (inside the burn)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="32.0" unit="s"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="chunk_duration" valueReference="73" description="Duration of the chunk&apos;s expulsion (linear mass ramp)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.05" unit="s" displayUnit="ms" min="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

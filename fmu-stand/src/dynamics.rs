@@ -5,10 +5,11 @@
 //! 2-DOF: eqs (47)-(50) in the Appendix B form (54)-(55),
 //!   M Z'' = F − (Kf+Kr)Z − (Cf+Cr)Z' − (ℓrKr−ℓfKf)ψ − (ℓrCr−ℓfCf)ψ'
 //!   J ψ'' = Mψ − (ℓf²Kf+ℓr²Kr)ψ − (ℓf²Cf+ℓr²Cr)ψ' − (ℓrKr−ℓfKf)Z − (ℓrCr−ℓfCf)Z'
-//! with every coefficient except Kf+Kr and K_θ varying linearly over the
-//! burn (A10 table). F is the total vertical force, Mψ the pitching moment.
+//! with every coefficient except Kf+Kr and K_θ varying linearly from
+//! ignition to burnout (A10 table) in the burned-mass fraction, so they
+//! follow the mass. F is the total vertical force, Mψ the pitching moment.
 
-use crate::mass::{burn_at, burn_fraction};
+use crate::mass::{burn_at, burned_fraction};
 use crate::params::{Dof, StandParams};
 
 /// The structural coefficients at one instant.
@@ -32,10 +33,11 @@ pub struct Coefficients {
     pub c_coupling: f64,
 }
 
-/// The coefficients at time `t`, evaluated from the burn schedule.
+/// The coefficients at time `t`, evaluated from the burn schedule: each
+/// linear in the burned-mass fraction (the mass step moves the mass only).
 #[inline]
 pub fn coefficients(p: &StandParams, t: f64) -> Coefficients {
-    let s = burn_fraction(t, p.t_ignition, p.t_burn);
+    let s = burned_fraction(p, t);
     let mass = burn_at(p, t, s);
     match p.dof {
         Dof::One => Coefficients {

@@ -7,7 +7,7 @@ use fmi2::{
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::Waveform;
-use crate::params::{self as d, Actuator, Burning, Dof, StandParams, TwoDofParams};
+use crate::params::{self as d, Actuator, BurnProfile, Burning, Dof, StandParams, TwoDofParams};
 use crate::stand::{Inputs, Outputs, Stand};
 
 const P: StandParams = StandParams::DEFAULT;
@@ -23,17 +23,21 @@ variables! {
             .describe("Electrodynamic-shaker frequency command (actuator 2)")
             .unit_display("rad/s", "cps").range(0.0, 1.0e4),
         ForceExternal = Variable::input("force_external", 0.0)
-            .describe("External vertical force added to the generator force")
+            .describe("External vertical force added to the generator force (a probe excitation); included in force")
             .unit_display("N", "lbf"),
         // ---- outputs
         Z = Variable::output("z").describe("Vertical displacement Z of the c.g.").unit_display("m", "ft"),
-        ZFront = Variable::output("z_front").describe("Front sensor displacement Z - l_front*pitch").unit_display("m", "ft"),
-        ZRear = Variable::output("z_rear").describe("Rear sensor displacement Z + l_rear*pitch").unit_display("m", "ft"),
+        ZFront = Variable::output("z_front")
+            .describe("Front sensor displacement Z - l_front*pitch (+ noise)").unit_display("m", "ft"),
+        ZRear = Variable::output("z_rear")
+            .describe("Rear sensor displacement Z + l_rear*pitch (+ noise)").unit_display("m", "ft"),
         ZSensor = Variable::output("z_sensor")
-            .describe("Summed sensor signal z_front + z_rear (+ noise) seen by the comparator")
+            .describe("Summed sensor signal z_front + z_rear (both with their noise) seen by the comparator")
             .unit_display("m", "ft"),
         Pitch = Variable::output("pitch").describe("Pitch angle psi about the c.g.").unit_display("rad", "deg"),
-        Force = Variable::output("force").describe("Force-generator force F0*sin(theta)").unit_display("N", "lbf"),
+        Force = Variable::output("force")
+            .describe("Measured drive force: generator F0*sin(theta) + force_external (not the jetavator)")
+            .unit_display("N", "lbf"),
         ForceSin = Variable::output("force_sin").describe("sin(theta) of the force phase (sine-cosine pot, A)"),
         ForceCos = Variable::output("force_cos").describe("cos(theta), leads the force by 90 deg (reference, B)"),
         DriveSpeed = Variable::output("drive_speed")
@@ -126,7 +130,7 @@ variables! {
             .describe("Jetavator frequency omega1").unit_display("rad/s", "cps").range(0.0, 1.0e4),
         // ---- sensor noise
         NoiseStd = Variable::tunable("noise_std", P.noise_std)
-            .describe("Std-dev of white noise on z_sensor (one sample per internal step)").unit_display("m", "in").range(0.0, 1.0),
+            .describe("Std-dev of the white noise on each of z_front and z_rear, independent (one sample per internal step)").unit_display("m", "in").range(0.0, 1.0),
         NoiseSeed = Variable::integer_parameter("noise_seed", P.noise_seed).describe("Seed of the sensor noise"),
         // ---- integration and start values
         InternalStep = Variable::parameter("internal_step", P.internal_step)
@@ -137,7 +141,34 @@ variables! {
         DriveSpeedStart = Variable::parameter("drive_speed_start", P.drive_speed_start)
             .describe("Initial force-generator speed (both actuators); default the live frequency")
             .unit_display("rad/s", "cps").range(0.0, 1.0e4),
+        // ---- burn profile and irregular burning
+        BurnProfile_ = Variable::integer_parameter("burn_profile", 0)
+            .describe("Propellant burn: 0 linear, 1 tabulated (burn_table_1..9), 2 progressive preset, 3 regressive preset")
+            .range(0.0, 3.0),
+        BurnTable1 = table_point("burn_table_1", 0, "Remaining propellant fraction at 10 % of t_burn (burn_profile = 1)"),
+        BurnTable2 = table_point("burn_table_2", 1, "Remaining propellant fraction at 20 % of t_burn (burn_profile = 1)"),
+        BurnTable3 = table_point("burn_table_3", 2, "Remaining propellant fraction at 30 % of t_burn (burn_profile = 1)"),
+        BurnTable4 = table_point("burn_table_4", 3, "Remaining propellant fraction at 40 % of t_burn (burn_profile = 1)"),
+        BurnTable5 = table_point("burn_table_5", 4, "Remaining propellant fraction at 50 % of t_burn (burn_profile = 1)"),
+        BurnTable6 = table_point("burn_table_6", 5, "Remaining propellant fraction at 60 % of t_burn (burn_profile = 1)"),
+        BurnTable7 = table_point("burn_table_7", 6, "Remaining propellant fraction at 70 % of t_burn (burn_profile = 1)"),
+        BurnTable8 = table_point("burn_table_8", 7, "Remaining propellant fraction at 80 % of t_burn (burn_profile = 1)"),
+        BurnTable9 = table_point("burn_table_9", 8, "Remaining propellant fraction at 90 % of t_burn (burn_profile = 1)"),
+        ChunkFraction = Variable::parameter("chunk_fraction", P.chunk_fraction)
+            .describe("Irregular burning: fraction of the propellant mass expelled as a chunk; 0 = off")
+            .range(0.0, 1.0),
+        ChunkTime = Variable::parameter("chunk_time", P.chunk_time)
+            .describe("Start of the chunk's expulsion (inside the burn)").unit("s"),
+        ChunkDuration = Variable::parameter("chunk_duration", P.chunk_duration)
+            .describe("Duration of the chunk's expulsion (linear mass ramp)").unit_display("s", "ms").min(0.0),
     }
+}
+
+/// A `burn_table_*` parameter: start value the linear profile's point.
+const fn table_point(name: &'static str, i: usize, description: &'static str) -> Variable {
+    Variable::parameter(name, d::BURN_TABLE_LINEAR[i])
+        .describe(description)
+        .range(0.0, 1.0)
 }
 
 /// The ThrustStand co-simulation model.
@@ -163,6 +194,17 @@ fn params_from_values(v: &Values) -> Result<StandParams, String> {
         x => return Err(format!("actuator = {x} is out of range; allowed {{1, 2}}")),
     };
     let jetavator_waveform = waveform(v)?;
+    let burn_profile = match v.integer(Var::BurnProfile_) {
+        0 => BurnProfile::Linear,
+        1 => BurnProfile::Tabulated(BURN_TABLE.map(|var| v.real(var))),
+        2 => BurnProfile::Tabulated(d::BURN_TABLE_PROGRESSIVE),
+        3 => BurnProfile::Tabulated(d::BURN_TABLE_REGRESSIVE),
+        x => {
+            return Err(format!(
+                "burn_profile = {x} is out of range; allowed {{0, 1, 2, 3}}"
+            ))
+        }
+    };
     Ok(StandParams {
         dof,
         actuator,
@@ -171,6 +213,10 @@ fn params_from_values(v: &Values) -> Result<StandParams, String> {
         mass_burnout: v.real(Var::MassBurnout),
         t_ignition: v.real(Var::TIgnition),
         t_burn: v.real(Var::TBurn),
+        burn_profile,
+        chunk_fraction: v.real(Var::ChunkFraction),
+        chunk_time: v.real(Var::ChunkTime),
+        chunk_duration: v.real(Var::ChunkDuration),
         mass_step: v.real(Var::MassStep),
         t_mass_step: v.real(Var::TMassStep),
         damping: burning(v, Var::DampingLive, Var::DampingBurnout),
@@ -206,6 +252,18 @@ fn params_from_values(v: &Values) -> Result<StandParams, String> {
         drive_speed_start: v.real(Var::DriveSpeedStart),
     })
 }
+
+const BURN_TABLE: [Var; 9] = [
+    Var::BurnTable1,
+    Var::BurnTable2,
+    Var::BurnTable3,
+    Var::BurnTable4,
+    Var::BurnTable5,
+    Var::BurnTable6,
+    Var::BurnTable7,
+    Var::BurnTable8,
+    Var::BurnTable9,
+];
 
 fn waveform(v: &Values) -> Result<Waveform, String> {
     let code = v.integer(Var::JetavatorWaveform);

@@ -9,6 +9,7 @@ use fmi2::units::{FT, LBF, SLUG};
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::Waveform;
+use crate::mass::{burn_fraction, remaining_propellant};
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 /// 1 lbf/ft in N/m.
@@ -80,7 +81,30 @@ pub enum Actuator {
     Shaker,
 }
 
-/// A coefficient that varies linearly over the burn (ignition → burnout).
+/// Remaining propellant fraction at 10 %, 20 %, …, 90 % of `t_burn` of the
+/// shipped progressive grain: burn rate rising linearly from 0.5 to 1.5
+/// times the mean, r(τ) = 1 − τ/2 − τ²/2.
+pub const BURN_TABLE_PROGRESSIVE: [f64; 9] =
+    [0.945, 0.88, 0.805, 0.72, 0.625, 0.52, 0.405, 0.28, 0.145];
+/// The shipped regressive grain: burn rate falling linearly from 1.5 to 0.5
+/// times the mean, r(τ) = 1 − 3τ/2 + τ²/2.
+pub const BURN_TABLE_REGRESSIVE: [f64; 9] =
+    [0.855, 0.72, 0.595, 0.48, 0.375, 0.28, 0.195, 0.12, 0.055];
+/// The table of the linear profile, r(τ) = 1 − τ (the `burn_table_*` start values).
+pub const BURN_TABLE_LINEAR: [f64; 9] = [0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1];
+
+/// How the propellant burns over `t_burn` (FMU parameter `burn_profile`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum BurnProfile {
+    /// Remaining propellant 1 − τ (τ the burn time fraction), eq (29).
+    Linear,
+    /// Remaining propellant tabulated at τ = 0.1 … 0.9 (1 at ignition and 0
+    /// at burnout implied), monotone cubic (PCHIP) between the points.
+    Tabulated([f64; 9]),
+}
+
+/// A coefficient that varies linearly in the burned-mass fraction
+/// (ignition → burnout, A10 table).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Burning {
     pub live: f64,
@@ -91,7 +115,7 @@ impl Burning {
     pub const fn new(live: f64, burnout: f64) -> Self {
         Burning { live, burnout }
     }
-    /// The value at burn fraction `s` ∈ [0, 1].
+    /// The value at burned-mass fraction `s` ∈ [0, 1].
     #[inline]
     pub fn at(&self, s: f64) -> f64 {
         self.live + (self.burnout - self.live) * s
@@ -126,6 +150,14 @@ pub struct StandParams {
     pub mass_burnout: f64,
     pub t_ignition: f64,
     pub t_burn: f64,
+    pub burn_profile: BurnProfile,
+    /// Irregular burning: fraction of the propellant mass (mass_live −
+    /// mass_burnout) expelled as a chunk; 0 = off.
+    pub chunk_fraction: f64,
+    /// Start of the chunk's expulsion, s.
+    pub chunk_time: f64,
+    /// Duration of the chunk's expulsion (linear mass ramp), s.
+    pub chunk_duration: f64,
     /// Mass step (kg, signed) applied at `t_mass_step`; 0 = off.
     pub mass_step: f64,
     pub t_mass_step: f64,
@@ -172,6 +204,10 @@ impl StandParams {
         mass_burnout: MASS_BURNOUT_DEFAULT,
         t_ignition: 2.0,
         t_burn: 60.0,
+        burn_profile: BurnProfile::Linear,
+        chunk_fraction: 0.0,
+        chunk_time: 32.0,
+        chunk_duration: 0.05,
         mass_step: 0.0,
         t_mass_step: 5.0,
         damping: Burning::new(DAMPING_DEFAULT, DAMPING_DEFAULT),
@@ -227,6 +263,24 @@ impl StandParams {
                 self.mass_step, -lightest
             ));
         }
+        if let BurnProfile::Tabulated(table) = &self.burn_profile {
+            // Remaining propellant: non-increasing from 1 at ignition to 0 at
+            // burnout, so every table point lies in [0, the previous one].
+            let mut previous = 1.0;
+            for (i, &r) in table.iter().enumerate() {
+                if !(0.0..=previous).contains(&r) {
+                    return Err(format!(
+                        "burn_table_{} = {r} makes the remaining propellant fraction increase or leave [0, 1]; \
+                         allowed [0, {previous}] (non-increasing from 1 at ignition)",
+                        i + 1
+                    ));
+                }
+                previous = r;
+            }
+        }
+        if self.chunk_fraction != 0.0 {
+            self.validate_chunk()?;
+        }
         if self.actuator == Actuator::PowerTrain {
             positive("magamp_time_constant", self.magamp_time_constant, "s")?;
             positive("motor_resistance", self.motor_resistance, "Ohm")?;
@@ -269,7 +323,8 @@ impl StandParams {
             positive("inertia_pitch_burnout", c.inertia_pitch.burnout, "kg.m2")?;
             positive("k_pitch", c.k_pitch, "N.m/rad")?;
             // Stiffness matrix [[K, Kc], [Kc, Kθ]] positive definite. Kc is
-            // linear in t, so its extreme values are at the two ends.
+            // linear in the burned-mass fraction, which stays in [0, 1], so
+            // its extreme values are at the two ends.
             let kc_max = (self.k * c.k_pitch).sqrt();
             for (name, kc) in [
                 ("lrkr_minus_lfkf_live", c.lrkr_minus_lfkf.live),
@@ -305,6 +360,40 @@ impl StandParams {
                     ));
                 }
             }
+        }
+        Ok(())
+    }
+}
+
+impl StandParams {
+    /// The chunk (irregular burning) lies inside the burn and takes no more
+    /// propellant than remains at its end.
+    fn validate_chunk(&self) -> Result<(), String> {
+        let f = self.chunk_fraction;
+        if !(0.0..1.0).contains(&f) {
+            return Err(format!(
+                "chunk_fraction = {f} is out of range; allowed [0, 1) (fraction of the propellant mass)"
+            ));
+        }
+        positive("chunk_duration", self.chunk_duration, "s")?;
+        let latest = self.t_ignition + self.t_burn - self.chunk_duration;
+        if !(self.chunk_time >= self.t_ignition && self.chunk_time <= latest) {
+            return Err(format!(
+                "chunk_time = {} puts the chunk outside the burn; allowed [{}, {latest}] s \
+                 (t_ignition to t_ignition + t_burn - chunk_duration)",
+                self.chunk_time, self.t_ignition
+            ));
+        }
+        let end = burn_fraction(
+            self.chunk_time + self.chunk_duration,
+            self.t_ignition,
+            self.t_burn,
+        );
+        let left = remaining_propellant(&self.burn_profile, end);
+        if f > left {
+            return Err(format!(
+                "chunk_fraction = {f} exceeds the propellant left at the chunk's end; allowed [0, {left}]"
+            ));
         }
         Ok(())
     }
@@ -361,5 +450,27 @@ mod tests {
         let zeta = p.damping.burnout / (2.0 * (p.k * p.mass_burnout).sqrt());
         println!("zeta at burnout {zeta:.5}");
         assert!((zeta - 0.01).abs() < 0.0005);
+    }
+
+    #[test]
+    fn burn_tables_are_checked_point_by_point() {
+        let mut p = StandParams::DEFAULT;
+        for table in [
+            BURN_TABLE_LINEAR,
+            BURN_TABLE_PROGRESSIVE,
+            BURN_TABLE_REGRESSIVE,
+        ] {
+            p.burn_profile = BurnProfile::Tabulated(table);
+            assert!(p.validate().is_ok());
+        }
+        let mut bad = BURN_TABLE_LINEAR;
+        bad[8] = -0.1;
+        p.burn_profile = BurnProfile::Tabulated(bad);
+        let e = p.validate().unwrap_err();
+        println!("{e}");
+        assert!(e.starts_with("burn_table_9 = -0.1"));
+        bad[8] = f64::NAN;
+        p.burn_profile = BurnProfile::Tabulated(bad);
+        assert!(p.validate().unwrap_err().starts_with("burn_table_9"));
     }
 }

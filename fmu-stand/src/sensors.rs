@@ -1,7 +1,8 @@
 //! Displacement sensors (A9 sign convention, Appendix B): front sensor
 //! z_front = Z − ℓf ψ, rear sensor z_rear = Z + ℓr ψ, and the summed signal
-//! fed to the comparator z_sensor = z_front + z_rear; optional white
-//! measurement noise from a deterministic generator.
+//! fed to the comparator z_sensor = z_front + z_rear; optional independent
+//! white measurement noise on each displacement sensor from a deterministic
+//! generator (the summed signal carries the sum of both).
 
 /// Front, rear and summed sensor displacements, m.
 pub fn sensors(z: f64, pitch: f64, l_front: f64, l_rear: f64) -> (f64, f64, f64) {
@@ -23,15 +24,19 @@ fn unit_interval(x: u64) -> f64 {
     ((x >> 11) as f64 + 1.0) / (1u64 << 53) as f64
 }
 
-/// Standard normal sample for (`seed`, `index`): a pure function, so the
-/// noise at internal step `index` does not depend on how the steps were
-/// grouped into communication steps. Box–Muller on two hashed uniforms.
-pub fn sensor_noise(seed: i32, index: u64) -> f64 {
+/// Two independent standard normal samples for (`seed`, `index`), the
+/// front and the rear sensor's: a pure function, so the noise at internal
+/// step `index` does not depend on how the steps were grouped into
+/// communication steps. Box–Muller on two hashed uniforms, whose cosine and
+/// sine branches are independent.
+pub fn sensor_noise(seed: i32, index: u64) -> (f64, f64) {
     let key = splitmix64(u64::from(seed as u32) ^ 0xD1B5_4A32_D192_ED03);
     let a = splitmix64(key ^ index.wrapping_mul(2));
     let b = splitmix64(key ^ index.wrapping_mul(2).wrapping_add(1));
     let (u1, u2) = (unit_interval(a), unit_interval(b));
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    let r = (-2.0 * u1.ln()).sqrt();
+    let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
+    (r * cos, r * sin)
 }
 
 #[cfg(test)]
@@ -45,16 +50,33 @@ mod tests {
     }
 
     #[test]
-    fn noise_is_standard_normal() {
+    fn noise_is_standard_normal_and_independent() {
         let n = 200_000u64;
-        let xs: Vec<f64> = (0..n).map(|i| sensor_noise(7, i)).collect();
-        let mean = xs.iter().sum::<f64>() / n as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
-        println!("noise mean {mean:.5}, variance {var:.5} over {n} samples");
-        // Standard error of the mean is 1/sqrt(n) = 0.0022; of the variance
-        // sqrt(2/n) = 0.0032; 4 standard errors.
-        assert!(mean.abs() < 0.009);
-        assert!((var - 1.0).abs() < 0.013);
+        let pairs: Vec<(f64, f64)> = (0..n).map(|i| sensor_noise(7, i)).collect();
+        let stats = |xs: Vec<f64>| {
+            let mean = xs.iter().sum::<f64>() / n as f64;
+            let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+            (mean, var)
+        };
+        let (mf, vf) = stats(pairs.iter().map(|p| p.0).collect());
+        let (mr, vr) = stats(pairs.iter().map(|p| p.1).collect());
+        let corr = pairs.iter().map(|p| (p.0 - mf) * (p.1 - mr)).sum::<f64>()
+            / n as f64
+            / (vf * vr).sqrt();
+        // Lag-1 correlation of one channel (successive internal steps).
+        let lag = pairs.windows(2).map(|w| w[0].0 * w[1].0).sum::<f64>() / (n - 1) as f64;
+        println!(
+            "noise over {n} samples: front mean {mf:.5} variance {vf:.5}, rear mean {mr:.5} \
+             variance {vr:.5}, front-rear correlation {corr:.5}, lag-1 {lag:.5}"
+        );
+        // Standard error of the mean is 1/sqrt(n) = 0.0022, of the variance
+        // sqrt(2/n) = 0.0032, of a correlation 1/sqrt(n); 4 standard errors.
+        for (m, v) in [(mf, vf), (mr, vr)] {
+            assert!(m.abs() < 0.009);
+            assert!((v - 1.0).abs() < 0.013);
+        }
+        assert!(corr.abs() < 0.009);
+        assert!(lag.abs() < 0.009);
         assert_eq!(sensor_noise(7, 5), sensor_noise(7, 5));
         assert_ne!(sensor_noise(7, 5), sensor_noise(8, 5));
     }

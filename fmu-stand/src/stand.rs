@@ -158,9 +158,13 @@ impl Stand {
         let x = &self.state;
         let (_, aux) = derivatives(p, t, x, u);
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
-        let (z_front, z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
+        let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
-            z_sensor += p.noise_std * sensor_noise(p.noise_seed, self.steps);
+            // Each sensor its own noise; the summed signal is their sum.
+            let (front, rear) = sensor_noise(p.noise_seed, self.steps);
+            z_front += p.noise_std * front;
+            z_rear += p.noise_std * rear;
+            z_sensor = z_front + z_rear;
         }
         let (force_sin, force_cos) = x[THETA].sin_cos();
         Outputs {
@@ -169,7 +173,9 @@ impl Stand {
             z_rear,
             z_sensor,
             pitch,
-            force: aux.force,
+            // The measured drive force: generator + external (the probe);
+            // the jetavator's force is not measured.
+            force: aux.force + u.force_external,
             force_sin,
             force_cos,
             drive_speed: x[SPEED],

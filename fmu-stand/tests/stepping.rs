@@ -50,11 +50,15 @@ fn max_rel_diff(a: &[[f64; 12]], b: &[[f64; 12]]) -> f64 {
 }
 
 fn busy_stand(v: &mut Values) {
-    // Everything on: 2-DOF, power train, burning from 0.1 s, jetavator
-    // square wave, external force, noise.
+    // Everything on: 2-DOF, power train, burning from 0.1 s with the
+    // progressive preset and a chunk whose corners fall inside steps,
+    // jetavator square wave, external force, noise.
     v.set_integer(Var::Dof_, 2);
     v.set_integer(Var::Actuator_, 1);
     v.set_real(Var::TIgnition, 0.1);
+    v.set_integer(Var::BurnProfile_, 2);
+    v.set_real(Var::ChunkFraction, 0.01);
+    v.set_real(Var::ChunkTime, 0.20003);
     v.set_integer(Var::JetavatorWaveform, 3);
     v.set_real(Var::JetavatorFrequency, TWO_PI * 7.0);
     v.set_real(Var::ForceExternal, 100.0);
@@ -125,12 +129,16 @@ fn noise_is_deterministic_per_seed() {
     assert_eq!(differs, a.len());
     // 20 samples: rms within a factor 2 of the std-dev (chi-square, 20 dof).
     assert!(rms > 0.5e-5 && rms < 2e-5);
-    // Only z_sensor carries noise.
+    // The displacement sensors carry the noise, z_sensor their sum; the
+    // state (z) and the other outputs are untouched.
     let clean = record(|_| {}, 1e-3, 0.05);
     let dirty = record(noisy(1), 1e-3, 0.05);
     for (c, d) in clean.iter().zip(&dirty) {
         assert_eq!(c[0], d[0]);
-        assert_eq!(c[1], d[1]);
+        assert_ne!(c[1], d[1]);
+        assert_ne!(c[2], d[2]);
+        assert_eq!(d[3], d[1] + d[2]);
+        assert_eq!(c[4..], d[4..]);
     }
 }
 
@@ -207,6 +215,72 @@ fn invalid_parameters_are_rejected_by_name() {
             "drive_frequency",
             Box::new(|v| v.set_real(Var::DriveFrequency, f64::NAN)),
         ),
+        (
+            "burn_profile",
+            Box::new(|v| v.set_integer(Var::BurnProfile_, 4)),
+        ),
+        (
+            "burn_table_4",
+            Box::new(|v| {
+                // Rises above burn_table_3 = 0.7: not monotone.
+                v.set_integer(Var::BurnProfile_, 1);
+                v.set_real(Var::BurnTable4, 0.75);
+            }),
+        ),
+        (
+            "burn_table_1",
+            Box::new(|v| {
+                v.set_integer(Var::BurnProfile_, 1);
+                v.set_real(Var::BurnTable1, 1.2);
+            }),
+        ),
+        (
+            "chunk_fraction",
+            Box::new(|v| v.set_real(Var::ChunkFraction, 1.0)),
+        ),
+        (
+            "chunk_fraction",
+            Box::new(|v| v.set_real(Var::ChunkFraction, -0.01)),
+        ),
+        (
+            "chunk_fraction",
+            Box::new(|v| {
+                // 5 % of the propellant asked for with 2 % left at the end.
+                v.set_real(Var::ChunkFraction, 0.05);
+                v.set_real(Var::ChunkTime, 2.0 + 0.98 * 60.0 - 0.05);
+            }),
+        ),
+        (
+            "chunk_time",
+            Box::new(|v| {
+                // After burnout (2 s + 60 s).
+                v.set_real(Var::ChunkFraction, 0.01);
+                v.set_real(Var::ChunkTime, 100.0);
+            }),
+        ),
+        (
+            "chunk_time",
+            Box::new(|v| {
+                // Before ignition.
+                v.set_real(Var::ChunkFraction, 0.01);
+                v.set_real(Var::ChunkTime, 1.0);
+            }),
+        ),
+        (
+            "chunk_time",
+            Box::new(|v| {
+                // Starts inside the burn, ends 0.04 s after burnout.
+                v.set_real(Var::ChunkFraction, 0.01);
+                v.set_real(Var::ChunkTime, 61.99);
+            }),
+        ),
+        (
+            "chunk_duration",
+            Box::new(|v| {
+                v.set_real(Var::ChunkFraction, 0.01);
+                v.set_real(Var::ChunkDuration, 0.0);
+            }),
+        ),
     ];
     for (name, setup) in cases {
         let msg = init_error(setup);
@@ -214,8 +288,18 @@ fn invalid_parameters_are_rejected_by_name() {
         assert!(msg.starts_with(name), "{name}: {msg}");
         assert!(msg.contains("allowed"), "{name}: {msg}");
     }
-    // The defaults and the 2-DOF / power-train variants are accepted.
+    // The defaults and the 2-DOF / power-train variants are accepted, as
+    // are the presets, a flat table segment, and a chunk inside the burn.
     assert!(Sim::try_new(|_| {}).is_ok());
+    for profile in 0..=3 {
+        assert!(Sim::try_new(|v| v.set_integer(Var::BurnProfile_, profile)).is_ok());
+    }
+    assert!(Sim::try_new(|v| {
+        v.set_integer(Var::BurnProfile_, 1);
+        v.set_real(Var::BurnTable4, 0.7);
+        v.set_real(Var::ChunkFraction, 0.01);
+    })
+    .is_ok());
     assert!(Sim::try_new(|v| {
         v.set_integer(Var::Dof_, 2);
         v.set_integer(Var::Actuator_, 1);
