@@ -2,7 +2,8 @@
 //! plain Rust physics plus an FMI 2.0 co-simulation adapter.
 //!
 //! * [`params`] — parameters and report-derived defaults;
-//! * [`mass`] — the burn schedule M(t), eqs (3), (29);
+//! * [`mass`] — the burn schedule M(t), eqs (3), (29): burn profiles, the
+//!   irregular-burning chunk, the mass step;
 //! * [`dynamics`] — 1-DOF eq (4) and 2-DOF eqs (47)-(50), (54)-(55);
 //! * [`power_train`] — `mag_amp`, `DriveMotor` (eqs 71-73, load eq 70),
 //!   `eccentric_weights` (eqs 19-20);
