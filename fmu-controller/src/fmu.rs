@@ -1,27 +1,25 @@
-//! The MassController FMU model: the mass-measuring controller of NAVWEPS
-//! Report 8354 behind the `fmi2::Model` interface.
+//! The MassController FMU: the variable table, the parameters read from it
+//! and validated, and the `fmi2::Model` adapter over the plain model
+//! (`controller`: the front end, modes 1-3, lock detector, mass).
 //!
-//! * mode 1, straight sampling (the 1963 evaluation firing, Figs 6, 7, 13):
-//!   comparator pulses (eqs 15-18) → K1/s → (s+1)²/((s+11)(s+50)) → A1 →
-//!   mag-amp control current, minus the tachometer minor loop
-//!   K4 s(s+1)/(s+2)² on the drive speed (bias winding, eq 37);
-//! * mode 2, relay with sampling (Fig. 6, eqs 35-36): the pulses set a
-//!   flip-flop whose ±F output feeds the integrator;
-//! * mode 3, continuous phase tracking (pp. 41-42): synchronous phase
-//!   detector and a type-2 loop filter driving the shaker frequency.
+//! * mode 1, straight sampling (`sampling_loop`; the 1963 evaluation
+//!   firing, Figs 6, 7, 13);
+//! * mode 2, relay with sampling (`relay`; Fig. 6, eqs 35-36);
+//! * mode 3, continuous phase tracking (`tracking_loop`; pp. 41-42).
 //!
-//! In every mode: M = K/ω² (eq 3) from the measured drive frequency.
+//! In every mode M = K/ω² (eq 3) from the measured drive frequency.
 
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 use fmi2::{DefaultExperiment, Model, ModelError, ModelInfo, Values, Variable};
 
-use crate::blocks::{integrator, lead_compensation, preamp, tach_minor_loop, StateSpace};
-use crate::flip_flop::FlipFlop;
-use crate::phase_comparator::{PhaseComparator, Segment};
-use crate::phase_tracker::{LoopFilter, SynchronousDemodulator};
-use crate::tracking_filter::TrackingFilter;
+use crate::controller::{Controller, Inputs, Mode, Outputs};
+use crate::front_end::FrontEnd;
+use crate::lock_detector::{LockDetector, LockParams};
+use crate::relay::Relay;
+use crate::sampling_loop::{HoldCompensation, SamplingLoop, SamplingParams, StraightSampling};
+use crate::tracking_loop::{SpeedLoopParams, TrackingLoop, TrackingParams};
 
 /// K = 3.72e6 lbf/ft in N/m (report's specification table).
 pub const K_DEFAULT: f64 = 3.72e6 * fmi2::units::LBF / fmi2::units::FT;
@@ -193,7 +191,7 @@ impl Params {
     /// then the same function of s/ω_start on any stand, up to the
     /// resonator pole ζωn: crossover, margins and settling in drive cycles
     /// carry over, and the integral gain kp/(ti·tii) grows as ω³.
-    pub(crate) fn loop_gains(&self) -> (f64, f64, f64) {
+    fn loop_gains(&self) -> (f64, f64, f64) {
         let f_start = self.w_start / (2.0 * PI);
         (
             self.kp_rel * self.w_start,
@@ -228,246 +226,97 @@ impl Params {
         }
         Ok(Self::read(v))
     }
+
+    /// The model for these parameters.
+    fn controller(&self) -> Controller {
+        let sampling = SamplingParams {
+            k1: self.k1,
+            a1: self.a1,
+            preamp_limit: self.preamp_limit,
+            k4: self.k4,
+            current_per_speed: self.current_per_speed,
+            w_start: self.w_start,
+            w_min: self.w_min,
+            w_max: self.w_max,
+            preload_on_enable: self.preload_on_enable,
+            // Outside 0-3 (unvalidated, at instantiation): none.
+            hold: HoldCompensation::from_setting(self.hold_compensation)
+                .unwrap_or(HoldCompensation::None),
+        };
+        let mode = match self.mode {
+            1 => Mode::Sampling(Box::new(SamplingLoop::new(
+                sampling,
+                StraightSampling {
+                    pulse_amplitude: self.pulse_amplitude,
+                },
+            ))),
+            2 => Mode::Relay(Box::new(SamplingLoop::new(
+                sampling,
+                Relay::new(self.relay_output),
+            ))),
+            _ => {
+                let (kp, ti, tii) = self.loop_gains();
+                Mode::Tracking(Box::new(TrackingLoop::new(TrackingParams {
+                    w_start: self.w_start,
+                    w_min: self.w_min,
+                    w_max: self.w_max,
+                    kp,
+                    ti,
+                    tii,
+                    speed: SpeedLoopParams {
+                        current_per_speed: self.current_per_speed,
+                        kp: self.speed_kp,
+                        ti: self.speed_ti,
+                        w_max: self.w_max,
+                    },
+                })))
+            }
+        };
+        let lock = LockDetector::new(LockParams {
+            lock_phase: self.lock_phase,
+            lock_time: self.lock_time,
+            w_min: self.w_min,
+            w_max: self.w_max,
+        });
+        Controller::new(
+            self.k,
+            FrontEnd::new(self.tracking_order.max(0) as u32, self.tracking_corner),
+            mode,
+            lock,
+        )
+    }
 }
 
-/// The mass-measuring controller (see the crate documentation).
+/// The mass-measuring controller FMU (see the crate documentation).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MassController {
-    p: Params,
-    comparator: PhaseComparator,
-    flip_flop: FlipFlop,
-    /// K1/s → lead compensation → A1 (integrator state first).
-    forward: StateSpace,
-    /// Tachometer minor loop on the drive speed.
-    tach: StateSpace,
-    /// `forward` and `tach` with the integral of their output appended
-    /// (scratch for `hold_compensation` 2: the exact mean of the output
-    /// over the predicted next step).
-    forward_mean: StateSpace,
-    tach_mean: StateSpace,
-    /// `hold_compensation` 3: the i4 output at the last communication
-    /// point (held by the importer over this step), the accumulated hold
-    /// error ∫(i4 − held) dt [A·s] not yet returned, and the longest step
-    /// seen (the horizon over which it is returned).
-    held_i4: f64,
-    hold_error: f64,
-    h_nominal: f64,
-    demod: SynchronousDemodulator,
-    filter: LoopFilter,
-    /// Tracking high-pass on z (in the force phase).
-    tracking: TrackingFilter,
-    /// Unwrapped force phase and the last raw phase.
-    theta: f64,
-    theta_raw: f64,
-    /// Previous raw displacement and force references (tracking-filter
-    /// inputs).
-    prev_z: f64,
-    prev_sin: f64,
-    prev_cos: f64,
-    /// Phase of the filtered references (unwrapped) and its last raw value.
-    theta_f: f64,
-    theta_f_raw: f64,
-    /// Previous offset-free displacement, drive speed, mode-3 phase error.
-    prev_c: f64,
-    prev_speed: f64,
-    prev_e: f64,
-    /// Mode 3 speed loop: previous speed error and its integral [rad].
-    prev_speed_error: f64,
-    speed_integral: f64,
-    enabled: bool,
-    /// Exponential mean of |phase error| for the locked flag.
-    lock_mean: f64,
-    #[serde(skip)]
-    pulses: Vec<Segment>,
-    #[serde(skip)]
-    relay: Vec<Segment>,
-    #[serde(skip)]
-    pred_pulses: Vec<Segment>,
-    #[serde(skip)]
-    pred_relay: Vec<Segment>,
-}
-
-fn wrap(x: f64) -> f64 {
-    let y = (x + PI).rem_euclid(2.0 * PI) - PI;
-    if y <= -PI {
-        y + 2.0 * PI
-    } else {
-        y
-    }
+    controller: Controller,
 }
 
 impl MassController {
-    fn build(p: Params) -> Self {
-        let forward = integrator(p.k1)
-            .then(&lead_compensation())
-            .then(&preamp(p.a1));
-        let tach = tach_minor_loop(p.k4);
-        MassController {
-            comparator: PhaseComparator::new(),
-            flip_flop: FlipFlop::new(),
-            forward_mean: forward.with_output_integral(),
-            tach_mean: tach.with_output_integral(),
-            forward,
-            tach,
-            held_i4: 0.0,
-            hold_error: 0.0,
-            h_nominal: 0.0,
-            demod: SynchronousDemodulator::new(),
-            filter: {
-                let (kp, ti, tii) = p.loop_gains();
-                LoopFilter::new(kp, ti, tii)
-            },
-            tracking: TrackingFilter::new(p.tracking_order.max(0) as u32, p.tracking_corner),
-            theta: 0.0,
-            theta_raw: 0.0,
-            prev_z: 0.0,
-            prev_sin: 0.0,
-            prev_cos: 1.0,
-            theta_f: 0.0,
-            theta_f_raw: 0.0,
-            prev_c: 0.0,
-            prev_speed: 0.0,
-            prev_e: 0.0,
-            prev_speed_error: 0.0,
-            speed_integral: 0.0,
-            enabled: false,
-            lock_mean: FRAC_PI_2,
-            pulses: Vec::new(),
-            relay: Vec::new(),
-            pred_pulses: Vec::new(),
-            pred_relay: Vec::new(),
-            p,
-        }
+    /// The plain model.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
     }
+}
 
-    /// Bias current for the start frequency (the "51.5 mA bias" of Fig. 6).
-    fn bias(&self) -> f64 {
-        self.p.current_per_speed * self.p.w_start
+fn inputs(v: &Values) -> Inputs {
+    Inputs {
+        z_sensor: v.real(Var::ZSensor),
+        force_sin: v.real(Var::ForceSin),
+        force_cos: v.real(Var::ForceCos),
+        drive_speed: v.real(Var::DriveSpeed),
+        enable: v.boolean(Var::Enable),
     }
+}
 
-    /// Modes 1/2, on closing the loop: the integrator K1/s and the lead
-    /// (s+1)²/((s+11)(s+50)) are set to their steady response to the
-    /// comparator's present mean output u0 (mode 1: E·e/π for the last
-    /// sampled error e; mode 2: ±F, and the flip-flop set to sign e): the
-    /// integrator output at 0, ramping at K1·u0, and the lead's states on
-    /// that ramp, so its output is K1·u0·(t + 1.889 s)/550 (1.889 s =
-    /// 2 − 1/11 − 1/50, from the lead's zeros and poles). Without this the
-    /// lead starts from rest and its high-frequency gain (550× its DC gain)
-    /// turns the sudden ramp into a current pulse of ≈ A1·K1·u0·0.02 s, the
-    /// "kick" on closing. The preamp current steps by A1·K1·u0·1.889/550
-    /// instead (≈ 8 mA at K1 80, E 30 V, e 75°).
-    fn preload_compensator(&mut self) {
-        let e0 = self.comparator.last_width;
-        let u0 = if self.p.mode == 1 {
-            self.p.pulse_amplitude * e0 / PI
-        } else {
-            self.flip_flop.state = if e0 >= 0.0 { 1 } else { -1 };
-            self.p.relay_output * f64::from(self.flip_flop.state)
-        };
-        // Lead in controllable canonical form: z1' = z2, z2' = −550 z1 − 61 z2 + x;
-        // for x = r t the particular solution is z1 = (r/550)(t − 61/550), z2 = r/550.
-        let r = self.p.k1 * u0;
-        self.forward.x[0] = 0.0;
-        self.forward.x[1] = -61.0 * r / (550.0 * 550.0);
-        self.forward.x[2] = r / 550.0;
-    }
-
-    /// `hold_compensation` 2: the mean of the forward path's output i4
-    /// over the next communication step, which an importer's zero-order
-    /// hold must carry so that its integral equals the continuous signal's.
-    /// The controller's own model is run forward over the step from its
-    /// present state on predicted inputs: the filtered force phase goes on
-    /// at this step's rate, the offset-free displacement on its chord
-    /// through this step (its zero crossing is then located to third order
-    /// in ω·h: a sinusoid has no curvature at its zero), the next step as
-    /// long as this one (`h`). The comparator (and flip-flop) give the
-    /// pulse pieces of that step, the forward block with the integral of
-    /// its output appended is stepped exactly over each piece.
-    fn predicted_mean_i4(&mut self, thf0: f64, thf1: f64, c0: f64, c1: f64, h: f64) -> f64 {
-        let mut comparator = self.comparator.clone();
-        comparator.step(
-            thf1,
-            2.0 * thf1 - thf0,
-            c1,
-            2.0 * c1 - c0,
-            &mut self.pred_pulses,
-        );
-        let (amp, segs) = if self.p.mode == 1 {
-            (self.p.pulse_amplitude, &self.pred_pulses)
-        } else {
-            let mut ff = self.flip_flop.clone();
-            ff.apply(&self.pred_pulses, &mut self.pred_relay);
-            (self.p.relay_output, &self.pred_relay)
-        };
-        let n = self.forward.order();
-        self.forward_mean.x[..n].copy_from_slice(&self.forward.x);
-        self.forward_mean.x[n] = 0.0;
-        for seg in segs.iter() {
-            self.forward_mean
-                .step_zoh(amp * f64::from(seg.value), (seg.end - seg.start) * h);
-        }
-        self.forward_mean.x[n] / h
-    }
-
-    /// Integrator limits that keep the commanded speed in [ω_min, ω_max] at DC.
-    fn integrator_limits(&self) -> (f64, f64) {
-        let dc = self.p.a1 * self.p.k1 / 550.0;
-        let c = self.p.current_per_speed;
-        (
-            (c * self.p.w_min - self.bias()) / dc,
-            (c * self.p.w_max - self.bias()) / dc,
-        )
-    }
-
-    /// Mode 3 with the 1963 power train: the drive current that makes the
-    /// drive speed follow `w_cmd`, i.e. the feed-forward `current_per_speed`·ω_cmd
-    /// plus a PI on the speed error ω_cmd − drive_speed (tachometer),
-    /// `speed_kp` (1 + 1/(`speed_ti` s)). The error is taken linear over
-    /// the step (exact integral). The current is limited to
-    /// [0, 2·current_per_speed·ω_max] and the integral stops while it is.
-    fn speed_loop(&mut self, w_cmd: f64, speed: f64, h: f64) -> f64 {
-        let err = w_cmd - speed;
-        let ff = self.p.current_per_speed * w_cmd;
-        let hi = 2.0 * self.p.current_per_speed * self.p.w_max;
-        let integral = self.speed_integral + 0.5 * (self.prev_speed_error + err) * h;
-        self.prev_speed_error = err;
-        let kp = self.p.speed_kp;
-        let i = ff + kp * (err + integral / self.p.speed_ti);
-        if i > hi || i < 0.0 {
-            // Conditional integration: hold the integral at the limit.
-            let i_lim = i.clamp(0.0, hi);
-            if kp > 0.0 {
-                let held = (i_lim - ff - kp * err) * self.p.speed_ti / kp;
-                self.speed_integral = if i > hi {
-                    held.min(self.speed_integral)
-                } else {
-                    held.max(self.speed_integral)
-                };
-            }
-            i_lim
-        } else {
-            self.speed_integral = integral;
-            i
-        }
-    }
-
-    fn write_outputs(&self, v: &mut Values, current: f64, w_cmd: f64, w_meas: f64, e: f64) {
-        v.set_real(Var::DriveCurrent, current);
-        v.set_real(Var::DriveFrequency, w_cmd);
-        let mass = if w_meas > 0.0 {
-            self.p.k / (w_meas * w_meas)
-        } else {
-            0.0
-        };
-        v.set_real(Var::Mass, mass);
-        v.set_real(Var::Frequency, w_meas / (2.0 * PI));
-        v.set_real(Var::PhaseError, e);
-        let in_range = w_meas >= self.p.w_min && w_meas <= self.p.w_max;
-        v.set_boolean(
-            Var::Locked,
-            self.enabled && in_range && self.lock_mean < self.p.lock_phase,
-        );
-    }
+fn write_outputs(v: &mut Values, o: &Outputs) {
+    v.set_real(Var::DriveCurrent, o.drive_current);
+    v.set_real(Var::DriveFrequency, o.drive_frequency);
+    v.set_real(Var::Mass, o.mass);
+    v.set_real(Var::Frequency, o.frequency);
+    v.set_real(Var::PhaseError, o.phase_error);
+    v.set_boolean(Var::Locked, o.locked);
 }
 
 impl Model for MassController {
@@ -485,30 +334,15 @@ impl Model for MassController {
     };
 
     fn new(values: &Values) -> Self {
-        Self::build(Params::read(values))
+        MassController {
+            controller: Params::read(values).controller(),
+        }
     }
 
     fn initialize(&mut self, values: &mut Values, start_time: f64) -> Result<(), ModelError> {
-        let p = Params::validate(values)?;
-        *self = Self::build(p);
-        let (s, c) = (values.real(Var::ForceSin), values.real(Var::ForceCos));
-        self.theta_raw = s.atan2(c);
-        self.theta = self.theta_raw;
-        let z = values.real(Var::ZSensor);
-        self.prev_z = z;
-        (self.prev_sin, self.prev_cos) = (s, c);
-        let (zf, sf, cf) = self.tracking.settle(z, self.theta);
-        self.theta_f_raw = sf.atan2(cf);
-        self.theta_f = self.theta_f_raw;
-        self.demod.update(start_time, self.theta_f, zf);
-        self.prev_c = zf;
-        let speed = values.real(Var::DriveSpeed);
-        self.prev_speed = speed;
-        self.prev_speed_error = self.p.w_start - speed;
-        self.tach.set_steady_state(speed);
-        let current = self.bias() - self.tach.output(speed);
-        let w = self.p.w_start;
-        self.write_outputs(values, current, w, w, 0.0);
+        self.controller = Params::validate(values)?.controller();
+        let out = self.controller.initialize(&inputs(values), start_time);
+        write_outputs(values, &out);
         Ok(())
     }
 
@@ -518,180 +352,19 @@ impl Model for MassController {
                 "communication step h = {h} must be > 0"
             )));
         }
-        let z = v.real(Var::ZSensor);
-        let (s, c) = (v.real(Var::ForceSin), v.real(Var::ForceCos));
-        let speed = v.real(Var::DriveSpeed);
-        let enable = v.boolean(Var::Enable);
+        let u = inputs(v);
         for (name, x) in [
-            ("z_sensor", z),
-            ("force_sin", s),
-            ("force_cos", c),
-            ("drive_speed", speed),
+            ("z_sensor", u.z_sensor),
+            ("force_sin", u.force_sin),
+            ("force_cos", u.force_cos),
+            ("drive_speed", u.drive_speed),
         ] {
             if !x.is_finite() {
                 return Err(ModelError::discard(format!("{name} = {x} is not finite")));
             }
         }
-        if enable && !self.enabled {
-            self.lock_mean = FRAC_PI_2;
-            if self.p.preload_on_enable && (self.p.mode == 1 || self.p.mode == 2) {
-                self.preload_compensator();
-            }
-        }
-        self.enabled = enable;
-
-        // Force phase, unwrapped (needs |ω h| < π).
-        let raw = if s == 0.0 && c == 0.0 {
-            self.theta_raw
-        } else {
-            s.atan2(c)
-        };
-        let theta0 = self.theta;
-        let theta1 = theta0 + wrap(raw - self.theta_raw);
-        self.theta_raw = raw;
-        self.theta = theta1;
-        let w_phase = (theta1 - theta0) / h;
-
-        // Tracking high-pass on z and, identically, on the references; the
-        // comparator and the detector use the phase of the filtered
-        // references (see `tracking_filter`).
-        let (zf, sf, cf) = self.tracking.step(
-            (self.prev_z, z),
-            (self.prev_sin, s),
-            (self.prev_cos, c),
-            theta1 - theta0,
-        );
-        (self.prev_z, self.prev_sin, self.prev_cos) = (z, s, c);
-        let raw_f = if sf == 0.0 && cf == 0.0 {
-            self.theta_f_raw
-        } else {
-            sf.atan2(cf)
-        };
-        let thf0 = self.theta_f;
-        let thf1 = thf0 + wrap(raw_f - self.theta_f_raw);
-        self.theta_f_raw = raw_f;
-        self.theta_f = thf1;
-        // Displacement offset (mean over the last cycle) and mode-3 detector.
-        self.demod.update(time + h, thf1, zf);
-        let c1 = zf - self.demod.offset;
-        let c0 = self.prev_c;
-        self.prev_c = c1;
-
-        let (w_lo, w_hi) = (self.p.w_min, self.p.w_max);
-        let (current, w_cmd, w_meas, e) = match self.p.mode {
-            1 | 2 => {
-                self.comparator.step(thf0, thf1, c0, c1, &mut self.pulses);
-                let (amp, segs) = if self.p.mode == 1 {
-                    (self.p.pulse_amplitude, &self.pulses)
-                } else {
-                    self.flip_flop.apply(&self.pulses, &mut self.relay);
-                    (self.p.relay_output, &self.relay)
-                };
-                let mut u_last = 0.0;
-                let carry = self.p.hold_compensation == HOLD_STEP_MEAN_CARRY;
-                if self.enabled && carry {
-                    // The same exact pieces on the block with its output
-                    // integral appended: the integral of the continuous i4
-                    // over this step, against what the importer held.
-                    let n = self.forward.order();
-                    self.forward_mean.x[..n].copy_from_slice(&self.forward.x);
-                    self.forward_mean.x[n] = 0.0;
-                    for seg in segs.iter() {
-                        u_last = amp * f64::from(seg.value);
-                        self.forward_mean
-                            .step_zoh(u_last, (seg.end - seg.start) * h);
-                    }
-                    self.forward.x.copy_from_slice(&self.forward_mean.x[..n]);
-                    self.hold_error += self.forward_mean.x[n] - self.held_i4 * h;
-                    let (lo, hi) = self.integrator_limits();
-                    self.forward.x[0] = self.forward.x[0].clamp(lo, hi);
-                } else if self.enabled {
-                    for seg in segs.iter() {
-                        u_last = amp * f64::from(seg.value);
-                        self.forward.step_zoh(u_last, (seg.end - seg.start) * h);
-                    }
-                    let (lo, hi) = self.integrator_limits();
-                    self.forward.x[0] = self.forward.x[0].clamp(lo, hi);
-                } else {
-                    self.forward.reset();
-                    self.flip_flop.reset();
-                }
-                // The preamp saturates outside its linear range (Fig. 8).
-                let lim = self.p.preamp_limit;
-                let i4_lin = self.forward.output(u_last);
-                let mut i4 = i4_lin.clamp(-lim, lim);
-                let mut i7 = self.tach.step_foh(self.prev_speed, speed, h);
-                let in_range = i4_lin.abs() < lim && self.enabled;
-                let dspeed = (speed - self.prev_speed) / h;
-                match self.p.hold_compensation {
-                    HOLD_HALF_STEP => {
-                        // Output half a step ahead (first order, the next
-                        // step assumed as long as this one): the held value
-                        // is the step's mean to second order between pulse
-                        // edges.
-                        let half = 0.5 * h;
-                        if in_range {
-                            i4 = (i4 + half * self.forward.output_rate(u_last, 0.0))
-                                .clamp(-lim, lim);
-                        }
-                        i7 += half * self.tach.output_rate(speed, dspeed);
-                    }
-                    HOLD_STEP_MEAN | HOLD_STEP_MEAN_CARRY => {
-                        if in_range {
-                            let mut mean = self.predicted_mean_i4(thf0, thf1, c0, c1, h);
-                            if carry {
-                                // Return the hold error accumulated so far
-                                // over the longest step seen: a step at
-                                // most that long returns a fraction ≤ 1 of
-                                // it, so a short step (cut at an event)
-                                // followed by a long one never over-corrects.
-                                self.h_nominal = self.h_nominal.max(h);
-                                mean += self.hold_error / self.h_nominal;
-                            }
-                            i4 = mean.clamp(-lim, lim);
-                        } else {
-                            self.hold_error = 0.0;
-                        }
-                        self.held_i4 = i4;
-                        self.tach_mean.x[..2].copy_from_slice(&self.tach.x);
-                        self.tach_mean.x[2] = 0.0;
-                        i7 = self.tach_mean.step_foh(speed, speed + dspeed * h, h) / h;
-                    }
-                    _ => {}
-                }
-                let i_cmd = self.bias() + i4;
-                let w_cmd = (i_cmd / self.p.current_per_speed).clamp(w_lo, w_hi);
-                (i_cmd - i7, w_cmd, speed, self.comparator.last_width)
-            }
-            _ => {
-                let e1 = if self.demod.valid {
-                    self.demod.phase_error.clamp(-FRAC_PI_2, FRAC_PI_2)
-                } else {
-                    0.0
-                };
-                let dw = if self.enabled {
-                    let ws = self.p.w_start;
-                    self.filter.step(self.prev_e, e1, h, w_lo - ws, w_hi - ws)
-                } else {
-                    self.filter.reset();
-                    0.0
-                };
-                self.prev_e = e1;
-                let w_cmd = self.p.w_start + dw;
-                self.tach.step_foh(self.prev_speed, speed, h);
-                let w_meas = if self.demod.frequency > 0.0 {
-                    self.demod.frequency
-                } else {
-                    w_phase
-                };
-                let current = self.speed_loop(w_cmd, speed, h);
-                (current, w_cmd, w_meas, e1)
-            }
-        };
-        self.prev_speed = speed;
-        let a = 1.0 - (-h / self.p.lock_time).exp();
-        self.lock_mean += a * (e.abs() - self.lock_mean);
-        self.write_outputs(v, current, w_cmd, w_meas, e);
+        let out = self.controller.step(&u, time, h);
+        write_outputs(v, &out);
         Ok(())
     }
 }

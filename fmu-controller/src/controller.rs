@@ -1,0 +1,173 @@
+//! The mass-measuring controller of NAVWEPS Report 8354 assembled from its
+//! parts: the front end (`front_end`), one mode (`sampling_loop` mode 1,
+//! `relay` mode 2, `tracking_loop` mode 3), the lock detector
+//! (`lock_detector`) and the mass, M = K/ω² (eq 3) from the measured drive
+//! frequency.
+//!
+//! Each communication step: inputs → [`FrontEnd::step`] → [`Mode::step`]
+//! → [`DriveCommand`] → mass, lock → [`Outputs`].
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+use crate::front_end::FrontEnd;
+use crate::lock_detector::LockDetector;
+use crate::relay::RelayLoop;
+use crate::sampling_loop::StraightSamplingLoop;
+use crate::tracking_loop::TrackingLoop;
+
+/// What a mode commands for one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveCommand {
+    /// Mag-amp net control current (1963 power train) [A].
+    pub current: f64,
+    /// Electrodynamic-shaker frequency command [rad/s].
+    pub w_cmd: f64,
+    /// Measured drive frequency [rad/s] (the mass is K/w_meas²).
+    pub w_meas: f64,
+    /// Phase error 90° − lag of z behind the force [rad].
+    pub phase_error: f64,
+}
+
+/// The control law.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Mode {
+    /// Mode 1, straight sampling.
+    Sampling(Box<StraightSamplingLoop>),
+    /// Mode 2, relay with sampling.
+    Relay(Box<RelayLoop>),
+    /// Mode 3, continuous phase tracking.
+    Tracking(Box<TrackingLoop>),
+}
+
+impl Mode {
+    /// At the drive speed `speed`, loop open.
+    pub fn initialize(&mut self, speed: f64) -> DriveCommand {
+        match self {
+            Mode::Sampling(l) => l.initialize(speed),
+            Mode::Relay(l) => l.initialize(speed),
+            Mode::Tracking(l) => l.initialize(speed),
+        }
+    }
+
+    /// On closing the loop (before the step in which it is closed).
+    pub fn close(&mut self) {
+        match self {
+            Mode::Sampling(l) => l.close(),
+            Mode::Relay(l) => l.close(),
+            Mode::Tracking(_) => {}
+        }
+    }
+
+    /// One communication step of length `h` (see the modes' `step`).
+    pub fn step(
+        &mut self,
+        fe: &crate::front_end::FrontEndOutput,
+        speed: f64,
+        enabled: bool,
+        h: f64,
+    ) -> DriveCommand {
+        match self {
+            Mode::Sampling(l) => l.step(fe, speed, enabled, h),
+            Mode::Relay(l) => l.step(fe, speed, enabled, h),
+            Mode::Tracking(l) => l.step(fe, speed, enabled, h),
+        }
+    }
+}
+
+/// The controller's inputs at a communication point (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inputs {
+    /// Summed front + rear displacement sensor signal [m].
+    pub z_sensor: f64,
+    /// sin θ, cos θ of the force phase.
+    pub force_sin: f64,
+    pub force_cos: f64,
+    /// Tachometer [rad/s].
+    pub drive_speed: f64,
+    /// Loop closed.
+    pub enable: bool,
+}
+
+/// The controller's outputs (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    pub drive_current: f64,
+    pub drive_frequency: f64,
+    pub mass: f64,
+    /// Measured drive frequency [Hz].
+    pub frequency: f64,
+    pub phase_error: f64,
+    pub locked: bool,
+}
+
+/// The assembled controller.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Controller {
+    /// K for M = K/ω² [N/m].
+    k: f64,
+    front_end: FrontEnd,
+    mode: Mode,
+    lock: LockDetector,
+    enabled: bool,
+}
+
+impl Controller {
+    pub fn new(k: f64, front_end: FrontEnd, mode: Mode, lock: LockDetector) -> Self {
+        Controller {
+            k,
+            front_end,
+            mode,
+            lock,
+            enabled: false,
+        }
+    }
+
+    pub fn mode(&self) -> &Mode {
+        &self.mode
+    }
+
+    /// Starts at `start_time` with the loop open (it closes at the first
+    /// step with `enable`).
+    pub fn initialize(&mut self, u: &Inputs, start_time: f64) -> Outputs {
+        self.front_end
+            .initialize(u.z_sensor, u.force_sin, u.force_cos, start_time);
+        let cmd = self.mode.initialize(u.drive_speed);
+        self.outputs(&cmd)
+    }
+
+    /// One communication step from `time` to `time + h`, the inputs at its end.
+    pub fn step(&mut self, u: &Inputs, time: f64, h: f64) -> Outputs {
+        if u.enable && !self.enabled {
+            self.lock.restart();
+            self.mode.close();
+        }
+        self.enabled = u.enable;
+        let fe = self
+            .front_end
+            .step(u.z_sensor, u.force_sin, u.force_cos, time, h);
+        let cmd = self.mode.step(&fe, u.drive_speed, self.enabled, h);
+        self.lock.update(cmd.phase_error, h);
+        self.outputs(&cmd)
+    }
+
+    /// The mass K/ω² for the measured drive frequency `w` [rad/s] (0 for ω ≤ 0).
+    pub fn mass(&self, w: f64) -> f64 {
+        if w > 0.0 {
+            self.k / (w * w)
+        } else {
+            0.0
+        }
+    }
+
+    fn outputs(&self, cmd: &DriveCommand) -> Outputs {
+        Outputs {
+            drive_current: cmd.current,
+            drive_frequency: cmd.w_cmd,
+            mass: self.mass(cmd.w_meas),
+            frequency: cmd.w_meas / (2.0 * PI),
+            phase_error: cmd.phase_error,
+            locked: self.lock.locked(self.enabled, cmd.w_meas),
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! The controller's front end, shared by every mode: the force phase θ
+//! recovered from the sine–cosine potentiometer (the signals A = sin θ,
+//! B = cos θ of eqs 15-18), the tracking high-pass on the displacement and
+//! the references (`tracking_filter`), the displacement offset (the mean
+//! over the last cycle, removed before the comparator, C of eqs 15-18) and
+//! the synchronous phase detector of mode 3 (`phase_tracker`, eq 14).
+//!
+//! Each step gives a [`FrontEndOutput`]: the phases and the offset-free
+//! displacement at both ends of the step, the detector's phase error and
+//! its frequency estimate.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+use crate::phase_tracker::SynchronousDemodulator;
+use crate::tracking_filter::TrackingFilter;
+
+/// What the front end gives the modes for one communication step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontEndOutput {
+    /// Unwrapped force phase θ at the start and end of the step [rad].
+    pub theta: (f64, f64),
+    /// Mean force-phase rate over the step, Δθ/h [rad/s].
+    pub w_phase: f64,
+    /// Unwrapped phase of the tracking-filtered references at the start and
+    /// end of the step [rad]: the phase the comparator and the detector use.
+    pub theta_f: (f64, f64),
+    /// Filtered displacement with its offset removed, at the start and end
+    /// of the step [m] (the comparator's C).
+    pub c: (f64, f64),
+    /// Synchronous detector: phase error e = 90° − φ [rad] (positive below
+    /// resonance), `None` until half a cycle has been seen.
+    pub phase_error: Option<f64>,
+    /// Drive frequency from the detector's phase advance [rad/s]; 0 while
+    /// unknown.
+    pub w_detector: f64,
+}
+
+/// Front-end state: unwrapped phases, the tracking high-pass, the
+/// demodulator and the previous samples.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FrontEnd {
+    tracking: TrackingFilter,
+    demod: SynchronousDemodulator,
+    /// Unwrapped force phase and its last raw value.
+    theta: f64,
+    theta_raw: f64,
+    /// Previous raw displacement and force references (tracking-filter inputs).
+    prev_z: f64,
+    prev_sin: f64,
+    prev_cos: f64,
+    /// Phase of the filtered references (unwrapped) and its last raw value.
+    theta_f: f64,
+    theta_f_raw: f64,
+    /// Previous offset-free displacement.
+    prev_c: f64,
+}
+
+/// `x` wrapped into (−π, π].
+pub fn wrap(x: f64) -> f64 {
+    let y = (x + PI).rem_euclid(2.0 * PI) - PI;
+    if y <= -PI {
+        y + 2.0 * PI
+    } else {
+        y
+    }
+}
+
+impl FrontEnd {
+    /// A front end with a tracking high-pass of `order` sections, corner
+    /// `corner` × the drive frequency (order 0: off).
+    pub fn new(order: u32, corner: f64) -> Self {
+        FrontEnd {
+            tracking: TrackingFilter::new(order, corner),
+            demod: SynchronousDemodulator::new(),
+            theta: 0.0,
+            theta_raw: 0.0,
+            prev_z: 0.0,
+            prev_sin: 0.0,
+            prev_cos: 1.0,
+            theta_f: 0.0,
+            theta_f_raw: 0.0,
+            prev_c: 0.0,
+        }
+    }
+
+    /// Starts at `start_time` from the displacement `z` and the references
+    /// `s` = sin θ, `c` = cos θ (the high-pass settled on them).
+    pub fn initialize(&mut self, z: f64, s: f64, c: f64, start_time: f64) {
+        self.theta_raw = s.atan2(c);
+        self.theta = self.theta_raw;
+        self.prev_z = z;
+        (self.prev_sin, self.prev_cos) = (s, c);
+        let (zf, sf, cf) = self.tracking.settle(z, self.theta);
+        self.theta_f_raw = sf.atan2(cf);
+        self.theta_f = self.theta_f_raw;
+        self.demod.update(start_time, self.theta_f, zf);
+        self.prev_c = zf;
+    }
+
+    /// Unwrapped force phase θ at the last communication point [rad].
+    pub fn theta(&self) -> f64 {
+        self.theta
+    }
+
+    /// One step of length `h` from `time`, with the inputs at its end.
+    /// Needs |ω h| < π (the phase is unwrapped step to step).
+    pub fn step(&mut self, z: f64, s: f64, c: f64, time: f64, h: f64) -> FrontEndOutput {
+        // Force phase, unwrapped.
+        let raw = if s == 0.0 && c == 0.0 {
+            self.theta_raw
+        } else {
+            s.atan2(c)
+        };
+        let theta0 = self.theta;
+        let theta1 = theta0 + wrap(raw - self.theta_raw);
+        self.theta_raw = raw;
+        self.theta = theta1;
+        let w_phase = (theta1 - theta0) / h;
+
+        // Tracking high-pass on z and, identically, on the references; the
+        // comparator and the detector use the phase of the filtered
+        // references (see `tracking_filter`).
+        let (zf, sf, cf) = self.tracking.step(
+            (self.prev_z, z),
+            (self.prev_sin, s),
+            (self.prev_cos, c),
+            theta1 - theta0,
+        );
+        (self.prev_z, self.prev_sin, self.prev_cos) = (z, s, c);
+        let raw_f = if sf == 0.0 && cf == 0.0 {
+            self.theta_f_raw
+        } else {
+            sf.atan2(cf)
+        };
+        let thf0 = self.theta_f;
+        let thf1 = thf0 + wrap(raw_f - self.theta_f_raw);
+        self.theta_f_raw = raw_f;
+        self.theta_f = thf1;
+        // Displacement offset (mean over the last cycle) and the detector.
+        self.demod.update(time + h, thf1, zf);
+        let c1 = zf - self.demod.offset;
+        let c0 = self.prev_c;
+        self.prev_c = c1;
+        FrontEndOutput {
+            theta: (theta0, theta1),
+            w_phase,
+            theta_f: (thf0, thf1),
+            c: (c0, c1),
+            phase_error: self.demod.valid.then_some(self.demod.phase_error),
+            w_detector: self.demod.frequency,
+        }
+    }
+}
