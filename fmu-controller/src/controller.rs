@@ -87,6 +87,11 @@ pub struct Inputs {
     pub drive_speed: f64,
     /// Loop closed.
     pub enable: bool,
+    /// Front and rear displacement sensors [m].
+    pub z_front: f64,
+    pub z_rear: f64,
+    /// Measured drive force [N].
+    pub force: f64,
 }
 
 /// The controller's outputs (SI).

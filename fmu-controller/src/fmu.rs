@@ -50,6 +50,8 @@ pub const HOLD_NONE: i32 = 0;
 pub const HOLD_HALF_STEP: i32 = 1;
 pub const HOLD_STEP_MEAN: i32 = 2;
 pub const HOLD_STEP_MEAN_CARRY: i32 = 3;
+/// Sensor arms ℓf, ℓr: the stand's, 4 ft each.
+pub const L_ARM_DEFAULT: f64 = 4.0 * fmi2::units::FT;
 
 fmi2::variables! {
     /// The MassController variable table (value reference = index).
@@ -64,6 +66,12 @@ fmi2::variables! {
             .describe("Tachometer: actual drive speed"),
         Enable = Variable::boolean_input("enable", true)
             .describe("true = loop closed; false = drive held at the start frequency"),
+        ZFront = Variable::input("z_front", 0.0).unit_display("m", "ft")
+            .describe("Front displacement sensor, l_front ahead of the c.g. (Z - l_front*pitch)"),
+        ZRear = Variable::input("z_rear", 0.0).unit_display("m", "ft")
+            .describe("Rear displacement sensor, l_rear behind the c.g. (Z + l_rear*pitch)"),
+        Force = Variable::input("force", 0.0).unit_display("N", "lbf")
+            .describe("Measured vertical drive force"),
         DriveCurrent = Variable::output("drive_current").unit_display("A", "mA")
             .describe("Mag-amp net control current (1963 power train)"),
         DriveFrequency = Variable::output("drive_frequency").unit_display("rad/s", "cps")
@@ -123,6 +131,10 @@ fmi2::variables! {
             .describe("Sections of the tracking high-pass (s/(s+a))^n in the force phase on z_sensor and the references; 0 = off"),
         TrackingFilterCorner = Variable::parameter("tracking_filter_corner", TRACKING_CORNER_DEFAULT).range(1e-3, 10.0)
             .describe("Corner a of the tracking high-pass as a fraction of the drive frequency"),
+        LFront = Variable::parameter("l_front", L_ARM_DEFAULT).unit_display("m", "ft").range(0.0, 100.0)
+            .describe("Front sensor distance ahead of the c.g."),
+        LRear = Variable::parameter("l_rear", L_ARM_DEFAULT).unit_display("m", "ft").range(0.0, 100.0)
+            .describe("Rear sensor distance behind the c.g."),
     }
 }
 
@@ -307,6 +319,9 @@ fn inputs(v: &Values) -> Inputs {
         force_cos: v.real(Var::ForceCos),
         drive_speed: v.real(Var::DriveSpeed),
         enable: v.boolean(Var::Enable),
+        z_front: v.real(Var::ZFront),
+        z_rear: v.real(Var::ZRear),
+        force: v.real(Var::Force),
     }
 }
 
@@ -358,6 +373,9 @@ impl Model for MassController {
             ("force_sin", u.force_sin),
             ("force_cos", u.force_cos),
             ("drive_speed", u.drive_speed),
+            ("z_front", u.z_front),
+            ("z_rear", u.z_rear),
+            ("force", u.force),
         ] {
             if !x.is_finite() {
                 return Err(ModelError::discard(format!("{name} = {x} is not finite")));

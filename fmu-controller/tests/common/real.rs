@@ -1,7 +1,8 @@
 //! Gauss–Seidel coupling of MassController with the real stand,
 //! `fmu_stand::ThrustStand`, in-process through `fmi2::Model` and
 //! `fmi2::Values`: stand.do_step(t, h) with the controller's last outputs,
-//! then z_sensor, force_sin, force_cos, drive_speed into the controller,
+//! then z_sensor, force_sin, force_cos, drive_speed, z_front, z_rear and
+//! force into the controller,
 //! controller.do_step(t, h), then drive_current, drive_frequency back into
 //! the stand. The loop is closed (`enable` true) from `t_close` on.
 
@@ -46,6 +47,9 @@ pub fn run_real_with(
         cv.set_real(Var::ForceSin, sv.real(S::ForceSin));
         cv.set_real(Var::ForceCos, sv.real(S::ForceCos));
         cv.set_real(Var::DriveSpeed, sv.real(S::DriveSpeed));
+        cv.set_real(Var::ZFront, sv.real(S::ZFront));
+        cv.set_real(Var::ZRear, sv.real(S::ZRear));
+        cv.set_real(Var::Force, sv.real(S::Force));
     };
     let to_stand = |cv: &Values, sv: &mut Values| {
         sv.set_real(S::DriveCurrent, cv.real(Var::DriveCurrent));
