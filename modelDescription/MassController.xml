@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{1104681a-48ba-d5a6-b0da-a9cead60da5b}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3b0f404c-0a40-2f89-886d-4a618ddf2370}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -13,6 +13,10 @@
       <DisplayUnit name="slug" factor="0.06852176585679176"/>
       <DisplayUnit name="lbm" factor="2.2046226218487757"/>
     </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+      <DisplayUnit name="slug.ft2" factor="0.7375621492772654"/>
+    </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
       <DisplayUnit name="lbf" factor="0.2248089430997105"/>
@@ -20,6 +24,10 @@
     <Unit name="N/m">
       <BaseUnit kg="1" s="-2"/>
       <DisplayUnit name="lbf/ft" factor="0.06852176585679176"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+      <DisplayUnit name="lbf.ft/rad" factor="0.7375621492772654"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -105,7 +113,7 @@
       <Real unit="rad/s" displayUnit="cps"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="mass" valueReference="10" description="Measured mass K/omega^2 from the measured drive frequency" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mass" valueReference="10" description="Measured mass K/omega^2 from the measured drive frequency (eq 52 with pitch_correction)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg" displayUnit="slug"/>
     </ScalarVariable>
     <!-- index 12 -->
@@ -219,6 +227,22 @@
     <!-- index 39 -->
     <ScalarVariable name="l_rear" valueReference="38" description="Rear sensor distance behind the c.g." causality="parameter" variability="fixed" initial="exact">
       <Real start="1.2192" unit="m" displayUnit="ft" min="0.0" max="100.0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="pitch_correction" valueReference="39" description="Modes 1/3: mass by eq (52) with the coupling term from z_front, z_rear and pitch_inertia, k_pitch, k_coupling; false = K/omega^2" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="pitch_inertia" valueReference="40" description="pitch_correction: pitch inertia J (&gt; 0 when used)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="kg.m2" displayUnit="slug.ft2" min="0.0" max="1000000000000.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="k_pitch" valueReference="41" description="pitch_correction: pitch stiffness lf^2*Kf + lr^2*Kr" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m/rad" displayUnit="lbf.ft/rad" min="0.0" max="1000000000000000.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="k_coupling" valueReference="42" description="pitch_correction: static coupling lr*Kr - lf*Kf" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N" displayUnit="lbf" min="-10000000000000.0" max="10000000000000.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -2,7 +2,7 @@
 //! parts: the front end (`front_end`), one mode (`sampling_loop` mode 1,
 //! `relay` mode 2, `tracking_loop` mode 3), the lock detector
 //! (`lock_detector`) and the mass, M = K/ω² (eq 3) from the measured drive
-//! frequency.
+//! frequency, or eq (52) with the pitch correction (`pitch_correction`).
 //!
 //! Each communication step: inputs → [`FrontEnd::step`] → [`Mode::step`]
 //! → [`DriveCommand`] → mass, lock → [`Outputs`].
@@ -12,6 +12,7 @@ use std::f64::consts::PI;
 
 use crate::front_end::FrontEnd;
 use crate::lock_detector::LockDetector;
+use crate::pitch_correction::PitchCorrection;
 use crate::relay::RelayLoop;
 use crate::sampling_loop::StraightSamplingLoop;
 use crate::tracking_loop::TrackingLoop;
@@ -114,16 +115,24 @@ pub struct Controller {
     front_end: FrontEnd,
     mode: Mode,
     lock: LockDetector,
+    pitch: Option<PitchCorrection>,
     enabled: bool,
 }
 
 impl Controller {
-    pub fn new(k: f64, front_end: FrontEnd, mode: Mode, lock: LockDetector) -> Self {
+    pub fn new(
+        k: f64,
+        front_end: FrontEnd,
+        mode: Mode,
+        lock: LockDetector,
+        pitch: Option<PitchCorrection>,
+    ) -> Self {
         Controller {
             k,
             front_end,
             mode,
             lock,
+            pitch,
             enabled: false,
         }
     }
@@ -137,6 +146,9 @@ impl Controller {
     pub fn initialize(&mut self, u: &Inputs, start_time: f64) -> Outputs {
         self.front_end
             .initialize(u.z_sensor, u.force_sin, u.force_cos, start_time);
+        if let Some(pc) = &mut self.pitch {
+            pc.update(start_time, self.front_end.theta(), u.z_front, u.z_rear);
+        }
         let cmd = self.mode.initialize(u.drive_speed);
         self.outputs(&cmd)
     }
@@ -152,14 +164,21 @@ impl Controller {
             .front_end
             .step(u.z_sensor, u.force_sin, u.force_cos, time, h);
         let cmd = self.mode.step(&fe, u.drive_speed, self.enabled, h);
+        if let Some(pc) = &mut self.pitch {
+            pc.update(time + h, fe.theta.1, u.z_front, u.z_rear);
+        }
         self.lock.update(cmd.phase_error, h);
         self.outputs(&cmd)
     }
 
-    /// The mass K/ω² for the measured drive frequency `w` [rad/s] (0 for ω ≤ 0).
+    /// The mass for the measured drive frequency `w` [rad/s]: eq (52) once
+    /// the pitch correction has its amplitudes, else K/ω² (0 for ω ≤ 0).
     pub fn mass(&self, w: f64) -> f64 {
         if w > 0.0 {
-            self.k / (w * w)
+            self.pitch
+                .as_ref()
+                .and_then(|pc| pc.mass(w))
+                .unwrap_or(self.k / (w * w))
         } else {
             0.0
         }

@@ -7,7 +7,9 @@
 //! * mode 2, relay with sampling (`relay`; Fig. 6, eqs 35-36);
 //! * mode 3, continuous phase tracking (`tracking_loop`; pp. 41-42).
 //!
-//! In every mode M = K/ω² (eq 3) from the measured drive frequency.
+//! In every mode M = K/ω² (eq 3) from the measured drive frequency; in
+//! modes 1 and 3 optionally eq (52) with the pitch correction
+//! (`pitch_correction`).
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -17,6 +19,7 @@ use fmi2::{DefaultExperiment, Model, ModelError, ModelInfo, Values, Variable};
 use crate::controller::{Controller, Inputs, Mode, Outputs};
 use crate::front_end::FrontEnd;
 use crate::lock_detector::{LockDetector, LockParams};
+use crate::pitch_correction::{PitchCorrection, PitchParams};
 use crate::relay::Relay;
 use crate::sampling_loop::{HoldCompensation, SamplingLoop, SamplingParams, StraightSampling};
 use crate::tracking_loop::{SpeedLoopParams, TrackingLoop, TrackingParams};
@@ -77,7 +80,7 @@ fmi2::variables! {
         DriveFrequency = Variable::output("drive_frequency").unit_display("rad/s", "cps")
             .describe("Electrodynamic shaker frequency command"),
         Mass = Variable::output("mass").unit_display("kg", "slug")
-            .describe("Measured mass K/omega^2 from the measured drive frequency"),
+            .describe("Measured mass K/omega^2 from the measured drive frequency (eq 52 with pitch_correction)"),
         Frequency = Variable::output("frequency").unit("Hz")
             .describe("Measured drive frequency"),
         PhaseError = Variable::output("phase_error").unit_display("rad", "deg")
@@ -135,6 +138,14 @@ fmi2::variables! {
             .describe("Front sensor distance ahead of the c.g."),
         LRear = Variable::parameter("l_rear", L_ARM_DEFAULT).unit_display("m", "ft").range(0.0, 100.0)
             .describe("Rear sensor distance behind the c.g."),
+        PitchCorrection = Variable::boolean_parameter("pitch_correction", false)
+            .describe("Modes 1/3: mass by eq (52) with the coupling term from z_front, z_rear and pitch_inertia, k_pitch, k_coupling; false = K/omega^2"),
+        PitchInertia = Variable::parameter("pitch_inertia", 0.0).unit_display("kg.m2", "slug.ft2").range(0.0, 1e12)
+            .describe("pitch_correction: pitch inertia J (> 0 when used)"),
+        KPitch = Variable::parameter("k_pitch", 0.0).unit_display("N.m/rad", "lbf.ft/rad").range(0.0, 1e15)
+            .describe("pitch_correction: pitch stiffness lf^2*Kf + lr^2*Kr"),
+        KCoupling = Variable::parameter("k_coupling", 0.0).unit_display("N", "lbf").range(-1e13, 1e13)
+            .describe("pitch_correction: static coupling lr*Kr - lf*Kf"),
     }
 }
 
@@ -164,6 +175,12 @@ struct Params {
     tracking_order: i32,
     tracking_corner: f64,
     hold_compensation: i32,
+    l_front: f64,
+    l_rear: f64,
+    pitch_correction: bool,
+    pitch_inertia: f64,
+    k_pitch: f64,
+    k_coupling: f64,
 }
 
 impl Params {
@@ -192,6 +209,12 @@ impl Params {
             tracking_order: v.integer(Var::TrackingFilterOrder),
             tracking_corner: v.real(Var::TrackingFilterCorner),
             hold_compensation: v.integer(Var::HoldCompensation),
+            l_front: v.real(Var::LFront),
+            l_rear: v.real(Var::LRear),
+            pitch_correction: v.boolean(Var::PitchCorrection),
+            pitch_inertia: v.real(Var::PitchInertia),
+            k_pitch: v.real(Var::KPitch),
+            k_coupling: v.real(Var::KCoupling),
         }
     }
 
@@ -236,7 +259,28 @@ impl Params {
                 "f_start = {f_start} is out of range; allowed [f_min, f_max] = [{f_min}, {f_max}] Hz"
             )));
         }
-        Ok(Self::read(v))
+        let p = Self::read(v);
+        if p.pitch_correction {
+            if p.mode == 2 {
+                return Err(ModelError::error(
+                    "pitch_correction = true needs mode 1 or 3; mode = 2 (relay) has no measured \
+                     drive frequency at resonance to correct",
+                ));
+            }
+            if p.l_front + p.l_rear <= 0.0 {
+                return Err(ModelError::error(format!(
+                    "l_front + l_rear = {} m with pitch_correction = true; allowed (0, 200] m",
+                    p.l_front + p.l_rear
+                )));
+            }
+            if p.pitch_inertia <= 0.0 {
+                return Err(ModelError::error(format!(
+                    "pitch_inertia = {} with pitch_correction = true; allowed (0, 1e12] kg.m2",
+                    p.pitch_inertia
+                )));
+            }
+        }
+        Ok(p)
     }
 
     /// The model for these parameters.
@@ -290,11 +334,22 @@ impl Params {
             w_min: self.w_min,
             w_max: self.w_max,
         });
+        let pitch = self.pitch_correction.then(|| {
+            PitchCorrection::new(PitchParams {
+                k: self.k,
+                k_pitch: self.k_pitch,
+                k_coupling: self.k_coupling,
+                pitch_inertia: self.pitch_inertia,
+                l_front: self.l_front,
+                l_rear: self.l_rear,
+            })
+        });
         Controller::new(
             self.k,
             FrontEnd::new(self.tracking_order.max(0) as u32, self.tracking_corner),
             mode,
             lock,
+            pitch,
         )
     }
 }

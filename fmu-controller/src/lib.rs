@@ -11,6 +11,7 @@
 //! * [`tracking_loop`]: mode 3, continuous phase tracking with the speed
 //!   loop for the 1963 power train;
 //! * [`lock_detector`]: the `locked` flag;
+//! * [`pitch_correction`]: eq (52) on a coupled stand (modes 1, 3);
 //! * [`phase_comparator`]: the sampling comparator, eqs (15)-(18);
 //! * [`flip_flop`]: the relay of mode 2, eq (36);
 //! * [`blocks`]: integrator, lead compensation, preamp, tachometer minor
@@ -29,6 +30,7 @@ pub mod lock_detector;
 pub mod loop_analysis;
 pub mod phase_comparator;
 pub mod phase_tracker;
+pub mod pitch_correction;
 pub mod relay;
 pub mod sampling_loop;
 pub mod tracking_filter;
