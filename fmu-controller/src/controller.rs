@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::front_end::FrontEnd;
+use crate::front_end::{FrontEnd, FrontEndOutput};
 use crate::lock_detector::LockDetector;
 use crate::pitch_correction::PitchCorrection;
 use crate::relay::RelayLoop;
@@ -61,13 +61,7 @@ impl Mode {
     }
 
     /// One communication step of length `h` (see the modes' `step`).
-    pub fn step(
-        &mut self,
-        fe: &crate::front_end::FrontEndOutput,
-        speed: f64,
-        enabled: bool,
-        h: f64,
-    ) -> DriveCommand {
+    pub fn step(&mut self, fe: &FrontEndOutput, speed: f64, enabled: bool, h: f64) -> DriveCommand {
         match self {
             Mode::Sampling(l) => l.step(fe, speed, enabled, h),
             Mode::Relay(l) => l.step(fe, speed, enabled, h),
