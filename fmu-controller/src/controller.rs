@@ -5,7 +5,8 @@
 //! frequency, or eq (52) with the pitch correction (`pitch_correction`).
 //!
 //! Each communication step: inputs → [`FrontEnd::step`] → [`Mode::step`]
-//! → [`DriveCommand`] → mass, lock → [`Outputs`].
+//! → [`DriveCommand`] → mass ([`Mode::mass`], else at `w_meas`), lock →
+//! [`Outputs`].
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -42,8 +43,9 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// At the drive speed `speed`, loop open.
-    pub fn initialize(&mut self, speed: f64) -> DriveCommand {
+    /// At the inputs `u` of the start, loop open.
+    pub fn initialize(&mut self, u: &Inputs) -> DriveCommand {
+        let speed = u.drive_speed;
         match self {
             Mode::Sampling(l) => l.initialize(speed),
             Mode::Relay(l) => l.initialize(speed),
@@ -60,12 +62,23 @@ impl Mode {
         }
     }
 
-    /// One communication step of length `h` (see the modes' `step`).
-    pub fn step(&mut self, fe: &FrontEndOutput, speed: f64, enabled: bool, h: f64) -> DriveCommand {
+    /// One communication step of length `h` with the front end's `fe` and
+    /// the inputs `u` at its end (each mode takes what it uses; modes 1-3
+    /// the drive speed).
+    pub fn step(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
+        let speed = u.drive_speed;
         match self {
             Mode::Sampling(l) => l.step(fe, speed, enabled, h),
             Mode::Relay(l) => l.step(fe, speed, enabled, h),
             Mode::Tracking(l) => l.step(fe, speed, enabled, h),
+        }
+    }
+
+    /// The mode's own mass estimate [kg], if it makes one; `None`: the mass
+    /// is K/ω² (or eq 52) at the command's `w_meas`. Modes 1-3 make none.
+    pub fn mass(&self) -> Option<f64> {
+        match self {
+            Mode::Sampling(_) | Mode::Relay(_) | Mode::Tracking(_) => None,
         }
     }
 }
@@ -143,7 +156,7 @@ impl Controller {
         if let Some(pc) = &mut self.pitch {
             pc.update(start_time, self.front_end.theta(), u.z_front, u.z_rear);
         }
-        let cmd = self.mode.initialize(u.drive_speed);
+        let cmd = self.mode.initialize(u);
         self.outputs(&cmd)
     }
 
@@ -157,7 +170,7 @@ impl Controller {
         let fe = self
             .front_end
             .step(u.z_sensor, u.force_sin, u.force_cos, time, h);
-        let cmd = self.mode.step(&fe, u.drive_speed, self.enabled, h);
+        let cmd = self.mode.step(&fe, u, self.enabled, h);
         if let Some(pc) = &mut self.pitch {
             pc.update(time + h, fe.theta.1, u.z_front, u.z_rear);
         }
@@ -182,7 +195,7 @@ impl Controller {
         Outputs {
             drive_current: cmd.current,
             drive_frequency: cmd.w_cmd,
-            mass: self.mass(cmd.w_meas),
+            mass: self.mode.mass().unwrap_or_else(|| self.mass(cmd.w_meas)),
             frequency: cmd.w_meas / (2.0 * PI),
             phase_error: cmd.phase_error,
             locked: self.lock.locked(self.enabled, cmd.w_meas),
