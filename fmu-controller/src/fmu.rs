@@ -263,8 +263,8 @@ impl Params {
         if p.pitch_correction {
             if p.mode == 2 {
                 return Err(ModelError::error(
-                    "pitch_correction = true needs mode 1 or 3; mode = 2 (relay) has no measured \
-                     drive frequency at resonance to correct",
+                    "pitch_correction = true needs mode 1 or 3; mode = 2 (relay) cycles about \
+                     resonance, and eq (52) holds for a drive held at a natural frequency",
                 ));
             }
             if p.l_front + p.l_rear <= 0.0 {
