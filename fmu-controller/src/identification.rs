@@ -1,0 +1,803 @@
+//! Mode 4: the translational mass M(t) of a coupled (2-DOF) stand by
+//! identification of its equation of motion (NAVWEPS 8354 eqs 47, 54):
+//!
+//!   M Z'' + C Z' + Kc ψ + Cc ψ' = F − K Z,
+//!
+//! C = Cf + Cr, Kc = ℓrKr − ℓfKf, Cc = ℓrCr − ℓfCf, with Z and ψ from the
+//! front and rear sensors (z_front = Z − ℓf ψ, z_rear = Z + ℓr ψ), F the
+//! measured vertical drive force and K = Kf + Kr the calibrated spring
+//! constant, the only stand constant it is given. The equation is linear in
+//! the unknowns M, C, Kc, Cc. Over the memory of the fit M and Kc are taken
+//! as linear in time (M(τ) = M + Ṁ (τ − t), the same for C, Kc, Cc), so the fit
+//! has eight unknowns θ = [M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc] and reports M(t) and Ṁ(t)
+//! without lag on a steady burn.
+//!
+//! Derivatives are never taken of measured signals: every signal passes
+//! through the same linear filter L(s) (a state-variable filter, exactly
+//! discretized for inputs linear over a step), and the equation holds
+//! between the filtered signals, L[F − K Z] = M s²L[Z] + Ṁ L[(τ−t)Z''] +
+//! C sL[Z] + Kc L[ψ] + K̇c L[(τ−t)ψ] + Cc sL[ψ]. L is a band-pass over the
+//! drive band: (s/(s+ωh))² at ωh = w_min/2 removes offsets and slow
+//! unmeasured forces, a fourth-order Butterworth low-pass at ωc = 2 w_max
+//! the sensor noise above it.
+//!
+//! The fit is an exponentially weighted least-squares fit (memory
+//! `memory` seconds, a step-size independent weight e^(−h/memory) per
+//! step) in information form, its information matrix carried along the
+//! time-linear parameter model between steps.
+//!
+//! Observability: one drive tone gives one complex equation, two real
+//! ones, for the four physical unknowns; a second tone at another
+//! frequency, sent out through `probe_force` (see [`Probe`]), gives two
+//! more. M is then fixed by the ω² difference between the tones even where
+//! the pitch-to-heave ratio ψ/Z is the same at both.
+
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{PI, SQRT_2};
+
+use crate::blocks::{Mat, StateSpace};
+use crate::controller::{DriveCommand, Inputs};
+use crate::front_end::FrontEndOutput;
+use crate::tracking_loop::TrackingLoop;
+
+/// Unknowns of the fit: M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc.
+pub const NP: usize = 8;
+type Vec6 = SVector<f64, NP>;
+const I_M: usize = 0;
+const I_MDOT: usize = 1;
+
+/// What the estimator is given: only what a test engineer knows before a
+/// firing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IdentificationConfig {
+    /// K = Kf + Kr, N/m (calibrated).
+    pub k: f64,
+    /// Sensor arms ahead of and behind the c.g., m.
+    pub l_front: f64,
+    pub l_rear: f64,
+    /// Drive band, rad/s.
+    pub w_min: f64,
+    pub w_max: f64,
+    /// Start frequency, rad/s (the mass prior K/w_start² before any data).
+    pub w_start: f64,
+    /// Memory (time constant of the exponential weight) of the fit, s.
+    pub memory: f64,
+}
+
+/// The state-variable filter L(s) = ωc⁴ s² / ((s+ωh)² (s²+√2 ωc s+ωc²)²),
+/// realized in the companion form of σ = s/ωc (all coefficients of order
+/// 1): v = u/D̃(σ) and its five σ-derivatives are the states, so that
+/// L[u] = v₂, sL[u] = ωc v₃, s²L[u] = ωc² v₄.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SvFilter {
+    ss: StateSpace,
+    wc: f64,
+}
+
+impl SvFilter {
+    pub fn new(wh: f64, wc: f64) -> Self {
+        // D̃(σ) = (σ + a)² (σ² + √2 σ + 1)², a = ωh/ωc, monic of degree 6.
+        let a = wh / wc;
+        let mut d = vec![1.0];
+        for f in [
+            vec![a, 1.0],
+            vec![a, 1.0],
+            vec![1.0, SQRT_2, 1.0],
+            vec![1.0, SQRT_2, 1.0],
+        ] {
+            d = poly_mul(&d, &f);
+        }
+        // d[i] is the coefficient of σ^i, d[6] = 1.
+        let n = 6;
+        let mut m = Mat::zeros(n);
+        for i in 0..n - 1 {
+            m.set(i, i + 1, wc);
+        }
+        for (j, dj) in d.iter().take(n).enumerate() {
+            m.set(n - 1, j, -wc * dj);
+        }
+        let mut b = vec![0.0; n];
+        b[n - 1] = wc;
+        let mut c = vec![0.0; n];
+        c[2] = 1.0;
+        SvFilter {
+            ss: StateSpace::new(m, b, c, 0.0),
+            wc,
+        }
+    }
+
+    /// Advances by `h` with the input linear from `u0` to `u1` (exact).
+    #[inline]
+    pub fn step(&mut self, u0: f64, u1: f64, h: f64) {
+        self.ss.step_foh(u0, u1, h);
+    }
+
+    /// L[u], sL[u], s²L[u] at the current state.
+    #[inline]
+    pub fn outputs(&self) -> [f64; 3] {
+        let x = &self.ss.x;
+        [x[2], self.wc * x[3], self.wc * self.wc * x[4]]
+    }
+
+    /// The frequency response of s^k L(s) at ω (for tests).
+    pub fn response(&self, k: u32, omega: f64) -> nalgebra::Complex<f64> {
+        let (re, im) = self.ss.frequency_response(omega);
+        let s = nalgebra::Complex::new(0.0, omega);
+        // The block's output is L[u] (C selects v₂).
+        nalgebra::Complex::new(re, im) * s.powu(k)
+    }
+
+    /// x ← x − c·other.x (the state for input u − c·w from those for u, w).
+    fn subtract_scaled(&mut self, other: &SvFilter, c: f64) {
+        for (x, y) in self.ss.x.iter_mut().zip(&other.ss.x) {
+            *x -= c * y;
+        }
+    }
+}
+
+fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
+    let mut r = vec![0.0; p.len() + q.len() - 1];
+    for (i, a) in p.iter().enumerate() {
+        for (j, b) in q.iter().enumerate() {
+            r[i + j] += a * b;
+        }
+    }
+    r
+}
+
+/// One sample of the measured stand signals.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Sample {
+    /// Heave Z, m.
+    pub z: f64,
+    /// Pitch ψ, rad.
+    pub pitch: f64,
+    /// Part of the measured force that is smooth between samples (the
+    /// drive), N.
+    pub force_smooth: f64,
+    /// Part of the measured force held constant over the step that ends at
+    /// this sample (the probe as the master held it), N.
+    pub force_held: f64,
+    /// sin, cos of the drive phase and of the probe phase (the
+    /// instruments: noise-free references at the two tones).
+    pub reference: [f64; 4],
+}
+
+/// Heave and pitch from the two displacement sensors.
+#[inline]
+pub fn heave_pitch(z_front: f64, z_rear: f64, l_front: f64, l_rear: f64) -> (f64, f64) {
+    let l = l_front + l_rear;
+    (
+        (l_rear * z_front + l_front * z_rear) / l,
+        (z_rear - z_front) / l,
+    )
+}
+
+/// The estimate at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Estimate {
+    /// M(t), kg.
+    pub mass: f64,
+    /// dM/dt, kg/s.
+    pub mass_rate: f64,
+    /// Standard deviation of `mass` from the fit's own residuals, kg.
+    pub mass_std: f64,
+    /// All parameters [M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc] (SI).
+    pub theta: [f64; NP],
+    /// The fit has data enough and its relative uncertainty is small.
+    pub valid: bool,
+}
+
+/// Relative standard deviation of the mass below which the estimate is
+/// reported valid.
+pub const VALID_STD: f64 = 2e-3;
+
+/// An exponentially weighted instrumental-variable fit of N = 2n
+/// unknowns, in (value, rate) pairs [θ₀, θ̇₀, θ₁, θ̇₁, …] normalized to
+/// order 1, each taken linear in time over the memory, with n base
+/// instruments and the same times (τ − t)/memory as the other n.
+///
+/// The regressors carry the sensor noise (differentiated by L), so a
+/// least-squares fit would be biased by the noise power; the normal
+/// equations are instead formed with noise-free references of the tones
+/// as instruments, correlated with the response but not with the noise:
+/// Σ λᵏ ζ φᵀ ϑ = Σ λᵏ ζ y. The weight λ = e^(−h/memory) per step makes the
+/// fit independent of the step. Between samples the matrix is carried
+/// along ϑ(t+h) = T ϑ(t) and the instruments' times along ζ ← S ζ.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct IvFit<const N: usize> {
+    memory: f64,
+    /// Rate-to-value scale ratio per pair: ϑ value += h·ratio·ϑ rate.
+    rate_ratio: SVector<f64, N>,
+    a: SMatrix<f64, N, N>,
+    b: SVector<f64, N>,
+    /// Batch sum of ζ·residual over half a drive cycle (longer than the
+    /// residual's correlation time) and the weighted sum of their outer
+    /// products: the fit's own noise covariance.
+    batch: SVector<f64, N>,
+    batch_phase: f64,
+    noise: SMatrix<f64, N, N>,
+    est: SVector<f64, N>,
+    prior: SVector<f64, N>,
+    cov: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> IvFit<N> {
+    /// `rate_ratio[i]` for the pair starting at 2i: scale of the rate over
+    /// the scale of the value, 1/s. `prior`: normalized values the ridge
+    /// pulls unexcited directions towards.
+    pub fn new(memory: f64, rate_ratio: &[f64], prior: SVector<f64, N>) -> Self {
+        let mut rr = SVector::zeros();
+        for (i, r) in rate_ratio.iter().enumerate() {
+            rr[2 * i] = *r;
+        }
+        IvFit {
+            memory,
+            rate_ratio: rr,
+            a: SMatrix::zeros(),
+            b: SVector::zeros(),
+            batch: SVector::zeros(),
+            batch_phase: 0.0,
+            noise: SMatrix::zeros(),
+            est: prior,
+            prior,
+            cov: SMatrix::zeros(),
+        }
+    }
+
+    /// The normalized estimate and its covariance.
+    pub fn estimate(&self) -> (&SVector<f64, N>, &SMatrix<f64, N, N>) {
+        (&self.est, &self.cov)
+    }
+
+    /// Absorbs one equation y = φᵀϑ after a step `h`, with base
+    /// instruments `base` (n = N/2 values) and the drive phase `phase`
+    /// (for the noise batches).
+    pub fn absorb(&mut self, h: f64, phi: &SVector<f64, N>, y: f64, base: &[f64], phase: f64) {
+        self.absorb_forgetting(h, phi, y, base, phase, self.memory);
+    }
+
+    /// As [`IvFit::absorb`], forgetting the past with the time constant
+    /// `forget` for this step instead of the memory.
+    pub fn absorb_forgetting(
+        &mut self,
+        h: f64,
+        phi: &SVector<f64, N>,
+        y: f64,
+        base: &[f64],
+        phase: f64,
+        forget: f64,
+    ) {
+        let n = N / 2;
+        let mut tinv = SMatrix::<f64, N, N>::identity();
+        let mut t = SMatrix::<f64, N, N>::identity();
+        let mut shift = SMatrix::<f64, N, N>::identity();
+        for i in (0..N).step_by(2) {
+            let g = h * self.rate_ratio[i];
+            tinv[(i, i + 1)] = -g;
+            t[(i, i + 1)] = g;
+        }
+        for i in 0..n {
+            shift[(n + i, i)] = -h / self.memory;
+        }
+        let zeta = SVector::<f64, N>::from_fn(|i, _| if i < n { base[i] } else { 0.0 });
+        let lambda = (-h / forget).exp();
+        self.a = shift * self.a * tinv * lambda + zeta * phi.transpose();
+        self.b = shift * self.b * lambda + zeta * y;
+        self.prior = t * self.prior;
+        let est_prev = t * self.est;
+        // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
+        // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
+        // noise): directions the data do not excite above their noise (the
+        // pitch terms on a stand without pitch) stay at the prior, and
+        // noise-free data are fitted exactly.
+        let ata = self.a.transpose() * self.a;
+        let floor = 1e-16 * ata.diagonal().max().max(f64::MIN_POSITIVE);
+        let ridge = (self.noise.trace() / N as f64).max(floor);
+        let lhs = ata + SMatrix::<f64, N, N>::identity() * ridge;
+        let gain = match lhs.cholesky() {
+            Some(ch) => {
+                self.est = ch.solve(&(self.a.transpose() * self.b + self.prior * ridge));
+                ch.solve(&self.a.transpose())
+            }
+            None => {
+                self.est = est_prev;
+                SMatrix::zeros()
+            }
+        };
+        let r = y - phi.dot(&est_prev);
+        self.batch = shift * self.batch + zeta * r;
+        self.noise = shift * self.noise * shift.transpose() * (lambda * lambda);
+        if (phase - self.batch_phase).rem_euclid(2.0 * PI) > PI {
+            self.noise += self.batch * self.batch.transpose();
+            self.batch = SVector::zeros();
+            self.batch_phase = phase;
+        }
+        self.cov = gain * self.noise * gain.transpose();
+    }
+}
+
+/// Squared disagreement of the two fits' masses, in units of their
+/// variances, above which the long fit is taken to span a change.
+pub const CONSISTENT_CHI2: f64 = 4.0;
+
+/// Memory of the rate fit relative to the mass fit's.
+pub const RATE_MEMORY_RATIO: f64 = 5.0;
+
+/// Memory of the coupling fit relative to the mass fit's.
+pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
+
+/// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
+/// through it by exponentially weighted least squares (an [`IvFit`] with
+/// the line's own regressors as instruments). While the line misses the
+/// mass by more than their noise (`CONSISTENT_CHI2`), the burn has changed
+/// (ignition, burnout, an event): the fit forgets with `short` until it
+/// follows again.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RateFit {
+    fit: IvFit<2>,
+    memory: f64,
+    short: f64,
+    /// Mass scale (the fit works in units of it), kg.
+    scale: f64,
+    chi2: f64,
+}
+
+impl RateFit {
+    /// `m0`: a mass of the order of those measured [kg], and the first.
+    pub fn new(memory: f64, short: f64, m0: f64) -> Self {
+        let scale = m0.abs().max(f64::MIN_POSITIVE);
+        RateFit {
+            fit: IvFit::new(
+                memory,
+                &[1.0 / memory],
+                SVector::<f64, 2>::new(m0 / scale, 0.0),
+            ),
+            memory,
+            short,
+            scale,
+            chi2: 0.0,
+        }
+    }
+
+    /// Takes the mass `m` [kg] with its variance `var` [kg²] (0 if not
+    /// known: no forgetting on misses) after a step `h`, at drive phase
+    /// `phase`; returns the rate [kg/s].
+    pub fn update(&mut self, h: f64, m: f64, var: f64, phase: f64) -> f64 {
+        let forget = if self.chi2 > CONSISTENT_CHI2 {
+            self.short
+        } else {
+            self.memory
+        };
+        let y = m / self.scale;
+        self.fit.absorb_forgetting(
+            h,
+            &SVector::<f64, 2>::new(1.0, 0.0),
+            y,
+            &[1.0],
+            phase,
+            forget,
+        );
+        let (t, c) = self.fit.estimate();
+        let v = c[(0, 0)].max(0.0) + var / (self.scale * self.scale);
+        self.chi2 = if v > 0.0 { (t[0] - y).powi(2) / v } else { 0.0 };
+        t[1] * self.scale / self.memory
+    }
+}
+
+/// The identification of M(t) (see the module documentation), in two
+/// fits on the same filtered signals:
+/// * the coupling fit, all eight unknowns [M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc]
+///   at both tones, with the longer memory (the coupling terms need the
+///   probe tone, whose response is weaker);
+/// * the mass fit, [M, Ṁ, C, Ċ] at the drive tone alone, with the
+///   coupling terms of the coupling fit moved to the known side,
+///   M s²L[Z] + … = L[F − K Z] − Kc L[ψ] − …, and the shorter memory.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct MassEstimator {
+    cfg: IdentificationConfig,
+    /// Filters on Z, (τ−tₑ)Z, ψ, (τ−tₑ)ψ and the force.
+    fz: SvFilter,
+    ftz: SvFilter,
+    fp: SvFilter,
+    ftp: SvFilter,
+    ff: SvFilter,
+    /// Epoch tₑ of the time-weighted channels.
+    epoch: f64,
+    /// Time of the last sample and the sample.
+    t: f64,
+    last: Sample,
+    /// Parameter scales (θ = s ⊙ ϑ with ϑ of order 1).
+    scale: [f64; NP],
+    /// The coupling fit (all unknowns, both tones, the longer memory) and
+    /// the mass fit (the drive tone, the shorter memory).
+    coupling: IvFit<NP>,
+    mass: IvFit<4>,
+    /// The rate of the combined mass.
+    rate: RateFit,
+    /// The last disagreement of the mass and coupling fits' masses.
+    chi2: f64,
+    started: f64,
+    /// Time the filters need to forget their start (ten time constants of
+    /// the high-pass).
+    settle_time: f64,
+}
+
+impl MassEstimator {
+    pub fn new(cfg: IdentificationConfig, t0: f64, first: Sample) -> Self {
+        let wh = 0.5 * cfg.w_min;
+        let wc = 2.0 * cfg.w_max;
+        let f = SvFilter::new(wh, wc);
+        let m0 = cfg.k / (cfg.w_start * cfg.w_start);
+        let c0 = (cfg.k * m0).sqrt() * 0.02;
+        let l = 0.5 * (cfg.l_front + cfg.l_rear).max(1e-9);
+        let rate = 1.0 / cfg.memory;
+        let scale = [
+            m0,
+            m0 * rate,
+            c0,
+            c0 * rate,
+            cfg.k * l,
+            cfg.k * l * rate,
+            c0 * l,
+            c0 * l * rate,
+        ];
+        let mut prior = Vec6::zeros();
+        prior[I_M] = 1.0;
+        let long = cfg.memory * COUPLING_MEMORY_RATIO;
+        let coupling = IvFit::new(long, &[rate; 4], prior);
+        let m_prior = SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0);
+        let mass = IvFit::new(cfg.memory, &[rate; 2], m_prior);
+        let rate_fit = RateFit::new(cfg.memory * RATE_MEMORY_RATIO, cfg.memory, m0);
+        let mut e = MassEstimator {
+            cfg,
+            fz: f.clone(),
+            ftz: f.clone(),
+            fp: f.clone(),
+            ftp: f.clone(),
+            ff: f,
+            epoch: t0,
+            t: t0,
+            last: first,
+            scale,
+            coupling,
+            mass,
+            rate: rate_fit,
+            chi2: 0.0,
+            started: t0,
+            settle_time: 10.0 / wh,
+        };
+        e.settle(first);
+        e
+    }
+
+    /// Starts the filters at rest on the first sample's values (their
+    /// high-pass then starts from that offset, not from a jump to it).
+    fn settle(&mut self, s: Sample) {
+        self.fz.ss.set_steady_state(s.z);
+        self.fp.ss.set_steady_state(s.pitch);
+        self.ff.ss.set_steady_state(s.force_smooth + s.force_held);
+        self.ftz.ss.reset();
+        self.ftp.ss.reset();
+    }
+
+    /// Takes the sample at `t + h` (the inputs of a step from t to t+h)
+    /// and returns the estimate at t + h.
+    pub fn update(&mut self, h: f64, s: Sample) -> Estimate {
+        let t0 = self.t;
+        let t1 = t0 + h;
+        let p = self.last;
+        let (a0, a1) = (t0 - self.epoch, t1 - self.epoch);
+        self.fz.step(p.z, s.z, h);
+        self.ftz.step(a0 * p.z, a1 * s.z, h);
+        self.fp.step(p.pitch, s.pitch, h);
+        self.ftp.step(a0 * p.pitch, a1 * s.pitch, h);
+        self.ff.step(
+            p.force_smooth + s.force_held,
+            s.force_smooth + s.force_held,
+            h,
+        );
+        self.t = t1;
+        self.last = s;
+        // Move the epoch of the time-weighted channels up now and then
+        // (exact: the filters are linear).
+        if a1 > 1.0 {
+            self.ftz.subtract_scaled(&self.fz, a1);
+            self.ftp.subtract_scaled(&self.fp, a1);
+            self.epoch = t1;
+        }
+        let dt = t1 - self.epoch;
+        let [lz, slz, s2lz] = self.fz.outputs();
+        let [_, s_ltz, s2_ltz] = self.ftz.outputs();
+        let [lp, slp, _] = self.fp.outputs();
+        let [ltp, s_ltp, _] = self.ftp.outputs();
+        let [lf, _, _] = self.ff.outputs();
+        // With τ' = τ − tₑ and dt = t − tₑ: (τ−t)Z'' = (τ'Z)'' − 2Z' − dt Z'',
+        // (τ−t)Z' = (τ'Z)' − Z − dt Z', (τ−t)ψ = τ'ψ − dt ψ,
+        // (τ−t)ψ' = (τ'ψ)' − ψ − dt ψ'.
+        let phi_si = [
+            s2lz,
+            s2_ltz - 2.0 * slz - dt * s2lz,
+            slz,
+            s_ltz - lz - dt * slz,
+            lp,
+            ltp - dt * lp,
+            slp,
+            s_ltp - lp - dt * slp,
+        ];
+        let y = lf - self.cfg.k * lz;
+        let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
+        let phase = s.reference[0].atan2(s.reference[1]);
+        if self.t - self.started < self.settle_time {
+            // The filters' start-up transient (from rest at the first
+            // sample's values) does not satisfy the equation: no fit yet.
+            return Estimate {
+                mass: self.cfg.k / (self.cfg.w_start * self.cfg.w_start),
+                ..Default::default()
+            };
+        }
+        // While the coupling fit disagrees with the mass fit it spans a
+        // change of the burn (ignition, a chunk): it forgets with the mass
+        // fit's memory until they agree again.
+        let forget = if self.chi2 > CONSISTENT_CHI2 {
+            self.cfg.memory
+        } else {
+            self.cfg.memory * COUPLING_MEMORY_RATIO
+        };
+        self.coupling
+            .absorb_forgetting(h, &phi, y, &s.reference, phase, forget);
+        let (th, cov_long) = self.coupling.estimate();
+        let (th, cov_long) = (*th, *cov_long);
+        let coupling_force: f64 = (4..NP).map(|i| phi[i] * th[i]).sum();
+        let phi_m = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
+        let y_m = y - coupling_force;
+        let drive = &s.reference[..2];
+        self.mass.absorb(h, &phi_m, y_m, drive, phase);
+        // M from both fits, weighted by their own variances, the coupling
+        // fit's widened by its excess disagreement with the mass fit.
+        let (tm, cm) = self.mass.estimate();
+        let (m_s, v_s) = (tm[0], cm[(0, 0)].max(1e-300));
+        let (m_l, v_l) = (th[I_M], cov_long[(I_M, I_M)].max(1e-300));
+        self.chi2 = (m_s - m_l).powi(2) / (v_s + v_l);
+        let (w_s, w_l) = (
+            1.0 / v_s,
+            1.0 / (v_l * (self.chi2 / CONSISTENT_CHI2).max(1.0)),
+        );
+        let m = (w_s * m_s + w_l * m_l) / (w_s + w_l);
+        let mass = m * self.scale[I_M];
+        let mass_std = (1.0 / (w_s + w_l)).sqrt() * self.scale[I_M];
+        // The rate from a line through the combined mass over the rate
+        // memory (the fits' own rates are noisier by their short memories).
+        let mass_rate = self.rate.update(h, mass, mass_std * mass_std, phase);
+        let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
+        theta[I_M] = mass;
+        theta[I_MDOT] = mass_rate;
+        theta[2] = tm[2] * self.scale[2];
+        theta[3] = tm[3] * self.scale[3];
+        let enough = self.t - self.started > 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
+        let valid = enough && mass.is_finite() && mass > 0.0 && mass_std < VALID_STD * mass;
+        Estimate {
+            mass,
+            mass_rate,
+            mass_std,
+            theta,
+            valid,
+        }
+    }
+}
+
+/// The probe: a second tone at `ratio` times the drive frequency with an
+/// amplitude `level` times the measured drive-force amplitude, and the
+/// split of the measured force into its smooth (drive) part and the part
+/// the master held over the last step (the probe): the drive part is fitted
+/// as a·sinθ + b·cosθ, together with the probe tone, by exponentially
+/// weighted least squares over `PROBE_FIT_CYCLES` drive cycles.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Probe {
+    pub ratio: f64,
+    pub level: f64,
+    phase: f64,
+    /// Probe frequency of the last step, rad/s.
+    omega: f64,
+    info: SMatrix<f64, 4, 4>,
+    rhs: SVector<f64, 4>,
+    coef: SVector<f64, 4>,
+    amplitude: f64,
+}
+
+const PROBE_FIT_CYCLES: f64 = 4.0;
+
+impl Probe {
+    pub fn new(ratio: f64, level: f64) -> Self {
+        Probe {
+            ratio,
+            level,
+            phase: 0.0,
+            omega: 0.0,
+            info: SMatrix::zeros(),
+            rhs: SVector::zeros(),
+            coef: SVector::zeros(),
+            amplitude: 0.0,
+        }
+    }
+
+    /// Splits the measured `force` at drive phase θ (sin, cos given) into
+    /// (smooth, held) and updates the fit. `w` is the drive frequency.
+    pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
+        let (ps, pc) = self.phase.sin_cos();
+        let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
+        let lambda = (-h * w.max(1e-9) / (2.0 * PI * PROBE_FIT_CYCLES)).exp();
+        self.info = self.info * lambda + basis * basis.transpose();
+        self.rhs = self.rhs * lambda + basis * force;
+        let ridge = 1e-12 * self.info.diagonal().max().max(f64::MIN_POSITIVE);
+        if let Some(ch) = (self.info + SMatrix::<f64, 4, 4>::identity() * ridge).cholesky() {
+            self.coef = ch.solve(&self.rhs);
+        }
+        self.amplitude = self.coef[0].hypot(self.coef[1]);
+        let smooth = self.coef[0] * sin + self.coef[1] * cos;
+        // The estimator interpolates the sampled displacements linearly,
+        // which scales a tone at ω by G = sinc²(ωh/2) (the triangle
+        // kernel's gain) and the smooth force alike; the held part is fed
+        // as held, exactly, so it is scaled by the same G at the probe
+        // frequency to keep both sides of the equation consistent.
+        let x = 0.5 * self.omega * h;
+        let g = if x.abs() < 1e-4 {
+            1.0 - x * x / 3.0
+        } else {
+            (x.sin() / x).powi(2)
+        };
+        (smooth, (force - smooth) * g)
+    }
+
+    /// Advances the probe phase over a step at drive frequency `w` and
+    /// returns the probe force to hold over the next step (0 when off).
+    pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
+        self.omega = self.ratio * w;
+        self.phase = (self.phase + self.omega * h).rem_euclid(2.0 * PI);
+        if on {
+            self.level * self.amplitude * self.phase.sin()
+        } else {
+            0.0
+        }
+    }
+
+    /// sin, cos of the probe phase.
+    pub fn reference(&self) -> (f64, f64) {
+        self.phase.sin_cos()
+    }
+
+    /// The measured drive-force amplitude, N.
+    pub fn drive_amplitude(&self) -> f64 {
+        self.amplitude
+    }
+}
+
+/// Mode-4 settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IdentificationParams {
+    pub estimator: IdentificationConfig,
+    /// Probe frequency over the drive frequency, and probe amplitude over
+    /// the measured drive-force amplitude.
+    pub probe_ratio: f64,
+    pub probe_level: f64,
+}
+
+/// Time after the start within which mode 4 must have seen its inputs
+/// z_front, z_rear and force move, s (longer than any stand's start).
+pub const INPUTS_DEADLINE: f64 = 2.0;
+
+/// Mode 4: the drive as mode 3 (the heave resonance, where the response
+/// is largest), the probe tone out through `probe_force`, and the mass
+/// from [`MassEstimator`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct IdentificationLoop {
+    p: IdentificationParams,
+    tracking: TrackingLoop,
+    probe: Probe,
+    estimator: Option<MassEstimator>,
+    estimate: Estimate,
+    probe_force: f64,
+    /// Start time, the time now, and whether each of z_front, z_rear and
+    /// force has left its start value.
+    t0: f64,
+    t: f64,
+    moved: [bool; 3],
+    start: [f64; 3],
+}
+
+impl IdentificationLoop {
+    pub fn new(p: IdentificationParams, tracking: TrackingLoop) -> Self {
+        IdentificationLoop {
+            probe: Probe::new(p.probe_ratio, p.probe_level),
+            p,
+            tracking,
+            estimator: None,
+            estimate: Estimate::default(),
+            probe_force: 0.0,
+            t0: 0.0,
+            t: 0.0,
+            moved: [false; 3],
+            start: [0.0; 3],
+        }
+    }
+
+    fn sample(&mut self, u: &Inputs, h: f64) -> Sample {
+        let cfg = &self.p.estimator;
+        let (z, pitch) = heave_pitch(u.z_front, u.z_rear, cfg.l_front, cfg.l_rear);
+        let (smooth, held) = if h > 0.0 {
+            self.probe
+                .split(u.force, u.force_sin, u.force_cos, u.drive_speed, h)
+        } else {
+            (u.force, 0.0)
+        };
+        let (ps, pc) = self.probe.reference();
+        Sample {
+            z,
+            pitch,
+            force_smooth: smooth,
+            force_held: held,
+            reference: [u.force_sin, u.force_cos, ps, pc],
+        }
+    }
+
+    /// At the inputs `u` of the start `t0`, loop open.
+    pub fn initialize(&mut self, u: &Inputs, t0: f64) -> DriveCommand {
+        self.t0 = t0;
+        self.t = t0;
+        self.start = [u.z_front, u.z_rear, u.force];
+        let first = self.sample(u, 0.0);
+        self.estimator = Some(MassEstimator::new(self.p.estimator, t0, first));
+        let cfg = &self.p.estimator;
+        self.estimate = Estimate {
+            mass: cfg.k / (cfg.w_start * cfg.w_start),
+            ..Default::default()
+        };
+        self.tracking.initialize(u.drive_speed)
+    }
+
+    /// One communication step of length `h`, inputs `u` at its end.
+    pub fn step(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
+        self.t += h;
+        for (k, x) in [u.z_front, u.z_rear, u.force].into_iter().enumerate() {
+            self.moved[k] |= x != self.start[k];
+        }
+        let s = self.sample(u, h);
+        if let Some(e) = &mut self.estimator {
+            self.estimate = e.update(h, s);
+        }
+        let cmd = self.tracking.step(fe, u.drive_speed, enabled, h);
+        self.probe_force = self.probe.next(u.drive_speed, h, enabled);
+        cmd
+    }
+
+    /// The mass estimate of the last step.
+    pub fn estimate(&self) -> &Estimate {
+        &self.estimate
+    }
+
+    /// The probe force to hold over the next step [N].
+    pub fn probe_force(&self) -> f64 {
+        self.probe_force
+    }
+
+    /// A message when the inputs mode 4 needs have not moved by
+    /// [`INPUTS_DEADLINE`] (not connected).
+    pub fn fault(&self) -> Option<String> {
+        if self.t - self.t0 < INPUTS_DEADLINE {
+            return None;
+        }
+        let names = ["z_front", "z_rear", "force"];
+        let missing: Vec<&str> = (0..3)
+            .filter(|&k| !self.moved[k])
+            .map(|k| names[k])
+            .collect();
+        (!missing.is_empty()).then(|| {
+            format!(
+                "mode 4 needs {}: unchanged for {INPUTS_DEADLINE} s since the start (not connected?); \
+                 connect the stand's front and rear displacement sensors and measured drive force",
+                missing.join(", ")
+            )
+        })
+    }
+}
