@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3b0f404c-0a40-2f89-886d-4a618ddf2370}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3141b56d-9605-a3b8-c332-7c27f9a07bc3}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -12,6 +12,11 @@
       <BaseUnit kg="1"/>
       <DisplayUnit name="slug" factor="0.06852176585679176"/>
       <DisplayUnit name="lbm" factor="2.2046226218487757"/>
+    </Unit>
+    <Unit name="kg/s">
+      <BaseUnit kg="1" s="-1"/>
+      <DisplayUnit name="slug/s" factor="0.06852176585679176"/>
+      <DisplayUnit name="lbm/s" factor="2.2046226218487757"/>
     </Unit>
     <Unit name="kg.m2">
       <BaseUnit kg="1" m="2"/>
@@ -129,8 +134,8 @@
       <Boolean/>
     </ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="mode" valueReference="14" description="1 straight sampling, 2 relay with sampling, 3 continuous phase tracking" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1" min="1" max="3"/>
+    <ScalarVariable name="mode" valueReference="14" description="1 straight sampling, 2 relay with sampling, 3 continuous phase tracking, 4 mass by identification (coupled stand; needs z_front, z_rear, force, probe_force)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="1" max="4"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="K" valueReference="15" description="Spring constant for M = K/omega^2" causality="parameter" variability="fixed" initial="exact">
@@ -244,6 +249,26 @@
     <ScalarVariable name="k_coupling" valueReference="42" description="pitch_correction: static coupling lr*Kr - lf*Kf" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="N" displayUnit="lbf" min="-10000000000000.0" max="10000000000000.0"/>
     </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="mass_rate" valueReference="43" description="dM/dt: mode 4&apos;s estimate; modes 1-3 the slope of mass over 1.5 s" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg/s" displayUnit="slug/s"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="probe_force" valueReference="44" description="Mode 4: probe tone to add to the stand&apos;s drive (connect to its force_external); 0 in modes 1-3" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="lbf"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="identification_memory" valueReference="45" description="Mode 4: memory of the mass fit (the coupling fit 3x, the rate 5x)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.3" unit="s" min="0.001" max="1000.0"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="probe_frequency_ratio" valueReference="46" description="Mode 4: probe frequency over the drive frequency (|ratio - 1| &gt;= 0.03)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.07" min="0.5" max="2.0"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="probe_level" valueReference="47" description="Mode 4: probe amplitude over the measured drive-force amplitude (0 = none: enough on a stand without pitch)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="2.0" min="0.0" max="10.0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -253,6 +278,8 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="9"/>
@@ -261,6 +288,8 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -78,6 +78,11 @@ pub const UNITS: &[Unit] = &[
         display: &[d("slug", SLUG), d("lbm", 0.453_592_37)],
     },
     Unit {
+        name: "kg/s",
+        base: b(1, 0, -1, 0, 0),
+        display: &[d("slug/s", SLUG), d("lbm/s", 0.453_592_37)],
+    },
+    Unit {
         name: "kg.m",
         base: b(1, 1, 0, 0, 0),
         display: &[d("slug.ft", SLUG * FT)],

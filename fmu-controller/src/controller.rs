@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 use crate::front_end::{FrontEnd, FrontEndOutput};
+use crate::identification::{Estimate, IdentificationLoop, RateFit};
 use crate::lock_detector::LockDetector;
 use crate::pitch_correction::PitchCorrection;
 use crate::relay::RelayLoop;
@@ -40,16 +41,19 @@ pub enum Mode {
     Relay(Box<RelayLoop>),
     /// Mode 3, continuous phase tracking.
     Tracking(Box<TrackingLoop>),
+    /// Mode 4, mass by identification (mode 3's drive, a probe tone).
+    Identification(Box<IdentificationLoop>),
 }
 
 impl Mode {
     /// At the inputs `u` of the start, loop open.
-    pub fn initialize(&mut self, u: &Inputs) -> DriveCommand {
+    pub fn initialize(&mut self, u: &Inputs, start_time: f64) -> DriveCommand {
         let speed = u.drive_speed;
         match self {
             Mode::Sampling(l) => l.initialize(speed),
             Mode::Relay(l) => l.initialize(speed),
             Mode::Tracking(l) => l.initialize(speed),
+            Mode::Identification(l) => l.initialize(u, start_time),
         }
     }
 
@@ -58,7 +62,7 @@ impl Mode {
         match self {
             Mode::Sampling(l) => l.close(),
             Mode::Relay(l) => l.close(),
-            Mode::Tracking(_) => {}
+            Mode::Tracking(_) | Mode::Identification(_) => {}
         }
     }
 
@@ -71,14 +75,33 @@ impl Mode {
             Mode::Sampling(l) => l.step(fe, speed, enabled, h),
             Mode::Relay(l) => l.step(fe, speed, enabled, h),
             Mode::Tracking(l) => l.step(fe, speed, enabled, h),
+            Mode::Identification(l) => l.step(fe, u, enabled, h),
         }
     }
 
-    /// The mode's own mass estimate [kg], if it makes one; `None`: the mass
+    /// The mode's own mass estimate, if it makes one; `None`: the mass
     /// is K/ω² (or eq 52) at the command's `w_meas`. Modes 1-3 make none.
-    pub fn mass(&self) -> Option<f64> {
+    pub fn mass(&self) -> Option<&Estimate> {
         match self {
             Mode::Sampling(_) | Mode::Relay(_) | Mode::Tracking(_) => None,
+            Mode::Identification(l) => Some(l.estimate()),
+        }
+    }
+
+    /// The probe force to hold over the next step [N] (mode 4; else 0).
+    pub fn probe_force(&self) -> f64 {
+        match self {
+            Mode::Identification(l) => l.probe_force(),
+            _ => 0.0,
+        }
+    }
+
+    /// A condition that makes the mode's answer meaningless (mode 4's
+    /// inputs not connected).
+    pub fn fault(&self) -> Option<String> {
+        match self {
+            Mode::Identification(l) => l.fault(),
+            _ => None,
         }
     }
 }
@@ -108,11 +131,20 @@ pub struct Outputs {
     pub drive_current: f64,
     pub drive_frequency: f64,
     pub mass: f64,
+    /// dM/dt [kg/s]: mode 4's own; else the slope of the measured mass
+    /// over [`MASS_RATE_MEMORY`].
+    pub mass_rate: f64,
+    /// The force to add to the stand's drive over the next step [N] (mode 4).
+    pub probe_force: f64,
     /// Measured drive frequency [Hz].
     pub frequency: f64,
     pub phase_error: f64,
     pub locked: bool,
 }
+
+/// Memory of the line through the measured mass that gives `mass_rate`
+/// in modes 1-3, s (a few periods of the loops' residual oscillation).
+pub const MASS_RATE_MEMORY: f64 = 1.5;
 
 /// The assembled controller.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -124,6 +156,9 @@ pub struct Controller {
     lock: LockDetector,
     pitch: Option<PitchCorrection>,
     enabled: bool,
+    /// Modes 1-3: the rate of the measured mass.
+    rate: RateFit,
+    mass_rate: f64,
 }
 
 impl Controller {
@@ -141,6 +176,8 @@ impl Controller {
             lock,
             pitch,
             enabled: false,
+            rate: RateFit::new(MASS_RATE_MEMORY, MASS_RATE_MEMORY, 1.0),
+            mass_rate: 0.0,
         }
     }
 
@@ -156,7 +193,9 @@ impl Controller {
         if let Some(pc) = &mut self.pitch {
             pc.update(start_time, self.front_end.theta(), u.z_front, u.z_rear);
         }
-        let cmd = self.mode.initialize(u);
+        let cmd = self.mode.initialize(u, start_time);
+        self.rate = RateFit::new(MASS_RATE_MEMORY, MASS_RATE_MEMORY, self.mass(cmd.w_meas));
+        self.mass_rate = 0.0;
         self.outputs(&cmd)
     }
 
@@ -175,7 +214,16 @@ impl Controller {
             pc.update(time + h, fe.theta.1, u.z_front, u.z_rear);
         }
         self.lock.update(cmd.phase_error, h);
+        if self.mode.mass().is_none() {
+            let m = self.mass(cmd.w_meas);
+            self.mass_rate = self.rate.update(h, m, 0.0, fe.theta.1);
+        }
         self.outputs(&cmd)
+    }
+
+    /// A condition that makes the answer meaningless (see [`Mode::fault`]).
+    pub fn fault(&self) -> Option<String> {
+        self.mode.fault()
     }
 
     /// The mass for the measured drive frequency `w` [rad/s]: eq (52) once
@@ -192,13 +240,17 @@ impl Controller {
     }
 
     fn outputs(&self, cmd: &DriveCommand) -> Outputs {
+        let own: Option<&Estimate> = self.mode.mass();
         Outputs {
             drive_current: cmd.current,
             drive_frequency: cmd.w_cmd,
-            mass: self.mode.mass().unwrap_or_else(|| self.mass(cmd.w_meas)),
+            mass: own.map_or_else(|| self.mass(cmd.w_meas), |e| e.mass),
+            mass_rate: own.map_or(self.mass_rate, |e| e.mass_rate),
+            probe_force: self.mode.probe_force(),
             frequency: cmd.w_meas / (2.0 * PI),
             phase_error: cmd.phase_error,
-            locked: self.lock.locked(self.enabled, cmd.w_meas),
+            // Mode 4: also its estimate's own uncertainty small.
+            locked: self.lock.locked(self.enabled, cmd.w_meas) && own.is_none_or(|e| e.valid),
         }
     }
 }

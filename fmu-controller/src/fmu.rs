@@ -18,6 +18,7 @@ use fmi2::{DefaultExperiment, Model, ModelError, ModelInfo, Values, Variable};
 
 use crate::controller::{Controller, Inputs, Mode, Outputs};
 use crate::front_end::FrontEnd;
+use crate::identification::{IdentificationConfig, IdentificationLoop, IdentificationParams};
 use crate::lock_detector::{LockDetector, LockParams};
 use crate::pitch_correction::{PitchCorrection, PitchParams};
 use crate::relay::Relay;
@@ -45,6 +46,14 @@ pub const TII_CYCLES_DEFAULT: f64 = 10.5;
 /// Tracking high-pass on the displacement (see `tracking_filter`): three
 /// sections with the corner at half the drive frequency.
 pub const TRACKING_ORDER_DEFAULT: i32 = 3;
+/// Mode 4: memory of the mass fit, probe frequency ratio and level (see
+/// `identification`): a memory of a few drive cycles at the live motor's
+/// 10.9 Hz, a probe 7 % above the drive (off the resonance's half-power
+/// band, within the coupling fit's memory by one beat) of twice the drive
+/// force (off resonance its response is a few per cent of the drive's).
+pub const IDENTIFICATION_MEMORY_DEFAULT: f64 = 0.3;
+pub const PROBE_RATIO_DEFAULT: f64 = 1.07;
+pub const PROBE_LEVEL_DEFAULT: f64 = 2.0;
 pub const TRACKING_CORNER_DEFAULT: f64 = 0.5;
 /// `hold_compensation` settings (modes 1/2): none; half a step ahead
 /// (first order); the predicted mean over the next step; that plus the
@@ -87,8 +96,8 @@ fmi2::variables! {
             .describe("Phase error 90 deg - lag of z behind the force (positive below resonance)"),
         Locked = Variable::boolean_output("locked")
             .describe("Loop closed, frequency in range and mean |phase error| below lock_phase"),
-        Mode = Variable::integer_parameter("mode", 1).range(1.0, 3.0)
-            .describe("1 straight sampling, 2 relay with sampling, 3 continuous phase tracking"),
+        Mode = Variable::integer_parameter("mode", 1).range(1.0, 4.0)
+            .describe("1 straight sampling, 2 relay with sampling, 3 continuous phase tracking, 4 mass by identification (coupled stand; needs z_front, z_rear, force, probe_force)"),
         K = Variable::parameter("K", K_DEFAULT).unit_display("N/m", "lbf/ft").range(1e-3, 1e13)
             .describe("Spring constant for M = K/omega^2"),
         FMin = Variable::parameter("f_min", 8.0).unit("Hz").range(1e-3, 1e5)
@@ -146,6 +155,16 @@ fmi2::variables! {
             .describe("pitch_correction: pitch stiffness lf^2*Kf + lr^2*Kr"),
         KCoupling = Variable::parameter("k_coupling", 0.0).unit_display("N", "lbf").range(-1e13, 1e13)
             .describe("pitch_correction: static coupling lr*Kr - lf*Kf"),
+        MassRate = Variable::output("mass_rate").unit_display("kg/s", "slug/s")
+            .describe("dM/dt: mode 4's estimate; modes 1-3 the slope of mass over 1.5 s"),
+        ProbeForce = Variable::output("probe_force").unit_display("N", "lbf")
+            .describe("Mode 4: probe tone to add to the stand's drive (connect to its force_external); 0 in modes 1-3"),
+        IdentificationMemory = Variable::parameter("identification_memory", IDENTIFICATION_MEMORY_DEFAULT).unit("s").range(1e-3, 1e3)
+            .describe("Mode 4: memory of the mass fit (the coupling fit 3x, the rate 5x)"),
+        ProbeFrequencyRatio = Variable::parameter("probe_frequency_ratio", PROBE_RATIO_DEFAULT).range(0.5, 2.0)
+            .describe("Mode 4: probe frequency over the drive frequency (|ratio - 1| >= 0.03)"),
+        ProbeLevel = Variable::parameter("probe_level", PROBE_LEVEL_DEFAULT).range(0.0, 10.0)
+            .describe("Mode 4: probe amplitude over the measured drive-force amplitude (0 = none: enough on a stand without pitch)"),
     }
 }
 
@@ -181,6 +200,9 @@ struct Params {
     pitch_inertia: f64,
     k_pitch: f64,
     k_coupling: f64,
+    identification_memory: f64,
+    probe_ratio: f64,
+    probe_level: f64,
 }
 
 impl Params {
@@ -215,6 +237,9 @@ impl Params {
             pitch_inertia: v.real(Var::PitchInertia),
             k_pitch: v.real(Var::KPitch),
             k_coupling: v.real(Var::KCoupling),
+            identification_memory: v.real(Var::IdentificationMemory),
+            probe_ratio: v.real(Var::ProbeFrequencyRatio),
+            probe_level: v.real(Var::ProbeLevel),
         }
     }
 
@@ -260,6 +285,28 @@ impl Params {
             )));
         }
         let p = Self::read(v);
+        if p.mode == 4 {
+            if p.l_front + p.l_rear <= 0.0 {
+                return Err(ModelError::error(format!(
+                    "l_front + l_rear = {} m with mode = 4; allowed (0, 200] m: heave and pitch \
+                     come from the two sensors at these arms",
+                    p.l_front + p.l_rear
+                )));
+            }
+            if (p.probe_ratio - 1.0).abs() < 0.03 {
+                return Err(ModelError::error(format!(
+                    "probe_frequency_ratio = {} is out of range; allowed [0.5, 0.97] or [1.03, 2]: \
+                     a probe this close to the drive cannot be told from it within the fit's memory",
+                    p.probe_ratio
+                )));
+            }
+            if p.pitch_correction {
+                return Err(ModelError::error(
+                    "pitch_correction = true needs mode 1 or 3; mode 4 identifies the coupling \
+                     itself",
+                ));
+            }
+        }
         if p.pitch_correction {
             if p.mode == 2 {
                 return Err(ModelError::error(
@@ -310,9 +357,9 @@ impl Params {
                 sampling,
                 Relay::new(self.relay_output),
             ))),
-            _ => {
+            m => {
                 let (kp, ti, tii) = self.loop_gains();
-                Mode::Tracking(Box::new(TrackingLoop::new(TrackingParams {
+                let tracking = TrackingLoop::new(TrackingParams {
                     w_start: self.w_start,
                     w_min: self.w_min,
                     w_max: self.w_max,
@@ -325,7 +372,27 @@ impl Params {
                         ti: self.speed_ti,
                         w_max: self.w_max,
                     },
-                })))
+                });
+                if m == 4 {
+                    Mode::Identification(Box::new(IdentificationLoop::new(
+                        IdentificationParams {
+                            estimator: IdentificationConfig {
+                                k: self.k,
+                                l_front: self.l_front,
+                                l_rear: self.l_rear,
+                                w_min: self.w_min,
+                                w_max: self.w_max,
+                                w_start: self.w_start,
+                                memory: self.identification_memory,
+                            },
+                            probe_ratio: self.probe_ratio,
+                            probe_level: self.probe_level,
+                        },
+                        tracking,
+                    )))
+                } else {
+                    Mode::Tracking(Box::new(tracking))
+                }
             }
         };
         let lock = LockDetector::new(LockParams {
@@ -387,6 +454,8 @@ fn write_outputs(v: &mut Values, o: &Outputs) {
     v.set_real(Var::Frequency, o.frequency);
     v.set_real(Var::PhaseError, o.phase_error);
     v.set_boolean(Var::Locked, o.locked);
+    v.set_real(Var::MassRate, o.mass_rate);
+    v.set_real(Var::ProbeForce, o.probe_force);
 }
 
 impl Model for MassController {
@@ -438,6 +507,9 @@ impl Model for MassController {
         }
         let out = self.controller.step(&u, time, h);
         write_outputs(v, &out);
-        Ok(())
+        match self.controller.fault() {
+            Some(message) => Err(ModelError::error(message)),
+            None => Ok(()),
+        }
     }
 }

@@ -12,6 +12,8 @@
 //!   loop for the 1963 power train;
 //! * [`lock_detector`]: the `locked` flag;
 //! * [`pitch_correction`]: eq (52) on a coupled stand (modes 1, 3);
+//! * [`identification`]: mode 4, the mass by identification of the
+//!   equation of motion on a coupled stand;
 //! * [`phase_comparator`]: the sampling comparator, eqs (15)-(18);
 //! * [`flip_flop`]: the relay of mode 2, eq (36);
 //! * [`blocks`]: integrator, lead compensation, preamp, tachometer minor
@@ -26,6 +28,7 @@ pub mod controller;
 pub mod flip_flop;
 pub mod fmu;
 pub mod front_end;
+pub mod identification;
 pub mod lock_detector;
 pub mod loop_analysis;
 pub mod phase_comparator;

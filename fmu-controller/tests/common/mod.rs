@@ -181,6 +181,9 @@ pub struct Record {
     pub z_sensor: Vec<f64>,
     pub force_sin: Vec<f64>,
     pub force_cos: Vec<f64>,
+    /// The controller's dM/dt and the stand's front sensor (real-stand runs).
+    pub mass_rate: Vec<f64>,
+    pub z_front: Vec<f64>,
 }
 
 /// A controller parameter setting.

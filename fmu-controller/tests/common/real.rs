@@ -54,6 +54,7 @@ pub fn run_real_with(
     let to_stand = |cv: &Values, sv: &mut Values| {
         sv.set_real(S::DriveCurrent, cv.real(Var::DriveCurrent));
         sv.set_real(S::DriveFrequency, cv.real(Var::DriveFrequency));
+        sv.set_real(S::ForceExternal, cv.real(Var::ProbeForce));
     };
     let mut stand = ThrustStand::new(&sv);
     stand.initialize(&mut sv, 0.0).expect("stand initialize");
@@ -88,6 +89,8 @@ pub fn run_real_with(
         r.force_sin.push(sv.real(S::ForceSin));
         r.force_cos.push(sv.real(S::ForceCos));
         r.drive_speed.push(sv.real(S::DriveSpeed));
+        r.mass_rate.push(cv.real(Var::MassRate));
+        r.z_front.push(sv.real(S::ZFront));
     }
     r
 }
