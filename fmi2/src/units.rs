@@ -143,6 +143,11 @@ pub const UNITS: &[Unit] = &[
         display: &[d("deg", std::f64::consts::PI / 180.0)],
     },
     Unit {
+        name: "rad/m",
+        base: b(0, -1, 0, 0, 1),
+        display: &[d("rad/ft", 1.0 / FT)],
+    },
+    Unit {
         name: "rad/s",
         base: b(0, 0, -1, 0, 1),
         display: &[
