@@ -33,7 +33,7 @@ pub struct Outputs {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Loops {
-    Multi(MultiLoopPilot),
+    Multi(Box<MultiLoopPilot>),
     Single(SingleLoopPilot),
 }
 
@@ -48,7 +48,7 @@ impl Pilot {
     /// The pilot at rest, seeing `inputs` at the start.
     pub fn new(p: &PilotParams, inputs: &Inputs) -> Self {
         let loops = match p.task {
-            Task::MultiLoop => Loops::Multi(MultiLoopPilot::new(p, &multi(inputs))),
+            Task::MultiLoop => Loops::Multi(Box::new(MultiLoopPilot::new(p, &multi(inputs)))),
             Task::SingleLoop => Loops::Single(SingleLoopPilot::new(&p.single, inputs.theta)),
         };
         Pilot {

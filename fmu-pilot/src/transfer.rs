@@ -6,40 +6,31 @@
 //! The blocks are `numerics::StateSpace`, stepped exactly for an input
 //! constant or linear over a step.
 
-pub use fmu_controller::blocks::{Mat, StateSpace};
+pub use numerics::{Mat, StateSpace};
 
 /// `K (1 + T s)/(s + p)²` in controllable canonical form: states (w, w')
 /// with w'' + 2p w' + p² w = u, output K (w + T w'). Strictly proper.
 pub fn lead_double_pole(gain: f64, lead: f64, pole: f64) -> StateSpace {
-    let mut a = Mat::zeros(2);
-    a.set(0, 1, 1.0);
-    a.set(1, 0, -pole * pole);
-    a.set(1, 1, -2.0 * pole);
-    StateSpace::new(a, vec![0.0, 1.0], vec![gain, gain * lead], 0.0)
+    StateSpace::biquad(0.0, gain * lead, gain, 2.0 * pole, pole * pole)
 }
 
 /// `1/(1 + Tl s)`; the unit gain (no state) for `Tl = 0`.
 pub fn lag(tl: f64) -> StateSpace {
     if tl == 0.0 {
-        return StateSpace::gain(1.0);
+        StateSpace::gain(1.0)
+    } else {
+        StateSpace::first_order_lag(tl)
     }
-    let mut a = Mat::zeros(1);
-    a.set(0, 0, -1.0 / tl);
-    StateSpace::new(a, vec![1.0 / tl], vec![1.0], 0.0)
 }
 
 /// A first-order servo `τf/(s + τf)` (Fig. 12a).
 pub fn first_order_servo(tau_f: f64) -> StateSpace {
-    lag(1.0 / tau_f)
+    StateSpace::first_order_lag(1.0 / tau_f)
 }
 
 /// A second-order servo `ωf²/(s² + 2ζf ωf s + ωf²)` (Fig. 12a, ζf = 0.7).
 pub fn second_order_servo(omega_f: f64, zeta_f: f64) -> StateSpace {
-    let mut a = Mat::zeros(2);
-    a.set(0, 1, 1.0);
-    a.set(1, 0, -omega_f * omega_f);
-    a.set(1, 1, -2.0 * zeta_f * omega_f);
-    StateSpace::new(a, vec![0.0, 1.0], vec![omega_f * omega_f, 0.0], 0.0)
+    StateSpace::second_order_lag(omega_f, zeta_f)
 }
 
 #[cfg(test)]

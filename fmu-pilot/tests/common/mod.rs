@@ -14,6 +14,7 @@
 use fmu_pilot::pilot::{Inputs, Pilot};
 use fmu_pilot::transfer::{Mat, StateSpace};
 use nalgebra::{DMatrix, DVector};
+use numerics::rk4_step;
 
 /// g = 32.2 ft/s² in m/s² (REFERENCE conventions).
 pub const G: f64 = 32.2 * 0.3048;
@@ -28,28 +29,15 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
-    fn rhs(s: &[f64; 4], delta: f64) -> [f64; 4] {
-        [s[1], 0.5 * (delta - s[1]), s[3], G / 6.0 * s[0].sin()]
-    }
-
     /// One classical RK4 step with δ held.
     pub fn step(&mut self, delta: f64, h: f64) {
-        let y = self.s;
-        let add = |a: &[f64; 4], k: &[f64; 4], c: f64| -> [f64; 4] {
-            [
-                a[0] + c * k[0],
-                a[1] + c * k[1],
-                a[2] + c * k[2],
-                a[3] + c * k[3],
-            ]
-        };
-        let k1 = Self::rhs(&y, delta);
-        let k2 = Self::rhs(&add(&y, &k1, h / 2.0), delta);
-        let k3 = Self::rhs(&add(&y, &k2, h / 2.0), delta);
-        let k4 = Self::rhs(&add(&y, &k3, h), delta);
-        for i in 0..4 {
-            self.s[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        self.s = rk4_step(
+            |_| delta,
+            |delta, s| [s[1], 0.5 * (delta - s[1]), s[3], G / 6.0 * s[0].sin()],
+            0.0,
+            &self.s,
+            h,
+        );
     }
     pub fn theta(&self) -> f64 {
         self.s[0]
