@@ -7,9 +7,11 @@
 //! * [`multi_loop`] — the translation pilot of Fig. 2, eqs (9), (13)-(15);
 //! * [`single_loop`] — the attitude pilot of Fig. 12;
 //! * [`pilot`] — the pilot of one task, its inputs and outputs;
+//! * [`identify`] — closed-loop roots from a sampled response (Prony), for the tests;
 //! * [`fmu`] — the variable table and `impl fmi2::Model for PilotModel`.
 
 pub mod fmu;
+pub mod identify;
 pub mod multi_loop;
 pub mod params;
 pub mod pilot;

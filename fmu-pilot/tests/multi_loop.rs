@@ -6,7 +6,8 @@
 
 mod common;
 
-use common::{decimate, fmt_roots, identify, least_damped, run_translation, H};
+use common::{decimate, run_translation, H};
+use fmu_pilot::identify::{fmt_roots, identify, least_damped};
 use fmu_pilot::params::{PilotParams, PITCH_LIMIT_ITERATED};
 
 const FT: f64 = 0.3048;
@@ -22,7 +23,7 @@ fn inner_loop_mode() {
     let theta: Vec<f64> = run.iter().map(|r| r.0).collect();
     // 20 ms samples; order: pilot 2 + attitude 2.
     let roots = identify(&decimate(&theta, 20), 20.0 * H, 4);
-    let m = least_damped(&roots);
+    let m = least_damped(&roots).expect("an oscillatory root");
     println!(
         "inner loop: roots {}; ζ = {:.4}, ωn = {:.4} rad/s (report 0.26, 1.2)",
         fmt_roots(&roots),
@@ -55,7 +56,7 @@ fn translation_loop_real_roots() {
     assert_eq!(real.len(), 2, "two slow real roots");
     assert!((real[0] / -0.167 - 1.0).abs() < 0.05, "{}", real[0]);
     assert!((real[1] / -0.336 - 1.0).abs() < 0.05, "{}", real[1]);
-    let m = least_damped(&roots);
+    let m = least_damped(&roots).expect("an oscillatory root");
     println!(
         "residual attitude mode ζ = {:.4}, ωn = {:.4} rad/s (REFERENCE B4: 0.036 with the pure lead)",
         m.zeta(),

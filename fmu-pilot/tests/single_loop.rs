@@ -5,7 +5,8 @@
 
 mod common;
 
-use common::{decimate, fmt_roots, identify, least_damped, run_single_loop, Root, Servo, H};
+use common::{decimate, run_single_loop, Servo, H};
+use fmu_pilot::identify::{fmt_roots, identify, least_damped, Root};
 
 /// Samples every 10 ms for the identification (the fastest root, −10.6,
 /// is then 0.9 per sample: well resolved; 1 ms samples would only make the
@@ -22,7 +23,7 @@ fn mode(servo: Servo) -> (Root, Vec<Root>) {
     };
     let y = run_single_loop(servo, 0.1, 12.0);
     let roots = identify(&decimate(&y, DECIMATE), H * DECIMATE as f64, order);
-    (least_damped(&roots), roots)
+    (least_damped(&roots).expect("an oscillatory root"), roots)
 }
 
 /// Without a servo: the report's ζ = 0.36, ωn = 3.3 rad/s. Tolerances: the

@@ -13,7 +13,6 @@
 
 use fmu_pilot::pilot::{Inputs, Pilot};
 use fmu_pilot::transfer::{Mat, StateSpace};
-use nalgebra::{DMatrix, DVector};
 use numerics::rk4_step;
 
 /// g = 32.2 ft/s² in m/s² (REFERENCE conventions).
@@ -135,84 +134,7 @@ pub fn run_translation(
     out
 }
 
-/// A root s = σ + jω.
-#[derive(Clone, Copy, Debug)]
-pub struct Root {
-    pub re: f64,
-    pub im: f64,
-}
-
-impl Root {
-    pub fn wn(&self) -> f64 {
-        self.re.hypot(self.im)
-    }
-    pub fn zeta(&self) -> f64 {
-        -self.re / self.wn()
-    }
-}
-
-/// The roots of a linear system identified from its response `y` sampled
-/// at `dt` (Prony's linear prediction): the differences d_k = y_{k+1} − y_k
-/// (which removes a constant final value) obey d_{k+n} = Σ α_j d_{k+n−j}
-/// for a system of order n driven by a held input; α by least squares
-/// (SVD), the roots z of z^n − Σ α_j z^{n−j} as the eigenvalues of the
-/// companion matrix, s = ln z / dt. Roots with Im s < 0 are dropped.
-pub fn identify(y: &[f64], dt: f64, n: usize) -> Vec<Root> {
-    let d: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
-    let rows = d.len() - n;
-    let mut a = DMatrix::zeros(rows, n);
-    let mut b = DVector::zeros(rows);
-    for k in 0..rows {
-        for j in 1..=n {
-            a[(k, j - 1)] = d[k + n - j];
-        }
-        b[k] = d[k + n];
-    }
-    let alpha = a
-        .svd(true, true)
-        .solve(&b, 1e-300)
-        .expect("least-squares solve");
-    let mut c = DMatrix::zeros(n, n);
-    for j in 0..n {
-        c[(0, j)] = alpha[j];
-    }
-    for i in 1..n {
-        c[(i, i - 1)] = 1.0;
-    }
-    c.complex_eigenvalues()
-        .iter()
-        .filter(|z| z.im >= 0.0)
-        .map(|z| {
-            let s = z.ln() / dt;
-            Root { re: s.re, im: s.im }
-        })
-        .collect()
-}
-
-/// The least-damped oscillatory root.
-pub fn least_damped(roots: &[Root]) -> Root {
-    *roots
-        .iter()
-        .filter(|r| r.im > 1e-6)
-        .min_by(|a, b| a.zeta().total_cmp(&b.zeta()))
-        .expect("an oscillatory root")
-}
-
 /// Every `k`-th sample.
 pub fn decimate(y: &[f64], k: usize) -> Vec<f64> {
     y.iter().step_by(k).copied().collect()
-}
-
-pub fn fmt_roots(roots: &[Root]) -> String {
-    roots
-        .iter()
-        .map(|r| {
-            if r.im.abs() < 1e-9 {
-                format!("{:.4}", r.re)
-            } else {
-                format!("{:.4}±j{:.4}", r.re, r.im)
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
