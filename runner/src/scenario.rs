@@ -469,6 +469,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "jetavator-square-1-1dof-mode3",
         include_str!("../../scenarios/jetavator-square-1-1dof-mode3.toml"),
     ),
+    (
+        "single-loop-servo",
+        include_str!("../../scenarios/single-loop-servo.toml"),
+    ),
 ];
 
 /// The default scenario.
@@ -667,8 +671,11 @@ mod tests {
             let s = Scenario::builtin(name)
                 .expect("listed")
                 .unwrap_or_else(|e| panic!("{name}: {e:#}"));
-            assert_eq!(s.instances[0].name, "stand", "{name}");
-            assert!(s.record.iter().any(|r| r == "stand.mass"), "{name}");
+            // The stand's scenarios step it first and record its mass.
+            if s.instances[0].fmu == "ThrustStand" {
+                assert_eq!(s.instances[0].name, "stand", "{name}");
+                assert!(s.record.iter().any(|r| r == "stand.mass"), "{name}");
+            }
         }
         assert!(Scenario::builtin(DEFAULT).is_some());
     }
