@@ -88,6 +88,11 @@ pub const UNITS: &[Unit] = &[
         display: &[d("slug.ft2", SLUG * FT * FT)],
     },
     Unit {
+        name: "kg/m",
+        base: b(1, -1, 0, 0, 0),
+        display: &[d("lbm/ft", 0.453_592_37 / FT)],
+    },
+    Unit {
         name: "N",
         base: b(1, 1, -2, 0, 0),
         display: &[d("lbf", LBF)],
@@ -121,6 +126,11 @@ pub const UNITS: &[Unit] = &[
         name: "N.m.s/rad",
         base: b(1, 2, -1, 0, -1),
         display: &[d("lbf.ft.s/rad", LBF * FT)],
+    },
+    Unit {
+        name: "Pa",
+        base: b(1, -1, -2, 0, 0),
+        display: &[d("psi", LBF / (0.0254 * 0.0254))],
     },
     Unit {
         name: "s",
