@@ -125,3 +125,29 @@ impl Facility {
         q[1] + self.slope[0] * q[2] + self.slope[1] * q[3]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::G;
+
+    #[test]
+    fn free_pivot_pendulum_is_eq_3_with_the_cable_tension() {
+        // Eqs (1)-(3) with the bridge free (no drive force) and no modes:
+        // ω² = (T/(mV l))(1 + mV/mB); the report's mV g for T gives its (3).
+        let p = LunarParams::DEFAULT;
+        let f = Facility::new(&p, p.bridge_mass);
+        // With K = diag(0, T l): ω² is the nonzero eigenvalue of M⁻¹K.
+        let w2 = (f.mass_inverse * f.stiffness)[(1, 1)];
+        let expected = p.cable_tension() / (p.vehicle_mass * p.cable_length)
+            * (1.0 + p.vehicle_mass / p.bridge_mass);
+        let report = G / p.cable_length * (1.0 + p.vehicle_mass / p.bridge_mass);
+        println!(
+            "free-pivot pendulum {:.4} rad/s (eq 3 with T = (5/6) mV g; with mV g {:.4} rad/s; fixed pivot sqrt(g/l) {:.4})",
+            w2.sqrt(),
+            report.sqrt(),
+            (G / p.cable_length).sqrt()
+        );
+        assert!((w2 / expected - 1.0).abs() < 1e-12);
+    }
+}

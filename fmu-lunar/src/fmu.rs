@@ -66,7 +66,7 @@ variables! {
         Simulator_ = Variable::integer_parameter("simulator", 1)
             .describe("0 = free flight (no facility), 1 = bridge with the linear drive (eq 7), 2 = nonlinear hydraulics (Appendix A)")
             .range(0.0, 2.0),
-        CableModes = Variable::integer_parameter("cable_modes", 2)
+        CableModes = Variable::integer_parameter("cable_modes", 0)
             .describe("Cable vibration modes modelled (Appendix B); 0 = massless cable, eqs (4)-(5)").range(0.0, 2.0),
         PendulumFrequency = Variable::tunable("pendulum_frequency", P.pendulum_frequency)
             .describe("Bridge-drive design pendulum frequency (the stroker gains follow by the ideal velocity-source rule)")
@@ -110,6 +110,8 @@ variables! {
             .describe("Appendix A relief-valve cracking pressure (not in the report)").unit_display("Pa", "psi").range(1.0e4, 1.0e9),
         InternalStep = Variable::parameter("internal_step", P.internal_step)
             .describe("Fixed RK4 step").unit_display("s", "ms").range(1.0e-6, 0.1),
+        ThetaStart = Variable::parameter("theta_start", P.theta_start)
+            .describe("Initial pitch attitude").unit_display("rad", "deg").range(-1.5, 1.5),
     }
 }
 
@@ -188,6 +190,7 @@ fn params_from_values(v: &Values) -> Result<LunarParams, String> {
         stroker_limit: v.real(Var::StrokerLimit),
         relief_pressure: v.real(Var::ReliefPressure),
         internal_step: v.real(Var::InternalStep),
+        theta_start: v.real(Var::ThetaStart),
     })
 }
 
@@ -358,6 +361,79 @@ mod tests {
         let names: std::collections::HashSet<_> = Var::VARIABLES.iter().map(|v| v.name).collect();
         assert_eq!(names.len(), Var::VARIABLES.len(), "duplicate names");
         assert!(fmi2::xml::model_description(&LunarSimulator::INFO).is_ok());
+    }
+
+    fn initialized(set: impl Fn(&mut Values)) -> Result<LunarSimulator, ModelError> {
+        let mut v = Values::from_table(Var::VARIABLES);
+        set(&mut v);
+        let mut m = LunarSimulator::new(&v);
+        m.initialize(&mut v, 0.0).map(|_| m)
+    }
+
+    #[test]
+    fn bad_parameters_are_named_in_the_error() {
+        let cases: [(&str, Box<dyn Fn(&mut Values)>); 4] = [
+            ("vehicle", Box::new(|v| v.set_integer(Var::Vehicle_, 3))),
+            (
+                "simulator",
+                Box::new(|v| v.set_integer(Var::Simulator_, -1)),
+            ),
+            (
+                "bridge_mass",
+                Box::new(|v| v.set_real(Var::BridgeMass, f64::NAN)),
+            ),
+            (
+                "internal_step",
+                Box::new(|v| {
+                    v.set_integer(Var::Vehicle_, 2);
+                    v.set_integer(Var::ServoOrder, 2);
+                    v.set_real(Var::InternalStep, 0.05);
+                }),
+            ),
+        ];
+        for (name, set) in cases {
+            let e = initialized(set)
+                .err()
+                .map(|e| e.message)
+                .unwrap_or_default();
+            println!("{name}: {e}");
+            assert!(e.starts_with(name), "{name}: {e}");
+        }
+        assert!(initialized(|_| {}).is_ok());
+    }
+
+    #[test]
+    fn every_structure_initializes_with_the_default_step() {
+        for sim in 0..=2 {
+            for modes in 0..=2 {
+                for (vehicle, attitude, servo) in [(1, 1, 0), (1, 2, 0), (2, 1, 1), (2, 1, 2)] {
+                    let r = initialized(|v| {
+                        v.set_integer(Var::Simulator_, sim);
+                        v.set_integer(Var::CableModes, modes);
+                        v.set_integer(Var::Vehicle_, vehicle);
+                        v.set_integer(Var::AttitudeSystem_, attitude);
+                        v.set_integer(Var::ServoOrder, servo);
+                    });
+                    assert!(
+                        r.is_ok(),
+                        "{sim} {modes} {vehicle} {attitude} {servo}: {:?}",
+                        r.err()
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tuning_the_design_point_updates_the_gains() {
+        let mut v = Values::from_table(Var::VARIABLES);
+        let mut m = LunarSimulator::new(&v);
+        m.initialize(&mut v, 0.0).expect("defaults initialize");
+        let a = v.real(Var::StrokerGain);
+        v.set_real(Var::PendulumDamping, 0.25);
+        m.do_step(&mut v, 0.0, 0.01).expect("step");
+        assert_eq!(v.real(Var::StrokerGain), 0.5 * a);
+        assert_eq!(m.lunar().plant.gains.a, 0.5 * a);
     }
 
     #[test]

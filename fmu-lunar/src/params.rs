@@ -198,6 +198,8 @@ pub struct LunarParams {
     pub stroker_limit: f64,
     pub relief_pressure: f64,
     pub internal_step: f64,
+    /// Initial pitch attitude θ(0), rad.
+    pub theta_start: f64,
 }
 
 impl LunarParams {
@@ -206,7 +208,7 @@ impl LunarParams {
         vehicle: Vehicle::Lunar,
         attitude_system: AttitudeSystem::RateCommand,
         simulator: Simulator::LinearDrive,
-        cable_modes: 2,
+        cable_modes: 0,
         pendulum_frequency: PENDULUM_FREQUENCY_DEFAULT,
         pendulum_damping: PENDULUM_DAMPING_DEFAULT,
         cable_length: CABLE_LENGTH_DEFAULT,
@@ -227,6 +229,7 @@ impl LunarParams {
         stroker_limit: STROKER_LIMIT_DEFAULT,
         relief_pressure: RELIEF_PRESSURE_DEFAULT,
         internal_step: INTERNAL_STEP_DEFAULT,
+        theta_start: 0.0,
     };
 
     /// Cable tension T = support·mV·g, N: the pendulum's restoring force is

@@ -5,9 +5,11 @@
 //! fixed internal grid.
 //!
 //! The jets' firing is decided at the start of each internal step and held
-//! through it (a relay sampled on the integration grid).
+//! through it (a relay sampled on the integration grid): it is the
+//! "time-dependent part" of `numerics::rk4_step`, constant over the step.
 
 use nalgebra::{Complex, DMatrix};
+use numerics::rk4_step;
 use serde::{Deserialize, Serialize};
 
 use crate::drive::Drive;
@@ -222,23 +224,30 @@ impl Plant {
             .collect()
     }
 
-    /// Checks that RK4 at `internal_step` is stable and accurate for the
-    /// fastest small-signal mode and the open relief valve: |λ|·h ≤ 0.5.
+    /// Checks that RK4 at `internal_step` is stable and accurate: |λ|·h ≤
+    /// 0.5 for the fastest small-signal mode (≥ 12 steps per cycle of an
+    /// oscillatory one: amplitude error ~1e-4 per cycle), and ≤ 1 for the
+    /// open relief valve (a real pole: RK4 gives e^{−1} to 2 % per step on
+    /// a transient gone in a few steps).
     pub fn check_step(&self) -> Result<(), String> {
-        let mut fastest = self
+        let fastest = self
             .eigenvalues()
             .iter()
             .map(|l| l.norm())
             .fold(0.0, f64::max);
+        let mut h_max = 0.5 / fastest;
+        let mut what = format!("fastest mode {fastest:.1} 1/s");
         if self.params.simulator == Simulator::NonlinearDrive {
             let d = &self.drive;
-            fastest = fastest.max((d.leakage + d.relief_gain) / d.capacitance);
+            let relief = (d.leakage + d.relief_gain) / d.capacitance;
+            if 1.0 / relief < h_max {
+                h_max = 1.0 / relief;
+                what = format!("open relief valve {relief:.1} 1/s");
+            }
         }
-        let h_max = 0.5 / fastest;
         if self.params.internal_step > h_max {
             return Err(format!(
-                "internal_step = {} is too coarse for these parameters (fastest mode {fastest:.1} 1/s); \
-                 allowed (0, {h_max:.3e}] s",
+                "internal_step = {} is too coarse for these parameters ({what}); allowed (0, {h_max:.3e}] s",
                 self.params.internal_step
             ));
         }
@@ -287,16 +296,6 @@ impl Plant {
     }
 }
 
-/// One classical RK4 step (to be replaced by `numerics::rk4_step`).
-fn rk4_step(f: impl Fn(&[f64; N]) -> [f64; N], y: &[f64; N], h: f64) -> [f64; N] {
-    let axpy = |k: &[f64; N], s: f64| -> [f64; N] { std::array::from_fn(|i| y[i] + k[i] * s) };
-    let k1 = f(y);
-    let k2 = f(&axpy(&k1, 0.5 * h));
-    let k3 = f(&axpy(&k2, 0.5 * h));
-    let k4 = f(&axpy(&k3, h));
-    std::array::from_fn(|i| y[i] + (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) * h / 6.0)
-}
-
 /// The simulator's state and its time grid.
 ///
 /// Internal steps lie on the grid `origin + k·internal_step`; a
@@ -315,11 +314,13 @@ pub struct Lunar {
 }
 
 impl Lunar {
-    /// The simulator at rest at `start_time`.
+    /// The simulator at rest at `start_time`, θ = `theta_start`.
     pub fn new(plant: Plant, start_time: f64) -> Self {
+        let mut state = [0.0; N];
+        state[THETA] = plant.params.theta_start;
         Lunar {
             plant,
-            state: [0.0; N],
+            state,
             jets: 0.0,
             origin: start_time,
             k: 0,
@@ -348,14 +349,16 @@ impl Lunar {
         let mut jets = self.jets;
         for _ in 0..full {
             jets = plant.jets(&x, u);
-            x = rk4_step(|y| plant.rhs(jets, y, u).0, &x, dt);
+            let t = self.origin + self.k as f64 * dt;
+            x = rk4_step(|_| jets, |j, y| plant.rhs(*j, y, u).0, t, &x, dt);
             self.k += 1;
         }
         if !multiple {
-            let rest = t_end - (self.origin + self.k as f64 * dt);
+            let t = self.origin + self.k as f64 * dt;
+            let rest = t_end - t;
             if rest > 0.0 {
                 jets = plant.jets(&x, u);
-                x = rk4_step(|y| plant.rhs(jets, y, u).0, &x, rest);
+                x = rk4_step(|_| jets, |j, y| plant.rhs(*j, y, u).0, t, &x, rest);
             }
             self.origin = t_end;
             self.k = 0;

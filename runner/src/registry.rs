@@ -60,6 +60,7 @@ impl FmuEntry {
 pub const FMUS: &[FmuEntry] = &[
     FmuEntry::of::<fmu_stand::ThrustStand>(include_str!("../../fmu-stand/README.md")),
     FmuEntry::of::<fmu_controller::MassController>(include_str!("../../fmu-controller/README.md")),
+    FmuEntry::of::<fmu_lunar::LunarSimulator>(include_str!("../../fmu-lunar/README.md")),
 ];
 
 /// The FMU with this model identifier.
