@@ -471,6 +471,34 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../scenarios/jetavator-square-1-1dof-mode3.toml"),
     ),
     (
+        "lunar-cable-mode",
+        include_str!("../../scenarios/lunar-cable-mode.toml"),
+    ),
+    (
+        "lunar-thrust-impulse",
+        include_str!("../../scenarios/lunar-thrust-impulse.toml"),
+    ),
+    (
+        "lunar-translation",
+        include_str!("../../scenarios/lunar-translation.toml"),
+    ),
+    (
+        "lunar-cable-angle",
+        include_str!("../../scenarios/lunar-cable-angle.toml"),
+    ),
+    (
+        "lunar-refined-drive",
+        include_str!("../../scenarios/lunar-refined-drive.toml"),
+    ),
+    (
+        "lunar-translation-iterated",
+        include_str!("../../scenarios/lunar-translation-iterated.toml"),
+    ),
+    (
+        "lunar-jets",
+        include_str!("../../scenarios/lunar-jets.toml"),
+    ),
+    (
         "single-loop-servo",
         include_str!("../../scenarios/single-loop-servo.toml"),
     ),
