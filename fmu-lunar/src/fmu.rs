@@ -363,6 +363,9 @@ mod tests {
         assert!(fmi2::xml::model_description(&LunarSimulator::INFO).is_ok());
     }
 
+    /// A change to the start values.
+    type Setter = Box<dyn Fn(&mut Values)>;
+
     fn initialized(set: impl Fn(&mut Values)) -> Result<LunarSimulator, ModelError> {
         let mut v = Values::from_table(Var::VARIABLES);
         set(&mut v);
@@ -372,7 +375,7 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named_in_the_error() {
-        let cases: [(&str, Box<dyn Fn(&mut Values)>); 4] = [
+        let cases: [(&str, Setter); 4] = [
             ("vehicle", Box::new(|v| v.set_integer(Var::Vehicle_, 3))),
             (
                 "simulator",

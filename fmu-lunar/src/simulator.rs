@@ -179,10 +179,8 @@ impl Plant {
         };
         let qd: [f64; 4] = std::array::from_fn(|i| x[Q_RATE + i]);
         let qdd = f.accelerations(&q, &qd, drive_force, vehicle_force);
-        for i in 0..4 {
-            dx[Q + i] = x[Q_RATE + i];
-            dx[Q_RATE + i] = qdd[i];
-        }
+        dx[Q..Q + 4].copy_from_slice(&qd);
+        dx[Q_RATE..Q_RATE + 4].copy_from_slice(&qdd);
         (
             dx,
             Aux {
