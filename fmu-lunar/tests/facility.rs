@@ -247,3 +247,48 @@ fn results_do_not_depend_on_the_communication_step() {
         assert_eq!(x, reference, "h = {h}");
     }
 }
+
+#[test]
+fn quoted_pendulum_settings() {
+    // The drive gains the ideal velocity-source rule gives for the
+    // settings the report quotes, and where the eq (7) drive puts the
+    // pendulum mode (massless cable), identified from a 2-s thrust pulse.
+    let settings = [
+        ("Fig. 5 well damped", 1.57, 0.5),
+        ("Fig. 5 poorly damped", 2.5, 0.1),
+        (
+            "post-analysis / Fig. 11 high gain, 4.5 s poorly damped",
+            1.4,
+            0.1,
+        ),
+        ("Fig. 9 refined high gain, 5 s", 2.0 * PI / 5.0, 0.5),
+        ("Fig. 7/9/11 low gain, 8 s well damped", 2.0 * PI / 8.0, 0.7),
+    ];
+    for (name, w, z) in settings {
+        let p = LunarParams {
+            pendulum_frequency: w,
+            pendulum_damping: z,
+            ..LunarParams::DEFAULT
+        };
+        let g = p.drive_gains();
+        let (k_phi, k_phi_rate) = p.force_gains();
+        let r = thrust_pulse(p, 120.0);
+        let (t, v) = column(&r, |o| o.velocity);
+        let v_end = v[v.len() - 1];
+        let dv: Vec<f64> = v.iter().map(|x| x - v_end).collect();
+        let osc = oscillation(&t, &dv, 2.0);
+        let late = rms(&t, &dv, 100.0, 120.0) / rms(&t, &dv, 2.0, 22.0);
+        println!(
+            "{name}: design {w:.3} rad/s, zeta {z}: a = {:.1} m/s/rad, b = {:.1} m/s2/rad, \
+             K_phi = {k_phi:.4e} N/rad, K_phi' = {k_phi_rate:.4e} N.s/rad; simulated natural period {:.2} s \
+             (design {:.2} s), zeta {:.3}, late/early rms {late:.1e}",
+            g.a,
+            g.b,
+            osc.natural_period(),
+            2.0 * PI / w,
+            osc.zeta
+        );
+        // Every quoted setting is stable with the massless cable.
+        assert!(late < 1.0, "{name}");
+    }
+}
