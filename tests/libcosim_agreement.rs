@@ -9,7 +9,9 @@
 //! runs the same FMU files under libcosim's fixed-step algorithm with the
 //! same parameters (initial values), connections and the loop closure as an
 //! override between two `simulate_until` calls. Every communication point
-//! t = h … 5 s is compared.
+//! t = h … 5 s is compared. The lunar scenarios `single-loop-servo` (12 s)
+//! and `lunar-translation` (30 s), LunarSimulator and PilotModel pairs with
+//! their commands set at 0, are compared the same way.
 //!
 //! libcosim semantics this relies on (libcosim's `fixed_step_algorithm`
 //! and `time.hpp`; the script's docstring has the details), each confirmed
@@ -70,7 +72,12 @@ fn python() -> PathBuf {
 
 /// The libcosim spec of `scenario`: the FMU files the runner used, the
 /// parameters, connections, `set` actions, step, stop and [`COMPARED`].
-fn libcosim_spec(scenario: &Scenario, fmu_dir: &Path) -> serde_json::Value {
+fn libcosim_spec(
+    scenario: &Scenario,
+    fmu_dir: &Path,
+    compared: &[&str],
+    stop: f64,
+) -> serde_json::Value {
     let instances: Vec<_> = scenario
         .instances
         .iter()
@@ -108,7 +115,7 @@ fn libcosim_spec(scenario: &Scenario, fmu_dir: &Path) -> serde_json::Value {
             ActionSpec::Ramp(r) => panic!("ramp on {}: not compared", r.variable),
         })
         .collect();
-    let record: Vec<_> = COMPARED
+    let record: Vec<_> = compared
         .iter()
         .map(|r| {
             let (i, v) = split_var(r).expect("recorded variable");
@@ -117,12 +124,12 @@ fn libcosim_spec(scenario: &Scenario, fmu_dir: &Path) -> serde_json::Value {
         .collect();
     serde_json::json!({
         "instances": instances, "connections": connections, "actions": actions,
-        "step": scenario.step, "stop": STOP, "record": record,
+        "step": scenario.step, "stop": stop, "record": record,
     })
 }
 
 /// The libcosim run: (time, one column per [`COMPARED`]) at t = h … stop.
-fn run_libcosim(spec: &serde_json::Value, dir: &Path) -> (Vec<f64>, Vec<Vec<f64>>) {
+fn run_libcosim(spec: &serde_json::Value, dir: &Path, n: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
     let spec_path = dir.join("spec.json");
     let csv_path = dir.join("libcosim.csv");
     std::fs::write(&spec_path, spec.to_string()).expect("write the spec");
@@ -142,11 +149,11 @@ fn run_libcosim(spec: &serde_json::Value, dir: &Path) -> (Vec<f64>, Vec<Vec<f64>
     );
     let mut reader = csv::Reader::from_path(&csv_path).expect("libcosim CSV");
     let mut time = Vec::new();
-    let mut columns = vec![Vec::new(); COMPARED.len()];
+    let mut columns = vec![Vec::new(); n];
     for row in reader.records() {
         let row = row.expect("CSV row");
         let v: Vec<f64> = row.iter().map(|x| x.parse().expect("number")).collect();
-        assert_eq!(v.len(), COMPARED.len() + 1, "CSV columns");
+        assert_eq!(v.len(), n + 1, "CSV columns");
         time.push(v[0]);
         for (c, x) in columns.iter_mut().zip(&v[1..]) {
             c.push(*x);
@@ -168,17 +175,28 @@ struct Difference {
 }
 
 /// Runs `name` under the runner (fixed steps, `coupling`) and under
-/// libcosim and compares every communication point.
+/// libcosim and compares every communication point: [`COMPARED`] over
+/// [`STOP`] for the stand's scenarios.
 fn compare(name: &str, coupling: Coupling) -> Vec<Difference> {
+    compare_vars(name, coupling, &COMPARED, STOP)
+}
+
+/// [`compare`] of the variables `compared` over `stop` seconds.
+fn compare_vars(
+    name: &str,
+    coupling: Coupling,
+    compared: &[&'static str],
+    stop: f64,
+) -> Vec<Difference> {
     let dir = tempfile::tempdir().expect("temp dir");
     skytop::package::package_all(dir.path()).expect("package the FMUs");
     let mut scenario = Scenario::builtin(name)
         .expect("built-in scenario")
         .expect("parses");
-    scenario.record = COMPARED.iter().map(|s| (*s).to_owned()).collect();
+    scenario.record = compared.iter().map(|s| (*s).to_owned()).collect();
     let options = RunOptions {
         fmu_dir: Some(dir.path().to_path_buf()),
-        stop: Some(STOP),
+        stop: Some(stop),
         fixed_step: true,
         coupling: Some(coupling),
         ..RunOptions::default()
@@ -186,10 +204,10 @@ fn compare(name: &str, coupling: Coupling) -> Vec<Difference> {
     let (summary, rec) = run_scenario_recorded(&scenario, &options).expect("skytop run");
     assert!(!summary.stats.event_location, "fixed-step fallback mode");
 
-    let spec = libcosim_spec(&scenario, dir.path());
-    let (time, columns) = run_libcosim(&spec, dir.path());
+    let spec = libcosim_spec(&scenario, dir.path(), compared, stop);
+    let (time, columns) = run_libcosim(&spec, dir.path(), compared.len());
     let h = scenario.step;
-    let n = (STOP / h).round() as usize;
+    let n = (stop / h).round() as usize;
     // The runner records t = 0 too; libcosim from the first step on.
     assert_eq!(rec.time.len(), n + 1, "skytop samples");
     assert_eq!(time.len(), n, "libcosim samples");
@@ -200,7 +218,7 @@ fn compare(name: &str, coupling: Coupling) -> Vec<Difference> {
             "communication point {k}"
         );
     }
-    COMPARED
+    compared
         .iter()
         .zip(&columns)
         .map(|(var, theirs)| {
@@ -238,7 +256,11 @@ fn report(name: &str, coupling: Coupling, figures: &[Difference]) {
 }
 
 fn check(name: &str) {
-    let figures = compare(name, Coupling::Jacobi);
+    check_vars(name, &COMPARED, STOP);
+}
+
+fn check_vars(name: &str, compared: &[&'static str], stop: f64) {
+    let figures = compare_vars(name, Coupling::Jacobi, compared, stop);
     report(name, Coupling::Jacobi, &figures);
     for d in &figures {
         assert!(
@@ -258,6 +280,38 @@ fn mode3_shaker_step_response_agrees_with_libcosim() {
 #[test]
 fn mode1_power_train_step_response_agrees_with_libcosim() {
     check("step-response-live");
+}
+
+/// The lunar scenarios with the PilotModel: Fig. 12a's single-loop task
+/// (four pilot-vehicle pairs, 12 s at 1 ms) and Fig. 6's translation
+/// (free flight and both simulator drives, 30 s at 1 ms).
+#[test]
+fn single_loop_servo_agrees_with_libcosim() {
+    check_vars(
+        "single-loop-servo",
+        &[
+            "none.theta",
+            "lag10.theta",
+            "second10.theta",
+            "pilot_second10.delta",
+        ],
+        12.0,
+    );
+}
+
+#[test]
+fn lunar_translation_agrees_with_libcosim() {
+    check_vars(
+        "lunar-translation",
+        &[
+            "free.x",
+            "high.x",
+            "low.x",
+            "low.cable_angle",
+            "pilot_low.theta_demand",
+        ],
+        30.0,
+    );
 }
 
 /// The comparison sees the coupling order: Gauss–Seidel (the controller

@@ -110,7 +110,8 @@ def main():
 
     manipulator = CosimManipulator.create_override()
     ex.add_manipulator(manipulator=manipulator)
-    observer = CosimObserver.create_time_series()
+    # A buffer for every step (libcosim's default keeps 10,000 samples).
+    observer = CosimObserver.create_time_series(buffer_size=n_steps + 1)
     ex.add_observer(observer=observer)
     recorded = []
     for inst, name in spec["record"]:
