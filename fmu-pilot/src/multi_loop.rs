@@ -193,3 +193,74 @@ impl MultiLoopPilot {
         self.prev_theta = inputs.theta;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pilot(limit: f64, lag: f64) -> MultiLoopPilot {
+        let p = PilotParams {
+            pitch_limit: limit,
+            outer_lag: lag,
+            ..PilotParams::DEFAULT
+        };
+        MultiLoopPilot::new(&p, &MultiLoopInputs::default())
+    }
+
+    /// A step of x_command passes through the pure lead as a step of
+    /// Kx·Δx_command (no impulse), whatever the step length.
+    #[test]
+    fn command_step_passes_the_lead_as_a_step() {
+        for h in [1e-3, 2e-2] {
+            let mut m = pilot(10.0, 0.0);
+            let inputs = MultiLoopInputs {
+                x_command: 1.0,
+                ..Default::default()
+            };
+            m.step(&inputs, h);
+            let want = PilotParams::DEFAULT.outer_gain;
+            assert!(
+                (m.theta_demand() - want).abs() < 1e-15,
+                "h {h}: {}",
+                m.theta_demand()
+            );
+        }
+    }
+
+    /// With x moving at a constant speed v toward the command the lead
+    /// gives Kx (e − Tx v), the error's rate from the interpolated input.
+    #[test]
+    fn lead_uses_the_rate_of_the_interpolated_error() {
+        let (h, v) = (5e-3, 0.4);
+        let mut m = pilot(10.0, 0.0);
+        let p = PilotParams::DEFAULT;
+        for k in 1..=100 {
+            let x = v * h * f64::from(k);
+            let inputs = MultiLoopInputs {
+                x_command: 3.0,
+                x,
+                theta: 0.0,
+            };
+            m.step(&inputs, h);
+            let want = p.outer_gain * ((3.0 - x) - p.outer_lead * v);
+            assert!((m.theta_demand() - want).abs() < 1e-12, "step {k}");
+        }
+    }
+
+    /// The limit holds θ_demand at ±pitch_limit, with and without the lag.
+    #[test]
+    fn limit_holds() {
+        for lag in [0.0, 0.5] {
+            let mut m = pilot(0.1, lag);
+            let inputs = MultiLoopInputs {
+                x_command: 100.0,
+                ..Default::default()
+            };
+            for _ in 0..1000 {
+                m.step(&inputs, 1e-2);
+                assert!(m.theta_demand().abs() <= 0.1);
+            }
+            assert_eq!(m.theta_demand(), 0.1);
+        }
+    }
+}
