@@ -315,10 +315,14 @@ impl Model for LunarSimulator {
                 plant.params.pendulum_damping,
             )
         {
-            plant.params.pendulum_frequency = w;
-            plant.params.pendulum_damping = z;
-            plant.params.validate().map_err(ModelError::error)?;
-            plant.gains = plant.params.drive_gains();
+            // A rejected value leaves the model as it was.
+            let mut tuned = plant.clone();
+            tuned.params.pendulum_frequency = w;
+            tuned.params.pendulum_damping = z;
+            tuned.params.validate().map_err(ModelError::error)?;
+            tuned.gains = tuned.params.drive_gains();
+            tuned.check_step().map_err(ModelError::error)?;
+            *plant = tuned;
             let params = plant.params;
             write_gains(values, &params);
         }
