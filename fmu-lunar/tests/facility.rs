@@ -142,6 +142,47 @@ fn fig_4_a_high_damping_gain_destabilizes_the_first_cable_mode() {
         );
         growth.push((b / a, w));
     }
+    // The boundary from the linearized model (eigenvalues of the Jacobian):
+    // the largest damping gain at which the first mode (7.5-12 rad/s) still
+    // decays, at the quoted pendulum frequencies.
+    for w in [0.785, 1.4, 1.57, 2.5] {
+        let first_mode_growth = |z: f64| {
+            let p = LunarParams {
+                pendulum_frequency: w,
+                pendulum_damping: z,
+                cable_modes: 2,
+                ..LunarParams::DEFAULT
+            };
+            plant(p)
+                .eigenvalues()
+                .iter()
+                .filter(|l| (7.5..12.0).contains(&l.norm()) && l.im > 0.0)
+                .fold(f64::NEG_INFINITY, |m, l| m.max(l.re))
+        };
+        let (mut lo, mut hi) = (0.0, 1.0);
+        if first_mode_growth(lo) > 0.0 {
+            println!("  {w} rad/s: the first mode grows even with no damping gain");
+            continue;
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if first_mode_growth(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let p = LunarParams {
+            pendulum_frequency: w,
+            pendulum_damping: lo,
+            ..LunarParams::DEFAULT
+        };
+        println!(
+            "  {w} rad/s: first cable mode stable up to pendulum_damping {lo:.3} (a = {:.1} m/s per rad, K_phi' = {:.3e} N.s/rad)",
+            p.drive_gains().a,
+            p.force_gains().1
+        );
+    }
     // Decay (ratio < 1) at the lower gain, growth at the higher; the growing
     // oscillation is the first cable mode (8.72 rad/s, shifted by the
     // feedback by a few %).
