@@ -93,6 +93,11 @@ pub const UNITS: &[Unit] = &[
         display: &[d("slug.ft2", SLUG * FT * FT)],
     },
     Unit {
+        name: "kg/m",
+        base: b(1, -1, 0, 0, 0),
+        display: &[d("lbm/ft", 0.453_592_37 / FT)],
+    },
+    Unit {
         name: "N",
         base: b(1, 1, -2, 0, 0),
         display: &[d("lbf", LBF)],
@@ -128,6 +133,11 @@ pub const UNITS: &[Unit] = &[
         display: &[d("lbf.ft.s/rad", LBF * FT)],
     },
     Unit {
+        name: "Pa",
+        base: b(1, -1, -2, 0, 0),
+        display: &[d("psi", LBF / (0.0254 * 0.0254))],
+    },
+    Unit {
         name: "s",
         base: b(0, 0, 1, 0, 0),
         display: &[d("ms", 1e-3)],
@@ -146,6 +156,11 @@ pub const UNITS: &[Unit] = &[
         name: "rad",
         base: b(0, 0, 0, 0, 1),
         display: &[d("deg", std::f64::consts::PI / 180.0)],
+    },
+    Unit {
+        name: "rad/m",
+        base: b(0, -1, 0, 0, 1),
+        display: &[d("rad/ft", 1.0 / FT)],
     },
     Unit {
         name: "rad/s",

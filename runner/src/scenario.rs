@@ -470,6 +470,38 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "jetavator-square-1-1dof-mode3",
         include_str!("../../scenarios/jetavator-square-1-1dof-mode3.toml"),
     ),
+    (
+        "lunar-cable-mode",
+        include_str!("../../scenarios/lunar-cable-mode.toml"),
+    ),
+    (
+        "lunar-thrust-impulse",
+        include_str!("../../scenarios/lunar-thrust-impulse.toml"),
+    ),
+    (
+        "lunar-translation",
+        include_str!("../../scenarios/lunar-translation.toml"),
+    ),
+    (
+        "lunar-cable-angle",
+        include_str!("../../scenarios/lunar-cable-angle.toml"),
+    ),
+    (
+        "lunar-refined-drive",
+        include_str!("../../scenarios/lunar-refined-drive.toml"),
+    ),
+    (
+        "lunar-translation-iterated",
+        include_str!("../../scenarios/lunar-translation-iterated.toml"),
+    ),
+    (
+        "lunar-jets",
+        include_str!("../../scenarios/lunar-jets.toml"),
+    ),
+    (
+        "single-loop-servo",
+        include_str!("../../scenarios/single-loop-servo.toml"),
+    ),
 ];
 
 /// The default scenario.
@@ -668,8 +700,11 @@ mod tests {
             let s = Scenario::builtin(name)
                 .expect("listed")
                 .unwrap_or_else(|e| panic!("{name}: {e:#}"));
-            assert_eq!(s.instances[0].name, "stand", "{name}");
-            assert!(s.record.iter().any(|r| r == "stand.mass"), "{name}");
+            // The stand's scenarios step it first and record its mass.
+            if s.instances[0].fmu == "ThrustStand" {
+                assert_eq!(s.instances[0].name, "stand", "{name}");
+                assert!(s.record.iter().any(|r| r == "stand.mass"), "{name}");
+            }
         }
         assert!(Scenario::builtin(DEFAULT).is_some());
     }
