@@ -10,6 +10,10 @@ use crate::master::Coupling;
 use crate::run::{run_scenario, RunOptions};
 use crate::scenario::{Scenario, BUILTIN, DEFAULT};
 
+/// The benchmark's default scenario: the report's 1963 live firing (its
+/// figures in the README are for it).
+const BENCH_DEFAULT: &str = "live-firing";
+
 const EXAMPLES: &str = "\
 Examples:
   skytop list
@@ -93,7 +97,7 @@ pub enum Command {
     /// FMUs, the same fixed step), and the ratios.
     Bench {
         /// A built-in scenario name or a TOML file.
-        #[arg(default_value = DEFAULT)]
+        #[arg(default_value = BENCH_DEFAULT)]
         scenario: String,
         /// Stop time [s] instead of the scenario's (e.g. a short smoke run).
         #[arg(long)]

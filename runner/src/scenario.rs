@@ -330,6 +330,18 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../scenarios/live-firing-1dof.toml"),
     ),
     (
+        "live-firing-mode4",
+        include_str!("../../scenarios/live-firing-mode4.toml"),
+    ),
+    (
+        "live-firing-1dof-mode4",
+        include_str!("../../scenarios/live-firing-1dof-mode4.toml"),
+    ),
+    (
+        "irregular-burn",
+        include_str!("../../scenarios/irregular-burn.toml"),
+    ),
+    (
         "live-firing-mode3",
         include_str!("../../scenarios/live-firing-mode3.toml"),
     ),
@@ -504,8 +516,8 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
 ];
 
-/// The default scenario.
-pub const DEFAULT: &str = "live-firing";
+/// The default scenario: the operational system (mode 4 on the 2-DOF stand).
+pub const DEFAULT: &str = "live-firing-mode4";
 
 impl Scenario {
     /// Parses TOML text; `origin` (a file or `builtin:NAME`) names it in errors.
