@@ -216,7 +216,7 @@ impl Controller {
         self.lock.update(cmd.phase_error, h);
         if self.mode.mass().is_none() {
             let m = self.mass(cmd.w_meas);
-            self.mass_rate = self.rate.update(h, m, 0.0, fe.theta.1);
+            self.mass_rate = self.rate.update(h, m, fe.theta.1);
         }
         self.outputs(&cmd)
     }

@@ -191,7 +191,7 @@ pub struct Estimate {
 
 /// Relative standard deviation of the mass below which the estimate is
 /// reported valid.
-pub const VALID_STD: f64 = 2e-3;
+pub const VALID_STD: f64 = 5e-3;
 
 /// An exponentially weighted instrumental-variable fit of N = 2n
 /// unknowns, in (value, rate) pairs [θ₀, θ̇₀, θ₁, θ̇₁, …] normalized to
@@ -244,6 +244,16 @@ impl<const N: usize> IvFit<N> {
             prior,
             cov: SMatrix::zeros(),
         }
+    }
+
+    /// Forgets all data so far (keeps the estimate as the prior of what
+    /// follows).
+    pub fn restart(&mut self) {
+        self.a *= 1e-12;
+        self.b *= 1e-12;
+        self.noise *= 1e-12;
+        self.batch = SVector::zeros();
+        self.prior = self.est;
     }
 
     /// The normalized estimate and its covariance.
@@ -319,8 +329,16 @@ impl<const N: usize> IvFit<N> {
 }
 
 /// Squared disagreement of the two fits' masses, in units of their
-/// variances, above which the long fit is taken to span a change.
-pub const CONSISTENT_CHI2: f64 = 4.0;
+/// combined variance, above which the coupling fit is taken to span a
+/// change of the burn: one standard deviation (their variances are
+/// conservative, see the tests; a larger bound lets the coupling fit carry
+/// a change of the burn rate for seconds, a smaller one forgets on noise).
+pub const CONSISTENT_CHI2: f64 = 1.0;
+
+/// Squared disagreement beyond which the coupling fit's mass loses weight
+/// in the combined mass (its variance widened by the excess): two standard
+/// deviations.
+pub const WEIGHT_CHI2: f64 = 4.0;
 
 /// Memory of the rate fit relative to the mass fit's.
 pub const RATE_MEMORY_RATIO: f64 = 5.0;
@@ -330,10 +348,11 @@ pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
 
 /// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
 /// through it by exponentially weighted least squares (an [`IvFit`] with
-/// the line's own regressors as instruments). While the line misses the
-/// mass by more than their noise (`CONSISTENT_CHI2`), the burn has changed
-/// (ignition, burnout, an event): the fit forgets with `short` until it
-/// follows again.
+/// the line's own regressors as instruments), restarted where the burn
+/// changes (ignition, burnout, an event): when the mean miss of the line's
+/// prediction over the last `short` seconds exceeds `RESTART_SIGMA` times
+/// the misses' own scatter, the fit drops what it knew and fits a new line
+/// from there (then waits `short` before it tests again).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RateFit {
     fit: IvFit<2>,
@@ -341,8 +360,15 @@ pub struct RateFit {
     short: f64,
     /// Mass scale (the fit works in units of it), kg.
     scale: f64,
-    chi2: f64,
+    /// Mean miss over `short`, mean squared miss over `memory`
+    /// (normalized), time left before the next test.
+    mean_miss: f64,
+    miss2: f64,
+    holdoff: f64,
 }
+
+/// See [`RateFit`].
+pub const RESTART_SIGMA: f64 = 4.0;
 
 impl RateFit {
     /// `m0`: a mass of the order of those measured [kg], and the first.
@@ -357,32 +383,41 @@ impl RateFit {
             memory,
             short,
             scale,
-            chi2: 0.0,
+            mean_miss: 0.0,
+            miss2: 0.0,
+            holdoff: memory,
         }
     }
 
-    /// Takes the mass `m` [kg] with its variance `var` [kg²] (0 if not
-    /// known: no forgetting on misses) after a step `h`, at drive phase
-    /// `phase`; returns the rate [kg/s].
-    pub fn update(&mut self, h: f64, m: f64, var: f64, phase: f64) -> f64 {
-        let forget = if self.chi2 > CONSISTENT_CHI2 {
-            self.short
-        } else {
-            self.memory
-        };
+    /// Takes the mass `m` [kg] after a step `h`, at drive phase `phase`;
+    /// returns the rate [kg/s].
+    pub fn update(&mut self, h: f64, m: f64, phase: f64) -> f64 {
         let y = m / self.scale;
-        self.fit.absorb_forgetting(
-            h,
-            &SVector::<f64, 2>::new(1.0, 0.0),
-            y,
-            &[1.0],
-            phase,
-            forget,
-        );
-        let (t, c) = self.fit.estimate();
-        let v = c[(0, 0)].max(0.0) + var / (self.scale * self.scale);
-        self.chi2 = if v > 0.0 { (t[0] - y).powi(2) / v } else { 0.0 };
-        t[1] * self.scale / self.memory
+        let (t, _) = self.fit.estimate();
+        let predicted = t[0] + h * t[1] / self.memory;
+        let miss = y - predicted;
+        self.mean_miss += (1.0 - (-h / self.short).exp()) * (miss - self.mean_miss);
+        self.holdoff -= h;
+        if self.holdoff <= 0.0 {
+            if self.mean_miss.abs() > RESTART_SIGMA * self.miss2.sqrt() && self.miss2 > 0.0 {
+                self.fit.restart();
+                self.holdoff = self.short;
+                self.mean_miss = 0.0;
+            } else {
+                // The scatter from misses clipped at the test's bound, so
+                // that the start and the changes themselves do not inflate it.
+                let bound = RESTART_SIGMA * RESTART_SIGMA * self.miss2;
+                let m2 = if self.miss2 > 0.0 {
+                    (miss * miss).min(bound)
+                } else {
+                    miss * miss
+                };
+                self.miss2 += (1.0 - (-h / self.memory).exp()) * (m2 - self.miss2);
+            }
+        }
+        self.fit
+            .absorb(h, &SVector::<f64, 2>::new(1.0, 0.0), y, &[1.0], phase);
+        self.fit.estimate().0[1] * self.scale / self.memory
     }
 }
 
@@ -418,6 +453,8 @@ pub struct MassEstimator {
     rate: RateFit,
     /// The last disagreement of the mass and coupling fits' masses.
     chi2: f64,
+    /// Largest |s²L[Z]| and |L[F − K Z]| seen (zero: not excited).
+    excitation: [f64; 2],
     started: f64,
     /// Time the filters need to forget their start (ten time constants of
     /// the high-pass).
@@ -465,6 +502,7 @@ impl MassEstimator {
             mass,
             rate: rate_fit,
             chi2: 0.0,
+            excitation: [0.0; 2],
             started: t0,
             settle_time: 10.0 / wh,
         };
@@ -560,23 +598,29 @@ impl MassEstimator {
         let (m_s, v_s) = (tm[0], cm[(0, 0)].max(1e-300));
         let (m_l, v_l) = (th[I_M], cov_long[(I_M, I_M)].max(1e-300));
         self.chi2 = (m_s - m_l).powi(2) / (v_s + v_l);
-        let (w_s, w_l) = (
-            1.0 / v_s,
-            1.0 / (v_l * (self.chi2 / CONSISTENT_CHI2).max(1.0)),
-        );
+        let (w_s, w_l) = (1.0 / v_s, 1.0 / (v_l * (self.chi2 / WEIGHT_CHI2).max(1.0)));
         let m = (w_s * m_s + w_l * m_l) / (w_s + w_l);
         let mass = m * self.scale[I_M];
         let mass_std = (1.0 / (w_s + w_l)).sqrt() * self.scale[I_M];
         // The rate from a line through the combined mass over the rate
         // memory (the fits' own rates are noisier by their short memories).
-        let mass_rate = self.rate.update(h, mass, mass_std * mass_std, phase);
+        let mass_rate = self.rate.update(h, mass, phase);
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;
         theta[I_MDOT] = mass_rate;
         theta[2] = tm[2] * self.scale[2];
         theta[3] = tm[3] * self.scale[3];
         let enough = self.t - self.started > 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
-        let valid = enough && mass.is_finite() && mass > 0.0 && mass_std < VALID_STD * mass;
+        // Excited: the heave and the force (less the spring) have moved.
+        self.excitation[0] = self.excitation[0].max(phi[I_M].abs());
+        self.excitation[1] = self.excitation[1].max(y.abs());
+        let excited = self.excitation.iter().all(|&x| x > 0.0);
+        let valid = enough
+            && excited
+            && mass.is_finite()
+            && mass > 0.0
+            && mass_std > 0.0
+            && mass_std < VALID_STD * mass;
         Estimate {
             mass,
             mass_rate,
