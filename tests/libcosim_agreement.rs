@@ -188,6 +188,16 @@ fn compare_vars(
     compared: &[&'static str],
     stop: f64,
 ) -> Vec<Difference> {
+    compare_runs(name, coupling, compared, stop).0
+}
+
+/// [`compare_vars`], and libcosim's time and columns.
+fn compare_runs(
+    name: &str,
+    coupling: Coupling,
+    compared: &[&'static str],
+    stop: f64,
+) -> (Vec<Difference>, Vec<f64>, Vec<Vec<f64>>) {
     let dir = tempfile::tempdir().expect("temp dir");
     skytop::package::package_all(dir.path()).expect("package the FMUs");
     let mut scenario = Scenario::builtin(name)
@@ -218,7 +228,7 @@ fn compare_vars(
             "communication point {k}"
         );
     }
-    compared
+    let figures = compared
         .iter()
         .zip(&columns)
         .map(|(var, theirs)| {
@@ -242,7 +252,8 @@ fn compare_vars(
                     .map(|k| time[k]),
             }
         })
-        .collect()
+        .collect();
+    (figures, time, columns)
 }
 
 fn report(name: &str, coupling: Coupling, figures: &[Difference]) {
@@ -280,6 +291,45 @@ fn mode3_shaker_step_response_agrees_with_libcosim() {
 #[test]
 fn mode1_power_train_step_response_agrees_with_libcosim() {
     check("step-response-live");
+}
+
+/// The operational system, mode 4 on the 2-DOF live firing with sensor
+/// noise (70 s at 1 ms), through the packaged FMUs: libcosim agrees with
+/// the runner, and the mass measured under libcosim (the controller one
+/// step behind the stand, as libcosim couples) is within the 2-DOF band of
+/// the in-process runs from 2 s after ignition to burnout.
+#[test]
+fn live_firing_mode4_agrees_with_libcosim_and_measures_the_mass() {
+    let compared = [
+        "stand.mass",
+        "controller.mass",
+        "controller.probe_force",
+        "controller.mass_rate",
+    ];
+    let (figures, time, columns) =
+        compare_runs("live-firing-mode4", Coupling::Jacobi, &compared, 70.0);
+    report("live-firing-mode4", Coupling::Jacobi, &figures);
+    for d in &figures {
+        assert!(d.relative <= TOLERANCE, "{}: {:.3e}", d.var, d.relative);
+    }
+    let (mut max, mut sum, mut n) = (0.0f64, 0.0, 0usize);
+    for (k, t) in time.iter().enumerate() {
+        if (7.0..=65.0).contains(t) {
+            let e = columns[1][k] / columns[0][k] - 1.0;
+            max = max.max(e.abs());
+            sum += e * e;
+            n += 1;
+        }
+    }
+    let rms = (sum / n as f64).sqrt();
+    println!(
+        "live-firing-mode4 under libcosim: mass error max {:.4} %, RMS {:.4} % from 2 s after ignition",
+        100.0 * max,
+        100.0 * rms
+    );
+    // The in-process Gauss–Seidel run's figures are 0.19 % / 0.030 %; a
+    // step of loop delay more changes the noise's path, not the method.
+    assert!(max < 3e-3 && rms < 5e-4);
 }
 
 /// The lunar scenarios with the PilotModel: Fig. 12a's single-loop task
