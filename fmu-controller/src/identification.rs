@@ -300,10 +300,12 @@ impl<const N: usize> IvFit<N> {
         // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
         // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
         // noise): directions the data do not excite above their noise (the
-        // pitch terms on a stand without pitch) stay at the prior, and
-        // noise-free data are fitted exactly.
+        // pitch terms on a stand without pitch) stay at the prior. Its
+        // floor, 1e-12 of the largest information, keeps the solution from
+        // depending on the last bits of the inputs while the fit has few
+        // data (condition number at most 1e12), at a bias below 1e-8.
         let ata = self.a.transpose() * self.a;
-        let floor = 1e-16 * ata.diagonal().max().max(f64::MIN_POSITIVE);
+        let floor = 1e-12 * ata.diagonal().max().max(f64::MIN_POSITIVE);
         let ridge = (self.noise.trace() / N as f64).max(floor);
         let lhs = ata + SMatrix::<f64, N, N>::identity() * ridge;
         let gain = match lhs.cholesky() {

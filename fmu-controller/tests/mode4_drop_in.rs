@@ -91,7 +91,9 @@ impl Stand {
             let k2 = self.rhs(self.t + dt / 2.0, &add(&x, &k1, dt / 2.0), w_cmd, probe);
             let k3 = self.rhs(self.t + dt / 2.0, &add(&x, &k2, dt / 2.0), w_cmd, probe);
             let k4 = self.rhs(self.t + dt, &add(&x, &k3, dt), w_cmd, probe);
-            self.x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+            self.x = std::array::from_fn(|i| {
+                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
             self.t += dt;
         }
     }
@@ -173,8 +175,14 @@ fn mode4_on_another_coupled_stand() {
     let noise = 0.003 * amp;
     // The stand is coupled: mode 3's lock point is off its mass.
     let (lock, _, _) = firing(3, noise, 1e-3);
-    println!("drop-in stand, mode 3 (phase lock on z_sensor): max {:.2} %", 100.0 * lock);
-    assert!(lock > 0.01, "the test's stand is not coupled enough to tell");
+    println!(
+        "drop-in stand, mode 3 (phase lock on z_sensor): max {:.2} %",
+        100.0 * lock
+    );
+    assert!(
+        lock > 0.01,
+        "the test's stand is not coupled enough to tell"
+    );
     for (name, n) in [("no noise", 0.0), ("noise 0.3 %", noise)] {
         let (max, rms, _) = firing(4, n, 1e-3);
         println!(
