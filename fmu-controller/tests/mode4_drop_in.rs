@@ -159,7 +159,7 @@ fn firing(mode: i32, noise: f64, h: f64) -> (f64, f64, f64) {
         if t1 < T_IGN && t1 > 0.5 {
             amp = amp.max(stand.x[0].abs());
         }
-        if t1 >= T_IGN + 2.0 && t1 <= T_IGN + T_BURN {
+        if (T_IGN + 2.0..=T_IGN + T_BURN).contains(&t1) {
             let e = v.real(Var::Mass) / coef(t1).m - 1.0;
             max = max.max(e.abs());
             sum += e * e;
