@@ -68,14 +68,23 @@ pub struct IdentificationConfig {
 /// The state-variable filter L(s) = ωc⁴ s² / ((s+ωh)² (s²+√2 ωc s+ωc²)²),
 /// realized in the companion form of σ = s/ωc (all coefficients of order
 /// 1): v = u/D̃(σ) and its five σ-derivatives are the states, so that
-/// L[u] = v₂, sL[u] = ωc v₃, s²L[u] = ωc² v₄.
+/// L[u] = v₂, sL[u] = ωc v₃, s²L[u] = ωc² v₄; applied to `C` signals (the
+/// channels) with one exact discretization (`numerics::StateSpace`'s, for
+/// inputs linear over the step).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SvFilter {
+pub struct SvFilterBank<const C: usize> {
     ss: StateSpace,
     wc: f64,
+    /// One column per channel.
+    x: SMatrix<f64, 6, C>,
+    /// The step of the discretization and x ← Φx + Γ0 u0 + Γ1 (u1 − u0).
+    h: f64,
+    phi: SMatrix<f64, 6, 6>,
+    gamma0: SVector<f64, 6>,
+    gamma1: SVector<f64, 6>,
 }
 
-impl SvFilter {
+impl<const C: usize> SvFilterBank<C> {
     pub fn new(wh: f64, wc: f64) -> Self {
         // D̃(σ) = (σ + a)² (σ² + √2 σ + 1)², a = ωh/ωc, monic of degree 6.
         let a = wh / wc;
@@ -101,40 +110,80 @@ impl SvFilter {
         b[n - 1] = wc;
         let mut c = vec![0.0; n];
         c[2] = 1.0;
-        SvFilter {
+        SvFilterBank {
             ss: StateSpace::new(m, b, c, 0.0),
             wc,
+            x: SMatrix::zeros(),
+            h: 0.0,
+            phi: SMatrix::zeros(),
+            gamma0: SVector::zeros(),
+            gamma1: SVector::zeros(),
         }
     }
 
-    /// Advances by `h` with the input linear from `u0` to `u1` (exact).
-    #[inline]
-    pub fn step(&mut self, u0: f64, u1: f64, h: f64) {
-        self.ss.step_foh(u0, u1, h);
+    /// Channel `ch` at rest for the constant input `u`.
+    pub fn settle(&mut self, ch: usize, u: f64) {
+        self.ss.set_steady_state(u);
+        self.x
+            .set_column(ch, &SVector::<f64, 6>::from_column_slice(&self.ss.x));
     }
 
-    /// L[u], sL[u], s²L[u] at the current state.
+    /// The exact discretization for the step `h`, from the state space's
+    /// responses to unit states and inputs.
+    fn discretize(&mut self, h: f64) {
+        let mut unit = |x: Option<usize>, u0: f64, u1: f64| {
+            self.ss.reset();
+            if let Some(j) = x {
+                self.ss.x[j] = 1.0;
+            }
+            self.ss.step_foh(u0, u1, h);
+            SVector::<f64, 6>::from_column_slice(&self.ss.x)
+        };
+        let cols: [SVector<f64, 6>; 6] = std::array::from_fn(|j| unit(Some(j), 0.0, 0.0));
+        let gamma0 = unit(None, 1.0, 1.0);
+        let gamma1 = unit(None, 0.0, 1.0);
+        self.phi = SMatrix::from_columns(&cols);
+        self.gamma0 = gamma0;
+        self.gamma1 = gamma1;
+        self.h = h;
+    }
+
+    /// Advances every channel by `h` with its input linear from `u0` to
+    /// `u1` (exact).
+    pub fn step(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
+        // A master that counts time in ticks hands steps that differ in the
+        // last bits (t(k+1) − t(k) in doubles): those share the
+        // discretization (its error from a relative 1e-12 is below 1e-12).
+        if (h - self.h).abs() > 1e-12 * h {
+            self.discretize(h);
+        }
+        let u0 = SMatrix::<f64, 1, C>::from_row_slice(u0);
+        let du = SMatrix::<f64, 1, C>::from_row_slice(u1) - u0;
+        self.x = self.phi * self.x + self.gamma0 * u0 + self.gamma1 * du;
+    }
+
+    /// L[u], sL[u], s²L[u] of channel `ch`.
     #[inline]
-    pub fn outputs(&self) -> [f64; 3] {
-        let x = &self.ss.x;
+    pub fn outputs(&self, ch: usize) -> [f64; 3] {
+        let x = self.x.column(ch);
         [x[2], self.wc * x[3], self.wc * self.wc * x[4]]
     }
 
-    /// The frequency response of s^k L(s) at ω (for tests).
-    pub fn response(&self, k: u32, omega: f64) -> nalgebra::Complex<f64> {
-        let (re, im) = self.ss.frequency_response(omega);
-        let s = nalgebra::Complex::new(0.0, omega);
-        // The block's output is L[u] (C selects v₂).
-        nalgebra::Complex::new(re, im) * s.powu(k)
-    }
-
-    /// x ← x − c·other.x (the state for input u − c·w from those for u, w).
-    fn subtract_scaled(&mut self, other: &SvFilter, c: f64) {
-        for (x, y) in self.ss.x.iter_mut().zip(&other.ss.x) {
-            *x -= c * y;
-        }
+    /// Channel `ch` ← channel `ch` − c·channel `from` (the state for the
+    /// input u − c·w from those for u and w).
+    fn subtract_scaled(&mut self, ch: usize, from: usize, c: f64) {
+        let other = self.x.column(from).into_owned();
+        let mut col = self.x.column_mut(ch);
+        col -= other * c;
     }
 }
+
+/// The channels of the estimator's filter bank.
+const CH_Z: usize = 0;
+const CH_TZ: usize = 1;
+const CH_PITCH: usize = 2;
+const CH_TPITCH: usize = 3;
+const CH_FORCE: usize = 4;
 
 fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
     let mut r = vec![0.0; p.len() + q.len() - 1];
@@ -220,7 +269,8 @@ pub struct IvFit<const N: usize> {
     noise: SMatrix<f64, N, N>,
     est: SVector<f64, N>,
     prior: SVector<f64, N>,
-    cov: SMatrix<f64, N, N>,
+    /// Variance of unknown 0.
+    var0: f64,
 }
 
 impl<const N: usize> IvFit<N> {
@@ -242,7 +292,7 @@ impl<const N: usize> IvFit<N> {
             noise: SMatrix::zeros(),
             est: prior,
             prior,
-            cov: SMatrix::zeros(),
+            var0: 0.0,
         }
     }
 
@@ -256,9 +306,9 @@ impl<const N: usize> IvFit<N> {
         self.prior = self.est;
     }
 
-    /// The normalized estimate and its covariance.
-    pub fn estimate(&self) -> (&SVector<f64, N>, &SMatrix<f64, N, N>) {
-        (&self.est, &self.cov)
+    /// The normalized estimate and the variance of its unknown 0.
+    pub fn estimate(&self) -> (&SVector<f64, N>, f64) {
+        (&self.est, self.var0)
     }
 
     /// Absorbs one equation y = φᵀϑ after a step `h`, with base
@@ -280,23 +330,35 @@ impl<const N: usize> IvFit<N> {
         forget: f64,
     ) {
         let n = N / 2;
-        let mut tinv = SMatrix::<f64, N, N>::identity();
-        let mut t = SMatrix::<f64, N, N>::identity();
-        let mut shift = SMatrix::<f64, N, N>::identity();
+        let lambda = (-h / forget).exp();
+        let shift = h / self.memory;
+        // A ← λ S A T⁻¹ + ζ φᵀ, b ← λ S b + ζ y, with S (the instruments'
+        // times: row n+i −= shift·row i) and T⁻¹ (each value's column
+        // carries its rate's: column 2i+1 −= g·column 2i) applied as the row
+        // and column operations they are.
+        for i in 0..n {
+            for j in 0..N {
+                self.a[(n + i, j)] -= shift * self.a[(i, j)];
+            }
+            self.b[n + i] -= shift * self.b[i];
+        }
         for i in (0..N).step_by(2) {
             let g = h * self.rate_ratio[i];
-            tinv[(i, i + 1)] = -g;
-            t[(i, i + 1)] = g;
+            for r in 0..N {
+                self.a[(r, i + 1)] -= g * self.a[(r, i)];
+            }
+            self.prior[i] += g * self.prior[i + 1];
+            self.est[i] += g * self.est[i + 1];
         }
-        for i in 0..n {
-            shift[(n + i, i)] = -h / self.memory;
+        self.a *= lambda;
+        self.b *= lambda;
+        for (i, &z) in base.iter().enumerate().take(n) {
+            for j in 0..N {
+                self.a[(i, j)] += z * phi[j];
+            }
+            self.b[i] += z * y;
         }
-        let zeta = SVector::<f64, N>::from_fn(|i, _| if i < n { base[i] } else { 0.0 });
-        let lambda = (-h / forget).exp();
-        self.a = shift * self.a * tinv * lambda + zeta * phi.transpose();
-        self.b = shift * self.b * lambda + zeta * y;
-        self.prior = t * self.prior;
-        let est_prev = t * self.est;
+        let est_prev = self.est;
         // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
         // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
         // noise): directions the data do not excite above their noise (the
@@ -304,29 +366,45 @@ impl<const N: usize> IvFit<N> {
         // floor, 1e-12 of the largest information, keeps the solution from
         // depending on the last bits of the inputs while the fit has few
         // data (condition number at most 1e12), at a bias below 1e-8.
-        let ata = self.a.transpose() * self.a;
+        let ata = self.a.tr_mul(&self.a);
         let floor = 1e-12 * ata.diagonal().max().max(f64::MIN_POSITIVE);
         let ridge = (self.noise.trace() / N as f64).max(floor);
         let lhs = ata + SMatrix::<f64, N, N>::identity() * ridge;
-        let gain = match lhs.cholesky() {
+        // The variance of unknown 0 only (the mass, in every fit here):
+        // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
+        // (AᵀA + ρ) x = e₀.
+        let gain0 = match lhs.cholesky() {
             Some(ch) => {
-                self.est = ch.solve(&(self.a.transpose() * self.b + self.prior * ridge));
-                ch.solve(&self.a.transpose())
+                self.est = ch.solve(&(self.a.tr_mul(&self.b) + self.prior * ridge));
+                let mut e0 = SVector::<f64, N>::zeros();
+                e0[0] = 1.0;
+                self.a * ch.solve(&e0)
             }
-            None => {
-                self.est = est_prev;
-                SMatrix::zeros()
-            }
+            None => SVector::zeros(),
         };
         let r = y - phi.dot(&est_prev);
-        self.batch = shift * self.batch + zeta * r;
-        self.noise = shift * self.noise * shift.transpose() * (lambda * lambda);
+        // The batch and noise carried along S as A's rows are.
+        for i in 0..n {
+            self.batch[n + i] -= shift * self.batch[i];
+            for j in 0..N {
+                self.noise[(n + i, j)] -= shift * self.noise[(i, j)];
+            }
+        }
+        for i in 0..n {
+            for rr in 0..N {
+                self.noise[(rr, n + i)] -= shift * self.noise[(rr, i)];
+            }
+        }
+        self.noise *= lambda * lambda;
+        for (i, &z) in base.iter().enumerate().take(n) {
+            self.batch[i] += z * r;
+        }
         if (phase - self.batch_phase).rem_euclid(2.0 * PI) > PI {
             self.noise += self.batch * self.batch.transpose();
             self.batch = SVector::zeros();
             self.batch_phase = phase;
         }
-        self.cov = gain * self.noise * gain.transpose();
+        self.var0 = gain0.dot(&(self.noise * gain0));
     }
 }
 
@@ -434,12 +512,8 @@ impl RateFit {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MassEstimator {
     cfg: IdentificationConfig,
-    /// Filters on Z, (τ−tₑ)Z, ψ, (τ−tₑ)ψ and the force.
-    fz: SvFilter,
-    ftz: SvFilter,
-    fp: SvFilter,
-    ftp: SvFilter,
-    ff: SvFilter,
+    /// The filter on Z, (τ−tₑ)Z, ψ, (τ−tₑ)ψ and the force.
+    filters: SvFilterBank<5>,
     /// Epoch tₑ of the time-weighted channels.
     epoch: f64,
     /// Time of the last sample and the sample.
@@ -467,7 +541,7 @@ impl MassEstimator {
     pub fn new(cfg: IdentificationConfig, t0: f64, first: Sample) -> Self {
         let wh = 0.5 * cfg.w_min;
         let wc = 2.0 * cfg.w_max;
-        let f = SvFilter::new(wh, wc);
+        let filters = SvFilterBank::new(wh, wc);
         let m0 = cfg.k / (cfg.w_start * cfg.w_start);
         let c0 = (cfg.k * m0).sqrt() * 0.02;
         let l = 0.5 * (cfg.l_front + cfg.l_rear).max(1e-9);
@@ -491,11 +565,7 @@ impl MassEstimator {
         let rate_fit = RateFit::new(cfg.memory * RATE_MEMORY_RATIO, cfg.memory, m0);
         let mut e = MassEstimator {
             cfg,
-            fz: f.clone(),
-            ftz: f.clone(),
-            fp: f.clone(),
-            ftp: f.clone(),
-            ff: f,
+            filters,
             epoch: t0,
             t: t0,
             last: first,
@@ -515,11 +585,9 @@ impl MassEstimator {
     /// Starts the filters at rest on the first sample's values (their
     /// high-pass then starts from that offset, not from a jump to it).
     fn settle(&mut self, s: Sample) {
-        self.fz.ss.set_steady_state(s.z);
-        self.fp.ss.set_steady_state(s.pitch);
-        self.ff.ss.set_steady_state(s.force_smooth + s.force_held);
-        self.ftz.ss.reset();
-        self.ftp.ss.reset();
+        self.filters.settle(CH_Z, s.z);
+        self.filters.settle(CH_PITCH, s.pitch);
+        self.filters.settle(CH_FORCE, s.force_smooth + s.force_held);
     }
 
     /// Takes the sample at `t + h` (the inputs of a step from t to t+h)
@@ -529,13 +597,22 @@ impl MassEstimator {
         let t1 = t0 + h;
         let p = self.last;
         let (a0, a1) = (t0 - self.epoch, t1 - self.epoch);
-        self.fz.step(p.z, s.z, h);
-        self.ftz.step(a0 * p.z, a1 * s.z, h);
-        self.fp.step(p.pitch, s.pitch, h);
-        self.ftp.step(a0 * p.pitch, a1 * s.pitch, h);
-        self.ff.step(
-            p.force_smooth + s.force_held,
-            s.force_smooth + s.force_held,
+        // The held part of the force is constant over the step.
+        self.filters.step(
+            &[
+                p.z,
+                a0 * p.z,
+                p.pitch,
+                a0 * p.pitch,
+                p.force_smooth + s.force_held,
+            ],
+            &[
+                s.z,
+                a1 * s.z,
+                s.pitch,
+                a1 * s.pitch,
+                s.force_smooth + s.force_held,
+            ],
             h,
         );
         self.t = t1;
@@ -543,16 +620,17 @@ impl MassEstimator {
         // Move the epoch of the time-weighted channels up now and then
         // (exact: the filters are linear).
         if a1 > 1.0 {
-            self.ftz.subtract_scaled(&self.fz, a1);
-            self.ftp.subtract_scaled(&self.fp, a1);
+            self.filters.subtract_scaled(CH_TZ, CH_Z, a1);
+            self.filters.subtract_scaled(CH_TPITCH, CH_PITCH, a1);
             self.epoch = t1;
         }
         let dt = t1 - self.epoch;
-        let [lz, slz, s2lz] = self.fz.outputs();
-        let [_, s_ltz, s2_ltz] = self.ftz.outputs();
-        let [lp, slp, _] = self.fp.outputs();
-        let [ltp, s_ltp, _] = self.ftp.outputs();
-        let [lf, _, _] = self.ff.outputs();
+        let f = &self.filters;
+        let [lz, slz, s2lz] = f.outputs(CH_Z);
+        let [_, s_ltz, s2_ltz] = f.outputs(CH_TZ);
+        let [lp, slp, _] = f.outputs(CH_PITCH);
+        let [ltp, s_ltp, _] = f.outputs(CH_TPITCH);
+        let [lf, _, _] = f.outputs(CH_FORCE);
         // With τ' = τ − tₑ and dt = t − tₑ: (τ−t)Z'' = (τ'Z)'' − 2Z' − dt Z'',
         // (τ−t)Z' = (τ'Z)' − Z − dt Z', (τ−t)ψ = τ'ψ − dt ψ,
         // (τ−t)ψ' = (τ'ψ)' − ψ − dt ψ'.
@@ -587,8 +665,8 @@ impl MassEstimator {
         };
         self.coupling
             .absorb_forgetting(h, &phi, y, &s.reference, phase, forget);
-        let (th, cov_long) = self.coupling.estimate();
-        let (th, cov_long) = (*th, *cov_long);
+        let (th, var_long) = self.coupling.estimate();
+        let th = *th;
         let coupling_force: f64 = (4..NP).map(|i| phi[i] * th[i]).sum();
         let phi_m = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
         let y_m = y - coupling_force;
@@ -596,9 +674,9 @@ impl MassEstimator {
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
         // M from both fits, weighted by their own variances, the coupling
         // fit's widened by its excess disagreement with the mass fit.
-        let (tm, cm) = self.mass.estimate();
-        let (m_s, v_s) = (tm[0], cm[(0, 0)].max(1e-300));
-        let (m_l, v_l) = (th[I_M], cov_long[(I_M, I_M)].max(1e-300));
+        let (tm, var_mass) = self.mass.estimate();
+        let (m_s, v_s) = (tm[0], var_mass.max(1e-300));
+        let (m_l, v_l) = (th[I_M], var_long.max(1e-300));
         self.chi2 = (m_s - m_l).powi(2) / (v_s + v_l);
         let (w_s, w_l) = (1.0 / v_s, 1.0 / (v_l * (self.chi2 / WEIGHT_CHI2).max(1.0)));
         let m = (w_s * m_s + w_l * m_l) / (w_s + w_l);
