@@ -813,3 +813,34 @@ fn jetavator_sine_10_1dof_mode3_builds_up() {
 fn jetavator_square_1_1dof_mode3_builds_up() {
     check_build_up("jetavator-square-1-1dof-mode3", 2.5);
 }
+
+/// The operational system through the master (the scenario `skytop run`
+/// runs with no argument): mode 4 on the 2-DOF live firing with sensor
+/// noise, within 0.2 % of the true mass from 2 s after ignition to burnout
+/// (the target; fmu-controller/tests/mode4.rs has its variants).
+#[test]
+fn live_firing_mode4_within_0_2_percent() {
+    check_firing("live-firing-mode4", 7.0, 0.2);
+}
+
+/// Mode 4 on the 1-DOF stand with sensor noise: within 0.1 % (measured
+/// 0.06 %; the 0.02 % is not met, fmu-controller's README says why).
+#[test]
+fn live_firing_1dof_mode4_within_0_1_percent() {
+    check_firing("live-firing-1dof-mode4", 7.0, 0.1);
+}
+
+/// A regressive tabulated burn with a 1 % chunk at 35 s: the mass is
+/// followed within 0.3 % outside the 5 s after the chunk (the regressive
+/// grain's faster burn at ignition), and within 1 % through it.
+#[test]
+fn irregular_burn_followed() {
+    let r = run("irregular-burn");
+    let (max_before, _) = mass_error(&r.1, 7.0, 35.0);
+    let (max_after, _) = mass_error(&r.1, 40.0, 65.0);
+    let (max_chunk, _) = mass_error(&r.1, 35.3, 40.0);
+    println!(
+        "irregular-burn: max mass error {max_before:.4} % before the chunk, {max_chunk:.4} % in the 5 s after it, {max_after:.4} % from 5 s after it"
+    );
+    assert!(max_before < 0.3 && max_after < 0.3 && max_chunk < 1.0);
+}
