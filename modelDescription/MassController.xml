@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3141b56d-9605-a3b8-c332-7c27f9a07bc3}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{13a24fb2-51f0-4147-c1f0-2d5b42601b66}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -259,7 +259,7 @@
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="identification_memory" valueReference="45" description="Mode 4: memory of the mass fit (the coupling fit 3x, the rate 5x)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.3" unit="s" min="0.001" max="1000.0"/>
+      <Real start="0.24" unit="s" min="0.001" max="1000.0"/>
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="probe_frequency_ratio" valueReference="46" description="Mode 4: probe frequency over the drive frequency (|ratio - 1| &gt;= 0.03)" causality="parameter" variability="fixed" initial="exact">

@@ -824,7 +824,8 @@ fn live_firing_mode4_within_0_2_percent() {
 }
 
 /// Mode 4 on the 1-DOF stand with sensor noise: within 0.1 % (measured
-/// 0.06 %; the 0.02 % is not met, fmu-controller's README says why).
+/// 0.03 %; the 0.02 % is not met: the noise through the mass fit's
+/// memory).
 #[test]
 fn live_firing_1dof_mode4_within_0_1_percent() {
     check_firing("live-firing-1dof-mode4", 7.0, 0.1);

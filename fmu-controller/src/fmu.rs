@@ -47,11 +47,11 @@ pub const TII_CYCLES_DEFAULT: f64 = 10.5;
 /// sections with the corner at half the drive frequency.
 pub const TRACKING_ORDER_DEFAULT: i32 = 3;
 /// Mode 4: memory of the mass fit, probe frequency ratio and level (see
-/// `identification`): a memory of a few drive cycles at the live motor's
+/// `identification`): a window time constant of about three drive cycles at the live motor's
 /// 10.9 Hz, a probe 7 % above the drive (off the resonance's half-power
 /// band, within the coupling fit's memory by one beat) of twice the drive
 /// force (off resonance its response is a few per cent of the drive's).
-pub const IDENTIFICATION_MEMORY_DEFAULT: f64 = 0.3;
+pub const IDENTIFICATION_MEMORY_DEFAULT: f64 = 0.24;
 pub const PROBE_RATIO_DEFAULT: f64 = 1.07;
 pub const PROBE_LEVEL_DEFAULT: f64 = 2.0;
 pub const TRACKING_CORNER_DEFAULT: f64 = 0.5;

@@ -21,10 +21,11 @@
 //! unmeasured forces, a fourth-order Butterworth low-pass at ωc = 2 w_max
 //! the sensor noise above it.
 //!
-//! The fit is an exponentially weighted least-squares fit (memory
-//! `memory` seconds, a step-size independent weight e^(−h/memory) per
-//! step) in information form, its information matrix carried along the
-//! time-linear parameter model between steps.
+//! The fits weigh a sample of age a with the window (1 + a/τ)·e^(−a/τ)
+//! (τ the memory; flat at the present, its spectrum falling as 1/f⁴),
+//! kept as two recursive sums so that the weights do not depend on the
+//! step, their normal equations carried along the time-linear parameter
+//! model between steps.
 //!
 //! Observability: one drive tone gives one complex equation, two real
 //! ones, for the four physical unknowns; a second tone at another
@@ -259,14 +260,18 @@ pub struct IvFit<const N: usize> {
     memory: f64,
     /// Rate-to-value scale ratio per pair: ϑ value += h·ratio·ϑ rate.
     rate_ratio: SVector<f64, N>,
-    a: SMatrix<f64, N, N>,
-    b: SVector<f64, N>,
+    /// The normal equations A ϑ = b as the sums with the weights e^(−a/τ)
+    /// (index 0) and (a/τ)·e^(−a/τ) (index 1) of a sample's age a: their
+    /// sum is the window (1 + a/τ) e^(−a/τ), τ the memory.
+    a: [SMatrix<f64, N, N>; 2],
+    b: [SVector<f64, N>; 2],
     /// Batch sum of ζ·residual over half a drive cycle (longer than the
-    /// residual's correlation time) and the weighted sum of their outer
-    /// products: the fit's own noise covariance.
+    /// residual's correlation time) and the sums of their outer products
+    /// with the weights e^(−2a/τ), (a/τ)·e^(−2a/τ), (a/τ)²·e^(−2a/τ): the
+    /// fit's own noise covariance is N₀ + 2N₁ + N₂, the window squared.
     batch: SVector<f64, N>,
     batch_phase: f64,
-    noise: SMatrix<f64, N, N>,
+    noise: [SMatrix<f64, N, N>; 3],
     est: SVector<f64, N>,
     prior: SVector<f64, N>,
     /// Variance of unknown 0.
@@ -285,11 +290,11 @@ impl<const N: usize> IvFit<N> {
         IvFit {
             memory,
             rate_ratio: rr,
-            a: SMatrix::zeros(),
-            b: SVector::zeros(),
+            a: [SMatrix::zeros(); 2],
+            b: [SVector::zeros(); 2],
             batch: SVector::zeros(),
             batch_phase: 0.0,
-            noise: SMatrix::zeros(),
+            noise: [SMatrix::zeros(); 3],
             est: prior,
             prior,
             var0: 0.0,
@@ -299,9 +304,15 @@ impl<const N: usize> IvFit<N> {
     /// Forgets all data so far (keeps the estimate as the prior of what
     /// follows).
     pub fn restart(&mut self) {
-        self.a *= 1e-12;
-        self.b *= 1e-12;
-        self.noise *= 1e-12;
+        for a in &mut self.a {
+            *a *= 1e-12;
+        }
+        for b in &mut self.b {
+            *b *= 1e-12;
+        }
+        for m in &mut self.noise {
+            *m *= 1e-12;
+        }
         self.batch = SVector::zeros();
         self.prior = self.est;
     }
@@ -330,34 +341,54 @@ impl<const N: usize> IvFit<N> {
         forget: f64,
     ) {
         let n = N / 2;
-        let lambda = (-h / forget).exp();
+        // The window (1 + a/τ) e^(−a/τ), τ = `forget`: flat at the present
+        // (w'(0) = 0), its spectrum falls as 1/f⁴, so noise away from the
+        // tones leaks in far less than through a plain exponential.
+        let tau = forget;
+        let lambda = (-h / tau).exp();
+        let q = h / tau;
         let shift = h / self.memory;
-        // A ← λ S A T⁻¹ + ζ φᵀ, b ← λ S b + ζ y, with S (the instruments'
-        // times: row n+i −= shift·row i) and T⁻¹ (each value's column
-        // carries its rate's: column 2i+1 −= g·column 2i) applied as the row
-        // and column operations they are.
-        for i in 0..n {
-            for j in 0..N {
-                self.a[(n + i, j)] -= shift * self.a[(i, j)];
+        let rates: [f64; N] = std::array::from_fn(|i| h * self.rate_ratio[i]);
+        // A ← S A T⁻¹, b ← S b, with S (the instruments' times: row n+i −=
+        // shift·row i) and T⁻¹ (each value's column carries its rate's:
+        // column 2i+1 −= g·column 2i) applied as the row and column
+        // operations they are.
+        let carry = |a: &mut SMatrix<f64, N, N>, b: &mut SVector<f64, N>| {
+            for i in 0..n {
+                for j in 0..N {
+                    a[(n + i, j)] -= shift * a[(i, j)];
+                }
+                b[n + i] -= shift * b[i];
             }
-            self.b[n + i] -= shift * self.b[i];
+            for i in (0..N).step_by(2) {
+                for r in 0..N {
+                    a[(r, i + 1)] -= rates[i] * a[(r, i)];
+                }
+            }
+        };
+        for k in 0..2 {
+            let (a, b) = (&mut self.a[k], &mut self.b[k]);
+            carry(a, b);
         }
         for i in (0..N).step_by(2) {
-            let g = h * self.rate_ratio[i];
-            for r in 0..N {
-                self.a[(r, i + 1)] -= g * self.a[(r, i)];
-            }
-            self.prior[i] += g * self.prior[i + 1];
-            self.est[i] += g * self.est[i + 1];
+            self.prior[i] += rates[i] * self.prior[i + 1];
+            self.est[i] += rates[i] * self.est[i + 1];
         }
-        self.a *= lambda;
-        self.b *= lambda;
+        // Age every sample by h: the (a/τ)-weighted sums gain q times the
+        // plain ones, both decay by λ; the new sample enters with age 0.
+        self.a[1] = (self.a[1] + self.a[0] * q) * lambda;
+        self.b[1] = (self.b[1] + self.b[0] * q) * lambda;
+        self.a[0] *= lambda;
+        self.b[0] *= lambda;
         for (i, &z) in base.iter().enumerate().take(n) {
             for j in 0..N {
-                self.a[(i, j)] += z * phi[j];
+                self.a[0][(i, j)] += z * phi[j];
             }
-            self.b[i] += z * y;
+            self.b[0][i] += z * y;
         }
+        let a = self.a[0] + self.a[1];
+        let b = self.b[0] + self.b[1];
+        let noise = self.noise[0] + self.noise[1] * 2.0 + self.noise[2];
         let est_prev = self.est;
         // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
         // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
@@ -366,45 +397,53 @@ impl<const N: usize> IvFit<N> {
         // floor, 1e-12 of the largest information, keeps the solution from
         // depending on the last bits of the inputs while the fit has few
         // data (condition number at most 1e12), at a bias below 1e-8.
-        let ata = self.a.tr_mul(&self.a);
+        let ata = a.tr_mul(&a);
         let floor = 1e-12 * ata.diagonal().max().max(f64::MIN_POSITIVE);
-        let ridge = (self.noise.trace() / N as f64).max(floor);
+        let ridge = (noise.trace() / N as f64).max(floor);
         let lhs = ata + SMatrix::<f64, N, N>::identity() * ridge;
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
         let gain0 = match lhs.cholesky() {
             Some(ch) => {
-                self.est = ch.solve(&(self.a.tr_mul(&self.b) + self.prior * ridge));
+                self.est = ch.solve(&(a.tr_mul(&b) + self.prior * ridge));
                 let mut e0 = SVector::<f64, N>::zeros();
                 e0[0] = 1.0;
-                self.a * ch.solve(&e0)
+                a * ch.solve(&e0)
             }
             None => SVector::zeros(),
         };
         let r = y - phi.dot(&est_prev);
-        // The batch and noise carried along S as A's rows are.
+        // The batch and the noise sums carried along S as A's rows are,
+        // and aged as A's with the squared window.
         for i in 0..n {
             self.batch[n + i] -= shift * self.batch[i];
-            for j in 0..N {
-                self.noise[(n + i, j)] -= shift * self.noise[(i, j)];
+        }
+        for m in &mut self.noise {
+            for i in 0..n {
+                for j in 0..N {
+                    m[(n + i, j)] -= shift * m[(i, j)];
+                }
+            }
+            for i in 0..n {
+                for rr in 0..N {
+                    m[(rr, n + i)] -= shift * m[(rr, i)];
+                }
             }
         }
-        for i in 0..n {
-            for rr in 0..N {
-                self.noise[(rr, n + i)] -= shift * self.noise[(rr, i)];
-            }
-        }
-        self.noise *= lambda * lambda;
+        let l2 = lambda * lambda;
+        self.noise[2] = (self.noise[2] + self.noise[1] * (2.0 * q) + self.noise[0] * (q * q)) * l2;
+        self.noise[1] = (self.noise[1] + self.noise[0] * q) * l2;
+        self.noise[0] *= l2;
         for (i, &z) in base.iter().enumerate().take(n) {
             self.batch[i] += z * r;
         }
         if (phase - self.batch_phase).rem_euclid(2.0 * PI) > PI {
-            self.noise += self.batch * self.batch.transpose();
+            self.noise[0] += self.batch * self.batch.transpose();
             self.batch = SVector::zeros();
             self.batch_phase = phase;
         }
-        self.var0 = gain0.dot(&(self.noise * gain0));
+        self.var0 = gain0.dot(&(noise * gain0));
     }
 }
 

@@ -103,7 +103,7 @@ fn run(s: &Stand, h: f64, t_end: f64, noise: f64, seed: u64) -> Run {
         w_min: 2.0 * PI * 8.0,
         w_max: 2.0 * PI * 20.0,
         w_start: 2.0 * PI * 10.0,
-        memory: 0.3,
+        memory: 0.24,
     };
     let mut est = MassEstimator::new(cfg, 0.0, sample(0.0));
     let n = (t_end / h).round() as usize;
