@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{3141b56d-9605-a3b8-c332-7c27f9a07bc3}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{1ffd7424-588b-befe-2623-fead95cf3af1}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -135,7 +135,7 @@
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="mode" valueReference="14" description="1 straight sampling, 2 relay with sampling, 3 continuous phase tracking, 4 mass by identification (coupled stand; needs z_front, z_rear, force, probe_force)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1" min="1" max="4"/>
+      <Integer start="3" min="1" max="4"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="K" valueReference="15" description="Spring constant for M = K/omega^2" causality="parameter" variability="fixed" initial="exact">

@@ -96,7 +96,7 @@ fmi2::variables! {
             .describe("Phase error 90 deg - lag of z behind the force (positive below resonance)"),
         Locked = Variable::boolean_output("locked")
             .describe("Loop closed, frequency in range and mean |phase error| below lock_phase"),
-        Mode = Variable::integer_parameter("mode", 1).range(1.0, 4.0)
+        Mode = Variable::integer_parameter("mode", 3).range(1.0, 4.0)
             .describe("1 straight sampling, 2 relay with sampling, 3 continuous phase tracking, 4 mass by identification (coupled stand; needs z_front, z_rear, force, probe_force)"),
         K = Variable::parameter("K", K_DEFAULT).unit_display("N/m", "lbf/ft").range(1e-3, 1e13)
             .describe("Spring constant for M = K/omega^2"),

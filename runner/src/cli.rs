@@ -17,14 +17,17 @@ const BENCH_DEFAULT: &str = "live-firing";
 const EXAMPLES: &str = "\
 Examples:
   skytop list
-  skytop run                                   # the default scenario, live-firing
+  skytop run                                   # the default scenario, live-firing-mode4
   skytop run step-response-live --out out
-  skytop run live-firing --set stand.dof=1 --set controller.mode=3
+  skytop run live-firing --set stand.dof=1     # the 1963 system on the 1-DOF stand
+  skytop run live-firing-mode3 --stop 20 --fixed-step --record-for-replay
+  skytop replay out/live-firing-mode3/replay.csv
   skytop run my-experiment.toml --step 5e-4
   skytop run live-firing --stop 10 --fixed-step --coupling jacobi
   skytop bench                                 # skytop vs fmpy vs libcosim, live-firing
   skytop package --out fmus
   skytop validate fmus/ThrustStand.fmu
+  skytop validate fmus/StandWithController.ssp
   skytop validate                              # every built-in FMU
   skytop info fmus/MassController.fmu";
 
@@ -64,17 +67,19 @@ pub enum Command {
         /// A built-in scenario name (see `skytop list`) or a TOML file.
         #[arg(default_value = DEFAULT)]
         scenario: String,
-        /// Override a parameter: INSTANCE.VARIABLE=VALUE (repeatable).
+        /// Override a parameter: INSTANCE.VARIABLE=VALUE (repeatable);
+        /// recorded in summary.json.
         #[arg(long = "set", value_name = "INST.VAR=VALUE")]
         set: Vec<String>,
-        /// Parent directory of the result directory.
+        /// Parent directory of the result directory `<scenario>` (or
+        /// `<scenario>-2`, `-3`, … where earlier runs are: none is replaced).
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Maximum communication step [s].
-        #[arg(long)]
+        /// Maximum communication step [s], positive.
+        #[arg(long, allow_hyphen_values = true)]
         step: Option<f64>,
         /// Stop time [s] instead of the scenario's.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         stop: Option<f64>,
         /// Fixed communication steps of --step: no zero-crossing location.
         #[arg(long)]
@@ -92,6 +97,24 @@ pub enum Command {
         /// Turn on the FMUs' debug logging.
         #[arg(long)]
         log: bool,
+        /// Also record every input of INSTANCE and write `replay.csv`, an
+        /// input file for that FMU alone (fmpy --input-file, or `skytop
+        /// replay`); the fmpy command is printed and in summary.json.
+        #[arg(long, value_name = "INSTANCE", num_args = 0..=1, default_missing_value = "controller")]
+        record_for_replay: Option<String>,
+    },
+    /// Run one FMU alone on a `replay.csv` that `skytop run
+    /// --record-for-replay` wrote, with the parameters of that run (its
+    /// summary.json beside the file), and compare with the recorded run.
+    Replay {
+        /// The `replay.csv` of a result directory.
+        recorded: PathBuf,
+        /// Parent directory of the result directory `<scenario>-replay`.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Directory with the built-in FMUs, as for `run`.
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
     },
     /// Wall time of a scenario under skytop, fmpy and libcosim (the same
     /// FMUs, the same fixed step), and the ratios.
@@ -113,14 +136,25 @@ pub enum Command {
     List,
     /// Package the skytop FMUs, and the coupled system as an SSP.
     Package {
+        /// Directory the FMUs and StandWithController.ssp are written to
+        /// (created if missing; existing archives are replaced).
         #[arg(long, default_value = "fmus")]
         out: PathBuf,
     },
-    /// Structural checks and a smoke run of FMUs: files, or built-in FMU
-    /// names (packaged from the built binaries); none: every built-in FMU.
-    Validate { fmus: Vec<String> },
-    /// Model name, GUID, capabilities and variables of an FMU.
-    Info { fmu: PathBuf },
+    /// Structural checks and a smoke run of FMUs (files, or built-in FMU
+    /// names packaged from the built binaries; none: every built-in FMU),
+    /// and of SSP files (the system structure, the FMUs it holds, its
+    /// connections and parameter bindings).
+    Validate {
+        /// `.fmu` or `.ssp` files, or built-in FMU names (e.g. ThrustStand).
+        fmus: Vec<String>,
+    },
+    /// Model name, GUID, capabilities, default experiment and variables
+    /// (with their descriptions) of an FMU.
+    Info {
+        /// The `.fmu` file.
+        fmu: PathBuf,
+    },
 }
 
 /// Runs the parsed command.
@@ -136,10 +170,24 @@ pub fn execute(cli: Cli) -> Result<()> {
             coupling,
             fmu_dir,
             log,
+            record_for_replay,
         } => {
-            let mut s = Scenario::resolve(&scenario)?;
-            for a in &set {
-                s.apply_override(a)?;
+            let s = Scenario::resolve(&scenario)?;
+            if let Some(d) = &fmu_dir {
+                if !d.is_dir() {
+                    bail!("--fmu-dir {}: no such directory", d.display());
+                }
+            }
+            if out.exists() && !out.is_dir() {
+                bail!("--out {}: exists and is not a directory", out.display());
+            }
+            if let Some(stop) = stop {
+                if !(stop.is_finite() && stop > s.start) {
+                    bail!(
+                        "--stop {stop}: must be after the scenario's start time ({} s)",
+                        s.start
+                    );
+                }
             }
             let options = RunOptions {
                 out_dir: Some(out),
@@ -150,9 +198,22 @@ pub fn execute(cli: Cli) -> Result<()> {
                 stop,
                 fixed_step,
                 coupling: coupling.map(Coupling::from),
+                overrides: set,
+                record_for_replay,
             };
+            crate::run::catch_interrupts();
             let summary = run_scenario(&s, &options)?;
             print!("{}", crate::output::summary_table(&summary));
+            Ok(())
+        }
+        Command::Replay {
+            recorded,
+            out,
+            fmu_dir,
+        } => {
+            crate::run::catch_interrupts();
+            let report = crate::replay::replay(&recorded, &out, fmu_dir.as_deref())?;
+            print!("{report}");
             Ok(())
         }
         Command::Bench {
@@ -210,7 +271,12 @@ pub fn execute(cli: Cli) -> Result<()> {
                 if paths.len() > 1 {
                     println!("{}", path.display());
                 }
-                for c in crate::validate::validate(path) {
+                let checks = if path.extension().is_some_and(|e| e == "ssp") {
+                    crate::validate::validate_ssp(path)
+                } else {
+                    crate::validate::validate(path)
+                };
+                for c in checks {
                     match &c.problem {
                         None => println!("ok    {}", c.name),
                         Some(p) => {
@@ -246,11 +312,22 @@ pub fn execute(cli: Cli) -> Result<()> {
                 md.co_simulation.can_serialize_fmu_state,
                 md.co_simulation.can_handle_variable_communication_step_size
             );
+            if let Some(d) = &md.description {
+                println!("description   {d}");
+            }
             if let Some(de) = &md.default_experiment {
-                println!(
-                    "experiment    start={:?} stop={:?} step={:?} tolerance={:?}",
-                    de.start_time, de.stop_time, de.step_size, de.tolerance
-                );
+                let f =
+                    |what: &str, v: Option<f64>, unit: &str| v.map(|v| format!("{what} {v}{unit}"));
+                let parts: Vec<String> = [
+                    f("start", de.start_time, " s"),
+                    f("stop", de.stop_time, " s"),
+                    f("step", de.step_size, " s"),
+                    f("tolerance", de.tolerance, ""),
+                ]
+                .into_iter()
+                .flatten()
+                .collect();
+                println!("experiment    {}", parts.join(", "));
             }
             println!();
             let w = md
@@ -261,19 +338,20 @@ pub fn execute(cli: Cli) -> Result<()> {
                 .unwrap_or(4)
                 .max(4);
             println!(
-                "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  start",
-                "name", "vr", "type", "causality", "variability", "unit"
+                "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {:<12}  description",
+                "name", "vr", "type", "causality", "variability", "unit", "start"
             );
             for v in &md.variables {
                 println!(
-                    "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {}",
+                    "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {:<12}  {}",
                     v.name,
                     v.value_reference,
                     v.var_type.as_str(),
                     v.causality.as_str(),
                     crate::fmu::variability_name(v.variability),
                     v.unit.as_deref().unwrap_or(""),
-                    v.start.as_deref().unwrap_or("")
+                    v.start.as_deref().unwrap_or(""),
+                    v.description.as_deref().unwrap_or("")
                 );
             }
             Ok(())

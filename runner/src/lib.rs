@@ -18,6 +18,7 @@ pub mod mock;
 pub mod output;
 pub mod package;
 pub mod registry;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 mod slave;

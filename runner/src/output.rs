@@ -14,48 +14,121 @@ use plotters::prelude::*;
 
 use crate::run::{Recording, RunSummary};
 
-/// Writes the result directory `<parent>/<scenario>`; returns its path.
-pub fn write_results(parent: &Path, summary: &mut RunSummary, rec: &Recording) -> Result<PathBuf> {
+/// The input columns of the replayed instance (`--record-for-replay`):
+/// (input variable name, column of the recording).
+#[derive(Debug, Clone)]
+pub struct Replay {
+    pub columns: Vec<(String, usize)>,
+}
+
+/// The first of `<parent>/<name>`, `<parent>/<name>-2`, `-3`, … that does
+/// not exist: a new run never replaces an earlier one.
+pub fn free_result_dir(parent: &Path, name: &str) -> PathBuf {
+    let first = parent.join(name);
+    if !first.exists() {
+        return first;
+    }
+    (2u32..)
+        .map(|n| parent.join(format!("{name}-{n}")))
+        .find(|p| !p.exists())
+        .unwrap_or(first)
+}
+
+/// Writes the result directory (the first free of `<parent>/<scenario>`,
+/// `<scenario>-2`, …; see [`free_result_dir`]); returns its path. With
+/// `replay`, also `replay.csv`.
+pub fn write_results(
+    parent: &Path,
+    summary: &mut RunSummary,
+    rec: &Recording,
+    replay: Option<&Replay>,
+) -> Result<PathBuf> {
+    if parent.exists() && !parent.is_dir() {
+        anyhow::bail!("{}: exists and is not a directory", parent.display());
+    }
     std::fs::create_dir_all(parent)
         .with_context(|| format!("{}: cannot create the output directory", parent.display()))?;
     let tmp = tempfile::Builder::new()
         .prefix(&format!(".{}.partial-", summary.scenario))
         .tempdir_in(parent)
         .with_context(|| format!("{}: cannot create a temporary directory", parent.display()))?;
-    let target = parent.join(&summary.scenario);
 
     write_csv(&tmp.path().join("results.csv"), rec)?;
-    summary.warnings.extend(write_plots(tmp.path(), rec));
-    summary.out_dir = Some(target.clone());
-    let json = serde_json::to_string_pretty(summary).context("serialising the summary")?;
-    let json_path = tmp.path().join("summary.json");
-    std::fs::write(&json_path, json)
-        .with_context(|| format!("{}: cannot write", json_path.display()))?;
+    if let Some(r) = replay {
+        write_replay_csv(&tmp.path().join("replay.csv"), rec, r)?;
+    }
+    summary
+        .warnings
+        .extend(write_plots(tmp.path(), rec, summary));
+    // Rename into the first free name; retry if another run took it meanwhile.
+    for _ in 0..100 {
+        let target = free_result_dir(parent, &summary.scenario);
+        summary.out_dir = Some(target.clone());
+        let json = serde_json::to_string_pretty(summary).context("serialising the summary")?;
+        let json_path = tmp.path().join("summary.json");
+        std::fs::write(&json_path, json)
+            .with_context(|| format!("{}: cannot write", json_path.display()))?;
+        if crate::run::interrupted() {
+            anyhow::bail!("interrupted");
+        }
+        if target.exists() {
+            continue;
+        }
+        match std::fs::rename(tmp.path(), &target) {
+            Ok(()) => {
+                // Renamed: nothing left for the TempDir to remove.
+                let _ = tmp.keep();
+                return Ok(target);
+            }
+            Err(_) if target.exists() => continue,
+            Err(e) => {
+                return Err(e).with_context(|| {
+                    format!("{}: cannot move the result into place", target.display())
+                })
+            }
+        }
+    }
+    anyhow::bail!(
+        "{}: no free result directory name for '{}'",
+        parent.display(),
+        summary.scenario
+    )
+}
 
-    // Move a previous result aside, put the new one in place, then delete the old.
-    let old = parent.join(format!(".{}.old", summary.scenario));
-    if old.exists() {
-        std::fs::remove_dir_all(&old)
-            .with_context(|| format!("{}: cannot remove", old.display()))?;
+/// `replay.csv`: an input file for the replayed instance alone, as fmpy
+/// takes it (`--input-file`): `time,<input>,...` with the input variables'
+/// own names. The row at t_k holds the inputs the instance stepped with
+/// from t_k to t_(k+1) (recorded at t_(k+1)), which is what fmpy applies
+/// before `fmi2DoStep(t_k, h)`; Booleans are 0/1.
+pub fn write_replay_csv(path: &Path, rec: &Recording, replay: &Replay) -> Result<()> {
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("{}: cannot create", path.display()))?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+    let mut line = String::from("time");
+    for (name, _) in &replay.columns {
+        line.push(',');
+        line.push_str(name);
     }
-    if target.exists() {
-        std::fs::rename(&target, &old).with_context(|| {
-            format!(
-                "{}: cannot move the previous result aside",
-                target.display()
-            )
-        })?;
+    line.push('\n');
+    let mut ryu = ryu::Buffer::new();
+    let n = rec.time.len();
+    for k in 0..n.saturating_sub(1) {
+        push_f64(&mut line, &mut ryu, rec.time[k]);
+        for &(_, c) in &replay.columns {
+            line.push(',');
+            push_f64(&mut line, &mut ryu, rec.columns[c][k + 1]);
+        }
+        line.push('\n');
+        if line.len() > 1 << 15 {
+            w.write_all(line.as_bytes())
+                .with_context(|| format!("{}: cannot write", path.display()))?;
+            line.clear();
+        }
     }
-    let tmp_path = tmp.keep();
-    if let Err(e) = std::fs::rename(&tmp_path, &target) {
-        let _ = std::fs::remove_dir_all(&tmp_path);
-        return Err(e)
-            .with_context(|| format!("{}: cannot move the result into place", target.display()));
-    }
-    if old.exists() {
-        let _ = std::fs::remove_dir_all(&old);
-    }
-    Ok(target)
+    w.write_all(line.as_bytes())
+        .and_then(|_| w.flush())
+        .with_context(|| format!("{}: cannot write", path.display()))?;
+    Ok(())
 }
 
 /// `time,<instance>.<variable>,...`, one row per communication point.
@@ -160,99 +233,235 @@ pub fn push_f64(out: &mut String, buf: &mut ryu::Buffer, v: f64) {
     }
 }
 
-struct Series<'a> {
-    label: &'a str,
+struct Series {
+    label: String,
+    /// Abscissa of each value; `None`: the figure's axis.
+    x: Option<Vec<f64>>,
     values: Vec<f64>,
     color: RGBColor,
+    /// Drawn as dots (e.g. the lock points), not a line.
+    points: bool,
+}
+
+impl Series {
+    fn line(label: &str, values: Vec<f64>, color: RGBColor) -> Self {
+        Series {
+            label: label.to_owned(),
+            x: None,
+            values,
+            color,
+            points: false,
+        }
+    }
 }
 
 /// The recorded ones of `(column, label, color)`, as plot series.
-fn recorded_series(
-    rec: &Recording,
-    wanted: [(&str, &'static str, RGBColor); 2],
-) -> Vec<Series<'static>> {
+fn recorded_series(rec: &Recording, wanted: [(&str, &str, RGBColor); 2]) -> Vec<Series> {
     wanted
         .into_iter()
         .filter_map(|(n, label, color)| {
-            rec.column(n).map(|c| Series {
-                label,
-                values: c.to_vec(),
-                color,
-            })
+            rec.column(n)
+                .map(|c| Series::line(label, c.to_vec(), color))
         })
         .collect()
 }
 
+/// The figures' title: the scenario and its key parameters (stand degrees
+/// of freedom and actuator, controller mode, where the run has them; the
+/// overrides).
+pub fn plot_title(summary: &RunSummary) -> String {
+    let mut keys = Vec::new();
+    for (inst, params) in &summary.parameters {
+        for k in ["dof", "actuator", "mode"] {
+            if let Some(v) = params.get(k) {
+                keys.push(format!("{inst}.{k}={v}"));
+            }
+        }
+    }
+    let mut title = summary.scenario.clone();
+    if !keys.is_empty() {
+        title.push_str(&format!("  ({})", keys.join(", ")));
+    }
+    if !summary.overrides.is_empty() {
+        title.push_str(&format!("  --set {}", summary.overrides.join(" ")));
+    }
+    title
+}
+
+/// The lock points of a 2-DOF ThrustStand instance named `stand` (its
+/// resolved parameters), sampled over the run: for each sample time the
+/// masses K/ω² of the drive frequencies where the summed sensor lags the
+/// force by 90° with the coefficients frozen
+/// ([`fmu_stand::dynamics::lock_points`]), i.e. what a loop holding 90°
+/// reads; with the true mass at that time. `None` where the stand is 1-DOF
+/// (its one lock point is the true mass) or not a ThrustStand.
+fn lock_point_masses(summary: &RunSummary, rec: &Recording) -> Option<Vec<(f64, f64, f64)>> {
+    use fmi2::Model;
+    use fmu_stand::{ThrustStand, Var};
+    let params = summary.parameters.get("stand")?;
+    if params.get("dof")?.as_i64()? != 2 {
+        return None;
+    }
+    let mut values = fmi2::Values::from_table(Var::VARIABLES);
+    for (k, v) in params {
+        let Some(i) = Var::VARIABLES.iter().position(|var| var.name == k) else {
+            continue;
+        };
+        match Var::VARIABLES[i].var_type() {
+            fmi2::VarType::Real => values.set_real(i, v.as_f64()?),
+            fmi2::VarType::Integer => values.set_integer(i, v.as_i64()? as i32),
+            fmi2::VarType::Boolean => values.set_boolean(i, v.as_bool()?),
+        }
+    }
+    let p = ThrustStand::new(&values).stand().params;
+    let (t0, t1) = (*rec.time.first()?, *rec.time.last()?);
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut out = Vec::new();
+    const SAMPLES: usize = 300;
+    for i in 0..=SAMPLES {
+        let t = t0 + (t1 - t0) * i as f64 / SAMPLES as f64;
+        let c = fmu_stand::dynamics::coefficients(&p, t);
+        for w in
+            fmu_stand::dynamics::lock_points(&c, p.l_front, p.l_rear, two_pi * 9.0, two_pi * 19.0)
+        {
+            out.push((t, p.k / (w * w), c.mass));
+        }
+    }
+    Some(out)
+}
+
+/// A figure: file name, y label, abscissa, series.
+type Figure = (&'static str, &'static str, Axis, Vec<Series>);
+
 /// One figure per available signal group; returns warnings for the ones
 /// that could not be drawn.
-fn write_plots(dir: &Path, rec: &Recording) -> Vec<String> {
+fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String> {
     let mut warnings = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
-    let mut figures: Vec<(&str, &str, Vec<Series<'_>>)> = Vec::new();
-    let mass = recorded_series(
+    let time_axis = Axis {
+        values: rec.time.clone(),
+        label: "time [s]",
+    };
+    let mut plots: Vec<Figure> = Vec::new();
+    let lock = lock_point_masses(summary, rec);
+    // An open-loop sweep's controller estimate means nothing.
+    let sweep = summary.metrics.kind == Some(crate::scenario::MetricsKind::Sweep);
+    let mut mass = recorded_series(
         rec,
         [
             ("controller.mass", "mass estimate", BLUE),
             ("stand.mass", "true mass", RED),
         ],
     );
+    if sweep {
+        mass.retain(|s| s.label != "mass estimate");
+    }
+    if let Some(lock) = &lock {
+        // Drawn first, under the lines.
+        mass.insert(
+            0,
+            Series {
+                label: "lock points (90° of z_sensor, frozen coefficients)".into(),
+                x: Some(lock.iter().map(|p| p.0).collect()),
+                values: lock.iter().map(|p| p.1).collect(),
+                color: GREEN,
+                points: true,
+            },
+        );
+    }
     if !mass.is_empty() {
-        figures.push(("mass", "mass [kg]", mass));
+        plots.push(("mass", "mass [kg]", time_axis.clone(), mass));
+    }
+    if let (false, Some(est), Some(truth)) = (
+        sweep,
+        rec.column("controller.mass"),
+        rec.column("stand.mass"),
+    ) {
+        let err: Vec<f64> = est
+            .iter()
+            .zip(truth)
+            .map(|(e, m)| {
+                if *m > 0.0 {
+                    (e / m - 1.0) * 100.0
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        // Clip the pre-lock transient so the burn's percent-level error shows.
+        let (w0, _) = summary.metrics.window;
+        let mut series = vec![Series::line(
+            "mass error",
+            rec.time
+                .iter()
+                .zip(err)
+                .map(|(t, e)| if *t >= w0 { e } else { f64::NAN })
+                .collect(),
+            BLUE,
+        )];
+        if let Some(lock) = &lock {
+            series.insert(
+                0,
+                Series {
+                    label: "lock points".into(),
+                    x: Some(lock.iter().map(|p| p.0).collect()),
+                    values: lock.iter().map(|p| (p.1 / p.2 - 1.0) * 100.0).collect(),
+                    color: GREEN,
+                    points: true,
+                },
+            );
+        }
+        plots.push(("mass_error", "mass error [%]", time_axis.clone(), series));
     }
     // The drive frequency the stand actually runs at (tachometer or shaker
     // speed); the controller's `drive_frequency` output is only the shaker
     // command, unused by the 1963 power train.
     let mut freq = Vec::new();
     if let Some(c) = rec.column("stand.drive_speed") {
-        freq.push(Series {
-            label: "drive frequency",
-            values: c.iter().map(|w| w / two_pi).collect(),
-            color: BLUE,
-        });
+        freq.push(Series::line(
+            "drive frequency",
+            c.iter().map(|w| w / two_pi).collect(),
+            BLUE,
+        ));
     } else if let Some(c) = rec.column("controller.drive_frequency") {
-        freq.push(Series {
-            label: "drive frequency command",
-            values: c.iter().map(|w| w / two_pi).collect(),
-            color: BLUE,
-        });
-    }
-    if let Some(c) = rec.column("stand.omega_n") {
-        freq.push(Series {
-            label: "fn",
-            values: c.iter().map(|w| w / two_pi).collect(),
-            color: RED,
-        });
-    }
-    if !freq.is_empty() {
-        figures.push(("frequency", "frequency [Hz]", freq));
-    }
-    if let Some(c) = rec.column("controller.phase_error") {
-        figures.push((
-            "phase_error",
-            "phase error [deg]",
-            vec![Series {
-                label: "phase error",
-                values: c.iter().map(|p| p.to_degrees()).collect(),
-                color: BLUE,
-            }],
+        freq.push(Series::line(
+            "drive frequency command",
+            c.iter().map(|w| w / two_pi).collect(),
+            BLUE,
         ));
     }
-    let time_axis = Axis {
-        values: rec.time.clone(),
-        label: "time [s]",
-    };
-    let mut plots: Vec<(&str, &str, Axis, Vec<Series<'_>>)> = figures
-        .into_iter()
-        .map(|(n, y, s)| (n, y, time_axis.clone(), s))
-        .collect();
+    if let Some(c) = rec.column("stand.omega_n") {
+        freq.push(Series::line(
+            "fn",
+            c.iter().map(|w| w / two_pi).collect(),
+            RED,
+        ));
+    }
+    if !freq.is_empty() {
+        plots.push(("frequency", "frequency [Hz]", time_axis.clone(), freq));
+    }
+    if let Some(c) = rec.column("controller.phase_error") {
+        plots.push((
+            "phase_error",
+            "phase error [deg]",
+            time_axis.clone(),
+            vec![Series::line(
+                "phase error",
+                c.iter().map(|p| p.to_degrees()).collect(),
+                BLUE,
+            )],
+        ));
+    }
     if let Some(p) = sweep_response(rec) {
         plots.push(p);
     }
+    let title = plot_title(summary);
     for (name, ylabel, x, series) in &plots {
         let png = dir.join(format!("{name}.png"));
         let svg = dir.join(format!("{name}.svg"));
         let r = draw(
             BitMapBackend::new(&png, (1000, 600)).into_drawing_area(),
+            &title,
             x,
             ylabel,
             series,
@@ -260,6 +469,7 @@ fn write_plots(dir: &Path, rec: &Recording) -> Vec<String> {
         .and_then(|_| {
             draw(
                 SVGBackend::new(&svg, (1000, 600)).into_drawing_area(),
+                &title,
                 x,
                 ylabel,
                 series,
@@ -279,12 +489,37 @@ struct Axis {
     label: &'static str,
 }
 
+/// Amplitude envelope of `z` against the drive frequency `f` [Hz]: the
+/// largest |z| over each stretch of one period of the slowest drive
+/// frequency, at that stretch's mean drive frequency.
+fn envelope(time: &[f64], f: &[f64], z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let f_min = f
+        .iter()
+        .copied()
+        .filter(|x| *x > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    if !f_min.is_finite() || time.is_empty() {
+        return (xs, ys);
+    }
+    let width = 1.0 / f_min;
+    let mut start = 0;
+    while start < time.len() {
+        let end = start + time[start..].partition_point(|t| *t < time[start] + width);
+        let end = end.max(start + 1);
+        let peak = z[start..end].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mean_f = f[start..end].iter().sum::<f64>() / (end - start) as f64;
+        xs.push(mean_f);
+        ys.push(peak);
+        start = end;
+    }
+    (xs, ys)
+}
+
 /// For a frequency sweep (the drive frequency spans more than 10 % of its
-/// mean): the front and rear displacements against the drive frequency, the
-/// report's Figs 19/20 (their envelope is the resonance curve).
-fn sweep_response(
-    rec: &Recording,
-) -> Option<(&'static str, &'static str, Axis, Vec<Series<'static>>)> {
+/// mean): the amplitude envelopes of the front and rear displacements
+/// against the drive frequency, the report's Figs 19/20 (resonance curves).
+fn sweep_response(rec: &Recording) -> Option<Figure> {
     let w = rec.column("stand.drive_speed")?;
     let (lo, hi) = w
         .iter()
@@ -295,28 +530,60 @@ fn sweep_response(
         return None;
     }
     let two_pi = 2.0 * std::f64::consts::PI;
-    let series = recorded_series(
-        rec,
-        [
-            ("stand.z_front", "front displacement", BLUE),
-            ("stand.z_rear", "rear displacement", RED),
-        ],
-    );
+    let f: Vec<f64> = w.iter().map(|v| v / two_pi).collect();
+    let mut series = Vec::new();
+    for (n, label, color) in [
+        ("stand.z_front", "front displacement amplitude", BLUE),
+        ("stand.z_rear", "rear displacement amplitude", RED),
+    ] {
+        if let Some(z) = rec.column(n) {
+            let (x, y) = envelope(&rec.time, &f, z);
+            series.push(Series {
+                label: label.into(),
+                x: Some(x),
+                values: y,
+                color,
+                points: false,
+            });
+        }
+    }
     if series.is_empty() {
         return None;
     }
     let x = Axis {
-        values: w.iter().map(|v| v / two_pi).collect(),
+        values: f,
         label: "drive frequency [Hz]",
     };
-    Some(("response", "displacement [m]", x, series))
+    Some(("response", "displacement amplitude [m]", x, series))
+}
+
+/// Tick label text for an axis spanning `lo..hi`: scientific notation
+/// throughout where the values are small or large, else as many decimals
+/// as the span needs, the same for every tick of the axis.
+fn tick_label(v: f64, lo: f64, hi: f64) -> String {
+    let span = hi - lo;
+    let mag = lo.abs().max(hi.abs());
+    if mag < 1e-2 || mag >= 1e6 {
+        return if v == 0.0 {
+            "0".to_owned()
+        } else {
+            format!("{v:.2e}")
+        };
+    }
+    let decimals = if span > 0.0 {
+        (1.0 - (span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        2
+    };
+    format!("{v:.decimals$}")
 }
 
 fn draw<DB: DrawingBackend>(
     area: DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
     x: &Axis,
     ylabel: &str,
-    series: &[Series<'_>],
+    series: &[Series],
 ) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -324,54 +591,81 @@ where
     let err = |e: &dyn std::fmt::Display| e.to_string();
     area.fill(&WHITE).map_err(|e| err(&e))?;
     let time = &x.values;
-    let (t0, t1) = time
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
+    let finite_range = |vals: &mut dyn Iterator<Item = f64>| {
+        vals.filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            })
+    };
+    let (mut t0, mut t1) = finite_range(&mut time.iter().copied());
+    for s in series {
+        if let Some(xs) = &s.x {
+            let (a, b) = finite_range(&mut xs.iter().copied());
+            t0 = t0.min(a);
+            t1 = t1.max(b);
+        }
+    }
     if !t0.is_finite() {
         return Err("no finite abscissa".into());
     }
     let t1 = t1.max(t0 + 1e-9);
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in series {
-        for v in s.values.iter().filter(|v| v.is_finite()) {
-            lo = lo.min(*v);
-            hi = hi.max(*v);
-        }
-    }
+    let (lo, hi) = finite_range(&mut series.iter().flat_map(|s| s.values.iter().copied()));
     if !lo.is_finite() || !hi.is_finite() {
         return Err("no finite values".into());
     }
     let pad = ((hi - lo) * 0.05).max(hi.abs() * 1e-6).max(1e-12);
+    let (y0, y1) = (lo - pad, hi + pad);
     let mut chart = ChartBuilder::on(&area)
+        .caption(title, ("sans-serif", 20))
         .margin(15)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+        .x_label_area_size(45)
+        .y_label_area_size(90)
+        .build_cartesian_2d(t0..t1, y0..y1)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .x_desc(x.label)
         .y_desc(ylabel)
+        .x_labels(10)
+        .y_labels(8)
+        .x_label_formatter(&|v| tick_label(*v, t0, t1))
+        .y_label_formatter(&|v| tick_label(*v, y0, y1))
+        .label_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(|e| err(&e))?;
-    // At most ~4000 points per series: plenty for a 1000-px-wide figure.
-    let stride = (time.len() / 4000).max(1);
     for s in series {
         let color = s.color;
-        chart
-            .draw_series(LineSeries::new(
-                time.iter()
-                    .zip(&s.values)
-                    .step_by(stride)
-                    .filter(|(_, v)| v.is_finite())
-                    .map(|(t, v)| (*t, *v)),
-                color,
-            ))
-            .map_err(|e| err(&e))?
-            .label(s.label)
+        let xs: &[f64] = s.x.as_deref().unwrap_or(time);
+        // At most ~4000 points per series: plenty for a 1000-px-wide figure.
+        let stride = (xs.len() / 4000).max(1);
+        let pts = xs
+            .iter()
+            .zip(&s.values)
+            .step_by(stride)
+            .filter(|(_, v)| v.is_finite())
+            .map(|(t, v)| (*t, *v));
+        let anno = if s.points {
+            chart
+                .draw_series(pts.map(|p| Circle::new(p, 1, color.filled())))
+                .map_err(|e| err(&e))?
+        } else {
+            // Break the line at NaNs (a gap, not a jump).
+            let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            for (t, v) in xs.iter().zip(&s.values).step_by(stride) {
+                if v.is_finite() {
+                    if let Some(seg) = segments.last_mut() {
+                        seg.push((*t, *v));
+                    }
+                } else if segments.last().is_some_and(|seg| !seg.is_empty()) {
+                    segments.push(Vec::new());
+                }
+            }
+            chart
+                .draw_series(segments.into_iter().map(|seg| PathElement::new(seg, color)))
+                .map_err(|e| err(&e))?
+        };
+        anno.label(s.label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
     }
     chart
@@ -391,10 +685,12 @@ fn fmt_opt(v: Option<f64>, unit: &str) -> String {
     }
 }
 
-/// The printed summary table.
+/// The printed summary table: the run, the metrics of the scenario's kind
+/// (each defined in `summary.json` and [`crate::run::METRIC_DEFINITIONS`]),
+/// notes on metrics without a value, the warnings.
 pub fn summary_table(s: &RunSummary) -> String {
     let m = &s.metrics;
-    let rows: Vec<(&str, String)> = vec![
+    let mut rows: Vec<(&str, String)> = vec![
         ("scenario", s.scenario.clone()),
         (
             "simulated",
@@ -403,37 +699,69 @@ pub fn summary_table(s: &RunSummary) -> String {
                 s.start_s, s.stop_s, s.max_step_s
             ),
         ),
-        (
-            "metrics window",
-            format!("{} → {} s", m.window.0, m.window.1),
-        ),
-        ("mass error max", fmt_opt(m.mass_error_max_pct, "%")),
-        ("mass error RMS", fmt_opt(m.mass_error_rms_pct, "%")),
-        ("lock time", fmt_opt(m.lock_time_s, "s")),
-        ("settling time (1 %)", fmt_opt(m.settling_time_s, "s")),
-        (
-            "limit-cycle frequency",
-            fmt_opt(m.limit_cycle_frequency_hz, "Hz"),
-        ),
-        (
-            "limit-cycle amplitude",
-            fmt_opt(m.limit_cycle_amplitude_pct, "% of fn"),
-        ),
+    ];
+    if !s.overrides.is_empty() {
+        rows.push(("overrides", s.overrides.join(" ")));
+    }
+    use crate::scenario::MetricsKind;
+    match m.kind {
+        None => rows.push(("metrics", "none (the scenario has no [metrics])".into())),
+        Some(kind) => {
+            rows.push((
+                "metrics",
+                format!(
+                    "{} over {} → {} s (times from {} s)",
+                    kind.as_str(),
+                    m.window.0,
+                    m.window.1,
+                    m.window.0
+                ),
+            ));
+            if kind == MetricsKind::Sweep {
+                rows.push((
+                    "peak response at",
+                    fmt_opt(m.peak_response_frequency_hz, "Hz"),
+                ));
+                rows.push(("peak response", fmt_opt(m.peak_response, "")));
+            } else {
+                rows.push(("mass error max", fmt_opt(m.mass_error_max_pct, "%")));
+                rows.push(("mass error RMS", fmt_opt(m.mass_error_rms_pct, "%")));
+                rows.push(("lock time", fmt_opt(m.lock_time_s, "s")));
+                rows.push(("settling time (1 %)", fmt_opt(m.settling_time_s, "s")));
+                rows.push((
+                    "limit-cycle frequency",
+                    fmt_opt(m.limit_cycle_frequency_hz, "Hz"),
+                ));
+                rows.push((
+                    "limit-cycle amplitude",
+                    fmt_opt(m.limit_cycle_amplitude_pct, "% of fn"),
+                ));
+            }
+        }
+    }
+    rows.extend([
         ("steps", s.stats.steps.to_string()),
         (
             "crossings",
-            format!(
-                "{}{}",
-                s.stats.crossings,
-                if s.stats.event_location {
-                    " (located)"
-                } else {
-                    " (counted, fixed step)"
-                }
-            ),
+            if s.stats.event_location {
+                format!("{} (located)", s.stats.crossings)
+            } else if s.event_tolerance_s.is_none() && s.stats.crossings == 0 {
+                "– (no event location)".to_owned()
+            } else {
+                format!("{} (counted, fixed step)", s.stats.crossings)
+            },
         ),
         ("rolled-back steps", s.stats.rejected_steps.to_string()),
         ("wall time", format!("{:.3} s", s.wall_time_s)),
+        ("FMUs", {
+            let mut dirs: Vec<String> = s
+                .fmu_files
+                .values()
+                .map(|p| p.parent().unwrap_or(p).display().to_string())
+                .collect();
+            dirs.dedup();
+            dirs.join(", ")
+        }),
         (
             "output",
             s.out_dir
@@ -441,14 +769,26 @@ pub fn summary_table(s: &RunSummary) -> String {
                 .map(|p| p.display().to_string())
                 .unwrap_or_else(|| "–".into()),
         ),
-    ];
+    ]);
     let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
     let mut out = String::new();
     for (k, v) in rows {
         out.push_str(&format!("  {k:<width$}  {v}\n"));
     }
+    for n in &m.notes {
+        out.push_str(&format!("  note: {n}\n"));
+    }
+    if m.kind.is_some() {
+        out.push_str("  (each metric is defined in summary.json, metrics.definitions)\n");
+    }
     for w in &s.warnings {
         out.push_str(&format!("  warning: {w}\n"));
+    }
+    if let Some(r) = &s.replay {
+        out.push_str(&format!(
+            "  replay: replay.csv holds {}'s inputs; skytop replay <dir>/replay.csv, or in <dir>: {}\n",
+            r.instance, r.fmpy_command
+        ));
     }
     out
 }

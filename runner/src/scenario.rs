@@ -8,9 +8,9 @@
 //! stop = 8.0
 //! step = 1e-3                      # maximum communication step [s]
 //!
-//! [event]                           # land on the comparator's sampling instants
-//! enabled = true
-//! signal = "stand.z_sensor"
+//! [event]                           # optional: no [event] table, no event location
+//! enabled = true                    # the default where the table is given
+//! signal = "stand.z_sensor"         # required: a Real output of the first instance
 //! tolerance = 1e-9                  # [s], at least one tick (1 ns)
 //!
 //! [[instance]]
@@ -43,7 +43,9 @@
 //!
 //! record = ["stand.mass", "controller.mass"]
 //!
-//! [metrics]                         # all optional; the defaults are shown
+//! [metrics]                         # optional: no [metrics] table, no metrics
+//! kind = "closed-loop"              # required: closed-loop | step | sweep
+//! # closed-loop and step (the signal defaults are shown):
 //! estimate = "controller.mass"
 //! truth = "stand.mass"
 //! frequency = "controller.frequency"   # [Hz]
@@ -51,7 +53,13 @@
 //! phase_error = "controller.phase_error"
 //! locked = "controller.locked"
 //! window = [2.0, 60.0]              # default: from the loop closure to the stop time
+//! # sweep (the defaults are shown):
+//! response = "stand.z_front"        # the displacement whose envelope peaks at resonance
+//! drive = "stand.drive_speed"       # [rad/s]
 //! ```
+//!
+//! What each metric means and where it is measured from:
+//! [`crate::run::METRIC_DEFINITIONS`].
 //!
 //! Unknown keys are errors naming the key (serde `deny_unknown_fields`);
 //! unknown variables are errors naming the instance and the variable.
@@ -90,8 +98,9 @@ pub struct Scenario {
     pub actions: Vec<ActionSpec>,
     #[serde(default)]
     pub record: Vec<String>,
+    /// `None`: no metrics.
     #[serde(default)]
-    pub metrics: MetricsSpec,
+    pub metrics: Option<MetricsSpec>,
     /// The directory relative FMU paths are resolved against.
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,
@@ -150,10 +159,6 @@ fn default_true() -> bool {
     true
 }
 
-fn default_signal() -> String {
-    "stand.z_sensor".to_owned()
-}
-
 fn default_tolerance() -> f64 {
     1e-9
 }
@@ -163,19 +168,21 @@ fn default_tolerance() -> f64 {
 pub struct EventSpec {
     #[serde(default = "default_true")]
     pub enabled: bool,
-    /// `instance.variable` of a Real output of the first instance.
-    #[serde(default = "default_signal")]
+    /// `instance.variable` of a Real output of the first instance; required
+    /// where `enabled`.
+    #[serde(default)]
     pub signal: String,
     /// Time tolerance [s].
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
 }
 
+/// A scenario without an `[event]` table locates no events.
 impl Default for EventSpec {
     fn default() -> Self {
         EventSpec {
-            enabled: true,
-            signal: default_signal(),
+            enabled: false,
+            signal: String::new(),
             tolerance: default_tolerance(),
         }
     }
@@ -229,9 +236,33 @@ pub struct RampAction {
     pub end_value: f64,
 }
 
+/// Which metrics a scenario's summary has.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MetricsKind {
+    /// A locked loop measuring mass: mass error, lock, settling, limit cycle.
+    ClosedLoop,
+    /// A loop closed off resonance: the same metrics, the transient being
+    /// the point.
+    Step,
+    /// An open-loop frequency sweep: the drive frequency of the peak response.
+    Sweep,
+}
+
+impl MetricsKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MetricsKind::ClosedLoop => "closed-loop",
+            MetricsKind::Step => "step",
+            MetricsKind::Sweep => "sweep",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MetricsSpec {
+    pub kind: MetricsKind,
     #[serde(default = "m_estimate")]
     pub estimate: String,
     #[serde(default = "m_truth")]
@@ -248,6 +279,12 @@ pub struct MetricsSpec {
     /// named `enable` (the loop closure), else the start, to the stop time.
     #[serde(default)]
     pub window: Option<[f64; 2]>,
+    /// Sweep: the response whose envelope is searched for its peak.
+    #[serde(default = "m_response")]
+    pub response: String,
+    /// Sweep: the drive speed [rad/s].
+    #[serde(default = "m_drive")]
+    pub drive: String,
 }
 
 fn m_estimate() -> String {
@@ -268,19 +305,11 @@ fn m_phase() -> String {
 fn m_locked() -> String {
     "controller.locked".into()
 }
-
-impl Default for MetricsSpec {
-    fn default() -> Self {
-        MetricsSpec {
-            estimate: m_estimate(),
-            truth: m_truth(),
-            frequency: m_frequency(),
-            natural_frequency: m_natural(),
-            phase_error: m_phase(),
-            locked: m_locked(),
-            window: None,
-        }
-    }
+fn m_response() -> String {
+    "stand.z_front".into()
+}
+fn m_drive() -> String {
+    "stand.drive_speed".into()
 }
 
 /// Splits `instance.variable` (the variable may itself contain dots).
@@ -581,11 +610,7 @@ impl Scenario {
         if p.exists() {
             return Self::from_file(p);
         }
-        let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-        bail!(
-            "'{name_or_path}' is neither a built-in scenario ({}) nor a file",
-            names.join(", ")
-        )
+        bail!("'{name_or_path}' is neither a built-in scenario nor a file (`skytop list` lists the built-in ones)")
     }
 
     /// Structural checks that do not need the FMUs.
@@ -657,7 +682,17 @@ impl Scenario {
             }
         }
         if self.event.enabled {
+            if self.event.signal.is_empty() {
+                bail!("[event]: name the signal whose zero crossings are located (signal = \"instance.variable\"), or set enabled = false");
+            }
             known(&self.event.signal, "event.signal")?;
+        }
+        if let Some(m) = &self.metrics {
+            if let Some([a, b]) = m.window {
+                if !(a.is_finite() && b.is_finite() && b > a) {
+                    bail!("metrics.window [{a}, {b}]: the end must be after the start");
+                }
+            }
         }
         Ok(())
     }
@@ -687,7 +722,7 @@ impl Scenario {
     /// The start of the metrics window: explicit, else the first `set` of a
     /// variable named `enable`, else the start time.
     pub fn metrics_window(&self) -> (f64, f64) {
-        if let Some([a, b]) = self.metrics.window {
+        if let Some([a, b]) = self.metrics.as_ref().and_then(|m| m.window) {
             return (a, b);
         }
         let close = self.actions.iter().find_map(|a| match a {
@@ -719,6 +754,44 @@ mod tests {
             }
         }
         assert!(Scenario::builtin(DEFAULT).is_some());
+    }
+
+    #[test]
+    fn event_location_and_metrics_only_where_a_scenario_asks() {
+        let base = r#"
+            name = "vdp"
+            stop = 1.0
+            [[instance]]
+            name = "osc"
+            fmu = "VanDerPol.fmu"
+        "#;
+        let s = Scenario::parse(base, "test").unwrap();
+        assert!(!s.event.enabled);
+        assert!(s.metrics.is_none());
+        // An [event] table is on by default and must name its signal.
+        let e = format!(
+            "{:#}",
+            Scenario::parse(&format!("{base}\n[event]\n"), "test").unwrap_err()
+        );
+        assert!(e.contains("name the signal"), "{e}");
+        let with = |extra: &str| Scenario::parse(&format!("{base}\n{extra}\n"), "test");
+        let s = with("[event]\nsignal = 'osc.x'").unwrap();
+        assert!(s.event.enabled && s.event.signal == "osc.x");
+        // [metrics] needs its kind.
+        assert!(with("[metrics]").is_err());
+        let s = with("[metrics]\nkind = 'sweep'").unwrap();
+        assert_eq!(s.metrics.map(|m| m.kind), Some(MetricsKind::Sweep));
+    }
+
+    #[test]
+    fn an_unknown_scenario_points_to_skytop_list() {
+        let e = Scenario::resolve("no-such-scenario")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("skytop list") && !e.contains("live-firing"),
+            "{e}"
+        );
     }
 
     #[test]
