@@ -785,9 +785,14 @@ pub fn summary_table(s: &RunSummary) -> String {
         out.push_str(&format!("  warning: {w}\n"));
     }
     if let Some(r) = &s.replay {
+        let dir = s
+            .out_dir
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "<result directory>".into());
         out.push_str(&format!(
-            "  replay: replay.csv holds {}'s inputs; skytop replay <dir>/replay.csv, or in <dir>: {}\n",
-            r.instance, r.fmpy_command
+            "  replay: replay.csv holds {}'s inputs: skytop replay {}/replay.csv, or in {}: {}\n",
+            r.instance, dir, dir, r.fmpy_command
         ));
     }
     out

@@ -169,9 +169,25 @@ pub fn replay_run(replay_csv: &Path, out: &Path, fmu_dir: Option<&Path>) -> Resu
         }
         Ok(())
     };
+    // Initialization: the inputs the instance had at the start time,
+    // which the recorded run's results.csv holds (the run recorded every
+    // input as `instance.input`); row 0 of replay.csv where it does not.
+    let results = dir.join("results.csv");
+    let recorded = read_table(&results).ok();
+    let mut init = rows[0].clone();
+    if let Some((rnames, rrows)) = &recorded {
+        if let Some(r0) = rrows.first() {
+            for (j, name) in names.iter().enumerate().skip(1) {
+                let full = format!("{}.{name}", info.instance);
+                if let Some(c) = rnames.iter().position(|n| *n == full) {
+                    init[j] = r0[c];
+                }
+            }
+        }
+    }
     inst.setup_experiment(start, Some(stop))?;
     inst.enter_initialization_mode()?;
-    set_row(&mut inst, &rows[0])?;
+    set_row(&mut inst, &init)?;
     inst.exit_initialization_mode()?;
 
     let mut time = vec![start];
@@ -206,8 +222,7 @@ pub fn replay_run(replay_csv: &Path, out: &Path, fmu_dir: Option<&Path>) -> Resu
 
     // Against the recorded run's results.csv, where it recorded the outputs.
     let mut differences = Vec::new();
-    let results = dir.join("results.csv");
-    if let Ok((rnames, rrows)) = read_table(&results) {
+    if let Some((rnames, rrows)) = &recorded {
         for ((name, _), c) in outputs.iter().zip(&columns) {
             let full = format!("{}.{name}", info.instance);
             let Some(j) = rnames.iter().position(|n| *n == full) else {

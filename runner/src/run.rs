@@ -590,7 +590,16 @@ pub fn run_scenario_recorded(
                 .map(|i| i.fmu.clone())
                 .unwrap_or_else(|| fmu.clone()),
             inputs: replay_columns.iter().map(|(n, _)| n.clone()).collect(),
-            fmpy_command: replay_command(fmu, &set, scenario, max_step),
+            fmpy_command: replay_command(
+                &summary
+                    .fmu_files
+                    .get(inst)
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|| format!("{fmu}.fmu")),
+                &set,
+                scenario,
+                max_step,
+            ),
         });
         output::Replay {
             columns: replay_columns.clone(),
@@ -804,13 +813,13 @@ fn metrics_warnings(scenario: &Scenario) -> Vec<String> {
 /// The fmpy command that replays `replay.csv` through the instance's FMU
 /// alone, with the parameters the run set (its inputs come from the file).
 fn replay_command(
-    model_identifier: &str,
+    fmu_file: &str,
     set: &[(String, serde_json::Value)],
     scenario: &Scenario,
     max_step: f64,
 ) -> String {
     let mut cmd = format!(
-        "fmpy simulate {model_identifier}.fmu --input-file replay.csv --start-time {} --stop-time {} --output-interval {max_step}",
+        "fmpy simulate {fmu_file} --input-file replay.csv --start-time {} --stop-time {} --output-interval {max_step}",
         scenario.start, scenario.stop
     );
     if !set.is_empty() {

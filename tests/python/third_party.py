@@ -103,23 +103,12 @@ def check_ssp(ssp):
     motor, mass within 0.1 % from 2 s after ignition."""
     import tempfile
     import zipfile
-    from fmpy.ssp.ssd import read_ssd
     from fmpy.ssp.simulation import simulate_ssp
 
     stop = 12.0
-    ssd = read_ssd(ssp)
-    # fmpy applies a parameter set whose names carry the component path.
-    parameters = None
-    for component in ssd.system.elements:
-        for binding in component.parameterBindings:
-            for pset in binding.parameterValues:
-                for p in pset.parameters:
-                    p.name = component.name + "." + p.name
-                if parameters is None:
-                    parameters = pset
-                else:
-                    parameters.parameters.extend(pset.parameters)
-    r = simulate_ssp(ssp, stop_time=stop, step_size=1e-3, parameter_set=parameters)
+    # As the README shows it: no parameter set (fmpy ignores the SSD's
+    # bindings; they equal the FMUs' defaults), a 1 ms step.
+    r = simulate_ssp(ssp, stop_time=stop, step_size=1e-3)
     window = r["time"] >= 4.0
     err = np.max(np.abs(r["controller.mass"][window] / r["stand.mass"][window] - 1.0))
     if not err < 1e-3:
