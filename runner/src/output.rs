@@ -563,7 +563,7 @@ fn sweep_response(rec: &Recording) -> Option<Figure> {
 fn tick_label(v: f64, lo: f64, hi: f64) -> String {
     let span = hi - lo;
     let mag = lo.abs().max(hi.abs());
-    if mag < 1e-2 || mag >= 1e6 {
+    if !(1e-2..1e6).contains(&mag) {
         return if v == 0.0 {
             "0".to_owned()
         } else {
