@@ -4,8 +4,8 @@
 //! checked on its output, not only its exit code. A command without a check
 //! here fails the test, so a new README command needs one.
 //!
-//! `skytop` in the blocks stands for `cargo run --release --` (the README
-//! says so): the lines run after `skytop() { cargo run -q --release -- "$@"; }`.
+//! `skytop` in the blocks stands for `cargo run --release -p skytop --` (the README
+//! says so): the lines run after `skytop() { cargo run -q --release -p skytop -- "$@"; }`.
 //! `bash .ci/run` is not run (it is the CI run this test is part of).
 //!
 //! CI time: the clone's `target/release` is seeded with a copy of the
@@ -69,7 +69,7 @@ fn bash(cwd: &Path, target_dir: Option<&Path>, line: &str) -> Ran {
         venv_bin.display(),
         std::env::var("PATH").unwrap_or_default()
     );
-    let script = format!("skytop() {{ cargo run -q --release -- \"$@\"; }}\n{line}\n");
+    let script = format!("skytop() {{ cargo run -q --release -p skytop -- \"$@\"; }}\n{line}\n");
     let mut cmd = Command::new("bash");
     cmd.arg("-c")
         .arg(script)
@@ -119,7 +119,7 @@ fn check(line: &str, r: &Ran, clone: &Path, target: &Path) -> Option<()> {
     assert!(r.ok, "`{cmd}` failed:\n{all}");
     let has = |s: &str| assert!(all.contains(s), "`{cmd}`: no '{s}' in\n{all}");
     match cmd {
-        "cargo build --release --workspace && cargo run --release -- run" => {
+        "cargo build --release --workspace && cargo run --release -p skytop -- run" => {
             let d = newest(clone, "live-firing-mode4");
             let s = json(&d.join("summary.json"));
             assert_eq!(s["scenario"], "live-firing-mode4");
