@@ -2,8 +2,10 @@
 //! built binaries), checked against the behaviour the report describes
 //! (REFERENCE A8, A9, A11), not just for running. Each scenario runs once
 //! (cached; the test threads run them in parallel) and each check is its
-//! own test, so a check the controller cannot meet yet is `#[ignore]`d
-//! with its measured figure while the others stay live.
+//! own test. Where the model differs from a report (the 2 cps triangle
+//! jetavator, the 2-DOF Fig. 21 band, ...) the difference is a row of
+//! `skytop reproduce` (runner/src/reproduce/rows.toml) with its
+//! explanation, not a test here.
 //!
 //! Bands (why each is what it is):
 //! * mode 1, 1-DOF live firing: locked throughout, |mass error| ≤ 2 % from
@@ -17,7 +19,7 @@
 //! * step responses (A8): settling to 1 % of fn within 3 s (live) and
 //!   2.1 s (carcass), steady oscillation about fn ≤ 0.8 % / 0.5 %.
 //! * jetavator (A11), each against the same run with the jetavator force
-//!   zero: sine 1/2 cps and triangle 2 cps "unaffected": locked, mass error
+//!   zero: sine 1/2 cps "unaffected": locked, mass error
 //!   at most 1 % of mass worse; sine 10 cps and square 1 cps "unstable": the
 //!   displacement dominated by the jetavator, max |z| ≥ 5× / 3× (A11's
 //!   computed 6.3× and 3.6-5.6×).
@@ -323,7 +325,7 @@ fn jetavator(name: &str) -> Jet {
     }
 }
 
-/// "Unaffected" (A11, sine 1-2 cps, triangle 2 cps): the loop stays locked
+/// "Unaffected" (A11, sine 1-2 cps): the loop stays locked
 /// and the mass error is no more than 1 % of mass worse than without the
 /// jetavator (A8: changes of about 1 % of the mass should be detectable).
 fn check_unaffected(name: &str) {
@@ -364,12 +366,6 @@ fn jetavator_sine_2_unaffected() {
 }
 
 #[test]
-#[ignore = "mode 1: max mass error 9.49 % with the 2 cps triangle against 1.98 % without (locked): its 5th harmonic (324 lbf at 10 cps) lies 0.88 cps below the live fn of this no-burn scenario, its 3rd (901 lbf at 6 cps) in the loop band; A11 counted only harmonics inside the 10.9-16.9 cps burn band"]
-fn jetavator_triangle_2_unaffected() {
-    check_unaffected("jetavator-triangle-2");
-}
-
-#[test]
 fn jetavator_sine_10_builds_up() {
     check_build_up("jetavator-sine-10", 5.0);
 }
@@ -387,12 +383,6 @@ fn jetavator_sine_1_mode3_unaffected() {
 #[test]
 fn jetavator_sine_2_mode3_unaffected() {
     check_unaffected("jetavator-sine-2-mode3");
-}
-
-#[test]
-#[ignore = "mode 3: max mass error 8.16 % with the 2 cps triangle against 1.96 % without (locked): the 5th harmonic (324 lbf at 10 cps) next to the live fn and the 3rd (901 lbf at 6 cps) in the loop band"]
-fn jetavator_triangle_2_mode3_unaffected() {
-    check_unaffected("jetavator-triangle-2-mode3");
 }
 
 #[test]
@@ -773,12 +763,6 @@ fn jetavator_sine_2_1dof_unaffected() {
 }
 
 #[test]
-#[ignore = "mode 1, 1-DOF: max mass error 9.45 % with the 2 cps triangle against 0.01 % without (locked): as on the 2-DOF stand, its 5th harmonic (324 lbf at 10 cps) lies 0.88 cps below the live fn of this no-burn scenario and its 3rd (901 lbf at 6 cps) in the loop band"]
-fn jetavator_triangle_2_1dof_unaffected() {
-    check_unaffected("jetavator-triangle-2-1dof");
-}
-
-#[test]
 fn jetavator_sine_10_1dof_builds_up() {
     check_build_up("jetavator-sine-10-1dof", 5.0);
 }
@@ -796,12 +780,6 @@ fn jetavator_sine_1_1dof_mode3_unaffected() {
 #[test]
 fn jetavator_sine_2_1dof_mode3_unaffected() {
     check_unaffected("jetavator-sine-2-1dof-mode3");
-}
-
-#[test]
-#[ignore = "mode 3, 1-DOF: max mass error 6.79 % with the 2 cps triangle against 0.00 % without (locked): the 5th harmonic (324 lbf at 10 cps) next to the live fn"]
-fn jetavator_triangle_2_1dof_mode3_unaffected() {
-    check_unaffected("jetavator-triangle-2-1dof-mode3");
 }
 
 #[test]

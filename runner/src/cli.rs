@@ -26,7 +26,8 @@ Examples:
   skytop package --out fmus
   skytop validate fmus/ThrustStand.fmu
   skytop validate                              # every built-in FMU
-  skytop info fmus/MassController.fmu";
+  skytop info fmus/MassController.fmu
+  skytop reproduce --out docs                  # docs/reproduce.md and .html";
 
 #[derive(Debug, Parser)]
 #[command(
@@ -121,6 +122,15 @@ pub enum Command {
     Validate { fmus: Vec<String> },
     /// Model name, GUID, capabilities and variables of an FMU.
     Info { fmu: PathBuf },
+    /// Both reports' figures and numbers beside the simulated ones:
+    /// DIR/reproduce.md and a self-contained DIR/reproduce.html.
+    Reproduce {
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only Part A (NAVWEPS 8354) or Part B (NASA 1969).
+        #[arg(long)]
+        part: Option<String>,
+    },
 }
 
 /// Runs the parsed command.
@@ -223,6 +233,12 @@ pub fn execute(cli: Cli) -> Result<()> {
             if let Some(first) = first {
                 bail!("{first}");
             }
+            Ok(())
+        }
+        Command::Reproduce { out, part } => {
+            let (report, md, html) = crate::reproduce::reproduce(&out, part.as_deref())?;
+            print!("{}", crate::reproduce::render::summary(&report));
+            println!("{}\n{}", md.display(), html.display());
             Ok(())
         }
         Command::Info { fmu } => {

@@ -8,7 +8,8 @@
 //! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
 //! * [`registry`]: the FMUs of this workspace, one entry each;
 //! * [`package`]: packaging of the registered FMUs;
-//! * [`bench`]: wall time against fmpy and libcosim.
+//! * [`bench`]: wall time against fmpy and libcosim;
+//! * [`reproduce`]: both reports' figures beside the simulated ones.
 
 pub mod bench;
 pub mod cli;
@@ -18,6 +19,7 @@ pub mod mock;
 pub mod output;
 pub mod package;
 pub mod registry;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;
 mod slave;

@@ -1,0 +1,1665 @@
+//! The simulated side of every row of `rows.toml`, one named function each,
+//! and the plots. Experiments are the shipped scenarios run through the
+//! packaged FMUs (`run::run_scenario_recorded`), each once per evaluation;
+//! the linear analysis of A5-A7 uses the report's printed transfer
+//! functions, with polynomial roots as companion-matrix eigenvalues
+//! (nalgebra), and `fmu_controller::loop_analysis` for the loop as it is
+//! modelled; the 2-DOF lock points are `fmu_stand::dynamics::lock_points`;
+//! Part B's closed-loop roots are identified from the recorded responses
+//! (`fmu_pilot::identify`, Prony).
+
+use std::collections::HashMap;
+use std::f64::consts::PI;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use anyhow::{anyhow, bail, Result};
+use fmi2::units::{FT, LBF};
+use fmu_pilot::identify::{fmt_roots, identify, least_damped, Root};
+use nalgebra::{Complex, DMatrix};
+
+use super::plot::{self, Curve, Figure};
+use super::{Sim, Value};
+use crate::run::{run_scenario_recorded, Recording, RunOptions, RunSummary};
+use crate::scenario::Scenario;
+
+type Run = Arc<(RunSummary, Recording)>;
+type RunCell = Arc<OnceLock<std::result::Result<Run, String>>>;
+
+/// The runs of one evaluation, each scenario (with its overrides) once.
+#[derive(Default)]
+pub struct Ctx {
+    runs: Mutex<HashMap<String, RunCell>>,
+}
+
+impl Ctx {
+    /// The built-in scenario `name` with `--set`-style `overrides`, run
+    /// once per evaluation (concurrent callers wait for the first).
+    pub fn run(&self, name: &str, overrides: &[&str]) -> Result<Run> {
+        let key = std::iter::once(name)
+            .chain(overrides.iter().copied())
+            .collect::<Vec<_>>()
+            .join(" ");
+        let cell = {
+            let mut map = self
+                .runs
+                .lock()
+                .map_err(|_| anyhow!("run cache poisoned"))?;
+            map.entry(key.clone()).or_default().clone()
+        };
+        cell.get_or_init(|| {
+            let go = || -> Result<Run> {
+                let mut s = Scenario::builtin(name)
+                    .ok_or_else(|| anyhow!("no built-in scenario {name}"))??;
+                for o in overrides {
+                    s.apply_override(o)?;
+                }
+                Ok(Arc::new(run_scenario_recorded(&s, &RunOptions::default())?))
+            };
+            go().map_err(|e| format!("{key}: {e:#}"))
+        })
+        .clone()
+        .map_err(|e| anyhow!(e))
+    }
+}
+
+type RowFn = fn(&Ctx) -> Result<Sim>;
+type PlotFn = fn(&Ctx) -> Result<Figure>;
+
+/// The functions rows.toml may name.
+pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
+    ("lock_fn_live", lock_fn_live),
+    ("lock_fn_carcass", lock_fn_carcass),
+    ("sweep_peak_live_1dof", sweep_peak_live_1dof),
+    ("mass_live_from_fn", mass_live_from_fn),
+    ("mass_carcass_from_fn", mass_carcass_from_fn),
+    ("k_dynamic_eq53", k_dynamic_eq53),
+    ("f0_carcass", f0_carcass),
+    ("accel_carcass_g", accel_carcass_g),
+    ("damping_c_carcass", damping_c_carcass),
+    ("power_carcass", power_carcass),
+    (
+        "uncompensated_unstable_all_gains",
+        uncompensated_unstable_all_gains,
+    ),
+    ("minor_carcass_fast_re", minor_carcass_fast_re),
+    ("minor_carcass_fast_im", minor_carcass_fast_im),
+    ("minor_carcass_slow_re", minor_carcass_slow_re),
+    ("minor_carcass_slow_im", minor_carcass_slow_im),
+    ("minor_live_fast_re", minor_live_fast_re),
+    ("minor_live_fast_im", minor_live_fast_im),
+    ("minor_live_slow_re", minor_live_slow_re),
+    ("minor_live_slow_im", minor_live_slow_im),
+    (
+        "outer_carcass_zeta_at_printed_k",
+        outer_carcass_zeta_at_printed_k,
+    ),
+    ("outer_carcass_wn_at_zeta_044", outer_carcass_wn_at_zeta_044),
+    ("outer_live_wn_at_zeta_055", outer_live_wn_at_zeta_055),
+    ("outer_carcass_crossing_cps", outer_carcass_crossing_cps),
+    ("peak_time_eq45", peak_time_eq45),
+    ("mode2_limit_cycle_carcass", mode2_limit_cycle_carcass),
+    ("step_live_peak_time", step_live_peak_time),
+    ("step_carcass_peak_time", step_carcass_peak_time),
+    ("step_live_settling", step_live_settling),
+    ("step_carcass_settling", step_carcass_settling),
+    ("step_live_oscillation_hz", step_live_oscillation_hz),
+    ("step_carcass_oscillation_hz", step_carcass_oscillation_hz),
+    ("step_live_deviation", step_live_deviation),
+    ("step_carcass_deviation", step_carcass_deviation),
+    ("step_live_mode3_settling", step_live_mode3_settling),
+    ("step_carcass_mode3_deviation", step_carcass_mode3_deviation),
+    ("sweep_live_2dof_low", sweep_live_2dof_low),
+    ("sweep_live_2dof_high", sweep_live_2dof_high),
+    ("sweep_carcass_2dof_low", sweep_carcass_2dof_low),
+    ("sweep_carcass_2dof_high", sweep_carcass_2dof_high),
+    ("motor_lag_live", motor_lag_live),
+    ("motor_lag_carcass", motor_lag_carcass),
+    ("firing_1dof_mode1_max", firing_1dof_mode1_max),
+    ("firing_2dof_mode1_locked", firing_2dof_mode1_locked),
+    (
+        "firing_2dof_mode1_max_after_15",
+        firing_2dof_mode1_max_after_15,
+    ),
+    (
+        "firing_2dof_mode3_max_after_15",
+        firing_2dof_mode3_max_after_15,
+    ),
+    ("lock_point_ignition_7e5", lock_point_ignition_7e5),
+    ("lock_point_burnout_7e5", lock_point_burnout_7e5),
+    ("firing_1dof_mode3_max", firing_1dof_mode3_max),
+    ("firing_2dof_mode4_max", firing_2dof_mode4_max),
+    ("firing_1dof_mode4_max", firing_1dof_mode4_max),
+    ("irregular_burn_max", irregular_burn_max),
+    ("jet_sine_1", jet_sine_1),
+    ("jet_sine_2", jet_sine_2),
+    ("jet_sine_10", jet_sine_10),
+    ("jet_square_1", jet_square_1),
+    ("jet_triangle_2", jet_triangle_2),
+    ("jet_triangle_2_mode3", jet_triangle_2_mode3),
+    ("jet_triangle_2_1dof", jet_triangle_2_1dof),
+    ("jet_triangle_2_1dof_mode3", jet_triangle_2_1dof_mode3),
+    ("jet_sine_10_mode3", jet_sine_10_mode3),
+    ("b_single_loop_zeta", b_single_loop_zeta),
+    ("b_single_loop_wn", b_single_loop_wn),
+    ("b_lag20_zeta", b_lag20_zeta),
+    ("b_lag10_zeta", b_lag10_zeta),
+    ("b_lag_onset_bracketed", b_lag_onset_bracketed),
+    (
+        "b_second_order_onset_bracketed",
+        b_second_order_onset_bracketed,
+    ),
+    ("b_cable_first_mode", b_cable_first_mode),
+    ("b_fig4_high_gain_grows", b_fig4_high_gain_grows),
+    ("b_fig4_low_gain_decays", b_fig4_low_gain_decays),
+    ("b_fig5_period_157", b_fig5_period_157),
+    ("b_fig5_period_250", b_fig5_period_250),
+    ("b_fig5_zeta_157", b_fig5_zeta_157),
+    ("b_fig5_zeta_250", b_fig5_zeta_250),
+    ("b_fig6_free_t90", b_fig6_free_t90),
+    ("b_fig6_low_gain_unstable", b_fig6_low_gain_unstable),
+    ("b_fig7_period_45", b_fig7_period_45),
+    ("b_fig7_period_8", b_fig7_period_8),
+    ("b_fig9_period_5", b_fig9_period_5),
+    ("b_fig9_period_8", b_fig9_period_8),
+    ("b_fig11_free_t90", b_fig11_free_t90),
+    ("b_fig11_low_gain_worse", b_fig11_low_gain_worse),
+];
+
+/// The plot functions rows.toml may name.
+pub const PLOT_FUNCTIONS: &[(&str, PlotFn)] = &[
+    ("plot_step_live", plot_step_live),
+    ("plot_step_carcass", plot_step_carcass),
+    ("plot_live_firing", plot_live_firing),
+    ("plot_sweep_live_2dof", plot_sweep_live_2dof),
+    ("plot_motor_lag", plot_motor_lag),
+    ("plot_jetavator_triangle", plot_jetavator_triangle),
+    ("plot_single_loop", plot_single_loop),
+    ("plot_translation", plot_translation),
+    ("plot_thrust_impulse", plot_thrust_impulse),
+];
+
+/// The value of the row function `name`.
+pub fn row_value(ctx: &Ctx, name: &str) -> Result<Sim> {
+    let f = ROW_FUNCTIONS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .ok_or_else(|| anyhow!("no row function {name}"))?;
+    (f.1)(ctx)
+}
+
+/// The SVG of the plot function `name`.
+pub fn plot_svg(ctx: &Ctx, name: &str, title: &str) -> Result<String> {
+    let f = PLOT_FUNCTIONS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .ok_or_else(|| anyhow!("no plot function {name}"))?;
+    plot::svg(title, &(f.1)(ctx)?)
+}
+
+fn num(value: f64, detail: impl Into<String>) -> Result<Sim> {
+    Ok(Sim {
+        value: Value::Number(value),
+        detail: detail.into(),
+    })
+}
+
+fn boolean(value: bool, detail: impl Into<String>) -> Result<Sim> {
+    Ok(Sim {
+        value: Value::Bool(value),
+        detail: detail.into(),
+    })
+}
+
+// ------------------------------------------------------------ recordings
+
+fn col<'a>(rec: &'a Recording, name: &str) -> Result<&'a [f64]> {
+    rec.column(name)
+        .ok_or_else(|| anyhow!("{name} not recorded"))
+}
+
+fn indices(rec: &Recording, t0: f64, t1: f64) -> Vec<usize> {
+    (0..rec.time.len())
+        .filter(|&k| rec.time[k] >= t0 && rec.time[k] <= t1)
+        .collect()
+}
+
+/// max and RMS of (M̂ − M)/M [%] over [t0, t1].
+fn mass_error(rec: &Recording, t0: f64, t1: f64) -> Result<(f64, f64)> {
+    let (est, truth) = (col(rec, "controller.mass")?, col(rec, "stand.mass")?);
+    let e: Vec<f64> = indices(rec, t0, t1)
+        .into_iter()
+        .map(|k| (est[k] - truth[k]) / truth[k] * 100.0)
+        .collect();
+    if e.is_empty() {
+        bail!("no samples in [{t0}, {t1}]");
+    }
+    let max = e.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+    Ok((max, rms))
+}
+
+/// Fraction of [t0, t1] with `controller.locked` true.
+fn locked_fraction(rec: &Recording, t0: f64, t1: f64) -> Result<f64> {
+    let l = col(rec, "controller.locked")?;
+    let idx = indices(rec, t0, t1);
+    if idx.is_empty() {
+        bail!("no samples in [{t0}, {t1}]");
+    }
+    Ok(idx.iter().filter(|&&k| l[k] != 0.0).count() as f64 / idx.len() as f64)
+}
+
+fn max_abs(rec: &Recording, name: &str, t0: f64, t1: f64) -> Result<f64> {
+    let c = col(rec, name)?;
+    Ok(indices(rec, t0, t1)
+        .into_iter()
+        .fold(0.0f64, |a, k| a.max(c[k].abs())))
+}
+
+/// The stand's ignition time and burn duration in a firing scenario.
+fn burn_window(s: &RunSummary, rec: &Recording) -> Result<(f64, f64)> {
+    // The burn: where stand.mass decreases.
+    let m = col(rec, "stand.mass")?;
+    let first = (1..m.len()).find(|&k| m[k] < m[k - 1]);
+    let last = (1..m.len()).rev().find(|&k| m[k] < m[k - 1]);
+    match (first, last) {
+        (Some(a), Some(b)) => Ok((rec.time[a - 1], rec.time[b])),
+        _ => bail!("{}: the mass does not burn", s.scenario),
+    }
+}
+
+// ------------------------------------------------------ sweeps and statics
+
+/// Local maxima of the 0.25 s envelope of `var` against the drive
+/// frequency [Hz], largest first, at least 0.3 Hz apart.
+fn sweep_peaks(rec: &Recording, var: &str) -> Result<Vec<(f64, f64)>> {
+    let z = col(rec, var)?;
+    let w = col(rec, "stand.drive_speed")?;
+    let mut env: Vec<(f64, f64)> = Vec::new();
+    let mut k = 0;
+    while k < rec.time.len() {
+        let t0 = rec.time[k];
+        let mut j = k;
+        let mut a = 0.0f64;
+        while j < rec.time.len() && rec.time[j] < t0 + 0.25 {
+            a = a.max(z[j].abs());
+            j += 1;
+        }
+        env.push((w[(k + j) / 2] / (2.0 * PI), a));
+        k = j;
+    }
+    if env.len() < 3 {
+        bail!("sweep too short");
+    }
+    let mut peaks: Vec<(f64, f64)> = (1..env.len() - 1)
+        .filter(|&i| env[i].1 >= env[i - 1].1 && env[i].1 > env[i + 1].1)
+        .map(|i| env[i])
+        .collect();
+    peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut kept: Vec<(f64, f64)> = Vec::new();
+    for p in peaks {
+        if kept.iter().all(|q| (q.0 - p.0).abs() > 0.3) {
+            kept.push(p);
+        }
+    }
+    Ok(kept)
+}
+
+/// fn as the operational loop measures it: the mean drive frequency of
+/// the 1-DOF mode-3 step response over its last 2 s (mode 3 holds the 90°
+/// point, which is fn on the 1-DOF stand) [Hz].
+fn lock_fn(ctx: &Ctx, name: &str) -> Result<f64> {
+    let r = ctx.run(name, &[])?;
+    let (s, rec) = (&r.0, &r.1);
+    let w = col(rec, "stand.drive_speed")?;
+    let idx = indices(rec, s.stop_s - 2.0, s.stop_s);
+    if idx.is_empty() {
+        bail!("{name}: no samples in the last 2 s");
+    }
+    Ok(idx.iter().map(|&k| w[k]).sum::<f64>() / idx.len() as f64 / (2.0 * PI))
+}
+
+fn lock_fn_live(ctx: &Ctx) -> Result<Sim> {
+    let f = lock_fn(ctx, "step-response-live-mode3")?;
+    num(
+        f,
+        format!("mean drive frequency of step-response-live-mode3 over its last 2 s: {f:.4} Hz"),
+    )
+}
+
+fn lock_fn_carcass(ctx: &Ctx) -> Result<Sim> {
+    let f = lock_fn(ctx, "step-response-carcass-mode3")?;
+    num(
+        f,
+        format!("mean drive frequency of step-response-carcass-mode3 over its last 2 s: {f:.4} Hz"),
+    )
+}
+
+/// The largest envelope peak of a 1-DOF sweep [Hz].
+fn sweep_fn(ctx: &Ctx, name: &str) -> Result<f64> {
+    let r = ctx.run(name, &[])?;
+    sweep_peaks(&r.1, "stand.z")?
+        .first()
+        .map(|p| p.0)
+        .ok_or_else(|| anyhow!("{name}: no peak"))
+}
+
+fn sweep_peak_live_1dof(ctx: &Ctx) -> Result<Sim> {
+    let f = sweep_fn(ctx, "frequency-sweep-live")?;
+    num(
+        f,
+        format!(
+            "largest envelope peak of z in frequency-sweep-live (9.5 → 13 cps in 60 s): {f:.3} Hz"
+        ),
+    )
+}
+
+/// The spring constant of the stand, lbf/ft.
+const K_LBF_FT: f64 = 3.72e6;
+
+fn mass_from(f: f64) -> f64 {
+    K_LBF_FT / (2.0 * PI * f).powi(2)
+}
+
+fn mass_live_from_fn(ctx: &Ctx) -> Result<Sim> {
+    let f = lock_fn(ctx, "step-response-live-mode3")?;
+    num(
+        mass_from(f),
+        format!("K/ωn² with K = 3.72e6 lbf/ft and the measured fn {f:.4} Hz"),
+    )
+}
+
+fn mass_carcass_from_fn(ctx: &Ctx) -> Result<Sim> {
+    let f = lock_fn(ctx, "step-response-carcass-mode3")?;
+    num(
+        mass_from(f),
+        format!("K/ωn² with K = 3.72e6 lbf/ft and the measured fn {f:.4} Hz"),
+    )
+}
+
+/// Eq (53) as the report used it: K(dy) = (ML − MB)/(1/ωn1² − 1/ωn2²) with
+/// ML − MB = 15,000 lb of propellant and the swept end-point frequencies.
+fn k_dynamic_eq53(ctx: &Ctx) -> Result<Sim> {
+    let f1 = lock_fn(ctx, "step-response-live-mode3")?;
+    let f2 = lock_fn(ctx, "step-response-carcass-mode3")?;
+    let dm = 15_000.0 / 32.2;
+    let (w1, w2) = (2.0 * PI * f1, 2.0 * PI * f2);
+    let k = dm / (1.0 / (w1 * w1) - 1.0 / (w2 * w2));
+    num(
+        k,
+        format!("ML − MB = {dm:.1} slug, fn measured by the mode-3 loop {f1:.4} and {f2:.4} Hz"),
+    )
+}
+
+/// The carcass at resonance: the mode-1 step response's last 2 s (fn, force
+/// and displacement amplitudes in report units).
+fn carcass_resonance(ctx: &Ctx) -> Result<(f64, f64, f64)> {
+    let r = ctx.run("step-response-carcass-mode3", &[])?;
+    let (s, rec) = (&r.0, &r.1);
+    let f0 = max_abs(rec, "stand.force", s.stop_s - 2.0, s.stop_s)? / LBF;
+    let z = max_abs(rec, "stand.z", s.stop_s - 2.0, s.stop_s)? / FT;
+    let w = col(rec, "stand.omega_n")?
+        .last()
+        .copied()
+        .ok_or_else(|| anyhow!("empty"))?;
+    Ok((w, f0, z))
+}
+
+fn f0_carcass(ctx: &Ctx) -> Result<Sim> {
+    let (w, f0, _) = carcass_resonance(ctx)?;
+    num(
+        f0,
+        format!("force amplitude of step-response-carcass-mode3 at ωn = {w:.2} rad/s (eq 23)"),
+    )
+}
+
+fn accel_carcass_g(ctx: &Ctx) -> Result<Sim> {
+    let (w, _, z) = carcass_resonance(ctx)?;
+    num(z * w * w / 32.2, format!("Z ωn² / g with Z = {z:.5} ft"))
+}
+
+/// C from the resonant amplitude, eq (14): Z = F0/(C ωn).
+fn damping_c_carcass(ctx: &Ctx) -> Result<Sim> {
+    let (w, f0, z) = carcass_resonance(ctx)?;
+    num(
+        f0 / (z * w),
+        format!("F0/(Z ωn), F0 = {f0:.1} lb, Z = {z:.5} ft, ωn = {w:.2} rad/s"),
+    )
+}
+
+/// Eq (28) with the simulated Z' = ωn Z and C from eq (14).
+fn power_carcass(ctx: &Ctx) -> Result<Sim> {
+    let (w, f0, z) = carcass_resonance(ctx)?;
+    let c = f0 / (z * w);
+    let v = w * z;
+    num(
+        v * v * c,
+        format!("Z'²C, Z' = {v:.3} ft/s, C = {c:.0} lb·s/ft"),
+    )
+}
+
+// ------------------------------------------------------ linear analysis
+
+/// Polynomial, highest power first.
+type Poly = Vec<f64>;
+
+fn pmul(a: &[f64], b: &[f64]) -> Poly {
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+fn padd(a: &[f64], b: &[f64]) -> Poly {
+    let n = a.len().max(b.len());
+    let mut out = vec![0.0; n];
+    for (i, x) in a.iter().rev().enumerate() {
+        out[n - 1 - i] += x;
+    }
+    for (i, x) in b.iter().rev().enumerate() {
+        out[n - 1 - i] += x;
+    }
+    out
+}
+
+fn pscale(a: &[f64], k: f64) -> Poly {
+    a.iter().map(|x| x * k).collect()
+}
+
+fn product(factors: &[&[f64]]) -> Poly {
+    factors.iter().fold(vec![1.0], |acc, f| pmul(&acc, f))
+}
+
+/// Roots of `p` as the eigenvalues of its companion matrix.
+fn roots(p: &[f64]) -> Vec<Complex<f64>> {
+    let lead = p.iter().position(|x| *x != 0.0).unwrap_or(p.len());
+    let p = &p[lead..];
+    let n = p.len().saturating_sub(1);
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    for j in 0..n {
+        m[(0, j)] = -p[j + 1] / p[0];
+    }
+    for i in 1..n {
+        m[(i, i - 1)] = 1.0;
+    }
+    m.complex_eigenvalues().iter().copied().collect()
+}
+
+fn fmt_c(r: &Complex<f64>) -> String {
+    if r.im.abs() < 1e-9 {
+        format!("{:.3}", r.re)
+    } else {
+        format!("{:.3} ± j{:.3}", r.re, r.im.abs())
+    }
+}
+
+fn fmt_cs(rs: &[Complex<f64>]) -> String {
+    let mut v: Vec<Complex<f64>> = rs.iter().filter(|r| r.im >= -1e-9).copied().collect();
+    v.sort_by(|a, b| a.re.total_cmp(&b.re));
+    v.iter().map(fmt_c).collect::<Vec<_>>().join(", ")
+}
+
+/// The closed minor loop (37)/(41): (s+10)²(s+2)² + g s(s+1).
+fn minor_loop(g: f64) -> Poly {
+    padd(
+        &product(&[&[1.0, 10.0], &[1.0, 10.0], &[1.0, 2.0], &[1.0, 2.0]]),
+        &pscale(&[1.0, 1.0, 0.0], g),
+    )
+}
+
+/// The fast and slow complex pairs of the minor loop (upper half plane).
+fn minor_pairs(g: f64) -> Result<(Complex<f64>, Complex<f64>, String)> {
+    let rs = roots(&minor_loop(g));
+    let mut up: Vec<Complex<f64>> = rs.iter().filter(|r| r.im > 1e-9).copied().collect();
+    up.sort_by(|a, b| a.re.total_cmp(&b.re));
+    if up.len() != 2 {
+        bail!("minor loop g = {g}: roots {}", fmt_cs(&rs));
+    }
+    Ok((
+        up[0],
+        up[1],
+        format!("roots of (s+10)²(s+2)² + {g} s(s+1): {}", fmt_cs(&rs)),
+    ))
+}
+
+fn minor_carcass_fast_re(_: &Ctx) -> Result<Sim> {
+    let (f, _, d) = minor_pairs(28.0)?;
+    num(f.re, d)
+}
+fn minor_carcass_fast_im(_: &Ctx) -> Result<Sim> {
+    let (f, _, d) = minor_pairs(28.0)?;
+    num(f.im, d)
+}
+fn minor_carcass_slow_re(_: &Ctx) -> Result<Sim> {
+    let (_, s, d) = minor_pairs(28.0)?;
+    num(s.re, d)
+}
+fn minor_carcass_slow_im(_: &Ctx) -> Result<Sim> {
+    let (_, s, d) = minor_pairs(28.0)?;
+    num(s.im, d)
+}
+fn minor_live_fast_re(_: &Ctx) -> Result<Sim> {
+    let (f, _, d) = minor_pairs(12.9)?;
+    num(f.re, d)
+}
+fn minor_live_fast_im(_: &Ctx) -> Result<Sim> {
+    let (f, _, d) = minor_pairs(12.9)?;
+    num(f.im, d)
+}
+fn minor_live_slow_re(_: &Ctx) -> Result<Sim> {
+    let (_, s, d) = minor_pairs(12.9)?;
+    num(s.re, d)
+}
+fn minor_live_slow_im(_: &Ctx) -> Result<Sim> {
+    let (_, s, d) = minor_pairs(12.9)?;
+    num(s.im, d)
+}
+
+/// The uncompensated loop of Figs 11/12, K/(s²(s+1/γ)(s+10)²): the number
+/// of right-half-plane roots, minimum over K = 1e-2 … 1e6, carcass and live.
+fn uncompensated_unstable_all_gains(_: &Ctx) -> Result<Sim> {
+    let mut min_rhp = usize::MAX;
+    for inv_gamma in [3.0, 2.0] {
+        let den = product(&[
+            &[1.0, 0.0, 0.0],
+            &[1.0, inv_gamma],
+            &[1.0, 10.0],
+            &[1.0, 10.0],
+        ]);
+        for i in 0..=80 {
+            let k = 10f64.powf(-2.0 + 8.0 * i as f64 / 80.0);
+            let rhp = roots(&padd(&den, &[k]))
+                .iter()
+                .filter(|r| r.re > 0.0)
+                .count();
+            min_rhp = min_rhp.min(rhp);
+        }
+    }
+    boolean(
+        min_rhp >= 1,
+        format!(
+            "fewest right-half-plane roots over K = 1e-2…1e6 (81 gains, 1/γ = 3 and 2): {min_rhp}"
+        ),
+    )
+}
+
+/// The compensated outer loop (39): s²(s+11)(s+50)(s+1/γ)·minor(s) +
+/// K (s+1)²(s+2)², with the minor-loop gain g.
+fn outer_poly(g: f64, inv_gamma: f64, k: f64) -> Poly {
+    let den = product(&[
+        &[1.0, 0.0, 0.0],
+        &[1.0, 11.0],
+        &[1.0, 50.0],
+        &[1.0, inv_gamma],
+        &minor_loop(g),
+    ]);
+    let num = product(&[&[1.0, 1.0], &[1.0, 1.0], &[1.0, 2.0], &[1.0, 2.0]]);
+    padd(&den, &pscale(&num, k))
+}
+
+/// The least-damped complex pair of the outer loop at gain `k`.
+fn dominant(g: f64, inv_gamma: f64, k: f64) -> Option<Complex<f64>> {
+    roots(&outer_poly(g, inv_gamma, k))
+        .into_iter()
+        .filter(|r| r.im > 1e-6)
+        .max_by(|a, b| (a.re / a.norm()).total_cmp(&(b.re / b.norm())))
+}
+
+fn zeta_of(r: Complex<f64>) -> f64 {
+    -r.re / r.norm()
+}
+
+fn outer_carcass_zeta_at_printed_k(_: &Ctx) -> Result<Sim> {
+    let r = dominant(28.0, 3.0, 7000.0).ok_or_else(|| anyhow!("no complex pair"))?;
+    num(
+        zeta_of(r),
+        format!(
+            "least-damped pair at K = 7000: {} (ωn {:.3} rad/s)",
+            fmt_c(&r),
+            r.norm()
+        ),
+    )
+}
+
+/// The gain in [1e3, 1e7] where the least-damped pair has damping `zeta`
+/// (ζ falls with K there), by bisection on log K.
+fn gain_at_zeta(g: f64, inv_gamma: f64, zeta: f64) -> Result<(f64, Complex<f64>)> {
+    let z = |k: f64| dominant(g, inv_gamma, k).map_or(f64::NAN, zeta_of);
+    let (mut lo, mut hi) = (1e3f64.ln(), 1e7f64.ln());
+    // The damping of the dominant pair first rises with K then falls: scan
+    // down from the top for the highest bracket.
+    let grid: Vec<f64> = (0..=200)
+        .map(|i| lo + (hi - lo) * i as f64 / 200.0)
+        .collect();
+    let w = grid
+        .windows(2)
+        .rev()
+        .find(|w| (z(w[0].exp()) - zeta) * (z(w[1].exp()) - zeta) <= 0.0)
+        .ok_or_else(|| anyhow!("ζ = {zeta} not reached for K in 1e3…1e7"))?;
+    lo = w[0];
+    hi = w[1];
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if (z(lo.exp()) - zeta) * (z(m.exp()) - zeta) <= 0.0 {
+            hi = m;
+        } else {
+            lo = m;
+        }
+    }
+    let k = (0.5 * (lo + hi)).exp();
+    let r = dominant(g, inv_gamma, k).ok_or_else(|| anyhow!("no complex pair"))?;
+    Ok((k, r))
+}
+
+fn outer_carcass_wn_at_zeta_044(_: &Ctx) -> Result<Sim> {
+    let (k, r) = gain_at_zeta(28.0, 3.0, 0.44)?;
+    num(
+        r.norm(),
+        format!(
+            "ζ = 0.44 on the carcass locus at K = {k:.3e}: {}",
+            fmt_c(&r)
+        ),
+    )
+}
+
+fn outer_live_wn_at_zeta_055(_: &Ctx) -> Result<Sim> {
+    let (k, r) = gain_at_zeta(12.9, 2.0, 0.55)?;
+    num(
+        r.norm(),
+        format!(
+            "ζ = 0.55 on the live locus (1/γ = 2) at K = {k:.3e}: {}",
+            fmt_c(&r)
+        ),
+    )
+}
+
+/// The carcass locus's imaginary-axis crossing [cps]: where the least-damped
+/// pair's damping reaches zero.
+fn outer_carcass_crossing_cps(_: &Ctx) -> Result<Sim> {
+    let (k, r) = gain_at_zeta(28.0, 3.0, 0.0)?;
+    num(
+        r.im / (2.0 * PI),
+        format!(
+            "ζ = 0 at K = {k:.3e}: {} (the describing-function limit cycle of an ideal relay)",
+            fmt_c(&r)
+        ),
+    )
+}
+
+/// Eq (45) at the operating point the printed pole/zero set actually
+/// gives for ζ = 0.44: tp = π/(ωn√(1−2ζ²)).
+fn peak_time_eq45(_: &Ctx) -> Result<Sim> {
+    let (k, r) = gain_at_zeta(28.0, 3.0, 0.44)?;
+    let wn = r.norm();
+    let tp = PI / (wn * (1.0 - 2.0 * 0.44f64.powi(2)).sqrt());
+    num(
+        tp,
+        format!("π/ωr with ωn = {wn:.3} rad/s (K = {k:.3e}), ζ = 0.44"),
+    )
+}
+
+/// Mode 2 (relay with sampling) on the carcass step response: the measured
+/// limit-cycle frequency, beside the describing-function prediction of the
+/// loop as modelled (`loop_analysis`, the physical phase plant).
+fn mode2_limit_cycle_carcass(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("step-response-carcass", &["controller.mode=2"])?;
+    let m = &r.0.metrics;
+    let f = m
+        .limit_cycle_frequency_hz
+        .ok_or_else(|| anyhow!("no limit cycle measured"))?;
+    let k = fmu_stand::params::K_DEFAULT;
+    let mass = fmu_stand::params::MASS_BURNOUT_DEFAULT;
+    let model = fmu_controller::loop_analysis::LoopModel::stand_default(
+        k,
+        mass,
+        fmu_stand::params::DAMPING_DEFAULT,
+    );
+    let df = model
+        .relay_limit_cycle(9.0)
+        .map(|(w, _, sp)| format!("{:.2} Hz, ±{:.3} % of fn", w / (2.0 * PI), sp * 100.0))
+        .unwrap_or_else(|| "none".into());
+    num(
+        f,
+        format!(
+            "measured {f:.2} Hz, ±{:.3} % of fn; describing function of the modelled loop (phase plant 1/(s+ζωn), sampling delay): {df}",
+            m.limit_cycle_amplitude_pct.unwrap_or(f64::NAN)
+        ),
+    )
+}
+
+// ------------------------------------------------------ step responses
+
+/// (peak time after closing, settling, oscillation Hz, oscillation %)
+fn step_figures(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64, String)> {
+    let r = ctx.run(name, &[])?;
+    let (s, rec) = (&r.0, &r.1);
+    let m = &s.metrics;
+    let f = col(rec, "stand.drive_speed")?;
+    let wn = col(rec, "stand.omega_n")?;
+    let t_close = m.window.0;
+    let idx = indices(rec, t_close, s.stop_s);
+    let e: Vec<(f64, f64)> = idx
+        .iter()
+        .map(|&k| (rec.time[k] - t_close, f[k] / wn[k] - 1.0))
+        .collect();
+    let e0 = e.first().map_or(0.0, |p| p.1);
+    // Peak overshoot: the extreme of the first lobe past fn, on the error
+    // averaged over 0.5 s (the comparator's sampling ripple removed).
+    let half = 0.25;
+    let smooth: Vec<(f64, f64)> = e
+        .iter()
+        .map(|&(t, _)| {
+            let w: Vec<f64> = e
+                .iter()
+                .filter(|p| (p.0 - t).abs() <= half)
+                .map(|p| p.1)
+                .collect();
+            (t, w.iter().sum::<f64>() / w.len() as f64)
+        })
+        .collect();
+    let cross = smooth.iter().position(|p| p.1 * e0 < 0.0);
+    let peak = cross.map_or(f64::NAN, |c| {
+        let back = smooth[c..]
+            .iter()
+            .position(|p| p.1 * e0 >= 0.0)
+            .map_or(smooth.len(), |b| c + b);
+        smooth[c..back]
+            .iter()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .map_or(f64::NAN, |p| p.0)
+    });
+    let settle = m.settling_time_s.unwrap_or(f64::NAN);
+    let hz = m.limit_cycle_frequency_hz.unwrap_or(f64::NAN);
+    let amp = m.limit_cycle_amplitude_pct.unwrap_or(f64::NAN);
+    let detail = format!(
+        "{name}: loop closed at {t_close} s from {:+.2} % of fn; peak overshoot at {peak:.2} s, settling to 1 % {settle:.2} s, steady oscillation ±{amp:.3} % at {hz:.2} Hz",
+        e0 * 100.0
+    );
+    Ok((peak, settle, hz, amp, detail))
+}
+
+/// The modelled 1963 loop's linear margins (explains the steady state).
+fn mode1_margins(mass: f64) -> String {
+    let model = fmu_controller::loop_analysis::LoopModel::stand_default(
+        fmu_stand::params::K_DEFAULT,
+        mass,
+        fmu_stand::params::DAMPING_DEFAULT,
+    );
+    match model.mode1_margins() {
+        Some((wc, pm)) => format!(
+            "; the modelled mode-1 loop is linearly stable: crossover {wc:.2} rad/s, phase margin {pm:.0}°"
+        ),
+        None => String::new(),
+    }
+}
+
+fn step_live_peak_time(ctx: &Ctx) -> Result<Sim> {
+    let (p, .., d) = step_figures(ctx, "step-response-live")?;
+    num(p, d + &mode1_margins(fmu_stand::params::MASS_LIVE_DEFAULT))
+}
+fn step_carcass_peak_time(ctx: &Ctx) -> Result<Sim> {
+    let (p, .., d) = step_figures(ctx, "step-response-carcass")?;
+    num(
+        p,
+        d + &mode1_margins(fmu_stand::params::MASS_BURNOUT_DEFAULT),
+    )
+}
+fn step_live_settling(ctx: &Ctx) -> Result<Sim> {
+    let (_, s, .., d) = step_figures(ctx, "step-response-live")?;
+    num(s, d)
+}
+fn step_carcass_settling(ctx: &Ctx) -> Result<Sim> {
+    let (_, s, .., d) = step_figures(ctx, "step-response-carcass")?;
+    num(s, d)
+}
+fn step_live_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
+    let (_, _, hz, _, d) = step_figures(ctx, "step-response-live")?;
+    num(hz, d + &mode1_margins(fmu_stand::params::MASS_LIVE_DEFAULT))
+}
+fn step_carcass_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
+    let (_, _, hz, _, d) = step_figures(ctx, "step-response-carcass")?;
+    num(
+        hz,
+        d + &mode1_margins(fmu_stand::params::MASS_BURNOUT_DEFAULT),
+    )
+}
+fn step_live_deviation(ctx: &Ctx) -> Result<Sim> {
+    let (.., a, d) = step_figures(ctx, "step-response-live")?;
+    num(a, d)
+}
+fn step_carcass_deviation(ctx: &Ctx) -> Result<Sim> {
+    let (.., a, d) = step_figures(ctx, "step-response-carcass")?;
+    num(a, d)
+}
+fn step_live_mode3_settling(ctx: &Ctx) -> Result<Sim> {
+    let (_, s, .., d) = step_figures(ctx, "step-response-live-mode3")?;
+    num(s, d)
+}
+fn step_carcass_mode3_deviation(ctx: &Ctx) -> Result<Sim> {
+    let (.., a, d) = step_figures(ctx, "step-response-carcass-mode3")?;
+    num(a, d)
+}
+
+// ------------------------------------------------------ 2-DOF sweeps
+
+/// The envelope peak of the 2-DOF sweep `name` (front sensor) nearest `f`.
+fn sweep_2dof(ctx: &Ctx, name: &str, f: f64) -> Result<Sim> {
+    let r = ctx.run(name, &[])?;
+    let peaks = sweep_peaks(&r.1, "stand.z_front")?;
+    let top: Vec<(f64, f64)> = peaks.iter().take(3).copied().collect();
+    let near = top
+        .iter()
+        .map(|p| p.0)
+        .min_by(|a, b| (a - f).abs().total_cmp(&(b - f).abs()))
+        .ok_or_else(|| anyhow!("{name}: no peak"))?;
+    let list = top
+        .iter()
+        .map(|p| format!("{:.3}", p.0))
+        .collect::<Vec<_>>()
+        .join(", ");
+    num(
+        near,
+        format!("{name}: the three largest z_front envelope peaks {list} Hz"),
+    )
+}
+
+fn sweep_live_2dof_low(ctx: &Ctx) -> Result<Sim> {
+    sweep_2dof(ctx, "frequency-sweep-live-2dof", 10.75)
+}
+fn sweep_live_2dof_high(ctx: &Ctx) -> Result<Sim> {
+    sweep_2dof(ctx, "frequency-sweep-live-2dof", 11.4)
+}
+fn sweep_carcass_2dof_low(ctx: &Ctx) -> Result<Sim> {
+    sweep_2dof(ctx, "frequency-sweep-carcass-2dof", 13.97)
+}
+fn sweep_carcass_2dof_high(ctx: &Ctx) -> Result<Sim> {
+    sweep_2dof(ctx, "frequency-sweep-carcass-2dof", 17.09)
+}
+
+// ------------------------------------------------------ motor lag
+
+/// Lag of z behind the force at each upward zero crossing of z_sensor from
+/// 0.3 s before the mass step (unwrapped) [(s after the step, deg)].
+fn lag_series(rec: &Recording, t_step: f64) -> Result<Vec<(f64, f64)>> {
+    let z = col(rec, "stand.z_sensor")?;
+    let (s, c) = (col(rec, "stand.force_sin")?, col(rec, "stand.force_cos")?);
+    let mut lags: Vec<(f64, f64)> = Vec::new();
+    for k in 1..rec.time.len() {
+        if z[k - 1] < 0.0 && z[k] >= 0.0 && rec.time[k] >= t_step - 0.3 {
+            let lag = s[k].atan2(c[k]).to_degrees().rem_euclid(360.0);
+            lags.push((rec.time[k] - t_step, lag));
+        }
+    }
+    for i in 1..lags.len() {
+        while lags[i].1 - lags[i - 1].1 > 180.0 {
+            lags[i].1 -= 360.0;
+        }
+        while lags[i].1 - lags[i - 1].1 < -180.0 {
+            lags[i].1 += 360.0;
+        }
+    }
+    Ok(lags)
+}
+
+/// 63 % time of the phase change after the 40-slug step (Fig. 30), towards
+/// the new steady lag of the stand's own figures after the step.
+fn motor_lag(ctx: &Ctx, name: &str) -> Result<Sim> {
+    let t_step = 15.0;
+    let r = ctx.run(name, &[])?;
+    let rec = &r.1;
+    let lags = lag_series(rec, t_step)?;
+    let before = lags
+        .iter()
+        .filter(|p| p.0 < 0.0)
+        .map(|p| p.1)
+        .next_back()
+        .ok_or_else(|| anyhow!("no crossings before the step"))?;
+    let k_end = rec.time.len() - 1;
+    let m = col(rec, "stand.mass")?[k_end];
+    let w = col(rec, "stand.drive_speed")?[k_end];
+    let k_spring = fmu_stand::params::K_DEFAULT;
+    let c_damp = fmu_stand::params::DAMPING_DEFAULT;
+    let final_lag = (c_damp * w / m).atan2(k_spring / m - w * w).to_degrees();
+    let target = before + 0.632 * (final_lag - before);
+    let t63 = lags
+        .iter()
+        .find(|p| p.0 > 0.0 && (p.1 - target) * (before - target).signum() <= 0.0)
+        .map_or(f64::NAN, |p| p.0);
+    num(
+        t63,
+        format!(
+            "{name}: lag {before:.1}° before the step, new steady {final_lag:.1}°; 63 % of the change at {t63:.3} s"
+        ),
+    )
+}
+
+fn motor_lag_live(ctx: &Ctx) -> Result<Sim> {
+    motor_lag(ctx, "motor-lag")
+}
+fn motor_lag_carcass(ctx: &Ctx) -> Result<Sim> {
+    motor_lag(ctx, "motor-lag-carcass")
+}
+
+// ------------------------------------------------------ live firing
+
+/// max |mass error| from `after` s after ignition to burnout, with the
+/// locked fraction and RMS in the detail.
+fn firing_max(ctx: &Ctx, name: &str, after: f64) -> Result<Sim> {
+    let r = ctx.run(name, &[])?;
+    let (t0, t1) = burn_window(&r.0, &r.1)?;
+    let (max, rms) = mass_error(&r.1, t0 + after, t1)?;
+    let lk = locked_fraction(&r.1, t0, t1)?;
+    num(
+        max,
+        format!(
+            "{name}: {after} s after ignition to burnout: max {max:.3} %, RMS {rms:.3} %; locked {:.1} % of the burn",
+            lk * 100.0
+        ),
+    )
+}
+
+fn firing_1dof_mode1_max(ctx: &Ctx) -> Result<Sim> {
+    firing_max(ctx, "live-firing-1dof", 2.0)
+}
+fn firing_1dof_mode3_max(ctx: &Ctx) -> Result<Sim> {
+    firing_max(ctx, "live-firing-1dof-mode3", 2.0)
+}
+fn firing_2dof_mode4_max(ctx: &Ctx) -> Result<Sim> {
+    firing_max(ctx, "live-firing-mode4", 2.0)
+}
+fn firing_1dof_mode4_max(ctx: &Ctx) -> Result<Sim> {
+    firing_max(ctx, "live-firing-1dof-mode4", 2.0)
+}
+fn irregular_burn_max(ctx: &Ctx) -> Result<Sim> {
+    firing_max(ctx, "irregular-burn", 2.0)
+}
+
+fn firing_2dof_mode1_locked(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("live-firing", &[])?;
+    let (t0, t1) = burn_window(&r.0, &r.1)?;
+    let lk = locked_fraction(&r.1, t0, t1)?;
+    boolean(
+        lk == 1.0,
+        format!("live-firing: locked {:.1} % of the burn", lk * 100.0),
+    )
+}
+
+/// The worst 90° lock-point mass error of the frozen A10 coefficients over
+/// [t0 + 15 s, burnout], once a second (the explanation of Fig. 21).
+fn lock_point_worst(t_ign: f64, t_burn: f64) -> String {
+    use fmu_stand::dynamics::{coefficients, lock_points};
+    let mut p = fmu_stand::StandParams::DEFAULT;
+    p.dof = fmu_stand::params::Dof::Two;
+    p.t_ignition = t_ign;
+    p.t_burn = t_burn;
+    let mut worst = 0.0f64;
+    for i in 15..=t_burn as i64 {
+        let t = t_ign + i as f64;
+        let c = coefficients(&p, t);
+        for w in lock_points(&c, p.l_front, p.l_rear, 2.0 * PI * 9.0, 2.0 * PI * 19.0) {
+            let e = (p.k / (w * w) / c.mass - 1.0) * 100.0;
+            if e.abs() > worst.abs() {
+                worst = e;
+            }
+        }
+    }
+    format!("; the stand's own 90° lock points (fmu_stand::dynamics::lock_points, frozen A10 coefficients with the default coupling ramp) are up to {worst:+.2} % off the true mass there")
+}
+
+fn firing_2dof_after_15(ctx: &Ctx, name: &str) -> Result<Sim> {
+    let r = ctx.run(name, &[])?;
+    let (t0, t1) = burn_window(&r.0, &r.1)?;
+    let sim = firing_max(ctx, name, 15.0)?;
+    Ok(Sim {
+        detail: sim.detail + &lock_point_worst(t0, t1 - t0),
+        ..sim
+    })
+}
+
+fn firing_2dof_mode1_max_after_15(ctx: &Ctx) -> Result<Sim> {
+    firing_2dof_after_15(ctx, "live-firing")
+}
+fn firing_2dof_mode3_max_after_15(ctx: &Ctx) -> Result<Sim> {
+    firing_2dof_after_15(ctx, "live-firing-mode3")
+}
+
+/// Mode 3 (which holds the 90° point) on the 2-DOF firing with the static
+/// coupling held at 7e5 lbf: the mass error `after` s after ignition.
+fn lock_point_7e5(ctx: &Ctx, after: f64) -> Result<Sim> {
+    let set = format!("stand.lrkr_minus_lfkf_burnout={}", 7.0e5 * LBF);
+    let r = ctx.run("live-firing-mode3", &[&set])?;
+    let (t0, _) = burn_window(&r.0, &r.1)?;
+    let rec = &r.1;
+    let (est, truth) = (col(rec, "controller.mass")?, col(rec, "stand.mass")?);
+    let k = rec
+        .time
+        .partition_point(|&t| t < t0 + after)
+        .min(rec.time.len() - 1);
+    let e = (est[k] - truth[k]) / truth[k] * 100.0;
+    num(
+        e,
+        format!("live-firing-mode3, coupling 7e5 lbf throughout: mass error {e:+.2} % at {after} s after ignition (REFERENCE A10 computes +2.1 % at 0 s, −0.4 % at 60 s)"),
+    )
+}
+
+fn lock_point_ignition_7e5(ctx: &Ctx) -> Result<Sim> {
+    lock_point_7e5(ctx, 0.0)
+}
+fn lock_point_burnout_7e5(ctx: &Ctx) -> Result<Sim> {
+    lock_point_7e5(ctx, 59.9)
+}
+
+// ------------------------------------------------------ jetavator
+
+/// The jetavator run against the same scenario with the jetavator force
+/// zero, from 5 s (2 s after the jetavator starts): (z ratio, locked
+/// fraction, mass error, mass error without).
+fn jetavator(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64)> {
+    let with = ctx.run(name, &[])?;
+    let without = ctx.run(name, &["stand.jetavator_amplitude=0"])?;
+    let stop = with.0.stop_s;
+    let ratio =
+        max_abs(&with.1, "stand.z", 5.0, stop)? / max_abs(&without.1, "stand.z", 5.0, stop)?;
+    let lk = locked_fraction(&with.1, 3.0, stop)?;
+    let (e, _) = mass_error(&with.1, 5.0, stop)?;
+    let (e0, _) = mass_error(&without.1, 5.0, stop)?;
+    Ok((ratio, lk, e, e0))
+}
+
+/// "Unaffected" (A11): locked and the max mass error at most 1 % of mass
+/// worse than without the jetavator (A8: 1 % changes detectable).
+fn unaffected(ctx: &Ctx, name: &str, extra: &str) -> Result<Sim> {
+    let (ratio, lk, e, e0) = jetavator(ctx, name)?;
+    boolean(
+        lk == 1.0 && e <= e0 + 1.0,
+        format!(
+            "{name}: locked {:.1} %, max mass error {e:.2} % (without the jetavator {e0:.2} %), max |z| ×{ratio:.2}{extra}",
+            lk * 100.0
+        ),
+    )
+}
+
+/// "Unstable" (A11): the displacement dominated by the jetavator, max |z|
+/// at least `factor` × that without.
+fn builds_up(ctx: &Ctx, name: &str, factor: f64) -> Result<Sim> {
+    let (ratio, lk, e, _) = jetavator(ctx, name)?;
+    boolean(
+        ratio >= factor,
+        format!(
+            "{name}: max |z| ×{ratio:.2} of the run without the jetavator (criterion ×{factor}); locked {:.1} %, max mass error {e:.2} %",
+            lk * 100.0
+        ),
+    )
+}
+
+/// The triangle wave's harmonics near the live fn: amplitude 8A/(π²n²) of
+/// the odd harmonics n of 2 cps.
+fn triangle_harmonics() -> String {
+    let a = 10_000.0;
+    let fn_live = fmu_stand::params::OMEGA_LIVE / (2.0 * PI);
+    let h = [3.0, 5.0, 7.0]
+        .iter()
+        .map(|n: &f64| format!("{:.0} cps {:.0} lb", 2.0 * n, 8.0 * a / (PI * PI * n * n)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!("; odd harmonics of the 10,000 lb triangle: {h}; the live fn of this no-burn scenario is {fn_live:.2} cps, 206 lb of shaker force at 16.88 cps")
+}
+
+fn jet_sine_1(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-sine-1", "")
+}
+fn jet_sine_2(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-sine-2", "")
+}
+fn jet_triangle_2(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-triangle-2", &triangle_harmonics())
+}
+fn jet_triangle_2_mode3(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-triangle-2-mode3", &triangle_harmonics())
+}
+fn jet_triangle_2_1dof(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-triangle-2-1dof", &triangle_harmonics())
+}
+fn jet_triangle_2_1dof_mode3(ctx: &Ctx) -> Result<Sim> {
+    unaffected(
+        ctx,
+        "jetavator-triangle-2-1dof-mode3",
+        &triangle_harmonics(),
+    )
+}
+fn jet_sine_10(ctx: &Ctx) -> Result<Sim> {
+    builds_up(ctx, "jetavator-sine-10", 5.0)
+}
+fn jet_sine_10_mode3(ctx: &Ctx) -> Result<Sim> {
+    builds_up(ctx, "jetavator-sine-10-mode3", 5.0)
+}
+fn jet_square_1(ctx: &Ctx) -> Result<Sim> {
+    builds_up(ctx, "jetavator-square-1", 2.5)
+}
+
+// ------------------------------------------------------ Part B
+
+/// The recording's communication step [s].
+fn step_of(rec: &Recording) -> f64 {
+    rec.time[1] - rec.time[0]
+}
+
+/// The least-damped root of one single-loop pair of `run`.
+fn single_loop_mode(rec: &Recording, plant: &str, servo_states: usize) -> Result<(Root, String)> {
+    let y: Vec<f64> = col(rec, &format!("{plant}.theta"))?
+        .iter()
+        .step_by(10)
+        .copied()
+        .collect();
+    let roots = identify(&y, step_of(rec) * 10.0, 4 + servo_states);
+    let m = least_damped(&roots).ok_or_else(|| anyhow!("{plant}: no oscillatory root"))?;
+    let d = format!(
+        "{plant}: identified from θ (Prony): ζ {:.3}, ωn {:.3} rad/s; roots {}",
+        m.zeta(),
+        m.wn(),
+        fmt_roots(&roots)
+    );
+    Ok((m, d))
+}
+
+fn b_single_loop_zeta(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("single-loop-servo", &[])?;
+    let (m, d) = single_loop_mode(&r.1, "none", 0)?;
+    num(m.zeta(), d)
+}
+fn b_single_loop_wn(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("single-loop-servo", &[])?;
+    let (m, d) = single_loop_mode(&r.1, "none", 0)?;
+    num(m.wn(), d)
+}
+fn b_lag20_zeta(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("single-loop-servo", &[])?;
+    let (m, d) = single_loop_mode(&r.1, "lag20", 1)?;
+    num(m.zeta(), d)
+}
+fn b_lag10_zeta(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("single-loop-servo", &[])?;
+    let (m, d) = single_loop_mode(&r.1, "lag10", 1)?;
+    num(m.zeta(), d)
+}
+
+/// The instability onset of a servo bracketed: unstable at 5 % below the
+/// report's value, stable 5 % above.
+fn onset(ctx: &Ctx, plant: &str, var: &str, states: usize, at: f64) -> Result<Sim> {
+    let mut z = Vec::new();
+    for f in [0.95 * at, 1.05 * at] {
+        let set = format!("{plant}.{var}={f}");
+        let r = ctx.run("single-loop-servo", &[&set])?;
+        z.push((f, single_loop_mode(&r.1, plant, states)?.0.zeta()));
+    }
+    boolean(
+        z[0].1 < 0.0 && z[1].1 > 0.0,
+        format!(
+            "{plant}: ζ {:+.4} at {:.3} rad/s, {:+.4} at {:.3} rad/s",
+            z[0].1, z[0].0, z[1].1, z[1].0
+        ),
+    )
+}
+
+fn b_lag_onset_bracketed(ctx: &Ctx) -> Result<Sim> {
+    onset(ctx, "lag10", "servo_frequency", 1, 3.35)
+}
+fn b_second_order_onset_bracketed(ctx: &Ctx) -> Result<Sim> {
+    onset(ctx, "second10", "servo_frequency", 2, 7.2)
+}
+
+/// The samples of `name` from `t0` on, every `every` points.
+fn tail(rec: &Recording, name: &str, t0: f64, every: usize) -> Result<Vec<f64>> {
+    let y = col(rec, name)?;
+    Ok((0..rec.time.len())
+        .filter(|&k| rec.time[k] >= t0 - 1e-9)
+        .step_by(every)
+        .map(|k| y[k])
+        .collect())
+}
+
+/// The least-damped oscillatory root of `name` from `t0` on with ωn in
+/// `band` [rad/s] (order 8, as tests/lunar_e2e.rs).
+fn mode_in_band(rec: &Recording, name: &str, t0: f64, band: (f64, f64)) -> Result<(Root, String)> {
+    let every = 20;
+    let y = tail(rec, name, t0, every)?;
+    let roots = identify(&y, step_of(rec) * every as f64, 8);
+    let m = roots
+        .iter()
+        .filter(|r| r.im > 1e-6 && r.wn() > band.0 && r.wn() < band.1)
+        .min_by(|a, b| a.zeta().total_cmp(&b.zeta()))
+        .copied()
+        .ok_or_else(|| anyhow!("{name}: no root in {band:?}: {}", fmt_roots(&roots)))?;
+    let d = format!(
+        "{name}: ωn {:.3} rad/s, ζ {:.3}, period 2π/ωn {:.2} s (Prony, roots {})",
+        m.wn(),
+        m.zeta(),
+        2.0 * PI / m.wn(),
+        fmt_roots(&roots)
+    );
+    Ok((m, d))
+}
+
+fn period_of(ctx: &Ctx, scenario: &str, var: &str, t0: f64) -> Result<Sim> {
+    let r = ctx.run(scenario, &[])?;
+    let (m, d) = mode_in_band(&r.1, var, t0, (0.3, 4.0))?;
+    num(2.0 * PI / m.wn(), d)
+}
+
+fn b_fig5_period_157(ctx: &Ctx) -> Result<Sim> {
+    period_of(ctx, "lunar-thrust-impulse", "p157.velocity", 3.0)
+}
+fn b_fig5_period_250(ctx: &Ctx) -> Result<Sim> {
+    period_of(ctx, "lunar-thrust-impulse", "p250.velocity", 3.0)
+}
+fn b_fig5_zeta_157(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-thrust-impulse", &[])?;
+    let (m, d) = mode_in_band(&r.1, "p157.velocity", 3.0, (0.5, 4.0))?;
+    num(m.zeta(), d)
+}
+fn b_fig5_zeta_250(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-thrust-impulse", &[])?;
+    let (m, d) = mode_in_band(&r.1, "p250.velocity", 3.0, (0.5, 4.0))?;
+    num(m.zeta(), d)
+}
+fn b_fig7_period_45(ctx: &Ctx) -> Result<Sim> {
+    period_of(ctx, "lunar-cable-angle", "p140.cable_angle", 3.0)
+}
+fn b_fig7_period_8(ctx: &Ctx) -> Result<Sim> {
+    period_of(ctx, "lunar-cable-angle", "p0785.cable_angle", 3.0)
+}
+fn b_fig9_period_5(ctx: &Ctx) -> Result<Sim> {
+    period_of(ctx, "lunar-refined-drive", "p5s.cable_angle", 1.0)
+}
+fn b_fig9_period_8(ctx: &Ctx) -> Result<Sim> {
+    period_of(ctx, "lunar-refined-drive", "p8s.cable_angle", 1.0)
+}
+
+/// The first cable mode of the low-gain Fig. 4 run, identified from
+/// `cable_mode_1` after the thrust step.
+fn b_cable_first_mode(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-cable-mode", &[])?;
+    let (m, d) = mode_in_band(&r.1, "low_gain.cable_mode_1", 1.0, (5.0, 12.0))?;
+    num(m.wn(), d)
+}
+
+/// Peak-to-peak of `name` over [t0, t1].
+fn swing(rec: &Recording, name: &str, t0: f64, t1: f64) -> Result<f64> {
+    let y = col(rec, name)?;
+    let w: Vec<f64> = indices(rec, t0, t1).into_iter().map(|k| y[k]).collect();
+    let hi = w.iter().copied().fold(f64::MIN, f64::max);
+    let lo = w.iter().copied().fold(f64::MAX, f64::min);
+    Ok(hi - lo)
+}
+
+fn fig4_ratio(ctx: &Ctx, inst: &str) -> Result<(f64, String)> {
+    let r = ctx.run("lunar-cable-mode", &[])?;
+    let name = format!("{inst}.cable_mode_1");
+    let (a, b) = (
+        swing(&r.1, &name, 5.0, 10.0)?,
+        swing(&r.1, &name, 15.0, 20.0)?,
+    );
+    Ok((
+        b / a,
+        format!(
+            "{inst}: first cable mode swing 5-10 s {a:.3e} m, 15-20 s {b:.3e} m, ratio {:.2}",
+            b / a
+        ),
+    ))
+}
+
+fn b_fig4_high_gain_grows(ctx: &Ctx) -> Result<Sim> {
+    let (q, d) = fig4_ratio(ctx, "high_gain")?;
+    boolean(q > 1.5, d + " (grows: ratio > 1.5)")
+}
+fn b_fig4_low_gain_decays(ctx: &Ctx) -> Result<Sim> {
+    let (q, d) = fig4_ratio(ctx, "low_gain")?;
+    boolean(q < 1.0, d + " (decays: ratio < 1)")
+}
+
+const STEP_225_FT: f64 = 225.0 * FT;
+
+/// (t90 [s], overshoot [%], max |x − x_free| [ft]) of one translation.
+fn translation(rec: &Recording, vehicle: &str) -> Result<(f64, f64, f64)> {
+    let x = col(rec, &format!("{vehicle}.x"))?;
+    let free = col(rec, "free.x")?;
+    let t90 = x
+        .iter()
+        .position(|v| *v >= 0.9 * STEP_225_FT)
+        .map_or(f64::NAN, |k| rec.time[k]);
+    let over = (x.iter().copied().fold(f64::MIN, f64::max) / STEP_225_FT - 1.0) * 100.0;
+    let off = x
+        .iter()
+        .zip(free)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / FT;
+    Ok((t90, over, off))
+}
+
+fn translations(rec: &Recording) -> Result<String> {
+    let mut s = Vec::new();
+    for v in ["free", "high", "low"] {
+        let (t90, over, off) = translation(rec, v)?;
+        s.push(format!(
+            "{v}: 90 % at {t90:.2} s, overshoot {over:.2} %, max |x − x_free| {off:.2} ft"
+        ));
+    }
+    Ok(s.join("; "))
+}
+
+fn b_fig6_free_t90(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-translation", &[])?;
+    let (t90, ..) = translation(&r.1, "free")?;
+    num(t90, translations(&r.1)?)
+}
+
+/// Fig. 6's low-gain simulator: unstable (the swing of the last 20 s larger
+/// than that of the 20 s before, the vehicle not settling on the mark).
+fn b_fig6_low_gain_unstable(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-translation", &[])?;
+    let stop = r.0.stop_s;
+    let a = swing(&r.1, "low.theta", stop - 40.0, stop - 20.0)?;
+    let b = swing(&r.1, "low.theta", stop - 20.0, stop)?;
+    boolean(
+        b > a && b > 0.01,
+        format!(
+            "low gain: pitch swing {:.3}° over {:.0}-{:.0} s, {:.3}° over the last 20 s; {}",
+            a.to_degrees(),
+            stop - 40.0,
+            stop - 20.0,
+            b.to_degrees(),
+            translations(&r.1)?
+        ),
+    )
+}
+
+fn b_fig11_free_t90(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-translation-iterated", &[])?;
+    let (t90, ..) = translation(&r.1, "free")?;
+    num(t90, translations(&r.1)?)
+}
+
+fn b_fig11_low_gain_worse(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-translation-iterated", &[])?;
+    let (_, high, _) = translation(&r.1, "high")?;
+    let (_, low, _) = translation(&r.1, "low")?;
+    let (_, free, _) = translation(&r.1, "free")?;
+    boolean(
+        low > high && low > free,
+        format!("overshoot: low gain {low:.2} %, high gain {high:.2} %, free flight {free:.2} %"),
+    )
+}
+
+// ------------------------------------------------------ plots
+
+fn series(
+    rec: &Recording,
+    x: &[f64],
+    name: &str,
+    f: impl Fn(f64) -> f64,
+) -> Result<Vec<(f64, f64)>> {
+    let y = col(rec, name)?;
+    Ok(plot::thin(
+        x.iter().zip(y).map(|(a, b)| (*a, f(*b))).collect(),
+        1500,
+    ))
+}
+
+/// f/fn − 1 [%] against time for mode 1 and mode 3.
+fn step_plot(ctx: &Ctx, mode1: &str, mode3: &str) -> Result<Figure> {
+    let mut curves = Vec::new();
+    for (name, label) in [
+        (mode1, "mode 1 (1963 straight sampling)"),
+        (mode3, "mode 3 (phase tracking)"),
+    ] {
+        let r = ctx.run(name, &[])?;
+        let rec = &r.1;
+        let f = col(rec, "stand.drive_speed")?;
+        let wn = col(rec, "stand.omega_n")?;
+        // From half a second before the loop closes (the drive's run-up
+        // to its open-loop speed is not part of the figure).
+        let t_close = r.0.metrics.window.0;
+        let pts = indices(rec, t_close - 0.5, r.0.stop_s)
+            .into_iter()
+            .map(|k| (rec.time[k], (f[k] / wn[k] - 1.0) * 100.0))
+            .collect();
+        curves.push(Curve {
+            label: label.into(),
+            points: plot::thin(pts, 1500),
+        });
+    }
+    Ok(Figure {
+        x_label: "time [s]".into(),
+        y_label: "drive frequency − fn [% of fn]".into(),
+        curves,
+    })
+}
+
+fn plot_step_live(ctx: &Ctx) -> Result<Figure> {
+    step_plot(ctx, "step-response-live", "step-response-live-mode3")
+}
+fn plot_step_carcass(ctx: &Ctx) -> Result<Figure> {
+    step_plot(ctx, "step-response-carcass", "step-response-carcass-mode3")
+}
+
+fn plot_live_firing(ctx: &Ctx) -> Result<Figure> {
+    let mut curves = Vec::new();
+    for (name, label) in [
+        ("live-firing", "mode 1, 2-DOF (Fig. 21 replica)"),
+        ("live-firing-mode3", "mode 3, 2-DOF"),
+        ("live-firing-mode4", "mode 4, 2-DOF"),
+        ("live-firing-1dof", "mode 1, 1-DOF"),
+    ] {
+        let r = ctx.run(name, &[])?;
+        let rec = &r.1;
+        let (t0, t1) = burn_window(&r.0, rec)?;
+        let (est, truth) = (col(rec, "controller.mass")?, col(rec, "stand.mass")?);
+        let pts = indices(rec, t0 + 1.0, t1)
+            .into_iter()
+            .map(|k| (rec.time[k] - t0, (est[k] / truth[k] - 1.0) * 100.0))
+            .collect();
+        curves.push(Curve {
+            label: label.into(),
+            points: plot::thin(pts, 1500),
+        });
+    }
+    Ok(Figure {
+        x_label: "time after ignition [s]".into(),
+        y_label: "mass error [% of true mass]".into(),
+        curves,
+    })
+}
+
+fn plot_sweep_live_2dof(ctx: &Ctx) -> Result<Figure> {
+    let r = ctx.run("frequency-sweep-live-2dof", &[])?;
+    let rec = &r.1;
+    let f: Vec<f64> = col(rec, "stand.drive_speed")?
+        .iter()
+        .map(|w| w / (2.0 * PI))
+        .collect();
+    let to_in = |z: f64| z / FT * 12.0;
+    Ok(Figure {
+        x_label: "drive frequency [cps]".into(),
+        y_label: "displacement [in]".into(),
+        curves: vec![
+            Curve {
+                label: "front".into(),
+                points: series(rec, &f, "stand.z_front", to_in)?,
+            },
+            Curve {
+                label: "rear".into(),
+                points: series(rec, &f, "stand.z_rear", to_in)?,
+            },
+        ],
+    })
+}
+
+fn plot_motor_lag(ctx: &Ctx) -> Result<Figure> {
+    let mut curves = Vec::new();
+    for (name, label) in [
+        ("motor-lag", "live motor"),
+        ("motor-lag-carcass", "carcass"),
+    ] {
+        let r = ctx.run(name, &[])?;
+        curves.push(Curve {
+            label: label.into(),
+            points: lag_series(&r.1, 15.0)?
+                .into_iter()
+                .filter(|p| p.0 <= 1.0)
+                .collect(),
+        });
+    }
+    Ok(Figure {
+        x_label: "time after the 40-slug step [s]".into(),
+        y_label: "phase lag of z behind the force [deg]".into(),
+        curves,
+    })
+}
+
+fn plot_jetavator_triangle(ctx: &Ctx) -> Result<Figure> {
+    let mut curves = Vec::new();
+    for (name, over, label) in [
+        ("jetavator-triangle-2", None, "triangle 2 cps, mode 1"),
+        (
+            "jetavator-triangle-2",
+            Some("stand.jetavator_amplitude=0"),
+            "no jetavator, mode 1",
+        ),
+        ("jetavator-triangle-2-mode3", None, "triangle 2 cps, mode 3"),
+    ] {
+        let o: Vec<&str> = over.into_iter().collect();
+        let r = ctx.run(name, &o)?;
+        let rec = &r.1;
+        let (est, truth) = (col(rec, "controller.mass")?, col(rec, "stand.mass")?);
+        let pts = indices(rec, 3.0, r.0.stop_s)
+            .into_iter()
+            .map(|k| (rec.time[k], (est[k] / truth[k] - 1.0) * 100.0))
+            .collect();
+        curves.push(Curve {
+            label: label.into(),
+            points: plot::thin(pts, 1500),
+        });
+    }
+    Ok(Figure {
+        x_label: "time [s]".into(),
+        y_label: "mass error [% of true mass]".into(),
+        curves,
+    })
+}
+
+fn plot_single_loop(ctx: &Ctx) -> Result<Figure> {
+    let r = ctx.run("single-loop-servo", &[])?;
+    let rec = &r.1;
+    let mut curves = Vec::new();
+    for (inst, label) in [
+        ("none", "no servo"),
+        ("lag20", "first-order lag, 20 rad/s"),
+        ("lag10", "first-order lag, 10 rad/s"),
+        ("second10", "second-order servo ζ 0.7, 10 rad/s"),
+    ] {
+        curves.push(Curve {
+            label: label.into(),
+            points: series(rec, &rec.time, &format!("{inst}.theta"), |v| v.to_degrees())?,
+        });
+    }
+    Ok(Figure {
+        x_label: "time [s]".into(),
+        y_label: "θ [deg]".into(),
+        curves,
+    })
+}
+
+fn plot_translation(ctx: &Ctx) -> Result<Figure> {
+    let r = ctx.run("lunar-translation", &[])?;
+    let rec = &r.1;
+    let mut curves = Vec::new();
+    for (inst, label) in [
+        ("free", "free flight"),
+        ("high", "simulator, high gain"),
+        ("low", "simulator, low gain"),
+    ] {
+        curves.push(Curve {
+            label: label.into(),
+            points: series(rec, &rec.time, &format!("{inst}.x"), |v| v / FT)?,
+        });
+    }
+    Ok(Figure {
+        x_label: "time [s]".into(),
+        y_label: "vehicle position [ft]".into(),
+        curves,
+    })
+}
+
+fn plot_thrust_impulse(ctx: &Ctx) -> Result<Figure> {
+    let r = ctx.run("lunar-thrust-impulse", &[])?;
+    let rec = &r.1;
+    let mut curves = Vec::new();
+    for (inst, label) in [("p157", "1.57 rad/s drive"), ("p250", "2.5 rad/s drive")] {
+        curves.push(Curve {
+            label: label.into(),
+            points: series(rec, &rec.time, &format!("{inst}.velocity"), |v| v / FT)?,
+        });
+    }
+    Ok(Figure {
+        x_label: "time [s]".into(),
+        y_label: "vehicle velocity [ft/s]".into(),
+        curves,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Companion-matrix roots of a polynomial with known roots.
+    #[test]
+    fn roots_of_a_known_polynomial() {
+        let p = product(&[&[1.0, 1.0], &[1.0, 2.0], &[1.0, 0.0, 4.0]]);
+        let mut r = roots(&p);
+        r.sort_by(|a, b| {
+            (a.re, a.im)
+                .partial_cmp(&(b.re, b.im))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let want = [
+            Complex::new(-2.0, 0.0),
+            Complex::new(-1.0, 0.0),
+            Complex::new(0.0, -2.0),
+            Complex::new(0.0, 2.0),
+        ];
+        for (a, b) in r.iter().zip(want) {
+            assert!((a - b).norm() < 1e-9, "{a} vs {b}");
+        }
+    }
+
+    /// REFERENCE A6's computed minor-loop roots (carcass, g = 28).
+    #[test]
+    fn minor_loop_matches_the_reference_computation() {
+        let (f, s, d) = minor_pairs(28.0).unwrap();
+        println!("{d}");
+        assert!((f.re + 10.44).abs() < 0.01 && (f.im - 5.92).abs() < 0.01);
+        assert!((s.re + 1.563).abs() < 0.001 && (s.im - 0.580).abs() < 0.001);
+    }
+
+    #[test]
+    fn every_row_and_plot_names_a_function() {
+        let spec = super::super::spec().unwrap();
+        assert!(!spec.rows.is_empty() && !spec.plots.is_empty());
+    }
+
+    #[test]
+    fn context_reports_an_unknown_scenario() {
+        let ctx = Ctx::default();
+        let e = ctx
+            .run("no-such-scenario", &[])
+            .err()
+            .map(|e| e.to_string());
+        assert!(e.unwrap_or_default().contains("no built-in scenario"));
+    }
+}
