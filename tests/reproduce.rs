@@ -177,7 +177,7 @@ fn report_html_renders_in_chromium_with_every_row_and_plot() {
     let png = out_dir().join("reproduce.png");
     let _ = std::fs::remove_file(&png);
     let shot = format!("--screenshot={}", png.display());
-    let (_, err) = headless(html, &[&shot, "--window-size=1400,8000"]);
+    let (_, err) = headless(html, &[&shot, "--window-size=1400,16000"]);
     let console: Vec<&str> = err.lines().filter(|l| l.contains(":CONSOLE")).collect();
     assert!(console.is_empty(), "console messages: {console:#?}");
     let bytes = std::fs::read(&png).expect("screenshot");

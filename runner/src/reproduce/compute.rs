@@ -39,20 +39,28 @@ impl Ctx {
             .chain(overrides.iter().copied())
             .collect::<Vec<_>>()
             .join(" ");
+        self.run_built(&key, || {
+            let mut s =
+                Scenario::builtin(name).ok_or_else(|| anyhow!("no built-in scenario {name}"))??;
+            for o in overrides {
+                s.apply_override(o)?;
+            }
+            Ok(s)
+        })
+    }
+
+    /// The scenario `build` makes, run once per evaluation under `key`.
+    pub fn run_built(&self, key: &str, build: impl FnOnce() -> Result<Scenario>) -> Result<Run> {
         let cell = {
             let mut map = self
                 .runs
                 .lock()
                 .map_err(|_| anyhow!("run cache poisoned"))?;
-            map.entry(key.clone()).or_default().clone()
+            map.entry(key.to_string()).or_default().clone()
         };
         cell.get_or_init(|| {
             let go = || -> Result<Run> {
-                let mut s = Scenario::builtin(name)
-                    .ok_or_else(|| anyhow!("no built-in scenario {name}"))??;
-                for o in overrides {
-                    s.apply_override(o)?;
-                }
+                let s = build()?;
                 Ok(Arc::new(run_scenario_recorded(&s, &RunOptions::default())?))
             };
             go().map_err(|e| format!("{key}: {e:#}"))
@@ -127,6 +135,7 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("lock_point_ignition_7e5", lock_point_ignition_7e5),
     ("lock_point_burnout_7e5", lock_point_burnout_7e5),
     ("firing_1dof_mode3_max", firing_1dof_mode3_max),
+    ("eq52_correction_at_ignition", eq52_correction_at_ignition),
     ("firing_2dof_mode4_max", firing_2dof_mode4_max),
     ("firing_1dof_mode4_max", firing_1dof_mode4_max),
     ("irregular_burn_max", irregular_burn_max),
@@ -1052,6 +1061,63 @@ fn lock_point_ignition_7e5(ctx: &Ctx) -> Result<Sim> {
 }
 fn lock_point_burnout_7e5(ctx: &Ctx) -> Result<Sim> {
     lock_point_7e5(ctx, 59.9)
+}
+
+/// live-firing-mode3 with the eq (52) pitch correction (fmu-controller's
+/// option), given the stand's ignition J, K_θ and coupling and its arms,
+/// the front and rear sensors connected.
+fn eq52_run(ctx: &Ctx) -> Result<Run> {
+    ctx.run_built("live-firing-mode3 + eq (52)", || {
+        let mut s = Scenario::builtin("live-firing-mode3")
+            .ok_or_else(|| anyhow!("no built-in scenario live-firing-mode3"))??;
+        let p = fmu_stand::StandParams::DEFAULT;
+        for o in [
+            "controller.pitch_correction=true".to_string(),
+            format!("controller.pitch_inertia={}", p.two_dof.inertia_pitch.live),
+            format!("controller.k_pitch={}", p.two_dof.k_pitch),
+            format!("controller.k_coupling={}", p.two_dof.lrkr_minus_lfkf.live),
+            format!("controller.l_front={}", p.l_front),
+            format!("controller.l_rear={}", p.l_rear),
+        ] {
+            s.apply_override(&o)?;
+        }
+        for v in ["z_front", "z_rear"] {
+            s.connections.push(crate::scenario::ConnectionSpec {
+                from: format!("stand.{v}"),
+                to: format!("controller.{v}"),
+            });
+        }
+        Ok(s)
+    })
+}
+
+/// Mean mass error [%] over [t0, t1].
+fn mean_error(rec: &Recording, t0: f64, t1: f64) -> Result<f64> {
+    let (est, truth) = (col(rec, "controller.mass")?, col(rec, "stand.mass")?);
+    let idx = indices(rec, t0, t1);
+    if idx.is_empty() {
+        bail!("no samples in [{t0}, {t1}]");
+    }
+    Ok(idx
+        .iter()
+        .map(|&k| (est[k] / truth[k] - 1.0) * 100.0)
+        .sum::<f64>()
+        / idx.len() as f64)
+}
+
+/// The size of the eq (52) correction in the first second after ignition
+/// (where the supplied constants are the stand's): K/ωn² error minus the
+/// corrected error.
+fn eq52_correction_at_ignition(ctx: &Ctx) -> Result<Sim> {
+    let plain = ctx.run("live-firing-mode3", &[])?;
+    let corrected = eq52_run(ctx)?;
+    let (t0, _) = burn_window(&plain.0, &plain.1)?;
+    let a = mean_error(&plain.1, t0, t0 + 1.0)?;
+    let b = mean_error(&corrected.1, t0, t0 + 1.0)?;
+    num(
+        a - b,
+        format!("first second after ignition, mean mass error: K/ωn² {a:+.3} %, eq (52) with the stand's ignition J, K_θ and coupling {b:+.3} %"),
+    )
 }
 
 // ------------------------------------------------------ jetavator

@@ -353,3 +353,71 @@ pub fn parse_statuses(md: &str) -> Vec<(String, String)> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(report: toml::Value, compare: Compare, differs: Option<&str>) -> RowSpec {
+        RowSpec {
+            id: "x".into(),
+            part: "A".into(),
+            source: String::new(),
+            what: String::new(),
+            report,
+            unit: String::new(),
+            compute: String::new(),
+            compare,
+            tolerance_pct: Some(10.0),
+            tolerance_abs: None,
+            reason: "r".into(),
+            differs: differs.map(str::to_string),
+        }
+    }
+
+    fn sim(v: Value) -> std::result::Result<Sim, String> {
+        Ok(Sim {
+            value: v,
+            detail: String::new(),
+        })
+    }
+
+    #[test]
+    fn judging_numbers_bounds_booleans_and_errors() {
+        let within = row(toml::Value::Float(2.0), Compare::Within, None);
+        assert_eq!(judge(&within, &sim(Value::Number(2.19))), Status::Pass);
+        assert_eq!(judge(&within, &sim(Value::Number(2.21))), Status::Fail);
+        assert_eq!(judge(&within, &sim(Value::Number(f64::NAN))), Status::Fail);
+        let explained = row(toml::Value::Float(2.0), Compare::Within, Some("why"));
+        assert_eq!(judge(&explained, &sim(Value::Number(3.0))), Status::Differs);
+        assert_eq!(judge(&explained, &Err("no run".into())), Status::Fail);
+        let at_most = row(toml::Value::Float(2.0), Compare::AtMost, None);
+        assert_eq!(judge(&at_most, &sim(Value::Number(-5.0))), Status::Pass);
+        assert_eq!(judge(&at_most, &sim(Value::Number(2.3))), Status::Fail);
+        let at_least = row(toml::Value::Float(2.0), Compare::AtLeast, None);
+        assert_eq!(judge(&at_least, &sim(Value::Number(1.7))), Status::Fail);
+        let b = row(toml::Value::Boolean(true), Compare::Within, None);
+        assert_eq!(judge(&b, &sim(Value::Bool(true))), Status::Pass);
+        assert_eq!(judge(&b, &sim(Value::Bool(false))), Status::Fail);
+        assert_eq!(judge(&b, &sim(Value::Number(1.0))), Status::Fail);
+    }
+
+    #[test]
+    fn statuses_read_back_from_the_markdown() {
+        let spec = row(toml::Value::Float(2.0), Compare::Within, Some("a | b"));
+        let report = Report {
+            rows: vec![Row {
+                spec,
+                sim: sim(Value::Number(3.0)),
+                status: Status::Differs,
+            }],
+            plots: Vec::new(),
+            wall_time_s: 0.0,
+        };
+        let md = render::markdown(&report);
+        assert_eq!(
+            parse_statuses(&md),
+            vec![("x".to_string(), "differs".to_string())]
+        );
+    }
+}
