@@ -158,6 +158,12 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
         b_second_order_onset_bracketed,
     ),
     ("b_cable_first_mode", b_cable_first_mode),
+    ("b_cable_first_mode_eq_b3", b_cable_first_mode_eq_b3),
+    ("b_omega_h_eq7", b_omega_h_eq7),
+    ("b_inner_loop_wn", b_inner_loop_wn),
+    ("b_inner_loop_zeta", b_inner_loop_zeta),
+    ("b_outer_root_slow", b_outer_root_slow),
+    ("b_outer_root_fast", b_outer_root_fast),
     ("b_fig4_high_gain_grows", b_fig4_high_gain_grows),
     ("b_fig4_low_gain_decays", b_fig4_low_gain_decays),
     ("b_fig5_period_157", b_fig5_period_157),
@@ -1352,6 +1358,123 @@ fn b_cable_first_mode(ctx: &Ctx) -> Result<Sim> {
     let r = ctx.run("lunar-cable-mode", &[])?;
     let (m, d) = mode_in_band(&r.1, "low_gain.cable_mode_1", 1.0, (5.0, 12.0))?;
     num(m.wn(), d)
+}
+
+/// The first root of (B3), (−m_w k² a² + T/d) tan(k l') = −T k, with the
+/// printed data (m_w 6.2 slug, w' 0.8 lb/ft, T 8340 lb, l' 200 ft, d 6 ft):
+/// ωn = k a, a² = T/(w'/g).
+fn b_cable_first_mode_eq_b3(_: &Ctx) -> Result<Sim> {
+    let (mw, w1, t, l, d, g): (f64, f64, f64, f64, f64, f64) = (6.2, 0.8, 8340.0, 200.0, 6.0, 32.2);
+    let a = (t / (w1 / g)).sqrt();
+    let f = |k: f64| (-mw * k * k * a * a + t / d) * (k * l).tan() + t * k;
+    // The first branch of tan with a sign change: k l' in (π/2, π).
+    let (mut lo, mut hi) = (PI / 2.0 / l + 1e-9, PI / l - 1e-9);
+    if f(lo) * f(hi) > 0.0 {
+        bail!("(B3): no root with k l' in (π/2, π)");
+    }
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if f(lo) * f(m) <= 0.0 {
+            hi = m;
+        } else {
+            lo = m;
+        }
+    }
+    let k = 0.5 * (lo + hi);
+    num(
+        k * a,
+        format!("(B3) with the printed data: k = {k:.5} /ft, a = {a:.1} ft/s"),
+    )
+}
+
+/// Eq (7): ωh = Dm √(β/(V JL)) with the printed constants.
+fn b_omega_h_eq7(_: &Ctx) -> Result<Sim> {
+    let (dm, beta, v, jl): (f64, f64, f64, f64) = (28.0, 1e5, 600.0, 3050.0);
+    let w = dm * (beta / (v * jl)).sqrt();
+    num(
+        w,
+        "Dm = 28 in³/rad, β = 1e5 psi, V = 600 in³, JL = 3050 in-lb-s²",
+    )
+}
+
+/// Inner loop: s(s+0.5)(s+p)² + 0.5 Kp (1 + T s), PilotModel's constants
+/// with eq (8)'s vehicle; the least-damped pair.
+fn inner_loop() -> Result<(Complex<f64>, String)> {
+    use fmu_pilot::params::{INNER_GAIN, INNER_LEAD, INNER_POLE};
+    let p = padd(
+        &product(&[
+            &[1.0, 0.0],
+            &[1.0, 0.5],
+            &[1.0, INNER_POLE],
+            &[1.0, INNER_POLE],
+        ]),
+        &pscale(&[INNER_LEAD, 1.0], 0.5 * INNER_GAIN),
+    );
+    let rs = roots(&p);
+    let r = rs
+        .iter()
+        .filter(|r| r.im > 1e-9)
+        .min_by(|a, b| zeta_of(**a).total_cmp(&zeta_of(**b)))
+        .copied()
+        .ok_or_else(|| anyhow!("inner loop: no complex pair"))?;
+    Ok((
+        r,
+        format!(
+            "roots of s(s+0.5)(s+{INNER_POLE})² + 0.5·{INNER_GAIN}(1+{INNER_LEAD}s): {}",
+            fmt_cs(&rs)
+        ),
+    ))
+}
+
+fn b_inner_loop_wn(_: &Ctx) -> Result<Sim> {
+    let (r, d) = inner_loop()?;
+    num(r.norm(), d)
+}
+fn b_inner_loop_zeta(_: &Ctx) -> Result<Sim> {
+    let (r, d) = inner_loop()?;
+    num(zeta_of(r), d)
+}
+
+/// The whole translation loop in free flight: D1 s² + N1 (s² + 5.36 Kx
+/// (1 + Tx s)) with N1/D1 the inner pilot × vehicle; its real roots.
+fn outer_real_roots() -> Result<(Vec<f64>, String)> {
+    use fmu_pilot::params::{INNER_GAIN, INNER_LEAD, INNER_POLE, OUTER_GAIN, OUTER_LEAD};
+    let kx = OUTER_GAIN * FT; // rad/ft
+    let d1 = product(&[
+        &[1.0, 0.0],
+        &[1.0, 0.5],
+        &[1.0, INNER_POLE],
+        &[1.0, INNER_POLE],
+    ]);
+    let n1 = pscale(&[INNER_LEAD, 1.0], 0.5 * INNER_GAIN);
+    let outer = padd(&[1.0, 0.0, 0.0], &pscale(&[OUTER_LEAD, 1.0], 5.36 * kx));
+    let p = padd(&pmul(&d1, &[1.0, 0.0, 0.0]), &pmul(&n1, &outer));
+    let rs = roots(&p);
+    let mut real: Vec<f64> = rs
+        .iter()
+        .filter(|r| r.im.abs() < 1e-9 && r.re > -1.0)
+        .map(|r| r.re)
+        .collect();
+    real.sort_by(|a, b| b.total_cmp(a));
+    if real.len() != 2 {
+        bail!("translation loop: roots {}", fmt_cs(&rs));
+    }
+    Ok((
+        real,
+        format!(
+            "roots with Kx = {kx:.4} rad/ft, Tx = {OUTER_LEAD} s: {}",
+            fmt_cs(&rs)
+        ),
+    ))
+}
+
+fn b_outer_root_slow(_: &Ctx) -> Result<Sim> {
+    let (r, d) = outer_real_roots()?;
+    num(r[0], d)
+}
+fn b_outer_root_fast(_: &Ctx) -> Result<Sim> {
+    let (r, d) = outer_real_roots()?;
+    num(r[1], d)
 }
 
 /// Peak-to-peak of `name` over [t0, t1].
