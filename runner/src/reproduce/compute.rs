@@ -792,7 +792,7 @@ fn step_figures(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64, String)> {
     let hz = m.limit_cycle_frequency_hz.unwrap_or(f64::NAN);
     let amp = m.limit_cycle_amplitude_pct.unwrap_or(f64::NAN);
     let detail = format!(
-        "{name}: loop closed at {t_close} s from {:+.2} % of fn; peak overshoot at {peak:.2} s, settling to 1 % {settle:.2} s, steady oscillation ±{amp:.3} % at {hz:.2} Hz",
+        "{name}: loop closed at {t_close} s from {:+.2} % of fn; settling to 1 % {settle:.2} s, steady oscillation ±{amp:.3} % at {hz:.2} Hz",
         e0 * 100.0
     );
     Ok((peak, settle, hz, amp, detail))
@@ -815,6 +815,7 @@ fn mode1_margins(mass: f64) -> String {
 
 fn step_live_peak_time(ctx: &Ctx) -> Result<Sim> {
     let (p, .., d) = step_figures(ctx, "step-response-live")?;
+    let d = format!("{d}; peak of the first overshoot (0.5 s average) {p:.2} s after closing");
     num(p, d + &mode1_margins(fmu_stand::params::MASS_LIVE_DEFAULT))
 }
 fn step_carcass_peak_time(ctx: &Ctx) -> Result<Sim> {
