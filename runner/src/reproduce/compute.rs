@@ -148,6 +148,9 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("jet_triangle_2_1dof", jet_triangle_2_1dof),
     ("jet_triangle_2_1dof_mode3", jet_triangle_2_1dof_mode3),
     ("jet_sine_10_mode3", jet_sine_10_mode3),
+    ("jet_sine_1_mode3", jet_sine_1_mode3),
+    ("jet_sine_2_mode3", jet_sine_2_mode3),
+    ("jet_square_1_mode3", jet_square_1_mode3),
     ("b_single_loop_zeta", b_single_loop_zeta),
     ("b_single_loop_wn", b_single_loop_wn),
     ("b_lag20_zeta", b_lag20_zeta),
@@ -1210,6 +1213,15 @@ fn jet_sine_10(ctx: &Ctx) -> Result<Sim> {
 }
 fn jet_sine_10_mode3(ctx: &Ctx) -> Result<Sim> {
     builds_up(ctx, "jetavator-sine-10-mode3", 5.0)
+}
+fn jet_sine_1_mode3(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-sine-1-mode3", "")
+}
+fn jet_sine_2_mode3(ctx: &Ctx) -> Result<Sim> {
+    unaffected(ctx, "jetavator-sine-2-mode3", "")
+}
+fn jet_square_1_mode3(ctx: &Ctx) -> Result<Sim> {
+    builds_up(ctx, "jetavator-square-1-mode3", 2.5)
 }
 fn jet_square_1(ctx: &Ctx) -> Result<Sim> {
     builds_up(ctx, "jetavator-square-1", 2.5)
