@@ -29,7 +29,8 @@ Examples:
   skytop validate fmus/ThrustStand.fmu
   skytop validate fmus/StandWithController.ssp
   skytop validate                              # every built-in FMU
-  skytop info fmus/MassController.fmu";
+  skytop info fmus/MassController.fmu
+  skytop reproduce --out docs                  # docs/reproduce.md and .html";
 
 #[derive(Debug, Parser)]
 #[command(
@@ -154,6 +155,16 @@ pub enum Command {
     Info {
         /// The `.fmu` file.
         fmu: PathBuf,
+    },
+    /// Both reports' figures and numbers beside the simulated ones:
+    /// DIR/reproduce.md and a self-contained DIR/reproduce.html.
+    Reproduce {
+        /// Directory of reproduce.md and reproduce.html.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only Part A (NAVWEPS 8354) or Part B (NASA 1969).
+        #[arg(long)]
+        part: Option<String>,
     },
 }
 
@@ -289,6 +300,12 @@ pub fn execute(cli: Cli) -> Result<()> {
             if let Some(first) = first {
                 bail!("{first}");
             }
+            Ok(())
+        }
+        Command::Reproduce { out, part } => {
+            let (report, md, html) = crate::reproduce::reproduce(&out, part.as_deref())?;
+            print!("{}", crate::reproduce::render::summary(&report));
+            println!("{}\n{}", md.display(), html.display());
             Ok(())
         }
         Command::Info { fmu } => {
