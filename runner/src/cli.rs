@@ -23,10 +23,48 @@ Examples:
   skytop run my-experiment.toml --step 5e-4
   skytop run live-firing --stop 10 --fixed-step --coupling jacobi
   skytop bench                                 # skytop vs fmpy vs libcosim, live-firing
+  skytop sweep noise-mode3                     # a shipped sweep (see `skytop sweep --help`)
+  skytop sweep live-firing --param controller.mode=1,3 --param stand.noise_seed=1:20 --set stand.noise_std=3e-6
   skytop package --out fmus
   skytop validate fmus/ThrustStand.fmu
   skytop validate                              # every built-in FMU
   skytop info fmus/MassController.fmu";
+
+const SWEEP_HELP: &str = "\
+A sweep file (TOML):
+  name = \"my-sweep\"                 # result directory out/sweep-my-sweep/
+  scenario = \"live-firing-mode3\"    # built-in name or file (relative to this file)
+  set = [\"stand.noise_std=3.48e-6\"] # fixed overrides, as --set
+  design = \"grid\"                   # or \"latin-hypercube\" with runs = N, seed = S
+  primary = \"mass_error_max_pct\"    # the metric summarised and plotted
+  [[parameter]]
+  name = \"stand.noise_seed\"
+  range = [1, 200]                  # integers: every one; reals: points = N
+  [[parameter]]
+  name = \"controller.K\"
+  base = 54289318.93                # swept value u is relative: K = base*(1+u)
+  range = [-0.05, 0.05]
+  points = 11
+  [[metric]]                        # a metric of the sweep's own
+  name = \"worst_deviation_m\"
+  signal = \"high.x\"               # recorded (added to the record if not)
+  minus = \"free.x\"                # optional: signal - minus
+  reduce = \"max_abs\"              # max_abs rms mean min max final growth
+  window = [0.0, 60.0]              # optional [s]
+
+Every run's row goes to results.csv and results.jsonl as it finishes (run,
+parameters, the scenario's summary metrics, the sweep metrics, loop time,
+error); sweep.json holds the primary metric's statistics (median, the 95th
+percentile, the central 95 % band), and PNG plots its distribution and its
+value against each swept parameter. A failed run is a row with its error.
+
+Examples:
+  skytop sweep noise-mode3 --jobs 2
+  skytop sweep lunar-design-chart
+  skytop sweep live-firing-mode3 --param stand.noise_seed=1:1000 --lhs 100 --seed 3 \\
+      --set stand.noise_std=3.48e-6
+  skytop sweep noise-mode4 --shard 0/4 --out /scratch/s   # ... 1/4, 2/4, 3/4
+  skytop sweep-merge /scratch/s/sweep-noise-mode4/shard-*-of-4 --out merged";
 
 #[derive(Debug, Parser)]
 #[command(
@@ -109,6 +147,62 @@ pub enum Command {
         #[arg(long)]
         skytop_only: bool,
     },
+    /// Run a scenario many times over a grid or a Latin hypercube of
+    /// parameter values, on all cores; write one table of each run's
+    /// parameters and summary metrics, its statistics and plots.
+    #[command(after_help = SWEEP_HELP)]
+    Sweep {
+        /// A shipped sweep (noise-mode3, noise-mode4, k-calibration,
+        /// lunar-design-chart), a sweep file (TOML with `scenario = ...`),
+        /// or a scenario (built-in name or file) swept by --param.
+        sweep: String,
+        /// A swept parameter: INST.VAR=LOW:HIGH[:POINTS] (a range; an
+        /// integer range without POINTS is every integer in it) or
+        /// INST.VAR=V1,V2,... (values). Repeatable; added to a sweep file's.
+        #[arg(long = "param", value_name = "INST.VAR=RANGE|VALUES")]
+        param: Vec<String>,
+        /// A fixed override INST.VAR=VALUE for every run (repeatable).
+        #[arg(long = "set", value_name = "INST.VAR=VALUE")]
+        set: Vec<String>,
+        /// Latin hypercube of this many runs (seeded) instead of the grid.
+        #[arg(long)]
+        lhs: Option<usize>,
+        /// Seed of the Latin hypercube.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run only slice I (0-based) of N, e.g. a job array's task index:
+        /// --shard $SLURM_ARRAY_TASK_ID/8. Join with `skytop sweep-merge`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<crate::sweep::Shard>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Parent of the result directory `sweep-<name>/`.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Maximum communication step [s] of every run.
+        #[arg(long)]
+        step: Option<f64>,
+        /// Stop time [s] of every run.
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Directory with the built-in FMUs (as for `run`).
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// Join the tables of a sweep's shards (directories written by
+    /// `skytop sweep --shard`) into one, sorted by run.
+    SweepMerge {
+        /// The shard directories (`out/sweep-<name>/shard-I-of-N`).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Where the merged table goes.
+        #[arg(long, default_value = "out/merged")]
+        out: PathBuf,
+        /// Merge even if some shards are missing.
+        #[arg(long)]
+        partial: bool,
+    },
     /// List the built-in scenarios.
     List,
     /// Package the skytop FMUs, and the coupled system as an SSP.
@@ -169,6 +263,74 @@ pub fn execute(cli: Cli) -> Result<()> {
             };
             let report = crate::bench::bench(&s, &options)?;
             print!("{report}");
+            Ok(())
+        }
+        Command::Sweep {
+            sweep,
+            param,
+            set,
+            lhs,
+            seed,
+            shard,
+            jobs,
+            out,
+            step,
+            stop,
+            fmu_dir,
+        } => {
+            use crate::sweep::{Design, SweepSpec};
+            let mut spec = if SweepSpec::is_sweep(&sweep) {
+                SweepSpec::resolve(&sweep)?
+            } else {
+                SweepSpec {
+                    name: String::new(),
+                    description: String::new(),
+                    scenario: sweep.clone(),
+                    set: Vec::new(),
+                    design: Design::Grid,
+                    runs: None,
+                    seed: 0,
+                    parameters: Vec::new(),
+                    metrics: Vec::new(),
+                    primary: None,
+                    base_dir: None,
+                }
+            };
+            spec.set.extend(set);
+            for p in &param {
+                spec.parameters.push(crate::sweep::parse_param(p)?);
+            }
+            if let Some(n) = lhs {
+                spec.design = Design::LatinHypercube;
+                spec.runs = Some(n);
+            }
+            if let Some(s) = seed {
+                spec.seed = s;
+            }
+            let options = crate::sweep::SweepOptions {
+                out,
+                shard,
+                jobs,
+                run: RunOptions {
+                    fmu_dir,
+                    max_step: step,
+                    stop,
+                    ..RunOptions::default()
+                },
+                progress: true,
+                no_plots: false,
+            };
+            let summary = crate::sweep::sweep(&spec, &options)?;
+            print!("{}", crate::sweep::summary_text(&summary));
+            Ok(())
+        }
+        Command::SweepMerge {
+            shards,
+            out,
+            partial,
+        } => {
+            let summary = crate::sweep::merge(&shards, &out, partial)?;
+            print!("{}", crate::sweep::summary_text(&summary));
             Ok(())
         }
         Command::List => {

@@ -8,7 +8,8 @@
 //! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
 //! * [`registry`]: the FMUs of this workspace, one entry each;
 //! * [`package`]: packaging of the registered FMUs;
-//! * [`bench`]: wall time against fmpy and libcosim.
+//! * [`bench`]: wall time against fmpy and libcosim;
+//! * [`sweep`]: a scenario over a grid or Latin hypercube of parameters, on all cores.
 
 pub mod bench;
 pub mod cli;
@@ -21,6 +22,7 @@ pub mod registry;
 pub mod run;
 pub mod scenario;
 mod slave;
+pub mod sweep;
 pub mod validate;
 
 pub use run::{run_scenario, RunOptions, RunSummary};
