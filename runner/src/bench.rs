@@ -22,6 +22,16 @@
 //! rolled-back ones included) and fixed-step Jacobi, the algorithm the
 //! other two run.
 //!
+//! # Master overhead and sweep scaling
+//! [`overhead`] runs one FMU alone (no connections, no recording, fixed
+//! 1 ms steps) under skytop, fmpy and libcosim: the `Trivial` FMU (one
+//! state, no work; the example binary `runner/examples/Trivial.rs`, not a
+//! product FMU) if built, else the smallest registered FMU; and skytop's
+//! master on its in-process mock slave, the master alone. The time per
+//! step is then each master's own cost plus the FMU's export layer, the
+//! same for all. [`sweep_scaling`] runs `--sweep-runs` runs of the
+//! scenario (the stand's noise seed swept) on 1 thread and on all cores.
+//!
 //! # Where the time goes, and the ≥ 50× target
 //! At a 1 ms step all three masters call the same two FMUs for the same
 //! work, so the FMUs' own compute is a floor common to all of them; a ratio
@@ -71,6 +81,10 @@ pub struct BenchOptions {
     pub python: Option<PathBuf>,
     /// Skip the Python runs.
     pub skytop_only: bool,
+    /// Skip the master-overhead measurement.
+    pub skip_overhead: bool,
+    /// Runs of the sweep-scaling measurement (0: skipped).
+    pub sweep_runs: usize,
 }
 
 /// The Python interpreter: `explicit`, else `$SKYTOP_PYTHON`, else
@@ -347,5 +361,206 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
             libcosim.loop_s / fixed.loop_time_s,
         )?;
     }
+    if !options.skip_overhead {
+        out.push_str(&overhead(options)?);
+    }
+    if options.sweep_runs > 0 {
+        out.push_str(&sweep_scaling(&s, options.sweep_runs)?);
+    }
+    Ok(out)
+}
+
+/// The smallest registered FMU: the overhead FMU when the `Trivial`
+/// example is not built.
+const FALLBACK_FMU: &str = "PilotModel";
+
+/// The built `Trivial` example binary (`examples/libTrivial.so` beside
+/// skytop or the test binary's directory), if any.
+fn trivial_library() -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    let mut dirs = Vec::new();
+    for d in exe.ancestors().skip(1).take(3) {
+        dirs.push(d.join("examples"));
+    }
+    dirs.into_iter()
+        .map(|d| d.join(crate::trivial::ENTRY.library_file_name()))
+        .find(|p| p.is_file())
+}
+
+/// The overhead scenario: one instance of `fmu` alone, no connections,
+/// 20 s at 1 ms, fixed steps, nothing recorded.
+fn overhead_scenario(fmu: &str) -> Result<Scenario> {
+    Scenario::parse(
+        &format!(
+            r#"
+name = "overhead"
+description = "One FMU alone, fixed 1 ms steps: the master's own cost per step"
+start = 0.0
+stop = 20.0
+step = 0.001
+record = []
+[event]
+enabled = false
+[[instance]]
+name = "only"
+fmu = {fmu:?}
+"#
+        ),
+        "overhead scenario",
+    )
+}
+
+/// The master's own cost per step: skytop's [`Master`] on its mock slave
+/// (one state, no work, no FFI), and skytop, fmpy and libcosim each on
+/// one FMU alone (no connections, no recording): the `Trivial` FMU (one
+/// state, no work) when its example binary is built, else the smallest
+/// registered FMU (PilotModel, whose own step is then in every master's
+/// time).
+///
+/// [`Master`]: crate::master::Master
+pub fn overhead(options: &BenchOptions) -> Result<String> {
+    use crate::master::{to_ticks, Master, MasterConfig, NoObserver};
+    let mut out = String::new();
+    let n_steps: u64 = 20_000;
+    let config = MasterConfig {
+        start: 0,
+        stop: to_ticks(n_steps as f64 * 1e-3),
+        max_step: to_ticks(1e-3),
+        event: None,
+        coupling: Coupling::Jacobi,
+    };
+    let slaves: Vec<Box<dyn crate::master::Slave>> = vec![Box::new(crate::mock::Oscillator::new(
+        "mock", 10.0, 0.01, 0.0,
+    ))];
+    let mut master = Master::new(slaves, Vec::new(), Vec::new(), config)?;
+    master.initialize(&[])?;
+    let t0 = Instant::now();
+    let stats = master.run(&mut NoObserver, &mut |_| {})?;
+    let mock_s = t0.elapsed().as_secs_f64();
+    master.terminate()?;
+    let dir = tempfile::tempdir().context("creating a temporary directory")?;
+    let (label, s, fmu_dir) = match trivial_library() {
+        Some(lib) => {
+            let path = crate::package::package(&crate::trivial::ENTRY, &lib, dir.path())?;
+            let s = overhead_scenario(&path.to_string_lossy())?;
+            ("Trivial.fmu (one state, no work)".to_owned(), s, None)
+        }
+        None => {
+            writeln!(
+                out,
+                "\n(the Trivial FMU is not built: `cargo build --release -p skytop --example Trivial`; measuring on {FALLBACK_FMU}, whose own step is in every row)"
+            )?;
+            let s = overhead_scenario(FALLBACK_FMU)?;
+            let d = prepare_fmus(&s)?;
+            (format!("{FALLBACK_FMU}.fmu"), s, d)
+        }
+    };
+    let fmu = skytop_run(&s, fmu_dir.as_deref(), true)?;
+    writeln!(
+        out,
+        "\nmaster overhead (one instance, no connections, no recording, fixed 1 ms steps):"
+    )?;
+    writeln!(
+        out,
+        "{:<44}  {:>8}  {:>9}  {:>9}",
+        "master", "steps", "µs/step", "÷ skytop"
+    )?;
+    let us = |loop_s: f64, steps: u64| loop_s / steps.max(1) as f64 * 1e6;
+    let fmu_us = us(fmu.loop_time_s, fmu.stats.steps);
+    writeln!(
+        out,
+        "{:<44}  {:>8}  {:>9.3}  {:>9}",
+        "skytop, mock slave (in process, no work)",
+        stats.steps,
+        us(mock_s, stats.steps),
+        "–"
+    )?;
+    writeln!(
+        out,
+        "{:<44}  {:>8}  {:>9.3}  {:>9}",
+        format!("skytop, {label}"),
+        fmu.stats.steps,
+        fmu_us,
+        "–"
+    )?;
+    if !options.skytop_only {
+        let py = python(options.python.as_deref())?;
+        for tool in ["fmpy", "libcosim"] {
+            let spec = cosim_spec(&s, tool, &[], None)?;
+            let r = run_python(&py, &spec)?;
+            let u = us(r.loop_s, r.steps);
+            writeln!(
+                out,
+                "{:<44}  {:>8}  {:>9.3}  {:>8.1}×",
+                format!("{tool}, {label}"),
+                r.steps,
+                u,
+                u / fmu_us
+            )?;
+        }
+    }
+    Ok(out)
+}
+
+/// The sweep's scaling: `runs` runs of the scenario (the stand's noise
+/// seed swept, which changes no work) on 1 thread and on all cores; the
+/// ratio of the wall times.
+pub fn sweep_scaling(s: &Scenario, runs: usize) -> Result<String> {
+    use crate::sweep::{parse_param, sweep_scenario, SweepOptions, SweepSpec};
+    let mut out = String::new();
+    let Some(inst) = s
+        .instances
+        .iter()
+        .find(|i| i.fmu == "ThrustStand")
+        .map(|i| i.name.clone())
+    else {
+        writeln!(
+            out,
+            "\nsweep scaling: skipped (no ThrustStand instance to sweep the noise seed of)"
+        )?;
+        return Ok(out);
+    };
+    let dir = tempfile::tempdir().context("creating a temporary directory")?;
+    let mut spec = SweepSpec::parse(
+        &format!("name = \"scaling\"\nscenario = {:?}\n", s.name),
+        "bench sweep",
+    )?;
+    spec.parameters
+        .push(parse_param(&format!("{inst}.noise_seed=1:{runs}"))?);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut times = Vec::new();
+    for jobs in [1, cores] {
+        let options = SweepOptions {
+            out: dir.path().join(format!("jobs-{jobs}")),
+            shard: None,
+            jobs: Some(jobs),
+            run: RunOptions::default(),
+            progress: false,
+            no_plots: true,
+        };
+        let r = sweep_scenario(&spec, s.clone(), &options)?;
+        if r.failed > 0 {
+            bail!("bench sweep: {} of {} runs failed", r.failed, r.runs);
+        }
+        times.push((jobs, r.wall_time_s.unwrap_or(f64::NAN)));
+    }
+    writeln!(
+        out,
+        "\nsweep scaling ({runs} runs of {}, results streamed to CSV/JSON lines):",
+        s.name
+    )?;
+    for (jobs, t) in &times {
+        writeln!(
+            out,
+            "  {jobs} thread(s): {t:.2} s ({:.3} s per run)",
+            t / runs as f64
+        )?;
+    }
+    writeln!(
+        out,
+        "  {} cores are {:.2}× faster than 1",
+        cores,
+        times[0].1 / times[1].1
+    )?;
     Ok(out)
 }

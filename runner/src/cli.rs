@@ -146,6 +146,14 @@ pub enum Command {
         /// Only time skytop.
         #[arg(long)]
         skytop_only: bool,
+        /// Skip the master-overhead measurement (one PilotModel alone, and
+        /// skytop's mock slave).
+        #[arg(long)]
+        no_overhead: bool,
+        /// Runs of the sweep-scaling measurement (the scenario's noise seed
+        /// swept on 1 thread and on all cores); 0 skips it.
+        #[arg(long, default_value_t = 20)]
+        sweep_runs: usize,
     },
     /// Run a scenario many times over a grid or a Latin hypercube of
     /// parameter values, on all cores; write one table of each run's
@@ -254,12 +262,16 @@ pub fn execute(cli: Cli) -> Result<()> {
             stop,
             python,
             skytop_only,
+            no_overhead,
+            sweep_runs,
         } => {
             let s = Scenario::resolve(&scenario)?;
             let options = crate::bench::BenchOptions {
                 stop,
                 python,
                 skytop_only,
+                skip_overhead: no_overhead,
+                sweep_runs,
             };
             let report = crate::bench::bench(&s, &options)?;
             print!("{report}");

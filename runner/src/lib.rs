@@ -9,6 +9,7 @@
 //! * [`registry`]: the FMUs of this workspace, one entry each;
 //! * [`package`]: packaging of the registered FMUs;
 //! * [`bench`]: wall time against fmpy and libcosim;
+//! * [`trivial`]: the one-state FMU of the overhead benchmark;
 //! * [`sweep`]: a scenario over a grid or Latin hypercube of parameters, on all cores.
 
 pub mod bench;
@@ -23,6 +24,7 @@ pub mod run;
 pub mod scenario;
 mod slave;
 pub mod sweep;
+pub mod trivial;
 pub mod validate;
 
 pub use run::{run_scenario, RunOptions, RunSummary};

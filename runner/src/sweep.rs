@@ -377,7 +377,12 @@ impl SweepSpec {
             (Some(dir), p) if p.is_relative() && dir.join(p).is_file() => dir.join(p),
             (_, p) => p.to_path_buf(),
         };
-        let mut s = Scenario::resolve(&path.to_string_lossy())?;
+        self.prepare(Scenario::resolve(&path.to_string_lossy())?)
+    }
+
+    /// `scenario` with the fixed overrides applied and the metrics'
+    /// signals recorded.
+    pub fn prepare(&self, mut s: Scenario) -> Result<Scenario> {
         for a in &self.set {
             s.apply_override(a)?;
         }
@@ -850,12 +855,23 @@ fn result_dir(out: &Path, name: &str, shard: Option<Shard>) -> PathBuf {
 /// Runs the sweep (or its shard): writes the table, `sweep.json` and the
 /// plots into `<out>/sweep-<name>[/shard-I-of-N]/`.
 pub fn sweep(spec: &SweepSpec, options: &SweepOptions) -> Result<SweepSummary> {
+    let base = spec.base_scenario()?;
+    sweep_scenario(spec, base, options)
+}
+
+/// [`sweep`] over an already resolved scenario (`spec.scenario` names it;
+/// its `set` and the metrics' signals are applied to it here).
+pub fn sweep_scenario(
+    spec: &SweepSpec,
+    scenario: Scenario,
+    options: &SweepOptions,
+) -> Result<SweepSummary> {
     let wall = std::time::Instant::now();
     let mut spec = spec.clone();
     if spec.name.is_empty() {
         spec.name = spec.scenario.clone();
     }
-    let base = spec.base_scenario()?;
+    let base = spec.prepare(scenario)?;
     if spec.name.contains('/') || spec.name.contains('\\') {
         spec.name = base.name.clone();
     }
