@@ -1055,8 +1055,27 @@ fn finite_bounds(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((lo - pad, hi + pad))
 }
 
+/// Values over more than three decades (e.g. unstable runs among stable
+/// ones) as log10: (the values, whether they are logs).
+fn log_if_wide(values: impl Iterator<Item = f64> + Clone) -> (Vec<f64>, bool) {
+    let finite = values.clone().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let log = lo > 0.0 && hi / lo > 1e3;
+    (
+        values.map(|v| if log { v.log10() } else { v }).collect(),
+        log,
+    )
+}
+
 fn draw_histogram(path: &Path, label: &str, values: &[f64]) -> std::result::Result<(), String> {
     use plotters::prelude::*;
+    let (values, log) = log_if_wide(values.iter().copied());
+    let values = &values[..];
+    let label = if log {
+        format!("log10 {label}")
+    } else {
+        label.to_owned()
+    };
     let (lo, hi) = finite_bounds(values.iter().copied()).ok_or("no finite values")?;
     let bins = ((values.len() as f64).sqrt().ceil() as usize).clamp(5, 50);
     let width = (hi - lo) / bins as f64;
@@ -1076,7 +1095,7 @@ fn draw_histogram(path: &Path, label: &str, values: &[f64]) -> std::result::Resu
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
-        .x_desc(label)
+        .x_desc(label.as_str())
         .y_desc("runs")
         .draw()
         .map_err(|e| err(&e))?;
@@ -1097,6 +1116,13 @@ fn draw_scatter(
     pts: &[(f64, f64)],
 ) -> std::result::Result<(), String> {
     use plotters::prelude::*;
+    let (ys, log) = log_if_wide(pts.iter().map(|p| p.1));
+    let pts: Vec<(f64, f64)> = pts.iter().map(|p| p.0).zip(ys).collect();
+    let ylabel = if log {
+        format!("log10 {ylabel}")
+    } else {
+        ylabel.to_owned()
+    };
     let (x0, x1) = finite_bounds(pts.iter().map(|p| p.0)).ok_or("no finite values")?;
     let (y0, y1) = finite_bounds(pts.iter().map(|p| p.1)).ok_or("no finite values")?;
     let err = |e: &dyn std::fmt::Display| e.to_string();
@@ -1111,7 +1137,7 @@ fn draw_scatter(
     chart
         .configure_mesh()
         .x_desc(xlabel)
-        .y_desc(ylabel)
+        .y_desc(ylabel.as_str())
         .draw()
         .map_err(|e| err(&e))?;
     chart
@@ -1417,6 +1443,15 @@ mod tests {
             &rec
         )
         .is_err());
+    }
+
+    #[test]
+    fn plots_go_logarithmic_over_three_decades_only() {
+        let (v, log) = log_if_wide([1.0, 10.0, 1e4].into_iter());
+        assert!(log);
+        assert_eq!(v, vec![0.0, 1.0, 4.0]);
+        assert!(!log_if_wide([1.0, 999.0].into_iter()).1);
+        assert!(!log_if_wide([-1.0, 1e6].into_iter()).1);
     }
 
     #[test]
