@@ -47,9 +47,9 @@ A sweep file (TOML):
   points = 11
   [[metric]]                        # a metric of the sweep's own
   name = \"worst_deviation_m\"
-  signal = \"high.x\"               # recorded (added to the record if not)
-  minus = \"free.x\"                # optional: signal - minus
-  reduce = \"max_abs\"              # max_abs rms mean min max final growth
+  signal = \"high.x\"                 # recorded (added to the record if not)
+  minus = \"free.x\"                  # optional: signal - minus
+  reduce = \"max_abs\"                # max_abs rms mean min max final growth
   window = [0.0, 60.0]              # optional [s]
 
 Every run's row goes to results.csv and results.jsonl as it finishes (run,

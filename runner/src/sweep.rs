@@ -1034,6 +1034,22 @@ fn finish(summary: &mut SweepSummary, plots: bool) -> Result<()> {
             }
         }
     }
+    if plots && summary.parameters.len() == 2 {
+        let (px, py) = (&summary.parameters[0], &summary.parameters[1]);
+        let pts: Vec<(f64, f64, f64)> = rows
+            .iter()
+            .filter_map(|r| {
+                let v = if ok(r) { get(r, &primary) } else { None };
+                Some((get(r, px)?, get(r, py)?, v.unwrap_or(f64::NAN)))
+            })
+            .collect();
+        let png = summary.out_dir.join(format!("{primary}-map.png"));
+        if let Err(e) = draw_map(&png, px, py, &primary, &pts) {
+            summary
+                .warnings
+                .push(format!("plot {}: {e}", png.display()));
+        }
+    }
     let path = summary.out_dir.join("sweep.json");
     std::fs::write(&path, serde_json::to_vec_pretty(summary)?)
         .with_context(|| format!("writing {}", path.display()))?;
@@ -1146,6 +1162,87 @@ fn draw_scatter(
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
                 .map(|&p| Circle::new(p, 3, BLUE.filled())),
         )
+        .map_err(|e| err(&e))?;
+    area.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Two swept parameters: the primary metric as a coloured map over them
+/// (blue lowest, red highest, grey failed or not finite; log10 over more
+/// than three decades), one cell per distinct pair of values.
+fn draw_map(
+    path: &Path,
+    xlabel: &str,
+    ylabel: &str,
+    label: &str,
+    pts: &[(f64, f64, f64)],
+) -> std::result::Result<(), String> {
+    use plotters::prelude::*;
+    let distinct = |mut v: Vec<f64>| {
+        v.retain(|x| x.is_finite());
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let xs = distinct(pts.iter().map(|p| p.0).collect());
+    let ys = distinct(pts.iter().map(|p| p.1).collect());
+    if xs.is_empty() || ys.is_empty() {
+        return Err("no finite parameter values".into());
+    }
+    let (vs, log) = log_if_wide(pts.iter().map(|p| p.2));
+    let (lo, hi) = vs
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let index = |v: &[f64], x: f64| v.iter().position(|&y| y == x);
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let area = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
+    area.fill(&WHITE).map_err(|e| err(&e))?;
+    let caption = format!(
+        "{}{label}: blue {lo:.4} ... red {hi:.4}, grey failed",
+        if log { "log10 " } else { "" }
+    );
+    let mut chart = ChartBuilder::on(&area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)
+        .map_err(|e| err(&e))?;
+    let (xs_c, ys_c) = (xs.clone(), ys.clone());
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(xlabel)
+        .y_desc(ylabel)
+        .x_labels(xs.len() + 1)
+        .y_labels(ys.len() + 1)
+        .x_label_formatter(&move |v| {
+            xs_c.get(v.floor() as usize)
+                .map(|x| format!("{x:.3}"))
+                .unwrap_or_default()
+        })
+        .y_label_formatter(&move |v| {
+            ys_c.get(v.floor() as usize)
+                .map(|y| format!("{y:.3}"))
+                .unwrap_or_default()
+        })
+        .draw()
+        .map_err(|e| err(&e))?;
+    chart
+        .draw_series(pts.iter().zip(&vs).filter_map(|(p, &v)| {
+            let (i, j) = (index(&xs, p.0)?, index(&ys, p.1)?);
+            let color = if v.is_finite() {
+                let u = if hi > lo { (v - lo) / (hi - lo) } else { 0.0 };
+                HSLColor(0.66 * (1.0 - u), 0.9, 0.5).filled()
+            } else {
+                RGBColor(160, 160, 160).filled()
+            };
+            let (x, y) = (i as f64, j as f64);
+            Some(Rectangle::new([(x, y), (x + 1.0, y + 1.0)], color))
+        }))
         .map_err(|e| err(&e))?;
     area.present().map_err(|e| err(&e))?;
     Ok(())
