@@ -16,9 +16,11 @@
 //! one line of `results.jsonl` (run index, parameter values, the
 //! scenario's summary metrics, the sweep's own metrics, loop time, error),
 //! so memory does not grow with the number of runs; rows are in completion
-//! order (sweep-merge sorts by run). The summary (`sweep.json`, printed)
-//! and the plots (distribution of the primary metric, the primary metric
-//! against each swept parameter) are made from the written table.
+//! order (sweep-merge sorts by run, one shard in memory at a time). The
+//! summary (`sweep.json`, printed) and the plots (distribution of the
+//! primary metric, the primary metric against each swept parameter, a map
+//! over two swept parameters) are made from the written table, keeping
+//! only the primary metric and the parameters of each row.
 //!
 //! A sweep's own metrics reduce a recorded signal (or the difference of
 //! two) over a time window: `max_abs`, `rms`, `mean`, `min`, `max`,
@@ -973,58 +975,69 @@ pub fn sweep_scenario(
     Ok(summary)
 }
 
-/// Reads a written table's rows (JSON lines).
-fn read_rows(path: &Path) -> Result<Vec<serde_json::Map<String, serde_json::Value>>> {
-    let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let mut rows = Vec::new();
-    for (i, line) in BufReader::new(f).lines().enumerate() {
+type Row = serde_json::Map<String, serde_json::Value>;
+
+/// Calls `f` on each row of a written table (JSON lines), one at a time.
+fn for_each_row(path: &Path, mut f: impl FnMut(Row) -> Result<()>) -> Result<()> {
+    let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    for (i, line) in BufReader::new(file).lines().enumerate() {
         let line = line.with_context(|| format!("reading {}", path.display()))?;
         if line.trim().is_empty() {
             continue;
         }
-        let v: serde_json::Map<String, serde_json::Value> =
+        let v: Row =
             serde_json::from_str(&line).with_context(|| format!("{}:{}", path.display(), i + 1))?;
-        rows.push(v);
+        f(v)?;
     }
+    Ok(())
+}
+
+/// A written table's rows.
+fn read_rows(path: &Path) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    for_each_row(path, |r| {
+        rows.push(r);
+        Ok(())
+    })?;
     Ok(rows)
 }
 
 /// Statistics, `sweep.json` and the plots from the written table.
 fn finish(summary: &mut SweepSummary, plots: bool) -> Result<()> {
-    let rows = read_rows(&summary.out_dir.join("results.jsonl"))?;
-    let ok = |r: &serde_json::Map<String, serde_json::Value>| {
-        r.get("error")
+    // Only the primary metric and the parameters of each row are kept
+    // (8 bytes each), read line by line.
+    struct Compact {
+        primary: Option<f64>,
+        parameters: Vec<Option<f64>>,
+    }
+    let primary = summary.primary.clone();
+    let get = |r: &Row, c: &str| r.get(c).and_then(serde_json::Value::as_f64);
+    let mut rows = Vec::new();
+    for_each_row(&summary.out_dir.join("results.jsonl"), |r| {
+        let ok = r
+            .get("error")
             .and_then(|e| e.as_str())
             .unwrap_or("")
-            .is_empty()
-    };
-    let primary = summary.primary.clone();
-    let get = |r: &serde_json::Map<String, serde_json::Value>, c: &str| {
-        r.get(c).and_then(serde_json::Value::as_f64)
-    };
-    summary.stats = Stats::of(
-        rows.iter()
-            .filter(|r| ok(r))
-            .filter_map(|r| get(r, &primary))
-            .collect(),
-    );
+            .is_empty();
+        rows.push(Compact {
+            primary: if ok { get(&r, &primary) } else { None },
+            parameters: summary.parameters.iter().map(|p| get(&r, p)).collect(),
+        });
+        Ok(())
+    })?;
+    summary.stats = Stats::of(rows.iter().filter_map(|r| r.primary).collect());
     if plots {
-        let values: Vec<f64> = rows
-            .iter()
-            .filter(|r| ok(r))
-            .filter_map(|r| get(r, &primary))
-            .collect();
+        let values: Vec<f64> = rows.iter().filter_map(|r| r.primary).collect();
         let png = summary.out_dir.join(format!("{primary}-distribution.png"));
         if let Err(e) = draw_histogram(&png, &primary, &values) {
             summary
                 .warnings
                 .push(format!("plot {}: {e}", png.display()));
         }
-        for p in &summary.parameters {
+        for (k, p) in summary.parameters.iter().enumerate() {
             let pts: Vec<(f64, f64)> = rows
                 .iter()
-                .filter(|r| ok(r))
-                .filter_map(|r| Some((get(r, p)?, get(r, &primary)?)))
+                .filter_map(|r| Some((r.parameters[k]?, r.primary?)))
                 .collect();
             let png = summary.out_dir.join(format!("{primary}-vs-{p}.png"));
             if let Err(e) = draw_scatter(&png, p, &primary, &pts) {
@@ -1039,8 +1052,11 @@ fn finish(summary: &mut SweepSummary, plots: bool) -> Result<()> {
         let pts: Vec<(f64, f64, f64)> = rows
             .iter()
             .filter_map(|r| {
-                let v = if ok(r) { get(r, &primary) } else { None };
-                Some((get(r, px)?, get(r, py)?, v.unwrap_or(f64::NAN)))
+                Some((
+                    r.parameters[0]?,
+                    r.parameters[1]?,
+                    r.primary.unwrap_or(f64::NAN),
+                ))
             })
             .collect();
         let png = summary.out_dir.join(format!("{primary}-map.png"));
@@ -1257,9 +1273,11 @@ pub fn merge(shards: &[PathBuf], out: &Path, partial: bool) -> Result<SweepSumma
     if shards.is_empty() {
         bail!("sweep-merge: no shard directories");
     }
+    // The manifests first (small), then one shard's rows at a time in
+    // shard order: the shards are contiguous slices of the runs, so the
+    // merged table is sorted with one shard in memory.
     let mut first: Option<SweepSummary> = None;
-    let mut seen = BTreeSet::new();
-    let mut rows = Vec::new();
+    let mut parts: Vec<(Shard, &PathBuf, usize)> = Vec::new();
     for d in shards {
         let path = d.join("sweep.json");
         let s: SweepSummary = serde_json::from_slice(
@@ -1280,53 +1298,66 @@ pub fn merge(shards: &[PathBuf], out: &Path, partial: bool) -> Result<SweepSumma
                 );
             }
         }
-        if !seen.insert(shard.index) {
+        if parts.iter().any(|(p, _, _)| p.index == shard.index) {
             bail!(
                 "sweep-merge: shard {}/{} given twice",
                 shard.index,
                 shard.count
             );
         }
-        let r = read_rows(&d.join("results.jsonl"))?;
-        if r.len() != s.runs {
-            bail!(
-                "sweep-merge: {} has {} rows, its sweep.json says {} (an unfinished shard?)",
-                d.display(),
-                r.len(),
-                s.runs
-            );
-        }
-        rows.extend(r);
+        parts.push((shard, d, s.runs));
         first.get_or_insert(s);
     }
     let mut summary = first.ok_or_else(|| anyhow!("sweep-merge: nothing to merge"))?;
     let count = summary.shard.map_or(1, |s| s.count);
-    let missing: Vec<usize> = (0..count).filter(|i| !seen.contains(i)).collect();
+    let missing: Vec<usize> = (0..count)
+        .filter(|i| !parts.iter().any(|(p, _, _)| p.index == *i))
+        .collect();
     if !missing.is_empty() && !partial {
         bail!(
             "sweep-merge: shards {missing:?} of {count} missing (--partial merges what is there)"
         );
     }
-    let run_of = |r: &serde_json::Map<String, serde_json::Value>| {
+    parts.sort_by_key(|(p, _, _)| p.index);
+    let run_of = |r: &Row| {
         r.get("run")
             .and_then(serde_json::Value::as_u64)
             .unwrap_or(u64::MAX)
     };
-    rows.sort_by_key(run_of);
-    if let Some(w) = rows.windows(2).find(|w| run_of(&w[0]) == run_of(&w[1])) {
-        bail!("sweep-merge: run {} appears twice", run_of(&w[0]));
-    }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut table = Table::create(out, &summary.columns)?;
-    for r in &rows {
-        let row: Vec<(String, serde_json::Value)> = summary
-            .columns
-            .iter()
-            .map(|c| (c.clone(), r.get(c).cloned().unwrap_or_default()))
-            .collect();
-        table.write(&row)?;
+    let mut written = 0;
+    for (shard, d, runs) in &parts {
+        let mut rows = read_rows(&d.join("results.jsonl"))?;
+        if rows.len() != *runs {
+            bail!(
+                "sweep-merge: {} has {} rows, its sweep.json says {runs} (an unfinished shard?)",
+                d.display(),
+                rows.len(),
+            );
+        }
+        rows.sort_by_key(run_of);
+        let range = shard.range(summary.total_runs);
+        let expected: Vec<u64> = range.map(|k| k as u64).collect();
+        if rows.iter().map(run_of).collect::<Vec<_>>() != expected {
+            bail!(
+                "sweep-merge: {} does not hold exactly the runs of shard {}/{}",
+                d.display(),
+                shard.index,
+                shard.count
+            );
+        }
+        for r in &rows {
+            let row: Vec<(String, serde_json::Value)> = summary
+                .columns
+                .iter()
+                .map(|c| (c.clone(), r.get(c).cloned().unwrap_or_default()))
+                .collect();
+            table.write(&row)?;
+        }
+        written += rows.len();
     }
-    summary.runs = rows.len();
+    summary.runs = written;
     summary.failed = table.failed;
     summary.shard = None;
     summary.wall_time_s = None;
