@@ -47,11 +47,11 @@ pub const TII_CYCLES_DEFAULT: f64 = 10.5;
 /// sections with the corner at half the drive frequency.
 pub const TRACKING_ORDER_DEFAULT: i32 = 3;
 /// Mode 4: memory of the mass fit, probe frequency ratio and level (see
-/// `identification`): a memory of a few drive cycles at the live motor's
+/// `identification`): a window time constant of about three drive cycles at the live motor's
 /// 10.9 Hz, a probe 7 % above the drive (off the resonance's half-power
 /// band, within the coupling fit's memory by one beat) of twice the drive
 /// force (off resonance its response is a few per cent of the drive's).
-pub const IDENTIFICATION_MEMORY_DEFAULT: f64 = 0.3;
+pub const IDENTIFICATION_MEMORY_DEFAULT: f64 = 0.24;
 pub const PROBE_RATIO_DEFAULT: f64 = 1.07;
 pub const PROBE_LEVEL_DEFAULT: f64 = 2.0;
 pub const TRACKING_CORNER_DEFAULT: f64 = 0.5;
@@ -96,7 +96,7 @@ fmi2::variables! {
             .describe("Phase error 90 deg - lag of z behind the force (positive below resonance)"),
         Locked = Variable::boolean_output("locked")
             .describe("Loop closed, frequency in range and mean |phase error| below lock_phase"),
-        Mode = Variable::integer_parameter("mode", 1).range(1.0, 4.0)
+        Mode = Variable::integer_parameter("mode", 3).range(1.0, 4.0)
             .describe("1 straight sampling, 2 relay with sampling, 3 continuous phase tracking, 4 mass by identification (coupled stand; needs z_front, z_rear, force, probe_force)"),
         K = Variable::parameter("K", K_DEFAULT).unit_display("N/m", "lbf/ft").range(1e-3, 1e13)
             .describe("Spring constant for M = K/omega^2"),
