@@ -38,7 +38,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::run::{run_scenario_recorded, Metrics, Recording, RunOptions};
+use crate::run::{run_scenario_recorded, Recording, RunOptions, METRIC_DEFINITIONS};
 use crate::scenario::{split_var, Scenario};
 
 /// The shipped sweeps (`sweeps/*.toml`).
@@ -613,16 +613,15 @@ impl Stats {
     }
 }
 
-/// The scenario summary metrics' names: the numeric fields of [`Metrics`].
+/// The scenario summary metrics' names: those of
+/// [`METRIC_DEFINITIONS`] but the window (a pair); a run's summary has the
+/// ones of its scenario's kind.
 fn scenario_metric_names() -> Vec<String> {
-    match serde_json::to_value(Metrics::default()) {
-        Ok(serde_json::Value::Object(m)) => m
-            .into_iter()
-            .filter(|(_, v)| v.is_null() || v.is_number())
-            .map(|(k, _)| k)
-            .collect(),
-        _ => Vec::new(),
-    }
+    METRIC_DEFINITIONS
+        .iter()
+        .map(|(name, _)| (*name).to_owned())
+        .filter(|name| name != "window")
+        .collect()
 }
 
 /// A sweep metric from a recording.
