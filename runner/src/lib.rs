@@ -10,6 +10,8 @@
 //! * [`package`]: packaging of the registered FMUs;
 //! * [`bench`]: wall time against fmpy and libcosim;
 //! * [`reproduce`]: both reports' figures beside the simulated ones.
+//! * [`trivial`]: the one-state FMU of the overhead benchmark;
+//! * [`sweep`]: a scenario over a grid or Latin hypercube of parameters, on all cores.
 
 pub mod bench;
 pub mod cli;
@@ -24,6 +26,8 @@ pub mod reproduce;
 pub mod run;
 pub mod scenario;
 mod slave;
+pub mod sweep;
+pub mod trivial;
 pub mod validate;
 
 pub use run::{run_scenario, RunOptions, RunSummary};
