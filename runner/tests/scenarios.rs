@@ -38,10 +38,18 @@ fn err(text: &str) -> String {
 fn good_scenario_parses_with_defaults() {
     let s = Scenario::parse(GOOD, "good.toml").expect("parses");
     assert_eq!(s.step, 1e-3);
+    // No [event] table: no event location; no [metrics]: no metrics.
+    assert!(!s.event.enabled);
+    assert!(s.metrics.is_none());
+    assert_eq!(s.metrics_window(), (0.5, 1.0)); // from the loop closure
+    let s = Scenario::parse(
+        &format!("{GOOD}\n[event]\nsignal = 'stand.z_sensor'\n"),
+        "good.toml",
+    )
+    .expect("parses");
     assert!(s.event.enabled);
     assert_eq!(s.event.signal, "stand.z_sensor");
     assert_eq!(s.event.tolerance, 1e-9);
-    assert_eq!(s.metrics_window(), (0.5, 1.0)); // from the loop closure
 }
 
 #[test]
@@ -132,7 +140,7 @@ fn builtin_list_resolves() {
     assert_eq!(s.instances.len(), 2);
     let e = Scenario::resolve("no-such-scenario").expect_err("unknown");
     assert!(
-        e.to_string().contains("no-such-scenario") && e.to_string().contains("live-firing"),
+        e.to_string().contains("no-such-scenario") && e.to_string().contains("skytop list"),
         "{e}"
     );
 }
