@@ -473,8 +473,16 @@ impl StateSpace {
     pub fn step_foh(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
         let n = self.order();
         if n > 0 && dt > 0.0 {
-            // Most recently used first; a miss replaces the least recent.
-            match self.cache.iter().position(|c| c.dt == dt) {
+            // Most recently used first; a miss replaces the least recent. A
+            // master that counts time in ticks hands steps that differ in
+            // the last bits (t(k+1) − t(k) in doubles): within 1e-12 of a
+            // cached step they share its discretization (the exponential's
+            // change over a relative 1e-12 of the step is below 1e-12).
+            match self
+                .cache
+                .iter()
+                .position(|c| (c.dt - dt).abs() <= 1e-12 * dt)
+            {
                 Some(k) => self.cache[..=k].rotate_right(1),
                 None => {
                     let disc = self.discretize(dt);
