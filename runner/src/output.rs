@@ -331,7 +331,7 @@ fn lock_point_masses(summary: &RunSummary, rec: &Recording) -> Option<Vec<(f64, 
 }
 
 /// A figure: file name, y label, abscissa, series.
-type Figure = (&'static str, &'static str, Axis, Vec<Series>);
+type Figure = (String, String, Axis, Vec<Series>);
 
 /// One figure per available signal group; returns warnings for the ones
 /// that could not be drawn.
@@ -370,7 +370,7 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         );
     }
     if !mass.is_empty() {
-        plots.push(("mass", "mass [kg]", time_axis.clone(), mass));
+        plots.push(("mass".into(), "mass [kg]".into(), time_axis.clone(), mass));
     }
     if let (false, Some(est), Some(truth)) = (
         sweep,
@@ -411,7 +411,12 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
                 },
             );
         }
-        plots.push(("mass_error", "mass error [%]", time_axis.clone(), series));
+        plots.push((
+            "mass_error".into(),
+            "mass error [%]".into(),
+            time_axis.clone(),
+            series,
+        ));
     }
     // The drive frequency the stand actually runs at (tachometer or shaker
     // speed); the controller's `drive_frequency` output is only the shaker
@@ -438,12 +443,17 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         ));
     }
     if !freq.is_empty() {
-        plots.push(("frequency", "frequency [Hz]", time_axis.clone(), freq));
+        plots.push((
+            "frequency".into(),
+            "frequency [Hz]".into(),
+            time_axis.clone(),
+            freq,
+        ));
     }
     if let Some(c) = rec.column("controller.phase_error") {
         plots.push((
-            "phase_error",
-            "phase error [deg]",
+            "phase_error".into(),
+            "phase error [deg]".into(),
             time_axis.clone(),
             vec![Series::line(
                 "phase error",
@@ -454,6 +464,9 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
     }
     if let Some(p) = sweep_response(rec) {
         plots.push(p);
+    }
+    if plots.is_empty() {
+        plots.extend(signal_plots(rec, &time_axis));
     }
     let title = plot_title(summary);
     for (name, ylabel, x, series) in &plots {
@@ -480,6 +493,51 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         }
     }
     warnings
+}
+
+/// For a scenario of other FMUs (nothing of the stand's plots applies):
+/// one figure per recorded variable name against time, with a line for
+/// each instance that records it, so that e.g. the free-flight vehicle and
+/// the simulated ones of the lunar scenarios are drawn side by side.
+/// Recorded names are `<instance>.<variable>`; figures are named
+/// `signal_<variable>` in the order the names first occur.
+fn signal_plots(rec: &Recording, time_axis: &Axis) -> Vec<Figure> {
+    const COLORS: [RGBColor; 6] = [
+        BLUE,
+        RED,
+        GREEN,
+        RGBColor(230, 140, 0),
+        MAGENTA,
+        RGBColor(90, 90, 90),
+    ];
+    let mut groups: Vec<(String, Vec<Series>)> = Vec::new();
+    for (name, values) in rec.names.iter().zip(&rec.columns) {
+        let Some((instance, variable)) = name.split_once('.') else {
+            continue;
+        };
+        let k = match groups.iter().position(|(v, _)| v == variable) {
+            Some(k) => k,
+            None => {
+                groups.push((variable.to_owned(), Vec::new()));
+                groups.len() - 1
+            }
+        };
+        let color = COLORS[groups[k].1.len() % COLORS.len()];
+        groups[k]
+            .1
+            .push(Series::line(instance, values.clone(), color));
+    }
+    groups
+        .into_iter()
+        .map(|(variable, series)| {
+            (
+                format!("signal_{variable}"),
+                variable,
+                time_axis.clone(),
+                series,
+            )
+        })
+        .collect()
 }
 
 /// The abscissa of a figure.
@@ -554,7 +612,12 @@ fn sweep_response(rec: &Recording) -> Option<Figure> {
         values: f,
         label: "drive frequency [Hz]",
     };
-    Some(("response", "displacement amplitude [m]", x, series))
+    Some((
+        "response".into(),
+        "displacement amplitude [m]".into(),
+        x,
+        series,
+    ))
 }
 
 /// Tick label text for an axis spanning `lo..hi`: scientific notation
