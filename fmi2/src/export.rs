@@ -60,6 +60,8 @@ struct Instance<M: Model> {
     logger: fmi2CallbackLogger,
     env: fmi2ComponentEnvironment,
     logging_on: bool,
+    /// The model's GUID, computed once: it heads every serialized state.
+    guid: String,
     core: Core<M>,
 }
 
@@ -399,6 +401,7 @@ pub unsafe fn instantiate<M: Model>(
             logger: cb.logger,
             env: cb.componentEnvironment,
             logging_on: logging_on != fmi2False,
+            guid: expected,
             core: Instance::<M>::fresh_core(&start),
         });
         inst.log(fmi2Status::fmi2OK, "fmi2Instantiate: instance created");
@@ -846,17 +849,16 @@ pub unsafe fn set_string<M: Model>(
 // FMU state
 // ---------------------------------------------------------------------------
 
-fn serialize_core<M: Model>(core: &Core<M>) -> Result<Vec<u8>, String> {
+fn serialize_core<M: Model>(core: &Core<M>, guid: &str) -> Result<Vec<u8>, String> {
     let mut bytes = STATE_HEADER.to_vec();
-    bytes.extend_from_slice(crate::xml::guid(&M::INFO).as_bytes());
+    bytes.extend_from_slice(guid.as_bytes());
     let body =
         postcard::to_allocvec(core).map_err(|e| format!("cannot serialize the state: {e}"))?;
     bytes.extend_from_slice(&body);
     Ok(bytes)
 }
 
-fn deserialize_core<M: Model>(bytes: &[u8]) -> Result<Core<M>, String> {
-    let guid = crate::xml::guid(&M::INFO);
+fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, String> {
     let head_len = STATE_HEADER.len() + guid.len();
     if bytes.len() < head_len || &bytes[..STATE_HEADER.len()] != STATE_HEADER {
         return Err("the bytes are not a serialized skytop FMU state".to_string());
@@ -943,14 +945,14 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     let f = Function::SerializedFMUstateSize;
     // SAFETY: forwarded contract.
     unsafe {
-        guard::<M>(c, f, |_| {
+        guard::<M>(c, f, |inst| {
             if state.is_null() || size.is_null() {
                 return Err(err(format!(
                     "{}: argument FMUstate or size is NULL",
                     f.name()
                 )));
             }
-            let bytes = serialize_core(&*(state as *const Core<M>))
+            let bytes = serialize_core(&*(state as *const Core<M>), &inst.guid)
                 .map_err(|m| err(format!("{}: {m}", f.name())))?;
             *size = bytes.len();
             Ok(fmi2Status::fmi2OK)
@@ -970,11 +972,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     let f = Function::SerializeFMUstate;
     // SAFETY: forwarded contract.
     unsafe {
-        guard::<M>(c, f, |_| {
+        guard::<M>(c, f, |inst| {
             if state.is_null() {
                 return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
             }
-            let data = serialize_core(&*(state as *const Core<M>))
+            let data = serialize_core(&*(state as *const Core<M>), &inst.guid)
                 .map_err(|m| err(format!("{}: {m}", f.name())))?;
             if size < data.len() {
                 return Err(err(format!(
@@ -1002,13 +1004,13 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     let f = Function::DeSerializeFMUstate;
     // SAFETY: forwarded contract.
     unsafe {
-        guard::<M>(c, f, |_| {
+        guard::<M>(c, f, |inst| {
             if state.is_null() {
                 return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
             }
             let data = slice(f, "serializedState", bytes as *const u8, size).map_err(err)?;
-            let core =
-                deserialize_core::<M>(data).map_err(|m| err(format!("{}: {m}", f.name())))?;
+            let core = deserialize_core::<M>(data, &inst.guid)
+                .map_err(|m| err(format!("{}: {m}", f.name())))?;
             if (*state).is_null() {
                 *state = Box::into_raw(Box::new(core)) as fmi2FMUstate;
             } else {
