@@ -1,7 +1,8 @@
 //! Corrupt copies of a packaged FMU against the importer (`skytop::fmu`):
 //! a truncated archive, a binary for another machine, a binary missing an
-//! FMI function, a value reference out of range, a name that is not UTF-8.
-//! Each is its own named error (no panic), and nothing is written outside
+//! FMI function, a value reference out of range, a name that is not UTF-8,
+//! XML nested 100,000 deep. Each is its own named error (no panic); a 50 MB
+//! attribute loads, in linear time. Nothing is written outside
 //! the directories the test owns: the importer's temporary directories
 //! (under a `TMPDIR` of the test's own) are all removed again. (The archive
 //! attacks themselves, zip slip, symlinks, bombs, are in
@@ -152,6 +153,48 @@ fn corrupt_fmus_are_named_errors_and_leave_nothing_behind() {
     });
     assert!(matches!(e, FmuError::Xml { .. }), "{s}");
     assert!(s.contains("UTF-8"), "{s}");
+
+    // Vendor annotations nested 100,000 deep: refused at the depth limit.
+    let (e, s) = case("deeply-nested.fmu", &|p| {
+        rezip(
+            src,
+            p,
+            xml_edit(|x| {
+                let n = 100_000;
+                let deep = format!(
+                    "<VendorAnnotations>{}{}</VendorAnnotations>",
+                    "<a>".repeat(n),
+                    "</a>".repeat(n)
+                );
+                x.replacen("<ModelVariables>", &format!("{deep}<ModelVariables>"), 1)
+                    .into_bytes()
+            }),
+        )
+    });
+    assert!(matches!(e, FmuError::Xml { line: Some(_), .. }), "{s}");
+    assert!(s.contains("nested deeper than"), "{s}");
+
+    // A 50 MB description attribute is legal XML and no limit is reached:
+    // the FMU loads, in time linear in the text (the line numbers of the
+    // error messages are counted incrementally).
+    let p = zoo.join("huge-attribute.fmu");
+    rezip(
+        src,
+        &p,
+        xml_edit(|x| {
+            let huge = format!("description=\"{}", "x".repeat(50_000_000));
+            x.replacen("description=\"", &huge, 1).into_bytes()
+        }),
+    );
+    made.push(p.clone());
+    let started = std::time::Instant::now();
+    let fmu = Fmu::load(&p).expect("a long attribute is accepted");
+    let took = started.elapsed().as_secs_f64();
+    println!("huge-attribute.fmu: loaded in {took:.2} s");
+    // 10 s: 50 MB parsed linearly takes well under a second; the quadratic
+    // line count this guards against took 20 s.
+    assert!(took < 10.0, "loading took {took} s");
+    drop(fmu);
 
     // Nothing left behind: the importer's temporary directories are gone,
     // and the zoo holds exactly the files the test made.

@@ -187,6 +187,35 @@ fn line_of(text: &str, byte: usize) -> usize {
         + 1
 }
 
+/// [`line_of`] for byte offsets read in increasing order, counting only the
+/// newlines since the previous offset (linear in the text, not quadratic).
+#[derive(Default)]
+struct LineCounter {
+    byte: usize,
+    line: usize,
+}
+
+impl LineCounter {
+    fn at(&mut self, text: &str, byte: usize) -> usize {
+        let end = byte.min(text.len());
+        if self.line == 0 || end < self.byte {
+            self.line = line_of(text, end);
+        } else {
+            self.line += text.as_bytes()[self.byte..end]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+        }
+        self.byte = end;
+        self.line
+    }
+}
+
+/// Deepest element nesting accepted: FMI model descriptions are a few
+/// levels deep; vendor annotations nested deeper than this are refused
+/// rather than walked.
+const MAX_DEPTH: usize = 256;
+
 impl<'a> Parser<'a> {
     fn new(text: &'a str, path: &Path) -> Self {
         Parser {
@@ -274,6 +303,7 @@ impl<'a> Parser<'a> {
         let mut stack: Vec<String> = Vec::new();
         // The ScalarVariable being read: (attributes, line, type element seen).
         let mut current: Option<PendingVariable> = None;
+        let mut lines = LineCounter::default();
 
         loop {
             let pos = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
@@ -288,7 +318,7 @@ impl<'a> Parser<'a> {
                 .iter()
                 .position(|b| !b.is_ascii_whitespace())
                 .map_or(pos, |k| pos + k);
-            let line = line_of(self.text, start);
+            let line = lines.at(self.text, start);
             let (e, empty) = match &ev {
                 Event::Start(e) => (Some(e.clone()), false),
                 Event::Empty(e) => (Some(e.clone()), true),
@@ -403,6 +433,12 @@ impl<'a> Parser<'a> {
                 _ => {} // Unknown or unused element: skipped.
             }
             if !empty {
+                if stack.len() >= MAX_DEPTH {
+                    return Err(self.err(
+                        Some(line),
+                        format!("<{tag}> is nested deeper than {MAX_DEPTH} elements"),
+                    ));
+                }
                 stack.push(tag);
             }
         }
@@ -506,6 +542,15 @@ impl<'a> Parser<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_line_counter_agrees_with_line_of_in_any_order() {
+        let text = "a\nbb\n\nccc\nd";
+        let mut lines = LineCounter::default();
+        for byte in [0, 1, 2, 5, 6, 7, 3, 11, 12, 100, 4, 0] {
+            assert_eq!(lines.at(text, byte), line_of(text, byte), "byte {byte}");
+        }
+    }
 
     const MINIMAL: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="M" guid="{g}" vendorExtension="x">
