@@ -8,7 +8,10 @@
 //! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
 //! * [`registry`]: the FMUs of this workspace, one entry each;
 //! * [`package`]: packaging of the registered FMUs;
-//! * [`bench`]: wall time against fmpy and libcosim.
+//! * [`bench`]: wall time against fmpy and libcosim;
+//! * [`reproduce`]: both reports' figures beside the simulated ones.
+//! * [`trivial`]: the one-state FMU of the overhead benchmark;
+//! * [`sweep`]: a scenario over a grid or Latin hypercube of parameters, on all cores.
 
 pub mod bench;
 pub mod cli;
@@ -18,9 +21,13 @@ pub mod mock;
 pub mod output;
 pub mod package;
 pub mod registry;
+pub mod replay;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;
 mod slave;
+pub mod sweep;
+pub mod trivial;
 pub mod validate;
 
 pub use run::{run_scenario, RunOptions, RunSummary};
