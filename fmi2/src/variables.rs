@@ -402,3 +402,51 @@ impl Values {
         self.boolean[var.into()] = value;
     }
 }
+
+/// The checks every variable table must pass (its crate's tests call it):
+/// each unit is one `units` knows and each display unit one of its unit's,
+/// and no two variables share a name. The first problem, named.
+pub fn check_table(table: &[Variable]) -> Result<(), String> {
+    let mut names = std::collections::HashSet::new();
+    for v in table {
+        if let Some(u) = v.unit {
+            let unit =
+                crate::units::find(u).ok_or_else(|| format!("{}: unknown unit {u}", v.name))?;
+            if let Some(d) = v.display_unit {
+                if !unit.display.iter().any(|x| x.name == d) {
+                    return Err(format!("{}: display unit {d} is not one of {u}'s", v.name));
+                }
+            }
+        }
+        if !names.insert(v.name) {
+            return Err(format!("{}: declared twice", v.name));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod table_tests {
+    use super::*;
+
+    #[test]
+    fn check_table_names_the_first_problem() {
+        let good = [
+            Variable::output("x").unit_display("m", "ft"),
+            Variable::output("y"),
+        ];
+        assert_eq!(check_table(&good), Ok(()));
+        let unknown = [Variable::output("x").unit("furlong")];
+        assert!(check_table(&unknown)
+            .unwrap_err()
+            .contains("unknown unit furlong"));
+        let display = [Variable::output("x").unit_display("m", "slug")];
+        assert!(check_table(&display)
+            .unwrap_err()
+            .contains("display unit slug"));
+        let twice = [Variable::output("x"), Variable::output("x")];
+        assert!(check_table(&twice)
+            .unwrap_err()
+            .contains("x: declared twice"));
+    }
+}

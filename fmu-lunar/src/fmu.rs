@@ -340,20 +340,10 @@ mod tests {
 
     #[test]
     fn table_is_consistent() {
-        for (i, v) in Var::VARIABLES.iter().enumerate() {
+        for i in 0..Var::VARIABLES.len() {
             assert_eq!(Var::ALL[i].vr() as usize, i);
-            if let Some(u) = v.unit {
-                let unit =
-                    fmi2::units::find(u).unwrap_or_else(|| panic!("{}: unknown unit {u}", v.name));
-                if let Some(dname) = v.display_unit {
-                    assert!(
-                        unit.display.iter().any(|x| x.name == dname),
-                        "{}: {dname}",
-                        v.name
-                    );
-                }
-            }
         }
+        fmi2::variables::check_table(Var::VARIABLES).unwrap_or_else(|e| panic!("{e}"));
         for t in TUNABLES {
             assert_eq!(
                 t.def().variability,
@@ -362,8 +352,6 @@ mod tests {
                 t.def().name
             );
         }
-        let names: std::collections::HashSet<_> = Var::VARIABLES.iter().map(|v| v.name).collect();
-        assert_eq!(names.len(), Var::VARIABLES.len(), "duplicate names");
         assert!(fmi2::xml::model_description(&LunarSimulator::INFO).is_ok());
     }
 
