@@ -344,6 +344,25 @@ pub struct Values {
 }
 
 impl Values {
+    /// Checks the current values of `vars` (indices into `table`) against
+    /// their declared ranges: the first out of range, named.
+    pub fn check_declared<V: Into<usize>>(
+        &self,
+        table: &[Variable],
+        vars: impl IntoIterator<Item = V>,
+    ) -> Result<(), String> {
+        for var in vars {
+            let i = var.into();
+            let def = &table[i];
+            match def.start {
+                Start::Real(_) => def.check_real(self.real(i))?,
+                Start::Integer(_) => def.check_integer(self.integer(i))?,
+                Start::Boolean(_) => {}
+            }
+        }
+        Ok(())
+    }
+
     /// Values at their declared start values.
     pub fn from_table(table: &[Variable]) -> Self {
         let n = table.len();

@@ -2,7 +2,7 @@
 //! `impl fmi2::Model for LunarSimulator`. Physics lives in the other modules.
 
 use fmi2::{
-    variables, Causality, DefaultExperiment, Model, ModelError, ModelInfo, Start, Values, Variable,
+    variables, Causality, DefaultExperiment, Model, ModelError, ModelInfo, Values, Variable,
 };
 use serde::{Deserialize, Serialize};
 
@@ -196,15 +196,7 @@ fn params_from_values(v: &Values) -> Result<LunarParams, String> {
 
 /// Checks the current values of `vars` against their declared ranges.
 fn check_declared(v: &Values, vars: impl IntoIterator<Item = Var>) -> Result<(), String> {
-    for var in vars {
-        let def = var.def();
-        match def.start {
-            Start::Real(_) => def.check_real(v.real(var))?,
-            Start::Integer(_) => def.check_integer(v.integer(var))?,
-            Start::Boolean(_) => {}
-        }
-    }
-    Ok(())
+    v.check_declared(Var::VARIABLES, vars)
 }
 
 const TUNABLES: [Var; 2] = [Var::PendulumFrequency, Var::PendulumDamping];
