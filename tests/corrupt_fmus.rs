@@ -1,8 +1,8 @@
 //! Corrupt copies of a packaged FMU against the importer (`skytop::fmu`):
-//! a truncated archive, a binary for another machine, a binary missing an
-//! FMI function, a value reference out of range, a name that is not UTF-8,
-//! XML nested 100,000 deep. Each is its own named error (no panic); a 50 MB
-//! attribute loads, in linear time. Nothing is written outside
+//! a truncated archive, binaries for another machine and another OS, a
+//! binary missing an FMI function, a value reference out of range, a name
+//! that is not UTF-8, XML nested 100,000 deep. Each is its own named error
+//! (no panic); a 50 MB attribute loads, in linear time. Nothing is written outside
 //! the directories the test owns: the importer's temporary directories
 //! (under a `TMPDIR` of the test's own) are all removed again. (The archive
 //! attacks themselves, zip slip, symlinks, bombs, are in
@@ -88,7 +88,8 @@ fn corrupt_fmus_are_named_errors_and_leave_nothing_behind() {
     assert!(matches!(e, FmuError::Archive { .. }), "{s}");
     assert!(s.contains("truncated.fmu") && s.contains("zip"), "{s}");
 
-    // The ELF header says AArch64 (e_machine 0xB7): the loader refuses it.
+    // The ELF header says AArch64 (e_machine 0xB7): refused before the
+    // loader, with both platforms named.
     let (e, s) = case("aarch64.fmu", &|p| {
         rezip(
             src,
@@ -100,7 +101,23 @@ fn corrupt_fmus_are_named_errors_and_leave_nothing_behind() {
         )
     });
     assert!(matches!(e, FmuError::Load { .. }), "{s}");
-    assert!(s.contains(".so"), "{s}");
+    assert!(
+        s.contains(".so") && s.contains("aarch64") && s.contains("x86_64"),
+        "{s}"
+    );
+
+    // A Windows DLL shipped under binaries/linux64 (PE header "MZ").
+    let (e, s) = case("windows-dll.fmu", &|p| {
+        rezip(
+            src,
+            p,
+            so_edit(|d| {
+                d[..4].copy_from_slice(b"MZ\x90\0");
+            }),
+        )
+    });
+    assert!(matches!(e, FmuError::Load { .. }), "{s}");
+    assert!(s.contains("Windows (PE)"), "{s}");
 
     // fmi2DoStep renamed in the dynamic string table: not exported.
     let (e, s) = case("no-dostep.fmu", &|p| {

@@ -187,6 +187,89 @@ fmi_functions! {
     get_string_status: "fmi2GetStringStatus" => fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> RawStatus;
 }
 
+/// What a binary's first bytes say it was built for: `None` when the header
+/// is not one of the executable formats FMUs ship (ELF, PE, Mach-O).
+fn binary_target(header: &[u8]) -> Option<String> {
+    match header {
+        [0x7f, b'E', b'L', b'F', class, data, ..] if header.len() >= 20 => {
+            let machine = if *data == 2 {
+                u16::from_be_bytes([header[18], header[19]])
+            } else {
+                u16::from_le_bytes([header[18], header[19]])
+            };
+            let arch = match machine {
+                0x03 => "x86",
+                0x28 => "arm",
+                0x3e => "x86_64",
+                0xb7 => "aarch64",
+                0xf3 => "riscv",
+                0x14 | 0x15 => "powerpc",
+                other => return Some(format!("ELF, machine 0x{other:x}")),
+            };
+            let bits = if *class == 1 { "32-bit" } else { "64-bit" };
+            Some(format!("ELF {bits} {arch}"))
+        }
+        [b'M', b'Z', ..] => Some("Windows (PE)".to_owned()),
+        [0xcf, 0xfa, 0xed, 0xfe, ..]
+        | [0xce, 0xfa, 0xed, 0xfe, ..]
+        | [0xca, 0xfe, 0xba, 0xbe, ..] => Some("macOS (Mach-O)".to_owned()),
+        _ => None,
+    }
+}
+
+/// What this importer can load, in [`binary_target`]'s words.
+fn host_target() -> Option<&'static str> {
+    if !cfg!(target_os = "linux") {
+        return None;
+    }
+    match std::env::consts::ARCH {
+        "x86_64" => Some("ELF 64-bit x86_64"),
+        "aarch64" => Some("ELF 64-bit aarch64"),
+        _ => None,
+    }
+}
+
+/// Refuses a binary built for another platform with a message naming both
+/// (the dynamic loader's own text, e.g. "wrong ELF class", names neither).
+/// Headers it cannot classify are left to the loader.
+fn check_architecture(path: &Path) -> Result<(), FmuError> {
+    let Some(host) = host_target() else {
+        return Ok(());
+    };
+    let mut header = [0u8; 20];
+    let n = {
+        use std::io::Read;
+        let mut f = std::fs::File::open(path).map_err(|e| FmuError::Load {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut n = 0;
+        while n < header.len() {
+            match f.read(&mut header[n..]) {
+                Ok(0) => break,
+                Ok(k) => n += k,
+                Err(e) => {
+                    return Err(FmuError::Load {
+                        path: path.to_path_buf(),
+                        message: e.to_string(),
+                    })
+                }
+            }
+        }
+        n
+    };
+    match binary_target(&header[..n]) {
+        Some(target) if target != host => Err(FmuError::Load {
+            path: path.to_path_buf(),
+            message: format!(
+                "the binary is built for {target}, this importer runs on {host} \
+                 (the FMU needs a binary for this platform)"
+            ),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// A loaded shared library and its function table.
 pub struct Binary {
     pub functions: Functions,
@@ -202,6 +285,7 @@ impl Binary {
                 path: path.to_path_buf(),
             });
         }
+        check_architecture(path)?;
         // SAFETY: loading a shared library runs its initialisers. The library
         // is an FMU binary the user asked to run; this is the point of an
         // importer. The handle is kept for as long as any function is used.
@@ -218,6 +302,7 @@ impl Binary {
 
     /// Which of [`SYMBOLS`] the library lacks (for validation).
     pub fn missing_symbols(path: &Path) -> Result<Vec<String>, FmuError> {
+        check_architecture(path)?;
         // SAFETY: as in `load`.
         let lib = unsafe { Library::new(path) }.map_err(|e| FmuError::Load {
             path: path.to_path_buf(),
@@ -509,5 +594,27 @@ mod tests {
     #[test]
     fn the_function_table_resolves_every_cosimulation_function() {
         assert_eq!(Functions::TABLE_SYMBOLS, SYMBOLS);
+    }
+
+    #[test]
+    fn binary_headers_name_their_platform() {
+        let mut elf = [0u8; 20];
+        elf[..6].copy_from_slice(&[0x7f, b'E', b'L', b'F', 2, 1]);
+        elf[18] = 0x3e;
+        assert_eq!(binary_target(&elf).as_deref(), Some("ELF 64-bit x86_64"));
+        elf[18] = 0xb7;
+        assert_eq!(binary_target(&elf).as_deref(), Some("ELF 64-bit aarch64"));
+        elf[4] = 1;
+        elf[18] = 0x03;
+        assert_eq!(binary_target(&elf).as_deref(), Some("ELF 32-bit x86"));
+        assert_eq!(binary_target(b"MZ\x90\0").as_deref(), Some("Windows (PE)"));
+        assert_eq!(
+            binary_target(&[0xcf, 0xfa, 0xed, 0xfe, 7, 0, 0, 1]).as_deref(),
+            Some("macOS (Mach-O)")
+        );
+        // Too short for an ELF header, or not an executable at all: the
+        // loader's own error applies.
+        assert_eq!(binary_target(&elf[..10]), None);
+        assert_eq!(binary_target(b"#!/bin/sh\n"), None);
     }
 }
