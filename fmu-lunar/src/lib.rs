@@ -8,12 +8,14 @@
 //! * [`facility`] — bridge, pendulum and modes, eqs (1)-(6), (B4)-(B6);
 //! * [`drive`] — the electrohydraulic drive, eq (7) and Appendix A;
 //! * [`simulator`] — the assembled model and its fixed-step time grid;
+//! * [`linear`] — its small-signal linear model, closed-loop and loop-gain analysis;
 //! * [`fmu`] — the variable table and `impl fmi2::Model for LunarSimulator`.
 
 pub mod cable;
 pub mod drive;
 pub mod facility;
 pub mod fmu;
+pub mod linear;
 pub mod params;
 pub mod simulator;
 pub mod vehicle;
