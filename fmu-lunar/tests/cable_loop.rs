@@ -29,6 +29,8 @@ enum Sensor {
     Whiffletree,
     /// No slope: φ alone (the modes still load the bridge and pendulum).
     None,
+    /// The bridge's slope term scaled: φ + α Σ kᵢ hᵢ.
+    Scaled(f64),
 }
 
 fn plant(p: LunarParams, gains: DriveGains, sensor: Sensor) -> Plant {
@@ -40,6 +42,7 @@ fn plant(p: LunarParams, gains: DriveGains, sensor: Sensor) -> Plant {
                 Sensor::Flipped => -1.0,
                 Sensor::Whiffletree => (f.modes.k[i] * f.length).cos(),
                 Sensor::None => 0.0,
+                Sensor::Scaled(alpha) => alpha,
             };
             f.slope[i] *= factor;
         }
@@ -342,4 +345,35 @@ fn cable_mode_over_the_sensor_and_the_unprinted_values() {
     assert!(report
         .iter()
         .all(|&(sensor, zc)| sensor == Sensor::Bridge && zc >= 0.15));
+}
+
+/// The share α of the bridge's cable slope in the measured angle (φ + α
+/// Σ kᵢ hᵢ) up to which both Fig. 5 settings are stable with the cable
+/// modes (ζc 0.02), and Fig. 4's threshold there: how much smaller the
+/// report's loop gain at the first mode must have been than this model's.
+#[test]
+fn slope_share_that_reconciles_fig_4_and_fig_5() {
+    let stable5 = |alpha: f64| {
+        [(1.57, 0.5), (2.5, 0.1)].iter().all(|&(w, z)| {
+            let p = setting(w, z, 0.02);
+            growth(&eigenvalues(
+                &linearize(&plant(p, p.drive_gains(), Sensor::Scaled(alpha))).a,
+            )) < 0.0
+        })
+    };
+    assert!(stable5(0.0), "Fig. 5 unstable with no slope term");
+    let mut alpha = 0.0;
+    while alpha < 1.0 && stable5(alpha + 0.005) {
+        alpha += 0.005;
+    }
+    let p4 = setting(0.785, 0.1, 0.02);
+    let a4 = a_max_first_mode(p4, p4.drive_gains().b, Sensor::Scaled(alpha), 2.0, 400.0);
+    println!(
+        "Fig. 5 stable with the cable modes (ζc 0.02) for a slope share α ≤ {alpha:.3}; there Fig. 4's highest stable a \
+         at 0.785 rad/s is {} m/s per rad (Fig. 5's a: 95.7 and 30.5)",
+        a4.map_or("none".into(), |a| format!("{a:.1}"))
+    );
+    // The finding (README): a slope share well below 1 (the model's own
+    // kinematics) reconciles them.
+    assert!(alpha < 0.5, "{alpha}");
 }

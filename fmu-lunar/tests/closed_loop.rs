@@ -218,6 +218,20 @@ fn fig_6_closed_loop_eigenvalues() {
         ("high gain 2.5 rad/s ζp 0.1", drive(2.5, 0.1)),
         ("low gain 1.57 rad/s ζp 0.5", drive(1.57, 0.5)),
         (
+            "high gain, Appendix A drive",
+            LunarParams {
+                simulator: Simulator::NonlinearDrive,
+                ..drive(2.5, 0.1)
+            },
+        ),
+        (
+            "low gain, Appendix A drive",
+            LunarParams {
+                simulator: Simulator::NonlinearDrive,
+                ..drive(1.57, 0.5)
+            },
+        ),
+        (
             "high gain, 2 cable modes",
             LunarParams {
                 cable_modes: 2,
@@ -256,7 +270,7 @@ fn fig_6_closed_loop_eigenvalues() {
                     fmt_root(least_damped(&r, (4.0, 7.5))),
                     fmt_root(least_damped(&r, (7.5, 20.0)))
                 );
-                if lp.cable_modes == 0 && name.starts_with("low") {
+                if lp.cable_modes == 0 && name.starts_with("low gain 1.57") {
                     low_unstable.push(growth(&r) > 0.0);
                 }
             }
@@ -429,4 +443,92 @@ fn fig_6_ordering_over_the_unprinted_values() {
     );
     // The finding (README): none of them.
     assert!(ordering_pilot.is_empty() && ordering_all.is_empty());
+}
+
+/// One 225-ft step of the plain models as the runner steps them (1 ms,
+/// Gauss–Seidel, the pilot after the vehicle), with the pitch limit: x and
+/// θ every step.
+fn step_225(lp: LunarParams, pp: &PilotParams) -> (Vec<f64>, Vec<f64>) {
+    let h = 1e-3;
+    let mut lunar = Lunar::new(Plant::new(lp), 0.0);
+    let mut pil = Pilot::new(pp, &PilotInputs::default());
+    let mut pi = PilotInputs {
+        x_command: 225.0 * FT,
+        ..PilotInputs::default()
+    };
+    let (mut x, mut th) = (Vec::new(), Vec::new());
+    for _ in 0..60_000 {
+        let u = Inputs {
+            delta: pil.outputs().delta,
+            ..Inputs::default()
+        };
+        lunar.advance(&u, h);
+        let o = lunar.outputs(&u);
+        pi.x = o.x;
+        pi.theta = o.theta;
+        pil.step(&pi, h);
+        x.push(o.x);
+        th.push(o.theta);
+    }
+    (x, th)
+}
+
+/// Fig. 6 in the time domain for each B4 form, with the 40° limit acting
+/// exactly (not through its describing function) and with both drive
+/// models (Appendix A with its relief valve and stroker limit): the
+/// largest departures from free flight of x and of θ (the report's figure
+/// shows θ), against the linear closed loop's stability.
+#[test]
+fn fig_6_time_domain_per_form() {
+    for (f, form) in FORMS.iter().enumerate() {
+        let pp = pilot(f);
+        let (xf, thf) = step_225(free_flight(), &pp);
+        let t90 = xf
+            .iter()
+            .position(|v| *v >= 0.9 * 225.0 * FT)
+            .map_or(f64::NAN, |k| (k + 1) as f64 * 1e-3);
+        println!(
+            "{}: free flight t90 {t90:.2} s, max |θ| {:.1}°",
+            form.0,
+            thf.iter().fold(0.0f64, |m, v| m.max(v.abs())).to_degrees()
+        );
+        for (name, w, z) in [("high 2.5/0.1", 2.5, 0.1), ("low 1.57/0.5", 1.57, 0.5)] {
+            for simulator in [Simulator::LinearDrive, Simulator::NonlinearDrive] {
+                let lp = LunarParams {
+                    simulator,
+                    ..drive(w, z)
+                };
+                let (x, th) = step_225(lp, &pp);
+                let dx = x
+                    .iter()
+                    .zip(&xf)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+                    / FT;
+                let dth = th
+                    .iter()
+                    .zip(&thf)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+                    .to_degrees();
+                let end = x[x.len() - 1] / FT;
+                println!("  {name:<13} {simulator:?}: max |x − x_free| {dx:.2} ft, max |θ − θ_free| {dth:.2}°, x(60 s) {end:.2} ft");
+                // Bounded and at the mark, as the eigenvalues say: 1 % of
+                // the step is far outside the pure lead's ripple (< 0.1 %).
+                let predicted = DF
+                    .iter()
+                    .map(|&n| growth(&closed_loop_eigenvalues(lp, &pp, n)))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                println!("    linear closed loop: largest growth {predicted:+.4} 1/s");
+                // The run is at the mark after 60 s (1 % of the step: far
+                // outside the pure lead's ripple, < 0.1 %) exactly when the
+                // linear closed loop is stable; an unstable one grows until
+                // the relief valve or the stroker limit holds it.
+                assert_eq!(
+                    (end / 225.0 - 1.0).abs() < 0.01,
+                    predicted < 0.0,
+                    "{}: {name} {simulator:?}: x(60 s) {end} ft, growth {predicted}",
+                    form.0
+                );
+            }
+        }
+    }
 }
