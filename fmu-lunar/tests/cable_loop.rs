@@ -373,6 +373,16 @@ fn slope_share_that_reconciles_fig_4_and_fig_5() {
          at 0.785 rad/s is {} m/s per rad (Fig. 5's a: 95.7 and 30.5)",
         a4.map_or("none".into(), |a| format!("{a:.1}"))
     );
+    // A sensor reading the whiffletree's position against the bridge (the
+    // chord's angle) sees the mode as h sin(k l)/l: α = sin(k l)/(k l).
+    let f = plant(p4, OPEN, Sensor::Bridge).facility.expect("facility");
+    let chord = (f.modes.k[0] * f.length).sin() / (f.modes.k[0] * f.length);
+    let a_chord = a_max_first_mode(p4, p4.drive_gains().b, Sensor::Scaled(chord), 2.0, 400.0);
+    println!(
+        "the chord reading α = sin(kl)/(kl) = {chord:.3}: Fig. 5 stable {}, Fig. 4's highest stable a {} m/s per rad",
+        stable5(chord),
+        a_chord.map_or("none".into(), |a| format!("{a:.1}"))
+    );
     // The finding (README): a slope share well below 1 (the model's own
     // kinematics) reconciles them.
     assert!(alpha < 0.5, "{alpha}");
