@@ -227,7 +227,10 @@ fn cable_mode_loop_at_the_fig_5_gains() {
             row.push(format!(
                 "{w}: {}",
                 match (a, zp) {
-                    (Some(a), Some(z)) => format!("a ≤ {a:.1} (ζp {z:.3})"),
+                    (Some(a), Some(z)) => format!(
+                        "a ≤ {a:.1} (ζp {z:.3}, Kφ' = mB a = {:.3e} N·s/rad)",
+                        p.bridge_mass * a
+                    ),
                     _ => "unstable at a = 0".into(),
                 }
             ));
