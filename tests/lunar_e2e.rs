@@ -270,19 +270,22 @@ fn fig_9_refined_drive_periods() {
 const STEP_225_FT: f64 = 225.0 * 0.3048;
 
 /// Figures of one translation: time to 90 %, overshoot [%], max |θ| [deg],
-/// final position [ft], and max |x − x_free| [ft].
+/// final position [ft], max |x − x_free| [ft] and max |θ − θ_free| [deg]
+/// (the report's Figs. 6 and 11 show θ).
 struct Translation {
     t90: f64,
     overshoot: f64,
     theta_max: f64,
     x_final_ft: f64,
     off_free_ft: f64,
+    off_free_theta: f64,
 }
 
 fn translation(rec: &Recording, vehicle: &str) -> Translation {
     let x = col(rec, &format!("{vehicle}.x"));
     let th = col(rec, &format!("{vehicle}.theta"));
     let free = col(rec, "free.x");
+    let theta_free = col(rec, "free.theta");
     let t90 = x
         .iter()
         .position(|v| *v >= 0.9 * STEP_225_FT)
@@ -298,10 +301,17 @@ fn translation(rec: &Recording, vehicle: &str) -> Translation {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max)
             / 0.3048,
+        off_free_theta: th
+            .iter()
+            .zip(theta_free)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+            .to_degrees(),
     };
     println!(
-        "{vehicle}: t90 = {:.2} s, overshoot {:.3} %, max |θ| {:.1}°, x(end) {:.1} ft, max |x − x_free| {:.2} ft",
-        f.t90, f.overshoot, f.theta_max, f.x_final_ft, f.off_free_ft
+        "{vehicle}: t90 = {:.2} s, overshoot {:.3} %, max |θ| {:.1}°, x(end) {:.1} ft, max |x − x_free| {:.2} ft, \
+         max |θ − θ_free| {:.2}°",
+        f.t90, f.overshoot, f.theta_max, f.x_final_ft, f.off_free_ft, f.off_free_theta
     );
     f
 }
@@ -315,7 +325,9 @@ fn translation(rec: &Recording, vehicle: &str) -> Translation {
 /// instability: with the massless cable (the cable modes are unstable on
 /// their own at these gains, fmu-lunar README) both drives follow the
 /// vehicle closely; the runs are printed, and checked only to complete the
-/// translation within 1 % (they are the finding, not a target).
+/// translation within 1 % (they are the finding, not a target). The
+/// closed loop's eigenvalues (`fmu-lunar/tests/closed_loop.rs`) find no B4
+/// form and no plausible unprinted value that makes the low gain unstable.
 #[test]
 fn fig_6_translation_40_deg() {
     let r = run("lunar-translation");
