@@ -16,7 +16,7 @@
 
 use fmi2::units::FT;
 use fmu_lunar::linear::{close_loop, eigenvalues, linearize};
-use fmu_lunar::params::{LunarParams, Simulator};
+use fmu_lunar::params::{LunarParams, Simulator, PSI};
 use fmu_lunar::simulator::{self as sim, Inputs, Lunar, Plant};
 use fmu_pilot::linear::{limit_describing_function, multi_loop};
 
@@ -531,4 +531,63 @@ fn fig_6_time_domain_per_form() {
             }
         }
     }
+}
+
+/// Fig. 6 with Appendix A's large-signal limits, which the report's
+/// analysis had but does not size: the stroker limit and the relief
+/// pressure scanned in the time domain (pure lead, 40°), with a 1-ms
+/// stroker lag so that the high gain is stable in the small (at 0.02 s
+/// its pendulum mode is not, `fig_6_closed_loop_eigenvalues`). A run is
+/// "held" if it ends within 1 % of the mark with max |θ| within 5° of free
+/// flight's.
+#[test]
+fn fig_6_drive_limits_time_domain() {
+    let pp = pilot(0);
+    let (_, thf) = step_225(free_flight(), &pp);
+    let th_free = thf.iter().fold(0.0f64, |m, v| m.max(v.abs())).to_degrees();
+    let mut reverse = 0;
+    let mut report = Vec::new();
+    for limit in [10.0, 15.0, 18.0, 20.0, 25.0] {
+        for relief in [800.0, 1000.0, 1500.0, 3000.0] {
+            let held = |w: f64, z: f64| {
+                let lp = LunarParams {
+                    simulator: Simulator::NonlinearDrive,
+                    stroker_time_constant: 0.001,
+                    stroker_limit: limit * FT,
+                    relief_pressure: relief * PSI,
+                    ..drive(w, z)
+                };
+                let (x, th) = step_225(lp, &pp);
+                let end = x[x.len() - 1] / FT;
+                let th_max = th.iter().fold(0.0f64, |m, v| m.max(v.abs())).to_degrees();
+                (
+                    (end / 225.0 - 1.0).abs() < 0.01 && th_max < th_free + 5.0,
+                    end,
+                    th_max,
+                )
+            };
+            let (h, l) = (held(2.5, 0.1), held(1.57, 0.5));
+            println!(
+                "stroker limit {limit} ft/s, relief {relief} psi: high x(60 s) {:.1} ft, max |θ| {:.1}° ({}); \
+                 low {:.1} ft, {:.1}° ({})",
+                h.1,
+                h.2,
+                if h.0 { "held" } else { "lost" },
+                l.1,
+                l.2,
+                if l.0 { "held" } else { "lost" }
+            );
+            if h.0 && !l.0 {
+                report.push((limit, relief));
+            }
+            if !h.0 && l.0 {
+                reverse += 1;
+            }
+        }
+    }
+    println!(
+        "the report's ordering (high held, low lost) at {report:?}; the reverse at {reverse} of 20"
+    );
+    // The finding (README): the limits lose the high gain first.
+    assert!(report.is_empty());
 }
