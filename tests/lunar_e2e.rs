@@ -208,6 +208,13 @@ fn fig_4_high_damping_gain_destabilizes_the_first_cable_mode() {
         } else {
             assert!(late / early < 1.0, "{inst}: ratio {}", late / early);
         }
+        // The FMU says so at initialization, from its own linearization,
+        // and the run's summary keeps the warning.
+        let warned =
+            r.0.warnings
+                .iter()
+                .any(|w| w.starts_with(&format!("{inst}: ")) && w.contains("unstable on its own"));
+        assert_eq!(warned, grows, "{inst}: {:?}", r.0.warnings);
     }
 }
 

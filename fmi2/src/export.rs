@@ -556,12 +556,23 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
                 .map_err(|e| err(format!("{}: {}", f.name(), e.message)))?;
             core.state = State::StepComplete;
             core.time = core.start_time;
+            let warnings = core.model.warnings();
             inst.core = core;
             inst.log(
                 fmi2Status::fmi2OK,
                 "fmi2ExitInitializationMode: initialized",
             );
-            Ok(fmi2Status::fmi2OK)
+            for w in &warnings {
+                inst.log(
+                    fmi2Status::fmi2Warning,
+                    &format!("fmi2ExitInitializationMode: {w}"),
+                );
+            }
+            Ok(if warnings.is_empty() {
+                fmi2Status::fmi2OK
+            } else {
+                fmi2Status::fmi2Warning
+            })
         })
     }
 }

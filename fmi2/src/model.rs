@@ -86,4 +86,12 @@ pub trait Model: Sized + Clone + Send + Serialize + DeserializeOwned + 'static {
     /// tunable parameters from `values` and writing the outputs at
     /// `time + h` back into it.
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result<(), ModelError>;
+
+    /// After a successful [`Model::initialize`]: what is valid but likely
+    /// not what was meant (e.g. a configuration that is unstable on its
+    /// own). Each message is logged with fmi2Warning and
+    /// fmi2ExitInitializationMode returns fmi2Warning.
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
 }

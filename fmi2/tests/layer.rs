@@ -71,6 +71,17 @@ impl Model for Lag {
         values.set_real(V::Y, self.y);
         Ok(())
     }
+
+    fn warnings(&self) -> Vec<String> {
+        if self.tau > 2.0 {
+            vec![format!(
+                "tau = {} s is longer than the default experiment",
+                self.tau
+            )]
+        } else {
+            Vec::new()
+        }
+    }
 }
 
 fn callbacks() -> fmi2CallbackFunctions {
@@ -356,6 +367,21 @@ fn a_rejected_initialization_keeps_the_instance_in_initialization_mode() {
         // Fix the parameter and try again: nothing was lost.
         assert_eq!(set(c, V::Tau, 0.5), fmi2Status::fmi2OK);
         assert_eq!(x::exit_initialization_mode::<Lag>(c), fmi2Status::fmi2OK);
+        assert_eq!(step(c, 0.0, 0.5), fmi2Status::fmi2OK);
+        x::free_instance::<Lag>(c);
+    }
+}
+
+#[test]
+fn a_model_warning_makes_initialization_return_warning_and_the_run_goes_on() {
+    let c = instance();
+    unsafe {
+        assert_eq!(x::enter_initialization_mode::<Lag>(c), fmi2Status::fmi2OK);
+        assert_eq!(set(c, V::Tau, 3.0), fmi2Status::fmi2OK);
+        assert_eq!(
+            x::exit_initialization_mode::<Lag>(c),
+            fmi2Status::fmi2Warning
+        );
         assert_eq!(step(c, 0.0, 0.5), fmi2Status::fmi2OK);
         x::free_instance::<Lag>(c);
     }

@@ -289,6 +289,22 @@ impl Model for LunarSimulator {
         Ok(())
     }
 
+    fn warnings(&self) -> Vec<String> {
+        crate::linear::unstable_modes(&self.lunar.plant)
+            .iter()
+            .map(|l| {
+                format!(
+                    "the facility is unstable on its own (no pilot): a mode at {:.2} rad/s \
+                     grows at {:.3} 1/s (damping ratio {:.3}); see fmu-lunar's README on \
+                     the cable modes and the stroker lag",
+                    l.im,
+                    l.re,
+                    -l.re / l.norm()
+                )
+            })
+            .collect()
+    }
+
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
         if !(h > 0.0 && h.is_finite()) {
             return Err(ModelError::error(format!(
@@ -355,6 +371,19 @@ mod tests {
         set(&mut v);
         let mut m = LunarSimulator::new(&v);
         m.initialize(&mut v, 0.0).map(|_| m)
+    }
+
+    #[test]
+    fn a_facility_unstable_on_its_own_is_warned_about() {
+        let default = initialized(|_| {}).expect("defaults initialize");
+        assert!(default.warnings().is_empty(), "{:?}", default.warnings());
+        let cable = initialized(|v| v.set_integer(Var::CableModes, 2)).expect("initializes");
+        let w = cable.warnings();
+        println!("{w:?}");
+        assert!(
+            w.len() == 1 && w[0].contains("unstable on its own"),
+            "{w:?}"
+        );
     }
 
     #[test]

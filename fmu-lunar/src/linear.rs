@@ -202,10 +202,49 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
     a.complex_eigenvalues().iter().copied().collect()
 }
 
+/// The facility's own unstable modes, without a pilot (δ held at zero):
+/// the eigenvalues of [`linearize`] with Re λ > 1e-3 1/s (growth faster
+/// than e-fold in 1000 s; the defective zeros of xB and of a steady bridge
+/// speed are spread only by ~1e-6), Im λ ≥ 0. Empty in free flight.
+pub fn unstable_modes(plant: &Plant) -> Vec<Complex<f64>> {
+    if plant.facility.is_none() {
+        return Vec::new();
+    }
+    let mut modes: Vec<Complex<f64>> = eigenvalues(&linearize(plant).a)
+        .into_iter()
+        .filter(|l| l.re > 1e-3 && l.im >= 0.0)
+        .collect();
+    modes.sort_by(|a, b| b.re.total_cmp(&a.re));
+    modes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::params::LunarParams;
+
+    #[test]
+    fn unstable_modes_are_the_facilitys_growing_ones() {
+        let plant = |cable_modes, simulator| {
+            Plant::new(LunarParams {
+                cable_modes,
+                simulator,
+                ..LunarParams::DEFAULT
+            })
+        };
+        // The default facility (massless cable) is stable, free flight has
+        // no facility; with the two cable modes the first one grows at the
+        // default drive gains (tests/cable_loop.rs computes why).
+        assert!(unstable_modes(&plant(0, LunarParams::DEFAULT.simulator)).is_empty());
+        assert!(unstable_modes(&plant(2, Simulator::FreeFlight)).is_empty());
+        let modes = unstable_modes(&plant(2, LunarParams::DEFAULT.simulator));
+        println!("cable modes on: {modes:?}");
+        assert_eq!(modes.len(), 1, "{modes:?}");
+        // The first cable mode: 8.72 rad/s on its own, moved up ~7 % by
+        // the drive loop; nearer to it than to the second mode (14.6) or
+        // the drive's resonance (6.5).
+        assert!((modes[0].im - 8.72).abs() < 1.0, "{modes:?}");
+    }
 
     #[test]
     fn linear_model_has_the_plants_eigenvalues() {

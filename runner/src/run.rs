@@ -4,6 +4,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -341,6 +342,7 @@ pub fn run_scenario_recorded(
     let mut slaves: Vec<Box<dyn Slave>> = Vec::new();
     let mut index: HashMap<String, usize> = HashMap::new();
     let mut fmu_files = BTreeMap::new();
+    let mut fmu_logs = Vec::new();
     for spec in &scenario.instances {
         let path = resolve_fmu(&spec.fmu, scenario, options)
             .with_context(|| format!("{origin}: instance '{}'", spec.name))?;
@@ -353,6 +355,7 @@ pub fn run_scenario_recorded(
             .get(&path)
             .ok_or_else(|| anyhow!("internal: FMU {} not loaded", path.display()))?;
         let inst = fmu.instantiate(&spec.name, spec.logging || options.logging)?;
+        fmu_logs.push((spec.name.clone(), inst.log_handle()));
         index.insert(spec.name.clone(), slaves.len());
         slaves.push(Box::new(inst));
     }
@@ -494,6 +497,8 @@ pub fn run_scenario_recorded(
     master
         .initialize(&parameters)
         .with_context(|| format!("{origin}: initialization"))?;
+    let mut fmu_warnings = FmuWarnings::new(fmu_logs);
+    fmu_warnings.collect(&mut warnings);
 
     let groups = read_groups(&recorded);
     let mut recorder = Recorder {
@@ -536,6 +541,7 @@ pub fn run_scenario_recorded(
     })?;
     let loop_time_s = loop_start.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    fmu_warnings.collect(&mut warnings);
     master
         .terminate()
         .with_context(|| format!("{origin}: terminate"))?;
@@ -719,6 +725,45 @@ fn start_json(start: &str, ty: VarType) -> serde_json::Value {
             .unwrap_or_else(|_| serde_json::json!(start)),
         VarType::Boolean => serde_json::json!(start == "true" || start == "1"),
         VarType::String => serde_json::json!(start),
+    }
+}
+
+/// The fmi2Warning messages the FMUs log (the logger prints them as they
+/// come), kept once each in the run's summary, at most [`Self::MAX`].
+struct FmuWarnings {
+    logs: Vec<(String, Arc<Mutex<Vec<crate::fmu::LogRecord>>>)>,
+    /// Per instance, how many records were already looked at.
+    seen: Vec<usize>,
+    passed_on: usize,
+}
+
+impl FmuWarnings {
+    const MAX: usize = 20;
+
+    fn new(logs: Vec<(String, Arc<Mutex<Vec<crate::fmu::LogRecord>>>)>) -> Self {
+        let seen = vec![0; logs.len()];
+        FmuWarnings {
+            logs,
+            seen,
+            passed_on: 0,
+        }
+    }
+
+    fn collect(&mut self, warnings: &mut Vec<String>) {
+        for ((name, log), seen) in self.logs.iter().zip(&mut self.seen) {
+            let Ok(records) = log.lock() else { continue };
+            for r in &records[(*seen).min(records.len())..] {
+                if r.status != crate::fmu::Status::Warning || self.passed_on >= Self::MAX {
+                    continue;
+                }
+                let w = format!("{name}: {}", r.message);
+                if !warnings.contains(&w) {
+                    warnings.push(w);
+                    self.passed_on += 1;
+                }
+            }
+            *seen = records.len();
+        }
     }
 }
 
