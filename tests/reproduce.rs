@@ -1,12 +1,12 @@
 //! `skytop reproduce` end to end (both reports, every row and plot, the
 //! scenarios through the packaged FMUs), run once per test process:
 //!
-//! * the committed `docs/reproduce.md` is the baseline: a row that passed
-//!   there and does not now fails the test, and so does any other change
-//!   (the copy is stale: `SKYTOP_BLESS=1` or `skytop reproduce --out docs`
+//! * the committed `docs/reproduce.md` (a copy of `report.md`) is the
+//!   baseline: a row that passed there and does not now fails the test,
+//!   and so does any other change (the copy is stale: `SKYTOP_BLESS=1`
 //!   regenerates it);
 //! * no row FAILs (outside its tolerance without an explanation);
-//! * `reproduce.html` rendered by headless Chromium (`$SKYTOP_CHROMIUM`, else
+//! * `report.html` rendered by headless Chromium (`$SKYTOP_CHROMIUM`, else
 //!   `chromium` on the PATH; `.ci/run` installs it) to a PNG without console
 //!   messages, and its DOM holds every row and every plot; the page fetches
 //!   nothing.
@@ -25,8 +25,11 @@ fn evaluated() -> &'static (Report, String, PathBuf) {
     R.get_or_init(|| {
         let dir = out_dir();
         let (report, md, html) = reproduce::reproduce(&dir, None).expect("skytop reproduce");
+        // The file names the issue (and the README) give.
+        assert_eq!(md, dir.join("report.md"));
+        assert_eq!(html, dir.join("report.html"));
         print!("{}", reproduce::render::summary(&report));
-        let md = std::fs::read_to_string(md).expect("reproduce.md");
+        let md = std::fs::read_to_string(md).expect("report.md");
         (report, md, html)
     })
 }
@@ -86,7 +89,7 @@ fn committed_report_is_current_and_no_row_regressed() {
     }
     let baseline = std::fs::read_to_string(&path).unwrap_or_else(|e| {
         panic!(
-            "{}: {e}; generate it with `skytop reproduce --out docs`",
+            "{}: {e}; generate it with SKYTOP_BLESS=1 cargo test --release --test reproduce",
             path.display()
         )
     });
@@ -113,7 +116,7 @@ fn committed_report_is_current_and_no_row_regressed() {
             .map(|(a, b)| format!("now:       {a}\ncommitted: {b}"))
             .collect();
         panic!(
-            "docs/reproduce.md is stale (regenerate with `skytop reproduce --out docs` or SKYTOP_BLESS=1); first differences:\n{}",
+            "docs/reproduce.md is stale (regenerate with SKYTOP_BLESS=1 cargo test --release --test reproduce); first differences:\n{}",
             diff.join("\n")
         );
     }
@@ -163,18 +166,18 @@ fn headless(page: &Path, args: &[&str]) -> (String, String) {
 #[test]
 fn report_html_renders_in_chromium_with_every_row_and_plot() {
     let (report, _, html) = evaluated();
-    let text = std::fs::read_to_string(html).expect("reproduce.html");
+    let text = std::fs::read_to_string(html).expect("report.html");
     // Self-contained: the only URL is the SVG namespace; no scripts.
     let urls = text
         .match_indices("http")
         .filter(|(i, _)| !text[*i..].starts_with("http://www.w3.org/"))
         .count();
-    assert_eq!(urls, 0, "reproduce.html refers to a URL");
+    assert_eq!(urls, 0, "report.html refers to a URL");
     for bad in ["<script", "<link", "<img", "<iframe", "@import", "url("] {
-        assert!(!text.contains(bad), "reproduce.html contains {bad}");
+        assert!(!text.contains(bad), "report.html contains {bad}");
     }
 
-    let png = out_dir().join("reproduce.png");
+    let png = out_dir().join("report.png");
     let _ = std::fs::remove_file(&png);
     let shot = format!("--screenshot={}", png.display());
     let (_, err) = headless(html, &[&shot, "--window-size=1400,16000"]);

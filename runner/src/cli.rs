@@ -32,7 +32,7 @@ Examples:
   skytop validate fmus/StandWithController.ssp
   skytop validate                              # every built-in FMU
   skytop info fmus/MassController.fmu
-  skytop reproduce --out docs                  # docs/reproduce.md and .html";
+  skytop reproduce --out out/reproduce         # out/reproduce/report.md and report.html";
 
 const SWEEP_HELP: &str = "\
 A sweep file (TOML):
@@ -259,9 +259,9 @@ pub enum Command {
         fmu: PathBuf,
     },
     /// Both reports' figures and numbers beside the simulated ones:
-    /// DIR/reproduce.md and a self-contained DIR/reproduce.html.
+    /// DIR/report.md and a self-contained DIR/report.html.
     Reproduce {
-        /// Directory of reproduce.md and reproduce.html.
+        /// Directory of report.md and report.html.
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Only Part A (NAVWEPS 8354) or Part B (NASA 1969).

@@ -18,6 +18,7 @@ use fmu_pilot::identify::{fmt_roots, identify, least_damped, Root};
 use nalgebra::{Complex, DMatrix};
 
 use super::plot::{self, Curve, Figure};
+use super::render::fmt_num;
 use super::{Sim, Value};
 use crate::run::{run_scenario_recorded, Recording, RunOptions, RunSummary};
 use crate::scenario::Scenario;
@@ -29,6 +30,8 @@ type RunCell = Arc<OnceLock<std::result::Result<Run, String>>>;
 #[derive(Default)]
 pub struct Ctx {
     runs: Mutex<HashMap<String, RunCell>>,
+    /// The lunar design chart, built once.
+    chart: OnceLock<std::result::Result<Chart, String>>,
 }
 
 impl Ctx {
@@ -181,6 +184,33 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("b_fig9_period_8", b_fig9_period_8),
     ("b_fig11_free_t90", b_fig11_free_t90),
     ("b_fig11_low_gain_worse", b_fig11_low_gain_worse),
+    ("step2_carcass_lock", step2_carcass_lock),
+    ("step2_live_lock", step2_live_lock),
+    ("step2_carcass_peak_time", step2_carcass_peak_time),
+    ("step2_live_peak_time", step2_live_peak_time),
+    ("step2_carcass_settling", step2_carcass_settling),
+    ("step2_live_settling", step2_live_settling),
+    ("step2_carcass_oscillation_hz", step2_carcass_oscillation_hz),
+    ("step2_live_oscillation_hz", step2_live_oscillation_hz),
+    ("step2_carcass_deviation", step2_carcass_deviation),
+    ("step2_live_deviation", step2_live_deviation),
+    (
+        "step2_carcass_mode2_limit_cycle",
+        step2_carcass_mode2_limit_cycle,
+    ),
+    ("step2_live_mode3_settling", step2_live_mode3_settling),
+    (
+        "step2_carcass_mode3_deviation",
+        step2_carcass_mode3_deviation,
+    ),
+    ("b_eq3_free_pivot", b_eq3_free_pivot),
+    ("b_eq3_held_bridge", b_eq3_held_bridge),
+    ("b_eq6_p157", b_eq6_p157),
+    ("b_eq6_p250", b_eq6_p250),
+    ("b_eq6_p140", b_eq6_p140),
+    ("b_eq6_p0785", b_eq6_p0785),
+    ("b_chart_deviation_falls", b_chart_deviation_falls),
+    ("b_chart_highest_stable", b_chart_highest_stable),
 ];
 
 /// The plot functions rows.toml may name.
@@ -194,6 +224,9 @@ pub const PLOT_FUNCTIONS: &[(&str, PlotFn)] = &[
     ("plot_single_loop", plot_single_loop),
     ("plot_translation", plot_translation),
     ("plot_thrust_impulse", plot_thrust_impulse),
+    ("plot_step_2dof", plot_step_2dof),
+    ("plot_design_chart", plot_design_chart),
+    ("plot_design_chart_growth", plot_design_chart_growth),
 ];
 
 /// The value of the row function `name`.
@@ -1598,6 +1631,487 @@ fn b_fig11_low_gain_worse(ctx: &Ctx) -> Result<Sim> {
     )
 }
 
+// ------------------------------------------------------ Figs 24/25: 2-DOF steps
+
+/// Mean drive frequency over the last 2 s of `name` with `overrides` [Hz]
+/// (where the loop holds the stand).
+fn lock_frequency(ctx: &Ctx, name: &str, overrides: &[&str]) -> Result<f64> {
+    let r = ctx.run(name, overrides)?;
+    let (s, rec) = (&r.0, &r.1);
+    let w = col(rec, "stand.drive_speed")?;
+    let idx = indices(rec, s.stop_s - 2.0, s.stop_s);
+    if idx.is_empty() {
+        bail!("{name}: no samples in the last 2 s");
+    }
+    Ok(idx.iter().map(|&k| w[k]).sum::<f64>() / idx.len() as f64 / (2.0 * PI))
+}
+
+/// Where the 2-DOF run `name` settles against fn, and the stand's own 90°
+/// lock points (`fmu_stand::dynamics::lock_points` with the scenario's
+/// coefficients): the explanation of the 2-DOF step rows.
+fn lock_note(ctx: &Ctx, name: &str) -> Result<String> {
+    use fmu_stand::dynamics::{coefficients, lock_points};
+    let f = lock_frequency(ctx, name, &[])?;
+    let r = ctx.run(name, &[])?;
+    let wn = col(&r.1, "stand.omega_n")?
+        .last()
+        .copied()
+        .ok_or_else(|| anyhow!("empty"))?;
+    let fn1 = wn / (2.0 * PI);
+    let s = Scenario::builtin(name).ok_or_else(|| anyhow!("no built-in scenario {name}"))??;
+    let t_ign = s
+        .instances
+        .iter()
+        .find(|i| i.name == "stand")
+        .and_then(|i| i.parameters.get("t_ignition"))
+        .and_then(toml::Value::as_float)
+        .ok_or_else(|| anyhow!("{name}: no stand.t_ignition"))?;
+    let mut p = fmu_stand::StandParams::DEFAULT;
+    p.dof = fmu_stand::params::Dof::Two;
+    p.t_ignition = t_ign;
+    let c = coefficients(&p, 0.0);
+    let pts = lock_points(&c, p.l_front, p.l_rear, 2.0 * PI * 9.0, 2.0 * PI * 19.0)
+        .iter()
+        .map(|w| {
+            format!(
+                "{:.3} Hz ({:+.2} % of fn, mass error {:+.2} %)",
+                w / (2.0 * PI),
+                (w / wn - 1.0) * 100.0,
+                (p.k / (w * w) / c.mass - 1.0) * 100.0
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    Ok(format!(
+        "; mean drive frequency over the last 2 s {f:.3} Hz, {:+.2} % of the 1-DOF fn {fn1:.3} Hz; the stand's own 90° lock points (frozen A10 coefficients, default coupling): {pts}",
+        (f / fn1 - 1.0) * 100.0
+    ))
+}
+
+fn lock_2dof(ctx: &Ctx, name: &str) -> Result<Sim> {
+    let f = lock_frequency(ctx, name, &[])?;
+    num(f, format!("{name}{}", lock_note(ctx, name)?))
+}
+
+/// `step_figures` of a 2-DOF run, the detail with [`lock_note`].
+fn step2_figures(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64, String)> {
+    let (p, s, hz, a, d) = step_figures(ctx, name)?;
+    Ok((p, s, hz, a, d + &lock_note(ctx, name)?))
+}
+
+fn step2_carcass_lock(ctx: &Ctx) -> Result<Sim> {
+    lock_2dof(ctx, "step-response-carcass-2dof")
+}
+fn step2_live_lock(ctx: &Ctx) -> Result<Sim> {
+    lock_2dof(ctx, "step-response-live-2dof")
+}
+fn step2_carcass_peak_time(ctx: &Ctx) -> Result<Sim> {
+    let (p, .., d) = step2_figures(ctx, "step-response-carcass-2dof")?;
+    num(
+        p,
+        format!("{d}; peak of the first overshoot (0.5 s average) {p:.2} s after closing"),
+    )
+}
+fn step2_live_peak_time(ctx: &Ctx) -> Result<Sim> {
+    let (p, .., d) = step2_figures(ctx, "step-response-live-2dof")?;
+    num(
+        p,
+        format!("{d}; peak of the first overshoot (0.5 s average) {p:.2} s after closing"),
+    )
+}
+fn step2_carcass_settling(ctx: &Ctx) -> Result<Sim> {
+    let (_, s, .., d) = step2_figures(ctx, "step-response-carcass-2dof")?;
+    num(s, d)
+}
+fn step2_live_settling(ctx: &Ctx) -> Result<Sim> {
+    let (_, s, .., d) = step2_figures(ctx, "step-response-live-2dof")?;
+    num(s, d)
+}
+fn step2_carcass_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
+    let (_, _, hz, _, d) = step2_figures(ctx, "step-response-carcass-2dof")?;
+    num(hz, d)
+}
+fn step2_live_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
+    let (_, _, hz, _, d) = step2_figures(ctx, "step-response-live-2dof")?;
+    num(hz, d)
+}
+fn step2_carcass_deviation(ctx: &Ctx) -> Result<Sim> {
+    let (.., a, d) = step2_figures(ctx, "step-response-carcass-2dof")?;
+    num(a, d)
+}
+fn step2_live_deviation(ctx: &Ctx) -> Result<Sim> {
+    let (.., a, d) = step2_figures(ctx, "step-response-live-2dof")?;
+    num(a, d)
+}
+
+/// Mode 2 (relay with sampling) on the 2-DOF carcass step: the measured
+/// limit cycle.
+fn step2_carcass_mode2_limit_cycle(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("step-response-carcass-2dof", &["controller.mode=2"])?;
+    let m = &r.0.metrics;
+    let f = m
+        .limit_cycle_frequency_hz
+        .ok_or_else(|| anyhow!("no limit cycle measured"))?;
+    num(
+        f,
+        format!(
+            "step-response-carcass-2dof, controller.mode=2: steady oscillation ±{:.3} % of fn at {f:.2} Hz; settling to 1 % {:.2} s",
+            m.limit_cycle_amplitude_pct.unwrap_or(f64::NAN),
+            m.settling_time_s.unwrap_or(f64::NAN)
+        ),
+    )
+}
+fn step2_live_mode3_settling(ctx: &Ctx) -> Result<Sim> {
+    let (_, s, .., d) = step2_figures(ctx, "step-response-live-2dof-mode3")?;
+    num(s, d)
+}
+fn step2_carcass_mode3_deviation(ctx: &Ctx) -> Result<Sim> {
+    let (.., a, d) = step2_figures(ctx, "step-response-carcass-2dof-mode3")?;
+    num(a, d)
+}
+
+// ------------------------------------------------------ Part B: eqs (3)/(6)
+
+/// The bridge/vehicle system of eqs (1)-(2), or (4)-(5) with the force
+/// gains Kφ, Kφ', as printed (restoring force mV g φ), SI: its
+/// characteristic polynomial as the determinant of the 2×2 polynomial
+/// matrix in s, [[(mB+mV)s² − Kφ' s − Kφ ... ]] written out entry by entry,
+/// and the nonzero roots (companion matrix).
+fn bridge_determinant(mb: f64, k_phi: f64, k_phi_rate: f64) -> (Poly, Vec<Complex<f64>>) {
+    use fmu_lunar::params::{CABLE_LENGTH_DEFAULT as L, G, VEHICLE_MASS_DEFAULT as MV};
+    // Rows: eq (4) [xB, φ], eq (2) [xB, φ].
+    let a11 = [mb + MV, 0.0, 0.0];
+    let a12 = [MV * L, -k_phi_rate, -k_phi];
+    let a21 = [MV * L, 0.0, 0.0];
+    let a22 = [MV * L * L, 0.0, MV * G * L];
+    let det = padd(&pmul(&a11, &a22), &pscale(&pmul(&a12, &a21), -1.0));
+    let rs = roots(&det)
+        .into_iter()
+        .filter(|r| r.norm() > 1e-9)
+        .collect();
+    (det, rs)
+}
+
+/// ωn of the oscillatory pair of a determinant's roots.
+fn pair_wn(rs: &[Complex<f64>]) -> Result<Complex<f64>> {
+    rs.iter()
+        .find(|r| r.im > 1e-9)
+        .copied()
+        .ok_or_else(|| anyhow!("no oscillatory root: {}", fmt_cs(rs)))
+}
+
+/// Eq (3): the free bridge (no drive force) with fmu-lunar's bridge mass,
+/// beside the fixed-pivot pendulum √(g/l) and the range of mB.
+fn b_eq3_free_pivot(_: &Ctx) -> Result<Sim> {
+    use fmu_lunar::params::{BRIDGE_MASS_DEFAULT as MB, VEHICLE_MASS_DEFAULT as MV};
+    let (_, rs) = bridge_determinant(MB, 0.0, 0.0);
+    let w = pair_wn(&rs)?.norm();
+    let range = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|k: &f64| {
+            let (_, rs) = bridge_determinant(k * MV, 0.0, 0.0);
+            pair_wn(&rs).map_or("?".into(), |r| format!("{:.4} at mB = {k} mV", r.norm()))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    num(
+        w,
+        format!(
+            "roots of the (1)-(2) determinant with mB = {:.2} mV = {:.0} slug (fmu-lunar's), mV = {:.1} slug, l = 200 ft: {} → {w:.4} rad/s, period {:.2} s, {:+.1} % above √(g/l) = {:.4}; over mB: {range} rad/s",
+            MB / MV,
+            MB / fmi2::units::SLUG,
+            MV / fmi2::units::SLUG,
+            fmt_cs(&rs),
+            2.0 * PI / w,
+            (w / (fmu_lunar::params::G / fmu_lunar::params::CABLE_LENGTH_DEFAULT).sqrt() - 1.0)
+                * 100.0,
+            (fmu_lunar::params::G / fmu_lunar::params::CABLE_LENGTH_DEFAULT).sqrt()
+        ),
+    )
+}
+
+/// Eq (6) with fmu-lunar's drive gains for the design point (ωp, ζp) as
+/// eq (4) force gains (Kφ = mB b − T, Kφ' = mB a: `LunarParams::force_gains`)
+/// and its bridge mass.
+fn eq6_at(wp: f64, zp: f64) -> Result<Sim> {
+    let mut p = fmu_lunar::LunarParams::DEFAULT;
+    p.pendulum_frequency = wp;
+    p.pendulum_damping = zp;
+    let (k, kr) = p.force_gains();
+    let (_, rs) = bridge_determinant(p.bridge_mass, k, kr);
+    let r = pair_wn(&rs)?;
+    let range = [1.0, 5.0, 10.0]
+        .iter()
+        .map(|f: &f64| {
+            let mut q = p;
+            q.bridge_mass = f * p.vehicle_mass;
+            let (k, kr) = q.force_gains();
+            let (_, rs) = bridge_determinant(q.bridge_mass, k, kr);
+            pair_wn(&rs).map_or("?".into(), |r| format!("{:.4} at mB = {f} mV", r.norm()))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    num(
+        r.norm(),
+        format!(
+            "design point {wp:.4} rad/s, ζ {zp}: Kφ = {:.0} lb/rad, Kφ' = {:.0} lb·s/rad (mB = 2 mV); roots of the (4)-(5) determinant {} → ωn {:.4} rad/s, ζ {:.3}; with the other bridge masses (the same design point): {range} rad/s",
+            k / LBF,
+            kr / LBF,
+            fmt_cs(&rs),
+            r.norm(),
+            zeta_of(r)
+        ),
+    )
+}
+
+fn b_eq6_p157(_: &Ctx) -> Result<Sim> {
+    eq6_at(1.57, 0.5)
+}
+fn b_eq6_p250(_: &Ctx) -> Result<Sim> {
+    eq6_at(2.5, 0.1)
+}
+fn b_eq6_p140(_: &Ctx) -> Result<Sim> {
+    eq6_at(1.4, 0.1)
+}
+fn b_eq6_p0785(_: &Ctx) -> Result<Sim> {
+    eq6_at(2.0 * PI / 8.0, 0.7)
+}
+
+/// Eq (3)'s fixed-pivot limit (mB → ∞) simulated: lunar-thrust-impulse's
+/// 1.57 rad/s instance with the stroker gains zero (ωp = √(T/(mV l)),
+/// ζp = 0: a = b = 0), so the drive holds the bridge; 60 s; the pendulum
+/// mode identified from the cable angle.
+fn b_eq3_held_bridge(ctx: &Ctx) -> Result<Sim> {
+    let p = fmu_lunar::LunarParams::DEFAULT;
+    let wp = (p.restoring_acceleration() / p.cable_length).sqrt();
+    let r = ctx.run_built("lunar-thrust-impulse, bridge held", || {
+        let mut s = Scenario::builtin("lunar-thrust-impulse")
+            .ok_or_else(|| anyhow!("no built-in scenario lunar-thrust-impulse"))??;
+        s.apply_override(&format!("p157.pendulum_frequency={wp}"))?;
+        s.apply_override("p157.pendulum_damping=0")?;
+        s.stop = 60.0;
+        Ok(s)
+    })?;
+    let (m, d) = mode_in_band(&r.1, "p157.cable_angle", 3.0, (0.2, 1.0))?;
+    num(
+        m.wn(),
+        format!("stroker gains zero (ωp = {wp:.4} rad/s, ζp = 0): {d}"),
+    )
+}
+
+// ------------------------------------------------------ Part B: design chart
+
+/// The lunar design chart: the runs of the shipped sweep
+/// (sweeps/lunar-design-chart.toml, its grid and metrics) on all cores.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Pendulum frequencies [rad/s] and dampings of the grid.
+    pub frequencies: Vec<f64>,
+    pub dampings: Vec<f64>,
+    /// [frequency][damping]: (worst deviation [ft], deviation growth,
+    /// cable-angle growth); NaN where a run failed.
+    pub cells: Vec<Vec<(f64, f64, f64)>>,
+    pub failed: Vec<String>,
+}
+
+impl Chart {
+    /// A run is stable when neither the deviation nor the cable angle grows
+    /// over the last 30 s (the sweep's growth metrics ≤ 1).
+    pub fn stable(&self, i: usize, j: usize) -> bool {
+        let (_, g1, g2) = self.cells[i][j];
+        g1 <= 1.0 && g2 <= 1.0
+    }
+}
+
+fn chart(ctx: &Ctx) -> Result<Chart> {
+    ctx.chart
+        .get_or_init(|| build_chart().map_err(|e| format!("lunar-design-chart: {e:#}")))
+        .clone()
+        .map_err(|e| anyhow!(e))
+}
+
+/// One run of the chart: (worst deviation [ft], deviation growth,
+/// cable-angle growth), or its error.
+type ChartCell = std::result::Result<(f64, f64, f64), String>;
+
+fn build_chart() -> Result<Chart> {
+    use crate::sweep::{reduce, SweepSpec};
+    use rayon::prelude::*;
+    let spec = SweepSpec::resolve("lunar-design-chart")?;
+    let base = spec.base_scenario()?;
+    if spec.parameters.len() != 2 || spec.metrics.len() != 3 {
+        bail!("expected 2 parameters and 3 metrics");
+    }
+    let grid = |k: usize| -> Result<Vec<f64>> {
+        let p = &spec.parameters[k];
+        let r = p
+            .range
+            .as_ref()
+            .ok_or_else(|| anyhow!("{}: no range", p.name))?;
+        let f = |v: &toml::Value| {
+            v.as_float()
+                .or_else(|| v.as_integer().map(|i| i as f64))
+                .ok_or_else(|| anyhow!("{}: range is not numeric", p.name))
+        };
+        let (a, b) = (f(&r[0])?, f(&r[1])?);
+        let n = p
+            .points
+            .filter(|&n| n >= 2)
+            .ok_or_else(|| anyhow!("{}: needs `points` ≥ 2", p.name))?;
+        Ok((0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect())
+    };
+    let (fs, zs) = (grid(0)?, grid(1)?);
+    let jobs: Vec<(usize, usize)> = (0..fs.len())
+        .flat_map(|i| (0..zs.len()).map(move |j| (i, j)))
+        .collect();
+    let results: Vec<(usize, usize, ChartCell)> = jobs
+        .par_iter()
+        .map(|&(i, j)| {
+            let go = || -> Result<(f64, f64, f64)> {
+                let mut s = base.clone();
+                s.apply_override(&format!("{}={}", spec.parameters[0].name, fs[i]))?;
+                s.apply_override(&format!("{}={}", spec.parameters[1].name, zs[j]))?;
+                let (_, rec) = run_scenario_recorded(&s, &RunOptions::default())?;
+                let m: Vec<f64> = spec
+                    .metrics
+                    .iter()
+                    .map(|m| reduce(m, &rec).map(|v| v.unwrap_or(f64::NAN)))
+                    .collect::<Result<_>>()?;
+                Ok((m[0] / FT, m[1], m[2]))
+            };
+            (i, j, go().map_err(|e| format!("{e:#}")))
+        })
+        .collect();
+    let mut cells = vec![vec![(f64::NAN, f64::NAN, f64::NAN); zs.len()]; fs.len()];
+    let mut failed = Vec::new();
+    for (i, j, r) in results {
+        match r {
+            Ok(v) => cells[i][j] = v,
+            Err(e) => failed.push(format!("{} rad/s, ζ {}: {e}", fs[i], zs[j])),
+        }
+    }
+    Ok(Chart {
+        frequencies: fs,
+        dampings: zs,
+        cells,
+        failed,
+    })
+}
+
+/// The worst deviations at one damping, against frequency, as text.
+fn chart_column(c: &Chart, j: usize) -> String {
+    c.frequencies
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let (d, ..) = c.cells[i][j];
+            let st = if c.stable(i, j) { "" } else { " (grows)" };
+            format!("{f:.2}: {} ft{st}", fmt_num(d))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// "Run the drive as fast as possible" (B5): at every damping of the
+/// chart the worst deviation from free flight falls from one stable
+/// frequency to the next higher one.
+fn b_chart_deviation_falls(ctx: &Ctx) -> Result<Sim> {
+    let c = chart(ctx)?;
+    if !c.failed.is_empty() {
+        bail!("runs failed: {}", c.failed.join("; "));
+    }
+    let mut falls = true;
+    let mut rises = Vec::new();
+    for j in 0..c.dampings.len() {
+        let stable: Vec<usize> = (0..c.frequencies.len())
+            .filter(|&i| c.stable(i, j))
+            .collect();
+        for w in stable.windows(2) {
+            if c.cells[w[1]][j].0 >= c.cells[w[0]][j].0 {
+                falls = false;
+                rises.push(format!(
+                    "ζ {:.1}: {:.1} → {:.1} rad/s",
+                    c.dampings[j], c.frequencies[w[0]], c.frequencies[w[1]]
+                ));
+            }
+        }
+    }
+    let mid = c.dampings.len() / 2;
+    boolean(
+        falls,
+        format!(
+            "{}×{} grid ({} rad/s × ζ {}); worst deviation at ζ {:.1} against ωp: {}; rises between stable neighbours: {}",
+            c.frequencies.len(),
+            c.dampings.len(),
+            fmt_list(&c.frequencies),
+            fmt_list(&c.dampings),
+            c.dampings[mid],
+            chart_column(&c, mid),
+            if rises.is_empty() { "none".into() } else { rises.join("; ") }
+        ),
+    )
+}
+
+fn fmt_list(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.2}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The stability boundary of the chart: the highest grid frequency with
+/// a stable run at some damping [rad/s]; the highest stable frequency at
+/// each damping and the runs that grow in the detail.
+fn b_chart_highest_stable(ctx: &Ctx) -> Result<Sim> {
+    let c = chart(ctx)?;
+    if !c.failed.is_empty() {
+        bail!("runs failed: {}", c.failed.join("; "));
+    }
+    let nf = c.frequencies.len();
+    let per_damping: Vec<(f64, Option<f64>)> = (0..c.dampings.len())
+        .map(|j| {
+            let top = (0..nf).rev().find(|&i| c.stable(i, j));
+            (c.dampings[j], top.map(|i| c.frequencies[i]))
+        })
+        .collect();
+    let highest = per_damping
+        .iter()
+        .filter_map(|p| p.1)
+        .fold(f64::NAN, f64::max);
+    let boundary = per_damping
+        .iter()
+        .map(|(z, f)| match f {
+            Some(f) => format!("ζ {z:.1}: {f:.2}"),
+            None => format!("ζ {z:.1}: none"),
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let unstable: Vec<String> = (0..nf)
+        .flat_map(|i| (0..c.dampings.len()).map(move |j| (i, j)))
+        .filter(|&(i, j)| !c.stable(i, j))
+        .map(|(i, j)| {
+            let (_, g1, g2) = c.cells[i][j];
+            format!(
+                "{:.2}/{:.1} ({}, {})",
+                c.frequencies[i],
+                c.dampings[j],
+                fmt_num(g1),
+                fmt_num(g2)
+            )
+        })
+        .collect();
+    num(
+        highest,
+        format!(
+            "highest stable ωp at each damping [rad/s]: {boundary} (the chart's top is {:.2}); runs that grow, ωp/ζp (growth of max |x − x_free|, of the cable angle: 45-60 s against 30-45 s, above 1): {}",
+            c.frequencies[nf - 1],
+            if unstable.is_empty() { "none".into() } else { unstable.join(", ") }
+        ),
+    )
+}
+
 // ------------------------------------------------------ plots
 
 fn series(
@@ -1815,6 +2329,92 @@ fn plot_thrust_impulse(ctx: &Ctx) -> Result<Figure> {
     })
 }
 
+/// Figs 24/25: the 2-DOF step responses, f/fn − 1 [%] against time.
+fn plot_step_2dof(ctx: &Ctx) -> Result<Figure> {
+    let mut curves = Vec::new();
+    for (name, over, label) in [
+        ("step-response-carcass-2dof", None, "carcass, mode 1"),
+        (
+            "step-response-carcass-2dof",
+            Some("controller.mode=2"),
+            "carcass, mode 2 (relay)",
+        ),
+        ("step-response-live-2dof", None, "live, mode 1"),
+        ("step-response-live-2dof-mode3", None, "live, mode 3"),
+    ] {
+        let o: Vec<&str> = over.into_iter().collect();
+        let r = ctx.run(name, &o)?;
+        let rec = &r.1;
+        let f = col(rec, "stand.drive_speed")?;
+        let wn = col(rec, "stand.omega_n")?;
+        let t_close = r.0.metrics.window.0;
+        let pts = indices(rec, t_close - 0.5, r.0.stop_s)
+            .into_iter()
+            .map(|k| (rec.time[k], (f[k] / wn[k] - 1.0) * 100.0))
+            .collect();
+        curves.push(Curve {
+            label: label.into(),
+            points: plot::thin(pts, 1500),
+        });
+    }
+    Ok(Figure {
+        x_label: "time [s]".into(),
+        y_label: "drive frequency − fn (1-DOF) [% of fn]".into(),
+        curves,
+    })
+}
+
+/// The design chart: worst deviation from free flight against the
+/// pendulum frequency, one curve per second damping of the grid (runs
+/// that grow left out).
+fn plot_design_chart(ctx: &Ctx) -> Result<Figure> {
+    let c = chart(ctx)?;
+    let curves = (0..c.dampings.len())
+        .step_by(2)
+        .map(|j| Curve {
+            label: format!("ζp = {:.1}", c.dampings[j]),
+            points: (0..c.frequencies.len())
+                .filter(|&i| c.stable(i, j))
+                .map(|i| (c.frequencies[i], c.cells[i][j].0))
+                .collect(),
+        })
+        .collect();
+    Ok(Figure {
+        x_label: "pendulum frequency ωp [rad/s]".into(),
+        y_label: "worst deviation from free flight [ft]".into(),
+        curves,
+    })
+}
+
+/// The design chart's stability: for each second damping, log10 of the
+/// larger of the two growth figures against the pendulum frequency (above
+/// 0: the run grows).
+fn plot_design_chart_growth(ctx: &Ctx) -> Result<Figure> {
+    let c = chart(ctx)?;
+    let mut curves: Vec<Curve> = (0..c.dampings.len())
+        .step_by(2)
+        .map(|j| Curve {
+            label: format!("ζp = {:.1}", c.dampings[j]),
+            points: (0..c.frequencies.len())
+                .map(|i| {
+                    let (_, g1, g2) = c.cells[i][j];
+                    (c.frequencies[i], g1.max(g2).log10())
+                })
+                .collect(),
+        })
+        .collect();
+    let (f0, f1) = (c.frequencies[0], c.frequencies[c.frequencies.len() - 1]);
+    curves.push(Curve {
+        label: "growth 1 (the stability boundary)".into(),
+        points: vec![(f0, 0.0), (f1, 0.0)],
+    });
+    Ok(Figure {
+        x_label: "pendulum frequency ωp [rad/s]".into(),
+        y_label: "log10 of the growth over the last 30 s".into(),
+        curves,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1847,6 +2447,28 @@ mod tests {
         println!("{d}");
         assert!((f.re + 10.44).abs() < 0.01 && (f.im - 5.92).abs() < 0.01);
         assert!((s.re + 1.563).abs() < 0.001 && (s.im - 0.580).abs() < 0.001);
+    }
+
+    /// The determinant of (4)-(5) has REFERENCE B1's closed form, ωn² =
+    /// [(mB+mV)g + Kφ]/(mB l), 2ζωn = Kφ'/(mB l); (1)-(2) eq (3)'s.
+    #[test]
+    fn bridge_determinant_is_eqs_3_and_6() {
+        use fmu_lunar::params::{CABLE_LENGTH_DEFAULT as L, G, VEHICLE_MASS_DEFAULT as MV};
+        let mb = 3.0 * MV;
+        let (k, kr) = (2.0e6, 4.0e5);
+        let (det, rs) = bridge_determinant(mb, k, kr);
+        assert_eq!(det.len(), 5);
+        assert!(
+            det[3].abs() < 1e-9 * det[2].abs() && det[4] == 0.0,
+            "s² factor"
+        );
+        let r = pair_wn(&rs).unwrap();
+        let wn2 = ((mb + MV) * G + k) / (mb * L);
+        assert!((r.norm_sqr() / wn2 - 1.0).abs() < 1e-9, "{r}");
+        assert!((-2.0 * r.re / (kr / (mb * L)) - 1.0).abs() < 1e-9, "{r}");
+        let (_, rs) = bridge_determinant(mb, 0.0, 0.0);
+        let w = pair_wn(&rs).unwrap().norm();
+        assert!((w * w / (G / L * (1.0 + MV / mb)) - 1.0).abs() < 1e-9);
     }
 
     #[test]

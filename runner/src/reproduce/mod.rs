@@ -1,7 +1,8 @@
 //! `skytop reproduce`: every figure and number of both reports (NAVWEPS
 //! 8354, Part A; NASA 1969, Part B) beside the simulated value, as
-//! `reproduce.md` and a self-contained `reproduce.html` (plots inline as
-//! SVG, no scripts, no fetches).
+//! `report.md` and a self-contained `report.html` (plots inline as SVG, no
+//! scripts, no fetches). The committed copy of `report.md` is
+//! `docs/reproduce.md` (the baseline of `tests/reproduce.rs`).
 //!
 //! * `rows.toml`: the report's values, tolerances and their reasons, the
 //!   known differences with their explanation, and the plots, each naming
@@ -38,6 +39,10 @@ pub struct RowSpec {
     pub id: String,
     /// "A" (NAVWEPS 8354) or "B" (NASA 1969).
     pub part: String,
+    /// A section of its part with its own heading (e.g. the lunar design
+    /// chart), after the part's main table; none: the main table.
+    #[serde(default)]
+    pub section: Option<String>,
     /// Figure / equation / page of the report and the REFERENCE section.
     pub source: String,
     /// What is compared.
@@ -79,6 +84,9 @@ pub enum Compare {
 pub struct PlotSpec {
     pub id: String,
     pub part: String,
+    /// As [`RowSpec::section`].
+    #[serde(default)]
+    pub section: Option<String>,
     pub source: String,
     pub title: String,
     /// The function of [`compute`] drawing it.
@@ -318,8 +326,8 @@ pub fn evaluate(part: Option<&str>, threads: usize) -> Result<Report> {
     })
 }
 
-/// `skytop reproduce`: evaluates and writes `DIR/reproduce.md` and
-/// `DIR/reproduce.html`; returns the report and the two paths.
+/// `skytop reproduce`: evaluates and writes `DIR/report.md` and
+/// `DIR/report.html`; returns the report and the two paths.
 pub fn reproduce(out: &Path, part: Option<&str>) -> Result<(Report, PathBuf, PathBuf)> {
     if let Some(p) = part {
         if !p.eq_ignore_ascii_case("A") && !p.eq_ignore_ascii_case("B") {
@@ -329,8 +337,8 @@ pub fn reproduce(out: &Path, part: Option<&str>) -> Result<(Report, PathBuf, Pat
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     let report = evaluate(part, threads)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let md = out.join("reproduce.md");
-    let html = out.join("reproduce.html");
+    let md = out.join("report.md");
+    let html = out.join("report.html");
     std::fs::write(&md, render::markdown(&report))
         .with_context(|| format!("writing {}", md.display()))?;
     std::fs::write(&html, render::html(&report))
@@ -338,7 +346,8 @@ pub fn reproduce(out: &Path, part: Option<&str>) -> Result<(Report, PathBuf, Pat
     Ok((report, md, html))
 }
 
-/// The statuses of the rows of a `reproduce.md` (the committed baseline):
+/// The statuses of the rows of a `report.md` (the committed baseline
+/// `docs/reproduce.md`):
 /// (id, status) in order.
 pub fn parse_statuses(md: &str) -> Vec<(String, String)> {
     md.lines()
@@ -362,6 +371,7 @@ mod tests {
         RowSpec {
             id: "x".into(),
             part: "A".into(),
+            section: None,
             source: String::new(),
             what: String::new(),
             report,
@@ -419,5 +429,41 @@ mod tests {
             parse_statuses(&md),
             vec![("x".to_string(), "differs".to_string())]
         );
+    }
+
+    /// A row with a section is put under its own heading after the
+    /// part's main table, in both pages, and read back from the Markdown.
+    #[test]
+    fn sections_get_their_own_heading() {
+        let main = row(toml::Value::Float(2.0), Compare::Within, None);
+        let mut chart = main.clone();
+        chart.id = "y".into();
+        chart.section = Some("Design chart".into());
+        let rows = [main, chart]
+            .into_iter()
+            .map(|spec| Row {
+                spec,
+                sim: sim(Value::Number(2.0)),
+                status: Status::Pass,
+            })
+            .collect();
+        let report = Report {
+            rows,
+            plots: Vec::new(),
+            wall_time_s: 0.0,
+        };
+        let md = render::markdown(&report);
+        let (x, h, y) = (
+            md.find("| `x` |").unwrap(),
+            md.find("### Design chart").unwrap(),
+            md.find("| `y` |").unwrap(),
+        );
+        assert!(x < h && h < y, "{md}");
+        assert_eq!(parse_statuses(&md).len(), 2);
+        let html = render::html(&report);
+        let h = html
+            .find("<h3 id=\"part-A-design-chart\">Design chart</h3>")
+            .unwrap();
+        assert!(html.find("row-x").unwrap() < h && h < html.find("row-y").unwrap());
     }
 }

@@ -1,5 +1,5 @@
 //! Line plots as SVG text (plotters' SVG backend), for inlining in
-//! `reproduce.html`.
+//! `report.html`.
 
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
