@@ -154,6 +154,9 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("jet_sine_1_mode3", jet_sine_1_mode3),
     ("jet_sine_2_mode3", jet_sine_2_mode3),
     ("jet_square_1_mode3", jet_square_1_mode3),
+    ("jet_sine_1_mode4", jet_sine_1_mode4),
+    ("jet_sine_2_mode4", jet_sine_2_mode4),
+    ("jet_triangle_2_mode4", jet_triangle_2_mode4),
     ("b_single_loop_zeta", b_single_loop_zeta),
     ("b_single_loop_wn", b_single_loop_wn),
     ("b_lag20_zeta", b_lag20_zeta),
@@ -1171,6 +1174,47 @@ fn eq52_correction_at_ignition(ctx: &Ctx) -> Result<Sim> {
 fn jetavator(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64)> {
     let with = ctx.run(name, &[])?;
     let without = ctx.run(name, &["stand.jetavator_amplitude=0"])?;
+    jet_figures(&with, &without)
+}
+
+/// The mode-3 jetavator scenario `base` run with the operational system's
+/// identification mode instead (controller.mode = 4, its extra inputs
+/// connected as in live-firing-mode4: z_front, z_rear, the measured force,
+/// the probe into force_external), with and without the jetavator.
+fn jetavator_mode4(ctx: &Ctx, base: &str) -> Result<(f64, f64, f64, f64)> {
+    let build = |zero: bool| {
+        move || -> Result<Scenario> {
+            let mut s =
+                Scenario::builtin(base).ok_or_else(|| anyhow!("no built-in scenario {base}"))??;
+            s.apply_override("controller.mode=4")?;
+            if zero {
+                s.apply_override("stand.jetavator_amplitude=0")?;
+            }
+            for (from, to) in [
+                ("stand.z_front", "controller.z_front"),
+                ("stand.z_rear", "controller.z_rear"),
+                ("stand.force", "controller.force"),
+                ("controller.probe_force", "stand.force_external"),
+            ] {
+                s.connections.push(crate::scenario::ConnectionSpec {
+                    from: from.into(),
+                    to: to.into(),
+                });
+            }
+            Ok(s)
+        }
+    };
+    let with = ctx.run_built(&format!("{base} controller.mode=4"), build(false))?;
+    let without = ctx.run_built(
+        &format!("{base} controller.mode=4 stand.jetavator_amplitude=0"),
+        build(true),
+    )?;
+    jet_figures(&with, &without)
+}
+
+/// (z ratio, locked fraction, mass error, mass error without) of a
+/// jetavator run against the same run without the jetavator, from 5 s.
+fn jet_figures(with: &Run, without: &Run) -> Result<(f64, f64, f64, f64)> {
     let stop = with.0.stop_s;
     let ratio =
         max_abs(&with.1, "stand.z", 5.0, stop)? / max_abs(&without.1, "stand.z", 5.0, stop)?;
@@ -1183,7 +1227,11 @@ fn jetavator(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64)> {
 /// "Unaffected" (A11): locked and the max mass error at most 1 % of mass
 /// worse than without the jetavator (A8: 1 % changes detectable).
 fn unaffected(ctx: &Ctx, name: &str, extra: &str) -> Result<Sim> {
-    let (ratio, lk, e, e0) = jetavator(ctx, name)?;
+    unaffected_by(name, jetavator(ctx, name)?, extra)
+}
+
+fn unaffected_by(name: &str, figures: (f64, f64, f64, f64), extra: &str) -> Result<Sim> {
+    let (ratio, lk, e, e0) = figures;
     boolean(
         lk == 1.0 && e <= e0 + 1.0,
         format!(
@@ -1196,7 +1244,11 @@ fn unaffected(ctx: &Ctx, name: &str, extra: &str) -> Result<Sim> {
 /// "Unstable" (A11): the displacement dominated by the jetavator, max |z|
 /// at least `factor` × that without.
 fn builds_up(ctx: &Ctx, name: &str, factor: f64) -> Result<Sim> {
-    let (ratio, lk, e, _) = jetavator(ctx, name)?;
+    builds_up_by(name, jetavator(ctx, name)?, factor)
+}
+
+fn builds_up_by(name: &str, figures: (f64, f64, f64, f64), factor: f64) -> Result<Sim> {
+    let (ratio, lk, e, _) = figures;
     boolean(
         ratio >= factor,
         format!(
@@ -1255,6 +1307,19 @@ fn jet_sine_2_mode3(ctx: &Ctx) -> Result<Sim> {
 }
 fn jet_square_1_mode3(ctx: &Ctx) -> Result<Sim> {
     builds_up(ctx, "jetavator-square-1-mode3", 2.5)
+}
+fn jet_mode4_unaffected(ctx: &Ctx, base: &str, extra: &str) -> Result<Sim> {
+    let name = format!("{base} with controller.mode=4");
+    unaffected_by(&name, jetavator_mode4(ctx, base)?, extra)
+}
+fn jet_sine_1_mode4(ctx: &Ctx) -> Result<Sim> {
+    jet_mode4_unaffected(ctx, "jetavator-sine-1-mode3", "")
+}
+fn jet_sine_2_mode4(ctx: &Ctx) -> Result<Sim> {
+    jet_mode4_unaffected(ctx, "jetavator-sine-2-mode3", "")
+}
+fn jet_triangle_2_mode4(ctx: &Ctx) -> Result<Sim> {
+    jet_mode4_unaffected(ctx, "jetavator-triangle-2-mode3", &triangle_harmonics())
 }
 fn jet_square_1(ctx: &Ctx) -> Result<Sim> {
     builds_up(ctx, "jetavator-square-1", 2.5)
