@@ -181,6 +181,10 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("b_fig5_zeta_250", b_fig5_zeta_250),
     ("b_fig6_free_t90", b_fig6_free_t90),
     ("b_fig6_low_gain_unstable", b_fig6_low_gain_unstable),
+    (
+        "b_fig5_stable_with_cable_modes",
+        b_fig5_stable_with_cable_modes,
+    ),
     ("b_fig7_period_45", b_fig7_period_45),
     ("b_fig7_period_8", b_fig7_period_8),
     ("b_fig9_period_5", b_fig9_period_5),
@@ -1677,6 +1681,28 @@ fn b_fig6_low_gain_unstable(ctx: &Ctx) -> Result<Sim> {
             translations(&r.1)?
         ),
     )
+}
+
+fn b_fig5_stable_with_cable_modes(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run(
+        "lunar-thrust-impulse",
+        &["p157.cable_modes=2", "p250.cable_modes=2"],
+    )?;
+    let unstable: Vec<&String> =
+        r.0.warnings
+            .iter()
+            .filter(|w| w.contains("unstable on its own"))
+            .collect();
+    let detail = if unstable.is_empty() {
+        "no warning: both facilities stable on their own".to_owned()
+    } else {
+        unstable
+            .iter()
+            .map(|w| w.as_str())
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    boolean(unstable.is_empty(), detail)
 }
 
 fn b_fig11_free_t90(ctx: &Ctx) -> Result<Sim> {

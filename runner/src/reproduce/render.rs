@@ -73,7 +73,11 @@ fn tolerance_text(r: &Row) -> String {
         }
         None => "the criterion".into(),
     };
-    format!("{tol}: {}", s.reason)
+    if s.reason.is_empty() {
+        tol
+    } else {
+        format!("{tol}: {}", s.reason)
+    }
 }
 
 /// Detail and explanation of a row (what the value came from; why it
