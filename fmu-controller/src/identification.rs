@@ -18,11 +18,20 @@
 //! between the filtered signals, L[F − K Z] = M s²L[Z] + Ṁ L[(τ−t)Z''] +
 //! C sL[Z] + Kc L[ψ] + K̇c L[(τ−t)ψ] + Cc sL[ψ]. L is a band-pass over the
 //! drive band: (s/(s+ωh))² at ωh = w_min/2 removes offsets and slow
-//! unmeasured forces, a fourth-order Butterworth low-pass at ωc = 2 w_max
-//! the sensor noise above it.
+//! unmeasured forces, a fourth-order Butterworth low-pass at the highest
+//! tone, ωc = max(1, probe ratio)·w_max, the sensor noise above the tones.
+//! The corner is as low as the tones allow: the filter is the same on both
+//! sides of the equation, so its gain at the tones biases nothing, while
+//! the noise above the tones (the s² of the mass regressor raises it as
+//! f²) reaches the fits through their window's spectrum, which falls only
+//! as 1/f (full weight at the present), and the images of the linear
+//! interpolation at 2π/h ± ω, which alias back onto the tones when
+//! sampled, leave a bias of the mass ≈ Σ L(ω + m·2π/h)/L(ω) ∝ (ωc h)⁴.
 //!
 //! The fits weigh a sample of age a with the window (1 + a/τ)·e^(−a/τ)
-//! (τ the memory; flat at the present, its spectrum falling as 1/f⁴),
+//! (τ the memory; flat at the present; its transform τ(2 + sτ)/(1 + sτ)²
+//! falls as 1/f far from the tones, as a plain exponential's: full weight
+//! at the present),
 //! kept as two recursive sums so that the weights do not depend on the
 //! step, their normal equations carried along the time-linear parameter
 //! model between steps.
@@ -64,6 +73,9 @@ pub struct IdentificationConfig {
     pub w_start: f64,
     /// Memory (time constant of the exponential weight) of the fit, s.
     pub memory: f64,
+    /// Probe frequency over the drive frequency: the highest tone is at
+    /// max(1, ratio)·w_max.
+    pub probe_ratio: f64,
 }
 
 /// The state-variable filter L(s) = ωc⁴ s² / ((s+ωh)² (s²+√2 ωc s+ωc²)²),
@@ -342,8 +354,8 @@ impl<const N: usize> IvFit<N> {
     ) {
         let n = N / 2;
         // The window (1 + a/τ) e^(−a/τ), τ = `forget`: flat at the present
-        // (w'(0) = 0), its spectrum falls as 1/f⁴, so noise away from the
-        // tones leaks in far less than through a plain exponential.
+        // (w'(0) = 0), its transform τ(2 + sτ)/(1 + sτ)² twice a plain
+        // exponential's near the tones, the same (1/f) far from them.
         let tau = forget;
         let lambda = (-h / tau).exp();
         let q = h / tau;
@@ -579,7 +591,7 @@ pub struct MassEstimator {
 impl MassEstimator {
     pub fn new(cfg: IdentificationConfig, t0: f64, first: Sample) -> Self {
         let wh = 0.5 * cfg.w_min;
-        let wc = 2.0 * cfg.w_max;
+        let wc = cfg.probe_ratio.max(1.0) * cfg.w_max;
         let filters = SvFilterBank::new(wh, wc);
         let m0 = cfg.k / (cfg.w_start * cfg.w_start);
         let c0 = (cfg.k * m0).sqrt() * 0.02;
@@ -839,10 +851,9 @@ impl Probe {
 /// Mode-4 settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IdentificationParams {
+    /// The estimator's settings (with the probe's frequency ratio).
     pub estimator: IdentificationConfig,
-    /// Probe frequency over the drive frequency, and probe amplitude over
-    /// the measured drive-force amplitude.
-    pub probe_ratio: f64,
+    /// Probe amplitude over the measured drive-force amplitude.
     pub probe_level: f64,
 }
 
@@ -872,7 +883,7 @@ pub struct IdentificationLoop {
 impl IdentificationLoop {
     pub fn new(p: IdentificationParams, tracking: TrackingLoop) -> Self {
         IdentificationLoop {
-            probe: Probe::new(p.probe_ratio, p.probe_level),
+            probe: Probe::new(p.estimator.probe_ratio, p.probe_level),
             p,
             tracking,
             estimator: None,

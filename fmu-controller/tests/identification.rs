@@ -104,6 +104,7 @@ fn run(s: &Stand, h: f64, t_end: f64, noise: f64, seed: u64) -> Run {
         w_max: 2.0 * PI * 20.0,
         w_start: 2.0 * PI * 10.0,
         memory: 0.24,
+        probe_ratio: 1.07,
     };
     let mut est = MassEstimator::new(cfg, 0.0, sample(0.0));
     let n = (t_end / h).round() as usize;
@@ -122,11 +123,13 @@ fn run(s: &Stand, h: f64, t_end: f64, noise: f64, seed: u64) -> Run {
 #[test]
 fn noise_free_two_tone_response_gives_the_coefficients() {
     let s = ignition();
-    // At 1 ms the linear interpolation's images at 2π/h ± ω (relative size
-    // (ωh/2π)², not consistent with the equation) leave ~1e-5: printed.
+    // At 1 ms the linear interpolation's images at 2π/h ± ω (not
+    // consistent with the equation; they alias back onto the tones) leave
+    // a bias ≈ Σ L(ω + m·2π/h)/L(ω) ∝ (ωc h)⁴, ωc the filter's corner:
+    // 5e-7 here; bound 2e-6 (it was 6e-6 with the corner at 2 ω_max).
     let coarse = run(&s, 1e-3, 6.0, 0.0, 1);
     println!("h = 1 ms: M {:+.2e} relative", (coarse.mass - s.m) / s.m);
-    assert!(((coarse.mass - s.m) / s.m).abs() < 3e-5);
+    assert!(((coarse.mass - s.m) / s.m).abs() < 2e-6);
     let r = run(&s, 2.5e-4, 6.0, 0.0, 1);
     let rel = |a: f64, b: f64| (a - b) / b;
     println!(
@@ -144,8 +147,8 @@ fn noise_free_two_tone_response_gives_the_coefficients() {
         r.std
     );
     // The equations hold exactly between the sampled, linearly interpolated
-    // signals (the interpolation scales each tone alike on both sides); what
-    // remains at 0.25 ms are the images, 1/16 of those at 1 ms.
+    // signals (the interpolation scales each tone alike on both sides), but
+    // for the images (1/256 of those at 1 ms).
     assert!(rel(r.mass, s.m).abs() < 1e-6);
     assert!(rel(r.theta[2], s.c).abs() < 1e-4);
     assert!(rel(r.theta[4], s.kc).abs() < 1e-4);

@@ -88,8 +88,7 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
     let burnout_coupling = stand_default(S::LrKrMinusLfKfBurnout);
     for (name, extra, max_bound) in [
         // (the schedule, its stand settings, the bound on the max error from
-        // 2 s after ignition: the 0.2 % where met; where not, the
-        // measured 0.31 % with a margin, so that a regression shows)
+        // 2 s after ignition: the 0.2 %)
         ("A10 ramp 7e5 -> 14e5 lbf", vec![], 2e-3),
         (
             "coupling held at 7e5 lbf",
@@ -102,7 +101,7 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
                 SP::R(S::LrKrMinusLfKfLive, burnout_coupling),
                 SP::R(S::LrKrMinusLfKfBurnout, live_coupling),
             ],
-            5e-3,
+            2e-3,
         ),
     ] {
         let r = live(2, NOISE, 1e-3, &extra);
@@ -156,7 +155,8 @@ fn one_dof_live_firing() {
         if noise == 0.0 {
             assert!(max < 1e-4, "1-DOF noise-free max {max:.2e}");
         } else {
-            assert!(max < 1e-3, "1-DOF max {max:.2e}");
+            // The 0.02 %.
+            assert!(max < 2e-4, "1-DOF max {max:.2e}");
         }
     }
 }
@@ -193,7 +193,16 @@ fn mass_rate_follows_the_burn() {
 fn communication_step_does_not_change_the_estimate() {
     for noise in [0.0, NOISE] {
         let max_at = |h: f64| {
-            let (max, at, _) = errors(&live(2, noise, h, &[]), W0, W1);
+            let r = live(2, noise, h, &[]);
+            let (max, at, rms) = errors(&r, W0, W1);
+            let i = r.idx(at - 0.5 * h, at + 0.5 * h).next().expect("sample");
+            println!(
+                "  h {:.1} ms: max at {at:.3} s with the drive at {:.3} Hz, fn {:.3} Hz; RMS {:.4} %",
+                1e3 * h,
+                r.f[i],
+                r.f_n[i],
+                100.0 * rms
+            );
             (max, at)
         };
         let ((fine, at_fine), (coarse, at_coarse)) = (max_at(1e-4), max_at(2e-3));
@@ -205,12 +214,10 @@ fn communication_step_does_not_change_the_estimate() {
             100.0 * coarse
         );
         if noise == 0.0 {
-            // Not met: the estimator is step-independent (tests/
-            // identification.rs), the drive loop's transients are not: the
-            // maxima sit at the drive's jump between the coupled modes or
-            // the ignition, whose details differ with the step (measured
-            // 0.05 %); guarded at 0.08 %.
-            assert!((fine - coarse).abs() < 8e-4);
+            // The 0.02 %. The drive's path differs with the step
+            // (its hunting between the coupled modes, driven by the probe's
+            // beat, is not repeatable); the estimate follows any path.
+            assert!((fine - coarse).abs() < 2e-4);
         } else {
             // With noise the two runs see different samples of it (the
             // stand draws it per 0.1 ms internal step): both within the
@@ -378,4 +385,34 @@ fn bad_input_is_an_error_not_a_confident_mass() {
     let (t, message) = err.expect("an error");
     println!("at {t:.3} s: {message}");
     assert!(message.contains("z_front") && message.contains("z_rear") && message.contains("force"));
+}
+
+#[test]
+fn communication_step_scan_without_noise() {
+    // The step dependence without noise at 0.5, 1 and 2 ms (0.1 ms:
+    // `communication_step_does_not_change_the_estimate`): the max, where,
+    // the drive and the stand's fn there, and the RMS, which shows the
+    // part that grows with the step everywhere in the burn.
+    let mut rms_by_step = Vec::new();
+    for h in [5e-4, 1e-3, 2e-3] {
+        let r = live(2, 0.0, h, &[]);
+        let (max, at, rms) = errors(&r, W0, W1);
+        let i = r.idx(at - 0.5 * h, at + 0.5 * h).next().expect("sample");
+        println!(
+            "no noise, h {:.1} ms: max {:.4} % at {at:.3} s (drive {:.3} Hz, fn {:.3} Hz), RMS {:.4} %",
+            1e3 * h,
+            100.0 * max,
+            r.f[i],
+            r.f_n[i],
+            100.0 * rms
+        );
+        assert!(max < 1e-3, "h {h}: max {max:.2e}");
+        rms_by_step.push(rms);
+    }
+    // The images of the linear interpolation, which alias back onto the
+    // tones, bias the mass ∝ (ωc h)⁴: with the filter's corner at the
+    // highest tone it is far below the RMS at 2 ms (with the corner at
+    // 2 ω_max it was 0.008 %, the 2 ms RMS six times the 1 ms one). Bound:
+    // the 2 ms RMS within 0.001 % of the 1 ms one.
+    assert!((rms_by_step[2] - rms_by_step[1]).abs() < 1e-5);
 }
