@@ -496,6 +496,9 @@ pub struct RateFit {
     mean_miss: f64,
     miss2: f64,
     holdoff: f64,
+    /// The scatter learnt only while the mean miss is within 2σ (see
+    /// [`RateFit::learning_scatter_while_unchanged`]).
+    hold_scatter: bool,
 }
 
 /// See [`RateFit`].
@@ -517,7 +520,18 @@ impl RateFit {
             mean_miss: 0.0,
             miss2: 0.0,
             holdoff: memory,
+            hold_scatter: false,
         }
+    }
+
+    /// Learns the scatter of the misses only while their mean is within
+    /// two of its standard deviations: a change of the rate (a kink of
+    /// M(t), ignition) makes the misses grow steadily, and a scatter that
+    /// learnt them (clipped at the bound, it grows as fast) would never let
+    /// the test see the change.
+    pub fn learning_scatter_while_unchanged(mut self) -> Self {
+        self.hold_scatter = true;
+        self
     }
 
     /// Takes the mass `m` [kg] after a step `h`, at drive phase `phase`;
@@ -534,7 +548,10 @@ impl RateFit {
                 self.fit.restart();
                 self.holdoff = self.short;
                 self.mean_miss = 0.0;
-            } else {
+            } else if !self.hold_scatter
+                || self.miss2 == 0.0
+                || self.mean_miss.abs() <= 2.0 * self.miss2.sqrt()
+            {
                 // The scatter from misses clipped at the test's bound, so
                 // that the start and the changes themselves do not inflate it.
                 let bound = RESTART_SIGMA * RESTART_SIGMA * self.miss2;
@@ -578,6 +595,8 @@ pub struct MassEstimator {
     mass: IvFit<4>,
     /// The rate of the combined mass.
     rate: RateFit,
+    /// The rate's line has started at a valid mass.
+    rate_started: bool,
     /// The last disagreement of the mass and coupling fits' masses.
     chi2: f64,
     /// Largest |s²L[Z]| and |L[F − K Z]| seen (zero: not excited).
@@ -613,7 +632,8 @@ impl MassEstimator {
         let coupling = IvFit::new(long, &[rate; 4], prior);
         let m_prior = SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0);
         let mass = IvFit::new(cfg.memory, &[rate; 2], m_prior);
-        let rate_fit = RateFit::new(cfg.memory * RATE_MEMORY_RATIO, cfg.memory, m0);
+        let rate_fit = RateFit::new(cfg.memory * RATE_MEMORY_RATIO, cfg.memory, m0)
+            .learning_scatter_while_unchanged();
         let mut e = MassEstimator {
             cfg,
             filters,
@@ -624,6 +644,7 @@ impl MassEstimator {
             coupling,
             mass,
             rate: rate_fit,
+            rate_started: false,
             chi2: 0.0,
             excitation: [0.0; 2],
             started: t0,
@@ -698,6 +719,9 @@ impl MassEstimator {
         let y = lf - self.cfg.k * lz;
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
         let phase = s.reference[0].atan2(s.reference[1]);
+        // Excited: the heave and the force (less the spring) have moved.
+        self.excitation[0] = self.excitation[0].max(phi[I_M].abs());
+        self.excitation[1] = self.excitation[1].max(y.abs());
         if self.t - self.started < self.settle_time {
             // The filters' start-up transient (from rest at the first
             // sample's values) does not satisfy the equation: no fit yet.
@@ -735,23 +759,20 @@ impl MassEstimator {
         let mass_std = (1.0 / (w_s + w_l)).sqrt() * self.scale[I_M];
         // The rate from a line through the combined mass over the rate
         // memory (the fits' own rates are noisier by their short memories).
+        if !self.rate_started && self.valid(mass, mass_std) {
+            // The line starts at the first valid mass: the fits' own
+            // convergence before it is not scatter of the mass.
+            self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
+                .learning_scatter_while_unchanged();
+            self.rate_started = true;
+        }
         let mass_rate = self.rate.update(h, mass, phase);
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;
         theta[I_MDOT] = mass_rate;
         theta[2] = tm[2] * self.scale[2];
         theta[3] = tm[3] * self.scale[3];
-        let enough = self.t - self.started > 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
-        // Excited: the heave and the force (less the spring) have moved.
-        self.excitation[0] = self.excitation[0].max(phi[I_M].abs());
-        self.excitation[1] = self.excitation[1].max(y.abs());
-        let excited = self.excitation.iter().all(|&x| x > 0.0);
-        let valid = enough
-            && excited
-            && mass.is_finite()
-            && mass > 0.0
-            && mass_std > 0.0
-            && mass_std < VALID_STD * mass;
+        let valid = self.valid(mass, mass_std);
         Estimate {
             mass,
             mass_rate,
@@ -759,6 +780,22 @@ impl MassEstimator {
             theta,
             valid,
         }
+    }
+}
+
+impl MassEstimator {
+    /// The fit has data enough, has been excited (the heave and the force
+    /// less the spring have moved) and the mass's relative uncertainty is
+    /// small.
+    fn valid(&self, mass: f64, mass_std: f64) -> bool {
+        let enough = self.t - self.started > 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
+        let excited = self.excitation.iter().all(|&x| x > 0.0);
+        enough
+            && excited
+            && mass.is_finite()
+            && mass > 0.0
+            && mass_std > 0.0
+            && mass_std < VALID_STD * mass
     }
 }
 

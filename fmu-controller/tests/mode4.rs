@@ -107,10 +107,20 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
         let r = live(2, NOISE, 1e-3, &extra);
         let (max, at, rms) = errors(&r, W0, W1);
         let (max3, at3, _) = errors(&r, W0 + 1.0, W1);
+        // Where the max is: the drive against fn, and the z_front amplitude
+        // there (±0.1 s) against the resonant one the noise is scaled to.
+        let i = r.idx(at - 5e-4, at + 5e-4).next().expect("sample");
+        let amp = r
+            .idx(at - 0.1, at + 0.1)
+            .map(|k| r.z_front[k].abs())
+            .fold(0.0, f64::max);
         println!(
-            "2-DOF, {name}, noise 0.3 %: from 2 s after ignition max {:.4} % (at {at:.2} s), RMS {:.4} % \
-             (targets 0.2 %, 0.05 %); from 3 s max {:.4} % (at {at3:.2} s)",
+            "2-DOF, {name}, noise 0.3 %: from 2 s after ignition max {:.4} % (at {at:.2} s: drive {:.3} Hz, fn {:.3} Hz, \
+             z_front amplitude {:.2} of the resonant), RMS {:.4} % (targets 0.2 %, 0.05 %); from 3 s max {:.4} % (at {at3:.2} s)",
             100.0 * max,
+            r.f[i],
+            r.f_n[i],
+            amp / AMPLITUDE,
             100.0 * rms,
             100.0 * max3
         );
@@ -183,10 +193,23 @@ fn mass_rate_follows_the_burn() {
         100.0 * worst(t6, tb),
         100.0 * within(t6, tb)
     );
-    // Not met from 1 s after ignition: the combined mass itself lags the
-    // change of rate at ignition for about 5 s, and the drive's jumps
-    // between the coupled modes leave spikes. Asserted: what holds.
-    assert!(within(t6, tb) > 0.95);
+    // After ignition: the rate, and the mass error whose change the rate
+    // also carries (the fits lag the kink of M(t)).
+    let at = |t: f64| r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+    for dt in [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
+        let i = at(T_IGNITION + dt);
+        println!(
+            "  {dt} s after ignition: mass_rate {:.1} kg/s, mass error {:+.3} %",
+            r.mass_rate[i],
+            100.0 * (r.mass[i] / r.true_mass[i] - 1.0)
+        );
+    }
+    // Not met from 1 s after ignition: the combined mass lags the kink of
+    // M(t) at ignition (its error swings by about 0.5 % over the first
+    // 2 s), so its slope is not the burn's, and the line through it, over
+    // 5 memories, takes seconds more. Asserted: what holds, the 2 % from
+    // 6 s after ignition.
+    assert!(worst(t6, tb) < 0.02);
 }
 
 #[test]
@@ -287,9 +310,11 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * max_late
     );
     // The step shows in full within 0.3 s (the mass fit's memory): size
-    // within 10 % then. The issue's 0.1 s is not met (about half the step
-    // by then), and the drive loop's settling after the jump of the
-    // resonance leaves a ±0.5 % oscillation for about 1.5 s: printed.
+    // within 10 % then. The issue's 0.1 s is not met (about a quarter of
+    // the step by then; the fits see it through L's transient and their
+    // memory), and the fits' smear of the step leaves a ±0.6 % error for
+    // about 1.5 s: printed. A step test on the fits' innovations cannot do
+    // it either (crate README, Open).
     assert!(
         (seen(0.3) / drop_true - 1.0).abs() < 0.1,
         "chunk size after 0.3 s"
