@@ -88,8 +88,7 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
     let burnout_coupling = stand_default(S::LrKrMinusLfKfBurnout);
     for (name, extra, max_bound) in [
         // (the schedule, its stand settings, the bound on the max error from
-        // 2 s after ignition: the issue's 0.2 % where met; where not, the
-        // measured 0.31 % with a margin, so that a regression shows)
+        // 2 s after ignition: the issue's 0.2 %)
         ("A10 ramp 7e5 -> 14e5 lbf", vec![], 2e-3),
         (
             "coupling held at 7e5 lbf",
@@ -102,16 +101,26 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
                 SP::R(S::LrKrMinusLfKfLive, burnout_coupling),
                 SP::R(S::LrKrMinusLfKfBurnout, live_coupling),
             ],
-            5e-3,
+            2e-3,
         ),
     ] {
         let r = live(2, NOISE, 1e-3, &extra);
         let (max, at, rms) = errors(&r, W0, W1);
         let (max3, at3, _) = errors(&r, W0 + 1.0, W1);
+        // Where the max is: the drive against fn, and the z_front amplitude
+        // there (±0.1 s) against the resonant one the noise is scaled to.
+        let i = r.idx(at - 5e-4, at + 5e-4).next().expect("sample");
+        let amp = r
+            .idx(at - 0.1, at + 0.1)
+            .map(|k| r.z_front[k].abs())
+            .fold(0.0, f64::max);
         println!(
-            "2-DOF, {name}, noise 0.3 %: from 2 s after ignition max {:.4} % (at {at:.2} s), RMS {:.4} % \
-             (targets 0.2 %, 0.05 %); from 3 s max {:.4} % (at {at3:.2} s)",
+            "2-DOF, {name}, noise 0.3 %: from 2 s after ignition max {:.4} % (at {at:.2} s: drive {:.3} Hz, fn {:.3} Hz, \
+             z_front amplitude {:.2} of the resonant), RMS {:.4} % (targets 0.2 %, 0.05 %); from 3 s max {:.4} % (at {at3:.2} s)",
             100.0 * max,
+            r.f[i],
+            r.f_n[i],
+            amp / AMPLITUDE,
             100.0 * rms,
             100.0 * max3
         );
@@ -156,7 +165,8 @@ fn one_dof_live_firing() {
         if noise == 0.0 {
             assert!(max < 1e-4, "1-DOF noise-free max {max:.2e}");
         } else {
-            assert!(max < 1e-3, "1-DOF max {max:.2e}");
+            // The issue's 0.02 %.
+            assert!(max < 2e-4, "1-DOF max {max:.2e}");
         }
     }
 }
@@ -183,17 +193,39 @@ fn mass_rate_follows_the_burn() {
         100.0 * worst(t6, tb),
         100.0 * within(t6, tb)
     );
-    // Not met from 1 s after ignition: the combined mass itself lags the
-    // change of rate at ignition for about 5 s, and the drive's jumps
-    // between the coupled modes leave spikes. Asserted: what holds.
-    assert!(within(t6, tb) > 0.95);
+    // After ignition: the rate, and the mass error whose change the rate
+    // also carries (the fits lag the kink of M(t)).
+    let at = |t: f64| r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+    for dt in [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
+        let i = at(T_IGNITION + dt);
+        println!(
+            "  {dt} s after ignition: mass_rate {:.1} kg/s, mass error {:+.3} %",
+            r.mass_rate[i],
+            100.0 * (r.mass[i] / r.true_mass[i] - 1.0)
+        );
+    }
+    // Not met from 1 s after ignition: the combined mass lags the kink of
+    // M(t) at ignition (its error swings by about 0.5 % over the first
+    // 2 s), so its slope is not the burn's, and the line through it, over
+    // 5 memories, takes seconds more. Asserted: what holds, the 2 % from
+    // 6 s after ignition.
+    assert!(worst(t6, tb) < 0.02);
 }
 
 #[test]
 fn communication_step_does_not_change_the_estimate() {
     for noise in [0.0, NOISE] {
         let max_at = |h: f64| {
-            let (max, at, _) = errors(&live(2, noise, h, &[]), W0, W1);
+            let r = live(2, noise, h, &[]);
+            let (max, at, rms) = errors(&r, W0, W1);
+            let i = r.idx(at - 0.5 * h, at + 0.5 * h).next().expect("sample");
+            println!(
+                "  h {:.1} ms: max at {at:.3} s with the drive at {:.3} Hz, fn {:.3} Hz; RMS {:.4} %",
+                1e3 * h,
+                r.f[i],
+                r.f_n[i],
+                100.0 * rms
+            );
             (max, at)
         };
         let ((fine, at_fine), (coarse, at_coarse)) = (max_at(1e-4), max_at(2e-3));
@@ -205,12 +237,10 @@ fn communication_step_does_not_change_the_estimate() {
             100.0 * coarse
         );
         if noise == 0.0 {
-            // Not met: the estimator is step-independent (tests/
-            // identification.rs), the drive loop's transients are not: the
-            // maxima sit at the drive's jump between the coupled modes or
-            // the ignition, whose details differ with the step (measured
-            // 0.05 %); guarded at 0.08 %.
-            assert!((fine - coarse).abs() < 8e-4);
+            // The issue's 0.02 %. The drive's path differs with the step
+            // (its hunting between the coupled modes, driven by the probe's
+            // beat, is not repeatable); the estimate follows any path.
+            assert!((fine - coarse).abs() < 2e-4);
         } else {
             // With noise the two runs see different samples of it (the
             // stand draws it per 0.1 ms internal step): both within the
@@ -279,10 +309,38 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * max_after,
         100.0 * max_late
     );
+    // mass_rate against the true dM/dt (a central difference over 0.2 s of
+    // the stand's mass, clear of the chunk: exact to the profile's third
+    // derivative) from 6 s after ignition to the chunk and from 1 s after
+    // it to 1 s before burnout.
+    let k = 100;
+    let rate_err = |t0: f64, t1: f64| {
+        r.idx(t0, t1)
+            .map(|i| {
+                let true_rate =
+                    (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k]);
+                ((r.mass_rate[i] - true_rate) / true_rate).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    println!(
+        "mass_rate (regressive burn): worst {:.1} % from 6 s after ignition to the chunk, {:.1} % from 1 s after the chunk \
+         to 1 s before burnout (target 2 %)",
+        100.0 * rate_err(T_IGNITION + 6.0, t_chunk - 0.1),
+        100.0 * rate_err(t_chunk + 1.0, W1 - 1.0)
+    );
+    // Not met: the line assumes a constant rate over its 5 memories, which
+    // the regressive profile's is not (measured 5.8 %), and the fits' smear
+    // of the chunk bends the mass for 1.5 s (measured 22 %). Guarded at the
+    // measured figures with a third more, so that a regression shows.
+    assert!(rate_err(T_IGNITION + 6.0, t_chunk - 0.1) < 0.08);
+    assert!(rate_err(t_chunk + 1.0, W1 - 1.0) < 0.3);
     // The step shows in full within 0.3 s (the mass fit's memory): size
-    // within 10 % then. The issue's 0.1 s is not met (about half the step
-    // by then), and the drive loop's settling after the jump of the
-    // resonance leaves a ±0.5 % oscillation for about 1.5 s: printed.
+    // within 10 % then. The issue's 0.1 s is not met (about a quarter of
+    // the step by then; the fits see it through L's transient and their
+    // memory), and the fits' smear of the step leaves a ±0.6 % error for
+    // about 1.5 s: printed. A step test on the fits' innovations cannot do
+    // it either (crate README, Open).
     assert!(
         (seen(0.3) / drop_true - 1.0).abs() < 0.1,
         "chunk size after 0.3 s"
@@ -378,4 +436,34 @@ fn bad_input_is_an_error_not_a_confident_mass() {
     let (t, message) = err.expect("an error");
     println!("at {t:.3} s: {message}");
     assert!(message.contains("z_front") && message.contains("z_rear") && message.contains("force"));
+}
+
+#[test]
+fn communication_step_scan_without_noise() {
+    // The step dependence without noise at 0.5, 1 and 2 ms (0.1 ms:
+    // `communication_step_does_not_change_the_estimate`): the max, where,
+    // the drive and the stand's fn there, and the RMS, which shows the
+    // part that grows with the step everywhere in the burn.
+    let mut rms_by_step = Vec::new();
+    for h in [5e-4, 1e-3, 2e-3] {
+        let r = live(2, 0.0, h, &[]);
+        let (max, at, rms) = errors(&r, W0, W1);
+        let i = r.idx(at - 0.5 * h, at + 0.5 * h).next().expect("sample");
+        println!(
+            "no noise, h {:.1} ms: max {:.4} % at {at:.3} s (drive {:.3} Hz, fn {:.3} Hz), RMS {:.4} %",
+            1e3 * h,
+            100.0 * max,
+            r.f[i],
+            r.f_n[i],
+            100.0 * rms
+        );
+        assert!(max < 1e-3, "h {h}: max {max:.2e}");
+        rms_by_step.push(rms);
+    }
+    // The images of the linear interpolation, which alias back onto the
+    // tones, bias the mass ∝ (ωc h)⁴: with the filter's corner at the
+    // highest tone it is far below the RMS at 2 ms (with the corner at
+    // 2 ω_max it was 0.008 %, the 2 ms RMS six times the 1 ms one). Bound:
+    // the 2 ms RMS within 0.001 % of the 1 ms one.
+    assert!((rms_by_step[2] - rms_by_step[1]).abs() < 1e-5);
 }
