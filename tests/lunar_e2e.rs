@@ -21,57 +21,11 @@
 //!   not reproduced (printed, see the test).
 //! * jets: printed; the translation ends within 5 % of the mark.
 
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
-
 use fmu_pilot::identify::{fmt_roots, identify, least_damped, Root};
-use skytop::run::{run_scenario_recorded, Recording};
-use skytop::{RunOptions, RunSummary, Scenario};
+use skytop::run::Recording;
 
-type Run = Arc<(RunSummary, Recording)>;
-
-/// Runs a built-in scenario with `--set`-style overrides, once per test
-/// process for each distinct override list.
-fn run_with(name: &str, overrides: &[&str]) -> Run {
-    static CACHE: OnceLock<Mutex<HashMap<String, Arc<OnceLock<Run>>>>> = OnceLock::new();
-    let key = std::iter::once(name)
-        .chain(overrides.iter().copied())
-        .collect::<Vec<_>>()
-        .join(" ");
-    let cell = {
-        let mut map = CACHE
-            .get_or_init(|| Mutex::new(HashMap::new()))
-            .lock()
-            .unwrap();
-        map.entry(key.clone()).or_default().clone()
-    };
-    cell.get_or_init(|| {
-        let mut s = Scenario::builtin(name)
-            .unwrap_or_else(|| panic!("no built-in scenario {name}"))
-            .unwrap_or_else(|e| panic!("{name}: {e:#}"));
-        for o in overrides {
-            s.apply_override(o)
-                .unwrap_or_else(|e| panic!("{key}: {e:#}"));
-        }
-        let (summary, rec) = run_scenario_recorded(&s, &RunOptions::default())
-            .unwrap_or_else(|e| panic!("{key}: {e:#}"));
-        println!(
-            "{key}: {} steps, {:.2} s wall",
-            summary.stats.steps, summary.wall_time_s
-        );
-        Arc::new((summary, rec))
-    })
-    .clone()
-}
-
-fn run(name: &str) -> Run {
-    run_with(name, &[])
-}
-
-fn col<'a>(rec: &'a Recording, name: &str) -> &'a [f64] {
-    rec.column(name)
-        .unwrap_or_else(|| panic!("{name} not recorded"))
-}
+mod common;
+use common::{col, run, run_with};
 
 /// The recording's communication step [s] (a fixed-step run).
 fn step_of(rec: &Recording) -> f64 {
