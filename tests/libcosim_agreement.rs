@@ -41,7 +41,10 @@ use std::process::Command;
 
 use skytop::master::{to_ticks, Coupling};
 use skytop::run::{run_scenario_recorded, RunOptions};
-use skytop::scenario::{split_var, ActionSpec, Scenario};
+use skytop::scenario::Scenario;
+
+mod cosim_spec;
+use cosim_spec::cosim_spec;
 
 /// Compared at every communication point.
 const COMPARED: [&str; 5] = [
@@ -68,64 +71,6 @@ const TOLERANCE: f64 = 1e-6;
 /// bench` finds it).
 fn python() -> PathBuf {
     skytop::bench::python(None).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// The libcosim spec of `scenario`: the FMU files the runner used, the
-/// parameters, connections, `set` actions, step, stop and [`COMPARED`].
-fn libcosim_spec(
-    scenario: &Scenario,
-    fmu_dir: &Path,
-    compared: &[&str],
-    stop: f64,
-) -> serde_json::Value {
-    let instances: Vec<_> = scenario
-        .instances
-        .iter()
-        .map(|i| {
-            let params: serde_json::Map<_, _> = i
-                .parameters
-                .iter()
-                .map(|(k, v)| (k.clone(), serde_json::to_value(v).expect("parameter value")))
-                .collect();
-            let fmu = fmu_dir.join(format!("{}.fmu", i.fmu));
-            assert!(fmu.is_file(), "{} not packaged", fmu.display());
-            serde_json::json!({ "name": i.name, "fmu": fmu, "parameters": params })
-        })
-        .collect();
-    let connections: Vec<_> = scenario
-        .connections
-        .iter()
-        .map(|c| {
-            let (fi, fv) = split_var(&c.from).expect("connection from");
-            let (ti, tv) = split_var(&c.to).expect("connection to");
-            serde_json::json!([fi, fv, ti, tv])
-        })
-        .collect();
-    let actions: Vec<_> = scenario
-        .actions
-        .iter()
-        .map(|a| match a {
-            ActionSpec::Set(s) => {
-                let (inst, var) = split_var(&s.variable).expect("action variable");
-                serde_json::json!({
-                    "at": s.at, "instance": inst, "variable": var,
-                    "value": serde_json::to_value(&s.value).expect("action value"),
-                })
-            }
-            ActionSpec::Ramp(r) => panic!("ramp on {}: not compared", r.variable),
-        })
-        .collect();
-    let record: Vec<_> = compared
-        .iter()
-        .map(|r| {
-            let (i, v) = split_var(r).expect("recorded variable");
-            serde_json::json!([i, v])
-        })
-        .collect();
-    serde_json::json!({
-        "instances": instances, "connections": connections, "actions": actions,
-        "step": scenario.step, "stop": stop, "record": record,
-    })
 }
 
 /// The libcosim run: (time, one column per [`COMPARED`]) at t = h … stop.
@@ -214,7 +159,7 @@ fn compare_runs(
     let (summary, rec) = run_scenario_recorded(&scenario, &options).expect("skytop run");
     assert!(!summary.stats.event_location, "fixed-step fallback mode");
 
-    let spec = libcosim_spec(&scenario, dir.path(), compared, stop);
+    let spec = cosim_spec(&scenario, dir.path(), compared, stop);
     let (time, columns) = run_libcosim(&spec, dir.path(), compared.len());
     let h = scenario.step;
     let n = (stop / h).round() as usize;
