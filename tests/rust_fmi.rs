@@ -9,7 +9,8 @@
 //!   (`live-firing-mode4`: the two packaged FMUs, the scenario's
 //!   parameters, connections and loop closure, exported from the scenario
 //!   by `cosim_spec`) to 3 s past ignition at 1 ms, in both coupling
-//!   orders, against skytop's `--fixed-step` run of the same scenario.
+//!   orders, against skytop's `--fixed-step` run of the same scenario;
+//!   and the lunar translation (LunarSimulator and PilotModel) the same way.
 //! * `fmi-sim` runs each packaged FMU alone on the inputs it had in a
 //!   skytop run (`--record-for-replay`), against `skytop replay` of the
 //!   same recording, the FMU alone in skytop.
@@ -23,7 +24,7 @@ use std::time::Instant;
 
 use skytop::master::{to_ticks, Coupling};
 use skytop::registry::FMUS;
-use skytop::run::{run_scenario_recorded, RunOptions};
+use skytop::run::{run_scenario_recorded, Recording, RunOptions};
 use skytop::scenario::Scenario;
 
 mod cosim_spec;
@@ -201,15 +202,19 @@ fn run(cmd: &mut Command, what: &str) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-/// `live-firing-mode4` under rust-fmi-cosim and skytop in `coupling`:
-/// every recorded variable's difference, and rust-fmi's table.
-fn live_firing(coupling: Coupling, fmu_dir: &Path) -> (Vec<(String, f64, Option<f64>)>, Table) {
-    let scenario = Scenario::builtin("live-firing-mode4")
+/// What [`coupled`] gives: each recorded variable's (name, difference,
+/// first time it differs), rust-fmi's table and skytop's recording.
+type Coupled = (Vec<(String, f64, Option<f64>)>, Table, Recording);
+
+/// Scenario `name` to `stop` under rust-fmi-cosim and skytop (fixed steps)
+/// in `coupling`.
+fn coupled(name: &str, stop: f64, coupling: Coupling, fmu_dir: &Path) -> Coupled {
+    let scenario = Scenario::builtin(name)
         .expect("built-in scenario")
         .expect("parses");
     let options = RunOptions {
         fmu_dir: Some(fmu_dir.to_path_buf()),
-        stop: Some(LIVE_STOP),
+        stop: Some(stop),
         fixed_step: true,
         coupling: Some(coupling),
         ..RunOptions::default()
@@ -218,10 +223,10 @@ fn live_firing(coupling: Coupling, fmu_dir: &Path) -> (Vec<(String, f64, Option<
     assert!(!summary.stats.event_location, "fixed steps");
 
     let names: Vec<&str> = scenario.record.iter().map(String::as_str).collect();
-    let mut spec = cosim_spec(&scenario, fmu_dir, &names, LIVE_STOP);
+    let mut spec = cosim_spec(&scenario, fmu_dir, &names, stop);
     spec["coupling"] = serde_json::to_value(coupling).unwrap();
-    let spec_path = fmu_dir.join(format!("spec-{coupling:?}.json"));
-    let csv = fmu_dir.join(format!("rust-fmi-{coupling:?}.csv"));
+    let spec_path = fmu_dir.join(format!("spec-{name}-{coupling:?}.json"));
+    let csv = fmu_dir.join(format!("rust-fmi-{name}-{coupling:?}.csv"));
     std::fs::write(&spec_path, spec.to_string()).unwrap();
     let said = run(
         Command::new(&importers().cosim).arg(&spec_path).arg(&csv),
@@ -237,13 +242,22 @@ fn live_firing(coupling: Coupling, fmu_dir: &Path) -> (Vec<(String, f64, Option<
             let t = theirs.column(n).unwrap_or_else(|| panic!("rust-fmi: no {n}"));
             let (rel, first) = difference(ours, t, &rec.time);
             println!(
-                "live-firing-mode4 ({coupling:?}): {n}: max |skytop - rust-fmi| / peak = {rel:.3e}, first difference at {}",
+                "{name} ({coupling:?}): {n}: max |skytop - rust-fmi| / peak = {rel:.3e}, first difference at {}",
                 first.map_or("never".to_owned(), |t| format!("{t} s"))
             );
             ((*n).to_owned(), rel, first)
         })
         .collect();
-    (figures, theirs)
+    (figures, theirs, rec)
+}
+
+fn assert_agree(name: &str, coupling: Coupling, figures: &[(String, f64, Option<f64>)]) {
+    for (n, rel, _) in figures {
+        assert!(
+            *rel <= TOLERANCE,
+            "{name} ({coupling:?}): {n} differs from skytop by {rel:.3e} of its peak (> {TOLERANCE:e})"
+        );
+    }
 }
 
 /// The operational live firing through ThrustStand.fmu and
@@ -255,18 +269,28 @@ fn rust_fmi_runs_the_live_firing_as_skytop() {
     let dir = tempfile::tempdir().unwrap();
     skytop::package::package_all(dir.path()).expect("package the FMUs");
     for coupling in [Coupling::GaussSeidel, Coupling::Jacobi] {
-        let (figures, theirs) = live_firing(coupling, dir.path());
-        for (n, rel, _) in &figures {
-            assert!(
-                *rel <= TOLERANCE,
-                "{coupling:?}: {n} differs from skytop by {rel:.3e} of its peak (> {TOLERANCE:e})"
-            );
-        }
+        let (figures, theirs, _) = coupled("live-firing-mode4", LIVE_STOP, coupling, dir.path());
+        assert_agree("live-firing-mode4", coupling, &figures);
         // The run covers the burn: the motor lost mass after ignition.
         let mass = theirs.column("stand.mass").unwrap();
         let at = |t: f64| mass[theirs.time.iter().position(|x| *x >= t).unwrap()];
         assert!(at(LIVE_STOP) < at(5.0), "no burn in the compared run");
     }
+}
+
+/// LunarSimulator.fmu and PilotModel.fmu under the `fmi` crate: Fig. 6's
+/// translation (three vehicle-pilot pairs, the commands set at 0), 20 s
+/// at 1 ms, the scenario's Gauss–Seidel order.
+#[test]
+fn rust_fmi_runs_the_lunar_translation_as_skytop() {
+    let dir = tempfile::tempdir().unwrap();
+    skytop::package::package_all(dir.path()).expect("package the FMUs");
+    let (figures, theirs, _) =
+        coupled("lunar-translation", 20.0, Coupling::GaussSeidel, dir.path());
+    assert_agree("lunar-translation", Coupling::GaussSeidel, &figures);
+    // The vehicles moved toward the 68.58 m command.
+    let x = theirs.column("low.x").unwrap();
+    assert!(x[x.len() - 1] > 10.0, "low.x = {} at 20 s", x[x.len() - 1]);
 }
 
 /// The comparison sees a step of loop delay: rust-fmi in Jacobi order
@@ -275,25 +299,17 @@ fn rust_fmi_runs_the_live_firing_as_skytop() {
 fn the_comparison_sees_a_step_of_loop_delay() {
     let dir = tempfile::tempdir().unwrap();
     skytop::package::package_all(dir.path()).expect("package the FMUs");
-    let (gs, _) = live_firing(Coupling::GaussSeidel, dir.path());
-    // The same skytop run against the Jacobi table of rust-fmi.
-    let scenario = Scenario::builtin("live-firing-mode4").unwrap().unwrap();
-    let options = RunOptions {
-        fmu_dir: Some(dir.path().to_path_buf()),
-        stop: Some(LIVE_STOP),
-        fixed_step: true,
-        coupling: Some(Coupling::GaussSeidel),
-        ..RunOptions::default()
-    };
-    let (_, rec) = run_scenario_recorded(&scenario, &options).unwrap();
-    let (_, jacobi) = live_firing(Coupling::Jacobi, dir.path());
+    let name = "live-firing-mode4";
+    let (_, _, gauss_seidel) = coupled(name, LIVE_STOP, Coupling::GaussSeidel, dir.path());
+    let (_, jacobi, _) = coupled(name, LIVE_STOP, Coupling::Jacobi, dir.path());
     let (worst, _) = difference(
-        rec.column("controller.mass").unwrap(),
+        gauss_seidel.column("controller.mass").unwrap(),
         jacobi.column("controller.mass").unwrap(),
-        &rec.time,
+        &gauss_seidel.time,
     );
-    println!("skytop Gauss–Seidel vs rust-fmi Jacobi: controller.mass differs by {worst:.3e} of its peak");
-    assert!(gs.iter().all(|(_, rel, _)| *rel <= TOLERANCE));
+    println!(
+        "skytop Gauss–Seidel vs rust-fmi Jacobi: controller.mass differs by {worst:.3e} of its peak"
+    );
     assert!(
         worst > 1e3 * TOLERANCE,
         "Jacobi agrees with Gauss–Seidel to {worst:.3e}: the comparison does not see the coupling order"

@@ -25,7 +25,9 @@
 //!   the later ones see the first at t_(k+1)). Jacobi: every input is set
 //!   from the outputs at t_k, then every instance steps.
 //! * an action sets its variable, after the connections, at the first
-//!   communication point t_k ≥ at (the step starting there uses it).
+//!   communication point t_k ≥ at (the step starting there uses it); one
+//!   at the start time is set with the connections in initialization
+//!   mode, so the outputs at t_0 already respond to it.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -185,18 +187,16 @@ fn update_inputs(
     connections: &[(Var, Var)],
     actions: &mut [Action],
     i: usize,
-    t: Option<i64>,
+    t: i64,
 ) -> Result<(), Error> {
     for &(from, to) in connections.iter().filter(|(_, to)| to.inst == i) {
         let v = m.get(from)?;
         m.set(to, v)?;
     }
-    if let Some(t) = t {
-        for a in actions.iter_mut().filter(|a| a.var.inst == i) {
-            if !a.fired && t >= a.at {
-                m.set(a.var, a.value)?;
-                a.fired = true;
-            }
+    for a in actions.iter_mut().filter(|a| a.var.inst == i) {
+        if !a.fired && t >= a.at {
+            m.set(a.var, a.value)?;
+            a.fired = true;
         }
     }
     Ok(())
@@ -294,11 +294,11 @@ fn run(spec: &Json, out: &Path) -> Result<usize, Error> {
         Common::enter_initialization_mode(inst)?;
     }
     for i in 0..n {
-        update_inputs(&mut master, &connections, &mut actions, i, None)?;
+        update_inputs(&mut master, &connections, &mut actions, i, 0)?;
     }
     for i in 0..n {
         if i > 0 {
-            update_inputs(&mut master, &connections, &mut actions, i, None)?;
+            update_inputs(&mut master, &connections, &mut actions, i, 0)?;
         }
         Common::exit_initialization_mode(&mut master.instances[i])?;
     }
@@ -321,12 +321,12 @@ fn run(spec: &Json, out: &Path) -> Result<usize, Error> {
         let (ts, hs) = (seconds(t), seconds(t1) - seconds(t));
         if jacobi {
             for i in 0..n {
-                update_inputs(&mut master, &connections, &mut actions, i, Some(t))?;
+                update_inputs(&mut master, &connections, &mut actions, i, t)?;
             }
         }
         for i in 0..n {
             if !jacobi {
-                update_inputs(&mut master, &connections, &mut actions, i, Some(t))?;
+                update_inputs(&mut master, &connections, &mut actions, i, t)?;
             }
             master.instances[i]
                 .do_step(ts, hs, true)
