@@ -32,10 +32,11 @@ use cosim_spec::cosim_spec;
 
 /// The importers run the same FMU binaries with the same parameters,
 /// inputs, step, coupling order and time points (the time arguments can
-/// differ in the last bit: fmi-sim passes t = k·h). The issue's 1e-6
-/// leaves room for such rounding and nothing else: a step of loop delay,
-/// an input one step late or a parameter not set differ by 1e-3 and more
-/// (`the_comparison_sees_a_step_of_loop_delay`).
+/// differ in the last bit: fmi-sim passes t = k·h; see `compared_from`).
+/// The issue's 1e-6 leaves room for such rounding and nothing else: a step
+/// of loop delay differs by 0.5 of the peak
+/// (`the_comparison_sees_a_step_of_loop_delay`), an input a step late by
+/// 4e-2 (`fmi_sim_input`).
 const TOLERANCE: f64 = 1e-6;
 
 /// The live firing's stop time [s]: ignition is at 5 s (the loop closes at
@@ -470,12 +471,16 @@ fn fmi_sim_runs_each_fmu_alone_as_skytop() {
 /// sets each input at t_k before the step: a continuous input interpolated
 /// linearly at t_k (at a row's time: that row), a discrete one (Boolean,
 /// Integer) from the last row *before* t_k (`find_index` with
-/// `after_event = false`: the left limit). So the discrete columns are
-/// written one row earlier, and the times as fmi-sim computes them (k·h,
-/// which can be an ulp off t_k = k ns / 10⁹: a discrete lookup would then
-/// land on the wrong row). Every number is written in exponent form:
-/// fmi-sim infers each column's type from the first 100 rows, and a Real
-/// input that is 0 there (written `0`) would be read as an integer column.
+/// `after_event = false`: the left limit). Given `replay.csv` as it is,
+/// MassController's `enable` reaches it a step late and its drive current
+/// differs from skytop's by 4e-2 of the peak from 1.001 s on. So the
+/// discrete columns are written one row earlier, and the times as fmi-sim
+/// computes them (k·h, which can be an ulp off t_k = k ns / 10⁹: a
+/// discrete lookup would then land on the wrong row). Every number is
+/// written in exponent form: fmi-sim infers each column's type from its
+/// first 100 rows, and a Real input written `0` there is read as an
+/// integer column ("Parser error: Error while parsing value
+/// '-675.8080887750447' as type 'Int64' for column 8 at line 151").
 fn fmi_sim_input(replay_csv: &Path, fmu: &str, step: f64, dir: &Path) -> PathBuf {
     let table = Table::read(replay_csv);
     let entry = FMUS.iter().find(|f| f.model_identifier() == fmu).unwrap();
