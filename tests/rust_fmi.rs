@@ -70,7 +70,7 @@ fn importers() -> &'static Importers {
             .join("importers");
         let started = Instant::now();
         let out = Command::new(env!("CARGO"))
-            .args(["build", "--release", "--locked", "--manifest-path"])
+            .args(["build", "--locked", "--manifest-path"])
             .arg(root.join("tests/importers/Cargo.toml"))
             .arg("--target-dir")
             .arg(&target)
@@ -88,7 +88,7 @@ fn importers() -> &'static Importers {
             started.elapsed().as_secs_f64(),
             target.display()
         );
-        let bin = target.join("release");
+        let bin = target.join("debug");
         Importers {
             cosim: bin.join("rust-fmi-cosim"),
             fmi_sim: bin.join("fmi-sim"),
