@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ThrustStand" guid="{b008557c-cc3c-f3c6-4da3-feda814fb7c1}" description="Resonance thrust stand of NAVWEPS Report 8354 (1963): burning rocket motor on springs, 1-DOF or 2-DOF, driven by the 1963 mag-amp/DC-motor/eccentric-weight power train or an electrodynamic shaker" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ThrustStand" guid="{a6183bf8-4877-2e17-7932-1e38d7431490}" description="Resonance thrust stand of NAVWEPS Report 8354 (1963): burning rocket motor on springs, 1-DOF or 2-DOF, driven by the 1963 mag-amp/DC-motor/eccentric-weight power train or an electrodynamic shaker" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ThrustStand" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -310,7 +310,7 @@
       <Real start="6.283185307179586" unit="rad/s" displayUnit="cps" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="noise_std" valueReference="55" description="Std-dev of the white noise on each of z_front and z_rear, independent (one sample per internal step)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="noise_std" valueReference="55" description="Std-dev of the white noise on each of z_front and z_rear, independent (a new sample every 0.1 ms, held)" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="m" displayUnit="in" min="0.0" max="1.0"/>
     </ScalarVariable>
     <!-- index 57 -->
@@ -318,8 +318,8 @@
       <Integer start="1"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="internal_step" valueReference="57" description="Fixed RK4 step" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0001" unit="s" displayUnit="ms" min="1e-7" max="0.01"/>
+    <ScalarVariable name="internal_step" valueReference="57" description="Fixed internal step (RK4 around the exact structural transition)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="s" displayUnit="ms" min="1e-7" max="0.01"/>
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="z_start" valueReference="58" description="Initial Z" causality="parameter" variability="fixed" initial="exact">

@@ -1,10 +1,10 @@
 //! The stand alone through `fmi2::Model`, as the live-firing scenario runs
 //! it (2-DOF, power train, ignition at 5 s, 60 s burn), at 1 ms
-//! communication steps with the default 0.1 ms internal step:
+//! communication steps with the default 1 ms internal step:
 //!
 //! `cargo run --release -p fmu-stand --example stand_bench [SECONDS]`
 //!
-//! Prints the wall time per communication step and per RK4 step (the
+//! Prints the wall time per communication step and per internal step (the
 //! profile target for the stand's own cost).
 
 use std::time::Instant;
@@ -41,10 +41,10 @@ fn main() {
         check += values.real(Var::ZSensor).abs();
     }
     let wall = start.elapsed().as_secs_f64();
-    let rk4 = model.stand().steps();
+    let steps = model.stand().steps();
     println!(
-        "{seconds} s simulated in {n} steps of {h} s: {wall:.4} s wall, {:.3} us per step, {:.1} ns per RK4 step ({rk4} RK4 steps); checksum {check:.17e}",
+        "{seconds} s simulated in {n} steps of {h} s: {wall:.4} s wall, {:.3} us per step, {:.1} ns per internal step ({steps} steps); checksum {check:.17e}",
         wall / n as f64 * 1e6,
-        wall / rk4 as f64 * 1e9
+        wall / steps as f64 * 1e9
     );
 }

@@ -130,11 +130,11 @@ variables! {
             .describe("Jetavator frequency omega1").unit_display("rad/s", "cps").range(0.0, 1.0e4),
         // ---- sensor noise
         NoiseStd = Variable::tunable("noise_std", P.noise_std)
-            .describe("Std-dev of the white noise on each of z_front and z_rear, independent (one sample per internal step)").unit_display("m", "in").range(0.0, 1.0),
+            .describe("Std-dev of the white noise on each of z_front and z_rear, independent (a new sample every 0.1 ms, held)").unit_display("m", "in").range(0.0, 1.0),
         NoiseSeed = Variable::integer_parameter("noise_seed", P.noise_seed).describe("Seed of the sensor noise"),
         // ---- integration and start values
         InternalStep = Variable::parameter("internal_step", P.internal_step)
-            .describe("Fixed RK4 step").unit_display("s", "ms").range(1.0e-7, 1.0e-2),
+            .describe("Fixed internal step (RK4 around the exact structural transition)").unit_display("s", "ms").range(1.0e-7, 1.0e-2),
         ZStart = Variable::parameter("z_start", P.z_start).describe("Initial Z").unit_display("m", "ft").range(-1.0, 1.0),
         PitchStart = Variable::parameter("pitch_start", P.pitch_start)
             .describe("Initial pitch (dof = 2)").unit_display("rad", "deg").range(-1.0, 1.0),

@@ -10,7 +10,7 @@
 //! * [`shaker`] — the electrodynamic shaker;
 //! * [`disturbance`] — the jetavator, eq (74);
 //! * [`sensors`] — front/rear/summed displacement sensors and noise;
-//! * [`integrator`] — RK4 (from `numerics`);
+//! * [`integrator`] — the one-step method (RK4 around the exact structural transition);
 //! * [`stand`] — the assembled system and its fixed-step time grid;
 //! * [`fmu`] — the variable table and `impl fmi2::Model for ThrustStand`.
 

@@ -237,7 +237,7 @@ impl StandParams {
         jetavator_frequency: TWO_PI,
         noise_std: 0.0,
         noise_seed: 1,
-        internal_step: 1e-4,
+        internal_step: 1e-3,
         z_start: 0.0,
         pitch_start: 0.0,
         drive_speed_start: OMEGA_LIVE,
@@ -289,7 +289,8 @@ impl StandParams {
         } else {
             positive("shaker_time_constant", self.shaker_time_constant, "s")?;
         }
-        // RK4 is stable for |λh| < 2.78; require |λh| <= 2 for the fastest
+        // The step samples the forces and the power train's coupling at
+        // t, t + h/2, t + h (RK4 stages): require |λh| <= 2 for the fastest
         // structural mode (ω² <= K/M + K_θ/J bounds both 2-DOF modes) and
         // for the fastest actuator lag.
         let mut w2 = self.k / (lightest + self.mass_step.min(0.0));

@@ -1,7 +1,7 @@
 //! The assembled stand: structure (eqs 4/29 or 54-55) + force generator
 //! (power train eqs 19-20, 70-73 with the mag-amp lag, or the shaker) +
-//! disturbances (eq 74, external force) + sensors, integrated with RK4 on a
-//! fixed internal step.
+//! disturbances (eq 74, external force) + sensors, stepped by
+//! [`crate::integrator`] through a fixed internal grid.
 //!
 //! The force phase θ is a state, θ' = ω (eq 29 with "sin f(t)t" read as
 //! sin ∫ω dt), never ω(t)·t.
@@ -10,10 +10,11 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::jetavator;
+use crate::disturbance::Waveform;
 use crate::dynamics::{coefficients, one_dof, two_dof, Coefficients};
-use crate::integrator::rk4_step;
+use crate::integrator::{expm, mat_vec, Mat, Vector};
 use crate::mass::{burn, omega_n};
-use crate::params::{Actuator, Dof, StandParams};
+use crate::params::{Actuator, BurnProfile, Dof, StandParams};
 use crate::power_train::{eccentric_weights, mag_amp, DriveMotor};
 use crate::sensors::{sensor_noise, sensors};
 use crate::shaker::{shaker_force, shaker_rate};
@@ -65,21 +66,45 @@ pub struct Outputs {
     pub omega_n: f64,
 }
 
+/// Sensor noise sample time: a new pair of samples every 0.1 ms, held in
+/// between (white noise of 5 kHz bandwidth); sample k covers
+/// [start + k·0.1 ms, start + (k+1)·0.1 ms).
+pub const NOISE_SAMPLE_TIME: f64 = 1e-4;
+
+/// The last point of the stepping sequence reached, with what was held.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Anchor {
+    t: f64,
+    state: State,
+    inputs: Inputs,
+    /// The tunables in use: jetavator waveform, amplitude, frequency.
+    jetavator: (Waveform, f64, f64),
+}
+
 /// The stand's state and its time grid.
 ///
-/// Internal steps lie on the grid `origin + k·internal_step`; a
-/// communication step that is a multiple of the internal step keeps the
-/// grid, so the result does not depend on how the steps are grouped. A
-/// communication step that is not a multiple ends with one shorter step and
-/// starts a new grid at its end.
+/// The stand steps through a fixed sequence of points: the grid
+/// `start + k·internal_step` and the breakpoints of the model (ignition,
+/// burnout, the burn table's points, the chunk's corners, the mass step,
+/// the jetavator's square-wave jumps and triangle corners), so that no
+/// step straddles a kink of the right-hand side. A communication point
+/// off that sequence is reached by a partial step from the last point of
+/// the sequence; if the next communication step holds the same inputs, it
+/// continues from that point, so for constant inputs the outputs do not
+/// depend on the communication step. When the inputs change off the
+/// sequence, the state at the communication point is the new start and the
+/// sequence continues from there.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stand {
     pub params: StandParams,
     pub state: State,
-    origin: f64,
-    k: u64,
-    /// Internal steps taken since initialization (indexes the noise).
+    start: f64,
+    t: f64,
+    anchor: Anchor,
+    /// Integration steps taken since initialization.
     steps: u64,
+    #[serde(skip)]
+    cache: Cache,
 }
 
 impl Stand {
@@ -98,57 +123,81 @@ impl Stand {
         Stand {
             params,
             state,
-            origin: start_time,
-            k: 0,
+            start: start_time,
+            t: start_time,
+            anchor: Anchor {
+                t: start_time,
+                state,
+                inputs: Inputs::default(),
+                jetavator: (params.jetavator_waveform, 0.0, 0.0),
+            },
             steps: 0,
+            cache: Cache::default(),
         }
     }
 
     /// Time of the current state.
     pub fn time(&self) -> f64 {
-        self.origin + self.k as f64 * self.params.internal_step
+        self.t
     }
 
-    /// Internal steps taken so far.
+    /// Integration steps taken so far.
     pub fn steps(&self) -> u64 {
         self.steps
     }
 
-    /// Advances by `h` with inputs `u` held: round(h/internal_step) steps
-    /// when h is a multiple of it (to 1e-6 of a step), else
-    /// floor(h/internal_step) steps and one shorter final step.
+    /// Advances by `h` with inputs `u` held, through the points of the
+    /// stepping sequence up to t + h (a point within 1e-6 of a step of
+    /// t + h is t + h).
     pub fn advance(&mut self, u: &Inputs, h: f64) {
-        let dt = self.params.internal_step;
-        let ratio = h / dt;
-        let n = ratio.round();
-        let multiple = (ratio - n).abs() <= 1e-6 && n >= 1.0;
-        let full = if multiple {
-            n as u64
-        } else {
-            ratio.floor().max(0.0) as u64
-        };
-        let t_end = self.time() + h;
-        let p = &self.params;
-        let at = |t: f64| schedule(p, t);
-        let f = |s: &Schedule, x: &[f64; N]| rhs(p, s, x, u).0;
-        let mut x: [f64; N] = self.state.into();
-        for _ in 0..full {
-            let t = self.origin + self.k as f64 * dt;
-            x = rk4_step(at, f, t, &x, dt);
-            self.k += 1;
-            self.steps += 1;
+        let p = self.params;
+        let dt = p.internal_step;
+        let tol = 1e-6 * dt;
+        let jet = (
+            p.jetavator_waveform,
+            p.jetavator_amplitude,
+            p.jetavator_frequency,
+        );
+        let t_end = self.t + h;
+        // Other inputs than the anchor's: the current point starts anew.
+        if self.anchor.inputs != *u || self.anchor.jetavator != jet {
+            self.anchor = Anchor {
+                t: self.t,
+                state: self.state,
+                inputs: *u,
+                jetavator: jet,
+            };
         }
-        if !multiple {
-            let t = self.origin + self.k as f64 * dt;
-            let rest = t_end - t;
-            if rest > 0.0 {
-                x = rk4_step(at, f, t, &x, rest);
-                self.steps += 1;
+        let (mut t, mut x) = (self.anchor.t, self.anchor.state);
+        loop {
+            // The next grid point after t, then the first breakpoint before it.
+            let k = ((t - self.start) / dt + 1e-6).floor() + 1.0;
+            let mut next = self.start + k * dt;
+            if let Some(b) = next_breakpoint(&p, t + tol, next - tol) {
+                next = b;
             }
-            self.origin = t_end;
-            self.k = 0;
+            if next <= t_end + tol {
+                x = step(&p, u, t, &x, next - t, &mut self.cache);
+                self.steps += 1;
+                t = next;
+                self.anchor = Anchor {
+                    t,
+                    state: x,
+                    inputs: *u,
+                    jetavator: jet,
+                };
+                if next >= t_end - tol {
+                    break;
+                }
+            } else {
+                x = step(&p, u, t, &x, t_end - t, &mut self.cache);
+                self.steps += 1;
+                t = t_end;
+                break;
+            }
         }
-        self.state = x.into();
+        self.t = t;
+        self.state = x;
     }
 
     /// The outputs at the current state with inputs `u`.
@@ -161,7 +210,10 @@ impl Stand {
         let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
             // Each sensor its own noise; the summed signal is their sum.
-            let (front, rear) = sensor_noise(p.noise_seed, self.steps);
+            let sample = ((t - self.start) / NOISE_SAMPLE_TIME + 1e-6)
+                .floor()
+                .max(0.0) as u64;
+            let (front, rear) = sensor_noise(p.noise_seed, sample);
             z_front += p.noise_std * front;
             z_rear += p.noise_std * rear;
             z_sensor = z_front + z_rear;
@@ -184,6 +236,212 @@ impl Stand {
             omega_n: omega_n(p, t),
         }
     }
+}
+
+/// The last transition matrix e^(A_m h/2) and what it was computed from:
+/// before ignition and after burnout the coefficients are constant and a
+/// full step reuses it. A cache: not part of the state or of equality.
+#[derive(Clone, Debug, Default)]
+struct Cache {
+    key: Option<(Mat, f64)>,
+    e: Mat,
+}
+
+impl PartialEq for Cache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// The earliest breakpoint of the right-hand side in (lo, hi), if any.
+fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
+    if lo >= hi {
+        return None;
+    }
+    let mut best = hi;
+    let mut take = |b: f64| {
+        if b > lo && b < best {
+            best = b;
+        }
+    };
+    take(p.t_ignition);
+    take(p.t_ignition + p.t_burn);
+    if let BurnProfile::Tabulated(_) = p.burn_profile {
+        for i in 1..10 {
+            take(p.t_ignition + p.t_burn * i as f64 / 10.0);
+        }
+    }
+    if p.chunk_fraction != 0.0 {
+        take(p.chunk_time);
+        take(p.chunk_time + p.chunk_duration);
+    }
+    if p.mass_step != 0.0 {
+        take(p.t_mass_step);
+    }
+    let w = p.jetavator_frequency;
+    if w > 0.0 && p.jetavator_amplitude != 0.0 {
+        // Square wave: jumps at sin ω1t = 0; triangle: corners at |sin| = 1.
+        let offset = match p.jetavator_waveform {
+            Waveform::Square => Some(0.0),
+            Waveform::Triangle => Some(0.5),
+            Waveform::Off | Waveform::Sine => None,
+        };
+        if let Some(offset) = offset {
+            let pi = std::f64::consts::PI;
+            let k = (lo * w / pi - offset).floor() + 1.0;
+            take((k + offset) * pi / w);
+        }
+    }
+    (best < hi).then_some(best)
+}
+
+/// One step of length h from (t, x) with inputs `u`: Lawson's RK4
+/// ([`crate::integrator`]) for the structure; the actuator's linear lags
+/// in closed form (the mag-amp voltage e6, or the shaker's speed and
+/// phase); the power train's θ, θ' (eq 70's load couples them to Z, Z'')
+/// by classical RK4 in the same stages.
+fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, h: f64, cache: &mut Cache) -> State {
+    let half = 0.5 * h;
+    let (mut s0, sm, mut s1) = (schedule(p, t), schedule(p, t + half), schedule(p, t + h));
+    if p.jetavator_waveform == Waveform::Square {
+        // No step straddles a jump: the level is the one at the midpoint
+        // (at the ends sin ω1t is 0 up to rounding, its sign arbitrary).
+        s0.jet = sm.jet;
+        s1.jet = sm.jet;
+    }
+    if p.mass_step != 0.0 && t < p.t_mass_step && t + h >= p.t_mass_step {
+        // A step that ends at the mass step (a breakpoint) sees the mass
+        // before it.
+        s1.coefficients.mass -= p.mass_step;
+    }
+    let (a, d) = structure_matrix(p, &sm.coefficients);
+    let key = (a, half);
+    if cache.key != Some(key) {
+        let mut ah = a;
+        for row in ah.iter_mut() {
+            for v in row.iter_mut() {
+                *v *= half;
+            }
+        }
+        cache.e = expm(&ah, &d);
+        cache.key = Some(key);
+    }
+    let e = &cache.e;
+    let x0: [f64; N] = (*x).into();
+    // The actuator's closed-form lags at 0, h/2, h.
+    let exact = |s: f64, xs: &mut [f64; N]| match p.actuator {
+        Actuator::PowerTrain => {
+            let target = p.magamp_gain * u.drive_current;
+            xs[VOLTAGE] = target + (x0[VOLTAGE] - target) * (-s / p.magamp_time_constant).exp();
+        }
+        Actuator::Shaker => {
+            let tau = p.shaker_time_constant;
+            let (w0, wc) = (x0[SPEED], u.drive_frequency);
+            let decay = (-s / tau).exp_m1();
+            xs[SPEED] = wc + (w0 - wc) * (1.0 + decay);
+            xs[THETA] = x0[THETA] + wc * s - (w0 - wc) * tau * decay;
+        }
+    };
+    let power_train = p.actuator == Actuator::PowerTrain;
+    let y = |xs: &[f64; N]| [xs[Z], xs[Z_RATE], xs[PITCH], xs[PITCH_RATE]];
+    // The remainder of the structure's right-hand side after A_m y.
+    let remainder = |f: &[f64; N], ys: &Vector| {
+        let ay = mat_vec(&a, ys);
+        [
+            f[Z] - ay[0],
+            f[Z_RATE] - ay[1],
+            f[PITCH] - ay[2],
+            f[PITCH_RATE] - ay[3],
+        ]
+    };
+    let axpy = |v: &Vector, c: f64, w: &Vector| {
+        [
+            v[0] + c * w[0],
+            v[1] + c * w[1],
+            v[2] + c * w[2],
+            v[3] + c * w[3],
+        ]
+    };
+    let assemble = |ys: &Vector, base: &[f64; N]| {
+        let mut xs = *base;
+        xs[Z] = ys[0];
+        xs[Z_RATE] = ys[1];
+        xs[PITCH] = ys[2];
+        xs[PITCH_RATE] = ys[3];
+        xs
+    };
+    let y0 = y(&x0);
+    let f1 = rhs(p, &s0, &x0, u).0;
+    let n1 = remainder(&f1, &y0);
+    let ey0 = mat_vec(e, &y0);
+
+    let y2 = mat_vec(e, &axpy(&y0, half, &n1));
+    let mut x2 = assemble(&y2, &x0);
+    exact(half, &mut x2);
+    if power_train {
+        x2[THETA] = x0[THETA] + half * f1[THETA];
+        x2[SPEED] = x0[SPEED] + half * f1[SPEED];
+    }
+    let f2 = rhs(p, &sm, &x2, u).0;
+    let n2 = remainder(&f2, &y2);
+
+    let y3 = axpy(&ey0, half, &n2);
+    let mut x3 = assemble(&y3, &x2);
+    if power_train {
+        x3[THETA] = x0[THETA] + half * f2[THETA];
+        x3[SPEED] = x0[SPEED] + half * f2[SPEED];
+    }
+    let f3 = rhs(p, &sm, &x3, u).0;
+    let n3 = remainder(&f3, &y3);
+
+    let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
+    let mut x4 = assemble(&y4, &x0);
+    exact(h, &mut x4);
+    if power_train {
+        x4[THETA] = x0[THETA] + h * f3[THETA];
+        x4[SPEED] = x0[SPEED] + h * f3[SPEED];
+    }
+    let f4 = rhs(p, &s1, &x4, u).0;
+    let n4 = remainder(&f4, &y4);
+
+    let inner = mat_vec(e, &axpy(&y0, h / 6.0, &n1));
+    let mid = [
+        inner[0] + h / 3.0 * (n2[0] + n3[0]),
+        inner[1] + h / 3.0 * (n2[1] + n3[1]),
+        inner[2] + h / 3.0 * (n2[2] + n3[2]),
+        inner[3] + h / 3.0 * (n2[3] + n3[3]),
+    ];
+    let y1 = axpy(&mat_vec(e, &mid), h / 6.0, &n4);
+    let mut x1 = assemble(&y1, &x4);
+    if power_train {
+        let rk = |i: usize| x0[i] + h / 6.0 * (f1[i] + 2.0 * (f2[i] + f3[i]) + f4[i]);
+        x1[THETA] = rk(THETA);
+        x1[SPEED] = rk(SPEED);
+    }
+    x1.into()
+}
+
+/// The structure's linear part y' = A y (+ force terms) for the
+/// coefficients `c`, y = [Z, Z', ψ, ψ'] (eqs 4/29 and 54-55; 1-DOF: the
+/// pitch rows are zero), and the scaling [1, ωz, 1, ωψ] that balances it.
+fn structure_matrix(p: &StandParams, c: &Coefficients) -> (Mat, Vector) {
+    let mut a = [[0.0; 4]; 4];
+    a[0][1] = 1.0;
+    a[1][0] = -c.k / c.mass;
+    a[1][1] = -c.c / c.mass;
+    let wz = (c.k / c.mass).sqrt();
+    let mut d = [1.0, wz, 1.0, 1.0];
+    if p.dof == Dof::Two {
+        a[1][2] = -c.k_coupling / c.mass;
+        a[1][3] = -c.c_coupling / c.mass;
+        a[2][3] = 1.0;
+        a[3][0] = -c.k_coupling / c.inertia;
+        a[3][1] = -c.c_coupling / c.inertia;
+        a[3][2] = -c.k_pitch / c.inertia;
+        a[3][3] = -c.c_pitch / c.inertia;
+        d[3] = (c.k_pitch / c.inertia).sqrt();
+    }
+    (a, d)
 }
 
 /// Quantities computed along with the derivatives.
@@ -210,7 +468,7 @@ pub fn drive_motor(p: &StandParams) -> DriveMotor {
 
 /// The time-dependent part of the right-hand side at one instant: the
 /// structural coefficients of the burn schedule (A10) and the jetavator
-/// force F1(t) of eq (74). RK4 evaluates it once per stage time.
+/// force F1(t) of eq (74). A step evaluates it at t, t + h/2 and t + h.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Schedule {
     pub coefficients: Coefficients,

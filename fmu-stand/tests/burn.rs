@@ -285,11 +285,11 @@ fn chunk_and_mass_step_compose() {
 }
 
 #[test]
-fn chunk_corners_inside_internal_steps_cost_little_accuracy() {
-    // Shaker at 12 Hz (near ωn mid-burn), 1-DOF; z at 0.8 s against a 10×
-    // finer internal step, with the ramp's corners on the 0.1 ms grid
-    // (0.5 s, 0.55 s) and inside steps (0.500053 s, 0.550053 s; also inside
-    // the reference's 10 µs steps).
+fn chunk_corners_inside_internal_steps_cost_no_accuracy() {
+    // Shaker at 12 Hz (near ωn mid-burn), 1-DOF; z at 0.8 s against a 100×
+    // finer internal step, with the ramp's corners on the 1 ms grid
+    // (0.5 s, 0.55 s) and inside its steps (0.500053 s, 0.550053 s; also
+    // inside the reference's 10 µs steps).
     let omega = TWO_PI * 12.0;
     let z_at = |chunk_time: f64, dt: f64| {
         let mut sim = Sim::new(|v| {
@@ -306,7 +306,7 @@ fn chunk_corners_inside_internal_steps_cost_little_accuracy() {
         (sim.real(Var::Z), peak, sim.real(Var::Mass))
     };
     let error = |chunk_time: f64| {
-        let (z, peak, _) = z_at(chunk_time, 1e-4);
+        let (z, peak, _) = z_at(chunk_time, 1e-3);
         (z - z_at(chunk_time, 1e-5).0) / peak
     };
     let (on_grid, inside) = (error(0.5), error(0.500053));
@@ -316,12 +316,16 @@ fn chunk_corners_inside_internal_steps_cost_little_accuracy() {
     // A corner is a jump ΔM' in dM/dt, so a jump J = (ΔM'/M)·ω²|Z| in the
     // slope of Z'' = −(KZ + …)/M. A quadrature rule of RK4's stages
     // (Simpson) misses ∫ of such a kink inside a step by up to J·h²/24, a
-    // one-off error J·h²/24/ω in the amplitude: (ΔM'/M)·ω·h²/24 of it.
-    let per_corner = rate_jump / mass * omega * 1e-8 / 24.0;
+    // one-off error J·h²/24/ω in the amplitude: (ΔM'/M)·ω·h²/24 of it, at
+    // h = 1 ms, for a step that straddles a corner.
+    let per_corner = rate_jump / mass * omega * 1e-6 / 24.0;
     println!(
-        "RK4 error of z at 0.8 s (vs 10x finer step, of the peak): corners on the grid {on_grid:.2e}, \
-         inside steps {inside:.2e}; estimate per corner {per_corner:.2e}"
+        "error of z at 0.8 s (vs 100x finer step, of the peak): corners on the grid {on_grid:.2e}, \
+         inside steps {inside:.2e}; a straddled corner would cost {per_corner:.2e}"
     );
-    // The corners' own cost is the difference, bounded by two corners.
-    assert!((inside - on_grid).abs() <= 2.0 * per_corner);
+    // The corners are breakpoints of the stepping: inside grid cells they
+    // cost nothing beyond the method's own error (both ~1e-8), far below
+    // what one straddled corner would.
+    assert!(on_grid.abs() < 1e-7 && inside.abs() < 1e-7);
+    assert!((inside - on_grid).abs() <= 0.1 * per_corner);
 }

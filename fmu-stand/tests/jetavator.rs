@@ -100,14 +100,12 @@ fn jetavator_response_matches_the_closed_form() {
                 let err = ((a - e.0).powi(2) + (b - e.1).powi(2)).sqrt() / size;
                 println!("{dof}-DOF {name:8} {what:5}: fitted ({a:+.6e}, {b:+.6e}), closed form ({:+.6e}, {:+.6e}), rel. error {err:.2e}", e.0, e.1);
                 // The residue of the ringing modes after 4 s (e^-13) and the
-                // RK4 error at 1e-4 s are far below 1e-6 for the continuous
-                // waveforms; the square wave's jumps fall inside internal
-                // steps, where RK4 is only first-order accurate, so its error
-                // is of order internal_step x switching rate (1e-4 s x 2/s)
-                // relative to the response: allow 3e-4. Harmonics of the
+                // integration error (~1e-8: the square wave's jumps and the
+                // triangle's corners are breakpoints of the stepping, no step
+                // straddles one) are far below 1e-6. Harmonics of the
                 // triangle and square are orthogonal to the 1 cps basis over
                 // the whole periods fitted.
-                let tol = if waveform == 3 { 3e-4 } else { 1e-6 };
+                let tol = 1e-6;
                 assert!(err < tol, "{dof}-DOF {name} {what}: relative error {err:e}");
             }
         }

@@ -70,7 +70,7 @@ fn force_of_the_power_train_includes_the_external_force() {
 #[test]
 fn both_sensors_carry_independent_noise_of_the_set_std() {
     let std = 2e-6;
-    // 2 s at h = internal step: 20,000 samples, a fresh one at every step.
+    // 2 s at h = the noise sample time: 20,000 samples, a fresh one at every step.
     let (h, n) = (1e-4, 20_000);
     let record = |noise: f64| {
         let mut sim = Sim::new(|v| {

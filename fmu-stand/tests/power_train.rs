@@ -80,7 +80,7 @@ fn motor_time_constant_is_0_1_s() {
     let tau = fit_tau(&trace, w1, 0.02, 0.5);
     println!("motor alone: speed {w0:.3} -> {w1:.3} rad/s, fitted time constant {tau:.5} s (Ra J/K^2 = 0.1 s)");
     // The 1e-4 s mag-amp lag only shifts the tail in time, not its slope;
-    // RK4 error ~1e-10. 0.2 % covers the fit over a finite window.
+    // integration error ~1e-10. 0.2 % covers the fit over a finite window.
     assert!((tau / 0.1 - 1.0).abs() < 2e-3);
     // No load: the final speed is gain·i/K.
     assert!((trace.last().map(|p| p.1).unwrap_or(0.0) / w1 - 1.0).abs() < 1e-2);
@@ -121,7 +121,8 @@ fn power_train_step_is_two_equal_lags() {
     println!(
         "mag-amp + motor: max deviation from 1-(1+t/tau)e^(-t/tau) {worst:.2e}; 63 % at {t63:.4} s"
     );
-    // Linear 2nd-order system, RK4 at h/τ = 1e-3: error ~1e-12; 1e-6 margin.
+    // Linear 2nd-order system: the mag-amp lag in closed form, the motor by
+    // RK4 at h/τ = 1e-2: error ~1e-11; 1e-6 margin.
     assert!(worst < 1e-6);
     // 2.1462 τ: the report's "power train time constant ≈ 200 ms" (p. 9).
     assert!((t63 - 0.21462).abs() < 1e-3);

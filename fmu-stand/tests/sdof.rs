@@ -51,7 +51,7 @@ fn resonance_lags_90_degrees_with_eq14_amplitude() {
         "at w = wn = {wn:.4} rad/s: amplitude {amp:.6e} m (eq 14: {expected:.6e}, rel {:.2e}), lag {lag_deg:.5} deg",
         amp / expected - 1.0
     );
-    // RK4 at ωh = 0.007 is accurate to ~1e-10; the fit over 2 s (21.8
+    // The stand's step is accurate to ~1e-9 at ωh = 0.07; the fit over 2 s (21.8
     // periods) of a pure sinusoid is exact; the tolerances are the
     // requirement's, leaving orders of magnitude of margin.
     assert!((lag_deg - 90.0).abs() < 0.05);
@@ -104,7 +104,8 @@ fn transient_from_rest_matches_complete_eq12() {
     println!(
         "complete eq (12) vs simulation over 3 s: max error {worst:.2e} of the steady amplitude"
     );
-    // RK4 global error at ωh = 0.0068 over 200 periods: ~1e-9; 1e-7 leaves margin.
+    // Global error of the 4th-order step at ωh = 0.068 over 200 periods:
+    // ~1e-8; 1e-7 leaves margin.
     assert!(worst < 1e-7);
 }
 

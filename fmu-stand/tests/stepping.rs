@@ -84,19 +84,37 @@ fn result_does_not_depend_on_communication_step() {
 }
 
 #[test]
-fn non_multiple_step_ends_with_a_shorter_step() {
+fn off_grid_points_are_partial_steps_from_the_last_grid_point() {
     let mut sim = Sim::new(|_| {});
     sim.run(2.5e-4, 4, |_| {});
-    // 2.5e-4 = 2 full steps of 1e-4 + one of 0.5e-4, four times.
-    assert_eq!(sim.model.stand().steps(), 12);
-    assert!((sim.model.stand().time() - 1e-3).abs() < 1e-15);
-    let reference = Sim::new(|_| {});
-    let mut reference = reference;
+    // 0.25, 0.5 and 0.75 ms: one partial step each from the grid point 0
+    // (same inputs); 1 ms: the full internal step, as a 1 ms run takes it.
+    assert_eq!(sim.model.stand().steps(), 4);
+    assert_eq!(sim.model.stand().time(), 1e-3);
+    let mut reference = Sim::new(|_| {});
     reference.run(1e-3, 1, |_| {});
-    let d = (sim.real(Var::Z) - reference.real(Var::Z)).abs() / reference.real(Var::Z).abs();
-    println!("h = 2.5e-4 (not a multiple) vs 1e-3: relative difference in z {d:.2e}");
-    // Different grids, both RK4 at ωh < 0.01: agree to ~1e-9.
-    assert!(d < 1e-6);
+    assert_eq!(sim.real(Var::Z), reference.real(Var::Z));
+    // Inputs that change off the grid start there: 0.3 ms with 10 mA, 0.3 ms
+    // with 20 mA, 0.4 ms with 10 mA is not 1 ms of 10 mA.
+    let with_current = |i: f64| {
+        move |v: &mut Values| {
+            v.set_integer(Var::Actuator_, 1);
+            v.set_real(Var::DriveCurrent, i);
+        }
+    };
+    let mut constant = Sim::new(with_current(0.01));
+    constant.run(1e-3, 1, |_| {});
+    let mut switched = Sim::new(with_current(0.01));
+    for (i, h) in [(0.01, 3e-4), (0.02, 3e-4), (0.01, 4e-4)] {
+        switched.values.set_real(Var::DriveCurrent, i);
+        switched.run(h, 1, |_| {});
+    }
+    let (a, b) = (
+        constant.real(Var::DriveSpeed),
+        switched.real(Var::DriveSpeed),
+    );
+    println!("drive speed after 1 ms: constant current {a:.12}, switched {b:.12}");
+    assert!(b > a);
 }
 
 fn noisy(seed: i32) -> impl Fn(&mut Values) {
@@ -172,7 +190,7 @@ fn invalid_parameters_are_rejected_by_name() {
         (
             "internal_step",
             Box::new(|v| {
-                // Stable RK4 needs h <= 2·τ of the 1 ms mag-amp lag.
+                // The stages must resolve the 1 ms mag-amp lag: h <= 2·τ.
                 v.set_integer(Var::Actuator_, 1);
                 v.set_real(Var::MagampTimeConstant, 1e-3);
                 v.set_real(Var::InternalStep, 5e-3);

@@ -159,7 +159,7 @@ fn sweep(set: Set, live: bool) {
         );
         // Residual transient after `settle` (≥ 9 time constants of the
         // slowest mode: e^-9 ≈ 1e-4 of the start-up amplitude, which is of the
-        // order of the peak response) plus RK4 at ωh ≤ 0.12: 1 % bound.
+        // order of the peak response) plus the integration error (< 1e-6): 1 % bound.
         let peak = set.response(TWO_PI * m1).0.max(set.response(TWO_PI * m2).1);
         assert!(
             (sim.0 - cf.0).abs() < 0.01 * cf.0.max(0.05 * peak),
