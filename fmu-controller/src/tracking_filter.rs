@@ -31,12 +31,14 @@
 //!
 //! **Discretization.** Within a communication step θ is taken linear in
 //! time and z linear in time, so z is linear in θ; the filter is advanced
-//! by the step's phase increment Δθ with the matrix exponential of the
-//! first-order-hold augmented matrix (`blocks::StateSpace::step_foh`),
-//! exact for that input, and the references likewise from their samples:
-//! no dependence on the communication step beyond the inputs' own
-//! interpolation. The reference channels start in the steady state of
-//! e^{jθ} (no start-up transient).
+//! by the step's phase increment Δθ with its exact first-order-hold
+//! transition, and the references likewise from their samples: no
+//! dependence on the communication step beyond the inputs' own
+//! interpolation. Δθ changes every step, so the transition is in closed
+//! form ([`Cascade`]): the n identical sections make A = −a·I + N with N
+//! nilpotent, e^(Aσ) = e^(−aσ) Σ_{k<n} N^k σ^k/k!, and the hold integrals
+//! are scalar series in aΔθ. The reference channels start in the steady
+//! state of e^{jθ} (no start-up transient).
 
 use serde::{Deserialize, Serialize};
 
@@ -59,6 +61,151 @@ pub struct TrackingFilter {
     pub gain: f64,
     /// Envelope lag n·a/(1 + a²) [rad of θ].
     pub lag: f64,
+    /// The closed-form transition of `ss`.
+    cascade: Option<Cascade>,
+}
+
+/// Largest filter order.
+const MAX_ORDER: usize = 4;
+
+/// The exact first-order-hold transition of a block x' = A x + B u with
+/// A = λI + N, N strictly lower triangular (so N^n = 0), for any step Δ:
+///
+/// ```text
+/// Φ  = e^(λΔ) Σ_{k<n} N^k Δ^k/k!
+/// Γ0 = ∫_0^Δ e^(Aσ) dσ B          = Σ_k N^k B Δ^(k+1) Σ_m z^m/(m! k! (m+k+1))
+/// Γ1 = (1/Δ) ∫_0^Δ e^(Aσ)(Δ−σ) dσ B = Σ_k N^k B Δ^(k+1) Σ_m z^m/(m! k! (m+k+1)(m+k+2))
+/// ```
+///
+/// with z = λΔ; x(Δ) = Φ x + Γ0 u0 + Γ1 (u1 − u0) for u linear from u0 to
+/// u1, as `StateSpace::step_foh` (which computes the same matrices by the
+/// exponential of the augmented matrix).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cascade {
+    n: usize,
+    lambda: f64,
+    /// N^k, k < n (row-major n×n).
+    n_pow: Vec<[f64; MAX_ORDER * MAX_ORDER]>,
+    /// N^k B, k < n.
+    n_pow_b: Vec<[f64; MAX_ORDER]>,
+}
+
+impl Cascade {
+    /// The decomposition of `ss`; `None` if its A is not λI + N with N
+    /// strictly lower triangular, or it is larger than [`MAX_ORDER`].
+    pub fn new(ss: &StateSpace) -> Option<Self> {
+        let n = ss.order();
+        if n == 0 || n > MAX_ORDER {
+            return None;
+        }
+        let lambda = ss.a.get(0, 0);
+        let mut nil = [0.0; MAX_ORDER * MAX_ORDER];
+        for i in 0..n {
+            for j in 0..n {
+                let v = ss.a.get(i, j);
+                if (i == j && v != lambda) || (j > i && v != 0.0) {
+                    return None;
+                }
+                if j < i {
+                    nil[i * n + j] = v;
+                }
+            }
+        }
+        let mut power = [0.0; MAX_ORDER * MAX_ORDER];
+        for i in 0..n {
+            power[i * n + i] = 1.0;
+        }
+        let (mut n_pow, mut n_pow_b) = (Vec::new(), Vec::new());
+        for _ in 0..n {
+            let mut pb = [0.0; MAX_ORDER];
+            for (i, v) in pb.iter_mut().enumerate().take(n) {
+                *v = (0..n).map(|j| power[i * n + j] * ss.b[j]).sum();
+            }
+            n_pow.push(power);
+            n_pow_b.push(pb);
+            let mut next = [0.0; MAX_ORDER * MAX_ORDER];
+            for i in 0..n {
+                for j in 0..n {
+                    next[i * n + j] = (0..n).map(|k| power[i * n + k] * nil[k * n + j]).sum();
+                }
+            }
+            power = next;
+        }
+        Some(Cascade {
+            n,
+            lambda,
+            n_pow,
+            n_pow_b,
+        })
+    }
+
+    /// (Φ, Γ0, Γ1) for a step of `dt` (row-major Φ).
+    pub fn transition(
+        &self,
+        dt: f64,
+    ) -> (
+        [f64; MAX_ORDER * MAX_ORDER],
+        [f64; MAX_ORDER],
+        [f64; MAX_ORDER],
+    ) {
+        let n = self.n;
+        let z = self.lambda * dt;
+        let e = z.exp();
+        let (mut phi, mut g0, mut g1) = (
+            [0.0; MAX_ORDER * MAX_ORDER],
+            [0.0; MAX_ORDER],
+            [0.0; MAX_ORDER],
+        );
+        // F_k = ∫_0^1 e^(zτ) τ^k/k! dτ (the Γ0 sums) and G_k = F_k − (k+1)F_(k+1)
+        // (the Γ1 sums): series for |z| ≤ 1 (terms a_m = z^m/m! down to
+        // 1e-18), else the recurrence F_k = (e^z/k! − F_(k−1))/z, F_0 =
+        // (e^z − 1)/z, which damps its rounding for |z| > 1.
+        let (mut f, mut g) = ([0.0; MAX_ORDER + 1], [0.0; MAX_ORDER]);
+        if z.abs() <= 1.0 {
+            let mut fact = 1.0;
+            for k in 0..n {
+                let (mut s0, mut s1) = (0.0, 0.0);
+                let mut a = 1.0;
+                for m in 0..40 {
+                    let r = (m + k + 1) as f64;
+                    s0 += a / r;
+                    s1 += a / (r * (r + 1.0));
+                    a *= z / (m + 1) as f64;
+                    if a.abs() < 1e-18 {
+                        break;
+                    }
+                }
+                f[k] = s0 / fact;
+                g[k] = s1 / fact;
+                fact *= (k + 1) as f64;
+            }
+        } else {
+            f[0] = (e - 1.0) / z;
+            let mut fact = 1.0;
+            for k in 1..=n {
+                fact *= k as f64;
+                f[k] = (e / fact - f[k - 1]) / z;
+            }
+            for k in 0..n {
+                g[k] = f[k] - (k + 1) as f64 * f[k + 1];
+            }
+        }
+        // Φ's Σ N^k dt^k/k!, and dt^(k+1) for the Γs.
+        let mut pk = 1.0;
+        let mut dk = dt;
+        for k in 0..n {
+            for i in 0..n {
+                for j in 0..n {
+                    phi[i * n + j] += e * pk * self.n_pow[k][i * n + j];
+                }
+                g0[i] += dk * f[k] * self.n_pow_b[k][i];
+                g1[i] += dk * g[k] * self.n_pow_b[k][i];
+            }
+            pk *= dt / (k + 1) as f64;
+            dk *= dt;
+        }
+        (phi, g0, g1)
+    }
 }
 
 /// One section s/(s + a): x' = −a x + u, y = u − a x.
@@ -95,6 +242,7 @@ impl TrackingFilter {
             (0.0, 1.0, 0.0)
         };
         TrackingFilter {
+            cascade: ss.as_ref().and_then(Cascade::new),
             ss,
             xz: vec![0.0; k],
             xs: vec![0.0; k],
@@ -151,6 +299,28 @@ impl TrackingFilter {
         let Some(ss) = &mut self.ss else {
             return (z.1, s.1, c.1);
         };
+        if let (Some(cascade), true) = (&self.cascade, dtheta > 0.0) {
+            // The same transition for the three channels.
+            let n = cascade.n;
+            let (phi, g0, g1) = cascade.transition(dtheta);
+            let ss = &*ss;
+            let run = |x: &mut Vec<f64>, u: (f64, f64)| {
+                let mut next = [0.0; MAX_ORDER];
+                for (i, v) in next.iter_mut().enumerate().take(n) {
+                    *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
+                    for j in 0..n {
+                        *v += phi[i * n + j] * x[j];
+                    }
+                }
+                x.copy_from_slice(&next[..n]);
+                out(ss, x, u.1)
+            };
+            return (
+                run(&mut self.xz, z),
+                run(&mut self.xs, s),
+                run(&mut self.xc, c),
+            );
+        }
         let mut run = |x: &mut Vec<f64>, u: (f64, f64)| {
             std::mem::swap(&mut ss.x, x);
             let y = if dtheta > 0.0 {
@@ -167,5 +337,38 @@ impl TrackingFilter {
             run(&mut self.xs, s),
             run(&mut self.xc, c),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_transition_matches_the_augmented_exponential() {
+        let mut worst = 0.0f64;
+        for order in 1..=MAX_ORDER as u32 {
+            for corner in [1e-3, 0.2, 1.0, 10.0] {
+                for dtheta in [1e-4, 0.068, 0.5, 3.0] {
+                    let mut f = TrackingFilter::new(order, corner);
+                    let ss = f.ss.clone().expect("on");
+                    let x0: Vec<f64> = (0..order).map(|i| 0.3 - 0.7 * i as f64).collect();
+                    f.xz = x0.clone();
+                    let (y, _, _) = f.step((0.4, -1.1), (0.0, 0.0), (1.0, 1.0), dtheta);
+                    let mut reference = ss;
+                    reference.x = x0;
+                    let r = reference.step_foh(0.4, -1.1, dtheta);
+                    let scale = 1.0f64.max(r.abs());
+                    worst = worst.max((y - r).abs() / scale);
+                    for (a, b) in f.xz.iter().zip(&reference.x) {
+                        worst = worst.max((a - b).abs() / 1.0f64.max(b.abs()));
+                    }
+                }
+            }
+        }
+        println!("closed form vs augmented exponential: largest difference {worst:.2e}");
+        // Both exact to rounding (a few ulps of O(1) entries); 1e-12 leaves
+        // room for the rounding of either at aΔθ up to 30.
+        assert!(worst < 1e-12, "{worst:e}");
     }
 }
