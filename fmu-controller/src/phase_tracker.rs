@@ -184,12 +184,20 @@ impl SynchronousDemodulator {
                 .front()
                 .is_some_and(|f| f.theta <= theta - span)
         };
+        // The running integrals half a cycle and a cycle back (each looked
+        // up once).
+        let half_back = if seen(PI) { self.at(theta - PI) } else { None };
+        let cycle_back = if seen(2.0 * PI) {
+            self.at(theta - 2.0 * PI)
+        } else {
+            None
+        };
         // Offset d(θ') ≈ d0 + d1 (θ' − θ): the cycle means over [θ−2π, θ] and
         // [θ−4π, θ−2π] are exact values of a linear d at θ−π and θ−3π (the
         // sinusoid cancels over whole cycles).
         let (mut d0, mut d1) = (0.0, 0.0);
         if seen(2.0 * PI) {
-            if let Some(p1) = self.at(theta - 2.0 * PI) {
+            if let Some(p1) = cycle_back {
                 let m1 = (now.sz - p1.sz) / (2.0 * PI);
                 d0 = m1;
                 if seen(4.0 * PI) {
@@ -204,7 +212,7 @@ impl SynchronousDemodulator {
         self.offset = d0;
         self.frequency = 0.0;
         if seen(2.0 * PI) {
-            if let (Some(p1), Some(p2)) = (self.at(theta - PI), self.at(theta - 2.0 * PI)) {
+            if let (Some(p1), Some(p2)) = (half_back, cycle_back) {
                 let (d1t, d2t) = (t - p1.t, p1.t - p2.t);
                 if d1t > 0.0 && d2t > 0.0 {
                     let (w1, w2) = (PI / d1t, PI / d2t);
@@ -213,7 +221,7 @@ impl SynchronousDemodulator {
                 }
             }
         }
-        if let (true, Some(p)) = (seen(PI), self.at(theta - PI)) {
+        if let Some(p) = half_back {
             // Offset terms over [θ−π, θ], with θc = θ − π/2 the centre:
             // ∫ d sin = −2 dc cos θ + 2 d1 cos θc, ∫ d cos = 2 dc sin θ − 2 d1 sin θc.
             let dc = d0 - d1 * PI / 2.0;

@@ -68,6 +68,41 @@ pub struct TrackingFilter {
 /// Largest filter order.
 const MAX_ORDER: usize = 4;
 
+/// Terms of the series of [`Cascade::transition`]: at |z| ≤ 1 the 20th is
+/// below 1/20! = 4e-19 of the sum.
+const TERMS: usize = 20;
+
+/// The coefficients 1/(m! k! (m+k+1)) and 1/(m! k! (m+k+1)(m+k+2)) of the
+/// series F_k(z), G_k(z) in z^m, k < [`MAX_ORDER`], m < [`TERMS`].
+type Series = [[[f64; TERMS]; MAX_ORDER]; 2];
+const SERIES: Series = series();
+
+const fn series() -> Series {
+    let mut c = [[[0.0; TERMS]; MAX_ORDER]; 2];
+    let mut k = 0;
+    while k < MAX_ORDER {
+        let mut kf = 1.0;
+        let mut i = 2;
+        while i <= k {
+            kf *= i as f64;
+            i += 1;
+        }
+        let mut mf = 1.0;
+        let mut m = 0;
+        while m < TERMS {
+            if m > 0 {
+                mf *= m as f64;
+            }
+            let r = (m + k + 1) as f64;
+            c[0][k][m] = 1.0 / (mf * kf * r);
+            c[1][k][m] = 1.0 / (mf * kf * r * (r + 1.0));
+            m += 1;
+        }
+        k += 1;
+    }
+    c
+}
+
 /// The exact first-order-hold transition of a block x' = A x + B u with
 /// A = λI + N, N strictly lower triangular (so N^n = 0), for any step Δ:
 ///
@@ -157,27 +192,20 @@ impl Cascade {
             [0.0; MAX_ORDER],
         );
         // F_k = ∫_0^1 e^(zτ) τ^k/k! dτ (the Γ0 sums) and G_k = F_k − (k+1)F_(k+1)
-        // (the Γ1 sums): series for |z| ≤ 1 (terms a_m = z^m/m! down to
-        // 1e-18), else the recurrence F_k = (e^z/k! − F_(k−1))/z, F_0 =
-        // (e^z − 1)/z, which damps its rounding for |z| > 1.
+        // (the Γ1 sums): the series ([`SERIES`]) for |z| ≤ 1, else the
+        // recurrence F_k = (e^z/k! − F_(k−1))/z, F_0 = (e^z − 1)/z, which
+        // damps its rounding for |z| > 1.
         let (mut f, mut g) = ([0.0; MAX_ORDER + 1], [0.0; MAX_ORDER]);
         if z.abs() <= 1.0 {
-            let mut fact = 1.0;
             for k in 0..n {
+                let (c0, c1) = (&SERIES[0][k], &SERIES[1][k]);
                 let (mut s0, mut s1) = (0.0, 0.0);
-                let mut a = 1.0;
-                for m in 0..40 {
-                    let r = (m + k + 1) as f64;
-                    s0 += a / r;
-                    s1 += a / (r * (r + 1.0));
-                    a *= z / (m + 1) as f64;
-                    if a.abs() < 1e-18 {
-                        break;
-                    }
+                for m in (0..TERMS).rev() {
+                    s0 = s0 * z + c0[m];
+                    s1 = s1 * z + c1[m];
                 }
-                f[k] = s0 / fact;
-                g[k] = s1 / fact;
-                fact *= (k + 1) as f64;
+                f[k] = s0;
+                g[k] = s1;
             }
         } else {
             f[0] = (e - 1.0) / z;
