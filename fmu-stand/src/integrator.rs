@@ -30,14 +30,17 @@ pub fn mat_vec(m: &Mat, v: &Vector) -> Vector {
     out
 }
 
+/// a·b, skipping the zeros of `a` (the structure's matrix has 6 of 16).
 #[inline(always)]
 fn mat_mul(a: &Mat, b: &Mat) -> Mat {
     let mut out = [[0.0; M]; M];
     for i in 0..M {
         for k in 0..M {
             let aik = a[i][k];
-            for j in 0..M {
-                out[i][j] += aik * b[k][j];
+            if aik != 0.0 {
+                for j in 0..M {
+                    out[i][j] += aik * b[k][j];
+                }
             }
         }
     }
@@ -46,9 +49,10 @@ fn mat_mul(a: &Mat, b: &Mat) -> Mat {
 
 /// e^a for a 4×4 `a`, with `d` the diagonal scaling (e.g. [1, ωz, 1, ωψ])
 /// under which D⁻¹aD is balanced (all entries of the order of its
-/// eigenvalues). Taylor series of D⁻¹aD, truncated where the next term is
-/// below 1e-17 of the norm bound (8 terms at ‖a‖ ≈ 0.06, a 1 ms step of a
-/// 17 Hz mode), with scaling and squaring when its ∞-norm exceeds 1/2.
+/// eigenvalues). Taylor series of D⁻¹aD, truncated where the bound
+/// ‖a‖^k/k! of the next term is below 1e-16 (9 terms at ‖a‖ ≈ 0.06, a 1 ms
+/// step of a 17 Hz mode), with scaling and squaring when its ∞-norm
+/// exceeds 1/2.
 pub fn expm(a: &Mat, d: &Vector) -> Mat {
     let mut b = [[0.0; M]; M];
     let mut norm = 0.0f64;
@@ -69,7 +73,7 @@ pub fn expm(a: &Mat, d: &Vector) -> Mat {
     // Terms: the k-th is bounded by norm^k/k!.
     let mut terms = 1;
     let mut bound = norm;
-    while bound > 1e-17 && terms < 30 {
+    while bound > 1e-16 && terms < 30 {
         terms += 1;
         bound *= norm / terms as f64;
     }
