@@ -198,6 +198,7 @@ impl Stand {
         }
         self.t = t;
         self.state = x;
+        self.cache.theta = Some((x[THETA], x[THETA].sin_cos()));
     }
 
     /// The outputs at the current state with inputs `u`.
@@ -205,7 +206,8 @@ impl Stand {
         let p = &self.params;
         let t = self.time();
         let x = &self.state;
-        let (_, aux) = derivatives(p, t, x, u);
+        let sin_cos = self.cache.sin_cos(x[THETA]);
+        let (_, aux) = rhs_with(p, &schedule(p, t), &(*x).into(), u, sin_cos);
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
         let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
@@ -218,7 +220,7 @@ impl Stand {
             z_rear += p.noise_std * rear;
             z_sensor = z_front + z_rear;
         }
-        let (force_sin, force_cos) = x[THETA].sin_cos();
+        let (force_sin, force_cos) = sin_cos;
         Outputs {
             z: x[Z],
             z_front,
@@ -245,6 +247,40 @@ impl Stand {
 struct Cache {
     key: Option<(Mat, f64)>,
     e: Mat,
+    /// θ of the state and its (sin θ, cos θ).
+    theta: Option<(f64, (f64, f64))>,
+}
+
+impl Cache {
+    /// (sin θ, cos θ), from the cache if it holds this θ.
+    fn sin_cos(&self, theta: f64) -> (f64, f64) {
+        match self.theta {
+            Some((t, sc)) if t.to_bits() == theta.to_bits() => sc,
+            _ => theta.sin_cos(),
+        }
+    }
+}
+
+/// (sin(θ0 + δ), cos(θ0 + δ)) from `sc0` = (sin θ0, cos θ0): the rotation
+/// by δ with sin δ, cos δ from their Taylor series for |δ| ≤ 1/4 (terms
+/// to δ¹²: truncation < 1e-18), else `theta` = θ0 + δ directly.
+#[inline(always)]
+fn rotated(sc0: (f64, f64), delta: f64, theta: f64) -> (f64, f64) {
+    if delta.abs() > 0.25 {
+        return theta.sin_cos();
+    }
+    let d2 = delta * delta;
+    let sin = delta
+        * (1.0
+            - d2 / 6.0
+                * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
+    let cos = 1.0
+        - d2 / 2.0
+            * (1.0
+                - d2 / 12.0
+                    * (1.0
+                        - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    (sc0.0 * cos + sc0.1 * sin, sc0.1 * cos - sc0.0 * sin)
 }
 
 impl PartialEq for Cache {
@@ -371,7 +407,9 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, h: f64, cache: &mut Cach
         xs
     };
     let y0 = y(&x0);
-    let f1 = rhs(p, &s0, &x0, u).0;
+    let sc0 = cache.sin_cos(x0[THETA]);
+    let stage_sc = |xs: &[f64; N]| rotated(sc0, xs[THETA] - x0[THETA], xs[THETA]);
+    let f1 = rhs_with(p, &s0, &x0, u, sc0).0;
     let n1 = remainder(&f1, &y0);
     let ey0 = mat_vec(e, &y0);
 
@@ -382,7 +420,7 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, h: f64, cache: &mut Cach
         x2[THETA] = x0[THETA] + half * f1[THETA];
         x2[SPEED] = x0[SPEED] + half * f1[SPEED];
     }
-    let f2 = rhs(p, &sm, &x2, u).0;
+    let f2 = rhs_with(p, &sm, &x2, u, stage_sc(&x2)).0;
     let n2 = remainder(&f2, &y2);
 
     let y3 = axpy(&ey0, half, &n2);
@@ -391,7 +429,7 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, h: f64, cache: &mut Cach
         x3[THETA] = x0[THETA] + half * f2[THETA];
         x3[SPEED] = x0[SPEED] + half * f2[SPEED];
     }
-    let f3 = rhs(p, &sm, &x3, u).0;
+    let f3 = rhs_with(p, &sm, &x3, u, stage_sc(&x3)).0;
     let n3 = remainder(&f3, &y3);
 
     let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
@@ -401,7 +439,7 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, h: f64, cache: &mut Cach
         x4[THETA] = x0[THETA] + h * f3[THETA];
         x4[SPEED] = x0[SPEED] + h * f3[SPEED];
     }
-    let f4 = rhs(p, &s1, &x4, u).0;
+    let f4 = rhs_with(p, &s1, &x4, u, stage_sc(&x4)).0;
     let n4 = remainder(&f4, &y4);
 
     let inner = mat_vec(e, &axpy(&y0, h / 6.0, &n1));
@@ -499,15 +537,24 @@ pub fn derivatives(p: &StandParams, t: f64, x: &State, u: &Inputs) -> (State, Au
 /// The right-hand side x' = f(t, x, u) with the time-dependent part `s` at t.
 #[inline(always)]
 pub fn rhs(p: &StandParams, s: &Schedule, x: &[f64; N], u: &Inputs) -> ([f64; N], Aux) {
+    rhs_with(p, s, x, u, x[THETA].sin_cos())
+}
+
+/// [`rhs`] with (sin θ, cos θ) of x[THETA] given.
+#[inline(always)]
+fn rhs_with(
+    p: &StandParams,
+    s: &Schedule,
+    x: &[f64; N],
+    u: &Inputs,
+    sin_cos: (f64, f64),
+) -> ([f64; N], Aux) {
     let c = &s.coefficients;
-    let (theta, speed) = (x[THETA], x[SPEED]);
-    // sin θ, cos θ once: the force uses sin θ, the motor's load torque both.
-    let (force, sin_cos) = match p.actuator {
-        Actuator::PowerTrain => {
-            let sc = theta.sin_cos();
-            (eccentric_weights(p.unbalance, speed, sc.0), sc)
-        }
-        Actuator::Shaker => (shaker_force(p.shaker_force, theta.sin()), (0.0, 0.0)),
+    let speed = x[SPEED];
+    // The force uses sin θ, the motor's load torque both.
+    let force = match p.actuator {
+        Actuator::PowerTrain => eccentric_weights(p.unbalance, speed, sin_cos.0),
+        Actuator::Shaker => shaker_force(p.shaker_force, sin_cos.0),
     };
     let jet = s.jet;
     let vertical = force + u.force_external - jet;
