@@ -32,31 +32,29 @@
 //! same for all. [`sweep_scaling`] runs `--sweep-runs` runs of the
 //! scenario (the stand's noise seed swept) on 1 thread and on all cores.
 //!
-//! # Where the time goes, and the ≥ 50× target
+//! # Where the time goes
 //! At a 1 ms step all three masters call the same two FMUs for the same
 //! work, so the FMUs' own compute is a floor common to all of them; a ratio
 //! R = fmpy / skytop is bounded by (fmpy's per-step master overhead + the
-//! FMU compute) / the FMU compute. Measured on the 70 s live firing (2
-//! shared cores; medians of 7 runs, single runs vary by ±25 %; instruction
-//! counts from callgrind on a 10 s cut):
+//! FMU compute) / the FMU compute. Instruction counts per coupled step from
+//! callgrind on a 10 s cut (`valgrind --tool=callgrind skytop run
+//! live-firing --stop 10`):
 //!
-//! * fmpy: 34 µs per communication step: 2 `doStep` + 6 `getReal`/`setReal`
-//!   through ctypes and the Python code around them, plus the FMUs' work.
-//! * libcosim: 89 µs per step (its fixed-step algorithm hands every step
-//!   to a worker pool; it was 36 µs on another machine of this kind).
-//! * skytop: 6.1 µs per step event-located (5.6 fixed-step), ≈ 41,000
-//!   instructions per step: 18,000 MassController's `do_step` (its exact
-//!   discretizations: a matrix exponential for every new sub-step length,
-//!   ≈ 5,400 instructions each, 1.3 per step, since the comparator's pulse
-//!   edges cut the steps at arbitrary points), 16,000 ThrustStand's (ten
-//!   RK4 steps of 0.1 ms), 7,000 the master (connections, the rollback
-//!   state, the recorder).
+//! * `live-firing` (event-located): ≈ 24,000: MassController's `do_step`
+//!   11,600 (mode 1's sampling loop 5,500, most of it the matrix
+//!   exponentials of the pulse pieces that cut its steps at arbitrary
+//!   points; the front end 5,000), ThrustStand's 5,100 (one 1 ms step:
+//!   RK4 around the exact structural transition, whose 4×4 exponential is
+//!   ≈ 1,000; 1.07 calls per coupled step with the rolled-back ones), the
+//!   master 7,600 (connections through the C ABI, the rollback state, the
+//!   recorder).
+//! * `live-firing-mode4` (fixed steps): ≈ 27,500: MassController 16,900
+//!   (mode 4's estimator 11,500), ThrustStand 4,900, the master 5,700.
 //!
-//! The FMUs' 34,000 instructions alone take more than 34/50 µs, so ≥ 50×
-//! over fmpy at the same step is out of reach for any master while the
-//! models do this work; it would need the stand and controller themselves
-//! several times cheaper. The step, the scenario and the stand's internal
-//! step are not changed to move the ratio.
+//! At ≈ 7,000 instructions per µs that is 3-4 µs per step: the 1.5 µs
+//! target needs the controller's and the master's shares cut as the
+//! stand's was. The step, the scenario and the FMUs' internal steps are
+//! not changed to move the ratio.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
