@@ -502,10 +502,12 @@ impl StateSpace {
                 heap.resize(n, 0.0);
                 &mut heap
             };
-            for (i, xi) in xn.iter_mut().enumerate() {
-                let mut s = disc.gamma0[i] * u0 + disc.gamma1[i] * w;
-                for j in 0..n {
-                    s += disc.phi.get(i, j) * self.x[j];
+            let rows = disc.phi.a.chunks_exact(n);
+            for (((xi, row), g0), g1) in xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
+            {
+                let mut s = g0 * u0 + g1 * w;
+                for (p, xj) in row.iter().zip(&self.x) {
+                    s += p * xj;
                 }
                 *xi = s;
             }
