@@ -70,6 +70,13 @@ use crate::scenario::{split_var, ActionSpec, Scenario};
 /// The Python driver of fmpy and libcosim.
 pub const COSIM_PY: &str = include_str!("../../tests/python/cosim.py");
 
+/// Speed targets the report compares with (same run, same FMUs, same
+/// step): skytop's event-located coupled step [µs], and how many times
+/// faster than fmpy and libcosim it is.
+pub const TARGET_STEP_US: f64 = 1.5;
+pub const TARGET_FMPY: f64 = 25.0;
+pub const TARGET_LIBCOSIM: f64 = 80.0;
+
 /// Settings of [`bench`].
 #[derive(Debug, Clone, Default)]
 pub struct BenchOptions {
@@ -359,6 +366,26 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
             libcosim.loop_s / fixed.loop_time_s,
         )?;
     }
+    let us = event.loop_time_s / event.stats.steps.max(1) as f64 * 1e6;
+    let verdict = |ok: bool| if ok { "met" } else { "not met" };
+    write!(
+        out,
+        "targets: coupled step ≤ {TARGET_STEP_US} µs event-located: {us:.2} µs ({})",
+        verdict(us <= TARGET_STEP_US)
+    )?;
+    if let (Some(fmpy), Some(libcosim)) = (rows.get(2), rows.get(3)) {
+        let (rf, rl) = (
+            fmpy.loop_s / event.loop_time_s,
+            libcosim.loop_s / event.loop_time_s,
+        );
+        write!(
+            out,
+            "; ≥ {TARGET_FMPY}× fmpy: {rf:.1}× ({}); ≥ {TARGET_LIBCOSIM}× libcosim: {rl:.1}× ({})",
+            verdict(rf >= TARGET_FMPY),
+            verdict(rl >= TARGET_LIBCOSIM)
+        )?;
+    }
+    writeln!(out)?;
     if !options.skip_overhead {
         out.push_str(&overhead(options)?);
     }
