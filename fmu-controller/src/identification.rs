@@ -755,7 +755,8 @@ impl MassEstimator {
 /// split of the measured force into its smooth (drive) part and the part
 /// the master held over the last step (the probe): the drive part is fitted
 /// as a·sinθ + b·cosθ, together with the probe tone, by exponentially
-/// weighted least squares over `PROBE_FIT_CYCLES` drive cycles.
+/// weighted least squares over `PROBE_FIT_CYCLES` drive cycles. The probe
+/// stays off until that fit has seen `PROBE_START_CYCLES` drive cycles.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Probe {
     pub ratio: f64,
@@ -767,9 +768,19 @@ pub struct Probe {
     rhs: SVector<f64, 4>,
     coef: SVector<f64, 4>,
     amplitude: f64,
+    /// Drive cycles the fit has seen.
+    cycles: f64,
 }
 
 const PROBE_FIT_CYCLES: f64 = 4.0;
+
+/// Drive cycles of the fit before the probe is sent: two of its memories.
+/// On fewer, the split of the force between the drive tone and the probe
+/// tone (1.07 times its frequency) is barely determined, part of the probe
+/// is taken for the drive, and the probe, scaled by that amplitude, feeds
+/// back on itself and grows without bound (measured: 1e34 N within 2 s
+/// with the loop closed from the start).
+const PROBE_START_CYCLES: f64 = 2.0 * PROBE_FIT_CYCLES;
 
 impl Probe {
     pub fn new(ratio: f64, level: f64) -> Self {
@@ -782,6 +793,7 @@ impl Probe {
             rhs: SVector::zeros(),
             coef: SVector::zeros(),
             amplitude: 0.0,
+            cycles: 0.0,
         }
     }
 
@@ -798,6 +810,7 @@ impl Probe {
             self.coef = ch.solve(&self.rhs);
         }
         self.amplitude = self.coef[0].hypot(self.coef[1]);
+        self.cycles += h * w.max(0.0) / (2.0 * PI);
         let smooth = self.coef[0] * sin + self.coef[1] * cos;
         // The estimator interpolates the sampled displacements linearly,
         // which scales a tone at ω by G = sinc²(ωh/2) (the triangle
@@ -814,11 +827,12 @@ impl Probe {
     }
 
     /// Advances the probe phase over a step at drive frequency `w` and
-    /// returns the probe force to hold over the next step (0 when off).
+    /// returns the probe force to hold over the next step (0 when off or
+    /// before the fit has seen `PROBE_START_CYCLES` drive cycles).
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
         self.phase = (self.phase + self.omega * h).rem_euclid(2.0 * PI);
-        if on {
+        if on && self.cycles >= PROBE_START_CYCLES {
             self.level * self.amplitude * self.phase.sin()
         } else {
             0.0
