@@ -554,6 +554,9 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             core.model
                 .initialize(&mut core.values, core.start_time)
                 .map_err(|e| err(format!("{}: {}", f.name(), e.message)))?;
+            if let Some(m) = non_finite_output::<M>(&core.values) {
+                return Err(err(format!("{}: initialization gave {m}", f.name())));
+            }
             core.state = State::StepComplete;
             core.time = core.start_time;
             inst.core = core;
@@ -1070,6 +1073,23 @@ pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 // Stepping
 // ---------------------------------------------------------------------------
 
+/// The first Real output that is not finite, as "name = value (not
+/// finite; ...)": a model whose inputs or parameters carry it out of the
+/// range of f64 (an input of 1e308 through a gain) must not report it as a
+/// result.
+fn non_finite_output<M: Model>(values: &Values) -> Option<String> {
+    M::INFO.variables.iter().enumerate().find_map(|(vr, var)| {
+        let real = var.causality == Causality::Output && var.var_type() == VarType::Real;
+        let x = if real { values.real(vr) } else { 0.0 };
+        (!x.is_finite()).then(|| {
+            format!(
+                "output '{}' = {x}, not finite (an input or parameter beyond what the model can compute with)",
+                var.name
+            )
+        })
+    })
+}
+
 /// Tolerance on the communication point: the master's time may differ from
 /// the instance's by rounding only.
 fn time_tolerance(t: f64) -> f64 {
@@ -1104,6 +1124,13 @@ pub unsafe fn do_step<M: Model>(
             let core = &mut inst.core;
             match core.model.do_step(&mut core.values, t, h) {
                 Ok(()) => {
+                    if let Some(m) = non_finite_output::<M>(&core.values) {
+                        core.state = State::Error;
+                        return Err(err(format!(
+                            "{}: step from t = {t} gave {m}; the instance is now in the error state",
+                            f.name()
+                        )));
+                    }
                     core.time = t + h;
                     Ok(fmi2Status::fmi2OK)
                 }

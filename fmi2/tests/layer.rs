@@ -383,6 +383,25 @@ fn do_step_checks_the_communication_point_and_step_size() {
 }
 
 #[test]
+fn a_step_to_a_non_finite_output_is_an_error_not_a_result() {
+    // An input the table accepts (u has no range) that the model cannot
+    // compute with: gain * u overflows to inf and y becomes NaN.
+    let c = initialized();
+    assert_eq!(set(c, V::U, 1e308), fmi2Status::fmi2OK);
+    assert_eq!(set(c, V::Gain, 10.0), fmi2Status::fmi2OK);
+    assert_eq!(step(c, 0.0, 0.1), fmi2Status::fmi2Error);
+    assert_eq!(
+        step(c, 0.0, 0.1),
+        fmi2Status::fmi2Error,
+        "error state: no more steps"
+    );
+    unsafe {
+        assert_eq!(x::reset::<Lag>(c), fmi2Status::fmi2OK);
+        x::free_instance::<Lag>(c);
+    }
+}
+
+#[test]
 fn a_panic_becomes_an_error_and_the_error_state() {
     let c = initialized();
     assert_eq!(set(c, V::PanicAt, 0.2), fmi2Status::fmi2OK);
