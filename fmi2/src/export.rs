@@ -23,8 +23,17 @@ use crate::variables::{Causality, Values, VarType, Variability, Variable};
 /// a freed or foreign component pointer early.
 const MAGIC: u64 = 0x736b_7974_6f70_4649; // "skytopFI"
 
-/// Header of a serialized FMU state.
-const STATE_HEADER: &[u8; 8] = b"SKYTOPS1";
+/// Header of a serialized FMU state: header, GUID, the postcard body, and
+/// the FNV-1a hash of all of them (8 bytes, little-endian).
+const STATE_HEADER: &[u8; 8] = b"SKYTOPS2";
+
+/// FNV-1a, 64 bit: each byte enters through a bijection of the hash, so
+/// every change of one byte, and of the length, changes it.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
 
 /// The log categories every skytop FMU declares.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
@@ -858,12 +867,14 @@ fn serialize_core<M: Model>(core: &Core<M>, guid: &str) -> Result<Vec<u8>, Strin
     let body =
         postcard::to_allocvec(core).map_err(|e| format!("cannot serialize the state: {e}"))?;
     bytes.extend_from_slice(&body);
+    let hash = fnv1a(&bytes);
+    bytes.extend_from_slice(&hash.to_le_bytes());
     Ok(bytes)
 }
 
 fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, String> {
     let head_len = STATE_HEADER.len() + guid.len();
-    if bytes.len() < head_len || &bytes[..STATE_HEADER.len()] != STATE_HEADER {
+    if bytes.len() < head_len + 8 || &bytes[..STATE_HEADER.len()] != STATE_HEADER {
         return Err("the bytes are not a serialized skytop FMU state".to_string());
     }
     if &bytes[STATE_HEADER.len()..head_len] != guid.as_bytes() {
@@ -871,7 +882,14 @@ fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, Strin
             "the serialized state belongs to another model or build (expected GUID {guid})"
         ));
     }
-    let core: Core<M> = postcard::from_bytes(&bytes[head_len..])
+    let (data, hash) = bytes.split_at(bytes.len() - 8);
+    if hash != fnv1a(data).to_le_bytes() {
+        return Err(format!(
+            "the serialized state is corrupt: its checksum does not match its {} bytes (truncated, extended or altered)",
+            bytes.len()
+        ));
+    }
+    let core: Core<M> = postcard::from_bytes(&data[head_len..])
         .map_err(|e| format!("the serialized state is corrupt: {e}"))?;
     if core.values.len() != M::INFO.variables.len() {
         return Err("the serialized state has a different variable table".to_string());

@@ -627,3 +627,51 @@ fn string_requests_are_errors_except_empty_ones() {
         x::free_instance::<Lag>(c);
     }
 }
+
+#[test]
+fn an_altered_serialized_state_is_refused() {
+    let c = initialized();
+    assert_eq!(step(c, 0.0, 0.1), fmi2Status::fmi2OK);
+    unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(x::get_fmu_state::<Lag>(c, &mut s), fmi2Status::fmi2OK);
+        let mut size = 0usize;
+        assert_eq!(
+            x::serialized_fmu_state_size::<Lag>(c, s, &mut size),
+            fmi2Status::fmi2OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            x::serialize_fmu_state::<Lag>(c, s, bytes.as_mut_ptr(), size),
+            fmi2Status::fmi2OK
+        );
+        let refused = |data: &[fmi2Byte], what: &str| {
+            let mut s2: fmi2FMUstate = null_mut();
+            let status = x::deserialize_fmu_state::<Lag>(c, data.as_ptr(), data.len(), &mut s2);
+            assert_eq!(status, fmi2Status::fmi2Error, "{what}");
+            assert!(s2.is_null(), "{what}");
+        };
+        // Every single-bit change, anywhere: the ones in the body would
+        // otherwise decode to another state (a flipped bit of a number).
+        for k in 0..size {
+            for bit in 0..8 {
+                let mut v = bytes.clone();
+                v[k] ^= 1 << bit;
+                refused(&v, &format!("bit {bit} of byte {k} flipped"));
+            }
+        }
+        refused(&bytes[..size - 1], "truncated by one byte");
+        let mut longer = bytes.clone();
+        longer.push(0);
+        refused(&longer, "extended by one byte");
+        let mut s2: fmi2FMUstate = null_mut();
+        assert_eq!(
+            x::deserialize_fmu_state::<Lag>(c, bytes.as_ptr(), size, &mut s2),
+            fmi2Status::fmi2OK,
+            "the unaltered bytes"
+        );
+        assert_eq!(x::free_fmu_state::<Lag>(c, &mut s2), fmi2Status::fmi2OK);
+        assert_eq!(x::free_fmu_state::<Lag>(c, &mut s), fmi2Status::fmi2OK);
+        x::free_instance::<Lag>(c);
+    }
+}
