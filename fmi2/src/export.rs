@@ -23,8 +23,17 @@ use crate::variables::{Causality, Values, VarType, Variability, Variable};
 /// a freed or foreign component pointer early.
 const MAGIC: u64 = 0x736b_7974_6f70_4649; // "skytopFI"
 
-/// Header of a serialized FMU state.
-const STATE_HEADER: &[u8; 8] = b"SKYTOPS1";
+/// Header of a serialized FMU state: header, GUID, the postcard body, and
+/// the FNV-1a hash of all of them (8 bytes, little-endian).
+const STATE_HEADER: &[u8; 8] = b"SKYTOPS2";
+
+/// FNV-1a, 64 bit: each byte enters through a bijection of the hash, so
+/// every change of one byte, and of the length, changes it.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
 
 /// The log categories every skytop FMU declares.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
@@ -554,6 +563,9 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             core.model
                 .initialize(&mut core.values, core.start_time)
                 .map_err(|e| err(format!("{}: {}", f.name(), e.message)))?;
+            if let Some(m) = non_finite_output::<M>(&core.values) {
+                return Err(err(format!("{}: initialization gave {m}", f.name())));
+            }
             core.state = State::StepComplete;
             core.time = core.start_time;
             let warnings = core.model.warnings();
@@ -866,12 +878,14 @@ fn serialize_core<M: Model>(core: &Core<M>, guid: &str) -> Result<Vec<u8>, Strin
     let body =
         postcard::to_allocvec(core).map_err(|e| format!("cannot serialize the state: {e}"))?;
     bytes.extend_from_slice(&body);
+    let hash = fnv1a(&bytes);
+    bytes.extend_from_slice(&hash.to_le_bytes());
     Ok(bytes)
 }
 
 fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, String> {
     let head_len = STATE_HEADER.len() + guid.len();
-    if bytes.len() < head_len || &bytes[..STATE_HEADER.len()] != STATE_HEADER {
+    if bytes.len() < head_len + 8 || &bytes[..STATE_HEADER.len()] != STATE_HEADER {
         return Err("the bytes are not a serialized skytop FMU state".to_string());
     }
     if &bytes[STATE_HEADER.len()..head_len] != guid.as_bytes() {
@@ -879,7 +893,14 @@ fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, Strin
             "the serialized state belongs to another model or build (expected GUID {guid})"
         ));
     }
-    let core: Core<M> = postcard::from_bytes(&bytes[head_len..])
+    let (data, hash) = bytes.split_at(bytes.len() - 8);
+    if hash != fnv1a(data).to_le_bytes() {
+        return Err(format!(
+            "the serialized state is corrupt: its checksum does not match its {} bytes (truncated, extended or altered)",
+            bytes.len()
+        ));
+    }
+    let core: Core<M> = postcard::from_bytes(&data[head_len..])
         .map_err(|e| format!("the serialized state is corrupt: {e}"))?;
     if core.values.len() != M::INFO.variables.len() {
         return Err("the serialized state has a different variable table".to_string());
@@ -1081,6 +1102,23 @@ pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 // Stepping
 // ---------------------------------------------------------------------------
 
+/// The first Real output that is not finite, as "name = value (not
+/// finite; ...)": a model whose inputs or parameters carry it out of the
+/// range of f64 (an input of 1e308 through a gain) must not report it as a
+/// result.
+fn non_finite_output<M: Model>(values: &Values) -> Option<String> {
+    M::INFO.variables.iter().enumerate().find_map(|(vr, var)| {
+        let real = var.causality == Causality::Output && var.var_type() == VarType::Real;
+        let x = if real { values.real(vr) } else { 0.0 };
+        (!x.is_finite()).then(|| {
+            format!(
+                "output '{}' = {x}, not finite (an input or parameter beyond what the model can compute with)",
+                var.name
+            )
+        })
+    })
+}
+
 /// Tolerance on the communication point: the master's time may differ from
 /// the instance's by rounding only.
 fn time_tolerance(t: f64) -> f64 {
@@ -1115,6 +1153,13 @@ pub unsafe fn do_step<M: Model>(
             let core = &mut inst.core;
             match core.model.do_step(&mut core.values, t, h) {
                 Ok(()) => {
+                    if let Some(m) = non_finite_output::<M>(&core.values) {
+                        core.state = State::Error;
+                        return Err(err(format!(
+                            "{}: step from t = {t} gave {m}; the instance is now in the error state",
+                            f.name()
+                        )));
+                    }
                     core.time = t + h;
                     Ok(fmi2Status::fmi2OK)
                 }
