@@ -581,6 +581,7 @@ fn status_of(f: &str, raw: Status) -> Status {
 }
 
 const OK: Status = 0;
+const WARNING: Status = 1;
 const DISCARD: Status = 2;
 const ERROR: Status = 3;
 
@@ -744,7 +745,7 @@ impl<'a> Run<'a> {
             assert_eq!(s, ERROR, "{f} on a NULL instance");
             return (s, idx, false);
         }
-        if s == ERROR || s == DISCARD {
+        if s == ERROR || s == DISCARD || s == WARNING {
             assert!(
                 new_log.iter().any(|m| m.contains(f)),
                 "{f} returned {s} without a message naming it: {new_log:?}"
@@ -968,8 +969,10 @@ impl<'a> Run<'a> {
                 }
             }
             Call::Exit(t) => {
-                // OK, or fmi2Error for a parameter set the model refuses
-                // (the instance then stays in initialization mode).
+                // OK; Warning for a configuration the model initializes
+                // but warns about (e.g. a LunarSimulator facility unstable
+                // on its own); or fmi2Error for a parameter set the model
+                // refuses (the instance then stays in initialization mode).
                 let (s, i, known) = self.checked(
                     "fmi2ExitInitializationMode",
                     *t,
@@ -982,8 +985,11 @@ impl<'a> Run<'a> {
                 if known {
                     let i = i.unwrap();
                     let k = self.live[i].known;
-                    assert!(s == OK || s == ERROR, "fmi2ExitInitializationMode: {s}");
-                    if s == OK {
+                    assert!(
+                        s == OK || s == WARNING || s == ERROR,
+                        "fmi2ExitInitializationMode: {s}"
+                    );
+                    if s == OK || s == WARNING {
                         self.set_known(
                             i,
                             Known {
