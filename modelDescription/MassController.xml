@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{7987df8d-ae99-ae79-a791-3e82644238e8}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="MassController" guid="{97e5a73d-6a05-c619-4c8d-3ceab42b9432}" description="Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator with flip-flop and compensation, or continuous phase tracking; M = K/omega^2" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="MassController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -268,6 +268,10 @@
     <!-- index 48 -->
     <ScalarVariable name="probe_level" valueReference="47" description="Mode 4: probe amplitude over the measured drive-force amplitude (0 = none: enough on a stand without pitch)" causality="parameter" variability="fixed" initial="exact">
       <Real start="2.0" min="0.0" max="10.0"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="resonance_drive" valueReference="48" description="Mode 4: once the estimate is valid, drive at its translational resonance sqrt(K/M) instead of mode 3&apos;s lock (no hunting between the coupled modes; less heave near the crossing)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

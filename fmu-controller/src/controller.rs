@@ -96,6 +96,15 @@ impl Mode {
         }
     }
 
+    /// The phase error the lock detector takes: the command's, or mode 4's
+    /// own ([`IdentificationLoop::lock_error`]).
+    pub fn lock_error(&self, cmd: &DriveCommand) -> f64 {
+        match self {
+            Mode::Identification(l) => l.lock_error(),
+            _ => cmd.phase_error,
+        }
+    }
+
     /// A condition that makes the mode's answer meaningless (mode 4's
     /// inputs not connected).
     pub fn fault(&self) -> Option<String> {
@@ -213,7 +222,7 @@ impl Controller {
         if let Some(pc) = &mut self.pitch {
             pc.update(time + h, fe.theta.1, u.z_front, u.z_rear);
         }
-        self.lock.update(cmd.phase_error, h);
+        self.lock.update(self.mode.lock_error(&cmd), h);
         if self.mode.mass().is_none() {
             let m = self.mass(cmd.w_meas);
             self.mass_rate = self.rate.update(h, m, fe.theta.1);

@@ -165,6 +165,8 @@ fmi2::variables! {
             .describe("Mode 4: probe frequency over the drive frequency (|ratio - 1| >= 0.03)"),
         ProbeLevel = Variable::parameter("probe_level", PROBE_LEVEL_DEFAULT).range(0.0, 10.0)
             .describe("Mode 4: probe amplitude over the measured drive-force amplitude (0 = none: enough on a stand without pitch)"),
+        ResonanceDrive = Variable::boolean_parameter("resonance_drive", false)
+            .describe("Mode 4: once the estimate is valid, drive at its translational resonance sqrt(K/M) instead of mode 3's lock (no hunting between the coupled modes; less heave near the crossing)"),
     }
 }
 
@@ -203,6 +205,7 @@ struct Params {
     identification_memory: f64,
     probe_ratio: f64,
     probe_level: f64,
+    resonance_drive: bool,
 }
 
 impl Params {
@@ -240,6 +243,7 @@ impl Params {
             identification_memory: v.real(Var::IdentificationMemory),
             probe_ratio: v.real(Var::ProbeFrequencyRatio),
             probe_level: v.real(Var::ProbeLevel),
+            resonance_drive: v.boolean(Var::ResonanceDrive),
         }
     }
 
@@ -387,6 +391,7 @@ impl Params {
                                 probe_ratio: self.probe_ratio,
                             },
                             probe_level: self.probe_level,
+                            resonance_drive: self.resonance_drive,
                         },
                         tracking,
                     )))

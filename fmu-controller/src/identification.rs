@@ -44,7 +44,7 @@
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{PI, SQRT_2};
+use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 
 use crate::blocks::{Mat, StateSpace};
 use crate::controller::{DriveCommand, Inputs};
@@ -288,6 +288,9 @@ pub struct IvFit<const N: usize> {
     prior: SVector<f64, N>,
     /// Variance of unknown 0.
     var0: f64,
+    /// Information, relative to the largest, below which a direction is
+    /// held at the last estimate (0: none).
+    hold: f64,
 }
 
 impl<const N: usize> IvFit<N> {
@@ -310,7 +313,20 @@ impl<const N: usize> IvFit<N> {
             est: prior,
             prior,
             var0: 0.0,
+            hold: 0.0,
         }
+    }
+
+    /// Holds the directions whose information is below `hold` times the
+    /// largest at the last estimate: the instrumental-variable matrix A is
+    /// not symmetric, its determinant can pass through zero for a few steps
+    /// (the probe's response leaking into the drive-tone instruments over a
+    /// window shorter than the beat), and the solution A⁻¹b then spikes
+    /// where the fit's own noise (the ridge) is smaller than its model
+    /// error (noise-free runs).
+    pub fn holding_weak_directions(mut self, hold: f64) -> Self {
+        self.hold = hold;
+        self
     }
 
     /// Forgets all data so far (keeps the estimate as the prior of what
@@ -412,13 +428,16 @@ impl<const N: usize> IvFit<N> {
         let ata = a.tr_mul(&a);
         let floor = 1e-12 * ata.diagonal().max().max(f64::MIN_POSITIVE);
         let ridge = (noise.trace() / N as f64).max(floor);
-        let lhs = ata + SMatrix::<f64, N, N>::identity() * ridge;
+        // Directions whose information is below `hold` of the largest are
+        // held at the last estimate (see [`IvFit::holding_weak_directions`]).
+        let hold = self.hold * ata.diagonal().max();
+        let lhs = ata + SMatrix::<f64, N, N>::identity() * (ridge + hold);
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
         let gain0 = match lhs.cholesky() {
             Some(ch) => {
-                self.est = ch.solve(&(a.tr_mul(&b) + self.prior * ridge));
+                self.est = ch.solve(&(a.tr_mul(&b) + self.prior * ridge + est_prev * hold));
                 let mut e0 = SVector::<f64, N>::zeros();
                 e0[0] = 1.0;
                 a * ch.solve(&e0)
@@ -470,6 +489,14 @@ pub const CONSISTENT_CHI2: f64 = 1.0;
 /// in the combined mass (its variance widened by the excess): two standard
 /// deviations.
 pub const WEIGHT_CHI2: f64 = 4.0;
+
+/// Information (relative to the largest) below which the coupling and mass
+/// fits hold a direction at its last estimate ([`IvFit::holding_weak_directions`]):
+/// singular values of A below 1e-4 of the largest. Scanned on the
+/// noise-free 2-DOF firing at 1 ms (where the fit's own noise does not
+/// regularize): 1e-10 left a 0.016 % one-step spike of the mass, 1e-6 held
+/// real changes of the burn (0.33 % with noise); printed in `tests/mode4.rs`.
+pub const HOLD_INFORMATION: f64 = 1e-8;
 
 /// Memory of the rate fit relative to the mass fit's.
 pub const RATE_MEMORY_RATIO: f64 = 5.0;
@@ -629,9 +656,11 @@ impl MassEstimator {
         let mut prior = Vec6::zeros();
         prior[I_M] = 1.0;
         let long = cfg.memory * COUPLING_MEMORY_RATIO;
-        let coupling = IvFit::new(long, &[rate; 4], prior);
+        let coupling =
+            IvFit::new(long, &[rate; 4], prior).holding_weak_directions(HOLD_INFORMATION);
         let m_prior = SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0);
-        let mass = IvFit::new(cfg.memory, &[rate; 2], m_prior);
+        let mass =
+            IvFit::new(cfg.memory, &[rate; 2], m_prior).holding_weak_directions(HOLD_INFORMATION);
         let rate_fit = RateFit::new(cfg.memory * RATE_MEMORY_RATIO, cfg.memory, m0)
             .learning_scatter_while_unchanged();
         let mut e = MassEstimator {
@@ -906,6 +935,8 @@ pub struct IdentificationParams {
     pub estimator: IdentificationConfig,
     /// Probe amplitude over the measured drive-force amplitude.
     pub probe_level: f64,
+    /// Drive at √(K/M̂) once the estimate is valid (else mode 3's lock).
+    pub resonance_drive: bool,
 }
 
 /// Time after the start within which mode 4 must have seen its inputs
@@ -929,7 +960,25 @@ pub struct IdentificationLoop {
     t: f64,
     moved: [bool; 3],
     start: [f64; 3],
+    /// The drive at the estimate's resonance √(K/M̂) while the estimate
+    /// has been valid for [`DRIVE_VALID_TIME`] (`None`: mode 3's
+    /// tracking), how long it has been valid, the last command [rad/s].
+    resonance_drive: Option<f64>,
+    valid_for: f64,
+    w_cmd: f64,
+    /// What the lock detector is given, rad: on the resonance drive the
+    /// phase error of the identified translational resonator at the drive,
+    /// else the detector's.
+    lock_error: f64,
 }
+
+/// Time the estimate must have been valid before the drive leaves mode 3's
+/// lock for the estimate's resonance, s.
+pub const DRIVE_VALID_TIME: f64 = 0.5;
+/// Time constant of the drive's approach to √(K/M̂), s.
+pub const DRIVE_TIME_CONSTANT: f64 = 0.3;
+/// Largest rate of the drive frequency, relative per second.
+pub const DRIVE_MAX_RATE: f64 = 0.02;
 
 impl IdentificationLoop {
     pub fn new(p: IdentificationParams, tracking: TrackingLoop) -> Self {
@@ -944,6 +993,10 @@ impl IdentificationLoop {
             t: 0.0,
             moved: [false; 3],
             start: [0.0; 3],
+            resonance_drive: None,
+            valid_for: 0.0,
+            w_cmd: 0.0,
+            lock_error: 0.0,
         }
     }
 
@@ -978,7 +1031,11 @@ impl IdentificationLoop {
             mass: cfg.k / (cfg.w_start * cfg.w_start),
             ..Default::default()
         };
-        self.tracking.initialize(u.drive_speed)
+        self.resonance_drive = None;
+        self.valid_for = 0.0;
+        let cmd = self.tracking.initialize(u.drive_speed);
+        self.w_cmd = cmd.w_cmd;
+        cmd
     }
 
     /// One communication step of length `h`, inputs `u` at its end.
@@ -991,9 +1048,40 @@ impl IdentificationLoop {
         if let Some(e) = &mut self.estimator {
             self.estimate = e.update(h, s);
         }
-        let cmd = self.tracking.step(fe, u.drive_speed, enabled, h);
+        self.valid_for = if enabled && self.estimate.valid {
+            self.valid_for + h
+        } else {
+            0.0
+        };
+        let cmd = if self.p.resonance_drive && self.valid_for >= DRIVE_VALID_TIME {
+            let cfg = &self.p.estimator;
+            let target = (cfg.k / self.estimate.mass).sqrt();
+            let w = self.resonance_drive.unwrap_or(self.w_cmd);
+            let step = (target - w) * -(-h / DRIVE_TIME_CONSTANT).exp_m1();
+            let limit = DRIVE_MAX_RATE * w * h;
+            let w = w + step.clamp(-limit, limit);
+            self.resonance_drive = Some(w);
+            let cmd = self.tracking.step_commanded(fe, u.drive_speed, w, h);
+            // 90° − the lag of K − ω²M + iωC at the measured drive.
+            let (m, c, wm) = (self.estimate.mass, self.estimate.theta[2], cmd.w_meas);
+            self.lock_error = FRAC_PI_2 - (wm * c).atan2(cfg.k - wm * wm * m);
+            cmd
+        } else {
+            self.resonance_drive = None;
+            let cmd = self.tracking.step(fe, u.drive_speed, enabled, h);
+            self.lock_error = cmd.phase_error;
+            cmd
+        };
+        self.w_cmd = cmd.w_cmd;
         self.probe_force = self.probe.next(u.drive_speed, h, enabled);
         cmd
+    }
+
+    /// The phase error the lock detector takes, rad: the drive's at the
+    /// identified resonance (on the resonance drive, where the detector's
+    /// phase error of z_sensor is not the drive's aim), else mode 3's.
+    pub fn lock_error(&self) -> f64 {
+        self.lock_error
     }
 
     /// The mass estimate of the last step.

@@ -261,6 +261,13 @@ impl LoopFilter {
         self.ss.reset();
     }
 
+    /// Holds the output at `y` for the error `e` (its double integrator's
+    /// state set so that the filter resumes from `y` without a jump).
+    pub fn hold(&mut self, y: f64, e: f64) {
+        self.ss.x[0] = y - self.ss.d * e;
+        self.ss.x[1] = 0.0;
+    }
+
     /// One step with the error going from `e0` to `e1`; the output is the
     /// frequency offset, clamped to `[lo, hi]` (the integrators stop
     /// winding up beyond the limits).

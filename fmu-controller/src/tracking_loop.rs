@@ -164,6 +164,37 @@ impl TrackingLoop {
             phase_error: e1,
         }
     }
+
+    /// As [`TrackingLoop::step`] with the drive frequency set from
+    /// outside, `w_cmd` [rad/s] (clamped to the range): the speed loop
+    /// follows it, the loop filter is held on it so that the tracking
+    /// resumes from there without a jump.
+    pub fn step_commanded(
+        &mut self,
+        fe: &FrontEndOutput,
+        speed: f64,
+        w_cmd: f64,
+        h: f64,
+    ) -> DriveCommand {
+        let e1 = fe
+            .phase_error
+            .map_or(0.0, |e| e.clamp(-FRAC_PI_2, FRAC_PI_2));
+        let w_cmd = w_cmd.clamp(self.p.w_min, self.p.w_max);
+        self.filter.hold(w_cmd - self.p.w_start, e1);
+        self.prev_e = e1;
+        let w_meas = if fe.w_detector > 0.0 {
+            fe.w_detector
+        } else {
+            fe.w_phase
+        };
+        let current = self.speed.step(w_cmd, speed, h);
+        DriveCommand {
+            current,
+            w_cmd,
+            w_meas,
+            phase_error: e1,
+        }
+    }
 }
 
 #[cfg(test)]
