@@ -493,9 +493,9 @@ pub const WEIGHT_CHI2: f64 = 4.0;
 /// Information (relative to the largest) below which the coupling and mass
 /// fits hold a direction at its last estimate ([`IvFit::holding_weak_directions`]):
 /// singular values of A below 1e-4 of the largest. Scanned on the
-/// noise-free 2-DOF firing at 1 ms with `resonance_drive` (the fit's own noise does not
-/// regularize): 1e-10 left a 0.016 % one-step spike of the mass, 1e-6 held
-/// real changes of the burn (0.33 % with noise); printed in `tests/mode4.rs`.
+/// noise-free 2-DOF firing at 1 ms with `resonance_drive` (where the fit's
+/// own noise does not regularize): 1e-10 left a 0.016 % one-step spike of
+/// the mass, 1e-6 held real changes of the burn (0.33 % with noise).
 pub const HOLD_INFORMATION: f64 = 1e-8;
 
 /// Memory of the rate fit relative to the mass fit's.
