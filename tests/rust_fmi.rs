@@ -32,7 +32,12 @@ use cosim_spec::cosim_spec;
 
 /// The importers run the same FMU binaries with the same parameters,
 /// inputs, step, coupling order and time points (the time arguments can
-/// differ in the last bit: fmi-sim passes t = k·h; see `compared_from`).
+/// differ in the last bit: fmi-sim passes fmi2DoStep(k·h, h) with h =
+/// 0.001 at every step, skytop (t_k, t_(k+1) − t_k) with t_k = k ns / 10⁹,
+/// an h that differs from 0.001 in the last bit from the step at 8 ms on;
+/// the traces differ by that rounding, ~1e-14 of the peak, up to ~1e-8
+/// for mode 4's mass rate, whose first estimates at 0.4 s come from a
+/// nearly determined fit).
 /// The 1e-6 leaves room for such rounding and nothing else: a step
 /// of loop delay differs by 0.5 of the peak
 /// (`the_comparison_sees_a_step_of_loop_delay`), an input a step late by
@@ -44,8 +49,7 @@ const TOLERANCE: f64 = 1e-6;
 const LIVE_STOP: f64 = 8.0;
 
 /// The run each FMU is replayed from: (scenario, instance, stop [s]). The
-/// live firing to 5 s past ignition: the metrics window from 7 s
-/// (`compared_from`).
+/// live firing to 5 s past ignition.
 const STANDALONE: [(&str, &str, f64); 4] = [
     ("live-firing-mode4", "stand", 10.0),
     ("live-firing-mode4", "controller", 10.0),
@@ -317,25 +321,6 @@ fn the_comparison_sees_a_step_of_loop_delay() {
     );
 }
 
-/// Where the comparison of an output starts, if not at t = 0.
-///
-/// fmi-sim calls fmi2DoStep(k·h, h) with h = 0.001 at every step; skytop
-/// calls it with (t_k, t_(k+1) − t_k), t_k = k ns / 10⁹, an h that differs
-/// from 0.001 in the last bit from the step at 8 ms on. So the traces
-/// differ by rounding (MassController's frequency from 9 ms, ~1e-14 of
-/// its peak; ThrustStand's displacements ~1e-15). Mode 4's fits make
-/// their first estimates at 0.4 s from a nearly singular normal matrix,
-/// which amplifies that rounding to ~1e-4 of the peak there (the mass
-/// rate's first estimate is −6e5 kg/s); it decays with the fits' memory
-/// (the rate's is 5× the mass's): ~1e-7 of the peak at 1 s for the mass,
-/// 5e-7 at 2 s for the rate. The mass and its rate are compared over the
-/// scenario's metrics window (from 2 s after ignition), where mode 4's
-/// answer is read; the full-run figure is printed.
-fn compared_from(scenario: &Scenario, fmu: &str, output: &str) -> Option<f64> {
-    (fmu == "MassController" && matches!(output, "mass" | "mass_rate"))
-        .then(|| scenario.metrics_window().0)
-}
-
 /// A parameter value as `--init-values` text.
 fn init_value(v: &serde_json::Value) -> String {
     match v {
@@ -435,18 +420,6 @@ fn fmi_sim_runs_each_fmu_alone_as_skytop() {
                 spec.fmu,
                 first.map_or("never".to_owned(), |t| format!("{t} s"))
             );
-            let rel = match compared_from(&scenario, &spec.fmu, name) {
-                Some(from) => {
-                    let k = ours.time.iter().position(|x| *x >= from).unwrap();
-                    let (rel, _, at) = difference_at(&o[k..], &t[k..], &ours.time[k..]);
-                    println!(
-                        "{} alone: {name} from {from} s (the scenario's metrics window): {rel:.3e} (at {at} s)",
-                        spec.fmu
-                    );
-                    rel
-                }
-                None => rel,
-            };
             if rel > TOLERANCE {
                 failures.push(format!("{}.{name}: {rel:.3e}", spec.fmu));
             }

@@ -570,7 +570,11 @@ impl RateFit {
         let miss = y - predicted;
         self.mean_miss += (1.0 - (-h / self.short).exp()) * (miss - self.mean_miss);
         self.holdoff -= h;
-        if self.holdoff <= 0.0 {
+        // The test falls on the step that ends nearest the holdoff's end:
+        // the holdoff is a multiple of usual steps, so a comparison with
+        // zero would be decided by the rounding of the steps' sum (and
+        // differ between masters whose step sizes differ in the last bit).
+        if self.holdoff <= 0.5 * h {
             if self.mean_miss.abs() > RESTART_SIGMA * self.miss2.sqrt() && self.miss2 > 0.0 {
                 self.fit.restart();
                 self.holdoff = self.short;
