@@ -6,7 +6,9 @@
 //! threads. The variables each check uses are taken from the FMU's variable
 //! table.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+mod raw_log;
+
+use std::ffi::CString;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
@@ -317,43 +319,6 @@ fn instances_run_independently_on_several_threads() {
 // Raw calls: NULL pointers and arguments the safe importer never passes.
 // ---------------------------------------------------------------------------
 
-type Sink = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// `skytop_logger_env` of the importer's C logger shim.
-#[repr(C)]
-struct SinkEnv {
-    sink: Sink,
-    user: *mut c_void,
-}
-
-extern "C" {
-    /// The importer's variadic logger (runner/csrc/logger.c).
-    fn skytop_logger(
-        env: *mut c_void,
-        instance: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-}
-
-unsafe extern "C" fn collect(
-    user: *mut c_void,
-    _instance: *const c_char,
-    _status: c_int,
-    _category: *const c_char,
-    message: *const c_char,
-) {
-    // SAFETY: `user` is the Mutex<Vec<String>> of the test below, alive for the whole test.
-    let log = unsafe { &*(user as *const Mutex<Vec<String>>) };
-    // SAFETY: the shim passes a NUL-terminated message.
-    let text = unsafe { CStr::from_ptr(message) }
-        .to_string_lossy()
-        .into_owned();
-    log.lock().unwrap().push(text);
-}
-
 type Instantiate = unsafe extern "C" fn(
     fmi2String,
     fmi2Type,
@@ -408,7 +373,7 @@ type Free = unsafe extern "C" fn(fmi2Component);
 struct RawBinary {
     lib: libloading::Library,
     log: Box<Mutex<Vec<String>>>,
-    _env: Box<SinkEnv>,
+    _env: Box<raw_log::SinkEnv>,
     callbacks: Box<fmi2CallbackFunctions>,
     guid: CString,
     _dir: tempfile::TempDir,
@@ -423,18 +388,7 @@ impl RawBinary {
         let so = dir.path().join(format!("binaries/linux64/{id}.so"));
         // SAFETY: our own FMU binary; it runs no code at load time beyond Rust's std set-up.
         let lib = unsafe { libloading::Library::new(&so) }.unwrap();
-        let log = Box::new(Mutex::new(Vec::new()));
-        let mut env = Box::new(SinkEnv {
-            sink: collect,
-            user: &*log as *const Mutex<Vec<String>> as *mut c_void,
-        });
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(skytop_logger),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: &mut *env as *mut SinkEnv as *mut c_void,
-        });
+        let (log, env, callbacks) = raw_log::collector();
         let guid = CString::new(fmu.model_description().guid.clone()).unwrap();
         RawBinary {
             lib,

@@ -30,7 +30,9 @@
 //! --release --test fuzz_abi -- --nocapture` (a failure's seed is appended
 //! to the regressions file: commit it).
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+mod raw_log;
+
+use std::ffi::{c_char, c_int, CStr, CString};
 use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
@@ -100,50 +102,12 @@ struct Api {
     get_string_status: unsafe extern "C" fn(C, c_int, *mut fmi2String) -> Status,
 }
 
-type Sink = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// `skytop_logger_env` of the importer's C logger shim.
-#[repr(C)]
-struct SinkEnv {
-    sink: Sink,
-    user: *mut c_void,
-}
-
-extern "C" {
-    /// The importer's variadic logger (runner/csrc/logger.c).
-    fn skytop_logger(
-        env: *mut c_void,
-        instance: fmi2String,
-        status: fmi2::abi::fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-}
-
-unsafe extern "C" fn collect(
-    user: *mut c_void,
-    _instance: *const c_char,
-    _status: c_int,
-    _category: *const c_char,
-    message: *const c_char,
-) {
-    // SAFETY: `user` is the boxed Mutex<Vec<String>> of a `Binary`, alive
-    // as long as the binary's instances.
-    let log = unsafe { &*(user as *const Mutex<Vec<String>>) };
-    // SAFETY: the shim passes a NUL-terminated message.
-    let text = unsafe { CStr::from_ptr(message) }
-        .to_string_lossy()
-        .into_owned();
-    log.lock().unwrap().push(text);
-}
-
 /// One packaged FMU's binary, loaded, with a logger collecting messages.
 struct Binary {
     entry: &'static FmuEntry,
     api: Api,
     log: Box<Mutex<Vec<String>>>,
-    _env: Box<SinkEnv>,
+    _env: Box<raw_log::SinkEnv>,
     callbacks: Box<fmi2CallbackFunctions>,
     guid: CString,
     _lib: libloading::Library,
@@ -202,18 +166,7 @@ impl Binary {
             get_boolean_status: sym!("fmi2GetBooleanStatus"),
             get_string_status: sym!("fmi2GetStringStatus"),
         };
-        let log = Box::new(Mutex::new(Vec::new()));
-        let mut env = Box::new(SinkEnv {
-            sink: collect,
-            user: &*log as *const Mutex<Vec<String>> as *mut c_void,
-        });
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(skytop_logger),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: &mut *env as *mut SinkEnv as *mut c_void,
-        });
+        let (log, env, callbacks) = raw_log::collector();
         let guid = CString::new(model.model_description().guid.clone()).unwrap();
         Binary {
             entry,

@@ -2218,6 +2218,25 @@ fn series(
     ))
 }
 
+/// The drive frequency's offset from fn, f/fn − 1 [%], of scenario `name`
+/// with `overrides`, from half a second before the loop closes (the
+/// drive's run-up to its open-loop speed is not part of the figures).
+fn drive_offset_curve(ctx: &Ctx, name: &str, overrides: &[&str], label: &str) -> Result<Curve> {
+    let r = ctx.run(name, overrides)?;
+    let rec = &r.1;
+    let f = col(rec, "stand.drive_speed")?;
+    let wn = col(rec, "stand.omega_n")?;
+    let t_close = r.0.metrics.window.0;
+    let pts = indices(rec, t_close - 0.5, r.0.stop_s)
+        .into_iter()
+        .map(|k| (rec.time[k], (f[k] / wn[k] - 1.0) * 100.0))
+        .collect();
+    Ok(Curve {
+        label: label.into(),
+        points: plot::thin(pts, 1500),
+    })
+}
+
 /// f/fn − 1 [%] against time for mode 1 and mode 3.
 fn step_plot(ctx: &Ctx, mode1: &str, mode3: &str) -> Result<Figure> {
     let mut curves = Vec::new();
@@ -2225,21 +2244,7 @@ fn step_plot(ctx: &Ctx, mode1: &str, mode3: &str) -> Result<Figure> {
         (mode1, "mode 1 (1963 straight sampling)"),
         (mode3, "mode 3 (phase tracking)"),
     ] {
-        let r = ctx.run(name, &[])?;
-        let rec = &r.1;
-        let f = col(rec, "stand.drive_speed")?;
-        let wn = col(rec, "stand.omega_n")?;
-        // From half a second before the loop closes (the drive's run-up
-        // to its open-loop speed is not part of the figure).
-        let t_close = r.0.metrics.window.0;
-        let pts = indices(rec, t_close - 0.5, r.0.stop_s)
-            .into_iter()
-            .map(|k| (rec.time[k], (f[k] / wn[k] - 1.0) * 100.0))
-            .collect();
-        curves.push(Curve {
-            label: label.into(),
-            points: plot::thin(pts, 1500),
-        });
+        curves.push(drive_offset_curve(ctx, name, &[], label)?);
     }
     Ok(Figure {
         x_label: "time [s]".into(),
@@ -2434,19 +2439,7 @@ fn plot_step_2dof(ctx: &Ctx) -> Result<Figure> {
         ("step-response-live-2dof-mode3", None, "live, mode 3"),
     ] {
         let o: Vec<&str> = over.into_iter().collect();
-        let r = ctx.run(name, &o)?;
-        let rec = &r.1;
-        let f = col(rec, "stand.drive_speed")?;
-        let wn = col(rec, "stand.omega_n")?;
-        let t_close = r.0.metrics.window.0;
-        let pts = indices(rec, t_close - 0.5, r.0.stop_s)
-            .into_iter()
-            .map(|k| (rec.time[k], (f[k] / wn[k] - 1.0) * 100.0))
-            .collect();
-        curves.push(Curve {
-            label: label.into(),
-            points: plot::thin(pts, 1500),
-        });
+        curves.push(drive_offset_curve(ctx, name, &o, label)?);
     }
     Ok(Figure {
         x_label: "time [s]".into(),
