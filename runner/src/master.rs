@@ -20,7 +20,8 @@
 //! # Event location
 //! A communication point lands on every zero crossing of one Real output of
 //! the first slave (the stand's `z_sensor`: the comparator's sampling
-//! instant). Before a stand step its FMU state is saved; if the output
+//! instant). Before a stand step its FMU state is saved (into the state
+//! saved before the previous step, so its memory is reused); if the output
 //! changes sign over the step, the stand is rolled back and the step size is
 //! root-found (Illinois regula falsi on the step size, in ticks) until the
 //! bracket is no wider than the tolerance; the stand then stands at the right
@@ -184,6 +185,12 @@ pub trait Slave: Send {
         Ok(())
     }
     fn save_state(&mut self) -> Result<SavedState>;
+    /// Saves the current state into `state`, one this slave saved before:
+    /// a new [`Slave::save_state`] unless the slave reuses its memory.
+    fn save_state_into(&mut self, state: &mut SavedState) -> Result<()> {
+        *state = self.save_state()?;
+        Ok(())
+    }
     fn restore_state(&mut self, state: &SavedState) -> Result<()>;
     fn terminate(&mut self) -> Result<()>;
 }
@@ -384,6 +391,9 @@ pub struct Master {
     t: Ticks,
     /// Value of the event signal at the current communication point.
     event_value: f64,
+    /// The stand's rollback state, kept between steps so that saving it
+    /// reuses its memory.
+    saved: Option<SavedState>,
 }
 
 impl fmt::Debug for Master {
@@ -455,6 +465,7 @@ impl Master {
             stats,
             t,
             event_value: 0.0,
+            saved: None,
         })
     }
 
@@ -606,12 +617,19 @@ impl Master {
                 return Ok(h);
             }
         };
-        let state = self.slaves[0].save_state()?;
+        let state = match self.saved.take() {
+            Some(mut state) => {
+                self.slaves[0].save_state_into(&mut state)?;
+                state
+            }
+            None => self.slaves[0].save_state()?,
+        };
         let z0 = self.event_value;
         self.step_slave(0, t, h)?;
         let z1 = self.slaves[0].get(ev.var)?.as_f64();
         if !crossed(z0, z1) {
             self.event_value = z1;
+            self.saved = Some(state);
             return Ok(h);
         }
         // Illinois on the step size: [a, b] brackets the crossing, with
@@ -671,7 +689,7 @@ impl Master {
         }
         // All stand steps but the last (the accepted one) were rolled back.
         self.stats.rejected_steps += stand_steps - 1;
-        drop(state); // the rollback state is freed as soon as it is not needed
+        self.saved = Some(state);
         self.stats.crossings += 1;
         self.event_value = fb_true;
         Ok(b)

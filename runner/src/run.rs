@@ -501,13 +501,21 @@ pub fn run_scenario_recorded(
     fmu_warnings.collect(&mut warnings);
 
     let groups = read_groups(&recorded);
+    // Room for every row: one per step of the grid, plus an eighth for the
+    // points event location adds (a few per drive period), so that the
+    // columns are not copied as they grow.
+    let grid_rows = ((scenario.stop - scenario.start) / max_step) as usize + 2;
+    let rows = grid_rows + grid_rows / 8;
     let mut recorder = Recorder {
         scratch: vec![0.0; groups.iter().map(|g| g.vrs.len()).max().unwrap_or(0)],
         groups,
         rec: Recording {
             names: record_names.clone(),
-            time: Vec::new(),
-            columns: vec![Vec::new(); record_names.len()],
+            time: Vec::with_capacity(rows),
+            // (Not `vec![..; n]`: a cloned Vec does not keep the capacity.)
+            columns: (0..record_names.len())
+                .map(|_| Vec::with_capacity(rows))
+                .collect(),
         },
     };
     let bar = indicatif::ProgressBar::hidden();
@@ -521,8 +529,11 @@ pub fn run_scenario_recorded(
     let (t0, t1) = (to_ticks(scenario.start), to_ticks(scenario.stop));
     let mut shown = false;
     let show_progress = options.progress;
+    // The clock is read and the bar moved every 256th step only.
+    let mut calls = 0u32;
     let mut progress = |t: Ticks| {
-        if !show_progress {
+        calls = calls.wrapping_add(1);
+        if !show_progress || calls % 256 != 0 {
             return;
         }
         if !shown && wall.elapsed() > Duration::from_secs(1) {

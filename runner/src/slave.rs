@@ -90,6 +90,16 @@ impl Slave for Instance {
         Ok(SavedState(Box::new(self.get_state()?)))
     }
 
+    fn save_state_into(&mut self, state: &mut SavedState) -> Result<()> {
+        match state.0.downcast_mut::<FmuState>() {
+            Some(s) => Ok(self.update_state(s)?),
+            None => bail!(
+                "instance '{}': saved state is not an FMU state",
+                self.name()
+            ),
+        }
+    }
+
     fn restore_state(&mut self, state: &SavedState) -> Result<()> {
         let s = state.0.downcast_ref::<FmuState>().ok_or_else(|| {
             anyhow!(
