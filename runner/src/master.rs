@@ -27,8 +27,10 @@
 //! bracket is no wider than the tolerance; the stand then stands at the right
 //! end of the bracket (the first instant with the new sign, so the controller
 //! sees the crossing at that communication point), and the other slaves step
-//! to the same point. Without `canGetAndSetFMUstate` the master falls back to
-//! fixed steps (crossings are counted, not located).
+//! to the same point. With Gauss–Seidel coupling the signal is read in one
+//! call with the stand's outputs connected to slave 1, which are then copied
+//! without a second read. Without `canGetAndSetFMUstate` the master falls
+//! back to fixed steps (crossings are counted, not located).
 //!
 //! # Time
 //! Time is an integer count of ticks, t = n·tick, with [`TICKS_PER_SECOND`]
@@ -394,6 +396,16 @@ pub struct Master {
     /// The stand's rollback state, kept between steps so that saving it
     /// reuses its memory.
     saved: Option<SavedState>,
+    /// Gauss–Seidel with an event signal and a group from the stand into
+    /// slave 1: the event signal is read in one call with that group's
+    /// outputs (`shared_vrs`: the group's, then the signal if it is not
+    /// one of them), at `shared_event` of `shared_values`; `shared_fresh`
+    /// says the values are those of the stand's last step, so copying the
+    /// group into slave 1 reads nothing.
+    shared: Option<(usize, usize)>,
+    shared_vrs: Vec<u32>,
+    shared_values: Vec<f64>,
+    shared_fresh: bool,
 }
 
 impl fmt::Debug for Master {
@@ -453,6 +465,22 @@ impl Master {
         let t = config.start;
         let (groups, single) = group_connections(&connections);
         let scratch = vec![0.0; groups.iter().map(|g| g.from_vrs.len()).max().unwrap_or(0)];
+        let mut shared = None;
+        let mut shared_vrs = Vec::new();
+        if let (Some(ev), Coupling::GaussSeidel) = (config.event, config.coupling) {
+            if let Some(k) = groups.iter().position(|g| g.from == 0 && g.to == 1) {
+                shared_vrs = groups[k].from_vrs.clone();
+                let at = match shared_vrs.iter().position(|&vr| vr == ev.var.vr) {
+                    Some(at) => at,
+                    None => {
+                        shared_vrs.push(ev.var.vr);
+                        shared_vrs.len() - 1
+                    }
+                };
+                shared = Some((k, at));
+            }
+        }
+        let shared_values = vec![0.0; shared_vrs.len()];
         Ok(Master {
             slaves,
             groups,
@@ -466,6 +494,10 @@ impl Master {
             t,
             event_value: 0.0,
             saved: None,
+            shared,
+            shared_vrs,
+            shared_values,
+            shared_fresh: false,
         })
     }
 
@@ -488,8 +520,13 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
-        for g in &self.groups {
+        let fresh = std::mem::take(&mut self.shared_fresh);
+        for (k, g) in self.groups.iter().enumerate() {
             if g.to != i {
+                continue;
+            }
+            if fresh && matches!(self.shared, Some((sk, _)) if sk == k) {
+                self.slaves[i].set_reals(&g.to_vrs, &self.shared_values[..g.to_vrs.len()])?;
                 continue;
             }
             let buf = &mut self.scratch[..g.from_vrs.len()];
@@ -581,6 +618,23 @@ impl Master {
         end - self.t
     }
 
+    /// The event signal after a stand step (with the shared group's
+    /// outputs, if any: see `shared`).
+    fn read_event(&mut self, var: VarRef) -> Result<f64> {
+        match self.shared {
+            Some((_, at)) => {
+                self.slaves[0].get_f64s(
+                    VarType::Real,
+                    &self.shared_vrs,
+                    &mut self.shared_values,
+                )?;
+                self.shared_fresh = true;
+                Ok(self.shared_values[at])
+            }
+            None => Ok(self.slaves[0].get(var)?.as_f64()),
+        }
+    }
+
     fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
         let ts = to_seconds(t);
         let hs = to_seconds(t + h) - ts;
@@ -605,7 +659,7 @@ impl Master {
             Some(ev) => {
                 // Fixed-step fallback: count crossings, do not locate them.
                 self.step_slave(0, t, h)?;
-                let z = self.slaves[0].get(ev.var)?.as_f64();
+                let z = self.read_event(ev.var)?;
                 if crossed(self.event_value, z) {
                     self.stats.crossings += 1;
                 }
@@ -626,7 +680,7 @@ impl Master {
         };
         let z0 = self.event_value;
         self.step_slave(0, t, h)?;
-        let z1 = self.slaves[0].get(ev.var)?.as_f64();
+        let z1 = self.read_event(ev.var)?;
         if !crossed(z0, z1) {
             self.event_value = z1;
             self.saved = Some(state);
@@ -663,7 +717,7 @@ impl Master {
             self.step_slave(0, t, x)?;
             stand_steps += 1;
             last = x;
-            let fx = self.slaves[0].get(ev.var)?.as_f64();
+            let fx = self.read_event(ev.var)?;
             if crossed(z0, fx) {
                 b = x;
                 fb = fx;
@@ -685,7 +739,7 @@ impl Master {
             self.slaves[0].restore_state(&state)?;
             self.step_slave(0, t, b)?;
             stand_steps += 1;
-            fb_true = self.slaves[0].get(ev.var)?.as_f64();
+            fb_true = self.read_event(ev.var)?;
         }
         // All stand steps but the last (the accepted one) were rolled back.
         self.stats.rejected_steps += stand_steps - 1;

@@ -533,7 +533,7 @@ pub fn run_scenario_recorded(
     let mut calls = 0u32;
     let mut progress = |t: Ticks| {
         calls = calls.wrapping_add(1);
-        if !show_progress || calls % 256 != 0 {
+        if !show_progress || !calls.is_multiple_of(256) {
             return;
         }
         if !shown && wall.elapsed() > Duration::from_secs(1) {

@@ -317,3 +317,57 @@ fn master_rejects_bad_configuration() {
     };
     assert!(Master::new(vec![Box::new(osc)], vec![], vec![], bad_step).is_err());
 }
+
+/// The sampler's input (its `y` after a step) and the oscillator's output
+/// `name` at every communication point.
+struct Handover(&'static str, Vec<(f64, f64)>);
+
+impl Observer for Handover {
+    fn observe(&mut self, _t: Ticks, slaves: &mut [Box<dyn Slave>]) -> anyhow::Result<()> {
+        let out = slaves[0].lookup(self.0)?;
+        let y = slaves[1].lookup("y")?;
+        let a = slaves[0].get(out)?.as_f64();
+        let b = slaves[1].get(y)?.as_f64();
+        self.1.push((a, b));
+        Ok(())
+    }
+}
+
+#[test]
+fn the_next_slave_gets_the_stands_outputs_of_the_accepted_step() {
+    // The event signal is read in one call with the stand → controller
+    // outputs; the controller must still get the values of the accepted
+    // stand step (not of a rolled-back trial), bit for bit, whether the
+    // signal is one of those outputs (z) or not (v).
+    for name in ["z", "v"] {
+        let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+        let z = osc.lookup("z").expect("z");
+        let from = osc.lookup(name).expect("output");
+        let x = Sampler::new("controller").lookup("x").expect("x");
+        let config = MasterConfig {
+            start: 0,
+            stop: to_ticks(0.5),
+            max_step: to_ticks(1e-3),
+            event: Some(EventLocation {
+                var: z,
+                tolerance: 1,
+            }),
+            coupling: Coupling::GaussSeidel,
+        };
+        let slaves: Vec<Box<dyn Slave>> =
+            vec![Box::new(osc), Box::new(Sampler::new("controller"))];
+        let connections = vec![Connection {
+            from: (0, from),
+            to: (1, x),
+        }];
+        let mut master = Master::new(slaves, connections, vec![], config).expect("master");
+        master.initialize(&[]).expect("init");
+        let mut obs = Handover(name, Vec::new());
+        let stats = master.run(&mut obs, &mut |_| {}).expect("run");
+        assert!(stats.crossings > 5 && stats.rejected_steps > 0, "{stats:?}");
+        // From the first step on (the start point precedes any step).
+        for (k, (a, b)) in obs.1.iter().enumerate().skip(1) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{name}, point {k}: {a} vs {b}");
+        }
+    }
+}
