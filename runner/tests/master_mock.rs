@@ -354,8 +354,7 @@ fn the_next_slave_gets_the_stands_outputs_of_the_accepted_step() {
             }),
             coupling: Coupling::GaussSeidel,
         };
-        let slaves: Vec<Box<dyn Slave>> =
-            vec![Box::new(osc), Box::new(Sampler::new("controller"))];
+        let slaves: Vec<Box<dyn Slave>> = vec![Box::new(osc), Box::new(Sampler::new("controller"))];
         let connections = vec![Connection {
             from: (0, from),
             to: (1, x),
