@@ -381,7 +381,21 @@ impl Instance {
             .unwrap_or_default()
     }
 
+    /// OK inline (every get, set and step of a run); the rest out of line.
+    #[inline]
     fn check(&self, function: &'static str, raw: RawStatus) -> Result<StepOutcome, FmuError> {
+        if raw == fmi2Status::fmi2OK as RawStatus {
+            return Ok(StepOutcome::Ok);
+        }
+        self.check_not_ok(function, raw)
+    }
+
+    #[cold]
+    fn check_not_ok(
+        &self,
+        function: &'static str,
+        raw: RawStatus,
+    ) -> Result<StepOutcome, FmuError> {
         match Status::from_raw(raw) {
             Status::Ok => Ok(StepOutcome::Ok),
             Status::Warning => Ok(StepOutcome::Warning),
