@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use anyhow::{anyhow, bail, Result};
-use fmi2::units::{FT, LBF};
+use fmi2::units::{FT, LBF, SLUG};
 use fmu_pilot::identify::{fmt_roots, identify, least_damped, Root};
 use nalgebra::{Complex, DMatrix};
 
@@ -181,6 +181,15 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("b_fig5_zeta_250", b_fig5_zeta_250),
     ("b_fig6_free_t90", b_fig6_free_t90),
     ("b_fig6_low_gain_unstable", b_fig6_low_gain_unstable),
+    ("b_cable_second_mode", b_cable_second_mode),
+    ("b_cable_second_mode_eq_b3", b_cable_second_mode_eq_b3),
+    ("b_b4_added_mass", b_b4_added_mass),
+    ("b_b4_x_phi", b_b4_x_phi),
+    ("b_b5_phi_phi", b_b5_phi_phi),
+    ("b_b4_x_h", b_b4_x_h),
+    ("b_b5_phi_h", b_b5_phi_h),
+    ("b_b6_h_h", b_b6_h_h),
+    ("b_b6_stiffness", b_b6_stiffness),
     (
         "b_fig5_stable_with_cable_modes",
         b_fig5_stable_with_cable_modes,
@@ -1473,6 +1482,86 @@ fn b_cable_first_mode(ctx: &Ctx) -> Result<Sim> {
     let r = ctx.run("lunar-cable-mode", &[])?;
     let (m, d) = mode_in_band(&r.1, "low_gain.cable_mode_1", 1.0, (5.0, 12.0))?;
     num(m.wn(), d)
+}
+
+fn b_cable_second_mode(ctx: &Ctx) -> Result<Sim> {
+    let r = ctx.run("lunar-cable-mode", &[])?;
+    let (m, d) = mode_in_band(&r.1, "low_gain.cable_mode_2", 1.0, (12.0, 17.0))?;
+    num(m.wn(), d)
+}
+
+/// The first two cable modes and their Lagrange coefficients as fmu-lunar
+/// computes them from the cable data (closed-form integrals of the
+/// kinetic and strain energies, `fmu_lunar::cable`).
+fn cable_modes() -> fmu_lunar::cable::CableModes {
+    let data = fmu_lunar::facility::cable_data(&fmu_lunar::LunarParams::DEFAULT);
+    fmu_lunar::cable::CableModes::new(&data, 2)
+}
+
+fn b_cable_second_mode_eq_b3(_: &Ctx) -> Result<Sim> {
+    let m = cable_modes();
+    num(
+        m.omega[1],
+        format!("(B3)'s second root: k2 = {:.5} /ft, ω2 = k2 a", m.k[1] * FT),
+    )
+}
+
+/// A (B4)-(B6) coefficient from `cable_modes`, in the report's units.
+fn cable_coefficient(
+    value: impl Fn(&fmu_lunar::cable::CableModes) -> f64,
+    unit: f64,
+    built: &str,
+) -> Result<Sim> {
+    let m = cable_modes();
+    num(
+        value(&m) / unit,
+        format!(
+            "{built}, at k1 = {:.5} /ft (the report: k = 0.015, sin 3 rounded to 0.139)",
+            m.k[0] * FT
+        ),
+    )
+}
+
+const SLUG_FT: f64 = SLUG * FT;
+
+fn b_b4_added_mass(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(|m| m.added_mass, SLUG, "cable + whiffletree mass on xB")
+}
+
+fn b_b4_x_phi(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(
+        |m| m.added_x_phi,
+        SLUG_FT,
+        "cable + whiffletree x-φ coupling",
+    )
+}
+
+fn b_b5_phi_phi(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(
+        |m| m.added_phi_phi,
+        SLUG_FT * FT,
+        "cable + whiffletree φ-φ inertia",
+    )
+}
+
+fn b_b4_x_h(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(|m| m.x_h[0], SLUG, "x-h1 coupling")
+}
+
+fn b_b5_phi_h(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(|m| m.phi_h[0], SLUG_FT, "φ-h1 coupling")
+}
+
+fn b_b6_h_h(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(|m| m.h_h[0][0], SLUG, "modal mass of h1")
+}
+
+fn b_b6_stiffness(_: &Ctx) -> Result<Sim> {
+    cable_coefficient(
+        |m| m.stiffness[0][0],
+        LBF / FT,
+        "modal stiffness of h1 (strain energy: Rayleigh's M ω²)",
+    )
 }
 
 /// The first root of (B3), (−m_w k² a² + T/d) tan(k l') = −T k, with the
