@@ -81,6 +81,7 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("lock_fn_live", lock_fn_live),
     ("lock_fn_carcass", lock_fn_carcass),
     ("sweep_peak_live_1dof", sweep_peak_live_1dof),
+    ("sweep_peak_carcass_1dof", sweep_peak_carcass_1dof),
     ("mass_live_from_fn", mass_live_from_fn),
     ("mass_carcass_from_fn", mass_carcass_from_fn),
     ("k_dynamic_eq53", k_dynamic_eq53),
@@ -416,6 +417,16 @@ fn sweep_peak_live_1dof(ctx: &Ctx) -> Result<Sim> {
         f,
         format!(
             "largest envelope peak of z in frequency-sweep-live (9.5 → 13 cps in 60 s): {f:.3} Hz"
+        ),
+    )
+}
+
+fn sweep_peak_carcass_1dof(ctx: &Ctx) -> Result<Sim> {
+    let f = sweep_fn(ctx, "frequency-sweep-carcass")?;
+    num(
+        f,
+        format!(
+            "largest envelope peak of z in frequency-sweep-carcass (10 → 19 cps in 90 s): {f:.3} Hz"
         ),
     )
 }
