@@ -31,6 +31,7 @@
 
 use std::f64::consts::PI;
 
+use skytop::reproduce::compute::lag_series;
 use skytop::run::Recording;
 use skytop::Scenario;
 
@@ -456,24 +457,7 @@ fn frequency_sweep_carcass_2dof_peaks() {
 fn motor_lag(name: &str, t_step: f64, expected_t63: f64) {
     let r = run(name);
     let rec = &r.1;
-    let z = col(rec, "stand.z_sensor");
-    let (s, c) = (col(rec, "stand.force_sin"), col(rec, "stand.force_cos"));
-    let mut lags: Vec<(f64, f64)> = Vec::new();
-    for k in 1..rec.time.len() {
-        if z[k - 1] < 0.0 && z[k] >= 0.0 && rec.time[k] >= t_step - 0.3 {
-            // z = A sin(θ − φ): at the upward crossing θ = φ (mod 360°).
-            let lag = s[k].atan2(c[k]).to_degrees().rem_euclid(360.0);
-            lags.push((rec.time[k] - t_step, lag));
-        }
-    }
-    for i in 1..lags.len() {
-        while lags[i].1 - lags[i - 1].1 > 180.0 {
-            lags[i].1 -= 360.0;
-        }
-        while lags[i].1 - lags[i - 1].1 < -180.0 {
-            lags[i].1 += 360.0;
-        }
-    }
+    let lags = lag_series(rec, t_step).expect("the stand's sensor and force phase recorded");
     let before = lags
         .iter()
         .filter(|p| p.0 < 0.0)

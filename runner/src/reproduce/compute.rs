@@ -963,8 +963,9 @@ fn sweep_carcass_2dof_high(ctx: &Ctx) -> Result<Sim> {
 // ------------------------------------------------------ motor lag
 
 /// Lag of z behind the force at each upward zero crossing of z_sensor from
-/// 0.3 s before the mass step (unwrapped) [(s after the step, deg)].
-fn lag_series(rec: &Recording, t_step: f64) -> Result<Vec<(f64, f64)>> {
+/// 0.3 s before the mass step (unwrapped) [(s after the step, deg)]: z =
+/// A sin(θ − φ), so at the upward crossing θ = φ (mod 360°).
+pub fn lag_series(rec: &Recording, t_step: f64) -> Result<Vec<(f64, f64)>> {
     let z = col(rec, "stand.z_sensor")?;
     let (s, c) = (col(rec, "stand.force_sin")?, col(rec, "stand.force_cos")?);
     let mut lags: Vec<(f64, f64)> = Vec::new();
