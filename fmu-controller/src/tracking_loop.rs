@@ -151,18 +151,7 @@ impl TrackingLoop {
         };
         self.prev_e = e1;
         let w_cmd = self.p.w_start + dw;
-        let w_meas = if fe.w_detector > 0.0 {
-            fe.w_detector
-        } else {
-            fe.w_phase
-        };
-        let current = self.speed.step(w_cmd, speed, h);
-        DriveCommand {
-            current,
-            w_cmd,
-            w_meas,
-            phase_error: e1,
-        }
+        self.command(fe, speed, w_cmd, e1, h)
     }
 
     /// As [`TrackingLoop::step`] with the drive frequency set from
@@ -182,6 +171,20 @@ impl TrackingLoop {
         let w_cmd = w_cmd.clamp(self.p.w_min, self.p.w_max);
         self.filter.hold(w_cmd - self.p.w_start, e1);
         self.prev_e = e1;
+        self.command(fe, speed, w_cmd, e1, h)
+    }
+
+    /// The speed loop on the drive frequency `w_cmd`, and what the step
+    /// reports: the measured frequency (the detector's, else the phase
+    /// front end's) and the phase error `e1`.
+    fn command(
+        &mut self,
+        fe: &FrontEndOutput,
+        speed: f64,
+        w_cmd: f64,
+        e1: f64,
+        h: f64,
+    ) -> DriveCommand {
         let w_meas = if fe.w_detector > 0.0 {
             fe.w_detector
         } else {
