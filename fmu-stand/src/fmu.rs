@@ -130,7 +130,7 @@ variables! {
             .describe("Jetavator frequency omega1").unit_display("rad/s", "cps").range(0.0, 1.0e4),
         // ---- sensor noise
         NoiseStd = Variable::tunable("noise_std", P.noise_std)
-            .describe("Std-dev of the white noise on each of z_front and z_rear, independent (a new sample every 0.1 ms, held)").unit_display("m", "in").range(0.0, 1.0),
+            .describe("RMS of the white noise on each of z_front and z_rear (independent) as sampled at a communication step of noise_reference_step; a sample carries the noise's mean over its communication interval").unit_display("m", "in").range(0.0, 1.0),
         NoiseSeed = Variable::integer_parameter("noise_seed", P.noise_seed).describe("Seed of the sensor noise"),
         // ---- integration and start values
         InternalStep = Variable::parameter("internal_step", P.internal_step)
@@ -161,6 +161,9 @@ variables! {
             .describe("Start of the chunk's expulsion (inside the burn)").unit("s"),
         ChunkDuration = Variable::parameter("chunk_duration", P.chunk_duration)
             .describe("Duration of the chunk's expulsion (linear mass ramp)").unit_display("s", "ms").min(0.0),
+        // ---- sensor noise: the step noise_std refers to
+        NoiseReferenceStep = Variable::parameter("noise_reference_step", P.noise_reference_step)
+            .describe("Communication step at which noise_std is the sampled RMS; noise density noise_std*sqrt(noise_reference_step), band 5 kHz").unit_display("s", "ms").range(1.0e-4, 1.0),
     }
 }
 
@@ -245,6 +248,7 @@ fn params_from_values(v: &Values) -> Result<StandParams, String> {
         jetavator_amplitude: v.real(Var::JetavatorAmplitude),
         jetavator_frequency: v.real(Var::JetavatorFrequency),
         noise_std: v.real(Var::NoiseStd),
+        noise_reference_step: v.real(Var::NoiseReferenceStep),
         noise_seed: v.integer(Var::NoiseSeed),
         internal_step: v.real(Var::InternalStep),
         z_start: v.real(Var::ZStart),

@@ -186,7 +186,12 @@ pub struct StandParams {
     pub jetavator_amplitude: f64,
     /// Jetavator frequency ω1, rad/s.
     pub jetavator_frequency: f64,
+    /// RMS of each displacement sensor's noise as sampled at a
+    /// communication step of `noise_reference_step`, m.
     pub noise_std: f64,
+    /// The communication step at which `noise_std` is the sampled RMS, s:
+    /// the noise density is `noise_std`·√`noise_reference_step`.
+    pub noise_reference_step: f64,
     pub noise_seed: i32,
     pub internal_step: f64,
     pub z_start: f64,
@@ -236,6 +241,7 @@ impl StandParams {
         jetavator_amplitude: JETAVATOR_AMPLITUDE_DEFAULT,
         jetavator_frequency: TWO_PI,
         noise_std: 0.0,
+        noise_reference_step: 1e-3,
         noise_seed: 1,
         internal_step: 1e-3,
         z_start: 0.0,
@@ -256,6 +262,7 @@ impl StandParams {
         positive("mass_burnout", self.mass_burnout, "kg")?;
         positive("t_burn", self.t_burn, "s")?;
         positive("internal_step", self.internal_step, "s")?;
+        positive("noise_reference_step", self.noise_reference_step, "s")?;
         let lightest = self.mass_live.min(self.mass_burnout);
         if self.mass_step <= -lightest {
             return Err(format!(

@@ -2,7 +2,10 @@
 //! z_front = Z − ℓf ψ, rear sensor z_rear = Z + ℓr ψ, and the summed signal
 //! fed to the comparator z_sensor = z_front + z_rear; optional independent
 //! white measurement noise on each displacement sensor from a deterministic
-//! generator (the summed signal carries the sum of both).
+//! generator (the summed signal carries the sum of both). The noise is a
+//! process of independent values held over cells of a fixed length (its
+//! band); a sample carries its mean over the sampling interval, as an
+//! integrating converter does ([`sensor_noise_mean`]).
 
 /// Front, rear and summed sensor displacements, m.
 pub fn sensors(z: f64, pitch: f64, l_front: f64, l_rear: f64) -> (f64, f64, f64) {
@@ -37,6 +40,38 @@ pub fn sensor_noise(seed: i32, index: u64) -> (f64, f64) {
     let r = (-2.0 * u1.ln()).sqrt();
     let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
     (r * cos, r * sin)
+}
+
+/// The mean over the times [`from`, `to`] (in cells of the noise
+/// process, from its start) of the front and rear noise processes, each
+/// [`sensor_noise`] of cell k held over [k, k + 1): the cells' values
+/// weighted by their overlap with the interval. For an interval inside one
+/// cell (or of zero length) the cell's value. Ends within 1e-6 of a cell
+/// boundary are on it, so that intervals on the cell grid add up exactly.
+pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
+    let snap = |x: f64| {
+        let x = x.max(0.0);
+        if (x - x.round()).abs() < 1e-6 {
+            x.round()
+        } else {
+            x
+        }
+    };
+    let (a, b) = (snap(from), snap(to));
+    let first = a.floor();
+    if b <= first + 1.0 {
+        return sensor_noise(seed, first as u64);
+    }
+    let (mut front, mut rear) = (0.0, 0.0);
+    let mut k = first;
+    while k < b {
+        let overlap = b.min(k + 1.0) - a.max(k);
+        let (f, r) = sensor_noise(seed, k as u64);
+        front += overlap * f;
+        rear += overlap * r;
+        k += 1.0;
+    }
+    (front / (b - a), rear / (b - a))
 }
 
 #[cfg(test)]
@@ -79,5 +114,28 @@ mod tests {
         assert!(lag.abs() < 0.009);
         assert_eq!(sensor_noise(7, 5), sensor_noise(7, 5));
         assert_ne!(sensor_noise(7, 5), sensor_noise(8, 5));
+    }
+
+    #[test]
+    fn the_mean_over_an_interval_weighs_the_cells_by_overlap() {
+        let n = |k| sensor_noise(3, k);
+        // Inside one cell, and zero length: the cell's value.
+        assert_eq!(sensor_noise_mean(3, 4.2, 4.7), n(4));
+        assert_eq!(sensor_noise_mean(3, 4.2, 4.2), n(4));
+        // On the grid: the plain mean (ends off by rounding are on it).
+        let (f, r) = sensor_noise_mean(3, 2.0, 5.0 - 1e-9);
+        let mean = |g: fn((f64, f64)) -> f64| (g(n(2)) + g(n(3)) + g(n(4))) / 3.0;
+        assert!((f - mean(|p| p.0)).abs() < 1e-15 && (r - mean(|p| p.1)).abs() < 1e-15);
+        // Partial cells at both ends: 0.5 of cell 2, cell 3, 0.25 of cell 4.
+        let (f, _) = sensor_noise_mean(3, 2.5, 4.25);
+        let expect = (0.5 * n(2).0 + n(3).0 + 0.25 * n(4).0) / 1.75;
+        assert!((f - expect).abs() < 1e-15);
+        // Adjacent intervals add up to the interval they make.
+        let (a, b) = (
+            sensor_noise_mean(3, 1.3, 3.6).0,
+            sensor_noise_mean(3, 3.6, 7.9).0,
+        );
+        let whole = sensor_noise_mean(3, 1.3, 7.9).0;
+        assert!((2.3 * a + 4.3 * b - 6.6 * whole).abs() < 1e-13);
     }
 }

@@ -16,7 +16,7 @@ use crate::integrator::{expm, mat_vec, Mat, Vector};
 use crate::mass::{burn, omega_n};
 use crate::params::{Actuator, BurnProfile, Dof, StandParams};
 use crate::power_train::{eccentric_weights, mag_amp, DriveMotor};
-use crate::sensors::{sensor_noise, sensors};
+use crate::sensors::{sensor_noise_mean, sensors};
 use crate::shaker::{shaker_force, shaker_rate};
 
 /// Number of states.
@@ -66,9 +66,10 @@ pub struct Outputs {
     pub omega_n: f64,
 }
 
-/// Sensor noise sample time: a new pair of samples every 0.1 ms, held in
-/// between (white noise of 5 kHz bandwidth); sample k covers
-/// [start + k·0.1 ms, start + (k+1)·0.1 ms).
+/// Sensor noise cell: a new independent pair of values every 0.1 ms, held
+/// in between (white noise of 5 kHz bandwidth); cell k covers
+/// [start + k·0.1 ms, start + (k+1)·0.1 ms). A sample carries the mean of
+/// the held values over the communication interval that ends at it.
 pub const NOISE_SAMPLE_TIME: f64 = 1e-4;
 
 /// The last point of the stepping sequence reached, with what was held.
@@ -91,9 +92,10 @@ struct Anchor {
 /// off that sequence is reached by a partial step from the last point of
 /// the sequence; if the next communication step holds the same inputs, it
 /// continues from that point, so for constant inputs the outputs do not
-/// depend on the communication step. When the inputs change off the
-/// sequence, the state at the communication point is the new start and the
-/// sequence continues from there.
+/// depend on the communication step (but for the sensor noise, a mean over
+/// it). When the inputs change off the sequence, the state at the
+/// communication point is the new start and the sequence continues from
+/// there.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stand {
     pub params: StandParams,
@@ -101,6 +103,9 @@ pub struct Stand {
     start: f64,
     t: f64,
     anchor: Anchor,
+    /// Start of the last communication interval (the sensors' integration
+    /// interval ends at `t`).
+    sampled_from: f64,
     /// Integration steps taken since initialization.
     steps: u64,
     #[serde(skip)]
@@ -125,6 +130,7 @@ impl Stand {
             state,
             start: start_time,
             t: start_time,
+            sampled_from: start_time,
             anchor: Anchor {
                 t: start_time,
                 state,
@@ -159,6 +165,7 @@ impl Stand {
             p.jetavator_frequency,
         );
         let t_end = self.t + h;
+        self.sampled_from = self.t;
         // Other inputs than the anchor's: the current point starts anew.
         if self.anchor.inputs != *u || self.anchor.jetavator != jet {
             self.anchor = Anchor {
@@ -211,13 +218,18 @@ impl Stand {
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
         let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
-            // Each sensor its own noise; the summed signal is their sum.
-            let sample = ((t - self.start) / NOISE_SAMPLE_TIME + 1e-6)
-                .floor()
-                .max(0.0) as u64;
-            let (front, rear) = sensor_noise(p.noise_seed, sample);
-            z_front += p.noise_std * front;
-            z_rear += p.noise_std * rear;
+            // Each sensor its own noise, its mean over the communication
+            // interval (the held value at the start); the summed signal is
+            // their sum. A cell's RMS is the one whose mean over
+            // `noise_reference_step` has the RMS `noise_std`.
+            let cell = p.noise_std * (p.noise_reference_step / NOISE_SAMPLE_TIME).sqrt();
+            let (front, rear) = sensor_noise_mean(
+                p.noise_seed,
+                (self.sampled_from - self.start) / NOISE_SAMPLE_TIME,
+                (t - self.start) / NOISE_SAMPLE_TIME,
+            );
+            z_front += cell * front;
+            z_rear += cell * rear;
             z_sensor = z_front + z_rear;
         }
         let (force_sin, force_cos) = sin_cos;

@@ -70,8 +70,21 @@ fn force_of_the_power_train_includes_the_external_force() {
 #[test]
 fn both_sensors_carry_independent_noise_of_the_set_std() {
     let std = 2e-6;
-    // 2 s at h = the noise sample time: 20,000 samples, a fresh one at every step.
-    let (h, n) = (1e-4, 20_000);
+    // (communication step, samples, the sampled RMS the noise model gives:
+    // `noise_std` at `noise_reference_step` (1 ms), scaled by √(1 ms/h)
+    // (the mean over h of a white noise), capped at h = 0.1 ms, the
+    // noise's cell, below which a sample is the cell's held value).
+    for (h, n, expected) in [
+        (1e-3, 20_000, std),
+        (1e-4, 20_000, std * 10f64.sqrt()),
+        (4e-3, 5_000, std / 2.0),
+        (5e-5, 20_000, std * 10f64.sqrt()),
+    ] {
+        noise_at_step(std, h, n, expected);
+    }
+}
+
+fn noise_at_step(std: f64, h: f64, n: usize, expected: f64) {
     let record = |noise: f64| {
         let mut sim = Sim::new(|v| {
             probed(v);
@@ -106,19 +119,22 @@ fn both_sensors_carry_independent_noise_of_the_set_std() {
     let corr = front.iter().zip(&rear).map(|(a, b)| a * b).sum::<f64>() / n as f64 / (sf * sr);
     let sum: Vec<f64> = front.iter().zip(&rear).map(|(a, b)| a + b).collect();
     println!(
-        "noise std {std:e} m over {n} samples: front rms {sf:.4e} (mean {:.2e}), rear rms {sr:.4e} \
-         (mean {:.2e}), correlation {corr:.4}, z_sensor noise rms {:.4e} (sqrt(2)*std = {:.4e})",
+        "noise_std {std:e} m, h {h:e} s, {n} samples: front rms {sf:.4e} (mean {:.2e}), rear rms {sr:.4e} \
+         (mean {:.2e}) against {expected:.4e}, correlation {corr:.4}, z_sensor noise rms {:.4e} (sqrt(2) times {:.4e})",
         mean(&front),
         mean(&rear),
         rms(&sum),
-        std * 2f64.sqrt()
+        expected * 2f64.sqrt()
     );
-    // Standard error of an rms estimate is std/sqrt(2n) = 0.5 %, of a
-    // correlation and of a mean (in std) 1/sqrt(n) = 0.7 %: 4 standard errors.
+    // Samples of successive intervals are independent (disjoint cells; at
+    // 0.05 ms two samples share a cell: n/2 independent ones). Standard
+    // error of an rms estimate is 1/sqrt(2n) of it, of a correlation and of
+    // a mean (in rms) 1/sqrt(n): 4 standard errors of the n/2 case.
+    let se = 1.0 / (n as f64 / 2.0).sqrt();
     for s in [sf, sr] {
-        assert!((s / std - 1.0).abs() < 0.02);
+        assert!((s / expected - 1.0).abs() < 4.0 * se / 2f64.sqrt());
     }
-    assert!(corr.abs() < 0.028);
-    assert!(mean(&front).abs() < 0.028 * std && mean(&rear).abs() < 0.028 * std);
-    assert!((rms(&sum) / (std * 2f64.sqrt()) - 1.0).abs() < 0.02);
+    assert!(corr.abs() < 4.0 * se);
+    assert!(mean(&front).abs() < 4.0 * se * expected && mean(&rear).abs() < 4.0 * se * expected);
+    assert!((rms(&sum) / (expected * 2f64.sqrt()) - 1.0).abs() < 4.0 * se / 2f64.sqrt());
 }

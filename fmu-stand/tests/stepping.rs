@@ -52,7 +52,9 @@ fn max_rel_diff(a: &[[f64; 12]], b: &[[f64; 12]]) -> f64 {
 fn busy_stand(v: &mut Values) {
     // Everything on: 2-DOF, power train, burning from 0.1 s with the
     // progressive preset and a chunk whose corners fall inside steps,
-    // jetavator square wave, external force, noise.
+    // jetavator square wave, external force (the sensor noise, a mean
+    // over the communication interval, is step-dependent by design:
+    // `noise_is_deterministic_per_seed`).
     v.set_integer(Var::Dof_, 2);
     v.set_integer(Var::Actuator_, 1);
     v.set_real(Var::TIgnition, 0.1);
@@ -62,7 +64,6 @@ fn busy_stand(v: &mut Values) {
     v.set_integer(Var::JetavatorWaveform, 3);
     v.set_real(Var::JetavatorFrequency, TWO_PI * 7.0);
     v.set_real(Var::ForceExternal, 100.0);
-    v.set_real(Var::NoiseStd, 1e-5);
     v.set_real(Var::DriveCurrent, 0.045);
 }
 
@@ -134,7 +135,6 @@ fn noise_is_deterministic_per_seed() {
     let a = noise(1, 1e-3);
     let b = noise(1, 1e-3);
     let c = noise(2, 1e-3);
-    let a_coarse = noise(1, 5e-3);
     let rms = (a.iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
     let differs = a.iter().zip(&c).filter(|(x, y)| x != y).count();
     println!(
@@ -142,11 +142,33 @@ fn noise_is_deterministic_per_seed() {
         a.len()
     );
     assert_eq!(a, b);
-    // Same seed, other communication step: same noise at the same instants.
-    assert_eq!(a, a_coarse);
     assert_eq!(differs, a.len());
-    // 20 samples: rms within a factor 2 of the std-dev (chi-square, 20 dof).
-    assert!(rms > 0.5e-5 && rms < 2e-5);
+    // 20 samples: rms within a factor 2 of √2 std (z_sensor carries both
+    // sensors' noise; chi-square, 20 dof).
+    assert!(rms > 0.7e-5 && rms < 2.8e-5);
+    // Same seed, other communication step: a sample carries the noise's
+    // mean over its interval, so a 5 ms sample is the mean of the five
+    // 1 ms samples over it (the same noise process, integrated).
+    let every_step = |h: f64| -> Vec<f64> {
+        let mut out = Vec::new();
+        let mut sim = Sim::new(noisy(1));
+        let mut clean = Sim::new(|_| {});
+        for _ in 0..(0.2 / h).round() as usize {
+            sim.run(h, 1, |_| {});
+            clean.run(h, 1, |_| {});
+            out.push(sim.real(Var::ZFront) - clean.real(Var::ZFront));
+        }
+        out
+    };
+    let (fine, coarse) = (every_step(1e-3), every_step(5e-3));
+    let worst = coarse
+        .iter()
+        .zip(fine.chunks(5))
+        .map(|(c, f)| (c - f.iter().sum::<f64>() / 5.0).abs())
+        .fold(0.0, f64::max);
+    println!("5 ms samples against the mean of the 1 ms ones: max difference {worst:.2e} m");
+    // Rounding of the displacement (1e-3 m) the noise rides on.
+    assert!(worst < 1e-15);
     // The displacement sensors carry the noise, z_sensor their sum; the
     // state (z) and the other outputs are untouched.
     let clean = record(|_| {}, 1e-3, 0.05);
