@@ -79,6 +79,16 @@ impl Mode {
         }
     }
 
+    /// The displacement the front end (and so the phase lock) takes at the
+    /// end of a step of length `h`: z_sensor, in mode 4 without its probe
+    /// tone ([`IdentificationLoop::lock_signal`]).
+    pub fn lock_signal(&mut self, u: &Inputs, h: f64) -> f64 {
+        match self {
+            Mode::Identification(l) => l.lock_signal(u, h),
+            _ => u.z_sensor,
+        }
+    }
+
     /// The mode's own mass estimate, if it makes one; `None`: the mass
     /// is K/ω² (or eq 52) at the command's `w_meas`. Modes 1-3 make none.
     pub fn mass(&self) -> Option<&Estimate> {
@@ -215,9 +225,8 @@ impl Controller {
             self.mode.close();
         }
         self.enabled = u.enable;
-        let fe = self
-            .front_end
-            .step(u.z_sensor, u.force_sin, u.force_cos, time, h);
+        let z = self.mode.lock_signal(u, h);
+        let fe = self.front_end.step(z, u.force_sin, u.force_cos, time, h);
         let cmd = self.mode.step(&fe, u, self.enabled, h);
         if let Some(pc) = &mut self.pitch {
             pc.update(time + h, fe.theta.1, u.z_front, u.z_rear);

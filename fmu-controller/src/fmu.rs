@@ -18,7 +18,9 @@ use fmi2::{DefaultExperiment, Model, ModelError, ModelInfo, Values, Variable};
 
 use crate::controller::{Controller, Inputs, Mode, Outputs};
 use crate::front_end::FrontEnd;
-use crate::identification::{IdentificationConfig, IdentificationLoop, IdentificationParams};
+use crate::identification::{
+    IdentificationConfig, IdentificationLoop, IdentificationParams, LOCK_STRETCH,
+};
 use crate::lock_detector::{LockDetector, LockParams};
 use crate::pitch_correction::{PitchCorrection, PitchParams};
 use crate::relay::Relay;
@@ -363,6 +365,14 @@ impl Params {
             ))),
             m => {
                 let (kp, ti, tii) = self.loop_gains();
+                // Mode 4 with a probe: the lock's crossover below the
+                // probe's beat with the drive (see LOCK_STRETCH).
+                let stretch = if m == 4 && self.probe_level > 0.0 {
+                    LOCK_STRETCH
+                } else {
+                    1.0
+                };
+                let (kp, ti, tii) = (kp / stretch, ti * stretch, tii * stretch);
                 let tracking = TrackingLoop::new(TrackingParams {
                     w_start: self.w_start,
                     w_min: self.w_min,

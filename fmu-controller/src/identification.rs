@@ -49,6 +49,7 @@ use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 use crate::blocks::{Mat, StateSpace};
 use crate::controller::{DriveCommand, Inputs};
 use crate::front_end::FrontEndOutput;
+use crate::probe_rejection::ProbeRejection;
 use crate::tracking_loop::TrackingLoop;
 
 /// Unknowns of the fit: M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc.
@@ -955,6 +956,8 @@ pub struct IdentificationLoop {
     p: IdentificationParams,
     tracking: TrackingLoop,
     probe: Probe,
+    /// The probe removed from the displacement the lock sees.
+    rejection: ProbeRejection,
     estimator: Option<MassEstimator>,
     estimate: Estimate,
     probe_force: f64,
@@ -976,6 +979,16 @@ pub struct IdentificationLoop {
     lock_error: f64,
 }
 
+/// Mode 4 with a probe runs mode 3's lock with its time scale stretched by
+/// this factor (kp/2, ti and tii ×2: the same loop shape in twice the
+/// drive cycles), so that its crossover (≈ kp, 0.12 ω_start by default)
+/// lies below the beat of the probe with the drive (|ratio − 1|·ω, 0.07 ω
+/// at the default ratio), where what is left of the probe after
+/// [`ProbeRejection`] would otherwise swing the drive. Of 1, 2, 3 on the
+/// 2-DOF live firing: 1 hunts between the coupled modes, 3 lags the lock
+/// point's move at the crossing of the modes (`tests/mode4.rs`).
+pub const LOCK_STRETCH: f64 = 2.0;
+
 /// Time the estimate must have been valid before the drive leaves mode 3's
 /// lock for the estimate's resonance, s.
 pub const DRIVE_VALID_TIME: f64 = 0.5;
@@ -988,6 +1001,7 @@ impl IdentificationLoop {
     pub fn new(p: IdentificationParams, tracking: TrackingLoop) -> Self {
         IdentificationLoop {
             probe: Probe::new(p.estimator.probe_ratio, p.probe_level),
+            rejection: ProbeRejection::new(p.estimator.probe_ratio),
             p,
             tracking,
             estimator: None,
@@ -1079,6 +1093,22 @@ impl IdentificationLoop {
         self.w_cmd = cmd.w_cmd;
         self.probe_force = self.probe.next(u.drive_speed, h, enabled);
         cmd
+    }
+
+    /// z_sensor at the end of a step of length `h` without the probe's
+    /// response, for mode 3's detector (see [`ProbeRejection`]).
+    pub fn lock_signal(&mut self, u: &Inputs, h: f64) -> f64 {
+        if h > 0.0 && self.p.probe_level > 0.0 {
+            self.rejection.reject(
+                u.z_sensor,
+                (u.force_sin, u.force_cos),
+                self.probe.reference(),
+                u.drive_speed,
+                h,
+            )
+        } else {
+            u.z_sensor
+        }
     }
 
     /// The phase error the lock detector takes, rad: the drive's at the

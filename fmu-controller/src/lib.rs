@@ -14,6 +14,8 @@
 //! * [`pitch_correction`]: eq (52) on a coupled stand (modes 1, 3);
 //! * [`identification`]: mode 4, the mass by identification of the
 //!   equation of motion on a coupled stand;
+//! * [`probe_rejection`]: mode 4's probe tone removed from what the
+//!   phase lock sees;
 //! * [`phase_comparator`]: the sampling comparator, eqs (15)-(18);
 //! * [`flip_flop`]: the relay of mode 2, eq (36);
 //! * [`blocks`]: integrator, lead compensation, preamp, tachometer minor
@@ -34,6 +36,7 @@ pub mod loop_analysis;
 pub mod phase_comparator;
 pub mod phase_tracker;
 pub mod pitch_correction;
+pub mod probe_rejection;
 pub mod relay;
 pub mod sampling_loop;
 pub mod tracking_filter;

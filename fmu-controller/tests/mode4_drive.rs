@@ -107,32 +107,22 @@ fn the_two_drives() {
                 100.0 * (fine - coarse).abs()
             );
         }
-        // The stand draws its sensor noise per internal step (0.1 ms) and
-        // the controller samples it every h: its density grows as h, the
-        // estimate's noise as √h. At 2 ms with the noise scaled by
-        // √(0.1/2), the density of the 0.1 ms run:
-        let r = run(resonance, NOISE * (1e-4f64 / 2e-3).sqrt(), 2e-3, false);
-        let (scaled, at_s, rms_s) = errors(&r);
+        // The stand's sensors deliver the same noise density at every
+        // communication step (a sample is the noise's mean over its
+        // interval): the estimate's noise does not grow with the step.
         let (_, _, rms_f) = errors(&run(resonance, NOISE, 1e-4, false));
         let (_, _, rms_c) = errors(&run(resonance, NOISE, 2e-3, false));
         println!(
-            "  RMS at 0.1 ms {:.4} %, at 2 ms {:.4} %; at 2 ms with the 0.1 ms run's noise density: max {:.4} % (at {at_s:.2} s), RMS {:.4} %",
+            "  RMS at 0.1 ms {:.4} %, at 2 ms {:.4} %",
             100.0 * rms_f,
-            100.0 * rms_c,
-            100.0 * scaled,
-            100.0 * rms_s
+            100.0 * rms_c
         );
-        // Noise alone would give √20 = 4.5 between the RMS at equal noise
-        // per sample, 1 at equal density; the drive's path and the
-        // ignition transient add the same to both: more than 2 apart at
-        // equal noise per sample, within 1.5 at equal density.
+        // Noise per sample at equal density would give √20 = 4.5 between
+        // them; equal density 1, and the same noise (integrated) and
+        // drive path: within 1.5 either way.
         assert!(
-            rms_c > 2.0 * rms_f,
+            rms_c < 1.5 * rms_f && rms_f < 1.5 * rms_c,
             "{name}: RMS 2 ms {rms_c:.2e}, 0.1 ms {rms_f:.2e}"
-        );
-        assert!(
-            rms_s < 1.5 * rms_f,
-            "{name}: RMS 2 ms at equal density {rms_s:.2e}"
         );
         if resonance {
             resonance_hunting = max;
