@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ThrustStand" guid="{a6183bf8-4877-2e17-7932-1e38d7431490}" description="Resonance thrust stand of NAVWEPS Report 8354 (1963): burning rocket motor on springs, 1-DOF or 2-DOF, driven by the 1963 mag-amp/DC-motor/eccentric-weight power train or an electrodynamic shaker" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ThrustStand" guid="{9b557a42-2a72-9acd-7b82-c736a08fce4e}" description="Resonance thrust stand of NAVWEPS Report 8354 (1963): burning rocket motor on springs, 1-DOF or 2-DOF, driven by the 1963 mag-amp/DC-motor/eccentric-weight power train or an electrodynamic shaker" generationTool="skytop fmi2 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ThrustStand" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -310,7 +310,7 @@
       <Real start="6.283185307179586" unit="rad/s" displayUnit="cps" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="noise_std" valueReference="55" description="Std-dev of the white noise on each of z_front and z_rear, independent (a new sample every 0.1 ms, held)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="noise_std" valueReference="55" description="RMS of the white noise on each of z_front and z_rear (independent) as sampled at a communication step of noise_reference_step; a sample carries the noise&apos;s mean over its communication interval" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="m" displayUnit="in" min="0.0" max="1.0"/>
     </ScalarVariable>
     <!-- index 57 -->
@@ -384,6 +384,10 @@
     <!-- index 74 -->
     <ScalarVariable name="chunk_duration" valueReference="73" description="Duration of the chunk&apos;s expulsion (linear mass ramp)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05" unit="s" displayUnit="ms" min="0.0"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="noise_reference_step" valueReference="74" description="Communication step at which noise_std is the sampled RMS; noise density noise_std*sqrt(noise_reference_step), band 5 kHz" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="s" displayUnit="ms" min="0.0001" max="1.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
