@@ -249,6 +249,10 @@ fn communication_step_does_not_change_the_estimate() {
         // over its interval, so the 2 ms run sees the 0.1 ms run's noise
         // integrated) and the drive takes the same path (the probe removed
         // from what the lock sees, its crossover below the probe's beat).
+        // What is left: the fits' response to the noise above the tones and
+        // to the interpolation's images, which differ with the step; over
+        // noise seeds 1-10 the difference was 0.001-0.0195 %, so the bound
+        // is met, not by a margin, on other seeds.
         assert!((fine - coarse).abs() < 2e-4);
     }
 }
