@@ -973,6 +973,8 @@ pub struct IdentificationLoop {
     resonance_drive: Option<f64>,
     valid_for: f64,
     w_cmd: f64,
+    /// Mean drive-tone amplitude in z_sensor over [`AMPLITUDE_MEMORY`] [m].
+    amplitude_mean: f64,
     /// What the lock detector is given, rad: on the resonance drive the
     /// phase error of the identified translational resonator at the drive,
     /// else the detector's.
@@ -988,6 +990,17 @@ pub struct IdentificationLoop {
 /// 2-DOF live firing: 1 hunts between the coupled modes, 3 lags the lock
 /// point's move at the crossing of the modes (`tests/mode4.rs`).
 pub const LOCK_STRETCH: f64 = 2.0;
+
+/// Memory of the mean drive-tone amplitude in z_sensor, s (about the
+/// resonator's ring time 1/(ζω), 2.4 s at the live fn). With a probe, the
+/// lock's phase error is weighted by the amplitude over that mean (at most
+/// 1), the gain of a multiplying phase detector: near the heave's
+/// antiresonance, where the coupled modes cross, the drive tone fades and
+/// its phase, measured against the probe's residual and the noise, is
+/// meaningless; the loop then coasts on its integrators (the burn's ramp)
+/// instead of thrashing. Of 3, 5, 7 and 10 s over 200 noise seeds, 3 s
+/// gave the smallest worst mass error (10 s: the thrash returns).
+pub const AMPLITUDE_MEMORY: f64 = 3.0;
 
 /// Time the estimate must have been valid before the drive leaves mode 3's
 /// lock for the estimate's resonance, s.
@@ -1014,6 +1027,7 @@ impl IdentificationLoop {
             resonance_drive: None,
             valid_for: 0.0,
             w_cmd: 0.0,
+            amplitude_mean: 0.0,
             lock_error: 0.0,
         }
     }
@@ -1040,6 +1054,7 @@ impl IdentificationLoop {
     /// At the inputs `u` of the start `t0`, loop open.
     pub fn initialize(&mut self, u: &Inputs, t0: f64) -> DriveCommand {
         self.t0 = t0;
+        self.amplitude_mean = 0.0;
         self.t = t0;
         self.start = [u.z_front, u.z_rear, u.force];
         let first = self.sample(u, 0.0);
@@ -1086,7 +1101,34 @@ impl IdentificationLoop {
             cmd
         } else {
             self.resonance_drive = None;
-            let cmd = self.tracking.step(fe, u.drive_speed, enabled, h);
+            let cmd = if self.p.probe_level > 0.0 {
+                // The lock's gain follows the drive tone's amplitude in
+                // z_sensor against its mean over AMPLITUDE_MEMORY (see
+                // there); the reported phase error is the detector's.
+                let a = self.rejection.drive_amplitude();
+                self.amplitude_mean = if self.amplitude_mean > 0.0 {
+                    self.amplitude_mean
+                        + (a - self.amplitude_mean) * -(-h / AMPLITUDE_MEMORY).exp_m1()
+                } else {
+                    a
+                };
+                let weight = if self.amplitude_mean > 0.0 {
+                    (a / self.amplitude_mean).min(1.0)
+                } else {
+                    1.0
+                };
+                let weighted = FrontEndOutput {
+                    phase_error: fe.phase_error.map(|e| e * weight),
+                    ..*fe
+                };
+                let mut cmd = self.tracking.step(&weighted, u.drive_speed, enabled, h);
+                cmd.phase_error = fe
+                    .phase_error
+                    .map_or(0.0, |e| e.clamp(-FRAC_PI_2, FRAC_PI_2));
+                cmd
+            } else {
+                self.tracking.step(fe, u.drive_speed, enabled, h)
+            };
             self.lock_error = cmd.phase_error;
             cmd
         };

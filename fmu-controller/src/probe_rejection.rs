@@ -56,6 +56,11 @@ impl ProbeRejection {
         }
         z - self.coef[2] * probe.0 - self.coef[3] * probe.1
     }
+
+    /// The fitted amplitude of the drive tone in z.
+    pub fn drive_amplitude(&self) -> f64 {
+        self.coef[0].hypot(self.coef[1])
+    }
 }
 
 #[cfg(test)]

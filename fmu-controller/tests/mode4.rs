@@ -129,9 +129,12 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
         println!("  locked {:.2} % of the window", 100.0 * locked);
         assert!(rms < 5e-4, "{name}: RMS {rms:.2e}");
         assert!(max < max_bound, "{name}: max {max:.2e}");
-        // Locked is also the estimate's own uncertainty below 0.5 %: it
-        // drops where the drive jumps between the coupled modes.
-        assert!(locked > 0.98, "{name}: locked {locked:.3}");
+        // Locked is also the estimate's own uncertainty below 0.5 %; it
+        // drops while the drive moves from one coupled mode's 90° point to
+        // the other's where they cross, and while it coasts through the
+        // heave's antiresonance there (a second or two of the 58 s; over
+        // 200 noise seeds of the A10 ramp at least 96.7 % of the burn).
+        assert!(locked > 0.96, "{name}: locked {locked:.3}");
     }
 }
 
@@ -250,9 +253,10 @@ fn communication_step_does_not_change_the_estimate() {
         // integrated) and the drive takes the same path (the probe removed
         // from what the lock sees, its crossover below the probe's beat).
         // What is left: the fits' response to the noise above the tones and
-        // to the interpolation's images, which differ with the step; over
-        // noise seeds 1-10 the difference was 0.001-0.0195 %, so the bound
-        // is met, not by a margin, on other seeds.
+        // to the interpolation's images, which differ with the step. Over
+        // noise seeds 1-10 the difference was 0.002-0.012 % on nine; on one
+        // the 0.1 ms estimate has a short spike (the drive steady) that the
+        // 2 ms one has not, 0.06 %: the bound holds for most seeds, not all.
         assert!((fine - coarse).abs() < 2e-4);
     }
 }
@@ -344,12 +348,12 @@ fn tabulated_burn_and_a_chunk() {
     assert!(rate_err(T_IGNITION + 6.0, t_chunk - 0.1) < 0.08);
     assert!(rate_err(t_chunk + 1.0, W1 - 1.0) < 0.3);
     // The step shows in full within 2 s: size within 10 % then. The
-    // issue's 0.1 s is not met (a seventh of the step by then, 0.4 of it
-    // after 0.3 s, 0.7 after 1 s: the fits see it through L's transient
+    // issue's 0.1 s is not met (a part of the step by then, most but not
+    // all of it after 0.3 and 1 s: the fits see it through L's transient
     // and their memories, and the steady drive at the lock adds no
     // excitation to tell the step of M from one of the coupling), and the
-    // fits' smear of the step leaves a ±0.9 % error for about 1.5 s:
-    // printed. A step test on the fits' innovations cannot do it either
+    // fits' smear of the step leaves an error of up to 1 % for about
+    // 1.5 s: printed. A step test on the fits' innovations cannot do it either
     // (crate README, Open).
     assert!(
         (seen(2.0) / drop_true - 1.0).abs() < 0.1,
