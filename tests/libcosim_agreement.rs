@@ -272,7 +272,7 @@ fn live_firing_mode4_agrees_with_libcosim_and_measures_the_mass() {
         100.0 * max,
         100.0 * rms
     );
-    // The in-process Gauss–Seidel run's figures are 0.09 % / 0.019 %; a
+    // The in-process Gauss–Seidel run's figures are 0.08 % / 0.015 %; a
     // step of loop delay more changes the noise's path, not the method.
     assert!(max < 3e-3 && rms < 5e-4);
 }
