@@ -15,7 +15,7 @@ use quick_xml::Reader;
 use crate::fmu::FmuError;
 
 /// The type of a scalar variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VarType {
     Real,
     Integer,
@@ -470,6 +470,7 @@ impl<'a> Parser<'a> {
                 ));
             }
         }
+        self.check_alias_sets(&variables)?;
         Ok(ModelDescription {
             fmi_version,
             model_name,
@@ -481,6 +482,59 @@ impl<'a> Parser<'a> {
             variables,
             by_name,
         })
+    }
+
+    /// Variables of one base type sharing a value reference are aliases of
+    /// one value (FMI 2.0 §2.2.7). A set may hold at most one variable the
+    /// importer sets (an input or a parameter), and at most one non-constant
+    /// variable with a start value: otherwise two writers, or two start
+    /// values, would claim the same storage.
+    fn check_alias_sets(&self, variables: &[ScalarVariable]) -> Result<(), FmuError> {
+        let mut sets: HashMap<(VarType, u32), Vec<&ScalarVariable>> = HashMap::new();
+        for v in variables {
+            sets.entry((v.var_type, v.value_reference))
+                .or_default()
+                .push(v);
+        }
+        let mut sets: Vec<Vec<&ScalarVariable>> =
+            sets.into_values().filter(|s| s.len() > 1).collect();
+        sets.sort_by_key(|s| s[0].line);
+        for set in sets {
+            let pair = |pick: &dyn Fn(&ScalarVariable) -> bool| {
+                let mut it = set.iter().filter(|v| pick(v));
+                it.next().zip(it.next())
+            };
+            let settable =
+                |v: &ScalarVariable| matches!(v.causality, Causality::Input | Causality::Parameter);
+            if let Some((a, b)) = pair(&settable) {
+                return Err(self.err(
+                    Some(b.line),
+                    format!(
+                        "variables '{}' and '{}' share valueReference {} (aliases) and both can be \
+                         set ({} and {}): an alias set holds at most one input or parameter",
+                        a.name,
+                        b.name,
+                        b.value_reference,
+                        a.causality.as_str(),
+                        b.causality.as_str()
+                    ),
+                ));
+            }
+            let started = |v: &ScalarVariable| {
+                v.start.is_some() && !matches!(v.variability, Variability::Constant)
+            };
+            if let Some((a, b)) = pair(&started) {
+                return Err(self.err(
+                    Some(b.line),
+                    format!(
+                        "variables '{}' and '{}' share valueReference {} (aliases) and both have a \
+                         start value: at most one non-constant alias may have one",
+                        a.name, b.name, b.value_reference
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn finish_variable(&self, (a, line, ty): PendingVariable) -> Result<ScalarVariable, FmuError> {
@@ -637,6 +691,53 @@ mod tests {
             Ok(_) => panic!("expected an error"),
             Err(e) => e.to_string(),
         }
+    }
+
+    #[test]
+    fn alias_sets_with_two_writers_or_two_start_values_rejected() {
+        // z_alias shares z's value reference and type: an alias, legal.
+        let alias = r#"<ScalarVariable name="z_alias" valueReference="1" causality="local">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>"#;
+        let md = ModelDescription::parse(
+            &MINIMAL.replace("</ModelVariables>", alias),
+            Path::new("a.xml"),
+        )
+        .expect("an output with a local alias parses");
+        assert_eq!(md.variables.len(), 4);
+        // An Integer at K's value reference is another type: no alias.
+        let other_type = r#"<ScalarVariable name="n" valueReference="2" causality="parameter" variability="fixed">
+      <Integer start="1"/>
+    </ScalarVariable>
+  </ModelVariables>"#;
+        ModelDescription::parse(
+            &MINIMAL.replace("</ModelVariables>", other_type),
+            Path::new("b.xml"),
+        )
+        .expect("same value reference, other type");
+        // A second parameter on K's value reference: two writers.
+        let writer = r#"<ScalarVariable name="K2" valueReference="2" causality="parameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>"#;
+        let e = err_of(&MINIMAL.replace("</ModelVariables>", writer));
+        assert!(
+            e.contains("'K' and 'K2'")
+                && e.contains("valueReference 2")
+                && e.contains("at most one input or parameter"),
+            "{e}"
+        );
+        // A local alias of K with its own start value: two start values.
+        let started = r#"<ScalarVariable name="K_local" valueReference="2" causality="local">
+      <Real start="4.0"/>
+    </ScalarVariable>
+  </ModelVariables>"#;
+        let e = err_of(&MINIMAL.replace("</ModelVariables>", started));
+        assert!(
+            e.contains("'K' and 'K_local'") && e.contains("start value"),
+            "{e}"
+        );
     }
 
     #[test]
