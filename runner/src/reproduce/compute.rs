@@ -8,6 +8,7 @@
 //! Part B's closed-loop roots are identified from the recorded responses
 //! (`fmu_pilot::identify`, Prony).
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -73,17 +74,14 @@ impl Ctx {
     }
 }
 
-type RowFn = fn(&Ctx) -> Result<Sim>;
+type RowFn = fn(&Ctx, &Args) -> Result<Sim>;
 type PlotFn = fn(&Ctx) -> Result<Figure>;
 
 /// The functions rows.toml may name.
 pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
-    ("lock_fn_live", lock_fn_live),
-    ("lock_fn_carcass", lock_fn_carcass),
-    ("sweep_peak_live_1dof", sweep_peak_live_1dof),
-    ("sweep_peak_carcass_1dof", sweep_peak_carcass_1dof),
-    ("mass_live_from_fn", mass_live_from_fn),
-    ("mass_carcass_from_fn", mass_carcass_from_fn),
+    ("drive_frequency_at_lock", drive_frequency_at_lock),
+    ("sweep_peak_1dof", sweep_peak_1dof),
+    ("mass_at_lock", mass_at_lock),
     ("k_dynamic_eq53", k_dynamic_eq53),
     ("f0_carcass", f0_carcass),
     ("accel_carcass_g", accel_carcass_g),
@@ -93,14 +91,7 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
         "uncompensated_unstable_all_gains",
         uncompensated_unstable_all_gains,
     ),
-    ("minor_carcass_fast_re", minor_carcass_fast_re),
-    ("minor_carcass_fast_im", minor_carcass_fast_im),
-    ("minor_carcass_slow_re", minor_carcass_slow_re),
-    ("minor_carcass_slow_im", minor_carcass_slow_im),
-    ("minor_live_fast_re", minor_live_fast_re),
-    ("minor_live_fast_im", minor_live_fast_im),
-    ("minor_live_slow_re", minor_live_slow_re),
-    ("minor_live_slow_im", minor_live_slow_im),
+    ("minor_root", minor_root),
     (
         "outer_carcass_zeta_at_printed_k",
         outer_carcass_zeta_at_printed_k,
@@ -110,122 +101,46 @@ pub const ROW_FUNCTIONS: &[(&str, RowFn)] = &[
     ("outer_carcass_crossing_cps", outer_carcass_crossing_cps),
     ("peak_time_eq45", peak_time_eq45),
     ("mode2_limit_cycle_carcass", mode2_limit_cycle_carcass),
-    ("step_live_peak_time", step_live_peak_time),
-    ("step_carcass_peak_time", step_carcass_peak_time),
-    ("step_live_settling", step_live_settling),
-    ("step_carcass_settling", step_carcass_settling),
-    ("step_live_oscillation_hz", step_live_oscillation_hz),
-    ("step_carcass_oscillation_hz", step_carcass_oscillation_hz),
-    ("step_live_deviation", step_live_deviation),
-    ("step_carcass_deviation", step_carcass_deviation),
-    ("step_live_mode3_settling", step_live_mode3_settling),
-    ("step_carcass_mode3_deviation", step_carcass_mode3_deviation),
-    ("sweep_live_2dof_low", sweep_live_2dof_low),
-    ("sweep_live_2dof_high", sweep_live_2dof_high),
-    ("sweep_carcass_2dof_low", sweep_carcass_2dof_low),
-    ("sweep_carcass_2dof_high", sweep_carcass_2dof_high),
-    ("motor_lag_live", motor_lag_live),
-    ("motor_lag_carcass", motor_lag_carcass),
-    ("firing_1dof_mode1_max", firing_1dof_mode1_max),
+    ("step_figure", step_figure),
+    ("sweep_2dof", sweep_2dof),
+    ("motor_lag", motor_lag),
+    ("firing_max", firing_max),
     ("firing_2dof_mode1_locked", firing_2dof_mode1_locked),
-    (
-        "firing_2dof_mode1_max_after_15",
-        firing_2dof_mode1_max_after_15,
-    ),
-    (
-        "firing_2dof_mode3_max_after_15",
-        firing_2dof_mode3_max_after_15,
-    ),
-    ("lock_point_ignition_7e5", lock_point_ignition_7e5),
-    ("lock_point_burnout_7e5", lock_point_burnout_7e5),
-    ("firing_1dof_mode3_max", firing_1dof_mode3_max),
+    ("firing_2dof_after_15", firing_2dof_after_15),
+    ("lock_point_7e5", lock_point_7e5),
     ("eq52_correction_at_ignition", eq52_correction_at_ignition),
-    ("firing_2dof_mode4_max", firing_2dof_mode4_max),
-    ("firing_1dof_mode4_max", firing_1dof_mode4_max),
-    ("irregular_burn_max", irregular_burn_max),
-    ("jet_sine_1", jet_sine_1),
-    ("jet_sine_2", jet_sine_2),
-    ("jet_sine_10", jet_sine_10),
-    ("jet_square_1", jet_square_1),
-    ("jet_triangle_2", jet_triangle_2),
-    ("jet_triangle_2_mode3", jet_triangle_2_mode3),
-    ("jet_triangle_2_1dof", jet_triangle_2_1dof),
-    ("jet_triangle_2_1dof_mode3", jet_triangle_2_1dof_mode3),
-    ("jet_sine_10_mode3", jet_sine_10_mode3),
-    ("jet_sine_1_mode3", jet_sine_1_mode3),
-    ("jet_sine_2_mode3", jet_sine_2_mode3),
-    ("jet_square_1_mode3", jet_square_1_mode3),
-    ("jet_sine_1_mode4", jet_sine_1_mode4),
-    ("jet_sine_2_mode4", jet_sine_2_mode4),
-    ("jet_triangle_2_mode4", jet_triangle_2_mode4),
-    ("b_single_loop_zeta", b_single_loop_zeta),
-    ("b_single_loop_wn", b_single_loop_wn),
-    ("b_lag20_zeta", b_lag20_zeta),
-    ("b_lag10_zeta", b_lag10_zeta),
-    ("b_lag_onset_bracketed", b_lag_onset_bracketed),
-    (
-        "b_second_order_onset_bracketed",
-        b_second_order_onset_bracketed,
-    ),
-    ("b_cable_first_mode", b_cable_first_mode),
+    ("jet_unaffected", jet_unaffected),
+    ("jet_builds_up", jet_builds_up),
+    ("jet_mode4_unaffected", jet_mode4_unaffected),
+    ("single_loop", single_loop),
+    ("servo_onset", servo_onset),
+    ("identified_mode", identified_mode),
     ("b_cable_first_mode_eq_b3", b_cable_first_mode_eq_b3),
     ("b_omega_h_eq7", b_omega_h_eq7),
-    ("b_inner_loop_wn", b_inner_loop_wn),
-    ("b_inner_loop_zeta", b_inner_loop_zeta),
-    ("b_outer_root_slow", b_outer_root_slow),
-    ("b_outer_root_fast", b_outer_root_fast),
+    ("inner_loop_root", inner_loop_root),
+    ("outer_real_root", outer_real_root),
     ("b_fig4_high_gain_grows", b_fig4_high_gain_grows),
     ("b_fig4_low_gain_decays", b_fig4_low_gain_decays),
-    ("b_fig5_period_157", b_fig5_period_157),
-    ("b_fig5_period_250", b_fig5_period_250),
-    ("b_fig5_zeta_157", b_fig5_zeta_157),
-    ("b_fig5_zeta_250", b_fig5_zeta_250),
+    ("period_of", period_of),
     ("b_fig6_free_t90", b_fig6_free_t90),
     ("b_fig6_low_gain_unstable", b_fig6_low_gain_unstable),
-    ("b_cable_second_mode", b_cable_second_mode),
     ("b_cable_second_mode_eq_b3", b_cable_second_mode_eq_b3),
-    ("b_b4_added_mass", b_b4_added_mass),
-    ("b_b4_x_phi", b_b4_x_phi),
-    ("b_b5_phi_phi", b_b5_phi_phi),
-    ("b_b4_x_h", b_b4_x_h),
-    ("b_b5_phi_h", b_b5_phi_h),
-    ("b_b6_h_h", b_b6_h_h),
-    ("b_b6_stiffness", b_b6_stiffness),
+    ("cable_coefficient", cable_coefficient),
     (
         "b_fig5_stable_with_cable_modes",
         b_fig5_stable_with_cable_modes,
     ),
-    ("b_fig7_period_45", b_fig7_period_45),
-    ("b_fig7_period_8", b_fig7_period_8),
-    ("b_fig9_period_5", b_fig9_period_5),
-    ("b_fig9_period_8", b_fig9_period_8),
     ("b_fig11_free_t90", b_fig11_free_t90),
     ("b_fig11_low_gain_worse", b_fig11_low_gain_worse),
-    ("step2_carcass_lock", step2_carcass_lock),
-    ("step2_live_lock", step2_live_lock),
-    ("step2_carcass_peak_time", step2_carcass_peak_time),
-    ("step2_live_peak_time", step2_live_peak_time),
-    ("step2_carcass_settling", step2_carcass_settling),
-    ("step2_live_settling", step2_live_settling),
-    ("step2_carcass_oscillation_hz", step2_carcass_oscillation_hz),
-    ("step2_live_oscillation_hz", step2_live_oscillation_hz),
-    ("step2_carcass_deviation", step2_carcass_deviation),
-    ("step2_live_deviation", step2_live_deviation),
+    ("lock_2dof", lock_2dof),
+    ("step2_figure", step2_figure),
     (
         "step2_carcass_mode2_limit_cycle",
         step2_carcass_mode2_limit_cycle,
     ),
-    ("step2_live_mode3_settling", step2_live_mode3_settling),
-    (
-        "step2_carcass_mode3_deviation",
-        step2_carcass_mode3_deviation,
-    ),
     ("b_eq3_free_pivot", b_eq3_free_pivot),
     ("b_eq3_held_bridge", b_eq3_held_bridge),
-    ("b_eq6_p157", b_eq6_p157),
-    ("b_eq6_p250", b_eq6_p250),
-    ("b_eq6_p140", b_eq6_p140),
-    ("b_eq6_p0785", b_eq6_p0785),
+    ("eq6_at", eq6_at),
     ("b_chart_deviation_falls", b_chart_deviation_falls),
     ("b_chart_highest_stable", b_chart_highest_stable),
 ];
@@ -246,13 +161,104 @@ pub const PLOT_FUNCTIONS: &[(&str, PlotFn)] = &[
     ("plot_design_chart_growth", plot_design_chart_growth),
 ];
 
-/// The value of the row function `name`.
-pub fn row_value(ctx: &Ctx, name: &str) -> Result<Sim> {
+/// The `args` table of a row, as its function reads it: a missing or
+/// mistyped argument is an error naming it, and so is one the function
+/// never reads (see [`row_value`]), so that a misspelt key in rows.toml
+/// cannot pass unnoticed.
+pub struct Args<'a> {
+    table: &'a toml::Table,
+    read: RefCell<Vec<&'a str>>,
+}
+
+impl<'a> Args<'a> {
+    pub fn new(table: &'a toml::Table) -> Self {
+        Args {
+            table,
+            read: RefCell::new(Vec::new()),
+        }
+    }
+
+    fn get(&self, key: &str) -> Option<&'a toml::Value> {
+        let (k, v) = self.table.get_key_value(key)?;
+        self.read.borrow_mut().push(k.as_str());
+        Some(v)
+    }
+
+    fn need(&self, key: &str) -> Result<&'a toml::Value> {
+        self.get(key)
+            .ok_or_else(|| anyhow!("missing argument '{key}'"))
+    }
+
+    pub fn str(&self, key: &str) -> Result<&'a str> {
+        self.need(key)?
+            .as_str()
+            .ok_or_else(|| anyhow!("argument '{key}' is not a string"))
+    }
+
+    pub fn opt_str(&self, key: &str) -> Result<Option<&'a str>> {
+        self.get(key)
+            .map(|v| {
+                v.as_str()
+                    .ok_or_else(|| anyhow!("argument '{key}' is not a string"))
+            })
+            .transpose()
+    }
+
+    pub fn f64(&self, key: &str) -> Result<f64> {
+        number(self.need(key)?).ok_or_else(|| anyhow!("argument '{key}' is not a number"))
+    }
+
+    pub fn usize(&self, key: &str) -> Result<usize> {
+        self.need(key)?
+            .as_integer()
+            .and_then(|i| usize::try_from(i).ok())
+            .ok_or_else(|| anyhow!("argument '{key}' is not a count"))
+    }
+
+    pub fn bool_or(&self, key: &str, default: bool) -> Result<bool> {
+        self.get(key).map_or(Ok(default), |v| {
+            v.as_bool()
+                .ok_or_else(|| anyhow!("argument '{key}' is not true or false"))
+        })
+    }
+
+    /// A two-number array, `[lo, hi]`.
+    pub fn pair(&self, key: &str) -> Result<(f64, f64)> {
+        match self.need(key)?.as_array().map(|a| a.as_slice()) {
+            Some([a, b]) => number(a).zip(number(b)),
+            _ => None,
+        }
+        .ok_or_else(|| anyhow!("argument '{key}' is not a pair of numbers [lo, hi]"))
+    }
+
+    /// The keys of the table not read.
+    pub fn unread(&self) -> Vec<&'a str> {
+        let read = self.read.borrow();
+        self.table
+            .keys()
+            .map(|k| k.as_str())
+            .filter(|k| !read.contains(k))
+            .collect()
+    }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// The value of the row function `name` with the row's `args`.
+pub fn row_value(ctx: &Ctx, name: &str, args: &toml::Table) -> Result<Sim> {
     let f = ROW_FUNCTIONS
         .iter()
         .find(|(n, _)| *n == name)
         .ok_or_else(|| anyhow!("no row function {name}"))?;
-    (f.1)(ctx)
+    let a = Args::new(args);
+    let sim = (f.1)(ctx, &a).map_err(|e| e.context(name.to_string()))?;
+    let unread = a.unread();
+    if !unread.is_empty() {
+        bail!("{name} takes no argument {}", unread.join(", "));
+    }
+    Ok(sim)
 }
 
 /// The SVG of the plot function `name`.
@@ -386,19 +392,32 @@ fn lock_fn(ctx: &Ctx, name: &str) -> Result<f64> {
     Ok(idx.iter().map(|&k| w[k]).sum::<f64>() / idx.len() as f64 / (2.0 * PI))
 }
 
-fn lock_fn_live(ctx: &Ctx) -> Result<Sim> {
-    let f = lock_fn(ctx, "step-response-live-mode3")?;
+/// The mean drive frequency of `scenario` over its last 2 s [Hz].
+fn drive_frequency_at_lock(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let name = a.str("scenario")?;
+    let f = lock_fn(ctx, name)?;
     num(
         f,
-        format!("mean drive frequency of step-response-live-mode3 over its last 2 s: {f:.4} Hz"),
+        format!("mean drive frequency of {name} over its last 2 s: {f:.4} Hz"),
     )
 }
 
-fn lock_fn_carcass(ctx: &Ctx) -> Result<Sim> {
-    let f = lock_fn(ctx, "step-response-carcass-mode3")?;
+/// K/ωn² at `scenario`'s drive frequency at lock.
+fn mass_at_lock(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let f = lock_fn(ctx, a.str("scenario")?)?;
+    num(
+        mass_from(f),
+        format!("K/ωn² with K = 3.72e6 lbf/ft and the measured fn {f:.4} Hz"),
+    )
+}
+
+/// The largest envelope peak of `scenario`, a 1-DOF sweep [Hz].
+fn sweep_peak_1dof(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let name = a.str("scenario")?;
+    let f = sweep_fn(ctx, name)?;
     num(
         f,
-        format!("mean drive frequency of step-response-carcass-mode3 over its last 2 s: {f:.4} Hz"),
+        format!("largest envelope peak of z in {name}: {f:.3} Hz"),
     )
 }
 
@@ -411,26 +430,6 @@ fn sweep_fn(ctx: &Ctx, name: &str) -> Result<f64> {
         .ok_or_else(|| anyhow!("{name}: no peak"))
 }
 
-fn sweep_peak_live_1dof(ctx: &Ctx) -> Result<Sim> {
-    let f = sweep_fn(ctx, "frequency-sweep-live")?;
-    num(
-        f,
-        format!(
-            "largest envelope peak of z in frequency-sweep-live (9.5 → 13 cps in 60 s): {f:.3} Hz"
-        ),
-    )
-}
-
-fn sweep_peak_carcass_1dof(ctx: &Ctx) -> Result<Sim> {
-    let f = sweep_fn(ctx, "frequency-sweep-carcass")?;
-    num(
-        f,
-        format!(
-            "largest envelope peak of z in frequency-sweep-carcass (10 → 19 cps in 90 s): {f:.3} Hz"
-        ),
-    )
-}
-
 /// The spring constant of the stand, lbf/ft.
 const K_LBF_FT: f64 = 3.72e6;
 
@@ -438,25 +437,9 @@ fn mass_from(f: f64) -> f64 {
     K_LBF_FT / (2.0 * PI * f).powi(2)
 }
 
-fn mass_live_from_fn(ctx: &Ctx) -> Result<Sim> {
-    let f = lock_fn(ctx, "step-response-live-mode3")?;
-    num(
-        mass_from(f),
-        format!("K/ωn² with K = 3.72e6 lbf/ft and the measured fn {f:.4} Hz"),
-    )
-}
-
-fn mass_carcass_from_fn(ctx: &Ctx) -> Result<Sim> {
-    let f = lock_fn(ctx, "step-response-carcass-mode3")?;
-    num(
-        mass_from(f),
-        format!("K/ωn² with K = 3.72e6 lbf/ft and the measured fn {f:.4} Hz"),
-    )
-}
-
 /// Eq (53) as the report used it: K(dy) = (ML − MB)/(1/ωn1² − 1/ωn2²) with
 /// ML − MB = 15,000 lb of propellant and the swept end-point frequencies.
-fn k_dynamic_eq53(ctx: &Ctx) -> Result<Sim> {
+fn k_dynamic_eq53(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let f1 = lock_fn(ctx, "step-response-live-mode3")?;
     let f2 = lock_fn(ctx, "step-response-carcass-mode3")?;
     let dm = 15_000.0 / 32.2;
@@ -482,7 +465,7 @@ fn carcass_resonance(ctx: &Ctx) -> Result<(f64, f64, f64)> {
     Ok((w, f0, z))
 }
 
-fn f0_carcass(ctx: &Ctx) -> Result<Sim> {
+fn f0_carcass(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let (w, f0, _) = carcass_resonance(ctx)?;
     num(
         f0,
@@ -490,13 +473,13 @@ fn f0_carcass(ctx: &Ctx) -> Result<Sim> {
     )
 }
 
-fn accel_carcass_g(ctx: &Ctx) -> Result<Sim> {
+fn accel_carcass_g(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let (w, _, z) = carcass_resonance(ctx)?;
     num(z * w * w / 32.2, format!("Z ωn² / g with Z = {z:.5} ft"))
 }
 
 /// C from the resonant amplitude, eq (14): Z = F0/(C ωn).
-fn damping_c_carcass(ctx: &Ctx) -> Result<Sim> {
+fn damping_c_carcass(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let (w, f0, z) = carcass_resonance(ctx)?;
     num(
         f0 / (z * w),
@@ -505,7 +488,7 @@ fn damping_c_carcass(ctx: &Ctx) -> Result<Sim> {
 }
 
 /// Eq (28) with the simulated Z' = ωn Z and C from eq (14).
-fn power_carcass(ctx: &Ctx) -> Result<Sim> {
+fn power_carcass(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let (w, f0, z) = carcass_resonance(ctx)?;
     let c = f0 / (z * w);
     let v = w * z;
@@ -605,42 +588,26 @@ fn minor_pairs(g: f64) -> Result<(Complex<f64>, Complex<f64>, String)> {
     ))
 }
 
-fn minor_carcass_fast_re(_: &Ctx) -> Result<Sim> {
-    let (f, _, d) = minor_pairs(28.0)?;
-    num(f.re, d)
-}
-fn minor_carcass_fast_im(_: &Ctx) -> Result<Sim> {
-    let (f, _, d) = minor_pairs(28.0)?;
-    num(f.im, d)
-}
-fn minor_carcass_slow_re(_: &Ctx) -> Result<Sim> {
-    let (_, s, d) = minor_pairs(28.0)?;
-    num(s.re, d)
-}
-fn minor_carcass_slow_im(_: &Ctx) -> Result<Sim> {
-    let (_, s, d) = minor_pairs(28.0)?;
-    num(s.im, d)
-}
-fn minor_live_fast_re(_: &Ctx) -> Result<Sim> {
-    let (f, _, d) = minor_pairs(12.9)?;
-    num(f.re, d)
-}
-fn minor_live_fast_im(_: &Ctx) -> Result<Sim> {
-    let (f, _, d) = minor_pairs(12.9)?;
-    num(f.im, d)
-}
-fn minor_live_slow_re(_: &Ctx) -> Result<Sim> {
-    let (_, s, d) = minor_pairs(12.9)?;
-    num(s.re, d)
-}
-fn minor_live_slow_im(_: &Ctx) -> Result<Sim> {
-    let (_, s, d) = minor_pairs(12.9)?;
-    num(s.im, d)
+/// A root of the minor loop at `gain`: the `pair` (fast | slow), its `part`
+/// (re | im).
+fn minor_root(_: &Ctx, a: &Args) -> Result<Sim> {
+    let (fast, slow, d) = minor_pairs(a.f64("gain")?)?;
+    let r = match a.str("pair")? {
+        "fast" => fast,
+        "slow" => slow,
+        other => bail!("pair \"{other}\": fast or slow"),
+    };
+    let v = match a.str("part")? {
+        "re" => r.re,
+        "im" => r.im,
+        other => bail!("part \"{other}\": re or im"),
+    };
+    num(v, d)
 }
 
 /// The uncompensated loop of Figs 11/12, K/(s²(s+1/γ)(s+10)²): the number
 /// of right-half-plane roots, minimum over K = 1e-2 … 1e6, carcass and live.
-fn uncompensated_unstable_all_gains(_: &Ctx) -> Result<Sim> {
+fn uncompensated_unstable_all_gains(_: &Ctx, _: &Args) -> Result<Sim> {
     let mut min_rhp = usize::MAX;
     for inv_gamma in [3.0, 2.0] {
         let den = product(&[
@@ -692,7 +659,7 @@ fn zeta_of(r: Complex<f64>) -> f64 {
     -r.re / r.norm()
 }
 
-fn outer_carcass_zeta_at_printed_k(_: &Ctx) -> Result<Sim> {
+fn outer_carcass_zeta_at_printed_k(_: &Ctx, _: &Args) -> Result<Sim> {
     let r = dominant(28.0, 3.0, 7000.0).ok_or_else(|| anyhow!("no complex pair"))?;
     num(
         zeta_of(r),
@@ -734,7 +701,7 @@ fn gain_at_zeta(g: f64, inv_gamma: f64, zeta: f64) -> Result<(f64, Complex<f64>)
     Ok((k, r))
 }
 
-fn outer_carcass_wn_at_zeta_044(_: &Ctx) -> Result<Sim> {
+fn outer_carcass_wn_at_zeta_044(_: &Ctx, _: &Args) -> Result<Sim> {
     let (k, r) = gain_at_zeta(28.0, 3.0, 0.44)?;
     num(
         r.norm(),
@@ -745,7 +712,7 @@ fn outer_carcass_wn_at_zeta_044(_: &Ctx) -> Result<Sim> {
     )
 }
 
-fn outer_live_wn_at_zeta_055(_: &Ctx) -> Result<Sim> {
+fn outer_live_wn_at_zeta_055(_: &Ctx, _: &Args) -> Result<Sim> {
     let (k, r) = gain_at_zeta(12.9, 2.0, 0.55)?;
     num(
         r.norm(),
@@ -758,7 +725,7 @@ fn outer_live_wn_at_zeta_055(_: &Ctx) -> Result<Sim> {
 
 /// The carcass locus's imaginary-axis crossing [cps]: where the least-damped
 /// pair's damping reaches zero.
-fn outer_carcass_crossing_cps(_: &Ctx) -> Result<Sim> {
+fn outer_carcass_crossing_cps(_: &Ctx, _: &Args) -> Result<Sim> {
     let (k, r) = gain_at_zeta(28.0, 3.0, 0.0)?;
     num(
         r.im / (2.0 * PI),
@@ -771,7 +738,7 @@ fn outer_carcass_crossing_cps(_: &Ctx) -> Result<Sim> {
 
 /// Eq (45) at the operating point the printed pole/zero set actually
 /// gives for ζ = 0.44: tp = π/(ωn√(1−2ζ²)).
-fn peak_time_eq45(_: &Ctx) -> Result<Sim> {
+fn peak_time_eq45(_: &Ctx, _: &Args) -> Result<Sim> {
     let (k, r) = gain_at_zeta(28.0, 3.0, 0.44)?;
     let wn = r.norm();
     let tp = PI / (wn * (1.0 - 2.0 * 0.44f64.powi(2)).sqrt());
@@ -784,7 +751,7 @@ fn peak_time_eq45(_: &Ctx) -> Result<Sim> {
 /// Mode 2 (relay with sampling) on the carcass step response: the measured
 /// limit-cycle frequency, beside the describing-function prediction of the
 /// loop as modelled (`loop_analysis`, the physical phase plant).
-fn mode2_limit_cycle_carcass(ctx: &Ctx) -> Result<Sim> {
+fn mode2_limit_cycle_carcass(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("step-response-carcass", &["controller.mode=2"])?;
     let m = &r.0.metrics;
     let f = m
@@ -861,6 +828,37 @@ fn step_figures(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64, String)> {
     Ok((peak, settle, hz, amp, detail))
 }
 
+/// One of the step-response figures of `scenario`: `figure` peak_time |
+/// settling | oscillation_hz | deviation (`step_figures`); `margins` (live
+/// | carcass, optional) appends mode 1's loop margins at that mass.
+fn step_figure(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let (v, d) = pick_step_figure(step_figures(ctx, a.str("scenario")?)?, a.str("figure")?)?;
+    let margins = match a.opt_str("margins")? {
+        None => String::new(),
+        Some("live") => mode1_margins(fmu_stand::params::MASS_LIVE_DEFAULT),
+        Some("carcass") => mode1_margins(fmu_stand::params::MASS_BURNOUT_DEFAULT),
+        Some(other) => bail!("margins \"{other}\": live or carcass"),
+    };
+    num(v, d + &margins)
+}
+
+/// The `figure` of a `step_figures` tuple, with its detail.
+fn pick_step_figure(
+    (peak, settling, hz, deviation, d): (f64, f64, f64, f64, String),
+    figure: &str,
+) -> Result<(f64, String)> {
+    Ok(match figure {
+        "peak_time" => (
+            peak,
+            format!("{d}; peak of the first overshoot (0.5 s average) {peak:.2} s after closing"),
+        ),
+        "settling" => (settling, d),
+        "oscillation_hz" => (hz, d),
+        "deviation" => (deviation, d),
+        other => bail!("figure \"{other}\": peak_time, settling, oscillation_hz or deviation"),
+    })
+}
+
 /// The modelled 1963 loop's linear margins (explains the steady state).
 fn mode1_margins(mass: f64) -> String {
     let model = fmu_controller::loop_analysis::LoopModel::stand_default(
@@ -876,58 +874,11 @@ fn mode1_margins(mass: f64) -> String {
     }
 }
 
-fn step_live_peak_time(ctx: &Ctx) -> Result<Sim> {
-    let (p, .., d) = step_figures(ctx, "step-response-live")?;
-    let d = format!("{d}; peak of the first overshoot (0.5 s average) {p:.2} s after closing");
-    num(p, d + &mode1_margins(fmu_stand::params::MASS_LIVE_DEFAULT))
-}
-fn step_carcass_peak_time(ctx: &Ctx) -> Result<Sim> {
-    let (p, .., d) = step_figures(ctx, "step-response-carcass")?;
-    num(
-        p,
-        d + &mode1_margins(fmu_stand::params::MASS_BURNOUT_DEFAULT),
-    )
-}
-fn step_live_settling(ctx: &Ctx) -> Result<Sim> {
-    let (_, s, .., d) = step_figures(ctx, "step-response-live")?;
-    num(s, d)
-}
-fn step_carcass_settling(ctx: &Ctx) -> Result<Sim> {
-    let (_, s, .., d) = step_figures(ctx, "step-response-carcass")?;
-    num(s, d)
-}
-fn step_live_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
-    let (_, _, hz, _, d) = step_figures(ctx, "step-response-live")?;
-    num(hz, d + &mode1_margins(fmu_stand::params::MASS_LIVE_DEFAULT))
-}
-fn step_carcass_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
-    let (_, _, hz, _, d) = step_figures(ctx, "step-response-carcass")?;
-    num(
-        hz,
-        d + &mode1_margins(fmu_stand::params::MASS_BURNOUT_DEFAULT),
-    )
-}
-fn step_live_deviation(ctx: &Ctx) -> Result<Sim> {
-    let (.., a, d) = step_figures(ctx, "step-response-live")?;
-    num(a, d)
-}
-fn step_carcass_deviation(ctx: &Ctx) -> Result<Sim> {
-    let (.., a, d) = step_figures(ctx, "step-response-carcass")?;
-    num(a, d)
-}
-fn step_live_mode3_settling(ctx: &Ctx) -> Result<Sim> {
-    let (_, s, .., d) = step_figures(ctx, "step-response-live-mode3")?;
-    num(s, d)
-}
-fn step_carcass_mode3_deviation(ctx: &Ctx) -> Result<Sim> {
-    let (.., a, d) = step_figures(ctx, "step-response-carcass-mode3")?;
-    num(a, d)
-}
-
 // ------------------------------------------------------ 2-DOF sweeps
 
 /// The envelope peak of the 2-DOF sweep `name` (front sensor) nearest `f`.
-fn sweep_2dof(ctx: &Ctx, name: &str, f: f64) -> Result<Sim> {
+fn sweep_2dof(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let (name, f) = (a.str("scenario")?, a.f64("near")?);
     let r = ctx.run(name, &[])?;
     let peaks = sweep_peaks(&r.1, "stand.z_front")?;
     let top: Vec<(f64, f64)> = peaks.iter().take(3).copied().collect();
@@ -945,19 +896,6 @@ fn sweep_2dof(ctx: &Ctx, name: &str, f: f64) -> Result<Sim> {
         near,
         format!("{name}: the three largest z_front envelope peaks {list} Hz"),
     )
-}
-
-fn sweep_live_2dof_low(ctx: &Ctx) -> Result<Sim> {
-    sweep_2dof(ctx, "frequency-sweep-live-2dof", 10.75)
-}
-fn sweep_live_2dof_high(ctx: &Ctx) -> Result<Sim> {
-    sweep_2dof(ctx, "frequency-sweep-live-2dof", 11.4)
-}
-fn sweep_carcass_2dof_low(ctx: &Ctx) -> Result<Sim> {
-    sweep_2dof(ctx, "frequency-sweep-carcass-2dof", 13.97)
-}
-fn sweep_carcass_2dof_high(ctx: &Ctx) -> Result<Sim> {
-    sweep_2dof(ctx, "frequency-sweep-carcass-2dof", 17.09)
 }
 
 // ------------------------------------------------------ motor lag
@@ -988,7 +926,8 @@ pub fn lag_series(rec: &Recording, t_step: f64) -> Result<Vec<(f64, f64)>> {
 
 /// 63 % time of the phase change after the 40-slug step (Fig. 30), towards
 /// the new steady lag of the stand's own figures after the step.
-fn motor_lag(ctx: &Ctx, name: &str) -> Result<Sim> {
+fn motor_lag(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let name = a.str("scenario")?;
     let t_step = 15.0;
     let r = ctx.run(name, &[])?;
     let rec = &r.1;
@@ -1018,18 +957,15 @@ fn motor_lag(ctx: &Ctx, name: &str) -> Result<Sim> {
     )
 }
 
-fn motor_lag_live(ctx: &Ctx) -> Result<Sim> {
-    motor_lag(ctx, "motor-lag")
-}
-fn motor_lag_carcass(ctx: &Ctx) -> Result<Sim> {
-    motor_lag(ctx, "motor-lag-carcass")
-}
-
 // ------------------------------------------------------ live firing
 
 /// max |mass error| from `after` s after ignition to burnout, with the
 /// locked fraction and RMS in the detail.
-fn firing_max(ctx: &Ctx, name: &str, after: f64) -> Result<Sim> {
+fn firing_max(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    firing_max_of(ctx, a.str("scenario")?, a.f64("after")?)
+}
+
+fn firing_max_of(ctx: &Ctx, name: &str, after: f64) -> Result<Sim> {
     let r = ctx.run(name, &[])?;
     let (t0, t1) = burn_window(&r.0, &r.1)?;
     let (max, rms) = mass_error(&r.1, t0 + after, t1)?;
@@ -1043,23 +979,7 @@ fn firing_max(ctx: &Ctx, name: &str, after: f64) -> Result<Sim> {
     )
 }
 
-fn firing_1dof_mode1_max(ctx: &Ctx) -> Result<Sim> {
-    firing_max(ctx, "live-firing-1dof", 2.0)
-}
-fn firing_1dof_mode3_max(ctx: &Ctx) -> Result<Sim> {
-    firing_max(ctx, "live-firing-1dof-mode3", 2.0)
-}
-fn firing_2dof_mode4_max(ctx: &Ctx) -> Result<Sim> {
-    firing_max(ctx, "live-firing-mode4", 2.0)
-}
-fn firing_1dof_mode4_max(ctx: &Ctx) -> Result<Sim> {
-    firing_max(ctx, "live-firing-1dof-mode4", 2.0)
-}
-fn irregular_burn_max(ctx: &Ctx) -> Result<Sim> {
-    firing_max(ctx, "irregular-burn", 2.0)
-}
-
-fn firing_2dof_mode1_locked(ctx: &Ctx) -> Result<Sim> {
+fn firing_2dof_mode1_locked(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("live-firing", &[])?;
     let (t0, t1) = burn_window(&r.0, &r.1)?;
     let lk = locked_fraction(&r.1, t0, t1)?;
@@ -1091,26 +1011,21 @@ fn lock_point_worst(t_ign: f64, t_burn: f64) -> String {
     format!("; the stand's own 90° lock points (fmu_stand::dynamics::lock_points, frozen A10 coefficients with the default coupling ramp) are up to {worst:+.2} % off the true mass there")
 }
 
-fn firing_2dof_after_15(ctx: &Ctx, name: &str) -> Result<Sim> {
+fn firing_2dof_after_15(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let name = a.str("scenario")?;
     let r = ctx.run(name, &[])?;
     let (t0, t1) = burn_window(&r.0, &r.1)?;
-    let sim = firing_max(ctx, name, 15.0)?;
+    let sim = firing_max_of(ctx, name, 15.0)?;
     Ok(Sim {
         detail: sim.detail + &lock_point_worst(t0, t1 - t0),
         ..sim
     })
 }
 
-fn firing_2dof_mode1_max_after_15(ctx: &Ctx) -> Result<Sim> {
-    firing_2dof_after_15(ctx, "live-firing")
-}
-fn firing_2dof_mode3_max_after_15(ctx: &Ctx) -> Result<Sim> {
-    firing_2dof_after_15(ctx, "live-firing-mode3")
-}
-
 /// Mode 3 (which holds the 90° point) on the 2-DOF firing with the static
 /// coupling held at 7e5 lbf: the mass error `after` s after ignition.
-fn lock_point_7e5(ctx: &Ctx, after: f64) -> Result<Sim> {
+fn lock_point_7e5(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let after = a.f64("after")?;
     let set = format!("stand.lrkr_minus_lfkf_burnout={}", 7.0e5 * LBF);
     let r = ctx.run("live-firing-mode3", &[&set])?;
     let (t0, _) = burn_window(&r.0, &r.1)?;
@@ -1125,13 +1040,6 @@ fn lock_point_7e5(ctx: &Ctx, after: f64) -> Result<Sim> {
         e,
         format!("live-firing-mode3, coupling 7e5 lbf throughout: mass error {e:+.2} % at {after} s after ignition (REFERENCE A10 computes +2.1 % at 0 s, −0.4 % at 60 s)"),
     )
-}
-
-fn lock_point_ignition_7e5(ctx: &Ctx) -> Result<Sim> {
-    lock_point_7e5(ctx, 0.0)
-}
-fn lock_point_burnout_7e5(ctx: &Ctx) -> Result<Sim> {
-    lock_point_7e5(ctx, 59.9)
 }
 
 /// live-firing-mode3 with the eq (52) pitch correction (fmu-controller's
@@ -1179,7 +1087,7 @@ fn mean_error(rec: &Recording, t0: f64, t1: f64) -> Result<f64> {
 /// The size of the eq (52) correction in the first second after ignition
 /// (where the supplied constants are the stand's): K/ωn² error minus the
 /// corrected error.
-fn eq52_correction_at_ignition(ctx: &Ctx) -> Result<Sim> {
+fn eq52_correction_at_ignition(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let plain = ctx.run("live-firing-mode3", &[])?;
     let corrected = eq52_run(ctx)?;
     let (t0, _) = burn_window(&plain.0, &plain.1)?;
@@ -1296,58 +1204,29 @@ fn triangle_harmonics() -> String {
     format!("; odd harmonics of the 10,000 lb triangle: {h}; the live fn of this no-burn scenario is {fn_live:.2} cps, 206 lb of shaker force at 16.88 cps")
 }
 
-fn jet_sine_1(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-sine-1", "")
+/// [`unaffected`] for `scenario`, with the triangle's harmonics in the
+/// detail if `harmonics`.
+fn jet_unaffected(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    unaffected(ctx, a.str("scenario")?, &jet_extra(a)?)
 }
-fn jet_sine_2(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-sine-2", "")
+
+/// [`builds_up`] for `scenario` by `factor`.
+fn jet_builds_up(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    builds_up(ctx, a.str("scenario")?, a.f64("factor")?)
 }
-fn jet_triangle_2(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-triangle-2", &triangle_harmonics())
+
+fn jet_extra(a: &Args) -> Result<String> {
+    Ok(if a.bool_or("harmonics", false)? {
+        triangle_harmonics()
+    } else {
+        String::new()
+    })
 }
-fn jet_triangle_2_mode3(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-triangle-2-mode3", &triangle_harmonics())
-}
-fn jet_triangle_2_1dof(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-triangle-2-1dof", &triangle_harmonics())
-}
-fn jet_triangle_2_1dof_mode3(ctx: &Ctx) -> Result<Sim> {
-    unaffected(
-        ctx,
-        "jetavator-triangle-2-1dof-mode3",
-        &triangle_harmonics(),
-    )
-}
-fn jet_sine_10(ctx: &Ctx) -> Result<Sim> {
-    builds_up(ctx, "jetavator-sine-10", 5.0)
-}
-fn jet_sine_10_mode3(ctx: &Ctx) -> Result<Sim> {
-    builds_up(ctx, "jetavator-sine-10-mode3", 5.0)
-}
-fn jet_sine_1_mode3(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-sine-1-mode3", "")
-}
-fn jet_sine_2_mode3(ctx: &Ctx) -> Result<Sim> {
-    unaffected(ctx, "jetavator-sine-2-mode3", "")
-}
-fn jet_square_1_mode3(ctx: &Ctx) -> Result<Sim> {
-    builds_up(ctx, "jetavator-square-1-mode3", 2.5)
-}
-fn jet_mode4_unaffected(ctx: &Ctx, base: &str, extra: &str) -> Result<Sim> {
+
+fn jet_mode4_unaffected(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let (base, extra) = (a.str("scenario")?, jet_extra(a)?);
     let name = format!("{base} with controller.mode=4");
-    unaffected_by(&name, jetavator_mode4(ctx, base)?, extra)
-}
-fn jet_sine_1_mode4(ctx: &Ctx) -> Result<Sim> {
-    jet_mode4_unaffected(ctx, "jetavator-sine-1-mode3", "")
-}
-fn jet_sine_2_mode4(ctx: &Ctx) -> Result<Sim> {
-    jet_mode4_unaffected(ctx, "jetavator-sine-2-mode3", "")
-}
-fn jet_triangle_2_mode4(ctx: &Ctx) -> Result<Sim> {
-    jet_mode4_unaffected(ctx, "jetavator-triangle-2-mode3", &triangle_harmonics())
-}
-fn jet_square_1(ctx: &Ctx) -> Result<Sim> {
-    builds_up(ctx, "jetavator-square-1", 2.5)
+    unaffected_by(&name, jetavator_mode4(ctx, base)?, &extra)
 }
 
 // ------------------------------------------------------ Part B
@@ -1375,25 +1254,32 @@ fn single_loop_mode(rec: &Recording, plant: &str, servo_states: usize) -> Result
     Ok((m, d))
 }
 
-fn b_single_loop_zeta(ctx: &Ctx) -> Result<Sim> {
+/// The least-damped root of single-loop-servo's `plant` (with
+/// `servo_states` servo states): its `value` (zeta | wn).
+fn single_loop(ctx: &Ctx, a: &Args) -> Result<Sim> {
     let r = ctx.run("single-loop-servo", &[])?;
-    let (m, d) = single_loop_mode(&r.1, "none", 0)?;
-    num(m.zeta(), d)
+    let (m, d) = single_loop_mode(&r.1, a.str("plant")?, a.usize("servo_states")?)?;
+    num(root_value(&m, a.str("value")?)?, d)
 }
-fn b_single_loop_wn(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("single-loop-servo", &[])?;
-    let (m, d) = single_loop_mode(&r.1, "none", 0)?;
-    num(m.wn(), d)
+
+/// ζ or ωn of a root, as `value` names it.
+fn root_value(m: &Root, value: &str) -> Result<f64> {
+    Ok(match value {
+        "zeta" => m.zeta(),
+        "wn" => m.wn(),
+        other => bail!("value \"{other}\": zeta or wn"),
+    })
 }
-fn b_lag20_zeta(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("single-loop-servo", &[])?;
-    let (m, d) = single_loop_mode(&r.1, "lag20", 1)?;
-    num(m.zeta(), d)
-}
-fn b_lag10_zeta(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("single-loop-servo", &[])?;
-    let (m, d) = single_loop_mode(&r.1, "lag10", 1)?;
-    num(m.zeta(), d)
+
+/// [`onset`] of `plant`'s servo frequency, bracketed around `at`.
+fn servo_onset(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    onset(
+        ctx,
+        a.str("plant")?,
+        "servo_frequency",
+        a.usize("servo_states")?,
+        a.f64("at")?,
+    )
 }
 
 /// The instability onset of a servo bracketed: unstable at 5 % below the
@@ -1412,13 +1298,6 @@ fn onset(ctx: &Ctx, plant: &str, var: &str, states: usize, at: f64) -> Result<Si
             z[0].1, z[0].0, z[1].1, z[1].0
         ),
     )
-}
-
-fn b_lag_onset_bracketed(ctx: &Ctx) -> Result<Sim> {
-    onset(ctx, "lag10", "servo_frequency", 1, 3.35)
-}
-fn b_second_order_onset_bracketed(ctx: &Ctx) -> Result<Sim> {
-    onset(ctx, "second10", "servo_frequency", 2, 7.2)
 }
 
 /// The samples of `name` from `t0` on, every `every` points.
@@ -1453,53 +1332,21 @@ fn mode_in_band(rec: &Recording, name: &str, t0: f64, band: (f64, f64)) -> Resul
     Ok((m, d))
 }
 
-fn period_of(ctx: &Ctx, scenario: &str, var: &str, t0: f64) -> Result<Sim> {
+/// The period of the least-damped mode of `signal` of `scenario` from
+/// `from` s on, ωn in 0.3-4 rad/s.
+fn period_of(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let (scenario, var, t0) = (a.str("scenario")?, a.str("signal")?, a.f64("from")?);
     let r = ctx.run(scenario, &[])?;
     let (m, d) = mode_in_band(&r.1, var, t0, (0.3, 4.0))?;
     num(2.0 * PI / m.wn(), d)
 }
 
-fn b_fig5_period_157(ctx: &Ctx) -> Result<Sim> {
-    period_of(ctx, "lunar-thrust-impulse", "p157.velocity", 3.0)
-}
-fn b_fig5_period_250(ctx: &Ctx) -> Result<Sim> {
-    period_of(ctx, "lunar-thrust-impulse", "p250.velocity", 3.0)
-}
-fn b_fig5_zeta_157(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("lunar-thrust-impulse", &[])?;
-    let (m, d) = mode_in_band(&r.1, "p157.velocity", 3.0, (0.5, 4.0))?;
-    num(m.zeta(), d)
-}
-fn b_fig5_zeta_250(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("lunar-thrust-impulse", &[])?;
-    let (m, d) = mode_in_band(&r.1, "p250.velocity", 3.0, (0.5, 4.0))?;
-    num(m.zeta(), d)
-}
-fn b_fig7_period_45(ctx: &Ctx) -> Result<Sim> {
-    period_of(ctx, "lunar-cable-angle", "p140.cable_angle", 3.0)
-}
-fn b_fig7_period_8(ctx: &Ctx) -> Result<Sim> {
-    period_of(ctx, "lunar-cable-angle", "p0785.cable_angle", 3.0)
-}
-fn b_fig9_period_5(ctx: &Ctx) -> Result<Sim> {
-    period_of(ctx, "lunar-refined-drive", "p5s.cable_angle", 1.0)
-}
-fn b_fig9_period_8(ctx: &Ctx) -> Result<Sim> {
-    period_of(ctx, "lunar-refined-drive", "p8s.cable_angle", 1.0)
-}
-
-/// The first cable mode of the low-gain Fig. 4 run, identified from
-/// `cable_mode_1` after the thrust step.
-fn b_cable_first_mode(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("lunar-cable-mode", &[])?;
-    let (m, d) = mode_in_band(&r.1, "low_gain.cable_mode_1", 1.0, (5.0, 12.0))?;
-    num(m.wn(), d)
-}
-
-fn b_cable_second_mode(ctx: &Ctx) -> Result<Sim> {
-    let r = ctx.run("lunar-cable-mode", &[])?;
-    let (m, d) = mode_in_band(&r.1, "low_gain.cable_mode_2", 1.0, (12.0, 17.0))?;
-    num(m.wn(), d)
+/// The least-damped mode of `signal` of `scenario` from `from` s on with ωn
+/// in `band` [rad/s]: its `value` (zeta | wn).
+fn identified_mode(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let r = ctx.run(a.str("scenario")?, &[])?;
+    let (m, d) = mode_in_band(&r.1, a.str("signal")?, a.f64("from")?, a.pair("band")?)?;
+    num(root_value(&m, a.str("value")?)?, d)
 }
 
 /// The first two cable modes and their Lagrange coefficients as fmu-lunar
@@ -1510,7 +1357,7 @@ fn cable_modes() -> fmu_lunar::cable::CableModes {
     fmu_lunar::cable::CableModes::new(&data, 2)
 }
 
-fn b_cable_second_mode_eq_b3(_: &Ctx) -> Result<Sim> {
+fn b_cable_second_mode_eq_b3(_: &Ctx, _: &Args) -> Result<Sim> {
     let m = cable_modes();
     num(
         m.omega[1],
@@ -1518,8 +1365,33 @@ fn b_cable_second_mode_eq_b3(_: &Ctx) -> Result<Sim> {
     )
 }
 
+/// The (B4)-(B6) `coefficient` from `cable_modes`, in the report's units.
+fn cable_coefficient(_: &Ctx, a: &Args) -> Result<Sim> {
+    use fmu_lunar::cable::CableModes;
+    type Pick = fn(&CableModes) -> f64;
+    let (value, unit, built): (Pick, f64, &str) = match a.str("coefficient")? {
+        "added_mass" => (|m| m.added_mass, SLUG, "cable + whiffletree mass on xB"),
+        "x_phi" => (|m| m.added_x_phi, SLUG_FT, "cable + whiffletree x-φ coupling"),
+        "phi_phi" => (
+            |m| m.added_phi_phi,
+            SLUG_FT * FT,
+            "cable + whiffletree φ-φ inertia",
+        ),
+        "x_h1" => (|m| m.x_h[0], SLUG, "x-h1 coupling"),
+        "phi_h1" => (|m| m.phi_h[0], SLUG_FT, "φ-h1 coupling"),
+        "h1_h1" => (|m| m.h_h[0][0], SLUG, "modal mass of h1"),
+        "h1_stiffness" => (
+            |m| m.stiffness[0][0],
+            LBF / FT,
+            "modal stiffness of h1 (strain energy: Rayleigh's M ω²)",
+        ),
+        other => bail!("coefficient \"{other}\": added_mass, x_phi, phi_phi, x_h1, phi_h1, h1_h1 or h1_stiffness"),
+    };
+    cable_coefficient_of(value, unit, built)
+}
+
 /// A (B4)-(B6) coefficient from `cable_modes`, in the report's units.
-fn cable_coefficient(
+fn cable_coefficient_of(
     value: impl Fn(&fmu_lunar::cable::CableModes) -> f64,
     unit: f64,
     built: &str,
@@ -1536,50 +1408,10 @@ fn cable_coefficient(
 
 const SLUG_FT: f64 = SLUG * FT;
 
-fn b_b4_added_mass(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(|m| m.added_mass, SLUG, "cable + whiffletree mass on xB")
-}
-
-fn b_b4_x_phi(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(
-        |m| m.added_x_phi,
-        SLUG_FT,
-        "cable + whiffletree x-φ coupling",
-    )
-}
-
-fn b_b5_phi_phi(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(
-        |m| m.added_phi_phi,
-        SLUG_FT * FT,
-        "cable + whiffletree φ-φ inertia",
-    )
-}
-
-fn b_b4_x_h(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(|m| m.x_h[0], SLUG, "x-h1 coupling")
-}
-
-fn b_b5_phi_h(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(|m| m.phi_h[0], SLUG_FT, "φ-h1 coupling")
-}
-
-fn b_b6_h_h(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(|m| m.h_h[0][0], SLUG, "modal mass of h1")
-}
-
-fn b_b6_stiffness(_: &Ctx) -> Result<Sim> {
-    cable_coefficient(
-        |m| m.stiffness[0][0],
-        LBF / FT,
-        "modal stiffness of h1 (strain energy: Rayleigh's M ω²)",
-    )
-}
-
 /// The first root of (B3), (−m_w k² a² + T/d) tan(k l') = −T k, with the
 /// printed data (m_w 6.2 slug, w' 0.8 lb/ft, T 8340 lb, l' 200 ft, d 6 ft):
 /// ωn = k a, a² = T/(w'/g).
-fn b_cable_first_mode_eq_b3(_: &Ctx) -> Result<Sim> {
+fn b_cable_first_mode_eq_b3(_: &Ctx, _: &Args) -> Result<Sim> {
     let (mw, w1, t, l, d, g): (f64, f64, f64, f64, f64, f64) = (6.2, 0.8, 8340.0, 200.0, 6.0, 32.2);
     let a = (t / (w1 / g)).sqrt();
     let f = |k: f64| (-mw * k * k * a * a + t / d) * (k * l).tan() + t * k;
@@ -1604,7 +1436,7 @@ fn b_cable_first_mode_eq_b3(_: &Ctx) -> Result<Sim> {
 }
 
 /// Eq (7): ωh = Dm √(β/(V JL)) with the printed constants.
-fn b_omega_h_eq7(_: &Ctx) -> Result<Sim> {
+fn b_omega_h_eq7(_: &Ctx, _: &Args) -> Result<Sim> {
     let (dm, beta, v, jl): (f64, f64, f64, f64) = (28.0, 1e5, 600.0, 3050.0);
     let w = dm * (beta / (v * jl)).sqrt();
     num(
@@ -1642,13 +1474,15 @@ fn inner_loop() -> Result<(Complex<f64>, String)> {
     ))
 }
 
-fn b_inner_loop_wn(_: &Ctx) -> Result<Sim> {
+/// The inner loop's complex root: its `value` (wn | zeta).
+fn inner_loop_root(_: &Ctx, a: &Args) -> Result<Sim> {
     let (r, d) = inner_loop()?;
-    num(r.norm(), d)
-}
-fn b_inner_loop_zeta(_: &Ctx) -> Result<Sim> {
-    let (r, d) = inner_loop()?;
-    num(zeta_of(r), d)
+    let v = match a.str("value")? {
+        "wn" => r.norm(),
+        "zeta" => zeta_of(r),
+        other => bail!("value \"{other}\": wn or zeta"),
+    };
+    num(v, d)
 }
 
 /// The whole translation loop in free flight: D1 s² + N1 (s² + 5.36 Kx
@@ -1684,13 +1518,15 @@ fn outer_real_roots() -> Result<(Vec<f64>, String)> {
     ))
 }
 
-fn b_outer_root_slow(_: &Ctx) -> Result<Sim> {
+/// One of the translation loop's real roots: `root` slow | fast.
+fn outer_real_root(_: &Ctx, a: &Args) -> Result<Sim> {
     let (r, d) = outer_real_roots()?;
-    num(r[0], d)
-}
-fn b_outer_root_fast(_: &Ctx) -> Result<Sim> {
-    let (r, d) = outer_real_roots()?;
-    num(r[1], d)
+    let k = match a.str("root")? {
+        "slow" => 0,
+        "fast" => 1,
+        other => bail!("root \"{other}\": slow or fast"),
+    };
+    num(r[k], d)
 }
 
 /// Peak-to-peak of `name` over [t0, t1].
@@ -1718,11 +1554,11 @@ fn fig4_ratio(ctx: &Ctx, inst: &str) -> Result<(f64, String)> {
     ))
 }
 
-fn b_fig4_high_gain_grows(ctx: &Ctx) -> Result<Sim> {
+fn b_fig4_high_gain_grows(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let (q, d) = fig4_ratio(ctx, "high_gain")?;
     boolean(q > 1.5, d + " (grows: ratio > 1.5)")
 }
-fn b_fig4_low_gain_decays(ctx: &Ctx) -> Result<Sim> {
+fn b_fig4_low_gain_decays(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let (q, d) = fig4_ratio(ctx, "low_gain")?;
     boolean(q < 1.0, d + " (decays: ratio < 1)")
 }
@@ -1758,7 +1594,7 @@ fn translations(rec: &Recording) -> Result<String> {
     Ok(s.join("; "))
 }
 
-fn b_fig6_free_t90(ctx: &Ctx) -> Result<Sim> {
+fn b_fig6_free_t90(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("lunar-translation", &[])?;
     let (t90, ..) = translation(&r.1, "free")?;
     num(t90, translations(&r.1)?)
@@ -1766,7 +1602,7 @@ fn b_fig6_free_t90(ctx: &Ctx) -> Result<Sim> {
 
 /// Fig. 6's low-gain simulator: unstable (the swing of the last 20 s larger
 /// than that of the 20 s before, the vehicle not settling on the mark).
-fn b_fig6_low_gain_unstable(ctx: &Ctx) -> Result<Sim> {
+fn b_fig6_low_gain_unstable(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("lunar-translation", &[])?;
     let stop = r.0.stop_s;
     let a = swing(&r.1, "low.theta", stop - 40.0, stop - 20.0)?;
@@ -1784,7 +1620,7 @@ fn b_fig6_low_gain_unstable(ctx: &Ctx) -> Result<Sim> {
     )
 }
 
-fn b_fig5_stable_with_cable_modes(ctx: &Ctx) -> Result<Sim> {
+fn b_fig5_stable_with_cable_modes(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run(
         "lunar-thrust-impulse",
         &["p157.cable_modes=2", "p250.cable_modes=2"],
@@ -1806,13 +1642,13 @@ fn b_fig5_stable_with_cable_modes(ctx: &Ctx) -> Result<Sim> {
     boolean(unstable.is_empty(), detail)
 }
 
-fn b_fig11_free_t90(ctx: &Ctx) -> Result<Sim> {
+fn b_fig11_free_t90(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("lunar-translation-iterated", &[])?;
     let (t90, ..) = translation(&r.1, "free")?;
     num(t90, translations(&r.1)?)
 }
 
-fn b_fig11_low_gain_worse(ctx: &Ctx) -> Result<Sim> {
+fn b_fig11_low_gain_worse(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("lunar-translation-iterated", &[])?;
     let (_, high, _) = translation(&r.1, "high")?;
     let (_, low, _) = translation(&r.1, "low")?;
@@ -1880,7 +1716,8 @@ fn lock_note(ctx: &Ctx, name: &str) -> Result<String> {
     ))
 }
 
-fn lock_2dof(ctx: &Ctx, name: &str) -> Result<Sim> {
+fn lock_2dof(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let name = a.str("scenario")?;
     let f = lock_frequency(ctx, name, &[])?;
     num(f, format!("{name}{}", lock_note(ctx, name)?))
 }
@@ -1891,54 +1728,15 @@ fn step2_figures(ctx: &Ctx, name: &str) -> Result<(f64, f64, f64, f64, String)> 
     Ok((p, s, hz, a, d + &lock_note(ctx, name)?))
 }
 
-fn step2_carcass_lock(ctx: &Ctx) -> Result<Sim> {
-    lock_2dof(ctx, "step-response-carcass-2dof")
-}
-fn step2_live_lock(ctx: &Ctx) -> Result<Sim> {
-    lock_2dof(ctx, "step-response-live-2dof")
-}
-fn step2_carcass_peak_time(ctx: &Ctx) -> Result<Sim> {
-    let (p, .., d) = step2_figures(ctx, "step-response-carcass-2dof")?;
-    num(
-        p,
-        format!("{d}; peak of the first overshoot (0.5 s average) {p:.2} s after closing"),
-    )
-}
-fn step2_live_peak_time(ctx: &Ctx) -> Result<Sim> {
-    let (p, .., d) = step2_figures(ctx, "step-response-live-2dof")?;
-    num(
-        p,
-        format!("{d}; peak of the first overshoot (0.5 s average) {p:.2} s after closing"),
-    )
-}
-fn step2_carcass_settling(ctx: &Ctx) -> Result<Sim> {
-    let (_, s, .., d) = step2_figures(ctx, "step-response-carcass-2dof")?;
-    num(s, d)
-}
-fn step2_live_settling(ctx: &Ctx) -> Result<Sim> {
-    let (_, s, .., d) = step2_figures(ctx, "step-response-live-2dof")?;
-    num(s, d)
-}
-fn step2_carcass_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
-    let (_, _, hz, _, d) = step2_figures(ctx, "step-response-carcass-2dof")?;
-    num(hz, d)
-}
-fn step2_live_oscillation_hz(ctx: &Ctx) -> Result<Sim> {
-    let (_, _, hz, _, d) = step2_figures(ctx, "step-response-live-2dof")?;
-    num(hz, d)
-}
-fn step2_carcass_deviation(ctx: &Ctx) -> Result<Sim> {
-    let (.., a, d) = step2_figures(ctx, "step-response-carcass-2dof")?;
-    num(a, d)
-}
-fn step2_live_deviation(ctx: &Ctx) -> Result<Sim> {
-    let (.., a, d) = step2_figures(ctx, "step-response-live-2dof")?;
-    num(a, d)
+/// [`step_figure`] of a 2-DOF run, the detail with [`lock_note`].
+fn step2_figure(ctx: &Ctx, a: &Args) -> Result<Sim> {
+    let (v, d) = pick_step_figure(step2_figures(ctx, a.str("scenario")?)?, a.str("figure")?)?;
+    num(v, d)
 }
 
 /// Mode 2 (relay with sampling) on the 2-DOF carcass step: the measured
 /// limit cycle.
-fn step2_carcass_mode2_limit_cycle(ctx: &Ctx) -> Result<Sim> {
+fn step2_carcass_mode2_limit_cycle(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let r = ctx.run("step-response-carcass-2dof", &["controller.mode=2"])?;
     let m = &r.0.metrics;
     let f = m
@@ -1952,14 +1750,6 @@ fn step2_carcass_mode2_limit_cycle(ctx: &Ctx) -> Result<Sim> {
             m.settling_time_s.unwrap_or(f64::NAN)
         ),
     )
-}
-fn step2_live_mode3_settling(ctx: &Ctx) -> Result<Sim> {
-    let (_, s, .., d) = step2_figures(ctx, "step-response-live-2dof-mode3")?;
-    num(s, d)
-}
-fn step2_carcass_mode3_deviation(ctx: &Ctx) -> Result<Sim> {
-    let (.., a, d) = step2_figures(ctx, "step-response-carcass-2dof-mode3")?;
-    num(a, d)
 }
 
 // ------------------------------------------------------ Part B: eqs (3)/(6)
@@ -1994,7 +1784,7 @@ fn pair_wn(rs: &[Complex<f64>]) -> Result<Complex<f64>> {
 
 /// Eq (3): the free bridge (no drive force) with fmu-lunar's bridge mass,
 /// beside the fixed-pivot pendulum √(g/l) and the range of mB.
-fn b_eq3_free_pivot(_: &Ctx) -> Result<Sim> {
+fn b_eq3_free_pivot(_: &Ctx, _: &Args) -> Result<Sim> {
     use fmu_lunar::params::{BRIDGE_MASS_DEFAULT as MB, VEHICLE_MASS_DEFAULT as MV};
     let (_, rs) = bridge_determinant(MB, 0.0, 0.0);
     let w = pair_wn(&rs)?.norm();
@@ -2025,7 +1815,8 @@ fn b_eq3_free_pivot(_: &Ctx) -> Result<Sim> {
 /// Eq (6) with fmu-lunar's drive gains for the design point (ωp, ζp) as
 /// eq (4) force gains (Kφ = mB b − T, Kφ' = mB a: `LunarParams::force_gains`)
 /// and its bridge mass.
-fn eq6_at(wp: f64, zp: f64) -> Result<Sim> {
+fn eq6_at(_: &Ctx, a: &Args) -> Result<Sim> {
+    let (wp, zp) = (a.f64("omega")?, a.f64("zeta")?);
     let mut p = fmu_lunar::LunarParams::DEFAULT;
     p.pendulum_frequency = wp;
     p.pendulum_damping = zp;
@@ -2056,24 +1847,11 @@ fn eq6_at(wp: f64, zp: f64) -> Result<Sim> {
     )
 }
 
-fn b_eq6_p157(_: &Ctx) -> Result<Sim> {
-    eq6_at(1.57, 0.5)
-}
-fn b_eq6_p250(_: &Ctx) -> Result<Sim> {
-    eq6_at(2.5, 0.1)
-}
-fn b_eq6_p140(_: &Ctx) -> Result<Sim> {
-    eq6_at(1.4, 0.1)
-}
-fn b_eq6_p0785(_: &Ctx) -> Result<Sim> {
-    eq6_at(2.0 * PI / 8.0, 0.7)
-}
-
 /// Eq (3)'s fixed-pivot limit (mB → ∞) simulated: lunar-thrust-impulse's
 /// 1.57 rad/s instance with the stroker gains zero (ωp = √(T/(mV l)),
 /// ζp = 0: a = b = 0), so the drive holds the bridge; 60 s; the pendulum
 /// mode identified from the cable angle.
-fn b_eq3_held_bridge(ctx: &Ctx) -> Result<Sim> {
+fn b_eq3_held_bridge(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let p = fmu_lunar::LunarParams::DEFAULT;
     let wp = (p.restoring_acceleration() / p.cable_length).sqrt();
     let r = ctx.run_built("lunar-thrust-impulse, bridge held", || {
@@ -2209,7 +1987,7 @@ fn chart_column(c: &Chart, j: usize) -> String {
 /// "Run the drive as fast as possible" (B5): at every damping of the
 /// chart the worst deviation from free flight falls from one stable
 /// frequency to the next higher one.
-fn b_chart_deviation_falls(ctx: &Ctx) -> Result<Sim> {
+fn b_chart_deviation_falls(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let c = chart(ctx)?;
     if !c.failed.is_empty() {
         bail!("runs failed: {}", c.failed.join("; "));
@@ -2256,7 +2034,7 @@ fn fmt_list(v: &[f64]) -> String {
 /// The stability boundary of the chart: the highest grid frequency with
 /// a stable run at some damping [rad/s]; the highest stable frequency at
 /// each damping and the runs that grow in the detail.
-fn b_chart_highest_stable(ctx: &Ctx) -> Result<Sim> {
+fn b_chart_highest_stable(ctx: &Ctx, _: &Args) -> Result<Sim> {
     let c = chart(ctx)?;
     if !c.failed.is_empty() {
         bail!("runs failed: {}", c.failed.join("; "));

@@ -53,6 +53,9 @@ pub struct RowSpec {
     pub unit: String,
     /// The function of [`compute`] giving the simulated value.
     pub compute: String,
+    /// Its arguments (a scenario, a signal, which root, ...).
+    #[serde(default)]
+    pub args: toml::Table,
     /// "within" (default), "at_most" (the report's value is a bound the
     /// simulation must not exceed, plus the tolerance) or "at_least".
     #[serde(default)]
@@ -283,7 +286,8 @@ pub fn evaluate(part: Option<&str>, threads: usize) -> Result<Report> {
                 }
                 if i < rows.len() {
                     let r = &rows[i];
-                    let sim = compute::row_value(&ctx, &r.compute).map_err(|e| format!("{e:#}"));
+                    let sim =
+                        compute::row_value(&ctx, &r.compute, &r.args).map_err(|e| format!("{e:#}"));
                     let status = judge(r, &sim);
                     let row = Row {
                         spec: r.clone(),
@@ -377,6 +381,7 @@ mod tests {
             report,
             unit: String::new(),
             compute: String::new(),
+            args: toml::Table::new(),
             compare,
             tolerance_pct: Some(10.0),
             tolerance_abs: None,
@@ -465,5 +470,51 @@ mod tests {
             .find("<h3 id=\"part-A-design-chart\">Design chart</h3>")
             .unwrap();
         assert!(html.find("row-x").unwrap() < h && h < html.find("row-y").unwrap());
+    }
+
+    /// A row's arguments are read as its function reads them: the value
+    /// with all of them, an error naming a missing, mistyped or unread one.
+    #[test]
+    fn row_arguments_are_checked_by_name() {
+        let ctx = compute::Ctx::default();
+        let table = |text: &str| -> toml::Table { toml::from_str(text).expect("toml") };
+        let value = |text: &str| compute::row_value(&ctx, "minor_root", &table(text));
+        let fast = value(
+            r#"gain = 28.0
+pair = "fast"
+part = "re""#,
+        )
+        .expect("all arguments");
+        let slow = value(
+            r#"gain = 28
+pair = "slow"
+part = "re""#,
+        )
+        .expect("an integer gain is a number");
+        assert!(
+            matches!((fast.value, slow.value), (Value::Number(f), Value::Number(s)) if f < s && s < 0.0)
+        );
+        let err = |text: &str| format!("{:#}", value(text).expect_err(text));
+        assert!(err(r#"pair = "fast"
+part = "re""#)
+        .contains("missing argument 'gain'"));
+        assert!(err(r#"gain = "28"
+pair = "fast"
+part = "re""#)
+        .contains("'gain' is not a number"));
+        assert!(err(r#"gain = 28.0
+pair = "middle"
+part = "re""#)
+        .contains("pair \"middle\""));
+        assert!(err(r#"gain = 28.0
+pair = "fast"
+part = "re"
+gian = 1.0"#)
+        .contains("minor_root takes no argument gian"));
+        assert!(format!(
+            "{:#}",
+            compute::row_value(&ctx, "no_such", &toml::Table::new()).expect_err("unknown")
+        )
+        .contains("no row function no_such"));
     }
 }
