@@ -483,8 +483,17 @@ fn motor_lag(name: &str, t_step: f64, expected_t63: f64) {
         .filter(|p| p.0 > 0.0 && p.0 <= 1.0)
         .map(|p| p.1)
         .fold(f64::INFINITY, f64::min);
+    // Where the decaying free response at the new ωn is larger than the
+    // forced one, z's phase against the force winds at the beat rate: the
+    // unwrapped lag then turns by more than the change of the steady lag.
     println!(
-        "{name}: lag {before:.1}° before the step → new steady {final_lag:.1}° (min over 0-1 s {min_after:.1}°); 63 % at {t63:.3} s (expected {expected_t63} s ±15 %)"
+        "{name}: lag {before:.1}° before the step → new steady {final_lag:.1}°; over 0-1 s the unwrapped lag turns down to {min_after:.1}° ({:.2} turns{}); 63 % at {t63:.3} s (expected {expected_t63} s ±15 %)",
+        (before - min_after) / 360.0,
+        if before - min_after > 360.0 {
+            ": the free response at the new ωn outweighs the forced one, so the phase winds at the beat rate"
+        } else {
+            ""
+        }
     );
     assert!(
         (before - 90.0).abs() < 5.0,
