@@ -77,10 +77,12 @@ pub const METRIC_DEFINITIONS: &[(&str, &str)] = &[
     ("window", "[from, to] [s]: the samples the metrics are computed over; from the loop closure (the first `set` of an `enable` input) unless the scenario's [metrics] window says otherwise, to the stop time"),
     ("mass_error_max_pct", "max |estimate - truth| / truth over the window from the lock time on (from the window start where nothing reports lock) [%]"),
     ("mass_error_rms_pct", "RMS of (estimate - truth) / truth over the same samples as mass_error_max_pct [%]"),
-    ("lock_time_s", "time from the window start to the first sample with `locked` true [s]"),
+    ("lock_time_s", "time from the window start to the first sample with `locked` true (identification: the estimate valid) [s]"),
     ("settling_time_s", "time from the window start after which |f - fn| / fn stays below 1 % to the end of the window (f the controller's frequency, fn = omega_n / 2 pi) [s]"),
     ("limit_cycle_frequency_hz", "frequency of the oscillation of (f - fn) / fn about its mean, from its mean crossings, over the window after settling (at least its second half) [Hz]"),
     ("limit_cycle_amplitude_pct", "half the peak-to-peak of (f - fn) / fn over the same samples as limit_cycle_frequency_hz [% of fn]"),
+    ("drive_offset_rms_pct", "identification: RMS of (f - fn) / fn over the same samples as mass_error_max_pct: how far from the translational resonance the drive runs; mode 4 measures the mass anywhere in its frequency range, so this describes the excitation, not an error [% of fn]"),
+    ("drive_offset_max_pct", "identification: max |f - fn| / fn over the same samples [% of fn]"),
     ("peak_response_frequency_hz", "sweep: the drive frequency (drive / 2 pi) at the largest |response| in the window: the resonance the sweep passes [Hz]"),
     ("peak_response", "sweep: that largest |response| (the unit of the response variable)"),
 ];
@@ -98,6 +100,14 @@ pub fn metric_names(kind: MetricsKind) -> &'static [&'static str] {
             "limit_cycle_amplitude_pct",
         ],
         MetricsKind::Sweep => &["window", "peak_response_frequency_hz", "peak_response"],
+        MetricsKind::Identification => &[
+            "window",
+            "mass_error_max_pct",
+            "mass_error_rms_pct",
+            "lock_time_s",
+            "drive_offset_rms_pct",
+            "drive_offset_max_pct",
+        ],
     }
 }
 
@@ -124,6 +134,10 @@ pub struct Metrics {
     pub limit_cycle_frequency_hz: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub limit_cycle_amplitude_pct: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_offset_rms_pct: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_offset_max_pct: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_response_frequency_hz: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -991,6 +1005,17 @@ pub fn compute_metrics(scenario: &Scenario, rec: &Recording) -> Metrics {
             )
         })
         .collect();
+    if m.kind == MetricsKind::Identification {
+        let after: Vec<f64> = e.iter().filter(|p| p.0 >= from).map(|p| p.1).collect();
+        if !after.is_empty() {
+            let n = after.len() as f64;
+            out.drive_offset_rms_pct =
+                Some((after.iter().map(|x| x * x).sum::<f64>() / n).sqrt() * 100.0);
+            out.drive_offset_max_pct =
+                Some(after.iter().fold(0.0f64, |a, x| a.max(x.abs())) * 100.0);
+        }
+        return out;
+    }
     if let Some(last_out) = e.iter().rposition(|(_, x)| x.abs() >= 0.01) {
         if last_out + 1 < e.len() {
             out.settling_time_s = Some(e[last_out + 1].0 - w0);
@@ -1138,6 +1163,45 @@ mod tests {
         let e = check_run_options(&s, 1e-9).unwrap_err().to_string();
         assert!(e.contains("GB"), "{e}");
         assert!(check_run_options(&s, 1e-3).is_ok());
+    }
+
+    /// Mode 4's metrics: the mass error and the drive's offset from fn
+    /// over the samples from the lock on; no settling time or limit cycle.
+    #[test]
+    fn identification_metrics_describe_the_drive_offset() {
+        let s = Scenario::builtin("live-firing-mode4").unwrap().unwrap();
+        let (w0, _) = s.metrics_window();
+        let wn = 2.0 * std::f64::consts::PI * 20.0;
+        let rec = Recording {
+            names: [
+                "controller.mass",
+                "stand.mass",
+                "controller.frequency",
+                "stand.omega_n",
+                "controller.locked",
+            ]
+            .map(String::from)
+            .to_vec(),
+            time: vec![w0, w0 + 1.0, w0 + 2.0, w0 + 3.0],
+            columns: vec![
+                vec![1010.0, 1002.0, 999.0, 1001.0],
+                vec![1000.0; 4],
+                vec![25.0, 21.0, 19.0, 20.0],
+                vec![wn; 4],
+                vec![0.0, 1.0, 1.0, 1.0],
+            ],
+        };
+        let m = compute_metrics(&s, &rec);
+        assert_eq!(m.kind, Some(MetricsKind::Identification));
+        assert_eq!(m.lock_time_s, Some(1.0));
+        // From the lock on: errors 0.2, -0.1, 0.1 %; offsets 5, -5, 0 %.
+        let close = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() < 1e-9;
+        assert!(close(m.mass_error_max_pct, 0.2));
+        assert!(close(m.drive_offset_max_pct, 5.0));
+        assert!(close(m.drive_offset_rms_pct, (50.0f64 / 3.0).sqrt()));
+        assert!(m.settling_time_s.is_none() && m.limit_cycle_frequency_hz.is_none());
+        assert!(m.definitions.contains_key("drive_offset_rms_pct"));
+        assert!(!m.definitions.contains_key("settling_time_s"));
     }
 
     #[test]

@@ -44,8 +44,8 @@
 //! record = ["stand.mass", "controller.mass"]
 //!
 //! [metrics]                         # optional: no [metrics] table, no metrics
-//! kind = "closed-loop"              # required: closed-loop | step | sweep
-//! # closed-loop and step (the signal defaults are shown):
+//! kind = "closed-loop"              # required: closed-loop | step | sweep | identification
+//! # closed-loop, step and identification (the signal defaults are shown):
 //! estimate = "controller.mass"
 //! truth = "stand.mass"
 //! frequency = "controller.frequency"   # [Hz]
@@ -247,6 +247,10 @@ pub enum MetricsKind {
     Step,
     /// An open-loop frequency sweep: the drive frequency of the peak response.
     Sweep,
+    /// Mass by identification (controller mode 4): mass error, the time the
+    /// estimate is valid from, and how far the drive runs from fn, which the
+    /// estimate does not need to be zero (no settling or limit cycle).
+    Identification,
 }
 
 impl MetricsKind {
@@ -255,6 +259,7 @@ impl MetricsKind {
             MetricsKind::ClosedLoop => "closed-loop",
             MetricsKind::Step => "step",
             MetricsKind::Sweep => "sweep",
+            MetricsKind::Identification => "identification",
         }
     }
 }
