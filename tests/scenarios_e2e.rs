@@ -31,7 +31,7 @@
 
 use std::f64::consts::PI;
 
-use skytop::reproduce::compute::lag_series;
+use skytop::reproduce::compute::{lag_series, sweep_peaks};
 use skytop::run::Recording;
 use skytop::Scenario;
 
@@ -353,42 +353,9 @@ fn jetavator_square_1_mode3_builds_up() {
 
 // ---- open-loop frequency sweeps (Figs 19/20, 22/23) ----
 
-/// Local maxima of the per-cycle amplitude of `var` against the drive
-/// frequency [Hz], largest first, at least 0.3 Hz apart.
-fn sweep_peaks(rec: &Recording, var: &str) -> Vec<(f64, f64)> {
-    let z = col(rec, var);
-    let w = col(rec, "stand.drive_speed");
-    // Amplitude per window of 50 ms.
-    let mut env: Vec<(f64, f64)> = Vec::new();
-    let mut k = 0;
-    while k < rec.time.len() {
-        let t0 = rec.time[k];
-        let mut j = k;
-        let mut a = 0.0f64;
-        while j < rec.time.len() && rec.time[j] < t0 + 0.25 {
-            a = a.max(z[j].abs());
-            j += 1;
-        }
-        env.push((w[(k + j) / 2] / (2.0 * PI), a));
-        k = j;
-    }
-    let mut peaks: Vec<(f64, f64)> = (1..env.len() - 1)
-        .filter(|&i| env[i].1 >= env[i - 1].1 && env[i].1 > env[i + 1].1)
-        .map(|i| env[i])
-        .collect();
-    peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let mut kept: Vec<(f64, f64)> = Vec::new();
-    for p in peaks {
-        if kept.iter().all(|q| (q.0 - p.0).abs() > 0.3) {
-            kept.push(p);
-        }
-    }
-    kept
-}
-
 fn check_sweep(name: &str, var: &str, expected_hz: &[f64]) {
     let r = run(name);
-    let peaks = sweep_peaks(&r.1, var);
+    let peaks = sweep_peaks(&r.1, var).expect("the sweep recorded");
     println!(
         "{name} {var}: peaks (Hz, m) {:?}",
         &peaks[..peaks.len().min(4)]

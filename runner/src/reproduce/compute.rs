@@ -345,7 +345,7 @@ fn burn_window(s: &RunSummary, rec: &Recording) -> Result<(f64, f64)> {
 
 /// Local maxima of the 0.25 s envelope of `var` against the drive
 /// frequency [Hz], largest first, at least 0.3 Hz apart.
-fn sweep_peaks(rec: &Recording, var: &str) -> Result<Vec<(f64, f64)>> {
+pub fn sweep_peaks(rec: &Recording, var: &str) -> Result<Vec<(f64, f64)>> {
     let z = col(rec, var)?;
     let w = col(rec, "stand.drive_speed")?;
     let mut env: Vec<(f64, f64)> = Vec::new();
