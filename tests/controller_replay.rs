@@ -13,22 +13,18 @@
 //! replay must reproduce the in-process estimate to rounding.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
 use std::process::Command;
 
 use fmi2::{Model, Values};
 use fmu_controller::{MassController, Var as C};
 use fmu_stand::{ThrustStand, Var as S};
 
+mod pycheck;
+use pycheck::python;
+
 const H: f64 = 1e-3;
 const STOP: f64 = 12.0;
 const T_IGNITION: f64 = 2.0;
-
-fn python() -> PathBuf {
-    std::env::var_os("SKYTOP_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python"))
-}
 
 struct Recording {
     csv: String,

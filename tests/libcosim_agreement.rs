@@ -36,8 +36,7 @@
 //!   which made the runs differ by ~1e-13 from t = 1.118 s on; it now
 //!   converts as libcosim does ([`skytop::master::to_seconds`]).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use skytop::master::{to_ticks, Coupling};
 use skytop::run::{run_scenario_recorded, RunOptions};
@@ -45,6 +44,8 @@ use skytop::scenario::Scenario;
 
 mod cosim_spec;
 use cosim_spec::cosim_spec;
+
+mod pycheck;
 
 /// Compared at every communication point.
 const COMPARED: [&str; 5] = [
@@ -67,31 +68,12 @@ const STOP: f64 = 5.0;
 /// loop is closed.
 const TOLERANCE: f64 = 1e-6;
 
-/// `$SKYTOP_PYTHON`, else the workspace's `.venv/bin/python` (as `skytop
-/// bench` finds it).
-fn python() -> PathBuf {
-    skytop::bench::python(None).unwrap_or_else(|e| panic!("{e}"))
-}
-
 /// The libcosim run: (time, one column per [`COMPARED`]) at t = h … stop.
 fn run_libcosim(spec: &serde_json::Value, dir: &Path, n: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
     let spec_path = dir.join("spec.json");
     let csv_path = dir.join("libcosim.csv");
     std::fs::write(&spec_path, spec.to_string()).expect("write the spec");
-    let script =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/python/libcosim_agreement.py");
-    let out = Command::new(python())
-        .arg(&script)
-        .arg(&spec_path)
-        .arg(&csv_path)
-        .output()
-        .expect("run libcosim");
-    assert!(
-        out.status.success(),
-        "libcosim run failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    pycheck::run_script("libcosim_agreement.py", [&spec_path, &csv_path]);
     let mut reader = csv::Reader::from_path(&csv_path).expect("libcosim CSV");
     let mut time = Vec::new();
     let mut columns = vec![Vec::new(); n];

@@ -14,22 +14,13 @@ use std::process::Command;
 
 use fmi2::{Causality, VarType, Variable};
 
+mod pycheck;
+use pycheck::python;
+
 const PAGE: &str = "docs/other-tools.md";
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn python() -> PathBuf {
-    let p = std::env::var_os("SKYTOP_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join(".venv/bin/python"));
-    assert!(
-        p.is_file(),
-        "no Python environment with fmpy and libcosimpy at {}: run `bash .ci/setup-python` or set SKYTOP_PYTHON",
-        p.display()
-    );
-    p
 }
 
 /// `target/release/skytop`, beside this test's binary.

@@ -11,22 +11,11 @@
 //!   (`tests/data/ssp-system.toml`).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use skytop::run::{run_scenario, RunOptions};
 use skytop::scenario::Scenario;
 
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("SKYTOP_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    assert!(
-        venv.is_file(),
-        "no Python environment with fmpy and libcosimpy: run `bash .ci/setup-python` or set SKYTOP_PYTHON"
-    );
-    venv
-}
+mod pycheck;
 
 fn options(fmu_dir: &Path, out: &Path) -> RunOptions {
     RunOptions {
@@ -103,20 +92,6 @@ fn replay_and_ssp_agree_with_skytop_in_fmpy_and_libcosim() {
     assert_eq!((mass.1, mass.2), (0.0, 0.0));
     assert!(r.differences.len() >= 5);
 
-    let script = root.join("tests/python/readme_replay_ssp.py");
-    let p = Command::new(python())
-        .arg(&script)
-        .arg(&fmus_dir)
-        .arg(&ssp_csv)
-        .arg(&run_dir)
-        .output()
-        .expect("run the Python checks");
-    let stdout = String::from_utf8_lossy(&p.stdout);
-    println!("{stdout}");
-    assert!(
-        p.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&p.stderr)
-    );
+    let stdout = pycheck::run_script("readme_replay_ssp.py", [&fmus_dir, &ssp_csv, &run_dir]);
     assert!(stdout.contains("replay and SSP checks passed"));
 }
