@@ -15,8 +15,6 @@ import os
 import shlex
 import subprocess
 import sys
-import tempfile
-import zipfile
 
 import numpy as np
 
@@ -34,9 +32,8 @@ def fail(msg):
 
 def check_ssp(ssp, skytop_csv):
     from fmpy.ssp.simulation import simulate_ssp
-    from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
+    from ssp_libcosim import sample_ssp
 
     log_output_level(CosimLogLevel.WARNING)
     d = np.genfromtxt(skytop_csv, delimiter=",", names=True)
@@ -55,27 +52,17 @@ def check_ssp(ssp, skytop_csv):
     if not err < TOL:
         fail(f"fmpy simulate_ssp differs from skytop by {100 * err:.4f} %")
 
-    with tempfile.TemporaryDirectory() as tmp:
-        with zipfile.ZipFile(ssp) as z:
-            z.extractall(tmp)
-        ex = CosimExecution.from_ssp_file(tmp, step_size=1_000_000)
-        obs = CosimObserver.create_last_value()
-        ex.add_observer(observer=obs)
-        index = {i.name.decode(): i.index for i in ex.slave_infos()}
-        refs = {n: {v.name.decode(): v.reference for v in ex.slave_variables(slave_index=i)}
-                for n, i in index.items()}
-        worst = 0.0
-        samples = 0
-        for tt in np.arange(4.0, stop + 1e-9, 0.25):
-            if not ex.simulate_until(target_time=int(round(tt * 1e9))):
-                fail(f"libcosim simulate_until {tt} s failed")
-            m = obs.last_real_values(slave_index=index["controller"],
-                                     variable_references=[refs["controller"]["mass"]])[0]
+    worst = 0.0
+    samples = 0
+    try:
+        for tt, (m,) in sample_ssp(ssp, np.arange(4.0, stop + 1e-9, 0.25), ["controller.mass"]):
             k = int(np.argmin(np.abs(sky_t - tt)))
             if abs(sky_t[k] - tt) > 1e-9:
                 fail(f"skytop has no sample at {tt} s")
             worst = max(worst, abs(m / sky_m[k] - 1.0))
             samples += 1
+    except RuntimeError as e:
+        fail(str(e))
     print(f"ok   libcosim SSP vs skytop: max |mass ratio - 1| {100 * worst:.2e} % at {samples} samples over 4-{stop:g} s")
     if not worst < TOL:
         fail(f"libcosim differs from skytop by {100 * worst:.4f} %")

@@ -101,9 +101,8 @@ def check_ssp(ssp):
     """The coupled operational system (stand with shaker, controller mode 3)
     in fmpy's SSP simulation and in libcosim: locked onto the burning
     motor, mass within 0.1 % from 2 s after ignition."""
-    import tempfile
-    import zipfile
     from fmpy.ssp.simulation import simulate_ssp
+    from ssp_libcosim import sample_ssp
 
     stop = 12.0
     # As the README shows it: no parameter set (fmpy ignores the SSD's
@@ -115,28 +114,16 @@ def check_ssp(ssp):
         fail(ssp, f"fmpy simulate_ssp: mass error {100 * err:.4f} % over 4-{stop} s")
     print(f"ok   fmpy simulate_ssp {os.path.basename(ssp)}: mass error {100 * err:.4f} % over 4-{stop} s")
 
-    with tempfile.TemporaryDirectory() as d:
-        with zipfile.ZipFile(ssp) as z:
-            z.extractall(d)
-        execution = CosimExecution.from_ssp_file(d, step_size=1_000_000)
-        observer = CosimObserver.create_last_value()
-        execution.add_observer(observer=observer)
-        index = {i.name.decode(): i.index for i in execution.slave_infos()}
-        refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(slave_index=i)}
-                for n, i in index.items()}
-        worst = 0.0
-        for t in np.arange(4.0, stop + 1e-9, 0.5):
-            if not execution.simulate_until(target_time=int(round(t * 1e9))):
-                fail(ssp, f"libcosim simulate_until {t} s failed")
-            est = observer.last_real_values(slave_index=index["controller"],
-                                            variable_references=[refs["controller"]["mass"]])[0]
-            true = observer.last_real_values(slave_index=index["stand"],
-                                             variable_references=[refs["stand"]["mass"]])[0]
+    worst = 0.0
+    try:
+        for _, (est, true) in sample_ssp(ssp, np.arange(4.0, stop + 1e-9, 0.5),
+                                         ["controller.mass", "stand.mass"]):
             worst = max(worst, abs(est / true - 1.0))
-        if not worst < 1e-3:
-            fail(ssp, f"libcosim SSP: mass error {100 * worst:.4f} % over 4-{stop} s")
-        print(f"ok   libcosim SSP {os.path.basename(ssp)}: mass error {100 * worst:.4f} % at 0.5 s samples over 4-{stop} s")
-
+    except RuntimeError as e:
+        fail(ssp, str(e))
+    if not worst < 1e-3:
+        fail(ssp, f"libcosim SSP: mass error {100 * worst:.4f} % over 4-{stop} s")
+    print(f"ok   libcosim SSP {os.path.basename(ssp)}: mass error {100 * worst:.4f} % at 0.5 s samples over 4-{stop} s")
 
 def main():
     log_output_level(CosimLogLevel.WARNING)
