@@ -193,42 +193,5 @@ fn cases() -> Vec<(String, f64)> {
 
 #[test]
 fn outputs_match_the_recorded_ones_bit_for_bit() {
-    let now = cases();
-    if std::env::var_os("SKYTOP_WRITE_GOLDEN").is_some() {
-        let text: String = now
-            .iter()
-            .map(|(k, v)| format!("{k} {:016x} {v:e}\n", v.to_bits()))
-            .collect();
-        std::fs::write(GOLDEN, text).expect("writing the golden file");
-        return;
-    }
-    let text = std::fs::read_to_string(GOLDEN).expect("reading tests/data/golden.txt");
-    let golden: Vec<(&str, u64)> = text
-        .lines()
-        .map(|l| {
-            let (label, _value) = l.rsplit_once(' ').expect("label bits value");
-            let (label, bits) = label.rsplit_once(' ').expect("label bits");
-            (label, u64::from_str_radix(bits, 16).expect("hex"))
-        })
-        .collect();
-    assert_eq!(golden.len(), now.len(), "number of values");
-    let mut differ = Vec::new();
-    for ((label, g), (l, v)) in golden.iter().zip(&now) {
-        assert_eq!(label, l);
-        if *g != v.to_bits() {
-            let g = f64::from_bits(*g);
-            differ.push(format!("{l}: {v:e} (recorded {g:e})"));
-        }
-    }
-    println!(
-        "{} of {} values bit-identical",
-        now.len() - differ.len(),
-        now.len()
-    );
-    assert!(
-        differ.is_empty(),
-        "{} values differ, the first: {}",
-        differ.len(),
-        differ[0]
-    );
+    golden::check(GOLDEN, &cases(), 0.0);
 }

@@ -95,48 +95,5 @@ fn cases() -> Vec<(String, f64)> {
 
 #[test]
 fn outputs_match_the_recorded_ones() {
-    let now = cases();
-    if std::env::var_os("SKYTOP_WRITE_GOLDEN").is_some() {
-        let text: String = now
-            .iter()
-            .map(|(k, v)| format!("{k} {:016x} {v:e}\n", v.to_bits()))
-            .collect();
-        std::fs::write(GOLDEN, text).expect("writing the golden file");
-        return;
-    }
-    let text = std::fs::read_to_string(GOLDEN).expect("reading tests/data/golden.txt");
-    let golden: Vec<(&str, f64)> = text
-        .lines()
-        .map(|l| {
-            let (label, rest) = l.rsplit_once(' ').expect("label bits value");
-            let (label, bits) = label.rsplit_once(' ').expect("label bits");
-            let _ = rest;
-            (
-                label,
-                f64::from_bits(u64::from_str_radix(bits, 16).expect("hex")),
-            )
-        })
-        .collect();
-    assert_eq!(golden.len(), now.len(), "number of values");
-    let (mut identical, mut worst, mut worst_at) = (0, 0.0f64, String::new());
-    for ((label, g), (l, v)) in golden.iter().zip(&now) {
-        assert_eq!(label, l);
-        if g.to_bits() == v.to_bits() {
-            identical += 1;
-            continue;
-        }
-        let rel = (v - g).abs() / g.abs().max(f64::MIN_POSITIVE);
-        if rel > worst {
-            worst = rel;
-            worst_at = l.clone();
-        }
-    }
-    println!(
-        "{identical} of {} values bit-identical; largest relative difference {worst:.3e} {worst_at}",
-        now.len()
-    );
-    assert!(
-        worst <= 1e-12,
-        "{worst_at}: relative difference {worst:.3e}"
-    );
+    golden::check(GOLDEN, &cases(), 1e-12);
 }
