@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 
 use crate::fmu::Fmu;
 use crate::master::Coupling;
@@ -102,46 +102,7 @@ impl From<CouplingArg> for Coupling {
 pub enum Command {
     /// Run a built-in scenario or a scenario file.
     #[command(after_help = EXAMPLES)]
-    Run {
-        /// A built-in scenario name (see `skytop list`) or a TOML file.
-        #[arg(default_value = DEFAULT)]
-        scenario: String,
-        /// Override a parameter: INSTANCE.VARIABLE=VALUE (repeatable);
-        /// recorded in summary.json.
-        #[arg(long = "set", value_name = "INST.VAR=VALUE")]
-        set: Vec<String>,
-        /// Parent directory of the result directory `<scenario>` (or
-        /// `<scenario>-2`, `-3`, … where earlier runs are: none is replaced).
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Maximum communication step [s], positive.
-        #[arg(long, allow_hyphen_values = true)]
-        step: Option<f64>,
-        /// Stop time [s] instead of the scenario's.
-        #[arg(long, allow_hyphen_values = true)]
-        stop: Option<f64>,
-        /// Fixed communication steps of --step: no zero-crossing location.
-        #[arg(long)]
-        fixed_step: bool,
-        /// Coupling order: gauss-seidel (stand, then controller with the
-        /// stand's new outputs) or jacobi (both from the outputs at the start
-        /// of the step, as libcosim's fixed-step algorithm).
-        #[arg(long, value_enum)]
-        coupling: Option<CouplingArg>,
-        /// Directory with the built-in FMUs (`<modelIdentifier>.fmu`);
-        /// default $SKYTOP_FMU_DIR; if neither holds them they are packaged
-        /// from the binaries built beside skytop.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
-        /// Turn on the FMUs' debug logging.
-        #[arg(long)]
-        log: bool,
-        /// Also record every input of INSTANCE and write `replay.csv`, an
-        /// input file for that FMU alone (fmpy --input-file, or `skytop
-        /// replay`); the fmpy command is printed and in summary.json.
-        #[arg(long, value_name = "INSTANCE", num_args = 0..=1, default_missing_value = "controller")]
-        record_for_replay: Option<String>,
-    },
+    Run(RunArgs),
     /// Run one FMU alone on a `replay.csv` that `skytop run
     /// --record-for-replay` wrote, with the parameters of that run (its
     /// summary.json beside the file), and compare with the recorded run.
@@ -183,45 +144,7 @@ pub enum Command {
     /// parameter values, on all cores; write one table of each run's
     /// parameters and summary metrics, its statistics and plots.
     #[command(after_help = SWEEP_HELP)]
-    Sweep {
-        /// A shipped sweep (noise-mode3, noise-mode4, k-calibration,
-        /// lunar-design-chart), a sweep file (TOML with `scenario = ...`),
-        /// or a scenario (built-in name or file) swept by --param.
-        sweep: String,
-        /// A swept parameter: INST.VAR=LOW:HIGH[:POINTS] (a range; an
-        /// integer range without POINTS is every integer in it) or
-        /// INST.VAR=V1,V2,... (values). Repeatable; added to a sweep file's.
-        #[arg(long = "param", value_name = "INST.VAR=RANGE|VALUES")]
-        param: Vec<String>,
-        /// A fixed override INST.VAR=VALUE for every run (repeatable).
-        #[arg(long = "set", value_name = "INST.VAR=VALUE")]
-        set: Vec<String>,
-        /// Latin hypercube of this many runs (seeded) instead of the grid.
-        #[arg(long)]
-        lhs: Option<usize>,
-        /// Seed of the Latin hypercube.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Run only slice I (0-based) of N, e.g. a job array's task index:
-        /// --shard $SLURM_ARRAY_TASK_ID/8. Join with `skytop sweep-merge`.
-        #[arg(long, value_name = "I/N")]
-        shard: Option<crate::sweep::Shard>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Parent of the result directory `sweep-<name>/`.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Maximum communication step [s] of every run.
-        #[arg(long)]
-        step: Option<f64>,
-        /// Stop time [s] of every run.
-        #[arg(long)]
-        stop: Option<f64>,
-        /// Directory with the built-in FMUs (as for `run`).
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
-    },
+    Sweep(SweepArgs),
     /// Join the tables of a sweep's shards (directories written by
     /// `skytop sweep --shard`) into one, sorted by run.
     SweepMerge {
@@ -270,55 +193,95 @@ pub enum Command {
     },
 }
 
+/// The arguments of `skytop run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// A built-in scenario name (see `skytop list`) or a TOML file.
+    #[arg(default_value = DEFAULT)]
+    pub scenario: String,
+    /// Override a parameter: INSTANCE.VARIABLE=VALUE (repeatable);
+    /// recorded in summary.json.
+    #[arg(long = "set", value_name = "INST.VAR=VALUE")]
+    pub set: Vec<String>,
+    /// Parent directory of the result directory `<scenario>` (or
+    /// `<scenario>-2`, `-3`, … where earlier runs are: none is replaced).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Maximum communication step [s], positive.
+    #[arg(long, allow_hyphen_values = true)]
+    pub step: Option<f64>,
+    /// Stop time [s] instead of the scenario's.
+    #[arg(long, allow_hyphen_values = true)]
+    pub stop: Option<f64>,
+    /// Fixed communication steps of --step: no zero-crossing location.
+    #[arg(long)]
+    pub fixed_step: bool,
+    /// Coupling order: gauss-seidel (stand, then controller with the
+    /// stand's new outputs) or jacobi (both from the outputs at the start
+    /// of the step, as libcosim's fixed-step algorithm).
+    #[arg(long, value_enum)]
+    pub coupling: Option<CouplingArg>,
+    /// Directory with the built-in FMUs (`<modelIdentifier>.fmu`);
+    /// default $SKYTOP_FMU_DIR; if neither holds them they are packaged
+    /// from the binaries built beside skytop.
+    #[arg(long)]
+    pub fmu_dir: Option<PathBuf>,
+    /// Turn on the FMUs' debug logging.
+    #[arg(long)]
+    pub log: bool,
+    /// Also record every input of INSTANCE and write `replay.csv`, an
+    /// input file for that FMU alone (fmpy --input-file, or `skytop
+    /// replay`); the fmpy command is printed and in summary.json.
+    #[arg(long, value_name = "INSTANCE", num_args = 0..=1, default_missing_value = "controller")]
+    pub record_for_replay: Option<String>,
+}
+
+/// The arguments of `skytop sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A shipped sweep (noise-mode3, noise-mode4, k-calibration,
+    /// lunar-design-chart), a sweep file (TOML with `scenario = ...`),
+    /// or a scenario (built-in name or file) swept by --param.
+    pub sweep: String,
+    /// A swept parameter: INST.VAR=LOW:HIGH[:POINTS] (a range; an
+    /// integer range without POINTS is every integer in it) or
+    /// INST.VAR=V1,V2,... (values). Repeatable; added to a sweep file's.
+    #[arg(long = "param", value_name = "INST.VAR=RANGE|VALUES")]
+    pub param: Vec<String>,
+    /// A fixed override INST.VAR=VALUE for every run (repeatable).
+    #[arg(long = "set", value_name = "INST.VAR=VALUE")]
+    pub set: Vec<String>,
+    /// Latin hypercube of this many runs (seeded) instead of the grid.
+    #[arg(long)]
+    pub lhs: Option<usize>,
+    /// Seed of the Latin hypercube.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run only slice I (0-based) of N, e.g. a job array's task index:
+    /// --shard $SLURM_ARRAY_TASK_ID/8. Join with `skytop sweep-merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<crate::sweep::Shard>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Parent of the result directory `sweep-<name>/`.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Maximum communication step [s] of every run.
+    #[arg(long)]
+    pub step: Option<f64>,
+    /// Stop time [s] of every run.
+    #[arg(long)]
+    pub stop: Option<f64>,
+    /// Directory with the built-in FMUs (as for `run`).
+    #[arg(long)]
+    pub fmu_dir: Option<PathBuf>,
+}
+
 /// Runs the parsed command.
 pub fn execute(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run {
-            scenario,
-            set,
-            out,
-            step,
-            stop,
-            fixed_step,
-            coupling,
-            fmu_dir,
-            log,
-            record_for_replay,
-        } => {
-            let s = Scenario::resolve(&scenario)?;
-            if let Some(d) = &fmu_dir {
-                if !d.is_dir() {
-                    bail!("--fmu-dir {}: no such directory", d.display());
-                }
-            }
-            if out.exists() && !out.is_dir() {
-                bail!("--out {}: exists and is not a directory", out.display());
-            }
-            if let Some(stop) = stop {
-                if !(stop.is_finite() && stop > s.start) {
-                    bail!(
-                        "--stop {stop}: must be after the scenario's start time ({} s)",
-                        s.start
-                    );
-                }
-            }
-            let options = RunOptions {
-                out_dir: Some(out),
-                fmu_dir,
-                max_step: step,
-                progress: true,
-                logging: log,
-                stop,
-                fixed_step,
-                coupling: coupling.map(Coupling::from),
-                overrides: set,
-                record_for_replay,
-            };
-            crate::run::catch_interrupts();
-            let summary = run_scenario(&s, &options)?;
-            print!("{}", crate::output::summary_table(&summary));
-            Ok(())
-        }
+        Command::Run(a) => run(a),
         Command::Replay {
             recorded,
             out,
@@ -349,65 +312,7 @@ pub fn execute(cli: Cli) -> Result<()> {
             print!("{report}");
             Ok(())
         }
-        Command::Sweep {
-            sweep,
-            param,
-            set,
-            lhs,
-            seed,
-            shard,
-            jobs,
-            out,
-            step,
-            stop,
-            fmu_dir,
-        } => {
-            use crate::sweep::{Design, SweepSpec};
-            let mut spec = if SweepSpec::is_sweep(&sweep) {
-                SweepSpec::resolve(&sweep)?
-            } else {
-                SweepSpec {
-                    name: String::new(),
-                    description: String::new(),
-                    scenario: sweep.clone(),
-                    set: Vec::new(),
-                    design: Design::Grid,
-                    runs: None,
-                    seed: 0,
-                    parameters: Vec::new(),
-                    metrics: Vec::new(),
-                    primary: None,
-                    base_dir: None,
-                }
-            };
-            spec.set.extend(set);
-            for p in &param {
-                spec.parameters.push(crate::sweep::parse_param(p)?);
-            }
-            if let Some(n) = lhs {
-                spec.design = Design::LatinHypercube;
-                spec.runs = Some(n);
-            }
-            if let Some(s) = seed {
-                spec.seed = s;
-            }
-            let options = crate::sweep::SweepOptions {
-                out,
-                shard,
-                jobs,
-                run: RunOptions {
-                    fmu_dir,
-                    max_step: step,
-                    stop,
-                    ..RunOptions::default()
-                },
-                progress: true,
-                no_plots: false,
-            };
-            let summary = crate::sweep::sweep(&spec, &options)?;
-            print!("{}", crate::sweep::summary_text(&summary));
-            Ok(())
-        }
+        Command::Sweep(a) => sweep(a),
         Command::SweepMerge {
             shards,
             out,
@@ -437,117 +342,234 @@ pub fn execute(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Validate { fmus } => {
-            let paths = if fmus.is_empty() {
-                crate::registry::FMUS
-                    .iter()
-                    .map(crate::package::builtin_fmu_path)
-                    .collect::<Result<Vec<_>>>()?
-            } else {
-                fmus.iter()
-                    .map(|f| match crate::registry::find(f) {
-                        Some(fmu) => crate::package::builtin_fmu_path(fmu),
-                        None => Ok(PathBuf::from(f)),
-                    })
-                    .collect::<Result<Vec<_>>>()?
-            };
-            let mut first = None;
-            for path in &paths {
-                if paths.len() > 1 {
-                    println!("{}", path.display());
-                }
-                let checks = if path.extension().is_some_and(|e| e == "ssp") {
-                    crate::validate::validate_ssp(path)
-                } else {
-                    crate::validate::validate(path)
-                };
-                for c in checks {
-                    match &c.problem {
-                        None => println!("ok    {}", c.name),
-                        Some(p) => {
-                            println!("FAIL  {}: {p}", c.name);
-                            first.get_or_insert_with(|| p.clone());
-                        }
-                    }
-                }
-            }
-            if let Some(first) = first {
-                bail!("{first}");
-            }
-            Ok(())
-        }
+        Command::Validate { fmus } => validate(&fmus),
         Command::Reproduce { out, part } => {
             let (report, md, html) = crate::reproduce::reproduce(&out, part.as_deref())?;
             print!("{}", crate::reproduce::render::summary(&report));
             println!("{}\n{}", md.display(), html.display());
             Ok(())
         }
-        Command::Info { fmu } => {
-            let f = Fmu::load(&fmu)?;
-            let md = f.model_description();
-            println!("file          {}", fmu.display());
-            println!("model name    {}", md.model_name);
-            println!("guid          {}", md.guid);
-            println!("identifier    {}", md.co_simulation.model_identifier);
-            println!(
-                "FMI version   {} (binary reports {})",
-                md.fmi_version,
-                f.version()
-            );
-            if let Some(t) = &md.generation_tool {
-                println!("generated by  {t}");
-            }
-            println!(
-                "capabilities  canGetAndSetFMUstate={} canSerializeFMUstate={} canHandleVariableCommunicationStepSize={}",
-                md.co_simulation.can_get_and_set_fmu_state,
-                md.co_simulation.can_serialize_fmu_state,
-                md.co_simulation.can_handle_variable_communication_step_size
-            );
-            if let Some(d) = &md.description {
-                println!("description   {d}");
-            }
-            if let Some(de) = &md.default_experiment {
-                let f =
-                    |what: &str, v: Option<f64>, unit: &str| v.map(|v| format!("{what} {v}{unit}"));
-                let parts: Vec<String> = [
-                    f("start", de.start_time, " s"),
-                    f("stop", de.stop_time, " s"),
-                    f("step", de.step_size, " s"),
-                    f("tolerance", de.tolerance, ""),
-                ]
-                .into_iter()
-                .flatten()
-                .collect();
-                println!("experiment    {}", parts.join(", "));
-            }
-            println!();
-            let w = md
-                .variables
-                .iter()
-                .map(|v| v.name.len())
-                .max()
-                .unwrap_or(4)
-                .max(4);
-            println!(
-                "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {:<12}  description",
-                "name", "vr", "type", "causality", "variability", "unit", "start"
-            );
-            for v in &md.variables {
-                println!(
-                    "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {:<12}  {}",
-                    v.name,
-                    v.value_reference,
-                    v.var_type.as_str(),
-                    v.causality.as_str(),
-                    crate::fmu::variability_name(v.variability),
-                    v.unit.as_deref().unwrap_or(""),
-                    v.start.as_deref().unwrap_or(""),
-                    v.description.as_deref().unwrap_or("")
-                );
-            }
-            Ok(())
+        Command::Info { fmu } => info(&fmu),
+    }
+}
+
+/// `skytop run`.
+fn run(a: RunArgs) -> Result<()> {
+    let RunArgs {
+        scenario,
+        set,
+        out,
+        step,
+        stop,
+        fixed_step,
+        coupling,
+        fmu_dir,
+        log,
+        record_for_replay,
+    } = a;
+    let s = Scenario::resolve(&scenario)?;
+    if let Some(d) = &fmu_dir {
+        if !d.is_dir() {
+            bail!("--fmu-dir {}: no such directory", d.display());
         }
     }
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: exists and is not a directory", out.display());
+    }
+    if let Some(stop) = stop {
+        if !(stop.is_finite() && stop > s.start) {
+            bail!(
+                "--stop {stop}: must be after the scenario's start time ({} s)",
+                s.start
+            );
+        }
+    }
+    let options = RunOptions {
+        out_dir: Some(out),
+        fmu_dir,
+        max_step: step,
+        progress: true,
+        logging: log,
+        stop,
+        fixed_step,
+        coupling: coupling.map(Coupling::from),
+        overrides: set,
+        record_for_replay,
+    };
+    crate::run::catch_interrupts();
+    let summary = run_scenario(&s, &options)?;
+    print!("{}", crate::output::summary_table(&summary));
+    Ok(())
+}
+
+/// `skytop sweep`.
+fn sweep(a: SweepArgs) -> Result<()> {
+    let SweepArgs {
+        sweep,
+        param,
+        set,
+        lhs,
+        seed,
+        shard,
+        jobs,
+        out,
+        step,
+        stop,
+        fmu_dir,
+    } = a;
+    use crate::sweep::{Design, SweepSpec};
+    let mut spec = if SweepSpec::is_sweep(&sweep) {
+        SweepSpec::resolve(&sweep)?
+    } else {
+        SweepSpec {
+            name: String::new(),
+            description: String::new(),
+            scenario: sweep.clone(),
+            set: Vec::new(),
+            design: Design::Grid,
+            runs: None,
+            seed: 0,
+            parameters: Vec::new(),
+            metrics: Vec::new(),
+            primary: None,
+            base_dir: None,
+        }
+    };
+    spec.set.extend(set);
+    for p in &param {
+        spec.parameters.push(crate::sweep::parse_param(p)?);
+    }
+    if let Some(n) = lhs {
+        spec.design = Design::LatinHypercube;
+        spec.runs = Some(n);
+    }
+    if let Some(s) = seed {
+        spec.seed = s;
+    }
+    let options = crate::sweep::SweepOptions {
+        out,
+        shard,
+        jobs,
+        run: RunOptions {
+            fmu_dir,
+            max_step: step,
+            stop,
+            ..RunOptions::default()
+        },
+        progress: true,
+        no_plots: false,
+    };
+    let summary = crate::sweep::sweep(&spec, &options)?;
+    print!("{}", crate::sweep::summary_text(&summary));
+    Ok(())
+}
+
+/// `skytop validate`: every check of each file, a failure's message as the
+/// error.
+fn validate(fmus: &[String]) -> Result<()> {
+    let paths = if fmus.is_empty() {
+        crate::registry::FMUS
+            .iter()
+            .map(crate::package::builtin_fmu_path)
+            .collect::<Result<Vec<_>>>()?
+    } else {
+        fmus.iter()
+            .map(|f| match crate::registry::find(f) {
+                Some(fmu) => crate::package::builtin_fmu_path(fmu),
+                None => Ok(PathBuf::from(f)),
+            })
+            .collect::<Result<Vec<_>>>()?
+    };
+    let mut first = None;
+    for path in &paths {
+        if paths.len() > 1 {
+            println!("{}", path.display());
+        }
+        let checks = if path.extension().is_some_and(|e| e == "ssp") {
+            crate::validate::validate_ssp(path)
+        } else {
+            crate::validate::validate(path)
+        };
+        for c in checks {
+            match &c.problem {
+                None => println!("ok    {}", c.name),
+                Some(p) => {
+                    println!("FAIL  {}: {p}", c.name);
+                    first.get_or_insert_with(|| p.clone());
+                }
+            }
+        }
+    }
+    if let Some(first) = first {
+        bail!("{first}");
+    }
+    Ok(())
+}
+
+/// `skytop info`: the model description, and the variables as a table.
+fn info(fmu: &std::path::Path) -> Result<()> {
+    let f = Fmu::load(fmu)?;
+    let md = f.model_description();
+    println!("file          {}", fmu.display());
+    println!("model name    {}", md.model_name);
+    println!("guid          {}", md.guid);
+    println!("identifier    {}", md.co_simulation.model_identifier);
+    println!(
+        "FMI version   {} (binary reports {})",
+        md.fmi_version,
+        f.version()
+    );
+    if let Some(t) = &md.generation_tool {
+        println!("generated by  {t}");
+    }
+    println!(
+        "capabilities  canGetAndSetFMUstate={} canSerializeFMUstate={} canHandleVariableCommunicationStepSize={}",
+        md.co_simulation.can_get_and_set_fmu_state,
+        md.co_simulation.can_serialize_fmu_state,
+        md.co_simulation.can_handle_variable_communication_step_size
+    );
+    if let Some(d) = &md.description {
+        println!("description   {d}");
+    }
+    if let Some(de) = &md.default_experiment {
+        let f = |what: &str, v: Option<f64>, unit: &str| v.map(|v| format!("{what} {v}{unit}"));
+        let parts: Vec<String> = [
+            f("start", de.start_time, " s"),
+            f("stop", de.stop_time, " s"),
+            f("step", de.step_size, " s"),
+            f("tolerance", de.tolerance, ""),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        println!("experiment    {}", parts.join(", "));
+    }
+    println!();
+    let w = md
+        .variables
+        .iter()
+        .map(|v| v.name.len())
+        .max()
+        .unwrap_or(4)
+        .max(4);
+    println!(
+        "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {:<12}  description",
+        "name", "vr", "type", "causality", "variability", "unit", "start"
+    );
+    for v in &md.variables {
+        println!(
+            "{:<w$}  {:>5}  {:<8}  {:<20}  {:<11}  {:<10}  {:<12}  {}",
+            v.name,
+            v.value_reference,
+            v.var_type.as_str(),
+            v.causality.as_str(),
+            crate::fmu::variability_name(v.variability),
+            v.unit.as_deref().unwrap_or(""),
+            v.start.as_deref().unwrap_or(""),
+            v.description.as_deref().unwrap_or("")
+        );
+    }
+    Ok(())
 }
 
 /// Entry point: parse, execute, map errors to a one-line message and exit 1.
