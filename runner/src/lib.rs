@@ -7,7 +7,7 @@
 //! * [`run`]: [`run_scenario`]; [`output`]: CSV, JSON, plots, summary table;
 //! * [`validate`]: structural checks of an FMU; [`cli`]: the `skytop` command;
 //! * [`registry`]: the FMUs of this workspace, one entry each;
-//! * [`package`]: packaging of the registered FMUs;
+//! * [`package`]: packaging of the registered FMUs; [`plot`]: the figures;
 //! * [`bench`]: wall time against fmpy and libcosim;
 //! * [`reproduce`]: both reports' figures beside the simulated ones.
 //! * [`trivial`]: the one-state FMU of the overhead benchmark;
@@ -20,6 +20,7 @@ pub mod master;
 pub mod mock;
 pub mod output;
 pub mod package;
+pub mod plot;
 pub mod registry;
 pub mod replay;
 pub mod reproduce;

@@ -1148,38 +1148,29 @@ fn draw_scatter(
 ) -> std::result::Result<(), String> {
     use plotters::prelude::*;
     let (ys, log) = log_if_wide(pts.iter().map(|p| p.1));
-    let pts: Vec<(f64, f64)> = pts.iter().map(|p| p.0).zip(ys).collect();
     let ylabel = if log {
         format!("log10 {ylabel}")
     } else {
         ylabel.to_owned()
     };
-    let (x0, x1) = finite_bounds(pts.iter().map(|p| p.0)).ok_or("no finite values")?;
-    let (y0, y1) = finite_bounds(pts.iter().map(|p| p.1)).ok_or("no finite values")?;
-    let err = |e: &dyn std::fmt::Display| e.to_string();
-    let area = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
-    area.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&area)
-        .margin(15)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(xlabel)
-        .y_desc(ylabel.as_str())
-        .draw()
-        .map_err(|e| err(&e))?;
-    chart
-        .draw_series(
-            pts.iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .map(|&p| Circle::new(p, 3, BLUE.filled())),
-        )
-        .map_err(|e| err(&e))?;
-    area.present().map_err(|e| err(&e))?;
-    Ok(())
+    let x = crate::plot::Axis {
+        values: pts.iter().map(|p| p.0).collect(),
+        label: xlabel.to_owned(),
+    };
+    let runs = crate::plot::Series {
+        label: "runs".into(),
+        x: None,
+        values: ys,
+        color: BLUE,
+        dots: Some(3),
+    };
+    crate::plot::draw(
+        BitMapBackend::new(path, (1000, 600)).into_drawing_area(),
+        "",
+        &x,
+        &ylabel,
+        &[runs],
+    )
 }
 
 /// Two swept parameters: the primary metric as a coloured map over them
