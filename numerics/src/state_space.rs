@@ -5,7 +5,11 @@
 //! column scaled, see `discretize`), which is exact for an input that is
 //! constant (zero-order hold) or linear (first-order hold) over the step.
 //! Nothing depends on the step length except through the input's own
-//! interpolation. A block is built from its matrices
+//! interpolation. The discretizations of the recent step lengths are
+//! cached; a block made with [`StateSpace::series_for_odd_steps`] steps a
+//! length that does not recur by the exponential's Taylor series applied
+//! to the state instead (no matrix exponential for a step cut at an event
+//! or a piece of a step). A block is built from its matrices
 //! ([`StateSpace::new`]), from a transfer function in controllable
 //! canonical form ([`StateSpace::from_transfer_function`]), or as a gain or
 //! first-/second-order lag.
@@ -133,7 +137,18 @@ fn converged(
 /// to 6 states; the controller's largest block has 3).
 pub const MAX_EXP: usize = 8;
 /// Largest block order stepped without allocation.
-const MAX_STATES: usize = MAX_EXP - 2;
+pub const MAX_STATES: usize = MAX_EXP - 2;
+
+/// How many times in a row a step length in no cache entry is stepped by
+/// the series before it is discretized and cached
+/// ([`StateSpace::series_for_odd_steps`]): a step cut at an event is used
+/// for the step and for a prediction over it (twice); the nominal step
+/// recurs for ever.
+pub const RECUR: u32 = 3;
+
+/// Most terms of [`StateSpace::step_series`] (at ‖F‖ ≤ 1 the 30th is below
+/// 1/30! = 4e-33 of the first).
+pub const SERIES_TERMS: usize = 30;
 
 type Small = [f64; MAX_EXP * MAX_EXP];
 
@@ -197,6 +212,66 @@ fn exp_fixed<const M: usize>(f: &[f64]) -> Small {
     out
 }
 
+/// `x ← Φ x + Γ0 u0 + Γ1 w` for a block of N states (the operations of
+/// the general loop, in its order, unrolled).
+#[inline(always)]
+fn apply_fixed<const N: usize>(disc: &Discrete, x: &mut [f64], u0: f64, w: f64) {
+    let phi = &disc.phi.a[..N * N];
+    let g0: &[f64; N] = disc.gamma0[..N].try_into().expect("N");
+    let g1: &[f64; N] = disc.gamma1[..N].try_into().expect("N");
+    let x0: [f64; N] = x[..N].try_into().expect("N");
+    for i in 0..N {
+        let mut s = g0[i] * u0 + g1[i] * w;
+        for j in 0..N {
+            s += phi[i * N + j] * x0[j];
+        }
+        x[i] = s;
+    }
+}
+
+/// The state after [`StateSpace::step_series`] for a block of N states, or
+/// `None` when the series has not converged in [`SERIES_TERMS`] terms.
+#[inline(always)]
+fn series_fixed<const N: usize>(
+    ss: &StateSpace,
+    u0: f64,
+    u1: f64,
+    dt: f64,
+) -> Option<[f64; MAX_STATES]> {
+    let a = &ss.a.a[..N * N];
+    let b: &[f64; N] = ss.b[..N].try_into().expect("N");
+    let mut term: [f64; N] = ss.x[..N].try_into().expect("N");
+    let mut sum = term;
+    // The input entries of the term: u0, then u1 − u0, then nothing.
+    let (mut tu, mut tw) = (u0, u1 - u0);
+    let mut quiet = 0;
+    for k in 1..=SERIES_TERMS {
+        let f = dt / k as f64;
+        let mut next = [0.0; N];
+        for i in 0..N {
+            let mut s = b[i] * tu;
+            for j in 0..N {
+                s += a[i * N + j] * term[j];
+            }
+            next[i] = s * f;
+        }
+        (tu, tw) = (tw / k as f64, 0.0);
+        term = next;
+        let mut small = true;
+        for i in 0..N {
+            sum[i] += term[i];
+            small &= term[i].abs() <= 0.5 * f64::EPSILON * sum[i].abs();
+        }
+        quiet = if small && tu == 0.0 { quiet + 1 } else { 0 };
+        if quiet == 2 {
+            let mut x = [0.0; MAX_STATES];
+            x[..N].copy_from_slice(&sum);
+            return Some(x);
+        }
+    }
+    None
+}
+
 /// [`Mat::exp`] of the m×m row-major matrix `f` (m ≤ [`MAX_EXP`]) on the
 /// stack (result row-major with stride m).
 fn exp_small(f: &[f64], m: usize) -> Small {
@@ -244,6 +319,10 @@ pub struct StateSpace {
     /// used first (reused while a step length recurs: the nominal step of a
     /// master that cuts steps at events, or a fixed-step master's only one).
     cache: Vec<Discrete>,
+    /// With [`StateSpace::series_for_odd_steps`]: the last step length
+    /// found in no cache entry and how many times in a row it was so.
+    #[serde(default)]
+    odd: Option<(f64, u32)>,
 }
 
 impl StateSpace {
@@ -257,7 +336,22 @@ impl StateSpace {
             d,
             x: vec![0.0; n],
             cache: Vec::with_capacity(CACHE),
+            odd: None,
         }
+    }
+
+    /// The block stepping a step length that is in no cache entry and has
+    /// not yet come [`RECUR`] times in a row (an odd step: a step cut at
+    /// an event, a piece of a step split at an input edge, each used for
+    /// a step and perhaps a prediction over it) by the Taylor series of the
+    /// exponential applied to the state ([`Self::step_series`], a few
+    /// matrix-vector products), without computing or caching its
+    /// discretization; a length that recurs is discretized and cached as
+    /// without this. Exact to rounding either way; the results differ from
+    /// the default's at the rounding level.
+    pub fn series_for_odd_steps(mut self) -> Self {
+        self.odd = Some((0.0, 0));
+        self
     }
 
     /// A static gain `y = k u` (no state).
@@ -478,12 +572,13 @@ impl StateSpace {
             // the last bits (t(k+1) − t(k) in doubles): within 1e-12 of a
             // cached step they share its discretization (the exponential's
             // change over a relative 1e-12 of the step is below 1e-12).
-            match self
-                .cache
-                .iter()
-                .position(|c| (c.dt - dt).abs() <= 1e-12 * dt)
-            {
+            let near = |c: f64| (c - dt).abs() <= 1e-12 * dt;
+            match self.cache.iter().position(|c| near(c.dt)) {
+                Some(0) => {}
                 Some(k) => self.cache[..=k].rotate_right(1),
+                None if self.odd_step(dt) && self.step_series(u0, u1, dt) => {
+                    return self.output(u1);
+                }
                 None => {
                     let disc = self.discretize(dt);
                     if self.cache.len() == CACHE {
@@ -494,26 +589,79 @@ impl StateSpace {
             }
             let disc = &self.cache[0];
             let w = u1 - u0;
-            let mut stack = [0.0; MAX_STATES];
-            let mut heap = Vec::new();
-            let xn: &mut [f64] = if n <= MAX_STATES {
-                &mut stack[..n]
-            } else {
-                heap.resize(n, 0.0);
-                &mut heap
-            };
-            let rows = disc.phi.a.chunks_exact(n);
-            for (((xi, row), g0), g1) in xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
-            {
-                let mut s = g0 * u0 + g1 * w;
-                for (p, xj) in row.iter().zip(&self.x) {
-                    s += p * xj;
+            match n {
+                1 => apply_fixed::<1>(disc, &mut self.x, u0, w),
+                2 => apply_fixed::<2>(disc, &mut self.x, u0, w),
+                3 => apply_fixed::<3>(disc, &mut self.x, u0, w),
+                4 => apply_fixed::<4>(disc, &mut self.x, u0, w),
+                5 => apply_fixed::<5>(disc, &mut self.x, u0, w),
+                6 => apply_fixed::<6>(disc, &mut self.x, u0, w),
+                _ => {
+                    let mut xn = vec![0.0; n];
+                    let rows = disc.phi.a.chunks_exact(n);
+                    for (((xi, row), g0), g1) in
+                        xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
+                    {
+                        let mut s = g0 * u0 + g1 * w;
+                        for (p, xj) in row.iter().zip(&self.x) {
+                            s += p * xj;
+                        }
+                        *xi = s;
+                    }
+                    self.x.copy_from_slice(&xn);
                 }
-                *xi = s;
             }
-            self.x.copy_from_slice(xn);
         }
         self.output(u1)
+    }
+
+    /// With [`Self::series_for_odd_steps`], counts the miss of `dt` and
+    /// tells whether it is odd (seen fewer than [`RECUR`] times in a row).
+    fn odd_step(&mut self, dt: f64) -> bool {
+        let Some((last, count)) = &mut self.odd else {
+            return false;
+        };
+        if (*last - dt).abs() <= 1e-12 * dt {
+            *count += 1;
+        } else {
+            (*last, *count) = (dt, 1);
+        }
+        *count < RECUR
+    }
+
+    /// Advances the state by `dt` with the input going linearly from `u0`
+    /// to `u1` by the Taylor series of the exponential of the augmented
+    /// matrix applied to the augmented state (x, u0, u1 − u0): with
+    /// `F = [[A dt, B dt, 0], [0, 0, 1], [0, 0, 0]]` and `v0` that state,
+    /// `v_k = F v_(k−1)/k`, summed until two successive terms are within
+    /// half the unit roundoff of every entry of the sum (the criterion of
+    /// [`Mat::exp`], entries of the result rather than of the matrix).
+    /// Needs ‖A dt‖∞ ≤ 1 (no scaling), so the terms fall from the first
+    /// ones on and [`SERIES_TERMS`] suffice; returns false (state
+    /// unchanged) when that does not hold or the block is larger than
+    /// [`MAX_STATES`].
+    fn step_series(&mut self, u0: f64, u1: f64, dt: f64) -> bool {
+        let reach = self.a.norm_inf() * dt;
+        if reach.is_nan() || reach > 1.0 {
+            return false;
+        }
+        let x = match self.order() {
+            1 => series_fixed::<1>(self, u0, u1, dt),
+            2 => series_fixed::<2>(self, u0, u1, dt),
+            3 => series_fixed::<3>(self, u0, u1, dt),
+            4 => series_fixed::<4>(self, u0, u1, dt),
+            5 => series_fixed::<5>(self, u0, u1, dt),
+            6 => series_fixed::<6>(self, u0, u1, dt),
+            _ => None,
+        };
+        match x {
+            Some(x) => {
+                let n = self.order();
+                self.x.copy_from_slice(&x[..n]);
+                true
+            }
+            None => false,
+        }
     }
 
     /// Advances the state by `dt` with the input held at `u` (exact).
@@ -758,6 +906,64 @@ mod tests {
             assert_eq!(ya.to_bits(), yb.to_bits());
             assert_eq!(a.x, b.x);
         }
+    }
+
+    /// With [`StateSpace::series_for_odd_steps`], steps of ever new lengths
+    /// (each stepped by the series) against the same steps discretized:
+    /// the lead compensation and the controller's forward path with its
+    /// output integral, FOH inputs, lengths from 1e-7 to 1.4 ms (‖A dt‖∞ up
+    /// to 0.97). The difference of each entry is measured in units of the
+    /// roundoff of its terms, ε·(Σ_j |Φ_ij x_j| + |Γ0_i u0| + |Γ1_i (u1 −
+    /// u0)|): an entry that cancels (a lead's state beside its input's
+    /// response) is only known to that. The nominal step, recurring, is
+    /// cached after [`RECUR`] uses; a step with ‖A dt‖∞ > 1 is discretized.
+    #[test]
+    fn series_for_odd_steps_matches_the_discretization() {
+        let lead = tf(&[1.0, 2.0, 1.0], &[1.0, 61.0, 550.0]);
+        let forward = StateSpace::new(Mat::zeros(1), vec![1.0], vec![80.0], 0.0)
+            .then(&lead)
+            .then(&StateSpace::gain(3e-3))
+            .with_output_integral();
+        let mut worst = 0.0f64;
+        for block in [lead, forward] {
+            let n = block.order();
+            let mut series = block.clone().series_for_odd_steps();
+            let mut exact = block;
+            exact.x = (0..n).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
+            for k in 0..300 {
+                let dt = 1.4e-3 * ((k as f64 * 0.618).fract()).powi(3) + 1e-7;
+                let (u0, u1) = ((k as f64 * 0.3).sin(), (k as f64 * 0.7).cos());
+                let d = exact.discretize(dt);
+                let scale: Vec<f64> = (0..n)
+                    .map(|i| {
+                        (0..n)
+                            .map(|j| (d.phi.get(i, j) * exact.x[j]).abs())
+                            .sum::<f64>()
+                            + (d.gamma0[i] * u0).abs()
+                            + (d.gamma1[i] * (u1 - u0)).abs()
+                    })
+                    .collect();
+                series.x.clone_from(&exact.x);
+                series.step_foh(u0, u1, dt);
+                exact.step_foh(u0, u1, dt);
+                for ((a, b), scale) in series.x.iter().zip(&exact.x).zip(&scale) {
+                    worst = worst.max((a - b).abs() / (f64::EPSILON * scale));
+                }
+            }
+            // Every length was new: nothing cached.
+            assert!(series.cache.is_empty());
+            for _ in 0..RECUR {
+                series.step_zoh(1.0, 1e-3);
+            }
+            assert_eq!(series.cache.len(), 1);
+            let long = 2.0 / series.a.norm_inf();
+            series.step_zoh(1.0, long);
+            assert_eq!(series.cache[0].dt, long);
+        }
+        println!("series vs discretization: largest difference {worst:.2} units of roundoff");
+        // Both exact to rounding: the discretization's entries are each
+        // within half an ulp, the series sums a dozen terms: 8 units.
+        assert!(worst < 8.0, "{worst}");
     }
 
     /// Steps `block` with a unit step input held over `steps` steps of `h`
