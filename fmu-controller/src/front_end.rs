@@ -58,7 +58,14 @@ pub struct FrontEnd {
 
 /// `x` wrapped into (−π, π].
 pub fn wrap(x: f64) -> f64 {
-    let y = (x + PI).rem_euclid(2.0 * PI) - PI;
+    let shifted = x + PI;
+    // rem_euclid leaves a value in [0, 2π) as it is (the usual case, a
+    // phase advance of one step).
+    let y = if (0.0..2.0 * PI).contains(&shifted) {
+        shifted
+    } else {
+        shifted.rem_euclid(2.0 * PI)
+    } - PI;
     if y <= -PI {
         y + 2.0 * PI
     } else {

@@ -35,13 +35,66 @@ pub struct Segment {
 
 /// Eqs (15)-(18): the comparator output (−1, 0, +1) for one instant.
 pub fn logic(a: f64, b: f64, c: f64) -> i8 {
-    let (sa, sb, sc) = (a >= 0.0, b >= 0.0, c >= 0.0);
+    logic_of_signs(a >= 0.0, b >= 0.0, c >= 0.0)
+}
+
+/// [`logic`] of the signs (`true`: ≥ 0) of A, B and C.
+fn logic_of_signs(sa: bool, sb: bool, sc: bool) -> i8 {
     if sb != sc {
         0
     } else if sa == sb {
         1
     } else {
         -1
+    }
+}
+
+/// Whether sin θ ≥ 0 and cos θ ≥ 0, from the quadrant of θ (θ away from
+/// the quadrant edges, as the middle of a piece between two of them is).
+fn reference_signs(theta: f64) -> (bool, bool) {
+    // Two's complement: & 3 is the quadrant mod 4 for negative θ too.
+    let quadrant = (theta / FRAC_PI_2).floor() as i64 & 3;
+    (quadrant < 2, quadrant == 0 || quadrant == 3)
+}
+
+/// The instants (fractions of the step) at which a step is cut: on the
+/// stack up to [`Cuts::STACK`] of them (any step with |Δθ| ≤ 4π), else on
+/// the heap.
+struct Cuts {
+    stack: [f64; Cuts::STACK],
+    len: usize,
+    heap: Vec<f64>,
+}
+
+impl Cuts {
+    const STACK: usize = 16;
+
+    fn new() -> Self {
+        Cuts {
+            stack: [0.0; Cuts::STACK],
+            len: 0,
+            heap: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, u: f64) {
+        if self.len < Cuts::STACK {
+            self.stack[self.len] = u;
+            self.len += 1;
+        } else {
+            if self.heap.is_empty() {
+                self.heap.extend_from_slice(&self.stack);
+            }
+            self.heap.push(u);
+        }
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        if self.heap.is_empty() {
+            &mut self.stack[..self.len]
+        } else {
+            &mut self.heap
+        }
     }
 }
 
@@ -78,7 +131,9 @@ impl PhaseComparator {
     ) -> u32 {
         out.clear();
         let dtheta = theta1 - theta0;
-        let mut events: Vec<f64> = vec![0.0, 1.0];
+        let mut events = Cuts::new();
+        events.push(0.0);
+        events.push(1.0);
         if dtheta != 0.0 {
             // Zero crossings of A (θ = kπ) and B (θ = π/2 + kπ).
             let (lo, hi) = if dtheta > 0.0 {
@@ -107,9 +162,10 @@ impl PhaseComparator {
                 events.push(u);
             }
         }
-        events.sort_by(f64::total_cmp);
-        events.dedup();
+        let events = events.as_mut_slice();
+        events.sort_unstable_by(f64::total_cmp);
         let mut completed = 0;
+        // Equal instants give an empty piece, skipped.
         for w in events.windows(2) {
             let (u0, u1) = (w[0], w[1]);
             if u1 <= u0 {
@@ -118,7 +174,8 @@ impl PhaseComparator {
             let um = 0.5 * (u0 + u1);
             let th = theta0 + um * dtheta;
             let c = c0 + um * (c1 - c0);
-            let value = logic(th.sin(), th.cos(), c);
+            let (sa, sb) = reference_signs(th);
+            let value = logic_of_signs(sa, sb, c >= 0.0);
             // Pulse bookkeeping.
             if value != self.pulse_sign {
                 if self.pulse_sign != 0 {
@@ -142,5 +199,33 @@ impl PhaseComparator {
             }
         }
         completed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reference_signs_are_those_of_sin_and_cos() {
+        // θ over ±10⁴ rad (a 70 s firing at 20 cps is 8800 rad), kept 1e-9
+        // rad from the quadrant edges: there the double θ/(π/2) rounds
+        // within 1e-12 rad of kπ/2, where sin and cos change sign.
+        let mut checked = 0;
+        for k in 0..200_000 {
+            let theta = -1e4 + 0.1 * f64::from(k) + 1e-3 * (f64::from(k) * 0.37).sin();
+            let edge = (theta / FRAC_PI_2).round() * FRAC_PI_2;
+            if (theta - edge).abs() < 1e-9 {
+                continue;
+            }
+            let (sa, sb) = reference_signs(theta);
+            assert_eq!(
+                (sa, sb),
+                (theta.sin() >= 0.0, theta.cos() >= 0.0),
+                "θ = {theta}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 199_000);
     }
 }

@@ -42,6 +42,8 @@ use crate::blocks::{Mat, StateSpace};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Point {
     theta: f64,
+    /// sin θ, cos θ.
+    sin_cos: (f64, f64),
     t: f64,
     z: f64,
     sz: f64,
@@ -64,6 +66,18 @@ struct Point {
 /// interpolated signal; the 2θ ripple and the offset terms cancel over the
 /// half-cycle window to rounding, for any phase advance per step.
 pub fn segment_integrals(th0: f64, z0: f64, th1: f64, z1: f64, tha: f64) -> (f64, f64, f64) {
+    integrals_from(th0, th0.sin_cos(), z0, th1, z1, tha)
+}
+
+/// [`segment_integrals`] with (sin th0, cos th0) given.
+fn integrals_from(
+    th0: f64,
+    (s0, c0): (f64, f64),
+    z0: f64,
+    th1: f64,
+    z1: f64,
+    tha: f64,
+) -> (f64, f64, f64) {
     let d = th1 - th0;
     if d.is_nan() || d <= 0.0 {
         return (0.0, 0.0, 0.0);
@@ -77,8 +91,7 @@ pub fn segment_integrals(th0: f64, z0: f64, th1: f64, z1: f64, tha: f64) -> (f64
     let (sm, cm) = (th0 + 0.5 * w).sin_cos();
     let dsin = 2.0 * cm * sh; // sin tha − sin th0
     let dcos = -2.0 * sm * sh; // cos tha − cos th0
-    let (s0, c0) = th0.sin_cos();
-    // z0 cos th0 − za cos tha = −z0 dcos − (za − z0) cos tha
+                               // z0 cos th0 − za cos tha = −z0 dcos − (za − z0) cos tha
     let cos_a = c0 + dcos;
     let sin_a = s0 + dsin;
     let i_sin = -z0 * dcos - (za - z0) * cos_a + g * dsin;
@@ -94,7 +107,13 @@ const MAX_HISTORY: usize = 200_000;
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SynchronousDemodulator {
     history: VecDeque<Point>,
+    /// Where the lookups half a cycle, a cycle and two cycles back found
+    /// their points the last time (history indices; each search starts
+    /// there, the phases moving on by about a step's advance).
+    cursors: [usize; 3],
+    /// The last sample (θ, z) and sin θ, cos θ.
     prev: Option<(f64, f64)>,
+    prev_sin_cos: (f64, f64),
     sums: (f64, f64, f64),
     /// Offset of z (mean over the last full cycle); 0 until one cycle is seen.
     pub offset: f64,
@@ -118,9 +137,19 @@ impl SynchronousDemodulator {
     /// The running integrals at phase `theta` (inside the history): the
     /// sums at the sample before it plus the exact integral over the part
     /// of the following step up to `theta`, with z linear in θ there.
-    fn at(&self, theta: f64) -> Option<Point> {
+    /// The history (increasing in θ) is searched from the last index found
+    /// by the lookup `which` ([`Self::cursors`]): the first point at or
+    /// beyond `theta`, as a binary search would find it.
+    fn at(&mut self, theta: f64, which: usize) -> Option<Point> {
         let h = &self.history;
-        let k = h.partition_point(|p| p.theta < theta);
+        let mut k = self.cursors[which].min(h.len());
+        while k > 0 && h[k - 1].theta >= theta {
+            k -= 1;
+        }
+        while k < h.len() && h[k].theta < theta {
+            k += 1;
+        }
+        self.cursors[which] = k;
         if k == 0 {
             return None;
         }
@@ -129,9 +158,10 @@ impl SynchronousDemodulator {
         }
         let (p0, p1) = (h[k - 1], h[k]);
         let u = (theta - p0.theta) / (p1.theta - p0.theta);
-        let (dz, ds, dc) = segment_integrals(p0.theta, p0.z, p1.theta, p1.z, theta);
+        let (dz, ds, dc) = integrals_from(p0.theta, p0.sin_cos, p0.z, p1.theta, p1.z, theta);
         Some(Point {
             theta,
+            sin_cos: (f64::NAN, f64::NAN),
             t: p0.t + u * (p1.t - p0.t),
             z: p0.z + u * (p1.z - p0.z),
             sz: p0.sz + dz,
@@ -143,18 +173,21 @@ impl SynchronousDemodulator {
     /// Adds a sample at time `t`: unwrapped force phase `theta` [rad],
     /// displacement `z`.
     pub fn update(&mut self, t: f64, theta: f64, z: f64) {
+        let sin_cos = theta.sin_cos();
         if let Some((th0, z0)) = self.prev {
             // Exact integrals over the step for θ and z both linear in time
             // (z linear in θ): no quadrature error, whatever the phase
             // advance per step.
-            let (dz, ds, dc) = segment_integrals(th0, z0, theta, z, theta);
+            let (dz, ds, dc) = integrals_from(th0, self.prev_sin_cos, z0, theta, z, theta);
             self.sums.0 += dz;
             self.sums.1 += ds;
             self.sums.2 += dc;
         }
         self.prev = Some((theta, z));
+        self.prev_sin_cos = sin_cos;
         let point = Point {
             theta,
+            sin_cos,
             t,
             z,
             sz: self.sums.0,
@@ -167,16 +200,19 @@ impl SynchronousDemodulator {
                 if theta < last.theta - 2.0 * PI {
                     self.history.clear();
                     self.history.push_back(point);
+                    self.cursors = [0; 3];
                 }
             }
             _ => self.history.push_back(point),
         }
         // Keep one point at or before θ − 4π (two cycles for the offset trend).
-        while self.history.len() > 2 && self.history[1].theta <= theta - 4.0 * PI {
+        while (self.history.len() > 2 && self.history[1].theta <= theta - 4.0 * PI)
+            || self.history.len() > MAX_HISTORY
+        {
             self.history.pop_front();
-        }
-        while self.history.len() > MAX_HISTORY {
-            self.history.pop_front();
+            for k in &mut self.cursors {
+                *k = k.saturating_sub(1);
+            }
         }
         let now = point;
         let seen = |span: f64| {
@@ -186,9 +222,14 @@ impl SynchronousDemodulator {
         };
         // The running integrals half a cycle and a cycle back (each looked
         // up once).
-        let half_back = if seen(PI) { self.at(theta - PI) } else { None };
-        let cycle_back = if seen(2.0 * PI) {
-            self.at(theta - 2.0 * PI)
+        let (seen_half, seen_cycle, seen_two) = (seen(PI), seen(2.0 * PI), seen(4.0 * PI));
+        let half_back = if seen_half {
+            self.at(theta - PI, 0)
+        } else {
+            None
+        };
+        let cycle_back = if seen_cycle {
+            self.at(theta - 2.0 * PI, 1)
         } else {
             None
         };
@@ -196,12 +237,12 @@ impl SynchronousDemodulator {
         // [θ−4π, θ−2π] are exact values of a linear d at θ−π and θ−3π (the
         // sinusoid cancels over whole cycles).
         let (mut d0, mut d1) = (0.0, 0.0);
-        if seen(2.0 * PI) {
+        if seen_cycle {
             if let Some(p1) = cycle_back {
                 let m1 = (now.sz - p1.sz) / (2.0 * PI);
                 d0 = m1;
-                if seen(4.0 * PI) {
-                    if let Some(p2) = self.at(theta - 4.0 * PI) {
+                if seen_two {
+                    if let Some(p2) = self.at(theta - 4.0 * PI, 2) {
                         let m2 = (p1.sz - p2.sz) / (2.0 * PI);
                         d1 = (m1 - m2) / (2.0 * PI);
                         d0 = m1 + d1 * PI;
@@ -211,7 +252,7 @@ impl SynchronousDemodulator {
         }
         self.offset = d0;
         self.frequency = 0.0;
-        if seen(2.0 * PI) {
+        if seen_cycle {
             if let (Some(p1), Some(p2)) = (half_back, cycle_back) {
                 let (d1t, d2t) = (t - p1.t, p1.t - p2.t);
                 if d1t > 0.0 && d2t > 0.0 {
@@ -226,8 +267,9 @@ impl SynchronousDemodulator {
             // ∫ d sin = −2 dc cos θ + 2 d1 cos θc, ∫ d cos = 2 dc sin θ − 2 d1 sin θc.
             let dc = d0 - d1 * PI / 2.0;
             let thc = theta - PI / 2.0;
-            self.i = (now.ss - p.ss) + 2.0 * dc * theta.cos() - 2.0 * d1 * thc.cos();
-            self.q = (now.sc - p.sc) - 2.0 * dc * theta.sin() + 2.0 * d1 * thc.sin();
+            let (sin, cos) = sin_cos;
+            self.i = (now.ss - p.ss) + 2.0 * dc * cos - 2.0 * d1 * thc.cos();
+            self.q = (now.sc - p.sc) - 2.0 * dc * sin + 2.0 * d1 * thc.sin();
             self.phase_error = self.i.atan2(-self.q);
             self.valid = true;
         } else {

@@ -103,6 +103,13 @@ const fn series() -> Series {
     c
 }
 
+/// (Φ, Γ0, Γ1) of [`Cascade::transition`], Φ row-major with stride n.
+pub type Transition = (
+    [f64; MAX_ORDER * MAX_ORDER],
+    [f64; MAX_ORDER],
+    [f64; MAX_ORDER],
+);
+
 /// The exact first-order-hold transition of a block x' = A x + B u with
 /// A = λI + N, N strictly lower triangular (so N^n = 0), for any step Δ:
 ///
@@ -175,15 +182,19 @@ impl Cascade {
     }
 
     /// (Φ, Γ0, Γ1) for a step of `dt` (row-major Φ).
-    pub fn transition(
-        &self,
-        dt: f64,
-    ) -> (
-        [f64; MAX_ORDER * MAX_ORDER],
-        [f64; MAX_ORDER],
-        [f64; MAX_ORDER],
-    ) {
-        let n = self.n;
+    pub fn transition(&self, dt: f64) -> Transition {
+        match self.n {
+            1 => self.transition_fixed::<1>(dt),
+            2 => self.transition_fixed::<2>(dt),
+            3 => self.transition_fixed::<3>(dt),
+            _ => self.transition_fixed::<MAX_ORDER>(dt),
+        }
+    }
+
+    /// [`Self::transition`] for n = N (the loops unrolled).
+    #[inline(always)]
+    fn transition_fixed<const N: usize>(&self, dt: f64) -> Transition {
+        let n = N;
         let z = self.lambda * dt;
         let e = z.exp();
         let (mut phi, mut g0, mut g1) = (
@@ -234,6 +245,36 @@ impl Cascade {
         }
         (phi, g0, g1)
     }
+}
+
+/// The three channels `x` over a phase increment `dtheta` with the inputs
+/// `u` (from, to) by the closed-form transition of `cascade` (n = N, the
+/// same transition for all three); their outputs at the end.
+#[inline(always)]
+fn channels<const N: usize>(
+    cascade: &Cascade,
+    ss: &StateSpace,
+    x: [&mut Vec<f64>; 3],
+    u: [(f64, f64); 3],
+    dtheta: f64,
+) -> [f64; 3] {
+    let n = N;
+    let (phi, g0, g1) = cascade.transition_fixed::<N>(dtheta);
+    let c: &[f64; N] = ss.c[..N].try_into().expect("N outputs");
+    let mut y = [0.0; 3];
+    for ((x, u), y) in x.into_iter().zip(u).zip(&mut y) {
+        let x: &mut [f64; N] = (&mut x[..]).try_into().expect("N states");
+        let mut next = [0.0; N];
+        for (i, v) in next.iter_mut().enumerate() {
+            *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
+            for j in 0..n {
+                *v += phi[i * n + j] * x[j];
+            }
+        }
+        *x = next;
+        *y = c.iter().zip(x.iter()).map(|(c, x)| c * x).sum::<f64>() + ss.d * u.1;
+    }
+    y
 }
 
 /// One section s/(s + a): x' = −a x + u, y = u − a x.
@@ -328,26 +369,15 @@ impl TrackingFilter {
             return (z.1, s.1, c.1);
         };
         if let (Some(cascade), true) = (&self.cascade, dtheta > 0.0) {
-            // The same transition for the three channels.
-            let n = cascade.n;
-            let (phi, g0, g1) = cascade.transition(dtheta);
-            let ss = &*ss;
-            let run = |x: &mut Vec<f64>, u: (f64, f64)| {
-                let mut next = [0.0; MAX_ORDER];
-                for (i, v) in next.iter_mut().enumerate().take(n) {
-                    *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
-                    for j in 0..n {
-                        *v += phi[i * n + j] * x[j];
-                    }
-                }
-                x.copy_from_slice(&next[..n]);
-                out(ss, x, u.1)
+            let x = [&mut self.xz, &mut self.xs, &mut self.xc];
+            let u = [z, s, c];
+            let y = match cascade.n {
+                1 => channels::<1>(cascade, ss, x, u, dtheta),
+                2 => channels::<2>(cascade, ss, x, u, dtheta),
+                3 => channels::<3>(cascade, ss, x, u, dtheta),
+                _ => channels::<MAX_ORDER>(cascade, ss, x, u, dtheta),
             };
-            return (
-                run(&mut self.xz, z),
-                run(&mut self.xs, s),
-                run(&mut self.xc, c),
-            );
+            return (y[0], y[1], y[2]);
         }
         let mut run = |x: &mut Vec<f64>, u: (f64, f64)| {
             std::mem::swap(&mut ss.x, x);
