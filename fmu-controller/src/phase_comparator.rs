@@ -49,11 +49,40 @@ fn logic_of_signs(sa: bool, sb: bool, sc: bool) -> i8 {
     }
 }
 
+/// `x.floor()` and `x.ceil()` (the same values) by the truncating
+/// conversion where it is exact, |x| < 2^52 (the library calls cost ten
+/// times as much on the baseline x86-64 target).
+fn floor(x: f64) -> f64 {
+    if x.abs() < 4.5e15 {
+        let t = x as i64 as f64;
+        if t > x {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x.floor()
+    }
+}
+
+fn ceil(x: f64) -> f64 {
+    if x.abs() < 4.5e15 {
+        let t = x as i64 as f64;
+        if t < x {
+            t + 1.0
+        } else {
+            t
+        }
+    } else {
+        x.ceil()
+    }
+}
+
 /// Whether sin θ ≥ 0 and cos θ ≥ 0, from the quadrant of θ (θ away from
 /// the quadrant edges, as the middle of a piece between two of them is).
 fn reference_signs(theta: f64) -> (bool, bool) {
     // Two's complement: & 3 is the quadrant mod 4 for negative θ too.
-    let quadrant = (theta / FRAC_PI_2).floor() as i64 & 3;
+    let quadrant = floor(theta / FRAC_PI_2) as i64 & 3;
     (quadrant < 2, quadrant == 0 || quadrant == 3)
 }
 
@@ -142,7 +171,7 @@ impl PhaseComparator {
                 (theta1, theta0)
             };
             for offset in [0.0, FRAC_PI_2] {
-                let mut k = ((lo - offset) / PI).ceil();
+                let mut k = ceil((lo - offset) / PI);
                 loop {
                     let th = offset + k * PI;
                     if th >= hi {
@@ -227,5 +256,16 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 199_000);
+    }
+
+    #[test]
+    fn floor_and_ceil_are_the_library_s() {
+        for k in -20_000..=20_000 {
+            let x = f64::from(k) * 0.37 + 1e-9 * f64::from(k % 7);
+            for x in [x, -x, x.round(), 1e16 * x, f64::from(k) * 1e-300] {
+                assert_eq!(floor(x), x.floor(), "{x}");
+                assert_eq!(ceil(x), x.ceil(), "{x}");
+            }
+        }
     }
 }

@@ -66,17 +66,18 @@ struct Point {
 /// interpolated signal; the 2θ ripple and the offset terms cancel over the
 /// half-cycle window to rounding, for any phase advance per step.
 pub fn segment_integrals(th0: f64, z0: f64, th1: f64, z1: f64, tha: f64) -> (f64, f64, f64) {
-    integrals_from(th0, th0.sin_cos(), z0, th1, z1, tha)
+    integrals_from(th0, th0.sin_cos(), z0, (th1, z1), tha, true)
 }
 
-/// [`segment_integrals`] with (sin th0, cos th0) given.
+/// [`segment_integrals`] with (sin th0, cos th0) given; without `trig`,
+/// only ∫ z dθ (the others NaN).
 fn integrals_from(
     th0: f64,
     (s0, c0): (f64, f64),
     z0: f64,
-    th1: f64,
-    z1: f64,
+    (th1, z1): (f64, f64),
     tha: f64,
+    trig: bool,
 ) -> (f64, f64, f64) {
     let d = th1 - th0;
     if d.is_nan() || d <= 0.0 {
@@ -85,18 +86,45 @@ fn integrals_from(
     let g = (z1 - z0) / d;
     let w = tha - th0;
     let za = z0 + g * w;
+    let dz = 0.5 * (z0 + za) * w;
+    if !trig {
+        return (dz, f64::NAN, f64::NAN);
+    }
     // Differences of sin/cos written with half-angle products, which keep
-    // full relative precision for a small step w.
-    let sh = (0.5 * w).sin();
-    let (sm, cm) = (th0 + 0.5 * w).sin_cos();
+    // full relative precision for a small step w; those of the middle
+    // th0 + w/2 by the angle sum.
+    let (sh, ch) = sin_cos_small(0.5 * w);
+    let (sm, cm) = (s0 * ch + c0 * sh, c0 * ch - s0 * sh);
     let dsin = 2.0 * cm * sh; // sin tha − sin th0
     let dcos = -2.0 * sm * sh; // cos tha − cos th0
-                               // z0 cos th0 − za cos tha = −z0 dcos − (za − z0) cos tha
+
+    // z0 cos th0 − za cos tha = −z0 dcos − (za − z0) cos tha
     let cos_a = c0 + dcos;
     let sin_a = s0 + dsin;
     let i_sin = -z0 * dcos - (za - z0) * cos_a + g * dsin;
     let i_cos = z0 * dsin + (za - z0) * sin_a + g * dcos;
-    (0.5 * (z0 + za) * w, i_sin, i_cos)
+    (dz, i_sin, i_cos)
+}
+
+/// sin x, cos x: for |x| ≤ 1/8 (half a step's phase advance up to 0.25
+/// rad) by their Taylor polynomials to x¹¹ and x¹² in nested form
+/// (truncation below 3e-21 of the value; the library's `sin_cos` costs
+/// about five times as much), else by `sin_cos`.
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    if x.abs() > 0.125 {
+        return x.sin_cos();
+    }
+    // 1 − y/(k(k+1))·(…) nested, innermost first.
+    let y = x * x;
+    let nest = |ks: &[f64]| {
+        ks.iter()
+            .rev()
+            .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
+    };
+    (
+        x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
+        nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
+    )
 }
 
 /// Longest history kept (points), a guard against a stalled drive.
@@ -139,8 +167,9 @@ impl SynchronousDemodulator {
     /// of the following step up to `theta`, with z linear in θ there.
     /// The history (increasing in θ) is searched from the last index found
     /// by the lookup `which` ([`Self::cursors`]): the first point at or
-    /// beyond `theta`, as a binary search would find it.
-    fn at(&mut self, theta: f64, which: usize) -> Option<Point> {
+    /// beyond `theta`, as a binary search would find it. Without `trig`
+    /// only `t`, `z` and `sz` (the others NaN).
+    fn at(&mut self, theta: f64, which: usize, trig: bool) -> Option<Point> {
         let h = &self.history;
         let mut k = self.cursors[which].min(h.len());
         while k > 0 && h[k - 1].theta >= theta {
@@ -158,7 +187,8 @@ impl SynchronousDemodulator {
         }
         let (p0, p1) = (h[k - 1], h[k]);
         let u = (theta - p0.theta) / (p1.theta - p0.theta);
-        let (dz, ds, dc) = integrals_from(p0.theta, p0.sin_cos, p0.z, p1.theta, p1.z, theta);
+        let (dz, ds, dc) =
+            integrals_from(p0.theta, p0.sin_cos, p0.z, (p1.theta, p1.z), theta, trig);
         Some(Point {
             theta,
             sin_cos: (f64::NAN, f64::NAN),
@@ -178,7 +208,7 @@ impl SynchronousDemodulator {
             // Exact integrals over the step for θ and z both linear in time
             // (z linear in θ): no quadrature error, whatever the phase
             // advance per step.
-            let (dz, ds, dc) = integrals_from(th0, self.prev_sin_cos, z0, theta, z, theta);
+            let (dz, ds, dc) = integrals_from(th0, self.prev_sin_cos, z0, (theta, z), theta, true);
             self.sums.0 += dz;
             self.sums.1 += ds;
             self.sums.2 += dc;
@@ -224,12 +254,12 @@ impl SynchronousDemodulator {
         // up once).
         let (seen_half, seen_cycle, seen_two) = (seen(PI), seen(2.0 * PI), seen(4.0 * PI));
         let half_back = if seen_half {
-            self.at(theta - PI, 0)
+            self.at(theta - PI, 0, true)
         } else {
             None
         };
         let cycle_back = if seen_cycle {
-            self.at(theta - 2.0 * PI, 1)
+            self.at(theta - 2.0 * PI, 1, false)
         } else {
             None
         };
@@ -242,7 +272,7 @@ impl SynchronousDemodulator {
                 let m1 = (now.sz - p1.sz) / (2.0 * PI);
                 d0 = m1;
                 if seen_two {
-                    if let Some(p2) = self.at(theta - 4.0 * PI, 2) {
+                    if let Some(p2) = self.at(theta - 4.0 * PI, 2, false) {
                         let m2 = (p1.sz - p2.sz) / (2.0 * PI);
                         d1 = (m1 - m2) / (2.0 * PI);
                         d0 = m1 + d1 * PI;
@@ -263,13 +293,13 @@ impl SynchronousDemodulator {
             }
         }
         if let Some(p) = half_back {
-            // Offset terms over [θ−π, θ], with θc = θ − π/2 the centre:
+            // Offset terms over [θ−π, θ], with θc = θ − π/2 the centre
+            // (cos θc = sin θ, sin θc = −cos θ):
             // ∫ d sin = −2 dc cos θ + 2 d1 cos θc, ∫ d cos = 2 dc sin θ − 2 d1 sin θc.
             let dc = d0 - d1 * PI / 2.0;
-            let thc = theta - PI / 2.0;
             let (sin, cos) = sin_cos;
-            self.i = (now.ss - p.ss) + 2.0 * dc * cos - 2.0 * d1 * thc.cos();
-            self.q = (now.sc - p.sc) - 2.0 * dc * sin + 2.0 * d1 * thc.sin();
+            self.i = (now.ss - p.ss) + 2.0 * dc * cos - 2.0 * d1 * sin;
+            self.q = (now.sc - p.sc) - 2.0 * dc * sin - 2.0 * d1 * cos;
             self.phase_error = self.i.atan2(-self.q);
             self.valid = true;
         } else {
@@ -298,7 +328,8 @@ impl LoopFilter {
         let mut a = Mat::zeros(2);
         a.set(0, 1, 1.0);
         // x1' = kp(z1+z2) e + x2, x2' = kp z1 z2 e, y = x1 + kp e.
-        let ss = StateSpace::new(a, vec![kp * (z1 + z2), kp * z1 * z2], vec![1.0, 0.0], kp);
+        let ss = StateSpace::new(a, vec![kp * (z1 + z2), kp * z1 * z2], vec![1.0, 0.0], kp)
+            .series_for_odd_steps();
         LoopFilter { ss }
     }
 
@@ -335,5 +366,28 @@ impl LoopFilter {
         } else {
             y
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sin_cos_small_is_the_library_s() {
+        let ulp = |v: f64| f64::EPSILON * v.abs().max(f64::MIN_POSITIVE);
+        let mut worst = 0.0f64;
+        for k in -100_000..=100_000 {
+            let x = 0.13 * f64::from(k) / 100_000.0;
+            let (s, c) = sin_cos_small(x);
+            let (ls, lc) = x.sin_cos();
+            worst = worst
+                .max((s - ls).abs() / ulp(ls))
+                .max((c - lc).abs() / ulp(lc));
+        }
+        println!("sin_cos_small vs sin_cos: largest difference {worst:.2} ulp");
+        // The library is within an ulp of the truth, the nested polynomial
+        // within a few roundings of its terms.
+        assert!(worst <= 2.0, "{worst}");
     }
 }

@@ -10,7 +10,9 @@
 //! The bias is the current for the start frequency (the "51.5 mA bias" of
 //! Fig. 6). Each communication step, the comparator's constant pieces are
 //! fed exactly through the forward path (zero-order hold per piece), the
-//! tachometer minor loop takes the drive speed linear over the step.
+//! tachometer minor loop takes the drive speed linear over the step (a
+//! piece or a step whose length does not recur, at an edge or an event, by
+//! the exponential's series, `StateSpace::series_for_odd_steps`).
 //! `hold_compensation` corrects the output for the importer's hold of
 //! `drive_current` over the next step (see [`HoldCompensation`]).
 //!
@@ -124,10 +126,13 @@ pub struct ForwardPath {
 
 impl ForwardPath {
     pub fn new(k1: f64, a1: f64) -> Self {
-        let block = integrator(k1).then(&lead_compensation()).then(&preamp(a1));
+        let block = integrator(k1)
+            .then(&lead_compensation())
+            .then(&preamp(a1))
+            .series_for_odd_steps();
         ForwardPath {
             k1,
-            with_integral: block.with_output_integral(),
+            with_integral: block.with_output_integral().series_for_odd_steps(),
             block,
         }
     }
@@ -225,9 +230,9 @@ pub struct Tachometer {
 
 impl Tachometer {
     pub fn new(k4: f64) -> Self {
-        let block = tach_minor_loop(k4);
+        let block = tach_minor_loop(k4).series_for_odd_steps();
         Tachometer {
-            with_integral: block.with_output_integral(),
+            with_integral: block.with_output_integral().series_for_odd_steps(),
             block,
         }
     }

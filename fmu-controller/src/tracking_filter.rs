@@ -72,6 +72,25 @@ const MAX_ORDER: usize = 4;
 /// below 1/20! = 4e-19 of the sum.
 const TERMS: usize = 20;
 
+/// Terms of the series for |z| ≤ 1/16.
+const SHORT: usize = 11;
+
+/// F_k(z), G_k(z), k < N, by Horner on the first `T` coefficients of
+/// [`SERIES`].
+#[inline(always)]
+fn horner<const N: usize, const T: usize>(z: f64, f: &mut [f64], g: &mut [f64]) {
+    for k in 0..N {
+        let (c0, c1) = (&SERIES[0][k], &SERIES[1][k]);
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for m in (0..T).rev() {
+            s0 = s0 * z + c0[m];
+            s1 = s1 * z + c1[m];
+        }
+        f[k] = s0;
+        g[k] = s1;
+    }
+}
+
 /// The coefficients 1/(m! k! (m+k+1)) and 1/(m! k! (m+k+1)(m+k+2)) of the
 /// series F_k(z), G_k(z) in z^m, k < [`MAX_ORDER`], m < [`TERMS`].
 type Series = [[[f64; TERMS]; MAX_ORDER]; 2];
@@ -207,17 +226,14 @@ impl Cascade {
         // recurrence F_k = (e^z/k! − F_(k−1))/z, F_0 = (e^z − 1)/z, which
         // damps its rounding for |z| > 1.
         let (mut f, mut g) = ([0.0; MAX_ORDER + 1], [0.0; MAX_ORDER]);
-        if z.abs() <= 1.0 {
-            for k in 0..n {
-                let (c0, c1) = (&SERIES[0][k], &SERIES[1][k]);
-                let (mut s0, mut s1) = (0.0, 0.0);
-                for m in (0..TERMS).rev() {
-                    s0 = s0 * z + c0[m];
-                    s1 = s1 * z + c1[m];
-                }
-                f[k] = s0;
-                g[k] = s1;
-            }
+        if z.abs() <= 1.0 / 16.0 {
+            // The usual step (aΔθ = 0.03-0.06 at the default corner): the
+            // terms to z^(SHORT−1); |z|^SHORT/SHORT! < 2e-21 there, and the
+            // coefficients fall at least as 1/m! while each sum is at least
+            // e^(−|z|) of its first term, so the rest is below 1e-20 of it.
+            horner::<N, SHORT>(z, &mut f, &mut g);
+        } else if z.abs() <= 1.0 {
+            horner::<N, TERMS>(z, &mut f, &mut g);
         } else {
             f[0] = (e - 1.0) / z;
             let mut fact = 1.0;
