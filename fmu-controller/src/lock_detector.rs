@@ -24,12 +24,19 @@ pub struct LockParams {
 pub struct LockDetector {
     p: LockParams,
     mean: f64,
+    /// The last step length and its weight 1 − e^(−h/lock_time).
+    #[serde(skip)]
+    weight: Option<(f64, f64)>,
 }
 
 impl LockDetector {
     /// Starts unlocked (mean |e| = 90°).
     pub fn new(p: LockParams) -> Self {
-        LockDetector { p, mean: FRAC_PI_2 }
+        LockDetector {
+            p,
+            mean: FRAC_PI_2,
+            weight: None,
+        }
     }
 
     /// On closing the loop: the mean starts again from 90°.
@@ -39,7 +46,14 @@ impl LockDetector {
 
     /// Adds the phase error `e` [rad] at the end of a step of length `h`.
     pub fn update(&mut self, e: f64, h: f64) {
-        let a = 1.0 - (-h / self.p.lock_time).exp();
+        let a = match self.weight {
+            Some((last, a)) if last == h => a,
+            _ => {
+                let a = 1.0 - (-h / self.p.lock_time).exp();
+                self.weight = Some((h, a));
+                a
+            }
+        };
         self.mean += a * (e.abs() - self.mean);
     }
 

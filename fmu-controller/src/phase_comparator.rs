@@ -192,7 +192,15 @@ impl PhaseComparator {
             }
         }
         let events = events.as_mut_slice();
-        events.sort_unstable_by(f64::total_cmp);
+        // Insertion sort: a few instants (0, 1 and a crossing or two), the
+        // crossings of each kind already in order.
+        for i in 1..events.len() {
+            let mut j = i;
+            while j > 0 && events[j - 1].total_cmp(&events[j]).is_gt() {
+                events.swap(j - 1, j);
+                j -= 1;
+            }
+        }
         let mut completed = 0;
         // Equal instants give an empty piece, skipped.
         for w in events.windows(2) {

@@ -143,7 +143,7 @@ impl ForwardPath {
         let mut u_last = 0.0;
         for seg in segs {
             u_last = amp * f64::from(seg.value);
-            ss.step_zoh(u_last, (seg.end - seg.start) * h);
+            ss.advance_foh(u_last, u_last, (seg.end - seg.start) * h);
         }
         u_last
     }

@@ -565,6 +565,12 @@ impl StateSpace {
     /// Advances the state by `dt` with the input going linearly from `u0`
     /// to `u1` (exact). Returns the output at the end, `C x + D u1`.
     pub fn step_foh(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
+        self.advance_foh(u0, u1, dt);
+        self.output(u1)
+    }
+
+    /// [`Self::step_foh`] without the output.
+    pub fn advance_foh(&mut self, u0: f64, u1: f64, dt: f64) {
         let n = self.order();
         if n > 0 && dt > 0.0 {
             // Most recently used first; a miss replaces the least recent. A
@@ -576,9 +582,7 @@ impl StateSpace {
             match self.cache.iter().position(|c| near(c.dt)) {
                 Some(0) => {}
                 Some(k) => self.cache[..=k].rotate_right(1),
-                None if self.odd_step(dt) && self.step_series(u0, u1, dt) => {
-                    return self.output(u1);
-                }
+                None if self.odd_step(dt) && self.step_series(u0, u1, dt) => return,
                 None => {
                     let disc = self.discretize(dt);
                     if self.cache.len() == CACHE {
@@ -612,7 +616,6 @@ impl StateSpace {
                 }
             }
         }
-        self.output(u1)
     }
 
     /// With [`Self::series_for_odd_steps`], counts the miss of `dt` and
