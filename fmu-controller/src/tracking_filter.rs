@@ -72,6 +72,25 @@ const MAX_ORDER: usize = 4;
 /// below 1/20! = 4e-19 of the sum.
 const TERMS: usize = 20;
 
+/// Terms of the series for |z| ≤ 1/16.
+const SHORT: usize = 11;
+
+/// F_k(z), G_k(z), k < N, by Horner on the first `T` coefficients of
+/// [`SERIES`].
+#[inline(always)]
+fn horner<const N: usize, const T: usize>(z: f64, f: &mut [f64], g: &mut [f64]) {
+    for k in 0..N {
+        let (c0, c1) = (&SERIES[0][k], &SERIES[1][k]);
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for m in (0..T).rev() {
+            s0 = s0 * z + c0[m];
+            s1 = s1 * z + c1[m];
+        }
+        f[k] = s0;
+        g[k] = s1;
+    }
+}
+
 /// The coefficients 1/(m! k! (m+k+1)) and 1/(m! k! (m+k+1)(m+k+2)) of the
 /// series F_k(z), G_k(z) in z^m, k < [`MAX_ORDER`], m < [`TERMS`].
 type Series = [[[f64; TERMS]; MAX_ORDER]; 2];
@@ -102,6 +121,13 @@ const fn series() -> Series {
     }
     c
 }
+
+/// (Φ, Γ0, Γ1) of [`Cascade::transition`], Φ row-major with stride n.
+pub type Transition = (
+    [f64; MAX_ORDER * MAX_ORDER],
+    [f64; MAX_ORDER],
+    [f64; MAX_ORDER],
+);
 
 /// The exact first-order-hold transition of a block x' = A x + B u with
 /// A = λI + N, N strictly lower triangular (so N^n = 0), for any step Δ:
@@ -175,15 +201,19 @@ impl Cascade {
     }
 
     /// (Φ, Γ0, Γ1) for a step of `dt` (row-major Φ).
-    pub fn transition(
-        &self,
-        dt: f64,
-    ) -> (
-        [f64; MAX_ORDER * MAX_ORDER],
-        [f64; MAX_ORDER],
-        [f64; MAX_ORDER],
-    ) {
-        let n = self.n;
+    pub fn transition(&self, dt: f64) -> Transition {
+        match self.n {
+            1 => self.transition_fixed::<1>(dt),
+            2 => self.transition_fixed::<2>(dt),
+            3 => self.transition_fixed::<3>(dt),
+            _ => self.transition_fixed::<MAX_ORDER>(dt),
+        }
+    }
+
+    /// [`Self::transition`] for n = N (the loops unrolled).
+    #[inline(always)]
+    fn transition_fixed<const N: usize>(&self, dt: f64) -> Transition {
+        let n = N;
         let z = self.lambda * dt;
         let e = z.exp();
         let (mut phi, mut g0, mut g1) = (
@@ -196,17 +226,14 @@ impl Cascade {
         // recurrence F_k = (e^z/k! − F_(k−1))/z, F_0 = (e^z − 1)/z, which
         // damps its rounding for |z| > 1.
         let (mut f, mut g) = ([0.0; MAX_ORDER + 1], [0.0; MAX_ORDER]);
-        if z.abs() <= 1.0 {
-            for k in 0..n {
-                let (c0, c1) = (&SERIES[0][k], &SERIES[1][k]);
-                let (mut s0, mut s1) = (0.0, 0.0);
-                for m in (0..TERMS).rev() {
-                    s0 = s0 * z + c0[m];
-                    s1 = s1 * z + c1[m];
-                }
-                f[k] = s0;
-                g[k] = s1;
-            }
+        if z.abs() <= 1.0 / 16.0 {
+            // The usual step (aΔθ = 0.03-0.06 at the default corner): the
+            // terms to z^(SHORT−1); |z|^SHORT/SHORT! < 2e-21 there, and the
+            // coefficients fall at least as 1/m! while each sum is at least
+            // e^(−|z|) of its first term, so the rest is below 1e-20 of it.
+            horner::<N, SHORT>(z, &mut f, &mut g);
+        } else if z.abs() <= 1.0 {
+            horner::<N, TERMS>(z, &mut f, &mut g);
         } else {
             f[0] = (e - 1.0) / z;
             let mut fact = 1.0;
@@ -234,6 +261,36 @@ impl Cascade {
         }
         (phi, g0, g1)
     }
+}
+
+/// The three channels `x` over a phase increment `dtheta` with the inputs
+/// `u` (from, to) by the closed-form transition of `cascade` (n = N, the
+/// same transition for all three); their outputs at the end.
+#[inline(always)]
+fn channels<const N: usize>(
+    cascade: &Cascade,
+    ss: &StateSpace,
+    x: [&mut Vec<f64>; 3],
+    u: [(f64, f64); 3],
+    dtheta: f64,
+) -> [f64; 3] {
+    let n = N;
+    let (phi, g0, g1) = cascade.transition_fixed::<N>(dtheta);
+    let c: &[f64; N] = ss.c[..N].try_into().expect("N outputs");
+    let mut y = [0.0; 3];
+    for ((x, u), y) in x.into_iter().zip(u).zip(&mut y) {
+        let x: &mut [f64; N] = (&mut x[..]).try_into().expect("N states");
+        let mut next = [0.0; N];
+        for (i, v) in next.iter_mut().enumerate() {
+            *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
+            for j in 0..n {
+                *v += phi[i * n + j] * x[j];
+            }
+        }
+        *x = next;
+        *y = c.iter().zip(x.iter()).map(|(c, x)| c * x).sum::<f64>() + ss.d * u.1;
+    }
+    y
 }
 
 /// One section s/(s + a): x' = −a x + u, y = u − a x.
@@ -328,26 +385,15 @@ impl TrackingFilter {
             return (z.1, s.1, c.1);
         };
         if let (Some(cascade), true) = (&self.cascade, dtheta > 0.0) {
-            // The same transition for the three channels.
-            let n = cascade.n;
-            let (phi, g0, g1) = cascade.transition(dtheta);
-            let ss = &*ss;
-            let run = |x: &mut Vec<f64>, u: (f64, f64)| {
-                let mut next = [0.0; MAX_ORDER];
-                for (i, v) in next.iter_mut().enumerate().take(n) {
-                    *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
-                    for j in 0..n {
-                        *v += phi[i * n + j] * x[j];
-                    }
-                }
-                x.copy_from_slice(&next[..n]);
-                out(ss, x, u.1)
+            let x = [&mut self.xz, &mut self.xs, &mut self.xc];
+            let u = [z, s, c];
+            let y = match cascade.n {
+                1 => channels::<1>(cascade, ss, x, u, dtheta),
+                2 => channels::<2>(cascade, ss, x, u, dtheta),
+                3 => channels::<3>(cascade, ss, x, u, dtheta),
+                _ => channels::<MAX_ORDER>(cascade, ss, x, u, dtheta),
             };
-            return (
-                run(&mut self.xz, z),
-                run(&mut self.xs, s),
-                run(&mut self.xc, c),
-            );
+            return (y[0], y[1], y[2]);
         }
         let mut run = |x: &mut Vec<f64>, u: (f64, f64)| {
             std::mem::swap(&mut ss.x, x);
