@@ -86,6 +86,9 @@ fn reference_signs(theta: f64) -> (bool, bool) {
     (quadrant < 2, quadrant == 0 || quadrant == 3)
 }
 
+/// The most half-turns of θ one step is cut at.
+const MAX_HALF_TURNS: f64 = 4096.0;
+
 /// The instants (fractions of the step) at which a step is cut: on the
 /// stack up to [`Cuts::STACK`] of them (any step with |Δθ| ≤ 4π), else on
 /// the heap.
@@ -163,13 +166,17 @@ impl PhaseComparator {
         let mut events = Cuts::new();
         events.push(0.0);
         events.push(1.0);
-        if dtheta != 0.0 {
+        let (lo, hi) = if dtheta > 0.0 {
+            (theta0, theta1)
+        } else {
+            (theta1, theta0)
+        };
+        // A step over more than MAX_HALF_TURNS half-turns, or from a
+        // non-finite or float-saturated angle, is not a drive's: no crossing
+        // is cut then (the loop below would not end, or would fill memory).
+        let sane = dtheta.abs() < MAX_HALF_TURNS * PI && lo.abs() < 1e15 && hi.abs() < 1e15;
+        if dtheta != 0.0 && sane {
             // Zero crossings of A (θ = kπ) and B (θ = π/2 + kπ).
-            let (lo, hi) = if dtheta > 0.0 {
-                (theta0, theta1)
-            } else {
-                (theta1, theta0)
-            };
             for offset in [0.0, FRAC_PI_2] {
                 let mut k = ceil((lo - offset) / PI);
                 loop {
@@ -242,6 +249,24 @@ impl PhaseComparator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An angle no drive makes (NaN, infinite, a jump of 1e12 rad) cuts
+    /// no crossing and returns: the step's segment list stays bounded.
+    #[test]
+    fn absurd_angles_return_without_cutting() {
+        let mut pc = PhaseComparator::new();
+        let mut out = Vec::new();
+        for (t0, t1) in [
+            (0.0, f64::NAN),
+            (f64::NAN, 1.0),
+            (0.0, f64::INFINITY),
+            (0.0, 1e12),
+            (1e300, 1e300 + 1e290),
+        ] {
+            pc.step(t0, t1, 1.0, 1.0, &mut out);
+            assert!(out.len() <= 2, "{t0} → {t1}: {} segments", out.len());
+        }
+    }
 
     #[test]
     fn reference_signs_are_those_of_sin_and_cos() {
