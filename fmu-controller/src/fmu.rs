@@ -266,17 +266,10 @@ impl Params {
 
     /// Declared ranges and cross checks.
     fn validate(v: &Values) -> Result<Self, ModelError> {
-        for (i, var) in Var::VARIABLES.iter().enumerate() {
-            if var.causality != fmi2::Causality::Parameter {
-                continue;
-            }
-            let r = match var.var_type() {
-                fmi2::VarType::Real => var.check_real(v.real(i)),
-                fmi2::VarType::Integer => var.check_integer(v.integer(i)),
-                fmi2::VarType::Boolean => Ok(()),
-            };
-            r.map_err(ModelError::error)?;
-        }
+        let parameters = (0..Var::VARIABLES.len())
+            .filter(|&i| Var::VARIABLES[i].causality == fmi2::Causality::Parameter);
+        v.check_declared(Var::VARIABLES, parameters)
+            .map_err(ModelError::error)?;
         let (f_min, f_max, f_start) = (v.real(Var::FMin), v.real(Var::FMax), v.real(Var::FStart));
         if f_max <= f_min {
             return Err(ModelError::error(format!(
@@ -468,7 +461,8 @@ impl Model for MassController {
         model_identifier: "MassController",
         description:
             "Resonance mass-measuring controller (NAVWEPS Report 8354): sampling phase comparator \
-                      with flip-flop and compensation, or continuous phase tracking; M = K/omega^2",
+                      with flip-flop and compensation, or continuous phase tracking, M = K/omega^2; \
+                      or mass by identification on a coupled (pitching) stand (mode 4)",
         variables: Var::VARIABLES,
         default_experiment: DefaultExperiment {
             start_time: 0.0,
