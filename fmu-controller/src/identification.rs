@@ -90,7 +90,26 @@ pub struct SvFilterBank<const C: usize> {
     wc: f64,
     /// One column per channel.
     x: SMatrix<f64, 6, C>,
-    /// The step of the discretization and x ← Φx + Γ0 u0 + Γ1 (u1 − u0).
+    /// The step the discretization in use was asked for.
+    h: f64,
+    /// The discretizations of the most recent steps (at most
+    /// [`DISCRETIZATIONS`]) and their order, most recently used first: the
+    /// one in use is `steps[order[0]]`.
+    steps: Vec<Discretization>,
+    order: [usize; DISCRETIZATIONS],
+}
+
+/// Number of step lengths whose discretization the filter bank keeps, and
+/// their reuse: those of `numerics::StateSpace` (least recently used
+/// dropped; within a relative 1e-12 of a kept step its discretization), so
+/// that the bank steps with the discretization its state space would give.
+/// A master that counts time in ticks hands a few steps that differ in the
+/// last bits (t(k+1) − t(k) in doubles), taken in turn.
+const DISCRETIZATIONS: usize = 4;
+
+/// The exact discretization for a step `h`: x ← Φx + Γ0 u0 + Γ1 (u1 − u0).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Discretization {
     h: f64,
     phi: SMatrix<f64, 6, 6>,
     gamma0: SVector<f64, 6>,
@@ -128,9 +147,8 @@ impl<const C: usize> SvFilterBank<C> {
             wc,
             x: SMatrix::zeros(),
             h: 0.0,
-            phi: SMatrix::zeros(),
-            gamma0: SVector::zeros(),
-            gamma1: SVector::zeros(),
+            steps: Vec::with_capacity(DISCRETIZATIONS),
+            order: [0; DISCRETIZATIONS],
         }
     }
 
@@ -141,23 +159,50 @@ impl<const C: usize> SvFilterBank<C> {
             .set_column(ch, &SVector::<f64, 6>::from_column_slice(&self.ss.x));
     }
 
-    /// The exact discretization for the step `h`, from the state space's
-    /// responses to unit states and inputs.
-    fn discretize(&mut self, h: f64) {
+    /// The exact discretization for the step `h`, from the responses of a
+    /// fresh copy of the state space (discretized at `h` itself) to unit
+    /// states and inputs.
+    fn discretize(&self, h: f64) -> Discretization {
+        let mut ss = StateSpace::new(self.ss.a.clone(), self.ss.b.clone(), self.ss.c.clone(), 0.0);
         let mut unit = |x: Option<usize>, u0: f64, u1: f64| {
-            self.ss.reset();
+            ss.reset();
             if let Some(j) = x {
-                self.ss.x[j] = 1.0;
+                ss.x[j] = 1.0;
             }
-            self.ss.step_foh(u0, u1, h);
-            SVector::<f64, 6>::from_column_slice(&self.ss.x)
+            ss.step_foh(u0, u1, h);
+            SVector::<f64, 6>::from_column_slice(&ss.x)
         };
         let cols: [SVector<f64, 6>; 6] = std::array::from_fn(|j| unit(Some(j), 0.0, 0.0));
         let gamma0 = unit(None, 1.0, 1.0);
         let gamma1 = unit(None, 0.0, 1.0);
-        self.phi = SMatrix::from_columns(&cols);
-        self.gamma0 = gamma0;
-        self.gamma1 = gamma1;
+        Discretization {
+            h,
+            phi: SMatrix::from_columns(&cols),
+            gamma0,
+            gamma1,
+        }
+    }
+
+    /// Puts the discretization for the step `h` in use: the most recently
+    /// used kept one within a relative 1e-12 of `h`, else a new one (see
+    /// [`DISCRETIZATIONS`]).
+    fn use_step(&mut self, h: f64) {
+        let n = self.steps.len();
+        let found = (0..n).find(|&k| (self.steps[self.order[k]].h - h).abs() <= 1e-12 * h);
+        match found {
+            Some(k) => self.order[..=k].rotate_right(1),
+            None => {
+                let d = self.discretize(h);
+                if n == DISCRETIZATIONS {
+                    self.steps[self.order[n - 1]] = d;
+                    self.order.rotate_right(1);
+                } else {
+                    self.steps.push(d);
+                    self.order[..=n].rotate_right(1);
+                    self.order[0] = n;
+                }
+            }
+        }
         self.h = h;
     }
 
@@ -167,12 +212,13 @@ impl<const C: usize> SvFilterBank<C> {
         // A master that counts time in ticks hands steps that differ in the
         // last bits (t(k+1) − t(k) in doubles): those share the
         // discretization (its error from a relative 1e-12 is below 1e-12).
-        if (h - self.h).abs() > 1e-12 * h {
-            self.discretize(h);
+        if self.steps.is_empty() || (h - self.h).abs() > 1e-12 * h {
+            self.use_step(h);
         }
+        let d = &self.steps[self.order[0]];
         let u0 = SMatrix::<f64, 1, C>::from_row_slice(u0);
         let du = SMatrix::<f64, 1, C>::from_row_slice(u1) - u0;
-        self.x = self.phi * self.x + self.gamma0 * u0 + self.gamma1 * du;
+        self.x = d.phi * self.x + d.gamma0 * u0 + d.gamma1 * du;
     }
 
     /// L[u], sL[u], s²L[u] of channel `ch`.
@@ -381,22 +427,10 @@ impl<const N: usize> IvFit<N> {
         // shift·row i) and T⁻¹ (each value's column carries its rate's:
         // column 2i+1 −= g·column 2i) applied as the row and column
         // operations they are.
-        let carry = |a: &mut SMatrix<f64, N, N>, b: &mut SVector<f64, N>| {
-            for i in 0..n {
-                for j in 0..N {
-                    a[(n + i, j)] -= shift * a[(i, j)];
-                }
-                b[n + i] -= shift * b[i];
-            }
-            for i in (0..N).step_by(2) {
-                for r in 0..N {
-                    a[(r, i + 1)] -= rates[i] * a[(r, i)];
-                }
-            }
-        };
         for k in 0..2 {
-            let (a, b) = (&mut self.a[k], &mut self.b[k]);
-            carry(a, b);
+            carry_instrument_rows(&mut self.a[k], shift);
+            carry_rate_columns(&mut self.a[k], &rates);
+            carry_instrument_rows(&mut self.b[k], shift);
         }
         for i in (0..N).step_by(2) {
             self.prior[i] += rates[i] * self.prior[i + 1];
@@ -404,10 +438,10 @@ impl<const N: usize> IvFit<N> {
         }
         // Age every sample by h: the (a/τ)-weighted sums gain q times the
         // plain ones, both decay by λ; the new sample enters with age 0.
-        self.a[1] = (self.a[1] + self.a[0] * q) * lambda;
-        self.b[1] = (self.b[1] + self.b[0] * q) * lambda;
-        self.a[0] *= lambda;
-        self.b[0] *= lambda;
+        let [a0, a1] = &mut self.a;
+        age_window(a0.as_mut_slice(), a1.as_mut_slice(), q, lambda);
+        let [b0, b1] = &mut self.b;
+        age_window(b0.as_mut_slice(), b1.as_mut_slice(), q, lambda);
         for (i, &z) in base.iter().enumerate().take(n) {
             for j in 0..N {
                 self.a[0][(i, j)] += z * phi[j];
@@ -425,47 +459,46 @@ impl<const N: usize> IvFit<N> {
         // floor, 1e-12 of the largest information, keeps the solution from
         // depending on the last bits of the inputs while the fit has few
         // data (condition number at most 1e12), at a bias below 1e-8.
-        let ata = a.tr_mul(&a);
-        let floor = 1e-12 * ata.diagonal().max().max(f64::MIN_POSITIVE);
+        let ata = lower_gram(&a);
+        let largest = ata.diagonal().max();
+        let floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
         let ridge = (noise.trace() / N as f64).max(floor);
         // Directions whose information is below `hold` of the largest are
         // held at the last estimate (see [`IvFit::holding_weak_directions`]).
-        let hold = self.hold * ata.diagonal().max();
-        let lhs = ata + SMatrix::<f64, N, N>::identity() * (ridge + hold);
+        let hold = self.hold * largest;
+        let mut lhs = ata;
+        for i in 0..N {
+            lhs[(i, i)] += ridge + hold;
+        }
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
-        let gain0 = match lhs.cholesky() {
-            Some(ch) => {
-                self.est = ch.solve(&(a.tr_mul(&b) + self.prior * ridge + est_prev * hold));
+        let gain0 = match cholesky(lhs) {
+            Some(l) => {
+                self.est = cholesky_solve(&l, a.tr_mul(&b) + self.prior * ridge + est_prev * hold);
                 let mut e0 = SVector::<f64, N>::zeros();
                 e0[0] = 1.0;
-                a * ch.solve(&e0)
+                mat_vec(&a, &cholesky_solve(&l, e0))
             }
             None => SVector::zeros(),
         };
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
         // and aged as A's with the squared window.
-        for i in 0..n {
-            self.batch[n + i] -= shift * self.batch[i];
-        }
+        carry_instrument_rows(&mut self.batch, shift);
         for m in &mut self.noise {
-            for i in 0..n {
-                for j in 0..N {
-                    m[(n + i, j)] -= shift * m[(i, j)];
-                }
-            }
-            for i in 0..n {
-                for rr in 0..N {
-                    m[(rr, n + i)] -= shift * m[(rr, i)];
-                }
-            }
+            carry_instrument_rows(m, shift);
+            carry_instrument_columns(m, shift);
         }
         let l2 = lambda * lambda;
-        self.noise[2] = (self.noise[2] + self.noise[1] * (2.0 * q) + self.noise[0] * (q * q)) * l2;
-        self.noise[1] = (self.noise[1] + self.noise[0] * q) * l2;
-        self.noise[0] *= l2;
+        let [n0, n1, n2] = &mut self.noise;
+        age_squared_window(
+            n0.as_mut_slice(),
+            n1.as_mut_slice(),
+            n2.as_mut_slice(),
+            q,
+            l2,
+        );
         for (i, &z) in base.iter().enumerate().take(n) {
             self.batch[i] += z * r;
         }
@@ -476,6 +509,136 @@ impl<const N: usize> IvFit<N> {
         }
         self.var0 = gain0.dot(&(noise * gain0));
     }
+}
+
+// The fits' matrix operations, written out for the fixed sizes here. Each
+// does nalgebra's arithmetic in nalgebra's order (the products, sums and
+// divisions of `tr_mul`, `Cholesky::new`, `Cholesky::solve` and the
+// matrix-vector product), so that the fits give the same bits as those
+// would; they skip what the fits do not use (the upper triangle of the
+// symmetric AᵀA) and the copies.
+
+/// The instruments' rows carried along S: row n+i −= shift·row i (the
+/// rows of each column; n = R/2).
+fn carry_instrument_rows<const R: usize, const C: usize>(m: &mut SMatrix<f64, R, C>, shift: f64) {
+    let n = R / 2;
+    for col in m.as_mut_slice().chunks_exact_mut(R) {
+        let (value, time) = col.split_at_mut(n);
+        for (t, v) in time.iter_mut().zip(value.iter()) {
+            *t -= shift * *v;
+        }
+    }
+}
+
+/// The instruments' columns carried along S (Sᵀ on the right): column
+/// n+i −= shift·column i.
+fn carry_instrument_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, shift: f64) {
+    let (value, time) = m.as_mut_slice().split_at_mut(N * N / 2);
+    for (t, v) in time.iter_mut().zip(value.iter()) {
+        *t -= shift * *v;
+    }
+}
+
+/// T⁻¹ on the right: each value's column carries its rate's, column 2i+1
+/// −= rates[2i]·column 2i.
+fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; N]) {
+    for (pair, &g) in m
+        .as_mut_slice()
+        .chunks_exact_mut(2 * N)
+        .zip(rates.iter().step_by(2))
+    {
+        let (value, rate) = pair.split_at_mut(N);
+        for (r, v) in rate.iter_mut().zip(value.iter()) {
+            *r -= g * *v;
+        }
+    }
+}
+
+/// The sums with the weights e^(−a/τ) (`s0`) and (a/τ)·e^(−a/τ) (`s1`)
+/// aged by q = h/τ, λ = e^(−h/τ).
+fn age_window(s0: &mut [f64], s1: &mut [f64], q: f64, lambda: f64) {
+    for (x0, x1) in s0.iter_mut().zip(s1.iter_mut()) {
+        *x1 = (*x1 + *x0 * q) * lambda;
+        *x0 *= lambda;
+    }
+}
+
+/// The sums with the weights (a/τ)^k·e^(−2a/τ), k = 0, 1, 2, aged by
+/// q = h/τ, λ² = e^(−2h/τ).
+fn age_squared_window(s0: &mut [f64], s1: &mut [f64], s2: &mut [f64], q: f64, l2: f64) {
+    for ((x0, x1), x2) in s0.iter_mut().zip(s1.iter_mut()).zip(s2.iter_mut()) {
+        *x2 = (*x2 + *x1 * (2.0 * q) + *x0 * (q * q)) * l2;
+        *x1 = (*x1 + *x0 * q) * l2;
+        *x0 *= l2;
+    }
+}
+
+/// The lower triangle (with the diagonal) of AᵀA, the rest zero.
+fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    let mut g = SMatrix::<f64, N, N>::zeros();
+    for j in 0..N {
+        for i in j..N {
+            g[(i, j)] = a.column(i).dot(&a.column(j));
+        }
+    }
+    g
+}
+
+/// The Cholesky factor L (lower triangle; the upper one is left as given)
+/// of the symmetric matrix whose lower triangle is `m`; `None` where a
+/// pivot is zero or negative.
+fn cholesky<const N: usize>(mut m: SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    for j in 0..N {
+        for k in 0..j {
+            let f = -m[(j, k)];
+            for i in j..N {
+                m[(i, j)] += f * m[(i, k)];
+            }
+        }
+        let d = m[(j, j)];
+        if d == 0.0 || !(d >= 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        m[(j, j)] = d;
+        for i in j + 1..N {
+            m[(i, j)] /= d;
+        }
+    }
+    Some(m)
+}
+
+/// x with L Lᵀ x = b.
+fn cholesky_solve<const N: usize>(
+    l: &SMatrix<f64, N, N>,
+    mut b: SVector<f64, N>,
+) -> SVector<f64, N> {
+    for i in 0..N {
+        let c = b[i] / l[(i, i)];
+        b[i] = c;
+        for k in i + 1..N {
+            b[k] += -c * l[(k, i)];
+        }
+    }
+    for i in (0..N).rev() {
+        let mut dot = 0.0;
+        for k in i + 1..N {
+            dot += l[(k, i)] * b[k];
+        }
+        b[i] = (b[i] - dot) / l[(i, i)];
+    }
+    b
+}
+
+/// A x, each row summed over the columns in order.
+fn mat_vec<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
+    let mut y = a.column(0) * x[0];
+    for j in 1..N {
+        for i in 0..N {
+            y[i] += a[(i, j)] * x[j];
+        }
+    }
+    y
 }
 
 /// Squared disagreement of the two fits' masses, in units of their
