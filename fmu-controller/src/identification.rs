@@ -337,6 +337,7 @@ pub struct IvFit<const N: usize> {
     /// Information, relative to the largest, below which a direction is
     /// held at the last estimate (0: none).
     hold: f64,
+    exps: ExpCache,
 }
 
 impl<const N: usize> IvFit<N> {
@@ -360,6 +361,7 @@ impl<const N: usize> IvFit<N> {
             prior,
             var0: 0.0,
             hold: 0.0,
+            exps: ExpCache::new(),
         }
     }
 
@@ -419,7 +421,7 @@ impl<const N: usize> IvFit<N> {
         // (w'(0) = 0), its transform τ(2 + sτ)/(1 + sτ)² twice a plain
         // exponential's near the tones, the same (1/f) far from them.
         let tau = forget;
-        let lambda = (-h / tau).exp();
+        let lambda = self.exps.exp(-h / tau);
         let q = h / tau;
         let shift = h / self.memory;
         let rates: [f64; N] = std::array::from_fn(|i| h * self.rate_ratio[i]);
@@ -459,28 +461,26 @@ impl<const N: usize> IvFit<N> {
         // floor, 1e-12 of the largest information, keeps the solution from
         // depending on the last bits of the inputs while the fit has few
         // data (condition number at most 1e12), at a bias below 1e-8.
-        let ata = lower_gram(&a);
-        let largest = ata.diagonal().max();
+        let mut lhs = lower_gram(&a);
+        let largest = lhs.diagonal().max();
         let floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
         let ridge = (noise.trace() / N as f64).max(floor);
         // Directions whose information is below `hold` of the largest are
         // held at the last estimate (see [`IvFit::holding_weak_directions`]).
         let hold = self.hold * largest;
-        let mut lhs = ata;
         for i in 0..N {
             lhs[(i, i)] += ridge + hold;
         }
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
-        let gain0 = match cholesky(lhs) {
-            Some(l) => {
-                self.est = cholesky_solve(&l, a.tr_mul(&b) + self.prior * ridge + est_prev * hold);
-                let mut e0 = SVector::<f64, N>::zeros();
-                e0[0] = 1.0;
-                mat_vec(&a, &cholesky_solve(&l, e0))
-            }
-            None => SVector::zeros(),
+        let gain0 = if cholesky(&mut lhs) {
+            self.est = cholesky_solve(&lhs, a.tr_mul(&b) + self.prior * ridge + est_prev * hold);
+            let mut e0 = SVector::<f64, N>::zeros();
+            e0[0] = 1.0;
+            mat_vec(&a, &cholesky_solve(&lhs, e0))
+        } else {
+            SVector::zeros()
         };
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
@@ -502,7 +502,7 @@ impl<const N: usize> IvFit<N> {
         for (i, &z) in base.iter().enumerate().take(n) {
             self.batch[i] += z * r;
         }
-        if (phase - self.batch_phase).rem_euclid(2.0 * PI) > PI {
+        if wrap_2pi(phase - self.batch_phase) > PI {
             self.noise[0] += self.batch * self.batch.transpose();
             self.batch = SVector::zeros();
             self.batch_phase = phase;
@@ -573,61 +573,153 @@ fn age_squared_window(s0: &mut [f64], s1: &mut [f64], s2: &mut [f64], q: f64, l2
     }
 }
 
+/// nalgebra's dot product of two N-vectors in its order: for N = 8 the
+/// sums of the products four apart, added in turn to zero; for N = 4 of
+/// those two apart; for N = 2 the two products.
+#[inline(always)]
+fn dot<const N: usize>(x: &[f64; N], y: &[f64; N]) -> f64 {
+    let p = |k: usize| x[k] * y[k];
+    match N {
+        2 => p(0) + p(1),
+        4 => (p(0) + p(2)) + (p(1) + p(3)),
+        8 => {
+            let mut r = 0.0;
+            r += p(0) + p(4);
+            r += p(1) + p(5);
+            r += p(2) + p(6);
+            r += p(3) + p(7);
+            r
+        }
+        _ => SVector::<f64, N>::from_column_slice(x).dot(&SVector::from_column_slice(y)),
+    }
+}
+
+/// The columns of a square matrix.
+#[inline(always)]
+fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
+    // nalgebra stores a fixed-size matrix as the array of its columns.
+    &m.data.0
+}
+
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
 fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    let a = columns(a);
     let mut g = SMatrix::<f64, N, N>::zeros();
-    for j in 0..N {
-        for i in j..N {
-            g[(i, j)] = a.column(i).dot(&a.column(j));
+    for (j, (gj, aj)) in g.data.0.iter_mut().zip(a).enumerate() {
+        for (gij, ai) in gj[j..].iter_mut().zip(&a[j..]) {
+            *gij = dot(ai, aj);
         }
     }
     g
 }
 
-/// The Cholesky factor L (lower triangle; the upper one is left as given)
-/// of the symmetric matrix whose lower triangle is `m`; `None` where a
-/// pivot is zero or negative.
-fn cholesky<const N: usize>(mut m: SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+/// Replaces the lower triangle of the symmetric `m` by its Cholesky factor
+/// L (the upper triangle is not part of it and is left with other values);
+/// false where a pivot is zero or negative. Each entry of L gets
+/// nalgebra's operations in nalgebra's order; the columns are worked on in
+/// pairs of rows from the even row at or above the diagonal (fixed-width
+/// steps, no remainder loops), which only changes the unused upper
+/// triangle.
+fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
+    let cols = &mut m.data.0;
     for j in 0..N {
-        for k in 0..j {
-            let f = -m[(j, k)];
-            for i in j..N {
-                m[(i, j)] += f * m[(i, k)];
+        let (done, rest) = cols.split_at_mut(j);
+        let cj = &mut rest[0];
+        let from = j & !1;
+        for ck in done.iter() {
+            let f = -ck[j];
+            for (x, y) in cj[from..]
+                .chunks_exact_mut(2)
+                .zip(ck[from..].chunks_exact(2))
+            {
+                x[0] += f * y[0];
+                x[1] += f * y[1];
             }
         }
-        let d = m[(j, j)];
-        if d == 0.0 || !(d >= 0.0) {
-            return None;
+        let d = cj[j];
+        if d.is_nan() || d <= 0.0 {
+            return false;
         }
         let d = d.sqrt();
-        m[(j, j)] = d;
-        for i in j + 1..N {
-            m[(i, j)] /= d;
+        for x in cj[from..].chunks_exact_mut(2) {
+            x[0] /= d;
+            x[1] /= d;
         }
+        cj[j] = d;
     }
-    Some(m)
+    true
 }
 
-/// x with L Lᵀ x = b.
+/// x with L Lᵀ x = b (as nalgebra's `Cholesky::solve`).
 fn cholesky_solve<const N: usize>(
     l: &SMatrix<f64, N, N>,
     mut b: SVector<f64, N>,
 ) -> SVector<f64, N> {
-    for i in 0..N {
-        let c = b[i] / l[(i, i)];
-        b[i] = c;
-        for k in i + 1..N {
-            b[k] += -c * l[(k, i)];
+    let l = columns(l);
+    let x = &mut b.data.0[0];
+    for (i, li) in l.iter().enumerate() {
+        let c = x[i] / li[i];
+        x[i] = c;
+        for (xk, lki) in x[i + 1..].iter_mut().zip(&li[i + 1..]) {
+            *xk += -c * lki;
         }
     }
-    for i in (0..N).rev() {
+    for (i, li) in l.iter().enumerate().rev() {
         let mut dot = 0.0;
-        for k in i + 1..N {
-            dot += l[(k, i)] * b[k];
+        for (xk, lki) in x[i + 1..].iter().zip(&li[i + 1..]) {
+            dot += lki * xk;
         }
-        b[i] = (b[i] - dot) / l[(i, i)];
+        x[i] = (x[i] - dot) / li[i];
     }
     b
+}
+
+/// `x.rem_euclid(2π)` (the same value), without its division for the
+/// usual |x| < 2π (where the remainder is x itself).
+#[inline]
+fn wrap_2pi(x: f64) -> f64 {
+    let period = 2.0 * PI;
+    if x.abs() < period {
+        if x < 0.0 {
+            x + period
+        } else {
+            x
+        }
+    } else {
+        x.rem_euclid(period)
+    }
+}
+
+/// e^x kept for the last few arguments: a fit's weights over a step are
+/// e^(−h/τ) for one of a few memories τ and a step h that a fixed-step
+/// master repeats (one that counts time in ticks varies it in its last
+/// bits between a few values), so each is computed once.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ExpCache {
+    x: [f64; 4],
+    e: [f64; 4],
+    next: usize,
+}
+
+impl ExpCache {
+    fn new() -> Self {
+        ExpCache {
+            x: [0.0; 4],
+            e: [1.0; 4],
+            next: 0,
+        }
+    }
+
+    fn exp(&mut self, x: f64) -> f64 {
+        if let Some(k) = self.x.iter().position(|&c| c == x) {
+            return self.e[k];
+        }
+        let e = x.exp();
+        self.x[self.next] = x;
+        self.e[self.next] = e;
+        self.next = (self.next + 1) % self.x.len();
+        e
+    }
 }
 
 /// A x, each row summed over the columns in order.
@@ -689,6 +781,7 @@ pub struct RateFit {
     /// The scatter learnt only while the mean miss is within 2σ (see
     /// [`RateFit::learning_scatter_while_unchanged`]).
     hold_scatter: bool,
+    exps: ExpCache,
 }
 
 /// See [`RateFit`].
@@ -711,6 +804,7 @@ impl RateFit {
             miss2: 0.0,
             holdoff: memory,
             hold_scatter: false,
+            exps: ExpCache::new(),
         }
     }
 
@@ -731,7 +825,7 @@ impl RateFit {
         let (t, _) = self.fit.estimate();
         let predicted = t[0] + h * t[1] / self.memory;
         let miss = y - predicted;
-        self.mean_miss += (1.0 - (-h / self.short).exp()) * (miss - self.mean_miss);
+        self.mean_miss += (1.0 - self.exps.exp(-h / self.short)) * (miss - self.mean_miss);
         self.holdoff -= h;
         // The test falls on the step that ends nearest the holdoff's end:
         // the holdoff is a multiple of usual steps, so a comparison with
@@ -754,7 +848,7 @@ impl RateFit {
                 } else {
                     miss * miss
                 };
-                self.miss2 += (1.0 - (-h / self.memory).exp()) * (m2 - self.miss2);
+                self.miss2 += (1.0 - self.exps.exp(-h / self.memory)) * (m2 - self.miss2);
             }
         }
         self.fit
@@ -1051,8 +1145,12 @@ impl Probe {
         self.info = self.info * lambda + basis * basis.transpose();
         self.rhs = self.rhs * lambda + basis * force;
         let ridge = 1e-12 * self.info.diagonal().max().max(f64::MIN_POSITIVE);
-        if let Some(ch) = (self.info + SMatrix::<f64, 4, 4>::identity() * ridge).cholesky() {
-            self.coef = ch.solve(&self.rhs);
+        let mut m = self.info;
+        for i in 0..4 {
+            m[(i, i)] += ridge;
+        }
+        if cholesky(&mut m) {
+            self.coef = cholesky_solve(&m, self.rhs);
         }
         self.amplitude = self.coef[0].hypot(self.coef[1]);
         self.cycles += h * w.max(0.0) / (2.0 * PI);
@@ -1076,7 +1174,7 @@ impl Probe {
     /// before the fit has seen `PROBE_START_CYCLES` drive cycles).
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
-        self.phase = (self.phase + self.omega * h).rem_euclid(2.0 * PI);
+        self.phase = wrap_2pi(self.phase + self.omega * h);
         if on && self.cycles >= PROBE_START_CYCLES {
             self.level * self.amplitude * self.phase.sin()
         } else {
