@@ -329,7 +329,7 @@ pub struct IvFit<const N: usize> {
     /// fit's own noise covariance is N₀ + 2N₁ + N₂, the window squared.
     batch: SVector<f64, N>,
     batch_phase: f64,
-    noise: [SMatrix<f64, N, N>; 3],
+    noise: NoiseSums<N>,
     est: SVector<f64, N>,
     prior: SVector<f64, N>,
     /// Variance of unknown 0.
@@ -356,7 +356,7 @@ impl<const N: usize> IvFit<N> {
             b: [SVector::zeros(); 2],
             batch: SVector::zeros(),
             batch_phase: 0.0,
-            noise: [SMatrix::zeros(); 3],
+            noise: NoiseSums::new(),
             est: prior,
             prior,
             var0: 0.0,
@@ -386,9 +386,7 @@ impl<const N: usize> IvFit<N> {
         for b in &mut self.b {
             *b *= 1e-12;
         }
-        for m in &mut self.noise {
-            *m *= 1e-12;
-        }
+        self.noise.scale(1e-12);
         self.batch = SVector::zeros();
         self.prior = self.est;
     }
@@ -452,7 +450,6 @@ impl<const N: usize> IvFit<N> {
         }
         let a = self.a[0] + self.a[1];
         let b = self.b[0] + self.b[1];
-        let noise = self.noise[0] + self.noise[1] * 2.0 + self.noise[2];
         let est_prev = self.est;
         // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
         // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
@@ -464,7 +461,7 @@ impl<const N: usize> IvFit<N> {
         let mut lhs = lower_gram(&a);
         let largest = lhs.diagonal().max();
         let floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
-        let ridge = (noise.trace() / N as f64).max(floor);
+        let ridge = (self.noise.window_trace() / N as f64).max(floor);
         // Directions whose information is below `hold` of the largest are
         // held at the last estimate (see [`IvFit::holding_weak_directions`]).
         let hold = self.hold * largest;
@@ -482,32 +479,143 @@ impl<const N: usize> IvFit<N> {
         } else {
             SVector::zeros()
         };
+        self.var0 = self.noise.window_form(&gain0);
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
         // and aged as A's with the squared window.
         carry_instrument_rows(&mut self.batch, shift);
-        for m in &mut self.noise {
-            carry_instrument_rows(m, shift);
-            carry_instrument_columns(m, shift);
-        }
-        let l2 = lambda * lambda;
-        let [n0, n1, n2] = &mut self.noise;
-        age_squared_window(
-            n0.as_mut_slice(),
-            n1.as_mut_slice(),
-            n2.as_mut_slice(),
-            q,
-            l2,
-        );
+        self.noise.step(shift, q, lambda * lambda);
         for (i, &z) in base.iter().enumerate().take(n) {
             self.batch[i] += z * r;
         }
         if wrap_2pi(phase - self.batch_phase) > PI {
-            self.noise[0] += self.batch * self.batch.transpose();
+            self.noise.add(&self.batch);
             self.batch = SVector::zeros();
             self.batch_phase = phase;
         }
-        self.var0 = gain0.dot(&(noise * gain0));
+    }
+}
+
+/// Steps after which [`NoiseSums`] brings its frozen sums up to date even
+/// without a batch (so that its composed transform stays near the
+/// identity: Q and c below 64 steps' worth).
+const NOISE_REFREEZE_STEPS: u32 = 64;
+
+/// The noise sums N₀, N₁, N₂ of an [`IvFit`] (weights (a/τ)^k·e^(−2a/τ))
+/// kept as they were when last brought up to date (F₀, F₁, F₂: at a batch,
+/// at least every [`NOISE_REFREEZE_STEPS`]) and what the steps since did to
+/// them. A step carries them along S (N ← S N Sᵀ, S: row n+i −= shift·row
+/// i) and ages them, (N₀, N₁, N₂) ← λ²(N₀, N₁ + qN₀, N₂ + 2qN₁ + q²N₀);
+/// the two commute, and over many steps they compose to S = I − c·E (c the
+/// sum of the shifts) and the same aging with Λ = Πλ² and Q = Σq:
+///   N₀ = Λ S F₀ Sᵀ,  N₁ = Λ S (F₁ + Q F₀) Sᵀ,  N₂ = Λ S (F₂ + 2Q F₁ + Q² F₀) Sᵀ,
+/// so that a step costs three additions and a product, and the fit's noise
+/// covariance, the window N₀ + 2N₁ + N₂ = Λ S [(1+Q)² F₀ + 2(1+Q) F₁ + F₂] Sᵀ,
+/// is only ever needed through its trace and one quadratic form.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct NoiseSums<const N: usize> {
+    frozen: [SMatrix<f64, N, N>; 3],
+    /// Λ, Q and c since the sums were frozen, and the steps.
+    scale: f64,
+    age: f64,
+    shift: f64,
+    steps: u32,
+}
+
+impl<const N: usize> NoiseSums<N> {
+    fn new() -> Self {
+        NoiseSums {
+            frozen: [SMatrix::zeros(); 3],
+            scale: 1.0,
+            age: 0.0,
+            shift: 0.0,
+            steps: 0,
+        }
+    }
+
+    /// One step: carried by `shift`, aged by q and λ².
+    fn step(&mut self, shift: f64, q: f64, l2: f64) {
+        self.shift += shift;
+        self.age += q;
+        self.scale *= l2;
+        self.steps += 1;
+        if self.steps >= NOISE_REFREEZE_STEPS {
+            self.refreeze();
+        }
+    }
+
+    /// All sums times `f`.
+    fn scale(&mut self, f: f64) {
+        self.scale *= f;
+    }
+
+    /// N₀ += v vᵀ (a batch).
+    fn add(&mut self, v: &SVector<f64, N>) {
+        self.refreeze();
+        self.frozen[0] += v * v.transpose();
+    }
+
+    /// The sums brought up to date (the transform applied, then reset).
+    fn refreeze(&mut self) {
+        let (q, [f0, f1, f2]) = (self.age, &self.frozen);
+        let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
+        for m in &mut now {
+            carry_instrument_rows(m, self.shift);
+            carry_instrument_columns(m, self.shift);
+            *m *= self.scale;
+        }
+        *self = NoiseSums {
+            frozen: now,
+            ..NoiseSums::new()
+        };
+    }
+
+    /// The weights of F₀, F₁, F₂ in the window N₀ + 2N₁ + N₂ (without Λ).
+    fn window_weights(&self) -> [f64; 3] {
+        let p = 1.0 + self.age;
+        [p * p, 2.0 * p, 1.0]
+    }
+
+    /// The trace of the window N₀ + 2N₁ + N₂: that of S M Sᵀ is
+    /// tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
+    fn window_trace(&self) -> f64 {
+        let n = N / 2;
+        let w = self.window_weights();
+        let c = self.shift;
+        let mut t = 0.0;
+        for (f, wk) in self.frozen.iter().zip(w) {
+            let (mut tr, mut cross, mut head) = (0.0, 0.0, 0.0);
+            for i in 0..N {
+                tr += f[(i, i)];
+            }
+            for i in 0..n {
+                cross += f[(n + i, i)] + f[(i, n + i)];
+                head += f[(i, i)];
+            }
+            t += wk * (tr - c * cross + c * c * head);
+        }
+        self.scale * t
+    }
+
+    /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M u with u = Sᵀ g (uᵢ = gᵢ − c g_{n+i}
+    /// for i < n).
+    fn window_form(&self, g: &SVector<f64, N>) -> f64 {
+        let n = N / 2;
+        let mut u = *g;
+        for i in 0..n {
+            u[i] -= self.shift * g[n + i];
+        }
+        let [w0, w1, _] = self.window_weights();
+        let [f0, f1, f2] = self.frozen.each_ref().map(columns);
+        let mut sum = 0.0;
+        for (j, uj) in u.iter().enumerate() {
+            let mut col = 0.0;
+            for (i, ui) in u.iter().enumerate() {
+                col += (w0 * f0[j][i] + w1 * f1[j][i] + f2[j][i]) * ui;
+            }
+            sum += col * uj;
+        }
+        self.scale * sum
     }
 }
 
@@ -560,16 +668,6 @@ fn age_window(s0: &mut [f64], s1: &mut [f64], q: f64, lambda: f64) {
     for (x0, x1) in s0.iter_mut().zip(s1.iter_mut()) {
         *x1 = (*x1 + *x0 * q) * lambda;
         *x0 *= lambda;
-    }
-}
-
-/// The sums with the weights (a/τ)^k·e^(−2a/τ), k = 0, 1, 2, aged by
-/// q = h/τ, λ² = e^(−2h/τ).
-fn age_squared_window(s0: &mut [f64], s1: &mut [f64], s2: &mut [f64], q: f64, l2: f64) {
-    for ((x0, x1), x2) in s0.iter_mut().zip(s1.iter_mut()).zip(s2.iter_mut()) {
-        *x2 = (*x2 + *x1 * (2.0 * q) + *x0 * (q * q)) * l2;
-        *x1 = (*x1 + *x0 * q) * l2;
-        *x0 *= l2;
     }
 }
 
