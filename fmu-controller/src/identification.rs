@@ -703,9 +703,10 @@ fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
 fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
     let a = columns(a);
     let mut g = SMatrix::<f64, N, N>::zeros();
-    for (j, (gj, aj)) in g.data.0.iter_mut().zip(a).enumerate() {
-        for (gij, ai) in gj[j..].iter_mut().zip(&a[j..]) {
-            *gij = dot(ai, aj);
+    let gc = &mut g.data.0;
+    for j in 0..N {
+        for i in j..N {
+            gc[j][i] = dot(&a[i], &a[j]);
         }
     }
     g
@@ -714,24 +715,18 @@ fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
 /// Replaces the lower triangle of the symmetric `m` by its Cholesky factor
 /// L (the upper triangle is not part of it and is left with other values);
 /// false where a pivot is zero or negative. Each entry of L gets
-/// nalgebra's operations in nalgebra's order; the columns are worked on in
-/// pairs of rows from the even row at or above the diagonal (fixed-width
-/// steps, no remainder loops), which only changes the unused upper
-/// triangle.
+/// nalgebra's operations in nalgebra's order (x − g·y for its x + (−g)·y,
+/// the same number); the work is done on whole columns (fixed length: the
+/// compiler unrolls and vectorizes it), which only changes the unused
+/// upper triangle.
 fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
     let cols = &mut m.data.0;
     for j in 0..N {
-        let (done, rest) = cols.split_at_mut(j);
-        let cj = &mut rest[0];
-        let from = j & !1;
-        for ck in done.iter() {
-            let f = -ck[j];
-            for (x, y) in cj[from..]
-                .chunks_exact_mut(2)
-                .zip(ck[from..].chunks_exact(2))
-            {
-                x[0] += f * y[0];
-                x[1] += f * y[1];
+        let mut cj = cols[j];
+        for ck in &cols[..j] {
+            let g = ck[j];
+            for i in 0..N {
+                cj[i] -= g * ck[i];
             }
         }
         let d = cj[j];
@@ -739,37 +734,34 @@ fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
             return false;
         }
         let d = d.sqrt();
-        for x in cj[from..].chunks_exact_mut(2) {
-            x[0] /= d;
-            x[1] /= d;
+        for x in &mut cj {
+            *x /= d;
         }
         cj[j] = d;
+        cols[j] = cj;
     }
     true
 }
 
 /// x with L Lᵀ x = b (as nalgebra's `Cholesky::solve`).
-fn cholesky_solve<const N: usize>(
-    l: &SMatrix<f64, N, N>,
-    mut b: SVector<f64, N>,
-) -> SVector<f64, N> {
+fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) -> SVector<f64, N> {
     let l = columns(l);
-    let x = &mut b.data.0[0];
-    for (i, li) in l.iter().enumerate() {
-        let c = x[i] / li[i];
+    let mut x = b.data.0[0];
+    for i in 0..N {
+        let c = x[i] / l[i][i];
         x[i] = c;
-        for (xk, lki) in x[i + 1..].iter_mut().zip(&li[i + 1..]) {
-            *xk += -c * lki;
+        for k in i + 1..N {
+            x[k] -= c * l[i][k];
         }
     }
-    for (i, li) in l.iter().enumerate().rev() {
+    for i in (0..N).rev() {
         let mut dot = 0.0;
-        for (xk, lki) in x[i + 1..].iter().zip(&li[i + 1..]) {
-            dot += lki * xk;
+        for k in i + 1..N {
+            dot += l[i][k] * x[k];
         }
-        x[i] = (x[i] - dot) / li[i];
+        x[i] = (x[i] - dot) / l[i][i];
     }
-    b
+    SVector::from_data(nalgebra::ArrayStorage([x]))
 }
 
 /// `x.rem_euclid(2π)` (the same value), without its division for the
