@@ -520,6 +520,13 @@ struct NoiseSums<const N: usize> {
     age: f64,
     shift: f64,
     steps: u32,
+    /// The window's M(Q) = M₀ + Q M₁ + Q² M₂ (M₀ = F₀ + 2F₁ + F₂,
+    /// M₁ = 2F₀ + 2F₁, M₂ = F₀) for its quadratic form, each as its
+    /// symmetric part packed into the upper triangle (M[i][j] + M[j][i]
+    /// above the diagonal), and for its trace tr M, Σᵢ (M[n+i,i] +
+    /// M[i,n+i]) and Σᵢ M[i,i], i < n.
+    form: [SMatrix<f64, N, N>; 3],
+    trace: [[f64; 3]; 3],
 }
 
 impl<const N: usize> NoiseSums<N> {
@@ -530,6 +537,8 @@ impl<const N: usize> NoiseSums<N> {
             age: 0.0,
             shift: 0.0,
             steps: 0,
+            form: [SMatrix::zeros(); 3],
+            trace: [[0.0; 3]; 3],
         }
     }
 
@@ -553,6 +562,7 @@ impl<const N: usize> NoiseSums<N> {
     fn add(&mut self, v: &SVector<f64, N>) {
         self.refreeze();
         self.frozen[0] += v * v.transpose();
+        self.derive();
     }
 
     /// The sums brought up to date (the transform applied, then reset).
@@ -568,63 +578,63 @@ impl<const N: usize> NoiseSums<N> {
             frozen: now,
             ..NoiseSums::new()
         };
+        self.derive();
     }
 
-    /// The weights of F₀, F₁, F₂ in the window N₀ + 2N₁ + N₂ (without Λ).
-    fn window_weights(&self) -> [f64; 3] {
-        let p = 1.0 + self.age;
-        [p * p, 2.0 * p, 1.0]
-    }
-
-    /// The trace of the window N₀ + 2N₁ + N₂: that of S M Sᵀ is
-    /// tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
-    fn window_trace(&self) -> f64 {
+    /// `form` and `trace` from the frozen sums.
+    fn derive(&mut self) {
         let n = N / 2;
-        let w = self.window_weights();
-        let c = self.shift;
-        let mut t = 0.0;
-        for (f, wk) in self.frozen.iter().zip(w) {
+        let [f0, f1, f2] = &self.frozen;
+        let m = [f0 + f1 * 2.0 + f2, (f0 + f1) * 2.0, *f0];
+        for ((form, trace), m) in self.form.iter_mut().zip(&mut self.trace).zip(&m) {
+            for j in 0..N {
+                for i in 0..j {
+                    form[(i, j)] = m[(i, j)] + m[(j, i)];
+                }
+                form[(j, j)] = m[(j, j)];
+            }
             let (mut tr, mut cross, mut head) = (0.0, 0.0, 0.0);
             for i in 0..N {
-                tr += f[(i, i)];
+                tr += m[(i, i)];
             }
             for i in 0..n {
-                cross += f[(n + i, i)] + f[(i, n + i)];
-                head += f[(i, i)];
+                cross += m[(n + i, i)] + m[(i, n + i)];
+                head += m[(i, i)];
             }
-            t += wk * (tr - c * cross + c * c * head);
+            *trace = [tr, cross, head];
         }
-        self.scale * t
     }
 
-    /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M u with u = Sᵀ g (uᵢ = gᵢ − c g_{n+i}
-    /// for i < n).
+    /// The trace of the window N₀ + 2N₁ + N₂, Λ tr(S M(Q) Sᵀ): that of
+    /// S M Sᵀ is tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
+    fn window_trace(&self) -> f64 {
+        let c = self.shift;
+        let part = |[tr, cross, head]: [f64; 3]| tr - c * cross + c * c * head;
+        let [t0, t1, t2] = self.trace.map(part);
+        self.scale * (t0 + self.age * (t1 + self.age * t2))
+    }
+
+    /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M(Q) u with u = Sᵀ g (uᵢ = gᵢ − c
+    /// g_{n+i} for i < n), over the upper triangle of M's symmetric part.
     fn window_form(&self, g: &SVector<f64, N>) -> f64 {
         let n = N / 2;
-        let mut u = *g;
+        let mut u = g.data.0[0];
         for i in 0..n {
-            u[i] -= self.shift * g[n + i];
+            u[i] -= self.shift * u[n + i];
         }
-        let [w0, w1, _] = self.window_weights();
-        let [f0, f1, f2] = self.frozen.each_ref().map(columns);
+        let q = self.age;
+        let [p0, p1, p2] = self.form.each_ref().map(columns);
         let mut sum = 0.0;
-        for (j, uj) in u.iter().enumerate() {
+        for j in 0..N {
             let mut col = 0.0;
-            for (i, ui) in u.iter().enumerate() {
-                col += (w0 * f0[j][i] + w1 * f1[j][i] + f2[j][i]) * ui;
+            for i in 0..=j {
+                col += (p0[j][i] + q * (p1[j][i] + q * p2[j][i])) * u[i];
             }
-            sum += col * uj;
+            sum += col * u[j];
         }
         self.scale * sum
     }
 }
-
-// The fits' matrix operations, written out for the fixed sizes here. Each
-// does nalgebra's arithmetic in nalgebra's order (the products, sums and
-// divisions of `tr_mul`, `Cholesky::new`, `Cholesky::solve` and the
-// matrix-vector product), so that the fits give the same bits as those
-// would; they skip what the fits do not use (the upper triangle of the
-// symmetric AᵀA) and the copies.
 
 /// The instruments' rows carried along S: row n+i −= shift·row i (the
 /// rows of each column; n = R/2).
