@@ -442,11 +442,14 @@ impl<const N: usize> IvFit<N> {
         age_window(a0.as_mut_slice(), a1.as_mut_slice(), q, lambda);
         let [b0, b1] = &mut self.b;
         age_window(b0.as_mut_slice(), b1.as_mut_slice(), q, lambda);
-        for (i, &z) in base.iter().enumerate().take(n) {
-            for j in 0..N {
-                self.a[0][(i, j)] += z * phi[j];
+        let z = &base[..base.len().min(n)];
+        for (col, &p) in self.a[0].data.0.iter_mut().zip(phi.iter()) {
+            for (x, &zi) in col.iter_mut().zip(z) {
+                *x += zi * p;
             }
-            self.b[0][i] += z * y;
+        }
+        for (x, &zi) in self.b[0].iter_mut().zip(z) {
+            *x += zi * y;
         }
         let a = self.a[0] + self.a[1];
         let b = self.b[0] + self.b[1];
@@ -472,7 +475,10 @@ impl<const N: usize> IvFit<N> {
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
         let gain0 = if cholesky(&mut lhs) {
-            self.est = cholesky_solve(&lhs, a.tr_mul(&b) + self.prior * ridge + est_prev * hold);
+            self.est = cholesky_solve(
+                &lhs,
+                tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
+            );
             let mut e0 = SVector::<f64, N>::zeros();
             e0[0] = 1.0;
             mat_vec(&a, &cholesky_solve(&lhs, e0))
@@ -707,6 +713,12 @@ fn dot<const N: usize>(x: &[f64; N], y: &[f64; N]) -> f64 {
 fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
     // nalgebra stores a fixed-size matrix as the array of its columns.
     &m.data.0
+}
+
+/// Aᵀb, each entry the dot product of a column with b.
+fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
+    let (a, b) = (columns(a), &b.data.0[0]);
+    SVector::from_fn(|i, _| dot(&a[i], b))
 }
 
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
