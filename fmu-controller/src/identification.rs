@@ -1213,6 +1213,8 @@ pub struct Probe {
     pub ratio: f64,
     pub level: f64,
     phase: f64,
+    /// sin, cos of `phase`.
+    sin_cos: (f64, f64),
     /// Probe frequency of the last step, rad/s.
     omega: f64,
     info: SMatrix<f64, 4, 4>,
@@ -1239,6 +1241,7 @@ impl Probe {
             ratio,
             level,
             phase: 0.0,
+            sin_cos: (0.0, 1.0),
             omega: 0.0,
             info: SMatrix::zeros(),
             rhs: SVector::zeros(),
@@ -1251,7 +1254,7 @@ impl Probe {
     /// Splits the measured `force` at drive phase θ (sin, cos given) into
     /// (smooth, held) and updates the fit. `w` is the drive frequency.
     pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
-        let (ps, pc) = self.phase.sin_cos();
+        let (ps, pc) = self.sin_cos;
         let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
         let lambda = (-h * w.max(1e-9) / (2.0 * PI * PROBE_FIT_CYCLES)).exp();
         self.info = self.info * lambda + basis * basis.transpose();
@@ -1287,8 +1290,9 @@ impl Probe {
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
         self.phase = wrap_2pi(self.phase + self.omega * h);
+        self.sin_cos = self.phase.sin_cos();
         if on && self.cycles >= PROBE_START_CYCLES {
-            self.level * self.amplitude * self.phase.sin()
+            self.level * self.amplitude * self.sin_cos.0
         } else {
             0.0
         }
@@ -1296,7 +1300,7 @@ impl Probe {
 
     /// sin, cos of the probe phase.
     pub fn reference(&self) -> (f64, f64) {
-        self.phase.sin_cos()
+        self.sin_cos
     }
 
     /// The measured drive-force amplitude, N.
