@@ -566,13 +566,19 @@ impl<const N: usize> NoiseSums<N> {
 
     /// N₀ += v vᵀ (a batch).
     fn add(&mut self, v: &SVector<f64, N>) {
-        self.refreeze();
+        self.bring_up_to_date();
         self.frozen[0] += v * v.transpose();
         self.derive();
     }
 
-    /// The sums brought up to date (the transform applied, then reset).
+    /// The sums brought up to date and frozen anew.
     fn refreeze(&mut self) {
+        self.bring_up_to_date();
+        self.derive();
+    }
+
+    /// The transform applied to the frozen sums, then reset.
+    fn bring_up_to_date(&mut self) {
         let (q, [f0, f1, f2]) = (self.age, &self.frozen);
         let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
         for m in &mut now {
@@ -584,7 +590,6 @@ impl<const N: usize> NoiseSums<N> {
             frozen: now,
             ..NoiseSums::new()
         };
-        self.derive();
     }
 
     /// `form` and `trace` from the frozen sums.
