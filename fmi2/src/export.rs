@@ -51,7 +51,7 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
 ];
 
 /// The serializable part of an instance: everything an FMU state holds.
-#[derive(Clone, Serialize, Deserialize)]
+#[derive(Serialize, Deserialize)]
 #[serde(bound = "M: Model")]
 struct Core<M: Model> {
     state: State,
@@ -60,6 +60,115 @@ struct Core<M: Model> {
     stop_time: Option<f64>,
     values: Values,
     model: M,
+}
+
+impl<M: Model> Clone for Core<M> {
+    fn clone(&self) -> Self {
+        Core {
+            state: self.state,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            values: self.values.clone(),
+            model: self.model.clone(),
+        }
+    }
+
+    /// Copies into the memory `self` already holds: fmi2GetFMUstate into
+    /// a state handed back for reuse, and fmi2SetFMUstate, allocate
+    /// nothing for the values (nor for the model, if its `Clone` has a
+    /// `clone_from` of its own).
+    fn clone_from(&mut self, source: &Self) {
+        self.state = source.state;
+        self.time = source.time;
+        self.start_time = source.start_time;
+        self.stop_time = source.stop_time;
+        self.values.clone_from(&source.values);
+        self.model.clone_from(&source.model);
+    }
+}
+
+/// Who may set a variable (FMI 2.0 table 4.2.4, co-simulation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Settable {
+    Never,
+    /// Before fmi2ExitInitializationMode (fixed parameters).
+    BeforeInitDone,
+    /// In every state in which fmi2Set* may be called.
+    Always,
+}
+
+impl Settable {
+    fn of(var: &Variable) -> Self {
+        match (var.causality, var.variability) {
+            (_, Variability::Constant) => Settable::Never,
+            (Causality::Parameter, Variability::Tunable) => Settable::Always,
+            (Causality::Parameter, _) => Settable::BeforeInitDone,
+            (Causality::Input, _) => Settable::Always,
+            _ => Settable::Never,
+        }
+    }
+
+    fn allows(self, state: State) -> bool {
+        match self {
+            Settable::Never => false,
+            Settable::BeforeInitDone => {
+                matches!(state, State::Instantiated | State::InitializationMode)
+            }
+            Settable::Always => true,
+        }
+    }
+}
+
+/// What the get, set and step bodies need of one variable, read from the
+/// variable table once per instance.
+#[derive(Clone, Copy, Debug)]
+struct Slot {
+    ty: VarType,
+    settable: Settable,
+    /// The declared range (±inf where there is no bound).
+    lo: f64,
+    hi: f64,
+}
+
+impl Slot {
+    fn new(var: &Variable) -> Self {
+        Slot {
+            ty: var.var_type(),
+            settable: Settable::of(var),
+            lo: var.min.unwrap_or(f64::NEG_INFINITY),
+            hi: var.max.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// The test of [`Variable::check_real`] without its message: finite and
+    /// in the declared range (NaN fails every comparison).
+    #[inline]
+    fn admits(&self, value: f64) -> bool {
+        value.is_finite() && value >= self.lo && value <= self.hi
+    }
+}
+
+/// The variable table as the hot paths use it: one [`Slot`] per value
+/// reference and the Real outputs, whose values every step checks. Error
+/// messages are built from the declarations, on the error path only.
+struct Table {
+    slots: Box<[Slot]>,
+    real_outputs: Box<[usize]>,
+}
+
+impl Table {
+    fn new(variables: &[Variable]) -> Self {
+        Table {
+            slots: variables.iter().map(Slot::new).collect(),
+            real_outputs: variables
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.causality == Causality::Output && v.var_type() == VarType::Real)
+                .map(|(vr, _)| vr)
+                .collect(),
+        }
+    }
 }
 
 /// One FMU instance (behind an `fmi2Component`).
@@ -71,6 +180,7 @@ struct Instance<M: Model> {
     logging_on: bool,
     /// The model's GUID, computed once: it heads every serialized state.
     guid: String,
+    table: Table,
     core: Core<M>,
 }
 
@@ -163,6 +273,24 @@ impl<M: Model> Instance<M> {
         Ok(var)
     }
 
+    /// The slot of `vr` if it is a variable of type `ty`: a bounds check
+    /// and a load; the message of [`Instance::variable`] otherwise.
+    #[inline]
+    fn slot(&self, f: Function, vr: fmi2ValueReference, ty: VarType) -> Result<&Slot, String> {
+        match self.table.slots.get(vr as usize) {
+            Some(slot) if slot.ty == ty => Ok(slot),
+            _ => Err(self.variable_error(f, vr, ty)),
+        }
+    }
+
+    #[cold]
+    fn variable_error(&self, f: Function, vr: fmi2ValueReference, ty: VarType) -> String {
+        match self.variable(f, vr, ty) {
+            Err(message) => message,
+            Ok(var) => format!("{}: variable '{}' (vr {vr}) refused", f.name(), var.name),
+        }
+    }
+
     /// Whether `var` may be set in the current state (FMI 2.0 table 4.2.4).
     fn check_settable(
         &self,
@@ -170,16 +298,7 @@ impl<M: Model> Instance<M> {
         vr: fmi2ValueReference,
         var: &Variable,
     ) -> Result<(), String> {
-        let state = self.core.state;
-        let before_init_done = matches!(state, State::Instantiated | State::InitializationMode);
-        let ok = match (var.causality, var.variability) {
-            (_, Variability::Constant) => false,
-            (Causality::Parameter, Variability::Tunable) => true,
-            (Causality::Parameter, _) => before_init_done,
-            (Causality::Input, _) => true,
-            _ => false,
-        };
-        if ok {
+        if Settable::of(var).allows(self.core.state) {
             return Ok(());
         }
         let what = match (var.causality, var.variability) {
@@ -411,6 +530,7 @@ pub unsafe fn instantiate<M: Model>(
             env: cb.componentEnvironment,
             logging_on: logging_on != fmi2False,
             guid: expected,
+            table: Table::new(M::INFO.variables),
             core: Instance::<M>::fresh_core(&start),
         });
         inst.log(fmi2Status::fmi2OK, "fmi2Instantiate: instance created");
@@ -563,7 +683,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             core.model
                 .initialize(&mut core.values, core.start_time)
                 .map_err(|e| err(format!("{}: {}", f.name(), e.message)))?;
-            if let Some(m) = non_finite_output::<M>(&core.values) {
+            if let Some(m) = non_finite_output::<M>(&inst.table, &core.values) {
                 return Err(err(format!("{}: initialization gave {m}", f.name())));
             }
             core.state = State::StepComplete;
@@ -630,6 +750,8 @@ trait BaseType {
     type C: Copy;
     const TYPE: VarType;
     fn load(values: &Values, vr: usize) -> Self::C;
+    /// Whether `value` passes [`BaseType::check`], without its message.
+    fn admits(slot: &Slot, value: Self::C) -> bool;
     fn check(var: &Variable, value: Self::C) -> Result<(), String>;
     fn store(values: &mut Values, vr: usize, value: Self::C);
 }
@@ -644,6 +766,9 @@ impl BaseType for RealType {
     fn load(values: &Values, vr: usize) -> fmi2Real {
         values.real(vr)
     }
+    fn admits(slot: &Slot, value: fmi2Real) -> bool {
+        slot.admits(value)
+    }
     fn check(var: &Variable, value: fmi2Real) -> Result<(), String> {
         var.check_real(value)
     }
@@ -657,6 +782,9 @@ impl BaseType for IntegerType {
     const TYPE: VarType = VarType::Integer;
     fn load(values: &Values, vr: usize) -> fmi2Integer {
         values.integer(vr)
+    }
+    fn admits(slot: &Slot, value: fmi2Integer) -> bool {
+        slot.admits(f64::from(value))
     }
     fn check(var: &Variable, value: fmi2Integer) -> Result<(), String> {
         var.check_integer(value)
@@ -675,6 +803,9 @@ impl BaseType for BooleanType {
         } else {
             fmi2False
         }
+    }
+    fn admits(_slot: &Slot, _value: fmi2Boolean) -> bool {
+        true
     }
     fn check(_var: &Variable, _value: fmi2Boolean) -> Result<(), String> {
         Ok(())
@@ -705,7 +836,7 @@ unsafe fn get_values<M: Model, B: BaseType>(
                 .flatten();
             let values = initial.as_ref().unwrap_or(&inst.core.values);
             for (slot, &r) in out.iter_mut().zip(vrs) {
-                inst.variable(f, r, B::TYPE).map_err(err)?;
+                inst.slot(f, r, B::TYPE).map_err(err)?;
                 *slot = B::load(values, r as usize);
             }
             Ok(fmi2Status::fmi2OK)
@@ -730,16 +861,41 @@ unsafe fn set_values<M: Model, B: BaseType>(
         guard::<M>(c, f, |inst| {
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let vals = slice(f, "value[]", value, n).map_err(err)?;
+            let state = inst.core.state;
             for (&r, &v) in vrs.iter().zip(vals) {
-                let var = inst.variable(f, r, B::TYPE).map_err(err)?;
-                inst.check_settable(f, r, var).map_err(err)?;
-                B::check(var, v).map_err(|m| err(format!("{}: {m}", f.name())))?;
+                let slot = inst.slot(f, r, B::TYPE).map_err(err)?;
+                if !(slot.settable.allows(state) && B::admits(slot, v)) {
+                    return Err(err(refusal::<M, B>(inst, f, r, v)));
+                }
             }
             for (&r, &v) in vrs.iter().zip(vals) {
                 B::store(&mut inst.core.values, r as usize, v);
             }
             Ok(fmi2Status::fmi2OK)
         })
+    }
+}
+
+/// Why fmi2Set* refuses `value` for `vr` (a variable of type `B` that the
+/// table found not settable now or the value out of its range): the
+/// function, the variable and its allowed range.
+#[cold]
+fn refusal<M: Model, B: BaseType>(
+    inst: &Instance<M>,
+    f: Function,
+    vr: fmi2ValueReference,
+    value: B::C,
+) -> String {
+    let var = match inst.variable(f, vr, B::TYPE) {
+        Ok(var) => var,
+        Err(message) => return message,
+    };
+    if let Err(message) = inst.check_settable(f, vr, var) {
+        return message;
+    }
+    match B::check(var, value) {
+        Err(message) => format!("{}: {message}", f.name()),
+        Ok(()) => format!("{}: variable '{}' (vr {vr}) refused", f.name(), var.name),
     }
 }
 
@@ -919,12 +1075,12 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             if state.is_null() {
                 return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
             }
-            let snapshot = inst.core.clone();
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
+                *state = Box::into_raw(Box::new(inst.core.clone())) as fmi2FMUstate;
             } else {
-                // Overwrite the state the importer handed back for reuse.
-                *(*state as *mut Core<M>) = snapshot;
+                // Overwrite the state the importer handed back for reuse,
+                // in its own memory.
+                (*(*state as *mut Core<M>)).clone_from(&inst.core);
             }
             Ok(fmi2Status::fmi2OK)
         })
@@ -941,7 +1097,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
             if state.is_null() {
                 return Err(err(format!("{}: argument FMUstate is NULL", f.name())));
             }
-            inst.core = (*(state as *const Core<M>)).clone();
+            inst.core.clone_from(&*(state as *const Core<M>));
             Ok(fmi2Status::fmi2OK)
         })
     }
@@ -1106,17 +1262,16 @@ pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 /// finite; ...)": a model whose inputs or parameters carry it out of the
 /// range of f64 (an input of 1e308 through a gain) must not report it as a
 /// result.
-fn non_finite_output<M: Model>(values: &Values) -> Option<String> {
-    M::INFO.variables.iter().enumerate().find_map(|(vr, var)| {
-        let real = var.causality == Causality::Output && var.var_type() == VarType::Real;
-        let x = if real { values.real(vr) } else { 0.0 };
-        (!x.is_finite()).then(|| {
-            format!(
-                "output '{}' = {x}, not finite (an input or parameter beyond what the model can compute with)",
-                var.name
-            )
-        })
-    })
+fn non_finite_output<M: Model>(table: &Table, values: &Values) -> Option<String> {
+    let vr = *table
+        .real_outputs
+        .iter()
+        .find(|&&vr| !values.real(vr).is_finite())?;
+    Some(format!(
+        "output '{}' = {}, not finite (an input or parameter beyond what the model can compute with)",
+        M::INFO.variables[vr].name,
+        values.real(vr)
+    ))
 }
 
 /// Tolerance on the communication point: the master's time may differ from
@@ -1153,7 +1308,7 @@ pub unsafe fn do_step<M: Model>(
             let core = &mut inst.core;
             match core.model.do_step(&mut core.values, t, h) {
                 Ok(()) => {
-                    if let Some(m) = non_finite_output::<M>(&core.values) {
+                    if let Some(m) = non_finite_output::<M>(&inst.table, &core.values) {
                         core.state = State::Error;
                         return Err(err(format!(
                             "{}: step from t = {t} gave {m}; the instance is now in the error state",
@@ -1281,4 +1436,101 @@ pub unsafe fn get_string_status<M: Model>(
 ) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { status_query::<M, _>(c, Function::GetStringStatus, kind, value, |_| None) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table's range test is `check_real`'s, on the edges of every
+    /// kind of range.
+    #[test]
+    fn slot_admits_exactly_what_check_real_accepts() {
+        let vars = [
+            Variable::input("free", 0.0),
+            Variable::input("ranged", 0.0).range(-1.5, 2.0),
+            Variable::input("above", 0.0).min(0.0),
+            Variable::input("below", 0.0).max(-0.0),
+            Variable::input("point", 1.0).range(1.0, 1.0),
+        ];
+        let values = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            0.0,
+            -0.0,
+            1.0,
+            1.0 + f64::EPSILON,
+            1.0 - f64::EPSILON / 2.0,
+            -1.5,
+            -1.5 - 1e-15,
+            2.0,
+            2.0 + 1e-15,
+        ];
+        for var in &vars {
+            let slot = Slot::new(var);
+            for &x in &values {
+                assert_eq!(
+                    slot.admits(x),
+                    var.check_real(x).is_ok(),
+                    "{} = {x}",
+                    var.name
+                );
+            }
+            for i in [i32::MIN, -2, -1, 0, 1, 2, i32::MAX] {
+                assert_eq!(
+                    IntegerType::admits(&slot, i),
+                    var.check_integer(i).is_ok(),
+                    "{} = {i}",
+                    var.name
+                );
+            }
+        }
+    }
+
+    /// The table's settability is FMI 2.0's, for every causality and
+    /// variability in every state.
+    #[test]
+    fn settable_follows_causality_variability_and_state() {
+        use Causality as C;
+        use Variability as V;
+        let states = [
+            State::Instantiated,
+            State::InitializationMode,
+            State::StepComplete,
+            State::StepFailed,
+            State::Terminated,
+            State::Error,
+        ];
+        for (causality, variability, expected) in [
+            (
+                C::Parameter,
+                V::Fixed,
+                [true, true, false, false, false, false],
+            ),
+            (C::Parameter, V::Tunable, [true; 6]),
+            (C::Parameter, V::Constant, [false; 6]),
+            (C::Input, V::Continuous, [true; 6]),
+            (C::Input, V::Discrete, [true; 6]),
+            (C::Output, V::Continuous, [false; 6]),
+            (C::CalculatedParameter, V::Fixed, [false; 6]),
+            (C::Local, V::Continuous, [false; 6]),
+        ] {
+            let mut var = Variable::input("x", 0.0);
+            var.causality = causality;
+            var.variability = variability;
+            let s = Settable::of(&var);
+            for (state, want) in states.iter().zip(expected) {
+                assert_eq!(
+                    s.allows(*state),
+                    want,
+                    "{causality:?} {variability:?} {state:?}"
+                );
+            }
+        }
+    }
 }

@@ -67,7 +67,10 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
-/// A co-simulation model. `Clone` + serde give Get/Set/Serialize FMU state.
+/// A co-simulation model. `Clone` + serde give Get/Set/Serialize FMU state;
+/// fmi2GetFMUstate into a state handed back for reuse and fmi2SetFMUstate
+/// copy with `Clone::clone_from`, which a model holding heap memory may
+/// implement to reuse it.
 pub trait Model: Sized + Clone + Send + Serialize + DeserializeOwned + 'static {
     /// The model's static facts (identifier, variable table, experiment).
     const INFO: ModelInfo;

@@ -336,11 +336,29 @@ macro_rules! variables {
 /// The current values of all variables of one instance, indexed by value
 /// reference. Real, Integer and Boolean values are kept in their own
 /// vectors, each as long as the table (entries of another type are unused).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Values {
     real: Vec<f64>,
     integer: Vec<i32>,
     boolean: Vec<bool>,
+}
+
+impl Clone for Values {
+    fn clone(&self) -> Self {
+        Values {
+            real: self.real.clone(),
+            integer: self.integer.clone(),
+            boolean: self.boolean.clone(),
+        }
+    }
+
+    /// Copies into the vectors already held (an FMU state overwritten at
+    /// every step allocates nothing).
+    fn clone_from(&mut self, source: &Self) {
+        self.real.clone_from(&source.real);
+        self.integer.clone_from(&source.integer);
+        self.boolean.clone_from(&source.boolean);
+    }
 }
 
 impl Values {
@@ -447,6 +465,35 @@ pub fn check_table(table: &[Variable]) -> Result<(), String> {
 #[cfg(test)]
 mod table_tests {
     use super::*;
+
+    /// Copying into existing values gives the source's values, in the
+    /// memory the target already held.
+    #[test]
+    fn clone_from_copies_into_the_vectors_held() {
+        let table = [
+            Variable::input("a", 1.0),
+            Variable::integer_parameter("n", 3),
+            Variable::boolean_input("b", true),
+        ];
+        let mut source = Values::from_table(&table);
+        source.set_real(0usize, 2.5);
+        source.set_integer(1usize, 7);
+        source.set_boolean(2usize, false);
+        let mut target = Values::from_table(&table);
+        let held = (
+            target.real.as_ptr(),
+            target.integer.as_ptr(),
+            target.boolean.as_ptr(),
+        );
+        target.clone_from(&source);
+        assert_eq!(target, source);
+        let now = (
+            target.real.as_ptr(),
+            target.integer.as_ptr(),
+            target.boolean.as_ptr(),
+        );
+        assert_eq!(now, held);
+    }
 
     #[test]
     fn check_table_names_the_first_problem() {
