@@ -317,30 +317,54 @@ impl<M: Model> Instance<M> {
     }
 }
 
+/// Why a `(pointer, length)` pair is not an array: NULL with a length, or
+/// a length no array of `T` can have; `None` if it is one.
+#[inline]
+fn bad_array<T>(f: Function, what: &str, null: bool, n: usize) -> Option<String> {
+    if n == 0 {
+        return None;
+    }
+    if null {
+        return Some(null_array(f, what, n));
+    }
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Some(too_long(f, what, n));
+    }
+    None
+}
+
+#[cold]
+fn null_array(f: Function, what: &str, n: usize) -> String {
+    format!(
+        "{}: argument {what} is NULL but its length is {n}",
+        f.name()
+    )
+}
+
+#[cold]
+fn too_long(f: Function, what: &str, n: usize) -> String {
+    format!(
+        "{}: length {n} of {what} is not a valid array length",
+        f.name()
+    )
+}
+
 /// Turns a possibly NULL `(pointer, length)` pair into a slice.
 ///
 /// # Safety
 /// If `ptr` is not NULL it must point to `n` valid, initialized elements.
+#[inline]
 unsafe fn slice<'a, T>(
     f: Function,
     what: &str,
     ptr: *const T,
     n: usize,
 ) -> Result<&'a [T], String> {
+    if let Some(message) = bad_array::<T>(f, what, ptr.is_null(), n) {
+        return Err(message);
+    }
     if n == 0 {
         return Ok(&[]);
-    }
-    if ptr.is_null() {
-        return Err(format!(
-            "{}: argument {what} is NULL but its length is {n}",
-            f.name()
-        ));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(format!(
-            "{}: length {n} of {what} is not a valid array length",
-            f.name()
-        ));
     }
     // SAFETY: non-NULL, length bounded, validity guaranteed by the caller.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
@@ -350,26 +374,18 @@ unsafe fn slice<'a, T>(
 ///
 /// # Safety
 /// If `ptr` is not NULL it must point to `n` writable elements.
+#[inline]
 unsafe fn slice_mut<'a, T>(
     f: Function,
     what: &str,
     ptr: *mut T,
     n: usize,
 ) -> Result<&'a mut [T], String> {
+    if let Some(message) = bad_array::<T>(f, what, ptr.is_null(), n) {
+        return Err(message);
+    }
     if n == 0 {
         return Ok(&mut []);
-    }
-    if ptr.is_null() {
-        return Err(format!(
-            "{}: argument {what} is NULL but its length is {n}",
-            f.name()
-        ));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(format!(
-            "{}: length {n} of {what} is not a valid array length",
-            f.name()
-        ));
     }
     // SAFETY: as above, and the caller guarantees the memory is writable.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
