@@ -27,10 +27,15 @@
 //! bracket is no wider than the tolerance; the stand then stands at the right
 //! end of the bracket (the first instant with the new sign, so the controller
 //! sees the crossing at that communication point), and the other slaves step
-//! to the same point. With Gauss–Seidel coupling the signal is read in one
-//! call with the stand's outputs connected to slave 1, which are then copied
-//! without a second read. Without `canGetAndSetFMUstate` the master falls
-//! back to fixed steps (crossings are counted, not located).
+//! to the same point. Without `canGetAndSetFMUstate` the master falls back
+//! to fixed steps (crossings are counted, not located).
+//!
+//! # Reads
+//! The Real outputs of a slave that the master copies, the event signal
+//! and what the observers watch ([`Master::watch`]) are read in one call
+//! per slave: the first read after a call that may change them (a set, a
+//! step, a restored state) fetches them all, and the reads after it, until
+//! the next such call, are served from that fetch.
 //!
 //! # Time
 //! Time is an integer count of ticks, t = n·tick, with [`TICKS_PER_SECOND`]
@@ -212,6 +217,8 @@ struct RealGroup {
     to: usize,
     from_vrs: Vec<u32>,
     to_vrs: Vec<u32>,
+    /// The positions of `from_vrs` in the reads of slave `from`.
+    from_at: Vec<usize>,
 }
 
 /// Groups the Real → Real connections by (source, destination) slave;
@@ -236,6 +243,7 @@ fn group_connections(connections: &[Connection]) -> (Vec<RealGroup>, Vec<Connect
                     to: c.to.0,
                     from_vrs: Vec::new(),
                     to_vrs: Vec::new(),
+                    from_at: Vec::new(),
                 });
                 groups.len() - 1
             }
@@ -358,7 +366,7 @@ pub struct Stats {
 /// Sees every communication point (a recorder).
 pub trait Observer {
     /// Called at the start time (after initialization) and after every step.
-    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> Result<()>;
+    fn observe(&mut self, t: Ticks, view: &mut View<'_>) -> Result<()>;
 }
 
 /// Observes nothing.
@@ -366,8 +374,95 @@ pub trait Observer {
 pub struct NoObserver;
 
 impl Observer for NoObserver {
-    fn observe(&mut self, _t: Ticks, _slaves: &mut [Box<dyn Slave>]) -> Result<()> {
+    fn observe(&mut self, _t: Ticks, _view: &mut View<'_>) -> Result<()> {
         Ok(())
+    }
+}
+
+/// The Real outputs of one slave read in one call, and whether they are
+/// still what the slave gives (no call that may change them since).
+#[derive(Debug, Default)]
+struct Reads {
+    vrs: Vec<u32>,
+    values: Vec<f64>,
+    fresh: bool,
+}
+
+impl Reads {
+    /// The position of `vr` in the fetch, added if it is not there.
+    fn add(&mut self, vr: u32) -> usize {
+        match self.vrs.iter().position(|&v| v == vr) {
+            Some(k) => k,
+            None => {
+                self.vrs.push(vr);
+                self.values.push(0.0);
+                self.fresh = false;
+                self.vrs.len() - 1
+            }
+        }
+    }
+
+    /// The values, fetched from `slave` unless they are fresh.
+    #[inline]
+    fn fetch(&mut self, slave: &mut dyn Slave) -> Result<&[f64]> {
+        if !self.fresh {
+            slave.get_f64s(VarType::Real, &self.vrs, &mut self.values)?;
+            self.fresh = true;
+        }
+        Ok(&self.values)
+    }
+}
+
+/// Variables of one slave an observer reads at every communication point
+/// (from [`Master::watch`]; read with [`View::read`] of the same master).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Watch {
+    slave: usize,
+    how: WatchKind,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum WatchKind {
+    /// Real: positions in the slave's [`Reads`].
+    Fetched(Vec<usize>),
+    /// Integer or Boolean: read as asked.
+    Direct(VarType, Vec<u32>),
+}
+
+/// What an observer sees: the watched values, and the slaves.
+pub struct View<'a> {
+    slaves: &'a mut [Box<dyn Slave>],
+    reads: &'a mut [Reads],
+}
+
+impl View<'_> {
+    /// The values of `watch`, in the order it was made with, as f64
+    /// (Boolean 0/1).
+    pub fn read(&mut self, watch: &Watch, out: &mut [f64]) -> Result<()> {
+        let (Some(slave), Some(reads)) = (
+            self.slaves.get_mut(watch.slave),
+            self.reads.get_mut(watch.slave),
+        ) else {
+            bail!("a watch of another master (slave {})", watch.slave);
+        };
+        match &watch.how {
+            WatchKind::Fetched(at) => {
+                let values = reads.fetch(&mut **slave)?;
+                for (o, &k) in out.iter_mut().zip(at) {
+                    *o = *values
+                        .get(k)
+                        .with_context(|| format!("a watch of another master (value {k})"))?;
+                }
+                Ok(())
+            }
+            WatchKind::Direct(ty, vrs) => slave.get_f64s(*ty, vrs, out),
+        }
+    }
+
+    /// Slave `i`, for anything else (its fetched values count as changed).
+    pub fn slave(&mut self, i: usize) -> &mut dyn Slave {
+        self.reads[i].fresh = false;
+        &mut *self.slaves[i]
     }
 }
 
@@ -396,16 +491,10 @@ pub struct Master {
     /// The stand's rollback state, kept between steps so that saving it
     /// reuses its memory.
     saved: Option<SavedState>,
-    /// Gauss–Seidel with an event signal and a group from the stand into
-    /// slave 1: the event signal is read in one call with that group's
-    /// outputs (`shared_vrs`: the group's, then the signal if it is not
-    /// one of them), at `shared_event` of `shared_values`; `shared_fresh`
-    /// says the values are those of the stand's last step, so copying the
-    /// group into slave 1 reads nothing.
-    shared: Option<(usize, usize)>,
-    shared_vrs: Vec<u32>,
-    shared_values: Vec<f64>,
-    shared_fresh: bool,
+    /// Per slave: its Real outputs read in one call (see "Reads").
+    reads: Vec<Reads>,
+    /// The position of the event signal in the reads of slave 0.
+    event_at: usize,
 }
 
 impl fmt::Debug for Master {
@@ -463,24 +552,13 @@ impl Master {
         stats.event_location =
             config.event.is_some() && caps.can_get_set_state && caps.can_handle_variable_step;
         let t = config.start;
-        let (groups, single) = group_connections(&connections);
+        let (mut groups, single) = group_connections(&connections);
         let scratch = vec![0.0; groups.iter().map(|g| g.from_vrs.len()).max().unwrap_or(0)];
-        let mut shared = None;
-        let mut shared_vrs = Vec::new();
-        if let (Some(ev), Coupling::GaussSeidel) = (config.event, config.coupling) {
-            if let Some(k) = groups.iter().position(|g| g.from == 0 && g.to == 1) {
-                shared_vrs = groups[k].from_vrs.clone();
-                let at = match shared_vrs.iter().position(|&vr| vr == ev.var.vr) {
-                    Some(at) => at,
-                    None => {
-                        shared_vrs.push(ev.var.vr);
-                        shared_vrs.len() - 1
-                    }
-                };
-                shared = Some((k, at));
-            }
+        let mut reads: Vec<Reads> = slaves.iter().map(|_| Reads::default()).collect();
+        let event_at = config.event.map_or(0, |ev| reads[0].add(ev.var.vr));
+        for g in &mut groups {
+            g.from_at = g.from_vrs.iter().map(|&vr| reads[g.from].add(vr)).collect();
         }
-        let shared_values = vec![0.0; shared_vrs.len()];
         Ok(Master {
             slaves,
             groups,
@@ -494,10 +572,8 @@ impl Master {
             t,
             event_value: 0.0,
             saved: None,
-            shared,
-            shared_vrs,
-            shared_values,
-            shared_fresh: false,
+            reads,
+            event_at,
         })
     }
 
@@ -509,8 +585,33 @@ impl Master {
         self.t
     }
 
+    /// The slaves (their fetched values count as changed).
     pub fn slaves_mut(&mut self) -> &mut [Box<dyn Slave>] {
+        for r in &mut self.reads {
+            r.fresh = false;
+        }
         &mut self.slaves
+    }
+
+    /// Variables `vrs` of type `ty` of slave `slave` that an observer reads
+    /// at every communication point: Real ones are then fetched with the
+    /// master's own reads of that slave (see "Reads").
+    pub fn watch(&mut self, slave: usize, ty: VarType, vrs: &[u32]) -> Result<Watch> {
+        let Some(reads) = self.reads.get_mut(slave) else {
+            bail!("watch on slave {slave}, which does not exist");
+        };
+        let how = match ty {
+            VarType::Real => WatchKind::Fetched(vrs.iter().map(|&vr| reads.add(vr)).collect()),
+            _ => WatchKind::Direct(ty, vrs.to_vec()),
+        };
+        Ok(Watch { slave, how })
+    }
+
+    /// Slave `i` before a call that may change its outputs.
+    #[inline]
+    fn changing(&mut self, i: usize) -> &mut dyn Slave {
+        self.reads[i].fresh = false;
+        &mut *self.slaves[i]
     }
 
     /// Gives the slaves back (e.g. to read their logs).
@@ -520,17 +621,16 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
-        let fresh = std::mem::take(&mut self.shared_fresh);
-        for (k, g) in self.groups.iter().enumerate() {
+        for g in &self.groups {
             if g.to != i {
                 continue;
             }
-            if fresh && matches!(self.shared, Some((sk, _)) if sk == k) {
-                self.slaves[i].set_reals(&g.to_vrs, &self.shared_values[..g.to_vrs.len()])?;
-                continue;
+            let values = self.reads[g.from].fetch(&mut *self.slaves[g.from])?;
+            let buf = &mut self.scratch[..g.from_at.len()];
+            for (b, &k) in buf.iter_mut().zip(&g.from_at) {
+                *b = values[k];
             }
-            let buf = &mut self.scratch[..g.from_vrs.len()];
-            self.slaves[g.from].get_f64s(VarType::Real, &g.from_vrs, buf)?;
+            self.reads[i].fresh = false;
             self.slaves[i].set_reals(&g.to_vrs, buf)?;
         }
         for k in 0..self.single.len() {
@@ -547,7 +647,7 @@ impl Master {
                     c.to.1.ty.as_str()
                 )
             })?;
-            self.slaves[i].set(c.to.1, v)?;
+            self.changing(i).set(c.to.1, v)?;
         }
         for k in 0..self.actions.len() {
             let a = self.actions[k];
@@ -562,7 +662,7 @@ impl Master {
                         a.var.ty.as_str()
                     )
                 })?;
-                self.slaves[i].set(a.var, v)?;
+                self.changing(i).set(a.var, v)?;
                 self.fired[k] = true;
             }
         }
@@ -575,6 +675,9 @@ impl Master {
     pub fn initialize(&mut self, parameters: &[(usize, VarRef, Value)]) -> Result<()> {
         let start = to_seconds(self.config.start);
         let stop = to_seconds(self.config.stop);
+        for r in &mut self.reads {
+            r.fresh = false;
+        }
         for (i, var, value) in parameters {
             let s = &mut self.slaves[*i];
             s.set(*var, *value)
@@ -596,10 +699,10 @@ impl Master {
             if i > 0 {
                 self.update_inputs(i)?;
             }
-            self.slaves[i].exit_initialization_mode()?;
+            self.changing(i).exit_initialization_mode()?;
         }
         if let Some(ev) = self.config.event {
-            self.event_value = self.slaves[0].get(ev.var)?.as_f64();
+            self.event_value = self.read_event(ev.var)?;
         }
         Ok(())
     }
@@ -618,28 +721,17 @@ impl Master {
         end - self.t
     }
 
-    /// The event signal after a stand step (with the shared group's
-    /// outputs, if any: see `shared`).
+    /// The event signal `var` of slave 0, fetched with its other reads.
     fn read_event(&mut self, var: VarRef) -> Result<f64> {
-        match self.shared {
-            Some((_, at)) => {
-                self.slaves[0].get_f64s(
-                    VarType::Real,
-                    &self.shared_vrs,
-                    &mut self.shared_values,
-                )?;
-                self.shared_fresh = true;
-                Ok(self.shared_values[at])
-            }
-            None => Ok(self.slaves[0].get(var)?.as_f64()),
-        }
+        debug_assert_eq!(self.reads[0].vrs.get(self.event_at), Some(&var.vr));
+        Ok(self.reads[0].fetch(&mut *self.slaves[0])?[self.event_at])
     }
 
     fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
         let ts = to_seconds(t);
         let hs = to_seconds(t + h) - ts;
         self.stats.do_step_calls += 1;
-        let outcome = self.slaves[i].do_step(ts, hs);
+        let outcome = self.changing(i).do_step(ts, hs);
         outcome.with_context(|| {
             format!(
                 "step of '{}' from t = {ts} s (h = {hs} s) failed",
@@ -713,7 +805,7 @@ impl Master {
                 x = (a + b) as f64 / 2.0;
             }
             let x = (x.round() as Ticks).clamp(a + 1, b - 1);
-            self.slaves[0].restore_state(&state)?;
+            self.changing(0).restore_state(&state)?;
             self.step_slave(0, t, x)?;
             stand_steps += 1;
             last = x;
@@ -736,7 +828,7 @@ impl Master {
             }
         }
         if last != b {
-            self.slaves[0].restore_state(&state)?;
+            self.changing(0).restore_state(&state)?;
             self.step_slave(0, t, b)?;
             stand_steps += 1;
             fb_true = self.read_event(ev.var)?;
@@ -780,17 +872,24 @@ impl Master {
         observer: &mut dyn Observer,
         progress: &mut dyn FnMut(Ticks),
     ) -> Result<Stats> {
-        observer.observe(self.t, &mut self.slaves)?;
+        observer.observe(self.t, &mut self.view())?;
         while self.step()? {
-            observer.observe(self.t, &mut self.slaves)?;
+            observer.observe(self.t, &mut self.view())?;
             progress(self.t);
         }
         Ok(self.stats)
     }
 
+    fn view(&mut self) -> View<'_> {
+        View {
+            slaves: &mut self.slaves,
+            reads: &mut self.reads,
+        }
+    }
+
     pub fn terminate(&mut self) -> Result<()> {
-        for s in &mut self.slaves {
-            s.terminate()?;
+        for i in 0..self.slaves.len() {
+            self.changing(i).terminate()?;
         }
         Ok(())
     }

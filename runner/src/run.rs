@@ -12,7 +12,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use crate::fmu::{Causality, Fmu, VarType};
 use crate::master::{
     to_seconds, to_ticks, Action, ActionKind, Connection, Coupling, EventLocation, Master,
-    MasterConfig, Observer, Slave, Stats, Ticks, VarRef,
+    MasterConfig, Observer, Slave, Stats, Ticks, VarRef, View, Watch,
 };
 use crate::output;
 use crate::scenario::{split_var, toml_to_value, ActionSpec, MetricsKind, Scenario};
@@ -209,7 +209,9 @@ impl Recording {
 }
 
 struct Recorder {
-    groups: Vec<ReadGroup>,
+    /// Per group of [`read_groups`]: its watch and the recording's column
+    /// of each of its variables.
+    groups: Vec<(Watch, Vec<usize>)>,
     /// Values read by one group.
     scratch: Vec<f64>,
     rec: Recording,
@@ -245,15 +247,15 @@ fn read_groups(vars: &[(usize, VarRef)]) -> Vec<ReadGroup> {
 }
 
 impl Observer for Recorder {
-    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> Result<()> {
+    fn observe(&mut self, t: Ticks, view: &mut View<'_>) -> Result<()> {
         if interrupted() {
             bail!("interrupted");
         }
         self.rec.time.push(to_seconds(t));
-        for g in &self.groups {
-            let buf = &mut self.scratch[..g.vrs.len()];
-            slaves[g.slave].get_f64s(g.ty, &g.vrs, buf)?;
-            for (&column, &value) in g.columns.iter().zip(buf.iter()) {
+        for (watch, columns) in &self.groups {
+            let buf = &mut self.scratch[..columns.len()];
+            view.read(watch, buf)?;
+            for (&column, &value) in columns.iter().zip(buf.iter()) {
                 self.rec.columns[column].push(value);
             }
         }
@@ -500,14 +502,17 @@ pub fn run_scenario_recorded(
     let mut fmu_warnings = FmuWarnings::new(fmu_logs);
     fmu_warnings.collect(&mut warnings);
 
-    let groups = read_groups(&recorded);
+    let groups = read_groups(&recorded)
+        .into_iter()
+        .map(|g| Ok((master.watch(g.slave, g.ty, &g.vrs)?, g.columns)))
+        .collect::<Result<Vec<_>>>()?;
     // Room for every row: one per step of the grid, plus an eighth for the
     // points event location adds (a few per drive period), so that the
     // columns are not copied as they grow.
     let grid_rows = ((scenario.stop - scenario.start) / max_step) as usize + 2;
     let rows = grid_rows + grid_rows / 8;
     let mut recorder = Recorder {
-        scratch: vec![0.0; groups.iter().map(|g| g.vrs.len()).max().unwrap_or(0)],
+        scratch: vec![0.0; groups.iter().map(|(_, c)| c.len()).max().unwrap_or(0)],
         groups,
         rec: Recording {
             names: record_names.clone(),

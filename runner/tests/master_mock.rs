@@ -4,7 +4,7 @@ use std::sync::{Arc, Mutex};
 
 use skytop::master::{
     to_seconds, to_ticks, Action, ActionKind, Connection, Coupling, EventLocation, Master,
-    MasterConfig, Observer, Slave, Ticks, Value,
+    MasterConfig, Observer, Slave, Ticks, Value, View, Watch,
 };
 use skytop::mock::{Oscillator, Sampler};
 
@@ -16,9 +16,9 @@ struct Crossings {
 }
 
 impl Observer for Crossings {
-    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> anyhow::Result<()> {
-        let z_ref = slaves[0].lookup("z")?;
-        let z = slaves[0].get(z_ref)?.as_f64();
+    fn observe(&mut self, t: Ticks, view: &mut View<'_>) -> anyhow::Result<()> {
+        let z_ref = view.slave(0).lookup("z")?;
+        let z = view.slave(0).get(z_ref)?.as_f64();
         if let Some(prev) = self.last {
             if (prev < 0.0 && z >= 0.0) || (prev > 0.0 && z <= 0.0) {
                 self.times
@@ -219,11 +219,11 @@ fn no_event_location_is_plain_fixed_step() {
 struct InputLog(Arc<Mutex<Vec<(Ticks, f64, bool)>>>);
 
 impl Observer for InputLog {
-    fn observe(&mut self, t: Ticks, slaves: &mut [Box<dyn Slave>]) -> anyhow::Result<()> {
-        let u = slaves[0].lookup("u")?;
-        let e = slaves[0].lookup("enable")?;
-        let uv = slaves[0].get(u)?.as_f64();
-        let ev = slaves[0].get(e)?.as_f64() != 0.0;
+    fn observe(&mut self, t: Ticks, view: &mut View<'_>) -> anyhow::Result<()> {
+        let u = view.slave(0).lookup("u")?;
+        let e = view.slave(0).lookup("enable")?;
+        let uv = view.slave(0).get(u)?.as_f64();
+        let ev = view.slave(0).get(e)?.as_f64() != 0.0;
         self.0
             .lock()
             .map_err(|_| anyhow::anyhow!("poisoned"))?
@@ -323,11 +323,11 @@ fn master_rejects_bad_configuration() {
 struct Handover(&'static str, Vec<(f64, f64)>);
 
 impl Observer for Handover {
-    fn observe(&mut self, _t: Ticks, slaves: &mut [Box<dyn Slave>]) -> anyhow::Result<()> {
-        let out = slaves[0].lookup(self.0)?;
-        let y = slaves[1].lookup("y")?;
-        let a = slaves[0].get(out)?.as_f64();
-        let b = slaves[1].get(y)?.as_f64();
+    fn observe(&mut self, _t: Ticks, view: &mut View<'_>) -> anyhow::Result<()> {
+        let out = view.slave(0).lookup(self.0)?;
+        let y = view.slave(1).lookup("y")?;
+        let a = view.slave(0).get(out)?.as_f64();
+        let b = view.slave(1).get(y)?.as_f64();
         self.1.push((a, b));
         Ok(())
     }
@@ -367,6 +367,193 @@ fn the_next_slave_gets_the_stands_outputs_of_the_accepted_step() {
         // From the first step on (the start point precedes any step).
         for (k, (a, b)) in obs.1.iter().enumerate().skip(1) {
             assert_eq!(a.to_bits(), b.to_bits(), "{name}, point {k}: {a} vs {b}");
+        }
+    }
+}
+
+/// Forwards to a slave and counts the calls that read Real values.
+struct Counted {
+    inner: Box<dyn Slave>,
+    real_reads: Arc<Mutex<u64>>,
+}
+
+impl Counted {
+    fn count(&self, ty: skytop::fmu::VarType) {
+        if ty == skytop::fmu::VarType::Real {
+            *self.real_reads.lock().expect("lock") += 1;
+        }
+    }
+}
+
+impl Slave for Counted {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn capabilities(&self) -> skytop::master::Capabilities {
+        self.inner.capabilities()
+    }
+    fn lookup(&self, name: &str) -> anyhow::Result<skytop::master::VarRef> {
+        self.inner.lookup(name)
+    }
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> anyhow::Result<()> {
+        self.inner.setup_experiment(start, stop)
+    }
+    fn enter_initialization_mode(&mut self) -> anyhow::Result<()> {
+        self.inner.enter_initialization_mode()
+    }
+    fn exit_initialization_mode(&mut self) -> anyhow::Result<()> {
+        self.inner.exit_initialization_mode()
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> anyhow::Result<skytop::fmu::StepOutcome> {
+        self.inner.do_step(t, h)
+    }
+    fn get(&mut self, var: skytop::master::VarRef) -> anyhow::Result<Value> {
+        self.count(var.ty);
+        self.inner.get(var)
+    }
+    fn set(&mut self, var: skytop::master::VarRef, value: Value) -> anyhow::Result<()> {
+        self.inner.set(var, value)
+    }
+    fn get_f64s(
+        &mut self,
+        ty: skytop::fmu::VarType,
+        vrs: &[u32],
+        out: &mut [f64],
+    ) -> anyhow::Result<()> {
+        self.count(ty);
+        self.inner.get_f64s(ty, vrs, out)
+    }
+    fn save_state(&mut self) -> anyhow::Result<skytop::master::SavedState> {
+        self.inner.save_state()
+    }
+    fn restore_state(&mut self, state: &skytop::master::SavedState) -> anyhow::Result<()> {
+        self.inner.restore_state(state)
+    }
+    fn terminate(&mut self) -> anyhow::Result<()> {
+        self.inner.terminate()
+    }
+}
+
+/// The oscillator's z, v, u_out and enable and the sampler's y and x at
+/// every point: through watches, or read directly from the slaves.
+enum Rows {
+    Watched(Vec<(Watch, usize)>, Vec<Vec<f64>>),
+    Direct(Vec<(usize, skytop::master::VarRef)>, Vec<Vec<f64>>),
+}
+
+impl Observer for Rows {
+    fn observe(&mut self, _t: Ticks, view: &mut View<'_>) -> anyhow::Result<()> {
+        let mut row = Vec::new();
+        match self {
+            Rows::Watched(watches, rows) => {
+                for (w, n) in watches.iter() {
+                    let mut buf = vec![0.0; *n];
+                    view.read(w, &mut buf)?;
+                    row.extend(buf);
+                }
+                rows.push(row);
+            }
+            Rows::Direct(vars, rows) => {
+                for &(i, v) in vars.iter() {
+                    row.push(view.slave(i).get(v)?.as_f64());
+                }
+                rows.push(row);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn each_slave_is_read_once_per_step_and_as_if_read_directly() {
+    for tolerance in [None, Some(1)] {
+        let osc = Oscillator::new("stand", F_HZ, ZETA, PHASE);
+        let sampler = Sampler::new("controller");
+        let names = [
+            (0, "z"),
+            (0, "v"),
+            (0, "u_out"),
+            (0, "enable"),
+            (1, "y"),
+            (1, "x"),
+        ];
+        let vars: Vec<(usize, skytop::master::VarRef)> = names
+            .iter()
+            .map(|&(i, n)| {
+                let v = if i == 0 {
+                    osc.lookup(n)
+                } else {
+                    sampler.lookup(n)
+                };
+                (i, v.expect("variable"))
+            })
+            .collect();
+        let run = |watched: bool| {
+            let counts = [Arc::new(Mutex::new(0u64)), Arc::new(Mutex::new(0u64))];
+            let slaves: Vec<Box<dyn Slave>> = vec![
+                Box::new(Counted {
+                    inner: Box::new(osc.clone()),
+                    real_reads: counts[0].clone(),
+                }),
+                Box::new(Counted {
+                    inner: Box::new(Sampler::new("controller")),
+                    real_reads: counts[1].clone(),
+                }),
+            ];
+            let config = MasterConfig {
+                start: 0,
+                stop: to_ticks(0.5),
+                max_step: to_ticks(1e-3),
+                event: tolerance.map(|tolerance| EventLocation {
+                    var: vars[0].1,
+                    tolerance,
+                }),
+                coupling: Coupling::GaussSeidel,
+            };
+            let connections = vec![Connection {
+                from: vars[0],
+                to: vars[5],
+            }];
+            let mut master = Master::new(slaves, connections, vec![], config).expect("master");
+            let mut rows = if watched {
+                // Grouped as the recorder groups them: by slave and type.
+                let groups = [(0, vec![0, 1, 2]), (0, vec![3]), (1, vec![4, 5])];
+                let watches = groups
+                    .iter()
+                    .map(|(i, ks)| {
+                        let vrs: Vec<u32> = ks.iter().map(|&k| vars[k].1.vr).collect();
+                        let w = master.watch(*i, vars[ks[0]].1.ty, &vrs).expect("watch");
+                        (w, ks.len())
+                    })
+                    .collect();
+                Rows::Watched(watches, Vec::new())
+            } else {
+                Rows::Direct(vars.clone(), Vec::new())
+            };
+            master.initialize(&[]).expect("init");
+            let stats = master.run(&mut rows, &mut |_| {}).expect("run");
+            let rows = match rows {
+                Rows::Watched(_, r) | Rows::Direct(_, r) => r,
+            };
+            let reads = counts.map(|c| *c.lock().expect("lock"));
+            (stats, rows, reads)
+        };
+        let (stats, watched, reads) = run(true);
+        let (_, direct, _) = run(false);
+        assert_eq!(watched.len(), direct.len());
+        for (k, (a, b)) in watched.iter().zip(&direct).enumerate() {
+            let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(a), bits(b), "{tolerance:?}, point {k}: {a:?} vs {b:?}");
+        }
+        if tolerance.is_none() {
+            // One Real read of each slave per step (the oscillator's for
+            // the connection, which the observer's z, v and u_out share;
+            // the sampler's for the observer), and those of
+            // initialization: the oscillator's outputs copied before and
+            // after its exit, the sampler's first observation.
+            assert_eq!(reads, [stats.steps + 2, stats.steps + 1], "{stats:?}");
+        } else {
+            assert!(stats.crossings > 5 && stats.rejected_steps > 0, "{stats:?}");
         }
     }
 }
