@@ -246,7 +246,20 @@ impl Variable {
 
     /// Checks a Real value against the declared range. The error text names
     /// the variable and the allowed range.
+    #[inline]
     pub fn check_real(&self, value: f64) -> Result<(), String> {
+        let lo = self.min.unwrap_or(f64::NEG_INFINITY);
+        let hi = self.max.unwrap_or(f64::INFINITY);
+        // Finite and in range (NaN fails every comparison): what
+        // `refuse_real` accepts, without building its message.
+        if value.is_finite() && value >= lo && value <= hi {
+            return Ok(());
+        }
+        self.refuse_real(value)
+    }
+
+    #[cold]
+    fn refuse_real(&self, value: f64) -> Result<(), String> {
         if value.is_nan() {
             return Err(format!(
                 "{} = NaN is not a number; allowed range {}",
@@ -465,6 +478,51 @@ pub fn check_table(table: &[Variable]) -> Result<(), String> {
 #[cfg(test)]
 mod table_tests {
     use super::*;
+
+    /// The fast path of `check_real` accepts exactly what its full check
+    /// accepts, on the edges of every kind of range.
+    #[test]
+    fn check_real_accepts_what_the_full_check_accepts() {
+        let vars = [
+            Variable::input("free", 0.0),
+            Variable::input("ranged", 0.0).range(-1.5, 2.0),
+            Variable::input("above", 0.0).min(0.0),
+            Variable::input("below", 0.0).max(-0.0),
+            Variable::input("point", 1.0).range(1.0, 1.0),
+        ];
+        let values = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            0.0,
+            -0.0,
+            1.0,
+            1.0 + f64::EPSILON,
+            1.0 - f64::EPSILON / 2.0,
+            -1.5,
+            -1.5 - 1e-15,
+            2.0,
+            2.0 + 1e-15,
+        ];
+        for var in &vars {
+            for &x in &values {
+                assert_eq!(
+                    var.check_real(x).is_ok(),
+                    var.refuse_real(x).is_ok(),
+                    "{} = {x}",
+                    var.name
+                );
+            }
+        }
+        assert!(vars[1]
+            .check_real(2.5)
+            .unwrap_err()
+            .contains("out of range"));
+    }
 
     /// Copying into existing values gives the source's values, in the
     /// memory the target already held.
