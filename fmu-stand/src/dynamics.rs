@@ -38,7 +38,13 @@ pub struct Coefficients {
 #[inline]
 pub fn coefficients(p: &StandParams, t: f64) -> Coefficients {
     let s = burned_fraction(p, t);
-    let mass = burn_at(p, t, s);
+    coefficients_at(p, s, burn_at(p, t, s))
+}
+
+/// The coefficients at burned-mass fraction `s` with the vibrating mass
+/// `mass` (M(t), which the mass step moves alone).
+#[inline]
+pub fn coefficients_at(p: &StandParams, s: f64, mass: f64) -> Coefficients {
     match p.dof {
         Dof::One => Coefficients {
             mass,
@@ -119,34 +125,100 @@ pub fn sensor_response(
 /// summed sensor lags the force by exactly 90° with the coefficients frozen:
 /// the points a phase-locked loop on z_sensor can hold. 1-DOF has one, ωn;
 /// a coupled 2-DOF stand can have one or three (either side of and between
-/// its two modes). Found on a 4000-point grid and refined by bisection.
+/// its two modes).
+///
+/// With x = ω², each entry of the 2×2 system at s = jω is P(x) + jωQ(x)
+/// with real polynomials P, Q, and so are the determinant and the sensor's
+/// numerator N = 2·a22 − (ℓr − ℓf)·a12. Re H = Re(N·conj(det))/|det|² has
+/// the sign of R(x) = Pn·Pd + x·Qn·Qd, a cubic in x: between the zeros of
+/// R' it is monotone, so each of those (at most three) pieces holds at
+/// most one crossing, which bisection on Re H itself then locates to the
+/// last bit (a double zero, where Re H touches 0 without crossing, is no
+/// lock point).
 pub fn lock_points(c: &Coefficients, l_front: f64, l_rear: f64, w_lo: f64, w_hi: f64) -> Vec<f64> {
-    const GRID: usize = 4000;
-    // 90° lag: Re H = 0 with Im H < 0.
-    let re = |w: f64| sensor_response(c, l_front, l_rear, w).re;
-    let at = |i: usize| w_lo + (w_hi - w_lo) * i as f64 / GRID as f64;
-    let mut out = Vec::new();
-    let (mut a, mut fa) = (at(0), re(at(0)));
-    for i in 1..=GRID {
-        let b = at(i);
-        let fb = re(b);
-        if fa.signum() != fb.signum() {
-            let (mut lo, mut hi, mut flo) = (a, b, fa);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                let fm = re(mid);
-                if fm.signum() == flo.signum() {
-                    (lo, flo) = (mid, fm);
-                } else {
-                    hi = mid;
-                }
-            }
-            let w = 0.5 * (lo + hi);
-            if sensor_response(c, l_front, l_rear, w).im < 0.0 {
-                out.push(w);
+    if w_lo.is_nan() || w_hi.is_nan() || w_lo >= w_hi {
+        return Vec::new();
+    }
+    // Polynomials in x, lowest degree first: P + jωQ of a11, a12, a22.
+    let mul = |a: &[f64], b: &[f64]| -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for (i, x) in a.iter().enumerate() {
+            for (j, y) in b.iter().enumerate() {
+                out[i + j] += x * y;
             }
         }
-        (a, fa) = (b, fb);
+        out
+    };
+    let (p11, q11) = ([c.k, -c.mass], [c.c]);
+    let (p12, q12) = ([c.k_coupling], [c.c_coupling]);
+    let (p22, q22) = ([c.k_pitch, -c.inertia], [c.c_pitch]);
+    // det = a11·a22 − a12²: Pd = P11P22 − xQ11Q22 − P12² + xQ12²,
+    // Qd = P11Q22 + Q11P22 − 2P12Q12.
+    let (a, b) = (mul(&p11, &p22), mul(&q11, &q22));
+    let q2 = q12[0] * q12[0] - b[0];
+    let pd = [a[0] - p12[0] * p12[0], a[1] + q2, a[2]];
+    let (a, b) = (mul(&p11, &q22), mul(&q11, &p22));
+    let qd = [a[0] + b[0] - 2.0 * p12[0] * q12[0], a[1] + b[1]];
+    let delta = l_rear - l_front;
+    let pn = [2.0 * p22[0] - delta * p12[0], 2.0 * p22[1]];
+    let qn = 2.0 * q22[0] - delta * q12[0];
+    // R(x) = Pn·Pd + x·Qn·Qd.
+    let r = {
+        let mut r = mul(&pn, &pd);
+        r[1] += qn * qd[0];
+        r[2] += qn * qd[1];
+        r
+    };
+    // Zeros of R' = r1 + 2r2·x + 3r3·x² in (w_lo², w_hi²), as frequencies.
+    let mut cuts = vec![w_lo];
+    let (qa, qb, qc) = (3.0 * r[3], 2.0 * r[2], r[1]);
+    let mut stationary = Vec::new();
+    if qa != 0.0 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc > 0.0 {
+            // The cancellation-free pair of roots.
+            let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+            stationary.push(q / qa);
+            if q != 0.0 {
+                stationary.push(qc / q);
+            }
+        }
+    } else if qb != 0.0 {
+        stationary.push(-qc / qb);
+    }
+    stationary.sort_by(f64::total_cmp);
+    for x in stationary {
+        let w = x.max(0.0).sqrt();
+        if w > w_lo && w < w_hi {
+            cuts.push(w);
+        }
+    }
+    cuts.push(w_hi);
+    // 90° lag: Re H = 0 with Im H < 0.
+    let re = |w: f64| sensor_response(c, l_front, l_rear, w).re;
+    let mut out = Vec::new();
+    for piece in cuts.windows(2) {
+        let (mut lo, mut hi) = (piece[0], piece[1]);
+        let (mut flo, fhi) = (re(lo), re(hi));
+        if flo.signum() == fhi.signum() {
+            continue;
+        }
+        loop {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            let fm = re(mid);
+            if fm.signum() == flo.signum() {
+                (lo, flo) = (mid, fm);
+            } else {
+                hi = mid;
+            }
+        }
+        let w = 0.5 * (lo + hi);
+        if sensor_response(c, l_front, l_rear, w).im < 0.0 {
+            out.push(w);
+        }
     }
     out
 }

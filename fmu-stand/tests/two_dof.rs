@@ -312,3 +312,70 @@ fn lock_points_match_the_reference_computation() {
     assert_eq!(w.len(), 1);
     assert!((w[0] / (p.k / c.mass).sqrt() - 1.0).abs() < 1e-12, "{w:?}");
 }
+
+/// `dynamics::lock_points` (the cubic in ω² that Re H's sign follows, one
+/// bisection per monotone piece) against a plain scan of Re H on a
+/// 20,000-point grid over 9-19 cps refined by bisection, through the burn
+/// for three couplings: the same lock points, to a few ulps (both bisect
+/// Re H to its last bit; only the brackets differ).
+#[test]
+fn lock_points_agree_with_a_dense_scan() {
+    use fmi2::units::LBF;
+    use fmu_stand::dynamics::{coefficients, lock_points, sensor_response};
+    use fmu_stand::params::{Burning, Dof};
+    let scan = |c: &fmu_stand::dynamics::Coefficients, lf: f64, lr: f64, lo: f64, hi: f64| {
+        const GRID: usize = 20_000;
+        let re = |w: f64| sensor_response(c, lf, lr, w).re;
+        let at = |i: usize| lo + (hi - lo) * i as f64 / GRID as f64;
+        let mut out = Vec::new();
+        for i in 0..GRID {
+            let (mut a, mut b) = (at(i), at(i + 1));
+            let mut fa = re(a);
+            if fa.signum() == re(b).signum() {
+                continue;
+            }
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                let fm = re(m);
+                if fm.signum() == fa.signum() {
+                    (a, fa) = (m, fm);
+                } else {
+                    b = m;
+                }
+            }
+            let w = 0.5 * (a + b);
+            if sensor_response(c, lf, lr, w).im < 0.0 {
+                out.push(w);
+            }
+        }
+        out
+    };
+    let mut p = fmu_stand::StandParams::DEFAULT;
+    p.dof = Dof::Two;
+    p.t_ignition = 0.0;
+    let (mut worst, mut points) = (0.0f64, 0);
+    for coupling in [7e5, 14e5, -10e5] {
+        p.two_dof.lrkr_minus_lfkf = Burning::new(coupling * LBF, coupling * LBF);
+        for k in 0..=60 {
+            let c = coefficients(&p, k as f64);
+            let (lo, hi) = (TWO_PI * 9.0, TWO_PI * 19.0);
+            let fast = lock_points(&c, p.l_front, p.l_rear, lo, hi);
+            let slow = scan(&c, p.l_front, p.l_rear, lo, hi);
+            assert_eq!(
+                fast.len(),
+                slow.len(),
+                "{coupling:e} lbf at {k} s: {fast:?} vs {slow:?}"
+            );
+            for (a, b) in fast.iter().zip(&slow) {
+                worst = worst.max((a / b - 1.0).abs());
+            }
+            points += fast.len();
+        }
+    }
+    println!("{points} lock points, largest relative difference from the dense scan {worst:.2e}");
+    // Both end on the same sign change of the same function: ulps.
+    assert!(worst <= 1e-14, "{worst:e}");
+}
