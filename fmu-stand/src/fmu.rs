@@ -175,6 +175,10 @@ const fn table_point(name: &'static str, i: usize, description: &'static str) ->
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ThrustStand {
     stand: Stand,
+    /// The values of [`CHECKED`] last found in range (their bits): a
+    /// do_step re-checks only those that changed.
+    #[serde(skip)]
+    checked: [Option<u64>; 7],
 }
 
 fn burning(v: &Values, live: Var, burnout: Var) -> Burning {
@@ -284,6 +288,16 @@ const TUNABLES: [Var; 4] = [
     Var::NoiseStd,
 ];
 const INPUTS: [Var; 3] = [Var::DriveCurrent, Var::DriveFrequency, Var::ForceExternal];
+/// What do_step checks against the declared ranges.
+const CHECKED: [Var; 7] = [
+    TUNABLES[0],
+    TUNABLES[1],
+    TUNABLES[2],
+    TUNABLES[3],
+    INPUTS[0],
+    INPUTS[1],
+    INPUTS[2],
+];
 
 fn inputs(v: &Values) -> Inputs {
     Inputs {
@@ -329,6 +343,7 @@ impl Model for ThrustStand {
         let params = params_from_values(values).unwrap_or(StandParams::DEFAULT);
         ThrustStand {
             stand: Stand::new(params, 0.0),
+            checked: [None; 7],
         }
     }
 
@@ -357,7 +372,16 @@ impl Model for ThrustStand {
                 "communicationStepSize = {h} is out of range; allowed (0, inf) s"
             )));
         }
-        check_declared(values, TUNABLES.into_iter().chain(INPUTS)).map_err(ModelError::error)?;
+        for (last, var) in self.checked.iter_mut().zip(CHECKED) {
+            let bits = match var.def().start {
+                fmi2::variables::Start::Integer(_) => values.integer(var) as u64,
+                _ => values.real(var).to_bits(),
+            };
+            if *last != Some(bits) {
+                check_declared(values, [var]).map_err(ModelError::error)?;
+                *last = Some(bits);
+            }
+        }
         let p = &mut self.stand.params;
         p.jetavator_waveform = waveform(values).map_err(ModelError::error)?;
         p.jetavator_amplitude = values.real(Var::JetavatorAmplitude);

@@ -11,7 +11,14 @@
 //! oscillation, so in the rotating frame it is nearly constant and the
 //! fourth-order quadrature of it is accurate at ωh ≈ 0.1. The only
 //! matrix function per step is E = e^(A_m h/2) ([`expm`], 4×4), applied
-//! five times to a vector.
+//! to a few vectors.
+//!
+//! A_m depends on time only through the burned-mass fraction b (and the
+//! mass step), so on the internal grid E is a smooth function E(b) of one
+//! variable. [`Interpolant`] holds it on a short interval of b as the
+//! polynomial through its exact values at Chebyshev nodes, checked against
+//! [`expm`] where its error is largest: a step costs a polynomial
+//! evaluation instead of a matrix exponential.
 
 /// Number of structural states, [Z, Z', ψ, ψ'].
 pub const M: usize = 4;
@@ -102,6 +109,121 @@ pub fn expm(a: &Mat, d: &Vector) -> Mat {
         }
     }
     e
+}
+
+/// Nodes of an [`Interpolant`] (degree 6).
+pub const NODES: usize = 7;
+
+/// The largest error of an [`Interpolant`] allowed, in the balanced
+/// scaling of [`expm`] (entries of E of order 1): a few ulps, 20 times
+/// the rounding of the evaluation itself (≈ 9e-16).
+pub const INTERPOLATION_TOLERANCE: f64 = 2e-14;
+
+/// A 4×4 matrix function F(b) on [lo, hi] as the degree-6 polynomial
+/// through F at the 7 Chebyshev nodes of the interval, in monomials of
+/// x = (b − mid)/half ∈ [−1, 1] (Horner).
+///
+/// The interpolation error is ω(x)·F⁽⁷⁾(ξ)/7! with ω(x) = T₇(x)/2⁶ the
+/// nodal polynomial; |T₇| ≤ 1 reaches 1 at x = ±1, and on an interval
+/// short against F's scale of variation F⁽⁷⁾ hardly changes across it, so
+/// the error is largest at the two ends, where [`Interpolant::build`]
+/// measures it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Interpolant {
+    pub lo: f64,
+    pub hi: f64,
+    mid: f64,
+    inv_half: f64,
+    /// Monomial coefficients, highest degree first.
+    coef: [Mat; NODES],
+}
+
+impl Interpolant {
+    /// The interpolant of `f` on [lo, hi] and its largest error at the two
+    /// ends against `f` itself, each entry (i, j) weighted by
+    /// `scale(b)[j] / scale(b)[i]` (the balancing of [`expm`]).
+    pub fn build(
+        lo: f64,
+        hi: f64,
+        f: impl Fn(f64) -> Mat,
+        scale: impl Fn(f64) -> Vector,
+    ) -> (Self, f64) {
+        let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let n = NODES;
+        let node = |j: usize, k: usize| {
+            (j as f64 * (2 * k + 1) as f64 * std::f64::consts::PI / (2 * n) as f64).cos()
+        };
+        let values: [Mat; NODES] = std::array::from_fn(|k| f(mid + half * node(1, k)));
+        // Chebyshev coefficients c_j = (2/n) Σ_k F(x_k) T_j(x_k) (c_0 halved),
+        // T_j(x_k) = cos(j·θ_k), then T_j in monomials (T_{j+1} = 2x T_j − T_{j−1}).
+        let mut t = [[0.0f64; NODES]; NODES]; // t[j][m]: coefficient of x^m in T_j
+        t[0][0] = 1.0;
+        t[1][1] = 1.0;
+        for j in 1..n - 1 {
+            for m in 0..n {
+                let up = if m > 0 { 2.0 * t[j][m - 1] } else { 0.0 };
+                t[j + 1][m] = up - t[j - 1][m];
+            }
+        }
+        let mut mono = [[[0.0; M]; M]; NODES]; // mono[m]: coefficient of x^m
+        for (j, tj_mono) in t.iter().enumerate() {
+            let w = if j == 0 { 1.0 } else { 2.0 } / n as f64;
+            let mut c = [[0.0; M]; M];
+            for (k, v) in values.iter().enumerate() {
+                let tj = node(j, k);
+                for (cr, vr) in c.iter_mut().zip(v) {
+                    for (ce, ve) in cr.iter_mut().zip(vr) {
+                        *ce += w * tj * ve;
+                    }
+                }
+            }
+            for (mm, &tjm) in mono.iter_mut().zip(tj_mono) {
+                if tjm != 0.0 {
+                    for (mr, cr) in mm.iter_mut().zip(&c) {
+                        for (me, ce) in mr.iter_mut().zip(cr) {
+                            *me += tjm * ce;
+                        }
+                    }
+                }
+            }
+        }
+        let mut coef = [[[0.0; M]; M]; NODES];
+        for (m, c) in mono.into_iter().enumerate() {
+            coef[n - 1 - m] = c;
+        }
+        let p = Interpolant {
+            lo,
+            hi,
+            mid,
+            inv_half: 1.0 / half,
+            coef,
+        };
+        let mut worst = 0.0f64;
+        for b in [lo, hi] {
+            let (exact, approx, d) = (f(b), p.eval(b), scale(b));
+            for i in 0..M {
+                for j in 0..M {
+                    worst = worst.max((approx[i][j] - exact[i][j]).abs() * d[j] / d[i]);
+                }
+            }
+        }
+        (p, worst)
+    }
+
+    /// The interpolant at `b`.
+    #[inline(always)]
+    pub fn eval(&self, b: f64) -> Mat {
+        let x = (b - self.mid) * self.inv_half;
+        let mut e = self.coef[0];
+        for c in &self.coef[1..] {
+            for (er, cr) in e.iter_mut().zip(c) {
+                for (ee, ce) in er.iter_mut().zip(cr) {
+                    *ee = *ee * x + ce;
+                }
+            }
+        }
+        e
+    }
 }
 
 #[cfg(test)]

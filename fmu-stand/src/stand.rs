@@ -6,14 +6,16 @@
 //! The force phase θ is a state, θ' = ω (eq 29 with "sin f(t)t" read as
 //! sin ∫ω dt), never ω(t)·t.
 
+use std::sync::Arc;
+
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::jetavator;
 use crate::disturbance::Waveform;
-use crate::dynamics::{coefficients, one_dof, two_dof, Coefficients};
-use crate::integrator::{expm, mat_vec, Mat, Vector};
-use crate::mass::{burn, omega_n};
+use crate::dynamics::{coefficients_at, one_dof, two_dof, Coefficients};
+use crate::integrator::{expm, mat_vec, Interpolant, Mat, Vector, INTERPOLATION_TOLERANCE};
+use crate::mass::{burn_at, burned_fraction};
 use crate::params::{Actuator, BurnProfile, Dof, StandParams};
 use crate::power_train::{eccentric_weights, mag_amp, DriveMotor};
 use crate::sensors::{sensor_noise, sensors};
@@ -150,7 +152,7 @@ impl Stand {
     /// stepping sequence up to t + h (a point within 1e-6 of a step of
     /// t + h is t + h).
     pub fn advance(&mut self, u: &Inputs, h: f64) {
-        let p = self.params;
+        let p = &self.params;
         let dt = p.internal_step;
         let tol = 1e-6 * dt;
         let jet = (
@@ -159,6 +161,14 @@ impl Stand {
             p.jetavator_frequency,
         );
         let t_end = self.t + h;
+        let structure = structure_key(p);
+        if self.cache.structure != Some(structure) {
+            // Parameters of another structure: its transitions are others.
+            self.cache = Cache {
+                structure: Some(structure),
+                ..Cache::default()
+            };
+        }
         // Other inputs than the anchor's: the current point starts anew.
         if self.anchor.inputs != *u || self.anchor.jetavator != jet {
             self.anchor = Anchor {
@@ -169,32 +179,37 @@ impl Stand {
             };
         }
         let (mut t, mut x) = (self.anchor.t, self.anchor.state);
+        // The last point of the sequence reached, the next anchor.
+        let mut reached = None;
         loop {
             // The next grid point after t, then the first breakpoint before it.
             let k = ((t - self.start) / dt + 1e-6).floor() + 1.0;
             let mut next = self.start + k * dt;
-            if let Some(b) = next_breakpoint(&p, t + tol, next - tol) {
+            if let Some(b) = next_breakpoint(p, t + tol, next - tol) {
                 next = b;
             }
             if next <= t_end + tol {
-                x = step(&p, u, t, &x, next - t, &mut self.cache);
+                x = step(p, u, t, &x, next, &mut self.cache);
                 self.steps += 1;
                 t = next;
-                self.anchor = Anchor {
-                    t,
-                    state: x,
-                    inputs: *u,
-                    jetavator: jet,
-                };
+                reached = Some((t, x));
                 if next >= t_end - tol {
                     break;
                 }
             } else {
-                x = step(&p, u, t, &x, t_end - t, &mut self.cache);
+                x = step(p, u, t, &x, t_end, &mut self.cache);
                 self.steps += 1;
                 t = t_end;
                 break;
             }
+        }
+        if let Some((t, state)) = reached {
+            self.anchor = Anchor {
+                t,
+                state,
+                inputs: *u,
+                jetavator: jet,
+            };
         }
         self.t = t;
         self.state = x;
@@ -207,7 +222,8 @@ impl Stand {
         let t = self.time();
         let x = &self.state;
         let sin_cos = self.cache.sin_cos(x[THETA]);
-        let (_, aux) = rhs_with(p, &schedule(p, t), &(*x).into(), u, sin_cos);
+        let s = self.cache.schedule(p, t);
+        let (_, aux) = rhs_with(p, &s, &(*x).into(), u, sin_cos);
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
         let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
@@ -234,24 +250,217 @@ impl Stand {
             force_cos,
             drive_speed: x[SPEED],
             acceleration: aux.z_accel,
-            mass: burn(p, t),
-            omega_n: omega_n(p, t),
+            // M(t) and sqrt(K/M(t)) of the schedule (mass::burn, omega_n).
+            mass: s.coefficients.mass,
+            omega_n: (p.k / s.coefficients.mass).sqrt(),
         }
     }
 }
 
-/// The last transition matrix e^(A_m h/2) and what it was computed from:
-/// before ignition and after burnout the coefficients are constant and a
-/// full step reuses it. A cache: not part of the state or of equality.
+/// What the transitions E = e^(A_m h/2) are computed from and what was
+/// computed: the last exact one with its key (burned-mass fraction b,
+/// mass step applied, h/2), which a step with the same coefficients (before
+/// ignition, after burnout) reuses; and the interpolant of E(b) for the
+/// internal step over the burn. A cache: not part of the state or of
+/// equality; cloned with the model (the FMU state), the interpolant shared.
 #[derive(Clone, Debug, Default)]
 struct Cache {
-    key: Option<(Mat, f64)>,
+    /// The structural parameters the transitions belong to.
+    structure: Option<StructureKey>,
+    key: Option<(f64, bool, f64)>,
     e: Mat,
+    table: Option<Arc<Table>>,
+    /// The actuator lag's time constant and internal step, with
+    /// e^(−h/τ) − 1 for h = internal_step/2 and internal_step.
+    lag: Option<(f64, f64, (f64, f64))>,
     /// θ of the state and its (sin θ, cos θ).
     theta: Option<(f64, (f64, f64))>,
+    /// The end of the last step: its time, burned-mass fraction and
+    /// coefficients (the next step's start, the outputs' instant).
+    end: Option<(f64, f64, Coefficients)>,
+}
+
+/// The parameters that the cached transitions and coefficients depend
+/// on: the structure's (A(b)) and the burn schedule's (b(t), the mass step).
+type StructureKey = [f64; 33];
+
+fn structure_key(p: &StandParams) -> StructureKey {
+    let c = &p.two_dof;
+    let table = match p.burn_profile {
+        BurnProfile::Linear => [-1.0; 9],
+        BurnProfile::Tabulated(t) => t,
+    };
+    let mut key = [0.0; 33];
+    key[..9].copy_from_slice(&table);
+    key[9..].copy_from_slice(&[
+        if p.dof == Dof::Two { 2.0 } else { 1.0 },
+        p.k,
+        p.mass_live,
+        p.mass_burnout,
+        p.mass_step,
+        p.t_mass_step,
+        p.t_ignition,
+        p.t_burn,
+        p.chunk_fraction,
+        p.chunk_time,
+        p.chunk_duration,
+        p.damping.live,
+        p.damping.burnout,
+        c.inertia_pitch.live,
+        c.inertia_pitch.burnout,
+        c.cf_plus_cr.live,
+        c.cf_plus_cr.burnout,
+        c.lrcr_minus_lfcf.live,
+        c.lrcr_minus_lfcf.burnout,
+        c.lrkr_minus_lfkf.live,
+        c.lrkr_minus_lfkf.burnout,
+        c.lf2cf_plus_lr2cr.live,
+        c.lf2cf_plus_lr2cr.burnout,
+        c.k_pitch,
+    ]);
+    key
+}
+
+/// E(b) = e^(A(b)·τ) over an interval of b, for one half step τ and one
+/// side of the mass step; `interpolant` is None where no interval down to
+/// the finest level met [`INTERPOLATION_TOLERANCE`] (then each step takes
+/// the exact exponential).
+#[derive(Debug)]
+struct Table {
+    tau: f64,
+    stepped: bool,
+    lo: f64,
+    hi: f64,
+    interpolant: Option<Interpolant>,
+}
+
+/// Interval levels: [j/2^l, (j+1)/2^l] of b for l = 5 (32 intervals over
+/// the burn) and finer, until the interpolant meets the tolerance.
+const LEVELS: std::ops::RangeInclusive<u32> = 5..=12;
+
+impl Cache {
+    /// E = e^(A(b)·τ) for the mass step applied or not: the exact one if
+    /// the key is the last one's; else, with `interpolate`, the
+    /// interpolant's (built on first use of its interval); else computed.
+    fn transition(
+        &mut self,
+        p: &StandParams,
+        b: f64,
+        stepped: bool,
+        tau: f64,
+        interpolate: bool,
+    ) -> Mat {
+        let key = Some((b, stepped, tau));
+        if self.key == key {
+            return self.e;
+        }
+        if interpolate {
+            let fits = |t: &Table| t.tau == tau && t.stepped == stepped && b >= t.lo && b <= t.hi;
+            if !self.table.as_deref().is_some_and(fits) {
+                self.table = Some(Arc::new(build_table(p, b, stepped, tau)));
+            }
+            if let Some(ip) = self.table.as_deref().and_then(|t| t.interpolant.as_ref()) {
+                return ip.eval(b);
+            }
+        }
+        let (a, d) = structure_matrix(p, &structure_at(p, b, stepped));
+        self.e = expm(&scaled(&a, tau), &d);
+        self.key = key;
+        self.e
+    }
+}
+
+/// The coefficients at burned-mass fraction `b`, the mass step applied or not.
+fn structure_at(p: &StandParams, b: f64, stepped: bool) -> Coefficients {
+    let mass = p.mass_live + (p.mass_burnout - p.mass_live) * b;
+    let mass = if stepped { mass + p.mass_step } else { mass };
+    coefficients_at(p, b, mass)
+}
+
+/// a·τ.
+fn scaled(a: &Mat, tau: f64) -> Mat {
+    a.map(|row| row.map(|v| v * tau))
+}
+
+/// The interpolant of E(b) on the coarsest interval around `b` on which it
+/// meets the tolerance.
+fn build_table(p: &StandParams, b: f64, stepped: bool, tau: f64) -> Table {
+    let exact = |b: f64| {
+        let (a, d) = structure_matrix(p, &structure_at(p, b, stepped));
+        expm(&scaled(&a, tau), &d)
+    };
+    let scale = |b: f64| structure_matrix(p, &structure_at(p, b, stepped)).1;
+    let (mut lo, mut hi) = (b, b);
+    for level in LEVELS {
+        let n = f64::from(1u32 << level);
+        let j = (b * n).floor().min(n - 1.0);
+        (lo, hi) = (j / n, (j + 1.0) / n);
+        let (ip, err) = Interpolant::build(lo, hi, exact, scale);
+        if err <= INTERPOLATION_TOLERANCE {
+            return Table {
+                tau,
+                stepped,
+                lo,
+                hi,
+                interpolant: Some(ip),
+            };
+        }
+    }
+    Table {
+        tau,
+        stepped,
+        lo,
+        hi,
+        interpolant: None,
+    }
 }
 
 impl Cache {
+    /// e^(−s/τ) − 1 at s = h/2 and h for the actuator's lag τ (mag-amp or
+    /// shaker). A full internal step (h = internal_step + δ, δ a rounding
+    /// of the grid's times, |δ/τ| < 1e-8) corrects the cached values of
+    /// internal_step: e^(−(dt+δ)/τ) − 1 = D + (1 + D)(e^(−δ/τ) − 1) with
+    /// the last factor to second order (the third, < 1e-24, is below
+    /// rounding).
+    fn lag_decays(&mut self, p: &StandParams, h: f64) -> (f64, f64) {
+        let tau = match p.actuator {
+            Actuator::PowerTrain => p.magamp_time_constant,
+            Actuator::Shaker => p.shaker_time_constant,
+        };
+        let dt = p.internal_step;
+        if (h - dt).abs() > 1e-9 * dt {
+            return ((-0.5 * h / tau).exp_m1(), (-h / tau).exp_m1());
+        }
+        let (d_half, d_full) = match self.lag {
+            Some((tc, step, d)) if tc == tau && step == dt => d,
+            _ => {
+                let d = ((-0.5 * dt / tau).exp_m1(), (-dt / tau).exp_m1());
+                self.lag = Some((tau, dt, d));
+                d
+            }
+        };
+        let correct = |d: f64, delta: f64| {
+            let x = -delta / tau;
+            d + (1.0 + d) * (x + 0.5 * x * x)
+        };
+        let delta = h - dt;
+        (correct(d_half, 0.5 * delta), correct(d_full, delta))
+    }
+
+    /// The [`Schedule`] at `t`, its coefficients from the cache if they are
+    /// those of the last step's end.
+    #[inline(always)]
+    fn schedule(&self, p: &StandParams, t: f64) -> Schedule {
+        match self.end {
+            Some((te, burned, coefficients)) if te.to_bits() == t.to_bits() => Schedule {
+                burned,
+                coefficients,
+                jet: jet_at(p, t),
+            },
+            _ => schedule(p, t),
+        }
+    }
+
     /// (sin θ, cos θ), from the cache if it holds this θ.
     fn sin_cos(&self, theta: f64) -> (f64, f64) {
         match self.theta {
@@ -262,24 +471,29 @@ impl Cache {
 }
 
 /// (sin(θ0 + δ), cos(θ0 + δ)) from `sc0` = (sin θ0, cos θ0): the rotation
-/// by δ with sin δ, cos δ from their Taylor series for |δ| ≤ 1/4 (terms
-/// to δ¹²: truncation < 1e-18), else `theta` = θ0 + δ directly.
+/// by δ with sin δ, cos δ from their Taylor series for |δ| ≤ 1/8 (to δ⁹
+/// and δ¹⁰: truncation below 3e-17 relative), else `theta` = θ0 + δ
+/// directly.
 #[inline(always)]
 fn rotated(sc0: (f64, f64), delta: f64, theta: f64) -> (f64, f64) {
-    if delta.abs() > 0.25 {
+    if delta.abs() > 0.125 {
         return theta.sin_cos();
     }
+    // 1/k! for k = 2 … 10.
+    const F: [f64; 9] = [
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+    ];
     let d2 = delta * delta;
-    let sin = delta
-        * (1.0
-            - d2 / 6.0
-                * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
-    let cos = 1.0
-        - d2 / 2.0
-            * (1.0
-                - d2 / 12.0
-                    * (1.0
-                        - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    let sin = delta * (1.0 - d2 * (F[1] - d2 * (F[3] - d2 * (F[5] - d2 * F[7]))));
+    let cos = 1.0 - d2 * (F[0] - d2 * (F[2] - d2 * (F[4] - d2 * (F[6] - d2 * F[8]))));
     (sc0.0 * cos + sc0.1 * sin, sc0.1 * cos - sc0.0 * sin)
 }
 
@@ -336,127 +550,229 @@ fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
 /// in closed form (the mag-amp voltage e6, or the shaker's speed and
 /// phase); the power train's θ, θ' (eq 70's load couples them to Z, Z'')
 /// by classical RK4 in the same stages.
-fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, h: f64, cache: &mut Cache) -> State {
+///
+/// The remainder that RK4 integrates is what A_m leaves of the rows of
+/// Z'' and ψ'' (the rows of Z' and ψ' are A's own): the force and the
+/// moment scaled by 1/M and 1/J at the stage's time, plus the drift
+/// (A(s) − A_m)·y, which is zero at the midpoint. With the shaker, whose
+/// phase is known in closed form, the two midpoint stages are therefore
+/// the same and independent of y.
+fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, t1: f64, cache: &mut Cache) -> State {
+    let h = t1 - t;
     let half = 0.5 * h;
-    let (mut s0, sm, mut s1) = (schedule(p, t), schedule(p, t + half), schedule(p, t + h));
+    let (mut s0, sm, mut s1) = (cache.schedule(p, t), schedule(p, t + half), schedule(p, t1));
+    cache.end = Some((t1, s1.burned, s1.coefficients));
     if p.jetavator_waveform == Waveform::Square {
         // No step straddles a jump: the level is the one at the midpoint
         // (at the ends sin ω1t is 0 up to rounding, its sign arbitrary).
         s0.jet = sm.jet;
         s1.jet = sm.jet;
     }
-    if p.mass_step != 0.0 && t < p.t_mass_step && t + h >= p.t_mass_step {
+    if p.mass_step != 0.0 && t < p.t_mass_step && t1 >= p.t_mass_step {
         // A step that ends at the mass step (a breakpoint) sees the mass
         // before it.
         s1.coefficients.mass -= p.mass_step;
     }
-    let (a, d) = structure_matrix(p, &sm.coefficients);
-    let key = (a, half);
-    if cache.key != Some(key) {
-        let mut ah = a;
-        for row in ah.iter_mut() {
-            for v in row.iter_mut() {
-                *v *= half;
-            }
-        }
-        cache.e = expm(&ah, &d);
-        cache.key = Some(key);
-    }
-    let e = &cache.e;
+    // A full internal step (to rounding of the grid's times) during the
+    // burn takes E from the interpolant of E(b) for h = internal_step.
+    let dt = p.internal_step;
+    let stepped = p.mass_step != 0.0 && t + half >= p.t_mass_step;
+    let full = (h - dt).abs() <= 1e-9 * dt;
+    let e = &if full {
+        cache.transition(
+            p,
+            sm.burned,
+            stepped,
+            0.5 * dt,
+            sm.burned > 0.0 && sm.burned < 1.0,
+        )
+    } else {
+        cache.transition(p, sm.burned, stepped, half, false)
+    };
+    let (r0, rm, r1) = (
+        force_rows(p, &s0.coefficients),
+        force_rows(p, &sm.coefficients),
+        force_rows(p, &s1.coefficients),
+    );
+    let (d0, dm, d1) = (r0.drift(&rm), rm.drift(&rm), r1.drift(&rm));
+    let arm = -(p.l_rear + p.l_jetavator);
+    // The remainder b(s) + (A(s) − A_m)·y at a stage with the drift rows
+    // `d`, jetavator force `jet` and generator force `force`.
+    let remainder = |d: &ForceRows, jet: f64, ys: &Vector, force: f64| -> Vector {
+        let vertical = force + u.force_external - jet;
+        [
+            0.0,
+            dot(&d.z, ys) + vertical * d.inv_mass,
+            0.0,
+            dot(&d.pitch, ys) + arm * jet * d.inv_inertia,
+        ]
+    };
     let x0: [f64; N] = (*x).into();
-    // The actuator's closed-form lags at 0, h/2, h.
-    let exact = |s: f64, xs: &mut [f64; N]| match p.actuator {
+    let y0 = [x0[Z], x0[Z_RATE], x0[PITCH], x0[PITCH_RATE]];
+    let sc0 = cache.sin_cos(x0[THETA]);
+    let (lag_half, lag_full) = cache.lag_decays(p, h);
+    // E·y0 and E·n1 (n has entries in the force rows only): E(y0 + c·n1)
+    // is their combination.
+    let ey0 = mat_vec(e, &y0);
+    let mut x1 = x0;
+    let (en1, n2, n3, n4) = match p.actuator {
         Actuator::PowerTrain => {
+            let motor = drive_motor(p);
             let target = p.magamp_gain * u.drive_current;
-            xs[VOLTAGE] = target + (x0[VOLTAGE] - target) * (-s / p.magamp_time_constant).exp();
+            let voltage = |decay: f64| target + (x0[VOLTAGE] - target) * (1.0 + decay);
+            let (e_half, e_full) = (voltage(lag_half), voltage(lag_full));
+            // One stage: the remainder and θ''.
+            let stage = |r: &ForceRows,
+                         d: &ForceRows,
+                         jet: f64,
+                         ys: &Vector,
+                         theta: f64,
+                         w: f64,
+                         e6: f64| {
+                let sc = rotated(sc0, theta - x0[THETA], theta);
+                let force = eccentric_weights(p.unbalance, w, sc.0);
+                let z_accel = dot(&r.z, ys) + (force + u.force_external - jet) * r.inv_mass;
+                let accel = motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
+                (remainder(d, jet, ys, force), accel)
+            };
+            let (th0, w0) = (x0[THETA], x0[SPEED]);
+            let force0 = eccentric_weights(p.unbalance, w0, sc0.0);
+            let z_accel0 = dot(&r0.z, &y0) + (force0 + u.force_external - s0.jet) * r0.inv_mass;
+            let a1 = motor.acceleration_sin_cos(x0[VOLTAGE], w0, sc0, y0[0], z_accel0);
+            let n1 = remainder(&d0, s0.jet, &y0, force0);
+
+            let en1 = force_columns(e, &n1);
+            let y2 = axpy(&ey0, half, &en1);
+            let w2 = w0 + half * a1;
+            let (n2, a2) = stage(&rm, &dm, sm.jet, &y2, th0 + half * w0, w2, e_half);
+
+            let y3 = axpy(&ey0, half, &n2);
+            let w3 = w0 + half * a2;
+            let (n3, a3) = stage(&rm, &dm, sm.jet, &y3, th0 + half * w2, w3, e_half);
+
+            let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
+            let w4 = w0 + h * a3;
+            let (n4, a4) = stage(&r1, &d1, s1.jet, &y4, th0 + h * w3, w4, e_full);
+
+            x1[THETA] = th0 + h / 6.0 * (w0 + 2.0 * (w2 + w3) + w4);
+            x1[SPEED] = w0 + h / 6.0 * (a1 + 2.0 * (a2 + a3) + a4);
+            x1[VOLTAGE] = e_full;
+            (en1, n2, n3, n4)
         }
         Actuator::Shaker => {
             let tau = p.shaker_time_constant;
             let (w0, wc) = (x0[SPEED], u.drive_frequency);
-            let decay = (-s / tau).exp_m1();
-            xs[SPEED] = wc + (w0 - wc) * (1.0 + decay);
-            xs[THETA] = x0[THETA] + wc * s - (w0 - wc) * tau * decay;
+            let phase = |decay: f64, s: f64| x0[THETA] + wc * s - (w0 - wc) * tau * decay;
+            let force = |theta: f64| {
+                let sc = rotated(sc0, theta - x0[THETA], theta);
+                shaker_force(p.shaker_force, sc.0)
+            };
+            let n1 = remainder(&d0, s0.jet, &y0, shaker_force(p.shaker_force, sc0.0));
+            // Both midpoint stages: the phase at h/2, no drift.
+            let n2 = remainder(&dm, sm.jet, &y0, force(phase(lag_half, half)));
+            let y4 = mat_vec(e, &axpy(&ey0, h, &n2));
+            let theta1 = phase(lag_full, h);
+            let n4 = remainder(&d1, s1.jet, &y4, force(theta1));
+            x1[THETA] = theta1;
+            x1[SPEED] = wc + (w0 - wc) * (1.0 + lag_full);
+            (force_columns(e, &n1), n2, n2, n4)
         }
     };
-    let power_train = p.actuator == Actuator::PowerTrain;
-    let y = |xs: &[f64; N]| [xs[Z], xs[Z_RATE], xs[PITCH], xs[PITCH_RATE]];
-    // The remainder of the structure's right-hand side after A_m y.
-    let remainder = |f: &[f64; N], ys: &Vector| {
-        let ay = mat_vec(&a, ys);
-        [
-            f[Z] - ay[0],
-            f[Z_RATE] - ay[1],
-            f[PITCH] - ay[2],
-            f[PITCH_RATE] - ay[3],
-        ]
-    };
-    let axpy = |v: &Vector, c: f64, w: &Vector| {
-        [
-            v[0] + c * w[0],
-            v[1] + c * w[1],
-            v[2] + c * w[2],
-            v[3] + c * w[3],
-        ]
-    };
-    let assemble = |ys: &Vector, base: &[f64; N]| {
-        let mut xs = *base;
-        xs[Z] = ys[0];
-        xs[Z_RATE] = ys[1];
-        xs[PITCH] = ys[2];
-        xs[PITCH_RATE] = ys[3];
-        xs
-    };
-    let y0 = y(&x0);
-    let sc0 = cache.sin_cos(x0[THETA]);
-    let stage_sc = |xs: &[f64; N]| rotated(sc0, xs[THETA] - x0[THETA], xs[THETA]);
-    let f1 = rhs_with(p, &s0, &x0, u, sc0).0;
-    let n1 = remainder(&f1, &y0);
-    let ey0 = mat_vec(e, &y0);
-
-    let y2 = mat_vec(e, &axpy(&y0, half, &n1));
-    let mut x2 = assemble(&y2, &x0);
-    exact(half, &mut x2);
-    if power_train {
-        x2[THETA] = x0[THETA] + half * f1[THETA];
-        x2[SPEED] = x0[SPEED] + half * f1[SPEED];
-    }
-    let f2 = rhs_with(p, &sm, &x2, u, stage_sc(&x2)).0;
-    let n2 = remainder(&f2, &y2);
-
-    let y3 = axpy(&ey0, half, &n2);
-    let mut x3 = assemble(&y3, &x2);
-    if power_train {
-        x3[THETA] = x0[THETA] + half * f2[THETA];
-        x3[SPEED] = x0[SPEED] + half * f2[SPEED];
-    }
-    let f3 = rhs_with(p, &sm, &x3, u, stage_sc(&x3)).0;
-    let n3 = remainder(&f3, &y3);
-
-    let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
-    let mut x4 = assemble(&y4, &x0);
-    exact(h, &mut x4);
-    if power_train {
-        x4[THETA] = x0[THETA] + h * f3[THETA];
-        x4[SPEED] = x0[SPEED] + h * f3[SPEED];
-    }
-    let f4 = rhs_with(p, &s1, &x4, u, stage_sc(&x4)).0;
-    let n4 = remainder(&f4, &y4);
-
-    let inner = mat_vec(e, &axpy(&y0, h / 6.0, &n1));
+    // y1 = E(E(y0 + h/6·n1) + h/3·(n2 + n3)) + h/6·n4.
+    let inner = axpy(&ey0, h / 6.0, &en1);
     let mid = [
-        inner[0] + h / 3.0 * (n2[0] + n3[0]),
+        inner[0],
         inner[1] + h / 3.0 * (n2[1] + n3[1]),
-        inner[2] + h / 3.0 * (n2[2] + n3[2]),
+        inner[2],
         inner[3] + h / 3.0 * (n2[3] + n3[3]),
     ];
     let y1 = axpy(&mat_vec(e, &mid), h / 6.0, &n4);
-    let mut x1 = assemble(&y1, &x4);
-    if power_train {
-        let rk = |i: usize| x0[i] + h / 6.0 * (f1[i] + 2.0 * (f2[i] + f3[i]) + f4[i]);
-        x1[THETA] = rk(THETA);
-        x1[SPEED] = rk(SPEED);
-    }
+    x1[Z] = y1[0];
+    x1[Z_RATE] = y1[1];
+    x1[PITCH] = y1[2];
+    x1[PITCH_RATE] = y1[3];
     x1.into()
+}
+
+/// E·n for n with entries in the force rows (1 and 3) only.
+#[inline(always)]
+fn force_columns(e: &Mat, n: &Vector) -> Vector {
+    std::array::from_fn(|i| e[i][1] * n[1] + e[i][3] * n[3])
+}
+
+/// v + c·w.
+#[inline(always)]
+fn axpy(v: &Vector, c: f64, w: &Vector) -> Vector {
+    [
+        v[0] + c * w[0],
+        v[1] + c * w[1],
+        v[2] + c * w[2],
+        v[3] + c * w[3],
+    ]
+}
+
+/// a·b.
+#[inline(always)]
+fn dot(a: &Vector, b: &Vector) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+}
+
+/// The rows of A that carry the forces (Z'' and ψ'', rows 1 and 3; the
+/// others are [0, 1, 0, 0] and [0, 0, 0, 1]) at one instant, and 1/M, 1/J,
+/// which scale the force and the moment into them (1-DOF: the pitch row
+/// and 1/J zero).
+#[derive(Clone, Copy, Debug)]
+struct ForceRows {
+    z: Vector,
+    pitch: Vector,
+    inv_mass: f64,
+    inv_inertia: f64,
+}
+
+impl ForceRows {
+    /// These rows minus `m`'s, with these gains: the drift rows A(s) − A_m.
+    #[inline(always)]
+    fn drift(&self, m: &ForceRows) -> ForceRows {
+        let sub = |a: &Vector, b: &Vector| [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]];
+        ForceRows {
+            z: sub(&self.z, &m.z),
+            pitch: sub(&self.pitch, &m.pitch),
+            ..*self
+        }
+    }
+}
+
+/// The [`ForceRows`] of the coefficients `c`.
+#[inline(always)]
+fn force_rows(p: &StandParams, c: &Coefficients) -> ForceRows {
+    let inv_mass = 1.0 / c.mass;
+    match p.dof {
+        Dof::One => ForceRows {
+            z: [-c.k * inv_mass, -c.c * inv_mass, 0.0, 0.0],
+            pitch: [0.0; 4],
+            inv_mass,
+            inv_inertia: 0.0,
+        },
+        Dof::Two => {
+            let inv_inertia = 1.0 / c.inertia;
+            ForceRows {
+                z: [
+                    -c.k * inv_mass,
+                    -c.c * inv_mass,
+                    -c.k_coupling * inv_mass,
+                    -c.c_coupling * inv_mass,
+                ],
+                pitch: [
+                    -c.k_coupling * inv_inertia,
+                    -c.c_coupling * inv_inertia,
+                    -c.k_pitch * inv_inertia,
+                    -c.c_pitch * inv_inertia,
+                ],
+                inv_mass,
+                inv_inertia,
+            }
+        }
+    }
 }
 
 /// The structure's linear part y' = A y (+ force terms) for the
@@ -509,6 +825,8 @@ pub fn drive_motor(p: &StandParams) -> DriveMotor {
 /// force F1(t) of eq (74). A step evaluates it at t, t + h/2 and t + h.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Schedule {
+    /// Burned-mass fraction b(t).
+    pub burned: f64,
     pub coefficients: Coefficients,
     /// Jetavator force, N.
     pub jet: f64,
@@ -517,15 +835,23 @@ pub struct Schedule {
 /// The [`Schedule`] at time `t`.
 #[inline(always)]
 pub fn schedule(p: &StandParams, t: f64) -> Schedule {
+    let burned = burned_fraction(p, t);
     Schedule {
-        coefficients: coefficients(p, t),
-        jet: jetavator(
-            p.jetavator_waveform,
-            p.jetavator_amplitude,
-            p.jetavator_frequency,
-            t,
-        ),
+        burned,
+        coefficients: coefficients_at(p, burned, burn_at(p, t, burned)),
+        jet: jet_at(p, t),
     }
+}
+
+/// The jetavator force F1(t) of eq (74), N.
+#[inline(always)]
+fn jet_at(p: &StandParams, t: f64) -> f64 {
+    jetavator(
+        p.jetavator_waveform,
+        p.jetavator_amplitude,
+        p.jetavator_frequency,
+        t,
+    )
 }
 
 /// The right-hand side x' = f(t, x, u).
@@ -596,4 +922,53 @@ fn rhs_with(
         }
     }
     (dx, Aux { force, z_accel })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The interpolated E(b) of the internal step against the exact
+    /// exponential at 20 points in each interval of b over the whole burn
+    /// (the build checks only the two ends): the default 1-DOF and 2-DOF
+    /// stands, and a 2-DOF stand burning to a tenth of its mass (the
+    /// intervals refine where 1/M varies fast).
+    #[test]
+    fn interpolated_transitions_are_exact_to_the_tolerance() {
+        let mut light = StandParams::DEFAULT;
+        light.dof = Dof::Two;
+        light.mass_burnout = light.mass_live / 10.0;
+        let mut two = StandParams::DEFAULT;
+        two.dof = Dof::Two;
+        for (name, p) in [
+            ("1-DOF", StandParams::DEFAULT),
+            ("2-DOF", two),
+            ("2-DOF, M/10", light),
+        ] {
+            let tau = 0.5 * p.internal_step;
+            let mut cache = Cache::default();
+            let (mut worst, mut intervals, mut b) = (0.0f64, 0, 1e-9);
+            while b < 1.0 {
+                let e = cache.transition(&p, b, false, tau, true);
+                let table = cache.table.clone().expect("a table");
+                let ip = table.interpolant.as_ref().expect("an interpolant");
+                intervals += 1;
+                for k in 0..20 {
+                    let bk = ip.lo + (ip.hi - ip.lo) * (k as f64 + 0.5) / 20.0;
+                    let (a, d) = structure_matrix(&p, &structure_at(&p, bk, false));
+                    let exact = expm(&scaled(&a, tau), &d);
+                    let approx = ip.eval(bk);
+                    for i in 0..4 {
+                        for j in 0..4 {
+                            worst = worst.max((approx[i][j] - exact[i][j]).abs() * d[j] / d[i]);
+                        }
+                    }
+                }
+                assert_eq!(e, ip.eval(b));
+                b = table.hi + 1e-12;
+            }
+            println!("{name}: {intervals} intervals of b, largest scaled error {worst:.2e}");
+            assert!(worst <= INTERPOLATION_TOLERANCE, "{name}: {worst:e}");
+        }
+    }
 }
