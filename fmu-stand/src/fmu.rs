@@ -298,6 +298,8 @@ const CHECKED: [Var; 7] = [
     INPUTS[1],
     INPUTS[2],
 ];
+/// Which of [`CHECKED`] are Integers (the waveform code).
+const CHECKED_INTEGER: [bool; 7] = [true, false, false, false, false, false, false];
 
 fn inputs(v: &Values) -> Inputs {
     Inputs {
@@ -372,21 +374,29 @@ impl Model for ThrustStand {
                 "communicationStepSize = {h} is out of range; allowed (0, inf) s"
             )));
         }
-        for (last, var) in self.checked.iter_mut().zip(CHECKED) {
-            let bits = match var.def().start {
-                fmi2::variables::Start::Integer(_) => values.integer(var) as u64,
-                _ => values.real(var).to_bits(),
+        for ((last, var), integer) in self.checked.iter_mut().zip(CHECKED).zip(CHECKED_INTEGER) {
+            let bits = if integer {
+                values.integer(var) as u64
+            } else {
+                values.real(var).to_bits()
             };
             if *last != Some(bits) {
-                check_declared(values, [var]).map_err(ModelError::error)?;
+                let def = var.def();
+                if integer {
+                    def.check_integer(values.integer(var))
+                } else {
+                    def.check_real(values.real(var))
+                }
+                .map_err(ModelError::error)?;
                 *last = Some(bits);
             }
         }
-        let p = &mut self.stand.params;
-        p.jetavator_waveform = waveform(values).map_err(ModelError::error)?;
-        p.jetavator_amplitude = values.real(Var::JetavatorAmplitude);
-        p.jetavator_frequency = values.real(Var::JetavatorFrequency);
-        p.noise_std = values.real(Var::NoiseStd);
+        self.stand.set_tunables(
+            waveform(values).map_err(ModelError::error)?,
+            values.real(Var::JetavatorAmplitude),
+            values.real(Var::JetavatorFrequency),
+            values.real(Var::NoiseStd),
+        );
         let u = inputs(values);
         self.stand.advance(&u, h);
         write_outputs(values, &self.stand.outputs(&u));
@@ -405,6 +415,10 @@ mod tests {
             assert_eq!(Var::ALL[i].vr() as usize, i);
         }
         fmi2::variables::check_table(Var::VARIABLES).unwrap_or_else(|e| panic!("{e}"));
+        for (v, integer) in CHECKED.into_iter().zip(CHECKED_INTEGER) {
+            let is_integer = matches!(v.def().start, fmi2::variables::Start::Integer(_));
+            assert_eq!(is_integer, integer, "{}", v.def().name);
+        }
         for t in TUNABLES {
             assert_eq!(
                 t.def().variability,

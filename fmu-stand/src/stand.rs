@@ -81,7 +81,14 @@ struct Anchor {
     inputs: Inputs,
     /// The tunables in use: jetavator waveform, amplitude, frequency.
     jetavator: (Waveform, f64, f64),
+    /// (sin θ, cos θ) of the state's θ.
+    sin_cos: (f64, f64),
 }
+
+/// Grid points at which (sin θ, cos θ) is computed afresh; in between, a
+/// step rotates it by its increment of θ (rounding ~1e-16 per step, so
+/// under 1e-14 over the 1024 steps from one fresh value to the next).
+const FRESH_SIN_COS: u64 = 1024;
 
 /// The stand's state and its time grid.
 ///
@@ -98,8 +105,10 @@ struct Anchor {
 /// sequence continues from there.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stand {
-    pub params: StandParams,
+    params: StandParams,
     pub state: State,
+    /// θ of the state as last stepped, with its (sin θ, cos θ).
+    theta: (f64, (f64, f64)),
     start: f64,
     t: f64,
     anchor: Anchor,
@@ -122,9 +131,11 @@ impl Stand {
         if params.actuator == Actuator::PowerTrain {
             state[VOLTAGE] = drive_motor(&params).holding_voltage(params.drive_speed_start);
         }
+        let sin_cos = state[THETA].sin_cos();
         Stand {
             params,
             state,
+            theta: (state[THETA], sin_cos),
             start: start_time,
             t: start_time,
             anchor: Anchor {
@@ -132,9 +143,43 @@ impl Stand {
                 state,
                 inputs: Inputs::default(),
                 jetavator: (params.jetavator_waveform, 0.0, 0.0),
+                sin_cos,
             },
             steps: 0,
             cache: Cache::default(),
+        }
+    }
+
+    /// The parameters: fixed by [`Stand::new`] but for the tunables (the
+    /// cached transitions and coefficients belong to them).
+    pub fn params(&self) -> &StandParams {
+        &self.params
+    }
+
+    /// Sets the tunable parameters: the jetavator's waveform, amplitude and
+    /// frequency, and the sensor noise's standard deviation.
+    pub fn set_tunables(
+        &mut self,
+        waveform: Waveform,
+        amplitude: f64,
+        frequency: f64,
+        noise_std: f64,
+    ) {
+        let p = &mut self.params;
+        p.jetavator_waveform = waveform;
+        p.jetavator_amplitude = amplitude;
+        p.jetavator_frequency = frequency;
+        p.noise_std = noise_std;
+    }
+
+    /// (sin θ, cos θ) of the state's θ: the stepped one, or computed if the
+    /// state was set otherwise.
+    fn sin_cos(&self) -> (f64, f64) {
+        let theta = self.state[THETA];
+        if self.theta.0.to_bits() == theta.to_bits() {
+            self.theta.1
+        } else {
+            theta.sin_cos()
         }
     }
 
@@ -161,14 +206,6 @@ impl Stand {
             p.jetavator_frequency,
         );
         let t_end = self.t + h;
-        let structure = structure_key(p);
-        if self.cache.structure != Some(structure) {
-            // Parameters of another structure: its transitions are others.
-            self.cache = Cache {
-                structure: Some(structure),
-                ..Cache::default()
-            };
-        }
         // Other inputs than the anchor's: the current point starts anew.
         if self.anchor.inputs != *u || self.anchor.jetavator != jet {
             self.anchor = Anchor {
@@ -176,44 +213,50 @@ impl Stand {
                 state: self.state,
                 inputs: *u,
                 jetavator: jet,
+                sin_cos: self.sin_cos(),
             };
         }
-        let (mut t, mut x) = (self.anchor.t, self.anchor.state);
+        let (mut t, mut x, mut sc) = (self.anchor.t, self.anchor.state, self.anchor.sin_cos);
         // The last point of the sequence reached, the next anchor.
         let mut reached = None;
         loop {
-            // The next grid point after t, then the first breakpoint before it.
-            let k = ((t - self.start) / dt + 1e-6).floor() + 1.0;
-            let mut next = self.start + k * dt;
+            // The next grid point after t (t ≥ start: the cast is floor;
+            // i64: one instruction), then the first breakpoint before it.
+            let k = ((t - self.start) / dt + 1e-6) as i64 as u64 + 1;
+            let mut next = self.start + k as f64 * dt;
+            // (sin θ, cos θ) afresh at breakpoints and every 1024th grid point.
+            let mut fresh = k.is_multiple_of(FRESH_SIN_COS);
             if let Some(b) = next_breakpoint(p, t + tol, next - tol) {
                 next = b;
+                fresh = true;
             }
             if next <= t_end + tol {
-                x = step(p, u, t, &x, next, &mut self.cache);
+                (x, sc) = step(p, u, (t, &x, sc), next, fresh, &mut self.cache);
                 self.steps += 1;
                 t = next;
-                reached = Some((t, x));
+                reached = Some((t, x, sc));
                 if next >= t_end - tol {
                     break;
                 }
             } else {
-                x = step(p, u, t, &x, t_end, &mut self.cache);
+                (x, sc) = step(p, u, (t, &x, sc), t_end, false, &mut self.cache);
                 self.steps += 1;
                 t = t_end;
                 break;
             }
         }
-        if let Some((t, state)) = reached {
+        if let Some((t, state, sin_cos)) = reached {
             self.anchor = Anchor {
                 t,
                 state,
                 inputs: *u,
                 jetavator: jet,
+                sin_cos,
             };
         }
         self.t = t;
         self.state = x;
-        self.cache.theta = Some((x[THETA], x[THETA].sin_cos()));
+        self.theta = (x[THETA], sc);
     }
 
     /// The outputs at the current state with inputs `u`.
@@ -221,16 +264,20 @@ impl Stand {
         let p = &self.params;
         let t = self.time();
         let x = &self.state;
-        let sin_cos = self.cache.sin_cos(x[THETA]);
-        let s = self.cache.schedule(p, t);
-        let (_, aux) = rhs_with(p, &s, &(*x).into(), u, sin_cos);
+        let sin_cos = self.sin_cos();
+        let (s, rows) = self.cache.start(p, t);
+        let force = match p.actuator {
+            Actuator::PowerTrain => eccentric_weights(p.unbalance, x[SPEED], sin_cos.0),
+            Actuator::Shaker => shaker_force(p.shaker_force, sin_cos.0),
+        };
+        let y = [x[Z], x[Z_RATE], x[PITCH], x[PITCH_RATE]];
+        let z_accel = dot(&rows.z, &y) + (force + u.force_external - s.jet) * rows.inv_mass;
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
         let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
             // Each sensor its own noise; the summed signal is their sum.
-            let sample = ((t - self.start) / NOISE_SAMPLE_TIME + 1e-6)
-                .floor()
-                .max(0.0) as u64;
+            // floor (i64: one instruction), and 0 before the start.
+            let sample = ((t - self.start) / NOISE_SAMPLE_TIME + 1e-6).max(0.0) as i64 as u64;
             let (front, rear) = sensor_noise(p.noise_seed, sample);
             z_front += p.noise_std * front;
             z_rear += p.noise_std * rear;
@@ -245,11 +292,11 @@ impl Stand {
             pitch,
             // The measured drive force: generator + external (the probe);
             // the jetavator's force is not measured.
-            force: aux.force + u.force_external,
+            force: force + u.force_external,
             force_sin,
             force_cos,
             drive_speed: x[SPEED],
-            acceleration: aux.z_accel,
+            acceleration: z_accel,
             // M(t) and sqrt(K/M(t)) of the schedule (mass::burn, omega_n).
             mass: s.coefficients.mass,
             omega_n: (p.k / s.coefficients.mass).sqrt(),
@@ -265,60 +312,16 @@ impl Stand {
 /// equality; cloned with the model (the FMU state), the interpolant shared.
 #[derive(Clone, Debug, Default)]
 struct Cache {
-    /// The structural parameters the transitions belong to.
-    structure: Option<StructureKey>,
     key: Option<(f64, bool, f64)>,
     e: Mat,
     table: Option<Arc<Table>>,
     /// The actuator lag's time constant and internal step, with
     /// e^(−h/τ) − 1 for h = internal_step/2 and internal_step.
     lag: Option<(f64, f64, (f64, f64))>,
-    /// θ of the state and its (sin θ, cos θ).
-    theta: Option<(f64, (f64, f64))>,
-    /// The end of the last step: its time, burned-mass fraction and
-    /// coefficients (the next step's start, the outputs' instant).
-    end: Option<(f64, f64, Coefficients)>,
-}
-
-/// The parameters that the cached transitions and coefficients depend
-/// on: the structure's (A(b)) and the burn schedule's (b(t), the mass step).
-type StructureKey = [f64; 33];
-
-fn structure_key(p: &StandParams) -> StructureKey {
-    let c = &p.two_dof;
-    let table = match p.burn_profile {
-        BurnProfile::Linear => [-1.0; 9],
-        BurnProfile::Tabulated(t) => t,
-    };
-    let mut key = [0.0; 33];
-    key[..9].copy_from_slice(&table);
-    key[9..].copy_from_slice(&[
-        if p.dof == Dof::Two { 2.0 } else { 1.0 },
-        p.k,
-        p.mass_live,
-        p.mass_burnout,
-        p.mass_step,
-        p.t_mass_step,
-        p.t_ignition,
-        p.t_burn,
-        p.chunk_fraction,
-        p.chunk_time,
-        p.chunk_duration,
-        p.damping.live,
-        p.damping.burnout,
-        c.inertia_pitch.live,
-        c.inertia_pitch.burnout,
-        c.cf_plus_cr.live,
-        c.cf_plus_cr.burnout,
-        c.lrcr_minus_lfcf.live,
-        c.lrcr_minus_lfcf.burnout,
-        c.lrkr_minus_lfkf.live,
-        c.lrkr_minus_lfkf.burnout,
-        c.lf2cf_plus_lr2cr.live,
-        c.lf2cf_plus_lr2cr.burnout,
-        c.k_pitch,
-    ]);
-    key
+    /// The end of the last step: its time, burned-mass fraction,
+    /// coefficients and force rows (the next step's start, the outputs'
+    /// instant).
+    end: Option<(f64, f64, Coefficients, ForceRows)>,
 }
 
 /// E(b) = e^(A(b)·τ) over an interval of b, for one half step τ and one
@@ -447,25 +450,23 @@ impl Cache {
         (correct(d_half, 0.5 * delta), correct(d_full, delta))
     }
 
-    /// The [`Schedule`] at `t`, its coefficients from the cache if they are
-    /// those of the last step's end.
+    /// The [`Schedule`] at `t` and its [`ForceRows`], from the cache if
+    /// they are those of the last step's end.
     #[inline(always)]
-    fn schedule(&self, p: &StandParams, t: f64) -> Schedule {
+    fn start(&self, p: &StandParams, t: f64) -> (Schedule, ForceRows) {
         match self.end {
-            Some((te, burned, coefficients)) if te.to_bits() == t.to_bits() => Schedule {
-                burned,
-                coefficients,
-                jet: jet_at(p, t),
-            },
-            _ => schedule(p, t),
-        }
-    }
-
-    /// (sin θ, cos θ), from the cache if it holds this θ.
-    fn sin_cos(&self, theta: f64) -> (f64, f64) {
-        match self.theta {
-            Some((t, sc)) if t.to_bits() == theta.to_bits() => sc,
-            _ => theta.sin_cos(),
+            Some((te, burned, coefficients, rows)) if te.to_bits() == t.to_bits() => (
+                Schedule {
+                    burned,
+                    coefficients,
+                    jet: jet_at(p, t),
+                },
+                rows,
+            ),
+            _ => {
+                let s = schedule(p, t);
+                (s, force_rows(p, &s.coefficients))
+            }
         }
     }
 }
@@ -557,11 +558,23 @@ fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
 /// (A(s) − A_m)·y, which is zero at the midpoint. With the shaker, whose
 /// phase is known in closed form, the two midpoint stages are therefore
 /// the same and independent of y.
-fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, t1: f64, cache: &mut Cache) -> State {
+///
+/// The step starts at (t, x) with (sin θ, cos θ) of x's θ and ends at t1;
+/// it returns the state there with its (sin θ, cos θ), computed afresh
+/// if `fresh`, else rotated from the start's.
+fn step(
+    p: &StandParams,
+    u: &Inputs,
+    (t, x, sc0): (f64, &State, (f64, f64)),
+    t1: f64,
+    fresh: bool,
+    cache: &mut Cache,
+) -> (State, (f64, f64)) {
     let h = t1 - t;
     let half = 0.5 * h;
-    let (mut s0, sm, mut s1) = (cache.schedule(p, t), schedule(p, t + half), schedule(p, t1));
-    cache.end = Some((t1, s1.burned, s1.coefficients));
+    let ((mut s0, r0), sm, mut s1) = (cache.start(p, t), schedule(p, t + half), schedule(p, t1));
+    let mut r1 = force_rows(p, &s1.coefficients);
+    cache.end = Some((t1, s1.burned, s1.coefficients, r1));
     if p.jetavator_waveform == Waveform::Square {
         // No step straddles a jump: the level is the one at the midpoint
         // (at the ends sin ω1t is 0 up to rounding, its sign arbitrary).
@@ -572,6 +585,7 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, t1: f64, cache: &mut Cac
         // A step that ends at the mass step (a breakpoint) sees the mass
         // before it.
         s1.coefficients.mass -= p.mass_step;
+        r1 = force_rows(p, &s1.coefficients);
     }
     // A full internal step (to rounding of the grid's times) during the
     // burn takes E from the interpolant of E(b) for h = internal_step.
@@ -589,12 +603,14 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, t1: f64, cache: &mut Cac
     } else {
         cache.transition(p, sm.burned, stepped, half, false)
     };
-    let (r0, rm, r1) = (
-        force_rows(p, &s0.coefficients),
-        force_rows(p, &sm.coefficients),
-        force_rows(p, &s1.coefficients),
-    );
-    let (d0, dm, d1) = (r0.drift(&rm), rm.drift(&rm), r1.drift(&rm));
+    let rm = force_rows(p, &sm.coefficients);
+    let (d0, d1) = (r0.drift(&rm), r1.drift(&rm));
+    // At the midpoint A(s) = A_m: no drift.
+    let dm = ForceRows {
+        z: [0.0; 4],
+        pitch: [0.0; 4],
+        ..rm
+    };
     let arm = -(p.l_rear + p.l_jetavator);
     // The remainder b(s) + (A(s) − A_m)·y at a stage with the drift rows
     // `d`, jetavator force `jet` and generator force `force`.
@@ -609,7 +625,6 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, t1: f64, cache: &mut Cac
     };
     let x0: [f64; N] = (*x).into();
     let y0 = [x0[Z], x0[Z_RATE], x0[PITCH], x0[PITCH_RATE]];
-    let sc0 = cache.sin_cos(x0[THETA]);
     let (lag_half, lag_full) = cache.lag_decays(p, h);
     // E·y0 and E·n1 (n has entries in the force rows only): E(y0 + c·n1)
     // is their combination.
@@ -691,7 +706,12 @@ fn step(p: &StandParams, u: &Inputs, t: f64, x: &State, t1: f64, cache: &mut Cac
     x1[Z_RATE] = y1[1];
     x1[PITCH] = y1[2];
     x1[PITCH_RATE] = y1[3];
-    x1.into()
+    let sc1 = if fresh {
+        x1[THETA].sin_cos()
+    } else {
+        rotated(sc0, x1[THETA] - x0[THETA], x1[THETA])
+    };
+    (x1.into(), sc1)
 }
 
 /// E·n for n with entries in the force rows (1 and 3) only.

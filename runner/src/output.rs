@@ -313,7 +313,7 @@ fn lock_point_masses(summary: &RunSummary, rec: &Recording) -> Option<Vec<(f64, 
             fmi2::VarType::Boolean => values.set_boolean(i, v.as_bool()?),
         }
     }
-    let p = ThrustStand::new(&values).stand().params;
+    let p = *ThrustStand::new(&values).stand().params();
     let (t0, t1) = (*rec.time.first()?, *rec.time.last()?);
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut out = Vec::new();
