@@ -217,8 +217,6 @@ impl Stand {
             };
         }
         let (mut t, mut x, mut sc) = (self.anchor.t, self.anchor.state, self.anchor.sin_cos);
-        // The last point of the sequence reached, the next anchor.
-        let mut reached = None;
         loop {
             // The next grid point after t (t ≥ start: the cast is floor;
             // i64: one instruction), then the first breakpoint before it.
@@ -234,7 +232,13 @@ impl Stand {
                 (x, sc) = step(p, u, (t, &x, sc), next, fresh, &mut self.cache);
                 self.steps += 1;
                 t = next;
-                reached = Some((t, x, sc));
+                self.anchor = Anchor {
+                    t,
+                    state: x,
+                    inputs: *u,
+                    jetavator: jet,
+                    sin_cos: sc,
+                };
                 if next >= t_end - tol {
                     break;
                 }
@@ -244,15 +248,6 @@ impl Stand {
                 t = t_end;
                 break;
             }
-        }
-        if let Some((t, state, sin_cos)) = reached {
-            self.anchor = Anchor {
-                t,
-                state,
-                inputs: *u,
-                jetavator: jet,
-                sin_cos,
-            };
         }
         self.t = t;
         self.state = x;
@@ -265,13 +260,26 @@ impl Stand {
         let t = self.time();
         let x = &self.state;
         let sin_cos = self.sin_cos();
-        let (s, rows) = self.cache.start(p, t);
         let force = match p.actuator {
             Actuator::PowerTrain => eccentric_weights(p.unbalance, x[SPEED], sin_cos.0),
             Actuator::Shaker => shaker_force(p.shaker_force, sin_cos.0),
         };
         let y = [x[Z], x[Z_RATE], x[PITCH], x[PITCH_RATE]];
-        let z_accel = dot(&rows.z, &y) + (force + u.force_external - s.jet) * rows.inv_mass;
+        let vertical = force + u.force_external - jet_at(p, t);
+        // M(t) and Z'' from the last step's end, if this is it.
+        let (mass, z_accel) = match &self.cache.end {
+            Some((te, _, c, rows)) if te.to_bits() == t.to_bits() => {
+                (c.mass, dot(&rows.z, &y) + vertical * rows.inv_mass)
+            }
+            _ => {
+                let s = schedule(p, t);
+                let rows = force_rows(p, &s.coefficients);
+                (
+                    s.coefficients.mass,
+                    dot(&rows.z, &y) + vertical * rows.inv_mass,
+                )
+            }
+        };
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
         let (mut z_front, mut z_rear, mut z_sensor) = sensors(x[Z], pitch, p.l_front, p.l_rear);
         if p.noise_std > 0.0 {
@@ -298,8 +306,8 @@ impl Stand {
             drive_speed: x[SPEED],
             acceleration: z_accel,
             // M(t) and sqrt(K/M(t)) of the schedule (mass::burn, omega_n).
-            mass: s.coefficients.mass,
-            omega_n: (p.k / s.coefficients.mass).sqrt(),
+            mass,
+            omega_n: (p.k / mass).sqrt(),
         }
     }
 }
@@ -425,6 +433,7 @@ impl Cache {
     /// internal_step: e^(−(dt+δ)/τ) − 1 = D + (1 + D)(e^(−δ/τ) − 1) with
     /// the last factor to second order (the third, < 1e-24, is below
     /// rounding).
+    #[inline(always)]
     fn lag_decays(&mut self, p: &StandParams, h: f64) -> (f64, f64) {
         let tau = match p.actuator {
             Actuator::PowerTrain => p.magamp_time_constant,
@@ -562,7 +571,9 @@ fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
 /// The step starts at (t, x) with (sin θ, cos θ) of x's θ and ends at t1;
 /// it returns the state there with its (sin θ, cos θ), computed afresh
 /// if `fresh`, else rotated from the start's.
-fn step(
+///
+/// One instance per actuator (`SHAKER`), each compiled for its own stages.
+fn step_with<const SHAKER: bool>(
     p: &StandParams,
     u: &Inputs,
     (t, x, sc0): (f64, &State, (f64, f64)),
@@ -605,23 +616,11 @@ fn step(
     };
     let rm = force_rows(p, &sm.coefficients);
     let (d0, d1) = (r0.drift(&rm), r1.drift(&rm));
-    // At the midpoint A(s) = A_m: no drift.
-    let dm = ForceRows {
-        z: [0.0; 4],
-        pitch: [0.0; 4],
-        ..rm
-    };
     let arm = -(p.l_rear + p.l_jetavator);
-    // The remainder b(s) + (A(s) − A_m)·y at a stage with the drift rows
-    // `d`, jetavator force `jet` and generator force `force`.
-    let remainder = |d: &ForceRows, jet: f64, ys: &Vector, force: f64| -> Vector {
-        let vertical = force + u.force_external - jet;
-        [
-            0.0,
-            dot(&d.z, ys) + vertical * d.inv_mass,
-            0.0,
-            dot(&d.pitch, ys) + arm * jet * d.inv_inertia,
-        ]
+    // The remainder at a stage with jetavator force `jet` and generator
+    // force `force` ([`remainder`]).
+    let remainder = |d: &ForceRows, drift: bool, jet: f64, ys: &Vector, force: f64| {
+        remainder(d, drift, force + u.force_external - jet, arm * jet, ys)
     };
     let x0: [f64; N] = (*x).into();
     let y0 = [x0[Z], x0[Z_RATE], x0[PITCH], x0[PITCH_RATE]];
@@ -630,49 +629,52 @@ fn step(
     // is their combination.
     let ey0 = mat_vec(e, &y0);
     let mut x1 = x0;
-    let (en1, n2, n3, n4) = match p.actuator {
+    // The remainders, and (sin θ, cos θ) at the end where a stage has it.
+    let actuator = if SHAKER {
+        Actuator::Shaker
+    } else {
+        Actuator::PowerTrain
+    };
+    let (en1, n2, n3, n4, sc_end) = match actuator {
         Actuator::PowerTrain => {
             let motor = drive_motor(p);
             let target = p.magamp_gain * u.drive_current;
             let voltage = |decay: f64| target + (x0[VOLTAGE] - target) * (1.0 + decay);
             let (e_half, e_full) = (voltage(lag_half), voltage(lag_full));
-            // One stage: the remainder and θ''.
-            let stage = |r: &ForceRows,
-                         d: &ForceRows,
-                         jet: f64,
-                         ys: &Vector,
-                         theta: f64,
-                         w: f64,
-                         e6: f64| {
+            // One stage with the rows `r`: the remainder without the drift
+            // term, and θ''.
+            let stage = |r: &ForceRows, jet: f64, ys: &Vector, theta: f64, w: f64, e6: f64| {
                 let sc = rotated(sc0, theta - x0[THETA], theta);
                 let force = eccentric_weights(p.unbalance, w, sc.0);
                 let z_accel = dot(&r.z, ys) + (force + u.force_external - jet) * r.inv_mass;
                 let accel = motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
-                (remainder(d, jet, ys, force), accel)
+                (remainder(r, false, jet, ys, force), accel)
             };
             let (th0, w0) = (x0[THETA], x0[SPEED]);
             let force0 = eccentric_weights(p.unbalance, w0, sc0.0);
             let z_accel0 = dot(&r0.z, &y0) + (force0 + u.force_external - s0.jet) * r0.inv_mass;
             let a1 = motor.acceleration_sin_cos(x0[VOLTAGE], w0, sc0, y0[0], z_accel0);
-            let n1 = remainder(&d0, s0.jet, &y0, force0);
+            let n1 = remainder(&d0, true, s0.jet, &y0, force0);
 
             let en1 = force_columns(e, &n1);
             let y2 = axpy(&ey0, half, &en1);
             let w2 = w0 + half * a1;
-            let (n2, a2) = stage(&rm, &dm, sm.jet, &y2, th0 + half * w0, w2, e_half);
+            let (n2, a2) = stage(&rm, sm.jet, &y2, th0 + half * w0, w2, e_half);
 
             let y3 = axpy(&ey0, half, &n2);
             let w3 = w0 + half * a2;
-            let (n3, a3) = stage(&rm, &dm, sm.jet, &y3, th0 + half * w2, w3, e_half);
+            let (n3, a3) = stage(&rm, sm.jet, &y3, th0 + half * w2, w3, e_half);
 
             let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
             let w4 = w0 + h * a3;
-            let (n4, a4) = stage(&r1, &d1, s1.jet, &y4, th0 + h * w3, w4, e_full);
+            let (mut n4, a4) = stage(&r1, s1.jet, &y4, th0 + h * w3, w4, e_full);
+            n4[1] += dot(&d1.z, &y4);
+            n4[3] += dot(&d1.pitch, &y4);
 
             x1[THETA] = th0 + h / 6.0 * (w0 + 2.0 * (w2 + w3) + w4);
             x1[SPEED] = w0 + h / 6.0 * (a1 + 2.0 * (a2 + a3) + a4);
             x1[VOLTAGE] = e_full;
-            (en1, n2, n3, n4)
+            (en1, n2, n3, n4, None)
         }
         Actuator::Shaker => {
             let tau = p.shaker_time_constant;
@@ -682,15 +684,17 @@ fn step(
                 let sc = rotated(sc0, theta - x0[THETA], theta);
                 shaker_force(p.shaker_force, sc.0)
             };
-            let n1 = remainder(&d0, s0.jet, &y0, shaker_force(p.shaker_force, sc0.0));
+            let n1 = remainder(&d0, true, s0.jet, &y0, shaker_force(p.shaker_force, sc0.0));
             // Both midpoint stages: the phase at h/2, no drift.
-            let n2 = remainder(&dm, sm.jet, &y0, force(phase(lag_half, half)));
+            let n2 = remainder(&rm, false, sm.jet, &y0, force(phase(lag_half, half)));
             let y4 = mat_vec(e, &axpy(&ey0, h, &n2));
+            // The last stage's phase is the end's.
             let theta1 = phase(lag_full, h);
-            let n4 = remainder(&d1, s1.jet, &y4, force(theta1));
+            let sc1 = rotated(sc0, theta1 - x0[THETA], theta1);
+            let n4 = remainder(&d1, true, s1.jet, &y4, shaker_force(p.shaker_force, sc1.0));
             x1[THETA] = theta1;
             x1[SPEED] = wc + (w0 - wc) * (1.0 + lag_full);
-            (force_columns(e, &n1), n2, n2, n4)
+            (force_columns(e, &n1), n2, n2, n4, Some(sc1))
         }
     };
     // y1 = E(E(y0 + h/6·n1) + h/3·(n2 + n3)) + h/6·n4.
@@ -709,9 +713,44 @@ fn step(
     let sc1 = if fresh {
         x1[THETA].sin_cos()
     } else {
-        rotated(sc0, x1[THETA] - x0[THETA], x1[THETA])
+        sc_end.unwrap_or_else(|| rotated(sc0, x1[THETA] - x0[THETA], x1[THETA]))
     };
     (x1.into(), sc1)
+}
+
+/// [`step_with`] for the stand's actuator.
+#[inline(always)]
+fn step(
+    p: &StandParams,
+    u: &Inputs,
+    start: (f64, &State, (f64, f64)),
+    t1: f64,
+    fresh: bool,
+    cache: &mut Cache,
+) -> (State, (f64, f64)) {
+    match p.actuator {
+        Actuator::PowerTrain => step_with::<false>(p, u, start, t1, fresh, cache),
+        Actuator::Shaker => step_with::<true>(p, u, start, t1, fresh, cache),
+    }
+}
+
+/// The remainder b(s) + (A(s) − A_m)·y of a stage in the rows of Z'' and
+/// ψ'' for the vertical force and the pitching moment, with the drift rows
+/// `d` (and the stage's 1/M, 1/J); at the midpoint (`drift` false)
+/// A(s) = A_m and `d` gives the gains only.
+#[inline(always)]
+fn remainder(d: &ForceRows, drift: bool, vertical: f64, moment: f64, ys: &Vector) -> Vector {
+    let (dz, dpitch) = if drift {
+        (dot(&d.z, ys), dot(&d.pitch, ys))
+    } else {
+        (0.0, 0.0)
+    };
+    [
+        0.0,
+        dz + vertical * d.inv_mass,
+        0.0,
+        dpitch + moment * d.inv_inertia,
+    ]
 }
 
 /// E·n for n with entries in the force rows (1 and 3) only.
@@ -863,9 +902,12 @@ pub fn schedule(p: &StandParams, t: f64) -> Schedule {
     }
 }
 
-/// The jetavator force F1(t) of eq (74), N.
+/// The jetavator force F1(t) of eq (74), N (none when it is off).
 #[inline(always)]
 fn jet_at(p: &StandParams, t: f64) -> f64 {
+    if p.jetavator_waveform == Waveform::Off {
+        return 0.0;
+    }
     jetavator(
         p.jetavator_waveform,
         p.jetavator_amplitude,
