@@ -31,7 +31,7 @@
 
 use std::f64::consts::PI;
 
-use skytop::reproduce::compute::lag_series;
+use skytop::reproduce::compute::{lag_series, sweep_peaks};
 use skytop::run::Recording;
 use skytop::Scenario;
 
@@ -358,42 +358,9 @@ fn jetavator_square_1_mode3_builds_up() {
 
 // ---- open-loop frequency sweeps (Figs 19/20, 22/23) ----
 
-/// Local maxima of the per-cycle amplitude of `var` against the drive
-/// frequency [Hz], largest first, at least 0.3 Hz apart.
-fn sweep_peaks(rec: &Recording, var: &str) -> Vec<(f64, f64)> {
-    let z = col(rec, var);
-    let w = col(rec, "stand.drive_speed");
-    // Amplitude per window of 50 ms.
-    let mut env: Vec<(f64, f64)> = Vec::new();
-    let mut k = 0;
-    while k < rec.time.len() {
-        let t0 = rec.time[k];
-        let mut j = k;
-        let mut a = 0.0f64;
-        while j < rec.time.len() && rec.time[j] < t0 + 0.25 {
-            a = a.max(z[j].abs());
-            j += 1;
-        }
-        env.push((w[(k + j) / 2] / (2.0 * PI), a));
-        k = j;
-    }
-    let mut peaks: Vec<(f64, f64)> = (1..env.len() - 1)
-        .filter(|&i| env[i].1 >= env[i - 1].1 && env[i].1 > env[i + 1].1)
-        .map(|i| env[i])
-        .collect();
-    peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let mut kept: Vec<(f64, f64)> = Vec::new();
-    for p in peaks {
-        if kept.iter().all(|q| (q.0 - p.0).abs() > 0.3) {
-            kept.push(p);
-        }
-    }
-    kept
-}
-
 fn check_sweep(name: &str, var: &str, expected_hz: &[f64]) {
     let r = run(name);
-    let peaks = sweep_peaks(&r.1, var);
+    let peaks = sweep_peaks(&r.1, var).expect("the sweep recorded");
     println!(
         "{name} {var}: peaks (Hz, m) {:?}",
         &peaks[..peaks.len().min(4)]
@@ -488,8 +455,17 @@ fn motor_lag(name: &str, t_step: f64, expected_t63: f64) {
         .filter(|p| p.0 > 0.0 && p.0 <= 1.0)
         .map(|p| p.1)
         .fold(f64::INFINITY, f64::min);
+    // Where the decaying free response at the new ωn is larger than the
+    // forced one, z's phase against the force winds at the beat rate: the
+    // unwrapped lag then turns by more than the change of the steady lag.
     println!(
-        "{name}: lag {before:.1}° before the step → new steady {final_lag:.1}° (min over 0-1 s {min_after:.1}°); 63 % at {t63:.3} s (expected {expected_t63} s ±15 %)"
+        "{name}: lag {before:.1}° before the step → new steady {final_lag:.1}°; over 0-1 s the unwrapped lag turns down to {min_after:.1}° ({:.2} turns{}); 63 % at {t63:.3} s (expected {expected_t63} s ±15 %)",
+        (before - min_after) / 360.0,
+        if before - min_after > 360.0 {
+            ": the free response at the new ωn outweighs the forced one, so the phase winds at the beat rate"
+        } else {
+            ""
+        }
     );
     assert!(
         (before - 90.0).abs() < 5.0,

@@ -246,7 +246,20 @@ impl Variable {
 
     /// Checks a Real value against the declared range. The error text names
     /// the variable and the allowed range.
+    #[inline]
     pub fn check_real(&self, value: f64) -> Result<(), String> {
+        let lo = self.min.unwrap_or(f64::NEG_INFINITY);
+        let hi = self.max.unwrap_or(f64::INFINITY);
+        // Finite and in range (NaN fails every comparison): what
+        // `refuse_real` accepts, without building its message.
+        if value.is_finite() && value >= lo && value <= hi {
+            return Ok(());
+        }
+        self.refuse_real(value)
+    }
+
+    #[cold]
+    fn refuse_real(&self, value: f64) -> Result<(), String> {
         if value.is_nan() {
             return Err(format!(
                 "{} = NaN is not a number; allowed range {}",
@@ -336,11 +349,29 @@ macro_rules! variables {
 /// The current values of all variables of one instance, indexed by value
 /// reference. Real, Integer and Boolean values are kept in their own
 /// vectors, each as long as the table (entries of another type are unused).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Values {
     real: Vec<f64>,
     integer: Vec<i32>,
     boolean: Vec<bool>,
+}
+
+impl Clone for Values {
+    fn clone(&self) -> Self {
+        Values {
+            real: self.real.clone(),
+            integer: self.integer.clone(),
+            boolean: self.boolean.clone(),
+        }
+    }
+
+    /// Copies into the vectors already held (an FMU state overwritten at
+    /// every step allocates nothing).
+    fn clone_from(&mut self, source: &Self) {
+        self.real.clone_from(&source.real);
+        self.integer.clone_from(&source.integer);
+        self.boolean.clone_from(&source.boolean);
+    }
 }
 
 impl Values {
@@ -447,6 +478,80 @@ pub fn check_table(table: &[Variable]) -> Result<(), String> {
 #[cfg(test)]
 mod table_tests {
     use super::*;
+
+    /// The fast path of `check_real` accepts exactly what its full check
+    /// accepts, on the edges of every kind of range.
+    #[test]
+    fn check_real_accepts_what_the_full_check_accepts() {
+        let vars = [
+            Variable::input("free", 0.0),
+            Variable::input("ranged", 0.0).range(-1.5, 2.0),
+            Variable::input("above", 0.0).min(0.0),
+            Variable::input("below", 0.0).max(-0.0),
+            Variable::input("point", 1.0).range(1.0, 1.0),
+        ];
+        let values = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            0.0,
+            -0.0,
+            1.0,
+            1.0 + f64::EPSILON,
+            1.0 - f64::EPSILON / 2.0,
+            -1.5,
+            -1.5 - 1e-15,
+            2.0,
+            2.0 + 1e-15,
+        ];
+        for var in &vars {
+            for &x in &values {
+                assert_eq!(
+                    var.check_real(x).is_ok(),
+                    var.refuse_real(x).is_ok(),
+                    "{} = {x}",
+                    var.name
+                );
+            }
+        }
+        assert!(vars[1]
+            .check_real(2.5)
+            .unwrap_err()
+            .contains("out of range"));
+    }
+
+    /// Copying into existing values gives the source's values, in the
+    /// memory the target already held.
+    #[test]
+    fn clone_from_copies_into_the_vectors_held() {
+        let table = [
+            Variable::input("a", 1.0),
+            Variable::integer_parameter("n", 3),
+            Variable::boolean_input("b", true),
+        ];
+        let mut source = Values::from_table(&table);
+        source.set_real(0usize, 2.5);
+        source.set_integer(1usize, 7);
+        source.set_boolean(2usize, false);
+        let mut target = Values::from_table(&table);
+        let held = (
+            target.real.as_ptr(),
+            target.integer.as_ptr(),
+            target.boolean.as_ptr(),
+        );
+        target.clone_from(&source);
+        assert_eq!(target, source);
+        let now = (
+            target.real.as_ptr(),
+            target.integer.as_ptr(),
+            target.boolean.as_ptr(),
+        );
+        assert_eq!(now, held);
+    }
 
     #[test]
     fn check_table_names_the_first_problem() {

@@ -91,7 +91,26 @@ pub struct SvFilterBank<const C: usize> {
     wc: f64,
     /// One column per channel.
     x: SMatrix<f64, 6, C>,
-    /// The step of the discretization and x ← Φx + Γ0 u0 + Γ1 (u1 − u0).
+    /// The step the discretization in use was asked for.
+    h: f64,
+    /// The discretizations of the most recent steps (at most
+    /// [`DISCRETIZATIONS`]) and their order, most recently used first: the
+    /// one in use is `steps[order[0]]`.
+    steps: Vec<Discretization>,
+    order: [usize; DISCRETIZATIONS],
+}
+
+/// Number of step lengths whose discretization the filter bank keeps, and
+/// their reuse: those of `numerics::StateSpace` (least recently used
+/// dropped; within a relative 1e-12 of a kept step its discretization), so
+/// that the bank steps with the discretization its state space would give.
+/// A master that counts time in ticks hands a few steps that differ in the
+/// last bits (t(k+1) − t(k) in doubles), taken in turn.
+const DISCRETIZATIONS: usize = 4;
+
+/// The exact discretization for a step `h`: x ← Φx + Γ0 u0 + Γ1 (u1 − u0).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Discretization {
     h: f64,
     phi: SMatrix<f64, 6, 6>,
     gamma0: SVector<f64, 6>,
@@ -129,9 +148,8 @@ impl<const C: usize> SvFilterBank<C> {
             wc,
             x: SMatrix::zeros(),
             h: 0.0,
-            phi: SMatrix::zeros(),
-            gamma0: SVector::zeros(),
-            gamma1: SVector::zeros(),
+            steps: Vec::with_capacity(DISCRETIZATIONS),
+            order: [0; DISCRETIZATIONS],
         }
     }
 
@@ -142,23 +160,50 @@ impl<const C: usize> SvFilterBank<C> {
             .set_column(ch, &SVector::<f64, 6>::from_column_slice(&self.ss.x));
     }
 
-    /// The exact discretization for the step `h`, from the state space's
-    /// responses to unit states and inputs.
-    fn discretize(&mut self, h: f64) {
+    /// The exact discretization for the step `h`, from the responses of a
+    /// fresh copy of the state space (discretized at `h` itself) to unit
+    /// states and inputs.
+    fn discretize(&self, h: f64) -> Discretization {
+        let mut ss = StateSpace::new(self.ss.a.clone(), self.ss.b.clone(), self.ss.c.clone(), 0.0);
         let mut unit = |x: Option<usize>, u0: f64, u1: f64| {
-            self.ss.reset();
+            ss.reset();
             if let Some(j) = x {
-                self.ss.x[j] = 1.0;
+                ss.x[j] = 1.0;
             }
-            self.ss.step_foh(u0, u1, h);
-            SVector::<f64, 6>::from_column_slice(&self.ss.x)
+            ss.step_foh(u0, u1, h);
+            SVector::<f64, 6>::from_column_slice(&ss.x)
         };
         let cols: [SVector<f64, 6>; 6] = std::array::from_fn(|j| unit(Some(j), 0.0, 0.0));
         let gamma0 = unit(None, 1.0, 1.0);
         let gamma1 = unit(None, 0.0, 1.0);
-        self.phi = SMatrix::from_columns(&cols);
-        self.gamma0 = gamma0;
-        self.gamma1 = gamma1;
+        Discretization {
+            h,
+            phi: SMatrix::from_columns(&cols),
+            gamma0,
+            gamma1,
+        }
+    }
+
+    /// Puts the discretization for the step `h` in use: the most recently
+    /// used kept one within a relative 1e-12 of `h`, else a new one (see
+    /// [`DISCRETIZATIONS`]).
+    fn use_step(&mut self, h: f64) {
+        let n = self.steps.len();
+        let found = (0..n).find(|&k| (self.steps[self.order[k]].h - h).abs() <= 1e-12 * h);
+        match found {
+            Some(k) => self.order[..=k].rotate_right(1),
+            None => {
+                let d = self.discretize(h);
+                if n == DISCRETIZATIONS {
+                    self.steps[self.order[n - 1]] = d;
+                    self.order.rotate_right(1);
+                } else {
+                    self.steps.push(d);
+                    self.order[..=n].rotate_right(1);
+                    self.order[0] = n;
+                }
+            }
+        }
         self.h = h;
     }
 
@@ -168,12 +213,13 @@ impl<const C: usize> SvFilterBank<C> {
         // A master that counts time in ticks hands steps that differ in the
         // last bits (t(k+1) − t(k) in doubles): those share the
         // discretization (its error from a relative 1e-12 is below 1e-12).
-        if (h - self.h).abs() > 1e-12 * h {
-            self.discretize(h);
+        if self.steps.is_empty() || (h - self.h).abs() > 1e-12 * h {
+            self.use_step(h);
         }
+        let d = &self.steps[self.order[0]];
         let u0 = SMatrix::<f64, 1, C>::from_row_slice(u0);
         let du = SMatrix::<f64, 1, C>::from_row_slice(u1) - u0;
-        self.x = self.phi * self.x + self.gamma0 * u0 + self.gamma1 * du;
+        self.x = d.phi * self.x + d.gamma0 * u0 + d.gamma1 * du;
     }
 
     /// L[u], sL[u], s²L[u] of channel `ch`.
@@ -284,7 +330,7 @@ pub struct IvFit<const N: usize> {
     /// fit's own noise covariance is N₀ + 2N₁ + N₂, the window squared.
     batch: SVector<f64, N>,
     batch_phase: f64,
-    noise: [SMatrix<f64, N, N>; 3],
+    noise: NoiseSums<N>,
     est: SVector<f64, N>,
     prior: SVector<f64, N>,
     /// Variance of unknown 0.
@@ -292,6 +338,7 @@ pub struct IvFit<const N: usize> {
     /// Information, relative to the largest, below which a direction is
     /// held at the last estimate (0: none).
     hold: f64,
+    exps: ExpCache,
 }
 
 impl<const N: usize> IvFit<N> {
@@ -310,11 +357,12 @@ impl<const N: usize> IvFit<N> {
             b: [SVector::zeros(); 2],
             batch: SVector::zeros(),
             batch_phase: 0.0,
-            noise: [SMatrix::zeros(); 3],
+            noise: NoiseSums::new(),
             est: prior,
             prior,
             var0: 0.0,
             hold: 0.0,
+            exps: ExpCache::new(),
         }
     }
 
@@ -339,9 +387,7 @@ impl<const N: usize> IvFit<N> {
         for b in &mut self.b {
             *b *= 1e-12;
         }
-        for m in &mut self.noise {
-            *m *= 1e-12;
-        }
+        self.noise.scale(1e-12);
         self.batch = SVector::zeros();
         self.prior = self.est;
     }
@@ -374,7 +420,7 @@ impl<const N: usize> IvFit<N> {
         // (w'(0) = 0), its transform τ(2 + sτ)/(1 + sτ)² twice a plain
         // exponential's near the tones, the same (1/f) far from them.
         let tau = forget;
-        let lambda = (-h / tau).exp();
+        let lambda = self.exps.exp(-h / tau);
         let q = h / tau;
         let shift = h / self.memory;
         let rates: [f64; N] = std::array::from_fn(|i| h * self.rate_ratio[i]);
@@ -382,22 +428,10 @@ impl<const N: usize> IvFit<N> {
         // shift·row i) and T⁻¹ (each value's column carries its rate's:
         // column 2i+1 −= g·column 2i) applied as the row and column
         // operations they are.
-        let carry = |a: &mut SMatrix<f64, N, N>, b: &mut SVector<f64, N>| {
-            for i in 0..n {
-                for j in 0..N {
-                    a[(n + i, j)] -= shift * a[(i, j)];
-                }
-                b[n + i] -= shift * b[i];
-            }
-            for i in (0..N).step_by(2) {
-                for r in 0..N {
-                    a[(r, i + 1)] -= rates[i] * a[(r, i)];
-                }
-            }
-        };
         for k in 0..2 {
-            let (a, b) = (&mut self.a[k], &mut self.b[k]);
-            carry(a, b);
+            carry_instrument_rows(&mut self.a[k], shift);
+            carry_rate_columns(&mut self.a[k], &rates);
+            carry_instrument_rows(&mut self.b[k], shift);
         }
         for i in (0..N).step_by(2) {
             self.prior[i] += rates[i] * self.prior[i + 1];
@@ -405,19 +439,21 @@ impl<const N: usize> IvFit<N> {
         }
         // Age every sample by h: the (a/τ)-weighted sums gain q times the
         // plain ones, both decay by λ; the new sample enters with age 0.
-        self.a[1] = (self.a[1] + self.a[0] * q) * lambda;
-        self.b[1] = (self.b[1] + self.b[0] * q) * lambda;
-        self.a[0] *= lambda;
-        self.b[0] *= lambda;
-        for (i, &z) in base.iter().enumerate().take(n) {
-            for j in 0..N {
-                self.a[0][(i, j)] += z * phi[j];
+        let [a0, a1] = &mut self.a;
+        age_window(a0.as_mut_slice(), a1.as_mut_slice(), q, lambda);
+        let [b0, b1] = &mut self.b;
+        age_window(b0.as_mut_slice(), b1.as_mut_slice(), q, lambda);
+        let z = &base[..base.len().min(n)];
+        for (col, &p) in self.a[0].data.0.iter_mut().zip(phi.iter()) {
+            for (x, &zi) in col.iter_mut().zip(z) {
+                *x += zi * p;
             }
-            self.b[0][i] += z * y;
+        }
+        for (x, &zi) in self.b[0].iter_mut().zip(z) {
+            *x += zi * y;
         }
         let a = self.a[0] + self.a[1];
         let b = self.b[0] + self.b[1];
-        let noise = self.noise[0] + self.noise[1] * 2.0 + self.noise[2];
         let est_prev = self.est;
         // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
         // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
@@ -426,57 +462,393 @@ impl<const N: usize> IvFit<N> {
         // floor, 1e-12 of the largest information, keeps the solution from
         // depending on the last bits of the inputs while the fit has few
         // data (condition number at most 1e12), at a bias below 1e-8.
-        let ata = a.tr_mul(&a);
-        let floor = 1e-12 * ata.diagonal().max().max(f64::MIN_POSITIVE);
-        let ridge = (noise.trace() / N as f64).max(floor);
+        let mut lhs = lower_gram(&a);
+        let largest = lhs.diagonal().max();
+        let floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
+        let ridge = (self.noise.window_trace() / N as f64).max(floor);
         // Directions whose information is below `hold` of the largest are
         // held at the last estimate (see [`IvFit::holding_weak_directions`]).
-        let hold = self.hold * ata.diagonal().max();
-        let lhs = ata + SMatrix::<f64, N, N>::identity() * (ridge + hold);
+        let hold = self.hold * largest;
+        for i in 0..N {
+            lhs[(i, i)] += ridge + hold;
+        }
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
-        let gain0 = match lhs.cholesky() {
-            Some(ch) => {
-                self.est = ch.solve(&(a.tr_mul(&b) + self.prior * ridge + est_prev * hold));
-                let mut e0 = SVector::<f64, N>::zeros();
-                e0[0] = 1.0;
-                a * ch.solve(&e0)
-            }
-            None => SVector::zeros(),
+        let gain0 = if cholesky(&mut lhs) {
+            self.est = cholesky_solve(
+                &lhs,
+                tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
+            );
+            let mut e0 = SVector::<f64, N>::zeros();
+            e0[0] = 1.0;
+            mat_vec(&a, &cholesky_solve(&lhs, e0))
+        } else {
+            SVector::zeros()
         };
+        self.var0 = self.noise.window_form(&gain0);
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
         // and aged as A's with the squared window.
-        for i in 0..n {
-            self.batch[n + i] -= shift * self.batch[i];
-        }
-        for m in &mut self.noise {
-            for i in 0..n {
-                for j in 0..N {
-                    m[(n + i, j)] -= shift * m[(i, j)];
-                }
-            }
-            for i in 0..n {
-                for rr in 0..N {
-                    m[(rr, n + i)] -= shift * m[(rr, i)];
-                }
-            }
-        }
-        let l2 = lambda * lambda;
-        self.noise[2] = (self.noise[2] + self.noise[1] * (2.0 * q) + self.noise[0] * (q * q)) * l2;
-        self.noise[1] = (self.noise[1] + self.noise[0] * q) * l2;
-        self.noise[0] *= l2;
+        carry_instrument_rows(&mut self.batch, shift);
+        self.noise.step(shift, q, lambda * lambda);
         for (i, &z) in base.iter().enumerate().take(n) {
             self.batch[i] += z * r;
         }
-        if (phase - self.batch_phase).rem_euclid(2.0 * PI) > PI {
-            self.noise[0] += self.batch * self.batch.transpose();
+        if wrap_2pi(phase - self.batch_phase) > PI {
+            self.noise.add(&self.batch);
             self.batch = SVector::zeros();
             self.batch_phase = phase;
         }
-        self.var0 = gain0.dot(&(noise * gain0));
     }
+}
+
+/// Steps after which [`NoiseSums`] brings its frozen sums up to date even
+/// without a batch (so that its composed transform stays near the
+/// identity: Q and c below 64 steps' worth).
+const NOISE_REFREEZE_STEPS: u32 = 64;
+
+/// The noise sums N₀, N₁, N₂ of an [`IvFit`] (weights (a/τ)^k·e^(−2a/τ))
+/// kept as they were when last brought up to date (F₀, F₁, F₂: at a batch,
+/// at least every [`NOISE_REFREEZE_STEPS`]) and what the steps since did to
+/// them. A step carries them along S (N ← S N Sᵀ, S: row n+i −= shift·row
+/// i) and ages them, (N₀, N₁, N₂) ← λ²(N₀, N₁ + qN₀, N₂ + 2qN₁ + q²N₀);
+/// the two commute, and over many steps they compose to S = I − c·E (c the
+/// sum of the shifts) and the same aging with Λ = Πλ² and Q = Σq:
+///   N₀ = Λ S F₀ Sᵀ,  N₁ = Λ S (F₁ + Q F₀) Sᵀ,  N₂ = Λ S (F₂ + 2Q F₁ + Q² F₀) Sᵀ,
+/// so that a step costs three additions and a product, and the fit's noise
+/// covariance, the window N₀ + 2N₁ + N₂ = Λ S [(1+Q)² F₀ + 2(1+Q) F₁ + F₂] Sᵀ,
+/// is only ever needed through its trace and one quadratic form.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct NoiseSums<const N: usize> {
+    frozen: [SMatrix<f64, N, N>; 3],
+    /// Λ, Q and c since the sums were frozen, and the steps.
+    scale: f64,
+    age: f64,
+    shift: f64,
+    steps: u32,
+    /// The window's M(Q) = M₀ + Q M₁ + Q² M₂ (M₀ = F₀ + 2F₁ + F₂,
+    /// M₁ = 2F₀ + 2F₁, M₂ = F₀) for its quadratic form, each as its
+    /// symmetric part packed into the upper triangle (M[i][j] + M[j][i]
+    /// above the diagonal), and for its trace tr M, Σᵢ (M[n+i,i] +
+    /// M[i,n+i]) and Σᵢ M[i,i], i < n.
+    form: [SMatrix<f64, N, N>; 3],
+    trace: [[f64; 3]; 3],
+}
+
+impl<const N: usize> NoiseSums<N> {
+    fn new() -> Self {
+        NoiseSums {
+            frozen: [SMatrix::zeros(); 3],
+            scale: 1.0,
+            age: 0.0,
+            shift: 0.0,
+            steps: 0,
+            form: [SMatrix::zeros(); 3],
+            trace: [[0.0; 3]; 3],
+        }
+    }
+
+    /// One step: carried by `shift`, aged by q and λ².
+    fn step(&mut self, shift: f64, q: f64, l2: f64) {
+        self.shift += shift;
+        self.age += q;
+        self.scale *= l2;
+        self.steps += 1;
+        if self.steps >= NOISE_REFREEZE_STEPS {
+            self.refreeze();
+        }
+    }
+
+    /// All sums times `f`.
+    fn scale(&mut self, f: f64) {
+        self.scale *= f;
+    }
+
+    /// N₀ += v vᵀ (a batch).
+    fn add(&mut self, v: &SVector<f64, N>) {
+        self.bring_up_to_date();
+        self.frozen[0] += v * v.transpose();
+        self.derive();
+    }
+
+    /// The sums brought up to date and frozen anew.
+    fn refreeze(&mut self) {
+        self.bring_up_to_date();
+        self.derive();
+    }
+
+    /// The transform applied to the frozen sums, then reset.
+    fn bring_up_to_date(&mut self) {
+        let (q, [f0, f1, f2]) = (self.age, &self.frozen);
+        let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
+        for m in &mut now {
+            carry_instrument_rows(m, self.shift);
+            carry_instrument_columns(m, self.shift);
+            *m *= self.scale;
+        }
+        *self = NoiseSums {
+            frozen: now,
+            ..NoiseSums::new()
+        };
+    }
+
+    /// `form` and `trace` from the frozen sums.
+    fn derive(&mut self) {
+        let n = N / 2;
+        let [f0, f1, f2] = &self.frozen;
+        let m = [f0 + f1 * 2.0 + f2, (f0 + f1) * 2.0, *f0];
+        for ((form, trace), m) in self.form.iter_mut().zip(&mut self.trace).zip(&m) {
+            for j in 0..N {
+                for i in 0..j {
+                    form[(i, j)] = m[(i, j)] + m[(j, i)];
+                }
+                form[(j, j)] = m[(j, j)];
+            }
+            let (mut tr, mut cross, mut head) = (0.0, 0.0, 0.0);
+            for i in 0..N {
+                tr += m[(i, i)];
+            }
+            for i in 0..n {
+                cross += m[(n + i, i)] + m[(i, n + i)];
+                head += m[(i, i)];
+            }
+            *trace = [tr, cross, head];
+        }
+    }
+
+    /// The trace of the window N₀ + 2N₁ + N₂, Λ tr(S M(Q) Sᵀ): that of
+    /// S M Sᵀ is tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
+    fn window_trace(&self) -> f64 {
+        let c = self.shift;
+        let part = |[tr, cross, head]: [f64; 3]| tr - c * cross + c * c * head;
+        let [t0, t1, t2] = self.trace.map(part);
+        self.scale * (t0 + self.age * (t1 + self.age * t2))
+    }
+
+    /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M(Q) u with u = Sᵀ g (uᵢ = gᵢ − c
+    /// g_{n+i} for i < n), over the upper triangle of M's symmetric part.
+    fn window_form(&self, g: &SVector<f64, N>) -> f64 {
+        let n = N / 2;
+        let mut u = g.data.0[0];
+        for i in 0..n {
+            u[i] -= self.shift * u[n + i];
+        }
+        let q = self.age;
+        let [p0, p1, p2] = self.form.each_ref().map(columns);
+        let mut sum = 0.0;
+        for j in 0..N {
+            let mut col = 0.0;
+            for i in 0..=j {
+                col += (p0[j][i] + q * (p1[j][i] + q * p2[j][i])) * u[i];
+            }
+            sum += col * u[j];
+        }
+        self.scale * sum
+    }
+}
+
+/// The instruments' rows carried along S: row n+i −= shift·row i (the
+/// rows of each column; n = R/2).
+fn carry_instrument_rows<const R: usize, const C: usize>(m: &mut SMatrix<f64, R, C>, shift: f64) {
+    let n = R / 2;
+    for col in m.as_mut_slice().chunks_exact_mut(R) {
+        let (value, time) = col.split_at_mut(n);
+        for (t, v) in time.iter_mut().zip(value.iter()) {
+            *t -= shift * *v;
+        }
+    }
+}
+
+/// The instruments' columns carried along S (Sᵀ on the right): column
+/// n+i −= shift·column i.
+fn carry_instrument_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, shift: f64) {
+    let (value, time) = m.as_mut_slice().split_at_mut(N * N / 2);
+    for (t, v) in time.iter_mut().zip(value.iter()) {
+        *t -= shift * *v;
+    }
+}
+
+/// T⁻¹ on the right: each value's column carries its rate's, column 2i+1
+/// −= rates[2i]·column 2i.
+fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; N]) {
+    for (pair, &g) in m
+        .as_mut_slice()
+        .chunks_exact_mut(2 * N)
+        .zip(rates.iter().step_by(2))
+    {
+        let (value, rate) = pair.split_at_mut(N);
+        for (r, v) in rate.iter_mut().zip(value.iter()) {
+            *r -= g * *v;
+        }
+    }
+}
+
+/// The sums with the weights e^(−a/τ) (`s0`) and (a/τ)·e^(−a/τ) (`s1`)
+/// aged by q = h/τ, λ = e^(−h/τ).
+fn age_window(s0: &mut [f64], s1: &mut [f64], q: f64, lambda: f64) {
+    for (x0, x1) in s0.iter_mut().zip(s1.iter_mut()) {
+        *x1 = (*x1 + *x0 * q) * lambda;
+        *x0 *= lambda;
+    }
+}
+
+/// nalgebra's dot product of two N-vectors in its order: for N = 8 the
+/// sums of the products four apart, added in turn to zero; for N = 4 of
+/// those two apart; for N = 2 the two products.
+#[inline(always)]
+fn dot<const N: usize>(x: &[f64; N], y: &[f64; N]) -> f64 {
+    let p = |k: usize| x[k] * y[k];
+    match N {
+        2 => p(0) + p(1),
+        4 => (p(0) + p(2)) + (p(1) + p(3)),
+        8 => {
+            let mut r = 0.0;
+            r += p(0) + p(4);
+            r += p(1) + p(5);
+            r += p(2) + p(6);
+            r += p(3) + p(7);
+            r
+        }
+        _ => SVector::<f64, N>::from_column_slice(x).dot(&SVector::from_column_slice(y)),
+    }
+}
+
+/// The columns of a square matrix.
+#[inline(always)]
+fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
+    // nalgebra stores a fixed-size matrix as the array of its columns.
+    &m.data.0
+}
+
+/// Aᵀb, each entry the dot product of a column with b.
+fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
+    let (a, b) = (columns(a), &b.data.0[0]);
+    SVector::from_fn(|i, _| dot(&a[i], b))
+}
+
+/// The lower triangle (with the diagonal) of AᵀA, the rest zero.
+fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    let a = columns(a);
+    let mut g = SMatrix::<f64, N, N>::zeros();
+    let gc = &mut g.data.0;
+    for j in 0..N {
+        for i in j..N {
+            gc[j][i] = dot(&a[i], &a[j]);
+        }
+    }
+    g
+}
+
+/// Replaces the lower triangle of the symmetric `m` by its Cholesky factor
+/// L (the upper triangle is not part of it and is left with other values);
+/// false where a pivot is zero or negative. Each entry of L gets
+/// nalgebra's operations in nalgebra's order (x − g·y for its x + (−g)·y,
+/// the same number); the work is done on whole columns (fixed length: the
+/// compiler unrolls and vectorizes it), which only changes the unused
+/// upper triangle.
+fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
+    let cols = &mut m.data.0;
+    for j in 0..N {
+        let mut cj = cols[j];
+        for ck in &cols[..j] {
+            let g = ck[j];
+            for i in 0..N {
+                cj[i] -= g * ck[i];
+            }
+        }
+        let d = cj[j];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        for x in &mut cj {
+            *x /= d;
+        }
+        cj[j] = d;
+        cols[j] = cj;
+    }
+    true
+}
+
+/// x with L Lᵀ x = b (as nalgebra's `Cholesky::solve`).
+fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) -> SVector<f64, N> {
+    let l = columns(l);
+    let mut x = b.data.0[0];
+    for i in 0..N {
+        let c = x[i] / l[i][i];
+        x[i] = c;
+        for k in i + 1..N {
+            x[k] -= c * l[i][k];
+        }
+    }
+    for i in (0..N).rev() {
+        let mut dot = 0.0;
+        for k in i + 1..N {
+            dot += l[i][k] * x[k];
+        }
+        x[i] = (x[i] - dot) / l[i][i];
+    }
+    SVector::from_data(nalgebra::ArrayStorage([x]))
+}
+
+/// `x.rem_euclid(2π)` (the same value), without its division for the
+/// usual |x| < 2π (where the remainder is x itself).
+#[inline]
+fn wrap_2pi(x: f64) -> f64 {
+    let period = 2.0 * PI;
+    if x.abs() < period {
+        if x < 0.0 {
+            x + period
+        } else {
+            x
+        }
+    } else {
+        x.rem_euclid(period)
+    }
+}
+
+/// e^x kept for the last few arguments: a fit's weights over a step are
+/// e^(−h/τ) for one of a few memories τ and a step h that a fixed-step
+/// master repeats (one that counts time in ticks varies it in its last
+/// bits between a few values), so each is computed once.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ExpCache {
+    x: [f64; 4],
+    e: [f64; 4],
+    next: usize,
+}
+
+impl ExpCache {
+    fn new() -> Self {
+        ExpCache {
+            x: [0.0; 4],
+            e: [1.0; 4],
+            next: 0,
+        }
+    }
+
+    fn exp(&mut self, x: f64) -> f64 {
+        if let Some(k) = self.x.iter().position(|&c| c == x) {
+            return self.e[k];
+        }
+        let e = x.exp();
+        self.x[self.next] = x;
+        self.e[self.next] = e;
+        self.next = (self.next + 1) % self.x.len();
+        e
+    }
+}
+
+/// A x, each row summed over the columns in order.
+fn mat_vec<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
+    let mut y = a.column(0) * x[0];
+    for j in 1..N {
+        for i in 0..N {
+            y[i] += a[(i, j)] * x[j];
+        }
+    }
+    y
 }
 
 /// Squared disagreement of the two fits' masses, in units of their
@@ -527,6 +899,7 @@ pub struct RateFit {
     /// The scatter learnt only while the mean miss is within 2σ (see
     /// [`RateFit::learning_scatter_while_unchanged`]).
     hold_scatter: bool,
+    exps: ExpCache,
 }
 
 /// See [`RateFit`].
@@ -549,6 +922,7 @@ impl RateFit {
             miss2: 0.0,
             holdoff: memory,
             hold_scatter: false,
+            exps: ExpCache::new(),
         }
     }
 
@@ -569,7 +943,7 @@ impl RateFit {
         let (t, _) = self.fit.estimate();
         let predicted = t[0] + h * t[1] / self.memory;
         let miss = y - predicted;
-        self.mean_miss += (1.0 - (-h / self.short).exp()) * (miss - self.mean_miss);
+        self.mean_miss += (1.0 - self.exps.exp(-h / self.short)) * (miss - self.mean_miss);
         self.holdoff -= h;
         // The test falls on the step that ends nearest the holdoff's end:
         // the holdoff is a multiple of usual steps, so a comparison with
@@ -592,7 +966,7 @@ impl RateFit {
                 } else {
                     miss * miss
                 };
-                self.miss2 += (1.0 - (-h / self.memory).exp()) * (m2 - self.miss2);
+                self.miss2 += (1.0 - self.exps.exp(-h / self.memory)) * (m2 - self.miss2);
             }
         }
         self.fit
@@ -845,6 +1219,8 @@ pub struct Probe {
     pub ratio: f64,
     pub level: f64,
     phase: f64,
+    /// sin, cos of `phase`.
+    sin_cos: (f64, f64),
     /// Probe frequency of the last step, rad/s.
     omega: f64,
     info: SMatrix<f64, 4, 4>,
@@ -871,6 +1247,7 @@ impl Probe {
             ratio,
             level,
             phase: 0.0,
+            sin_cos: (0.0, 1.0),
             omega: 0.0,
             info: SMatrix::zeros(),
             rhs: SVector::zeros(),
@@ -883,14 +1260,18 @@ impl Probe {
     /// Splits the measured `force` at drive phase θ (sin, cos given) into
     /// (smooth, held) and updates the fit. `w` is the drive frequency.
     pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
-        let (ps, pc) = self.phase.sin_cos();
+        let (ps, pc) = self.sin_cos;
         let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
         let lambda = (-h * w.max(1e-9) / (2.0 * PI * PROBE_FIT_CYCLES)).exp();
         self.info = self.info * lambda + basis * basis.transpose();
         self.rhs = self.rhs * lambda + basis * force;
         let ridge = 1e-12 * self.info.diagonal().max().max(f64::MIN_POSITIVE);
-        if let Some(ch) = (self.info + SMatrix::<f64, 4, 4>::identity() * ridge).cholesky() {
-            self.coef = ch.solve(&self.rhs);
+        let mut m = self.info;
+        for i in 0..4 {
+            m[(i, i)] += ridge;
+        }
+        if cholesky(&mut m) {
+            self.coef = cholesky_solve(&m, self.rhs);
         }
         self.amplitude = self.coef[0].hypot(self.coef[1]);
         self.cycles += h * w.max(0.0) / (2.0 * PI);
@@ -914,9 +1295,10 @@ impl Probe {
     /// before the fit has seen `PROBE_START_CYCLES` drive cycles).
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
-        self.phase = (self.phase + self.omega * h).rem_euclid(2.0 * PI);
+        self.phase = wrap_2pi(self.phase + self.omega * h);
+        self.sin_cos = self.phase.sin_cos();
         if on && self.cycles >= PROBE_START_CYCLES {
-            self.level * self.amplitude * self.phase.sin()
+            self.level * self.amplitude * self.sin_cos.0
         } else {
             0.0
         }
@@ -924,7 +1306,7 @@ impl Probe {
 
     /// sin, cos of the probe phase.
     pub fn reference(&self) -> (f64, f64) {
-        self.phase.sin_cos()
+        self.sin_cos
     }
 
     /// The measured drive-force amplitude, N.

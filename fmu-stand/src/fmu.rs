@@ -178,6 +178,10 @@ const fn table_point(name: &'static str, i: usize, description: &'static str) ->
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ThrustStand {
     stand: Stand,
+    /// The values of [`CHECKED`] last found in range (their bits): a
+    /// do_step re-checks only those that changed.
+    #[serde(skip)]
+    checked: [Option<u64>; 7],
 }
 
 fn burning(v: &Values, live: Var, burnout: Var) -> Burning {
@@ -288,6 +292,18 @@ const TUNABLES: [Var; 4] = [
     Var::NoiseStd,
 ];
 const INPUTS: [Var; 3] = [Var::DriveCurrent, Var::DriveFrequency, Var::ForceExternal];
+/// What do_step checks against the declared ranges.
+const CHECKED: [Var; 7] = [
+    TUNABLES[0],
+    TUNABLES[1],
+    TUNABLES[2],
+    TUNABLES[3],
+    INPUTS[0],
+    INPUTS[1],
+    INPUTS[2],
+];
+/// Which of [`CHECKED`] are Integers (the waveform code).
+const CHECKED_INTEGER: [bool; 7] = [true, false, false, false, false, false, false];
 
 fn inputs(v: &Values) -> Inputs {
     Inputs {
@@ -333,6 +349,7 @@ impl Model for ThrustStand {
         let params = params_from_values(values).unwrap_or(StandParams::DEFAULT);
         ThrustStand {
             stand: Stand::new(params, 0.0),
+            checked: [None; 7],
         }
     }
 
@@ -361,12 +378,29 @@ impl Model for ThrustStand {
                 "communicationStepSize = {h} is out of range; allowed (0, inf) s"
             )));
         }
-        check_declared(values, TUNABLES.into_iter().chain(INPUTS)).map_err(ModelError::error)?;
-        let p = &mut self.stand.params;
-        p.jetavator_waveform = waveform(values).map_err(ModelError::error)?;
-        p.jetavator_amplitude = values.real(Var::JetavatorAmplitude);
-        p.jetavator_frequency = values.real(Var::JetavatorFrequency);
-        p.noise_std = values.real(Var::NoiseStd);
+        for ((last, var), integer) in self.checked.iter_mut().zip(CHECKED).zip(CHECKED_INTEGER) {
+            let bits = if integer {
+                values.integer(var) as u64
+            } else {
+                values.real(var).to_bits()
+            };
+            if *last != Some(bits) {
+                let def = var.def();
+                if integer {
+                    def.check_integer(values.integer(var))
+                } else {
+                    def.check_real(values.real(var))
+                }
+                .map_err(ModelError::error)?;
+                *last = Some(bits);
+            }
+        }
+        self.stand.set_tunables(
+            waveform(values).map_err(ModelError::error)?,
+            values.real(Var::JetavatorAmplitude),
+            values.real(Var::JetavatorFrequency),
+            values.real(Var::NoiseStd),
+        );
         let u = inputs(values);
         self.stand.advance(&u, h);
         write_outputs(values, &self.stand.outputs(&u));
@@ -385,6 +419,10 @@ mod tests {
             assert_eq!(Var::ALL[i].vr() as usize, i);
         }
         fmi2::variables::check_table(Var::VARIABLES).unwrap_or_else(|e| panic!("{e}"));
+        for (v, integer) in CHECKED.into_iter().zip(CHECKED_INTEGER) {
+            let is_integer = matches!(v.def().start, fmi2::variables::Start::Integer(_));
+            assert_eq!(is_integer, integer, "{}", v.def().name);
+        }
         for t in TUNABLES {
             assert_eq!(
                 t.def().variability,
