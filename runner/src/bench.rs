@@ -246,22 +246,6 @@ fn skytop_run(s: &Scenario, fmu_dir: Option<&Path>, fixed: bool) -> Result<RunSu
     run_scenario(s, &options)
 }
 
-/// Packages the built-in FMUs the scenario uses once, so that no timed run
-/// packages them; returns the directory that holds them (`None` if the
-/// scenario uses none or they come from `--fmu-dir`/`$SKYTOP_FMU_DIR`).
-fn prepare_fmus(s: &Scenario) -> Result<Option<PathBuf>> {
-    let mut dir = None;
-    for i in &s.instances {
-        if crate::registry::find(&i.fmu).is_some() {
-            let path = resolve_fmu(&i.fmu, s, &RunOptions::default())?;
-            if dir.is_none() {
-                dir = path.parent().map(Path::to_path_buf);
-            }
-        }
-    }
-    Ok(dir)
-}
-
 /// One row of the table.
 struct Row {
     master: String,
@@ -281,7 +265,7 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
         s.stop = stop;
     }
     s.check()?;
-    let fmu_dir = prepare_fmus(&s)?;
+    let fmu_dir = crate::run::builtin_fmu_dir(&s, &RunOptions::default())?;
     let mut out = String::new();
     let steps = (s.stop - s.start) / s.step;
     writeln!(
@@ -476,7 +460,7 @@ pub fn overhead(options: &BenchOptions) -> Result<String> {
                 "\n(the Trivial FMU is not built: `cargo build --release -p skytop --example Trivial`; measuring on {FALLBACK_FMU}, whose own step is in every row)"
             )?;
             let s = overhead_scenario(FALLBACK_FMU)?;
-            let d = prepare_fmus(&s)?;
+            let d = crate::run::builtin_fmu_dir(&s, &RunOptions::default())?;
             (format!("{FALLBACK_FMU}.fmu"), s, d)
         }
     };

@@ -311,6 +311,23 @@ pub fn resolve_fmu(spec: &str, scenario: &Scenario, options: &RunOptions) -> Res
     })
 }
 
+/// The directory of the scenario's built-in FMUs, each resolved (and
+/// packaged if its binary changed) as [`resolve_fmu`] does with `options`:
+/// for runs that should not repackage, e.g. a sweep's workers. Each is
+/// resolved with the options as given, so that a directory found for one
+/// cannot serve another's archive from an earlier build. `None`: the
+/// scenario has no built-in FMU.
+pub fn builtin_fmu_dir(scenario: &Scenario, options: &RunOptions) -> Result<Option<PathBuf>> {
+    let mut dir = None;
+    for i in &scenario.instances {
+        if crate::registry::find(&i.fmu).is_some() {
+            let path = resolve_fmu(&i.fmu, scenario, options)?;
+            dir = dir.or_else(|| path.parent().map(Path::to_path_buf));
+        }
+    }
+    Ok(dir)
+}
+
 /// Runs a scenario to its stop time.
 pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunSummary> {
     run_scenario_recorded(scenario, options).map(|(summary, _)| summary)

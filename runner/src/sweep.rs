@@ -897,12 +897,7 @@ pub fn sweep_scenario(
     run_options.out_dir = None;
     run_options.progress = false;
     if run_options.fmu_dir.is_none() {
-        for i in &base.instances {
-            if crate::registry::find(&i.fmu).is_some() {
-                let p = crate::run::resolve_fmu(&i.fmu, &base, &run_options)?;
-                run_options.fmu_dir = p.parent().map(Path::to_path_buf);
-            }
-        }
+        run_options.fmu_dir = crate::run::builtin_fmu_dir(&base, &options.run)?;
     }
     let range = options
         .shard
