@@ -51,6 +51,8 @@ use crate::controller::{DriveCommand, Inputs};
 use crate::front_end::FrontEndOutput;
 use crate::tracking_loop::TrackingLoop;
 
+pub mod change_point;
+
 /// Unknowns of the fit: M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc.
 pub const NP: usize = 8;
 type Vec6 = SVector<f64, NP>;
@@ -636,6 +638,8 @@ pub struct MassEstimator {
     /// Time the filters need to forget their start (ten time constants of
     /// the high-pass).
     settle_time: f64,
+    /// Steps of M (a chunk): detected and re-fitted.
+    change: change_point::StepDetector,
 }
 
 impl MassEstimator {
@@ -682,6 +686,7 @@ impl MassEstimator {
             excitation: [0.0; 2],
             started: t0,
             settle_time: 10.0 / wh,
+            change: change_point::StepDetector::new(cfg.memory),
         };
         e.settle(first);
         e
@@ -780,6 +785,29 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
+        let armed = self.rate_started;
+        let ch = &mut self.change;
+        let (f, sm) = (&self.filters, self.scale[I_M]);
+        let th = match ch.observe(
+            t1,
+            h,
+            &phi,
+            y,
+            y_m,
+            &s.reference,
+            phase,
+            forget,
+            f,
+            sm,
+            armed,
+        ) {
+            Some(corr) => {
+                let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
+                change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
+                *self.coupling.estimate().0
+            }
+            None => th,
+        };
         // M from both fits, weighted by their own variances, the coupling
         // fit's widened by its excess disagreement with the mass fit.
         let (tm, var_mass) = self.mass.estimate();
@@ -806,6 +834,13 @@ impl MassEstimator {
         theta[2] = tm[2] * self.scale[2];
         theta[3] = tm[3] * self.scale[3];
         let valid = self.valid(mass, mass_std);
+        let model: [f64; NP] = std::array::from_fn(|i| match i {
+            I_M => m,
+            I_MDOT => mass_rate / self.scale[I_MDOT],
+            2 | 3 => tm[i],
+            _ => th[i],
+        });
+        self.change.push_model(t1, model);
         Estimate {
             mass,
             mass_rate,

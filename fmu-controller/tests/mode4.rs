@@ -250,11 +250,15 @@ fn communication_step_does_not_change_the_estimate() {
     }
 }
 
-#[test]
-fn tabulated_burn_and_a_chunk() {
-    // The regressive table of fmu-stand's README and 1 % of the propellant
-    // expelled in 50 ms at 35 s (scenarios/irregular-burn.toml).
-    let table = [0.855, 0.72, 0.595, 0.48, 0.375, 0.28, 0.195, 0.12, 0.055];
+/// The regressive table of fmu-stand's README.
+const REGRESSIVE: [f64; 9] = [0.855, 0.72, 0.595, 0.48, 0.375, 0.28, 0.195, 0.12, 0.055];
+/// The chunk of scenarios/irregular-burn.toml: 1 % of the propellant
+/// expelled in 50 ms at 35 s.
+const T_CHUNK: f64 = 35.0;
+const CHUNK_DURATION: f64 = 0.05;
+
+/// Stand settings of the regressive burn (with `seed`), and the chunk.
+fn regressive(seed: i32, chunk: bool) -> Vec<SP> {
     let vars = [
         S::BurnTable1,
         S::BurnTable2,
@@ -266,9 +270,90 @@ fn tabulated_burn_and_a_chunk() {
         S::BurnTable8,
         S::BurnTable9,
     ];
-    let mut extra: Vec<SP> = vec![SP::I(S::BurnProfile_, 1)];
-    extra.extend(vars.iter().zip(table).map(|(&v, x)| SP::R(v, x)));
-    let tabulated = live(2, NOISE, 1e-3, &extra);
+    let mut extra: Vec<SP> = vec![SP::I(S::BurnProfile_, 1), SP::I(S::NoiseSeed, seed)];
+    extra.extend(vars.iter().zip(REGRESSIVE).map(|(&v, x)| SP::R(v, x)));
+    if chunk {
+        extra.extend([
+            SP::R(S::ChunkFraction, 0.01),
+            SP::R(S::ChunkTime, T_CHUNK),
+            SP::R(S::ChunkDuration, CHUNK_DURATION),
+        ]);
+    }
+    extra
+}
+
+/// How the chunk shows in `mass` (the issue's "a step in `mass` within
+/// 0.1 s of the event, its size within 10 %"), measured as: `seen(dt)`,
+/// the drop of `mass` from 0.05 s before the event to dt after it beyond
+/// the burn's own over that interval (the true mass's drop less the
+/// chunk); `step`, the largest drop of `mass` over one communication step
+/// within 0.1 s of the event (a step, not the fits' smear over their
+/// memories), and its time.
+struct ChunkSeen {
+    chunk: f64,
+    seen: [f64; 3],
+    step: f64,
+    step_at: f64,
+}
+
+fn chunk_seen(r: &Record, free: &Record) -> ChunkSeen {
+    let at = |t: f64| r.idx(t - 0.0005, t + 0.0005).next().expect("sample");
+    let t_after = T_CHUNK + CHUNK_DURATION + 0.01;
+    // The chunk: the true mass's drop beyond the chunk-free run's.
+    let chunk = (free.true_mass[at(T_CHUNK - 0.05)] - free.true_mass[at(t_after)])
+        - (r.true_mass[at(T_CHUNK - 0.05)] - r.true_mass[at(t_after)]);
+    let chunk = -chunk;
+    let seen = [0.1, 0.3, 1.0].map(|dt| {
+        let (i0, i1) = (at(T_CHUNK - 0.05), at(T_CHUNK + dt));
+        let burn = r.true_mass[i0] - r.true_mass[i1] - chunk;
+        r.mass[i0] - r.mass[i1] - burn
+    });
+    let (mut step, mut step_at) = (0.0f64, 0.0);
+    for i in r.idx(T_CHUNK, T_CHUNK + 0.1) {
+        let drop = r.mass[i - 1] - r.mass[i];
+        if drop > step {
+            (step, step_at) = (drop, r.t[i]);
+        }
+    }
+    ChunkSeen {
+        chunk,
+        seen,
+        step,
+        step_at,
+    }
+}
+
+/// The information limit of the chunk's size: the Cramér–Rao bound of a
+/// mass change d (linear over `CHUNK_DURATION` from the event, its timing
+/// and every other coefficient known) from the sampled heave over `window`
+/// after the event, on a 1-DOF resonator driven at resonance (the most
+/// the response can tell: off resonance it tells less). The change adds
+/// the force r(t)·d·Z'' (r the ramp), whose response x(t) = ∂Z/∂d grows
+/// as the resonance builds up; Z has the white noise of the two sensors'
+/// mean, σ/√2, at each sample h: var(d) ≥ σ_Z² / Σ x(t_k)².
+fn chunk_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f64 {
+    let sigma_z = NOISE / 2f64.sqrt();
+    let k = m * w * w;
+    let dt = 1e-5;
+    let (mut x, mut v, mut info) = (0.0, 0.0, 0.0);
+    let n = (window / dt).round() as usize;
+    let every = (h / dt).round() as usize;
+    for i in 0..n {
+        let t = i as f64 * dt;
+        let ramp = (t / CHUNK_DURATION).min(1.0);
+        let zdd = -w * w * amplitude * (w * t).sin();
+        v += dt * (ramp * zdd - c * v - k * x) / m;
+        x += dt * v;
+        if (i + 1) % every == 0 {
+            info += x * x;
+        }
+    }
+    sigma_z / info.sqrt()
+}
+
+#[test]
+fn tabulated_burn_and_a_chunk() {
+    let tabulated = live(2, NOISE, 1e-3, &regressive(1, false));
     let (max, at, rms) = errors(&tabulated, W0, W1);
     println!(
         "regressive tabulated burn: max {:.4} % (at {at:.2} s), RMS {:.4} %",
@@ -279,31 +364,45 @@ fn tabulated_burn_and_a_chunk() {
     // larger change of rate at ignition; RMS within the linear burn's band.
     assert!(rms < 5e-4 && max < 3e-3);
 
-    let t_chunk = 35.0;
-    extra.extend([
-        SP::R(S::ChunkFraction, 0.01),
-        SP::R(S::ChunkTime, t_chunk),
-        SP::R(S::ChunkDuration, 0.05),
-    ]);
-    let r = live(2, NOISE, 1e-3, &extra);
-    let at_time = |t: f64| r.idx(t - 0.0005, t + 0.0005).next().expect("sample");
-    let drop_true =
-        tabulated.true_mass[at_time(t_chunk + 1.0)] - r.true_mass[at_time(t_chunk + 1.0)];
-    let seen = |dt: f64| {
-        let (i0, i1) = (at_time(t_chunk - 0.05), at_time(t_chunk + dt));
-        // The estimate's drop beyond the burn's own over the interval.
-        let burn = tabulated.true_mass[i0] - tabulated.true_mass[i1];
-        r.mass[i0] - r.mass[i1] - burn
+    let r = live(2, NOISE, 1e-3, &regressive(1, true));
+    let c = chunk_seen(&r, &tabulated);
+    let i = r
+        .idx(T_CHUNK - 5e-4, T_CHUNK + 5e-4)
+        .next()
+        .expect("sample");
+    let amp = r
+        .idx(T_CHUNK - 0.2, T_CHUNK)
+        .map(|k| r.z_front[k].abs())
+        .fold(0.0, f64::max);
+    let bound = |window| {
+        chunk_bound(
+            r.true_mass[i],
+            stand_default(S::CfPlusCrLive),
+            2.0 * std::f64::consts::PI * r.f[i],
+            amp,
+            window,
+            1e-3,
+        )
     };
     println!(
-        "chunk of {drop_true:.1} kg at {t_chunk} s: seen {:.1} kg after 0.1 s, {:.1} kg after 0.3 s, {:.1} kg after 1 s \
-         (target: a step within 0.1 s, size within 10 %)",
-        seen(0.1),
-        seen(0.3),
-        seen(1.0)
+        "chunk of {:.1} kg at {T_CHUNK} s: seen {:.1} kg after 0.1 s, {:.1} kg after 0.3 s, {:.1} kg after 1 s; \
+         largest one-step drop {:.1} kg at {:.3} s (target: a step within 0.1 s, size within 10 %, i.e. {:.1} kg)",
+        c.chunk,
+        c.seen[0],
+        c.seen[1],
+        c.seen[2],
+        c.step,
+        c.step_at,
+        0.1 * c.chunk
     );
-    let (max_after, at_after, _) = errors(&r, t_chunk + 0.3, t_chunk + 5.0);
-    let (max_late, _, _) = errors(&r, t_chunk + 5.0, W1);
+    println!(
+        "  information limit (Cramér–Rao, resonant heave, timing and all else known): σ ≥ {:.1} kg from 0.05 s, \
+         {:.1} kg from 0.1 s of data after the event",
+        bound(0.05),
+        bound(0.1)
+    );
+    let (max_after, at_after, _) = errors(&r, T_CHUNK + 0.3, T_CHUNK + 5.0);
+    let (max_late, _, _) = errors(&r, T_CHUNK + 5.0, W1);
     println!(
         "after the chunk: max {:.4} % (at {at_after:.2} s) over 0.3-5 s, {:.4} % from 5 s to burnout",
         100.0 * max_after,
@@ -323,29 +422,74 @@ fn tabulated_burn_and_a_chunk() {
             })
             .fold(0.0, f64::max)
     };
+    let (before, after) = (
+        rate_err(T_IGNITION + 6.0, T_CHUNK - 0.1),
+        rate_err(T_CHUNK + 1.0, W1 - 1.0),
+    );
     println!(
         "mass_rate (regressive burn): worst {:.1} % from 6 s after ignition to the chunk, {:.1} % from 1 s after the chunk \
          to 1 s before burnout (target 2 %)",
-        100.0 * rate_err(T_IGNITION + 6.0, t_chunk - 0.1),
-        100.0 * rate_err(t_chunk + 1.0, W1 - 1.0)
+        100.0 * before,
+        100.0 * after
     );
     // Not met: the line assumes a constant rate over its 5 memories, which
-    // the regressive profile's is not (measured 5.8 %), and the fits' smear
-    // of the chunk bends the mass for 1.5 s (measured 22 %). Guarded at the
-    // measured figures with a third more, so that a regression shows.
-    assert!(rate_err(T_IGNITION + 6.0, t_chunk - 0.1) < 0.08);
-    assert!(rate_err(t_chunk + 1.0, W1 - 1.0) < 0.3);
-    // The step shows in full within 0.3 s (the mass fit's memory): size
-    // within 10 % then. The issue's 0.1 s is not met (about a quarter of
-    // the step by then; the fits see it through L's transient and their
-    // memory), and the fits' smear of the step leaves a ±0.6 % error for
-    // about 1.5 s: printed. A step test on the fits' innovations cannot do
-    // it either (crate README, Open).
-    assert!(
-        (seen(0.3) / drop_true - 1.0).abs() < 0.1,
-        "chunk size after 0.3 s"
+    // the regressive profile's is not (measured 5.8 %), and after the chunk
+    // it restarts from the step with a second of data (measured 11.6 %).
+    // Guarded at the measured figures with a third more.
+    assert!(before < 0.08);
+    assert!(after < 0.16);
+    // The step is detected 75-85 ms after the event (the test's threshold,
+    // see `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
+    // once; its size at 0.1 s is short of the chunk (measured 48 of 68 kg):
+    // the step models fitted to 30-80 ms of data after a 50 ms ramp take
+    // its start for the step. Asserted: a one-step drop of at least a third
+    // of the chunk within 0.1 s, the size at 0.1 s within 40 % (measured
+    // 69-88 % over six seeds), the error after 0.3 s below 0.3 % (measured
+    // 0.17 %; 0.62 % without the re-fit).
+    assert!(c.step > c.chunk / 3.0, "one-step drop {:.1} kg", c.step);
+    assert!((c.seen[0] / c.chunk - 1.0).abs() < 0.4, "size at 0.1 s");
+    assert!(max_after < 3e-3 && max_late < 3e-3);
+}
+
+#[test]
+fn chunk_detection_over_noise_seeds() {
+    // Chunk-free regressive burns (false alarms: a one-step drop of `mass`
+    // over a third of the chunk, far above the fits' own one-step moves)
+    // and the same with the chunk, for six noise seeds.
+    let mut worst_free = 0.0f64;
+    let mut sizes = Vec::new();
+    for seed in 1..=6 {
+        let free = live(2, NOISE, 1e-3, &regressive(seed, false));
+        let r = live(2, NOISE, 1e-3, &regressive(seed, true));
+        let c = chunk_seen(&r, &free);
+        let largest = (1..free.t.len())
+            .filter(|&i| free.t[i] > W0)
+            .map(|i| free.mass[i - 1] - free.mass[i])
+            .fold(0.0, f64::max);
+        worst_free = worst_free.max(largest);
+        println!(
+            "seed {seed}: chunk-free largest one-step drop of mass {largest:.1} kg; chunk {:.1} kg: step {:.1} kg at {:.3} s, \
+             seen {:.1} / {:.1} / {:.1} kg after 0.1 / 0.3 / 1 s",
+            c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
+        );
+        // The step within 0.1 s (measured 31-47 kg at 74-84 ms).
+        assert!(
+            c.step > c.chunk / 3.0 && c.step_at < T_CHUNK + 0.1,
+            "seed {seed}: no step"
+        );
+        sizes.push(c.seen[0] / c.chunk);
+    }
+    let mean = sizes.iter().sum::<f64>() / sizes.len() as f64;
+    let sd =
+        (sizes.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (sizes.len() - 1) as f64).sqrt();
+    println!(
+        "size at 0.1 s over the chunk: mean {:.2}, sd {:.2} (target within 0.1 of 1); largest chunk-free one-step drop {worst_free:.1} kg",
+        mean, sd
     );
-    assert!(max_after < 1e-2 && max_late < 3e-3);
+    // No false alarm: no one-step drop of a third of the chunk (21 kg) in
+    // the six chunk-free runs (the fits' own: up to 13 kg, before the
+    // detector is armed).
+    assert!(worst_free < 21.0);
 }
 
 #[test]

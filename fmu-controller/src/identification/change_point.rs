@@ -1,0 +1,604 @@
+//! Change points of M(t) in mode 4 (issue 8, irregular burning): a step
+//! of the translational mass (a chunk expelled) detected on the equation
+//! error of eq (54), M Z'' + C Z' + Kc ψ + Cc ψ' = F − K Z, and the fits
+//! re-fitted with the step so that `mass` jumps.
+//!
+//! **Equation error against a delayed model.** e = L[F − KZ] − φᵀϑ with ϑ
+//! the combined estimate of `DELAY` ago carried to now along its rates: the
+//! model has seen none of the samples the test looks at after a candidate
+//! change time t_c. A step d of M at t_c adds d·φ_M = d·s²L[Z] to e.
+//!
+//! **Output error from the equation error.** e is colored: the sensor noise
+//! enters as (K − Mω²)n, small at the resonant drive, large off it. Its
+//! complex envelope at the drive tone, E = 2e·e^(−iθ) (θ the drive phase,
+//! from the noise-free references), integrated, I_e(t) = ∫E dt, is the
+//! output error in envelope form: the noise (iωC + 2Mω d/dt)N_Z integrates
+//! to about 2Mω·N_Z(t), white, while a step adds d·(I_Φ(t) − I_Φ(t_c)),
+//! I_Φ = ∫2φ_M e^(−iθ) dt, growing as the resonant response does.
+//!
+//! **The test.** On a grid of `GRID` seconds, for each candidate t_c with
+//! lag t − t_c in [`LAG_MIN`, `LAG_MAX`], a least-squares fit over
+//! [t_c − `PRE`, t] of I_e = c₀ + c₁τ + c₂τ² (complex: the slowly varying
+//! model error of the fits) + b·I_Φ (an error of M through the whole
+//! window, the drive's changes included) + d·(I_Φ − I_Φ(t_c))₊ (the step;
+//! the other unknowns continuous). Its statistic is d̂ over its own
+//! scatter, learnt per lag on the run itself while no change is seen
+//! (clipped at 3σ): a change is declared where |d̂| exceeds `Z_FIRE`
+//! scatters, at the candidate of the largest ratio.
+//!
+//! **The re-fit.** Each fit's normal equations are sums over samples,
+//! carried and aged linearly, so A = A_pre + A_post, A_post those of the
+//! samples after t_c (replayed from a buffer into an empty copy of the
+//! fit). The pre-change samples satisfy the post-change equation with
+//! y + d·φ_M: b ← b + d·A_pre·e_M. With all other unknowns continuous this
+//! moves M by d and leaves the rest; the rate line restarts at the new mass.
+
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+use super::{IvFit, RateFit, SvFilterBank, CH_Z, NP};
+use nalgebra::{SMatrix, SVector};
+
+/// Age of the model the equation error is taken against, s (≥ `LAG_MAX`).
+pub const DELAY: f64 = 0.08;
+/// Grid of the test, s.
+pub const GRID: f64 = 0.005;
+/// Lags of the candidate change times behind the present, s.
+pub const LAG_MIN: f64 = 0.02;
+pub const LAG_MAX: f64 = 0.08;
+/// Data before the candidate change time the fit spans, s.
+pub const PRE: f64 = 0.2;
+/// Time after a detection over which the step is re-estimated with the
+/// data since (less than `DELAY`: the window's model stays one from before
+/// the change), s.
+pub const REFINE: f64 = 0.03;
+/// Scatters of d̂ above which a step is declared.
+pub const Z_FIRE: f64 = 7.0;
+/// Scatters at which the learning of the scatter clips d̂.
+const Z_LEARN: f64 = 3.0;
+/// Time constant of the learnt scatter, s.
+const LEARN_MEMORY: f64 = 5.0;
+/// Learning time before the test is armed, s.
+const LEARN_TIME: f64 = LEARN_MEMORY;
+const NLAG: usize = 13;
+/// Unknowns of the local fit: c₀, c₁, c₂ (re, im), b, d (index `D`).
+const NU: usize = 8;
+const D: usize = NU - 1;
+/// Durations of the change the test tries, in grid steps: a step, and
+/// ramps (a chunk leaves over a time of its own) of 25 and 50 ms.
+const RAMPS: [usize; 3] = [1, 5, 10];
+
+/// One sample as the fits absorbed it (for the replay).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Absorbed {
+    t: f64,
+    h: f64,
+    phi: [f64; NP],
+    y: f64,
+    y_m: f64,
+    reference: [f64; 4],
+    phase: f64,
+    forget: f64,
+}
+
+/// A detected step of M: its size (normalized to the estimator's mass
+/// scale), its start, its duration (grid steps) and the statistic.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    pub d: f64,
+    pub t_c: f64,
+    pub ramp: usize,
+    pub z: f64,
+}
+
+/// See [`StepDetector`]: y, φ₀..φ₇, tφ₀, tφ₂, tφ₄, tφ₆.
+type Ints = [[f64; 2]; 13];
+
+/// A candidate change time: the Z channel's filter state there, run on
+/// without input (L's response to the samples before t_c), and the step's
+/// regressor integrated since, ∫2(φ_M − free)e^(−iθ)dt, at each grid time.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Candidate {
+    tc: f64,
+    x: [f64; 6],
+    is: [f64; 2],
+    at_grid: Vec<[f64; 2]>,
+    /// The free response (normalized as φ_M) at each step after t_c.
+    free: Vec<f64>,
+}
+
+/// The detector (see the module documentation).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StepDetector {
+    memory: f64,
+    /// Combined normalized estimates of the last `DELAY` (time, ϑ).
+    models: VecDeque<(f64, [f64; NP])>,
+    /// The integrals ∫2u e^(−iθ)dt (re, im) of u = y, the regressors φᵢ
+    /// and t·φ of the four values' regressors: I_e of any model linear in
+    /// time is a combination of them.
+    int: Ints,
+    /// Grid samples (t, the integrals) and the candidates at grid times.
+    grid: VecDeque<(f64, Ints)>,
+    cands: VecDeque<Candidate>,
+    next_grid: f64,
+    samples: VecDeque<Absorbed>,
+    /// Learnt residual variance of I_e per grid sample (absolute), and
+    /// mean square of the statistic per lag; the learning time so far.
+    res_var: f64,
+    z2: [[f64; NLAG]; RAMPS.len()],
+    learnt: f64,
+    /// No test before this time (after a change: until the window refills).
+    holdoff_until: f64,
+    /// The step applied while it is refined (until `DELAY` after its
+    /// detection), and the detection time.
+    applied: Option<Step>,
+    detected_at: f64,
+}
+
+/// A re-fit to apply: sub-steps (size, time, the free response after it)
+/// and the total change of the mass (normalized).
+pub struct Correction {
+    steps: Vec<(f64, f64, Vec<f64>)>,
+    pub total: f64,
+}
+
+impl StepDetector {
+    pub fn new(memory: f64) -> Self {
+        StepDetector {
+            memory,
+            models: VecDeque::new(),
+            int: [[0.0; 2]; 13],
+            grid: VecDeque::new(),
+            cands: VecDeque::new(),
+            next_grid: f64::NEG_INFINITY,
+            samples: VecDeque::new(),
+            res_var: 0.0,
+            z2: [[0.0; NLAG]; RAMPS.len()],
+            learnt: 0.0,
+            holdoff_until: f64::NEG_INFINITY,
+            applied: None,
+            detected_at: f64::INFINITY,
+        }
+    }
+
+    /// I_e of grid sample `g` against the model ϑ of time t₀, linear in
+    /// time: e = y − Σ (ϑᵥ + ϑᵣ (t − t₀)/memory) φᵥ − ϑᵣ φᵣ over the pairs.
+    fn ie(&self, g: &Ints, t0: f64, th: &[f64; NP]) -> [f64; 2] {
+        std::array::from_fn(|k| {
+            let mut e = g[0][k];
+            for p in 0..NP / 2 {
+                let (v, r) = (th[2 * p], th[2 * p + 1] / self.memory);
+                e -= (v - r * t0) * g[1 + 2 * p][k]
+                    + r * g[9 + p][k]
+                    + th[2 * p + 1] * g[2 + 2 * p][k];
+            }
+            e
+        })
+    }
+
+    /// Takes the sample the fits absorbed over the step `h` ending at `t`
+    /// (`phi`, `y` of the coupling fit, `y_m` of the mass fit, the
+    /// instruments `reference`, the drive `phase`, the coupling fit's
+    /// `forget`; `filters` after the step, `scale_m` the mass regressor's
+    /// scale), and, on the grid, tests for a step. `armed`: the estimate
+    /// is valid (the scatter is learnt only then).
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        y_m: f64,
+        reference: &[f64; 4],
+        phase: f64,
+        forget: f64,
+        filters: &SvFilterBank<5>,
+        scale_m: f64,
+        armed: bool,
+    ) -> Option<Correction> {
+        // While a step is refined, everything since its earliest candidate
+        // is kept.
+        let keep = t.min(self.detected_at);
+        self.samples.push_back(Absorbed {
+            t,
+            h,
+            phi: std::array::from_fn(|i| phi[i]),
+            y,
+            y_m,
+            reference: *reference,
+            phase,
+            forget,
+        });
+        while self
+            .samples
+            .front()
+            .is_some_and(|s| s.t < keep - LAG_MAX - 2.0 * GRID)
+        {
+            self.samples.pop_front();
+        }
+        // 2e^(−iθ) = 2(cos θ − i sin θ), reference = [sin θ, cos θ, ..].
+        let (sn, cs) = (2.0 * h * reference[0], 2.0 * h * reference[1]);
+        let wc2 = filters.wc * filters.wc * scale_m;
+        for c in &mut self.cands {
+            let x = SVector::<f64, 6>::from_column_slice(&c.x);
+            let x = filters.phi * x;
+            c.x = std::array::from_fn(|i| x[i]);
+            c.free.push(wc2 * x[4]);
+            let sig = phi[0] - wc2 * x[4];
+            c.is[0] += sig * cs;
+            c.is[1] -= sig * sn;
+        }
+        let u: [f64; 13] = std::array::from_fn(|i| match i {
+            0 => y,
+            1..=8 => phi[i - 1],
+            _ => t * phi[2 * (i - 9)],
+        });
+        for (acc, u) in self.int.iter_mut().zip(u) {
+            acc[0] += u * cs;
+            acc[1] -= u * sn;
+        }
+        self.models.front()?;
+        if t < self.next_grid - 0.5 * h {
+            return None;
+        }
+        self.next_grid = if self.next_grid.is_finite() {
+            self.next_grid + GRID
+        } else {
+            t + GRID
+        };
+        self.grid.push_back((t, self.int));
+        for c in &mut self.cands {
+            c.at_grid.push(c.is);
+        }
+        let xz = filters.x.column(CH_Z);
+        self.cands.push_back(Candidate {
+            tc: t,
+            x: std::array::from_fn(|i| xz[i]),
+            is: [0.0; 2],
+            at_grid: Vec::new(),
+            free: Vec::new(),
+        });
+        while self
+            .grid
+            .front()
+            .is_some_and(|g| g.0 < keep - LAG_MAX - PRE - 0.5 * GRID)
+        {
+            self.grid.pop_front();
+        }
+        while self
+            .cands
+            .front()
+            .is_some_and(|c| c.tc < keep - LAG_MAX - 0.5 * GRID)
+        {
+            self.cands.pop_front();
+        }
+        if t < self.holdoff_until
+            || self
+                .grid
+                .front()
+                .is_none_or(|g| g.0 > keep - LAG_MAX - PRE + 0.5 * GRID)
+        {
+            return None;
+        }
+        self.test(t, armed)
+    }
+
+    /// The local fit for every candidate lag: learns the scatter, returns a
+    /// step where one is declared.
+    fn test(&mut self, t: f64, armed: bool) -> Option<Correction> {
+        // Refining: the candidates are those of the detection, with the
+        // data since.
+        let refining = self.applied.is_some();
+        let anchor = t.min(self.detected_at);
+        let armed = armed && !refining;
+        let mut best: Option<Step> = None;
+        let mut fire = false;
+        let ready = self.learnt >= LEARN_TIME;
+        let w = 1.0 - (-GRID / LEARN_MEMORY).exp();
+        // One model for the whole window, the oldest kept (it has seen no
+        // sample after any candidate), and the baseline's rows, common to
+        // all candidates: the window is [t − LAG_MAX − PRE, t] for every
+        // lag, τ = (t_j − t)/PRE; I_e = c₀ + c₁τ + c₂τ² + b·I_Φ + d·I_S.
+        let (t0, th) = *self.models.front()?;
+        let pts: Vec<(f64, [f64; 2], [f64; 2])> = self
+            .grid
+            .iter()
+            .map(|(tj, g)| (*tj, self.ie(g, t0, &th), g[1]))
+            .collect();
+        let (_, ie0, ip0) = pts[0];
+        let (_, _, ip1) = *pts.last()?;
+        let sphi = (ip1[0] - ip0[0])
+            .hypot(ip1[1] - ip0[1])
+            .max(f64::MIN_POSITIVE);
+        let n = pts.len();
+        let mut rows: Vec<[SVector<f64, NU>; 2]> = Vec::with_capacity(n);
+        let mut ys: Vec<[f64; 2]> = Vec::with_capacity(n);
+        let mut a0 = SMatrix::<f64, NU, NU>::zeros();
+        let mut r0 = SVector::<f64, NU>::zeros();
+        let mut yy = 0.0;
+        for &(tj, ie, ip) in pts.iter() {
+            let tau = (tj - t) / PRE;
+            let row: [SVector<f64, NU>; 2] = std::array::from_fn(|k| {
+                let mut x = SVector::<f64, NU>::zeros();
+                x[3 * k] = 1.0;
+                x[3 * k + 1] = tau;
+                x[3 * k + 2] = tau * tau;
+                x[6] = (ip[k] - ip0[k]) / sphi;
+                x
+            });
+            let y: [f64; 2] = std::array::from_fn(|k| (ie[k] - ie0[k]) / sphi);
+            for k in 0..2 {
+                a0 += row[k] * row[k].transpose();
+                r0 += row[k] * y[k];
+                yy += y[k] * y[k];
+            }
+            rows.push(row);
+            ys.push(y);
+        }
+        let dof = (2 * n).saturating_sub(NU).max(1) as f64;
+        let mut res = Vec::new();
+        for lag in 0..NLAG {
+            let lag_t = LAG_MIN + lag as f64 * GRID;
+            for (ri, &nr) in RAMPS.iter().enumerate() {
+                // The change from t − lag − (nr − 1)·GRID over nr grid
+                // steps: the mean of the steps of nr candidates.
+                let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
+                let Some(c) = self
+                    .cands
+                    .iter()
+                    .position(|c| (c.tc - start_t).abs() < 0.5 * GRID)
+                else {
+                    continue;
+                };
+                if c + nr > self.cands.len() {
+                    continue;
+                }
+                let Some(g0) = self
+                    .grid
+                    .iter()
+                    .position(|g| (g.0 - self.cands[c].tc).abs() < 0.5 * GRID)
+                else {
+                    continue;
+                };
+                let (mut a, mut r) = (a0, r0);
+                for (j, row) in rows.iter().enumerate().skip(g0 + 1) {
+                    let mut v = [0.0; 2];
+                    for m in 0..nr {
+                        if let Some(x) = (j > g0 + m)
+                            .then(|| self.cands[c + m].at_grid.get(j - g0 - m - 1))
+                            .flatten()
+                        {
+                            v[0] += x[0];
+                            v[1] += x[1];
+                        }
+                    }
+                    for (k, x) in row.iter().enumerate() {
+                        let sv = v[k] / (nr as f64 * sphi);
+                        for i in 0..D {
+                            a[(D, i)] += sv * x[i];
+                        }
+                        a[(D, D)] += sv * sv;
+                        r[D] += sv * ys[j][k];
+                    }
+                }
+                for i in 0..D {
+                    a[(i, D)] = a[(D, i)];
+                }
+                let Some((d, var_d, rss)) = solve(&a, &r, yy, dof) else {
+                    continue;
+                };
+                // d̂ in units of the mass scale (the step column and the
+                // data both over sphi), the residuals absolute.
+                let rss = rss * sphi * sphi;
+                if ri == 0 {
+                    res.push(rss);
+                }
+                // The statistic in units of the learnt residual scatter, and
+                // over its own learnt scatter per lag (the residuals are
+                // correlated).
+                let z_ls2 = d * d * sphi * sphi / (var_d * self.res_var.max(f64::MIN_POSITIVE));
+                let v = self.z2[ri][lag];
+                if armed && self.res_var > 0.0 {
+                    let z2 = if v > 0.0 {
+                        z_ls2.min(Z_LEARN * Z_LEARN * v)
+                    } else {
+                        z_ls2
+                    };
+                    self.z2[ri][lag] = if v > 0.0 { v + w * (z2 - v) } else { z2 };
+                }
+                if ready && v > 0.0 {
+                    let z = (z_ls2 / v).sqrt();
+                    fire |= z > Z_FIRE && d < 0.0;
+                }
+                // The hypothesis of the largest likelihood (a loss of mass:
+                // a motor gains none).
+                if d < 0.0 && best.is_none_or(|b| z_ls2 > b.z) {
+                    best = Some(Step {
+                        d,
+                        t_c: self.cands[c].tc,
+                        ramp: nr,
+                        z: z_ls2,
+                    });
+                }
+            }
+        }
+        if !fire && !refining {
+            best = None;
+        }
+        if armed && best.is_none() && !res.is_empty() {
+            let r = res.iter().sum::<f64>() / res.len() as f64;
+            self.res_var = if self.res_var > 0.0 {
+                self.res_var + w * (r.min(Z_LEARN * Z_LEARN * self.res_var) - self.res_var)
+            } else {
+                r
+            };
+            self.learnt += GRID;
+        }
+        let sub = |st: &Step, sign: f64, cands: &VecDeque<Candidate>| {
+            let k0 = cands
+                .iter()
+                .position(|c| (c.tc - st.t_c).abs() < 0.5 * GRID);
+            k0.map(|k0| {
+                (k0..k0 + st.ramp)
+                    .filter_map(|k| cands.get(k))
+                    .map(|c| (sign * st.d / st.ramp as f64, c.tc, c.free.clone()))
+                    .collect::<Vec<_>>()
+            })
+            .unwrap_or_default()
+        };
+        let mut out = None;
+        match (self.applied, best) {
+            (None, Some(b)) if fire => {
+                out = Some(Correction {
+                    steps: sub(&b, 1.0, &self.cands),
+                    total: b.d,
+                });
+                self.applied = Some(b);
+                self.detected_at = t;
+            }
+            (Some(a), Some(b)) if a != b => {
+                let mut steps = sub(&a, -1.0, &self.cands);
+                steps.extend(sub(&b, 1.0, &self.cands));
+                out = Some(Correction {
+                    steps,
+                    total: b.d - a.d,
+                });
+                self.applied = Some(b);
+            }
+            _ => {}
+        }
+        if refining && t >= self.detected_at + REFINE - 0.5 * GRID {
+            // The window holds the change: no test until it has left; the
+            // models before the re-fit are not the stand's any more.
+            self.applied = None;
+            self.detected_at = f64::INFINITY;
+            self.holdoff_until = t + LAG_MAX + PRE;
+            self.grid.clear();
+            self.cands.clear();
+            self.models.clear();
+        }
+        out
+    }
+
+    /// The samples absorbed after `t_c`, in order: (h, φ, y, y_m,
+    /// reference, phase, forget).
+    fn after(&self, t_c: f64) -> impl Iterator<Item = &Absorbed> {
+        self.samples.iter().filter(move |s| s.t > t_c)
+    }
+
+    /// Keeps the combined normalized estimate ϑ of time `t`.
+    pub fn push_model(&mut self, t: f64, theta: [f64; NP]) {
+        self.models.push_back((t, theta));
+        while self.models.len() > 1 && self.models[1].0 <= t - DELAY {
+            self.models.pop_front();
+        }
+    }
+}
+
+/// The least-squares solution of the normal equations `a`, `r` (`yy` the
+/// data's sum of squares): the step d (unknown `D`), its variance per unit
+/// residual variance, and the residual variance over `dof`.
+fn solve(
+    a: &SMatrix<f64, NU, NU>,
+    r: &SVector<f64, NU>,
+    yy: f64,
+    dof: f64,
+) -> Option<(f64, f64, f64)> {
+    let ridge = 1e-12 * a.diagonal().max();
+    let ch = (a + SMatrix::<f64, NU, NU>::identity() * ridge).cholesky()?;
+    let sol = ch.solve(r);
+    let mut e = SVector::<f64, NU>::zeros();
+    e[D] = 1.0;
+    let var = ch.solve(&e)[D];
+    Some((sol[D], var, (yy - sol.dot(r)).max(0.0) / dof))
+}
+
+impl<const N: usize> IvFit<N> {
+    /// Re-fits with a step `d` of unknown 0 after the samples `post` (those
+    /// absorbed since the change, in order: h, φ, y, instruments, phase,
+    /// forgetting): b ← b + d·(A − A_post)e₀, the estimate moved by d.
+    fn step_unknown0<'a>(
+        &mut self,
+        d: f64,
+        post: impl Iterator<Item = (f64, SVector<f64, N>, f64, &'a [f64], f64, f64)>,
+    ) {
+        // Each post sample enters with y = its free response: b_post then
+        // holds Σ w ζ·free, the correction of the post samples.
+        let mut empty = self.clone();
+        for a in &mut empty.a {
+            *a = SMatrix::zeros();
+        }
+        for b in &mut empty.b {
+            *b = SVector::zeros();
+        }
+        for m in &mut empty.noise {
+            *m = SMatrix::zeros();
+        }
+        empty.batch = SVector::zeros();
+        for (h, phi, free, base, phase, forget) in post {
+            empty.absorb_forgetting(h, &phi, free, base, phase, forget);
+        }
+        for k in 0..2 {
+            let pre = (self.a[k] - empty.a[k]).column(0).into_owned();
+            self.b[k] += (pre + empty.b[k]) * d;
+        }
+        self.est[0] += d;
+        self.prior[0] += d;
+    }
+}
+
+impl RateFit {
+    /// A step `d` [kg] of the mass: the line restarts from the moved mass.
+    fn step(&mut self, d: f64) {
+        let dn = d / self.scale;
+        self.fit.est[0] += dn;
+        self.fit.prior[0] += dn;
+        self.fit.restart();
+        self.mean_miss = 0.0;
+        self.holdoff = self.short;
+    }
+}
+
+/// Applies a correction to the estimator's fits (see the module
+/// documentation): the coupling fit with all its samples since each
+/// sub-step, the mass fit with its own, the rate line moved.
+pub(super) fn refit(
+    det: &StepDetector,
+    corr: &Correction,
+    coupling: &mut IvFit<NP>,
+    mass: &mut IvFit<4>,
+    rate: &mut RateFit,
+    mass_scale: f64,
+) {
+    let memory = det.memory;
+    for (d, tc, free) in &corr.steps {
+        coupling.step_unknown0(
+            *d,
+            det.after(*tc).zip(free).map(|(s, &free)| {
+                (
+                    s.h,
+                    SVector::<f64, NP>::from_column_slice(&s.phi),
+                    free,
+                    &s.reference[..],
+                    s.phase,
+                    s.forget,
+                )
+            }),
+        );
+        mass.step_unknown0(
+            *d,
+            det.after(*tc).zip(free).map(|(s, &free)| {
+                (
+                    s.h,
+                    SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
+                    free,
+                    &s.reference[..2],
+                    s.phase,
+                    memory,
+                )
+            }),
+        );
+    }
+    rate.step(corr.total * mass_scale);
+}
