@@ -220,9 +220,11 @@ impl StepDetector {
         // 2e^(−iθ) = 2(cos θ − i sin θ), reference = [sin θ, cos θ, ..].
         let (sn, cs) = (2.0 * h * reference[0], 2.0 * h * reference[1]);
         let wc2 = filters.wc * filters.wc * scale_m;
+        // The discretization the bank stepped with.
+        let phi_l = &filters.steps[filters.order[0]].phi;
         for c in &mut self.cands {
             let x = SVector::<f64, 6>::from_column_slice(&c.x);
-            let x = filters.phi * x;
+            let x = phi_l * x;
             c.x = std::array::from_fn(|i| x[i]);
             c.free.push(wc2 * x[4]);
             let sig = phi[0] - wc2 * x[4];
