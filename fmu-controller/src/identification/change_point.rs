@@ -4,34 +4,40 @@
 //! re-fitted with the step so that `mass` jumps.
 //!
 //! **Equation error against a delayed model.** e = L[F − KZ] − φᵀϑ with ϑ
-//! the combined estimate of `DELAY` ago carried to now along its rates: the
-//! model has seen none of the samples the test looks at after a candidate
-//! change time t_c. A step d of M at t_c adds d·φ_M = d·s²L[Z] to e.
+//! one combined estimate, the oldest kept (`DELAY` old), carried along its
+//! rates over the whole window: it has seen none of the samples after any
+//! candidate change time t_c. A step d of M at t_c adds d·(φ_M − f_c) to
+//! e, f_c the free response of L's Z channel from its state at t_c (the
+//! filter's memory of the samples before the change).
 //!
 //! **Output error from the equation error.** e is colored: the sensor noise
 //! enters as (K − Mω²)n, small at the resonant drive, large off it. Its
 //! complex envelope at the drive tone, E = 2e·e^(−iθ) (θ the drive phase,
 //! from the noise-free references), integrated, I_e(t) = ∫E dt, is the
 //! output error in envelope form: the noise (iωC + 2Mω d/dt)N_Z integrates
-//! to about 2Mω·N_Z(t), white, while a step adds d·(I_Φ(t) − I_Φ(t_c)),
-//! I_Φ = ∫2φ_M e^(−iθ) dt, growing as the resonant response does.
+//! to about 2Mω·N_Z(t), white, while a step adds d·I_S(t), I_S =
+//! ∫2(φ_M − f_c)e^(−iθ)dt, growing as the resonant response does.
 //!
-//! **The test.** On a grid of `GRID` seconds, for each candidate t_c with
-//! lag t − t_c in [`LAG_MIN`, `LAG_MAX`], a least-squares fit over
-//! [t_c − `PRE`, t] of I_e = c₀ + c₁τ + c₂τ² (complex: the slowly varying
-//! model error of the fits) + b·I_Φ (an error of M through the whole
-//! window, the drive's changes included) + d·(I_Φ − I_Φ(t_c))₊ (the step;
-//! the other unknowns continuous). Its statistic is d̂ over its own
-//! scatter, learnt per lag on the run itself while no change is seen
-//! (clipped at 3σ): a change is declared where |d̂| exceeds `Z_FIRE`
-//! scatters, at the candidate of the largest ratio.
+//! **The test.** On a grid of `GRID` seconds, for changes starting
+//! `LAG_MIN`-`LAG_MAX` back (a step, or a ramp of `RAMPS` grid steps: the
+//! mean of the steps at its grid times), a least-squares fit over [t −
+//! `LAG_MAX` − `PRE`, t] of I_e = c₀ + c₁τ + c₂τ² (complex: the slowly
+//! varying model error) + b·I_Φ (an error of M through the whole window,
+//! the drive's changes included) + d·I_S (the change; the other unknowns
+//! continuous). The statistic is d̂ over its least-squares scatter (the
+//! residual variance learnt while nothing changes) over its own learnt
+//! scatter per lag and duration (clipped at 3σ; the residuals are
+//! correlated). A loss of mass above `Z_FIRE` is a step, at the hypothesis
+//! of the largest likelihood; it is re-estimated with the data of the next
+//! `REFINE` seconds (the previous one undone, the new one applied).
 //!
 //! **The re-fit.** Each fit's normal equations are sums over samples,
 //! carried and aged linearly, so A = A_pre + A_post, A_post those of the
 //! samples after t_c (replayed from a buffer into an empty copy of the
-//! fit). The pre-change samples satisfy the post-change equation with
-//! y + d·φ_M: b ← b + d·A_pre·e_M. With all other unknowns continuous this
-//! moves M by d and leaves the rest; the rate line restarts at the new mass.
+//! fit). In terms of the post-change M every sample satisfies y + d·f_c
+//! (f_c = φ_M before t_c): b ← b + d·(A_pre e_M + Σ w ζ f_c). With all
+//! other unknowns continuous this moves M by d and leaves the rest; the
+//! rate line restarts at the new mass.
 
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
