@@ -42,7 +42,7 @@
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-use super::{IvFit, RateFit, SvFilterBank, CH_Z, NP};
+use super::{IvFit, NoiseSums, RateFit, SvFilterBank, CH_Z, NP};
 use nalgebra::{SMatrix, SVector};
 
 /// Age of the model the equation error is taken against, s (≥ `LAG_MAX`).
@@ -540,9 +540,7 @@ impl<const N: usize> IvFit<N> {
         for b in &mut empty.b {
             *b = SVector::zeros();
         }
-        for m in &mut empty.noise {
-            *m = SMatrix::zeros();
-        }
+        empty.noise = NoiseSums::new();
         empty.batch = SVector::zeros();
         for (h, phi, free, base, phase, forget) in post {
             empty.absorb_forgetting(h, &phi, free, base, phase, forget);
