@@ -434,10 +434,11 @@ fn tabulated_burn_and_a_chunk() {
     );
     // Not met: the line assumes a constant rate over its 5 memories, which
     // the regressive profile's is not (measured 5.8 %), and after the chunk
-    // it restarts from the step with a second of data (measured 11.6 %).
-    // Guarded at the measured figures with a third more.
+    // (its past moved by the step, its slope kept) the fits' settling after
+    // the step bends the mass it follows (measured 10.3 %). Guarded at the
+    // measured figures with a third more.
     assert!(before < 0.08);
-    assert!(after < 0.16);
+    assert!(after < 0.14);
     // The step is detected 75-85 ms after the event (the test's threshold,
     // see `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
     // once; its size at 0.1 s is short of the chunk (measured 48 of 68 kg):

@@ -37,7 +37,7 @@
 //! fit). In terms of the post-change M every sample satisfies y + d·f_c
 //! (f_c = φ_M before t_c): b ← b + d·(A_pre e_M + Σ w ζ f_c). With all
 //! other unknowns continuous this moves M by d and leaves the rest; the
-//! rate line restarts at the new mass.
+//! rate line's past samples are moved by d alike (it keeps its slope).
 
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -555,12 +555,17 @@ impl<const N: usize> IvFit<N> {
 }
 
 impl RateFit {
-    /// A step `d` [kg] of the mass: the line restarts from the moved mass.
+    /// A step `d` [kg] of the mass: the line's past samples moved by it
+    /// (b ← b + d·A e₀), so that the line keeps its slope.
     fn step(&mut self, d: f64) {
         let dn = d / self.scale;
-        self.fit.est[0] += dn;
-        self.fit.prior[0] += dn;
-        self.fit.restart();
+        let f = &mut self.fit;
+        for k in 0..2 {
+            let col = f.a[k].column(0).into_owned();
+            f.b[k] += col * dn;
+        }
+        f.est[0] += dn;
+        f.prior[0] += dn;
         self.mean_miss = 0.0;
         self.holdoff = self.short;
     }
@@ -568,7 +573,7 @@ impl RateFit {
 
 /// Applies a correction to the estimator's fits (see the module
 /// documentation): the coupling fit with all its samples since each
-/// sub-step, the mass fit with its own, the rate line moved.
+/// sub-step, the mass fit with its own, the rate line's past moved.
 pub(super) fn refit(
     det: &StepDetector,
     corr: &Correction,
