@@ -444,11 +444,14 @@ impl<const N: usize> IvFit<N> {
         age_window(a0.as_mut_slice(), a1.as_mut_slice(), q, lambda);
         let [b0, b1] = &mut self.b;
         age_window(b0.as_mut_slice(), b1.as_mut_slice(), q, lambda);
-        for (i, &z) in base.iter().enumerate().take(n) {
-            for j in 0..N {
-                self.a[0][(i, j)] += z * phi[j];
+        let z = &base[..base.len().min(n)];
+        for (col, &p) in self.a[0].data.0.iter_mut().zip(phi.iter()) {
+            for (x, &zi) in col.iter_mut().zip(z) {
+                *x += zi * p;
             }
-            self.b[0][i] += z * y;
+        }
+        for (x, &zi) in self.b[0].iter_mut().zip(z) {
+            *x += zi * y;
         }
         let a = self.a[0] + self.a[1];
         let b = self.b[0] + self.b[1];
@@ -474,7 +477,10 @@ impl<const N: usize> IvFit<N> {
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
         // (AᵀA + ρ) x = e₀.
         let gain0 = if cholesky(&mut lhs) {
-            self.est = cholesky_solve(&lhs, a.tr_mul(&b) + self.prior * ridge + est_prev * hold);
+            self.est = cholesky_solve(
+                &lhs,
+                tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
+            );
             let mut e0 = SVector::<f64, N>::zeros();
             e0[0] = 1.0;
             mat_vec(&a, &cholesky_solve(&lhs, e0))
@@ -522,6 +528,13 @@ struct NoiseSums<const N: usize> {
     age: f64,
     shift: f64,
     steps: u32,
+    /// The window's M(Q) = M₀ + Q M₁ + Q² M₂ (M₀ = F₀ + 2F₁ + F₂,
+    /// M₁ = 2F₀ + 2F₁, M₂ = F₀) for its quadratic form, each as its
+    /// symmetric part packed into the upper triangle (M[i][j] + M[j][i]
+    /// above the diagonal), and for its trace tr M, Σᵢ (M[n+i,i] +
+    /// M[i,n+i]) and Σᵢ M[i,i], i < n.
+    form: [SMatrix<f64, N, N>; 3],
+    trace: [[f64; 3]; 3],
 }
 
 impl<const N: usize> NoiseSums<N> {
@@ -532,6 +545,8 @@ impl<const N: usize> NoiseSums<N> {
             age: 0.0,
             shift: 0.0,
             steps: 0,
+            form: [SMatrix::zeros(); 3],
+            trace: [[0.0; 3]; 3],
         }
     }
 
@@ -553,12 +568,19 @@ impl<const N: usize> NoiseSums<N> {
 
     /// N₀ += v vᵀ (a batch).
     fn add(&mut self, v: &SVector<f64, N>) {
-        self.refreeze();
+        self.bring_up_to_date();
         self.frozen[0] += v * v.transpose();
+        self.derive();
     }
 
-    /// The sums brought up to date (the transform applied, then reset).
+    /// The sums brought up to date and frozen anew.
     fn refreeze(&mut self) {
+        self.bring_up_to_date();
+        self.derive();
+    }
+
+    /// The transform applied to the frozen sums, then reset.
+    fn bring_up_to_date(&mut self) {
         let (q, [f0, f1, f2]) = (self.age, &self.frozen);
         let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
         for m in &mut now {
@@ -572,61 +594,60 @@ impl<const N: usize> NoiseSums<N> {
         };
     }
 
-    /// The weights of F₀, F₁, F₂ in the window N₀ + 2N₁ + N₂ (without Λ).
-    fn window_weights(&self) -> [f64; 3] {
-        let p = 1.0 + self.age;
-        [p * p, 2.0 * p, 1.0]
-    }
-
-    /// The trace of the window N₀ + 2N₁ + N₂: that of S M Sᵀ is
-    /// tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
-    fn window_trace(&self) -> f64 {
+    /// `form` and `trace` from the frozen sums.
+    fn derive(&mut self) {
         let n = N / 2;
-        let w = self.window_weights();
-        let c = self.shift;
-        let mut t = 0.0;
-        for (f, wk) in self.frozen.iter().zip(w) {
+        let [f0, f1, f2] = &self.frozen;
+        let m = [f0 + f1 * 2.0 + f2, (f0 + f1) * 2.0, *f0];
+        for ((form, trace), m) in self.form.iter_mut().zip(&mut self.trace).zip(&m) {
+            for j in 0..N {
+                for i in 0..j {
+                    form[(i, j)] = m[(i, j)] + m[(j, i)];
+                }
+                form[(j, j)] = m[(j, j)];
+            }
             let (mut tr, mut cross, mut head) = (0.0, 0.0, 0.0);
             for i in 0..N {
-                tr += f[(i, i)];
+                tr += m[(i, i)];
             }
             for i in 0..n {
-                cross += f[(n + i, i)] + f[(i, n + i)];
-                head += f[(i, i)];
+                cross += m[(n + i, i)] + m[(i, n + i)];
+                head += m[(i, i)];
             }
-            t += wk * (tr - c * cross + c * c * head);
+            *trace = [tr, cross, head];
         }
-        self.scale * t
     }
 
-    /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M u with u = Sᵀ g (uᵢ = gᵢ − c g_{n+i}
-    /// for i < n).
+    /// The trace of the window N₀ + 2N₁ + N₂, Λ tr(S M(Q) Sᵀ): that of
+    /// S M Sᵀ is tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
+    fn window_trace(&self) -> f64 {
+        let c = self.shift;
+        let part = |[tr, cross, head]: [f64; 3]| tr - c * cross + c * c * head;
+        let [t0, t1, t2] = self.trace.map(part);
+        self.scale * (t0 + self.age * (t1 + self.age * t2))
+    }
+
+    /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M(Q) u with u = Sᵀ g (uᵢ = gᵢ − c
+    /// g_{n+i} for i < n), over the upper triangle of M's symmetric part.
     fn window_form(&self, g: &SVector<f64, N>) -> f64 {
         let n = N / 2;
-        let mut u = *g;
+        let mut u = g.data.0[0];
         for i in 0..n {
-            u[i] -= self.shift * g[n + i];
+            u[i] -= self.shift * u[n + i];
         }
-        let [w0, w1, _] = self.window_weights();
-        let [f0, f1, f2] = self.frozen.each_ref().map(columns);
+        let q = self.age;
+        let [p0, p1, p2] = self.form.each_ref().map(columns);
         let mut sum = 0.0;
-        for (j, uj) in u.iter().enumerate() {
+        for j in 0..N {
             let mut col = 0.0;
-            for (i, ui) in u.iter().enumerate() {
-                col += (w0 * f0[j][i] + w1 * f1[j][i] + f2[j][i]) * ui;
+            for i in 0..=j {
+                col += (p0[j][i] + q * (p1[j][i] + q * p2[j][i])) * u[i];
             }
-            sum += col * uj;
+            sum += col * u[j];
         }
         self.scale * sum
     }
 }
-
-// The fits' matrix operations, written out for the fixed sizes here. Each
-// does nalgebra's arithmetic in nalgebra's order (the products, sums and
-// divisions of `tr_mul`, `Cholesky::new`, `Cholesky::solve` and the
-// matrix-vector product), so that the fits give the same bits as those
-// would; they skip what the fits do not use (the upper triangle of the
-// symmetric AᵀA) and the copies.
 
 /// The instruments' rows carried along S: row n+i −= shift·row i (the
 /// rows of each column; n = R/2).
@@ -701,13 +722,20 @@ fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
     &m.data.0
 }
 
+/// Aᵀb, each entry the dot product of a column with b.
+fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
+    let (a, b) = (columns(a), &b.data.0[0]);
+    SVector::from_fn(|i, _| dot(&a[i], b))
+}
+
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
 fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
     let a = columns(a);
     let mut g = SMatrix::<f64, N, N>::zeros();
-    for (j, (gj, aj)) in g.data.0.iter_mut().zip(a).enumerate() {
-        for (gij, ai) in gj[j..].iter_mut().zip(&a[j..]) {
-            *gij = dot(ai, aj);
+    let gc = &mut g.data.0;
+    for j in 0..N {
+        for i in j..N {
+            gc[j][i] = dot(&a[i], &a[j]);
         }
     }
     g
@@ -716,24 +744,18 @@ fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
 /// Replaces the lower triangle of the symmetric `m` by its Cholesky factor
 /// L (the upper triangle is not part of it and is left with other values);
 /// false where a pivot is zero or negative. Each entry of L gets
-/// nalgebra's operations in nalgebra's order; the columns are worked on in
-/// pairs of rows from the even row at or above the diagonal (fixed-width
-/// steps, no remainder loops), which only changes the unused upper
-/// triangle.
+/// nalgebra's operations in nalgebra's order (x − g·y for its x + (−g)·y,
+/// the same number); the work is done on whole columns (fixed length: the
+/// compiler unrolls and vectorizes it), which only changes the unused
+/// upper triangle.
 fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
     let cols = &mut m.data.0;
     for j in 0..N {
-        let (done, rest) = cols.split_at_mut(j);
-        let cj = &mut rest[0];
-        let from = j & !1;
-        for ck in done.iter() {
-            let f = -ck[j];
-            for (x, y) in cj[from..]
-                .chunks_exact_mut(2)
-                .zip(ck[from..].chunks_exact(2))
-            {
-                x[0] += f * y[0];
-                x[1] += f * y[1];
+        let mut cj = cols[j];
+        for ck in &cols[..j] {
+            let g = ck[j];
+            for i in 0..N {
+                cj[i] -= g * ck[i];
             }
         }
         let d = cj[j];
@@ -741,37 +763,34 @@ fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
             return false;
         }
         let d = d.sqrt();
-        for x in cj[from..].chunks_exact_mut(2) {
-            x[0] /= d;
-            x[1] /= d;
+        for x in &mut cj {
+            *x /= d;
         }
         cj[j] = d;
+        cols[j] = cj;
     }
     true
 }
 
 /// x with L Lᵀ x = b (as nalgebra's `Cholesky::solve`).
-fn cholesky_solve<const N: usize>(
-    l: &SMatrix<f64, N, N>,
-    mut b: SVector<f64, N>,
-) -> SVector<f64, N> {
+fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) -> SVector<f64, N> {
     let l = columns(l);
-    let x = &mut b.data.0[0];
-    for (i, li) in l.iter().enumerate() {
-        let c = x[i] / li[i];
+    let mut x = b.data.0[0];
+    for i in 0..N {
+        let c = x[i] / l[i][i];
         x[i] = c;
-        for (xk, lki) in x[i + 1..].iter_mut().zip(&li[i + 1..]) {
-            *xk += -c * lki;
+        for k in i + 1..N {
+            x[k] -= c * l[i][k];
         }
     }
-    for (i, li) in l.iter().enumerate().rev() {
+    for i in (0..N).rev() {
         let mut dot = 0.0;
-        for (xk, lki) in x[i + 1..].iter().zip(&li[i + 1..]) {
-            dot += lki * xk;
+        for k in i + 1..N {
+            dot += l[i][k] * x[k];
         }
-        x[i] = (x[i] - dot) / li[i];
+        x[i] = (x[i] - dot) / l[i][i];
     }
-    b
+    SVector::from_data(nalgebra::ArrayStorage([x]))
 }
 
 /// `x.rem_euclid(2π)` (the same value), without its division for the
@@ -1234,6 +1253,8 @@ pub struct Probe {
     pub ratio: f64,
     pub level: f64,
     phase: f64,
+    /// sin, cos of `phase`.
+    sin_cos: (f64, f64),
     /// Probe frequency of the last step, rad/s.
     omega: f64,
     info: SMatrix<f64, 4, 4>,
@@ -1260,6 +1281,7 @@ impl Probe {
             ratio,
             level,
             phase: 0.0,
+            sin_cos: (0.0, 1.0),
             omega: 0.0,
             info: SMatrix::zeros(),
             rhs: SVector::zeros(),
@@ -1272,7 +1294,7 @@ impl Probe {
     /// Splits the measured `force` at drive phase θ (sin, cos given) into
     /// (smooth, held) and updates the fit. `w` is the drive frequency.
     pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
-        let (ps, pc) = self.phase.sin_cos();
+        let (ps, pc) = self.sin_cos;
         let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
         let lambda = (-h * w.max(1e-9) / (2.0 * PI * PROBE_FIT_CYCLES)).exp();
         self.info = self.info * lambda + basis * basis.transpose();
@@ -1308,8 +1330,9 @@ impl Probe {
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
         self.phase = wrap_2pi(self.phase + self.omega * h);
+        self.sin_cos = self.phase.sin_cos();
         if on && self.cycles >= PROBE_START_CYCLES {
-            self.level * self.amplitude * self.phase.sin()
+            self.level * self.amplitude * self.sin_cos.0
         } else {
             0.0
         }
@@ -1317,7 +1340,7 @@ impl Probe {
 
     /// sin, cos of the probe phase.
     pub fn reference(&self) -> (f64, f64) {
-        self.phase.sin_cos()
+        self.sin_cos
     }
 
     /// The measured drive-force amplitude, N.
