@@ -52,6 +52,9 @@ use crate::front_end::FrontEndOutput;
 use crate::tracking_loop::TrackingLoop;
 
 pub mod change_point;
+pub mod rate;
+
+pub use rate::{RateFit, RESTART_SIGMA};
 
 /// Unknowns of the fit: M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc.
 pub const NP: usize = 8;
@@ -297,6 +300,8 @@ pub struct Estimate {
     pub theta: [f64; NP],
     /// The fit has data enough and its relative uncertainty is small.
     pub valid: bool,
+    /// The time of the knot of M(t) detected at ignition, s.
+    pub knot: Option<f64>,
 }
 
 /// Relative standard deviation of the mass below which the estimate is
@@ -878,104 +883,6 @@ pub const RATE_MEMORY_RATIO: f64 = 5.0;
 /// Memory of the coupling fit relative to the mass fit's.
 pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
 
-/// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
-/// through it by exponentially weighted least squares (an [`IvFit`] with
-/// the line's own regressors as instruments), restarted where the burn
-/// changes (ignition, burnout, an event): when the mean miss of the line's
-/// prediction over the last `short` seconds exceeds `RESTART_SIGMA` times
-/// the misses' own scatter, the fit drops what it knew and fits a new line
-/// from there (then waits `short` before it tests again).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct RateFit {
-    fit: IvFit<2>,
-    memory: f64,
-    short: f64,
-    /// Mass scale (the fit works in units of it), kg.
-    scale: f64,
-    /// Mean miss over `short`, mean squared miss over `memory`
-    /// (normalized), time left before the next test.
-    mean_miss: f64,
-    miss2: f64,
-    holdoff: f64,
-    /// The scatter learnt only while the mean miss is within 2σ (see
-    /// [`RateFit::learning_scatter_while_unchanged`]).
-    hold_scatter: bool,
-    exps: ExpCache,
-}
-
-/// See [`RateFit`].
-pub const RESTART_SIGMA: f64 = 4.0;
-
-impl RateFit {
-    /// `m0`: a mass of the order of those measured [kg], and the first.
-    pub fn new(memory: f64, short: f64, m0: f64) -> Self {
-        let scale = m0.abs().max(f64::MIN_POSITIVE);
-        RateFit {
-            fit: IvFit::new(
-                memory,
-                &[1.0 / memory],
-                SVector::<f64, 2>::new(m0 / scale, 0.0),
-            ),
-            memory,
-            short,
-            scale,
-            mean_miss: 0.0,
-            miss2: 0.0,
-            holdoff: memory,
-            hold_scatter: false,
-            exps: ExpCache::new(),
-        }
-    }
-
-    /// Learns the scatter of the misses only while their mean is within
-    /// two of its standard deviations: a change of the rate (a kink of
-    /// M(t), ignition) makes the misses grow steadily, and a scatter that
-    /// learnt them (clipped at the bound, it grows as fast) would never let
-    /// the test see the change.
-    pub fn learning_scatter_while_unchanged(mut self) -> Self {
-        self.hold_scatter = true;
-        self
-    }
-
-    /// Takes the mass `m` [kg] after a step `h`, at drive phase `phase`;
-    /// returns the rate [kg/s].
-    pub fn update(&mut self, h: f64, m: f64, phase: f64) -> f64 {
-        let y = m / self.scale;
-        let (t, _) = self.fit.estimate();
-        let predicted = t[0] + h * t[1] / self.memory;
-        let miss = y - predicted;
-        self.mean_miss += (1.0 - self.exps.exp(-h / self.short)) * (miss - self.mean_miss);
-        self.holdoff -= h;
-        // The test falls on the step that ends nearest the holdoff's end:
-        // the holdoff is a multiple of usual steps, so a comparison with
-        // zero would be decided by the rounding of the steps' sum (and
-        // differ between masters whose step sizes differ in the last bit).
-        if self.holdoff <= 0.5 * h {
-            if self.mean_miss.abs() > RESTART_SIGMA * self.miss2.sqrt() && self.miss2 > 0.0 {
-                self.fit.restart();
-                self.holdoff = self.short;
-                self.mean_miss = 0.0;
-            } else if !self.hold_scatter
-                || self.miss2 == 0.0
-                || self.mean_miss.abs() <= 2.0 * self.miss2.sqrt()
-            {
-                // The scatter from misses clipped at the test's bound, so
-                // that the start and the changes themselves do not inflate it.
-                let bound = RESTART_SIGMA * RESTART_SIGMA * self.miss2;
-                let m2 = if self.miss2 > 0.0 {
-                    (miss * miss).min(bound)
-                } else {
-                    miss * miss
-                };
-                self.miss2 += (1.0 - self.exps.exp(-h / self.memory)) * (m2 - self.miss2);
-            }
-        }
-        self.fit
-            .absorb(h, &SVector::<f64, 2>::new(1.0, 0.0), y, &[1.0], phase);
-        self.fit.estimate().0[1] * self.scale / self.memory
-    }
-}
-
 /// The identification of M(t) (see the module documentation), in two
 /// fits on the same filtered signals:
 /// * the coupling fit, all eight unknowns [M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc]
@@ -1014,6 +921,8 @@ pub struct MassEstimator {
     settle_time: f64,
     /// Steps of M (a chunk): detected and re-fitted.
     change: change_point::StepDetector,
+    /// The knot of M(t) at ignition: detected and re-fitted.
+    knot: rate::Knot,
 }
 
 impl MassEstimator {
@@ -1061,6 +970,7 @@ impl MassEstimator {
             started: t0,
             settle_time: 10.0 / wh,
             change: change_point::StepDetector::new(cfg.memory),
+            knot: rate::Knot::new(cfg.memory),
         };
         e.settle(first);
         e
@@ -1159,6 +1069,8 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
+        self.knot
+            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget);
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);
@@ -1178,6 +1090,18 @@ impl MassEstimator {
             Some(corr) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
+                *self.coupling.estimate().0
+            }
+            None => th,
+        };
+        let m_fit = self.mass.estimate().0[I_M] * self.scale[I_M];
+        let th = match self
+            .knot
+            .observe(t1, h, m_fit, self.rate_started, &self.rate)
+        {
+            Some(age) => {
+                let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
+                self.knot.refit(age, c, m, r, self.cfg.memory);
                 *self.coupling.estimate().0
             }
             None => th,
@@ -1202,6 +1126,9 @@ impl MassEstimator {
             self.rate_started = true;
         }
         let mass_rate = self.rate.update(h, mass, phase);
+        if self.rate_started {
+            self.knot.record_mass(t1, h, mass, phase);
+        }
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;
         theta[I_MDOT] = mass_rate;
@@ -1221,6 +1148,7 @@ impl MassEstimator {
             mass_std,
             theta,
             valid,
+            knot: self.knot.time(),
         }
     }
 }

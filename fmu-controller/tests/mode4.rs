@@ -171,45 +171,162 @@ fn one_dof_live_firing() {
     }
 }
 
+/// The information limit of a burn rate: the Cramér–Rao bound of Ṁ from
+/// the sampled heave over `window` after the knot of M(t) (M(τ) = M −
+/// Ṁ·(τ − t_k): the knot's time, the mass there, the state and every other
+/// coefficient known), on a 1-DOF resonator driven at resonance (as
+/// `chunk_bound`): the change adds the force (τ − t_k)·Ṁ·Z'', whose
+/// response x = ∂Z/∂Ṁ builds up with the resonance; var(Ṁ) ≥ σ_Z²/Σx².
+fn rate_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f64 {
+    let sigma_z = NOISE / 2f64.sqrt();
+    let k = m * w * w;
+    let dt = 1e-5;
+    let (mut x, mut v, mut info) = (0.0, 0.0, 0.0);
+    let n = (window / dt).round() as usize;
+    let every = (h / dt).round() as usize;
+    for i in 0..n {
+        let t = i as f64 * dt;
+        let zdd = -w * w * amplitude * (w * t).sin();
+        v += dt * (t * zdd - c * v - k * x) / m;
+        x += dt * v;
+        if (i + 1) % every == 0 {
+            info += x * x;
+        }
+    }
+    sigma_z / info.sqrt()
+}
+
+/// The scatter of a rate taken from `mass` itself over `window` after the
+/// knot: a line through the mass at the knot (known) fitted to the mass's
+/// own error, taken as white at its spectral density 2σ²τ_c (σ its RMS,
+/// τ_c its correlation time, both measured over [t0, t1] of a run):
+/// var(Ṁ) = 2σ²τ_c·3/T³.
+fn rate_scatter_from_mass(r: &Record, t0: f64, t1: f64, window: f64) -> (f64, f64, f64) {
+    let e: Vec<f64> = r.idx(t0, t1).map(|i| r.mass[i] - r.true_mass[i]).collect();
+    let mean = e.iter().sum::<f64>() / e.len() as f64;
+    let e: Vec<f64> = e.iter().map(|x| x - mean).collect();
+    let var = e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64;
+    let h = r.t[1] - r.t[0];
+    // τ_c: the autocorrelation summed to its first zero.
+    let mut tau_c = 0.5 * h;
+    for lag in 1..e.len() / 4 {
+        let rho = e.iter().zip(&e[lag..]).map(|(a, b)| a * b).sum::<f64>()
+            / ((e.len() - lag) as f64 * var);
+        if rho <= 0.0 {
+            break;
+        }
+        tau_c += rho * h;
+    }
+    let sigma_rate = (2.0 * var * tau_c * 3.0 / window.powi(3)).sqrt();
+    (var.sqrt(), tau_c, sigma_rate)
+}
+
 #[test]
 fn mass_rate_follows_the_burn() {
-    let r = live(2, NOISE, 1e-3, &[]);
     let rate = -(stand_default(S::MassLive) - stand_default(S::MassBurnout)) / T_BURN;
-    let rel = |i: usize| ((r.mass_rate[i] - rate) / rate).abs();
-    let worst = |t0: f64, t1: f64| r.idx(t0, t1).map(rel).fold(0.0, f64::max);
-    let within = |t0: f64, t1: f64| {
-        r.idx(t0, t1).filter(|&i| rel(i) < 0.02).count() as f64 / r.idx(t0, t1).count() as f64
-    };
     let (t1, t6, tb) = (
         T_IGNITION + 1.0,
         T_IGNITION + 6.0,
         T_IGNITION + T_BURN - 1.0,
     );
-    println!(
-        "mass_rate (true {rate:.2} kg/s), target within 2 % from 1 s after ignition: worst {:.1} %, within 2 % for {:.1} % of the time; \
-         from 6 s after ignition worst {:.1} %, within 2 % for {:.1} % of the time",
-        100.0 * worst(t1, tb),
-        100.0 * within(t1, tb),
-        100.0 * worst(t6, tb),
-        100.0 * within(t6, tb)
-    );
-    // After ignition: the rate, and the mass error whose change the rate
-    // also carries (the fits lag the kink of M(t)).
-    let at = |t: f64| r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
-    for dt in [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
-        let i = at(T_IGNITION + dt);
+    let mut worst6 = [0.0; 2];
+    let mut within1 = [0.0; 2];
+    for (k, dof) in [2, 1].into_iter().enumerate() {
+        let r = live(dof, NOISE, 1e-3, &[]);
+        let rel = |i: usize| ((r.mass_rate[i] - rate) / rate).abs();
+        let worst = |t0: f64, t1: f64| r.idx(t0, t1).map(rel).fold(0.0, f64::max);
+        let within = |t0: f64, t1: f64| {
+            r.idx(t0, t1).filter(|&i| rel(i) < 0.02).count() as f64 / r.idx(t0, t1).count() as f64
+        };
+        let knot = r.knot[r.t.len() - 1];
         println!(
-            "  {dt} s after ignition: mass_rate {:.1} kg/s, mass error {:+.3} %",
-            r.mass_rate[i],
-            100.0 * (r.mass[i] / r.true_mass[i] - 1.0)
+            "{dof}-DOF: mass_rate (true {rate:.2} kg/s), target within 2 % from 1 s after ignition: worst {:.1} %, \
+             within 2 % for {:.1} % of the time; from 6 s after ignition worst {:.1} %, within 2 % for {:.1} % of the \
+             time; knot detected at {knot:.3} s (ignition {T_IGNITION} s; NaN: none)",
+            100.0 * worst(t1, tb),
+            100.0 * within(t1, tb),
+            100.0 * worst(t6, tb),
+            100.0 * within(t6, tb)
         );
+        let at = |t: f64| r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+        for dt in [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
+            let i = at(T_IGNITION + dt);
+            println!(
+                "  {dt} s after ignition: mass_rate {:.1} kg/s, mass error {:+.3} %",
+                r.mass_rate[i],
+                100.0 * (r.mass[i] / r.true_mass[i] - 1.0)
+            );
+        }
+        // What is reachable at 1 s after the knot: the information limit of
+        // the heave, and the scatter of a rate taken from this `mass`.
+        let i = at(T_IGNITION + 1.0);
+        let w = 2.0 * std::f64::consts::PI * r.f[i];
+        let amp = r
+            .idx(T_IGNITION - 0.2, T_IGNITION)
+            .map(|k| r.z_front[k].abs())
+            .fold(0.0, f64::max);
+        let crb = rate_bound(
+            r.true_mass[i],
+            stand_default(S::CfPlusCrLive),
+            w,
+            amp,
+            1.0,
+            1e-3,
+        );
+        let (sigma, tau_c, from_mass) = rate_scatter_from_mass(&r, W0, W1, 1.0);
+        println!(
+            "  reachable 1 s after the knot: Cramér–Rao of the rate from the heave σ ≥ {:.2} kg/s ({:.2} %); \
+             from `mass` (error RMS {sigma:.2} kg, correlation time {:.0} ms) σ ≈ {:.2} kg/s ({:.2} %)",
+            crb,
+            100.0 * crb / rate.abs(),
+            1e3 * tau_c,
+            from_mass,
+            100.0 * from_mass / rate.abs()
+        );
+        worst6[k] = worst(t6, tb);
+        within1[k] = within(t1, tb);
     }
-    // Not met from 1 s after ignition: the combined mass lags the kink of
-    // M(t) at ignition (its error swings by about 0.5 % over the first
-    // 2 s), so its slope is not the burn's, and the line through it, over
-    // 5 memories, takes seconds more. Asserted: what holds, the 2 % from
-    // 6 s after ignition.
-    assert!(worst(t6, tb) < 0.02);
+    // 2-DOF: not met from 1 s after ignition. The knot is not detected
+    // (the mass fit's M, on the coupling fit's terms, is too noisy before
+    // ignition and held by the coupling fit's lag after it): the combined
+    // mass lags the kink of M(t) (its error swings by about 0.5 % over the
+    // first 2 s) and the line through it, over 5 memories, takes seconds
+    // more. Asserted: what holds, the 2 % from 6 s after ignition.
+    assert!(worst6[0] < 0.02);
+    // 1-DOF: the knot is found (about 60 ms late: the hinge model is the
+    // fit's window without the filter L) and the fits re-fitted: the mass
+    // is right from its detection, the rate line anchored at the knot is
+    // biased by the knot's lateness over the first second or two, and
+    // restarts once when its holdoff ends (the worst figure). Not met from
+    // 1 s; asserted: within 2 % for 98 % of the time from 1 s after
+    // ignition (measured 98.9 %; 91.6 % on the 2-DOF stand without a
+    // knot) and the 2 % from 6 s.
+    assert!(worst6[1] < 0.02);
+    assert!(within1[1] > 0.98, "1-DOF within 2 % {:.3}", within1[1]);
+}
+
+#[test]
+fn knot_false_alarms_without_ignition() {
+    // No ignition within the run (the mass constant throughout): any knot
+    // is a false alarm. 1-DOF and 2-DOF, three noise seeds, 60 s each.
+    let mut alarms = 0;
+    let mut runs = 0;
+    for dof in [1, 2] {
+        for seed in [1, 2, 3] {
+            let mut s = stand(dof, NOISE);
+            s.push(SP::R(S::TIgnition, 1e3));
+            s.push(SP::I(S::NoiseSeed, seed));
+            let r = run_real(&s, &[P::I(Var::Mode, 4)], 1e-3, 60.0, 1.0);
+            let knot = r.knot[r.t.len() - 1];
+            if !knot.is_nan() {
+                alarms += 1;
+            }
+            runs += 1;
+            println!("{dof}-DOF, seed {seed}, no ignition, 60 s: knot {knot:.3} s (NaN: none)");
+        }
+    }
+    println!("knot false alarms: {alarms} in {runs} runs of 60 s without ignition");
+    assert_eq!(alarms, 0);
 }
 
 #[test]

@@ -184,6 +184,8 @@ pub struct Record {
     /// The controller's dM/dt and the stand's front sensor (real-stand runs).
     pub mass_rate: Vec<f64>,
     pub z_front: Vec<f64>,
+    /// Mode 4's detected knot time (NaN: none).
+    pub knot: Vec<f64>,
 }
 
 /// A controller parameter setting.

@@ -91,6 +91,13 @@ pub fn run_real_with(
         r.drive_speed.push(sv.real(S::DriveSpeed));
         r.mass_rate.push(cv.real(Var::MassRate));
         r.z_front.push(sv.real(S::ZFront));
+        r.knot.push(
+            ctrl.controller()
+                .mode()
+                .mass()
+                .and_then(|e| e.knot)
+                .unwrap_or(f64::NAN),
+        );
     }
     r
 }

@@ -1,0 +1,529 @@
+//! Mode 4's burn rate (issue 8: `mass_rate` within 2 % of dM/dt in the
+//! steady burn) and the knot of M(t) at ignition.
+//!
+//! **The rate.** [`RateFit`]: a line through the combined mass over 5
+//! memories of the mass fit, restarted where the burn changes.
+//!
+//! **The knot.** The fits model every coefficient as linear in time over
+//! their memories; at ignition M(t) bends from constant to −R, and a line
+//! drawn across the bend lags it for several memories (the coupling fit's
+//! the longest), the mass and the line through it with it. [`Knot`]
+//! detects the bend on the mass fit's own M, sampled every `KNOT_GRID`
+//! over `KNOT_SPAN`: for each candidate knot `KNOT_LAG_MIN`-`KNOT_LAG_MAX`
+//! back, a least-squares fit of M = a + r·G(τ − t_k), G the mass fit's own
+//! response to a unit hinge max(0, τ − t_k) (its window (1 + a/τ)e^(−a/τ)
+//! and line model, computed once). A loss r̂ beyond `KNOT_Z` of its own
+//! scatter per lag (learnt for `KNOT_LEARN_TIME` after the mass is valid,
+//! then with clipping at 3σ) is the knot, at the lag of the largest
+//! residual reduction r̂²·Σ(g − ḡ)². It is sought once (ignition: the
+//! burn starting from a constant mass).
+//!
+//! **The re-fit.** A fit's normal equations are sums over samples carried
+//! along the time-linear model, A = A_pre + A_post (A_post replayed from a
+//! buffer into an empty copy). Constant before the knot, a coefficient of
+//! a sample there has the regressor (t_k − t)·φ_value instead of (τ − t)·
+//! φ_value: A_pre's rate columns become (t_k − t)·ratio times its value
+//! columns (b is unchanged). Within the filter L's memory after the knot
+//! the post samples' regressors keep (τ − t) (a lag of L's group delay,
+//! tens of ms). The rate line is rebuilt from the masses before the knot
+//! (constant there: its anchor) with the same knot; the masses between
+//! the knot and its detection, which lagged, are dropped.
+
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+use super::{ExpCache, IvFit, NoiseSums, NP};
+
+/// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
+/// through it by exponentially weighted least squares (an [`IvFit`] with
+/// the line's own regressors as instruments), restarted where the burn
+/// changes (ignition, burnout, an event): when the mean miss of the line's
+/// prediction over the last `short` seconds exceeds `RESTART_SIGMA` times
+/// the misses' own scatter, the fit drops what it knew and fits a new line
+/// from there (then waits `short` before it tests again).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RateFit {
+    pub(super) fit: IvFit<2>,
+    pub(super) memory: f64,
+    pub(super) short: f64,
+    /// Mass scale (the fit works in units of it), kg.
+    pub(super) scale: f64,
+    /// Mean miss over `short`, mean squared miss over `memory`
+    /// (normalized), time left before the next test.
+    pub(super) mean_miss: f64,
+    pub(super) miss2: f64,
+    pub(super) holdoff: f64,
+    /// The scatter learnt only while the mean miss is within 2σ (see
+    /// [`RateFit::learning_scatter_while_unchanged`]).
+    pub(super) hold_scatter: bool,
+    pub(super) exps: ExpCache,
+    /// Restarts so far.
+    pub(super) restarts: u32,
+}
+
+/// See [`RateFit`].
+pub const RESTART_SIGMA: f64 = 4.0;
+
+impl RateFit {
+    /// `m0`: a mass of the order of those measured [kg], and the first.
+    pub fn new(memory: f64, short: f64, m0: f64) -> Self {
+        let scale = m0.abs().max(f64::MIN_POSITIVE);
+        RateFit {
+            fit: IvFit::new(
+                memory,
+                &[1.0 / memory],
+                SVector::<f64, 2>::new(m0 / scale, 0.0),
+            ),
+            memory,
+            short,
+            scale,
+            mean_miss: 0.0,
+            miss2: 0.0,
+            holdoff: memory,
+            hold_scatter: false,
+            exps: ExpCache::new(),
+            restarts: 0,
+        }
+    }
+
+    /// Learns the scatter of the misses only while their mean is within
+    /// two of its standard deviations: a change of the rate (a kink of
+    /// M(t), ignition) makes the misses grow steadily, and a scatter that
+    /// learnt them (clipped at the bound, it grows as fast) would never let
+    /// the test see the change.
+    pub fn learning_scatter_while_unchanged(mut self) -> Self {
+        self.hold_scatter = true;
+        self
+    }
+
+    /// Takes the mass `m` [kg] after a step `h`, at drive phase `phase`;
+    /// returns the rate [kg/s].
+    pub fn update(&mut self, h: f64, m: f64, phase: f64) -> f64 {
+        let y = m / self.scale;
+        let (t, _) = self.fit.estimate();
+        let predicted = t[0] + h * t[1] / self.memory;
+        let miss = y - predicted;
+        self.mean_miss += (1.0 - self.exps.exp(-h / self.short)) * (miss - self.mean_miss);
+        self.holdoff -= h;
+        // The test falls on the step that ends nearest the holdoff's end:
+        // the holdoff is a multiple of usual steps, so a comparison with
+        // zero would be decided by the rounding of the steps' sum (and
+        // differ between masters whose step sizes differ in the last bit).
+        if self.holdoff <= 0.5 * h {
+            if self.mean_miss.abs() > RESTART_SIGMA * self.miss2.sqrt() && self.miss2 > 0.0 {
+                self.fit.restart();
+                self.restarts += 1;
+                self.holdoff = self.short;
+                self.mean_miss = 0.0;
+            } else if !self.hold_scatter
+                || self.miss2 == 0.0
+                || self.mean_miss.abs() <= 2.0 * self.miss2.sqrt()
+            {
+                // The scatter from misses clipped at the test's bound, so
+                // that the start and the changes themselves do not inflate it.
+                let bound = RESTART_SIGMA * RESTART_SIGMA * self.miss2;
+                let m2 = if self.miss2 > 0.0 {
+                    (miss * miss).min(bound)
+                } else {
+                    miss * miss
+                };
+                self.miss2 += (1.0 - self.exps.exp(-h / self.memory)) * (m2 - self.miss2);
+            }
+        }
+        self.fit
+            .absorb(h, &SVector::<f64, 2>::new(1.0, 0.0), y, &[1.0], phase);
+        self.fit.estimate().0[1] * self.scale / self.memory
+    }
+}
+
+/// Spacing of the knot test's history of M and of its candidate knots, s.
+pub const KNOT_GRID: f64 = 0.02;
+/// Span of the history the hinge is fitted over, s.
+pub const KNOT_SPAN: f64 = 1.2;
+/// Lags of the candidate knots behind the present, s.
+pub const KNOT_LAG_MIN: f64 = 0.1;
+pub const KNOT_LAG_MAX: f64 = 0.5;
+/// Scatters of r̂ beyond which a knot is declared.
+pub const KNOT_Z: f64 = 8.0;
+/// Scatters at which the learning clips r̂.
+const KNOT_Z_LEARN: f64 = 3.0;
+/// Learning time before the test is armed, and the learnt scatter's time
+/// constant after it, s.
+pub const KNOT_LEARN_TIME: f64 = 2.0;
+const KNOT_LEARN_MEMORY: f64 = 5.0;
+/// Time constant of the learnt mean of r̂ (the fits' slow convergence), s.
+const KNOT_MEAN_MEMORY: f64 = 1.0;
+/// Relative move of the mass since the test was armed after which the
+/// burn is under way (a later bend is no ignition).
+pub const KNOT_MOVED: f64 = 0.01;
+/// Masses kept for the rate line's anchor, s.
+const RATE_ANCHOR: f64 = 3.0;
+const NLAG: usize = 21;
+const NHIST: usize = 61;
+
+/// One sample as the fits absorbed it (for the replay).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Absorbed {
+    t: f64,
+    h: f64,
+    phi: [f64; NP],
+    y: f64,
+    y_m: f64,
+    reference: [f64; 4],
+    phase: f64,
+    forget: f64,
+}
+
+/// The detector and re-fit of the knot at ignition (see the module
+/// documentation).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Knot {
+    /// Projection weights of r̂ per lag over the history (newest first),
+    /// and Σ(g − ḡ)² per lag.
+    weights: Vec<Vec<f64>>,
+    info: [f64; NLAG],
+    /// The mass fit's M at grid times, kg (newest last).
+    history: VecDeque<f64>,
+    next_grid: f64,
+    /// Learnt mean square of r̂ per lag, and the learning time so far.
+    r2: [f64; NLAG],
+    r_mean: [f64; NLAG],
+    learnt: f64,
+    samples: VecDeque<Absorbed>,
+    /// (t, h, mass, phase) as the rate line took them.
+    masses: VecDeque<(f64, f64, f64, f64)>,
+    /// The detected knot time.
+    time: Option<f64>,
+    /// When the rate line first restarted (a change of the burn), and
+    /// whether the test has ended without a knot.
+    changed_at: Option<f64>,
+    ended: bool,
+    /// The rate line's restarts and the mass when the test was armed.
+    restarts_armed: u32,
+    m_armed: f64,
+}
+
+/// The fitted present value of a line over the window (1 + a/τ)e^(−a/τ)
+/// of age a through a unit hinge max(0, x − a) (x the knot's age).
+fn hinge_response(tau: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let n = 6000;
+    let da = 30.0 * tau / n as f64;
+    let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..n {
+        let a = (i as f64 + 0.5) * da;
+        let w = (1.0 + a / tau) * (-a / tau).exp() * da;
+        let f = (x - a).max(0.0);
+        s0 += w;
+        s1 += w * a;
+        s2 += w * a * a;
+        f0 += w * f;
+        f1 += w * a * f;
+    }
+    // c − m·a fitted: [s0, −s1; −s1, s2]·[c, m] = [f0, −f1].
+    (s2 * f0 - s1 * f1) / (s0 * s2 - s1 * s1)
+}
+
+impl Knot {
+    /// `memory`: the mass fit's.
+    pub fn new(memory: f64) -> Self {
+        let mut weights = Vec::with_capacity(NLAG);
+        let mut info = [0.0; NLAG];
+        for (l, inf) in info.iter_mut().enumerate() {
+            let lag = KNOT_LAG_MIN + l as f64 * KNOT_GRID;
+            let g: [f64; NHIST] =
+                std::array::from_fn(|j| hinge_response(memory, lag - j as f64 * KNOT_GRID));
+            // g less its projection on the line a + b·(τ − t): r̂ is the
+            // change of slope whatever the slope before.
+            let n = NHIST as f64;
+            let x: [f64; NHIST] = std::array::from_fn(|j| -(j as f64) * KNOT_GRID);
+            let (mx, mg) = (x.iter().sum::<f64>() / n, g.iter().sum::<f64>() / n);
+            let sxx: f64 = x.iter().map(|x| (x - mx).powi(2)).sum();
+            let sxg: f64 = x.iter().zip(&g).map(|(x, g)| (x - mx) * (g - mg)).sum();
+            let perp: Vec<f64> = x
+                .iter()
+                .zip(&g)
+                .map(|(x, g)| (g - mg) - sxg / sxx * (x - mx))
+                .collect();
+            *inf = perp.iter().map(|p| p * p).sum();
+            weights.push(perp.iter().map(|p| p / *inf).collect());
+        }
+        Knot {
+            weights,
+            info,
+            history: VecDeque::with_capacity(NHIST + 1),
+            next_grid: f64::NEG_INFINITY,
+            r2: [0.0; NLAG],
+            r_mean: [0.0; NLAG],
+            learnt: 0.0,
+            samples: VecDeque::new(),
+            masses: VecDeque::new(),
+            time: None,
+            changed_at: None,
+            ended: false,
+            restarts_armed: 0,
+            m_armed: 0.0,
+        }
+    }
+
+    /// The detected knot time, if any.
+    pub fn time(&self) -> Option<f64> {
+        self.time
+    }
+
+    /// Keeps a sample the fits absorbed at `t` (until the knot).
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        y_m: f64,
+        reference: &[f64; 4],
+        phase: f64,
+        forget: f64,
+    ) {
+        if self.time.is_some() {
+            return;
+        }
+        self.samples.push_back(Absorbed {
+            t,
+            h,
+            phi: phi.as_slice().try_into().expect("NP"),
+            y,
+            y_m,
+            reference: *reference,
+            phase,
+            forget,
+        });
+        while self
+            .samples
+            .front()
+            .is_some_and(|s| s.t < t - KNOT_LAG_MAX - KNOT_GRID)
+        {
+            self.samples.pop_front();
+        }
+    }
+
+    /// Keeps a mass the rate line took (until the knot).
+    pub fn record_mass(&mut self, t: f64, h: f64, mass: f64, phase: f64) {
+        if self.time.is_some() {
+            return;
+        }
+        self.masses.push_back((t, h, mass, phase));
+        while self.masses.front().is_some_and(|m| m.0 < t - RATE_ANCHOR) {
+            self.masses.pop_front();
+        }
+    }
+
+    /// Takes the mass fit's M [kg] at `t` (`valid`: the mass is valid;
+    /// `rate`: the rate line, whose first restart, a change of the burn,
+    /// leaves the test `KNOT_SPAN` to find the knot: after it, or once the
+    /// mass has moved by `KNOT_MOVED`, the burn has begun without one, and a
+    /// later bend is no ignition); returns the age of a knot detected now.
+    pub fn observe(&mut self, t: f64, h: f64, m: f64, valid: bool, rate: &RateFit) -> Option<f64> {
+        if self.time.is_some() || self.ended {
+            return None;
+        }
+        if self.learnt < KNOT_LEARN_TIME {
+            self.restarts_armed = rate.restarts;
+            self.m_armed = m;
+        } else if (m - self.m_armed).abs() > KNOT_MOVED * self.m_armed {
+            self.changed_at = Some(t - KNOT_SPAN);
+        } else if rate.restarts > self.restarts_armed && self.changed_at.is_none() {
+            self.changed_at = Some(t);
+        }
+        if self.changed_at.is_some_and(|tc| t - tc > KNOT_SPAN) {
+            self.ended = true;
+            self.samples = VecDeque::new();
+            self.masses = VecDeque::new();
+            return None;
+        }
+        if !valid {
+            self.history.clear();
+            return None;
+        }
+        if t < self.next_grid - 0.5 * h {
+            return None;
+        }
+        self.next_grid = t + KNOT_GRID;
+        self.history.push_back(m);
+        if self.history.len() > NHIST {
+            self.history.pop_front();
+        }
+        if self.history.len() < NHIST {
+            return None;
+        }
+        let r: [f64; NLAG] = std::array::from_fn(|l| {
+            let w = &self.weights[l];
+            let r: f64 = self
+                .history
+                .iter()
+                .rev()
+                .zip(w.iter())
+                .map(|(y, p)| y * p)
+                .sum();
+            r - self.r_mean[l]
+        });
+        if self.learnt < KNOT_LEARN_TIME {
+            self.learnt += KNOT_GRID;
+            let n = self.learnt / KNOT_GRID;
+            let k = (1.0 / n).max(1.0 - (-KNOT_GRID / KNOT_MEAN_MEMORY).exp());
+            for ((s, m), x) in self.r2.iter_mut().zip(&mut self.r_mean).zip(r) {
+                *m += k * x;
+                *s += (x * x * (1.0 - k) - *s) / n;
+            }
+            return None;
+        }
+        let fired = r
+            .iter()
+            .zip(self.r2)
+            .any(|(&x, s)| x < 0.0 && x * x > KNOT_Z * KNOT_Z * s);
+        if fired {
+            let (l, _) = r
+                .iter()
+                .zip(self.info)
+                .enumerate()
+                .filter(|(_, (&x, _))| x < 0.0)
+                .map(|(l, (&x, inf))| (l, x * x * inf))
+                .fold((0, 0.0), |best, c| if c.1 > best.1 { c } else { best });
+            let lag = KNOT_LAG_MIN + l as f64 * KNOT_GRID;
+            self.time = Some(t - lag);
+            return Some(lag);
+        }
+        let k = 1.0 - (-KNOT_GRID / KNOT_LEARN_MEMORY).exp();
+        let km = 1.0 - (-KNOT_GRID / KNOT_MEAN_MEMORY).exp();
+        for ((s, m), x) in self.r2.iter_mut().zip(&mut self.r_mean).zip(r) {
+            let clip = KNOT_Z_LEARN * s.sqrt();
+            let xc = x.clamp(-clip, clip);
+            *m += km * xc;
+            *s += k * (xc * xc - *s);
+        }
+        None
+    }
+
+    /// Re-fits the coupling and mass fits and rebuilds the rate line with
+    /// the knot detected `age` ago (see the module documentation); the
+    /// fits are solved again.
+    pub(super) fn refit(
+        &mut self,
+        age: f64,
+        coupling: &mut IvFit<NP>,
+        mass: &mut IvFit<4>,
+        rate: &mut RateFit,
+        memory: f64,
+    ) {
+        let tk = self.time.expect("knot");
+        let restarts = rate.restarts;
+        let post = || self.samples.iter().filter(move |s| s.t > tk + 1e-9);
+        coupling.knot(
+            age,
+            post().map(|s| {
+                (
+                    s.h,
+                    SVector::<f64, NP>::from_column_slice(&s.phi),
+                    s.y,
+                    &s.reference[..],
+                    s.phase,
+                    s.forget,
+                )
+            }),
+        );
+        mass.knot(
+            age,
+            post().map(|s| {
+                (
+                    s.h,
+                    SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
+                    s.y_m,
+                    &s.reference[..2],
+                    s.phase,
+                    memory,
+                )
+            }),
+        );
+        if let Some(last) = self.samples.back() {
+            coupling.resolve(&last.reference, last.phase, last.forget);
+            mass.resolve(&last.reference[..2], last.phase, memory);
+        }
+        rate.rebuild_with_knot(tk, &self.masses);
+        rate.restarts = restarts;
+        self.samples.clear();
+        self.masses.clear();
+        self.history.clear();
+    }
+}
+
+impl<const N: usize> IvFit<N> {
+    /// Re-fits with every coefficient constant before a knot `age` ago:
+    /// `post`, the samples absorbed since (h, φ, y, instruments, phase,
+    /// forgetting), replayed into an empty copy give A_post; A_pre = A −
+    /// A_post has its rate columns replaced by −age·ratio times its value
+    /// columns.
+    fn knot<'a>(
+        &mut self,
+        age: f64,
+        post: impl Iterator<Item = (f64, SVector<f64, N>, f64, &'a [f64], f64, f64)>,
+    ) {
+        let mut empty = self.clone();
+        for a in &mut empty.a {
+            *a = SMatrix::zeros();
+        }
+        for b in &mut empty.b {
+            *b = SVector::zeros();
+        }
+        empty.noise = NoiseSums::new();
+        empty.batch = SVector::zeros();
+        for (h, phi, y, base, phase, forget) in post {
+            empty.absorb_forgetting(h, &phi, y, base, phase, forget);
+        }
+        for k in 0..2 {
+            let mut pre = self.a[k] - empty.a[k];
+            for i in (0..N).step_by(2) {
+                let value = pre.column(i) * (-age * self.rate_ratio[i]);
+                pre.set_column(i + 1, &value);
+            }
+            self.a[k] = empty.a[k] + pre;
+        }
+    }
+
+    /// Solves the normal equations again (a step of no time and no data).
+    fn resolve(&mut self, base: &[f64], phase: f64, forget: f64) {
+        self.absorb_forgetting(0.0, &SVector::zeros(), 0.0, base, phase, forget);
+    }
+}
+
+impl RateFit {
+    /// The line rebuilt from the masses `masses` (t, h, mass, phase) up to
+    /// the knot `tk`, constant there (its rate columns zeroed at the knot),
+    /// aged over those after it without taking them.
+    fn rebuild_with_knot(&mut self, tk: f64, masses: &VecDeque<(f64, f64, f64, f64)>) {
+        let Some(&(_, _, m0, _)) = masses.front() else {
+            return;
+        };
+        let mut fresh = RateFit::new(self.memory, self.short, m0);
+        fresh.hold_scatter = self.hold_scatter;
+        let one = SVector::<f64, 2>::new(1.0, 0.0);
+        let mut knotted = false;
+        for &(t, h, m, phase) in masses {
+            if t > tk && !knotted {
+                for a in &mut fresh.fit.a {
+                    a.set_column(1, &SVector::<f64, 2>::zeros());
+                }
+                knotted = true;
+            }
+            if knotted {
+                fresh.fit.absorb(h, &SVector::zeros(), 0.0, &[1.0], phase);
+            } else {
+                fresh.fit.absorb(h, &one, m / fresh.scale, &[1.0], phase);
+            }
+        }
+        fresh.miss2 = self.miss2 * (self.scale / fresh.scale).powi(2);
+        fresh.holdoff = self.memory;
+        *self = fresh;
+    }
+}
