@@ -1126,9 +1126,6 @@ impl MassEstimator {
             self.rate_started = true;
         }
         let mass_rate = self.rate.update(h, mass, phase);
-        if self.rate_started {
-            self.knot.record_mass(t1, h, mass, phase);
-        }
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;
         theta[I_MDOT] = mass_rate;

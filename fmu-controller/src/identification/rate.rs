@@ -10,13 +10,19 @@
 //! the longest), the mass and the line through it with it. [`Knot`]
 //! detects the bend on the mass fit's own M, sampled every `KNOT_GRID`
 //! over `KNOT_SPAN`: for each candidate knot `KNOT_LAG_MIN`-`KNOT_LAG_MAX`
-//! back, a least-squares fit of M = a + r·G(τ − t_k), G the mass fit's own
-//! response to a unit hinge max(0, τ − t_k) (its window (1 + a/τ)e^(−a/τ)
-//! and line model, computed once). A loss r̂ beyond `KNOT_Z` of its own
-//! scatter per lag (learnt for `KNOT_LEARN_TIME` after the mass is valid,
-//! then with clipping at 3σ) is the knot, at the lag of the largest
-//! residual reduction r̂²·Σ(g − ḡ)². It is sought once (ignition: the
-//! burn starting from a constant mass).
+//! back, a least-squares fit of M = a + b·(τ − t) + r·G(τ − t_k), G the
+//! mass fit's own response to a unit hinge max(0, τ − t_k) (its window
+//! (1 + a/τ)e^(−a/τ) and line model, computed once; the filter L left
+//! out): r̂ is the change of slope. Its mean (the fits' slow convergence,
+//! over `KNOT_MEAN_MEMORY`) and scatter per lag are learnt for
+//! `KNOT_LEARN_TIME` once the mass is valid, then with clipping at 3σ; a
+//! loss r̂ beyond `KNOT_Z` scatters is the knot, at the lag of the largest
+//! residual reduction r̂²·Σg⊥². It is sought once, for ignition (the burn
+//! starting from a constant mass): the test ends `KNOT_SPAN` after the
+//! rate line's first restart or once the mass has moved by `KNOT_MOVED`
+//! (the burn under way without a knot: a later bend, burnout or a chunk,
+//! is no ignition). Measured: no false alarm in 6 runs of 60 s without
+//! ignition; found on the 1-DOF stand, not on the 2-DOF (`tests/mode4.rs`).
 //!
 //! **The re-fit.** A fit's normal equations are sums over samples carried
 //! along the time-linear model, A = A_pre + A_post (A_post replayed from a
@@ -25,9 +31,9 @@
 //! φ_value: A_pre's rate columns become (t_k − t)·ratio times its value
 //! columns (b is unchanged). Within the filter L's memory after the knot
 //! the post samples' regressors keep (τ − t) (a lag of L's group delay,
-//! tens of ms). The rate line is rebuilt from the masses before the knot
-//! (constant there: its anchor) with the same knot; the masses between
-//! the knot and its detection, which lagged, are dropped.
+//! tens of ms). The rate line restarts at the detection (the masses since
+//! the knot lagged it); a line anchored at the knot (the masses before it
+//! constant) would be biased by the knot's error in time, R·δt/(t − t_k).
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -157,8 +163,6 @@ const KNOT_MEAN_MEMORY: f64 = 1.0;
 /// Relative move of the mass since the test was armed after which the
 /// burn is under way (a later bend is no ignition).
 pub const KNOT_MOVED: f64 = 0.01;
-/// Masses kept for the rate line's anchor, s.
-const RATE_ANCHOR: f64 = 3.0;
 const NLAG: usize = 21;
 const NHIST: usize = 61;
 
@@ -191,8 +195,6 @@ pub struct Knot {
     r_mean: [f64; NLAG],
     learnt: f64,
     samples: VecDeque<Absorbed>,
-    /// (t, h, mass, phase) as the rate line took them.
-    masses: VecDeque<(f64, f64, f64, f64)>,
     /// The detected knot time.
     time: Option<f64>,
     /// When the rate line first restarted (a change of the burn), and
@@ -260,7 +262,6 @@ impl Knot {
             r_mean: [0.0; NLAG],
             learnt: 0.0,
             samples: VecDeque::new(),
-            masses: VecDeque::new(),
             time: None,
             changed_at: None,
             ended: false,
@@ -287,7 +288,7 @@ impl Knot {
         phase: f64,
         forget: f64,
     ) {
-        if self.time.is_some() {
+        if self.time.is_some() || self.ended {
             return;
         }
         self.samples.push_back(Absorbed {
@@ -306,17 +307,6 @@ impl Knot {
             .is_some_and(|s| s.t < t - KNOT_LAG_MAX - KNOT_GRID)
         {
             self.samples.pop_front();
-        }
-    }
-
-    /// Keeps a mass the rate line took (until the knot).
-    pub fn record_mass(&mut self, t: f64, h: f64, mass: f64, phase: f64) {
-        if self.time.is_some() {
-            return;
-        }
-        self.masses.push_back((t, h, mass, phase));
-        while self.masses.front().is_some_and(|m| m.0 < t - RATE_ANCHOR) {
-            self.masses.pop_front();
         }
     }
 
@@ -340,7 +330,6 @@ impl Knot {
         if self.changed_at.is_some_and(|tc| t - tc > KNOT_SPAN) {
             self.ended = true;
             self.samples = VecDeque::new();
-            self.masses = VecDeque::new();
             return None;
         }
         if !valid {
@@ -406,9 +395,9 @@ impl Knot {
         None
     }
 
-    /// Re-fits the coupling and mass fits and rebuilds the rate line with
-    /// the knot detected `age` ago (see the module documentation); the
-    /// fits are solved again.
+    /// Re-fits the coupling and mass fits with the knot detected `age` ago
+    /// and restarts the rate line (see the module documentation); the fits
+    /// are solved again.
     pub(super) fn refit(
         &mut self,
         age: f64,
@@ -418,7 +407,6 @@ impl Knot {
         memory: f64,
     ) {
         let tk = self.time.expect("knot");
-        let restarts = rate.restarts;
         let post = || self.samples.iter().filter(move |s| s.t > tk + 1e-9);
         coupling.knot(
             age,
@@ -450,10 +438,8 @@ impl Knot {
             coupling.resolve(&last.reference, last.phase, last.forget);
             mass.resolve(&last.reference[..2], last.phase, memory);
         }
-        rate.rebuild_with_knot(tk, &self.masses);
-        rate.restarts = restarts;
-        self.samples.clear();
-        self.masses.clear();
+        rate.restart_at_knot();
+        self.samples = VecDeque::new();
         self.history.clear();
     }
 }
@@ -498,32 +484,11 @@ impl<const N: usize> IvFit<N> {
 }
 
 impl RateFit {
-    /// The line rebuilt from the masses `masses` (t, h, mass, phase) up to
-    /// the knot `tk`, constant there (its rate columns zeroed at the knot),
-    /// aged over those after it without taking them.
-    fn rebuild_with_knot(&mut self, tk: f64, masses: &VecDeque<(f64, f64, f64, f64)>) {
-        let Some(&(_, _, m0, _)) = masses.front() else {
-            return;
-        };
-        let mut fresh = RateFit::new(self.memory, self.short, m0);
-        fresh.hold_scatter = self.hold_scatter;
-        let one = SVector::<f64, 2>::new(1.0, 0.0);
-        let mut knotted = false;
-        for &(t, h, m, phase) in masses {
-            if t > tk && !knotted {
-                for a in &mut fresh.fit.a {
-                    a.set_column(1, &SVector::<f64, 2>::zeros());
-                }
-                knotted = true;
-            }
-            if knotted {
-                fresh.fit.absorb(h, &SVector::zeros(), 0.0, &[1.0], phase);
-            } else {
-                fresh.fit.absorb(h, &one, m / fresh.scale, &[1.0], phase);
-            }
-        }
-        fresh.miss2 = self.miss2 * (self.scale / fresh.scale).powi(2);
-        fresh.holdoff = self.memory;
-        *self = fresh;
+    /// A new line from the knot's detection on (as a restart, not counted
+    /// as one): the masses since the knot lagged it.
+    fn restart_at_knot(&mut self) {
+        self.fit.restart();
+        self.holdoff = self.short;
+        self.mean_miss = 0.0;
     }
 }
