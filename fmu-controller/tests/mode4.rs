@@ -556,8 +556,29 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * before,
         100.0 * after
     );
+    // The line's lag of a curvature, computed: a line fitted with the
+    // window (1 + a/T)e^(−a/T) (moments T^(k+1)(k! + (k+1)!)) to ½M̈a²
+    // has the slope −(18/7)·T·M̈ at the present; T the rate memory, M̈
+    // from the stand's mass (second difference over ±1 s, 1.5 s before the
+    // chunk, where the rate of the window is smallest).
+    let rate_memory = fmu_controller::fmu::IDENTIFICATION_MEMORY_DEFAULT
+        * fmu_controller::identification::RATE_MEMORY_RATIO;
+    let j = tabulated
+        .idx(T_CHUNK - 1.5 - 5e-4, T_CHUNK - 1.5 + 5e-4)
+        .next()
+        .expect("sample");
+    let kk = 1000;
+    let m = &tabulated.true_mass;
+    let mdd = (m[j + kk] - 2.0 * m[j] + m[j - kk]) / 1.0;
+    let rate_there = (m[j + kk] - m[j - kk]) / 2.0;
+    let lag_bias = 18.0 / 7.0 * rate_memory * mdd;
+    println!(
+        "  the line's lag of the curvature (computed): {lag_bias:.2} kg/s 1.5 s before the chunk, {:.1} % of the rate {rate_there:.1} kg/s",
+        100.0 * (lag_bias / rate_there).abs()
+    );
     // Not met: the line assumes a constant rate over its 5 memories, which
-    // the regressive profile's is not (measured 5.8 %), and after the chunk
+    // the regressive profile's is not (measured 5.8 %; the lag computed
+    // above), and after the chunk
     // (its past moved by the step, its slope kept) the fits' settling after
     // the step bends the mass it follows (measured 10.3 %). Guarded at the
     // measured figures with a third more.
