@@ -21,8 +21,8 @@
 //! starting from a constant mass): the test ends `KNOT_SPAN` after the
 //! rate line's first restart or once the mass has moved by `KNOT_MOVED`
 //! (the burn under way without a knot: a later bend, burnout or a chunk,
-//! is no ignition). Measured: no false alarm in 6 runs of 60 s without
-//! ignition; found on the 1-DOF stand, not on the 2-DOF (`tests/mode4.rs`).
+//! is no ignition). `tests/mode4.rs` counts its false alarms on runs
+//! without ignition and prints where it finds the knot.
 //!
 //! **The re-fit.** A fit's normal equations are sums over samples carried
 //! along the time-linear model, A = A_pre + A_post (A_post replayed from a
