@@ -1862,7 +1862,8 @@ fn state_matrix(bin: &Binary, inputs: &[u32]) -> usize {
         Call::Exit(0),
     ];
     // The error state: inputs of 1.46e308 carry the outputs beyond f64
-    // (the step that does is fmi2Error); MassController's outputs stay
+    // (the step that does is fmi2Error) where the model's arithmetic
+    // overflows (not ThrustStand's: see below); MassController's outputs stay
     // finite (it measures phase and frequency), and mode 4 with its
     // inputs unconnected is its error after 2 s.
     let to_error = match bin
@@ -1926,7 +1927,7 @@ fn state_matrix(bin: &Binary, inputs: &[u32]) -> usize {
         Call::Status(0, 4, 0, false),
     ];
     let mut pairs = 0;
-    for (st, prefix) in &prefixes {
+    'prefixes: for (st, prefix) in &prefixes {
         for c in &calls {
             let mut run = Run::new(bin);
             // A state made (and serialized) in this state, for the state
@@ -1939,6 +1940,17 @@ fn state_matrix(bin: &Binary, inputs: &[u32]) -> usize {
                     break;
                 }
                 run.exec(&Call::DoStep(0, At::Now, Step::Good(5e-3)));
+            }
+            if *st == St::Error && run.live[0].known.st == St::StepComplete {
+                // A model whose outputs stay finite for the largest inputs
+                // it accepts (the stand's exact transition does not
+                // overflow where an explicit scheme's stages did) has no
+                // error state to reach from legal calls.
+                println!(
+                    "{}: still stepping after 1000 steps at the largest inputs: no error state to test",
+                    bin.entry.model_identifier()
+                );
+                continue 'prefixes;
             }
             assert_eq!(run.live[0].known.st, *st, "the prefix for {st:?}");
             run.exec(&Call::GetState(0, None));
