@@ -1162,19 +1162,7 @@ impl MassEstimator {
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);
-        let th = match ch.observe(
-            t1,
-            h,
-            &phi,
-            y,
-            y_m,
-            &s.reference,
-            phase,
-            forget,
-            f,
-            sm,
-            armed,
-        ) {
+        let th = match ch.observe(t1, h, &phi, y, &s.reference, forget, f, sm, armed) {
             Some(corr) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);

@@ -73,17 +73,21 @@ const D: usize = NU - 1;
 /// Durations of the change the test tries, in grid steps: a step, and
 /// ramps (a chunk leaves over a time of its own) of 25 and 50 ms.
 const RAMPS: [usize; 3] = [1, 5, 10];
+/// The longest duration (grid steps): the candidates whose products a
+/// candidate keeps.
+const RMAX: usize = 10;
 
-/// One sample as the fits absorbed it (for the replay).
+/// The fit's unknowns without the change's: the baseline (c₀, c₁, c₂, b).
+type Base = SVector<f64, D>;
+
+/// One sample as the fits absorbed it (what the replay needs; the drive
+/// phase is that of `reference`, as the estimator takes it).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Absorbed {
     t: f64,
     h: f64,
     phi: [f64; NP],
-    y: f64,
-    y_m: f64,
     reference: [f64; 4],
-    phase: f64,
     forget: f64,
 }
 
@@ -100,17 +104,23 @@ pub struct Step {
 /// See [`StepDetector`]: y, φ₀..φ₇, tφ₀, tφ₂, tφ₄, tφ₆.
 type Ints = [[f64; 2]; 13];
 
-/// A candidate change time: the Z channel's filter state there, run on
-/// without input (L's response to the samples before t_c), and the step's
-/// regressor integrated since, ∫2(φ_M − free)e^(−iθ)dt, at each grid time.
+/// A candidate change time: the Z channel's filter state there (`x0`),
+/// and run on without input (`x`, L's response to the samples before
+/// t_c), and the step's regressor integrated since, I_S = ∫2(φ_M −
+/// free)e^(−iθ)dt, at each grid time after t_c. The sums the local fits
+/// take of I_S are kept as the grid samples come: per component (re, im)
+/// Σ I_S, Σ (t_j − t_c) I_S, Σ (t_j − t_c)² I_S and Σ (I_Φ,j − I_Φ(t_c))
+/// I_S, and the products Σ I_S·I_S' with the `RMAX` candidates from it on.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Candidate {
     tc: f64,
-    x: [f64; 6],
+    x0: [f64; 6],
+    x: SVector<f64, 6>,
     is: [f64; 2],
     at_grid: Vec<[f64; 2]>,
-    /// The free response (normalized as φ_M) at each step after t_c.
-    free: Vec<f64>,
+    ip: [f64; 2],
+    sums: [[f64; 4]; 2],
+    gram: [f64; RMAX],
 }
 
 /// The detector (see the module documentation).
@@ -183,8 +193,8 @@ impl StepDetector {
     }
 
     /// Takes the sample the fits absorbed over the step `h` ending at `t`
-    /// (`phi`, `y` of the coupling fit, `y_m` of the mass fit, the
-    /// instruments `reference`, the drive `phase`, the coupling fit's
+    /// (`phi`, `y` of the coupling fit, the instruments `reference`, whose
+    /// first two are the drive's sin θ, cos θ, the coupling fit's
     /// `forget`; `filters` after the step, `scale_m` the mass regressor's
     /// scale), and, on the grid, tests for a step. `armed`: the estimate
     /// is valid (the scatter is learnt only then).
@@ -195,9 +205,7 @@ impl StepDetector {
         h: f64,
         phi: &SVector<f64, NP>,
         y: f64,
-        y_m: f64,
         reference: &[f64; 4],
-        phase: f64,
         forget: f64,
         filters: &SvFilterBank<5>,
         scale_m: f64,
@@ -210,10 +218,7 @@ impl StepDetector {
             t,
             h,
             phi: std::array::from_fn(|i| phi[i]),
-            y,
-            y_m,
             reference: *reference,
-            phase,
             forget,
         });
         while self
@@ -229,11 +234,8 @@ impl StepDetector {
         // The discretization the bank stepped with.
         let phi_l = &filters.steps[filters.order[0]].phi;
         for c in &mut self.cands {
-            let x = SVector::<f64, 6>::from_column_slice(&c.x);
-            let x = phi_l * x;
-            c.x = std::array::from_fn(|i| x[i]);
-            c.free.push(wc2 * x[4]);
-            let sig = phi[0] - wc2 * x[4];
+            c.x = phi_l * c.x;
+            let sig = phi[0] - wc2 * c.x[4];
             c.is[0] += sig * cs;
             c.is[1] -= sig * sn;
         }
@@ -256,16 +258,35 @@ impl StepDetector {
             t + GRID
         };
         self.grid.push_back((t, self.int));
-        for c in &mut self.cands {
-            c.at_grid.push(c.is);
+        let ip = self.int[1];
+        let nc = self.cands.len();
+        for k in 0..nc {
+            let s = self.cands[k].is;
+            for m in 0..RMAX.min(nc - k) {
+                let s2 = self.cands[k + m].is;
+                self.cands[k].gram[m] += s[0] * s2[0] + s[1] * s2[1];
+            }
+            let c = &mut self.cands[k];
+            let dt = t - c.tc;
+            for (p, sums) in c.sums.iter_mut().enumerate() {
+                let v = s[p];
+                sums[0] += v;
+                sums[1] += dt * v;
+                sums[2] += dt * dt * v;
+                sums[3] += (ip[p] - c.ip[p]) * v;
+            }
+            c.at_grid.push(s);
         }
         let xz = filters.x.column(CH_Z);
         self.cands.push_back(Candidate {
             tc: t,
-            x: std::array::from_fn(|i| xz[i]),
+            x0: std::array::from_fn(|i| xz[i]),
+            x: xz.into_owned(),
             is: [0.0; 2],
             at_grid: Vec::new(),
-            free: Vec::new(),
+            ip,
+            sums: [[0.0; 4]; 2],
+            gram: [0.0; RMAX],
         });
         while self
             .grid
@@ -289,12 +310,52 @@ impl StepDetector {
         {
             return None;
         }
-        self.test(t, armed)
+        let (steps, total) = self.test(t, armed)?;
+        let steps = steps
+            .into_iter()
+            .map(|(d, tc, x0)| (d, tc, self.free_response(tc, &x0, filters, wc2)))
+            .collect();
+        Some(Correction { steps, total })
+    }
+
+    /// L's free response (times `wc2`, normalized as φ_M) from the Z
+    /// channel's state `x0` at `tc` at each sample since, with the
+    /// discretization the bank stepped with.
+    fn free_response(
+        &self,
+        tc: f64,
+        x0: &[f64; 6],
+        filters: &SvFilterBank<5>,
+        wc2: f64,
+    ) -> Vec<f64> {
+        let mut x = SVector::<f64, 6>::from_column_slice(x0);
+        self.after(tc)
+            .map(|s| {
+                let kept = filters
+                    .order
+                    .iter()
+                    .take(filters.steps.len())
+                    .map(|&k| &filters.steps[k])
+                    .find(|d| (d.h - s.h).abs() <= 1e-12 * s.h);
+                x = match kept {
+                    Some(d) => d.phi * x,
+                    None => filters.discretize(s.h).phi * x,
+                };
+                wc2 * x[4]
+            })
+            .collect()
     }
 
     /// The local fit for every candidate lag: learns the scatter, returns a
-    /// step where one is declared.
-    fn test(&mut self, t: f64, armed: bool) -> Option<Correction> {
+    /// step where one is declared (the sub-steps: size, time, the Z
+    /// channel's state then; and the total).
+    ///
+    /// The baseline (c₀, c₁, c₂, b) is common to all hypotheses: it is
+    /// solved once (A₀ = L Lᵀ, u = L⁻¹ r₀), and each hypothesis's column s
+    /// enters through its Schur complement, sᵀs − |L⁻¹A₀ₛ|², and sᵀy −
+    /// (L⁻¹A₀ₛ)·u, from the candidates' kept sums.
+    #[allow(clippy::type_complexity)]
+    fn test(&mut self, t: f64, armed: bool) -> Option<(Vec<(f64, f64, [f64; 6])>, f64)> {
         // Refining: the candidates are those of the detection, with the
         // data since.
         let refining = self.applied.is_some();
@@ -309,41 +370,89 @@ impl StepDetector {
         // all candidates: the window is [t − LAG_MAX − PRE, t] for every
         // lag, τ = (t_j − t)/PRE; I_e = c₀ + c₁τ + c₂τ² + b·I_Φ + d·I_S.
         let (t0, th) = *self.models.front()?;
-        let pts: Vec<(f64, [f64; 2], [f64; 2])> = self
-            .grid
-            .iter()
-            .map(|(tj, g)| (*tj, self.ie(g, t0, &th), g[1]))
-            .collect();
-        let (_, ie0, ip0) = pts[0];
-        let (_, _, ip1) = *pts.last()?;
+        let n = self.grid.len();
+        let ie0 = self.ie(&self.grid[0].1, t0, &th);
+        let ip0 = self.grid[0].1[1];
+        let ip1 = self.grid[n - 1].1[1];
         let sphi = (ip1[0] - ip0[0])
             .hypot(ip1[1] - ip0[1])
             .max(f64::MIN_POSITIVE);
-        let n = pts.len();
-        let mut rows: Vec<[SVector<f64, NU>; 2]> = Vec::with_capacity(n);
         let mut ys: Vec<[f64; 2]> = Vec::with_capacity(n);
-        let mut a0 = SMatrix::<f64, NU, NU>::zeros();
-        let mut r0 = SVector::<f64, NU>::zeros();
+        // The polynomial block (the same for re and im), the b column and
+        // the data.
+        let mut pp = [0.0; 5];
+        let mut pb = [[0.0; 3]; 2];
+        let mut bb = 0.0;
+        let mut r0 = Base::zeros();
         let mut yy = 0.0;
-        for &(tj, ie, ip) in pts.iter() {
+        for (tj, g) in self.grid.iter() {
             let tau = (tj - t) / PRE;
-            let row: [SVector<f64, NU>; 2] = std::array::from_fn(|k| {
-                let mut x = SVector::<f64, NU>::zeros();
-                x[3 * k] = 1.0;
-                x[3 * k + 1] = tau;
-                x[3 * k + 2] = tau * tau;
-                x[6] = (ip[k] - ip0[k]) / sphi;
-                x
+            let ie = self.ie(g, t0, &th);
+            let pw = [1.0, tau, tau * tau];
+            pp[0] += 1.0;
+            pp[1] += tau;
+            pp[2] += pw[2];
+            pp[3] += pw[2] * tau;
+            pp[4] += pw[2] * pw[2];
+            let y: [f64; 2] = std::array::from_fn(|k| {
+                let y = (ie[k] - ie0[k]) / sphi;
+                let xb = (g[1][k] - ip0[k]) / sphi;
+                for p in 0..3 {
+                    pb[k][p] += pw[p] * xb;
+                    r0[3 * k + p] += pw[p] * y;
+                }
+                bb += xb * xb;
+                r0[6] += xb * y;
+                yy += y * y;
+                y
             });
-            let y: [f64; 2] = std::array::from_fn(|k| (ie[k] - ie0[k]) / sphi);
-            for k in 0..2 {
-                a0 += row[k] * row[k].transpose();
-                r0 += row[k] * y[k];
-                yy += y[k] * y[k];
-            }
-            rows.push(row);
             ys.push(y);
         }
+        let mut a0 = SMatrix::<f64, D, D>::zeros();
+        for k in 0..2 {
+            for p in 0..3 {
+                for q in 0..3 {
+                    a0[(3 * k + p, 3 * k + q)] = pp[p + q];
+                }
+                a0[(3 * k + p, 6)] = pb[k][p];
+                a0[(6, 3 * k + p)] = pb[k][p];
+            }
+        }
+        a0[(6, 6)] = bb;
+        let ridge = 1e-12 * a0.diagonal().max();
+        let l = (a0 + SMatrix::<f64, D, D>::identity() * ridge)
+            .cholesky()?
+            .unpack();
+        let u = l.solve_lower_triangular(&r0)?;
+        let uu = u.norm_squared();
+        // Per candidate: L⁻¹ of its column's products with the baseline,
+        // that and u, and its product with the data.
+        let nc = self.cands.len();
+        let g_first = n - nc;
+        let per: Vec<(Base, f64, f64)> = self
+            .cands
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let dl = c.tc - t;
+                let mut q = Base::zeros();
+                for (p, s) in c.sums.iter().enumerate() {
+                    q[3 * p] = s[0];
+                    q[3 * p + 1] = (s[1] + dl * s[0]) / PRE;
+                    q[3 * p + 2] = (s[2] + 2.0 * dl * s[1] + dl * dl * s[0]) / (PRE * PRE);
+                    q[6] += s[3] + (c.ip[p] - ip0[p]) * s[0];
+                }
+                q[6] /= sphi;
+                let wq = l.solve_lower_triangular(&q).unwrap_or_else(Base::zeros);
+                let sy: f64 = c
+                    .at_grid
+                    .iter()
+                    .zip(&ys[g_first + k + 1..])
+                    .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
+                    .sum();
+                (wq, wq.dot(&u), sy)
+            })
+            .collect();
         let dof = (2 * n).saturating_sub(NU).max(1) as f64;
         let mut res = Vec::new();
         for lag in 0..NLAG {
@@ -352,50 +461,37 @@ impl StepDetector {
                 // The change from t − lag − (nr − 1)·GRID over nr grid
                 // steps: the mean of the steps of nr candidates.
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
-                let Some(c) = self
-                    .cands
-                    .iter()
-                    .position(|c| (c.tc - start_t).abs() < 0.5 * GRID)
-                else {
+                let near = |c: usize| (self.cands[c].tc - start_t).abs() < 0.5 * GRID;
+                let guess = ((start_t - self.cands[0].tc) / GRID).round();
+                let c = if guess >= 0.0 && (guess as usize) < nc && near(guess as usize) {
+                    guess as usize
+                } else if let Some(c) = (0..nc).find(|&c| near(c)) {
+                    c
+                } else {
                     continue;
                 };
-                if c + nr > self.cands.len() {
+                if c + nr > nc {
                     continue;
                 }
-                let Some(g0) = self
-                    .grid
-                    .iter()
-                    .position(|g| (g.0 - self.cands[c].tc).abs() < 0.5 * GRID)
-                else {
-                    continue;
-                };
-                let (mut a, mut r) = (a0, r0);
-                for (j, row) in rows.iter().enumerate().skip(g0 + 1) {
-                    let mut v = [0.0; 2];
-                    for m in 0..nr {
-                        if let Some(x) = (j > g0 + m)
-                            .then(|| self.cands[c + m].at_grid.get(j - g0 - m - 1))
-                            .flatten()
-                        {
-                            v[0] += x[0];
-                            v[1] += x[1];
-                        }
-                    }
-                    for (k, x) in row.iter().enumerate() {
-                        let sv = v[k] / (nr as f64 * sphi);
-                        for i in 0..D {
-                            a[(D, i)] += sv * x[i];
-                        }
-                        a[(D, D)] += sv * sv;
-                        r[D] += sv * ys[j][k];
-                    }
+                let sc = 1.0 / (nr as f64 * sphi);
+                let mut ss = 0.0;
+                let mut wq = Base::zeros();
+                let (mut wu, mut sy) = (0.0, 0.0);
+                for m in 0..nr {
+                    let g = &self.cands[c + m].gram;
+                    ss += g[0] + 2.0 * g[1..nr - m].iter().sum::<f64>();
+                    let (a, b, e) = &per[c + m];
+                    wq += a;
+                    wu += b;
+                    sy += e;
                 }
-                for i in 0..D {
-                    a[(i, D)] = a[(D, i)];
-                }
-                let Some((d, var_d, rss)) = solve(&a, &r, yy, dof) else {
+                let schur = ss * sc * sc + ridge - wq.norm_squared() * sc * sc;
+                if schur <= 0.0 || !schur.is_finite() {
                     continue;
-                };
+                }
+                let smy = (sy - wu) * sc;
+                let (d, var_d) = (smy / schur, 1.0 / schur);
+                let rss = (yy - uu - smy * d).max(0.0) / dof;
                 // d̂ in units of the mass scale (the step column and the
                 // data both over sphi), the residuals absolute.
                 let rss = rss * sphi * sphi;
@@ -450,7 +546,7 @@ impl StepDetector {
             k0.map(|k0| {
                 (k0..k0 + st.ramp)
                     .filter_map(|k| cands.get(k))
-                    .map(|c| (sign * st.d / st.ramp as f64, c.tc, c.free.clone()))
+                    .map(|c| (sign * st.d / st.ramp as f64, c.tc, c.x0))
                     .collect::<Vec<_>>()
             })
             .unwrap_or_default()
@@ -458,20 +554,14 @@ impl StepDetector {
         let mut out = None;
         match (self.applied, best) {
             (None, Some(b)) if fire => {
-                out = Some(Correction {
-                    steps: sub(&b, 1.0, &self.cands),
-                    total: b.d,
-                });
+                out = Some((sub(&b, 1.0, &self.cands), b.d));
                 self.applied = Some(b);
                 self.detected_at = t;
             }
             (Some(a), Some(b)) if a != b => {
                 let mut steps = sub(&a, -1.0, &self.cands);
                 steps.extend(sub(&b, 1.0, &self.cands));
-                out = Some(Correction {
-                    steps,
-                    total: b.d - a.d,
-                });
+                out = Some((steps, b.d - a.d));
                 self.applied = Some(b);
             }
             _ => {}
@@ -489,8 +579,7 @@ impl StepDetector {
         out
     }
 
-    /// The samples absorbed after `t_c`, in order: (h, φ, y, y_m,
-    /// reference, phase, forget).
+    /// The samples absorbed after `t_c`, in order.
     fn after(&self, t_c: f64) -> impl Iterator<Item = &Absorbed> {
         self.samples.iter().filter(move |s| s.t > t_c)
     }
@@ -502,24 +591,6 @@ impl StepDetector {
             self.models.pop_front();
         }
     }
-}
-
-/// The least-squares solution of the normal equations `a`, `r` (`yy` the
-/// data's sum of squares): the step d (unknown `D`), its variance per unit
-/// residual variance, and the residual variance over `dof`.
-fn solve(
-    a: &SMatrix<f64, NU, NU>,
-    r: &SVector<f64, NU>,
-    yy: f64,
-    dof: f64,
-) -> Option<(f64, f64, f64)> {
-    let ridge = 1e-12 * a.diagonal().max();
-    let ch = (a + SMatrix::<f64, NU, NU>::identity() * ridge).cholesky()?;
-    let sol = ch.solve(r);
-    let mut e = SVector::<f64, NU>::zeros();
-    e[D] = 1.0;
-    let var = ch.solve(&e)[D];
-    Some((sol[D], var, (yy - sol.dot(r)).max(0.0) / dof))
 }
 
 impl<const N: usize> IvFit<N> {
@@ -592,7 +663,7 @@ pub(super) fn refit(
                     SVector::<f64, NP>::from_column_slice(&s.phi),
                     free,
                     &s.reference[..],
-                    s.phase,
+                    s.reference[0].atan2(s.reference[1]),
                     s.forget,
                 )
             }),
@@ -605,7 +676,7 @@ pub(super) fn refit(
                     SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
                     free,
                     &s.reference[..2],
-                    s.phase,
+                    s.reference[0].atan2(s.reference[1]),
                     memory,
                 )
             }),
