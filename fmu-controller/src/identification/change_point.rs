@@ -177,16 +177,23 @@ impl StepDetector {
         }
     }
 
-    /// I_e of grid sample `g` against the model ϑ of time t₀, linear in
-    /// time: e = y − Σ (ϑᵥ + ϑᵣ (t − t₀)/memory) φᵥ − ϑᵣ φᵣ over the pairs.
-    fn ie(&self, g: &Ints, t0: f64, th: &[f64; NP]) -> [f64; 2] {
+    /// The coefficients of I_e against the model ϑ of time t₀, linear in
+    /// time, per pair of values: ϑᵥ − ϑᵣ t₀/memory, ϑᵣ/memory, ϑᵣ.
+    fn ie_coefficients(&self, t0: f64, th: &[f64; NP]) -> [[f64; 3]; NP / 2] {
+        std::array::from_fn(|p| {
+            let (v, r) = (th[2 * p], th[2 * p + 1] / self.memory);
+            [v - r * t0, r, th[2 * p + 1]]
+        })
+    }
+
+    /// I_e of grid sample `g` against the model of `coef`
+    /// ([`Self::ie_coefficients`]): e = y − Σ (ϑᵥ + ϑᵣ (t − t₀)/memory) φᵥ
+    /// − ϑᵣ φᵣ over the pairs.
+    fn ie(g: &Ints, coef: &[[f64; 3]; NP / 2]) -> [f64; 2] {
         std::array::from_fn(|k| {
             let mut e = g[0][k];
-            for p in 0..NP / 2 {
-                let (v, r) = (th[2 * p], th[2 * p + 1] / self.memory);
-                e -= (v - r * t0) * g[1 + 2 * p][k]
-                    + r * g[9 + p][k]
-                    + th[2 * p + 1] * g[2 + 2 * p][k];
+            for (p, c) in coef.iter().enumerate() {
+                e -= c[0] * g[1 + 2 * p][k] + c[1] * g[9 + p][k] + c[2] * g[2 + 2 * p][k];
             }
             e
         })
@@ -259,14 +266,19 @@ impl StepDetector {
         };
         self.grid.push_back((t, self.int));
         let ip = self.int[1];
-        let nc = self.cands.len();
+        let cands = self.cands.make_contiguous();
+        let nc = cands.len();
         for k in 0..nc {
-            let s = self.cands[k].is;
-            for m in 0..RMAX.min(nc - k) {
-                let s2 = self.cands[k + m].is;
-                self.cands[k].gram[m] += s[0] * s2[0] + s[1] * s2[1];
+            let s = cands[k].is;
+            let mut gram = [0.0; RMAX];
+            for (m, g) in gram.iter_mut().enumerate().take(nc - k) {
+                let s2 = cands[k + m].is;
+                *g = s[0] * s2[0] + s[1] * s2[1];
             }
-            let c = &mut self.cands[k];
+            let c = &mut cands[k];
+            for (acc, g) in c.gram.iter_mut().zip(gram) {
+                *acc += g;
+            }
             let dt = t - c.tc;
             for (p, sums) in c.sums.iter_mut().enumerate() {
                 let v = s[p];
@@ -364,6 +376,10 @@ impl StepDetector {
         let mut best: Option<Step> = None;
         let mut fire = false;
         let ready = self.learnt >= LEARN_TIME;
+        if !armed && !refining && !ready {
+            // Nothing to learn and nothing can be declared.
+            return None;
+        }
         let w = 1.0 - (-GRID / LEARN_MEMORY).exp();
         // One model for the whole window, the oldest kept (it has seen no
         // sample after any candidate), and the baseline's rows, common to
@@ -371,7 +387,8 @@ impl StepDetector {
         // lag, τ = (t_j − t)/PRE; I_e = c₀ + c₁τ + c₂τ² + b·I_Φ + d·I_S.
         let (t0, th) = *self.models.front()?;
         let n = self.grid.len();
-        let ie0 = self.ie(&self.grid[0].1, t0, &th);
+        let coef = self.ie_coefficients(t0, &th);
+        let ie0 = Self::ie(&self.grid[0].1, &coef);
         let ip0 = self.grid[0].1[1];
         let ip1 = self.grid[n - 1].1[1];
         let sphi = (ip1[0] - ip0[0])
@@ -387,7 +404,7 @@ impl StepDetector {
         let mut yy = 0.0;
         for (tj, g) in self.grid.iter() {
             let tau = (tj - t) / PRE;
-            let ie = self.ie(g, t0, &th);
+            let ie = Self::ie(g, &coef);
             let pw = [1.0, tau, tau * tau];
             pp[0] += 1.0;
             pp[1] += tau;
@@ -427,10 +444,11 @@ impl StepDetector {
         let uu = u.norm_squared();
         // Per candidate: L⁻¹ of its column's products with the baseline,
         // that and u, and its product with the data.
-        let nc = self.cands.len();
+        self.cands.make_contiguous();
+        let cands = self.cands.as_slices().0;
+        let nc = cands.len();
         let g_first = n - nc;
-        let per: Vec<(Base, f64, f64)> = self
-            .cands
+        let per: Vec<(Base, f64, f64)> = cands
             .iter()
             .enumerate()
             .map(|(k, c)| {
@@ -461,10 +479,10 @@ impl StepDetector {
                 // The change from t − lag − (nr − 1)·GRID over nr grid
                 // steps: the mean of the steps of nr candidates.
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
-                let near = |c: usize| (self.cands[c].tc - start_t).abs() < 0.5 * GRID;
-                let guess = ((start_t - self.cands[0].tc) / GRID).round();
-                let c = if guess >= 0.0 && (guess as usize) < nc && near(guess as usize) {
-                    guess as usize
+                let near = |c: usize| (cands[c].tc - start_t).abs() < 0.5 * GRID;
+                let guess = ((start_t - cands[0].tc) / GRID + 0.5).max(0.0) as usize;
+                let c = if guess < nc && near(guess) {
+                    guess
                 } else if let Some(c) = (0..nc).find(|&c| near(c)) {
                     c
                 } else {
@@ -478,7 +496,7 @@ impl StepDetector {
                 let mut wq = Base::zeros();
                 let (mut wu, mut sy) = (0.0, 0.0);
                 for m in 0..nr {
-                    let g = &self.cands[c + m].gram;
+                    let g = &cands[c + m].gram;
                     ss += g[0] + 2.0 * g[1..nr - m].iter().sum::<f64>();
                     let (a, b, e) = &per[c + m];
                     wq += a;
@@ -520,7 +538,7 @@ impl StepDetector {
                 if d < 0.0 && best.is_none_or(|b| z_ls2 > b.z) {
                     best = Some(Step {
                         d,
-                        t_c: self.cands[c].tc,
+                        t_c: cands[c].tc,
                         ramp: nr,
                         z: z_ls2,
                     });
