@@ -138,6 +138,13 @@ pub struct StepDetector {
     cands: VecDeque<Candidate>,
     next_grid: f64,
     samples: VecDeque<Absorbed>,
+    /// The steps since the last grid time, common to all candidates: their
+    /// composed discretization Φ, Σ (e₄ᵀΦ)ᵀ·2h e^(−iθ)·wc² (re, im: the
+    /// free response's integral is xᵀ of it, x a candidate's state at the
+    /// grid time) and Σ φ_M·2h e^(−iθ).
+    seg_phi: SMatrix<f64, 6, 6>,
+    seg_free: [SVector<f64, 6>; 2],
+    seg_phi_m: [f64; 2],
     /// Learnt residual variance of I_e per grid sample (absolute), and
     /// mean square of the statistic per lag; the learning time so far.
     res_var: f64,
@@ -168,6 +175,9 @@ impl StepDetector {
             cands: VecDeque::new(),
             next_grid: f64::NEG_INFINITY,
             samples: VecDeque::new(),
+            seg_phi: SMatrix::identity(),
+            seg_free: [SVector::zeros(); 2],
+            seg_phi_m: [0.0; 2],
             res_var: 0.0,
             z2: [[0.0; NLAG]; RAMPS.len()],
             learnt: 0.0,
@@ -240,12 +250,12 @@ impl StepDetector {
         let wc2 = filters.wc * filters.wc * scale_m;
         // The discretization the bank stepped with.
         let phi_l = &filters.steps[filters.order[0]].phi;
-        for c in &mut self.cands {
-            c.x = phi_l * c.x;
-            let sig = phi[0] - wc2 * c.x[4];
-            c.is[0] += sig * cs;
-            c.is[1] -= sig * sn;
-        }
+        self.seg_phi = phi_l * self.seg_phi;
+        let r = self.seg_phi.row(4).transpose();
+        self.seg_free[0] += r * (wc2 * cs);
+        self.seg_free[1] -= r * (wc2 * sn);
+        self.seg_phi_m[0] += phi[0] * cs;
+        self.seg_phi_m[1] -= phi[0] * sn;
         let u: [f64; 13] = std::array::from_fn(|i| match i {
             0 => y,
             1..=8 => phi[i - 1],
@@ -265,6 +275,17 @@ impl StepDetector {
             t + GRID
         };
         self.grid.push_back((t, self.int));
+        // The candidates brought to the grid time: I_S += ∫(φ_M −
+        // free)·2e^(−iθ) over the steps since the last, x ← Φx.
+        for c in &mut self.cands {
+            for (k, is) in c.is.iter_mut().enumerate() {
+                *is += self.seg_phi_m[k] - c.x.dot(&self.seg_free[k]);
+            }
+            c.x = self.seg_phi * c.x;
+        }
+        self.seg_phi = SMatrix::identity();
+        self.seg_free = [SVector::zeros(); 2];
+        self.seg_phi_m = [0.0; 2];
         let ip = self.int[1];
         let cands = self.cands.make_contiguous();
         let nc = cands.len();
