@@ -500,15 +500,12 @@ impl StepDetector {
                 // The change from t − lag − (nr − 1)·GRID over nr grid
                 // steps: the mean of the steps of nr candidates.
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
-                let near = |c: usize| (cands[c].tc - start_t).abs() < 0.5 * GRID;
-                let guess = ((start_t - cands[0].tc) / GRID + 0.5).max(0.0) as usize;
-                let c = if guess < nc && near(guess) {
-                    guess
-                } else if let Some(c) = (0..nc).find(|&c| near(c)) {
-                    c
-                } else {
+                // The first candidate within half a grid step (the times
+                // increase).
+                let c = cands.partition_point(|c| c.tc - start_t <= -0.5 * GRID);
+                if c == nc || cands[c].tc - start_t >= 0.5 * GRID {
                     continue;
-                };
+                }
                 if c + nr > nc {
                     continue;
                 }
