@@ -234,10 +234,17 @@ impl Knot {
     pub fn new(memory: f64) -> Self {
         let mut weights = Vec::with_capacity(NLAG);
         let mut info = [0.0; NLAG];
+        // The hinge's ages x = lag − j·grid repeat across lags (a few dozen
+        // distinct values for the NLAG·NHIST pairs): each integrated once.
+        let mut hinge = std::collections::HashMap::new();
+        let mut response = |x: f64| {
+            *hinge
+                .entry(x.to_bits())
+                .or_insert_with(|| hinge_response(memory, x))
+        };
         for (l, inf) in info.iter_mut().enumerate() {
             let lag = KNOT_LAG_MIN + l as f64 * KNOT_GRID;
-            let g: [f64; NHIST] =
-                std::array::from_fn(|j| hinge_response(memory, lag - j as f64 * KNOT_GRID));
+            let g: [f64; NHIST] = std::array::from_fn(|j| response(lag - j as f64 * KNOT_GRID));
             // g less its projection on the line a + b·(τ − t): r̂ is the
             // change of slope whatever the slope before.
             let n = NHIST as f64;
