@@ -385,6 +385,28 @@ impl<const N: usize> IvFit<N> {
         self
     }
 
+    /// A copy with empty normal equations and noise sums into which the
+    /// samples `post` (h, φ, y, instruments, phase, forgetting) are
+    /// absorbed: their share of the sums, for the re-fits at a change.
+    pub(crate) fn replayed<'a>(
+        &self,
+        post: impl Iterator<Item = (f64, SVector<f64, N>, f64, &'a [f64], f64, f64)>,
+    ) -> Self {
+        let mut empty = self.clone();
+        for a in &mut empty.a {
+            *a = SMatrix::zeros();
+        }
+        for b in &mut empty.b {
+            *b = SVector::zeros();
+        }
+        empty.noise = NoiseSums::new();
+        empty.batch = SVector::zeros();
+        for (h, phi, y, base, phase, forget) in post {
+            empty.absorb_forgetting(h, &phi, y, base, phase, forget);
+        }
+        empty
+    }
+
     /// Forgets all data so far (keeps the estimate as the prior of what
     /// follows).
     pub fn restart(&mut self) {

@@ -42,7 +42,7 @@
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-use super::{IvFit, NoiseSums, RateFit, SvFilterBank, CH_Z, NP};
+use super::{IvFit, RateFit, SvFilterBank, CH_Z, NP};
 use nalgebra::{SMatrix, SVector};
 
 /// Age of the model the equation error is taken against, s (≥ `LAG_MAX`).
@@ -640,18 +640,7 @@ impl<const N: usize> IvFit<N> {
     ) {
         // Each post sample enters with y = its free response: b_post then
         // holds Σ w ζ·free, the correction of the post samples.
-        let mut empty = self.clone();
-        for a in &mut empty.a {
-            *a = SMatrix::zeros();
-        }
-        for b in &mut empty.b {
-            *b = SVector::zeros();
-        }
-        empty.noise = NoiseSums::new();
-        empty.batch = SVector::zeros();
-        for (h, phi, free, base, phase, forget) in post {
-            empty.absorb_forgetting(h, &phi, free, base, phase, forget);
-        }
+        let empty = self.replayed(post);
         for k in 0..2 {
             let pre = (self.a[k] - empty.a[k]).column(0).into_owned();
             self.b[k] += (pre + empty.b[k]) * d;

@@ -35,11 +35,11 @@
 //! the knot lagged it); a line anchored at the knot (the masses before it
 //! constant) would be biased by the knot's error in time, R·δt/(t − t_k).
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-use super::{ExpCache, IvFit, NoiseSums, NP};
+use super::{ExpCache, IvFit, NP};
 
 /// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
 /// through it by exponentially weighted least squares (an [`IvFit`] with
@@ -462,18 +462,7 @@ impl<const N: usize> IvFit<N> {
         age: f64,
         post: impl Iterator<Item = (f64, SVector<f64, N>, f64, &'a [f64], f64, f64)>,
     ) {
-        let mut empty = self.clone();
-        for a in &mut empty.a {
-            *a = SMatrix::zeros();
-        }
-        for b in &mut empty.b {
-            *b = SVector::zeros();
-        }
-        empty.noise = NoiseSums::new();
-        empty.batch = SVector::zeros();
-        for (h, phi, y, base, phase, forget) in post {
-            empty.absorb_forgetting(h, &phi, y, base, phase, forget);
-        }
+        let empty = self.replayed(post);
         for k in 0..2 {
             let mut pre = self.a[k] - empty.a[k];
             for i in (0..N).step_by(2) {
