@@ -36,25 +36,12 @@
 //! At a 1 ms step all three masters call the same two FMUs for the same
 //! work, so the FMUs' own compute is a floor common to all of them; a ratio
 //! R = fmpy / skytop is bounded by (fmpy's per-step master overhead + the
-//! FMU compute) / the FMU compute. Instruction counts per coupled step from
-//! callgrind on a 10 s cut (`valgrind --tool=callgrind skytop run
-//! live-firing --stop 10`):
-//!
-//! * `live-firing` (event-located): ≈ 24,000: MassController's `do_step`
-//!   11,600 (mode 1's sampling loop 5,500, most of it the matrix
-//!   exponentials of the pulse pieces that cut its steps at arbitrary
-//!   points; the front end 5,000), ThrustStand's 5,100 (one 1 ms step:
-//!   RK4 around the exact structural transition, whose 4×4 exponential is
-//!   ≈ 1,000; 1.07 calls per coupled step with the rolled-back ones), the
-//!   master 7,600 (connections through the C ABI, the rollback state, the
-//!   recorder).
-//! * `live-firing-mode4` (fixed steps): ≈ 27,500: MassController 16,900
-//!   (mode 4's estimator 11,500), ThrustStand 4,900, the master 5,700.
-//!
-//! At ≈ 7,000 instructions per µs that is 3-4 µs per step: the 1.5 µs
-//! target needs the controller's and the master's shares cut as the
-//! stand's was. The step, the scenario and the FMUs' internal steps are
-//! not changed to move the ratio.
+//! FMU compute) / the FMU compute. The split of a coupled step between the
+//! models, the export layer and the master is measured with callgrind on a
+//! cut of the run (`valgrind --tool=callgrind skytop run live-firing
+//! --stop 10`, each function's inclusive count over the coupled steps). The
+//! step, the scenario and the FMUs' internal steps are not changed to move
+//! the ratio.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
