@@ -305,9 +305,12 @@ fn mass_rate_follows_the_burn() {
     // the fit's window alone) and the fits re-fitted: the mass is right
     // from the detection on (0.004 % 1 s after ignition). Not met from 1 s:
     // for about 5 s after the knot `mass_rate` swings in pieces of
-    // 0.1-0.2 s by up to ±100 % while the mass error stays near 1e-5 —
-    // the line's restarts at 4σ misses, σ learnt before ignition, are the
-    // suspected cause (not verified). With the mode-4 drive at half
+    // 0.1-0.2 s by up to ±100 % while the mass error stays near 1e-5:
+    // the line restarts at 4σ misses 36 times in the run, σ being the
+    // scatter learnt before ignition (4e-7 of the mass) against misses of
+    // 1e-6-6e-6 after it. Relearning σ for a memory after each restart,
+    // with no test meanwhile, was tried: 2-DOF from 6 s 0.7 %, but 1-DOF
+    // from 6 s 74 % and 2-DOF from 1 s 243 %; not kept. With the mode-4 drive at half
     // bandwidth and without the knot it was worse (worst 89 % from 1 s,
     // 42 % from 6 s). Asserted: the 2 % from 6 s; from 1 s the measured
     // figures with a third more (worst 101.7 %, within 2 % for 94.7 %).
