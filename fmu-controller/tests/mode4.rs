@@ -181,6 +181,22 @@ fn one_dof_live_firing() {
 /// `chunk_bound`): the change adds the force (τ − t_k)·Ṁ·Z'', whose
 /// response x = ∂Z/∂Ṁ builds up with the resonance; var(Ṁ) ≥ σ_Z²/Σx².
 fn rate_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f64 {
+    resonator_bound(m, c, w, amplitude, window, h, |t| t)
+}
+
+/// σ_Z / √(Σ x(t_k)²): the Cramér–Rao bound of a coefficient d of the
+/// force profile(t)·d·Z'' on a 1-DOF resonator driven at resonance with
+/// heave amplitude `amplitude`, x = ∂Z/∂d integrated (Euler, 10 µs) over
+/// `window`, sampled every `h`, Z with the two sensors' mean noise σ/√2.
+fn resonator_bound(
+    m: f64,
+    c: f64,
+    w: f64,
+    amplitude: f64,
+    window: f64,
+    h: f64,
+    profile: impl Fn(f64) -> f64,
+) -> f64 {
     let sigma_z = NOISE / 2f64.sqrt();
     let k = m * w * w;
     let dt = 1e-5;
@@ -190,7 +206,7 @@ fn rate_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f6
     for i in 0..n {
         let t = i as f64 * dt;
         let zdd = -w * w * amplitude * (w * t).sin();
-        v += dt * (t * zdd - c * v - k * x) / m;
+        v += dt * (profile(t) * zdd - c * v - k * x) / m;
         x += dt * v;
         if (i + 1) % every == 0 {
             info += x * x;
@@ -471,23 +487,9 @@ fn chunk_seen(r: &Record, free: &Record) -> ChunkSeen {
 /// as the resonance builds up; Z has the white noise of the two sensors'
 /// mean, σ/√2, at each sample h: var(d) ≥ σ_Z² / Σ x(t_k)².
 fn chunk_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f64 {
-    let sigma_z = NOISE / 2f64.sqrt();
-    let k = m * w * w;
-    let dt = 1e-5;
-    let (mut x, mut v, mut info) = (0.0, 0.0, 0.0);
-    let n = (window / dt).round() as usize;
-    let every = (h / dt).round() as usize;
-    for i in 0..n {
-        let t = i as f64 * dt;
-        let ramp = (t / CHUNK_DURATION).min(1.0);
-        let zdd = -w * w * amplitude * (w * t).sin();
-        v += dt * (ramp * zdd - c * v - k * x) / m;
-        x += dt * v;
-        if (i + 1) % every == 0 {
-            info += x * x;
-        }
-    }
-    sigma_z / info.sqrt()
+    resonator_bound(m, c, w, amplitude, window, h, |t| {
+        (t / CHUNK_DURATION).min(1.0)
+    })
 }
 
 #[test]
