@@ -638,31 +638,31 @@ pub fn summary_table(s: &RunSummary) -> String {
                     fmt_opt(m.peak_response_frequency_hz, "Hz"),
                 ));
                 rows.push(("peak response", fmt_opt(m.peak_response, "")));
-            } else if kind == MetricsKind::Identification {
-                rows.push(("mass error max", fmt_opt(m.mass_error_max_pct, "%")));
-                rows.push(("mass error RMS", fmt_opt(m.mass_error_rms_pct, "%")));
-                rows.push(("estimate valid after", fmt_opt(m.lock_time_s, "s")));
-                rows.push((
-                    "drive − fn, RMS",
-                    fmt_opt(m.drive_offset_rms_pct, "% of fn"),
-                ));
-                rows.push((
-                    "drive − fn, max",
-                    fmt_opt(m.drive_offset_max_pct, "% of fn"),
-                ));
             } else {
                 rows.push(("mass error max", fmt_opt(m.mass_error_max_pct, "%")));
                 rows.push(("mass error RMS", fmt_opt(m.mass_error_rms_pct, "%")));
-                rows.push(("lock time", fmt_opt(m.lock_time_s, "s")));
-                rows.push(("settling time (1 %)", fmt_opt(m.settling_time_s, "s")));
-                rows.push((
-                    "limit-cycle frequency",
-                    fmt_opt(m.limit_cycle_frequency_hz, "Hz"),
-                ));
-                rows.push((
-                    "limit-cycle amplitude",
-                    fmt_opt(m.limit_cycle_amplitude_pct, "% of fn"),
-                ));
+                if kind == MetricsKind::Identification {
+                    rows.push(("estimate valid after", fmt_opt(m.lock_time_s, "s")));
+                    rows.push((
+                        "drive − fn, RMS",
+                        fmt_opt(m.drive_offset_rms_pct, "% of fn"),
+                    ));
+                    rows.push((
+                        "drive − fn, max",
+                        fmt_opt(m.drive_offset_max_pct, "% of fn"),
+                    ));
+                } else {
+                    rows.push(("lock time", fmt_opt(m.lock_time_s, "s")));
+                    rows.push(("settling time (1 %)", fmt_opt(m.settling_time_s, "s")));
+                    rows.push((
+                        "limit-cycle frequency",
+                        fmt_opt(m.limit_cycle_frequency_hz, "Hz"),
+                    ));
+                    rows.push((
+                        "limit-cycle amplitude",
+                        fmt_opt(m.limit_cycle_amplitude_pct, "% of fn"),
+                    ));
+                }
             }
         }
     }

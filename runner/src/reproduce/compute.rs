@@ -378,24 +378,10 @@ pub fn sweep_peaks(rec: &Recording, var: &str) -> Result<Vec<(f64, f64)>> {
     Ok(kept)
 }
 
-/// fn as the operational loop measures it: the mean drive frequency of
-/// the 1-DOF mode-3 step response over its last 2 s (mode 3 holds the 90°
-/// point, which is fn on the 1-DOF stand) [Hz].
-fn lock_fn(ctx: &Ctx, name: &str) -> Result<f64> {
-    let r = ctx.run(name, &[])?;
-    let (s, rec) = (&r.0, &r.1);
-    let w = col(rec, "stand.drive_speed")?;
-    let idx = indices(rec, s.stop_s - 2.0, s.stop_s);
-    if idx.is_empty() {
-        bail!("{name}: no samples in the last 2 s");
-    }
-    Ok(idx.iter().map(|&k| w[k]).sum::<f64>() / idx.len() as f64 / (2.0 * PI))
-}
-
 /// The mean drive frequency of `scenario` over its last 2 s [Hz].
 fn drive_frequency_at_lock(ctx: &Ctx, a: &Args) -> Result<Sim> {
     let name = a.str("scenario")?;
-    let f = lock_fn(ctx, name)?;
+    let f = lock_frequency(ctx, name, &[])?;
     num(
         f,
         format!("mean drive frequency of {name} over its last 2 s: {f:.4} Hz"),
@@ -404,7 +390,7 @@ fn drive_frequency_at_lock(ctx: &Ctx, a: &Args) -> Result<Sim> {
 
 /// K/ωn² at `scenario`'s drive frequency at lock.
 fn mass_at_lock(ctx: &Ctx, a: &Args) -> Result<Sim> {
-    let f = lock_fn(ctx, a.str("scenario")?)?;
+    let f = lock_frequency(ctx, a.str("scenario")?, &[])?;
     num(
         mass_from(f),
         format!("K/ωn² with K = 3.72e6 lbf/ft and the measured fn {f:.4} Hz"),
@@ -440,8 +426,8 @@ fn mass_from(f: f64) -> f64 {
 /// Eq (53) as the report used it: K(dy) = (ML − MB)/(1/ωn1² − 1/ωn2²) with
 /// ML − MB = 15,000 lb of propellant and the swept end-point frequencies.
 fn k_dynamic_eq53(ctx: &Ctx, _: &Args) -> Result<Sim> {
-    let f1 = lock_fn(ctx, "step-response-live-mode3")?;
-    let f2 = lock_fn(ctx, "step-response-carcass-mode3")?;
+    let f1 = lock_frequency(ctx, "step-response-live-mode3", &[])?;
+    let f2 = lock_frequency(ctx, "step-response-carcass-mode3", &[])?;
     let dm = 15_000.0 / 32.2;
     let (w1, w2) = (2.0 * PI * f1, 2.0 * PI * f2);
     let k = dm / (1.0 / (w1 * w1) - 1.0 / (w2 * w2));
@@ -1662,7 +1648,7 @@ fn b_fig11_low_gain_worse(ctx: &Ctx, _: &Args) -> Result<Sim> {
 // ------------------------------------------------------ Figs 24/25: 2-DOF steps
 
 /// Mean drive frequency over the last 2 s of `name` with `overrides` [Hz]
-/// (where the loop holds the stand).
+/// (where the loop holds the stand: on the 1-DOF stand mode 3's is fn).
 fn lock_frequency(ctx: &Ctx, name: &str, overrides: &[&str]) -> Result<f64> {
     let r = ctx.run(name, overrides)?;
     let (s, rec) = (&r.0, &r.1);
