@@ -198,27 +198,36 @@ pub fn lock_points(c: &Coefficients, l_front: f64, l_rear: f64, w_lo: f64, w_hi:
     let re = |w: f64| sensor_response(c, l_front, l_rear, w).re;
     let mut out = Vec::new();
     for piece in cuts.windows(2) {
-        let (mut lo, mut hi) = (piece[0], piece[1]);
-        let (mut flo, fhi) = (re(lo), re(hi));
-        if flo.signum() == fhi.signum() {
+        let Some(w) = bisect_sign_change(re, piece[0], piece[1]) else {
             continue;
-        }
-        loop {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            let fm = re(mid);
-            if fm.signum() == flo.signum() {
-                (lo, flo) = (mid, fm);
-            } else {
-                hi = mid;
-            }
-        }
-        let w = 0.5 * (lo + hi);
+        };
         if sensor_response(c, l_front, l_rear, w).im < 0.0 {
             out.push(w);
         }
     }
     out
+}
+
+/// The zero of `f` in [lo, hi] where its sign changes there, bisected to
+/// the last bit of the bracket (the bracket's midpoint); `None` if the
+/// signs at the ends agree.
+pub fn bisect_sign_change(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> Option<f64> {
+    let (mut lo, mut hi) = (lo, hi);
+    let mut flo = f(lo);
+    if flo.signum() == f(hi).signum() {
+        return None;
+    }
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let fm = f(mid);
+        if fm.signum() == flo.signum() {
+            (lo, flo) = (mid, fm);
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
 }

@@ -20,6 +20,8 @@
 //! [`expm`] where its error is largest: a step costs a polynomial
 //! evaluation instead of a matrix exponential.
 
+use numerics::mul_fixed;
+
 /// Number of structural states, [Z, Z', ψ, ψ'].
 pub const M: usize = 4;
 /// A 4×4 matrix, row-major.
@@ -33,23 +35,6 @@ pub fn mat_vec(m: &Mat, v: &Vector) -> Vector {
     let mut out = [0.0; M];
     for (o, row) in out.iter_mut().zip(m) {
         *o = row[0] * v[0] + row[1] * v[1] + row[2] * v[2] + row[3] * v[3];
-    }
-    out
-}
-
-/// a·b, skipping the zeros of `a` (the structure's matrix has 6 of 16).
-#[inline(always)]
-fn mat_mul(a: &Mat, b: &Mat) -> Mat {
-    let mut out = [[0.0; M]; M];
-    for i in 0..M {
-        for k in 0..M {
-            let aik = a[i][k];
-            if aik != 0.0 {
-                for j in 0..M {
-                    out[i][j] += aik * b[k][j];
-                }
-            }
-        }
     }
     out
 }
@@ -91,7 +76,7 @@ pub fn expm(a: &Mat, d: &Vector) -> Mat {
     }
     for k in (1..=terms).rev() {
         let f = scale / k as f64;
-        let mut t = mat_mul(&b, &e);
+        let mut t = mul_fixed(&b, &e);
         for (i, row) in t.iter_mut().enumerate() {
             for x in row.iter_mut() {
                 *x *= f;
@@ -101,7 +86,7 @@ pub fn expm(a: &Mat, d: &Vector) -> Mat {
         e = t;
     }
     for _ in 0..squarings {
-        e = mat_mul(&e, &e);
+        e = mul_fixed(&e, &e);
     }
     for i in 0..M {
         for j in 0..M {

@@ -321,7 +321,7 @@ fn lock_points_match_the_reference_computation() {
 #[test]
 fn lock_points_agree_with_a_dense_scan() {
     use fmi2::units::LBF;
-    use fmu_stand::dynamics::{coefficients, lock_points, sensor_response};
+    use fmu_stand::dynamics::{bisect_sign_change, coefficients, lock_points, sensor_response};
     use fmu_stand::params::{Burning, Dof};
     let scan = |c: &fmu_stand::dynamics::Coefficients, lf: f64, lr: f64, lo: f64, hi: f64| {
         const GRID: usize = 20_000;
@@ -329,24 +329,9 @@ fn lock_points_agree_with_a_dense_scan() {
         let at = |i: usize| lo + (hi - lo) * i as f64 / GRID as f64;
         let mut out = Vec::new();
         for i in 0..GRID {
-            let (mut a, mut b) = (at(i), at(i + 1));
-            let mut fa = re(a);
-            if fa.signum() == re(b).signum() {
+            let Some(w) = bisect_sign_change(re, at(i), at(i + 1)) else {
                 continue;
-            }
-            for _ in 0..200 {
-                let m = 0.5 * (a + b);
-                if m <= a || m >= b {
-                    break;
-                }
-                let fm = re(m);
-                if fm.signum() == fa.signum() {
-                    (a, fa) = (m, fm);
-                } else {
-                    b = m;
-                }
-            }
-            let w = 0.5 * (a + b);
+            };
             if sensor_response(c, lf, lr, w).im < 0.0 {
                 out.push(w);
             }

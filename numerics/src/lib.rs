@@ -12,4 +12,4 @@ pub mod rk4;
 pub mod state_space;
 
 pub use rk4::rk4_step;
-pub use state_space::{Mat, StateSpace, TransferFunctionError};
+pub use state_space::{mul_fixed, Mat, StateSpace, TransferFunctionError};

@@ -152,9 +152,10 @@ pub const SERIES_TERMS: usize = 30;
 
 type Small = [f64; MAX_EXP * MAX_EXP];
 
-/// `p·q` for M×M matrices: the loop order and zero skip of `Mat::mul`.
+/// `p·q` for M×M matrices: the loop order and zero skip of `Mat::mul`
+/// (a zero of `p` skips its row of `q`: sparse structure matrices).
 #[inline(always)]
-fn mul_fixed<const M: usize>(p: &[[f64; M]; M], q: &[[f64; M]; M]) -> [[f64; M]; M] {
+pub fn mul_fixed<const M: usize>(p: &[[f64; M]; M], q: &[[f64; M]; M]) -> [[f64; M]; M] {
     let mut r = [[0.0; M]; M];
     for i in 0..M {
         for k in 0..M {
