@@ -1462,31 +1462,7 @@ mod tests {
     /// kind of range.
     #[test]
     fn slot_admits_exactly_what_check_real_accepts() {
-        let vars = [
-            Variable::input("free", 0.0),
-            Variable::input("ranged", 0.0).range(-1.5, 2.0),
-            Variable::input("above", 0.0).min(0.0),
-            Variable::input("below", 0.0).max(-0.0),
-            Variable::input("point", 1.0).range(1.0, 1.0),
-        ];
-        let values = [
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::MAX,
-            f64::MIN,
-            f64::MIN_POSITIVE,
-            -f64::MIN_POSITIVE,
-            0.0,
-            -0.0,
-            1.0,
-            1.0 + f64::EPSILON,
-            1.0 - f64::EPSILON / 2.0,
-            -1.5,
-            -1.5 - 1e-15,
-            2.0,
-            2.0 + 1e-15,
-        ];
+        let (vars, values) = crate::variables::range_edge_cases();
         for var in &vars {
             let slot = Slot::new(var);
             for &x in &values {

@@ -475,6 +475,38 @@ pub fn check_table(table: &[Variable]) -> Result<(), String> {
     Ok(())
 }
 
+/// Variables with every kind of range, and values on and beside their
+/// edges (and the non-finite ones): the cases of the range checks' tests.
+#[cfg(test)]
+pub(crate) fn range_edge_cases() -> ([Variable; 5], [f64; 16]) {
+    let vars = [
+        Variable::input("free", 0.0),
+        Variable::input("ranged", 0.0).range(-1.5, 2.0),
+        Variable::input("above", 0.0).min(0.0),
+        Variable::input("below", 0.0).max(-0.0),
+        Variable::input("point", 1.0).range(1.0, 1.0),
+    ];
+    let values = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::MAX,
+        f64::MIN,
+        f64::MIN_POSITIVE,
+        -f64::MIN_POSITIVE,
+        0.0,
+        -0.0,
+        1.0,
+        1.0 + f64::EPSILON,
+        1.0 - f64::EPSILON / 2.0,
+        -1.5,
+        -1.5 - 1e-15,
+        2.0,
+        2.0 + 1e-15,
+    ];
+    (vars, values)
+}
+
 #[cfg(test)]
 mod table_tests {
     use super::*;
@@ -483,31 +515,7 @@ mod table_tests {
     /// accepts, on the edges of every kind of range.
     #[test]
     fn check_real_accepts_what_the_full_check_accepts() {
-        let vars = [
-            Variable::input("free", 0.0),
-            Variable::input("ranged", 0.0).range(-1.5, 2.0),
-            Variable::input("above", 0.0).min(0.0),
-            Variable::input("below", 0.0).max(-0.0),
-            Variable::input("point", 1.0).range(1.0, 1.0),
-        ];
-        let values = [
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::MAX,
-            f64::MIN,
-            f64::MIN_POSITIVE,
-            -f64::MIN_POSITIVE,
-            0.0,
-            -0.0,
-            1.0,
-            1.0 + f64::EPSILON,
-            1.0 - f64::EPSILON / 2.0,
-            -1.5,
-            -1.5 - 1e-15,
-            2.0,
-            2.0 + 1e-15,
-        ];
+        let (vars, values) = range_edge_cases();
         for var in &vars {
             for &x in &values {
                 assert_eq!(

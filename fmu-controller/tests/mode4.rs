@@ -46,20 +46,6 @@ fn live(dof: i32, noise: f64, h: f64, extra: &[SP]) -> Record {
     run_real(&s, &[P::I(Var::Mode, 4)], h, T_END, 1.0)
 }
 
-/// Max |relative mass error| over [t0, t1], where it is, and the RMS.
-fn errors(r: &Record, t0: f64, t1: f64) -> (f64, f64, f64) {
-    let (mut max, mut at, mut sum, mut n) = (0.0f64, 0.0, 0.0, 0usize);
-    for i in r.idx(t0, t1) {
-        let e = r.mass[i] / r.true_mass[i] - 1.0;
-        if e.abs() > max {
-            (max, at) = (e.abs(), r.t[i]);
-        }
-        sum += e * e;
-        n += 1;
-    }
-    (max, at, (sum / n as f64).sqrt())
-}
-
 fn locked_throughout(r: &Record, t0: f64, t1: f64) -> bool {
     r.idx(t0, t1).all(|i| r.locked[i])
 }
@@ -105,8 +91,8 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
         ),
     ] {
         let r = live(2, NOISE, 1e-3, &extra);
-        let (max, at, rms) = errors(&r, W0, W1);
-        let (max3, at3, _) = errors(&r, W0 + 1.0, W1);
+        let (max, at, rms) = r.mass_errors(W0, W1);
+        let (max3, at3, _) = r.mass_errors(W0 + 1.0, W1);
         // Where the max is: the drive against fn, and the z_front amplitude
         // there (±0.1 s) against the resonant one the noise is scaled to.
         let i = r.idx(at - 5e-4, at + 5e-4).next().expect("sample");
@@ -141,7 +127,7 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
 #[test]
 fn noise_free_two_dof_firing() {
     let r = live(2, 0.0, 1e-3, &[]);
-    let (max, at, rms) = errors(&r, W0, W1);
+    let (max, at, rms) = r.mass_errors(W0, W1);
     println!(
         "2-DOF, A10 ramp, no noise: max {:.4} % (at {at:.2} s), RMS {:.4} %",
         100.0 * max,
@@ -157,7 +143,7 @@ fn noise_free_two_dof_firing() {
 fn one_dof_live_firing() {
     for noise in [0.0, NOISE] {
         let r = live(1, noise, 1e-3, &[]);
-        let (max, at, rms) = errors(&r, W0, W1);
+        let (max, at, rms) = r.mass_errors(W0, W1);
         println!(
             "1-DOF, noise {:.1} %: max {:.4} % (at {at:.2} s), RMS {:.4} % (target max 0.02 %)",
             100.0 * noise / AMPLITUDE,
@@ -364,7 +350,7 @@ fn communication_step_does_not_change_the_estimate() {
     for noise in [0.0, NOISE] {
         let max_at = |h: f64| {
             let r = live(2, noise, h, &[]);
-            let (max, at, rms) = errors(&r, W0, W1);
+            let (max, at, rms) = r.mass_errors(W0, W1);
             let i = r.idx(at - 0.5 * h, at + 0.5 * h).next().expect("sample");
             // The drive's hunting: time over the burn more than 0.5 Hz off fn.
             let off = r
@@ -495,7 +481,7 @@ fn chunk_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f
 #[test]
 fn tabulated_burn_and_a_chunk() {
     let tabulated = live(2, NOISE, 1e-3, &regressive(1, false));
-    let (max, at, rms) = errors(&tabulated, W0, W1);
+    let (max, at, rms) = tabulated.mass_errors(W0, W1);
     println!(
         "regressive tabulated burn: max {:.4} % (at {at:.2} s), RMS {:.4} %",
         100.0 * max,
@@ -542,8 +528,8 @@ fn tabulated_burn_and_a_chunk() {
         bound(0.05),
         bound(0.1)
     );
-    let (max_after, at_after, _) = errors(&r, T_CHUNK + 0.3, T_CHUNK + 5.0);
-    let (max_late, _, _) = errors(&r, T_CHUNK + 5.0, W1);
+    let (max_after, at_after, _) = r.mass_errors(T_CHUNK + 0.3, T_CHUNK + 5.0);
+    let (max_late, _, _) = r.mass_errors(T_CHUNK + 5.0, W1);
     println!(
         "after the chunk: max {:.4} % (at {at_after:.2} s) over 0.3-5 s, {:.4} % from 5 s to burnout",
         100.0 * max_after,
@@ -678,16 +664,16 @@ fn eq52_and_mode4_on_the_same_firing() {
         ("mode 3 + eq (52) (J, K_theta, coupling at ignition)", &eq52),
         ("mode 4", &m4),
     ] {
-        let (max, at, rms) = errors(r, W0, W1);
+        let (max, at, rms) = r.mass_errors(W0, W1);
         println!(
             "{name}: max {:.3} % (at {at:.1} s), RMS {:.3} %",
             100.0 * max,
             100.0 * rms
         );
     }
-    let m4_max = errors(&m4, W0, W1).0;
-    assert!(m4_max < errors(&plain, W0, W1).0 / 10.0);
-    assert!(m4_max < errors(&eq52, W0, W1).0 / 10.0);
+    let m4_max = m4.mass_errors(W0, W1).0;
+    assert!(m4_max < plain.mass_errors(W0, W1).0 / 10.0);
+    assert!(m4_max < eq52.mass_errors(W0, W1).0 / 10.0);
 }
 
 /// A MassController in mode 4 with `settings`, through initialize.
@@ -754,7 +740,7 @@ fn communication_step_scan_without_noise() {
     let mut rms_by_step = Vec::new();
     for h in [5e-4, 1e-3, 2e-3] {
         let r = live(2, 0.0, h, &[]);
-        let (max, at, rms) = errors(&r, W0, W1);
+        let (max, at, rms) = r.mass_errors(W0, W1);
         let i = r.idx(at - 0.5 * h, at + 0.5 * h).next().expect("sample");
         println!(
             "no noise, h {:.1} ms: max {:.4} % at {at:.3} s (drive {:.3} Hz, fn {:.3} Hz), RMS {:.4} %",

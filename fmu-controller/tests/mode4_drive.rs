@@ -32,16 +32,7 @@ fn hunting(r: &Record) -> (f64, f64, f64) {
 
 /// Max |relative mass error| from 2 s after ignition to burnout, where, RMS.
 fn errors(r: &Record) -> (f64, f64, f64) {
-    let (mut max, mut at, mut sum, mut n) = (0.0f64, 0.0, 0.0, 0usize);
-    for i in r.idx(T_IGNITION + 2.0, T_IGNITION + T_BURN) {
-        let e = r.mass[i] / r.true_mass[i] - 1.0;
-        if e.abs() > max {
-            (max, at) = (e.abs(), r.t[i]);
-        }
-        sum += e * e;
-        n += 1;
-    }
-    (max, at, (sum / n as f64).sqrt())
+    r.mass_errors(T_IGNITION + 2.0, T_IGNITION + T_BURN)
 }
 
 fn run(resonance: bool, noise: f64, h: f64, reversed: bool) -> Record {

@@ -189,15 +189,7 @@ fn linear_closed_loop_matches_the_simulated_one() {
         let per = (dt / h).round() as usize;
         for _ in 0..120 {
             for _ in 0..per {
-                let u = Inputs {
-                    delta: pil.outputs().delta,
-                    ..Inputs::default()
-                };
-                lunar.advance(&u, h);
-                let o = lunar.outputs(&u);
-                pi.x = o.x;
-                pi.theta = o.theta;
-                pil.step(&pi, h);
+                coupled_step(&mut lunar, &mut pil, &mut pi, h);
             }
             z = &phi * &z;
             worst = worst.max((x_lin(&z) - pi.x).abs());
@@ -445,6 +437,22 @@ fn fig_6_ordering_over_the_unprinted_values() {
     assert!(ordering_pilot.is_empty() && ordering_all.is_empty());
 }
 
+/// One step of `h` of the simulator flown by the pilot (the pilot's
+/// `delta` held over the step, then the pilot stepped on the new x, θ);
+/// the simulator's outputs.
+fn coupled_step(lunar: &mut Lunar, pil: &mut Pilot, pi: &mut PilotInputs, h: f64) -> sim::Outputs {
+    let u = Inputs {
+        delta: pil.outputs().delta,
+        ..Inputs::default()
+    };
+    lunar.advance(&u, h);
+    let o = lunar.outputs(&u);
+    pi.x = o.x;
+    pi.theta = o.theta;
+    pil.step(pi, h);
+    o
+}
+
 /// One 225-ft step of the plain models as the runner steps them (1 ms,
 /// Gauss–Seidel, the pilot after the vehicle), with the pitch limit: x and
 /// θ every step.
@@ -458,15 +466,7 @@ fn step_225(lp: LunarParams, pp: &PilotParams) -> (Vec<f64>, Vec<f64>) {
     };
     let (mut x, mut th) = (Vec::new(), Vec::new());
     for _ in 0..60_000 {
-        let u = Inputs {
-            delta: pil.outputs().delta,
-            ..Inputs::default()
-        };
-        lunar.advance(&u, h);
-        let o = lunar.outputs(&u);
-        pi.x = o.x;
-        pi.theta = o.theta;
-        pil.step(&pi, h);
+        let o = coupled_step(&mut lunar, &mut pil, &mut pi, h);
         x.push(o.x);
         th.push(o.theta);
     }

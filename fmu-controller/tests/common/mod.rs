@@ -245,9 +245,20 @@ pub fn run(stand: &mut TestStand, params: &[P], h: f64, t_end: f64, t_close: f64
 impl Record {
     /// Max |mass error| / true mass over [t0, t1].
     pub fn max_mass_error(&self, t0: f64, t1: f64) -> f64 {
-        self.idx(t0, t1)
-            .map(|i| (self.mass[i] / self.true_mass[i] - 1.0).abs())
-            .fold(0.0, f64::max)
+        self.mass_errors(t0, t1).0
+    }
+    /// Max |relative mass error| over [t0, t1], where it is, and the RMS.
+    pub fn mass_errors(&self, t0: f64, t1: f64) -> (f64, f64, f64) {
+        let (mut max, mut at, mut sum, mut n) = (0.0f64, 0.0, 0.0, 0usize);
+        for i in self.idx(t0, t1) {
+            let e = self.mass[i] / self.true_mass[i] - 1.0;
+            if e.abs() > max {
+                (max, at) = (e.abs(), self.t[i]);
+            }
+            sum += e * e;
+            n += 1;
+        }
+        (max, at, (sum / n as f64).sqrt())
     }
     pub fn idx(&self, t0: f64, t1: f64) -> impl Iterator<Item = usize> + '_ {
         (0..self.t.len()).filter(move |&i| self.t[i] >= t0 && self.t[i] <= t1)
