@@ -207,26 +207,53 @@ pub struct Knot {
 }
 
 /// The fitted present value of a line over the window (1 + a/τ)e^(−a/τ)
-/// of age a through a unit hinge max(0, x − a) (x the knot's age).
+/// of age a through a unit hinge max(0, x − a) (x the knot's age), in
+/// closed form: with u = a/τ, X = x/τ and the window's moments
+/// s_k = ∫w·a^k da = (k! + (k+1)!)τ^(k+1) (2τ, 3τ², 8τ³), the line c − m·a
+/// fitted has c = (s₂f₀ − s₁f₁)/(s₀s₂ − s₁²) with f_k = ∫₀ˣ w·a^k (x − a) da
+/// = τ^(k+2)[X(J_k + J_(k+1)) − (J_(k+1) + J_(k+2))], J_k = ∫₀^X u^k e^(−u) du:
+/// c = τ(8F₀ − 3F₁)/7 for F_k the bracket.
 fn hinge_response(tau: f64, x: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
     }
-    let n = 6000;
-    let da = 30.0 * tau / n as f64;
-    let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..n {
-        let a = (i as f64 + 0.5) * da;
-        let w = (1.0 + a / tau) * (-a / tau).exp() * da;
-        let f = (x - a).max(0.0);
-        s0 += w;
-        s1 += w * a;
-        s2 += w * a * a;
-        f0 += w * f;
-        f1 += w * a * f;
-    }
-    // c − m·a fitted: [s0, −s1; −s1, s2]·[c, m] = [f0, −f1].
-    (s2 * f0 - s1 * f1) / (s0 * s2 - s1 * s1)
+    let big_x = x / tau;
+    let j = lower_gamma_moments(big_x);
+    let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
+    let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
+    tau * (8.0 * f0 - 3.0 * f1) / 7.0
+}
+
+/// J_k = ∫₀^X u^k e^(−u) du for k = 0..3: k!·(1 − e^(−X) Σ_{i≤k} X^i/i!)
+/// for X ≥ 1, and k!·e^(−X) Σ_{i>k} X^i/i! (no cancellation) below.
+fn lower_gamma_moments(x: f64) -> [f64; 4] {
+    let factorial = [1.0, 1.0, 2.0, 6.0];
+    let e = (-x).exp();
+    std::array::from_fn(|k| {
+        if x >= 1.0 {
+            let (mut term, mut sum) = (1.0, 1.0);
+            for i in 1..=k {
+                term *= x / i as f64;
+                sum += term;
+            }
+            factorial[k] * (1.0 - e * sum)
+        } else {
+            let mut term = 1.0;
+            for i in 1..=k + 1 {
+                term *= x / i as f64;
+            }
+            let (mut sum, mut i) = (0.0, k + 1);
+            while term > 1e-17 * sum || sum == 0.0 {
+                sum += term;
+                i += 1;
+                term *= x / i as f64;
+                if i > 60 {
+                    break;
+                }
+            }
+            factorial[k] * e * sum
+        }
+    })
 }
 
 impl Knot {
@@ -234,14 +261,7 @@ impl Knot {
     pub fn new(memory: f64) -> Self {
         let mut weights = Vec::with_capacity(NLAG);
         let mut info = [0.0; NLAG];
-        // The hinge's ages x = lag − j·grid repeat across lags (a few dozen
-        // distinct values for the NLAG·NHIST pairs): each integrated once.
-        let mut hinge = std::collections::HashMap::new();
-        let mut response = |x: f64| {
-            *hinge
-                .entry(x.to_bits())
-                .or_insert_with(|| hinge_response(memory, x))
-        };
+        let response = |x: f64| hinge_response(memory, x);
         for (l, inf) in info.iter_mut().enumerate() {
             let lag = KNOT_LAG_MIN + l as f64 * KNOT_GRID;
             let g: [f64; NHIST] = std::array::from_fn(|j| response(lag - j as f64 * KNOT_GRID));
@@ -486,5 +506,50 @@ impl RateFit {
         self.fit.restart();
         self.holdoff = self.short;
         self.mean_miss = 0.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hinge response by midpoint integration of the window over 30
+    /// memories (its moments and the hinge's, then the line's value).
+    fn hinge_response_numerical(tau: f64, x: f64) -> f64 {
+        let n = 60000;
+        let da = 30.0 * tau / n as f64;
+        let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            let a = (i as f64 + 0.5) * da;
+            let w = (1.0 + a / tau) * (-a / tau).exp() * da;
+            let f = (x - a).max(0.0);
+            s0 += w;
+            s1 += w * a;
+            s2 += w * a * a;
+            f0 += w * f;
+            f1 += w * a * f;
+        }
+        (s2 * f0 - s1 * f1) / (s0 * s2 - s1 * s1)
+    }
+
+    #[test]
+    fn hinge_response_closed_form_matches_the_integral() {
+        // Ages from far inside the memory to many memories (where the
+        // line has followed the hinge: c → x), both branches of J_k. The
+        // integral's midpoint error is (30τ/60000)²-relative, ~1e-7.
+        let mut worst = 0.0f64;
+        for tau in [0.01, 0.24, 3.0] {
+            for x in [1e-3, 0.02, 0.1, 0.3, 0.5, 1.0, 3.0, 10.0].map(|r| r * tau) {
+                let (c, n) = (hinge_response(tau, x), hinge_response_numerical(tau, x));
+                worst = worst.max((c - n).abs() / x);
+            }
+        }
+        println!("hinge response: closed form against the integral, worst |Δ|/x {worst:.1e}");
+        assert!(worst < 1e-6);
+        // Far past the window the fitted line is the hinge itself.
+        assert!((hinge_response(0.24, 40.0 * 0.24) / (40.0 * 0.24) - 1.0).abs() < 1e-12);
+        // Continuity at the branch X = 1.
+        let (below, above) = (hinge_response(1.0, 1.0 - 1e-12), hinge_response(1.0, 1.0));
+        assert!((below - above).abs() < 1e-12);
     }
 }
