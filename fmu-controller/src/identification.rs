@@ -946,6 +946,8 @@ pub struct MassEstimator {
     change: change_point::StepDetector,
     /// The knot of M(t) at ignition: detected and re-fitted.
     knot: rate::Knot,
+    /// `mass_rate` from the knot at ignition on.
+    rate_eq: rate::EquationRate,
 }
 
 impl MassEstimator {
@@ -994,6 +996,7 @@ impl MassEstimator {
             settle_time: 10.0 / wh,
             change: change_point::StepDetector::new(cfg.memory),
             knot: rate::Knot::new(cfg.memory),
+            rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
         };
         e.settle(first);
         e
@@ -1092,6 +1095,7 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
+        self.rate_eq.absorb(h, &phi_m, y_m, drive, phase);
         self.knot
             .record(t1, h, &phi, y, y_m, &s.reference, phase, forget);
         let armed = self.rate_started;
@@ -1101,6 +1105,7 @@ impl MassEstimator {
             Some(corr) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
+                self.rate_eq.step(corr.total);
                 *self.coupling.estimate().0
             }
             None => th,
@@ -1112,7 +1117,8 @@ impl MassEstimator {
         {
             Some(age) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
-                self.knot.refit(age, c, m, r, self.cfg.memory);
+                let e = &mut self.rate_eq;
+                self.knot.refit(age, c, m, r, e, self.cfg.memory);
                 *self.coupling.estimate().0
             }
             None => th,
@@ -1136,7 +1142,14 @@ impl MassEstimator {
                 .learning_scatter_while_unchanged();
             self.rate_started = true;
         }
-        let mass_rate = self.rate.update(h, mass, phase);
+        // From the knot on, the equation fit's rate (the line restarted
+        // there; see `rate.rs`).
+        let line_rate = self.rate.update(h, mass, phase);
+        let mass_rate = if self.knot.time().is_some() {
+            self.rate_eq.rate()
+        } else {
+            line_rate
+        };
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;
         theta[I_MDOT] = mass_rate;

@@ -289,36 +289,64 @@ fn mass_rate_follows_the_burn() {
             from_mass,
             100.0 * from_mass / rate.abs()
         );
+        // The rate's own statistics: its mean and scatter about the true
+        // rate 1-2 s after ignition and in the steady burn (20 s on), and,
+        // where the knot is found, the bias its timing error δt leaves in a
+        // fit that takes M constant before t_k and linear after it: the
+        // samples between the true and the detected knot are modelled on
+        // the wrong side, and the line after t_k, held at the mass before
+        // it by the data there, turns by R·δt/(t − t_k) (1 s after the knot
+        // δt/1 s of the rate).
+        let stats = |t0: f64, t1: f64| {
+            let e: Vec<f64> = r.idx(t0, t1).map(|i| r.mass_rate[i] - rate).collect();
+            let mean = e.iter().sum::<f64>() / e.len() as f64;
+            let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / e.len() as f64).sqrt();
+            (mean, sd)
+        };
+        let (early_mean, early_sd) = stats(T_IGNITION + 1.0, T_IGNITION + 2.0);
+        let (steady_mean, steady_sd) = stats(20.0, tb);
+        println!(
+            "  mass_rate 1-2 s after ignition: mean error {early_mean:+.2} kg/s, scatter {early_sd:.2} kg/s; \
+             20 s to 1 s before burnout: {steady_mean:+.2} kg/s, {steady_sd:.2} kg/s"
+        );
+        if !knot.is_nan() {
+            let dt = knot - T_IGNITION;
+            println!(
+                "  knot {:+.0} ms off: the piecewise fit's bias R·δt/(t − t_k) 1 s after it {:.2} % of the rate",
+                1e3 * dt,
+                100.0 * dt.abs()
+            );
+        }
         worst6[k] = worst(t6, tb);
         worst1[k] = worst(t1, tb);
         within1[k] = within(t1, tb);
     }
-    // 2-DOF: not met from 1 s after ignition. The knot is not detected
-    // (the mass fit's M, on the coupling fit's terms, scatters about four
-    // times the 1-DOF's before ignition and is held by the coupling fit's
-    // lag after it: the statistic stays near half the threshold; and the
-    // printed scatter of a rate from this `mass` is itself near 2 % at
-    // 1 s): the combined
-    // mass lags the kink of M(t) (its error swings by about 0.5 % over the
-    // first 2 s) and the line through it, over 5 memories, takes seconds
-    // more. Asserted: what holds, the 2 % from 6 s after ignition.
-    assert!(worst6[0] < 0.02);
-    // 1-DOF: the knot is found (tens of ms late: the hinge is modelled by
-    // the fit's window alone) and the fits re-fitted: the mass is right
-    // from the detection on (0.004 % 1 s after ignition). Not met from 1 s:
-    // for about 5 s after the knot `mass_rate` swings in pieces of
-    // 0.1-0.2 s by up to ±100 % while the mass error stays near 1e-5:
-    // the line restarts at 4σ misses 36 times in the run, σ being the
-    // scatter learnt before ignition (4e-7 of the mass) against misses of
-    // 1e-6-6e-6 after it. Relearning σ for a memory after each restart,
-    // with no test meanwhile, was tried: 2-DOF from 6 s 0.7 %, but 1-DOF
-    // from 6 s 74 % and 2-DOF from 1 s 243 %; not kept. With the mode-4 drive at half
-    // bandwidth and without the knot it was worse (worst 89 % from 1 s,
-    // 42 % from 6 s). Asserted: the 2 % from 6 s; from 1 s the measured
-    // figures with a third more (worst 101.7 %, within 2 % for 94.7 %).
-    assert!(worst6[1] < 0.02);
-    assert!(worst1[1] < 1.36, "1-DOF worst from 1 s {:.3}", worst1[1]);
-    assert!(within1[1] > 0.93, "1-DOF within 2 % {:.3}", within1[1]);
+    // 2-DOF: not met from 1 s after ignition. The knot is not detected:
+    // the test is armed 0.4 s before ignition, after 2 s of learning while
+    // the fits still converge (the mass fit's M moves by ±13 kg in bends
+    // of 40-100 kg/s until about 4 s), so that the scatter of r̂ it learns
+    // is eight times the steady one (at the 0.3 s lag 55 kg/s against
+    // 7 kg/s from 40 s on without ignition): the ignition's 113 kg/s stays
+    // below 3 of those scatters, the threshold 8. After ignition the
+    // coupling fit, spanning the kink with its line model, moves its
+    // coupling terms, and the mass fit's M first follows the burn, then
+    // stalls for 0.3-0.6 s (the error of `mass` swings to +0.5 % at 1.2 s):
+    // no rate from these masses is right there (over 6.2-6.7 s that error
+    // falls by 53 kg, 93 % of the rate). The line through `mass`, over 5
+    // memories, carries the swing for seconds. Asserted: the 2 % from 6 s
+    // after ignition.
+    assert!(worst6[0] < 0.02, "2-DOF worst from 6 s {:.3}", worst6[0]);
+    // 1-DOF: met. The knot is found (22 ms late) and the fits re-fitted;
+    // from then on `mass_rate` is the equation fit's Ṁ (the mass fit's
+    // equation over the rate memory, re-fitted with the same knot), which
+    // has the burn since the knot, not a line restarted at the detection.
+    // The knot's timing error bounds its bias (printed above: 22 ms, at
+    // most 2.2 % 1 s after it for a fit held at the mass before the knot;
+    // measured 1-2 s after ignition a mean of 1.1 % and a scatter of
+    // 0.22 kg/s, the Cramér–Rao bound 0.16 kg/s). The issue's 2 %.
+    assert!(worst1[1] < 0.02, "1-DOF worst from 1 s {:.3}", worst1[1]);
+    assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
+    assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);
 }
 
 #[test]
@@ -579,12 +607,20 @@ fn tabulated_burn_and_a_chunk() {
         "  the line's lag of the curvature (computed): {lag_bias:.2} kg/s 1.5 s before the chunk, {:.1} % of the rate {rate_there:.1} kg/s",
         100.0 * (lag_bias / rate_there).abs()
     );
-    // Not met: the line assumes a constant rate over its 5 memories, which
-    // the regressive profile's is not (measured 5.8 %; the lag computed
-    // above), and after the chunk
-    // (its past moved by the step, its slope kept) the fits' settling after
-    // the step bends the mass it follows (measured 10.3 %). Guarded at the
-    // measured figures with a third more.
+    // Not met: the line (as the equation fit, with the same window, from
+    // a knot on) assumes a constant rate over its 5 memories, which the
+    // regressive profile's is not (measured 5.5 %; the lag computed above),
+    // and after the chunk (its past moved by the step, its slope kept) the
+    // fits' settling after the step bends the mass it follows (its error
+    // up to 0.13 % over 0.3-5 s, printed above: 15 kg over about 2 s, of
+    // the order of 7 kg/s; measured 10.6 %). Tried: the lag removed by a
+    // second line over twice the memory (2·ṁ_T − ṁ_2T, exact for a
+    // quadratic M): 2.0 % from 1 s after the chunk without one, but the
+    // 2-DOF burn's from 6 s after ignition 5.6 % (the longer line's tail
+    // of the ignition); and a lead r + (18/7)·T·ṙ (ṙ a line through the
+    // rate): 0.9-1.9 % in the steady curvature, 40-90 % after ignition and
+    // the knot. Not kept. Guarded at the measured figures with a third
+    // more.
     assert!(before < 0.08);
     assert!(after < 0.14);
     // The step is detected 75-85 ms after the event (the test's threshold,

@@ -2,7 +2,16 @@
 //! steady burn) and the knot of M(t) at ignition.
 //!
 //! **The rate.** [`RateFit`]: a line through the combined mass over 5
-//! memories of the mass fit, restarted where the burn changes.
+//! memories of the mass fit, restarted where the burn changes. From the
+//! knot at ignition on, [`EquationRate`]: Ṁ of the mass fit's own
+//! equation (its unknowns [M, Ṁ, C, Ċ], known side and drive-tone
+//! instruments) fitted over the same 5 memories and re-fitted with the
+//! knot as the fits are, so that it holds the burn since the knot where
+//! the line, restarted at the detection, has only what came after it.
+//! The knot's error in time δt biases it by at most R·δt/(t − t_k) (the
+//! post-knot line held at the constant before it). Without a knot it
+//! would span the bend with its line model as the line does, but without
+//! the line's restarts: the line is used there.
 //!
 //! **The knot.** The fits model every coefficient as linear in time over
 //! their memories; at ignition M(t) bends from constant to −R, and a line
@@ -12,7 +21,7 @@
 //! over `KNOT_SPAN`: for each candidate knot `KNOT_LAG_MIN`-`KNOT_LAG_MAX`
 //! back, a least-squares fit of M = a + b·(τ − t) + r·G(τ − t_k), G the
 //! mass fit's own response to a unit hinge max(0, τ − t_k) (its window
-//! (1 + a/τ)e^(−a/τ) and line model, computed once; the filter L left
+//! (1 + a/τ)e^(−a/τ) and line model, in closed form; the filter L left
 //! out): r̂ is the change of slope. Its mean (the fits' slow convergence,
 //! over `KNOT_MEAN_MEMORY`) and scatter per lag are learnt for
 //! `KNOT_LEARN_TIME` once the mass is valid, then with clipping at 3σ; a
@@ -32,8 +41,7 @@
 //! columns (b is unchanged). Within the filter L's memory after the knot
 //! the post samples' regressors keep (τ − t) (a lag of L's group delay,
 //! tens of ms). The rate line restarts at the detection (the masses since
-//! the knot lagged it); a line anchored at the knot (the masses before it
-//! constant) would be biased by the knot's error in time, R·δt/(t − t_k).
+//! the knot lagged it).
 
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -431,6 +439,7 @@ impl Knot {
         coupling: &mut IvFit<NP>,
         mass: &mut IvFit<4>,
         rate: &mut RateFit,
+        eq: &mut EquationRate,
         memory: f64,
     ) {
         let tk = self.time.expect("knot");
@@ -461,9 +470,25 @@ impl Knot {
                 )
             }),
         );
+        let rate_memory = eq.fit.memory;
+        eq.fit.knot(
+            age,
+            post().map(|s| {
+                (
+                    s.h,
+                    SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
+                    s.y_m,
+                    &s.reference[..2],
+                    s.phase,
+                    rate_memory,
+                )
+            }),
+        );
         if let Some(last) = self.samples.back() {
             coupling.resolve(&last.reference, last.phase, last.forget);
             mass.resolve(&last.reference[..2], last.phase, memory);
+            eq.fit
+                .resolve(&last.reference[..2], last.phase, rate_memory);
         }
         rate.restart_at_knot();
         self.samples = VecDeque::new();
@@ -506,6 +531,64 @@ impl RateFit {
         self.fit.restart();
         self.holdoff = self.short;
         self.mean_miss = 0.0;
+    }
+}
+
+/// Mode 4's `mass_rate` from the knot at ignition on: the equation fit,
+/// the mass fit's unknowns [M, Ṁ, C, Ċ], equation and instruments over
+/// the rate memory, re-fitted with the knot as the mass fit is (see the
+/// module documentation).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EquationRate {
+    fit: IvFit<4>,
+    /// Ṁ's scale (the normalized rate's unit), kg/s.
+    rate_scale: f64,
+}
+
+impl EquationRate {
+    /// `memory`: the mass fit's (the ratio of the parameters' scales);
+    /// `rate_memory`: the fit's; `mass_scale`: the mass fit's mass scale,
+    /// kg.
+    pub fn new(memory: f64, rate_memory: f64, mass_scale: f64) -> Self {
+        EquationRate {
+            fit: IvFit::new(
+                rate_memory,
+                &[1.0 / memory; 2],
+                SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0),
+            )
+            .holding_weak_directions(super::HOLD_INFORMATION),
+            rate_scale: mass_scale / memory,
+        }
+    }
+
+    /// Absorbs the mass fit's equation of the step (its scaled regressors
+    /// `phi`, known side `y`, drive instruments and phase).
+    pub fn absorb(&mut self, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64], phase: f64) {
+        self.fit.absorb(h, phi, y, drive, phase);
+    }
+
+    /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
+    /// the past samples moved by it, as the line's.
+    pub fn step(&mut self, d: f64) {
+        self.fit.shift_unknown0(d);
+    }
+
+    /// The rate, kg/s.
+    pub fn rate(&self) -> f64 {
+        self.fit.estimate().0[1] * self.rate_scale
+    }
+}
+
+impl<const N: usize> IvFit<N> {
+    /// Unknown 0 moved by `d` (normalized) with all past samples: b ← b +
+    /// d·A e₀.
+    fn shift_unknown0(&mut self, d: f64) {
+        for k in 0..2 {
+            let col = self.a[k].column(0).into_owned();
+            self.b[k] += col * d;
+        }
+        self.est[0] += d;
+        self.prior[0] += d;
     }
 }
 
