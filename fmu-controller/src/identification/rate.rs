@@ -8,8 +8,9 @@
 //! instruments) fitted over the same 5 memories and re-fitted with the
 //! knot as the fits are, so that it holds the burn since the knot where
 //! the line, restarted at the detection, has only what came after it.
-//! The knot's error in time δt biases it by at most R·δt/(t − t_k) (the
-//! post-knot line held at the constant before it). Without a knot it
+//! The knot's error in time δt biases it (by at most R·δt/(t − t_k),
+//! the post-knot line held at the constant before it), and so does the
+//! re-fit's model of the samples within L's memory after the knot. Without a knot it
 //! would span the bend with its line model as the line does, but without
 //! the line's restarts: the line is used there.
 //!
@@ -26,7 +27,15 @@
 //! over `KNOT_MEAN_MEMORY`) and scatter per lag are learnt for
 //! `KNOT_LEARN_TIME` once the mass is valid, then with clipping at 3σ; a
 //! loss r̂ beyond `KNOT_Z` scatters is the knot, at the lag of the largest
-//! residual reduction r̂²·Σg⊥². It is sought once, for ignition (the burn
+//! residual reduction r̂²·Σg⊥² (on the grid, and the fits' M lags the
+//! data by L's delay: found 20-60 ms late). Its time is then refined on
+//! the equation fit ([`Knot::refit`]): for candidates every `REFINE_STEP`
+//! up to `REFINE_SPAN` before the detected knot (a quarter of it after),
+//! the fit re-fitted with the knot there and its equation residual over
+//! the kept samples, demodulated at the drive over half cycles as the
+//! fits' noise batches (the broadband rest, the same for all candidates,
+//! would drown the differences), summed in square; the least sum is the
+//! knot. It is sought once, for ignition (the burn
 //! starting from a constant mass): the test ends `KNOT_SPAN` after the
 //! rate line's first restart or once the mass has moved by `KNOT_MOVED`
 //! (the burn under way without a knot: a later bend, burnout or a chunk,
@@ -339,7 +348,7 @@ impl Knot {
         while self
             .samples
             .front()
-            .is_some_and(|s| s.t < t - KNOT_LAG_MAX - KNOT_GRID)
+            .is_some_and(|s| s.t < t - KNOT_LAG_MAX - KNOT_GRID - REFINE_SPAN - 2.0 * REFINE_MARGIN)
         {
             self.samples.pop_front();
         }
@@ -442,6 +451,10 @@ impl Knot {
         eq: &mut EquationRate,
         memory: f64,
     ) {
+        let age = self.refined_age(age, eq);
+        if let Some(last) = self.samples.back() {
+            self.time = Some(last.t - age);
+        }
         let tk = self.time.expect("knot");
         let post = || self.samples.iter().filter(move |s| s.t > tk + 1e-9);
         coupling.knot(
@@ -495,6 +508,85 @@ impl Knot {
         self.history.clear();
     }
 }
+
+impl Knot {
+    /// The knot's age refined on the equation fit (see the module
+    /// documentation): for candidate ages around the detected one, the
+    /// fit re-fitted with the knot there, and its equation residuals over
+    /// the kept samples (M constant before the candidate, linear after it;
+    /// C linear throughout) demodulated at the drive over half cycles and
+    /// summed in square; the age of the least sum.
+    fn refined_age(&self, age: f64, eq: &EquationRate) -> f64 {
+        let Some(last) = self.samples.back() else {
+            return age;
+        };
+        let Some(first) = self.samples.front() else {
+            return age;
+        };
+        let t = last.t;
+        let oldest = t - first.t - REFINE_MARGIN;
+        let ratio = eq.fit.rate_ratio[0];
+        let memory = eq.fit.memory;
+        let mut best = (age, f64::INFINITY);
+        let n = (REFINE_SPAN / REFINE_STEP).round() as i32;
+        for j in -n / 4..=n {
+            let a = age + j as f64 * REFINE_STEP;
+            if a <= 0.0 || a > oldest {
+                continue;
+            }
+            let tc = t - a;
+            let mut f = eq.fit.clone();
+            f.knot(
+                a,
+                self.samples.iter().filter(|s| s.t > tc + 1e-9).map(|s| {
+                    (
+                        s.h,
+                        SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
+                        s.y_m,
+                        &s.reference[..2],
+                        s.phase,
+                        memory,
+                    )
+                }),
+            );
+            f.resolve(&last.reference[..2], last.phase, memory);
+            let th = *f.estimate().0;
+            // The residuals demodulated at the drive over half cycles (as the
+            // fits' noise batches): the broadband rest left out.
+            let (mut crit, mut bs, mut bc, mut start) = (0.0, 0.0, 0.0, None::<f64>);
+            for s in self.samples.iter().filter(|s| s.t >= t - oldest) {
+                let (m, mdot) = if s.t > tc {
+                    (th[0] + ratio * (s.t - t) * th[1], th[1])
+                } else {
+                    (th[0] - ratio * a * th[1], 0.0)
+                };
+                let c = th[2] + ratio * (s.t - t) * th[3];
+                let r = s.y_m - (s.phi[0] * m + s.phi[1] * mdot + s.phi[2] * c + s.phi[3] * th[3]);
+                let p0 = *start.get_or_insert(s.phase);
+                bs += r * s.reference[0];
+                bc += r * s.reference[1];
+                if (s.phase - p0).rem_euclid(2.0 * std::f64::consts::PI) > std::f64::consts::PI {
+                    crit += bs * bs + bc * bc;
+                    (bs, bc, start) = (0.0, 0.0, None);
+                }
+            }
+            if crit < best.1 {
+                best = (a, crit);
+            }
+        }
+        best.0
+    }
+}
+
+/// The refinement of the knot's age: candidates up to `REFINE_SPAN`
+/// earlier (a quarter of it later) than the detected one, every
+/// `REFINE_STEP` (the detection is late by L's delay and the grid, 20-60
+/// ms; the bias of the rate 1 s after the knot is about 0.2 % per ms of
+/// its error), the residuals over the kept samples less `REFINE_MARGIN`.
+/// One re-fit of the equation fit per candidate, once: 18M instructions.
+const REFINE_SPAN: f64 = 0.1;
+const REFINE_STEP: f64 = 0.004;
+const REFINE_MARGIN: f64 = 0.01;
 
 impl<const N: usize> IvFit<N> {
     /// Re-fits with every coefficient constant before a knot `age` ago:
