@@ -333,8 +333,16 @@ fn mass_rate_follows_the_burn() {
     // stalls for 0.3-0.6 s (the error of `mass` swings to +0.5 % at 1.2 s):
     // no rate from these masses is right there (over 6.2-6.7 s that error
     // falls by 53 kg, 93 % of the rate). The line through `mass`, over 5
-    // memories, carries the swing for seconds. Asserted: the 2 % from 6 s
-    // after ignition.
+    // memories, carries the swing for seconds. Nor is it the knot alone:
+    // with the knot given at ignition (an oracle, for the diagnosis only;
+    // re-fitted at 5.3 s) the equation fit's rate is 33 % off 1 s after
+    // ignition and 8 % at 2 s (0.84 % worst from 6 s): on this stand the
+    // fits' equation after ignition is off for seconds (the coupling
+    // terms). A search after the fact, once the mass has moved by 1 %,
+    // put the knot 26-180 ms early (the regressive burn's rate worse than
+    // without it): not kept. Asserted: the 2 % from 6 s after ignition
+    // (1.9-2.0 % over noise seeds 1-8, at 6 s: the line's tail of the
+    // ignition).
     assert!(worst6[0] < 0.02, "2-DOF worst from 6 s {:.3}", worst6[0]);
     // 1-DOF: from 6 s met; from 1 s within 2 % for all but the first
     // fraction of a second, not on every noise seed. The knot is found
@@ -353,11 +361,15 @@ fn mass_rate_follows_the_burn() {
     // refinement (the knot on the grid) the worst from 1 s was 1.7-9.4 %
     // over those seeds; with the samples in L's memory after the
     // candidate left out of the re-fit, the refinement picks knots 30-70
-    // ms off (those samples carry the timing). Measured worst from 1 s
-    // over seeds 1, 2, 4-8: 1.2-2.8 % (seed 3: the step detector's false
-    // steps, one every 0.3 s in the steady burn, 22 % there, as without
-    // this rate); asserted below 3.7 %, that with a third more, and within
-    // 2 % for 99 % of the time from 1 s.
+    // ms off (those samples carry the timing). The refinement is not
+    // robust everywhere: on the regressive burn (1.5× the mean rate at
+    // ignition) of seed 1 it moved a knot found on time to 42 ms early
+    // (8 % 1 s after ignition); with ignition at 15 s, on seed 2 one found
+    // 22 ms late to 70 ms early (11 %), on seed 1 none was found. Measured
+    // worst from 1 s over seeds 1, 2, 4-8: 1.2-2.8 % (seed 3: the step
+    // detector's false steps, one every 0.3 s in the steady burn, 22 %
+    // there, as without this rate); asserted below 3.7 %, that with a
+    // third more, and within 2 % for 99 % of the time from 1 s.
     assert!(worst1[1] < 0.037, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
     assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);
