@@ -645,8 +645,11 @@ fn tabulated_burn_and_a_chunk() {
     // 2-DOF burn's from 6 s after ignition 5.6 % (the longer line's tail
     // of the ignition); and a lead r + (18/7)·T·ṙ (ṙ a line through the
     // rate): 0.9-1.9 % in the steady curvature, 40-90 % after ignition and
-    // the knot. Not kept. Guarded at the measured figures with a third
-    // more.
+    // the knot; and the past forgotten at the chunk instead of moved (the
+    // line and the equation fit restarted): 1-10 s after it 5.8 % on seed
+    // 1, 9.7 % on seed 2, but the equation fit restarted at each false
+    // step of seed 3's 1-DOF run blew up (8850 %). Not kept. Guarded at
+    // the measured figures with a third more.
     assert!(before < 0.08);
     assert!(after < 0.14);
     // The step is detected 75-85 ms after the event (the test's threshold,
