@@ -1061,7 +1061,10 @@ impl MassEstimator {
             slp,
             s_ltp - lp - dt * slp,
         ];
-        let y = lf - self.cfg.k * lz;
+        // The fits take y with the free response a re-fitted step of M
+        // leaves (the detector the measured y).
+        let y_measured = lf - self.cfg.k * lz;
+        let y = y_measured + self.change.tail(&self.filters, self.scale[I_M]);
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
         let phase = s.reference[0].atan2(s.reference[1]);
         // Excited: the heave and the force (less the spring) have moved.
@@ -1097,7 +1100,18 @@ impl MassEstimator {
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);
-        let th = match ch.observe(t1, h, &phi, y, &s.reference, forget, f, sm, armed) {
+        let th = match ch.observe(
+            t1,
+            h,
+            &phi,
+            y_measured,
+            &s.reference,
+            forget,
+            s.z,
+            f,
+            sm,
+            armed,
+        ) {
             Some(corr) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);

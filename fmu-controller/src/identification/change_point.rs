@@ -7,8 +7,15 @@
 //! one combined estimate, the oldest kept (`DELAY` old), carried along its
 //! rates over the whole window: it has seen none of the samples after any
 //! candidate change time t_c. A step d of M at t_c adds d·(φ_M − f_c) to
-//! e, f_c the free response of L's Z channel from its state at t_c (the
-//! filter's memory of the samples before the change).
+//! e, f_c = L[Z''·1(t < t_c)], the filter's memory of Z'' before the
+//! change: the free response of L[Z]'s state at t_c less the response to
+//! the impulses Z(t_c)δ' + Z'(t_c)δ that cutting Z at t_c adds (a state
+//! correction, `truncated_state`; Z and Z' from a fit of the heave's two
+//! tones over the last `HEAVE_MEMORY`, [`HeaveFit`]). Without the impulses
+//! the step's signature has an extra jump in quadrature (≈ 2iωẐ·d beside
+//! the slope −ω²Ẑ·d below), and the fitted size comes out short by a
+//! fraction that falls only as the slope grows (`tests/mode4.rs`,
+//! `chunk_size_without_noise`).
 //!
 //! **Output error from the equation error.** e is colored: the sensor noise
 //! enters as (K − Mω²)n, small at the resonant drive, large off it. Its
@@ -26,18 +33,30 @@
 //! the drive's changes included) + d·I_S (the change; the other unknowns
 //! continuous). The statistic is d̂ over its least-squares scatter (the
 //! residual variance learnt while nothing changes) over its own learnt
-//! scatter per lag and duration (clipped at 3σ; the residuals are
-//! correlated). A loss of mass above `Z_FIRE` is a step, at the hypothesis
-//! of the largest likelihood; it is re-estimated with the data of the next
-//! `REFINE` seconds (the previous one undone, the new one applied).
+//! scatter per lag and duration (the residuals are correlated; a plain
+//! mean while learning, then clipped at 3σ). A loss of mass above
+//! `Z_FIRE` is a step, at the hypothesis of the largest likelihood.
+//!
+//! **The size.** For `REFINE` seconds after the detection, at every grid
+//! time, the change is fitted again against the model of the detection
+//! (held), with all data from `PRE` before it to the present: every start
+//! `LAG_MIN`-`LAG_MAX` before the detection and every duration of 1 to
+//! `RMAX` grid steps ending by the present, the shape of the largest
+//! likelihood re-fitted (the previous one undone). The shape is the
+//! information that limits the size early: from 0.1 s of data the size's
+//! Cramér–Rao bound is about four times larger with the start and
+//! duration unknown than with them known (`tests/mode4.rs`).
 //!
 //! **The re-fit.** Each fit's normal equations are sums over samples,
-//! carried and aged linearly, so A = A_pre + A_post, A_post those of the
-//! samples after t_c (replayed from a buffer into an empty copy of the
-//! fit). In terms of the post-change M every sample satisfies y + d·f_c
-//! (f_c = φ_M before t_c): b ← b + d·(A_pre e_M + Σ w ζ f_c). With all
-//! other unknowns continuous this moves M by d and leaves the rest; the
-//! rate line's past samples are moved by d alike (it keeps its slope).
+//! carried and aged linearly. In terms of the post-change M every sample
+//! satisfies y + Σₖ dₖ·(fₖ − φ_M)·1(t > tₖ) + D·φ_M over the sub-steps
+//! (dₖ, tₖ) of total D: b ← b + D·A e_M + Σ w ζ·(that correction) over
+//! the samples since the first sub-step (replayed from a buffer into an
+//! empty copy of the fit). With all other unknowns continuous this moves M
+//! by D and leaves the rest; the rate line's past samples are moved by D
+//! alike (it keeps its slope). The samples absorbed after a re-fit carry
+//! the same correction until L has forgotten the change (`tail`: the fits
+//! take y + Σ dₖ fₖ).
 
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -55,9 +74,8 @@ pub const LAG_MAX: f64 = 0.08;
 /// Data before the candidate change time the fit spans, s.
 pub const PRE: f64 = 0.2;
 /// Time after a detection over which the step is re-estimated with the
-/// data since (less than `DELAY`: the window's model stays one from before
-/// the change), s.
-pub const REFINE: f64 = 0.03;
+/// data since (against the model of the detection, held), s.
+pub const REFINE: f64 = 0.2;
 /// Scatters of d̂ above which a step is declared.
 pub const Z_FIRE: f64 = 7.0;
 /// Scatters at which the learning of the scatter clips d̂.
@@ -73,9 +91,9 @@ const D: usize = NU - 1;
 /// Durations of the change the test tries, in grid steps: a step, and
 /// ramps (a chunk leaves over a time of its own) of 25 and 50 ms.
 const RAMPS: [usize; 3] = [1, 5, 10];
-/// The longest duration (grid steps): the candidates whose products a
-/// candidate keeps.
-const RMAX: usize = 10;
+/// The longest duration of a re-estimated change, grid steps (80 ms): the
+/// candidates whose products a candidate keeps.
+const RMAX: usize = 16;
 
 /// The fit's unknowns without the change's: the baseline (c₀, c₁, c₂, b).
 type Base = SVector<f64, D>;
@@ -142,26 +160,169 @@ pub struct StepDetector {
     /// composed discretization Φ, Σ (e₄ᵀΦ)ᵀ·2h e^(−iθ)·wc² (re, im: the
     /// free response's integral is xᵀ of it, x a candidate's state at the
     /// grid time) and Σ φ_M·2h e^(−iθ).
-    seg_phi: SMatrix<f64, 6, 6>,
+    seg_phi: Segment,
     seg_free: [SVector<f64, 6>; 2],
     seg_phi_m: [f64; 2],
     /// Learnt residual variance of I_e per grid sample (absolute), and
     /// mean square of the statistic per lag; the learning time so far.
     res_var: f64,
     z2: [[f64; NLAG]; RAMPS.len()],
+    z2_count: [[u32; NLAG]; RAMPS.len()],
     learnt: f64,
     /// No test before this time (after a change: until the window refills).
     holdoff_until: f64,
     /// The step applied while it is refined (until `DELAY` after its
     /// detection), and the detection time.
-    applied: Option<Step>,
+    applied: Option<Vec<(f64, f64)>>,
     detected_at: f64,
+    /// The model the window is taken against while a step is refined (the
+    /// oldest at the detection).
+    frozen: Option<(f64, [f64; NP])>,
+    /// The heave's tones, for Z' at a candidate time.
+    heave: HeaveFit,
+    /// The free response a re-fitted step leaves in the samples after it
+    /// (state of the Z channel, weighted), and the norm at which it ends.
+    tail: Option<(SVector<f64, 6>, f64)>,
 }
 
-/// A re-fit to apply: sub-steps (size, time, the free response after it)
-/// and the total change of the mass (normalized).
+/// The fraction of its start at which the free response of a step (the
+/// samples' correction after the re-fit) is dropped.
+const TAIL_DECAY: f64 = 1e-6;
+
+/// The composed discretization of the steps since the last grid time:
+/// while they all used one discretization (the bank's for one h, bit for
+/// bit), its powers Φ, Φ², … kept from segment to segment, else the
+/// explicit product.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct Segment {
+    powers: Vec<SMatrix<f64, 6, 6>>,
+    /// The step of `powers` (bits), the steps so far, the explicit product.
+    h: u64,
+    n: usize,
+    explicit: Option<SMatrix<f64, 6, 6>>,
+}
+
+/// The most powers a [`Segment`] keeps (steps of a grid interval).
+const MAX_POWERS: usize = 64;
+
+impl Segment {
+    /// Appends the step the bank took with `d`: the product so far.
+    fn step(&mut self, d: &super::Discretization) -> &SMatrix<f64, 6, 6> {
+        let bits = d.h.to_bits();
+        if self.n == 0 && bits != self.h {
+            self.powers.clear();
+            self.h = bits;
+        }
+        if let Some(p) = &mut self.explicit {
+            *p = d.phi * *p;
+        } else if bits != self.h || self.n >= MAX_POWERS {
+            self.explicit = Some(d.phi * self.product());
+        } else if self.powers.len() <= self.n {
+            let next = match self.powers.last() {
+                Some(p) => d.phi * p,
+                None => d.phi,
+            };
+            self.powers.push(next);
+        }
+        self.n += 1;
+        match &self.explicit {
+            Some(p) => p,
+            None => &self.powers[self.n - 1],
+        }
+    }
+
+    /// The product of the steps so far.
+    fn product(&self) -> SMatrix<f64, 6, 6> {
+        match (&self.explicit, self.n) {
+            (Some(p), _) => *p,
+            (None, 0) => SMatrix::identity(),
+            (None, n) => self.powers[n - 1],
+        }
+    }
+
+    fn reset(&mut self) {
+        self.n = 0;
+        self.explicit = None;
+    }
+}
+
+/// Memory of [`HeaveFit`], s.
+const HEAVE_MEMORY: f64 = 0.2;
+
+/// The measured heave over the last `HEAVE_MEMORY` (weights decaying per
+/// grid step) fitted as c₀ + c₁ sin θ + c₂ cos θ + c₃ sin θp + c₄ cos θp
+/// (θ, θp the drive's and the probe's phases, from the references):
+/// Z' = ω(c₁ cos θ − c₂ sin θ) + ωp(c₃ cos θp − c₄ sin θp) at the
+/// present, ω and ωp from the phases' advance over the last step.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct HeaveFit {
+    /// Σ q qᵀ (upper triangle by rows) and Σ q z.
+    qq: [f64; 15],
+    qz: [f64; 5],
+    /// The references of the last two samples and the last step.
+    reference: [[f64; 4]; 2],
+    h: f64,
+}
+
+impl HeaveFit {
+    fn absorb(&mut self, h: f64, z: f64, reference: &[f64; 4]) {
+        let q = [1.0, reference[0], reference[1], reference[2], reference[3]];
+        let mut k = 0;
+        for i in 0..5 {
+            for j in i..5 {
+                self.qq[k] += q[i] * q[j];
+                k += 1;
+            }
+            self.qz[i] += q[i] * z;
+        }
+        self.reference = [self.reference[1], *reference];
+        self.h = h;
+    }
+
+    /// Ages the sums by `dt`.
+    fn age(&mut self, dt: f64) {
+        let f = (-dt / HEAVE_MEMORY).exp();
+        self.qq
+            .iter_mut()
+            .chain(self.qz.iter_mut())
+            .for_each(|x| *x *= f);
+    }
+
+    /// Z and Z' at the last sample (zero without a fit).
+    fn value_and_rate(&self) -> (f64, f64) {
+        let mut a = SMatrix::<f64, 5, 5>::zeros();
+        let mut k = 0;
+        for i in 0..5 {
+            for j in i..5 {
+                a[(i, j)] = self.qq[k];
+                a[(j, i)] = self.qq[k];
+                k += 1;
+            }
+        }
+        let ridge = 1e-9 * a.diagonal().max();
+        let Some(ch) = (a + SMatrix::<f64, 5, 5>::identity() * ridge).cholesky() else {
+            return (0.0, 0.0);
+        };
+        let c = ch.solve(&SVector::<f64, 5>::from_column_slice(&self.qz));
+        let [r0, r1] = self.reference;
+        // The phase advance over the last step of a (sin, cos) pair.
+        let w = |i: usize| {
+            let (s0, c0, s1, c1) = (r0[i], r0[i + 1], r1[i], r1[i + 1]);
+            (s1 * c0 - c1 * s0).atan2(c1 * c0 + s1 * s0) / self.h
+        };
+        let (w, wp) = (w(0), w(2));
+        let z = c[0] + c[1] * r1[0] + c[2] * r1[1] + c[3] * r1[2] + c[4] * r1[3];
+        let dz = w * (c[1] * r1[1] - c[2] * r1[0]) + wp * (c[3] * r1[3] - c[4] * r1[2]);
+        (z, dz)
+    }
+}
+
+/// A re-fit to apply: from `t_first` on, per sample absorbed since, the
+/// correction of its equation Σₖ dₖ·(freeₖ − φ_M)·1(t > tₖ) over the
+/// sub-steps (dₖ, tₖ), and the total change of the mass (normalized).
 pub struct Correction {
-    steps: Vec<(f64, f64, Vec<f64>)>,
+    t_first: f64,
+    y: Vec<f64>,
     pub total: f64,
 }
 
@@ -175,15 +336,19 @@ impl StepDetector {
             cands: VecDeque::new(),
             next_grid: f64::NEG_INFINITY,
             samples: VecDeque::new(),
-            seg_phi: SMatrix::identity(),
+            seg_phi: Segment::default(),
             seg_free: [SVector::zeros(); 2],
             seg_phi_m: [0.0; 2],
             res_var: 0.0,
             z2: [[0.0; NLAG]; RAMPS.len()],
+            z2_count: [[0; NLAG]; RAMPS.len()],
             learnt: 0.0,
             holdoff_until: f64::NEG_INFINITY,
             applied: None,
             detected_at: f64::INFINITY,
+            frozen: None,
+            heave: HeaveFit::default(),
+            tail: None,
         }
     }
 
@@ -224,10 +389,12 @@ impl StepDetector {
         y: f64,
         reference: &[f64; 4],
         forget: f64,
+        z: f64,
         filters: &SvFilterBank<5>,
         scale_m: f64,
         armed: bool,
     ) -> Option<Correction> {
+        self.heave.absorb(h, z, reference);
         // While a step is refined, everything since its earliest candidate
         // is kept.
         let keep = t.min(self.detected_at);
@@ -249,9 +416,11 @@ impl StepDetector {
         let (sn, cs) = (2.0 * h * reference[0], 2.0 * h * reference[1]);
         let wc2 = filters.wc * filters.wc * scale_m;
         // The discretization the bank stepped with.
-        let phi_l = &filters.steps[filters.order[0]].phi;
-        self.seg_phi = phi_l * self.seg_phi;
-        let r = self.seg_phi.row(4).transpose();
+        let r = self
+            .seg_phi
+            .step(&filters.steps[filters.order[0]])
+            .row(4)
+            .transpose();
         self.seg_free[0] += r * (wc2 * cs);
         self.seg_free[1] -= r * (wc2 * sn);
         self.seg_phi_m[0] += phi[0] * cs;
@@ -275,15 +444,17 @@ impl StepDetector {
             t + GRID
         };
         self.grid.push_back((t, self.int));
+        self.heave.age(GRID);
         // The candidates brought to the grid time: I_S += ∫(φ_M −
         // free)·2e^(−iθ) over the steps since the last, x ← Φx.
+        let seg_phi = self.seg_phi.product();
         for c in &mut self.cands {
             for (k, is) in c.is.iter_mut().enumerate() {
                 *is += self.seg_phi_m[k] - c.x.dot(&self.seg_free[k]);
             }
-            c.x = self.seg_phi * c.x;
+            c.x = seg_phi * c.x;
         }
-        self.seg_phi = SMatrix::identity();
+        self.seg_phi.reset();
         self.seg_free = [SVector::zeros(); 2];
         self.seg_phi_m = [0.0; 2];
         let ip = self.int[1];
@@ -310,11 +481,11 @@ impl StepDetector {
             }
             c.at_grid.push(s);
         }
-        let xz = filters.x.column(CH_Z);
+        let xz = self.truncated_state(filters);
         self.cands.push_back(Candidate {
             tc: t,
             x0: std::array::from_fn(|i| xz[i]),
-            x: xz.into_owned(),
+            x: xz,
             is: [0.0; 2],
             at_grid: Vec::new(),
             ip,
@@ -344,25 +515,34 @@ impl StepDetector {
             return None;
         }
         let (steps, total) = self.test(t, armed)?;
-        let steps = steps
-            .into_iter()
-            .map(|(d, tc, x0)| (d, tc, self.free_response(tc, &x0, filters, wc2)))
-            .collect();
-        Some(Correction { steps, total })
+        self.correction(steps, total, filters, wc2)
     }
 
-    /// L's free response (times `wc2`, normalized as φ_M) from the Z
-    /// channel's state `x0` at `tc` at each sample since, with the
-    /// discretization the bank stepped with.
-    fn free_response(
+    /// The samples' corrections of the sub-steps `steps` (size, time, the
+    /// Z channel's state then): their free responses summed in one state,
+    /// each entering after its time, run over the samples since the first
+    /// with the discretizations the bank stepped with.
+    fn correction(
         &self,
-        tc: f64,
-        x0: &[f64; 6],
+        mut steps: Vec<(f64, f64, [f64; 6])>,
+        total: f64,
         filters: &SvFilterBank<5>,
         wc2: f64,
-    ) -> Vec<f64> {
-        let mut x = SVector::<f64, 6>::from_column_slice(x0);
-        self.after(tc)
+    ) -> Option<Correction> {
+        steps.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let t_first = steps.first()?.1;
+        let mut x = SVector::<f64, 6>::zeros();
+        let (mut next, mut size) = (0, 0.0);
+        let mut enter = |x: &mut SVector<f64, 6>, size: &mut f64, t: f64| {
+            while let Some((d, _, x0)) = steps.get(next).filter(|s| s.1 < t + 0.5e-9) {
+                *x += SVector::<f64, 6>::from_column_slice(x0) * *d;
+                *size += d;
+                next += 1;
+            }
+        };
+        enter(&mut x, &mut size, t_first);
+        let y = self
+            .after(t_first)
             .map(|s| {
                 let kept = filters
                     .order
@@ -374,9 +554,31 @@ impl StepDetector {
                     Some(d) => d.phi * x,
                     None => filters.discretize(s.h).phi * x,
                 };
-                wc2 * x[4]
+                let y = wc2 * x[4] - size * s.phi[0];
+                enter(&mut x, &mut size, s.t);
+                y
             })
-            .collect()
+            .collect();
+        Some(Correction { t_first, y, total })
+    }
+
+    /// The Z channel's state whose free response is L[Z''·1(τ < t)] (the
+    /// pre-change part of L[M Z''] for a step of M at t), read as s²L: the
+    /// state x of L[Z] less the response to the impulses Z(t)δ' and
+    /// Z'(t)δ that cutting Z at t adds, x₀, x₁ ← x₀ + δ₀, x₁ + δ₁ with
+    /// a₀δ₁ = −Z'/ωc, a₀δ₀ + a₁δ₁ = −Z (D̃(σ) = σ⁶ + … + a₁σ + a₀; Z the
+    /// sample, Z' from [`HeaveFit`]).
+    fn truncated_state(&self, filters: &SvFilterBank<5>) -> SVector<f64, 6> {
+        let mut x = filters.x.column(CH_Z).into_owned();
+        let (z, dz) = self.heave.value_and_rate();
+        let wc = filters.wc;
+        let a0 = -filters.ss.a.get(5, 0) / wc;
+        let a1 = -filters.ss.a.get(5, 1) / wc;
+        let d1 = -dz / (a0 * wc);
+        let d0 = (-z - a1 * d1) / a0;
+        x[0] += d0;
+        x[1] += d1;
+        x
     }
 
     /// The local fit for every candidate lag: learns the scatter, returns a
@@ -406,7 +608,12 @@ impl StepDetector {
         // sample after any candidate), and the baseline's rows, common to
         // all candidates: the window is [t − LAG_MAX − PRE, t] for every
         // lag, τ = (t_j − t)/PRE; I_e = c₀ + c₁τ + c₂τ² + b·I_Φ + d·I_S.
-        let (t0, th) = *self.models.front()?;
+        let model = if refining {
+            self.frozen?
+        } else {
+            *self.models.front()?
+        };
+        let (t0, th) = model;
         let n = self.grid.len();
         let coef = self.ie_coefficients(t0, &th);
         let ie0 = Self::ie(&self.grid[0].1, &coef);
@@ -493,44 +700,51 @@ impl StepDetector {
             })
             .collect();
         let dof = (2 * n).saturating_sub(NU).max(1) as f64;
+        // The change over nr grid steps from candidate c (the mean of the
+        // steps of nr candidates): d̂, its variance and the residual
+        // variance per sample (absolute), from its Schur complement.
+        let hypothesis = |c: usize, nr: usize| -> Option<(f64, f64, f64)> {
+            let sc = 1.0 / (nr as f64 * sphi);
+            let mut ss = 0.0;
+            let mut wq = Base::zeros();
+            let (mut wu, mut sy) = (0.0, 0.0);
+            for m in 0..nr {
+                let g = &cands[c + m].gram;
+                ss += g[0] + 2.0 * g[1..nr - m].iter().sum::<f64>();
+                let (a, b, e) = &per[c + m];
+                wq += a;
+                wu += b;
+                sy += e;
+            }
+            let schur = ss * sc * sc + ridge - wq.norm_squared() * sc * sc;
+            if schur <= 0.0 || !schur.is_finite() {
+                return None;
+            }
+            let smy = (sy - wu) * sc;
+            let d = smy / schur;
+            // d̂ in units of the mass scale (the step column and the data
+            // both over sphi), the residuals absolute.
+            let rss = (yy - uu - smy * d).max(0.0) / dof * sphi * sphi;
+            Some((d, 1.0 / schur, rss))
+        };
         let mut res = Vec::new();
-        for lag in 0..NLAG {
+        // Detecting: the hypotheses of the test (none while refining).
+        let lags = if refining { 0 } else { NLAG };
+        for lag in 0..lags {
             let lag_t = LAG_MIN + lag as f64 * GRID;
             for (ri, &nr) in RAMPS.iter().enumerate() {
                 // The change from t − lag − (nr − 1)·GRID over nr grid
-                // steps: the mean of the steps of nr candidates.
+                // steps.
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
                 // The first candidate within half a grid step (the times
                 // increase).
                 let c = cands.partition_point(|c| c.tc - start_t <= -0.5 * GRID);
-                if c == nc || cands[c].tc - start_t >= 0.5 * GRID {
+                if c == nc || cands[c].tc - start_t >= 0.5 * GRID || c + nr > nc {
                     continue;
                 }
-                if c + nr > nc {
+                let Some((d, var_d, rss)) = hypothesis(c, nr) else {
                     continue;
-                }
-                let sc = 1.0 / (nr as f64 * sphi);
-                let mut ss = 0.0;
-                let mut wq = Base::zeros();
-                let (mut wu, mut sy) = (0.0, 0.0);
-                for m in 0..nr {
-                    let g = &cands[c + m].gram;
-                    ss += g[0] + 2.0 * g[1..nr - m].iter().sum::<f64>();
-                    let (a, b, e) = &per[c + m];
-                    wq += a;
-                    wu += b;
-                    sy += e;
-                }
-                let schur = ss * sc * sc + ridge - wq.norm_squared() * sc * sc;
-                if schur <= 0.0 || !schur.is_finite() {
-                    continue;
-                }
-                let smy = (sy - wu) * sc;
-                let (d, var_d) = (smy / schur, 1.0 / schur);
-                let rss = (yy - uu - smy * d).max(0.0) / dof;
-                // d̂ in units of the mass scale (the step column and the
-                // data both over sphi), the residuals absolute.
-                let rss = rss * sphi * sphi;
+                };
                 if ri == 0 {
                     res.push(rss);
                 }
@@ -540,12 +754,16 @@ impl StepDetector {
                 let z_ls2 = d * d * sphi * sphi / (var_d * self.res_var.max(f64::MIN_POSITIVE));
                 let v = self.z2[ri][lag];
                 if armed && self.res_var > 0.0 {
-                    let z2 = if v > 0.0 {
-                        z_ls2.min(Z_LEARN * Z_LEARN * v)
+                    // The plain mean while learning (a mean begun from a
+                    // small first value and clipped could not grow), then
+                    // the exponential mean clipped at Z_LEARN.
+                    let n = &mut self.z2_count[ri][lag];
+                    *n = n.saturating_add(1);
+                    self.z2[ri][lag] = if !ready {
+                        v + (z_ls2 - v) / *n as f64
                     } else {
-                        z_ls2
+                        v + w * (z_ls2.min(Z_LEARN * Z_LEARN * v) - v)
                     };
-                    self.z2[ri][lag] = if v > 0.0 { v + w * (z2 - v) } else { z2 };
                 }
                 if ready && v > 0.0 {
                     let z = (z_ls2 / v).sqrt();
@@ -563,6 +781,30 @@ impl StepDetector {
                 }
             }
         }
+        // Refining: the change's shape by likelihood, every start from
+        // LAG_MAX to LAG_MIN before the detection and every duration up to
+        // RMAX grid steps ending by the present, with all data since.
+        let mut shape: Option<Step> = None;
+        if refining {
+            let first = cands.partition_point(|c| c.tc < anchor - LAG_MAX - 0.5 * GRID);
+            let last = cands.partition_point(|c| c.tc <= anchor - LAG_MIN + 0.5 * GRID);
+            for (c, cand) in cands.iter().enumerate().take(last).skip(first) {
+                for nr in 1..=RMAX.min(nc - c) {
+                    let Some((d, var_d, _)) = hypothesis(c, nr) else {
+                        continue;
+                    };
+                    let z = d * d / var_d;
+                    if d < 0.0 && shape.is_none_or(|b| z > b.z) {
+                        shape = Some(Step {
+                            d,
+                            t_c: cand.tc,
+                            ramp: nr,
+                            z,
+                        });
+                    }
+                }
+            }
+        }
         if !fire && !refining {
             best = None;
         }
@@ -575,37 +817,52 @@ impl StepDetector {
             };
             self.learnt += GRID;
         }
-        let sub = |st: &Step, sign: f64, cands: &VecDeque<Candidate>| {
-            let k0 = cands
-                .iter()
-                .position(|c| (c.tc - st.t_c).abs() < 0.5 * GRID);
-            k0.map(|k0| {
-                (k0..k0 + st.ramp)
-                    .filter_map(|k| cands.get(k))
-                    .map(|c| (sign * st.d / st.ramp as f64, c.tc, c.x0))
-                    .collect::<Vec<_>>()
-            })
-            .unwrap_or_default()
+        // A staircase's sub-steps (size × sign, time, the Z channel's
+        // state then).
+        let sub = |st: &[(f64, f64)], sign: f64, cands: &VecDeque<Candidate>| {
+            st.iter()
+                .filter_map(|&(tc, d)| {
+                    let c = cands.iter().find(|c| (c.tc - tc).abs() < 0.5 * GRID)?;
+                    Some((sign * d, c.tc, c.x0))
+                })
+                .collect::<Vec<_>>()
         };
+        let staircase = |st: &Step| -> Vec<(f64, f64)> {
+            let k0 = cands.partition_point(|c| c.tc - st.t_c <= -0.5 * GRID);
+            cands[k0..(k0 + st.ramp).min(nc)]
+                .iter()
+                .map(|c| (c.tc, st.d / st.ramp as f64))
+                .collect()
+        };
+        let total = |st: &[(f64, f64)]| st.iter().map(|s| s.1).sum::<f64>();
         let mut out = None;
-        match (self.applied, best) {
+        match (self.applied.take(), best) {
             (None, Some(b)) if fire => {
-                out = Some((sub(&b, 1.0, &self.cands), b.d));
-                self.applied = Some(b);
+                let st = staircase(&b);
+                out = Some((sub(&st, 1.0, &self.cands), b.d));
+                self.tail = self.tail_state(&st);
+                self.applied = Some(st);
                 self.detected_at = t;
+                self.frozen = Some(model);
             }
-            (Some(a), Some(b)) if a != b => {
-                let mut steps = sub(&a, -1.0, &self.cands);
-                steps.extend(sub(&b, 1.0, &self.cands));
-                out = Some((steps, b.d - a.d));
-                self.applied = Some(b);
-            }
+            (Some(a), _) => match shape.map(|b| staircase(&b)) {
+                // The previous staircase undone, the new one applied.
+                Some(st) if st != a => {
+                    let mut steps = sub(&a, -1.0, &self.cands);
+                    steps.extend(sub(&st, 1.0, &self.cands));
+                    out = Some((steps, total(&st) - total(&a)));
+                    self.tail = self.tail_state(&st);
+                    self.applied = Some(st);
+                }
+                _ => self.applied = Some(a),
+            },
             _ => {}
         }
         if refining && t >= self.detected_at + REFINE - 0.5 * GRID {
             // The window holds the change: no test until it has left; the
             // models before the re-fit are not the stand's any more.
             self.applied = None;
+            self.frozen = None;
             self.detected_at = f64::INFINITY;
             self.holdoff_until = t + LAG_MAX + PRE;
             self.grid.clear();
@@ -613,6 +870,38 @@ impl StepDetector {
             self.models.clear();
         }
         out
+    }
+
+    /// The free response of a step's sub-steps from their candidates'
+    /// states now, weighted by their sizes (see [`Self::tail`]).
+    fn tail_state(&self, st: &[(f64, f64)]) -> Option<(SVector<f64, 6>, f64)> {
+        let x = st
+            .iter()
+            .filter_map(|&(tc, d)| {
+                let c = self.cands.iter().find(|c| (c.tc - tc).abs() < 0.5 * GRID)?;
+                Some(c.x * d)
+            })
+            .fold(SVector::<f64, 6>::zeros(), |x, y| x + y);
+        let n = x.norm();
+        (n > 0.0).then_some((x, TAIL_DECAY * n))
+    }
+
+    /// The term a step applied adds to the next sample's y: L's free
+    /// response from the Z channel's states at its sub-steps (their sum,
+    /// weighted by the sizes), which the samples after the re-fit carry
+    /// (the re-fits correct the samples before them: y + d·free),
+    /// advanced over the step the filter bank just took (`filters`), times
+    /// ωc²·`scale_m`, until it has decayed to `TAIL_DECAY` of its start.
+    pub fn tail(&mut self, filters: &SvFilterBank<5>, scale_m: f64) -> f64 {
+        let Some((x, end)) = &mut self.tail else {
+            return 0.0;
+        };
+        *x = filters.steps[filters.order[0]].phi * *x;
+        let y = filters.wc * filters.wc * scale_m * x[4];
+        if x.norm() < *end {
+            self.tail = None;
+        }
+        y
     }
 
     /// The samples absorbed after `t_c`, in order.
@@ -630,23 +919,23 @@ impl StepDetector {
 }
 
 impl<const N: usize> IvFit<N> {
-    /// Re-fits with a step `d` of unknown 0 after the samples `post` (those
-    /// absorbed since the change, in order: h, φ, y, instruments, phase,
-    /// forgetting): b ← b + d·(A − A_post)e₀, the estimate moved by d.
+    /// Re-fits with a change `total` of unknown 0 whose samples `post`
+    /// (those absorbed since its first sub-step, in order: h, φ, the
+    /// correction of y, instruments, phase, forgetting) are corrected:
+    /// b ← b + total·A e₀ + Σ w ζ·correction, the estimate moved by
+    /// `total`.
     fn step_unknown0<'a>(
         &mut self,
-        d: f64,
+        total: f64,
         post: impl Iterator<Item = (f64, SVector<f64, N>, f64, &'a [f64], f64, f64)>,
     ) {
-        // Each post sample enters with y = its free response: b_post then
-        // holds Σ w ζ·free, the correction of the post samples.
         let empty = self.replayed(post);
         for k in 0..2 {
-            let pre = (self.a[k] - empty.a[k]).column(0).into_owned();
-            self.b[k] += (pre + empty.b[k]) * d;
+            let col = self.a[k].column(0).into_owned();
+            self.b[k] += col * total + empty.b[k];
         }
-        self.est[0] += d;
-        self.prior[0] += d;
+        self.est[0] += total;
+        self.prior[0] += total;
     }
 }
 
@@ -679,33 +968,32 @@ pub(super) fn refit(
     mass_scale: f64,
 ) {
     let memory = det.memory;
-    for (d, tc, free) in &corr.steps {
-        coupling.step_unknown0(
-            *d,
-            det.after(*tc).zip(free).map(|(s, &free)| {
-                (
-                    s.h,
-                    SVector::<f64, NP>::from_column_slice(&s.phi),
-                    free,
-                    &s.reference[..],
-                    s.reference[0].atan2(s.reference[1]),
-                    s.forget,
-                )
-            }),
-        );
-        mass.step_unknown0(
-            *d,
-            det.after(*tc).zip(free).map(|(s, &free)| {
-                (
-                    s.h,
-                    SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
-                    free,
-                    &s.reference[..2],
-                    s.reference[0].atan2(s.reference[1]),
-                    memory,
-                )
-            }),
-        );
-    }
+    let post = || det.after(corr.t_first).zip(&corr.y);
+    coupling.step_unknown0(
+        corr.total,
+        post().map(|(s, &y)| {
+            (
+                s.h,
+                SVector::<f64, NP>::from_column_slice(&s.phi),
+                y,
+                &s.reference[..],
+                s.reference[0].atan2(s.reference[1]),
+                s.forget,
+            )
+        }),
+    );
+    mass.step_unknown0(
+        corr.total,
+        post().map(|(s, &y)| {
+            (
+                s.h,
+                SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
+                y,
+                &s.reference[..2],
+                s.reference[0].atan2(s.reference[1]),
+                memory,
+            )
+        }),
+    );
     rate.step(corr.total * mass_scale);
 }
