@@ -478,6 +478,121 @@ fn chunk_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f
     })
 }
 
+/// The heave's sensitivity to the chunk's size, x(t_k) = ∂Z/∂d, sampled
+/// every `h` over `window` after the event, on the resonator of
+/// [`resonator_bound`] for a change linear over [`start`, `start` +
+/// `duration`] (from 0.05 s before the event, so that a start before it
+/// is allowed).
+#[allow(clippy::too_many_arguments)]
+fn chunk_response(
+    m: f64,
+    c: f64,
+    w: f64,
+    amplitude: f64,
+    window: f64,
+    h: f64,
+    start: f64,
+    duration: f64,
+) -> Vec<f64> {
+    let k = m * w * w;
+    let dt = 1e-5;
+    let t0 = -0.05;
+    let (mut x, mut v) = (0.0, 0.0);
+    let n = ((window - t0) / dt).round() as usize;
+    let every = (h / dt).round() as usize;
+    let first = (-t0 / dt).round() as usize;
+    let mut out = Vec::new();
+    for i in 0..n {
+        let t = t0 + i as f64 * dt;
+        let zdd = -w * w * amplitude * (w * t).sin();
+        let r = ((t - start) / duration).clamp(0.0, 1.0);
+        v += dt * (r * zdd - c * v - k * x) / m;
+        x += dt * v;
+        if i + 1 > first && (i + 1 - first).is_multiple_of(every) {
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// The Cramér–Rao bound of the chunk's size d when its start and duration
+/// are unknown too (the estimator is told neither): the Fisher matrix of
+/// (d, start, duration) from the sensitivities x, d·∂x/∂start,
+/// d·∂x/∂duration (central differences of 1 ms) at the true chunk
+/// (`size`, starting at the event, `CHUNK_DURATION`), var(d) = σ_Z²·(F⁻¹)₀₀;
+/// the rest as [`chunk_bound`].
+fn chunk_bound_shape_unknown(
+    m: f64,
+    c: f64,
+    w: f64,
+    amplitude: f64,
+    window: f64,
+    h: f64,
+    size: f64,
+) -> f64 {
+    let sigma_z = NOISE / 2f64.sqrt();
+    let r =
+        |start: f64, duration: f64| chunk_response(m, c, w, amplitude, window, h, start, duration);
+    let e = 1e-3;
+    let x = r(0.0, CHUNK_DURATION);
+    let (a, b) = (r(e, CHUNK_DURATION), r(-e, CHUNK_DURATION));
+    let (p, q) = (r(0.0, CHUNK_DURATION + e), r(0.0, CHUNK_DURATION - e));
+    let g: Vec<[f64; 3]> = (0..x.len())
+        .map(|k| {
+            [
+                x[k],
+                size * (a[k] - b[k]) / (2.0 * e),
+                size * (p[k] - q[k]) / (2.0 * e),
+            ]
+        })
+        .collect();
+    let f = nalgebra::Matrix3::from_fn(|i, j| g.iter().map(|v| v[i] * v[j]).sum::<f64>());
+    let inv = f.try_inverse().expect("Fisher matrix");
+    sigma_z * inv[(0, 0)].sqrt()
+}
+
+/// The probability that a normal estimate of standard deviation `sd` is
+/// within `band` of the truth, erf(band/(sd√2)) (Abramowitz–Stegun 7.1.26,
+/// error below 1.5e-7).
+fn within(band: f64, sd: f64) -> f64 {
+    let x = band / (sd * 2f64.sqrt());
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    1.0 - poly * (-x * x).exp()
+}
+
+/// The bounds of the chunk's size on the stand of a run (its mass, drive
+/// frequency and z_front amplitude at the event, the live damping): with
+/// the timing known from 0.05 s and 0.1 s of data, with the start and
+/// duration unknown from 0.1 s and 0.3 s, kg.
+struct ChunkBounds {
+    known: [f64; 2],
+    unknown: [f64; 2],
+}
+
+impl ChunkBounds {
+    fn of(r: &Record, chunk: f64) -> Self {
+        let i = r
+            .idx(T_CHUNK - 5e-4, T_CHUNK + 5e-4)
+            .next()
+            .expect("sample");
+        let amp = r
+            .idx(T_CHUNK - 0.2, T_CHUNK)
+            .map(|k| r.z_front[k].abs())
+            .fold(0.0, f64::max);
+        let (m, c) = (r.true_mass[i], stand_default(S::CfPlusCrLive));
+        let w = 2.0 * std::f64::consts::PI * r.f[i];
+        ChunkBounds {
+            known: [0.05, 0.1].map(|window| chunk_bound(m, c, w, amp, window, 1e-3)),
+            unknown: [0.1, 0.3]
+                .map(|window| chunk_bound_shape_unknown(m, c, w, amp, window, 1e-3, chunk)),
+        }
+    }
+}
+
 #[test]
 fn tabulated_burn_and_a_chunk() {
     let tabulated = live(2, NOISE, 1e-3, &regressive(1, false));
@@ -493,24 +608,6 @@ fn tabulated_burn_and_a_chunk() {
 
     let r = live(2, NOISE, 1e-3, &regressive(1, true));
     let c = chunk_seen(&r, &tabulated);
-    let i = r
-        .idx(T_CHUNK - 5e-4, T_CHUNK + 5e-4)
-        .next()
-        .expect("sample");
-    let amp = r
-        .idx(T_CHUNK - 0.2, T_CHUNK)
-        .map(|k| r.z_front[k].abs())
-        .fold(0.0, f64::max);
-    let bound = |window| {
-        chunk_bound(
-            r.true_mass[i],
-            stand_default(S::CfPlusCrLive),
-            2.0 * std::f64::consts::PI * r.f[i],
-            amp,
-            window,
-            1e-3,
-        )
-    };
     println!(
         "chunk of {:.1} kg at {T_CHUNK} s: seen {:.1} kg after 0.1 s, {:.1} kg after 0.3 s, {:.1} kg after 1 s; \
          largest one-step drop {:.1} kg at {:.3} s (target: a step within 0.1 s, size within 10 %, i.e. {:.1} kg)",
@@ -522,11 +619,12 @@ fn tabulated_burn_and_a_chunk() {
         c.step_at,
         0.1 * c.chunk
     );
+    let b = ChunkBounds::of(&r, c.chunk);
     println!(
         "  information limit (Cramér–Rao, resonant heave, timing and all else known): σ ≥ {:.1} kg from 0.05 s, \
-         {:.1} kg from 0.1 s of data after the event",
-        bound(0.05),
-        bound(0.1)
+         {:.1} kg from 0.1 s of data after the event; with its start and duration unknown too (as to the \
+         estimator): {:.1} kg from 0.1 s, {:.1} kg from 0.3 s",
+        b.known[0], b.known[1], b.unknown[0], b.unknown[1]
     );
     let (max_after, at_after, _) = r.mass_errors(T_CHUNK + 0.3, T_CHUNK + 5.0);
     let (max_late, _, _) = r.mass_errors(T_CHUNK + 5.0, W1);
@@ -587,14 +685,13 @@ fn tabulated_burn_and_a_chunk() {
     // measured figures with a third more.
     assert!(before < 0.08);
     assert!(after < 0.14);
-    // The step is detected 75-85 ms after the event (the test's threshold,
-    // see `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
-    // once; its size at 0.1 s is short of the chunk (measured 48 of 68 kg):
-    // the step models fitted to 30-80 ms of data after a 50 ms ramp take
-    // its start for the step. Asserted: a one-step drop of at least a third
-    // of the chunk within 0.1 s, the size at 0.1 s within 40 % (measured
-    // 69-88 % over six seeds), the error after 0.3 s below 0.3 % (measured
-    // 0.17 %; 0.62 % without the re-fit).
+    // The step is detected 74 ms after the event here (59-84 ms over the
+    // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
+    // once, re-estimated with the data since. Its size at 0.1 s is one draw
+    // of a scatter at the information limit (σ 12 kg over the seeds, the
+    // bound with the shape unknown 12.8 kg; measured 54 kg here, 0.80):
+    // asserted within 40 % (about 2σ of that scatter); the error after
+    // 0.3 s below 0.3 % (measured 0.10 %).
     assert!(c.step > c.chunk / 3.0, "one-step drop {:.1} kg", c.step);
     assert!((c.seen[0] / c.chunk - 1.0).abs() < 0.4, "size at 0.1 s");
     assert!(max_after < 3e-3 && max_late < 3e-3);
@@ -604,10 +701,12 @@ fn tabulated_burn_and_a_chunk() {
 fn chunk_detection_over_noise_seeds() {
     // Chunk-free regressive burns (false alarms: a one-step drop of `mass`
     // over a third of the chunk, far above the fits' own one-step moves)
-    // and the same with the chunk, for six noise seeds.
+    // and the same with the chunk, for 24 noise seeds.
+    const SEEDS: i32 = 24;
     let mut worst_free = 0.0f64;
-    let mut sizes = Vec::new();
-    for seed in 1..=6 {
+    let (mut sizes, mut later) = (Vec::new(), Vec::new());
+    let mut bounds = None;
+    for seed in 1..=SEEDS {
         let free = live(2, NOISE, 1e-3, &regressive(seed, false));
         let r = live(2, NOISE, 1e-3, &regressive(seed, true));
         let c = chunk_seen(&r, &free);
@@ -621,24 +720,89 @@ fn chunk_detection_over_noise_seeds() {
              seen {:.1} / {:.1} / {:.1} kg after 0.1 / 0.3 / 1 s",
             c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
         );
-        // The step within 0.1 s (measured 31-47 kg at 74-84 ms).
+        // The step within 0.1 s (measured 59-84 ms).
         assert!(
             c.step > c.chunk / 3.0 && c.step_at < T_CHUNK + 0.1,
             "seed {seed}: no step"
         );
         sizes.push(c.seen[0] / c.chunk);
+        later.push(c.seen[1] / c.chunk);
+        bounds.get_or_insert_with(|| (ChunkBounds::of(&r, c.chunk), c.chunk));
     }
-    let mean = sizes.iter().sum::<f64>() / sizes.len() as f64;
-    let sd =
-        (sizes.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (sizes.len() - 1) as f64).sqrt();
+    let stats = |x: &[f64]| {
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let sd = (x.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt();
+        let inside = x.iter().filter(|x| (*x - 1.0).abs() < 0.1).count();
+        (mean, sd, inside)
+    };
+    let (mean, sd, inside) = stats(&sizes);
+    let (mean3, sd3, inside3) = stats(&later);
+    let (b, chunk) = bounds.expect("seeds");
+    let bound = b.unknown[0] / chunk;
+    let expected = within(0.1, bound);
     println!(
-        "size at 0.1 s over the chunk: mean {:.2}, sd {:.2} (target within 0.1 of 1); largest chunk-free one-step drop {worst_free:.1} kg",
-        mean, sd
+        "size at 0.1 s over the chunk: mean {mean:.3}, sd {sd:.3}, within 10 % for {inside} of {SEEDS} seeds; \
+         the bound (start and duration unknown) {bound:.3}, i.e. within 10 % for {:.0} % of seeds at best \
+         ({:.3} with the timing known); at 0.3 s: mean {mean3:.3}, sd {sd3:.3} (bound {:.3}), within 10 % for \
+         {inside3} of {SEEDS}; largest chunk-free one-step drop {worst_free:.1} kg",
+        100.0 * expected,
+        b.known[1] / chunk,
+        b.unknown[1] / chunk
     );
+    // The issue's "size within 10 %" at 0.1 s cannot hold for every seed:
+    // from 0.1 s of data, with the chunk's start and duration unknown (the
+    // estimator is told neither), the size's information limit is σ ≥ 0.19
+    // of the chunk (computed above), within 10 % for about 40 % of seeds at
+    // best (measured 13 of 24). Asserted: the mean within 0.1 of 1
+    // (measured 1.01; the mean of 24 draws of σ 0.18 scatters by 0.04), the
+    // scatter below 1.4× the bound (measured 0.95×; the sd of 24 draws
+    // scatters by 15 %); at 0.3 s every seed within 10 % (measured
+    // 0.97-1.06).
+    assert!((mean - 1.0).abs() < 0.1, "mean size at 0.1 s {mean:.3}");
+    assert!(sd < 1.4 * bound, "scatter at 0.1 s {sd:.3}");
+    assert_eq!(inside3, SEEDS as usize, "size at 0.3 s within 10 %");
     // No false alarm: no one-step drop of a third of the chunk (21 kg) in
-    // the six chunk-free runs (the fits' own: up to 13 kg, before the
-    // detector is armed).
+    // the chunk-free runs (the fits' own: up to 4 kg).
     assert!(worst_free < 21.0);
+}
+
+#[test]
+fn chunk_size_without_noise() {
+    // Without sensor noise the size is exact to the re-fit's shape (a
+    // staircase of 5 ms steps for the 50 ms ramp) by 0.1 s: the chunk, and
+    // a step of the mass alone (the stand's mass step: the coefficients
+    // that follow the burned mass do not move with it) of the chunk's size.
+    //
+    // It came out short before the step's regressor took the filter's
+    // memory of Z'' (`change_point.rs`, `truncated_state`): L[M(t) Z''] with
+    // M stepping at t_c is M L[Z''] less L's memory of Z''·1(t < t_c),
+    // which is the free response of L[Z]'s state at t_c plus the response
+    // to the impulses Z(t_c)δ' and Z'(t_c)δ that cutting Z adds. Without
+    // them the step's signature, demodulated and integrated, has an extra
+    // jump in quadrature (≈ 2iωẐ·d against the slope −ω²Ẑ·d): measured
+    // without noise, the fitted chunk at the true start and duration was
+    // 21 kg at 64 ms, 54 kg at 0.1 s, 62 kg at 0.12 s (the same with every
+    // coefficient but the mass held: 55 kg at 0.1 s; a mass step 65 kg),
+    // the data's change against the model's rotated by about 30°, less as
+    // the slope grows. And the samples after a re-fit carry −d·free until
+    // the filter forgets (`tail`): without it a mass step fitted within
+    // 0.5 kg left `mass` 12 kg off 30 ms later.
+    let free = live(2, 0.0, 1e-3, &regressive(1, false));
+    let chunk = live(2, 0.0, 1e-3, &regressive(1, true));
+    let c = chunk_seen(&chunk, &free);
+    let mut step = regressive(1, false);
+    step.extend([SP::R(S::MassStep, -c.chunk), SP::R(S::TMassStep, T_CHUNK)]);
+    let s = chunk_seen(&live(2, 0.0, 1e-3, &step), &free);
+    for (name, c) in [("chunk", &c), ("mass step", &s)] {
+        println!(
+            "no noise, {name} of {:.1} kg: step {:.1} kg at {:.3} s, seen {:.1} / {:.1} / {:.1} kg after 0.1 / 0.3 / 1 s",
+            c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
+        );
+    }
+    // Measured 0.988 (chunk) and 0.990 (mass step) at 0.1 s; 3 % allows the
+    // staircase's shape and the fits' settling after the re-fit.
+    assert!((c.seen[0] / c.chunk - 1.0).abs() < 0.03);
+    assert!((s.seen[0] / s.chunk - 1.0).abs() < 0.03);
 }
 
 #[test]
