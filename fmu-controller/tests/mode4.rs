@@ -703,7 +703,7 @@ fn chunk_detection_over_noise_seeds() {
     // over a third of the chunk, far above the fits' own one-step moves)
     // and the same with the chunk, for 24 noise seeds.
     const SEEDS: i32 = 24;
-    let mut worst_free = 0.0f64;
+    let (mut worst_free, mut worst_after) = (0.0f64, 0.0f64);
     let (mut sizes, mut later) = (Vec::new(), Vec::new());
     let mut bounds = None;
     for seed in 1..=SEEDS {
@@ -727,6 +727,7 @@ fn chunk_detection_over_noise_seeds() {
         );
         sizes.push(c.seen[0] / c.chunk);
         later.push(c.seen[1] / c.chunk);
+        worst_after = worst_after.max(r.mass_errors(T_CHUNK + 0.3, T_CHUNK + 5.0).0);
         bounds.get_or_insert_with(|| (ChunkBounds::of(&r, c.chunk), c.chunk));
     }
     let stats = |x: &[f64]| {
@@ -742,28 +743,33 @@ fn chunk_detection_over_noise_seeds() {
     let expected = within(0.1, bound);
     println!(
         "size at 0.1 s over the chunk: mean {mean:.3}, sd {sd:.3}, within 10 % for {inside} of {SEEDS} seeds; \
-         the bound (start and duration unknown) {bound:.3}, i.e. within 10 % for {:.0} % of seeds at best \
+         the bound (start and duration unknown) {bound:.3}, i.e. within 10 % for {:.0} % of seeds at the bound \
          ({:.3} with the timing known); at 0.3 s: mean {mean3:.3}, sd {sd3:.3} (bound {:.3}), within 10 % for \
-         {inside3} of {SEEDS}; largest chunk-free one-step drop {worst_free:.1} kg",
+         {inside3} of {SEEDS}; largest chunk-free one-step drop {worst_free:.1} kg; worst error 0.3-5 s after \
+         the chunk {:.4} %",
         100.0 * expected,
         b.known[1] / chunk,
-        b.unknown[1] / chunk
+        b.unknown[1] / chunk,
+        100.0 * worst_after
     );
     // The issue's "size within 10 %" at 0.1 s cannot hold for every seed:
     // from 0.1 s of data, with the chunk's start and duration unknown (the
     // estimator is told neither), the size's information limit is σ ≥ 0.19
     // of the chunk (computed above), within 10 % for about 40 % of seeds at
-    // best (measured 13 of 24). Asserted: the mean within 0.1 of 1
-    // (measured 1.01; the mean of 24 draws of σ 0.18 scatters by 0.04), the
-    // scatter below 1.4× the bound (measured 0.95×; the sd of 24 draws
-    // scatters by 15 %); at 0.3 s every seed within 10 % (measured
-    // 0.97-1.06).
+    // the bound (measured 13 of 24; the bound is for unbiased estimates,
+    // and the shapes tried, ≤ 80 ms, are a prior of sorts). Asserted: the
+    // mean within 0.1 of 1 (measured 1.01; the mean of 24 draws of σ 0.18
+    // scatters by 0.04), the scatter below 1.4× the bound (measured 0.95×;
+    // the sd of 24 draws scatters by 15 %); at 0.3 s every seed within 10 %
+    // (measured 0.97-1.06).
     assert!((mean - 1.0).abs() < 0.1, "mean size at 0.1 s {mean:.3}");
     assert!(sd < 1.4 * bound, "scatter at 0.1 s {sd:.3}");
     assert_eq!(inside3, SEEDS as usize, "size at 0.3 s within 10 %");
     // No false alarm: no one-step drop of a third of the chunk (21 kg) in
-    // the chunk-free runs (the fits' own: up to 4 kg).
+    // the chunk-free runs (the fits' own: up to 4 kg). After the chunk the
+    // linear burn's band, 0.3 % (measured 0.15 %).
     assert!(worst_free < 21.0);
+    assert!(worst_after < 3e-3);
 }
 
 #[test]
@@ -773,20 +779,26 @@ fn chunk_size_without_noise() {
     // a step of the mass alone (the stand's mass step: the coefficients
     // that follow the burned mass do not move with it) of the chunk's size.
     //
-    // It came out short before the step's regressor took the filter's
-    // memory of Z'' (`change_point.rs`, `truncated_state`): L[M(t) Z''] with
-    // M stepping at t_c is M L[Z''] less L's memory of Z''·1(t < t_c),
-    // which is the free response of L[Z]'s state at t_c plus the response
-    // to the impulses Z(t_c)δ' and Z'(t_c)δ that cutting Z adds. Without
-    // them the step's signature, demodulated and integrated, has an extra
-    // jump in quadrature (≈ 2iωẐ·d against the slope −ω²Ẑ·d): measured
-    // without noise, the fitted chunk at the true start and duration was
-    // 21 kg at 64 ms, 54 kg at 0.1 s, 62 kg at 0.12 s (the same with every
-    // coefficient but the mass held: 55 kg at 0.1 s; a mass step 65 kg),
-    // the data's change against the model's rotated by about 30°, less as
-    // the slope grows. And the samples after a re-fit carry −d·free until
-    // the filter forgets (`tail`): without it a mass step fitted within
-    // 0.5 kg left `mass` 12 kg off 30 ms later.
+    // Before, without noise, `mass` had 34 kg of the chunk at 0.1 s: the
+    // test (its scatter learnt from the model error alone) fired at 34 ms
+    // on a 1.7 kg step at −31 ms, the 30 ms re-estimate, bound to changes
+    // ending 20 ms before that detection, gave 10-19 kg for every
+    // hypothesis and kept a 14 kg ramp, the rest came in later
+    // detections. Two causes, both fixed:
+    // * The step's regressor lacked the filter's memory of Z''
+    //   (`change_point.rs`, `truncated_state`): L[M(t) Z''] with M stepping
+    //   at t_c is M L[Z''] less L[Z''·1(t < t_c)], the free response of
+    //   L[Z]'s state at t_c plus the response to the impulses Z(t_c)δ' and
+    //   Z'(t_c)δ that cutting Z adds. Without them the step's signature,
+    //   demodulated and integrated, has an extra jump in quadrature
+    //   (≈ 2iωẐ·d against the slope −ω²Ẑ·d): fitted at the true start and
+    //   duration with all data since, the chunk was 21 kg at 64 ms, 54 kg
+    //   at 0.1 s, 62 kg at 0.12 s (55 kg at 0.1 s with every coefficient
+    //   but the mass held, 65 kg for a mass step), the data's change
+    //   rotated by about 30° against the model's, less as the slope grows.
+    // * The samples after a re-fit carry −d·free until the filter forgets
+    //   (`tail`): without their correction a mass step fitted within 0.5 kg
+    //   left `mass` 12 kg off 30 ms later.
     let free = live(2, 0.0, 1e-3, &regressive(1, false));
     let chunk = live(2, 0.0, 1e-3, &regressive(1, true));
     let c = chunk_seen(&chunk, &free);
