@@ -171,8 +171,8 @@ pub struct StepDetector {
     learnt: f64,
     /// No test before this time (after a change: until the window refills).
     holdoff_until: f64,
-    /// The step applied while it is refined (until `DELAY` after its
-    /// detection), and the detection time.
+    /// The staircase applied (candidate times, sizes) while the step is
+    /// refined (`REFINE` after its detection), and the detection time.
     applied: Option<Vec<(f64, f64)>>,
     detected_at: f64,
     /// The model the window is taken against while a step is refined (the
