@@ -175,13 +175,28 @@ const fn table_point(name: &'static str, i: usize, description: &'static str) ->
 }
 
 /// The ThrustStand co-simulation model.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct ThrustStand {
     stand: Stand,
     /// The values of [`CHECKED`] last found in range (their bits): a
     /// do_step re-checks only those that changed.
     #[serde(skip)]
     checked: [Option<u64>; 7],
+}
+
+impl Clone for ThrustStand {
+    fn clone(&self) -> Self {
+        ThrustStand {
+            stand: self.stand.clone(),
+            checked: self.checked,
+        }
+    }
+
+    /// In place (the FMU state saved before every step reuses its memory).
+    fn clone_from(&mut self, source: &Self) {
+        self.stand.clone_from(&source.stand);
+        self.checked = source.checked;
+    }
 }
 
 fn burning(v: &Values, live: Var, burnout: Var) -> Burning {

@@ -105,7 +105,7 @@ const FRESH_SIN_COS: u64 = 1024;
 /// it). When the inputs change off the sequence, the state at the
 /// communication point is the new start and the sequence continues from
 /// there.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stand {
     params: StandParams,
     pub state: State,
@@ -121,6 +121,29 @@ pub struct Stand {
     steps: u64,
     #[serde(skip)]
     cache: Cache,
+}
+
+impl Clone for Stand {
+    fn clone(&self) -> Self {
+        Stand {
+            cache: self.cache.clone(),
+            ..*self
+        }
+    }
+
+    /// Copies into `self` in place (fmi2GetFMUstate into a reused state,
+    /// fmi2SetFMUstate): no temporary, the interpolant not re-counted.
+    fn clone_from(&mut self, source: &Self) {
+        self.params = source.params;
+        self.state = source.state;
+        self.theta = source.theta;
+        self.start = source.start;
+        self.t = source.t;
+        self.anchor = source.anchor;
+        self.sampled_from = source.sampled_from;
+        self.steps = source.steps;
+        self.cache.clone_from(&source.cache);
+    }
 }
 
 impl Stand {
@@ -331,7 +354,7 @@ impl Stand {
 /// ignition, after burnout) reuses; and the interpolant of E(b) for the
 /// internal step over the burn. A cache: not part of the state or of
 /// equality; cloned with the model (the FMU state), the interpolant shared.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 struct Cache {
     key: Option<(f64, bool, f64)>,
     e: Mat,
@@ -343,6 +366,32 @@ struct Cache {
     /// coefficients and force rows (the next step's start, the outputs'
     /// instant).
     end: Option<(f64, f64, Coefficients, ForceRows)>,
+}
+
+impl Clone for Cache {
+    fn clone(&self) -> Self {
+        Cache {
+            table: self.table.clone(),
+            ..*self
+        }
+    }
+
+    /// In place; the shared interpolant's count is left alone when both
+    /// already hold the same one (the usual case: a state saved every step).
+    fn clone_from(&mut self, source: &Self) {
+        self.key = source.key;
+        self.e = source.e;
+        self.lag = source.lag;
+        self.end = source.end;
+        let same = match (&self.table, &source.table) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if !same {
+            self.table.clone_from(&source.table);
+        }
+    }
 }
 
 /// E(b) = e^(A(b)·τ) over an interval of b, for one half step τ and one
