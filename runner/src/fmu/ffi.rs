@@ -5,6 +5,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::Path;
 use std::ptr;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use fmi2::abi::{
@@ -338,13 +339,22 @@ impl Binary {
 }
 
 /// One raw instance: the component pointer and everything the FMU may keep
-/// pointers to (callbacks, logger environment, log target). Calls are
-/// serialised by `lock`, so the component is never entered from two threads
-/// at once (FMI 2.0 allows one call at a time per instance).
+/// pointers to (callbacks, logger environment, log target).
+///
+/// The component is never entered from two threads at once (FMI 2.0 allows
+/// one call at a time per instance), without a lock: every call goes
+/// through an [`Exclusive`] handle, which only the owning `Instance` makes,
+/// through `&mut self`, and the drop. The saved FMU states, which share
+/// this instance, never enter the component: a state dropped while the
+/// instance lives is queued in `pending` ([`RawInstance::defer_free`]) and
+/// freed at the next call, or at the drop.
 pub struct RawInstance {
     binary: Arc<Binary>,
     component: fmi2Component,
-    lock: Mutex<()>,
+    /// FMU states dropped, to be freed by the next call.
+    pending: Mutex<Vec<SendState>>,
+    /// Whether `pending` is non-empty (read on every call without the lock).
+    has_pending: AtomicBool,
     // The FMU may keep these pointers until fmi2FreeInstance: boxed so they
     // do not move, dropped after the component is freed (see Drop).
     _callbacks: Box<fmi2CallbackFunctions>,
@@ -353,13 +363,25 @@ pub struct RawInstance {
 }
 
 // SAFETY: the component pointer is only dereferenced by the FMU, and every
-// call into it goes through `call`, which holds `lock`; FMI 2.0 allows an
-// instance to be used from any thread as long as calls do not overlap. The
-// boxed callback data is immutable after instantiation (the log records sit
-// behind a Mutex).
+// call into it goes through an `Exclusive` handle, of which one exists at a
+// time (see `RawInstance`); FMI 2.0 allows an instance to be used from any
+// thread as long as calls do not overlap. The boxed callback data is
+// immutable after instantiation (the log records sit behind a Mutex).
 unsafe impl Send for RawInstance {}
-// SAFETY: see `Send`: shared access is serialised by `lock`.
+// SAFETY: shared access (the FMU states' `defer_free`) touches only
+// `pending` and `has_pending`, behind a Mutex and an atomic.
 unsafe impl Sync for RawInstance {}
+
+/// An FMU state queued for freeing.
+struct SendState(fmi2FMUstate);
+
+// SAFETY: the pointer is only handed back to the FMU, by the one caller of
+// the component (an `Exclusive` handle).
+unsafe impl Send for SendState {}
+
+/// The right to call into a [`RawInstance`]'s component: no other call into
+/// it runs while a handle is used.
+pub struct Exclusive<'a>(&'a RawInstance);
 
 pub struct InstantiateArgs<'a> {
     pub name: &'a str,
@@ -419,16 +441,55 @@ impl RawInstance {
         Ok(RawInstance {
             binary,
             component,
-            lock: Mutex::new(()),
+            pending: Mutex::new(Vec::new()),
+            has_pending: AtomicBool::new(false),
             _callbacks: callbacks,
             _env: env,
             _target: target,
         })
     }
 
+    /// The handle through which the component is called.
+    ///
+    /// # Safety
+    /// No other call into the component may run while the handle is used:
+    /// the caller is the owning `Instance`, through `&mut self`, or the drop.
+    pub unsafe fn exclusive(&self) -> Exclusive<'_> {
+        Exclusive(self)
+    }
+
+    /// Frees `state` (a state of this component) at the next call into the
+    /// component, or at the drop: a state may be dropped on any thread,
+    /// while the component is in a call.
+    pub fn defer_free(&self, state: fmi2FMUstate) {
+        let mut pending = self.pending.lock().unwrap_or_else(|p| p.into_inner());
+        pending.push(SendState(state));
+        self.has_pending.store(true, Ordering::Release);
+    }
+}
+
+impl Exclusive<'_> {
     fn call<R>(&self, f: impl FnOnce(&Functions, fmi2Component) -> R) -> R {
-        let _guard = self.lock.lock().unwrap_or_else(|p| p.into_inner());
-        f(&self.binary.functions, self.component)
+        if self.0.has_pending.load(Ordering::Acquire) {
+            self.free_pending();
+        }
+        f(&self.0.binary.functions, self.0.component)
+    }
+
+    /// Frees the states queued by [`RawInstance::defer_free`].
+    #[cold]
+    fn free_pending(&self) {
+        let states = {
+            let mut pending = self.0.pending.lock().unwrap_or_else(|p| p.into_inner());
+            self.0.has_pending.store(false, Ordering::Release);
+            std::mem::take(&mut *pending)
+        };
+        for SendState(mut state) in states {
+            // SAFETY: a live state of this component (made by its
+            // fmi2GetFMUstate or fmi2DeSerializeFMUstate, freed once: its
+            // owner was dropped); the FMU sets `state` to NULL.
+            unsafe { (self.0.binary.functions.free_fmu_state)(self.0.component, &mut state) };
+        }
     }
 
     pub fn setup_experiment(
@@ -497,8 +558,8 @@ impl RawInstance {
     pub fn get_string(&self, vr: fmi2ValueReference) -> (RawStatus, String) {
         let mut p: fmi2String = ptr::null();
         // SAFETY: one value reference, one output slot. The returned string is
-        // owned by the FMU and valid until the next call: it is copied while
-        // the lock is still held.
+        // owned by the FMU and valid until the next call: it is copied
+        // before this handle can make another.
         self.call(|f, c| {
             let s = unsafe { (f.get_string)(c, &vr, 1, &mut p) };
             (s, cstr_lossy(p))
@@ -546,11 +607,6 @@ impl RawInstance {
         self.call(|f, c| unsafe { (f.set_fmu_state)(c, state) })
     }
 
-    pub fn free_fmu_state(&self, state: &mut fmi2FMUstate) -> RawStatus {
-        // SAFETY: as for `set_fmu_state`; the FMU sets `*state` to NULL.
-        self.call(|f, c| unsafe { (f.free_fmu_state)(c, state) })
-    }
-
     pub fn serialize_fmu_state(&self, state: fmi2FMUstate) -> (RawStatus, Vec<u8>) {
         self.call(|f, c| {
             let mut size = 0usize;
@@ -580,10 +636,13 @@ impl RawInstance {
 
 impl Drop for RawInstance {
     fn drop(&mut self) {
-        // SAFETY: the component is live and freed exactly once, here; every
-        // `FmuState` holds an `Arc` to the owner of this instance, so none
-        // outlives it. The callback boxes are dropped after this call.
-        self.call(|f, c| unsafe { (f.free_instance)(c) });
+        // SAFETY: the last owner (every `FmuState` holds an `Arc` to this
+        // instance, so none outlives it): nothing else can call in.
+        let this = unsafe { self.exclusive() };
+        // SAFETY: the component is live and freed exactly once, here, after
+        // the queued states (`call` frees them first). The callback boxes
+        // are dropped after this call.
+        this.call(|f, c| unsafe { (f.free_instance)(c) });
     }
 }
 

@@ -26,7 +26,7 @@ pub use model_description::{
 
 use fmi2::abi::{fmi2Boolean, fmi2FMUstate, fmi2Status};
 
-use ffi::{Binary, InstantiateArgs, LogTarget, RawInstance, RawStatus};
+use ffi::{Binary, Exclusive, InstantiateArgs, LogTarget, RawInstance, RawStatus};
 
 /// `fmi2Status` on the importer's side: every code a binary may return,
 /// mapped safely (see [`Status::from_raw`]).
@@ -330,14 +330,16 @@ impl fmt::Debug for Instance {
     }
 }
 
-/// A saved FMU state; `fmi2FreeFMUstate` is called on drop.
+/// A saved FMU state; freed (`fmi2FreeFMUstate`) after its drop, at the
+/// instance's next call or the instance's drop.
 pub struct FmuState {
     raw: Arc<RawInstance>,
     ptr: fmi2FMUstate,
 }
 
-// SAFETY: the state pointer is only used through `RawInstance` calls, which
-// are serialised by its lock; the state itself is owned data of the FMU.
+// SAFETY: the state pointer is only handed to the FMU by its instance's one
+// caller (an `Exclusive` handle; the drop only queues it); the state itself
+// is owned data of the FMU.
 unsafe impl Send for FmuState {}
 
 impl fmt::Debug for FmuState {
@@ -349,12 +351,20 @@ impl fmt::Debug for FmuState {
 impl Drop for FmuState {
     fn drop(&mut self) {
         if !self.ptr.is_null() {
-            let _ = self.raw.free_fmu_state(&mut self.ptr);
+            self.raw.defer_free(self.ptr);
         }
     }
 }
 
 impl Instance {
+    /// The handle for a call into the component.
+    fn raw(&mut self) -> Exclusive<'_> {
+        // SAFETY: `&mut self`: this instance is the component's only caller
+        // (its FMU states only queue their frees), and this borrow the only
+        // one of it.
+        unsafe { self.raw.exclusive() }
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -438,65 +448,65 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), FmuError> {
-        let s = self.raw.setup_experiment(tolerance, start, stop);
+        let s = self.raw().setup_experiment(tolerance, start, stop);
         self.check("fmi2SetupExperiment", s).map(drop)
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
-        let s = self.raw.enter_initialization_mode();
+        let s = self.raw().enter_initialization_mode();
         self.check("fmi2EnterInitializationMode", s).map(drop)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
-        let s = self.raw.exit_initialization_mode();
+        let s = self.raw().exit_initialization_mode();
         self.check("fmi2ExitInitializationMode", s).map(drop)
     }
 
     pub fn terminate(&mut self) -> Result<(), FmuError> {
-        let s = self.raw.terminate();
+        let s = self.raw().terminate();
         self.check("fmi2Terminate", s).map(drop)
     }
 
     pub fn reset(&mut self) -> Result<(), FmuError> {
-        let s = self.raw.reset();
+        let s = self.raw().reset();
         self.check("fmi2Reset", s).map(drop)
     }
 
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome, FmuError> {
-        let s = self.raw.do_step(t, h);
+        let s = self.raw().do_step(t, h);
         self.check("fmi2DoStep", s)
     }
 
-    pub fn get_real(&self, vr: u32) -> Result<f64, FmuError> {
+    pub fn get_real(&mut self, vr: u32) -> Result<f64, FmuError> {
         let mut v = [0.0];
         self.get_reals(&[vr], &mut v).map(|_| v[0])
     }
 
-    pub fn get_reals(&self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
-        let s = self.raw.get_real(vrs, out);
+    pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
+        let s = self.raw().get_real(vrs, out);
         self.check("fmi2GetReal", s).map(drop)
     }
 
-    pub fn get_integer(&self, vr: u32) -> Result<i32, FmuError> {
+    pub fn get_integer(&mut self, vr: u32) -> Result<i32, FmuError> {
         let mut v = [0];
-        let s = self.raw.get_integer(&[vr], &mut v);
+        let s = self.raw().get_integer(&[vr], &mut v);
         self.check("fmi2GetInteger", s).map(|_| v[0])
     }
 
-    pub fn get_boolean(&self, vr: u32) -> Result<bool, FmuError> {
+    pub fn get_boolean(&mut self, vr: u32) -> Result<bool, FmuError> {
         let mut v = [0];
-        let s = self.raw.get_boolean(&[vr], &mut v);
+        let s = self.raw().get_boolean(&[vr], &mut v);
         self.check("fmi2GetBoolean", s).map(|_| v[0] != 0)
     }
 
-    pub fn get_string(&self, vr: u32) -> Result<String, FmuError> {
-        let (s, v) = self.raw.get_string(vr);
+    pub fn get_string(&mut self, vr: u32) -> Result<String, FmuError> {
+        let (s, v) = self.raw().get_string(vr);
         self.check("fmi2GetString", s).map(|_| v)
     }
 
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
-        let s = self.raw.set_real(vrs, values);
+        let s = self.raw().set_real(vrs, values);
         self.check("fmi2SetReal", s).map(drop)
     }
 
@@ -505,29 +515,29 @@ impl Instance {
     }
 
     pub fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), FmuError> {
-        let s = self.raw.set_integer(&[vr], &[value]);
+        let s = self.raw().set_integer(&[vr], &[value]);
         self.check("fmi2SetInteger", s).map(drop)
     }
 
     pub fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), FmuError> {
-        let s = self.raw.set_boolean(&[vr], &[value as fmi2Boolean]);
+        let s = self.raw().set_boolean(&[vr], &[value as fmi2Boolean]);
         self.check("fmi2SetBoolean", s).map(drop)
     }
 
     pub fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmuError> {
-        let s = self.raw.set_string(vr, value)?;
+        let s = self.raw().set_string(vr, value)?;
         self.check("fmi2SetString", s).map(drop)
     }
 
-    pub fn get_real_by_name(&self, name: &str) -> Result<f64, FmuError> {
+    pub fn get_real_by_name(&mut self, name: &str) -> Result<f64, FmuError> {
         self.get_real(self.typed(name, VarType::Real)?)
     }
 
-    pub fn get_integer_by_name(&self, name: &str) -> Result<i32, FmuError> {
+    pub fn get_integer_by_name(&mut self, name: &str) -> Result<i32, FmuError> {
         self.get_integer(self.typed(name, VarType::Integer)?)
     }
 
-    pub fn get_boolean_by_name(&self, name: &str) -> Result<bool, FmuError> {
+    pub fn get_boolean_by_name(&mut self, name: &str) -> Result<bool, FmuError> {
         self.get_boolean(self.typed(name, VarType::Boolean)?)
     }
 
@@ -562,7 +572,7 @@ impl Instance {
     pub fn get_state(&mut self) -> Result<FmuState, FmuError> {
         self.require_state_support("fmi2GetFMUstate")?;
         let mut ptr: fmi2FMUstate = std::ptr::null_mut();
-        let s = self.raw.get_fmu_state(&mut ptr);
+        let s = self.raw().get_fmu_state(&mut ptr);
         let state = FmuState {
             raw: self.raw.clone(),
             ptr,
@@ -574,7 +584,7 @@ impl Instance {
     /// `fmi2GetFMUstate` into an existing state (reuses its memory).
     pub fn update_state(&mut self, state: &mut FmuState) -> Result<(), FmuError> {
         self.check_owner(state)?;
-        let s = self.raw.get_fmu_state(&mut state.ptr);
+        let s = self.raw().get_fmu_state(&mut state.ptr);
         self.check("fmi2GetFMUstate", s).map(drop)
     }
 
@@ -592,7 +602,7 @@ impl Instance {
     /// `fmi2SetFMUstate`.
     pub fn set_state(&mut self, state: &FmuState) -> Result<(), FmuError> {
         self.check_owner(state)?;
-        let s = self.raw.set_fmu_state(state.ptr);
+        let s = self.raw().set_fmu_state(state.ptr);
         self.check("fmi2SetFMUstate", s).map(drop)
     }
 
@@ -606,7 +616,7 @@ impl Instance {
             });
         }
         self.check_owner(state)?;
-        let (s, bytes) = self.raw.serialize_fmu_state(state.ptr);
+        let (s, bytes) = self.raw().serialize_fmu_state(state.ptr);
         self.check("fmi2SerializeFMUstate", s).map(|_| bytes)
     }
 
@@ -620,7 +630,7 @@ impl Instance {
             });
         }
         let mut ptr: fmi2FMUstate = std::ptr::null_mut();
-        let s = self.raw.deserialize_fmu_state(bytes, &mut ptr);
+        let s = self.raw().deserialize_fmu_state(bytes, &mut ptr);
         let state = FmuState {
             raw: self.raw.clone(),
             ptr,
