@@ -188,6 +188,12 @@ impl Controller {
         lock: LockDetector,
         pitch: Option<PitchCorrection>,
     ) -> Self {
+        // Modes 1 and 2 take the offset-free displacement only, not the
+        // synchronous detector's phase error and frequency.
+        let front_end = match mode {
+            Mode::Sampling(_) | Mode::Relay(_) => front_end.without_detector(),
+            Mode::Tracking(_) | Mode::Identification(_) => front_end,
+        };
         Controller {
             k,
             front_end,

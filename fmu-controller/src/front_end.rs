@@ -29,10 +29,11 @@ pub struct FrontEndOutput {
     /// of the step [m] (the comparator's C).
     pub c: (f64, f64),
     /// Synchronous detector: phase error e = 90° − φ [rad] (positive below
-    /// resonance), `None` until half a cycle has been seen.
+    /// resonance), `None` until half a cycle has been seen or with the
+    /// detector off ([`FrontEnd::without_detector`]).
     pub phase_error: Option<f64>,
     /// Drive frequency from the detector's phase advance [rad/s]; 0 while
-    /// unknown.
+    /// unknown or with the detector off.
     pub w_detector: f64,
 }
 
@@ -89,6 +90,14 @@ impl FrontEnd {
             theta_f_raw: 0.0,
             prev_c: 0.0,
         }
+    }
+
+    /// The same front end without the synchronous detector (its phase error
+    /// and frequency): for the modes that take only the offset-free
+    /// displacement (1 and 2), whose numbers it leaves bit for bit.
+    pub fn without_detector(mut self) -> Self {
+        self.demod = SynchronousDemodulator::offset_only();
+        self
     }
 
     /// Starts at `start_time` from the displacement `z` and the references

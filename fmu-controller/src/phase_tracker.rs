@@ -155,11 +155,24 @@ pub struct SynchronousDemodulator {
     /// Drive frequency [rad/s] from the phase advance over the last two half
     /// cycles (ripple at 2θ cancels), extrapolated to now; 0 if unknown.
     pub frequency: f64,
+    /// Only the offset: no I, Q, phase error or frequency (they stay 0,
+    /// `valid` false), so neither the sin/cos integrals nor the half-cycle
+    /// lookup (modes 1 and 2, whose comparator takes the offset only).
+    offset_only: bool,
 }
 
 impl SynchronousDemodulator {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A demodulator that keeps the offset only (see `offset_only`); the
+    /// offset is the same as [`Self::new`]'s, to the bit.
+    pub fn offset_only() -> Self {
+        SynchronousDemodulator {
+            offset_only: true,
+            ..Self::default()
+        }
     }
 
     /// The running integrals at phase `theta` (inside the history): the
@@ -203,15 +216,23 @@ impl SynchronousDemodulator {
     /// Adds a sample at time `t`: unwrapped force phase `theta` [rad],
     /// displacement `z`.
     pub fn update(&mut self, t: f64, theta: f64, z: f64) {
-        let sin_cos = theta.sin_cos();
+        let quadrature = !self.offset_only;
+        let sin_cos = if quadrature {
+            theta.sin_cos()
+        } else {
+            (0.0, 0.0)
+        };
         if let Some((th0, z0)) = self.prev {
             // Exact integrals over the step for θ and z both linear in time
             // (z linear in θ): no quadrature error, whatever the phase
             // advance per step.
-            let (dz, ds, dc) = integrals_from(th0, self.prev_sin_cos, z0, (theta, z), theta, true);
+            let (dz, ds, dc) =
+                integrals_from(th0, self.prev_sin_cos, z0, (theta, z), theta, quadrature);
             self.sums.0 += dz;
-            self.sums.1 += ds;
-            self.sums.2 += dc;
+            if quadrature {
+                self.sums.1 += ds;
+                self.sums.2 += dc;
+            }
         }
         self.prev = Some((theta, z));
         self.prev_sin_cos = sin_cos;
@@ -253,7 +274,7 @@ impl SynchronousDemodulator {
         // The running integrals half a cycle and a cycle back (each looked
         // up once).
         let (seen_half, seen_cycle, seen_two) = (seen(PI), seen(2.0 * PI), seen(4.0 * PI));
-        let half_back = if seen_half {
+        let half_back = if seen_half && quadrature {
             self.at(theta - PI, 0, true)
         } else {
             None
@@ -309,7 +330,10 @@ impl SynchronousDemodulator {
 
     /// Forgets the history (e.g. after a discontinuity).
     pub fn reset(&mut self) {
-        *self = Self::new();
+        *self = SynchronousDemodulator {
+            offset_only: self.offset_only,
+            ..Self::new()
+        };
     }
 }
 
