@@ -731,14 +731,18 @@ impl Master {
         let ts = to_seconds(t);
         let hs = to_seconds(t + h) - ts;
         self.stats.do_step_calls += 1;
-        let outcome = self.changing(i).do_step(ts, hs);
-        outcome.with_context(|| {
-            format!(
-                "step of '{}' from t = {ts} s (h = {hs} s) failed",
-                self.slaves[i].name()
-            )
-        })?;
-        Ok(())
+        match self.changing(i).do_step(ts, hs) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self.step_failed(e, i, ts, hs)),
+        }
+    }
+
+    #[cold]
+    fn step_failed(&self, e: anyhow::Error, i: usize, ts: f64, hs: f64) -> anyhow::Error {
+        e.context(format!(
+            "step of '{}' from t = {ts} s (h = {hs} s) failed",
+            self.slaves[i].name()
+        ))
     }
 
     /// Steps the stand by `h` from the current time; on a sign change of
