@@ -14,6 +14,9 @@ pub fn sensors(z: f64, pitch: f64, l_front: f64, l_rear: f64) -> (f64, f64, f64)
     (front, rear, front + rear)
 }
 
+use rand_core::RngCore;
+use rand_distr::{Distribution, StandardNormal};
+
 /// SplitMix64 (Steele, Lea & Flood 2014): a small, good 64-bit mixer.
 pub fn splitmix64(mut x: u64) -> u64 {
     x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -22,24 +25,48 @@ pub fn splitmix64(mut x: u64) -> u64 {
     x ^ (x >> 31)
 }
 
-/// Uniform in (0, 1] from the top 53 bits.
-fn unit_interval(x: u64) -> f64 {
-    ((x >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+/// SplitMix64's stream from a hashed state: the generator of one cell's
+/// normal deviates (each draw the state advanced by the golden gamma and
+/// mixed, as [`splitmix64`]).
+struct CellRng(u64);
+
+impl RngCore for CellRng {
+    fn next_u64(&mut self) -> u64 {
+        let x = splitmix64(self.0);
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        x
+    }
+
+    fn next_u32(&mut self) -> u32 {
+        (self.next_u64() >> 32) as u32
+    }
+
+    fn fill_bytes(&mut self, dst: &mut [u8]) {
+        rand_core::impls::fill_bytes_via_next(self, dst)
+    }
 }
 
 /// Two independent standard normal samples for (`seed`, `index`), the
 /// front and the rear sensor's: a pure function, so the noise at internal
 /// step `index` does not depend on how the steps were grouped into
-/// communication steps. Box–Muller on two hashed uniforms, whose cosine and
-/// sine branches are independent.
+/// communication steps. Two successive ziggurat deviates (rand_distr's
+/// `StandardNormal`, exact) from a SplitMix64 stream started at the hash
+/// of the seed and the index.
 pub fn sensor_noise(seed: i32, index: u64) -> (f64, f64) {
-    let key = splitmix64(u64::from(seed as u32) ^ 0xD1B5_4A32_D192_ED03);
-    let a = splitmix64(key ^ index.wrapping_mul(2));
-    let b = splitmix64(key ^ index.wrapping_mul(2).wrapping_add(1));
-    let (u1, u2) = (unit_interval(a), unit_interval(b));
-    let r = (-2.0 * u1.ln()).sqrt();
-    let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
-    (r * cos, r * sin)
+    cell_noise(seed_key(seed), index)
+}
+
+/// The seed's key, the part of the cells' hash they share.
+fn seed_key(seed: i32) -> u64 {
+    splitmix64(u64::from(seed as u32) ^ 0xD1B5_4A32_D192_ED03)
+}
+
+/// [`sensor_noise`] of cell `index` for the seed's key.
+#[inline(always)]
+fn cell_noise(key: u64, index: u64) -> (f64, f64) {
+    let mut rng = CellRng(splitmix64(key ^ index));
+    let front = StandardNormal.sample(&mut rng);
+    (front, StandardNormal.sample(&mut rng))
 }
 
 /// The mean over the times [`from`, `to`] (in cells of the noise
@@ -49,28 +76,40 @@ pub fn sensor_noise(seed: i32, index: u64) -> (f64, f64) {
 /// cell (or of zero length) the cell's value. Ends within 1e-6 of a cell
 /// boundary are on it, so that intervals on the cell grid add up exactly.
 pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
+    // Non-negative throughout, where truncation is the floor and
+    // truncating x + 0.5 rounds (far below 2^52 cells).
     let snap = |x: f64| {
         let x = x.max(0.0);
-        if (x - x.round()).abs() < 1e-6 {
-            x.round()
+        let r = (x + 0.5) as u64 as f64;
+        if (x - r).abs() < 1e-6 {
+            r
         } else {
             x
         }
     };
     let (a, b) = (snap(from), snap(to));
-    let first = a.floor();
-    if b <= first + 1.0 {
-        return sensor_noise(seed, first as u64);
+    let key = seed_key(seed);
+    let first = a as u64;
+    let k_first = first as f64;
+    if b <= k_first + 1.0 {
+        return cell_noise(key, first);
     }
-    let (mut front, mut rear) = (0.0, 0.0);
-    let mut k = first;
-    while k < b {
-        let overlap = b.min(k + 1.0) - a.max(k);
-        let (f, r) = sensor_noise(seed, k as u64);
-        front += overlap * f;
-        rear += overlap * r;
-        k += 1.0;
+    // The cells first..=last, b past the first's end: the first weighted
+    // by its overlap (k + 1) − a, the last by b − k, those between by 1.
+    let end = b as u64;
+    let last = if end as f64 == b { end - 1 } else { end };
+    let (f, r) = cell_noise(key, first);
+    let w = k_first + 1.0 - a;
+    let (mut front, mut rear) = (w * f, w * r);
+    for index in first + 1..last {
+        let (f, r) = cell_noise(key, index);
+        front += f;
+        rear += r;
     }
+    let (f, r) = cell_noise(key, last);
+    let w = b - last as f64;
+    front += w * f;
+    rear += w * r;
     (front / (b - a), rear / (b - a))
 }
 
@@ -112,6 +151,20 @@ mod tests {
         }
         assert!(corr.abs() < 0.009);
         assert!(lag.abs() < 0.009);
+        // The shape: the fourth moment (3 for a normal; its standard error
+        // sqrt(96/2n) = 0.0155 over the 2n values: 4 of them) and the share
+        // beyond 3 (0.27 %, the ziggurat's tail branch; binomial standard
+        // error 0.008 %: 4 of them).
+        let all: Vec<f64> = pairs.iter().flat_map(|p| [p.0, p.1]).collect();
+        let m = all.len() as f64;
+        let kurtosis = all.iter().map(|x| x.powi(4)).sum::<f64>() / m;
+        let tail = all.iter().filter(|x| x.abs() > 3.0).count() as f64 / m;
+        println!(
+            "fourth moment {kurtosis:.4}, share beyond 3: {:.4} %",
+            100.0 * tail
+        );
+        assert!((kurtosis - 3.0).abs() < 0.062);
+        assert!((tail - 0.0026998).abs() < 0.00032);
         assert_eq!(sensor_noise(7, 5), sensor_noise(7, 5));
         assert_ne!(sensor_noise(7, 5), sensor_noise(8, 5));
     }
