@@ -444,6 +444,47 @@ impl<const N: usize> IvFit<N> {
         phase: f64,
         forget: f64,
     ) {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them: the same numbers bit for bit (Rust never fuses a multiply
+        // and an add), about a third fewer instructions.
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.absorb_forgetting_avx2(h, phi, y, base, phase, forget) };
+        }
+        self.absorb_forgetting_in(h, phi, y, base, phase, forget)
+    }
+
+    /// [`IvFit::absorb_forgetting`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn absorb_forgetting_avx2(
+        &mut self,
+        h: f64,
+        phi: &SVector<f64, N>,
+        y: f64,
+        base: &[f64],
+        phase: f64,
+        forget: f64,
+    ) {
+        self.absorb_forgetting_in(h, phi, y, base, phase, forget)
+    }
+
+    /// The body of [`IvFit::absorb_forgetting`], inlined into the
+    /// instruction set's version.
+    #[inline(always)]
+    fn absorb_forgetting_in(
+        &mut self,
+        h: f64,
+        phi: &SVector<f64, N>,
+        y: f64,
+        base: &[f64],
+        phase: f64,
+        forget: f64,
+    ) {
         let n = N / 2;
         // The window (1 + a/τ) e^(−a/τ), τ = `forget`: flat at the present
         // (w'(0) = 0), its transform τ(2 + sτ)/(1 + sτ)² twice a plain
@@ -579,6 +620,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// One step: carried by `shift`, aged by q and λ².
+    #[inline(always)]
     fn step(&mut self, shift: f64, q: f64, l2: f64) {
         self.shift += shift;
         self.age += q;
@@ -648,6 +690,7 @@ impl<const N: usize> NoiseSums<N> {
 
     /// The trace of the window N₀ + 2N₁ + N₂, Λ tr(S M(Q) Sᵀ): that of
     /// S M Sᵀ is tr M − c Σᵢ (M[n+i,i] + M[i,n+i]) + c² Σᵢ M[i,i], i < n.
+    #[inline(always)]
     fn window_trace(&self) -> f64 {
         let c = self.shift;
         let part = |[tr, cross, head]: [f64; 3]| tr - c * cross + c * c * head;
@@ -657,6 +700,7 @@ impl<const N: usize> NoiseSums<N> {
 
     /// gᵀ (N₀ + 2N₁ + N₂) g = Λ uᵀ M(Q) u with u = Sᵀ g (uᵢ = gᵢ − c
     /// g_{n+i} for i < n), over the upper triangle of M's symmetric part.
+    #[inline(always)]
     fn window_form(&self, g: &SVector<f64, N>) -> f64 {
         let n = N / 2;
         let mut u = g.data.0[0];
@@ -679,6 +723,7 @@ impl<const N: usize> NoiseSums<N> {
 
 /// The instruments' rows carried along S: row n+i −= shift·row i (the
 /// rows of each column; n = R/2).
+#[inline(always)]
 fn carry_instrument_rows<const R: usize, const C: usize>(m: &mut SMatrix<f64, R, C>, shift: f64) {
     let n = R / 2;
     for col in m.as_mut_slice().chunks_exact_mut(R) {
@@ -691,6 +736,7 @@ fn carry_instrument_rows<const R: usize, const C: usize>(m: &mut SMatrix<f64, R,
 
 /// The instruments' columns carried along S (Sᵀ on the right): column
 /// n+i −= shift·column i.
+#[inline(always)]
 fn carry_instrument_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, shift: f64) {
     let (value, time) = m.as_mut_slice().split_at_mut(N * N / 2);
     for (t, v) in time.iter_mut().zip(value.iter()) {
@@ -700,6 +746,7 @@ fn carry_instrument_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, shift: f
 
 /// T⁻¹ on the right: each value's column carries its rate's, column 2i+1
 /// −= rates[2i]·column 2i.
+#[inline(always)]
 fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; N]) {
     for (pair, &g) in m
         .as_mut_slice()
@@ -715,6 +762,7 @@ fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; 
 
 /// The sums with the weights e^(−a/τ) (`s0`) and (a/τ)·e^(−a/τ) (`s1`)
 /// aged by q = h/τ, λ = e^(−h/τ).
+#[inline(always)]
 fn age_window(s0: &mut [f64], s1: &mut [f64], q: f64, lambda: f64) {
     for (x0, x1) in s0.iter_mut().zip(s1.iter_mut()) {
         *x1 = (*x1 + *x0 * q) * lambda;
@@ -751,12 +799,14 @@ fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
 }
 
 /// Aᵀb, each entry the dot product of a column with b.
+#[inline(always)]
 fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
     let (a, b) = (columns(a), &b.data.0[0]);
     SVector::from_fn(|i, _| dot(&a[i], b))
 }
 
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
+#[inline(always)]
 fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
     let a = columns(a);
     let mut g = SMatrix::<f64, N, N>::zeros();
@@ -776,6 +826,7 @@ fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
 /// the same number); the work is done on whole columns (fixed length: the
 /// compiler unrolls and vectorizes it), which only changes the unused
 /// upper triangle.
+#[inline(always)]
 fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
     let cols = &mut m.data.0;
     for j in 0..N {
@@ -801,6 +852,7 @@ fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
 }
 
 /// x with L Lᵀ x = b (as nalgebra's `Cholesky::solve`).
+#[inline(always)]
 fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) -> SVector<f64, N> {
     let l = columns(l);
     let mut x = b.data.0[0];
@@ -870,6 +922,7 @@ impl ExpCache {
 }
 
 /// A x, each row summed over the columns in order.
+#[inline(always)]
 fn mat_vec<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
     let mut y = a.column(0) * x[0];
     for j in 1..N {
@@ -1540,5 +1593,47 @@ impl IdentificationLoop {
                 missing.join(", ")
             )
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
+    /// numbers bit for bit (on a CPU without AVX2 there is nothing to
+    /// compare: both calls take the baseline).
+    #[test]
+    fn absorb_gives_the_same_bits_with_and_without_avx2() {
+        let prior = SVector::<f64, 8>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });
+        let mut fast = IvFit::new(0.3, &[3.3; 4], prior).holding_weak_directions(1e-8);
+        let mut plain = fast.clone();
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            let (w, p) = (70.0 * t, 75.0 * t);
+            let phi = SVector::<f64, 8>::from_fn(|i, _| {
+                let x = i as f64;
+                (w * (1.0 + 0.1 * x)).sin() + 0.3 * (p + x).cos()
+            });
+            let y = 2.0 * w.sin() + 0.5 * p.cos() + 1e-3 * (1e3 * t).sin();
+            let base = [w.sin(), w.cos(), p.sin(), p.cos()];
+            let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
+            fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
+            plain.absorb_forgetting_in(1e-3, &phi, y, &base, w, forget);
+            let (ef, vf) = fast.estimate();
+            let (ep, vp) = plain.estimate();
+            assert_eq!(vf.to_bits(), vp.to_bits(), "variance at step {k}");
+            for (a, b) in ef.iter().zip(ep.iter()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "estimate at step {k}");
+            }
+        }
+        let (e, v) = plain.estimate();
+        // The data excite the fit: it moved from its prior.
+        assert!(v > 0.0 && (e - prior).norm() > 1e-3, "{e} {v}");
+        #[cfg(target_arch = "x86_64")]
+        println!(
+            "AVX2 on this CPU (compared with the baseline): {}",
+            std::is_x86_feature_detected!("avx2")
+        );
     }
 }
