@@ -160,6 +160,74 @@ fn one_dof_live_firing() {
     }
 }
 
+#[test]
+fn no_false_steps_over_noise_seeds() {
+    // The linear burn with sensor noise on both stands, noise seeds 1-20:
+    // no false step of the change-point detector (a one-step drop of
+    // `mass` over a third of a chunk, 1 % of the propellant; the fits' own
+    // one-step moves are under 1 kg on 1-DOF, a few kg on 2-DOF) and the
+    // mass error within the stand's band. The statistic is scaled by its
+    // learnt mean square per lag and duration (39 slots), an exponential
+    // mean clipped at 3 scatters once learnt (it grows at most ×4.9 per
+    // second). Begun at its first value and clipped from there, a slot
+    // whose first value is small cannot catch up in the 5 s of learning:
+    // the first values are χ²-like (1 % of them below 2e-4 of the slot's
+    // learnt mean, on either stand), and a slot begun that low fires on
+    // the noise (every run with one below 4e-5, some up to 2e-4). So
+    // learnt, with the present detector, 1-DOF seeds 11, 15, 28, 39, 43,
+    // 45, 57, 58 of 1-60 had false steps (mass max 0.19-10 %), 2-DOF seeds
+    // 17, 20, 21, 25, 31, 45, 50, 59, 60 (0.55-79 %); with the detector
+    // before the size's re-fit, 1-DOF seed 3 (a step every 0.3 s, a
+    // refinement and the hold-off apart, mass max 0.69 %) and six more,
+    // 2-DOF none. Learnt as a plain mean while learning
+    // (`change_point.rs`), none has.
+    let chunk = 0.01 * (stand_default(S::MassLive) - stand_default(S::MassBurnout));
+    let seeds = 1..=20;
+    for dof in [1, 2] {
+        let (mut worst_drop, mut worst_max, mut within) = (0.0f64, 0.0f64, 0);
+        for seed in seeds.clone() {
+            let r = live(dof, NOISE, 1e-3, &[SP::I(S::NoiseSeed, seed)]);
+            let (max, at, rms) = r.mass_errors(W0, W1);
+            let drop = r
+                .idx(W0, W1)
+                .map(|i| r.mass[i - 1] - r.mass[i])
+                .fold(0.0, f64::max);
+            println!(
+                "{dof}-DOF, seed {seed}: largest one-step drop of mass {drop:.2} kg (a third of the chunk {:.1} kg); \
+                 max {:.4} % (at {at:.2} s), RMS {:.4} %",
+                chunk / 3.0,
+                100.0 * max,
+                100.0 * rms
+            );
+            worst_drop = worst_drop.max(drop);
+            worst_max = worst_max.max(max);
+            within += usize::from(max < if dof == 1 { 2e-4 } else { 2e-3 });
+        }
+        println!(
+            "{dof}-DOF over seeds {}-{}: largest one-step drop {worst_drop:.2} kg, worst max {:.4} %, \
+             {within} of {} within the issue's max ({} %)",
+            seeds.start(),
+            seeds.end(),
+            100.0 * worst_max,
+            seeds.clone().count(),
+            if dof == 1 { 0.02 } else { 0.2 }
+        );
+        assert!(
+            worst_drop < chunk / 3.0,
+            "{dof}-DOF: false step of {worst_drop:.1} kg"
+        );
+        // The bands. 1-DOF: the max of a run without a step is the
+        // estimate's own noise, 0.012-0.029 % over seeds 1-60 (the issue's
+        // 0.02 % on 48 of them, on 19 of 1-20; `one_dof_live_firing` asserts
+        // it on the default seed): 0.03 % is that spread's top; the false
+        // steps above cost 0.19 % and more (on 1-DOF seed 11 their drops
+        // were 21 kg, under the drop's bound: the band is what fails).
+        // 2-DOF: the issue's 0.2 % (measured 0.066-0.11 % over seeds 1-60).
+        let band = if dof == 1 { 3e-4 } else { 2e-3 };
+        assert!(worst_max < band, "{dof}-DOF worst max {worst_max:.2e}");
+    }
+}
+
 /// The information limit of a burn rate: the Cramér–Rao bound of Ṁ from
 /// the sampled heave over `window` after the knot of M(t) (M(τ) = M −
 /// Ṁ·(τ − t_k): the knot's time, the mass there, the state and every other
@@ -366,10 +434,10 @@ fn mass_rate_follows_the_burn() {
     // ignition) of seed 1 it moved a knot found on time to 42 ms early
     // (8 % 1 s after ignition); with ignition at 15 s, on seed 2 one found
     // 22 ms late to 70 ms early (11 %), on seed 1 none was found. Measured
-    // worst from 1 s over seeds 1, 2, 4-8: 1.2-2.8 % (seed 3: the step
-    // detector's false steps, one every 0.3 s in the steady burn, 22 %
-    // there, as without this rate); asserted below 3.7 %, that with a
-    // third more, and within 2 % for 99 % of the time from 1 s.
+    // worst from 1 s over seeds 1-8: 1.2-4.2 % (seed 3's 4.2 %: its knot
+    // 34 ms late), from 6 s 0.12-0.24 %; asserted below 3.7 % (seed 1's
+    // 2.8 % with a third more), and within 2 % for 99 % of the time from
+    // 1 s.
     assert!(worst1[1] < 0.037, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
     assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);
@@ -751,9 +819,11 @@ fn tabulated_burn_and_a_chunk() {
     // rate): 0.9-1.9 % in the steady curvature, 40-90 % after ignition and
     // the knot; and the past forgotten at the chunk instead of moved (the
     // line and the equation fit restarted): 1-10 s after it 5.8 % on seed
-    // 1, 9.7 % on seed 2, but the equation fit restarted at each false
-    // step of seed 3's 1-DOF run blew up (8850 %). Not kept. Guarded at
-    // the measured figures with a third more.
+    // 1, 9.7 % on seed 2, but restarted at each of repeated false steps
+    // (seed 3's 1-DOF run with the per-lag scatter learnt from its first
+    // value, `no_false_steps_over_noise_seeds`) the equation fit blew up
+    // (8850 %). Not kept. Guarded at the measured figures with a third
+    // more.
     assert!(before < 0.08);
     assert!(after < 0.14);
     // The step is detected 74 ms after the event here (59-84 ms over the
