@@ -432,9 +432,9 @@ fn mass_rate_follows_the_burn() {
     // ignition) of seed 1 it moved a knot found on time to 42 ms early
     // (8 % 1 s after ignition); with ignition at 15 s, on seed 2 one found
     // 22 ms late to 70 ms early (11 %), on seed 1 none was found. Measured
-    // worst from 1 s over seeds 1, 2, 4-8: 1.2-2.8 %; asserted below 3.7
-    // %, that with a third more, and within 2 % for 99 % of the time from
-    // 1 s.
+    // worst from 1 s over seeds 1, 2, 4-8: 1.2-2.8 %; asserted below
+    // 3.7 %, that with a third more, and within 2 % for 99 % of the time
+    // from 1 s.
     assert!(worst1[1] < 0.037, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
     assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);
