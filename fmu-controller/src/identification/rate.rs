@@ -28,14 +28,17 @@
 //! `KNOT_LEARN_TIME` once the mass is valid, then with clipping at 3σ; a
 //! loss r̂ beyond `KNOT_Z` scatters is the knot, at the lag of the largest
 //! residual reduction r̂²·Σg⊥² (on the grid, and the fits' M lags the
-//! data by L's delay: found 20-60 ms late). Its time is then refined on
+//! data by L's delay: found tens of ms late). Its time is then refined on
 //! the equation fit ([`Knot::refit`]): for candidates every `REFINE_STEP`
 //! up to `REFINE_SPAN` before the detected knot (a quarter of it after),
 //! the fit re-fitted with the knot there and its equation residual over
 //! the kept samples, demodulated at the drive over half cycles as the
 //! fits' noise batches (the broadband rest, the same for all candidates,
 //! would drown the differences), summed in square; the least sum is the
-//! knot. It is sought once, for ignition (the burn
+//! knot. The sum is shaped more by the re-fit's model within L's memory
+//! after a candidate than by the noise: it can have two near-equal minima
+//! tens of ms apart, the noise picking one (`tests/mode4.rs` measures
+//! it). It is sought once, for ignition (the burn
 //! starting from a constant mass): the test ends `KNOT_SPAN` after the
 //! rate line's first restart or once the mass has moved by `KNOT_MOVED`
 //! (the burn under way without a knot: a later bend, burnout or a chunk,
@@ -580,9 +583,10 @@ impl Knot {
 
 /// The refinement of the knot's age: candidates up to `REFINE_SPAN`
 /// earlier (a quarter of it later) than the detected one, every
-/// `REFINE_STEP` (the detection is late by L's delay and the grid, 20-60
-/// ms; the bias of the rate 1 s after the knot is about 0.2 % per ms of
-/// its error), the residuals over the kept samples less `REFINE_MARGIN`.
+/// `REFINE_STEP` (the detection is late by L's delay and the grid; the
+/// bias of the rate 1 s after the knot grows with the knot's error: the
+/// figures in `tests/mode4.rs`), the residuals over the kept samples less
+/// `REFINE_MARGIN`.
 /// One re-fit of the equation fit per candidate, once: 18M instructions.
 const REFINE_SPAN: f64 = 0.1;
 const REFINE_STEP: f64 = 0.004;
