@@ -327,6 +327,9 @@ fn mass_rate_follows_the_burn() {
             met(worst6[k])
         );
     }
+    // The figures over noise seeds 1-12 in these comments are those
+    // `mass_rate_over_noise_seeds` (ignored: 24 runs) prints; it asserts
+    // these bounds on each seed.
     // 2-DOF: not met from 1 s after ignition. The knot is not detected:
     // the test is armed 0.4 s before ignition, after 2 s of learning while
     // the fits still converge, so that the scatter of r̂ it learns is
@@ -393,6 +396,48 @@ fn mass_rate_follows_the_burn() {
     assert!(worst1[1] < 0.10, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
     assert!(within1[1] > 0.96, "1-DOF within 2 % {:.3}", within1[1]);
+}
+
+#[test]
+#[ignore = "noise-seed scan (24 runs, ≈7 s in release): the spread `mass_rate_follows_the_burn` states and asserts"]
+fn mass_rate_over_noise_seeds() {
+    // The figures of `mass_rate_follows_the_burn`'s comments over noise
+    // seeds 1-12 (the test's settings otherwise), and its bounds on each.
+    let rate = -(stand_default(S::MassLive) - stand_default(S::MassBurnout)) / T_BURN;
+    let (t1, t6, tb) = (
+        T_IGNITION + 1.0,
+        T_IGNITION + 6.0,
+        T_IGNITION + T_BURN - 1.0,
+    );
+    for dof in [1, 2] {
+        for seed in 1..=12 {
+            let r = live(dof, NOISE, 1e-3, &[SP::I(S::NoiseSeed, seed)]);
+            let rel = |i: usize| ((r.mass_rate[i] - rate) / rate).abs();
+            let worst = |t0: f64, t1: f64| r.idx(t0, t1).map(rel).fold(0.0, f64::max);
+            let within = |t0: f64, t1: f64| {
+                r.idx(t0, t1).filter(|&i| rel(i) < 0.02).count() as f64
+                    / r.idx(t0, t1).count() as f64
+            };
+            let knot = r.knot[r.t.len() - 1];
+            let (w1, w6, in1) = (worst(t1, tb), worst(t6, tb), within(t1, tb));
+            println!(
+                "{dof}-DOF, seed {seed}: knot {:+.0} ms (NaN: none); mass_rate from 1 s after ignition worst {:.2} %, \
+                 within 2 % for {:.2} % of the time; from 6 s worst {:.2} %, within 2 % for {:.2} %",
+                1e3 * (knot - T_IGNITION),
+                100.0 * w1,
+                100.0 * in1,
+                100.0 * w6,
+                100.0 * within(t6, tb)
+            );
+            if dof == 1 {
+                assert!(w1 < 0.10, "1-DOF seed {seed} worst from 1 s {w1:.3}");
+                assert!(w6 < 0.02, "1-DOF seed {seed} worst from 6 s {w6:.3}");
+                assert!(in1 > 0.96, "1-DOF seed {seed} within 2 % {in1:.3}");
+            } else {
+                assert!(w6 < 0.022, "2-DOF seed {seed} worst from 6 s {w6:.3}");
+            }
+        }
+    }
 }
 
 #[test]
