@@ -238,7 +238,7 @@ fn rate_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f6
 
 /// σ_Z / √(Σ x(t_k)²): the Cramér–Rao bound of a coefficient d of the
 /// force profile(t)·d·Z'' on a 1-DOF resonator driven at resonance with
-/// heave amplitude `amplitude`, x = ∂Z/∂d integrated (Euler, 10 µs) over
+/// heave amplitude `amplitude`, x = ∂Z/∂d ([`resonator_response`]) over
 /// `window`, sampled every `h`, Z with the two sensors' mean noise σ/√2.
 fn resonator_bound(
     m: f64,
@@ -250,21 +250,41 @@ fn resonator_bound(
     profile: impl Fn(f64) -> f64,
 ) -> f64 {
     let sigma_z = NOISE / 2f64.sqrt();
+    let x = resonator_response(m, c, w, amplitude, 0.0, window, h, profile);
+    sigma_z / x.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// x = ∂Z/∂d of the force profile(t)·d·Z'' on the resonator of
+/// [`resonator_bound`] (Z'' its resonant heave), integrated (Euler, 10 µs)
+/// from `t0` (≤ 0) and sampled every `h` over (0, `window`].
+#[allow(clippy::too_many_arguments)]
+fn resonator_response(
+    m: f64,
+    c: f64,
+    w: f64,
+    amplitude: f64,
+    t0: f64,
+    window: f64,
+    h: f64,
+    profile: impl Fn(f64) -> f64,
+) -> Vec<f64> {
     let k = m * w * w;
     let dt = 1e-5;
-    let (mut x, mut v, mut info) = (0.0, 0.0, 0.0);
-    let n = (window / dt).round() as usize;
+    let (mut x, mut v) = (0.0, 0.0);
+    let n = ((window - t0) / dt).round() as usize;
     let every = (h / dt).round() as usize;
+    let first = (-t0 / dt).round() as usize;
+    let mut out = Vec::new();
     for i in 0..n {
-        let t = i as f64 * dt;
+        let t = t0 + i as f64 * dt;
         let zdd = -w * w * amplitude * (w * t).sin();
         v += dt * (profile(t) * zdd - c * v - k * x) / m;
         x += dt * v;
-        if (i + 1) % every == 0 {
-            info += x * x;
+        if i + 1 > first && (i + 1 - first).is_multiple_of(every) {
+            out.push(x);
         }
     }
-    sigma_z / info.sqrt()
+    out
 }
 
 /// The scatter of a rate taken from `mass` itself over `window` after the
@@ -685,25 +705,9 @@ fn chunk_response(
     start: f64,
     duration: f64,
 ) -> Vec<f64> {
-    let k = m * w * w;
-    let dt = 1e-5;
-    let t0 = -0.05;
-    let (mut x, mut v) = (0.0, 0.0);
-    let n = ((window - t0) / dt).round() as usize;
-    let every = (h / dt).round() as usize;
-    let first = (-t0 / dt).round() as usize;
-    let mut out = Vec::new();
-    for i in 0..n {
-        let t = t0 + i as f64 * dt;
-        let zdd = -w * w * amplitude * (w * t).sin();
-        let r = ((t - start) / duration).clamp(0.0, 1.0);
-        v += dt * (r * zdd - c * v - k * x) / m;
-        x += dt * v;
-        if i + 1 > first && (i + 1 - first).is_multiple_of(every) {
-            out.push(x);
-        }
-    }
-    out
+    resonator_response(m, c, w, amplitude, -0.05, window, h, |t| {
+        ((t - start) / duration).clamp(0.0, 1.0)
+    })
 }
 
 /// The Cramér–Rao bound of the chunk's size d when its start and duration

@@ -473,9 +473,10 @@ impl Knot {
                 )
             }),
         );
-        mass.knot(
-            age,
-            post().map(|s| {
+        // The mass fit and the equation fit share the mass equation's
+        // samples, each with its own memory.
+        let mass_samples = |memory: f64| {
+            post().map(move |s| {
                 (
                     s.h,
                     SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
@@ -484,22 +485,11 @@ impl Knot {
                     s.phase,
                     memory,
                 )
-            }),
-        );
+            })
+        };
+        mass.knot(age, mass_samples(memory));
         let rate_memory = eq.fit.memory;
-        eq.fit.knot(
-            age,
-            post().map(|s| {
-                (
-                    s.h,
-                    SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
-                    s.y_m,
-                    &s.reference[..2],
-                    s.phase,
-                    rate_memory,
-                )
-            }),
-        );
+        eq.fit.knot(age, mass_samples(rate_memory));
         if let Some(last) = self.samples.back() {
             coupling.resolve(&last.reference, last.phase, last.forget);
             mass.resolve(&last.reference[..2], last.phase, memory);
