@@ -183,6 +183,17 @@ pub struct StepDetector {
     /// The free response a re-fitted step leaves in the samples after it
     /// (state of the Z channel, weighted), and the norm at which it ends.
     tail: Option<(SVector<f64, 6>, f64)>,
+    /// Buffers kept from test to test (no state): a left candidate's
+    /// `at_grid`, the window's data, the candidates' products, the
+    /// residual variances of the test's steps.
+    #[serde(skip)]
+    spare: Vec<[f64; 2]>,
+    #[serde(skip)]
+    ys: Vec<[f64; 2]>,
+    #[serde(skip)]
+    per: Vec<(Base, f64, f64)>,
+    #[serde(skip)]
+    pre: Vec<[f64; RMAX]>,
 }
 
 /// The fraction of its start at which the free response of a step (the
@@ -349,6 +360,10 @@ impl StepDetector {
             frozen: None,
             heave: HeaveFit::default(),
             tail: None,
+            spare: Vec::new(),
+            ys: Vec::new(),
+            per: Vec::new(),
+            pre: Vec::new(),
         }
     }
 
@@ -462,15 +477,11 @@ impl StepDetector {
         let nc = cands.len();
         for k in 0..nc {
             let s = cands[k].is;
-            let mut gram = [0.0; RMAX];
-            for (m, g) in gram.iter_mut().enumerate().take(nc - k) {
+            for m in 0..RMAX.min(nc - k) {
                 let s2 = cands[k + m].is;
-                *g = s[0] * s2[0] + s[1] * s2[1];
+                cands[k].gram[m] += s[0] * s2[0] + s[1] * s2[1];
             }
             let c = &mut cands[k];
-            for (acc, g) in c.gram.iter_mut().zip(gram) {
-                *acc += g;
-            }
             let dt = t - c.tc;
             for (p, sums) in c.sums.iter_mut().enumerate() {
                 let v = s[p];
@@ -482,12 +493,24 @@ impl StepDetector {
             c.at_grid.push(s);
         }
         let xz = self.truncated_state(filters);
+        // The oldest candidates leave first (the new one is not among
+        // them), so that the new one takes a left one's buffer.
+        while self
+            .cands
+            .front()
+            .is_some_and(|c| c.tc < keep - LAG_MAX - 0.5 * GRID)
+        {
+            if let Some(mut c) = self.cands.pop_front() {
+                c.at_grid.clear();
+                self.spare = c.at_grid;
+            }
+        }
         self.cands.push_back(Candidate {
             tc: t,
             x0: std::array::from_fn(|i| xz[i]),
             x: xz,
             is: [0.0; 2],
-            at_grid: Vec::new(),
+            at_grid: std::mem::take(&mut self.spare),
             ip,
             sums: [[0.0; 4]; 2],
             gram: [0.0; RMAX],
@@ -498,13 +521,6 @@ impl StepDetector {
             .is_some_and(|g| g.0 < keep - LAG_MAX - PRE - 0.5 * GRID)
         {
             self.grid.pop_front();
-        }
-        while self
-            .cands
-            .front()
-            .is_some_and(|c| c.tc < keep - LAG_MAX - 0.5 * GRID)
-        {
-            self.cands.pop_front();
         }
         if t < self.holdoff_until
             || self
@@ -622,7 +638,8 @@ impl StepDetector {
         let sphi = (ip1[0] - ip0[0])
             .hypot(ip1[1] - ip0[1])
             .max(f64::MIN_POSITIVE);
-        let mut ys: Vec<[f64; 2]> = Vec::with_capacity(n);
+        let mut ys = std::mem::take(&mut self.ys);
+        ys.clear();
         // The polynomial block (the same for re and im), the b column and
         // the data.
         let mut pp = [0.0; 5];
@@ -676,29 +693,43 @@ impl StepDetector {
         let cands = self.cands.as_slices().0;
         let nc = cands.len();
         let g_first = n - nc;
-        let per: Vec<(Base, f64, f64)> = cands
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                let dl = c.tc - t;
-                let mut q = Base::zeros();
-                for (p, s) in c.sums.iter().enumerate() {
-                    q[3 * p] = s[0];
-                    q[3 * p + 1] = (s[1] + dl * s[0]) / PRE;
-                    q[3 * p + 2] = (s[2] + 2.0 * dl * s[1] + dl * dl * s[0]) / (PRE * PRE);
-                    q[6] += s[3] + (c.ip[p] - ip0[p]) * s[0];
-                }
-                q[6] /= sphi;
-                let wq = l.solve_lower_triangular(&q).unwrap_or_else(Base::zeros);
-                let sy: f64 = c
-                    .at_grid
-                    .iter()
-                    .zip(&ys[g_first + k + 1..])
-                    .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
-                    .sum();
-                (wq, wq.dot(&u), sy)
-            })
-            .collect();
+        let mut per = std::mem::take(&mut self.per);
+        per.clear();
+        per.extend(cands.iter().enumerate().map(|(k, c)| {
+            let dl = c.tc - t;
+            let mut q = Base::zeros();
+            for (p, s) in c.sums.iter().enumerate() {
+                q[3 * p] = s[0];
+                q[3 * p + 1] = (s[1] + dl * s[0]) / PRE;
+                q[3 * p + 2] = (s[2] + 2.0 * dl * s[1] + dl * dl * s[0]) / (PRE * PRE);
+                q[6] += s[3] + (c.ip[p] - ip0[p]) * s[0];
+            }
+            q[6] /= sphi;
+            let wq = l.solve_lower_triangular(&q).unwrap_or_else(Base::zeros);
+            let sy: f64 = c
+                .at_grid
+                .iter()
+                .zip(&ys[g_first + k + 1..])
+                .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
+                .sum();
+            (wq, wq.dot(&u), sy)
+        }));
+        // Per candidate the sums g₁ + … + g_L of its products with those
+        // after it (the order of `iter().sum()`, from its empty sum).
+        let lmax = if refining {
+            RMAX
+        } else {
+            RAMPS[RAMPS.len() - 1]
+        };
+        let mut pre = std::mem::take(&mut self.pre);
+        pre.clear();
+        pre.extend(cands.iter().map(|c| {
+            let mut p = [[0.0f64; 0].iter().sum::<f64>(); RMAX];
+            for l in 1..lmax.min(RMAX) {
+                p[l] = p[l - 1] + c.gram[l];
+            }
+            p
+        }));
         let dof = (2 * n).saturating_sub(NU).max(1) as f64;
         // The change over nr grid steps from candidate c (the mean of the
         // steps of nr candidates): d̂, its variance and the residual
@@ -709,8 +740,7 @@ impl StepDetector {
             let mut wq = Base::zeros();
             let (mut wu, mut sy) = (0.0, 0.0);
             for m in 0..nr {
-                let g = &cands[c + m].gram;
-                ss += g[0] + 2.0 * g[1..nr - m].iter().sum::<f64>();
+                ss += cands[c + m].gram[0] + 2.0 * pre[c + m][nr - m - 1];
                 let (a, b, e) = &per[c + m];
                 wq += a;
                 wu += b;
@@ -727,7 +757,10 @@ impl StepDetector {
             let rss = (yy - uu - smy * d).max(0.0) / dof * sphi * sphi;
             Some((d, 1.0 / schur, rss))
         };
-        let mut res = Vec::new();
+        let (mut res, mut nres) = ([0.0; NLAG], 0);
+        // The first candidate of each duration's last start (the starts
+        // move back by a grid step per lag).
+        let mut hint = [nc; RAMPS.len()];
         // Detecting: the hypotheses of the test (none while refining).
         let lags = if refining { 0 } else { NLAG };
         for lag in 0..lags {
@@ -738,7 +771,19 @@ impl StepDetector {
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
                 // The first candidate within half a grid step (the times
                 // increase).
-                let c = cands.partition_point(|c| c.tc - start_t <= -0.5 * GRID);
+                let before = |c: &Candidate| c.tc - start_t <= -0.5 * GRID;
+                let mut c = hint[ri];
+                if lag == 0 {
+                    c = cands.partition_point(before);
+                } else {
+                    while c > 0 && !before(&cands[c - 1]) {
+                        c -= 1;
+                    }
+                    while c < nc && before(&cands[c]) {
+                        c += 1;
+                    }
+                }
+                hint[ri] = c;
                 if c == nc || cands[c].tc - start_t >= 0.5 * GRID || c + nr > nc {
                     continue;
                 }
@@ -746,7 +791,8 @@ impl StepDetector {
                     continue;
                 };
                 if ri == 0 {
-                    res.push(rss);
+                    res[nres] = rss;
+                    nres += 1;
                 }
                 // The statistic in units of the learnt residual scatter, and
                 // over its own learnt scatter per lag (the residuals are
@@ -808,8 +854,11 @@ impl StepDetector {
         if !fire && !refining {
             best = None;
         }
-        if armed && best.is_none() && !res.is_empty() {
-            let r = res.iter().sum::<f64>() / res.len() as f64;
+        self.ys = ys;
+        self.per = per;
+        self.pre = pre;
+        if armed && best.is_none() && nres > 0 {
+            let r = res[..nres].iter().sum::<f64>() / nres as f64;
             self.res_var = if self.res_var > 0.0 {
                 self.res_var + w * (r.min(Z_LEARN * Z_LEARN * self.res_var) - self.res_var)
             } else {
