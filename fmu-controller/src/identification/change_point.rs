@@ -643,11 +643,13 @@ impl StepDetector {
         // The polynomial block (the same for re and im), the b column and
         // the data.
         let mut pp = [0.0; 5];
-        let mut pb = [[0.0; 3]; 2];
-        let mut bb = 0.0;
-        let mut r0 = Base::zeros();
+        // Per power of τ, (re, im) of the b column and of the data.
+        let mut pb = [[0.0; 2]; 3];
+        let mut py = [[0.0; 2]; 3];
+        let (mut bb, mut by) = (0.0, 0.0);
         let mut yy = 0.0;
-        for (tj, g) in self.grid.iter() {
+        ys.resize(n, [0.0; 2]);
+        for ((tj, g), yj) in self.grid.iter().zip(ys.iter_mut()) {
             let tau = (tj - t) / PRE;
             let ie = Self::ie(g, &coef);
             let pw = [1.0, tau, tau * tau];
@@ -656,28 +658,36 @@ impl StepDetector {
             pp[2] += pw[2];
             pp[3] += pw[2] * tau;
             pp[4] += pw[2] * pw[2];
-            let y: [f64; 2] = std::array::from_fn(|k| {
-                let y = (ie[k] - ie0[k]) / sphi;
-                let xb = (g[1][k] - ip0[k]) / sphi;
-                for p in 0..3 {
-                    pb[k][p] += pw[p] * xb;
-                    r0[3 * k + p] += pw[p] * y;
+            let y = [(ie[0] - ie0[0]) / sphi, (ie[1] - ie0[1]) / sphi];
+            let xb = [(g[1][0] - ip0[0]) / sphi, (g[1][1] - ip0[1]) / sphi];
+            for p in 0..3 {
+                for k in 0..2 {
+                    pb[p][k] += pw[p] * xb[k];
+                    py[p][k] += pw[p] * y[k];
                 }
-                bb += xb * xb;
-                r0[6] += xb * y;
-                yy += y * y;
-                y
-            });
-            ys.push(y);
+            }
+            for k in 0..2 {
+                bb += xb[k] * xb[k];
+                by += xb[k] * y[k];
+                yy += y[k] * y[k];
+            }
+            *yj = y;
         }
+        let mut r0 = Base::zeros();
+        for k in 0..2 {
+            for p in 0..3 {
+                r0[3 * k + p] = py[p][k];
+            }
+        }
+        r0[6] = by;
         let mut a0 = SMatrix::<f64, D, D>::zeros();
         for k in 0..2 {
             for p in 0..3 {
                 for q in 0..3 {
                     a0[(3 * k + p, 3 * k + q)] = pp[p + q];
                 }
-                a0[(3 * k + p, 6)] = pb[k][p];
-                a0[(6, 3 * k + p)] = pb[k][p];
+                a0[(3 * k + p, 6)] = pb[p][k];
+                a0[(6, 3 * k + p)] = pb[p][k];
             }
         }
         a0[(6, 6)] = bb;
