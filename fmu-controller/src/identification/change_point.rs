@@ -337,6 +337,158 @@ pub struct Correction {
     pub total: f64,
 }
 
+/// The window's sums of the test (see [`StepDetector::test`]): of the
+/// polynomial block (the same for re and im) Σ τ⁰..τ⁴, per power of τ the
+/// (re, im) of the b column's and of the data's, and Σ x_b², Σ x_b y,
+/// Σ y² (re then im).
+#[derive(Debug)]
+struct Window {
+    pp: [f64; 5],
+    pb: [[f64; 2]; 3],
+    py: [[f64; 2]; 3],
+    bb: f64,
+    by: f64,
+    yy: f64,
+}
+
+impl Window {
+    /// The sums over the grid samples against the model of `coef`, the
+    /// data y = (I_e − `ie0`)/`sphi` written to `ys`, x_b = (I_Φ −
+    /// `ip0`)/`sphi`, τ = (t_j − t)/`PRE`.
+    fn sums(
+        grid: &VecDeque<(f64, Ints)>,
+        t: f64,
+        coef: &[[f64; 3]; NP / 2],
+        ie0: [f64; 2],
+        ip0: [f64; 2],
+        sphi: f64,
+        ys: &mut [[f64; 2]],
+    ) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        return Self::sums_sse2(grid, t, coef, ie0, ip0, sphi, ys);
+        #[cfg(not(target_arch = "x86_64"))]
+        return Self::sums_scalar(grid, t, coef, ie0, ip0, sphi, ys);
+    }
+
+    /// [`Window::sums`], one number at a time.
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn sums_scalar(
+        grid: &VecDeque<(f64, Ints)>,
+        t: f64,
+        coef: &[[f64; 3]; NP / 2],
+        ie0: [f64; 2],
+        ip0: [f64; 2],
+        sphi: f64,
+        ys: &mut [[f64; 2]],
+    ) -> Self {
+        let mut w = Window {
+            pp: [0.0; 5],
+            pb: [[0.0; 2]; 3],
+            py: [[0.0; 2]; 3],
+            bb: 0.0,
+            by: 0.0,
+            yy: 0.0,
+        };
+        for ((tj, g), yj) in grid.iter().zip(ys.iter_mut()) {
+            let tau = (tj - t) / PRE;
+            let ie = StepDetector::ie(g, coef);
+            let pw = [1.0, tau, tau * tau];
+            w.pp[0] += 1.0;
+            w.pp[1] += tau;
+            w.pp[2] += pw[2];
+            w.pp[3] += pw[2] * tau;
+            w.pp[4] += pw[2] * pw[2];
+            let y = [(ie[0] - ie0[0]) / sphi, (ie[1] - ie0[1]) / sphi];
+            let xb = [(g[1][0] - ip0[0]) / sphi, (g[1][1] - ip0[1]) / sphi];
+            for ((pb, py), pw) in w.pb.iter_mut().zip(&mut w.py).zip(pw) {
+                for k in 0..2 {
+                    pb[k] += pw * xb[k];
+                    py[k] += pw * y[k];
+                }
+            }
+            for k in 0..2 {
+                w.bb += xb[k] * xb[k];
+                w.by += xb[k] * y[k];
+                w.yy += y[k] * y[k];
+            }
+            *yj = y;
+        }
+        w
+    }
+
+    /// [`Window::sums`] with (re, im) in one SSE2 register: the same
+    /// operations on each, the same numbers bit for bit (no fused
+    /// multiply-add; 1·x = x).
+    #[cfg(target_arch = "x86_64")]
+    fn sums_sse2(
+        grid: &VecDeque<(f64, Ints)>,
+        t: f64,
+        coef: &[[f64; 3]; NP / 2],
+        ie0: [f64; 2],
+        ip0: [f64; 2],
+        sphi: f64,
+        ys: &mut [[f64; 2]],
+    ) -> Self {
+        // SAFETY: SSE2 is part of the x86_64 baseline: every x86_64 CPU
+        // has it (no memory is accessed through pointers here).
+        #[allow(unused_unsafe)]
+        unsafe {
+            use std::arch::x86_64::*;
+            let ld = |a: &[f64; 2]| _mm_set_pd(a[1], a[0]);
+            let lo = |v: __m128d| _mm_cvtsd_f64(v);
+            let hi = |v: __m128d| _mm_cvtsd_f64(_mm_unpackhi_pd(v, v));
+            let c: [[__m128d; 3]; NP / 2] =
+                std::array::from_fn(|p| std::array::from_fn(|i| _mm_set1_pd(coef[p][i])));
+            let (ie0, ip0, sphi) = (ld(&ie0), ld(&ip0), _mm_set1_pd(sphi));
+            let mut pp = [0.0; 5];
+            let (mut pb, mut py) = ([_mm_setzero_pd(); 3], [_mm_setzero_pd(); 3]);
+            let (mut bb, mut by, mut yy) = (0.0, 0.0, 0.0);
+            for ((tj, g), yj) in grid.iter().zip(ys.iter_mut()) {
+                let tau = (tj - t) / PRE;
+                let tau2 = tau * tau;
+                pp[0] += 1.0;
+                pp[1] += tau;
+                pp[2] += tau2;
+                pp[3] += tau2 * tau;
+                pp[4] += tau2 * tau2;
+                let mut e = ld(&g[0]);
+                for (p, c) in c.iter().enumerate() {
+                    let m = _mm_add_pd(
+                        _mm_add_pd(
+                            _mm_mul_pd(c[0], ld(&g[1 + 2 * p])),
+                            _mm_mul_pd(c[1], ld(&g[9 + p])),
+                        ),
+                        _mm_mul_pd(c[2], ld(&g[2 + 2 * p])),
+                    );
+                    e = _mm_sub_pd(e, m);
+                }
+                let y = _mm_div_pd(_mm_sub_pd(e, ie0), sphi);
+                let xb = _mm_div_pd(_mm_sub_pd(ld(&g[1]), ip0), sphi);
+                let (t1, t2) = (_mm_set1_pd(tau), _mm_set1_pd(tau2));
+                pb[0] = _mm_add_pd(pb[0], xb);
+                pb[1] = _mm_add_pd(pb[1], _mm_mul_pd(t1, xb));
+                pb[2] = _mm_add_pd(pb[2], _mm_mul_pd(t2, xb));
+                py[0] = _mm_add_pd(py[0], y);
+                py[1] = _mm_add_pd(py[1], _mm_mul_pd(t1, y));
+                py[2] = _mm_add_pd(py[2], _mm_mul_pd(t2, y));
+                let (xx, xy, y2) = (_mm_mul_pd(xb, xb), _mm_mul_pd(xb, y), _mm_mul_pd(y, y));
+                bb = bb + lo(xx) + hi(xx);
+                by = by + lo(xy) + hi(xy);
+                yy = yy + lo(y2) + hi(y2);
+                *yj = [lo(y), hi(y)];
+            }
+            Window {
+                pp,
+                pb: pb.map(|v| [lo(v), hi(v)]),
+                py: py.map(|v| [lo(v), hi(v)]),
+                bb,
+                by,
+                yy,
+            }
+        }
+    }
+}
+
 impl StepDetector {
     pub fn new(memory: f64) -> Self {
         StepDetector {
@@ -640,39 +792,15 @@ impl StepDetector {
             .max(f64::MIN_POSITIVE);
         let mut ys = std::mem::take(&mut self.ys);
         ys.clear();
-        // The polynomial block (the same for re and im), the b column and
-        // the data.
-        let mut pp = [0.0; 5];
-        // Per power of τ, (re, im) of the b column and of the data.
-        let mut pb = [[0.0; 2]; 3];
-        let mut py = [[0.0; 2]; 3];
-        let (mut bb, mut by) = (0.0, 0.0);
-        let mut yy = 0.0;
         ys.resize(n, [0.0; 2]);
-        for ((tj, g), yj) in self.grid.iter().zip(ys.iter_mut()) {
-            let tau = (tj - t) / PRE;
-            let ie = Self::ie(g, &coef);
-            let pw = [1.0, tau, tau * tau];
-            pp[0] += 1.0;
-            pp[1] += tau;
-            pp[2] += pw[2];
-            pp[3] += pw[2] * tau;
-            pp[4] += pw[2] * pw[2];
-            let y = [(ie[0] - ie0[0]) / sphi, (ie[1] - ie0[1]) / sphi];
-            let xb = [(g[1][0] - ip0[0]) / sphi, (g[1][1] - ip0[1]) / sphi];
-            for p in 0..3 {
-                for k in 0..2 {
-                    pb[p][k] += pw[p] * xb[k];
-                    py[p][k] += pw[p] * y[k];
-                }
-            }
-            for k in 0..2 {
-                bb += xb[k] * xb[k];
-                by += xb[k] * y[k];
-                yy += y[k] * y[k];
-            }
-            *yj = y;
-        }
+        let Window {
+            pp,
+            pb,
+            py,
+            bb,
+            by,
+            yy,
+        } = Window::sums(&self.grid, t, &coef, ie0, ip0, sphi, &mut ys);
         let mut r0 = Base::zeros();
         for k in 0..2 {
             for p in 0..3 {
@@ -1055,4 +1183,49 @@ pub(super) fn refit(
         }),
     );
     rate.step(corr.total * mass_scale);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The SSE2 window sums are the scalar ones bit for bit (a window of
+    /// samples of mixed magnitudes and signs, from a fixed generator).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn window_sums_give_the_same_bits_with_and_without_sse2() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let grid: VecDeque<(f64, Ints)> = (0..57)
+            .map(|j| {
+                let ints: Ints = std::array::from_fn(|i| {
+                    let scale = 10f64.powi(i as i32 % 5 - 2);
+                    [next() * scale, next() * scale]
+                });
+                (10.0 + j as f64 * GRID, ints)
+            })
+            .collect();
+        let coef: [[f64; 3]; NP / 2] = std::array::from_fn(|_| [next(), next() * 1e-3, next()]);
+        let t = grid[56].0;
+        let (ie0, ip0, sphi) = ([next(), next()], [next(), next()], 0.37);
+        let mut ys_scalar = vec![[0.0; 2]; 57];
+        let mut ys_sse2 = vec![[0.0; 2]; 57];
+        let scalar = Window::sums_scalar(&grid, t, &coef, ie0, ip0, sphi, &mut ys_scalar);
+        let sse2 = Window::sums_sse2(&grid, t, &coef, ie0, ip0, sphi, &mut ys_sse2);
+        let bits = |w: &Window| {
+            let mut v: Vec<u64> = w.pp.iter().map(|x| x.to_bits()).collect();
+            v.extend(w.pb.iter().chain(&w.py).flatten().map(|x| x.to_bits()));
+            v.extend([w.bb, w.by, w.yy].map(f64::to_bits));
+            v
+        };
+        assert_eq!(bits(&scalar), bits(&sse2));
+        let ybits =
+            |ys: &[[f64; 2]]| -> Vec<u64> { ys.iter().flatten().map(|x| x.to_bits()).collect() };
+        assert_eq!(ybits(&ys_scalar), ybits(&ys_sse2));
+    }
 }
