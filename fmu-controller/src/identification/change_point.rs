@@ -597,9 +597,11 @@ impl StepDetector {
             1..=8 => phi[i - 1],
             _ => t * phi[2 * (i - 9)],
         });
+        // a − u·s = a + u·(−s) exactly: re and im the same operation.
+        let w = [cs, -sn];
         for (acc, u) in self.int.iter_mut().zip(u) {
-            acc[0] += u * cs;
-            acc[1] -= u * sn;
+            acc[0] += u * w[0];
+            acc[1] += u * w[1];
         }
         self.models.front()?;
         if t < self.next_grid - 0.5 * h {
@@ -628,12 +630,13 @@ impl StepDetector {
         let cands = self.cands.make_contiguous();
         let nc = cands.len();
         for k in 0..nc {
-            let s = cands[k].is;
-            for m in 0..RMAX.min(nc - k) {
-                let s2 = cands[k + m].is;
-                cands[k].gram[m] += s[0] * s2[0] + s[1] * s2[1];
+            let (head, after) = cands.split_at_mut(k + 1);
+            let c = &mut head[k];
+            let s = c.is;
+            c.gram[0] += s[0] * s[0] + s[1] * s[1];
+            for (g, c2) in c.gram[1..].iter_mut().zip(after.iter()) {
+                *g += s[0] * c2.is[0] + s[1] * c2.is[1];
             }
-            let c = &mut cands[k];
             let dt = t - c.tc;
             for (p, sums) in c.sums.iter_mut().enumerate() {
                 let v = s[p];
