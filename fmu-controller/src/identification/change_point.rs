@@ -200,6 +200,50 @@ pub struct StepDetector {
 /// samples' correction after the re-fit) is dropped.
 const TAIL_DECAY: f64 = 1e-6;
 
+/// What the hypotheses of a test share (see [`StepDetector::test`]): the
+/// candidates, the prefix sums of their products, their products with the
+/// baseline, the scale of the window and its baseline fit's figures.
+struct Hypotheses<'a> {
+    cands: &'a [Candidate],
+    pre: &'a [[f64; RMAX]],
+    per: &'a [(Base, f64, f64)],
+    sphi: f64,
+    ridge: f64,
+    yy: f64,
+    uu: f64,
+    dof: f64,
+}
+
+impl Hypotheses<'_> {
+    /// The change over nr grid steps from candidate c (the mean of the
+    /// steps of nr candidates): d̂, its variance and the residual variance
+    /// per sample (absolute), from its Schur complement.
+    #[inline(always)]
+    fn eval(&self, c: usize, nr: usize) -> Option<(f64, f64, f64)> {
+        let sc = 1.0 / (nr as f64 * self.sphi);
+        let mut ss = 0.0;
+        let mut wq = Base::zeros();
+        let (mut wu, mut sy) = (0.0, 0.0);
+        for m in 0..nr {
+            ss += self.cands[c + m].gram[0] + 2.0 * self.pre[c + m][nr - m - 1];
+            let (a, b, e) = &self.per[c + m];
+            wq += a;
+            wu += b;
+            sy += e;
+        }
+        let schur = ss * sc * sc + self.ridge - wq.norm_squared() * sc * sc;
+        if schur <= 0.0 || !schur.is_finite() {
+            return None;
+        }
+        let smy = (sy - wu) * sc;
+        let d = smy / schur;
+        // d̂ in units of the mass scale (the step column and the data
+        // both over sphi), the residuals absolute.
+        let rss = (self.yy - self.uu - smy * d).max(0.0) / self.dof * self.sphi * self.sphi;
+        Some((d, 1.0 / schur, rss))
+    }
+}
+
 /// The composed discretization of the steps since the last grid time:
 /// while they all used one discretization (the bank's for one h, bit for
 /// bit), its powers Φ, Φ², … kept from segment to segment, else the
@@ -872,31 +916,15 @@ impl StepDetector {
             p
         }));
         let dof = (2 * n).saturating_sub(NU).max(1) as f64;
-        // The change over nr grid steps from candidate c (the mean of the
-        // steps of nr candidates): d̂, its variance and the residual
-        // variance per sample (absolute), from its Schur complement.
-        let hypothesis = |c: usize, nr: usize| -> Option<(f64, f64, f64)> {
-            let sc = 1.0 / (nr as f64 * sphi);
-            let mut ss = 0.0;
-            let mut wq = Base::zeros();
-            let (mut wu, mut sy) = (0.0, 0.0);
-            for m in 0..nr {
-                ss += cands[c + m].gram[0] + 2.0 * pre[c + m][nr - m - 1];
-                let (a, b, e) = &per[c + m];
-                wq += a;
-                wu += b;
-                sy += e;
-            }
-            let schur = ss * sc * sc + ridge - wq.norm_squared() * sc * sc;
-            if schur <= 0.0 || !schur.is_finite() {
-                return None;
-            }
-            let smy = (sy - wu) * sc;
-            let d = smy / schur;
-            // d̂ in units of the mass scale (the step column and the data
-            // both over sphi), the residuals absolute.
-            let rss = (yy - uu - smy * d).max(0.0) / dof * sphi * sphi;
-            Some((d, 1.0 / schur, rss))
+        let hyp = Hypotheses {
+            cands,
+            pre: &pre,
+            per: &per,
+            sphi,
+            ridge,
+            yy,
+            uu,
+            dof,
         };
         let (mut res, mut nres) = ([0.0; NLAG], 0);
         // The first candidate of each duration's last start (the starts
@@ -928,7 +956,7 @@ impl StepDetector {
                 if c == nc || cands[c].tc - start_t >= 0.5 * GRID || c + nr > nc {
                     continue;
                 }
-                let Some((d, var_d, rss)) = hypothesis(c, nr) else {
+                let Some((d, var_d, rss)) = hyp.eval(c, nr) else {
                     continue;
                 };
                 if ri == 0 {
@@ -977,7 +1005,7 @@ impl StepDetector {
             let last = cands.partition_point(|c| c.tc <= anchor - LAG_MIN + 0.5 * GRID);
             for (c, cand) in cands.iter().enumerate().take(last).skip(first) {
                 for nr in 1..=RMAX.min(nc - c) {
-                    let Some((d, var_d, _)) = hypothesis(c, nr) else {
+                    let Some((d, var_d, _)) = hyp.eval(c, nr) else {
                         continue;
                     };
                     let z = d * d / var_d;
