@@ -907,14 +907,15 @@ impl StepDetector {
             RAMPS[RAMPS.len() - 1]
         };
         let mut pre = std::mem::take(&mut self.pre);
-        pre.clear();
-        pre.extend(cands.iter().map(|c| {
-            let mut p = [[0.0f64; 0].iter().sum::<f64>(); RMAX];
-            for l in 1..lmax.min(RMAX) {
-                p[l] = p[l - 1] + c.gram[l];
+        pre.resize(nc, [0.0; RMAX]);
+        for (p, c) in pre.iter_mut().zip(cands) {
+            let mut acc = [0.0f64; 0].iter().sum::<f64>();
+            p[0] = acc;
+            for (p, g) in p[1..lmax].iter_mut().zip(&c.gram[1..lmax]) {
+                acc += g;
+                *p = acc;
             }
-            p
-        }));
+        }
         let dof = (2 * n).saturating_sub(NU).max(1) as f64;
         let hyp = Hypotheses {
             cands,
