@@ -224,9 +224,10 @@ impl Hypotheses<'_> {
         let mut ss = 0.0;
         let mut wq = Base::zeros();
         let (mut wu, mut sy) = (0.0, 0.0);
-        for m in 0..nr {
-            ss += self.cands[c + m].gram[0] + 2.0 * self.pre[c + m][nr - m - 1];
-            let (a, b, e) = &self.per[c + m];
+        let cands = self.cands[c..c + nr].iter();
+        let pre = self.pre[c..c + nr].iter();
+        for (m, ((cand, pre), (a, b, e))) in cands.zip(pre).zip(&self.per[c..c + nr]).enumerate() {
+            ss += cand.gram[0] + 2.0 * pre[nr - m - 1];
             wq += a;
             wu += b;
             sy += e;
