@@ -183,11 +183,67 @@ pub struct StepDetector {
     /// The free response a re-fitted step leaves in the samples after it
     /// (state of the Z channel, weighted), and the norm at which it ends.
     tail: Option<(SVector<f64, 6>, f64)>,
+    /// Buffers kept from test to test (no state): a left candidate's
+    /// `at_grid`, the window's data, the candidates' products, the
+    /// residual variances of the test's steps.
+    #[serde(skip)]
+    spare: Vec<[f64; 2]>,
+    #[serde(skip)]
+    ys: Vec<[f64; 2]>,
+    #[serde(skip)]
+    per: Vec<(Base, f64, f64)>,
+    #[serde(skip)]
+    pre: Vec<[f64; RMAX]>,
 }
 
 /// The fraction of its start at which the free response of a step (the
 /// samples' correction after the re-fit) is dropped.
 const TAIL_DECAY: f64 = 1e-6;
+
+/// What the hypotheses of a test share (see [`StepDetector::test`]): the
+/// candidates, the prefix sums of their products, their products with the
+/// baseline, the scale of the window and its baseline fit's figures.
+struct Hypotheses<'a> {
+    cands: &'a [Candidate],
+    pre: &'a [[f64; RMAX]],
+    per: &'a [(Base, f64, f64)],
+    sphi: f64,
+    ridge: f64,
+    yy: f64,
+    uu: f64,
+    dof: f64,
+}
+
+impl Hypotheses<'_> {
+    /// The change over nr grid steps from candidate c (the mean of the
+    /// steps of nr candidates): d̂, its variance and the residual variance
+    /// per sample (absolute), from its Schur complement.
+    #[inline(always)]
+    fn eval(&self, c: usize, nr: usize) -> Option<(f64, f64, f64)> {
+        let sc = 1.0 / (nr as f64 * self.sphi);
+        let mut ss = 0.0;
+        let mut wq = Base::zeros();
+        let (mut wu, mut sy) = (0.0, 0.0);
+        let cands = self.cands[c..c + nr].iter();
+        let pre = self.pre[c..c + nr].iter();
+        for (m, ((cand, pre), (a, b, e))) in cands.zip(pre).zip(&self.per[c..c + nr]).enumerate() {
+            ss += cand.gram[0] + 2.0 * pre[nr - m - 1];
+            wq += a;
+            wu += b;
+            sy += e;
+        }
+        let schur = ss * sc * sc + self.ridge - wq.norm_squared() * sc * sc;
+        if schur <= 0.0 || !schur.is_finite() {
+            return None;
+        }
+        let smy = (sy - wu) * sc;
+        let d = smy / schur;
+        // d̂ in units of the mass scale (the step column and the data
+        // both over sphi), the residuals absolute.
+        let rss = (self.yy - self.uu - smy * d).max(0.0) / self.dof * self.sphi * self.sphi;
+        Some((d, 1.0 / schur, rss))
+    }
+}
 
 /// The composed discretization of the steps since the last grid time:
 /// while they all used one discretization (the bank's for one h, bit for
@@ -326,6 +382,158 @@ pub struct Correction {
     pub total: f64,
 }
 
+/// The window's sums of the test (see [`StepDetector::test`]): of the
+/// polynomial block (the same for re and im) Σ τ⁰..τ⁴, per power of τ the
+/// (re, im) of the b column's and of the data's, and Σ x_b², Σ x_b y,
+/// Σ y² (re then im).
+#[derive(Debug)]
+struct Window {
+    pp: [f64; 5],
+    pb: [[f64; 2]; 3],
+    py: [[f64; 2]; 3],
+    bb: f64,
+    by: f64,
+    yy: f64,
+}
+
+impl Window {
+    /// The sums over the grid samples against the model of `coef`, the
+    /// data y = (I_e − `ie0`)/`sphi` written to `ys`, x_b = (I_Φ −
+    /// `ip0`)/`sphi`, τ = (t_j − t)/`PRE`.
+    fn sums(
+        grid: &VecDeque<(f64, Ints)>,
+        t: f64,
+        coef: &[[f64; 3]; NP / 2],
+        ie0: [f64; 2],
+        ip0: [f64; 2],
+        sphi: f64,
+        ys: &mut [[f64; 2]],
+    ) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        return Self::sums_sse2(grid, t, coef, ie0, ip0, sphi, ys);
+        #[cfg(not(target_arch = "x86_64"))]
+        return Self::sums_scalar(grid, t, coef, ie0, ip0, sphi, ys);
+    }
+
+    /// [`Window::sums`], one number at a time.
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn sums_scalar(
+        grid: &VecDeque<(f64, Ints)>,
+        t: f64,
+        coef: &[[f64; 3]; NP / 2],
+        ie0: [f64; 2],
+        ip0: [f64; 2],
+        sphi: f64,
+        ys: &mut [[f64; 2]],
+    ) -> Self {
+        let mut w = Window {
+            pp: [0.0; 5],
+            pb: [[0.0; 2]; 3],
+            py: [[0.0; 2]; 3],
+            bb: 0.0,
+            by: 0.0,
+            yy: 0.0,
+        };
+        for ((tj, g), yj) in grid.iter().zip(ys.iter_mut()) {
+            let tau = (tj - t) / PRE;
+            let ie = StepDetector::ie(g, coef);
+            let pw = [1.0, tau, tau * tau];
+            w.pp[0] += 1.0;
+            w.pp[1] += tau;
+            w.pp[2] += pw[2];
+            w.pp[3] += pw[2] * tau;
+            w.pp[4] += pw[2] * pw[2];
+            let y = [(ie[0] - ie0[0]) / sphi, (ie[1] - ie0[1]) / sphi];
+            let xb = [(g[1][0] - ip0[0]) / sphi, (g[1][1] - ip0[1]) / sphi];
+            for ((pb, py), pw) in w.pb.iter_mut().zip(&mut w.py).zip(pw) {
+                for k in 0..2 {
+                    pb[k] += pw * xb[k];
+                    py[k] += pw * y[k];
+                }
+            }
+            for k in 0..2 {
+                w.bb += xb[k] * xb[k];
+                w.by += xb[k] * y[k];
+                w.yy += y[k] * y[k];
+            }
+            *yj = y;
+        }
+        w
+    }
+
+    /// [`Window::sums`] with (re, im) in one SSE2 register: the same
+    /// operations on each, the same numbers bit for bit (no fused
+    /// multiply-add; 1·x = x).
+    #[cfg(target_arch = "x86_64")]
+    fn sums_sse2(
+        grid: &VecDeque<(f64, Ints)>,
+        t: f64,
+        coef: &[[f64; 3]; NP / 2],
+        ie0: [f64; 2],
+        ip0: [f64; 2],
+        sphi: f64,
+        ys: &mut [[f64; 2]],
+    ) -> Self {
+        // SAFETY: SSE2 is part of the x86_64 baseline: every x86_64 CPU
+        // has it (no memory is accessed through pointers here).
+        #[allow(unused_unsafe)]
+        unsafe {
+            use std::arch::x86_64::*;
+            let ld = |a: &[f64; 2]| _mm_set_pd(a[1], a[0]);
+            let lo = |v: __m128d| _mm_cvtsd_f64(v);
+            let hi = |v: __m128d| _mm_cvtsd_f64(_mm_unpackhi_pd(v, v));
+            let c: [[__m128d; 3]; NP / 2] =
+                std::array::from_fn(|p| std::array::from_fn(|i| _mm_set1_pd(coef[p][i])));
+            let (ie0, ip0, sphi) = (ld(&ie0), ld(&ip0), _mm_set1_pd(sphi));
+            let mut pp = [0.0; 5];
+            let (mut pb, mut py) = ([_mm_setzero_pd(); 3], [_mm_setzero_pd(); 3]);
+            let (mut bb, mut by, mut yy) = (0.0, 0.0, 0.0);
+            for ((tj, g), yj) in grid.iter().zip(ys.iter_mut()) {
+                let tau = (tj - t) / PRE;
+                let tau2 = tau * tau;
+                pp[0] += 1.0;
+                pp[1] += tau;
+                pp[2] += tau2;
+                pp[3] += tau2 * tau;
+                pp[4] += tau2 * tau2;
+                let mut e = ld(&g[0]);
+                for (p, c) in c.iter().enumerate() {
+                    let m = _mm_add_pd(
+                        _mm_add_pd(
+                            _mm_mul_pd(c[0], ld(&g[1 + 2 * p])),
+                            _mm_mul_pd(c[1], ld(&g[9 + p])),
+                        ),
+                        _mm_mul_pd(c[2], ld(&g[2 + 2 * p])),
+                    );
+                    e = _mm_sub_pd(e, m);
+                }
+                let y = _mm_div_pd(_mm_sub_pd(e, ie0), sphi);
+                let xb = _mm_div_pd(_mm_sub_pd(ld(&g[1]), ip0), sphi);
+                let (t1, t2) = (_mm_set1_pd(tau), _mm_set1_pd(tau2));
+                pb[0] = _mm_add_pd(pb[0], xb);
+                pb[1] = _mm_add_pd(pb[1], _mm_mul_pd(t1, xb));
+                pb[2] = _mm_add_pd(pb[2], _mm_mul_pd(t2, xb));
+                py[0] = _mm_add_pd(py[0], y);
+                py[1] = _mm_add_pd(py[1], _mm_mul_pd(t1, y));
+                py[2] = _mm_add_pd(py[2], _mm_mul_pd(t2, y));
+                let (xx, xy, y2) = (_mm_mul_pd(xb, xb), _mm_mul_pd(xb, y), _mm_mul_pd(y, y));
+                bb = bb + lo(xx) + hi(xx);
+                by = by + lo(xy) + hi(xy);
+                yy = yy + lo(y2) + hi(y2);
+                *yj = [lo(y), hi(y)];
+            }
+            Window {
+                pp,
+                pb: pb.map(|v| [lo(v), hi(v)]),
+                py: py.map(|v| [lo(v), hi(v)]),
+                bb,
+                by,
+                yy,
+            }
+        }
+    }
+}
+
 impl StepDetector {
     pub fn new(memory: f64) -> Self {
         StepDetector {
@@ -349,6 +557,10 @@ impl StepDetector {
             frozen: None,
             heave: HeaveFit::default(),
             tail: None,
+            spare: Vec::new(),
+            ys: Vec::new(),
+            per: Vec::new(),
+            pre: Vec::new(),
         }
     }
 
@@ -430,9 +642,11 @@ impl StepDetector {
             1..=8 => phi[i - 1],
             _ => t * phi[2 * (i - 9)],
         });
+        // a − u·s = a + u·(−s) exactly: re and im the same operation.
+        let w = [cs, -sn];
         for (acc, u) in self.int.iter_mut().zip(u) {
-            acc[0] += u * cs;
-            acc[1] -= u * sn;
+            acc[0] += u * w[0];
+            acc[1] += u * w[1];
         }
         self.models.front()?;
         if t < self.next_grid - 0.5 * h {
@@ -461,15 +675,12 @@ impl StepDetector {
         let cands = self.cands.make_contiguous();
         let nc = cands.len();
         for k in 0..nc {
-            let s = cands[k].is;
-            let mut gram = [0.0; RMAX];
-            for (m, g) in gram.iter_mut().enumerate().take(nc - k) {
-                let s2 = cands[k + m].is;
-                *g = s[0] * s2[0] + s[1] * s2[1];
-            }
-            let c = &mut cands[k];
-            for (acc, g) in c.gram.iter_mut().zip(gram) {
-                *acc += g;
+            let (head, after) = cands.split_at_mut(k + 1);
+            let c = &mut head[k];
+            let s = c.is;
+            c.gram[0] += s[0] * s[0] + s[1] * s[1];
+            for (g, c2) in c.gram[1..].iter_mut().zip(after.iter()) {
+                *g += s[0] * c2.is[0] + s[1] * c2.is[1];
             }
             let dt = t - c.tc;
             for (p, sums) in c.sums.iter_mut().enumerate() {
@@ -482,12 +693,24 @@ impl StepDetector {
             c.at_grid.push(s);
         }
         let xz = self.truncated_state(filters);
+        // The oldest candidates leave first (the new one is not among
+        // them), so that the new one takes a left one's buffer.
+        while self
+            .cands
+            .front()
+            .is_some_and(|c| c.tc < keep - LAG_MAX - 0.5 * GRID)
+        {
+            if let Some(mut c) = self.cands.pop_front() {
+                c.at_grid.clear();
+                self.spare = c.at_grid;
+            }
+        }
         self.cands.push_back(Candidate {
             tc: t,
             x0: std::array::from_fn(|i| xz[i]),
             x: xz,
             is: [0.0; 2],
-            at_grid: Vec::new(),
+            at_grid: std::mem::take(&mut self.spare),
             ip,
             sums: [[0.0; 4]; 2],
             gram: [0.0; RMAX],
@@ -498,13 +721,6 @@ impl StepDetector {
             .is_some_and(|g| g.0 < keep - LAG_MAX - PRE - 0.5 * GRID)
         {
             self.grid.pop_front();
-        }
-        while self
-            .cands
-            .front()
-            .is_some_and(|c| c.tc < keep - LAG_MAX - 0.5 * GRID)
-        {
-            self.cands.pop_front();
         }
         if t < self.holdoff_until
             || self
@@ -622,45 +838,32 @@ impl StepDetector {
         let sphi = (ip1[0] - ip0[0])
             .hypot(ip1[1] - ip0[1])
             .max(f64::MIN_POSITIVE);
-        let mut ys: Vec<[f64; 2]> = Vec::with_capacity(n);
-        // The polynomial block (the same for re and im), the b column and
-        // the data.
-        let mut pp = [0.0; 5];
-        let mut pb = [[0.0; 3]; 2];
-        let mut bb = 0.0;
+        let mut ys = std::mem::take(&mut self.ys);
+        ys.clear();
+        ys.resize(n, [0.0; 2]);
+        let Window {
+            pp,
+            pb,
+            py,
+            bb,
+            by,
+            yy,
+        } = Window::sums(&self.grid, t, &coef, ie0, ip0, sphi, &mut ys);
         let mut r0 = Base::zeros();
-        let mut yy = 0.0;
-        for (tj, g) in self.grid.iter() {
-            let tau = (tj - t) / PRE;
-            let ie = Self::ie(g, &coef);
-            let pw = [1.0, tau, tau * tau];
-            pp[0] += 1.0;
-            pp[1] += tau;
-            pp[2] += pw[2];
-            pp[3] += pw[2] * tau;
-            pp[4] += pw[2] * pw[2];
-            let y: [f64; 2] = std::array::from_fn(|k| {
-                let y = (ie[k] - ie0[k]) / sphi;
-                let xb = (g[1][k] - ip0[k]) / sphi;
-                for p in 0..3 {
-                    pb[k][p] += pw[p] * xb;
-                    r0[3 * k + p] += pw[p] * y;
-                }
-                bb += xb * xb;
-                r0[6] += xb * y;
-                yy += y * y;
-                y
-            });
-            ys.push(y);
+        for k in 0..2 {
+            for p in 0..3 {
+                r0[3 * k + p] = py[p][k];
+            }
         }
+        r0[6] = by;
         let mut a0 = SMatrix::<f64, D, D>::zeros();
         for k in 0..2 {
             for p in 0..3 {
                 for q in 0..3 {
                     a0[(3 * k + p, 3 * k + q)] = pp[p + q];
                 }
-                a0[(3 * k + p, 6)] = pb[k][p];
-                a0[(6, 3 * k + p)] = pb[k][p];
+                a0[(3 * k + p, 6)] = pb[p][k];
+                a0[(6, 3 * k + p)] = pb[p][k];
             }
         }
         a0[(6, 6)] = bb;
@@ -676,58 +879,59 @@ impl StepDetector {
         let cands = self.cands.as_slices().0;
         let nc = cands.len();
         let g_first = n - nc;
-        let per: Vec<(Base, f64, f64)> = cands
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                let dl = c.tc - t;
-                let mut q = Base::zeros();
-                for (p, s) in c.sums.iter().enumerate() {
-                    q[3 * p] = s[0];
-                    q[3 * p + 1] = (s[1] + dl * s[0]) / PRE;
-                    q[3 * p + 2] = (s[2] + 2.0 * dl * s[1] + dl * dl * s[0]) / (PRE * PRE);
-                    q[6] += s[3] + (c.ip[p] - ip0[p]) * s[0];
-                }
-                q[6] /= sphi;
-                let wq = l.solve_lower_triangular(&q).unwrap_or_else(Base::zeros);
-                let sy: f64 = c
-                    .at_grid
-                    .iter()
-                    .zip(&ys[g_first + k + 1..])
-                    .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
-                    .sum();
-                (wq, wq.dot(&u), sy)
-            })
-            .collect();
-        let dof = (2 * n).saturating_sub(NU).max(1) as f64;
-        // The change over nr grid steps from candidate c (the mean of the
-        // steps of nr candidates): d̂, its variance and the residual
-        // variance per sample (absolute), from its Schur complement.
-        let hypothesis = |c: usize, nr: usize| -> Option<(f64, f64, f64)> {
-            let sc = 1.0 / (nr as f64 * sphi);
-            let mut ss = 0.0;
-            let mut wq = Base::zeros();
-            let (mut wu, mut sy) = (0.0, 0.0);
-            for m in 0..nr {
-                let g = &cands[c + m].gram;
-                ss += g[0] + 2.0 * g[1..nr - m].iter().sum::<f64>();
-                let (a, b, e) = &per[c + m];
-                wq += a;
-                wu += b;
-                sy += e;
+        let mut per = std::mem::take(&mut self.per);
+        per.clear();
+        per.extend(cands.iter().enumerate().map(|(k, c)| {
+            let dl = c.tc - t;
+            let mut q = Base::zeros();
+            for (p, s) in c.sums.iter().enumerate() {
+                q[3 * p] = s[0];
+                q[3 * p + 1] = (s[1] + dl * s[0]) / PRE;
+                q[3 * p + 2] = (s[2] + 2.0 * dl * s[1] + dl * dl * s[0]) / (PRE * PRE);
+                q[6] += s[3] + (c.ip[p] - ip0[p]) * s[0];
             }
-            let schur = ss * sc * sc + ridge - wq.norm_squared() * sc * sc;
-            if schur <= 0.0 || !schur.is_finite() {
-                return None;
-            }
-            let smy = (sy - wu) * sc;
-            let d = smy / schur;
-            // d̂ in units of the mass scale (the step column and the data
-            // both over sphi), the residuals absolute.
-            let rss = (yy - uu - smy * d).max(0.0) / dof * sphi * sphi;
-            Some((d, 1.0 / schur, rss))
+            q[6] /= sphi;
+            let wq = l.solve_lower_triangular(&q).unwrap_or_else(Base::zeros);
+            let sy: f64 = c
+                .at_grid
+                .iter()
+                .zip(&ys[g_first + k + 1..])
+                .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
+                .sum();
+            (wq, wq.dot(&u), sy)
+        }));
+        // Per candidate the sums g₁ + … + g_L of its products with those
+        // after it (the order of `iter().sum()`, from its empty sum).
+        let lmax = if refining {
+            RMAX
+        } else {
+            RAMPS[RAMPS.len() - 1]
         };
-        let mut res = Vec::new();
+        let mut pre = std::mem::take(&mut self.pre);
+        pre.resize(nc, [0.0; RMAX]);
+        for (p, c) in pre.iter_mut().zip(cands) {
+            let mut acc = [0.0f64; 0].iter().sum::<f64>();
+            p[0] = acc;
+            for (p, g) in p[1..lmax].iter_mut().zip(&c.gram[1..lmax]) {
+                acc += g;
+                *p = acc;
+            }
+        }
+        let dof = (2 * n).saturating_sub(NU).max(1) as f64;
+        let hyp = Hypotheses {
+            cands,
+            pre: &pre,
+            per: &per,
+            sphi,
+            ridge,
+            yy,
+            uu,
+            dof,
+        };
+        let (mut res, mut nres) = ([0.0; NLAG], 0);
+        // The first candidate of each duration's last start (the starts
+        // move back by a grid step per lag).
+        let mut hint = [nc; RAMPS.len()];
         // Detecting: the hypotheses of the test (none while refining).
         let lags = if refining { 0 } else { NLAG };
         for lag in 0..lags {
@@ -738,15 +942,28 @@ impl StepDetector {
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
                 // The first candidate within half a grid step (the times
                 // increase).
-                let c = cands.partition_point(|c| c.tc - start_t <= -0.5 * GRID);
+                let before = |c: &Candidate| c.tc - start_t <= -0.5 * GRID;
+                let mut c = hint[ri];
+                if lag == 0 {
+                    c = cands.partition_point(before);
+                } else {
+                    while c > 0 && !before(&cands[c - 1]) {
+                        c -= 1;
+                    }
+                    while c < nc && before(&cands[c]) {
+                        c += 1;
+                    }
+                }
+                hint[ri] = c;
                 if c == nc || cands[c].tc - start_t >= 0.5 * GRID || c + nr > nc {
                     continue;
                 }
-                let Some((d, var_d, rss)) = hypothesis(c, nr) else {
+                let Some((d, var_d, rss)) = hyp.eval(c, nr) else {
                     continue;
                 };
                 if ri == 0 {
-                    res.push(rss);
+                    res[nres] = rss;
+                    nres += 1;
                 }
                 // The statistic in units of the learnt residual scatter, and
                 // over its own learnt scatter per lag (the residuals are
@@ -790,7 +1007,7 @@ impl StepDetector {
             let last = cands.partition_point(|c| c.tc <= anchor - LAG_MIN + 0.5 * GRID);
             for (c, cand) in cands.iter().enumerate().take(last).skip(first) {
                 for nr in 1..=RMAX.min(nc - c) {
-                    let Some((d, var_d, _)) = hypothesis(c, nr) else {
+                    let Some((d, var_d, _)) = hyp.eval(c, nr) else {
                         continue;
                     };
                     let z = d * d / var_d;
@@ -808,8 +1025,11 @@ impl StepDetector {
         if !fire && !refining {
             best = None;
         }
-        if armed && best.is_none() && !res.is_empty() {
-            let r = res.iter().sum::<f64>() / res.len() as f64;
+        self.ys = ys;
+        self.per = per;
+        self.pre = pre;
+        if armed && best.is_none() && nres > 0 {
+            let r = res[..nres].iter().sum::<f64>() / nres as f64;
             self.res_var = if self.res_var > 0.0 {
                 self.res_var + w * (r.min(Z_LEARN * Z_LEARN * self.res_var) - self.res_var)
             } else {
@@ -996,4 +1216,49 @@ pub(super) fn refit(
         }),
     );
     rate.step(corr.total * mass_scale);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The SSE2 window sums are the scalar ones bit for bit (a window of
+    /// samples of mixed magnitudes and signs, from a fixed generator).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn window_sums_give_the_same_bits_with_and_without_sse2() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let grid: VecDeque<(f64, Ints)> = (0..57)
+            .map(|j| {
+                let ints: Ints = std::array::from_fn(|i| {
+                    let scale = 10f64.powi(i as i32 % 5 - 2);
+                    [next() * scale, next() * scale]
+                });
+                (10.0 + j as f64 * GRID, ints)
+            })
+            .collect();
+        let coef: [[f64; 3]; NP / 2] = std::array::from_fn(|_| [next(), next() * 1e-3, next()]);
+        let t = grid[56].0;
+        let (ie0, ip0, sphi) = ([next(), next()], [next(), next()], 0.37);
+        let mut ys_scalar = vec![[0.0; 2]; 57];
+        let mut ys_sse2 = vec![[0.0; 2]; 57];
+        let scalar = Window::sums_scalar(&grid, t, &coef, ie0, ip0, sphi, &mut ys_scalar);
+        let sse2 = Window::sums_sse2(&grid, t, &coef, ie0, ip0, sphi, &mut ys_sse2);
+        let bits = |w: &Window| {
+            let mut v: Vec<u64> = w.pp.iter().map(|x| x.to_bits()).collect();
+            v.extend(w.pb.iter().chain(&w.py).flatten().map(|x| x.to_bits()));
+            v.extend([w.bb, w.by, w.yy].map(f64::to_bits));
+            v
+        };
+        assert_eq!(bits(&scalar), bits(&sse2));
+        let ybits =
+            |ys: &[[f64; 2]]| -> Vec<u64> { ys.iter().flatten().map(|x| x.to_bits()).collect() };
+        assert_eq!(ybits(&ys_scalar), ybits(&ys_sse2));
+    }
 }
