@@ -312,33 +312,57 @@ fn rate_scatter_from_mass(r: &Record, t0: f64, t1: f64, window: f64) -> (f64, f6
     (var.sqrt(), tau_c, sigma_rate)
 }
 
-#[test]
-fn mass_rate_follows_the_burn() {
+/// `mass_rate` against the linear burn's true rate: the worst relative
+/// error and the share of the time within 2 %, from 1 s and from 6 s after
+/// ignition to 1 s before burnout, and the knot's time at the end.
+struct RateFigures {
+    rate: f64,
+    worst1: f64,
+    within1: f64,
+    worst6: f64,
+    within6: f64,
+    knot: f64,
+}
+
+fn rate_figures(r: &Record) -> RateFigures {
     let rate = -(stand_default(S::MassLive) - stand_default(S::MassBurnout)) / T_BURN;
     let (t1, t6, tb) = (
         T_IGNITION + 1.0,
         T_IGNITION + 6.0,
         T_IGNITION + T_BURN - 1.0,
     );
+    let rel = |i: usize| ((r.mass_rate[i] - rate) / rate).abs();
+    let worst = |t0: f64| r.idx(t0, tb).map(rel).fold(0.0, f64::max);
+    let within = |t0: f64| {
+        r.idx(t0, tb).filter(|&i| rel(i) < 0.02).count() as f64 / r.idx(t0, tb).count() as f64
+    };
+    RateFigures {
+        rate,
+        worst1: worst(t1),
+        within1: within(t1),
+        worst6: worst(t6),
+        within6: within(t6),
+        knot: r.knot[r.t.len() - 1],
+    }
+}
+
+#[test]
+fn mass_rate_follows_the_burn() {
     let mut worst6 = [0.0; 2];
     let mut worst1 = [0.0; 2];
     let mut within1 = [0.0; 2];
     for (k, dof) in [2, 1].into_iter().enumerate() {
         let r = live(dof, NOISE, 1e-3, &[]);
-        let rel = |i: usize| ((r.mass_rate[i] - rate) / rate).abs();
-        let worst = |t0: f64, t1: f64| r.idx(t0, t1).map(rel).fold(0.0, f64::max);
-        let within = |t0: f64, t1: f64| {
-            r.idx(t0, t1).filter(|&i| rel(i) < 0.02).count() as f64 / r.idx(t0, t1).count() as f64
-        };
-        let knot = r.knot[r.t.len() - 1];
+        let f = rate_figures(&r);
+        let (rate, knot) = (f.rate, f.knot);
         println!(
             "{dof}-DOF: mass_rate (true {rate:.2} kg/s), target within 2 % from 1 s after ignition: worst {:.1} %, \
              within 2 % for {:.1} % of the time; from 6 s after ignition worst {:.1} %, within 2 % for {:.1} % of the \
              time; knot detected at {knot:.3} s (ignition {T_IGNITION} s; NaN: none)",
-            100.0 * worst(t1, tb),
-            100.0 * within(t1, tb),
-            100.0 * worst(t6, tb),
-            100.0 * within(t6, tb)
+            100.0 * f.worst1,
+            100.0 * f.within1,
+            100.0 * f.worst6,
+            100.0 * f.within6
         );
         let at = |t: f64| r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
         for dt in [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0] {
@@ -390,7 +414,7 @@ fn mass_rate_follows_the_burn() {
             (mean, sd)
         };
         let (early_mean, early_sd) = stats(T_IGNITION + 1.0, T_IGNITION + 2.0);
-        let (steady_mean, steady_sd) = stats(20.0, tb);
+        let (steady_mean, steady_sd) = stats(20.0, T_IGNITION + T_BURN - 1.0);
         println!(
             "  mass_rate 1-2 s after ignition: mean error {early_mean:+.2} kg/s, scatter {early_sd:.2} kg/s; \
              20 s to 1 s before burnout: {steady_mean:+.2} kg/s, {steady_sd:.2} kg/s"
@@ -403,9 +427,9 @@ fn mass_rate_follows_the_burn() {
                 100.0 * dt.abs()
             );
         }
-        worst6[k] = worst(t6, tb);
-        worst1[k] = worst(t1, tb);
-        within1[k] = within(t1, tb);
+        worst6[k] = f.worst6;
+        worst1[k] = f.worst1;
+        within1[k] = f.within1;
         let met = |w: f64| if w < 0.02 { "met" } else { "not met" };
         println!(
             "  target 2 % in the steady burn: from 1 s after ignition {}, from 6 s {}",
@@ -489,23 +513,11 @@ fn mass_rate_follows_the_burn() {
 fn mass_rate_over_noise_seeds() {
     // The figures of `mass_rate_follows_the_burn`'s comments over noise
     // seeds 1-12 (the test's settings otherwise), and its bounds on each.
-    let rate = -(stand_default(S::MassLive) - stand_default(S::MassBurnout)) / T_BURN;
-    let (t1, t6, tb) = (
-        T_IGNITION + 1.0,
-        T_IGNITION + 6.0,
-        T_IGNITION + T_BURN - 1.0,
-    );
     for dof in [1, 2] {
         for seed in 1..=12 {
             let r = live(dof, NOISE, 1e-3, &[SP::I(S::NoiseSeed, seed)]);
-            let rel = |i: usize| ((r.mass_rate[i] - rate) / rate).abs();
-            let worst = |t0: f64, t1: f64| r.idx(t0, t1).map(rel).fold(0.0, f64::max);
-            let within = |t0: f64, t1: f64| {
-                r.idx(t0, t1).filter(|&i| rel(i) < 0.02).count() as f64
-                    / r.idx(t0, t1).count() as f64
-            };
-            let knot = r.knot[r.t.len() - 1];
-            let (w1, w6, in1) = (worst(t1, tb), worst(t6, tb), within(t1, tb));
+            let f = rate_figures(&r);
+            let (w1, w6, in1, knot) = (f.worst1, f.worst6, f.within1, f.knot);
             println!(
                 "{dof}-DOF, seed {seed}: knot {:+.0} ms (NaN: none); mass_rate from 1 s after ignition worst {:.2} %, \
                  within 2 % for {:.2} % of the time; from 6 s worst {:.2} %, within 2 % for {:.2} %",
@@ -513,7 +525,7 @@ fn mass_rate_over_noise_seeds() {
                 100.0 * w1,
                 100.0 * in1,
                 100.0 * w6,
-                100.0 * within(t6, tb)
+                100.0 * f.within6
             );
             if dof == 1 {
                 assert!(w1 < 0.10, "1-DOF seed {seed} worst from 1 s {w1:.3}");
