@@ -1490,14 +1490,7 @@ mod tests {
     fn settable_follows_causality_variability_and_state() {
         use Causality as C;
         use Variability as V;
-        let states = [
-            State::Instantiated,
-            State::InitializationMode,
-            State::StepComplete,
-            State::StepFailed,
-            State::Terminated,
-            State::Error,
-        ];
+        let states = State::ALL;
         for (causality, variability, expected) in [
             (
                 C::Parameter,

@@ -23,6 +23,16 @@ pub enum State {
 }
 
 impl State {
+    /// Every state, in the order of the standard's state machine.
+    pub const ALL: [State; 6] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::Terminated,
+        State::Error,
+    ];
+
     const fn bit(self) -> u8 {
         match self {
             State::Instantiated => 1 << 0,
@@ -174,14 +184,7 @@ mod tests {
 
     #[test]
     fn cancel_step_is_never_legal_for_a_synchronous_slave() {
-        for s in [
-            State::Instantiated,
-            State::InitializationMode,
-            State::StepComplete,
-            State::StepFailed,
-            State::Terminated,
-            State::Error,
-        ] {
+        for s in State::ALL {
             assert!(!Function::CancelStep.allowed_in(s));
             assert!(Function::FreeInstance.allowed_in(s));
         }

@@ -199,6 +199,21 @@ struct Absorbed {
     forget: f64,
 }
 
+impl Absorbed {
+    /// The sample as the mass equation's fits (M, Ṁ, C, Ċ on the drive
+    /// tone) absorb it, with the fit's `memory`.
+    fn mass_equation(&self, memory: f64) -> (f64, SVector<f64, 4>, f64, &[f64], f64, f64) {
+        (
+            self.h,
+            SVector::<f64, 4>::from_fn(|i, _| self.phi[i]),
+            self.y_m,
+            &self.reference[..2],
+            self.phase,
+            memory,
+        )
+    }
+}
+
 /// The detector and re-fit of the knot at ignition (see the module
 /// documentation).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -473,23 +488,10 @@ impl Knot {
                 )
             }),
         );
-        // The mass fit and the equation fit share the mass equation's
-        // samples, each with its own memory.
-        let mass_samples = |memory: f64| {
-            post().map(move |s| {
-                (
-                    s.h,
-                    SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
-                    s.y_m,
-                    &s.reference[..2],
-                    s.phase,
-                    memory,
-                )
-            })
-        };
-        mass.knot(age, mass_samples(memory));
+        mass.knot(age, post().map(|s| s.mass_equation(memory)));
         let rate_memory = eq.fit.memory;
-        eq.fit.knot(age, mass_samples(rate_memory));
+        eq.fit
+            .knot(age, post().map(|s| s.mass_equation(rate_memory)));
         if let Some(last) = self.samples.back() {
             coupling.resolve(&last.reference, last.phase, last.forget);
             mass.resolve(&last.reference[..2], last.phase, memory);
@@ -531,16 +533,10 @@ impl Knot {
             let mut f = eq.fit.clone();
             f.knot(
                 a,
-                self.samples.iter().filter(|s| s.t > tc + 1e-9).map(|s| {
-                    (
-                        s.h,
-                        SVector::<f64, 4>::from_fn(|i, _| s.phi[i]),
-                        s.y_m,
-                        &s.reference[..2],
-                        s.phase,
-                        memory,
-                    )
-                }),
+                self.samples
+                    .iter()
+                    .filter(|s| s.t > tc + 1e-9)
+                    .map(|s| s.mass_equation(memory)),
             );
             f.resolve(&last.reference[..2], last.phase, memory);
             let th = *f.estimate().0;
