@@ -1048,7 +1048,7 @@ impl MassEstimator {
             started: t0,
             settle_time: 10.0 / wh,
             change: change_point::StepDetector::new(cfg.memory),
-            knot: rate::Knot::new(cfg.memory),
+            knot: rate::Knot::new(cfg.memory, scale),
             rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
         };
         e.settle(first);
@@ -1152,8 +1152,8 @@ impl MassEstimator {
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
         self.rate_eq.absorb(h, &phi_m, y_m, drive, phase);
-        self.knot
-            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget);
+        let (f, z) = (&self.filters, s.z);
+        (self.knot).record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);

@@ -465,47 +465,38 @@ fn mass_rate_follows_the_burn() {
     // the twelve with a tenth more (the twelve scatter by 0.05 % about
     // their mean; 2.2 % is four of those beyond the worst).
     assert!(worst6[0] < 0.022, "2-DOF worst from 6 s {:.3}", worst6[0]);
-    // 1-DOF: from 6 s met (worst 0.13-0.29 % over noise seeds 1-12); from
-    // 1 s not met on every seed. The knot is found on its 20 ms grid
-    // (without the refinement 2-42 ms late over seeds 1-12), its time
-    // then refined on the equation fit, and the fits re-fitted; from then
-    // on `mass_rate` is the equation fit's Ṁ (the mass fit's equation over
-    // the rate memory, re-fitted with the same knot), which has the burn
-    // since the knot, not a line restarted at the detection. What is left
-    // 1 s after ignition is a bias that decays over the next second
-    // (printed: its mean and scatter 1-2 s after ignition, and the
-    // Cramér–Rao bound): the knot's timing error and the re-fit's model
-    // of the samples within the filter L's memory after the knot (taken
-    // as linear in M there), which act alike. Over noise seeds 1-12 the
-    // refined knot falls in two groups: 10-14 ms late on six seeds (worst
-    // from 1 s 0.5-0.9 %, within 2 % throughout) and 22-38 ms early on
-    // six (each ms earlier about 0.16 % more; seed 1, the default, 22 ms:
-    // 6.0 %; worst 8.3 % on seed 7, 38 ms early; within 2 % for 97.3-98.5
-    // % of the time from 1 s). The refinement's
-    // criterion is that fragile by construction: without noise, on seed
-    // 1's run, it has two near-equal minima, 6 ms late and 26 ms early
-    // (2.70e6 against 2.76e6), and which is the least moves with the
-    // arbitrary alignment of its half-cycle batches (started a quarter
-    // cycle later: 34 ms early) and with the batch length (full cycles:
-    // 38 ms early): the re-fit's model within L's memory after a
-    // candidate, not the noise, shapes it; the noise picks the minimum.
-    // Without the
-    // refinement (the knot on the grid) the worst from 1 s is 1.8-6.1 %
-    // over the same seeds; the same criterion averaged over four batch
-    // alignments 0.5-8.9 % (knots 42 ms early to 14 ms late): neither
-    // kept. On the regressive burn (1.5× the mean rate at ignition) the
-    // refinement moved seed 1's knot found 2 ms late to 90 ms early (the
-    // rate 14 % off 1 s after ignition), seed 2's from 42 ms late to 54 ms
-    // early (9 %); with ignition at 15 s seeds 1 and 2 have knots 18 and
-    // 26 ms early (3.1 %, 4.5 %; 82 and 62 ms late on the grid). Asserted:
-    // the worst from 1 s below 10 %, the twelve seeds' worst 8.3 % with a
-    // fifth more (a knot 10 ms further early than any of the twelve,
-    // at 0.16 % per ms, is 9.9 %), and within 2 % for 96 % of the time
-    // from 1 s (the twelve's least 97.3 %; the same 10 ms, at 43 ms more
-    // outside 2 % per ms, give 96.5 %).
-    assert!(worst1[1] < 0.10, "1-DOF worst from 1 s {:.3}", worst1[1]);
+    // 1-DOF: met from 1 s and from 6 s after ignition on each of noise
+    // seeds 1-12. The knot is found on its 20 ms grid, its time refined on
+    // the mass equation (the model exact for a knot at the candidate: each
+    // coefficient constant before it, the filtered hinge after it), the
+    // fits re-fitted, and refined again 0.9 s after the detected knot with
+    // the burn since, when the equation fit is rebuilt from the kept
+    // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
+    // which has the burn since the knot. Over seeds 1-12 the refined knot
+    // is 10 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
+    // 0.15 %); from 1 s after ignition worst 0.88-1.85 %, within 2 % for
+    // 100 % of the time on every seed; from 6 s worst 0.12-0.23 %. What is
+    // left 1 s after ignition is the knot's timing error (about 0.1 % of
+    // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
+    // (with the knot given at the stand's ignition, an oracle for the
+    // diagnosis only, 0.9-1.8 % worst 1-14 s after ignition over the same
+    // seeds),
+    // against a Cramér–Rao bound of 0.14 % (printed). With the second
+    // refinement 0.7 s and 0.8 s after the detected knot instead of 0.9 s
+    // (less burn after it) the worst from 1 s was 0.81-3.00 % and
+    // 0.92-2.53 % (2 and 1 seeds not met). On the regressive burn (1.5× the
+    // mean rate at ignition; 1-DOF, seeds 1 and 2) the knots are 10 ms
+    // early and 5 ms late (the rate 0.8 % and 1.1 % off 1 s after
+    // ignition), with ignition at 15 s 10 ms late and 2 ms early (1.9 %,
+    // 0.3 %); the linear burn with ignition at 15 s: 11 ms late and 5 ms
+    // early (noise-free 6 ms early). Asserted: the worst from 1 s below
+    // 2.5 %, the twelve seeds' worst 1.85 % with a third more (a knot 6 ms
+    // further off than any of the twelve, at 0.1 % per ms), and within 2 %
+    // for 99 % of the time from 1 s (at a worst of 3.0 % the time outside
+    // 2 % was 0.55 %).
+    assert!(worst1[1] < 0.025, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
-    assert!(within1[1] > 0.96, "1-DOF within 2 % {:.3}", within1[1]);
+    assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);
 }
 
 #[test]
@@ -528,9 +519,9 @@ fn mass_rate_over_noise_seeds() {
                 100.0 * f.within6
             );
             if dof == 1 {
-                assert!(w1 < 0.10, "1-DOF seed {seed} worst from 1 s {w1:.3}");
+                assert!(w1 < 0.025, "1-DOF seed {seed} worst from 1 s {w1:.3}");
                 assert!(w6 < 0.02, "1-DOF seed {seed} worst from 6 s {w6:.3}");
-                assert!(in1 > 0.96, "1-DOF seed {seed} within 2 % {in1:.3}");
+                assert!(in1 > 0.99, "1-DOF seed {seed} within 2 % {in1:.3}");
             } else {
                 assert!(w6 < 0.022, "2-DOF seed {seed} worst from 6 s {w6:.3}");
             }

@@ -5,12 +5,11 @@
 //! memories of the mass fit, restarted where the burn changes. From the
 //! knot at ignition on, [`EquationRate`]: Ṁ of the mass fit's own
 //! equation (its unknowns [M, Ṁ, C, Ċ], known side and drive-tone
-//! instruments) fitted over the same 5 memories and re-fitted with the
-//! knot as the fits are, so that it holds the burn since the knot where
-//! the line, restarted at the detection, has only what came after it.
-//! The knot's error in time δt biases it (by at most R·δt/(t − t_k),
-//! the post-knot line held at the constant before it), and so does the
-//! re-fit's model of the samples within L's memory after the knot. Without a knot it
+//! instruments) fitted over the same 5 memories and rebuilt with the knot
+//! (see the re-fit), so that it holds the burn since the knot where the
+//! line, restarted at the detection, has only what came after it. The
+//! knot's error in time δt biases it (by at most R·δt/(t − t_k), the
+//! post-knot line held at the constant before it). Without a knot it
 //! would span the bend with its line model as the line does, but without
 //! the line's restarts: the line is used there.
 //!
@@ -28,38 +27,56 @@
 //! `KNOT_LEARN_TIME` once the mass is valid, then with clipping at 3σ; a
 //! loss r̂ beyond `KNOT_Z` scatters is the knot, at the lag of the largest
 //! residual reduction r̂²·Σg⊥² (on the grid, and the fits' M lags the
-//! data by L's delay: found tens of ms late). Its time is then refined on
-//! the equation fit ([`Knot::refit`]): for candidates every `REFINE_STEP`
-//! up to `REFINE_SPAN` before the detected knot (a quarter of it after),
-//! the fit re-fitted with the knot there and its equation residual over
-//! the kept samples, demodulated at the drive over half cycles as the
-//! fits' noise batches (the broadband rest, the same for all candidates,
-//! would drown the differences), summed in square; the least sum is the
-//! knot. The sum is shaped more by the re-fit's model within L's memory
-//! after a candidate than by the noise: it can have two near-equal minima
-//! tens of ms apart, the noise picking one (`tests/mode4.rs` measures
-//! it). It is sought once, for ignition (the burn
-//! starting from a constant mass): the test ends `KNOT_SPAN` after the
-//! rate line's first restart or once the mass has moved by `KNOT_MOVED`
-//! (the burn under way without a knot: a later bend, burnout or a chunk,
-//! is no ignition). `tests/mode4.rs` counts its false alarms on runs
-//! without ignition and prints where it finds the knot.
+//! data by L's delay: found tens of ms off). Its time is then refined on
+//! the mass equation ([`Knot::refit`]): for candidate samples every
+//! `REFINE_STEP` up to `REFINE_SPAN` before the detected knot (a quarter
+//! of it after), the least squares of the equation over the kept samples
+//! with the knot there (M, Ṁ, C, Ċ fitted, each constant before the
+//! candidate and with the hinge after it, see the re-fit), its residuals
+//! demodulated at the drive over half cycles as the fits' noise batches
+//! (the broadband rest, the same for all candidates, would drown the
+//! differences); the least residual sum of squares is the knot. With the
+//! hinge the model is exact for a knot at the candidate, and the sum has
+//! one minimum (noise-free, `tests/mode4.rs`: a few ms after the stand's
+//! ignition); the noise moves it. The refinement is done twice: at the
+//! detection, for the re-fit of all fits, and `REFIT_AGE` after the
+//! detected knot with the burn since, for the equation fit's. It is
+//! sought once, for ignition (the burn starting from a constant mass):
+//! the test ends `KNOT_SPAN` after the rate line's first restart or once
+//! the mass has moved by `KNOT_MOVED` (the burn under way without a knot:
+//! a later bend, burnout or a chunk, is no ignition). `tests/mode4.rs`
+//! counts its false alarms on runs without ignition and prints where it
+//! finds the knot.
 //!
 //! **The re-fit.** A fit's normal equations are sums over samples carried
-//! along the time-linear model, A = A_pre + A_post (A_post replayed from a
-//! buffer into an empty copy). Constant before the knot, a coefficient of
-//! a sample there has the regressor (t_k − t)·φ_value instead of (τ − t)·
-//! φ_value: A_pre's rate columns become (t_k − t)·ratio times its value
-//! columns (b is unchanged). Within the filter L's memory after the knot
-//! the post samples' regressors keep (τ − t) (a lag of L's group delay,
-//! tens of ms). The rate line restarts at the detection (the masses since
-//! the knot lagged it).
+//! along the time-linear model (the carry adds (τ − t)·ratio times a
+//! value's regressor to its rate's, τ the sample's time, t the present).
+//! With a knot at t_k a coefficient is constant before it and linear
+//! after it: a sample before t_k has the rate regressor (t_k − t)·ratio·
+//! L[u] (u the value's: Z'', Z', ψ, ψ'), one after it the hinge
+//! L[(σ − t_k)₊·u] + (t_k − t)·ratio·L[u], the rate starting at t_k
+//! passed through the same filter L; within L's memory after t_k it
+//! differs from the recorded L[(σ − τ)·u] by L's free response from its
+//! state at t_k ([`Knot::knotted`], from L's states kept with the
+//! samples). The coupling and mass fits are re-fitted at the detection as
+//! A = A_pre + A_post (A_post replayed from the buffer into an empty
+//! copy, A_pre's rate columns replaced by (t_k − t)·ratio times its value
+//! columns; b is unchanged); their memories (at most 3 of the mass fit's)
+//! forget the knot's error within the first second. The equation fit is
+//! rebuilt from the kept samples alone (`KNOT_PRE_SPAN` before the
+//! earliest candidate on, and its noise sums from that replay): its 5
+//! memories otherwise reach back seconds before the knot, to the run's
+//! start (the loop's closing 4 s before ignition on the test's firing),
+//! whose transients the model constant before t_k would pin on M(t_k),
+//! C(t_k) and the rate. The rate line restarts at the detection (the
+//! masses since the knot lagged it).
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use std::f64::consts::PI;
 
-use super::{ExpCache, IvFit, NP};
+use super::{ExpCache, IvFit, SvFilterBank, CH_PITCH, CH_TPITCH, CH_TZ, CH_Z, NP};
 
 /// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
 /// through it by exponentially weighted least squares (an [`IvFit`] with
@@ -199,13 +216,27 @@ struct Absorbed {
     forget: f64,
 }
 
+/// L's states at a sample's time t from which a knot there starts its
+/// hinge regressors (see [`Knot::knotted`]): those of the inputs Z,
+/// (σ − t)Z, ψ, (σ − t)ψ, and Z itself.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct HingeStart {
+    t: f64,
+    states: [[f64; 6]; 4],
+    z: f64,
+}
+
 impl Absorbed {
     /// The sample as the mass equation's fits (M, Ṁ, C, Ċ on the drive
-    /// tone) absorb it, with the fit's `memory`.
-    fn mass_equation(&self, memory: f64) -> (f64, SVector<f64, 4>, f64, &[f64], f64, f64) {
+    /// tone) absorb it, with the regressors `phi` and the fit's `memory`.
+    fn mass_equation<'a>(
+        &'a self,
+        phi: &[f64; NP],
+        memory: f64,
+    ) -> (f64, SVector<f64, 4>, f64, &'a [f64], f64, f64) {
         (
             self.h,
-            SVector::<f64, 4>::from_fn(|i, _| self.phi[i]),
+            SVector::<f64, 4>::from_fn(|i, _| phi[i]),
             self.y_m,
             &self.reference[..2],
             self.phase,
@@ -230,7 +261,14 @@ pub struct Knot {
     r_mean: [f64; NLAG],
     learnt: f64,
     samples: VecDeque<Absorbed>,
-    /// The detected knot time.
+    /// The hinge starts of the samples that can still be candidates of the
+    /// refinement (the newest).
+    starts: VecDeque<HingeStart>,
+    /// The detected knot time, until the equation fit's re-fit
+    /// `REFIT_AGE` after it.
+    pending: Option<f64>,
+    /// The knot time (refined at the detection's re-fit and again at the
+    /// equation fit's).
     time: Option<f64>,
     /// When the rate line first restarted (a change of the burn), and
     /// whether the test has ended without a knot.
@@ -239,6 +277,10 @@ pub struct Knot {
     /// The rate line's restarts and the mass when the test was armed.
     restarts_armed: u32,
     m_armed: f64,
+    /// The fits' parameter scales, and a copy of the filter bank (its
+    /// discretizations) for the free responses of the hinge regressors.
+    scale: [f64; NP],
+    bank: Option<SvFilterBank<5>>,
 }
 
 /// The fitted present value of a line over the window (1 + a/τ)e^(−a/τ)
@@ -292,8 +334,8 @@ fn lower_gamma_moments(x: f64) -> [f64; 4] {
 }
 
 impl Knot {
-    /// `memory`: the mass fit's.
-    pub fn new(memory: f64) -> Self {
+    /// `memory`: the mass fit's; `scale`: the fits' parameter scales.
+    pub fn new(memory: f64, scale: [f64; NP]) -> Self {
         let mut weights = Vec::with_capacity(NLAG);
         let mut info = [0.0; NLAG];
         let response = |x: f64| hinge_response(memory, x);
@@ -324,11 +366,15 @@ impl Knot {
             r_mean: [0.0; NLAG],
             learnt: 0.0,
             samples: VecDeque::new(),
+            starts: VecDeque::new(),
+            pending: None,
             time: None,
             changed_at: None,
             ended: false,
             restarts_armed: 0,
             m_armed: 0.0,
+            scale,
+            bank: None,
         }
     }
 
@@ -337,9 +383,11 @@ impl Knot {
         self.time
     }
 
-    /// Keeps a sample the fits absorbed at `t` (until the knot).
+    /// Keeps a sample the fits absorbed at `t` (until the knot), with the
+    /// states of the `filters` there (`dt`: t less their epoch) and the
+    /// heave `z`.
     #[allow(clippy::too_many_arguments)]
-    pub fn record(
+    pub(super) fn record(
         &mut self,
         t: f64,
         h: f64,
@@ -349,9 +397,15 @@ impl Knot {
         reference: &[f64; 4],
         phase: f64,
         forget: f64,
+        filters: &SvFilterBank<5>,
+        dt: f64,
+        z: f64,
     ) {
-        if self.time.is_some() || self.ended {
+        if self.ended || (self.time.is_some() && self.pending.is_none()) {
             return;
+        }
+        if self.bank.is_none() {
+            self.bank = Some(filters.clone());
         }
         self.samples.push_back(Absorbed {
             t,
@@ -363,12 +417,39 @@ impl Knot {
             phase,
             forget,
         });
-        while self
-            .samples
-            .front()
-            .is_some_and(|s| s.t < t - KNOT_LAG_MAX - KNOT_GRID - REFINE_SPAN - 2.0 * REFINE_MARGIN)
+        if self
+            .pending
+            .is_none_or(|tk| t <= tk + 0.25 * REFINE_SPAN + REFINE_MARGIN)
         {
+            let column = |ch: usize| -> [f64; 6] { std::array::from_fn(|i| filters.x[(i, ch)]) };
+            let (xz, xtz) = (column(CH_Z), column(CH_TZ));
+            let (xp, xtp) = (column(CH_PITCH), column(CH_TPITCH));
+            self.starts.push_back(HingeStart {
+                t,
+                states: [
+                    xz,
+                    std::array::from_fn(|i| xtz[i] - dt * xz[i]),
+                    xp,
+                    std::array::from_fn(|i| xtp[i] - dt * xp[i]),
+                ],
+                z,
+            });
+        }
+        // The samples back to the pre-knot span before the earliest
+        // candidate of the re-fit `REFIT_AGE` after the knot; the hinge
+        // starts back to the earliest candidate of a knot detected now (or
+        // of the one detected).
+        let kept = REFIT_AGE + REFINE_SPAN + 2.0 * REFINE_MARGIN + KNOT_PRE_SPAN;
+        while self.samples.front().is_some_and(|s| s.t < t - kept) {
             self.samples.pop_front();
+        }
+        let latest = self.pending.unwrap_or(t - KNOT_LAG_MAX - KNOT_GRID);
+        while self
+            .starts
+            .front()
+            .is_some_and(|s| s.t < latest - REFINE_SPAN - REFINE_MARGIN)
+        {
+            self.starts.pop_front();
         }
     }
 
@@ -378,8 +459,18 @@ impl Knot {
     /// mass has moved by `KNOT_MOVED`, the burn has begun without one, and a
     /// later bend is no ignition); returns the age of a knot detected now.
     pub fn observe(&mut self, t: f64, h: f64, m: f64, valid: bool, rate: &RateFit) -> Option<f64> {
-        if self.time.is_some() || self.ended {
+        if self.ended || (self.time.is_some() && self.pending.is_none()) {
             return None;
+        }
+        if let Some(tk) = self.pending {
+            // The equation fit's re-fit on the step that ends nearest
+            // `REFIT_AGE` after the detected knot (see the rate line's test
+            // for the half step).
+            if t - tk < REFIT_AGE - 0.5 * h {
+                return None;
+            }
+            self.pending = None;
+            return Some(t - tk);
         }
         if self.learnt < KNOT_LEARN_TIME {
             self.restarts_armed = rate.restarts;
@@ -444,6 +535,7 @@ impl Knot {
                 .fold((0, 0.0), |best, c| if c.1 > best.1 { c } else { best });
             let lag = KNOT_LAG_MIN + l as f64 * KNOT_GRID;
             self.time = Some(t - lag);
+            self.pending = self.time;
             return Some(lag);
         }
         let k = 1.0 - (-KNOT_GRID / KNOT_LEARN_MEMORY).exp();
@@ -457,9 +549,12 @@ impl Knot {
         None
     }
 
-    /// Re-fits the coupling and mass fits with the knot detected `age` ago
-    /// and restarts the rate line (see the module documentation); the fits
-    /// are solved again.
+    /// At the knot's detection `age` ago: re-fits the coupling and mass
+    /// fits with the knot, its time refined first, rebuilds the equation
+    /// fit from the kept samples with it and restarts the rate line; at
+    /// `REFIT_AGE` after the detected knot: refines its time again and
+    /// rebuilds the equation fit alone (see the module documentation).
+    /// The fits are solved again.
     pub(super) fn refit(
         &mut self,
         age: f64,
@@ -469,114 +564,208 @@ impl Knot {
         eq: &mut EquationRate,
         memory: f64,
     ) {
-        let age = self.refined_age(age, eq);
-        if let Some(last) = self.samples.back() {
-            self.time = Some(last.t - age);
+        let detection = self.pending.is_some();
+        if let (Some(k), Some(last)) = (self.refined_knot(age), self.samples.back()) {
+            let (tk, age) = (self.samples[k].t, last.t - self.samples[k].t);
+            self.time = Some(tk);
+            let knotted = self.knotted(k);
+            let samples = || self.samples.iter().zip(&knotted);
+            if detection {
+                let post = || samples().skip(k + 1);
+                coupling.knot(
+                    age,
+                    post().map(|(s, phi)| {
+                        (
+                            s.h,
+                            SVector::<f64, NP>::from_column_slice(phi),
+                            s.y,
+                            &s.reference[..],
+                            s.phase,
+                            s.forget,
+                        )
+                    }),
+                );
+                mass.knot(age, post().map(|(s, phi)| s.mass_equation(phi, memory)));
+                coupling.resolve(&last.reference, last.phase, last.forget);
+                mass.resolve(&last.reference[..2], last.phase, memory);
+            }
+            let rate_memory = eq.fit.memory;
+            eq.fit = eq
+                .fit
+                .replayed(samples().map(|(s, phi)| s.mass_equation(phi, rate_memory)));
         }
-        let tk = self.time.expect("knot");
-        let post = || self.samples.iter().filter(move |s| s.t > tk + 1e-9);
-        coupling.knot(
-            age,
-            post().map(|s| {
-                (
-                    s.h,
-                    SVector::<f64, NP>::from_column_slice(&s.phi),
-                    s.y,
-                    &s.reference[..],
-                    s.phase,
-                    s.forget,
-                )
-            }),
-        );
-        mass.knot(age, post().map(|s| s.mass_equation(memory)));
-        let rate_memory = eq.fit.memory;
-        eq.fit
-            .knot(age, post().map(|s| s.mass_equation(rate_memory)));
-        if let Some(last) = self.samples.back() {
-            coupling.resolve(&last.reference, last.phase, last.forget);
-            mass.resolve(&last.reference[..2], last.phase, memory);
-            eq.fit
-                .resolve(&last.reference[..2], last.phase, rate_memory);
+        if detection {
+            rate.restart_at_knot();
+            self.history.clear();
         }
-        rate.restart_at_knot();
-        self.samples = VecDeque::new();
-        self.history.clear();
+        if self.pending.is_none() {
+            self.samples = VecDeque::new();
+            self.starts = VecDeque::new();
+        }
     }
-}
 
-impl Knot {
-    /// The knot's age refined on the equation fit (see the module
-    /// documentation): for candidate ages around the detected one, the
-    /// fit re-fitted with the knot there, and its equation residuals over
-    /// the kept samples (M constant before the candidate, linear after it;
-    /// C linear throughout) demodulated at the drive over half cycles and
-    /// summed in square; the age of the least sum.
-    fn refined_age(&self, age: f64, eq: &EquationRate) -> f64 {
-        let Some(last) = self.samples.back() else {
-            return age;
-        };
-        let Some(first) = self.samples.front() else {
-            return age;
-        };
-        let t = last.t;
-        let oldest = t - first.t - REFINE_MARGIN;
-        let ratio = eq.fit.rate_ratio[0];
-        let memory = eq.fit.memory;
-        let mut best = (age, f64::INFINITY);
+    /// The kept samples' regressors with the knot at the `k`-th sample's
+    /// time t_k, each rate regressor of a value constant before t_k and
+    /// linear after it (the carry of the fits adds (τ − t)·ratio times the
+    /// value's regressor to it, τ the sample's time, t the present):
+    /// (t_k − τ)·ratio·L[u] before t_k, so that it is carried to
+    /// (t_k − t)·ratio·L[u]; after it the hinge L[(σ − t_k)₊·u] (u = Z'',
+    /// Z', ψ, ψ': the rate starting at t_k, through the same filter L)
+    /// instead of L[(σ − τ)·u] as recorded. Those differ by L's free
+    /// response D from its state at t_k for the input before it. In L's
+    /// companion form (L[u] = x₂, s L[u] = ωc x₃, s² L[u] = ωc² x₄ of the
+    /// states x for the input u), with (σ − t_k)Z'' = ((σ − t_k)Z)'' − 2Z'
+    /// and the δ at t_k where the hinge (σ − t_k)₊Z has its kink: D =
+    /// ωc² x₄[(σ−t_k)Z] − 2ωc x₃[Z] − Z(t_k)·x₂[B] for Z'' (B the input
+    /// vector: L's impulse response), ωc x₃[(σ−t_k)Z] − x₂[Z] for Z',
+    /// x₂[(σ−t_k)ψ] for ψ, ωc x₃[(σ−t_k)ψ] − x₂[ψ] for ψ', each state
+    /// carried from t_k by the filter's own discretization without input.
+    fn knotted(&self, k: usize) -> Vec<[f64; NP]> {
+        let tk = self.samples[k].t;
+        let ratio = |i: usize| self.scale[i + 1] / self.scale[i];
+        let pre = self.samples.iter().take(k + 1).map(|s| {
+            let mut phi = s.phi;
+            for i in (0..NP).step_by(2) {
+                phi[i + 1] = (tk - s.t) * ratio(i) * phi[i];
+            }
+            phi
+        });
+        let mut knotted: Vec<[f64; NP]> = pre.collect();
+        let post = self.samples.iter().skip(k + 1);
+        match (self.start_at(tk), self.bank.clone()) {
+            (Some(start), Some(mut bank)) => {
+                let [z, tz, p, tp] = start.states;
+                let impulse: [f64; 6] = std::array::from_fn(|i| bank.ss.b[i] * start.z);
+                for (ch, x) in [tz, z, impulse, tp, p].iter().enumerate() {
+                    bank.x
+                        .set_column(ch, &SVector::<f64, 6>::from_column_slice(x));
+                }
+                let zero = [0.0; 5];
+                knotted.extend(post.map(|s| {
+                    bank.step(&zero, &zero, s.h);
+                    let [tz, z, b, tp, p] = std::array::from_fn(|ch| bank.outputs(ch));
+                    let d = [tz[2] - 2.0 * z[1] - b[0], tz[1] - z[0], tp[0], tp[1] - p[0]];
+                    let mut phi = s.phi;
+                    for (i, d) in d.iter().enumerate() {
+                        phi[2 * i + 1] -= self.scale[2 * i + 1] * d;
+                    }
+                    phi
+                }));
+            }
+            _ => knotted.extend(post.map(|s| s.phi)),
+        }
+        knotted
+    }
+
+    /// The hinge start kept for the sample at `t`.
+    fn start_at(&self, t: f64) -> Option<&HingeStart> {
+        let k = self.starts.partition_point(|s| s.t < t);
+        self.starts.get(k).filter(|s| s.t == t)
+    }
+
+    /// The kept sample nearest the time `tc`.
+    fn sample_at(&self, tc: f64) -> Option<usize> {
+        let k = self.samples.partition_point(|s| s.t < tc);
+        let d = |k: usize| (self.samples[k].t - tc).abs();
+        match (k.checked_sub(1), k < self.samples.len()) {
+            (Some(j), true) => Some(if d(j) <= d(k) { j } else { k }),
+            (Some(j), false) => Some(j),
+            (None, true) => Some(k),
+            (None, false) => None,
+        }
+    }
+
+    /// The knot's sample refined (see the module documentation): for
+    /// candidate samples every `REFINE_STEP` around the knot detected
+    /// `age` ago, the least squares of the mass equation over the kept
+    /// samples with the knot there ([`Knot::knotted`]'s regressors; M, Ṁ,
+    /// C, Ċ at the present fitted), each sample's residual demodulated at
+    /// the drive over half cycles (as the fits' noise batches: the
+    /// broadband rest, the same for all candidates, would drown the
+    /// differences); the sample of the least residual sum of squares.
+    fn refined_knot(&self, age: f64) -> Option<usize> {
+        let t = self.samples.back()?.t;
+        let from = self.samples.front()?.t + REFINE_MARGIN;
+        let detected = t - age;
         let n = (REFINE_SPAN / REFINE_STEP).round() as i32;
+        let mut best = (self.sample_at(detected), f64::INFINITY);
         for j in -n / 4..=n {
-            let a = age + j as f64 * REFINE_STEP;
-            if a <= 0.0 || a > oldest {
+            let Some(k) = self.sample_at(detected - j as f64 * REFINE_STEP) else {
+                continue;
+            };
+            let tc = self.samples[k].t;
+            if tc <= from || self.start_at(tc).is_none() {
                 continue;
             }
-            let tc = t - a;
-            let mut f = eq.fit.clone();
-            f.knot(
-                a,
-                self.samples
-                    .iter()
-                    .filter(|s| s.t > tc + 1e-9)
-                    .map(|s| s.mass_equation(memory)),
-            );
-            f.resolve(&last.reference[..2], last.phase, memory);
-            let th = *f.estimate().0;
-            // The residuals demodulated at the drive over half cycles (as the
-            // fits' noise batches): the broadband rest left out.
-            let (mut crit, mut bs, mut bc, mut start) = (0.0, 0.0, 0.0, None::<f64>);
-            for s in self.samples.iter().filter(|s| s.t >= t - oldest) {
-                let (m, mdot) = if s.t > tc {
-                    (th[0] + ratio * (s.t - t) * th[1], th[1])
-                } else {
-                    (th[0] - ratio * a * th[1], 0.0)
-                };
-                let c = th[2] + ratio * (s.t - t) * th[3];
-                let r = s.y_m - (s.phi[0] * m + s.phi[1] * mdot + s.phi[2] * c + s.phi[3] * th[3]);
-                let p0 = *start.get_or_insert(s.phase);
-                bs += r * s.reference[0];
-                bc += r * s.reference[1];
-                if (s.phase - p0).rem_euclid(2.0 * std::f64::consts::PI) > std::f64::consts::PI {
-                    crit += bs * bs + bc * bc;
-                    (bs, bc, start) = (0.0, 0.0, None);
-                }
-            }
+            let crit = self.residual(&self.knotted(k), t, from);
             if crit < best.1 {
-                best = (a, crit);
+                best = (Some(k), crit);
             }
         }
         best.0
     }
+
+    /// The least sum of squares of the mass equation's residuals
+    /// demodulated over half drive cycles, from the time `from` to the
+    /// present `t`, with the regressors `knotted` (see
+    /// [`Knot::refined_knot`]).
+    fn residual(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> f64 {
+        let ratio = self.scale[1] / self.scale[0];
+        let (mut ata, mut atb, mut btb) = (SMatrix::<f64, 4, 4>::zeros(), SVector::zeros(), 0.0);
+        let (mut ys, mut yc, mut ps, mut pc) = (0.0, 0.0, SVector::zeros(), SVector::zeros());
+        let mut start = None::<f64>;
+        for (s, phi) in self
+            .samples
+            .iter()
+            .zip(knotted)
+            .filter(|(s, _)| s.t >= from)
+        {
+            let carry = ratio * (s.t - t);
+            let x = SVector::<f64, 4>::new(
+                phi[0],
+                phi[1] + carry * phi[0],
+                phi[2],
+                phi[3] + carry * phi[2],
+            );
+            let p0 = *start.get_or_insert(s.phase);
+            ys += s.y_m * s.reference[0];
+            yc += s.y_m * s.reference[1];
+            ps += x * s.reference[0];
+            pc += x * s.reference[1];
+            if (s.phase - p0).rem_euclid(2.0 * PI) > PI {
+                ata += ps * ps.transpose() + pc * pc.transpose();
+                atb += ps * ys + pc * yc;
+                btb += ys * ys + yc * yc;
+                (ys, yc, ps, pc, start) = (0.0, 0.0, SVector::zeros(), SVector::zeros(), None);
+            }
+        }
+        match ata.cholesky() {
+            Some(c) => btb - atb.dot(&c.solve(&atb)),
+            None => f64::INFINITY,
+        }
+    }
 }
 
-/// The refinement of the knot's age: candidates up to `REFINE_SPAN`
+/// The refinement of the knot's time: candidates up to `REFINE_SPAN`
 /// earlier (a quarter of it later) than the detected one, every
-/// `REFINE_STEP` (the detection is late by L's delay and the grid; the
-/// bias of the rate 1 s after the knot grows with the knot's error: the
-/// figures in `tests/mode4.rs`), the residuals over the kept samples less
-/// `REFINE_MARGIN`.
-/// One re-fit of the equation fit per candidate, once: 18M instructions.
+/// `REFINE_STEP` (the detection is late by L's delay and the grid), the
+/// residuals over the kept samples less the oldest `REFINE_MARGIN`.
 const REFINE_SPAN: f64 = 0.1;
-const REFINE_STEP: f64 = 0.004;
+const REFINE_STEP: f64 = 0.001;
 const REFINE_MARGIN: f64 = 0.01;
+/// Age of the detected knot at which its time is refined again and the
+/// equation fit rebuilt, s: the longer the burn after the knot, the better
+/// its time is found (the mass before the knot against the burn after
+/// it), and within the first second after ignition, which the target of
+/// `mass_rate` leaves out; after the detection (at most `KNOT_LAG_MAX` +
+/// `KNOT_GRID` after the knot). Of 0.7, 0.8, 0.9 s over the 1-DOF noise
+/// seeds 1-12 (`tests/mode4.rs`), none was better on every seed.
+const REFIT_AGE: f64 = 0.9;
+const _: () = assert!(KNOT_LAG_MAX + KNOT_GRID < REFIT_AGE);
+/// Span of the samples kept before the earliest candidate, s (two of the
+/// mass fit's default memories): the equation fit's mass before the knot
+/// from them alone (see the module documentation).
+const KNOT_PRE_SPAN: f64 = 0.5;
 
 impl<const N: usize> IvFit<N> {
     /// Re-fits with every coefficient constant before a knot `age` ago:
