@@ -1153,7 +1153,8 @@ impl MassEstimator {
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
         self.rate_eq.absorb(h, &phi_m, y_m, drive, phase);
         let (f, z) = (&self.filters, s.z);
-        (self.knot).record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
+        self.knot
+            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);

@@ -442,28 +442,35 @@ fn mass_rate_follows_the_burn() {
     // these bounds on each seed.
     // 2-DOF: not met from 1 s after ignition. The knot is not detected:
     // the test is armed 0.4 s before ignition, after 2 s of learning while
-    // the fits still converge, so that the scatter of r̂ it learns is
-    // several times the steady one: the ignition's 113 kg/s stays below
-    // the threshold. After ignition the coupling fit, spanning the kink
-    // with its line model, moves its coupling terms, and the mass fit's M
-    // first follows the burn, then stalls (printed: the error of `mass`
-    // +0.38 % 1 s after ignition): no rate from these masses is right
-    // there, and the line through `mass`, over 5 memories, carries the
-    // swing for seconds. Nor is it the knot alone: with the knot given at
-    // ignition (an oracle, for the diagnosis only) the equation fit's rate
-    // was 33 % off 1 s after ignition and 8 % at 2 s: on this stand the
-    // fits' equation after ignition is off for seconds (the coupling
-    // terms). A search after the fact, once the mass has moved by 1 %,
-    // put the knot 26-180 ms early (the regressive burn's rate worse than
-    // without it): not kept. (The oracle's and the search's figures were
-    // measured with the sensors' earlier Box-Muller normals, not
-    // re-measured on the ziggurat ones.) From 6 s after ignition, over
-    // noise seeds 1-12: worst 1.82-2.01 % (the line's tail of the
-    // ignition), within 2 % on 11 of the 12 seeds (seed 4: 2.01 %), on
-    // every seed within 2 % for at least 99.99 % of the time: the 2 %
-    // target is not met on every seed. Asserted below 2.2 %: the worst of
-    // the twelve with a tenth more (the twelve scatter by 0.05 % about
-    // their mean; 2.2 % is four of those beyond the worst).
+    // the fits still converge, and the r̂ it learns then is the mass fit's
+    // slow wander (about ±100 at a 0.2 s lag, a period near 1 s on seed
+    // 1), not noise: the learnt scatter is 50, the steady one about 10,
+    // and the ignition's r̂ reaches -190 there (-350 at 0.2 s): no scatter
+    // learnt from that wander, however robustly, would separate the two.
+    // With ignition at 15 s (the learnt scatter down to 21 by then) the
+    // ignition's r̂ is -57, about 6 steady scatters, below the threshold
+    // of 8. After ignition the coupling fit, spanning the kink with its
+    // line model, moves its coupling terms, and the mass fit's M first
+    // follows the burn, then stalls (printed: the error of `mass` +0.38 %
+    // 1 s after ignition): no rate from these masses is right there, and
+    // the line through `mass`, over 5 memories, carries the swing for
+    // seconds. Nor would the knot alone meet it: with the detection forced
+    // 0.3 s after ignition and the knot given at ignition (an oracle, for
+    // the diagnosis only) the equation fit's rate is 2.1-3.5 % off 1 s
+    // after ignition over seeds 1-4 (noise-free 1.7 %), within 0.25 % at
+    // 2 s; with the detection forced and the knot refined as in 1-DOF the
+    // knots are 32 ms early to 20 ms late, the rate up to 12.6 % off 1 s
+    // after ignition. A search after the fact, once the mass has moved by
+    // 1 %, put the knot 26-180 ms early (the regressive burn's rate worse
+    // than without it): not kept. (The search's figures were measured
+    // with the sensors' earlier Box-Muller normals, not re-measured on the
+    // ziggurat ones.) From 6 s after ignition, over noise seeds 1-12:
+    // worst 1.82-2.01 % (the line's tail of the ignition), within 2 % on
+    // 11 of the 12 seeds (seed 4: 2.01 %), on every seed within 2 % for at
+    // least 99.99 % of the time: the 2 % target is not met on every seed.
+    // Asserted below 2.2 %: the worst of the twelve with a tenth more (the
+    // twelve scatter by 0.05 % about their mean; 2.2 % is four of those
+    // beyond the worst).
     assert!(worst6[0] < 0.022, "2-DOF worst from 6 s {:.3}", worst6[0]);
     // 1-DOF: met from 1 s and from 6 s after ignition on each of noise
     // seeds 1-12. The knot is found on its 20 ms grid, its time refined on
@@ -474,26 +481,26 @@ fn mass_rate_follows_the_burn() {
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
     // which has the burn since the knot. Over seeds 1-12 the refined knot
     // is 10 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
-    // 0.15 %); from 1 s after ignition worst 0.88-1.85 %, within 2 % for
+    // 0.15 %); from 1 s after ignition worst 0.74-1.75 %, within 2 % for
     // 100 % of the time on every seed; from 6 s worst 0.12-0.23 %. What is
     // left 1 s after ignition is the knot's timing error (about 0.1 % of
     // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
     // (with the knot given at the stand's ignition, an oracle for the
-    // diagnosis only, 0.9-1.8 % worst 1-14 s after ignition over the same
-    // seeds),
-    // against a Cramér–Rao bound of 0.14 % (printed). With the second
-    // refinement 0.7 s and 0.8 s after the detected knot instead of 0.9 s
-    // (less burn after it) the worst from 1 s was 0.81-3.00 % and
-    // 0.92-2.53 % (2 and 1 seeds not met). On the regressive burn (1.5× the
-    // mean rate at ignition; 1-DOF, seeds 1 and 2) the knots are 10 ms
-    // early and 5 ms late (the rate 0.8 % and 1.1 % off 1 s after
-    // ignition), with ignition at 15 s 10 ms late and 2 ms early (1.9 %,
-    // 0.3 %); the linear burn with ignition at 15 s: 11 ms late and 5 ms
-    // early (noise-free 6 ms early). Asserted: the worst from 1 s below
-    // 2.5 %, the twelve seeds' worst 1.85 % with a third more (a knot 6 ms
-    // further off than any of the twelve, at 0.1 % per ms), and within 2 %
-    // for 99 % of the time from 1 s (at a worst of 3.0 % the time outside
-    // 2 % was 0.55 %).
+    // diagnosis only, 0.8-1.7 % worst 1-14 s after ignition over the same
+    // seeds), against a Cramér–Rao bound of 0.14 % (printed). With the
+    // second refinement 0.7 s and 0.8 s after the detected knot instead of
+    // 0.9 s (less burn after it) the worst 1-14 s after ignition was
+    // 0.77-3.17 % and 0.81-2.56 % (2 seeds above 2 % each). On the
+    // regressive burn (1.5× the mean rate at ignition; 1-DOF, seeds 1 and
+    // 2) the knots are 10 ms early and 5 ms late (the rate 0.6 % and 1.0 %
+    // off 1 s after ignition), with ignition at 15 s 10 ms late and 2 ms
+    // early (1.2 %, 0.1 %); the linear burn with ignition at 15 s: 11 ms
+    // late and 5 ms early (worst 1-14 s after ignition 1.8 % and 2.2 %;
+    // noise-free 6 ms early). Asserted: the worst from 1 s below 2.5 %, the
+    // twelve seeds' worst 1.75 % with 0.75 % more (a knot 7 ms further off
+    // than any of the twelve, at 0.1 % per ms), and within 2 % for 99 % of
+    // the time from 1 s (seed 1 with the second refinement at 0.7 s, worst
+    // 3.2 %, was outside 2 % for 0.35 s, 0.6 % of the window).
     assert!(worst1[1] < 0.025, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
     assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);

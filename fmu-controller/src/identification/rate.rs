@@ -68,7 +68,11 @@
 //! memories otherwise reach back seconds before the knot, to the run's
 //! start (the loop's closing 4 s before ignition on the test's firing),
 //! whose transients the model constant before t_k would pin on M(t_k),
-//! C(t_k) and the rate. The rate line restarts at the detection (the
+//! C(t_k) and the rate. Its known side is L[F − KZ] less the coupling
+//! terms of the coupling fit as re-fitted (with its knot), not as that
+//! fit estimated them at each sample, spanning the knot; the refinement's
+//! least squares takes the known side as recorded (independent of the
+//! detection's knot). The rate line restarts at the detection (the
 //! masses since the knot lagged it).
 
 use nalgebra::{SMatrix, SVector};
@@ -234,10 +238,20 @@ impl Absorbed {
         phi: &[f64; NP],
         memory: f64,
     ) -> (f64, SVector<f64, 4>, f64, &'a [f64], f64, f64) {
+        self.mass_equation_with(phi, self.y_m, memory)
+    }
+
+    /// As [`Absorbed::mass_equation`] with the known side `y_m`.
+    fn mass_equation_with<'a>(
+        &'a self,
+        phi: &[f64; NP],
+        y_m: f64,
+        memory: f64,
+    ) -> (f64, SVector<f64, 4>, f64, &'a [f64], f64, f64) {
         (
             self.h,
             SVector::<f64, 4>::from_fn(|i, _| phi[i]),
-            self.y_m,
+            y_m,
             &self.reference[..2],
             self.phase,
             memory,
@@ -281,6 +295,8 @@ pub struct Knot {
     /// discretizations) for the free responses of the hinge regressors.
     scale: [f64; NP],
     bank: Option<SvFilterBank<5>>,
+    /// The knot of the coupling fit's re-fit (at the detection).
+    coupling_knot: Option<f64>,
 }
 
 /// The fitted present value of a line over the window (1 + a/τ)e^(−a/τ)
@@ -375,6 +391,7 @@ impl Knot {
             m_armed: 0.0,
             scale,
             bank: None,
+            coupling_knot: None,
         }
     }
 
@@ -588,11 +605,15 @@ impl Knot {
                 mass.knot(age, post().map(|(s, phi)| s.mass_equation(phi, memory)));
                 coupling.resolve(&last.reference, last.phase, last.forget);
                 mass.resolve(&last.reference[..2], last.phase, memory);
+                self.coupling_knot = Some(tk);
             }
+            let known = self.known_side(coupling, self.coupling_knot.unwrap_or(tk));
             let rate_memory = eq.fit.memory;
-            eq.fit = eq
-                .fit
-                .replayed(samples().map(|(s, phi)| s.mass_equation(phi, rate_memory)));
+            eq.fit = eq.fit.replayed(
+                samples()
+                    .zip(&known)
+                    .map(|((s, phi), &y)| s.mass_equation_with(phi, y, rate_memory)),
+            );
         }
         if detection {
             rate.restart_at_knot();
@@ -602,6 +623,34 @@ impl Knot {
             self.samples = VecDeque::new();
             self.starts = VecDeque::new();
         }
+    }
+
+    /// The known side of the mass equation for the kept samples, L[F − KZ]
+    /// less the coupling terms of the `coupling` fit as estimated now, with
+    /// its knot at `tc` (its coefficients constant before it, linear
+    /// after it: [`Knot::knotted`]'s regressors), instead of the coupling
+    /// fit's estimates at each sample's time, which spanned the knot.
+    fn known_side(&self, coupling: &IvFit<NP>, tc: f64) -> Vec<f64> {
+        let Some(last) = self.samples.back() else {
+            return Vec::new();
+        };
+        let Some(k) = self.sample_at(tc) else {
+            return self.samples.iter().map(|s| s.y_m).collect();
+        };
+        let th = coupling.estimate().0;
+        let ratio = self.scale[1] / self.scale[0];
+        self.samples
+            .iter()
+            .zip(&self.knotted(k))
+            .map(|(s, phi)| {
+                let carry = ratio * (s.t - last.t);
+                let terms: f64 = (4..NP)
+                    .step_by(2)
+                    .map(|i| phi[i] * th[i] + (phi[i + 1] + carry * phi[i]) * th[i + 1])
+                    .sum();
+                s.y - terms
+            })
+            .collect()
     }
 
     /// The kept samples' regressors with the knot at the `k`-th sample's
@@ -714,12 +763,8 @@ impl Knot {
         let (mut ata, mut atb, mut btb) = (SMatrix::<f64, 4, 4>::zeros(), SVector::zeros(), 0.0);
         let (mut ys, mut yc, mut ps, mut pc) = (0.0, 0.0, SVector::zeros(), SVector::zeros());
         let mut start = None::<f64>;
-        for (s, phi) in self
-            .samples
-            .iter()
-            .zip(knotted)
-            .filter(|(s, _)| s.t >= from)
-        {
+        let samples = self.samples.iter().zip(knotted);
+        for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
             let carry = ratio * (s.t - t);
             let x = SVector::<f64, 4>::new(
                 phi[0],
