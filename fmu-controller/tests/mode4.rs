@@ -481,7 +481,7 @@ fn mass_rate_follows_the_burn() {
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
     // which has the burn since the knot. Over seeds 1-12 the refined knot
     // is 10 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
-    // 0.15 %); from 1 s after ignition worst 0.74-1.75 %, within 2 % for
+    // 0.15 %); from 1 s after ignition worst 0.76-1.71 %, within 2 % for
     // 100 % of the time on every seed; from 6 s worst 0.12-0.23 %. What is
     // left 1 s after ignition is the knot's timing error (about 0.1 % of
     // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
@@ -490,17 +490,17 @@ fn mass_rate_follows_the_burn() {
     // seeds), against a Cramér–Rao bound of 0.14 % (printed). With the
     // second refinement 0.7 s and 0.8 s after the detected knot instead of
     // 0.9 s (less burn after it) the worst 1-14 s after ignition was
-    // 0.77-3.17 % and 0.81-2.56 % (2 seeds above 2 % each). On the
+    // 0.79-2.98 % and 0.80-2.38 % (2 and 1 seeds above 2 %). On the
     // regressive burn (1.5× the mean rate at ignition; 1-DOF, seeds 1 and
-    // 2) the knots are 10 ms early and 5 ms late (the rate 0.6 % and 1.0 %
+    // 2) the knots are 10 ms early and 5 ms late (the rate 0.4 % and 1.0 %
     // off 1 s after ignition), with ignition at 15 s 10 ms late and 2 ms
     // early (1.2 %, 0.1 %); the linear burn with ignition at 15 s: 11 ms
     // late and 5 ms early (worst 1-14 s after ignition 1.8 % and 2.2 %;
     // noise-free 6 ms early). Asserted: the worst from 1 s below 2.5 %, the
-    // twelve seeds' worst 1.75 % with 0.75 % more (a knot 7 ms further off
+    // twelve seeds' worst 1.71 % with 0.79 % more (a knot 8 ms further off
     // than any of the twelve, at 0.1 % per ms), and within 2 % for 99 % of
     // the time from 1 s (seed 1 with the second refinement at 0.7 s, worst
-    // 3.2 %, was outside 2 % for 0.35 s, 0.6 % of the window).
+    // 3.0 %, was outside 2 % for 0.32 s, 0.55 % of the window).
     assert!(worst1[1] < 0.025, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
     assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);

@@ -452,19 +452,21 @@ impl Knot {
                 z,
             });
         }
-        // The samples back to the pre-knot span before the earliest
-        // candidate of the re-fit `REFIT_AGE` after the knot; the hinge
-        // starts back to the earliest candidate of a knot detected now (or
-        // of the one detected).
-        let kept = REFIT_AGE + REFINE_SPAN + 2.0 * REFINE_MARGIN + KNOT_PRE_SPAN;
-        while self.samples.front().is_some_and(|s| s.t < t - kept) {
+        // The earliest candidate of a knot detected now (or of the one
+        // detected): the hinge starts back to it, the samples back to
+        // `KNOT_PRE_SPAN` before it.
+        let earliest = self.pending.unwrap_or(t - KNOT_LAG_MAX - KNOT_GRID) - REFINE_SPAN;
+        while self
+            .samples
+            .front()
+            .is_some_and(|s| s.t < earliest - 2.0 * REFINE_MARGIN - KNOT_PRE_SPAN)
+        {
             self.samples.pop_front();
         }
-        let latest = self.pending.unwrap_or(t - KNOT_LAG_MAX - KNOT_GRID);
         while self
             .starts
             .front()
-            .is_some_and(|s| s.t < latest - REFINE_SPAN - REFINE_MARGIN)
+            .is_some_and(|s| s.t < earliest - REFINE_MARGIN)
         {
             self.starts.pop_front();
         }
