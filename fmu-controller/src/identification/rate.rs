@@ -953,4 +953,94 @@ mod tests {
         let (below, above) = (hinge_response(1.0, 1.0 - 1e-12), hinge_response(1.0, 1.0));
         assert!((below - above).abs() < 1e-12);
     }
+
+    /// [`Knot::knotted`]'s rate regressors after a knot at t_k against the
+    /// hinge filtered directly: L[(σ − t_k)₊·u] for u = Z'', Z', ψ, ψ' of
+    /// analytic signals (a drive and a probe tone), through a bank of its
+    /// own, the regressors recorded as the estimator forms them (from the
+    /// channels Z, τZ, ψ, τψ; with unit scales).
+    #[test]
+    fn knotted_regressors_are_the_filtered_hinge() {
+        let (w, wp) = (70.0, 75.0);
+        let z = |t: f64| [(w * t).sin() + 0.3 * (wp * t + 0.5).sin(), 0.0];
+        let zd = |t: f64| w * (w * t).cos() + 0.3 * wp * (wp * t + 0.5).cos();
+        let zdd = |t: f64| -w * w * (w * t).sin() - 0.3 * wp * wp * (wp * t + 0.5).sin();
+        let p = |t: f64| 0.4 * (w * t + 1.0).cos() + 0.1 * (wp * t).sin();
+        let pd = |t: f64| -0.4 * w * (w * t + 1.0).sin() + 0.1 * wp * (wp * t).cos();
+        let (wh, wc) = (25.0, 134.0);
+        let mut bank = SvFilterBank::<5>::new(wh, wc);
+        let mut knot = Knot::new(0.24, [1.0; NP]);
+        let h = 1e-4;
+        let n = 4000;
+        let tk = 0.2;
+        // The hinge inputs u(σ)·(σ − t_k)₊, filtered from rest at t_k.
+        let mut direct = SvFilterBank::<4>::new(wh, wc);
+        let hinge = |t: f64| {
+            let a = (t - tk).max(0.0);
+            [a * zdd(t), a * zd(t), a * p(t), a * pd(t)]
+        };
+        let mut reference = Vec::new();
+        for i in 0..n {
+            let (t0, t1) = (i as f64 * h, (i + 1) as f64 * h);
+            let input = |t: f64| [z(t)[0], t * z(t)[0], p(t), t * p(t), 0.0];
+            bank.step(&input(t0), &input(t1), h);
+            direct.step(&hinge(t0), &hinge(t1), h);
+            let [lz, slz, s2lz] = bank.outputs(CH_Z);
+            let [_, s_ltz, s2_ltz] = bank.outputs(CH_TZ);
+            let [lp, slp, _] = bank.outputs(CH_PITCH);
+            let [ltp, s_ltp, _] = bank.outputs(CH_TPITCH);
+            let dt = t1;
+            let phi = SVector::<f64, NP>::from_column_slice(&[
+                s2lz,
+                s2_ltz - 2.0 * slz - dt * s2lz,
+                slz,
+                s_ltz - lz - dt * slz,
+                lp,
+                ltp - dt * lp,
+                slp,
+                s_ltp - lp - dt * slp,
+            ]);
+            let refs = [0.0, 1.0, 0.0, 1.0];
+            knot.record(t1, h, &phi, 0.0, 0.0, &refs, 0.0, 0.24, &bank, dt, z(t1)[0]);
+            reference.push(std::array::from_fn::<f64, 4, _>(|j| direct.outputs(j)[0]));
+        }
+        let k = knot.sample_at(tk).expect("sample");
+        let t_k = knot.samples[k].t;
+        assert!((t_k - tk).abs() < 1e-9);
+        let knotted = knot.knotted(k);
+        // Before the knot the rate regressors are (t_k − τ)·L[u]; after it,
+        // less (t_k − τ)·L[u], the hinge.
+        let (mut worst, mut worst_recorded, mut scale) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+        for (i, (s, phi)) in knot.samples.iter().zip(&knotted).enumerate() {
+            let first = n - knot.samples.len();
+            let want = reference[first + i];
+            for j in 0..4 {
+                let (value, rate) = (phi[2 * j], phi[2 * j + 1]);
+                let got = rate - (t_k - s.t) * value;
+                if s.t <= t_k {
+                    assert!(got.abs() < 1e-9 * (1.0 + value.abs()), "pre {j} at {}", s.t);
+                    continue;
+                }
+                let recorded = s.phi[2 * j + 1] - (t_k - s.t) * s.phi[2 * j];
+                worst[j] = worst[j].max((got - want[j]).abs());
+                worst_recorded[j] = worst_recorded[j].max((recorded - want[j]).abs());
+                scale[j] = scale[j].max(want[j].abs());
+            }
+        }
+        for j in 0..4 {
+            let (rel, recorded) = (worst[j] / scale[j], worst_recorded[j] / scale[j]);
+            println!(
+                "rate regressor {j}: knotted against the filtered hinge {rel:.1e} of its largest, \
+                 as recorded {recorded:.1e}"
+            );
+            // What is left is the interpolation between samples (linear in
+            // τZ and Z, against linear in the hinge input), of the order
+            // (ωh)² ≈ 6e-5 per step and averaged down by the filter
+            // (measured 3e-7 at most): bounded at 1e-5.
+            assert!(rel < 1e-5, "regressor {j}: {rel:.2e}");
+            // The correction matters: the recorded regressors are off by
+            // L's memory of the input before the knot.
+            assert!(recorded > 1e-2, "regressor {j}: recorded {recorded:.2e}");
+        }
+    }
 }
