@@ -803,10 +803,11 @@ const REFINE_MARGIN: f64 = 0.01;
 /// Age of the detected knot at which its time is refined again and the
 /// equation fit rebuilt, s: the longer the burn after the knot, the better
 /// its time is found (the mass before the knot against the burn after
-/// it), and within the first second after ignition, which the target of
-/// `mass_rate` leaves out; after the detection (at most `KNOT_LAG_MAX` +
-/// `KNOT_GRID` after the knot). Of 0.7, 0.8, 0.9 s over the 1-DOF noise
-/// seeds 1-12 (`tests/mode4.rs`), none was better on every seed.
+/// it); the latest within the first second after ignition, which the
+/// target of `mass_rate` leaves out, with 0.1 s for the detected knot's
+/// error (tens of ms); after the detection (at most `KNOT_LAG_MAX` +
+/// `KNOT_GRID` after the knot). 0.7 s and 0.8 s left 2 and 1 of the 1-DOF
+/// noise seeds 1-12 above 2 % (`tests/mode4.rs`).
 const REFIT_AGE: f64 = 0.9;
 const _: () = assert!(KNOT_LAG_MAX + KNOT_GRID < REFIT_AGE);
 /// Span of the samples kept before the earliest candidate, s (two of the
@@ -816,7 +817,8 @@ const KNOT_PRE_SPAN: f64 = 0.5;
 
 impl<const N: usize> IvFit<N> {
     /// Re-fits with every coefficient constant before a knot `age` ago:
-    /// `post`, the samples absorbed since (h, φ, y, instruments, phase,
+    /// `post`, the samples absorbed since (h, φ with the hinge's rate
+    /// regressors of [`Knot::knotted`], y, instruments, phase,
     /// forgetting), replayed into an empty copy give A_post; A_pre = A −
     /// A_post has its rate columns replaced by −age·ratio times its value
     /// columns.
