@@ -167,7 +167,7 @@ fn no_false_steps_over_noise_seeds() {
     // `mass` over a third of a chunk, 1 % of the propellant; the fits' own
     // one-step moves are under 1 kg on 1-DOF, a few kg on 2-DOF) and the
     // mass error within the stand's band. The statistic is scaled by its
-    // learnt mean square per lag and duration (39 slots), an exponential
+    // learnt mean square per lag and duration (21 slots), an exponential
     // mean clipped at 3 scatters once learnt (it grows at most ×4.9 per
     // second). Begun at its first value and clipped from there, a slot
     // whose first value is small cannot catch up in the 5 s of learning:
@@ -905,11 +905,11 @@ fn tabulated_burn_and_a_chunk() {
     // more.
     assert!(before < 0.08);
     assert!(after < 0.14);
-    // The step is detected 74 ms after the event here (59-84 ms over the
+    // The step is detected 79 ms after the event here (69-79 ms over the
     // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
     // once, re-estimated with the data since. Its size at 0.1 s is one draw
-    // of a scatter at the information limit (σ 12 kg over the seeds, the
-    // bound with the shape unknown 12.8 kg; measured 54 kg here, 0.80):
+    // of a scatter at the information limit (σ 13 kg over the seeds, the
+    // bound with the shape unknown 12.9 kg; measured 93 kg here, 1.38):
     // asserted within 40 % (about 2σ of that scatter); the error after
     // 0.3 s below 0.3 % (measured 0.10 %).
     assert!(c.step > c.chunk / 3.0, "one-step drop {:.1} kg", c.step);
@@ -940,7 +940,7 @@ fn chunk_detection_over_noise_seeds() {
              seen {:.1} / {:.1} / {:.1} kg after 0.1 / 0.3 / 1 s",
             c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
         );
-        // The step within 0.1 s (measured 59-84 ms).
+        // The step within 0.1 s (measured 69-79 ms).
         assert!(
             c.step > c.chunk / 3.0 && c.step_at < T_CHUNK + 0.1,
             "seed {seed}: no step"
@@ -976,18 +976,18 @@ fn chunk_detection_over_noise_seeds() {
     // from 0.1 s of data, with the chunk's start and duration unknown (the
     // estimator is told neither), the size's information limit is σ ≥ 0.19
     // of the chunk (computed above), within 10 % for about 40 % of seeds at
-    // the bound (measured 13 of 24; the bound is for unbiased estimates,
+    // the bound (measured 9 of 24; the bound is for unbiased estimates,
     // and the shapes tried, ≤ 80 ms, are a prior of sorts). Asserted: the
-    // mean within 0.1 of 1 (measured 1.01; the mean of 24 draws of σ 0.18
-    // scatters by 0.04), the scatter below 1.4× the bound (measured 0.95×;
+    // mean within 0.1 of 1 (measured 1.03; the mean of 24 draws of σ 0.2
+    // scatters by 0.04), the scatter below 1.4× the bound (measured 1.03×;
     // the sd of 24 draws scatters by 15 %); at 0.3 s every seed within 10 %
-    // (measured 0.97-1.06).
+    // (measured 0.99-1.04).
     assert!((mean - 1.0).abs() < 0.1, "mean size at 0.1 s {mean:.3}");
     assert!(sd < 1.4 * bound, "scatter at 0.1 s {sd:.3}");
     assert_eq!(inside3, SEEDS as usize, "size at 0.3 s within 10 %");
     // No false alarm: no one-step drop of a third of the chunk (21 kg) in
     // the chunk-free runs (the fits' own: up to 4 kg). After the chunk the
-    // linear burn's band, 0.3 % (measured 0.15 %).
+    // linear burn's band, 0.3 % (measured 0.16 %).
     assert!(worst_free < 21.0);
     assert!(worst_after < 3e-3);
 }
@@ -995,7 +995,7 @@ fn chunk_detection_over_noise_seeds() {
 #[test]
 fn chunk_size_without_noise() {
     // Without sensor noise the size is exact to the re-fit's shape (a
-    // staircase of 5 ms steps for the 50 ms ramp) by 0.1 s: the chunk, and
+    // staircase of 10 ms steps for the 50 ms ramp) by 0.1 s: the chunk, and
     // a step of the mass alone (the stand's mass step: the coefficients
     // that follow the burned mass do not move with it) of the chunk's size.
     //
@@ -1031,7 +1031,7 @@ fn chunk_size_without_noise() {
             c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
         );
     }
-    // Measured 0.988 (chunk) and 0.990 (mass step) at 0.1 s; 3 % allows the
+    // Measured 0.996 (chunk) and 0.991 (mass step) at 0.1 s; 3 % allows the
     // staircase's shape and the fits' settling after the re-fit.
     assert!((c.seen[0] / c.chunk - 1.0).abs() < 0.03);
     assert!((s.seen[0] / s.chunk - 1.0).abs() < 0.03);

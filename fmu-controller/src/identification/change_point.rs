@@ -66,8 +66,11 @@ use nalgebra::{SMatrix, SVector};
 
 /// Age of the model the equation error is taken against, s (≥ `LAG_MAX`).
 pub const DELAY: f64 = 0.08;
-/// Grid of the test, s.
-pub const GRID: f64 = 0.005;
+/// Grid of the test (the candidate change times and the tests), s: a
+/// fifth of the chunk's 50 ms, a tenth of the 0.1 s in which a step must
+/// show; the cost of a test and of the candidates' upkeep per second falls
+/// as its square.
+pub const GRID: f64 = 0.01;
 /// Lags of the candidate change times behind the present, s.
 pub const LAG_MIN: f64 = 0.02;
 pub const LAG_MAX: f64 = 0.08;
@@ -84,16 +87,16 @@ const Z_LEARN: f64 = 3.0;
 const LEARN_MEMORY: f64 = 5.0;
 /// Learning time before the test is armed, s.
 const LEARN_TIME: f64 = LEARN_MEMORY;
-const NLAG: usize = 13;
+const NLAG: usize = 7;
 /// Unknowns of the local fit: c₀, c₁, c₂ (re, im), b, d (index `D`).
 const NU: usize = 8;
 const D: usize = NU - 1;
 /// Durations of the change the test tries, in grid steps: a step, and
-/// ramps (a chunk leaves over a time of its own) of 25 and 50 ms.
-const RAMPS: [usize; 3] = [1, 5, 10];
+/// ramps (a chunk leaves over a time of its own) of 30 and 50 ms.
+const RAMPS: [usize; 3] = [1, 3, 5];
 /// The longest duration of a re-estimated change, grid steps (80 ms): the
 /// candidates whose products a candidate keeps.
-const RMAX: usize = 16;
+const RMAX: usize = 8;
 
 /// The fit's unknowns without the change's: the baseline (c₀, c₁, c₂, b).
 type Base = SVector<f64, D>;
@@ -246,32 +249,43 @@ impl Hypotheses<'_> {
 }
 
 /// The composed discretization of the steps since the last grid time:
-/// while they all used one discretization (the bank's for one h, bit for
-/// bit), its powers Φ, Φ², … kept from segment to segment, else the
-/// explicit product.
+/// while they all had one length (within `SAME_STEP`, relative), the
+/// powers Φ, Φ², … of the first one's discretization, kept from segment to
+/// segment, else the explicit product.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 struct Segment {
     powers: Vec<SMatrix<f64, 6, 6>>,
-    /// The step of `powers` (bits), the steps so far, the explicit product.
-    h: u64,
+    /// The step of `powers`, the steps so far, the explicit product.
+    h: f64,
     n: usize,
     explicit: Option<SMatrix<f64, 6, 6>>,
 }
 
-/// The most powers a [`Segment`] keeps (steps of a grid interval).
-const MAX_POWERS: usize = 64;
+/// The most powers a [`Segment`] keeps (steps of a grid interval: 100 at
+/// 0.1 ms).
+const MAX_POWERS: usize = 128;
+
+/// Steps within this relative difference share their powers: a master
+/// that counts time in ticks hands steps t(k+1) − t(k) that differ in the
+/// last bits (1 ms at 8 s: 1.2e-12 apart, beyond the bank's reuse of a
+/// discretization), whose discretizations then differ by about as much
+/// (Φ(h + δ) = Φ(h)(I + Aδ) + O(δ²); the free responses the candidates
+/// take from them too, 1e-12 of responses that the test weighs against
+/// the sensor noise).
+const SAME_STEP: f64 = 1e-9;
 
 impl Segment {
     /// Appends the step the bank took with `d`: the product so far.
     fn step(&mut self, d: &super::Discretization) -> &SMatrix<f64, 6, 6> {
-        let bits = d.h.to_bits();
-        if self.n == 0 && bits != self.h {
+        let same = (d.h - self.h).abs() <= SAME_STEP * self.h;
+        if self.n == 0 && !same {
             self.powers.clear();
-            self.h = bits;
+            self.h = d.h;
         }
+        let same = self.n == 0 || same;
         if let Some(p) = &mut self.explicit {
             *p = d.phi * *p;
-        } else if bits != self.h || self.n >= MAX_POWERS {
+        } else if !same || self.n >= MAX_POWERS {
             self.explicit = Some(d.phi * self.product());
         } else if self.powers.len() <= self.n {
             let next = match self.powers.last() {
@@ -323,13 +337,19 @@ struct HeaveFit {
 impl HeaveFit {
     fn absorb(&mut self, h: f64, z: f64, reference: &[f64; 4]) {
         let q = [1.0, reference[0], reference[1], reference[2], reference[3]];
-        let mut k = 0;
-        for i in 0..5 {
+        // Row 0 (q₀ = 1: the products are q itself, bit for bit).
+        for (a, q) in self.qq[..5].iter_mut().zip(q) {
+            *a += q;
+        }
+        let mut k = 5;
+        for i in 1..5 {
             for j in i..5 {
                 self.qq[k] += q[i] * q[j];
                 k += 1;
             }
-            self.qz[i] += q[i] * z;
+        }
+        for (a, q) in self.qz.iter_mut().zip(q) {
+            *a += q * z;
         }
         self.reference = [self.reference[1], *reference];
         self.h = h;
@@ -586,6 +606,31 @@ impl StepDetector {
         })
     }
 
+    /// acc += u(i)·w for each pair of the integrals (re, im), with (re, im)
+    /// in one SSE2 register on x86_64: the same operations on each, the
+    /// same numbers bit for bit.
+    #[inline(always)]
+    fn accumulate(int: &mut Ints, w: [f64; 2], u: impl Fn(usize) -> f64) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of the x86_64 baseline; the loads and
+        // stores are of the pairs of `int` through valid references.
+        unsafe {
+            use std::arch::x86_64::*;
+            let wv = _mm_set_pd(w[1], w[0]);
+            for (i, acc) in int.iter_mut().enumerate() {
+                let a = _mm_loadu_pd(acc.as_ptr());
+                let r = _mm_add_pd(a, _mm_mul_pd(_mm_set1_pd(u(i)), wv));
+                _mm_storeu_pd(acc.as_mut_ptr(), r);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        for (i, acc) in int.iter_mut().enumerate() {
+            let u = u(i);
+            acc[0] += u * w[0];
+            acc[1] += u * w[1];
+        }
+    }
+
     /// Takes the sample the fits absorbed over the step `h` ending at `t`
     /// (`phi`, `y` of the coupling fit, the instruments `reference`, whose
     /// first two are the drive's sin θ, cos θ, the coupling fit's
@@ -637,17 +682,14 @@ impl StepDetector {
         self.seg_free[1] -= r * (wc2 * sn);
         self.seg_phi_m[0] += phi[0] * cs;
         self.seg_phi_m[1] -= phi[0] * sn;
-        let u: [f64; 13] = std::array::from_fn(|i| match i {
-            0 => y,
-            1..=8 => phi[i - 1],
-            _ => t * phi[2 * (i - 9)],
-        });
         // a − u·s = a + u·(−s) exactly: re and im the same operation.
         let w = [cs, -sn];
-        for (acc, u) in self.int.iter_mut().zip(u) {
-            acc[0] += u * w[0];
-            acc[1] += u * w[1];
-        }
+        let u = |i: usize| match i {
+            0 => y,
+            1..=NP => phi[i - 1],
+            _ => t * phi[2 * (i - 1 - NP)],
+        };
+        Self::accumulate(&mut self.int, w, u);
         self.models.front()?;
         if t < self.next_grid - 0.5 * h {
             return None;
