@@ -508,39 +508,44 @@ impl Window {
             let mut pp = [0.0; 5];
             let (mut pb, mut py) = ([_mm_setzero_pd(); 3], [_mm_setzero_pd(); 3]);
             let (mut bb, mut by, mut yy) = (0.0, 0.0, 0.0);
-            for ((tj, g), yj) in grid.iter().zip(ys.iter_mut()) {
-                let tau = (tj - t) / PRE;
-                let tau2 = tau * tau;
-                pp[0] += 1.0;
-                pp[1] += tau;
-                pp[2] += tau2;
-                pp[3] += tau2 * tau;
-                pp[4] += tau2 * tau2;
-                let mut e = ld(&g[0]);
-                for (p, c) in c.iter().enumerate() {
-                    let m = _mm_add_pd(
-                        _mm_add_pd(
-                            _mm_mul_pd(c[0], ld(&g[1 + 2 * p])),
-                            _mm_mul_pd(c[1], ld(&g[9 + p])),
-                        ),
-                        _mm_mul_pd(c[2], ld(&g[2 + 2 * p])),
-                    );
-                    e = _mm_sub_pd(e, m);
+            // The deque's two slices in turn (a tight loop over each).
+            let (g1, g2) = grid.as_slices();
+            let (y1, y2) = ys.split_at_mut(g1.len().min(ys.len()));
+            for (part, ys) in [(g1, y1), (g2, y2)] {
+                for ((tj, g), yj) in part.iter().zip(ys.iter_mut()) {
+                    let tau = (tj - t) / PRE;
+                    let tau2 = tau * tau;
+                    pp[0] += 1.0;
+                    pp[1] += tau;
+                    pp[2] += tau2;
+                    pp[3] += tau2 * tau;
+                    pp[4] += tau2 * tau2;
+                    let mut e = ld(&g[0]);
+                    for (p, c) in c.iter().enumerate() {
+                        let m = _mm_add_pd(
+                            _mm_add_pd(
+                                _mm_mul_pd(c[0], ld(&g[1 + 2 * p])),
+                                _mm_mul_pd(c[1], ld(&g[9 + p])),
+                            ),
+                            _mm_mul_pd(c[2], ld(&g[2 + 2 * p])),
+                        );
+                        e = _mm_sub_pd(e, m);
+                    }
+                    let y = _mm_div_pd(_mm_sub_pd(e, ie0), sphi);
+                    let xb = _mm_div_pd(_mm_sub_pd(ld(&g[1]), ip0), sphi);
+                    let (t1, t2) = (_mm_set1_pd(tau), _mm_set1_pd(tau2));
+                    pb[0] = _mm_add_pd(pb[0], xb);
+                    pb[1] = _mm_add_pd(pb[1], _mm_mul_pd(t1, xb));
+                    pb[2] = _mm_add_pd(pb[2], _mm_mul_pd(t2, xb));
+                    py[0] = _mm_add_pd(py[0], y);
+                    py[1] = _mm_add_pd(py[1], _mm_mul_pd(t1, y));
+                    py[2] = _mm_add_pd(py[2], _mm_mul_pd(t2, y));
+                    let (xx, xy, y2) = (_mm_mul_pd(xb, xb), _mm_mul_pd(xb, y), _mm_mul_pd(y, y));
+                    bb = bb + lo(xx) + hi(xx);
+                    by = by + lo(xy) + hi(xy);
+                    yy = yy + lo(y2) + hi(y2);
+                    *yj = [lo(y), hi(y)];
                 }
-                let y = _mm_div_pd(_mm_sub_pd(e, ie0), sphi);
-                let xb = _mm_div_pd(_mm_sub_pd(ld(&g[1]), ip0), sphi);
-                let (t1, t2) = (_mm_set1_pd(tau), _mm_set1_pd(tau2));
-                pb[0] = _mm_add_pd(pb[0], xb);
-                pb[1] = _mm_add_pd(pb[1], _mm_mul_pd(t1, xb));
-                pb[2] = _mm_add_pd(pb[2], _mm_mul_pd(t2, xb));
-                py[0] = _mm_add_pd(py[0], y);
-                py[1] = _mm_add_pd(py[1], _mm_mul_pd(t1, y));
-                py[2] = _mm_add_pd(py[2], _mm_mul_pd(t2, y));
-                let (xx, xy, y2) = (_mm_mul_pd(xb, xb), _mm_mul_pd(xb, y), _mm_mul_pd(y, y));
-                bb = bb + lo(xx) + hi(xx);
-                by = by + lo(xy) + hi(xy);
-                yy = yy + lo(y2) + hi(y2);
-                *yj = [lo(y), hi(y)];
             }
             Window {
                 pp,
