@@ -956,6 +956,10 @@ pub const HOLD_INFORMATION: f64 = 1e-8;
 /// Memory of the rate fit relative to the mass fit's.
 pub const RATE_MEMORY_RATIO: f64 = 5.0;
 
+/// Memory of the curvature fit ([`rate::Curvature`]) relative to the mass
+/// fit's.
+pub const CURVATURE_MEMORY_RATIO: f64 = 10.0;
+
 /// Memory of the coupling fit relative to the mass fit's.
 pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
 
@@ -1001,6 +1005,8 @@ pub struct MassEstimator {
     knot: rate::Knot,
     /// `mass_rate` from the knot at ignition on.
     rate_eq: rate::EquationRate,
+    /// The curvature of the combined mass: the rate's lag of it.
+    curvature: rate::Curvature,
 }
 
 impl MassEstimator {
@@ -1050,6 +1056,7 @@ impl MassEstimator {
             change: change_point::StepDetector::new(cfg.memory),
             knot: rate::Knot::new(cfg.memory),
             rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
+            curvature: rate::Curvature::new(cfg.memory * CURVATURE_MEMORY_RATIO),
         };
         e.settle(first);
         e
@@ -1173,6 +1180,7 @@ impl MassEstimator {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
                 self.rate_eq.step(corr.total);
+                self.curvature.step(corr.total * self.scale[I_M]);
                 *self.coupling.estimate().0
             }
             None => th,
@@ -1186,6 +1194,7 @@ impl MassEstimator {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 let e = &mut self.rate_eq;
                 self.knot.refit(age, c, m, r, e, self.cfg.memory);
+                self.curvature.restart();
                 *self.coupling.estimate().0
             }
             None => th,
@@ -1208,14 +1217,28 @@ impl MassEstimator {
             self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
                 .learning_scatter_while_unchanged();
             self.rate_started = true;
+            self.curvature.restart();
         }
         // From the knot on, the equation fit's rate (the line restarted
         // there; see `rate.rs`).
+        let restarts = self.rate.restarts;
         let line_rate = self.rate.update(h, mass, phase);
-        let mass_rate = if self.knot.time().is_some() {
+        if self.rate.restarts != restarts {
+            self.curvature.restart();
+        }
+        let rate_memory = self.cfg.memory * RATE_MEMORY_RATIO;
+        let lagging = if self.knot.time().is_some() {
             self.rate_eq.rate()
         } else {
             line_rate
+        };
+        // Both take the rate constant over the rate memory: the lag of the
+        // curvature added back (see [`rate::Curvature`]).
+        let mass_rate = if self.rate_started {
+            self.curvature.update(h, mass);
+            lagging + self.curvature.correction(rate_memory)
+        } else {
+            lagging
         };
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;

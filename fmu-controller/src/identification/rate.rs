@@ -674,6 +674,178 @@ impl<const N: usize> IvFit<N> {
     }
 }
 
+/// The curvature M̈ of the measured mass and the lag it leaves in the rate
+/// (see [`Curvature::correction`]): a quadratic M(τ) = M + Ṁ(τ − t) +
+/// ½M̈(τ − t)² fitted through the combined mass ([`Quadratic`]) over a
+/// memory T, restarted with the rate line (a change of the burn), at the
+/// knot, and once the mass has moved by `KNOT_MOVED` since the fit started
+/// (the burn under way where neither saw its start: ignition on a coupled
+/// stand); its past moved with a step of the mass (a chunk).
+///
+/// The fits' own transient after the start of the burn (on the coupled
+/// stand a swing of `mass` of up to 0.5 % over its first 2 s) is no noise
+/// to the quadratic but a curvature of the order of 100 kg/s²: the
+/// correction is applied once the data since the restart span
+/// `CURVATURE_SPAN` memories, when the window weighs the transient by
+/// (1 + K)e^(−K) (2 % at K = 6).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Curvature {
+    fit: Quadratic,
+    /// The mass the fit is taken relative to, kg, and the time since the
+    /// restart, s.
+    m_ref: f64,
+    started: bool,
+    span: f64,
+    /// Whether the fit has restarted on the mass's move.
+    moved: bool,
+}
+
+/// Memories of data after which [`Curvature`] applies its correction.
+pub const CURVATURE_SPAN: f64 = 6.0;
+
+impl Curvature {
+    /// `memory`: T, s.
+    pub fn new(memory: f64) -> Self {
+        Curvature {
+            fit: Quadratic::new(memory),
+            m_ref: 0.0,
+            started: false,
+            span: 0.0,
+            moved: false,
+        }
+    }
+
+    /// Forgets the data (a change of the burn).
+    pub fn restart(&mut self) {
+        self.fit.restart();
+        self.started = false;
+        self.span = 0.0;
+    }
+
+    /// A step `d` of the mass [kg] (a chunk): the past samples moved by it.
+    pub fn step(&mut self, d: f64) {
+        self.fit.step(d);
+    }
+
+    /// Takes the mass `m` [kg] after a step `h`.
+    pub fn update(&mut self, h: f64, m: f64) {
+        if self.started && !self.moved && (m - self.m_ref).abs() > KNOT_MOVED * self.m_ref.abs() {
+            self.restart();
+            self.moved = true;
+        }
+        if !self.started {
+            self.m_ref = m;
+            self.started = true;
+        }
+        self.span += h;
+        self.fit.update(h, m - self.m_ref);
+    }
+
+    /// M̈, kg/s² (zero before the fit is solved).
+    pub fn curvature(&self) -> f64 {
+        if self.fit.solved {
+            self.fit.mdd
+        } else {
+            0.0
+        }
+    }
+
+    /// The lag of a line with the window (1 + a/T)e^(−a/T), T =
+    /// `line_memory`, fitted through a quadratic M: its slope at the
+    /// present is Ṁ − (18/7)·T·M̈ (the window's moments s_k = (k! +
+    /// (k+1)!)T^(k+1)); the correction (18/7)·T·M̈ once the data span
+    /// `CURVATURE_SPAN` memories (zero before), kg/s.
+    pub fn correction(&self, line_memory: f64) -> f64 {
+        if self.span < CURVATURE_SPAN * self.fit.memory {
+            return 0.0;
+        }
+        18.0 / 7.0 * line_memory * self.curvature()
+    }
+}
+
+/// A quadratic y = c₀ + c₁u + c₂u² (u = a/T, a the age, T the memory)
+/// fitted by weighted least squares with the window (1 + u)e^(−u). The
+/// sums are the window's moments: P_j = Σ e^(−u) u^j h (j ≤ 5) and Y_j = Σ
+/// e^(−u) u^j y h (j ≤ 3), aged by δ = h/T as u → u + δ (binomially,
+/// exact). The normal equations G c = b have G_kl = P_(k+l) + P_(k+l+1),
+/// b_k = Y_k + Y_(k+1). M̈ = 2c₂/T².
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Quadratic {
+    memory: f64,
+    p: [f64; 6],
+    y: [f64; 4],
+    solved: bool,
+    mdd: f64,
+}
+
+/// Binomial coefficients C(j, k), j ≤ 5.
+const BINOMIAL: [[f64; 6]; 6] = [
+    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0, 2.0, 1.0, 0.0, 0.0, 0.0],
+    [1.0, 3.0, 3.0, 1.0, 0.0, 0.0],
+    [1.0, 4.0, 6.0, 4.0, 1.0, 0.0],
+    [1.0, 5.0, 10.0, 10.0, 5.0, 1.0],
+];
+
+impl Quadratic {
+    fn new(memory: f64) -> Self {
+        Quadratic {
+            memory,
+            p: [0.0; 6],
+            y: [0.0; 4],
+            solved: false,
+            mdd: 0.0,
+        }
+    }
+
+    fn restart(&mut self) {
+        *self = Quadratic::new(self.memory);
+    }
+
+    /// A step `d` of y: the past samples moved by it (Y_j += d·P_j).
+    fn step(&mut self, d: f64) {
+        for (y, p) in self.y.iter_mut().zip(&self.p) {
+            *y += d * p;
+        }
+    }
+
+    /// Ages the sums `p` by δ with the decay `lambda`: p_j ← λ Σ_k C(j,k)
+    /// δ^(j−k) p_k (from the highest j down, in place).
+    fn age<const J: usize>(p: &mut [f64; J], delta: f64, lambda: f64) {
+        for j in (0..J).rev() {
+            let (mut sum, mut dp) = (0.0, 1.0);
+            for k in (0..=j).rev() {
+                sum += BINOMIAL[j][k] * dp * p[k];
+                dp *= delta;
+            }
+            p[j] = lambda * sum;
+        }
+    }
+
+    /// Takes y after a step `h`; solved once the data span half a memory
+    /// (G well conditioned).
+    fn update(&mut self, h: f64, y: f64) {
+        let delta = h / self.memory;
+        let lambda = (-delta).exp();
+        Self::age(&mut self.p, delta, lambda);
+        Self::age(&mut self.y, delta, lambda);
+        self.p[0] += h;
+        self.y[0] += h * y;
+        let p = &self.p;
+        let g = nalgebra::Matrix3::from_fn(|k, l| p[k + l] + p[k + l + 1]);
+        self.solved = false;
+        if p[0] > 0.5 * self.memory {
+            if let Some(gi) = g.try_inverse() {
+                let b = nalgebra::Vector3::from_fn(|k, _| self.y[k] + self.y[k + 1]);
+                let c = gi * b;
+                self.mdd = 2.0 * c[2] / (self.memory * self.memory);
+                self.solved = true;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -716,5 +888,38 @@ mod tests {
         // Continuity at the branch X = 1.
         let (below, above) = (hinge_response(1.0, 1.0 - 1e-12), hinge_response(1.0, 1.0));
         assert!((below - above).abs() < 1e-12);
+    }
+
+    #[test]
+    fn quadratic_fit_is_exact_on_a_quadratic_and_moves_with_a_step() {
+        // y = 3 − 40τ + ½·1.9τ² sampled every 1 ms over 20 memories: the
+        // fit's M̈ is the quadratic's to the rounding of the moments'
+        // recursion; a step of y moved into the past leaves it unchanged.
+        let (memory, h, mdd) = (2.4, 1e-3, 1.9);
+        let y = |t: f64| 3.0 - 40.0 * t + 0.5 * mdd * t * t;
+        let mut q = Quadratic::new(memory);
+        let n = (20.0 * memory / h) as usize;
+        for i in 1..=n {
+            q.update(h, y(i as f64 * h));
+        }
+        assert!(q.solved);
+        println!("quadratic fit: M̈ {:.9} against {mdd}", q.mdd);
+        assert!((q.mdd / mdd - 1.0).abs() < 1e-6);
+        let mut stepped = Quadratic::new(memory);
+        for i in 1..=n {
+            let d = if i > n / 2 { -50.0 } else { 0.0 };
+            if i == n / 2 + 1 {
+                stepped.step(-50.0);
+            }
+            stepped.update(h, y(i as f64 * h) + d);
+        }
+        assert!((stepped.mdd / mdd - 1.0).abs() < 1e-6, "{}", stepped.mdd);
+        // The line's lag of the curvature: (18/7)·T·M̈.
+        let mut c = Curvature::new(memory);
+        for i in 1..=n {
+            c.update(h, 1e4 + y(i as f64 * h));
+        }
+        let lag = c.correction(1.2);
+        assert!((lag / (18.0 / 7.0 * 1.2 * mdd) - 1.0).abs() < 1e-6, "{lag}");
     }
 }
