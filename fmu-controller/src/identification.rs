@@ -957,7 +957,11 @@ pub const HOLD_INFORMATION: f64 = 1e-8;
 pub const RATE_MEMORY_RATIO: f64 = 5.0;
 
 /// Memory of the curvature fit ([`rate::Curvature`]) relative to the mass
-/// fit's.
+/// fit's: twice the rate memory, where the correction's scatter,
+/// (18/7)·T·√(e₂·S/T_c⁵), is a third of the line's own √(e₁·S/T³) (at
+/// T_c = T twice it; e₁, e₂ the window's noise energies, computed in
+/// `tests/mode4.rs`), and its bias from M''' (−3.6·T_c·M''' in M̈) grows
+/// only linearly with T_c.
 pub const CURVATURE_MEMORY_RATIO: f64 = 10.0;
 
 /// Memory of the coupling fit relative to the mass fit's.

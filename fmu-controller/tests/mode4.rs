@@ -800,6 +800,89 @@ impl ChunkBounds {
     }
 }
 
+/// Noise seeds of the regressive burn's rate figures.
+const REGRESSIVE_SEEDS: i32 = 4;
+
+/// `mass_rate` against the true dM/dt on the regressive burn with the
+/// chunk (a central difference over 0.2 s of the stand's mass, clear of the
+/// chunk: exact to the profile's third derivative): the worst relative
+/// error from 6 s after ignition to the chunk, from the curvature
+/// correction's switch-on (`on`) to the chunk, 1-5 s after the chunk (the
+/// fits' settling after the step) and from 5 s after it to 1 s before
+/// burnout.
+struct RegressiveRate {
+    before: f64,
+    on: f64,
+    from_on: f64,
+    settling: f64,
+    after: f64,
+}
+
+fn regressive_rate_errors(r: &Record) -> RegressiveRate {
+    let k = 100;
+    let rate_err = |t0: f64, t1: f64| {
+        r.idx(t0, t1)
+            .map(|i| {
+                let true_rate =
+                    (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k]);
+                ((r.mass_rate[i] - true_rate) / true_rate).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    // The switch-on: the first one-step jump of `mass_rate` of more than
+    // 2 kg/s (the correction, (18/7)·T·M̈ ≈ 4-6 kg/s here; the line moves
+    // by hundredths of that per step) from 10 s after ignition to the chunk.
+    let on = r
+        .idx(T_IGNITION + 10.0, T_CHUNK)
+        .find(|&i| (r.mass_rate[i] - r.mass_rate[i - 1]).abs() > 2.0)
+        .map_or(T_CHUNK, |i| r.t[i]);
+    RegressiveRate {
+        before: rate_err(T_IGNITION + 6.0, T_CHUNK - 0.1),
+        on,
+        from_on: rate_err(on + 0.05, T_CHUNK - 0.1),
+        settling: rate_err(T_CHUNK + 1.0, T_CHUNK + 5.0),
+        after: rate_err(T_CHUNK + 5.0, W1 - 1.0),
+    }
+}
+
+fn print_regressive_rate_errors(seed: i32, e: &RegressiveRate) {
+    println!(
+        "mass_rate (regressive burn, seed {seed}): worst {:.1} % from 6 s after ignition to the chunk ({:.1} % from the \
+         curvature correction's switch-on at {:.1} s), {:.1} % 1-5 s after the chunk, {:.1} % from 5 s after it to 1 s \
+         before burnout (target 2 %)",
+        100.0 * e.before,
+        100.0 * e.from_on,
+        e.on,
+        100.0 * e.settling,
+        100.0 * e.after
+    );
+}
+
+/// The noise energies of fits with the window (1 + u)e^(−u), u = a/T:
+/// [e₁ = (G⁻¹HG⁻¹)₁₁ of a line, e₂ = 4·(G⁻¹HG⁻¹)₂₂ of a quadratic] with
+/// G_kl = ∫w u^n du = n! + (n+1)! and H_kl = ∫w² u^n du = m(n) + 2m(n+1) +
+/// m(n+2), m(n) = n!/2^(n+1) (n = k + l): for white noise of density S the
+/// line's slope has the variance e₁·S/T³, the quadratic's M̈ e₂·S/T⁵.
+fn window_fit_energies() -> [f64; 2] {
+    let fact = |n: usize| (1..=n).map(|i| i as f64).product::<f64>();
+    let g = |n: usize| fact(n) + fact(n + 1);
+    let m = |n: usize| fact(n) / 2f64.powi(n as i32 + 1);
+    let h = |n: usize| m(n) + 2.0 * m(n + 1) + m(n + 2);
+    let line = {
+        let gm = nalgebra::Matrix2::from_fn(|k, l| g(k + l));
+        let hm = nalgebra::Matrix2::from_fn(|k, l| h(k + l));
+        let gi = gm.try_inverse().expect("moments");
+        (gi * hm * gi)[(1, 1)]
+    };
+    let quadratic = {
+        let gm = nalgebra::Matrix3::from_fn(|k, l| g(k + l));
+        let hm = nalgebra::Matrix3::from_fn(|k, l| h(k + l));
+        let gi = gm.try_inverse().expect("moments");
+        4.0 * (gi * hm * gi)[(2, 2)]
+    };
+    [line, quadratic]
+}
+
 #[test]
 fn tabulated_burn_and_a_chunk() {
     let tabulated = live(2, NOISE, 1e-3, &regressive(1, false));
@@ -840,71 +923,143 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * max_after,
         100.0 * max_late
     );
-    // mass_rate against the true dM/dt (a central difference over 0.2 s of
-    // the stand's mass, clear of the chunk: exact to the profile's third
-    // derivative) from 6 s after ignition to the chunk and from 1 s after
-    // it to 1 s before burnout.
-    let k = 100;
-    let rate_err = |t0: f64, t1: f64| {
-        r.idx(t0, t1)
-            .map(|i| {
-                let true_rate =
-                    (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k]);
-                ((r.mass_rate[i] - true_rate) / true_rate).abs()
-            })
-            .fold(0.0, f64::max)
+    let e = regressive_rate_errors(&r);
+    print_regressive_rate_errors(1, &e);
+    // The lag of a curvature, computed: a line fitted with the window
+    // (1 + a/T)e^(−a/T) (moments T^(k+1)(k! + (k+1)!)) to ½M̈a² has the
+    // slope −(18/7)·T·M̈ at the present; T the rate memory, M̈ from the
+    // stand's mass (second difference over ±1 s, 1.5 s before the chunk,
+    // where the rate of the window is smallest). `mass_rate` adds it back
+    // with M̈ from a quadratic through `mass` over T_c (rate::Curvature).
+    let memory = fmu_controller::fmu::IDENTIFICATION_MEMORY_DEFAULT;
+    let rate_memory = memory * fmu_controller::identification::RATE_MEMORY_RATIO;
+    let curvature_memory = memory * fmu_controller::identification::CURVATURE_MEMORY_RATIO;
+    let lag_at = |t: f64| {
+        let j = tabulated.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+        let (kk, m) = (1000, &tabulated.true_mass);
+        let mdd = m[j + kk] - 2.0 * m[j] + m[j - kk];
+        let rate_there = (m[j + kk] - m[j - kk]) / 2.0;
+        (18.0 / 7.0 * rate_memory * mdd, rate_there)
     };
-    let (before, after) = (
-        rate_err(T_IGNITION + 6.0, T_CHUNK - 0.1),
-        rate_err(T_CHUNK + 1.0, W1 - 1.0),
-    );
-    println!(
-        "mass_rate (regressive burn): worst {:.1} % from 6 s after ignition to the chunk, {:.1} % from 1 s after the chunk \
-         to 1 s before burnout (target 2 %)",
-        100.0 * before,
-        100.0 * after
-    );
-    // The line's lag of a curvature, computed: a line fitted with the
-    // window (1 + a/T)e^(−a/T) (moments T^(k+1)(k! + (k+1)!)) to ½M̈a²
-    // has the slope −(18/7)·T·M̈ at the present; T the rate memory, M̈
-    // from the stand's mass (second difference over ±1 s, 1.5 s before the
-    // chunk, where the rate of the window is smallest).
-    let rate_memory = fmu_controller::fmu::IDENTIFICATION_MEMORY_DEFAULT
-        * fmu_controller::identification::RATE_MEMORY_RATIO;
-    let j = tabulated
-        .idx(T_CHUNK - 1.5 - 5e-4, T_CHUNK - 1.5 + 5e-4)
-        .next()
-        .expect("sample");
-    let kk = 1000;
-    let m = &tabulated.true_mass;
-    let mdd = (m[j + kk] - 2.0 * m[j] + m[j - kk]) / 1.0;
-    let rate_there = (m[j + kk] - m[j - kk]) / 2.0;
-    let lag_bias = 18.0 / 7.0 * rate_memory * mdd;
+    let (lag_bias, rate_there) = lag_at(T_CHUNK - 1.5);
     println!(
         "  the line's lag of the curvature (computed): {lag_bias:.2} kg/s 1.5 s before the chunk, {:.1} % of the rate {rate_there:.1} kg/s",
         100.0 * (lag_bias / rate_there).abs()
     );
-    // Not met: the line (as the equation fit, with the same window, from
-    // a knot on) assumes a constant rate over its 5 memories, which the
-    // regressive profile's is not (measured 5.5 %; the lag computed above),
-    // and after the chunk (its past moved by the step, its slope kept) the
-    // fits' settling after the step bends the mass it follows (its error
-    // up to 0.13 % over 0.3-5 s, printed above: 15 kg over about 2 s, of
-    // the order of 7 kg/s; measured 10.6 %). Tried: the lag removed by a
-    // second line over twice the memory (2·ṁ_T − ṁ_2T, exact for a
-    // quadratic M): 2.0 % from 1 s after the chunk without one, but the
-    // 2-DOF burn's from 6 s after ignition 5.6 % (the longer line's tail
-    // of the ignition); and a lead r + (18/7)·T·ṙ (ṙ a line through the
-    // rate): 0.9-1.9 % in the steady curvature, 40-90 % after ignition and
-    // the knot; and the past forgotten at the chunk instead of moved (the
-    // line and the equation fit restarted): 1-10 s after it 5.8 % on seed
-    // 1, 9.7 % on seed 2, but restarted at each of repeated false steps
-    // (seed 3's 1-DOF run with the per-lag scatter learnt from its first
-    // value, `no_false_steps_over_noise_seeds`) the equation fit blew up
-    // (8850 %). Not kept. Guarded at the measured figures with a third
-    // more.
-    assert!(before < 0.08);
-    assert!(after < 0.14);
+    // The correction's noise, computed: over T_c the curvature's variance
+    // is e₂·S/T_c⁵ (`window_fit_energies`; S the density of the mass's
+    // error, 2σ²τ_c from the chunk-free run), the line's slope's e₁·S/T³.
+    let (sigma, tau_c, _) = rate_scatter_from_mass(&tabulated, W0, W1, 1.0);
+    let density = 2.0 * sigma * sigma * tau_c;
+    let [line_energy, curvature_energy] = window_fit_energies();
+    let line_sd = (density * line_energy / rate_memory.powi(3)).sqrt();
+    let correction_sd =
+        |tc: f64| 18.0 / 7.0 * rate_memory * (density * curvature_energy / tc.powi(5)).sqrt();
+    let span = fmu_controller::identification::rate::CURVATURE_SPAN;
+    println!(
+        "  the correction's noise (computed, S = 2σ²τ_c = {density:.2} kg²·s from the mass's error): the line's own \
+         scatter {line_sd:.2} kg/s; the correction's {:.2} / {:.2} / {:.2} kg/s at T_c = T / 2T / 4T (T_c = \
+         {curvature_memory} s used); the fits' transient after ignition weighs (1 + K)e^(−K) = {:.3} at K = {span} \
+         memories",
+        correction_sd(rate_memory),
+        correction_sd(2.0 * rate_memory),
+        correction_sd(4.0 * rate_memory),
+        (1.0 + span) * (-span).exp()
+    );
+    let (_, rate_early) = lag_at(T_IGNITION + 6.0);
+    let early_sd = 18.0 / 7.0 * rate_memory * 2.0 * (180.0 * density / 4f64.powi(5)).sqrt();
+    println!(
+        "  the curvature 6 s after ignition from the 4 s since the swing (computed, uniform weights): σ(M̈) {:.2} kg/s², \
+         {early_sd:.1} kg/s in the rate, {:.1} % of it",
+        early_sd / (18.0 / 7.0 * rate_memory),
+        100.0 * (early_sd / rate_early).abs()
+    );
+    let (lag_on, rate_on) = lag_at(e.on);
+    println!(
+        "  the lag before the correction is applied (computed at {:.1} s): {:.1} % of the rate",
+        e.on,
+        100.0 * (lag_on / rate_on).abs()
+    );
+    // Not met before the chunk: the correction is applied once the
+    // quadratic has `CURVATURE_SPAN` memories of data since the burn was
+    // found under way (the mass moved by 1 %, about 1.5 s after ignition;
+    // the switch-on printed), because the fits' transient after ignition
+    // (on this coupled stand a swing of `mass` of 0.5 % over its first 2 s,
+    // printed by `mass_rate_follows_the_burn`) reads to the quadratic as a
+    // curvature of the order of 100 kg/s², which decays only as the window
+    // forgets it; applied earlier it broke the linear 2-DOF burn (a
+    // quadratic over 2.4 s from the line's start: from 6 s after ignition
+    // 29.6 %; restarted at the 1 % move, weighted by its significance from
+    // then on: 6.8 %). Until then the
+    // line's lag remains (printed: computed at the switch-on). Nor could
+    // the curvature be known to the 2 % much earlier: a quadratic over the
+    // 4 s from the end of the swing (ignition + 2 s) to 6 s after ignition
+    // has, at the density S above, σ(M̈) = 2·√(180·S/L⁵) (uniform
+    // weights; printed, with its share of the rate there). From the
+    // switch-on to the chunk the corrected rate is within 2 %. After the
+    // chunk the fits' settling after the step bends the mass the line
+    // follows (its error up to 0.13 % over 0.3-5 s, printed above: 15 kg
+    // over about 2 s, of the order of 7 kg/s): 1-5 s after it above 2 %
+    // (the 1-DOF run below too); from 5 s after it to 1 s before burnout
+    // about 2 %, where the rate is half the mean and the line's own
+    // scatter (computed above) is 0.6 % of it. T_c = 2T: the correction's
+    // scatter a third of the line's (computed above; at T_c = T twice
+    // it), its bias from M''' (−3.6·T_c·M''' in M̈) small on this profile
+    // (the table's points lie on a quadratic, its interpolation departs
+    // from it by little). Tried and not
+    // kept: a second line over twice the memory (2·ṁ_T − ṁ_2T: the 2-DOF
+    // burn's from 6 s after ignition 5.6 %, the longer line's tail of the
+    // ignition); a lead r + (18/7)·T·ṙ (ṙ a line through the rate: 40-90 %
+    // after ignition and the knot); the past forgotten at the chunk
+    // instead of moved (restarted at each of repeated false steps the
+    // equation fit blew up); the correction weighted by M̈'s significance
+    // with the mass's noise density learnt from the quadratic's own
+    // one-step misses, which miss the mass's error at periods of the
+    // memory and longer (its variance 100× too small: the linear 2-DOF
+    // burn 2.25 % from 6 s); the quadratic's own Ṁ after the switch-on
+    // instead of the line's plus the correction (on this run's `mass`,
+    // T_c 1.8-4.8 s: 1-5 s after the chunk 2.7-4.8 %, no better).
+    // The 1-DOF burn: `mass_rate` is the equation fit's from the knot on,
+    // with the same correction.
+    let r1 = live(1, NOISE, 1e-3, &regressive(1, true));
+    let e1 = regressive_rate_errors(&r1);
+    print!("1-DOF: ");
+    print_regressive_rate_errors(1, &e1);
+    let mut all = vec![e];
+    for seed in 2..=REGRESSIVE_SEEDS {
+        let r = live(2, NOISE, 1e-3, &regressive(seed, true));
+        let e = regressive_rate_errors(&r);
+        print_regressive_rate_errors(seed, &e);
+        all.push(e);
+    }
+    let worst = |f: fn(&RegressiveRate) -> f64| all.iter().map(f).fold(0.0, f64::max);
+    let (before, on, settling, after) = (
+        worst(|e| e.before),
+        worst(|e| e.from_on),
+        worst(|e| e.settling),
+        worst(|e| e.after),
+    );
+    println!(
+        "  over seeds 1-{REGRESSIVE_SEEDS}: worst {:.2} % from 6 s after ignition to the chunk, {:.2} % from the \
+         correction's switch-on to the chunk, {:.2} % 1-5 s after the chunk, {:.2} % from 5 s after it to 1 s before \
+         burnout",
+        100.0 * before,
+        100.0 * on,
+        100.0 * settling,
+        100.0 * after
+    );
+    // Guarded at the seeds' worst with a fifth more where not met (before
+    // the switch-on the computed lag, the seeds within 0.1 % of each
+    // other; 1-5 s after the chunk the seeds' 2.3-3.5 %), at the 2 %
+    // target from the switch-on (measured 0.8-1.0 %) and at 2.5 % from 5 s
+    // after the chunk (measured 1.6-2.2 %: the line's scatter, above).
+    assert!(before < 0.05, "before the chunk {before:.3}");
+    assert!(on < 0.02, "from the switch-on {on:.3}");
+    assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
+    assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
+    // 1-DOF: from the switch-on 0.3 %, 1-5 s after the chunk 2.3 %, from
+    // 5 s after it 1.1 %.
+    assert!(e1.from_on < 0.02 && e1.settling < 0.03 && e1.after < 0.02);
     // The step is detected 74 ms after the event here (59-84 ms over the
     // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
     // once, re-estimated with the data since. Its size at 0.1 s is one draw

@@ -14,6 +14,12 @@
 //! would span the bend with its line model as the line does, but without
 //! the line's restarts: the line is used there.
 //!
+//! **The curvature.** Both take the rate constant over their window, so
+//! that a curvature M̈ of the burn lags them by (18/7)·T·M̈ (T the rate
+//! memory); [`Curvature`] adds the lag back, M̈ from a quadratic through
+//! the combined mass over 2T (its restarts, and why it waits 6 of its
+//! memories after the start of the burn: there).
+//!
 //! **The knot.** The fits model every coefficient as linear in time over
 //! their memories; at ignition M(t) bends from constant to −R, and a line
 //! drawn across the bend lags it for several memories (the coupling fit's
