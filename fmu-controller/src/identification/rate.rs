@@ -782,6 +782,7 @@ struct Quadratic {
     y: [f64; 4],
     solved: bool,
     mdd: f64,
+    exps: ExpCache,
 }
 
 /// Binomial coefficients C(j, k), j ≤ 5.
@@ -802,6 +803,7 @@ impl Quadratic {
             y: [0.0; 4],
             solved: false,
             mdd: 0.0,
+            exps: ExpCache::new(),
         }
     }
 
@@ -833,21 +835,24 @@ impl Quadratic {
     /// (G well conditioned).
     fn update(&mut self, h: f64, y: f64) {
         let delta = h / self.memory;
-        let lambda = (-delta).exp();
+        let lambda = self.exps.exp(-delta);
         Self::age(&mut self.p, delta, lambda);
         Self::age(&mut self.y, delta, lambda);
         self.p[0] += h;
         self.y[0] += h * y;
-        let p = &self.p;
-        let g = nalgebra::Matrix3::from_fn(|k, l| p[k + l] + p[k + l + 1]);
-        self.solved = false;
-        if p[0] > 0.5 * self.memory {
-            if let Some(gi) = g.try_inverse() {
-                let b = nalgebra::Vector3::from_fn(|k, _| self.y[k] + self.y[k + 1]);
-                let c = gi * b;
-                self.mdd = 2.0 * c[2] / (self.memory * self.memory);
-                self.solved = true;
-            }
+        // G is a Hankel matrix, G_kl = g_(k+l): c₂ by Cramer's rule,
+        // det[g₀ g₁ b₀; g₁ g₂ b₁; g₂ g₃ b₂] / det G.
+        let g: [f64; 5] = std::array::from_fn(|n| self.p[n] + self.p[n + 1]);
+        let b: [f64; 3] = std::array::from_fn(|k| self.y[k] + self.y[k + 1]);
+        let minor = |x0: f64, x1: f64, x2: f64| {
+            x0 * (g[1] * g[3] - g[2] * g[2]) - x1 * (g[0] * g[3] - g[1] * g[2])
+                + x2 * (g[0] * g[2] - g[1] * g[1])
+        };
+        let det = minor(g[2], g[3], g[4]);
+        self.solved = self.p[0] > 0.5 * self.memory && det > 0.0;
+        if self.solved {
+            let c2 = minor(b[0], b[1], b[2]) / det;
+            self.mdd = 2.0 * c2 / (self.memory * self.memory);
         }
     }
 }
