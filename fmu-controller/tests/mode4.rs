@@ -808,7 +808,7 @@ const REGRESSIVE_SEEDS: i32 = 4;
 /// chunk: exact to the profile's third derivative): the worst relative
 /// error from 6 s after ignition to the chunk, from the curvature
 /// correction's switch-on (`on`) to the chunk, 1-5 s after the chunk (the
-/// fits' settling after the step) and from 5 s after it to 1 s before
+/// rate's step at the chunk learnt) and from 5 s after it to 1 s before
 /// burnout.
 struct RegressiveRate {
     before: f64,
@@ -974,6 +974,24 @@ fn tabulated_burn_and_a_chunk() {
         early_sd / (18.0 / 7.0 * rate_memory),
         100.0 * (early_sd / rate_early).abs()
     );
+    // The rate's step at the chunk: the stand's rate after it against the
+    // chunk-free run's at the same time (central differences over ±0.1 s
+    // clear of the chunk), and what 1 s of `mass` after it can tell of the
+    // new rate.
+    let rate_of = |r: &Record, t: f64| {
+        let i = r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+        let k = 100;
+        (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k])
+    };
+    let t_after = T_CHUNK + CHUNK_DURATION + 0.15;
+    let (free_rate, chunk_rate) = (rate_of(&tabulated, t_after), rate_of(&r, t_after));
+    let anchored = (3.0 * density).sqrt();
+    println!(
+        "  the stand's rate after the chunk: {chunk_rate:.2} kg/s against {free_rate:.2} kg/s without it ({:+.1} %); a \
+         line from the chunk over 1 s of `mass` (computed): σ {anchored:.2} kg/s, {:.1} % of the rate",
+        100.0 * (chunk_rate / free_rate - 1.0),
+        100.0 * anchored / chunk_rate.abs()
+    );
     let (lag_on, rate_on) = lag_at(e.on);
     println!(
         "  the lag before the correction is applied (computed at {:.1} s): {:.1} % of the rate",
@@ -996,11 +1014,16 @@ fn tabulated_burn_and_a_chunk() {
     // 4 s from the end of the swing (ignition + 2 s) to 6 s after ignition
     // has, at the density S above, σ(M̈) = 2·√(180·S/L⁵) (uniform
     // weights; printed, with its share of the rate there). From the
-    // switch-on to the chunk the corrected rate is within 2 %. After the
-    // chunk the fits' settling after the step bends the mass the line
-    // follows (its error up to 0.13 % over 0.3-5 s, printed above: 15 kg
-    // over about 2 s, of the order of 7 kg/s): 1-5 s after it above 2 %
-    // (the 1-DOF run below too); from 5 s after it to 1 s before burnout
+    // switch-on to the chunk the corrected rate is within 2 %. At the
+    // chunk the stand's rate itself steps: the propellant left is the
+    // profile's scaled by (r − f)/r (printed: against the chunk-free
+    // run's), while the line and the quadratic, their past moved by the
+    // step, keep the slope (a chunk taken as a step of M alone) and learn
+    // the new rate over their memories: 1-5 s after it above 2 % (the
+    // 1-DOF run below too). Learning it sooner from `mass` alone is not
+    // possible to the 2 %: a line through the mass at the chunk (known)
+    // over the L = 1 s after it has σ = √(3S/L³) (uniform weights;
+    // printed). From 5 s after it to 1 s before burnout
     // about 2 %, where the rate is half the mean and the line's own
     // scatter (computed above) is 0.6 % of it. T_c = 2T: the correction's
     // scatter a third of the line's (computed above; at T_c = T twice
