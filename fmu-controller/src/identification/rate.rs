@@ -61,7 +61,7 @@
 //! tens of ms). The rate line restarts at the detection (the masses since
 //! the knot lagged it).
 
-use nalgebra::SVector;
+use nalgebra::{Matrix3, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -840,18 +840,17 @@ impl Quadratic {
         Self::age(&mut self.y, delta, lambda);
         self.p[0] += h;
         self.y[0] += h * y;
-        // G is a Hankel matrix, G_kl = g_(k+l): c₂ by Cramer's rule,
-        // det[g₀ g₁ b₀; g₁ g₂ b₁; g₂ g₃ b₂] / det G.
+        // G is a Hankel matrix, G_kl = g_(k+l).
         let g: [f64; 5] = std::array::from_fn(|n| self.p[n] + self.p[n + 1]);
-        let b: [f64; 3] = std::array::from_fn(|k| self.y[k] + self.y[k + 1]);
-        let minor = |x0: f64, x1: f64, x2: f64| {
-            x0 * (g[1] * g[3] - g[2] * g[2]) - x1 * (g[0] * g[3] - g[1] * g[2])
-                + x2 * (g[0] * g[2] - g[1] * g[1])
-        };
-        let det = minor(g[2], g[3], g[4]);
-        self.solved = self.p[0] > 0.5 * self.memory && det > 0.0;
-        if self.solved {
-            let c2 = minor(b[0], b[1], b[2]) / det;
+        let b = Vector3::from_fn(|k, _| self.y[k] + self.y[k + 1]);
+        let gram = Matrix3::from_fn(|k, l| g[k + l]);
+        let solution = (self.p[0] > 0.5 * self.memory)
+            .then(|| gram.cholesky())
+            .flatten()
+            .map(|c| c.solve(&b));
+        self.solved = solution.is_some();
+        if let Some(c) = solution {
+            let c2 = c[2];
             self.mdd = 2.0 * c2 / (self.memory * self.memory);
         }
     }
