@@ -1058,7 +1058,7 @@ impl MassEstimator {
             started: t0,
             settle_time: 10.0 / wh,
             change: change_point::StepDetector::new(cfg.memory),
-            knot: rate::Knot::new(cfg.memory),
+            knot: rate::Knot::new(cfg.memory, scale),
             rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
             curvature: rate::Curvature::new(cfg.memory * CURVATURE_MEMORY_RATIO),
         };
@@ -1163,8 +1163,9 @@ impl MassEstimator {
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
         self.rate_eq.absorb(h, &phi_m, y_m, drive, phase);
+        let (f, z) = (&self.filters, s.z);
         self.knot
-            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget);
+            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);
@@ -1197,8 +1198,9 @@ impl MassEstimator {
             Some(age) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 let e = &mut self.rate_eq;
-                self.knot.refit(age, c, m, r, e, self.cfg.memory);
-                self.curvature.restart();
+                if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
+                    self.curvature.restart();
+                }
                 *self.coupling.estimate().0
             }
             None => th,
