@@ -326,11 +326,16 @@ pub struct IvFit<const N: usize> {
     memory: f64,
     /// Rate-to-value scale ratio per pair: ϑ value += h·ratio·ϑ rate.
     rate_ratio: SVector<f64, N>,
-    /// The normal equations A ϑ = b as the sums with the weights e^(−a/τ)
-    /// (index 0) and (a/τ)·e^(−a/τ) (index 1) of a sample's age a: their
-    /// sum is the window (1 + a/τ) e^(−a/τ), τ the memory.
+    /// The normal equations as sums over the samples by their age a: with
+    /// the weight e^(−a/τ) (index 0) and with the window (1 + a/τ)
+    /// e^(−a/τ) (index 1: A ϑ = b), τ the memory, both divided by
+    /// `scale`.
     a: [SMatrix<f64, N, N>; 2],
     b: [SVector<f64, N>; 2],
+    /// Λ, the factor of all the sums `a` and `b` (the product of the steps'
+    /// e^(−h/τ) since they were last brought to scale): aging them by a
+    /// step is then W += q·A₀ alone.
+    scale: f64,
     /// Batch sum of ζ·residual over half a drive cycle (longer than the
     /// residual's correlation time) and the sums of their outer products
     /// with the weights e^(−2a/τ), (a/τ)·e^(−2a/τ), (a/τ)²·e^(−2a/τ): the
@@ -346,7 +351,78 @@ pub struct IvFit<const N: usize> {
     /// held at the last estimate (0: none).
     hold: f64,
     exps: ExpCache,
+    /// The solve of the normal equations (see [`Solving`]): the Cholesky
+    /// factor of their matrix AᵀA + ρ at the last exact solve, its ridge's
+    /// floor there, the steps since (`None`: the next solve is exact), and
+    /// how the fit solves.
+    factor: SMatrix<f64, N, N>,
+    floor: f64,
+    since_exact: Option<u32>,
+    solving: Solving,
+    /// The window's sums of the samples' weights, e^(−a/τ) and (1 + a/τ)
+    /// e^(−a/τ) (the sums `a`, `b` of a sample of ones, at scale 1), and the
+    /// window's at the last exact solve.
+    weight: [f64; 2],
+    weight_exact: f64,
+    /// Only the sums are kept (no solve, no noise): a replay's copy.
+    sums_only: bool,
 }
+
+/// How an [`IvFit`] solves its normal equations (AᵀA + ρ) ϑ = Aᵀb +
+/// ρ·prior (+ the hold): exactly (Cholesky) every `every` steps, and in
+/// the steps between one step of the iteration
+///   ϑ ← ϑ + P [Aᵀ(b − Aϑ) + ρ(prior − ϑ)]
+/// from the estimate carried along its rates, P the inverse of the matrix
+/// of the last exact solve (its factor). Its fixed point is the exact
+/// solution of the present sums; it closes the gap by I − P(AᵀA + ρ),
+/// which is small where the matrix has changed little relative to itself
+/// since the exact solve. The matrices are ill-conditioned (information
+/// 1, 1e-2, 3e-4, 1e-6 relative on the 1-DOF live firing, the pitch terms
+/// there at the hold, 1e-8), and a weak direction's information can change
+/// by a large factor within a few steps: there the iteration overshoots
+/// and grows. A correction larger than `limit` (normalized units: θ of
+/// order 1) is therefore taken as such and the step solved exactly, as is
+/// a step whose window has grown by more than [`ITERATION_GROWTH`] since
+/// the exact solve (a young fit, a restart).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Solving {
+    every: u32,
+    limit: f64,
+}
+
+impl Solving {
+    /// The mass fit's, the rate fits': exactly every ninth step, a
+    /// correction up to 3e-4 iterated. Measured on the 1-DOF live firing
+    /// with noise (max mass error 0.0150 % solving exactly at every step):
+    /// 1e-4, 3e-4, 1e-3 gave 0.0154, 0.0153, 0.0219 % (1e-3 with the
+    /// coupling fit iterating alike), with no limit the iteration diverged
+    /// on the noise-free 2-DOF firing.
+    const DEFAULT: Solving = Solving {
+        every: 9,
+        limit: 3e-4,
+    };
+}
+
+/// The coupling fit's [`Solving`]: exactly every third step, a correction
+/// up to 1e-3 iterated. Its pitch terms follow the sensor noise on a stand
+/// without pitch and its corrections are large: iterated over up to eight
+/// steps it was solved exactly at 88 % of the steps (limit 1e-4) or 42 %
+/// (3e-4) on the 1-DOF live firing. Exactly every second or third step it
+/// gave the 1-DOF max 0.0149 %, 0.0153 % (0.0150 % solving at every
+/// step), where holding its estimate (carried along its rates) over every
+/// second step raised it to 0.026 %.
+pub const COUPLING_SOLVE_EVERY: u32 = 3;
+pub const COUPLING_ITERATION_LIMIT: f64 = 1e-3;
+
+/// Growth of an [`IvFit`]'s window (its sum of weights) since the last
+/// exact solve beyond which the step is solved exactly: the information of
+/// a young fit grows as the square of its window, and the iteration
+/// overshoots beyond a doubling.
+const ITERATION_GROWTH: f64 = 0.05;
+
+/// Below this `scale` the sums are brought to scale (far from the
+/// smallest double: products of sums stay representable).
+const RESCALE_BELOW: f64 = 1e-30;
 
 impl<const N: usize> IvFit<N> {
     /// `rate_ratio[i]` for the pair starting at 2i: scale of the rate over
@@ -362,6 +438,7 @@ impl<const N: usize> IvFit<N> {
             rate_ratio: rr,
             a: [SMatrix::zeros(); 2],
             b: [SVector::zeros(); 2],
+            scale: 1.0,
             batch: SVector::zeros(),
             batch_phase: 0.0,
             noise: NoiseSums::new(),
@@ -370,6 +447,13 @@ impl<const N: usize> IvFit<N> {
             var0: 0.0,
             hold: 0.0,
             exps: ExpCache::new(),
+            factor: SMatrix::zeros(),
+            floor: 0.0,
+            since_exact: None,
+            solving: Solving::DEFAULT,
+            weight: [0.0; 2],
+            weight_exact: 0.0,
+            sums_only: false,
         }
     }
 
@@ -385,9 +469,17 @@ impl<const N: usize> IvFit<N> {
         self
     }
 
+    /// Solves exactly every `every` steps and iterates at most by `limit`
+    /// between (see [`Solving`]).
+    pub fn solving(mut self, every: u32, limit: f64) -> Self {
+        self.solving = Solving { every, limit };
+        self
+    }
+
     /// A copy with empty normal equations and noise sums into which the
     /// samples `post` (h, φ, y, instruments, phase, forgetting) are
-    /// absorbed: their share of the sums, for the re-fits at a change.
+    /// absorbed: their share of the sums (`a`, `b`, at this fit's
+    /// `scale`), for the re-fits at a change.
     pub(crate) fn replayed<'a>(
         &self,
         post: impl Iterator<Item = (f64, SVector<f64, N>, f64, &'a [f64], f64, f64)>,
@@ -401,24 +493,36 @@ impl<const N: usize> IvFit<N> {
         }
         empty.noise = NoiseSums::new();
         empty.batch = SVector::zeros();
+        empty.sums_only = true;
         for (h, phi, y, base, phase, forget) in post {
             empty.absorb_forgetting(h, &phi, y, base, phase, forget);
         }
+        empty.rescale(empty.scale / self.scale);
+        empty.scale = self.scale;
+        empty.sums_only = false;
+        empty.since_exact = None;
         empty
+    }
+
+    /// The sums `a`, `b` times `f`.
+    fn rescale(&mut self, f: f64) {
+        for a in &mut self.a {
+            *a *= f;
+        }
+        for b in &mut self.b {
+            *b *= f;
+        }
     }
 
     /// Forgets all data so far (keeps the estimate as the prior of what
     /// follows).
     pub fn restart(&mut self) {
-        for a in &mut self.a {
-            *a *= 1e-12;
-        }
-        for b in &mut self.b {
-            *b *= 1e-12;
-        }
+        self.rescale(1e-12);
         self.noise.scale(1e-12);
         self.batch = SVector::zeros();
         self.prior = self.est;
+        self.weight = self.weight.map(|w| w * 1e-12);
+        self.since_exact = None;
     }
 
     /// The normalized estimate and the variance of its unknown 0.
@@ -434,7 +538,8 @@ impl<const N: usize> IvFit<N> {
     }
 
     /// As [`IvFit::absorb`], forgetting the past with the time constant
-    /// `forget` for this step instead of the memory.
+    /// `forget` for this step instead of the memory. A step of no time
+    /// (h = 0) solves exactly.
     pub fn absorb_forgetting(
         &mut self,
         h: f64,
@@ -446,7 +551,7 @@ impl<const N: usize> IvFit<N> {
     ) {
         // The same operations in AVX2's wider registers where the CPU has
         // them: the same numbers bit for bit (Rust never fuses a multiply
-        // and an add), about a third fewer instructions.
+        // and an add), fewer instructions.
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
@@ -507,56 +612,44 @@ impl<const N: usize> IvFit<N> {
             self.prior[i] += rates[i] * self.prior[i + 1];
             self.est[i] += rates[i] * self.est[i + 1];
         }
-        // Age every sample by h: the (a/τ)-weighted sums gain q times the
-        // plain ones, both decay by λ; the new sample enters with age 0.
-        let [a0, a1] = &mut self.a;
-        age_window(a0.as_mut_slice(), a1.as_mut_slice(), q, lambda);
-        let [b0, b1] = &mut self.b;
-        age_window(b0.as_mut_slice(), b1.as_mut_slice(), q, lambda);
-        let z = &base[..base.len().min(n)];
-        for (col, &p) in self.a[0].data.0.iter_mut().zip(phi.iter()) {
-            for (x, &zi) in col.iter_mut().zip(z) {
-                *x += zi * p;
+        // Age every sample by h: the (a/τ)-weighted sum A₁ gains q times
+        // the plain one A₀, both decay by λ (into `scale`), so the window
+        // W = A₀ + A₁ gains q·A₀; the new sample enters both with age 0.
+        self.scale *= lambda;
+        let [a0, w] = &mut self.a;
+        add_scaled(w.as_mut_slice(), a0.as_slice(), q);
+        let [b0, bw] = &mut self.b;
+        add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
+        let unit = 1.0 / self.scale;
+        let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
+        let z = &z[..n];
+        for ((c0, cw), &p) in a0
+            .data
+            .0
+            .iter_mut()
+            .zip(w.data.0.iter_mut())
+            .zip(phi.iter())
+        {
+            for ((x0, xw), &zi) in c0.iter_mut().zip(cw.iter_mut()).zip(z) {
+                *x0 += zi * p;
+                *xw += zi * p;
             }
         }
-        for (x, &zi) in self.b[0].iter_mut().zip(z) {
-            *x += zi * y;
+        for ((x0, xw), &zi) in b0.iter_mut().zip(bw.iter_mut()).zip(z) {
+            *x0 += zi * y;
+            *xw += zi * y;
         }
-        let a = self.a[0] + self.a[1];
-        let b = self.b[0] + self.b[1];
+        let [w0, ww] = self.weight;
+        self.weight = [w0 * lambda + 1.0, (ww + q * w0) * lambda + 1.0];
+        if self.scale < RESCALE_BELOW {
+            self.rescale(self.scale);
+            self.scale = 1.0;
+        }
+        if self.sums_only {
+            return;
+        }
         let est_prev = self.est;
-        // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
-        // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
-        // noise): directions the data do not excite above their noise (the
-        // pitch terms on a stand without pitch) stay at the prior. Its
-        // floor, 1e-12 of the largest information, keeps the solution from
-        // depending on the last bits of the inputs while the fit has few
-        // data (condition number at most 1e12), at a bias below 1e-8.
-        let mut lhs = lower_gram(&a);
-        let largest = lhs.diagonal().max();
-        let floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
-        let ridge = (self.noise.window_trace() / N as f64).max(floor);
-        // Directions whose information is below `hold` of the largest are
-        // held at the last estimate (see [`IvFit::holding_weak_directions`]).
-        let hold = self.hold * largest;
-        for i in 0..N {
-            lhs[(i, i)] += ridge + hold;
-        }
-        // The variance of unknown 0 only (the mass, in every fit here):
-        // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
-        // (AᵀA + ρ) x = e₀.
-        let gain0 = if cholesky(&mut lhs) {
-            self.est = cholesky_solve(
-                &lhs,
-                tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
-            );
-            let mut e0 = SVector::<f64, N>::zeros();
-            e0[0] = 1.0;
-            mat_vec(&a, &cholesky_solve(&lhs, e0))
-        } else {
-            SVector::zeros()
-        };
-        self.var0 = self.noise.window_form(&gain0);
+        self.solve(h == 0.0);
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
         // and aged as A's with the squared window.
@@ -570,6 +663,91 @@ impl<const N: usize> IvFit<N> {
             self.batch = SVector::zeros();
             self.batch_phase = phase;
         }
+    }
+
+    /// The estimate from the present sums (see [`Solving`]): one step of
+    /// the iteration from the carried estimate, or the exact solution
+    /// (`exact`; every `every` steps; where the window has grown by more
+    /// than [`ITERATION_GROWTH`] since the last exact solve; where the
+    /// iteration's correction exceeds the fit's `limit`).
+    #[inline(always)]
+    fn solve(&mut self, exact: bool) {
+        match self.since_exact {
+            Some(k)
+                if !exact
+                    && k + 1 < self.solving.every
+                    && self.weight[1] <= (1.0 + ITERATION_GROWTH) * self.weight_exact =>
+            {
+                // The ridge as in `solve_exactly`; the hold term is zero at
+                // the carried estimate.
+                let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
+                let (w, bw) = (&self.a[1], &self.b[1]);
+                let v = bw - mat_vec(w, &self.est);
+                let r =
+                    tr_mul_vec(w, &v) * (self.scale * self.scale) + (self.prior - self.est) * ridge;
+                let d = cholesky_solve(&self.factor, r);
+                if d.amax() <= self.solving.limit {
+                    self.est += d;
+                    self.since_exact = Some(k + 1);
+                    return;
+                }
+            }
+            _ => {}
+        }
+        self.solve_exactly();
+    }
+
+    /// The exact solution of the normal equations at the present sums, the
+    /// factor of their matrix and the variance of unknown 0.
+    #[inline(always)]
+    fn solve_exactly(&mut self) {
+        let a = self.a[1] * self.scale;
+        let b = self.b[1] * self.scale;
+        let est_prev = self.est;
+        // Ridge-regularized solution of A ϑ = b, the ridge the fit's own
+        // noise level (the prior ϑ ~ prior ± 1 weighs as much as that
+        // noise): directions the data do not excite above their noise (the
+        // pitch terms on a stand without pitch) stay at the prior. Its
+        // floor, 1e-12 of the largest information, keeps the solution from
+        // depending on the last bits of the inputs while the fit has few
+        // data (condition number at most 1e12), at a bias below 1e-8.
+        let mut lhs = lower_gram(&a);
+        let largest = lhs.diagonal().max();
+        self.floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
+        let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
+        // Directions whose information is below `hold` of the largest are
+        // held at the last estimate (see [`IvFit::holding_weak_directions`]).
+        let hold = self.hold * largest;
+        for i in 0..N {
+            lhs[(i, i)] += ridge + hold;
+        }
+        if !cholesky(&mut lhs) {
+            self.var0 = 0.0;
+            self.since_exact = None;
+            return;
+        }
+        self.est = cholesky_solve(
+            &lhs,
+            tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
+        );
+        // The variance of unknown 0 only (the mass, in every fit here):
+        // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
+        // (AᵀA + ρ) x = e₀.
+        let mut e0 = SVector::<f64, N>::zeros();
+        e0[0] = 1.0;
+        let gain0 = mat_vec(&a, &cholesky_solve(&lhs, e0));
+        self.var0 = self.noise.window_form(&gain0);
+        self.factor = lhs;
+        self.since_exact = Some(0);
+        self.weight_exact = self.weight[1];
+    }
+}
+
+/// x += f·y elementwise.
+#[inline(always)]
+fn add_scaled(x: &mut [f64], y: &[f64], f: f64) {
+    for (x, &y) in x.iter_mut().zip(y) {
+        *x += f * y;
     }
 }
 
@@ -757,16 +935,6 @@ fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; 
         for (r, v) in rate.iter_mut().zip(value.iter()) {
             *r -= g * *v;
         }
-    }
-}
-
-/// The sums with the weights e^(−a/τ) (`s0`) and (a/τ)·e^(−a/τ) (`s1`)
-/// aged by q = h/τ, λ = e^(−h/τ).
-#[inline(always)]
-fn age_window(s0: &mut [f64], s1: &mut [f64], q: f64, lambda: f64) {
-    for (x0, x1) in s0.iter_mut().zip(s1.iter_mut()) {
-        *x1 = (*x1 + *x0 * q) * lambda;
-        *x0 *= lambda;
     }
 }
 
@@ -1025,8 +1193,9 @@ impl MassEstimator {
         let mut prior = Vec6::zeros();
         prior[I_M] = 1.0;
         let long = cfg.memory * COUPLING_MEMORY_RATIO;
-        let coupling =
-            IvFit::new(long, &[rate; 4], prior).holding_weak_directions(HOLD_INFORMATION);
+        let coupling = IvFit::new(long, &[rate; 4], prior)
+            .holding_weak_directions(HOLD_INFORMATION)
+            .solving(COUPLING_SOLVE_EVERY, COUPLING_ITERATION_LIMIT);
         let m_prior = SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0);
         let mass =
             IvFit::new(cfg.memory, &[rate; 2], m_prior).holding_weak_directions(HOLD_INFORMATION);
