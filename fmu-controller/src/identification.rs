@@ -221,10 +221,43 @@ impl<const C: usize> SvFilterBank<C> {
         if self.steps.is_empty() || (h - self.h).abs() > 1e-12 * h {
             self.use_step(h);
         }
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.advance_avx2(u0, u1) };
+        }
+        self.advance(u0, u1)
+    }
+
+    /// [`SvFilterBank::advance`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn advance_avx2(&mut self, u0: &[f64; C], u1: &[f64; C]) {
+        self.advance(u0, u1)
+    }
+
+    /// x ← Φx + Γ0 u0 + Γ1 (u1 − u0) with the discretization in use,
+    /// channel by channel: each column of the state a fixed-length sum of
+    /// Φ's columns, kept in registers.
+    #[inline(always)]
+    fn advance(&mut self, u0: &[f64; C], u1: &[f64; C]) {
         let d = &self.steps[self.order[0]];
-        let u0 = SMatrix::<f64, 1, C>::from_row_slice(u0);
-        let du = SMatrix::<f64, 1, C>::from_row_slice(u1) - u0;
-        self.x = d.phi * self.x + d.gamma0 * u0 + d.gamma1 * du;
+        let (phi, g0, g1) = (&d.phi.data.0, &d.gamma0.data.0[0], &d.gamma1.data.0[0]);
+        for ((x, &u0), &u1) in self.x.data.0.iter_mut().zip(u0).zip(u1) {
+            let du = u1 - u0;
+            let mut y: [f64; 6] = std::array::from_fn(|i| g0[i] * u0 + g1[i] * du);
+            for (col, &xj) in phi.iter().zip(x.iter()) {
+                for (yi, &p) in y.iter_mut().zip(col) {
+                    *yi += p * xj;
+                }
+            }
+            *x = y;
+        }
     }
 
     /// L[u], sL[u], s²L[u] of channel `ch`.
