@@ -424,28 +424,34 @@ struct Solving {
 }
 
 impl Solving {
-    /// The mass fit's, the rate fits': exactly every ninth step, a
-    /// correction up to 3e-4 iterated. Measured on the 1-DOF live firing
-    /// with noise (max mass error 0.0150 % solving exactly at every step):
-    /// 1e-4, 3e-4, 1e-3 gave 0.0154, 0.0153, 0.0219 % (1e-3 with the
-    /// coupling fit iterating alike), with no limit the iteration diverged
-    /// on the noise-free 2-DOF firing.
+    /// The rate fits' (`rate.rs`): exactly every ninth step, a correction
+    /// up to 1e-3 iterated.
     const DEFAULT: Solving = Solving {
         every: 9,
-        limit: 3e-4,
+        limit: 1e-3,
     };
 }
 
-/// The coupling fit's [`Solving`]: exactly every third step, a correction
-/// up to 1e-3 iterated. Its pitch terms follow the sensor noise on a stand
-/// without pitch and its corrections are large: iterated over up to eight
-/// steps it was solved exactly at 88 % of the steps (limit 1e-4) or 42 %
-/// (3e-4) on the 1-DOF live firing. Exactly every second or third step it
-/// gave the 1-DOF max 0.0149 %, 0.0153 % (0.0150 % solving at every
-/// step), where holding its estimate (carried along its rates) over every
-/// second step raised it to 0.026 %.
-pub const COUPLING_SOLVE_EVERY: u32 = 3;
-pub const COUPLING_ITERATION_LIMIT: f64 = 1e-3;
+/// The mass fit's [`Solving`]: exactly every ninth step, a correction up
+/// to 1e-4 iterated. Measured on the 1-DOF live firing with noise (max
+/// mass error 0.0150 % solving exactly at every step): with the mass fit's
+/// limit at 1e-4 and 3e-4 0.0149 %, at 1e-3 0.0219 % (the limit
+/// 0.02 %); 1e-4 leaves a factor 10 to that.
+pub const MASS_SOLVE_EVERY: u32 = 9;
+pub const MASS_ITERATION_LIMIT: f64 = 1e-4;
+
+/// The coupling fit's [`Solving`]: exactly every ninth step, a correction
+/// up to 1e-2 iterated. Its pitch terms follow the sensor noise on a stand
+/// without pitch and its corrections are large (with a limit of 1e-4 it
+/// was solved exactly at 88 % of the steps of the 1-DOF live firing); with
+/// 1e-3, 1e-2, 3e-2 and 1e-1 the mode-4 figures were those of solving at
+/// every step (1-DOF max 0.0149 %, A10 ramp 0.102-0.103 %), without a limit
+/// the iteration diverged (the A10 ramp's max 2 %, the noise-free 2-DOF
+/// firing at 0.1 ms 8 %). Holding its estimate (carried along its rates)
+/// instead of iterating, solving every second step, raised the 1-DOF max
+/// from 0.015 to 0.026 %.
+pub const COUPLING_SOLVE_EVERY: u32 = 9;
+pub const COUPLING_ITERATION_LIMIT: f64 = 1e-2;
 
 /// Growth of an [`IvFit`]'s window (its sum of weights) since the last
 /// exact solve beyond which the step is solved exactly: the information of
@@ -1230,8 +1236,9 @@ impl MassEstimator {
             .holding_weak_directions(HOLD_INFORMATION)
             .solving(COUPLING_SOLVE_EVERY, COUPLING_ITERATION_LIMIT);
         let m_prior = SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0);
-        let mass =
-            IvFit::new(cfg.memory, &[rate; 2], m_prior).holding_weak_directions(HOLD_INFORMATION);
+        let mass = IvFit::new(cfg.memory, &[rate; 2], m_prior)
+            .holding_weak_directions(HOLD_INFORMATION)
+            .solving(MASS_SOLVE_EVERY, MASS_ITERATION_LIMIT);
         let rate_fit = RateFit::new(cfg.memory * RATE_MEMORY_RATIO, cfg.memory, m0)
             .learning_scatter_while_unchanged();
         let mut e = MassEstimator {
