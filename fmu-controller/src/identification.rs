@@ -416,7 +416,13 @@ pub struct IvFit<const N: usize> {
 /// and grows. A correction larger than `limit` (normalized units: θ of
 /// order 1) is therefore taken as such and the step solved exactly, as is
 /// a step whose window has grown by more than [`ITERATION_GROWTH`] since
-/// the exact solve (a young fit, a restart).
+/// the exact solve (a young fit, a restart). The limit bounds a step's
+/// correction, not the error left: while the window grows the matrix of
+/// the last exact solve can exceed the present one in a weak direction,
+/// where the iteration then undershoots, and the error reaches a few times
+/// the limit until the next exact solve; where the matrix changes by the
+/// forgetting alone it stays far below the estimate's own scatter (the
+/// unit test below).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Solving {
     every: u32,
@@ -1871,5 +1877,89 @@ mod tests {
             "AVX2 on this CPU (compared with the baseline): {}",
             std::is_x86_feature_detected!("avx2")
         );
+    }
+
+    /// Between its exact solves a fit iterates (see [`Solving`]): on
+    /// synthetic data of known coefficients with noise (two tones, a switch
+    /// of the forgetting, a restart), the iterated estimate after each step
+    /// against the exact solution of the same sums (a copy of the fit
+    /// before the step, solving exactly).
+    #[test]
+    fn the_iteration_between_exact_solves_follows_the_exact_solution() {
+        let truth =
+            SVector::<f64, 8>::from_fn(|i, _| [1.2, 0.1, -0.4, 0.05, 0.3, 0.0, -0.2, 0.02][i]);
+        let mut prior = SVector::<f64, 8>::zeros();
+        prior[0] = 1.0;
+        let mut fit = IvFit::new(0.72, &[1.0 / 0.24; 4], prior).holding_weak_directions(1e-8);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut noise = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        // Per phase (growing window 0-2 s, steady 2-4 s with the switch,
+        // restarted 4-6 s): the largest |ϑ − exact| over the iterated
+        // steps; the steady phase's scatter of the exact M about the truth.
+        let (mut worst, mut iterated, mut scatter) = ([0.0f64; 3], 0, (0.0, 0.0));
+        for k in 0..6000 {
+            let t = k as f64 * 1e-3;
+            let (w, p) = (70.0 * t, 75.0 * t);
+            // The value regressors of two tones (the rates' are zero at the
+            // present, as the fits take them).
+            let phi = SVector::<f64, 8>::from_fn(|i, _| {
+                let x = i as f64;
+                if i % 2 == 0 {
+                    (w + 0.7 * x).sin() + 0.5 * (p + x).cos()
+                } else {
+                    0.0
+                }
+            });
+            let y = phi.dot(&truth) + 1e-3 * noise();
+            let base = [w.sin(), w.cos(), p.sin(), p.cos()];
+            let forget = if (2500..2800).contains(&k) {
+                0.24
+            } else {
+                0.72
+            };
+            if k == 4000 {
+                fit.restart();
+            }
+            let mut exact = fit.clone().solving(1, 0.0);
+            fit.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
+            exact.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
+            let phase = k / 2000;
+            if phase == 1 {
+                let m = exact.estimate().0[0] - truth[0];
+                scatter = (scatter.0 + m * m, scatter.1 + 1.0);
+            }
+            if fit.since_exact != Some(0) {
+                iterated += 1;
+                let d = (fit.estimate().0 - exact.estimate().0).amax();
+                worst[phase] = worst[phase].max(d);
+            }
+        }
+        let scatter = (scatter.0 / scatter.1).sqrt();
+        let m = fit.estimate().0[0];
+        println!(
+            "{iterated} of 6000 steps iterated; worst |ϑ − exact| growing {:.1e}, steady {:.1e}, \
+             restarted {:.1e} (limit {:.0e}); steady scatter of the exact M {scatter:.1e}; M {m:.6} (true {})",
+            worst[0],
+            worst[1],
+            worst[2],
+            Solving::DEFAULT.limit,
+            truth[0]
+        );
+        assert!(iterated > 3000, "{iterated}");
+        // Where the matrix changes by the forgetting alone the iteration
+        // adds under 1 % to the estimate's own variance. While the window
+        // grows (from the start, from a restart) the matrix of the last
+        // exact solve can be larger than the present one in a weak
+        // direction, the iteration undershoots there and the error reaches
+        // a few times the limit (printed) until the next exact solve: the
+        // estimator reports nothing valid before two coupling memories.
+        assert!(worst[1] < 0.1 * scatter, "{:.2e} {scatter:.2e}", worst[1]);
+        // The fit finds M (within five of its own standard deviations).
+        assert!((m - truth[0]).abs() < 5.0 * scatter, "{m}");
     }
 }
