@@ -32,8 +32,7 @@
 //! `kp_rel`, `ti_cycles`, `tii_cycles`): the detector's delay is a fixed
 //! phase of the drive, so the loop is one function of s/ω on any stand.
 
-use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::f64::consts::PI;
 
 use crate::blocks::{Mat, StateSpace};
@@ -49,6 +48,95 @@ struct Point {
     sz: f64,
     ss: f64,
     sc: f64,
+}
+
+/// The running integrals and the time at one phase (a lookup's answer).
+#[derive(Clone, Copy, Debug)]
+struct Sums {
+    t: f64,
+    sz: f64,
+    ss: f64,
+    sc: f64,
+}
+
+/// The history points, oldest first, as one slice: a vector and the
+/// number of points dropped from its front, removed in bulk once they are
+/// at least as many as those kept and [`DROPPED_MAX`]. Cloned, serialized,
+/// compared and indexed as the points kept.
+#[derive(Debug, Default)]
+struct History {
+    points: Vec<Point>,
+    dropped: usize,
+}
+
+impl History {
+    #[inline]
+    fn live(&self) -> &[Point] {
+        &self.points[self.dropped..]
+    }
+
+    #[inline]
+    fn len(&self) -> usize {
+        self.points.len() - self.dropped
+    }
+
+    fn push_back(&mut self, p: Point) {
+        self.points.push(p);
+    }
+
+    /// Drops the oldest point.
+    fn pop_front(&mut self) {
+        self.dropped += 1;
+        if self.dropped >= DROPPED_MAX && 2 * self.dropped >= self.points.len() {
+            self.points.drain(..self.dropped);
+            self.dropped = 0;
+        }
+    }
+
+    fn clear(&mut self) {
+        self.points.clear();
+        self.dropped = 0;
+    }
+}
+
+/// Points dropped from a [`History`] before they are removed (the kept
+/// ones then move to the front: about 200, two cycles at 1 ms).
+const DROPPED_MAX: usize = 2048;
+
+impl Clone for History {
+    fn clone(&self) -> Self {
+        History {
+            points: self.live().to_vec(),
+            dropped: 0,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.points.clear();
+        self.points.extend_from_slice(source.live());
+        self.dropped = 0;
+    }
+}
+
+impl PartialEq for History {
+    fn eq(&self, other: &Self) -> bool {
+        self.live() == other.live()
+    }
+}
+
+impl Serialize for History {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.live())
+    }
+}
+
+impl<'de> Deserialize<'de> for History {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(History {
+            points: Vec::deserialize(d)?,
+            dropped: 0,
+        })
+    }
 }
 
 /// Exact integrals of z, z sin θ and z cos θ over θ from `th0` to `tha`
@@ -134,7 +222,7 @@ const MAX_HISTORY: usize = 200_000;
 /// displacement offset used by the sampling comparator).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SynchronousDemodulator {
-    history: VecDeque<Point>,
+    history: History,
     /// Where the lookups half a cycle, a cycle and two cycles back found
     /// their points the last time (history indices; each search starts
     /// there, the phases moving on by about a step's advance).
@@ -181,9 +269,10 @@ impl SynchronousDemodulator {
     /// The history (increasing in θ) is searched from the last index found
     /// by the lookup `which` ([`Self::cursors`]): the first point at or
     /// beyond `theta`, as a binary search would find it. Without `trig`
-    /// only `t`, `z` and `sz` (the others NaN).
-    fn at(&mut self, theta: f64, which: usize, trig: bool) -> Option<Point> {
-        let h = &self.history;
+    /// only `t` and `sz` (the others NaN).
+    #[inline(always)]
+    fn at(&mut self, theta: f64, which: usize, trig: bool) -> Option<Sums> {
+        let h = self.history.live();
         let mut k = self.cursors[which].min(h.len());
         while k > 0 && h[k - 1].theta >= theta {
             k -= 1;
@@ -196,17 +285,20 @@ impl SynchronousDemodulator {
             return None;
         }
         if k >= h.len() {
-            return h.back().copied();
+            let p = h[h.len() - 1];
+            return Some(Sums {
+                t: p.t,
+                sz: p.sz,
+                ss: p.ss,
+                sc: p.sc,
+            });
         }
-        let (p0, p1) = (h[k - 1], h[k]);
+        let (p0, p1) = (&h[k - 1], &h[k]);
         let u = (theta - p0.theta) / (p1.theta - p0.theta);
         let (dz, ds, dc) =
             integrals_from(p0.theta, p0.sin_cos, p0.z, (p1.theta, p1.z), theta, trig);
-        Some(Point {
-            theta,
-            sin_cos: (f64::NAN, f64::NAN),
+        Some(Sums {
             t: p0.t + u * (p1.t - p0.t),
-            z: p0.z + u * (p1.z - p0.z),
             sz: p0.sz + dz,
             ss: p0.ss + ds,
             sc: p0.sc + dc,
@@ -245,7 +337,7 @@ impl SynchronousDemodulator {
             ss: self.sums.1,
             sc: self.sums.2,
         };
-        match self.history.back() {
+        match self.history.live().last() {
             Some(last) if theta <= last.theta => {
                 // Phase not advancing: keep the history monotonic.
                 if theta < last.theta - 2.0 * PI {
@@ -257,7 +349,7 @@ impl SynchronousDemodulator {
             _ => self.history.push_back(point),
         }
         // Keep one point at or before θ − 4π (two cycles for the offset trend).
-        while (self.history.len() > 2 && self.history[1].theta <= theta - 4.0 * PI)
+        while (self.history.len() > 2 && self.history.live()[1].theta <= theta - 4.0 * PI)
             || self.history.len() > MAX_HISTORY
         {
             self.history.pop_front();
@@ -268,7 +360,8 @@ impl SynchronousDemodulator {
         let now = point;
         let seen = |span: f64| {
             self.history
-                .front()
+                .live()
+                .first()
                 .is_some_and(|f| f.theta <= theta - span)
         };
         // The running integrals half a cycle and a cycle back (each looked
