@@ -126,7 +126,8 @@ impl Settable {
 struct Slot {
     ty: VarType,
     settable: Settable,
-    /// The declared range (±inf where there is no bound).
+    /// The declared range within the finite numbers (±f64::MAX where
+    /// there is no bound), so that being in it is also being finite.
     lo: f64,
     hi: f64,
 }
@@ -136,16 +137,17 @@ impl Slot {
         Slot {
             ty: var.var_type(),
             settable: Settable::of(var),
-            lo: var.min.unwrap_or(f64::NEG_INFINITY),
-            hi: var.max.unwrap_or(f64::INFINITY),
+            lo: var.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX),
+            hi: var.max.unwrap_or(f64::INFINITY).min(f64::MAX),
         }
     }
 
     /// The test of [`Variable::check_real`] without its message: finite and
-    /// in the declared range (NaN fails every comparison).
+    /// in the declared range (NaN fails every comparison, ±inf the finite
+    /// bounds).
     #[inline]
     fn admits(&self, value: f64) -> bool {
-        value.is_finite() && value >= self.lo && value <= self.hi
+        value >= self.lo && value <= self.hi
     }
 }
 
@@ -271,16 +273,6 @@ impl<M: Model> Instance<M> {
             ));
         }
         Ok(var)
-    }
-
-    /// The slot of `vr` if it is a variable of type `ty`: a bounds check
-    /// and a load; the message of [`Instance::variable`] otherwise.
-    #[inline]
-    fn slot(&self, f: Function, vr: fmi2ValueReference, ty: VarType) -> Result<&Slot, String> {
-        match self.table.slots.get(vr as usize) {
-            Some(slot) if slot.ty == ty => Ok(slot),
-            _ => Err(self.variable_error(f, vr, ty)),
-        }
     }
 
     #[cold]
@@ -851,13 +843,32 @@ unsafe fn get_values<M: Model, B: BaseType>(
                 .then(|| initial_values(&inst.core))
                 .flatten();
             let values = initial.as_ref().unwrap_or(&inst.core.values);
-            for (slot, &r) in out.iter_mut().zip(vrs) {
-                inst.slot(f, r, B::TYPE).map_err(err)?;
-                *slot = B::load(values, r as usize);
+            match load_values::<B>(&inst.table.slots, values, vrs, out) {
+                Ok(()) => Ok(fmi2Status::fmi2OK),
+                Err(r) => Err(err(inst.variable_error(f, r, B::TYPE))),
             }
-            Ok(fmi2Status::fmi2OK)
         })
     }
+}
+
+/// `values` of `vrs` into `out` (as many as both have); the first value
+/// reference that is not a variable of type `B` stops it. (A function of
+/// its own: its references do not alias, so the tables' addresses are
+/// loaded once, not at every value.)
+#[inline]
+fn load_values<B: BaseType>(
+    slots: &[Slot],
+    values: &Values,
+    vrs: &[fmi2ValueReference],
+    out: &mut [B::C],
+) -> Result<(), fmi2ValueReference> {
+    for (slot, &r) in out.iter_mut().zip(vrs) {
+        match slots.get(r as usize) {
+            Some(s) if s.ty == B::TYPE => *slot = B::load(values, r as usize),
+            _ => return Err(r),
+        }
+    }
+    Ok(())
 }
 
 /// Shared body of fmi2SetReal/Integer/Boolean: every value is checked
@@ -878,17 +889,48 @@ unsafe fn set_values<M: Model, B: BaseType>(
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let vals = slice(f, "value[]", value, n).map_err(err)?;
             let state = inst.core.state;
-            for (&r, &v) in vrs.iter().zip(vals) {
-                let slot = inst.slot(f, r, B::TYPE).map_err(err)?;
-                if !(slot.settable.allows(state) && B::admits(slot, v)) {
-                    return Err(err(refusal::<M, B>(inst, f, r, v)));
-                }
+            if let Some((r, v, known)) = first_refused::<B>(&inst.table.slots, state, vrs, vals) {
+                return Err(err(if known {
+                    refusal::<M, B>(inst, f, r, v)
+                } else {
+                    inst.variable_error(f, r, B::TYPE)
+                }));
             }
-            for (&r, &v) in vrs.iter().zip(vals) {
-                B::store(&mut inst.core.values, r as usize, v);
-            }
+            store_values::<B>(&mut inst.core.values, vrs, vals);
             Ok(fmi2Status::fmi2OK)
         })
+    }
+}
+
+/// The first of `vrs` (with its value in `vals`) that may not be set in
+/// `state`, and whether it is a variable of type `B` at all (then it is
+/// not settable now or its value is out of range). (A function of its
+/// own, as [`load_values`].)
+#[inline]
+fn first_refused<B: BaseType>(
+    slots: &[Slot],
+    state: State,
+    vrs: &[fmi2ValueReference],
+    vals: &[B::C],
+) -> Option<(fmi2ValueReference, B::C, bool)> {
+    for (&r, &v) in vrs.iter().zip(vals) {
+        match slots.get(r as usize) {
+            Some(slot) if slot.ty == B::TYPE => {
+                if !(slot.settable.allows(state) && B::admits(slot, v)) {
+                    return Some((r, v, true));
+                }
+            }
+            _ => return Some((r, v, false)),
+        }
+    }
+    None
+}
+
+/// Stores `vals` at `vrs` (checked by [`first_refused`]).
+#[inline]
+fn store_values<B: BaseType>(values: &mut Values, vrs: &[fmi2ValueReference], vals: &[B::C]) {
+    for (&r, &v) in vrs.iter().zip(vals) {
+        B::store(values, r as usize, v);
     }
 }
 
