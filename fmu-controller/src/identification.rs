@@ -283,6 +283,27 @@ const CH_PITCH: usize = 2;
 const CH_TPITCH: usize = 3;
 const CH_FORCE: usize = 4;
 
+/// The regressors φ of the eight unknowns θ (SI units) from the filter
+/// bank's outputs, `dt` = t − tₑ the time since the bank's epoch: with
+/// τ' = τ − tₑ, (τ−t)Z'' = (τ'Z)'' − 2Z' − dt Z'', (τ−t)Z' = (τ'Z)' − Z −
+/// dt Z', (τ−t)ψ = τ'ψ − dt ψ, (τ−t)ψ' = (τ'ψ)' − ψ − dt ψ'.
+pub(crate) fn regressors(f: &SvFilterBank<5>, dt: f64) -> [f64; NP] {
+    let [lz, slz, s2lz] = f.outputs(CH_Z);
+    let [_, s_ltz, s2_ltz] = f.outputs(CH_TZ);
+    let [lp, slp, _] = f.outputs(CH_PITCH);
+    let [ltp, s_ltp, _] = f.outputs(CH_TPITCH);
+    [
+        s2lz,
+        s2_ltz - 2.0 * slz - dt * s2lz,
+        slz,
+        s_ltz - lz - dt * slz,
+        lp,
+        ltp - dt * lp,
+        slp,
+        s_ltp - lp - dt * slp,
+    ]
+}
+
 fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
     let mut r = vec![0.0; p.len() + q.len() - 1];
     for (i, a) in p.iter().enumerate() {
@@ -1324,25 +1345,9 @@ impl MassEstimator {
             self.epoch = t1;
         }
         let dt = t1 - self.epoch;
-        let f = &self.filters;
-        let [lz, slz, s2lz] = f.outputs(CH_Z);
-        let [_, s_ltz, s2_ltz] = f.outputs(CH_TZ);
-        let [lp, slp, _] = f.outputs(CH_PITCH);
-        let [ltp, s_ltp, _] = f.outputs(CH_TPITCH);
-        let [lf, _, _] = f.outputs(CH_FORCE);
-        // With τ' = τ − tₑ and dt = t − tₑ: (τ−t)Z'' = (τ'Z)'' − 2Z' − dt Z'',
-        // (τ−t)Z' = (τ'Z)' − Z − dt Z', (τ−t)ψ = τ'ψ − dt ψ,
-        // (τ−t)ψ' = (τ'ψ)' − ψ − dt ψ'.
-        let phi_si = [
-            s2lz,
-            s2_ltz - 2.0 * slz - dt * s2lz,
-            slz,
-            s_ltz - lz - dt * slz,
-            lp,
-            ltp - dt * lp,
-            slp,
-            s_ltp - lp - dt * slp,
-        ];
+        let phi_si = regressors(&self.filters, dt);
+        let lz = self.filters.outputs(CH_Z)[0];
+        let lf = self.filters.outputs(CH_FORCE)[0];
         // The fits take y with the free response a re-fitted step of M
         // leaves (the detector the measured y).
         let y_measured = lf - self.cfg.k * lz;

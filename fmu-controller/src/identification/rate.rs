@@ -1204,21 +1204,8 @@ mod tests {
             let input = |t: f64| [z(t)[0], t * z(t)[0], p(t), t * p(t), 0.0];
             bank.step(&input(t0), &input(t1), h);
             direct.step(&hinge(t0), &hinge(t1), h);
-            let [lz, slz, s2lz] = bank.outputs(CH_Z);
-            let [_, s_ltz, s2_ltz] = bank.outputs(CH_TZ);
-            let [lp, slp, _] = bank.outputs(CH_PITCH);
-            let [ltp, s_ltp, _] = bank.outputs(CH_TPITCH);
             let dt = t1;
-            let phi = SVector::<f64, NP>::from_column_slice(&[
-                s2lz,
-                s2_ltz - 2.0 * slz - dt * s2lz,
-                slz,
-                s_ltz - lz - dt * slz,
-                lp,
-                ltp - dt * lp,
-                slp,
-                s_ltp - lp - dt * slp,
-            ]);
+            let phi = SVector::<f64, NP>::from(crate::identification::regressors(&bank, dt));
             let refs = [0.0, 1.0, 0.0, 1.0];
             knot.record(t1, h, &phi, 0.0, 0.0, &refs, 0.0, 0.24, &bank, dt, z(t1)[0]);
             reference.push(std::array::from_fn::<f64, 4, _>(|j| direct.outputs(j)[0]));
