@@ -303,6 +303,10 @@ pub struct Estimate {
     pub valid: bool,
     /// The time of the knot of M(t) detected at ignition, s.
     pub knot: Option<f64>,
+    /// The pitch's content at the drive tone over its noise value (see
+    /// [`PitchExcitation`]: below `PITCH_SNR_OFF` the mass fit leaves the
+    /// coupling terms out).
+    pub pitch_snr: f64,
 }
 
 /// Relative standard deviation of the mass below which the estimate is
@@ -967,6 +971,95 @@ pub const CURVATURE_MEMORY_RATIO: f64 = 10.0;
 /// Memory of the coupling fit relative to the mass fit's.
 pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
 
+/// The pitch's content at the drive tone, in units of its noise value,
+/// below which the coupling terms are left out of the mass fit's known
+/// side, and above which they are taken in full (see [`PitchExcitation`]).
+pub const PITCH_SNR_OFF: f64 = 50.0;
+pub const PITCH_SNR_FULL: f64 = 200.0;
+
+/// Memory of [`PitchExcitation`] relative to the mass fit's.
+pub const PITCH_MEMORY_RATIO: f64 = 18.0;
+
+/// How far the pitch is excited at the drive tone, the one whose
+/// instruments the mass fit uses: L[ψ] demodulated by the drive's
+/// references over `PITCH_MEMORY_RATIO` memories of the mass fit (plain
+/// exponential weight), |c|² with c = Σ λᵏ ζ L[ψ], against what noise
+/// alone would give, E|c|² = Σ λ²ᵏ E|β|², β the same sums over half drive
+/// cycles (as the fits' noise batches), E|β|² from the differences of
+/// consecutive batches, |βₖ − βₖ₋₁|²/2 (the pitch's own tone content, the
+/// same in consecutive batches, drops out). On a stand without pitch ψ is
+/// the sensors' noise: the coupling fit's Kc, Cc are then fitted to noise
+/// (instruments uncorrelated with their regressors; of the order of K·ℓ
+/// on the 1-DOF stand) and their terms Kc·L[ψ] + … bring that noise, times
+/// the estimate, into the mass fit's known side. Their gain rises from 0
+/// at SNR = |c|²/E|c|² = `PITCH_SNR_OFF` to 1 at `PITCH_SNR_FULL`; where
+/// the pitch is at its noise, leaving the terms out biases M by no more
+/// than they would bring in. At the noise the SNR would be χ²₂/2 with
+/// independent batches; consecutive ones correlate (the noise through L
+/// has a correlation time of the order of a half cycle) and the
+/// differences underestimate E|β|²: measured over the noise seeds 1-20
+/// of the live firing, at most 20 on the 1-DOF stand, at least 2190 on
+/// the 2-DOF one (`tests/mode4.rs` prints both). The memory is long
+/// against the noise estimate's own scatter (with the coupling fit's
+/// memory the 1-DOF SNR reached 40, the 2-DOF one fell to 170 at times).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct PitchExcitation {
+    memory: f64,
+    coherent: [f64; 2],
+    batch: [f64; 2],
+    last_batch: Option<[f64; 2]>,
+    batch_phase: f64,
+    noise: f64,
+}
+
+impl PitchExcitation {
+    fn new(memory: f64) -> Self {
+        PitchExcitation {
+            memory,
+            coherent: [0.0; 2],
+            batch: [0.0; 2],
+            last_batch: None,
+            batch_phase: 0.0,
+            noise: 0.0,
+        }
+    }
+
+    /// Takes L[ψ] after a step `h` with the drive's references and phase;
+    /// returns the SNR.
+    fn update(&mut self, h: f64, lp: f64, drive: &[f64], phase: f64) -> f64 {
+        let lambda = (-h / self.memory).exp();
+        self.noise *= lambda * lambda;
+        for ((c, b), z) in self.coherent.iter_mut().zip(&mut self.batch).zip(drive) {
+            *c = lambda * *c + z * lp;
+            *b += z * lp;
+        }
+        if wrap_2pi(phase - self.batch_phase) > PI {
+            if let Some(last) = self.last_batch {
+                let d2: f64 = self
+                    .batch
+                    .iter()
+                    .zip(&last)
+                    .map(|(b, l)| (b - l).powi(2))
+                    .sum();
+                self.noise += 0.5 * d2;
+            }
+            self.last_batch = Some(self.batch);
+            self.batch = [0.0; 2];
+            self.batch_phase = phase;
+        }
+        if self.noise > 0.0 {
+            self.coherent.iter().map(|c| c * c).sum::<f64>() / self.noise
+        } else {
+            0.0
+        }
+    }
+
+    /// The gain of the coupling terms at the SNR `snr`.
+    fn gain(snr: f64) -> f64 {
+        ((snr - PITCH_SNR_OFF) / (PITCH_SNR_FULL - PITCH_SNR_OFF)).clamp(0.0, 1.0)
+    }
+}
+
 /// The identification of M(t) (see the module documentation), in two
 /// fits on the same filtered signals:
 /// * the coupling fit, all eight unknowns [M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc]
@@ -1011,6 +1104,9 @@ pub struct MassEstimator {
     rate_eq: rate::EquationRate,
     /// The curvature of the combined mass: the rate's lag of it.
     curvature: rate::Curvature,
+    /// The pitch's excitation at the drive tone and its last SNR.
+    pitch: PitchExcitation,
+    pitch_snr: f64,
 }
 
 impl MassEstimator {
@@ -1061,6 +1157,8 @@ impl MassEstimator {
             knot: rate::Knot::new(cfg.memory, scale),
             rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
             curvature: rate::Curvature::new(cfg.memory * CURVATURE_MEMORY_RATIO),
+            pitch: PitchExcitation::new(cfg.memory * PITCH_MEMORY_RATIO),
+            pitch_snr: 0.0,
         };
         e.settle(first);
         e
@@ -1134,6 +1232,8 @@ impl MassEstimator {
         let y = y_measured + self.change.tail(&self.filters, self.scale[I_M]);
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
         let phase = s.reference[0].atan2(s.reference[1]);
+        self.pitch_snr = self.pitch.update(h, lp, &s.reference[..2], phase);
+        let coupling_gain = PitchExcitation::gain(self.pitch_snr);
         // Excited: the heave and the force (less the spring) have moved.
         self.excitation[0] = self.excitation[0].max(phi[I_M].abs());
         self.excitation[1] = self.excitation[1].max(y.abs());
@@ -1157,7 +1257,7 @@ impl MassEstimator {
             .absorb_forgetting(h, &phi, y, &s.reference, phase, forget);
         let (th, var_long) = self.coupling.estimate();
         let th = *th;
-        let coupling_force: f64 = (4..NP).map(|i| phi[i] * th[i]).sum();
+        let coupling_force = coupling_gain * (4..NP).map(|i| phi[i] * th[i]).sum::<f64>();
         let phi_m = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
@@ -1198,7 +1298,10 @@ impl MassEstimator {
             Some(age) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 let e = &mut self.rate_eq;
-                if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
+                if self
+                    .knot
+                    .refit(age, c, m, r, e, self.cfg.memory, coupling_gain)
+                {
                     self.curvature.restart();
                 }
                 *self.coupling.estimate().0
@@ -1266,6 +1369,7 @@ impl MassEstimator {
             theta,
             valid,
             knot: self.knot.time(),
+            pitch_snr: self.pitch_snr,
         }
     }
 }

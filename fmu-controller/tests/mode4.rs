@@ -11,6 +11,7 @@ mod common;
 use common::real::{run_real, stand_default, SP};
 use common::{Record, P};
 use fmi2::{Model, Values};
+use fmu_controller::identification::{PITCH_SNR_FULL, PITCH_SNR_OFF};
 use fmu_controller::{MassController, Var};
 use fmu_stand::Var as S;
 
@@ -181,6 +182,9 @@ fn no_false_steps_over_noise_seeds() {
     let seeds = 1..=20;
     for dof in [1, 2] {
         let (mut worst_drop, mut worst_max, mut within) = (0.0f64, 0.0f64, 0);
+        // The pitch's SNR at the drive tone over the window: the largest on
+        // the stand without pitch, the smallest on the coupled one.
+        let mut snr_range = (f64::INFINITY, 0.0f64);
         for seed in seeds.clone() {
             let r = live(dof, NOISE, 1e-3, &[SP::I(S::NoiseSeed, seed)]);
             let (max, at, rms) = r.mass_errors(W0, W1);
@@ -197,6 +201,12 @@ fn no_false_steps_over_noise_seeds() {
             );
             worst_drop = worst_drop.max(drop);
             worst_max = worst_max.max(max);
+            for k in r.idx(W0, W1) {
+                snr_range = (
+                    snr_range.0.min(r.pitch_snr[k]),
+                    snr_range.1.max(r.pitch_snr[k]),
+                );
+            }
             within += usize::from(max < if dof == 1 { 2e-4 } else { 2e-3 });
         }
         println!(
@@ -208,20 +218,43 @@ fn no_false_steps_over_noise_seeds() {
             seeds.clone().count(),
             if dof == 1 { 0.02 } else { 0.2 }
         );
+        println!(
+            "{dof}-DOF over seeds {}-{}: the pitch's SNR at the drive tone {:.1}-{:.1} (the coupling terms \
+             out of the mass fit below {PITCH_SNR_OFF}, in full above {PITCH_SNR_FULL})",
+            seeds.start(),
+            seeds.end(),
+            snr_range.0,
+            snr_range.1
+        );
         assert!(
             worst_drop < chunk / 3.0,
             "{dof}-DOF: false step of {worst_drop:.1} kg"
         );
+        // The stand without pitch never has the coupling terms in its mass
+        // fit, the coupled one always in full.
+        if dof == 1 {
+            assert!(
+                snr_range.1 < PITCH_SNR_OFF,
+                "1-DOF pitch SNR {:.1}",
+                snr_range.1
+            );
+        } else {
+            assert!(
+                snr_range.0 > PITCH_SNR_FULL,
+                "2-DOF pitch SNR {:.1}",
+                snr_range.0
+            );
+        }
         // The bands. 1-DOF: the max of a run without a step is the
-        // estimate's own noise, 0.012-0.039 % over seeds 1-60 (the issue's
-        // 0.02 % on 49 of them, 16 of 1-20; `one_dof_live_firing` asserts
-        // it on the default seed): 0.05 % is that spread's top with a
+        // estimate's own noise, 0.011-0.019 % over seeds 1-60 (the issue's
+        // 0.02 % on all of them; `one_dof_max_against_the_information_limit`
+        // asserts it on seeds 1-20): 0.025 % is that spread's top with a
         // quarter more; the false steps above cost 0.13 % and more (on
         // seed 48 their drops were 16 kg, under the drop's bound: the band
         // is what fails). 2-DOF: the issue's 0.2 % (measured 0.067-0.16 %
         // over seeds 1-60; seed 3's false step, 21 kg and 0.16 %, passes
         // both bounds, seed 15's not).
-        let band = if dof == 1 { 5e-4 } else { 2e-3 };
+        let band = if dof == 1 { 2.5e-4 } else { 2e-3 };
         assert!(worst_max < band, "{dof}-DOF worst max {worst_max:.2e}");
     }
 }
@@ -1331,4 +1364,128 @@ fn communication_step_scan_without_noise() {
     // 2 ω_max it was 0.008 %, the 2 ms RMS six times the 1 ms one). Bound:
     // the 2 ms RMS within 0.001 % of the 1 ms one.
     assert!((rms_by_step[2] - rms_by_step[1]).abs() < 1e-5);
+}
+
+/// The information limit of M(t) for a fit's memory: the relative scatter
+/// σ_M/M of the weighted least-squares estimate of M at the present from the sampled
+/// heave alone (σ_Z, every `h`) with the fit's window (1 + a/τ)e^(−a/τ)
+/// and the unknowns of the 1-DOF mass fit, M, Ṁ, C, Ċ (linear in time),
+/// and the state at the window's start (free), on the resonator driven at
+/// its resonance with heave amplitude `amplitude` (the force known):
+/// J = ∂Z/∂θ (M x'' + C x' + K x = −∂M/∂θ·Z'' − ∂C/∂θ·Z', and the free
+/// responses), var M̂ = σ_Z² [(JᵀWJ)⁻¹ JᵀW²J (JᵀWJ)⁻¹]₀₀. The window is
+/// the fit's weighting of its equation errors taken as weights of the
+/// output errors; without noise on the force the equation-error fit does
+/// not use more than the heave carries.
+fn mass_bound(m: f64, c: f64, w: f64, amplitude: f64, memory: f64, h: f64) -> f64 {
+    use nalgebra::{SMatrix, SVector};
+    const U: usize = 6;
+    let sigma_z = NOISE / 2f64.sqrt();
+    let k = m * w * w;
+    // Twelve memories back: the window's weight there is 13e^(−12) = 8e-5.
+    let span = 12.0 * memory;
+    let dt = 1e-5;
+    let every = (h / dt).round() as usize;
+    let n = (span / dt).round() as usize;
+    // States (x, v) of the four parameter sensitivities and the two free
+    // responses; columns scaled to order one (M by m, C by c, the rates by
+    // the memory, the free responses by the amplitude).
+    let mut x = [[0.0f64; 2]; U];
+    x[4] = [amplitude, 0.0];
+    x[5] = [0.0, amplitude * w];
+    let (mut jwj, mut jw2j) = (SMatrix::<f64, U, U>::zeros(), SMatrix::<f64, U, U>::zeros());
+    for i in 0..=n {
+        let t = -span + i as f64 * dt;
+        if (n - i).is_multiple_of(every) {
+            let a = -t;
+            let wt = (1.0 + a / memory) * (-a / memory).exp();
+            let j = SVector::<f64, U>::from_fn(|u, _| x[u][0]);
+            jwj += wt * j * j.transpose();
+            jw2j += wt * wt * j * j.transpose();
+        }
+        let z1 = amplitude * w * (w * t).cos();
+        let z2 = -w * w * amplitude * (w * t).sin();
+        let tau = t / memory;
+        let u = [-m * z2, -m * tau * z2, -c * z1, -c * tau * z1, 0.0, 0.0];
+        for (s, f) in x.iter_mut().zip(u) {
+            s[1] += dt * (f - c * s[1] - k * s[0]) / m;
+            s[0] += dt * s[1];
+        }
+    }
+    let inv = jwj.try_inverse().expect("information");
+    let cov = inv * jw2j * inv;
+    sigma_z * cov[(0, 0)].sqrt()
+}
+
+#[test]
+fn one_dof_max_against_the_information_limit() {
+    // The 1-DOF linear burn with noise, seeds 1-20: the max of the mass
+    // error, where, the estimate's own σ there, and the information limit
+    // of M there for the mass fit's memory and for the coupling fit's
+    // (`mass_bound` at the stand's M, C and fn of that time and the heave
+    // amplitude measured around it).
+    let memory = fmu_controller::fmu::IDENTIFICATION_MEMORY_DEFAULT;
+    let long = memory * fmu_controller::identification::COUPLING_MEMORY_RATIO;
+    let (m_live, m_burnout) = (stand_default(S::MassLive), stand_default(S::MassBurnout));
+    let (c_live, c_burnout) = (
+        stand_default(S::DampingLive),
+        stand_default(S::DampingBurnout),
+    );
+    let mut worst = 0.0f64;
+    let (mut limits, mut rms_range) = ((1.0f64, 0.0f64), (1.0f64, 0.0f64));
+    for seed in 1..=20 {
+        let r = live(1, NOISE, 1e-3, &[SP::I(S::NoiseSeed, seed)]);
+        let (max, at, rms) = r.mass_errors(W0, W1);
+        let i = r.idx(at - 5e-4, at + 5e-4).next().expect("sample");
+        let m = r.true_mass[i];
+        let c = c_live + (c_burnout - c_live) * (m_live - m) / (m_live - m_burnout);
+        let w = 2.0 * std::f64::consts::PI * r.f_n[i];
+        let n = r.idx(at - 0.25, at + 0.25).count() as f64;
+        let amp = (2.0
+            * r.idx(at - 0.25, at + 0.25)
+                .map(|k| r.z_front[k].powi(2))
+                .sum::<f64>()
+            / n)
+            .sqrt();
+        let (b_short, b_long) = (
+            mass_bound(m, c, w, amp, memory, 1e-3),
+            mass_bound(m, c, w, amp, long, 1e-3),
+        );
+        let e = r.mass[i] / m - 1.0;
+        let sd = r.mass_std[i] / m;
+        let (max3, at3, _) = r.mass_errors(W0 + 1.0, W1);
+        // The pitch's SNR at the drive tone (the stand has none): the
+        // mass fit leaves the coupling terms out below PITCH_SNR_OFF.
+        let snr = r.idx(W0, W1).map(|k| r.pitch_snr[k]).fold(0.0, f64::max);
+        println!(
+            "1-DOF, seed {seed}: max {:.4} % at {at:.2} s ({:+.4} %; its own σ there {:.4} %: {:+.2}σ), \
+             from 3 s after ignition {:.4} % (at {at3:.2} s), RMS {:.4} %; information limit at the max \
+             {:.4} % (memory {memory} s), {:.4} % ({long:.2} s); pitch SNR at most {snr:.1}",
+            100.0 * max,
+            100.0 * e,
+            100.0 * sd,
+            e / sd,
+            100.0 * max3,
+            100.0 * rms,
+            100.0 * b_short,
+            100.0 * b_long,
+        );
+        worst = worst.max(max);
+        limits = (limits.0.min(b_short), limits.1.max(b_short));
+        rms_range = (rms_range.0.min(rms), rms_range.1.max(rms));
+        assert!(
+            snr < PITCH_SNR_OFF,
+            "seed {seed}: the coupling terms in on a stand without pitch (SNR {snr:.1})"
+        );
+    }
+    println!(
+        "1-DOF over seeds 1-20: worst max {:.4} % (the issue's 0.02 %); RMS {:.4}-{:.4} % against the information \
+         limit of the mass fit's memory {:.4}-{:.4} % at the maxima",
+        100.0 * worst,
+        100.0 * rms_range.0,
+        100.0 * rms_range.1,
+        100.0 * limits.0,
+        100.0 * limits.1
+    );
+    assert!(worst < 2e-4, "worst max {worst:.2e}");
 }

@@ -580,7 +580,9 @@ impl Knot {
     /// `REFIT_AGE` after the detected knot: refines its time again and
     /// rebuilds the equation fit alone (see the module documentation).
     /// The fits are solved again; true at the detection (the masses of the
-    /// coupling and mass fits changed).
+    /// coupling and mass fits changed). `coupling_gain`: that of the
+    /// coupling terms in the mass equation's known side.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn refit(
         &mut self,
         age: f64,
@@ -589,6 +591,7 @@ impl Knot {
         rate: &mut RateFit,
         eq: &mut EquationRate,
         memory: f64,
+        coupling_gain: f64,
     ) -> bool {
         let detection = self.pending.is_some();
         if let (Some(k), Some(last)) = (self.refined_knot(age), self.samples.back()) {
@@ -616,7 +619,8 @@ impl Knot {
                 mass.resolve(&last.reference[..2], last.phase, memory);
                 self.coupling_knot = Some(tk);
             }
-            let known = self.known_side(coupling, self.coupling_knot.unwrap_or(tk));
+            let tc = self.coupling_knot.unwrap_or(tk);
+            let known = self.known_side(coupling, tc, coupling_gain);
             let rate_memory = eq.fit.memory;
             eq.fit = eq.fit.replayed(
                 samples()
@@ -636,11 +640,12 @@ impl Knot {
     }
 
     /// The known side of the mass equation for the kept samples, L[F − KZ]
-    /// less the coupling terms of the `coupling` fit as estimated now, with
+    /// less the coupling terms (times `coupling_gain`, the mass fit's: see
+    /// `PitchExcitation`) of the `coupling` fit as estimated now, with
     /// its knot at `tc` (its coefficients constant before it, linear
     /// after it: [`Knot::knotted`]'s regressors), instead of the coupling
     /// fit's estimates at each sample's time, which spanned the knot.
-    fn known_side(&self, coupling: &IvFit<NP>, tc: f64) -> Vec<f64> {
+    fn known_side(&self, coupling: &IvFit<NP>, tc: f64, coupling_gain: f64) -> Vec<f64> {
         let Some(last) = self.samples.back() else {
             return Vec::new();
         };
@@ -658,7 +663,7 @@ impl Knot {
                     .step_by(2)
                     .map(|i| phi[i] * th[i] + (phi[i + 1] + carry * phi[i]) * th[i + 1])
                     .sum();
-                s.y - terms
+                s.y - coupling_gain * terms
             })
             .collect()
     }

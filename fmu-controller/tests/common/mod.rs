@@ -186,6 +186,12 @@ pub struct Record {
     pub z_front: Vec<f64>,
     /// Mode 4's detected knot time (NaN: none).
     pub knot: Vec<f64>,
+    /// Mode 4's own standard deviation of `mass` (NaN: none) and its
+    /// parameters [M, Ṁ, C, Ċ, Kc, K̇c, Cc, Ċc] (real-stand runs).
+    pub mass_std: Vec<f64>,
+    pub theta: Vec<[f64; 8]>,
+    /// Mode 4's SNR of the pitch at the drive tone.
+    pub pitch_snr: Vec<f64>,
 }
 
 /// A controller parameter setting.

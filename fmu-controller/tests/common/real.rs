@@ -91,13 +91,12 @@ pub fn run_real_with(
         r.drive_speed.push(sv.real(S::DriveSpeed));
         r.mass_rate.push(cv.real(Var::MassRate));
         r.z_front.push(sv.real(S::ZFront));
-        r.knot.push(
-            ctrl.controller()
-                .mode()
-                .mass()
-                .and_then(|e| e.knot)
-                .unwrap_or(f64::NAN),
-        );
+        let estimate = ctrl.controller().mode().mass();
+        r.knot
+            .push(estimate.and_then(|e| e.knot).unwrap_or(f64::NAN));
+        r.mass_std.push(estimate.map_or(f64::NAN, |e| e.mass_std));
+        r.theta.push(estimate.map_or([f64::NAN; 8], |e| e.theta));
+        r.pitch_snr.push(estimate.map_or(f64::NAN, |e| e.pitch_snr));
     }
     r
 }
