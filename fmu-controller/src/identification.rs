@@ -1002,6 +1002,8 @@ pub const PITCH_MEMORY_RATIO: f64 = 18.0;
 /// the 2-DOF one (`tests/mode4.rs` prints both). The memory is long
 /// against the noise estimate's own scatter (with the coupling fit's
 /// memory the 1-DOF SNR reached 40, the 2-DOF one fell to 170 at times).
+/// Until the fits have data enough to be valid, while the SNR is still
+/// building up on any stand, the terms are in.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct PitchExcitation {
     memory: f64,
@@ -1233,7 +1235,14 @@ impl MassEstimator {
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
         let phase = s.reference[0].atan2(s.reference[1]);
         self.pitch_snr = self.pitch.update(h, lp, &s.reference[..2], phase);
-        let coupling_gain = PitchExcitation::gain(self.pitch_snr);
+        // The coupling terms in until the fits have data enough (see
+        // `valid`), while the gate's SNR builds up on any stand.
+        let learning = self.t - self.started <= 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
+        let coupling_gain = if learning {
+            1.0
+        } else {
+            PitchExcitation::gain(self.pitch_snr)
+        };
         // Excited: the heave and the force (less the spring) have moved.
         self.excitation[0] = self.excitation[0].max(phi[I_M].abs());
         self.excitation[1] = self.excitation[1].max(y.abs());

@@ -1489,3 +1489,4 @@ fn one_dof_max_against_the_information_limit() {
     );
     assert!(worst < 2e-4, "worst max {worst:.2e}");
 }
+
