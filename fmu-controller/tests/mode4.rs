@@ -1489,4 +1489,3 @@ fn one_dof_max_against_the_information_limit() {
     );
     assert!(worst < 2e-4, "worst max {worst:.2e}");
 }
-
