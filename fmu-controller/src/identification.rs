@@ -1454,7 +1454,12 @@ impl MassEstimator {
         let y = y_measured + self.change.tail(&self.filters, self.scale[I_M]);
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
         let phase = s.reference[0].atan2(s.reference[1]);
-        self.pitch_snr = self.pitch.update(h, lp, &s.reference[..2], phase);
+        self.pitch_snr = self.pitch.update(
+            h,
+            self.filters.outputs(CH_PITCH)[0],
+            &s.reference[..2],
+            phase,
+        );
         // The coupling terms in until the fits have data enough (see
         // `valid`), while the gate's SNR builds up on any stand.
         let learning = self.t - self.started <= 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
