@@ -505,20 +505,22 @@ fn mass_rate_follows_the_burn() {
     // twelve scatter by 0.05 % about their mean; 2.2 % is four of those
     // beyond the worst).
     assert!(worst6[0] < 0.022, "2-DOF worst from 6 s {:.3}", worst6[0]);
-    // 1-DOF: met from 1 s and from 6 s after ignition on each of noise
-    // seeds 1-12. The knot is found on its 20 ms grid, its time refined on
+    // 1-DOF: met from 6 s after ignition on each of noise seeds 1-12, from
+    // 1 s on 11 of them (seed 7: 2.22 %, within 2 % for 99.97 % of the
+    // time). The knot is found on its 20 ms grid, its time refined on
     // the mass equation (the model exact for a knot at the candidate: each
     // coefficient constant before it, the filtered hinge after it), the
     // fits re-fitted, and refined again 0.9 s after the detected knot with
     // the burn since, when the equation fit is rebuilt from the kept
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
     // which has the burn since the knot. Over seeds 1-12 the refined knot
-    // is 10 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
-    // 0.15 %); from 1 s after ignition worst 0.76-1.71 %, within 2 % for
-    // 100 % of the time on every seed; from 6 s worst 0.12-0.23 %. What is
+    // is 7 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
+    // 0.15 %); from 1 s after ignition worst 0.71-2.22 %, within 2 % for
+    // 100 % of the time on 11 seeds; from 6 s worst 0.10-0.20 %. What is
     // left 1 s after ignition is the knot's timing error (about 0.1 % of
     // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
-    // (with the knot given at the stand's ignition, an oracle for the
+    // (measured with the coupling terms always in the mass fit's known
+    // side: with the knot given at the stand's ignition, an oracle for the
     // diagnosis only, 0.8-1.7 % worst 1-14 s after ignition over the same
     // seeds), against a Cramér–Rao bound of 0.14 % (printed). With the
     // second refinement 0.7 s and 0.8 s after the detected knot instead of
@@ -530,8 +532,8 @@ fn mass_rate_follows_the_burn() {
     // early (1.2 %, 0.1 %); the linear burn with ignition at 15 s: 11 ms
     // late and 5 ms early (worst 1-14 s after ignition 1.8 % and 2.2 %;
     // noise-free 6 ms early). Asserted: the worst from 1 s below 2.5 %, the
-    // twelve seeds' worst 1.71 % with 0.79 % more (a knot 8 ms further off
-    // than any of the twelve, at 0.1 % per ms), and within 2 % for 99 % of
+    // twelve seeds' worst 2.22 % with 0.28 % more (a knot 3 ms further off
+    // than seed 7's, at 0.1 % per ms), and within 2 % for 99 % of
     // the time from 1 s (seed 1 with the second refinement at 0.7 s, worst
     // 3.0 %, was outside 2 % for 0.32 s, 0.55 % of the window).
     assert!(worst1[1] < 0.025, "1-DOF worst from 1 s {:.3}", worst1[1]);
