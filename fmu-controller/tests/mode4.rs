@@ -1113,7 +1113,7 @@ fn tabulated_burn_and_a_chunk() {
     assert!(on < 0.02, "from the switch-on {on:.3}");
     assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
     assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
-    // 1-DOF: from the switch-on 0.3 %, 1-5 s after the chunk 2.3 %, from
+    // 1-DOF: from the switch-on 0.3 %, 1-5 s after the chunk 2.1 %, from
     // 5 s after it 1.1 %.
     assert!(e1.from_on < 0.02 && e1.settling < 0.03 && e1.after < 0.02);
     // The step is detected 79 ms after the event here (69-79 ms over the
