@@ -1445,15 +1445,15 @@ impl MassEstimator {
             self.rate_started = true;
             self.curvature.restart();
         }
-        // From the knot on, the equation fit's rate (the line restarted
-        // there; see `rate.rs`).
+        // From the knot on, the equation fit's rate until the line,
+        // restarted there, has settled (see `rate.rs`).
         let restarts = self.rate.restarts;
         let line_rate = self.rate.update(h, mass, phase);
         if self.rate.restarts != restarts {
             self.curvature.restart();
         }
         let rate_memory = self.cfg.memory * RATE_MEMORY_RATIO;
-        let lagging = if self.knot.time().is_some() {
+        let lagging = if self.knot.time().is_some() && !self.rate.settled() {
             self.rate_eq.rate()
         } else {
             line_rate

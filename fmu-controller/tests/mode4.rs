@@ -314,11 +314,13 @@ fn rate_scatter_from_mass(r: &Record, t0: f64, t1: f64, window: f64) -> (f64, f6
 
 /// `mass_rate` against the linear burn's true rate: the worst relative
 /// error and the share of the time within 2 %, from 1 s and from 6 s after
-/// ignition to 1 s before burnout, and the knot's time at the end.
+/// ignition to 1 s before burnout (the worst from 2 s too), and the knot's
+/// time at the end.
 struct RateFigures {
     rate: f64,
     worst1: f64,
     within1: f64,
+    worst2: f64,
     worst6: f64,
     within6: f64,
     knot: f64,
@@ -340,6 +342,7 @@ fn rate_figures(r: &Record) -> RateFigures {
         rate,
         worst1: worst(t1),
         within1: within(t1),
+        worst2: worst(T_IGNITION + 2.0),
         worst6: worst(t6),
         within6: within(t6),
         knot: r.knot[r.t.len() - 1],
@@ -349,6 +352,8 @@ fn rate_figures(r: &Record) -> RateFigures {
 #[test]
 fn mass_rate_follows_the_burn() {
     let mut worst6 = [0.0; 2];
+    let mut worst2 = [0.0; 2];
+    let mut knots = [0.0; 2];
     let mut worst1 = [0.0; 2];
     let mut within1 = [0.0; 2];
     for (k, dof) in [2, 1].into_iter().enumerate() {
@@ -428,6 +433,8 @@ fn mass_rate_follows_the_burn() {
             );
         }
         worst6[k] = f.worst6;
+        worst2[k] = f.worst2;
+        knots[k] = f.knot;
         worst1[k] = f.worst1;
         within1[k] = f.within1;
         let met = |w: f64| if w < 0.02 { "met" } else { "not met" };
@@ -440,38 +447,42 @@ fn mass_rate_follows_the_burn() {
     // The figures over noise seeds 1-12 in these comments are those
     // `mass_rate_over_noise_seeds` (ignored: 24 runs) prints; it asserts
     // these bounds on each seed.
-    // 2-DOF: not met from 1 s after ignition. The knot is not detected:
-    // the test is armed 0.4 s before ignition, after 2 s of learning while
-    // the fits still converge, and the r̂ it learns then is the mass fit's
-    // slow wander (about ±100 at a 0.2 s lag, a period near 1 s on seed
-    // 1), not noise: the learnt scatter is 50, the steady one about 10,
-    // and the ignition's r̂ reaches -190 there (-350 at 0.2 s): no scatter
-    // learnt from that wander, however robustly, would separate the two.
-    // With ignition at 15 s (the learnt scatter down to 21 by then) the
-    // ignition's r̂ is -57, about 6 steady scatters, below the threshold
-    // of 8. After ignition the coupling fit, spanning the kink with its
-    // line model, moves its coupling terms, and the mass fit's M first
-    // follows the burn, then stalls (printed: the error of `mass` +0.38 %
-    // 1 s after ignition): no rate from these masses is right there, and
-    // the line through `mass`, over 5 memories, carries the swing for
-    // seconds. Nor would the knot alone meet it: with the detection forced
-    // 0.3 s after ignition and the knot given at ignition (an oracle, for
-    // the diagnosis only) the equation fit's rate is 2.1-3.5 % off 1 s
-    // after ignition over seeds 1-4 (noise-free 1.7 %), within 0.25 % at
-    // 2 s; with the detection forced and the knot refined as in 1-DOF the
-    // knots are 32 ms early to 20 ms late, the rate up to 12.6 % off 1 s
-    // after ignition. A search after the fact, once the mass has moved by
-    // 1 %, put the knot 26-180 ms early (the regressive burn's rate worse
-    // than without it): not kept. (The search's figures were measured
-    // with the sensors' earlier Box-Muller normals, not re-measured on the
-    // ziggurat ones.) From 6 s after ignition, over noise seeds 1-12:
-    // worst 1.82-2.01 % (the line's tail of the ignition), within 2 % on
-    // 11 of the 12 seeds (seed 4: 2.01 %), on every seed within 2 % for at
-    // least 99.99 % of the time: the 2 % target is not met on every seed.
-    // Asserted below 2.2 %: the worst of the twelve with a tenth more (the
-    // twelve scatter by 0.05 % about their mean; 2.2 % is four of those
-    // beyond the worst).
-    assert!(worst6[0] < 0.022, "2-DOF worst from 6 s {:.3}", worst6[0]);
+    // 2-DOF: not met from 1 s after ignition, met from 2 s. The detector
+    // does not fire: it is armed 0.4 s before ignition, after 2 s of
+    // learning while the fits still converge, and the r̂ it learns then is
+    // the mass fit's slow wander (about ±100 at a 0.2 s lag, a period near
+    // 1 s), not noise: the learnt scatter is 50, the steady one about 10,
+    // and the ignition's r̂ reaches -190 there: no scatter learnt from that
+    // wander, however robustly, would separate the two. After ignition the
+    // coupling fit, spanning the kink with its line model, moves its
+    // coupling terms, and the mass fit's M first follows the burn, then
+    // stalls (printed: the error of `mass` +0.38 % 1 s after ignition),
+    // and the line through `mass` carries the swing. The knot is found
+    // after the fact when the mass has moved by 1 % (1.39 s after
+    // ignition), on the coupling fit's whole equation (see `rate.rs`; on
+    // the mass equation, its known side carrying the coupling fit's
+    // estimates across the knot, the minimum fell 135-185 ms early), and
+    // all fits re-fitted with it: over noise seeds 1-12 the knot 1 ms
+    // early to 32 ms late (its statistic 638-1264 against the threshold
+    // 64; 313 searches forced once a second on the runs without ignition
+    // of `knot_false_alarms_without_ignition`, a diagnosis not kept, gave
+    // at most 42). Until then `mass_rate` is the line's: from 1 s after
+    // ignition worst 78.8-79.3 %, within 2 % for 99.3 % of the time; from
+    // 2 s worst 0.70-1.46 %, from 6 s 0.68-1.46 % (the steady burn's, the
+    // line's again from 5.7 s after the knot's re-fit; the equation fit's
+    // Ṁ there would be 0.76-2.74 %, its known side carrying the coupling
+    // fit's excursions). Asserted on each seed (`mass_rate_over_noise_seeds`)
+    // and here: the knot within 50 ms (1.5× the twelve's worst; 50 ms is
+    // 2.5 % of the rate at 2 s by R·δt/(t − t_k)), the worst from 2 s and
+    // from 6 s below the 2 % target (the twelve's worst 1.46 %, their
+    // scatter 0.25 %: two of those beyond it).
+    assert!(worst2[0] < 0.02, "2-DOF worst from 2 s {:.3}", worst2[0]);
+    assert!(worst6[0] < 0.02, "2-DOF worst from 6 s {:.3}", worst6[0]);
+    assert!(
+        (knots[0] - T_IGNITION).abs() < 0.05,
+        "2-DOF knot {:.3} s",
+        knots[0]
+    );
     // 1-DOF: met from 1 s and from 6 s after ignition on each of noise
     // seeds 1-12. The knot is found on its 20 ms grid, its time refined on
     // the mass equation (the model exact for a knot at the candidate: each
@@ -479,10 +490,11 @@ fn mass_rate_follows_the_burn() {
     // fits re-fitted, and refined again 0.9 s after the detected knot with
     // the burn since, when the equation fit is rebuilt from the kept
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
-    // which has the burn since the knot. Over seeds 1-12 the refined knot
+    // which has the burn since the knot, until the line restarted at the
+    // detection has settled (5.7 s after it). Over seeds 1-12 the refined knot
     // is 10 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
     // 0.15 %); from 1 s after ignition worst 0.76-1.71 %, within 2 % for
-    // 100 % of the time on every seed; from 6 s worst 0.12-0.23 %. What is
+    // 100 % of the time on every seed; from 6 s worst 0.09-0.18 %. What is
     // left 1 s after ignition is the knot's timing error (about 0.1 % of
     // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
     // (with the knot given at the stand's ignition, an oracle for the
@@ -510,7 +522,8 @@ fn mass_rate_follows_the_burn() {
 #[ignore = "noise-seed scan (24 runs, ≈7 s in release): the spread `mass_rate_follows_the_burn` states and asserts"]
 fn mass_rate_over_noise_seeds() {
     // The figures of `mass_rate_follows_the_burn`'s comments over noise
-    // seeds 1-12 (the test's settings otherwise), and its bounds on each.
+    // seeds 1-12 (the test's settings otherwise), and its bounds on each
+    // (2-DOF: the knot, the worst from 2 s and from 6 s).
     for dof in [1, 2] {
         for seed in 1..=12 {
             let r = live(dof, NOISE, 1e-3, &[SP::I(S::NoiseSeed, seed)]);
@@ -518,10 +531,12 @@ fn mass_rate_over_noise_seeds() {
             let (w1, w6, in1, knot) = (f.worst1, f.worst6, f.within1, f.knot);
             println!(
                 "{dof}-DOF, seed {seed}: knot {:+.0} ms (NaN: none); mass_rate from 1 s after ignition worst {:.2} %, \
-                 within 2 % for {:.2} % of the time; from 6 s worst {:.2} %, within 2 % for {:.2} %",
+                 within 2 % for {:.2} % of the time; from 2 s worst {:.2} %; from 6 s worst {:.2} %, within 2 % for \
+                 {:.2} %",
                 1e3 * (knot - T_IGNITION),
                 100.0 * w1,
                 100.0 * in1,
+                100.0 * f.worst2,
                 100.0 * w6,
                 100.0 * f.within6
             );
@@ -530,7 +545,14 @@ fn mass_rate_over_noise_seeds() {
                 assert!(w6 < 0.02, "1-DOF seed {seed} worst from 6 s {w6:.3}");
                 assert!(in1 > 0.99, "1-DOF seed {seed} within 2 % {in1:.3}");
             } else {
-                assert!(w6 < 0.022, "2-DOF seed {seed} worst from 6 s {w6:.3}");
+                let dt = knot - T_IGNITION;
+                assert!(dt.abs() < 0.05, "2-DOF seed {seed} knot {dt:.3} s off");
+                assert!(
+                    f.worst2 < 0.02,
+                    "2-DOF seed {seed} worst from 2 s {:.3}",
+                    f.worst2
+                );
+                assert!(w6 < 0.02, "2-DOF seed {seed} worst from 6 s {w6:.3}");
             }
         }
     }

@@ -11,7 +11,12 @@
 //! knot's error in time δt biases it (by at most R·δt/(t − t_k), the
 //! post-knot line held at the constant before it). Without a knot it
 //! would span the bend with its line model as the line does, but without
-//! the line's restarts: the line is used there.
+//! the line's restarts: the line is used there, and again once the line,
+//! restarted at the knot, has `LINE_SETTLED` memories of data since its
+//! last (re)start ([`RateFit::settled`]): the equation fit's known side
+//! carries the coupling fit's estimates of each sample, whose excursions
+//! on the coupled stand it takes into Ṁ, where the line through the
+//! combined mass is smoother.
 //!
 //! **The curvature.** Both take the rate constant over their window, so
 //! that a curvature M̈ of the burn lags them by (18/7)·T·M̈ (T the rate
@@ -50,9 +55,26 @@
 //! sought once, for ignition (the burn starting from a constant mass):
 //! the test ends `KNOT_SPAN` after the rate line's first restart or once
 //! the mass has moved by `KNOT_MOVED` (the burn under way without a knot:
-//! a later bend, burnout or a chunk, is no ignition). `tests/mode4.rs`
-//! counts its false alarms on runs without ignition and prints where it
-//! finds the knot.
+//! a later bend, burnout or a chunk, is no ignition).
+//!
+//! Where it ends without a knot (on the coupled stand the mass fit's
+//! slow wander before ignition is as large as the bend), the knot is
+//! sought after the fact ([`Knot::late_knot`]) over the samples kept for
+//! it (`LATE_SPAN` back, `KNOT_PRE_SPAN` more): candidates every
+//! `KNOT_GRID`, then every `REFINE_STEP` around the best, each the least
+//! squares of the coupling fit's whole equation with the knot there (all
+//! its unknowns, constant before the candidate and with the hinge after
+//! it; its known side L[F − KZ], free of any fit's estimates: the mass
+//! equation's known side carries the coupling fit's estimates across the
+//! knot, which pull its minimum early), residuals demodulated at both
+//! tones over half drive cycles. The minimum S_k is the knot if it is
+//! below S₀, the same least squares with the regressors as recorded
+//! (every coefficient linear over the span: no knot in it), by more than
+//! `KNOT_Z`² residual variances S_k/(n − 4), n the half cycles, and is not
+//! the oldest candidate (a knot at or before the span's start). The
+//! fits are then re-fitted as at a detection, once (the knot already
+//! older than `REFIT_AGE`). `tests/mode4.rs` counts the false alarms on
+//! runs without ignition and prints where the knot is found.
 //!
 //! **The re-fit.** A fit's normal equations are sums over samples carried
 //! along the time-linear model (the carry adds (τ − t)·ratio times a
@@ -113,10 +135,17 @@ pub struct RateFit {
     pub(super) exps: ExpCache,
     /// Restarts so far.
     pub(super) restarts: u32,
+    /// Time since the fit started or restarted, s.
+    pub(super) span: f64,
 }
 
 /// See [`RateFit`].
 pub const RESTART_SIGMA: f64 = 4.0;
+/// Memories of data after which the line's window (1 + a/T)e^(−a/T),
+/// truncated at its start, holds 95 % of its weight ((1 + K)e^(−K) =
+/// 0.05): from there `mass_rate` is the line's (see the module
+/// documentation).
+pub const LINE_SETTLED: f64 = 4.744;
 
 impl RateFit {
     /// `m0`: a mass of the order of those measured [kg], and the first.
@@ -137,7 +166,14 @@ impl RateFit {
             hold_scatter: false,
             exps: ExpCache::new(),
             restarts: 0,
+            span: 0.0,
         }
+    }
+
+    /// Whether the data since the line's (re)start span `LINE_SETTLED`
+    /// memories.
+    pub fn settled(&self) -> bool {
+        self.span >= LINE_SETTLED * self.memory
     }
 
     /// Learns the scatter of the misses only while their mean is within
@@ -159,6 +195,7 @@ impl RateFit {
         let miss = y - predicted;
         self.mean_miss += (1.0 - self.exps.exp(-h / self.short)) * (miss - self.mean_miss);
         self.holdoff -= h;
+        self.span += h;
         // The test falls on the step that ends nearest the holdoff's end:
         // the holdoff is a multiple of usual steps, so a comparison with
         // zero would be decided by the rounding of the steps' sum (and
@@ -169,6 +206,7 @@ impl RateFit {
                 self.restarts += 1;
                 self.holdoff = self.short;
                 self.mean_miss = 0.0;
+                self.span = 0.0;
             } else if !self.hold_scatter
                 || self.miss2 == 0.0
                 || self.mean_miss.abs() <= 2.0 * self.miss2.sqrt()
@@ -303,6 +341,9 @@ pub struct Knot {
     bank: Option<SvFilterBank<5>>,
     /// The knot of the coupling fit's re-fit (at the detection).
     coupling_knot: Option<f64>,
+    /// The knot found after the fact ([`Knot::late_knot`]), until its
+    /// re-fit.
+    late: Option<f64>,
 }
 
 /// The fitted present value of a line over the window (1 + a/τ)e^(−a/τ)
@@ -398,6 +439,7 @@ impl Knot {
             scale,
             bank: None,
             coupling_knot: None,
+            late: None,
         }
     }
 
@@ -458,10 +500,18 @@ impl Knot {
                 z,
             });
         }
-        // The earliest candidate of a knot detected now (or of the one
-        // detected): the hinge starts back to it, the samples back to
-        // `KNOT_PRE_SPAN` before it.
-        let earliest = self.pending.unwrap_or(t - KNOT_LAG_MAX - KNOT_GRID) - REFINE_SPAN;
+        // The earliest candidate of the knot detected (before one, of the
+        // search after the fact): the hinge starts back to it, the samples
+        // back to `KNOT_PRE_SPAN` before it.
+        self.keep_from(match self.pending {
+            Some(tk) => tk - REFINE_SPAN,
+            None => t - LATE_SPAN,
+        });
+    }
+
+    /// Drops the hinge starts before `earliest` (less `REFINE_MARGIN`)
+    /// and the samples before it less `KNOT_PRE_SPAN`.
+    fn keep_from(&mut self, earliest: f64) {
         while self
             .samples
             .front()
@@ -507,7 +557,15 @@ impl Knot {
         }
         if self.changed_at.is_some_and(|tc| t - tc > KNOT_SPAN) {
             self.ended = true;
+            if let Some(tk) = self.late_knot() {
+                // The samples kept as for a knot detected at tk.
+                self.keep_from(tk - REFINE_SPAN);
+                self.time = Some(tk);
+                self.late = Some(tk);
+                return Some(t - tk);
+            }
             self.samples = VecDeque::new();
+            self.starts = VecDeque::new();
             return None;
         }
         if !valid {
@@ -559,6 +617,9 @@ impl Knot {
                 .map(|(l, (&x, inf))| (l, x * x * inf))
                 .fold((0, 0.0), |best, c| if c.1 > best.1 { c } else { best });
             let lag = KNOT_LAG_MIN + l as f64 * KNOT_GRID;
+            // The samples back to the earliest candidate of a knot
+            // detected now.
+            self.keep_from(t - KNOT_LAG_MAX - KNOT_GRID - REFINE_SPAN);
             self.time = Some(t - lag);
             self.pending = self.time;
             return Some(lag);
@@ -590,8 +651,12 @@ impl Knot {
         eq: &mut EquationRate,
         memory: f64,
     ) -> bool {
-        let detection = self.pending.is_some();
-        if let (Some(k), Some(last)) = (self.refined_knot(age), self.samples.back()) {
+        let detection = self.pending.is_some() || self.late.is_some();
+        let found = match self.late.take() {
+            Some(tk) => self.sample_at(tk),
+            None => self.refined_knot(age),
+        };
+        if let (Some(k), Some(last)) = (found, self.samples.back()) {
             let (tk, age) = (self.samples[k].t, last.t - self.samples[k].t);
             self.time = Some(tk);
             let knotted = self.knotted(k);
@@ -623,6 +688,10 @@ impl Knot {
                     .zip(&known)
                     .map(|((s, phi), &y)| s.mass_equation_with(phi, y, rate_memory)),
             );
+            // Solved now: the replay only summed (its estimate would be
+            // the old one until the next sample).
+            eq.fit
+                .resolve(&last.reference[..2], last.phase, rate_memory);
         }
         if detection {
             rate.restart_at_knot();
@@ -756,7 +825,7 @@ impl Knot {
             if tc <= from || self.start_at(tc).is_none() {
                 continue;
             }
-            let crit = self.residual(&self.knotted(k), t, from);
+            let (crit, _) = self.residual(&self.knotted(k), t, from);
             if crit < best.1 {
                 best = (Some(k), crit);
             }
@@ -768,11 +837,12 @@ impl Knot {
     /// demodulated over half drive cycles, from the time `from` to the
     /// present `t`, with the regressors `knotted` (see
     /// [`Knot::refined_knot`]).
-    fn residual(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> f64 {
+    fn residual(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> (f64, usize) {
         let ratio = self.scale[1] / self.scale[0];
         let (mut ata, mut atb, mut btb) = (SMatrix::<f64, 4, 4>::zeros(), SVector::zeros(), 0.0);
         let (mut ys, mut yc, mut ps, mut pc) = (0.0, 0.0, SVector::zeros(), SVector::zeros());
         let mut start = None::<f64>;
+        let mut batches = 0;
         let samples = self.samples.iter().zip(knotted);
         for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
             let carry = ratio * (s.t - t);
@@ -791,13 +861,106 @@ impl Knot {
                 ata += ps * ps.transpose() + pc * pc.transpose();
                 atb += ps * ys + pc * yc;
                 btb += ys * ys + yc * yc;
+                batches += 1;
                 (ys, yc, ps, pc, start) = (0.0, 0.0, SVector::zeros(), SVector::zeros(), None);
             }
         }
         match ata.cholesky() {
-            Some(c) => btb - atb.dot(&c.solve(&atb)),
-            None => f64::INFINITY,
+            Some(c) => (btb - atb.dot(&c.solve(&atb)), batches),
+            None => (f64::INFINITY, batches),
         }
+    }
+
+    /// As [`Knot::residual`] for the coupling fit's equation: all its NP
+    /// unknowns fitted, its known side L[F − KZ], the residuals
+    /// demodulated at both tones (4 equations a half cycle); the sum and
+    /// the half cycles.
+    fn residual_coupled(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> (f64, usize) {
+        let ratio: [f64; NP] = std::array::from_fn(|i| {
+            if i % 2 == 1 {
+                self.scale[i] / self.scale[i - 1]
+            } else {
+                0.0
+            }
+        });
+        let mut ata = SMatrix::<f64, NP, NP>::zeros();
+        let (mut atb, mut btb) = (SVector::<f64, NP>::zeros(), 0.0);
+        let mut y = [0.0; 4];
+        let mut p = [SVector::<f64, NP>::zeros(); 4];
+        let mut start = None::<f64>;
+        let mut batches = 0;
+        let samples = self.samples.iter().zip(knotted);
+        for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
+            let x = SVector::<f64, NP>::from_fn(|i, _| {
+                if i % 2 == 1 {
+                    phi[i] + ratio[i] * (s.t - t) * phi[i - 1]
+                } else {
+                    phi[i]
+                }
+            });
+            let p0 = *start.get_or_insert(s.phase);
+            for j in 0..4 {
+                y[j] += s.y * s.reference[j];
+                p[j] += x * s.reference[j];
+            }
+            if (s.phase - p0).rem_euclid(2.0 * PI) > PI {
+                for j in 0..4 {
+                    ata += p[j] * p[j].transpose();
+                    atb += p[j] * y[j];
+                    btb += y[j] * y[j];
+                }
+                batches += 1;
+                (y, p, start) = ([0.0; 4], [SVector::zeros(); 4], None);
+            }
+        }
+        match ata.cholesky() {
+            Some(c) => (btb - atb.dot(&c.solve(&atb)), batches),
+            None => (f64::INFINITY, batches),
+        }
+    }
+
+    /// The knot sought after the fact, where the test ends without one
+    /// (the burn found under way): the least squares of the coupling fit's
+    /// equation ([`Knot::residual_coupled`]) over the kept samples for
+    /// candidates every `KNOT_GRID` from `LATE_SPAN` back to
+    /// `KNOT_LAG_MIN` back, then every `REFINE_STEP` within a grid step of
+    /// the best. The knot if its residual sum of squares S_k is below S₀,
+    /// the equation's with the samples as recorded (the fits' model,
+    /// linear throughout: no knot in the span), by more than `KNOT_Z`²
+    /// times the residual variance S_k/(4n − NP) (4 equations for each of
+    /// the n half cycles, NP unknowns; the knot's time is the one
+    /// parameter the two models differ by), and not the oldest candidate
+    /// (a knot at or before the span's start).
+    fn late_knot(&self) -> Option<f64> {
+        let t = self.samples.back()?.t;
+        let from = self.samples.front()?.t + REFINE_MARGIN;
+        let candidate = |tc: f64| -> Option<(usize, f64)> {
+            let k = self.sample_at(tc)?;
+            let tc = self.samples[k].t;
+            if tc <= from || self.start_at(tc).is_none() {
+                return None;
+            }
+            Some((k, self.residual_coupled(&self.knotted(k), t, from).0))
+        };
+        let least = |c: &(usize, f64), d: &(usize, f64)| c.1.total_cmp(&d.1);
+        let n = ((LATE_SPAN - KNOT_LAG_MIN) / KNOT_GRID).round() as i32;
+        let coarse: Vec<(usize, f64)> = (0..=n)
+            .filter_map(|j| candidate(t - LATE_SPAN + j as f64 * KNOT_GRID))
+            .collect();
+        let best = coarse.iter().copied().min_by(least)?;
+        if best.0 == coarse[0].0 {
+            return None;
+        }
+        let tc = self.samples[best.0].t;
+        let m = (KNOT_GRID / REFINE_STEP).round() as i32;
+        let (k, s_k) = (-m..=m)
+            .filter_map(|j| candidate(tc + j as f64 * REFINE_STEP))
+            .chain([best])
+            .min_by(least)?;
+        let recorded: Vec<[f64; NP]> = self.samples.iter().map(|s| s.phi).collect();
+        let (s_0, batches) = self.residual_coupled(&recorded, t, from);
+        let variance = s_k / ((4 * batches).saturating_sub(NP).max(1) as f64);
+        (s_0 - s_k > KNOT_Z * KNOT_Z * variance).then(|| self.samples[k].t)
     }
 }
 
@@ -808,6 +971,12 @@ impl Knot {
 const REFINE_SPAN: f64 = 0.1;
 const REFINE_STEP: f64 = 0.001;
 const REFINE_MARGIN: f64 = 0.01;
+/// How far back the knot is sought after the fact, s (the samples kept
+/// before a knot, `KNOT_PRE_SPAN` more): beyond the time from ignition to
+/// the test's end (the mass moved by `KNOT_MOVED`, or `KNOT_SPAN` after
+/// the rate line's restart; printed in `tests/mode4.rs`); an older knot is
+/// found at the span's start, and rejected.
+const LATE_SPAN: f64 = 2.5;
 /// Age of the detected knot at which its time is refined again and the
 /// equation fit rebuilt, s: the longer the burn after the knot, the better
 /// its time is found (the mass before the knot against the burn after
@@ -859,6 +1028,7 @@ impl RateFit {
         self.fit.restart();
         self.holdoff = self.short;
         self.mean_miss = 0.0;
+        self.span = 0.0;
     }
 }
 
