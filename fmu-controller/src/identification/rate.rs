@@ -484,7 +484,7 @@ impl Knot {
         });
         if self
             .pending
-            .is_none_or(|tk| t <= tk + 0.25 * REFINE_SPAN + REFINE_MARGIN)
+            .is_none_or(|tk| t <= tk + 0.25 * REFINE_SPAN + REFINE_MARGIN + SAME_INSTANT)
         {
             let column = |ch: usize| -> [f64; 6] { std::array::from_fn(|i| filters.x[(i, ch)]) };
             let (xz, xtz) = (column(CH_Z), column(CH_TZ));
@@ -515,14 +515,14 @@ impl Knot {
         while self
             .samples
             .front()
-            .is_some_and(|s| s.t < earliest - 2.0 * REFINE_MARGIN - KNOT_PRE_SPAN)
+            .is_some_and(|s| s.t < earliest - 2.0 * REFINE_MARGIN - KNOT_PRE_SPAN - SAME_INSTANT)
         {
             self.samples.pop_front();
         }
         while self
             .starts
             .front()
-            .is_some_and(|s| s.t < earliest - REFINE_MARGIN)
+            .is_some_and(|s| s.t < earliest - REFINE_MARGIN - SAME_INSTANT)
         {
             self.starts.pop_front();
         }
@@ -818,7 +818,7 @@ impl Knot {
     /// differences); the sample of the least residual sum of squares.
     fn refined_knot(&self, age: f64) -> Option<usize> {
         let t = self.samples.back()?.t;
-        let from = self.samples.front()?.t + REFINE_MARGIN;
+        let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let detected = t - age;
         let n = (REFINE_SPAN / REFINE_STEP).round() as i32;
         let mut best = (self.sample_at(detected), f64::INFINITY);
@@ -938,7 +938,7 @@ impl Knot {
     /// (a knot at or before the span's start).
     fn late_knot(&self) -> Option<f64> {
         let t = self.samples.back()?.t;
-        let from = self.samples.front()?.t + REFINE_MARGIN;
+        let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let candidate = |tc: f64| -> Option<(usize, f64)> {
             let k = self.sample_at(tc)?;
             let tc = self.samples[k].t;
@@ -976,6 +976,12 @@ impl Knot {
 const REFINE_SPAN: f64 = 0.1;
 const REFINE_STEP: f64 = 0.001;
 const REFINE_MARGIN: f64 = 0.01;
+/// Times closer than this are one instant, s: the span's edges fall on
+/// step boundaries, whose times two masters round differently (a sum of
+/// steps against a count of nanoseconds, 1e-12 apart after minutes), so
+/// that an edge compared exactly would take or leave a sample, and with
+/// it shift every half-cycle batch, by the rounding (far below any step).
+const SAME_INSTANT: f64 = 1e-7;
 /// How far back the knot is sought after the fact, s (the samples kept
 /// before a knot, `KNOT_PRE_SPAN` more): beyond the time from ignition to
 /// the test's end (the mass moved by `KNOT_MOVED`, or `KNOT_SPAN` after
