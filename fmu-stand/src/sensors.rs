@@ -77,10 +77,11 @@ fn cell_noise(key: u64, index: u64) -> (f64, f64) {
 /// boundary are on it, so that intervals on the cell grid add up exactly.
 pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // Non-negative throughout, where truncation is the floor and
-    // truncating x + 0.5 rounds (far below 2^52 cells).
+    // truncating x + 0.5 rounds (far below 2^52 cells; the casts through
+    // i64, one instruction each way).
     let snap = |x: f64| {
         let x = x.max(0.0);
-        let r = (x + 0.5) as u64 as f64;
+        let r = (x + 0.5) as i64 as f64;
         if (x - r).abs() < 1e-6 {
             r
         } else {
@@ -89,24 +90,24 @@ pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     };
     let (a, b) = (snap(from), snap(to));
     let key = seed_key(seed);
-    let first = a as u64;
+    let first = a as i64;
     let k_first = first as f64;
     if b <= k_first + 1.0 {
-        return cell_noise(key, first);
+        return cell_noise(key, first as u64);
     }
     // The cells first..=last, b past the first's end: the first weighted
     // by its overlap (k + 1) − a, the last by b − k, those between by 1.
-    let end = b as u64;
+    let end = b as i64;
     let last = if end as f64 == b { end - 1 } else { end };
-    let (f, r) = cell_noise(key, first);
+    let (f, r) = cell_noise(key, first as u64);
     let w = k_first + 1.0 - a;
     let (mut front, mut rear) = (w * f, w * r);
     for index in first + 1..last {
-        let (f, r) = cell_noise(key, index);
+        let (f, r) = cell_noise(key, index as u64);
         front += f;
         rear += r;
     }
-    let (f, r) = cell_noise(key, last);
+    let (f, r) = cell_noise(key, last as u64);
     let w = b - last as f64;
     front += w * f;
     rear += w * r;
