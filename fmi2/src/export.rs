@@ -1350,7 +1350,8 @@ pub unsafe fn do_step<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         guard::<M>(c, f, |inst| {
-            if !(h > 0.0 && h.is_finite()) {
+            // Positive and finite in two comparisons (NaN fails both).
+            if !(h > 0.0 && h < f64::INFINITY) {
                 return Err(err(format!(
                     "{}: communicationStepSize = {h} must be positive and finite",
                     f.name()

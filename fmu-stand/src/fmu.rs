@@ -388,7 +388,8 @@ impl Model for ThrustStand {
     }
 
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
-        if !(h > 0.0 && h.is_finite()) {
+        // Positive and finite in two comparisons (NaN fails both).
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Err(ModelError::error(format!(
                 "communicationStepSize = {h} is out of range; allowed (0, inf) s"
             )));
