@@ -495,7 +495,7 @@ fn mass_rate_follows_the_burn() {
     // ignition), on the coupling fit's whole equation (see `rate.rs`; on
     // the mass equation, its known side carrying the coupling fit's
     // estimates across the knot, the minimum fell 135-185 ms early), and
-    // all fits re-fitted with it: over noise seeds 1-12 the knot 1 ms
+    // all fits re-fitted with it: over noise seeds 1-12 the knot 2 ms
     // early to 32 ms late (its statistic 638-1264 against the threshold
     // 64; 313 searches forced once a second on the runs without ignition
     // of `knot_false_alarms_without_ignition`, a diagnosis not kept, gave
@@ -517,7 +517,7 @@ fn mass_rate_follows_the_burn() {
         knots[0]
     );
     // 1-DOF: met from 6 s after ignition on each of noise seeds 1-12, from
-    // 1 s on 11 of them (seed 7: 2.22 %, within 2 % for 99.97 % of the
+    // 1 s on 11 of them (seed 7: 2.29 %, within 2 % for 99.96 % of the
     // time). The knot is found on its 20 ms grid, its time refined on
     // the mass equation (the model exact for a knot at the candidate: each
     // coefficient constant before it, the filtered hinge after it), the
@@ -527,7 +527,7 @@ fn mass_rate_follows_the_burn() {
     // which has the burn since the knot, until the line restarted at the
     // detection has settled (5.7 s after it). Over seeds 1-12 the refined knot
     // is 7 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
-    // 0.15 %); from 1 s after ignition worst 0.71-2.22 %, within 2 % for
+    // 0.15 %); from 1 s after ignition worst 0.66-2.29 %, within 2 % for
     // 100 % of the time on 11 seeds; from 6 s worst 0.05-0.13 %. What is
     // left 1 s after ignition is the knot's timing error (about 0.1 % of
     // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
@@ -544,7 +544,7 @@ fn mass_rate_follows_the_burn() {
     // early (1.2 %, 0.1 %); the linear burn with ignition at 15 s: 11 ms
     // late and 5 ms early (worst 1-14 s after ignition 1.8 % and 2.2 %;
     // noise-free 6 ms early). Asserted: the worst from 1 s below 2.5 %, the
-    // twelve seeds' worst 2.22 % with 0.28 % more (a knot 3 ms further off
+    // twelve seeds' worst 2.29 % with 0.21 % more (a knot 2 ms further off
     // than seed 7's, at 0.1 % per ms), and within 2 % for 99 % of
     // the time from 1 s (seed 1 with the second refinement at 0.7 s, worst
     // 3.0 %, was outside 2 % for 0.32 s, 0.55 % of the window).
