@@ -764,30 +764,46 @@ impl Knot {
             phi
         });
         let mut knotted: Vec<[f64; NP]> = pre.collect();
-        let post = self.samples.iter().skip(k + 1);
-        match (self.start_at(tk), self.bank.clone()) {
-            (Some(start), Some(mut bank)) => {
-                let [z, tz, p, tp] = start.states;
-                let impulse: [f64; 6] = std::array::from_fn(|i| bank.ss.b[i] * start.z);
-                for (ch, x) in [tz, z, impulse, tp, p].iter().enumerate() {
-                    bank.x
-                        .set_column(ch, &SVector::<f64, 6>::from_column_slice(x));
-                }
-                let zero = [0.0; 5];
-                knotted.extend(post.map(|s| {
-                    bank.step(&zero, &zero, s.h);
-                    let [tz, z, b, tp, p] = std::array::from_fn(|ch| bank.outputs(ch));
-                    let d = [tz[2] - 2.0 * z[1] - b[0], tz[1] - z[0], tp[0], tp[1] - p[0]];
-                    let mut phi = s.phi;
-                    for (i, d) in d.iter().enumerate() {
-                        phi[2 * i + 1] -= self.scale[2 * i + 1] * d;
-                    }
-                    phi
-                }));
-            }
-            _ => knotted.extend(post.map(|s| s.phi)),
-        }
+        self.hinged(k, false, &mut knotted);
+        let n = knotted.len();
+        knotted.extend(self.samples.iter().skip(n).map(|s| s.phi));
         knotted
+    }
+
+    /// Appends to `out` the regressors of [`Knot::knotted`] after the
+    /// `k`-th sample, the hinge's corrections from L's free response from
+    /// the knot's state; with `negligible`, up to the sample after which
+    /// every channel's state is below `NEGLIGIBLE` times its largest at
+    /// the knot (the samples after it: their regressors as recorded).
+    /// None (the recorded regressors throughout) without a hinge start.
+    fn hinged(&self, k: usize, negligible: bool, out: &mut Vec<[f64; NP]>) {
+        let tk = self.samples[k].t;
+        let (Some(start), Some(mut bank)) = (self.start_at(tk), self.bank.clone()) else {
+            return;
+        };
+        let [z, tz, p, tp] = start.states;
+        let impulse: [f64; 6] = std::array::from_fn(|i| bank.ss.b[i] * start.z);
+        let states = [tz, z, impulse, tp, p];
+        for (ch, x) in states.iter().enumerate() {
+            bank.x
+                .set_column(ch, &SVector::<f64, 6>::from_column_slice(x));
+        }
+        let max_abs = |x: &[f64]| x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let floor: [f64; 5] = std::array::from_fn(|ch| NEGLIGIBLE * max_abs(&states[ch]));
+        let zero = [0.0; 5];
+        for s in self.samples.iter().skip(k + 1) {
+            bank.step(&zero, &zero, s.h);
+            let [tz, z, b, tp, p] = std::array::from_fn(|ch| bank.outputs(ch));
+            let d = [tz[2] - 2.0 * z[1] - b[0], tz[1] - z[0], tp[0], tp[1] - p[0]];
+            let mut phi = s.phi;
+            for (i, d) in d.iter().enumerate() {
+                phi[2 * i + 1] -= self.scale[2 * i + 1] * d;
+            }
+            out.push(phi);
+            if negligible && (0..5).all(|ch| max_abs(bank.x.column(ch).as_slice()) <= floor[ch]) {
+                return;
+            }
+        }
     }
 
     /// The hinge start kept for the sample at `t`.
@@ -881,21 +897,69 @@ impl Knot {
     /// demodulated at both tones (4 equations a half cycle); the sum and
     /// the half cycles.
     fn residual_coupled(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> (f64, usize) {
-        let ratio: [f64; NP] = std::array::from_fn(|i| {
+        let (mut ata, mut atb, mut btb) = (SMatrix::<f64, NP, NP>::zeros(), SVector::zeros(), 0.0);
+        let mut first = None::<usize>;
+        let mut batches = 0;
+        for (i, s) in self.samples.iter().enumerate().filter(|(_, s)| s.t >= from) {
+            let f = *first.get_or_insert(i);
+            if (s.phase - self.samples[f].phase).rem_euclid(2.0 * PI) > PI {
+                self.accumulate(f, i, t, |i| knotted[i], &mut ata, &mut atb, &mut btb);
+                batches += 1;
+                first = None;
+            }
+        }
+        match ata.cholesky() {
+            Some(c) => (btb - atb.dot(&c.solve(&atb)), batches),
+            None => (f64::INFINITY, batches),
+        }
+    }
+
+    /// The rate regressors' carry ratios (0 at the values').
+    fn ratios(&self) -> [f64; NP] {
+        std::array::from_fn(|i| {
             if i % 2 == 1 {
                 self.scale[i] / self.scale[i - 1]
             } else {
                 0.0
             }
-        });
-        let mut ata = SMatrix::<f64, NP, NP>::zeros();
-        let (mut atb, mut btb) = (SVector::<f64, NP>::zeros(), 0.0);
+        })
+    }
+
+    /// Adds to the normal equations of [`Knot::residual_coupled`] the
+    /// half-cycle batch of the samples `f..=l` with the regressors `phi`.
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate(
+        &self,
+        f: usize,
+        l: usize,
+        t: f64,
+        phi: impl Fn(usize) -> [f64; NP],
+        ata: &mut SMatrix<f64, NP, NP>,
+        atb: &mut SVector<f64, NP>,
+        btb: &mut f64,
+    ) {
+        let (p, y) = self.rows(f, l, t, phi);
+        for j in 0..4 {
+            *ata += p[j] * p[j].transpose();
+            *atb += p[j] * y[j];
+            *btb += y[j] * y[j];
+        }
+    }
+
+    /// The demodulated rows and known sides of the half-cycle batch of
+    /// the samples `f..=l` with the regressors `phi`, carried to `t`.
+    fn rows(
+        &self,
+        f: usize,
+        l: usize,
+        t: f64,
+        phi: impl Fn(usize) -> [f64; NP],
+    ) -> ([SVector<f64, NP>; 4], [f64; 4]) {
+        let ratio = self.ratios();
         let mut y = [0.0; 4];
         let mut p = [SVector::<f64, NP>::zeros(); 4];
-        let mut start = None::<f64>;
-        let mut batches = 0;
-        let samples = self.samples.iter().zip(knotted);
-        for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
+        for i in f..=l {
+            let (s, phi) = (&self.samples[i], phi(i));
             let x = SVector::<f64, NP>::from_fn(|i, _| {
                 if i % 2 == 1 {
                     phi[i] + ratio[i] * (s.t - t) * phi[i - 1]
@@ -903,25 +967,12 @@ impl Knot {
                     phi[i]
                 }
             });
-            let p0 = *start.get_or_insert(s.phase);
             for j in 0..4 {
                 y[j] += s.y * s.reference[j];
                 p[j] += x * s.reference[j];
             }
-            if (s.phase - p0).rem_euclid(2.0 * PI) > PI {
-                for j in 0..4 {
-                    ata += p[j] * p[j].transpose();
-                    atb += p[j] * y[j];
-                    btb += y[j] * y[j];
-                }
-                batches += 1;
-                (y, p, start) = ([0.0; 4], [SVector::zeros(); 4], None);
-            }
         }
-        match ata.cholesky() {
-            Some(c) => (btb - atb.dot(&c.solve(&atb)), batches),
-            None => (f64::INFINITY, batches),
-        }
+        (p, y)
     }
 
     /// The knot sought after the fact, where the test ends without one
@@ -939,13 +990,15 @@ impl Knot {
     fn late_knot(&self) -> Option<f64> {
         let t = self.samples.back()?.t;
         let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
-        let candidate = |tc: f64| -> Option<(usize, f64)> {
+        let sums = LateSums::new(self, t, from);
+        let mut post = Vec::new();
+        let mut candidate = |tc: f64| -> Option<(usize, f64)> {
             let k = self.sample_at(tc)?;
             let tc = self.samples[k].t;
             if tc <= from || self.start_at(tc).is_none() {
                 return None;
             }
-            Some((k, self.residual_coupled(&self.knotted(k), t, from).0))
+            Some((k, sums.residual(self, k, t, &mut post)))
         };
         let least = |c: &(usize, f64), d: &(usize, f64)| c.1.total_cmp(&d.1);
         let n = ((LATE_SPAN - KNOT_LAG_MIN) / KNOT_GRID).round() as i32;
@@ -966,6 +1019,239 @@ impl Knot {
         let (s_0, batches) = self.residual_coupled(&recorded, t, from);
         let variance = s_k / ((4 * batches).saturating_sub(NP).max(1) as f64);
         (s_0 - s_k > KNOT_Z * KNOT_Z * variance).then(|| self.samples[k].t)
+    }
+}
+
+/// [`Knot::residual_coupled`] for [`Knot::late_knot`]'s candidates from
+/// per-batch sums. Before the knot t_k a sample's rate regressors carried
+/// to the present t are (t_k − t)·ratio·φ_value, linear in t_k: a half
+/// cycle's demodulated rows are a + (t_k − t)·c, its normal equations
+/// AA + τ(AC + CA) + τ²CC (τ = t_k − t), summed over the batches before
+/// the knot once. After the hinge's correction is negligible (see
+/// `NEGLIGIBLE`) the regressors are the recorded ones, the same for
+/// every candidate: their batches' normal equations summed once from the
+/// end. Only the batches between are accumulated for each candidate.
+struct LateSums {
+    /// The closed half-cycle batches: first and last sample.
+    batches: Vec<(usize, usize)>,
+    /// Over the batches before the b-th: AA, AC + CA, CC, Ay, Cy, y².
+    pre: Vec<Normal>,
+    /// Over the batches from the b-th on, the recorded regressors: the
+    /// normal matrix, right side and y².
+    rec: Vec<(SMatrix<f64, NP, NP>, SVector<f64, NP>, f64)>,
+    /// Each batch's demodulated rows and known sides, the recorded
+    /// regressors.
+    rows: Vec<([SVector<f64, NP>; 4], [f64; 4])>,
+    /// Where every kept sample's step has one discretization Φ: L's
+    /// outputs x₂, ωc x₃, ωc² x₄ n steps after a state x, as the rows
+    /// r·Φⁿ (n = 1, 2, ...), up to the n after which their largest entry
+    /// is below `NEGLIGIBLE` times that at n = 0 (ωc²): the hinge's free
+    /// response in 8 dot products a sample instead of 5 filter steps.
+    free: Option<Vec<[SVector<f64, 6>; 3]>>,
+}
+
+#[derive(Clone, Copy)]
+struct Normal {
+    aa: SMatrix<f64, NP, NP>,
+    ac: SMatrix<f64, NP, NP>,
+    cc: SMatrix<f64, NP, NP>,
+    ay: SVector<f64, NP>,
+    cy: SVector<f64, NP>,
+    yy: f64,
+}
+
+/// The hinge's free response is negligible once L's state (each
+/// channel's, or the rows r·Φⁿ that read it) is below this fraction of
+/// its largest at the knot: L is stable, so from there on the corrections
+/// to the rate regressors stay below 1e-13 of their bound at the knot, and
+/// the residual sums change by that fraction of the corrections' share at
+/// most, as little as the rounding of sums over thousands of samples
+/// (1e-16 each): a candidate's residual moves only where it ties another's
+/// to about 1e-13.
+const NEGLIGIBLE: f64 = 1e-13;
+
+impl LateSums {
+    fn new(knot: &Knot, t: f64, from: f64) -> Self {
+        let ratio = knot.ratios();
+        let samples = &knot.samples;
+        let mut batches = Vec::new();
+        let mut first = None::<usize>;
+        for (i, s) in samples.iter().enumerate().filter(|(_, s)| s.t >= from) {
+            let f = *first.get_or_insert(i);
+            if (s.phase - samples[f].phase).rem_euclid(2.0 * PI) > PI {
+                batches.push((f, i));
+                first = None;
+            }
+        }
+        let zero = Normal {
+            aa: SMatrix::zeros(),
+            ac: SMatrix::zeros(),
+            cc: SMatrix::zeros(),
+            ay: SVector::zeros(),
+            cy: SVector::zeros(),
+            yy: 0.0,
+        };
+        let mut pre = vec![zero];
+        for &(f, l) in &batches {
+            let mut a = [SVector::<f64, NP>::zeros(); 4];
+            let mut c = [SVector::<f64, NP>::zeros(); 4];
+            let mut y = [0.0; 4];
+            for s in samples.range(f..=l) {
+                let xa =
+                    SVector::<f64, NP>::from_fn(|i, _| if i % 2 == 1 { 0.0 } else { s.phi[i] });
+                let xc = SVector::<f64, NP>::from_fn(|i, _| {
+                    if i % 2 == 1 {
+                        ratio[i] * s.phi[i - 1]
+                    } else {
+                        0.0
+                    }
+                });
+                for j in 0..4 {
+                    y[j] += s.y * s.reference[j];
+                    a[j] += xa * s.reference[j];
+                    c[j] += xc * s.reference[j];
+                }
+            }
+            let mut n = *pre.last().expect("the empty sum");
+            for j in 0..4 {
+                n.aa += a[j] * a[j].transpose();
+                n.ac += a[j] * c[j].transpose() + c[j] * a[j].transpose();
+                n.cc += c[j] * c[j].transpose();
+                n.ay += a[j] * y[j];
+                n.cy += c[j] * y[j];
+                n.yy += y[j] * y[j];
+            }
+            pre.push(n);
+        }
+        let mut rec = vec![(SMatrix::zeros(), SVector::zeros(), 0.0); batches.len() + 1];
+        for (b, &(f, l)) in batches.iter().enumerate().rev() {
+            let (mut ata, mut atb, mut btb) = rec[b + 1];
+            knot.accumulate(f, l, t, |i| samples[i].phi, &mut ata, &mut atb, &mut btb);
+            rec[b] = (ata, atb, btb);
+        }
+        let free = knot.bank.as_ref().and_then(|bank| {
+            let h = samples.front()?.h;
+            if samples.iter().any(|s| (s.h - h).abs() > 1e-12 * h) {
+                return None;
+            }
+            let mut bank = bank.clone();
+            bank.use_step(h);
+            let phi_t = bank.steps[bank.order[0]].phi.transpose();
+            let e =
+                |i: usize, g: f64| SVector::<f64, 6>::from_fn(|j, _| if j == i { g } else { 0.0 });
+            let mut rows = [e(2, 1.0), e(3, bank.wc), e(4, bank.wc * bank.wc)];
+            let max_abs = |r: &[SVector<f64, 6>; 3]| r.iter().map(|r| r.amax()).fold(0.0, f64::max);
+            let floor = NEGLIGIBLE * max_abs(&rows);
+            let mut free = Vec::new();
+            while free.len() < samples.len() {
+                rows = rows.map(|r| phi_t * r);
+                free.push(rows);
+                if max_abs(&rows) <= floor {
+                    break;
+                }
+            }
+            Some(free)
+        });
+        let rows = batches
+            .iter()
+            .map(|&(f, l)| knot.rows(f, l, t, |i| samples[i].phi))
+            .collect();
+        LateSums {
+            batches,
+            pre,
+            rec,
+            rows,
+            free,
+        }
+    }
+
+    /// The corrections of [`Knot::hinged`] (with `negligible`) to the
+    /// rate regressors after the `k`-th sample, from the rows `free`.
+    fn hinged(&self, knot: &Knot, k: usize, post: &mut Vec<[f64; 4]>) {
+        let Some(free) = &self.free else {
+            let mut phi = Vec::new();
+            knot.hinged(k, true, &mut phi);
+            let rate = |(s, phi): (&Absorbed, &[f64; NP])| -> [f64; 4] {
+                std::array::from_fn(|i| s.phi[2 * i + 1] - phi[2 * i + 1])
+            };
+            return post.extend(knot.samples.iter().skip(k + 1).zip(&phi).map(rate));
+        };
+        let samples = &knot.samples;
+        let (Some(start), Some(bank)) = (knot.start_at(samples[k].t), &knot.bank) else {
+            return;
+        };
+        let [z, tz, p, tp] = start.states.map(SVector::<f64, 6>::from);
+        let b = SVector::<f64, 6>::from_fn(|i, _| bank.ss.b[i] * start.z);
+        for [r2, r3, r4] in free.iter().take(samples.len() - k - 1) {
+            let d = [
+                r4.dot(&tz) - 2.0 * r3.dot(&z) - r2.dot(&b),
+                r3.dot(&tz) - r2.dot(&z),
+                r2.dot(&tp),
+                r3.dot(&tp) - r2.dot(&p),
+            ];
+            post.push(std::array::from_fn(|i| knot.scale[2 * i + 1] * d[i]));
+        }
+    }
+
+    /// The residual sum of squares with the knot at the `k`-th sample
+    /// (`post`: room for the hinge's regressors).
+    fn residual(&self, knot: &Knot, k: usize, t: f64, post: &mut Vec<[f64; 4]>) -> f64 {
+        let samples = &knot.samples;
+        let tk = samples[k].t;
+        post.clear();
+        self.hinged(knot, k, post);
+        let m = k + 1 + post.len();
+        let b0 = self.batches.partition_point(|b| b.1 <= k);
+        let b1 = self.batches.partition_point(|b| b.0 < m).max(b0);
+        let n = &self.pre[b0];
+        let tau = tk - t;
+        let mut ata = n.aa + n.ac * tau + n.cc * (tau * tau);
+        let mut atb = n.ay + n.cy * tau;
+        let mut btb = n.yy;
+        let (r_ata, r_atb, r_btb) = &self.rec[b1];
+        ata += r_ata;
+        atb += r_atb;
+        btb += r_btb;
+        let ratio = |i: usize| knot.scale[i + 1] / knot.scale[i];
+        let phi = |i: usize| -> [f64; NP] {
+            let s = &samples[i];
+            let mut phi = s.phi;
+            if i <= k {
+                for i in (0..NP).step_by(2) {
+                    phi[i + 1] = (tk - s.t) * ratio(i) * phi[i];
+                }
+            } else if i < m {
+                for (q, c) in post[i - k - 1].iter().enumerate() {
+                    phi[2 * q + 1] -= c;
+                }
+            }
+            phi
+        };
+        for (b, &(f, l)) in self.batches.iter().enumerate().take(b1).skip(b0) {
+            if f <= k {
+                knot.accumulate(f, l, t, phi, &mut ata, &mut atb, &mut btb);
+                continue;
+            }
+            // After the knot: the recorded rows less the corrections.
+            let (mut p, y) = self.rows[b];
+            for i in f..=l.min(m - 1) {
+                let (s, c) = (&samples[i], &post[i - k - 1]);
+                for (p, r) in p.iter_mut().zip(&s.reference) {
+                    for (q, c) in c.iter().enumerate() {
+                        p[2 * q + 1] -= c * r;
+                    }
+                }
+            }
+            for (p, y) in p.iter().zip(y) {
+                ata += p * p.transpose();
+                atb += p * y;
+                btb += y * y;
+            }
+        }
+        match ata.cholesky() {
+            Some(c) => btb - atb.dot(&c.solve(&atb)),
+            None => f64::INFINITY,
+        }
     }
 }
 
