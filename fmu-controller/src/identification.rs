@@ -1246,6 +1246,7 @@ struct PitchExcitation {
     last_batch: Option<[f64; 2]>,
     batch_phase: f64,
     noise: f64,
+    exps: ExpCache,
 }
 
 impl PitchExcitation {
@@ -1257,13 +1258,14 @@ impl PitchExcitation {
             last_batch: None,
             batch_phase: 0.0,
             noise: 0.0,
+            exps: ExpCache::new(),
         }
     }
 
     /// Takes L[ψ] after a step `h` with the drive's references and phase;
     /// returns the SNR.
     fn update(&mut self, h: f64, lp: f64, drive: &[f64], phase: f64) -> f64 {
-        let lambda = (-h / self.memory).exp();
+        let lambda = self.exps.exp(-h / self.memory);
         self.noise *= lambda * lambda;
         for ((c, b), z) in self.coherent.iter_mut().zip(&mut self.batch).zip(drive) {
             *c = lambda * *c + z * lp;
@@ -1462,11 +1464,10 @@ impl MassEstimator {
         );
         // The coupling terms in until the fits have data enough (see
         // `valid`), while the gate's SNR builds up on any stand.
-        let learning = self.t - self.started <= 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
-        let coupling_gain = if learning {
-            1.0
-        } else {
+        let coupling_gain = if self.data_enough() {
             PitchExcitation::gain(self.pitch_snr)
+        } else {
+            1.0
         };
         // Excited: the heave and the force (less the spring) have moved.
         self.excitation[0] = self.excitation[0].max(phi[I_M].abs());
@@ -1609,13 +1610,17 @@ impl MassEstimator {
 }
 
 impl MassEstimator {
+    /// Two memories of the coupling fit since the start.
+    fn data_enough(&self) -> bool {
+        self.t - self.started > 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO
+    }
+
     /// The fit has data enough, has been excited (the heave and the force
     /// less the spring have moved) and the mass's relative uncertainty is
     /// small.
     fn valid(&self, mass: f64, mass_std: f64) -> bool {
-        let enough = self.t - self.started > 2.0 * self.cfg.memory * COUPLING_MEMORY_RATIO;
         let excited = self.excitation.iter().all(|&x| x > 0.0);
-        enough
+        self.data_enough()
             && excited
             && mass.is_finite()
             && mass > 0.0
