@@ -1205,6 +1205,13 @@ pub const CURVATURE_MEMORY_RATIO: f64 = 10.0;
 /// Memory of the coupling fit relative to the mass fit's.
 pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
 
+/// Noise batches of the growing quadratic ([`rate::Curvature`]) relative
+/// to the mass fit's memory: twice it, where the combined mass's error is
+/// uncorrelated (its correlation time 0.13 s on the coupled stand,
+/// printed by `tests/mode4.rs`). Its data start a coupling fit's memory after a
+/// restart, when the fits have forgotten the knot's error.
+pub const GROWING_BATCH_RATIO: f64 = 2.0;
+
 /// The pitch's content at the drive tone, in units of its noise value,
 /// below which the coupling terms are left out of the mass fit's known
 /// side, and above which they are taken in full (see [`PitchExcitation`]).
@@ -1396,7 +1403,11 @@ impl MassEstimator {
             change: change_point::StepDetector::new(cfg.memory),
             knot: rate::Knot::new(cfg.memory, scale),
             rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
-            curvature: rate::Curvature::new(cfg.memory * CURVATURE_MEMORY_RATIO),
+            curvature: rate::Curvature::new(
+                cfg.memory * CURVATURE_MEMORY_RATIO,
+                cfg.memory * COUPLING_MEMORY_RATIO,
+                cfg.memory * GROWING_BATCH_RATIO,
+            ),
             pitch: PitchExcitation::new(cfg.memory * PITCH_MEMORY_RATIO),
             pitch_snr: 0.0,
         };
@@ -1577,10 +1588,11 @@ impl MassEstimator {
             line_rate
         };
         // Both take the rate constant over the rate memory: the lag of the
-        // curvature added back (see [`rate::Curvature`]).
+        // curvature added back, before that the growing quadratic's rate
+        // (see [`rate::Curvature`]).
         let mass_rate = if self.rate_started {
             self.curvature.update(h, mass);
-            lagging + self.curvature.correction(rate_memory)
+            self.curvature.mass_rate(lagging, rate_memory)
         } else {
             lagging
         };

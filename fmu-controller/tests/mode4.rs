@@ -501,8 +501,9 @@ fn mass_rate_follows_the_burn() {
     // of `knot_false_alarms_without_ignition`, a diagnosis not kept, gave
     // at most 42). Until then `mass_rate` is the line's: from 1 s after
     // ignition worst 78.8-79.3 %, within 2 % for 99.3 % of the time; from
-    // 2 s worst 0.70-1.46 %, from 6 s 0.68-1.46 % (the steady burn's, the
-    // line's again from 5.7 s after the knot's re-fit; the equation fit's
+    // 2 s worst 0.70-1.46 %, from 6 s 0.68-1.46 % (the steady burn's; the
+    // growing quadratic's from 4.5 s after the knot's re-fit, the line's
+    // with the correction from 15 s, see `rate::Curvature`; the equation fit's
     // Ṁ there would be 0.76-2.74 %, its known side carrying the coupling
     // fit's excursions). Asserted on each seed (`mass_rate_over_noise_seeds`)
     // and here: the knot within 50 ms (1.5× the twelve's worst; 50 ms is
@@ -524,11 +525,13 @@ fn mass_rate_follows_the_burn() {
     // fits re-fitted, and refined again 0.9 s after the detected knot with
     // the burn since, when the equation fit is rebuilt from the kept
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
-    // which has the burn since the knot, until the line restarted at the
-    // detection has settled (5.7 s after it). Over seeds 1-12 the refined knot
+    // which has the burn since the knot, until the growing quadratic
+    // through `mass` passes its own σ gate (5.5 s after ignition,
+    // `rate::Curvature`). Over seeds 1-12 the refined knot
     // is 7 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
     // 0.15 %); from 1 s after ignition worst 0.66-2.29 %, within 2 % for
-    // 100 % of the time on 11 seeds; from 6 s worst 0.05-0.13 %. What is
+    // 100 % of the time on 11 seeds; from 6 s worst 0.10-0.26 % (the growing
+    // quadratic's rate to 20 s, see `tabulated_burn_and_a_chunk`). What is
     // left 1 s after ignition is the knot's timing error (about 0.1 % of
     // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
     // (measured with the coupling terms always in the mass fit's known
@@ -861,11 +864,13 @@ const REGRESSIVE_SEEDS: i32 = 4;
 /// `mass_rate` against the true dM/dt on the regressive burn with the
 /// chunk (a central difference over 0.2 s of the stand's mass, clear of the
 /// chunk: exact to the profile's third derivative): the worst relative
-/// error from 6 s after ignition to the chunk, from the curvature
-/// correction's switch-on (`on`) to the chunk, 1-5 s after the chunk (the
-/// rate's step at the chunk learnt) and from 5 s after it to 1 s before
-/// burnout.
+/// error from 1 s, 2 s and 6 s after ignition to the chunk, from the
+/// growing quadratic's switch-on (`on`, see `rate::Curvature`) to the
+/// chunk, 1-5 s after the chunk (the rate's step at the chunk learnt) and
+/// from 5 s after it to 1 s before burnout.
 struct RegressiveRate {
+    from1: f64,
+    from2: f64,
     before: f64,
     on: f64,
     from_on: f64,
@@ -885,13 +890,16 @@ fn regressive_rate_errors(r: &Record) -> RegressiveRate {
             .fold(0.0, f64::max)
     };
     // The switch-on: the first one-step jump of `mass_rate` of more than
-    // 2 kg/s (the correction, (18/7)·T·M̈ ≈ 4-6 kg/s here; the line moves
-    // by hundredths of that per step) from 10 s after ignition to the chunk.
+    // 2 kg/s (the lag it ends, (18/7)·T·M̈ ≈ 4-6 kg/s here; the rate
+    // moves by hundredths of that per step) from 2 s after ignition (the
+    // knot found) to the chunk.
     let on = r
-        .idx(T_IGNITION + 10.0, T_CHUNK)
+        .idx(T_IGNITION + 2.0, T_CHUNK)
         .find(|&i| (r.mass_rate[i] - r.mass_rate[i - 1]).abs() > 2.0)
         .map_or(T_CHUNK, |i| r.t[i]);
     RegressiveRate {
+        from1: rate_err(T_IGNITION + 1.0, T_CHUNK - 0.1),
+        from2: rate_err(T_IGNITION + 2.0, T_CHUNK - 0.1),
         before: rate_err(T_IGNITION + 6.0, T_CHUNK - 0.1),
         on,
         from_on: rate_err(on + 0.05, T_CHUNK - 0.1),
@@ -902,9 +910,11 @@ fn regressive_rate_errors(r: &Record) -> RegressiveRate {
 
 fn print_regressive_rate_errors(seed: i32, e: &RegressiveRate) {
     println!(
-        "mass_rate (regressive burn, seed {seed}): worst {:.1} % from 6 s after ignition to the chunk ({:.1} % from the \
-         curvature correction's switch-on at {:.1} s), {:.1} % 1-5 s after the chunk, {:.1} % from 5 s after it to 1 s \
-         before burnout (target 2 %)",
+        "mass_rate (regressive burn, seed {seed}): worst to the chunk {:.1} % from 1 s after ignition, {:.1} % from 2 s, \
+         {:.1} % from 6 s ({:.1} % from the growing quadratic's switch-on at {:.2} s); {:.1} % 1-5 s after the chunk, \
+         {:.1} % from 5 s after it to 1 s before burnout (target 2 %)",
+        100.0 * e.from1,
+        100.0 * e.from2,
         100.0 * e.before,
         100.0 * e.from_on,
         e.on,
@@ -1021,13 +1031,23 @@ fn tabulated_burn_and_a_chunk() {
         correction_sd(4.0 * rate_memory),
         (1.0 + span) * (-span).exp()
     );
-    let (_, rate_early) = lag_at(T_IGNITION + 6.0);
-    let early_sd = 18.0 / 7.0 * rate_memory * 2.0 * (180.0 * density / 4f64.powi(5)).sqrt();
+    // What the mass since the fits' transient can tell of the rate: a
+    // quadratic with uniform weights over the L seconds since its data
+    // start has the rate's variance 192·S/L³ at the present (S of the
+    // mass's error from 3 s to 15 s after ignition, quieter than the run's).
+    let (sigma_early, tau_early, _) =
+        rate_scatter_from_mass(&tabulated, T_IGNITION + 3.0, T_IGNITION + 15.0, 1.0);
+    let density_early = 2.0 * sigma_early * sigma_early * tau_early;
+    let (_, rate_early) = lag_at(T_IGNITION + 4.0);
+    let growing_sd = |l: f64| 100.0 * (192.0 * density_early / l.powi(3)).sqrt() / rate_early.abs();
     println!(
-        "  the curvature 6 s after ignition from the 4 s since the swing (computed, uniform weights): σ(M̈) {:.2} kg/s², \
-         {early_sd:.1} kg/s in the rate, {:.1} % of it",
-        early_sd / (18.0 / 7.0 * rate_memory),
-        100.0 * (early_sd / rate_early).abs()
+        "  the growing quadratic's σ of the rate (computed, S = {density_early:.2} kg²·s 3-15 s after ignition, \
+         τ_c {:.0} ms): {:.2} / {:.2} / {:.2} % of the rate from L = 2 / 3 / 4 s of data (switched on below {:.2} %)",
+        1e3 * tau_early,
+        growing_sd(2.0),
+        growing_sd(3.0),
+        growing_sd(4.0),
+        100.0 * fmu_controller::identification::rate::GROWING_SIGMA
     );
     // The rate's step at the chunk: the stand's rate after it against the
     // chunk-free run's at the same time (central differences over ±0.1 s
@@ -1049,54 +1069,59 @@ fn tabulated_burn_and_a_chunk() {
     );
     let (lag_on, rate_on) = lag_at(e.on);
     println!(
-        "  the lag before the correction is applied (computed at {:.1} s): {:.1} % of the rate",
+        "  the lag of the rate before the growing quadratic's switch-on (computed at {:.1} s): {:.1} % of the rate",
         e.on,
         100.0 * (lag_on / rate_on).abs()
     );
-    // Not met before the chunk: the correction is applied once the
-    // quadratic has `CURVATURE_SPAN` memories of data since the burn was
-    // found under way (the mass moved by 1 %, about 1.5 s after ignition;
-    // the switch-on printed), because the fits' transient after ignition
-    // (on this coupled stand a swing of `mass` of 0.5 % over its first 2 s,
-    // printed by `mass_rate_follows_the_burn`) reads to the quadratic as a
-    // curvature of the order of 100 kg/s², which decays only as the window
-    // forgets it; applied earlier it broke the linear 2-DOF burn (a
-    // quadratic over 2.4 s from the line's start: from 6 s after ignition
-    // 29.6 %; restarted at the 1 % move, weighted by its significance from
-    // then on: 6.8 %). Until then the
-    // line's lag remains (printed: computed at the switch-on). Nor could
-    // the curvature be known to the 2 % much earlier: a quadratic over the
-    // 4 s from the end of the swing (ignition + 2 s) to 6 s after ignition
-    // has, at the density S above, σ(M̈) = 2·√(180·S/L⁵) (uniform
-    // weights; printed, with its share of the rate there). From the
-    // switch-on to the chunk the corrected rate is within 2 %. At the
-    // chunk the stand's rate itself steps: the propellant left is the
-    // profile's scaled by (r − f)/r (printed: against the chunk-free
-    // run's), while the line and the quadratic, their past moved by the
-    // step, keep the slope (a chunk taken as a step of M alone) and learn
-    // the new rate over their memories: 1-5 s after it above 2 % (the
-    // 1-DOF run below too). Learning it sooner from `mass` alone is not
-    // possible to the 2 %: a line through the mass at the chunk (known)
-    // over the L = 1 s after it has σ = √(3S/L³) (uniform weights;
-    // printed). From 5 s after it to 1 s before burnout
-    // about 2 %, where the rate is half the mean and the line's own
-    // scatter (computed above) is 0.6 % of it. T_c = 2T: the correction's
-    // scatter a third of the line's (computed above; at T_c = T twice
-    // it), its bias from M''' (−3.6·T_c·M''' in M̈) small on this profile
-    // (the table's points lie on a quadratic, its interpolation departs
-    // from it by little). Tried and not
-    // kept: a second line over twice the memory (2·ṁ_T − ṁ_2T: the 2-DOF
-    // burn's from 6 s after ignition 5.6 %, the longer line's tail of the
-    // ignition); a lead r + (18/7)·T·ṙ (ṙ a line through the rate: 40-90 %
-    // after ignition and the knot); the past forgotten at the chunk
+    // Met from 6 s after ignition to the chunk. The exponential
+    // quadratic's correction applies once it has `CURVATURE_SPAN` memories
+    // of data since the burn was found under way (the fits' transient after
+    // ignition, on this coupled stand a swing of `mass` of 0.5 % over its
+    // first 2 s, reads to it as a curvature of the order of 100 kg/s²);
+    // before that the growing quadratic (uniform weights over `mass` from a
+    // coupling fit's memory after the restart, past the transient) gives
+    // the rate once its own σ, from the batch means of its residuals, is
+    // below a third of the 2 % band: switched on about 5.8 s after
+    // ignition (printed), bound there by the 8 batches it needs (3.8 s of
+    // data), where its σ computed from the run's quiet S is already below
+    // the gate (printed). Until the switch-on the equation fit's lag of the
+    // curvature remains (printed: computed at the switch-on): from 2 s after
+    // ignition above 2 %. From 1 s the 2-DOF knot, found after the fact
+    // 1.3 s after ignition (see `mass_rate_follows_the_burn`), leaves the
+    // rate 79 % off. At the chunk the stand's rate itself steps: the
+    // propellant left is the profile's scaled by (r − f)/r (printed:
+    // against the chunk-free run's), while the line and the quadratic,
+    // their past moved by the step, keep the slope (a chunk taken as a
+    // step of M alone) and learn the new rate over their memories: 1-5 s
+    // after it above 2 % (the 1-DOF run below too). The stand's scaling is
+    // no route: r is the propellant left, which the estimator is not given
+    // (neither the burnout mass nor the profile). Learning it sooner from
+    // `mass` alone is not possible to the 2 %: a line through the mass at
+    // the chunk (known) over the L = 1 s after it has σ = √(3S/L³)
+    // (uniform weights; printed); a line with its level and slope free from
+    // 0.2 s after the detected step, the curvature held at the quadratic's
+    // before it (tried on seeds 1-4's recorded `mass`, not kept): 2-3 s
+    // after the chunk 1.6-3.6 %, 3-5 s 1.5-2.0 %, the step's re-estimate
+    // still in `mass`. From 5 s after it to 1 s before burnout about 2 %,
+    // where the rate is half the mean and the line's own scatter (computed
+    // above) is 0.6 % of it. T_c = 2T: the correction's scatter a third of
+    // the line's (computed above; at T_c = T twice it), its bias from M'''
+    // (−3.6·T_c·M''' in M̈) small on this profile (the table's points lie on
+    // a quadratic, its interpolation departs from it by little). Tried and
+    // not kept: a second line over twice the memory (2·ṁ_T − ṁ_2T: the
+    // 2-DOF burn's from 6 s after ignition 5.6 %, the longer line's tail of
+    // the ignition); a lead r + (18/7)·T·ṙ (ṙ a line through the rate:
+    // 40-90 % after ignition and the knot); the past forgotten at the chunk
     // instead of moved (restarted at each of repeated false steps the
-    // equation fit blew up); the correction weighted by M̈'s significance
-    // with the mass's noise density learnt from the quadratic's own
-    // one-step misses, which miss the mass's error at periods of the
-    // memory and longer (its variance 100× too small: the linear 2-DOF
-    // burn 2.25 % from 6 s); the quadratic's own Ṁ after the switch-on
-    // instead of the line's plus the correction (on this run's `mass`,
-    // T_c 1.8-4.8 s: 1-5 s after the chunk 2.7-4.8 %, no better).
+    // equation fit blew up); the exponential correction weighted by M̈'s
+    // significance with the mass's noise density learnt from the
+    // quadratic's own one-step misses, which miss the mass's error at
+    // periods of the memory and longer (its variance 100× too small: the
+    // linear 2-DOF burn 2.25 % from 6 s); the growing quadratic from the
+    // restart itself (the transient in its batches: switched on 10 s after
+    // ignition, 3.5 % from 6 s); the line plus the growing quadratic's
+    // correction (its M̈ noisier early than its own rate: variances 192
+    // against (18/7)²T²·720/L² in units of S/L³).
     // The 1-DOF burn: `mass_rate` is the equation fit's from the knot on,
     // with the same correction.
     let r1 = live(1, NOISE, 1e-3, &regressive(1, true));
@@ -1111,33 +1136,38 @@ fn tabulated_burn_and_a_chunk() {
         all.push(e);
     }
     let worst = |f: fn(&RegressiveRate) -> f64| all.iter().map(f).fold(0.0, f64::max);
-    let (before, on, settling, after) = (
+    let (from2, before, on, settling, after) = (
+        worst(|e| e.from2),
         worst(|e| e.before),
         worst(|e| e.from_on),
         worst(|e| e.settling),
         worst(|e| e.after),
     );
     println!(
-        "  over seeds 1-{REGRESSIVE_SEEDS}: worst {:.2} % from 6 s after ignition to the chunk, {:.2} % from the \
-         correction's switch-on to the chunk, {:.2} % 1-5 s after the chunk, {:.2} % from 5 s after it to 1 s before \
-         burnout",
+        "  over seeds 1-{REGRESSIVE_SEEDS}: worst to the chunk {:.2} % from 2 s after ignition, {:.2} % from 6 s, \
+         {:.2} % from the growing quadratic's switch-on, {:.2} % 1-5 s after the chunk, {:.2} % from 5 s after it \
+         to 1 s before burnout",
+        100.0 * from2,
         100.0 * before,
         100.0 * on,
         100.0 * settling,
         100.0 * after
     );
-    // Guarded at the seeds' worst with a fifth more where not met (before
-    // the switch-on the computed lag, the seeds within 0.1 % of each
-    // other; 1-5 s after the chunk the seeds' 2.3-3.5 %), at the 2 %
-    // target from the switch-on (measured 0.8-1.0 %) and at 2.5 % from 5 s
-    // after the chunk (measured 1.6-2.2 %: the line's scatter, above).
-    assert!(before < 0.05, "before the chunk {before:.3}");
+    // Guarded at the 2 % target from 6 s after ignition and from the
+    // switch-on (measured 0.8-1.0 %), at the seeds' worst with a fifth
+    // more where not met (from 2 s the equation fit's lag before the
+    // switch-on, 3.2-3.3 %; 1-5 s after the chunk 2.4-3.5 %), and at 2.5 %
+    // from 5 s after the chunk (measured 1.6-2.2 %: the line's scatter,
+    // above).
+    assert!(before < 0.02, "from 6 s after ignition {before:.3}");
     assert!(on < 0.02, "from the switch-on {on:.3}");
+    assert!(from2 < 0.04, "from 2 s after ignition {from2:.3}");
     assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
     assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
-    // 1-DOF: from the switch-on 0.3 %, 1-5 s after the chunk 2.1 %, from
-    // 5 s after it 1.1 %.
-    assert!(e1.from_on < 0.02 && e1.settling < 0.03 && e1.after < 0.02);
+    // 1-DOF: from 6 s after ignition 0.3 %, from 1 s 3.0 % (the lag before
+    // the switch-on), 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
+    assert!(e1.before < 0.02 && e1.from1 < 0.036);
+    assert!(e1.settling < 0.03 && e1.after < 0.02);
     // The step is detected 79 ms after the event here (69-79 ms over the
     // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
     // once, re-estimated with the data since. Its size at 0.1 s is one draw

@@ -22,7 +22,9 @@
 //! that a curvature M̈ of the burn lags them by (18/7)·T·M̈ (T the rate
 //! memory); [`Curvature`] adds the lag back, M̈ from a quadratic through
 //! the combined mass over 2T (its restarts, and why it waits 6 of its
-//! memories after the start of the burn: there).
+//! memories after the start of the burn: there); until then a quadratic
+//! with uniform weights from past the fits' transient gives the rate once
+//! its own standard deviation is small against it.
 //!
 //! **The knot.** The fits model every coefficient as linear in time over
 //! their memories; at ignition M(t) bends from constant to −R, and a line
@@ -1400,10 +1402,14 @@ impl<const N: usize> IvFit<N> {
 /// to the quadratic but a curvature of the order of 100 kg/s²: the
 /// correction is applied once the data since the restart span
 /// `CURVATURE_SPAN` memories, when the window weighs the transient by
-/// (1 + K)e^(−K) (2 % at K = 6).
+/// (1 + K)e^(−K) (2 % at K = 6). Until then [`Growing`], a quadratic
+/// with uniform weights over the mass from `settle` after the restart
+/// (past the transient), gives the rate once its own standard deviation
+/// is below `GROWING_SIGMA` of it ([`Curvature::mass_rate`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Curvature {
     fit: Quadratic,
+    growing: Growing,
     /// The mass the fit is taken relative to, kg, and the time since the
     /// restart, s.
     m_ref: f64,
@@ -1416,11 +1422,23 @@ pub struct Curvature {
 /// Memories of data after which [`Curvature`] applies its correction.
 pub const CURVATURE_SPAN: f64 = 6.0;
 
+/// The growing quadratic's standard deviation of the rate, relative to
+/// the rate, below which `mass_rate` is its rate: a third of the issue's
+/// 2 % band (an excursion of 3σ within it).
+pub const GROWING_SIGMA: f64 = 0.02 / 3.0;
+
+/// Noise batches the growing quadratic needs before it reports its
+/// standard deviation: 5 degrees of freedom of the residual (n − 3).
+pub const GROWING_BATCHES: f64 = 8.0;
+
 impl Curvature {
-    /// `memory`: T, s.
-    pub fn new(memory: f64) -> Self {
+    /// `memory`: T, s; `settle`: the time after a restart from which the
+    /// growing quadratic takes the mass, s; `batch`: the length of its
+    /// noise batches, s.
+    pub fn new(memory: f64, settle: f64, batch: f64) -> Self {
         Curvature {
             fit: Quadratic::new(memory),
+            growing: Growing::new(settle, batch),
             m_ref: 0.0,
             started: false,
             span: 0.0,
@@ -1431,6 +1449,7 @@ impl Curvature {
     /// Forgets the data (a change of the burn).
     pub fn restart(&mut self) {
         self.fit.restart();
+        self.growing.restart();
         self.started = false;
         self.span = 0.0;
     }
@@ -1438,6 +1457,7 @@ impl Curvature {
     /// A step `d` of the mass [kg] (a chunk): the past samples moved by it.
     pub fn step(&mut self, d: f64) {
         self.fit.step(d);
+        self.growing.step(d);
     }
 
     /// Takes the mass `m` [kg] after a step `h`.
@@ -1452,6 +1472,16 @@ impl Curvature {
         }
         self.span += h;
         self.fit.update(h, m - self.m_ref);
+        // The growing quadratic is needed until the correction applies
+        // (its sums are not carried further: their powers of the span).
+        if !self.applied() {
+            self.growing.update(h, m - self.m_ref);
+        }
+    }
+
+    /// Whether the data span `CURVATURE_SPAN` memories.
+    fn applied(&self) -> bool {
+        self.span >= CURVATURE_SPAN * self.fit.memory
     }
 
     /// M̈, kg/s² (zero before the fit is solved).
@@ -1469,10 +1499,158 @@ impl Curvature {
     /// (k+1)!)T^(k+1)); the correction (18/7)·T·M̈ once the data span
     /// `CURVATURE_SPAN` memories (zero before), kg/s.
     pub fn correction(&self, line_memory: f64) -> f64 {
-        if self.span < CURVATURE_SPAN * self.fit.memory {
+        if !self.applied() {
             return 0.0;
         }
         18.0 / 7.0 * line_memory * self.curvature()
+    }
+
+    /// Whether the growing quadratic gives the rate (see
+    /// [`Curvature::mass_rate`]).
+    pub fn growing_on(&self) -> bool {
+        !self.applied() && self.growing.on
+    }
+
+    /// `mass_rate` from the rate `lagging` of a line with the window of
+    /// `line_memory` [kg/s]: with the correction once it applies; before,
+    /// the growing quadratic's rate once it has been within
+    /// `GROWING_SIGMA` of its own standard deviation (held from then on:
+    /// its span only grows); else `lagging`.
+    pub fn mass_rate(&self, lagging: f64, line_memory: f64) -> f64 {
+        if self.applied() {
+            lagging + self.correction(line_memory)
+        } else if self.growing.on {
+            self.growing.rate
+        } else {
+            lagging
+        }
+    }
+}
+
+/// A quadratic y = c₀ + c₁u + c₂u² fitted with uniform weights to the
+/// samples from `settle` after its (re)start on (u the time since the
+/// first, s): sums P_j = Σ h u^j (j ≤ 4), Y_j = Σ h u^j y (j ≤ 2), the
+/// normal equations G c = b with G_kl = P_(k+l), b_k = Y_k. Its rate at
+/// the present is c₁ + 2c₂u; for residuals of density S (two-sided, at
+/// the low frequencies the fit sees) the rate's variance is S·gᵀG⁻¹g, g =
+/// (0, 1, 2u). S from batch means: the residuals' means over batches of
+/// length B (longer than the mass's error is correlated) have the
+/// variance S/B, estimated as RSS/(n − 3) over the n batches, RSS from
+/// the batches' sums (Σ ū^j, Σ ū^j ȳ, Σ ȳ²) with the present c.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Growing {
+    settle: f64,
+    batch: f64,
+    /// Time left before the samples are taken, s; the time of the last
+    /// since the first, s; y of the first (the origin of y).
+    wait: f64,
+    u: f64,
+    y0: Option<f64>,
+    p: [f64; 5],
+    y: [f64; 3],
+    /// The open batch: Σh, Σh·u, Σh·y.
+    open: [f64; 3],
+    /// The closed batches: Σ ū^j (j ≤ 4), Σ ū^j ȳ (j ≤ 2), Σ ȳ².
+    bp: [f64; 5],
+    by: [f64; 3],
+    byy: f64,
+    /// Rate [in y's unit per s], its standard deviation, and whether it
+    /// is given.
+    rate: f64,
+    sd: f64,
+    on: bool,
+}
+
+impl Growing {
+    fn new(settle: f64, batch: f64) -> Self {
+        Growing {
+            settle,
+            batch,
+            wait: settle,
+            u: 0.0,
+            y0: None,
+            p: [0.0; 5],
+            y: [0.0; 3],
+            open: [0.0; 3],
+            bp: [0.0; 5],
+            by: [0.0; 3],
+            byy: 0.0,
+            rate: 0.0,
+            sd: f64::INFINITY,
+            on: false,
+        }
+    }
+
+    fn restart(&mut self) {
+        *self = Growing::new(self.settle, self.batch);
+    }
+
+    /// A step `d` of y: the past samples moved by it.
+    fn step(&mut self, d: f64) {
+        if self.y0.is_none() {
+            return;
+        }
+        for (y, p) in self.y.iter_mut().zip(&self.p) {
+            *y += d * p;
+        }
+        self.open[2] += d * self.open[0];
+        // Σ(ȳ + d)² = Σȳ² + 2d·Σȳ + n·d² (before Σȳ moves).
+        self.byy += 2.0 * d * self.by[0] + d * d * self.bp[0];
+        for (y, p) in self.by.iter_mut().zip(&self.bp) {
+            *y += d * p;
+        }
+    }
+
+    fn update(&mut self, h: f64, y: f64) {
+        // As the rate line's holdoff: the step nearest the end.
+        if self.wait > 0.5 * h {
+            self.wait -= h;
+            return;
+        }
+        let y0 = *self.y0.get_or_insert(y);
+        let (u, y) = (self.u, y - y0);
+        let mut uj = 1.0;
+        for j in 0..5 {
+            self.p[j] += h * uj;
+            if j < 3 {
+                self.y[j] += h * uj * y;
+            }
+            uj *= u;
+        }
+        self.open[0] += h;
+        self.open[1] += h * u;
+        self.open[2] += h * y;
+        if self.open[0] > self.batch - 0.5 * h {
+            let (ub, yb) = (self.open[1] / self.open[0], self.open[2] / self.open[0]);
+            let mut uj = 1.0;
+            for j in 0..5 {
+                self.bp[j] += uj;
+                if j < 3 {
+                    self.by[j] += uj * yb;
+                }
+                uj *= ub;
+            }
+            self.byy += yb * yb;
+            self.open = [0.0; 3];
+        }
+        let n = self.bp[0];
+        let gram = Matrix3::from_fn(|k, l| self.p[k + l]);
+        let Some(chol) = (n >= GROWING_BATCHES).then(|| gram.cholesky()).flatten() else {
+            self.u += h;
+            return;
+        };
+        let c = chol.solve(&Vector3::new(self.y[0], self.y[1], self.y[2]));
+        let bgram = Matrix3::from_fn(|k, l| self.bp[k + l]);
+        let by = Vector3::new(self.by[0], self.by[1], self.by[2]);
+        let rss = (self.byy - 2.0 * c.dot(&by) + c.dot(&(bgram * c))).max(0.0);
+        let density = self.batch * rss / (n - 3.0);
+        let g = Vector3::new(0.0, 1.0, 2.0 * u);
+        self.sd = (density * g.dot(&chol.solve(&g))).sqrt();
+        self.rate = c[1] + 2.0 * c[2] * u;
+        if !self.on && self.sd < GROWING_SIGMA * self.rate.abs() {
+            self.on = true;
+        }
+        self.u += h;
     }
 }
 
@@ -1632,12 +1810,72 @@ mod tests {
         }
         assert!((stepped.mdd / mdd - 1.0).abs() < 1e-6, "{}", stepped.mdd);
         // The line's lag of the curvature: (18/7)·T·M̈.
-        let mut c = Curvature::new(memory);
+        let mut c = Curvature::new(memory, 0.72, 0.48);
         for i in 1..=n {
             c.update(h, 1e4 + y(i as f64 * h));
         }
         let lag = c.correction(1.2);
         assert!((lag / (18.0 / 7.0 * 1.2 * mdd) - 1.0).abs() < 1e-6, "{lag}");
+    }
+
+    #[test]
+    fn growing_quadratic_is_exact_and_reports_its_scatter() {
+        // Noise-free, y = 3 − 40τ + ½·1.9τ² over 6 s after a settling of
+        // 0.72 s: the rate at the present exact (to the rounding of the
+        // sums), with a step of y moved into the past too, and switched on
+        // (its residuals zero).
+        let (h, mdd) = (1e-3, 1.9);
+        let y = |t: f64| 3.0 - 40.0 * t + 0.5 * mdd * t * t;
+        let n = 6000;
+        for stepped in [false, true] {
+            let mut g = Growing::new(0.72, 0.48);
+            for i in 1..=n {
+                let d = if stepped && i > n / 2 { -50.0 } else { 0.0 };
+                if stepped && i == n / 2 + 1 {
+                    g.step(-50.0);
+                }
+                g.update(h, y(i as f64 * h) + d);
+            }
+            let truth = -40.0 + mdd * n as f64 * h;
+            println!(
+                "growing quadratic (step {stepped}): rate {:.9} against {truth}",
+                g.rate
+            );
+            assert!((g.rate / truth - 1.0).abs() < 1e-6 && g.on);
+        }
+        // White noise of variance s² per 1 ms sample (density S = s²h) on
+        // a line: over 200 runs the rate's scatter after 4 s of data
+        // against the mean reported standard deviation √(S·gᵀG⁻¹g) (about
+        // √(192·S/L³)), within the sampling error of 200 draws (5 %) and the
+        // batch estimate's own (8 batches: biased low by a few %), 15 %.
+        let (s, runs, n) = (0.05, 200, 4000);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut normal = || {
+            // Box–Muller from a xorshift generator.
+            let mut uniform = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (a, b) = (uniform().max(1e-300), uniform());
+            (-2.0 * a.ln()).sqrt() * (2.0 * PI * b).cos()
+        };
+        let (mut sum2, mut sd_sum) = (0.0, 0.0);
+        for _ in 0..runs {
+            let mut g = Growing::new(0.0, 0.48);
+            let mut sd = 0.0;
+            for i in 0..n {
+                g.update(h, -40.0 * i as f64 * h + s * normal());
+                sd = g.sd;
+            }
+            sum2 += (g.rate + 40.0).powi(2);
+            sd_sum += sd;
+        }
+        let (scatter, reported) = ((sum2 / runs as f64).sqrt(), sd_sum / runs as f64);
+        let formula = (192.0 * s * s * h / (n as f64 * h).powi(3)).sqrt();
+        println!("growing quadratic: scatter {scatter:.4}, reported {reported:.4}, 192·S/L³ {formula:.4}");
+        assert!((reported / scatter - 1.0).abs() < 0.15);
     }
 
     /// [`Knot::knotted`]'s rate regressors after a knot at t_k against the
