@@ -1067,6 +1067,21 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * (chunk_rate / free_rate - 1.0),
         100.0 * anchored / chunk_rate.abs()
     );
+    // After the chunk `mass` itself is noisier (the fits re-converging): a
+    // line free in level and slope over the L seconds after it (the step's
+    // own error in the level) has σ = √(12·S'/L³), S' the density of the
+    // mass's error 0.3-5 s after the chunk.
+    let (sigma_post, tau_post, _) = rate_scatter_from_mass(&r, T_CHUNK + 0.3, T_CHUNK + 5.0, 1.0);
+    let density_post = 2.0 * sigma_post * sigma_post * tau_post;
+    let post_sd = |l: f64| 100.0 * (12.0 * density_post / l.powi(3)).sqrt() / chunk_rate.abs();
+    println!(
+        "  a free line after the chunk (computed, S' = {density_post:.2} kg²·s 0.3-5 s after it, τ_c {:.0} ms): σ \
+         {:.1} / {:.1} / {:.1} % of the rate from L = 1 / 2 / 4 s",
+        1e3 * tau_post,
+        post_sd(1.0),
+        post_sd(2.0),
+        post_sd(4.0)
+    );
     let (lag_on, rate_on) = lag_at(e.on);
     println!(
         "  the lag of the rate before the growing quadratic's switch-on (computed at {:.1} s): {:.1} % of the rate",
@@ -1102,7 +1117,11 @@ fn tabulated_burn_and_a_chunk() {
     // 0.2 s after the detected step, the curvature held at the quadratic's
     // before it (tried on seeds 1-4's recorded `mass`, not kept): 2-3 s
     // after the chunk 1.6-3.6 %, 3-5 s 1.5-2.0 %, the step's re-estimate
-    // still in `mass`. From 5 s after it to 1 s before burnout about 2 %,
+    // and the fits' re-convergence in `mass` (the density of its error
+    // after the chunk printed: ten times the quiet burn's); at the step
+    // the M̈ in use held for the correction and both quadratics restarted
+    // from after it (not kept): 1-5 s after the chunk 1.6-3.3 %, from 5 s
+    // 1.7-2.3 % over seeds 1-4, no better overall. From 5 s after it to 1 s before burnout about 2 %,
     // where the rate is half the mean and the line's own scatter (computed
     // above) is 0.6 % of it. T_c = 2T: the correction's scatter a third of
     // the line's (computed above; at T_c = T twice it), its bias from M'''
