@@ -1142,7 +1142,7 @@ fn tabulated_burn_and_a_chunk() {
     // correction (its M̈ noisier early than its own rate: variances 192
     // against (18/7)²T²·720/L² in units of S/L³).
     // The 1-DOF burn: `mass_rate` is the equation fit's from the knot on,
-    // with the same correction.
+    // then the growing quadratic's and the corrected line's as above.
     let r1 = live(1, NOISE, 1e-3, &regressive(1, true));
     let e1 = regressive_rate_errors(&r1);
     print!("1-DOF: ");

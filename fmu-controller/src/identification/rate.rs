@@ -1505,12 +1505,6 @@ impl Curvature {
         18.0 / 7.0 * line_memory * self.curvature()
     }
 
-    /// Whether the growing quadratic gives the rate (see
-    /// [`Curvature::mass_rate`]).
-    pub fn growing_on(&self) -> bool {
-        !self.applied() && self.growing.on
-    }
-
     /// `mass_rate` from the rate `lagging` of a line with the window of
     /// `line_memory` [kg/s]: with the correction once it applies; before,
     /// the growing quadratic's rate once it has been within
