@@ -22,6 +22,9 @@ pub struct FrontEndOutput {
     pub theta: (f64, f64),
     /// Mean force-phase rate over the step, Δθ/h [rad/s].
     pub w_phase: f64,
+    /// atan2(sin θ, cos θ) of the references at the end of the step, in
+    /// [−π, π] (0 for sin = cos = 0) [rad].
+    pub force_phase: f64,
     /// Unwrapped phase of the tracking-filtered references at the start and
     /// end of the step [rad]: the phase the comparator and the detector use.
     pub theta_f: (f64, f64),
@@ -123,10 +126,11 @@ impl FrontEnd {
     /// Needs |ω h| < π (the phase is unwrapped step to step).
     pub fn step(&mut self, z: f64, s: f64, c: f64, time: f64, h: f64) -> FrontEndOutput {
         // Force phase, unwrapped.
+        let force_phase = s.atan2(c);
         let raw = if s == 0.0 && c == 0.0 {
             self.theta_raw
         } else {
-            s.atan2(c)
+            force_phase
         };
         let theta0 = self.theta;
         let theta1 = theta0 + wrap(raw - self.theta_raw);
@@ -161,6 +165,7 @@ impl FrontEnd {
         FrontEndOutput {
             theta: (theta0, theta1),
             w_phase,
+            force_phase,
             theta_f: (thf0, thf1),
             c: (c0, c1),
             phase_error: self.demod.valid.then_some(self.demod.phase_error),

@@ -1415,6 +1415,13 @@ impl MassEstimator {
     /// Takes the sample at `t + h` (the inputs of a step from t to t+h)
     /// and returns the estimate at t + h.
     pub fn update(&mut self, h: f64, s: Sample) -> Estimate {
+        let phase = s.reference[0].atan2(s.reference[1]);
+        self.update_at_phase(h, s, phase)
+    }
+
+    /// [`MassEstimator::update`] with the drive phase `phase` =
+    /// atan2(reference[0], reference[1]) given (the front end's).
+    pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
         let t1 = t0 + h;
         let p = self.last;
@@ -1455,7 +1462,6 @@ impl MassEstimator {
         let y_measured = lf - self.cfg.k * lz;
         let y = y_measured + self.change.tail(&self.filters, self.scale[I_M]);
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
-        let phase = s.reference[0].atan2(s.reference[1]);
         self.pitch_snr = self.pitch.update(
             h,
             self.filters.outputs(CH_PITCH)[0],
@@ -1883,7 +1889,8 @@ impl IdentificationLoop {
         }
         let s = self.sample(u, h);
         if let Some(e) = &mut self.estimator {
-            self.estimate = e.update(h, s);
+            // The front end's atan2 of the same references.
+            self.estimate = e.update_at_phase(h, s, fe.force_phase);
         }
         self.valid_for = if enabled && self.estimate.valid {
             self.valid_for + h

@@ -92,6 +92,7 @@ mod tests {
             let fe = FrontEndOutput {
                 theta: (th0, th1),
                 w_phase: w,
+                force_phase: th1.sin().atan2(th1.cos()),
                 theta_f: (th0, th1),
                 c: ((th0 - phi).sin(), (th1 - phi).sin()),
                 phase_error: Some(FRAC_PI_2 - phi),
