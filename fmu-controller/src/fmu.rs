@@ -501,18 +501,27 @@ impl Model for MassController {
             )));
         }
         let u = inputs(v);
-        for (name, x) in [
-            ("z_sensor", u.z_sensor),
-            ("force_sin", u.force_sin),
-            ("force_cos", u.force_cos),
-            ("drive_speed", u.drive_speed),
-            ("z_front", u.z_front),
-            ("z_rear", u.z_rear),
-            ("force", u.force),
-        ] {
-            if !x.is_finite() {
-                return Err(ModelError::discard(format!("{name} = {x} is not finite")));
-            }
+        let values = [
+            u.z_sensor,
+            u.force_sin,
+            u.force_cos,
+            u.drive_speed,
+            u.z_front,
+            u.z_rear,
+            u.force,
+        ];
+        if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+            let names = [
+                "z_sensor",
+                "force_sin",
+                "force_cos",
+                "drive_speed",
+                "z_front",
+                "z_rear",
+                "force",
+            ];
+            let (name, x) = (names[k], values[k]);
+            return Err(ModelError::discard(format!("{name} = {x} is not finite")));
         }
         let out = self.controller.step(&u, time, h);
         write_outputs(v, &out);

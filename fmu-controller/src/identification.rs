@@ -1132,14 +1132,14 @@ fn wrap_2pi(x: f64) -> f64 {
 /// master repeats (one that counts time in ticks varies it in its last
 /// bits between a few values), so each is computed once.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct ExpCache {
+pub(crate) struct ExpCache {
     x: [f64; 4],
     e: [f64; 4],
     next: usize,
 }
 
 impl ExpCache {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         ExpCache {
             x: [0.0; 4],
             e: [1.0; 4],
@@ -1147,15 +1147,32 @@ impl ExpCache {
         }
     }
 
-    fn exp(&mut self, x: f64) -> f64 {
+    pub(crate) fn exp(&mut self, x: f64) -> f64 {
+        self.eval(x, f64::exp)
+    }
+
+    /// f(x), kept as e^x is (one cache for one f; see [`Default`]).
+    #[inline]
+    pub(crate) fn eval(&mut self, x: f64, f: impl FnOnce(f64) -> f64) -> f64 {
         if let Some(k) = self.x.iter().position(|&c| c == x) {
             return self.e[k];
         }
-        let e = x.exp();
+        let e = f(x);
         self.x[self.next] = x;
         self.e[self.next] = e;
         self.next = (self.next + 1) % self.x.len();
         e
+    }
+}
+
+/// An empty cache (no argument kept), for a function other than e^x.
+impl Default for ExpCache {
+    fn default() -> Self {
+        ExpCache {
+            x: [f64::NAN; 4],
+            e: [0.0; 4],
+            next: 0,
+        }
     }
 }
 
@@ -1789,6 +1806,9 @@ pub struct IdentificationLoop {
     /// phase error of the identified translational resonator at the drive,
     /// else the detector's.
     lock_error: f64,
+    /// −expm1(−h/[`AMPLITUDE_MEMORY`]) for the last few steps h.
+    #[serde(skip)]
+    amplitude_weight: ExpCache,
 }
 
 /// Mode 4 with a probe runs mode 3's lock with its time scale stretched by
@@ -1839,6 +1859,7 @@ impl IdentificationLoop {
             w_cmd: 0.0,
             amplitude_mean: 0.0,
             lock_error: 0.0,
+            amplitude_weight: ExpCache::default(),
         }
     }
 
@@ -1918,8 +1939,10 @@ impl IdentificationLoop {
                 // there); the reported phase error is the detector's.
                 let a = self.rejection.drive_amplitude();
                 self.amplitude_mean = if self.amplitude_mean > 0.0 {
-                    self.amplitude_mean
-                        + (a - self.amplitude_mean) * -(-h / AMPLITUDE_MEMORY).exp_m1()
+                    let weight = self
+                        .amplitude_weight
+                        .eval(h, |h| -(-h / AMPLITUDE_MEMORY).exp_m1());
+                    self.amplitude_mean + (a - self.amplitude_mean) * weight
                 } else {
                     a
                 };
@@ -1984,7 +2007,7 @@ impl IdentificationLoop {
     /// A message when the inputs mode 4 needs have not moved by
     /// [`INPUTS_DEADLINE`] (not connected).
     pub fn fault(&self) -> Option<String> {
-        if self.t - self.t0 < INPUTS_DEADLINE {
+        if self.t - self.t0 < INPUTS_DEADLINE || self.moved.iter().all(|&m| m) {
             return None;
         }
         let names = ["z_front", "z_rear", "force"];

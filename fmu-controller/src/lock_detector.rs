@@ -7,6 +7,8 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
+use crate::identification::ExpCache;
+
 /// Lock-detector settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LockParams {
@@ -24,9 +26,9 @@ pub struct LockParams {
 pub struct LockDetector {
     p: LockParams,
     mean: f64,
-    /// The last step length and its weight 1 − e^(−h/lock_time).
+    /// The weights 1 − e^(−h/lock_time) of the last few step lengths h.
     #[serde(skip)]
-    weight: Option<(f64, f64)>,
+    weight: ExpCache,
 }
 
 impl LockDetector {
@@ -35,7 +37,7 @@ impl LockDetector {
         LockDetector {
             p,
             mean: FRAC_PI_2,
-            weight: None,
+            weight: ExpCache::default(),
         }
     }
 
@@ -46,14 +48,8 @@ impl LockDetector {
 
     /// Adds the phase error `e` [rad] at the end of a step of length `h`.
     pub fn update(&mut self, e: f64, h: f64) {
-        let a = match self.weight {
-            Some((last, a)) if last == h => a,
-            _ => {
-                let a = 1.0 - (-h / self.p.lock_time).exp();
-                self.weight = Some((h, a));
-                a
-            }
-        };
+        let tau = self.p.lock_time;
+        let a = self.weight.eval(h, |h| 1.0 - (-h / tau).exp());
         self.mean += a * (e.abs() - self.mean);
     }
 
