@@ -1097,8 +1097,12 @@ fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) ->
     for i in 0..N {
         let c = x[i] / l[i][i];
         x[i] = c;
-        for k in i + 1..N {
-            x[k] -= c * l[i][k];
+        // The whole column, the entries up to i kept (whole-column work
+        // the compiler vectorizes; the same numbers).
+        let col = &l[i];
+        for k in 0..N {
+            let v = x[k] - c * col[k];
+            x[k] = if k > i { v } else { x[k] };
         }
     }
     for i in (0..N).rev() {
