@@ -1097,8 +1097,12 @@ fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) ->
     for i in 0..N {
         let c = x[i] / l[i][i];
         x[i] = c;
-        for k in i + 1..N {
-            x[k] -= c * l[i][k];
+        // The whole column, the entries up to i kept (whole-column work
+        // the compiler vectorizes; the same numbers).
+        let col = &l[i];
+        for k in 0..N {
+            let v = x[k] - c * col[k];
+            x[k] = if k > i { v } else { x[k] };
         }
     }
     for i in (0..N).rev() {
@@ -1132,14 +1136,14 @@ fn wrap_2pi(x: f64) -> f64 {
 /// master repeats (one that counts time in ticks varies it in its last
 /// bits between a few values), so each is computed once.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct ExpCache {
+pub(crate) struct ExpCache {
     x: [f64; 4],
     e: [f64; 4],
     next: usize,
 }
 
 impl ExpCache {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         ExpCache {
             x: [0.0; 4],
             e: [1.0; 4],
@@ -1147,15 +1151,32 @@ impl ExpCache {
         }
     }
 
-    fn exp(&mut self, x: f64) -> f64 {
+    pub(crate) fn exp(&mut self, x: f64) -> f64 {
+        self.eval(x, f64::exp)
+    }
+
+    /// f(x), kept as e^x is (one cache for one f; see [`Default`]).
+    #[inline]
+    pub(crate) fn eval(&mut self, x: f64, f: impl FnOnce(f64) -> f64) -> f64 {
         if let Some(k) = self.x.iter().position(|&c| c == x) {
             return self.e[k];
         }
-        let e = x.exp();
+        let e = f(x);
         self.x[self.next] = x;
         self.e[self.next] = e;
         self.next = (self.next + 1) % self.x.len();
         e
+    }
+}
+
+/// An empty cache (no argument kept), for a function other than e^x.
+impl Default for ExpCache {
+    fn default() -> Self {
+        ExpCache {
+            x: [f64::NAN; 4],
+            e: [0.0; 4],
+            next: 0,
+        }
     }
 }
 
@@ -1426,6 +1447,13 @@ impl MassEstimator {
     /// Takes the sample at `t + h` (the inputs of a step from t to t+h)
     /// and returns the estimate at t + h.
     pub fn update(&mut self, h: f64, s: Sample) -> Estimate {
+        let phase = s.reference[0].atan2(s.reference[1]);
+        self.update_at_phase(h, s, phase)
+    }
+
+    /// [`MassEstimator::update`] with the drive phase `phase` =
+    /// atan2(reference[0], reference[1]) given (the front end's).
+    pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
         let t1 = t0 + h;
         let p = self.last;
@@ -1466,7 +1494,6 @@ impl MassEstimator {
         let y_measured = lf - self.cfg.k * lz;
         let y = y_measured + self.change.tail(&self.filters, self.scale[I_M]);
         let phi = Vec6::from_fn(|i, _| phi_si[i] * self.scale[i]);
-        let phase = s.reference[0].atan2(s.reference[1]);
         self.pitch_snr = self.pitch.update(
             h,
             self.filters.outputs(CH_PITCH)[0],
@@ -1795,6 +1822,9 @@ pub struct IdentificationLoop {
     /// phase error of the identified translational resonator at the drive,
     /// else the detector's.
     lock_error: f64,
+    /// −expm1(−h/[`AMPLITUDE_MEMORY`]) for the last few steps h.
+    #[serde(skip)]
+    amplitude_weight: ExpCache,
 }
 
 /// Mode 4 with a probe runs mode 3's lock with its time scale stretched by
@@ -1845,6 +1875,7 @@ impl IdentificationLoop {
             w_cmd: 0.0,
             amplitude_mean: 0.0,
             lock_error: 0.0,
+            amplitude_weight: ExpCache::default(),
         }
     }
 
@@ -1895,7 +1926,8 @@ impl IdentificationLoop {
         }
         let s = self.sample(u, h);
         if let Some(e) = &mut self.estimator {
-            self.estimate = e.update(h, s);
+            // The front end's atan2 of the same references.
+            self.estimate = e.update_at_phase(h, s, fe.force_phase);
         }
         self.valid_for = if enabled && self.estimate.valid {
             self.valid_for + h
@@ -1923,8 +1955,10 @@ impl IdentificationLoop {
                 // there); the reported phase error is the detector's.
                 let a = self.rejection.drive_amplitude();
                 self.amplitude_mean = if self.amplitude_mean > 0.0 {
-                    self.amplitude_mean
-                        + (a - self.amplitude_mean) * -(-h / AMPLITUDE_MEMORY).exp_m1()
+                    let weight = self
+                        .amplitude_weight
+                        .eval(h, |h| -(-h / AMPLITUDE_MEMORY).exp_m1());
+                    self.amplitude_mean + (a - self.amplitude_mean) * weight
                 } else {
                     a
                 };
@@ -1989,7 +2023,7 @@ impl IdentificationLoop {
     /// A message when the inputs mode 4 needs have not moved by
     /// [`INPUTS_DEADLINE`] (not connected).
     pub fn fault(&self) -> Option<String> {
-        if self.t - self.t0 < INPUTS_DEADLINE {
+        if self.t - self.t0 < INPUTS_DEADLINE || self.moved.iter().all(|&m| m) {
             return None;
         }
         let names = ["z_front", "z_rear", "force"];
