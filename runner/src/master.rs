@@ -35,7 +35,12 @@
 //! and what the observers watch ([`Master::watch`]) are read in one call
 //! per slave: the first read after a call that may change them (a set, a
 //! step, a restored state) fetches them all, and the reads after it, until
-//! the next such call, are served from that fetch.
+//! the next such call, are served from that fetch. The sources of each
+//! group of connections (one source slave, one destination) sit in one run
+//! of that fetch when no earlier group reads any of them, and are handed to
+//! the destination's set call as they are; otherwise they are gathered.
+//! The connections and actions are kept per destination slave, and an
+//! action that sets a value once leaves the list when applied.
 //!
 //! # Time
 //! Time is an integer count of ticks, t = n·tick, with [`TICKS_PER_SECOND`]
@@ -217,8 +222,17 @@ struct RealGroup {
     to: usize,
     from_vrs: Vec<u32>,
     to_vrs: Vec<u32>,
-    /// The positions of `from_vrs` in the reads of slave `from`.
-    from_at: Vec<usize>,
+    /// Where `from_vrs` sit in the reads of slave `from`.
+    at: Slots,
+}
+
+/// Positions in the values of a [`Reads`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Slots {
+    /// `values[start..start + n]`, in order: handed on as they are.
+    Run(usize),
+    /// Anywhere: gathered.
+    Scattered(Vec<usize>),
 }
 
 /// Groups the Real → Real connections by (source, destination) slave;
@@ -243,7 +257,7 @@ fn group_connections(connections: &[Connection]) -> (Vec<RealGroup>, Vec<Connect
                     to: c.to.0,
                     from_vrs: Vec::new(),
                     to_vrs: Vec::new(),
-                    from_at: Vec::new(),
+                    at: Slots::Run(0),
                 });
                 groups.len() - 1
             }
@@ -280,10 +294,11 @@ pub struct Action {
 }
 
 impl Action {
-    /// The value due at `t`, if any; `fired` tracks a Set already applied.
-    fn due(&self, t: Ticks, fired: bool) -> Option<Value> {
+    /// The value due at `t`, if any (a Set is due from `at` on; the master
+    /// drops it once applied).
+    fn due(&self, t: Ticks) -> Option<Value> {
         match self.kind {
-            ActionKind::Set { at, value } => (t >= at && !fired).then_some(value),
+            ActionKind::Set { at, value } => (t >= at).then_some(value),
             ActionKind::Ramp { from, to, v0, v1 } => {
                 if t < from {
                     None
@@ -402,6 +417,24 @@ impl Reads {
         }
     }
 
+    /// Where `vrs` sit, added if needed: one run at the end when none of
+    /// them is there yet (and none repeats), else wherever each one is.
+    fn place(&mut self, vrs: &[u32]) -> Slots {
+        let new = vrs
+            .iter()
+            .enumerate()
+            .all(|(k, vr)| !self.vrs.contains(vr) && !vrs[..k].contains(vr));
+        if new {
+            let start = self.vrs.len();
+            for &vr in vrs {
+                self.add(vr);
+            }
+            Slots::Run(start)
+        } else {
+            Slots::Scattered(vrs.iter().map(|&vr| self.add(vr)).collect())
+        }
+    }
+
     /// The values, fetched from `slave` unless they are fresh.
     #[inline]
     fn fetch(&mut self, slave: &mut dyn Slave) -> Result<&[f64]> {
@@ -423,8 +456,8 @@ pub struct Watch {
 
 #[derive(Debug, Clone, PartialEq, Eq)]
 enum WatchKind {
-    /// Real: positions in the slave's [`Reads`].
-    Fetched(Vec<usize>),
+    /// Real: `n` values at `at` in the slave's [`Reads`], all below `end`.
+    Fetched { at: Slots, n: usize, end: usize },
     /// Integer or Boolean: read as asked.
     Direct(VarType, Vec<u32>),
 }
@@ -446,12 +479,21 @@ impl View<'_> {
             bail!("a watch of another master (slave {})", watch.slave);
         };
         match &watch.how {
-            WatchKind::Fetched(at) => {
+            WatchKind::Fetched { at, n, end } => {
                 let values = reads.fetch(&mut **slave)?;
-                for (o, &k) in out.iter_mut().zip(at) {
-                    *o = *values
-                        .get(k)
-                        .with_context(|| format!("a watch of another master (value {k})"))?;
+                if *end > values.len() {
+                    bail!("a watch of another master (slave {})", watch.slave);
+                }
+                match at {
+                    Slots::Run(start) => {
+                        let n = (*n).min(out.len());
+                        out[..n].copy_from_slice(&values[*start..*start + n]);
+                    }
+                    Slots::Scattered(at) => {
+                        for (o, &k) in out.iter_mut().zip(at) {
+                            *o = values[k];
+                        }
+                    }
                 }
                 Ok(())
             }
@@ -471,18 +513,28 @@ fn crossed(a: f64, b: f64) -> bool {
     (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0)
 }
 
+/// What [`Master::update_inputs`] copies and applies into one slave, in
+/// this order.
+#[derive(Debug, Default)]
+struct Inputs {
+    /// The Real → Real connections into it, grouped by source slave.
+    groups: Vec<RealGroup>,
+    /// The other connections into it, one by one.
+    single: Vec<Connection>,
+    /// The actions on it still to apply (a Set leaves once applied).
+    actions: Vec<Action>,
+}
+
 /// The master: slaves, connections, actions, settings.
 pub struct Master {
     slaves: Vec<Box<dyn Slave>>,
-    /// The connections: Real → Real ones grouped by slave pair, the rest
-    /// one by one.
-    groups: Vec<RealGroup>,
-    single: Vec<Connection>,
-    /// Values in transit through a group.
+    /// Per slave: the connections into it and the actions on it.
+    inputs: Vec<Inputs>,
+    /// Values in transit through a group whose sources are scattered.
     scratch: Vec<f64>,
-    actions: Vec<Action>,
-    fired: Vec<bool>,
     breakpoints: Vec<Ticks>,
+    /// The index of the first breakpoint after the current time.
+    next_breakpoint: usize,
     config: MasterConfig,
     stats: Stats,
     t: Ticks,
@@ -543,30 +595,47 @@ impl Master {
                 bail!("the event time tolerance must be at least one tick (1 ns)");
             }
         }
+        for a in &actions {
+            if a.slave >= slaves.len() {
+                bail!("action on slave {}, which does not exist", a.slave);
+            }
+        }
         let mut breakpoints: Vec<Ticks> = actions.iter().flat_map(Action::breakpoints).collect();
         breakpoints.sort_unstable();
         breakpoints.dedup();
-        let fired = vec![false; actions.len()];
         let mut stats = Stats::default();
         let caps = slaves[0].capabilities();
         stats.event_location =
             config.event.is_some() && caps.can_get_set_state && caps.can_handle_variable_step;
         let t = config.start;
-        let (mut groups, single) = group_connections(&connections);
-        let scratch = vec![0.0; groups.iter().map(|g| g.from_vrs.len()).max().unwrap_or(0)];
+        let (groups, single) = group_connections(&connections);
+        // The reads of each slave: each group's sources in one run where
+        // they can be (handed to the destination as they are), then the
+        // event signal.
         let mut reads: Vec<Reads> = slaves.iter().map(|_| Reads::default()).collect();
-        let event_at = config.event.map_or(0, |ev| reads[0].add(ev.var.vr));
-        for g in &mut groups {
-            g.from_at = g.from_vrs.iter().map(|&vr| reads[g.from].add(vr)).collect();
+        let mut inputs: Vec<Inputs> = slaves.iter().map(|_| Inputs::default()).collect();
+        let mut scratch_len = 0;
+        for mut g in groups {
+            g.at = reads[g.from].place(&g.from_vrs);
+            if matches!(g.at, Slots::Scattered(_)) {
+                scratch_len = scratch_len.max(g.from_vrs.len());
+            }
+            inputs[g.to].groups.push(g);
         }
+        for c in single {
+            inputs[c.to.0].single.push(c);
+        }
+        for a in actions {
+            inputs[a.slave].actions.push(a);
+        }
+        let event_at = config.event.map_or(0, |ev| reads[0].add(ev.var.vr));
+        let next_breakpoint = breakpoints.partition_point(|&b| b <= t);
         Ok(Master {
             slaves,
-            groups,
-            single,
-            scratch,
-            actions,
-            fired,
+            inputs,
+            scratch: vec![0.0; scratch_len],
             breakpoints,
+            next_breakpoint,
             config,
             stats,
             t,
@@ -601,7 +670,18 @@ impl Master {
             bail!("watch on slave {slave}, which does not exist");
         };
         let how = match ty {
-            VarType::Real => WatchKind::Fetched(vrs.iter().map(|&vr| reads.add(vr)).collect()),
+            VarType::Real => {
+                let at = reads.place(vrs);
+                let end = match &at {
+                    Slots::Run(start) => start + vrs.len(),
+                    Slots::Scattered(at) => at.iter().max().map_or(0, |k| k + 1),
+                };
+                WatchKind::Fetched {
+                    at,
+                    n: vrs.len(),
+                    end,
+                }
+            }
             _ => WatchKind::Direct(ty, vrs.to_vec()),
         };
         Ok(Watch { slave, how })
@@ -621,23 +701,40 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
-        for g in &self.groups {
-            if g.to != i {
-                continue;
-            }
-            let values = self.reads[g.from].fetch(&mut *self.slaves[g.from])?;
-            let buf = &mut self.scratch[..g.from_at.len()];
-            for (b, &k) in buf.iter_mut().zip(&g.from_at) {
-                *b = values[k];
-            }
-            self.reads[i].fresh = false;
-            self.slaves[i].set_reals(&g.to_vrs, buf)?;
+        let Master {
+            slaves,
+            inputs,
+            reads,
+            scratch,
+            ..
+        } = self;
+        for g in &inputs[i].groups {
+            let values = reads[g.from].fetch(&mut *slaves[g.from])?;
+            let values = match &g.at {
+                Slots::Run(start) => &values[*start..*start + g.to_vrs.len()],
+                Slots::Scattered(at) => {
+                    let buf = &mut scratch[..at.len()];
+                    for (b, &k) in buf.iter_mut().zip(at) {
+                        *b = values[k];
+                    }
+                    buf
+                }
+            };
+            slaves[i].set_reals(&g.to_vrs, values)?;
+            reads[i].fresh = false;
         }
-        for k in 0..self.single.len() {
-            let c = self.single[k];
-            if c.to.0 != i {
-                continue;
-            }
+        if inputs[i].single.is_empty() && inputs[i].actions.is_empty() {
+            return Ok(());
+        }
+        self.update_others(i)
+    }
+
+    /// Copies the connections into slave `i` other than Real → Real, then
+    /// applies the actions due.
+    #[inline(never)]
+    fn update_others(&mut self, i: usize) -> Result<()> {
+        for k in 0..self.inputs[i].single.len() {
+            let c = self.inputs[i].single[k];
             let v = self.slaves[c.from.0].get(c.from.1)?;
             let v = v.convert(c.to.1.ty).with_context(|| {
                 format!(
@@ -649,21 +746,25 @@ impl Master {
             })?;
             self.changing(i).set(c.to.1, v)?;
         }
-        for k in 0..self.actions.len() {
-            let a = self.actions[k];
-            if a.slave != i {
+        let mut k = 0;
+        while k < self.inputs[i].actions.len() {
+            let a = self.inputs[i].actions[k];
+            let Some(v) = a.due(self.t) else {
+                k += 1;
                 continue;
-            }
-            if let Some(v) = a.due(self.t, self.fired[k]) {
-                let v = v.convert(a.var.ty).with_context(|| {
-                    format!(
-                        "action on {}: cannot convert {v} to {}",
-                        self.slaves[i].name(),
-                        a.var.ty.as_str()
-                    )
-                })?;
-                self.changing(i).set(a.var, v)?;
-                self.fired[k] = true;
+            };
+            let v = v.convert(a.var.ty).with_context(|| {
+                format!(
+                    "action on {}: cannot convert {v} to {}",
+                    self.slaves[i].name(),
+                    a.var.ty.as_str()
+                )
+            })?;
+            self.changing(i).set(a.var, v)?;
+            if matches!(a.kind, ActionKind::Set { .. }) {
+                self.inputs[i].actions.remove(k);
+            } else {
+                k += 1;
             }
         }
         Ok(())
@@ -715,7 +816,7 @@ impl Master {
         let h = self.config.max_step;
         let n = (self.t - self.config.start).div_euclid(h) + 1;
         let mut end = (self.config.start + n * h).min(self.config.stop);
-        if let Some(&b) = self.breakpoints.iter().find(|&&b| b > self.t) {
+        if let Some(&b) = self.breakpoints.get(self.next_breakpoint) {
             end = end.min(b);
         }
         end - self.t
@@ -865,6 +966,13 @@ impl Master {
             self.step_slave(i, t, h)?;
         }
         self.t = t + h;
+        while self
+            .breakpoints
+            .get(self.next_breakpoint)
+            .is_some_and(|&b| b <= self.t)
+        {
+            self.next_breakpoint += 1;
+        }
         self.stats.steps += 1;
         Ok(true)
     }
@@ -963,6 +1071,18 @@ mod tests {
             ]
         );
         assert_eq!(single, vec![conns[3]]);
+    }
+
+    #[test]
+    fn reads_place_new_sources_in_one_run_and_shared_ones_where_they_are() {
+        let mut reads = Reads::default();
+        assert_eq!(reads.place(&[7, 3, 9]), Slots::Run(0));
+        assert_eq!(reads.place(&[4, 5]), Slots::Run(3));
+        // 3 is read already: positions, the new one appended.
+        assert_eq!(reads.place(&[3, 6]), Slots::Scattered(vec![1, 5]));
+        // A source repeated within one group is read once.
+        assert_eq!(reads.place(&[8, 8]), Slots::Scattered(vec![6, 6]));
+        assert_eq!(reads.vrs, vec![7, 3, 9, 4, 5, 6, 8]);
     }
 
     #[test]
