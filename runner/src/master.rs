@@ -32,7 +32,7 @@
 //!
 //! # Reads
 //! The Real outputs of a slave that the master copies, the event signal
-//! and what the observers watch ([`Master::watch`]) are read in one call
+//! and what the observers watch ([`Master::watch_vars`]) are read in one call
 //! per slave: the first read after a call that may change them (a set, a
 //! step, a restored state) fetches them all, and the reads after it, until
 //! the next such call, are served from that fetch. The sources of each
@@ -446,20 +446,39 @@ impl Reads {
     }
 }
 
-/// Variables of one slave an observer reads at every communication point
-/// (from [`Master::watch`]; read with [`View::read`] of the same master).
+/// Variables an observer reads at every communication point, in one order
+/// (from [`Master::watch_vars`] or [`Master::watch`]; read with
+/// [`View::read`] of the same master).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Watch {
+    /// One per slave with watched Real variables, one per run of
+    /// consecutive other variables of one slave and type.
+    parts: Vec<WatchPart>,
+    /// The number of variables.
+    n: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct WatchPart {
     slave: usize,
     how: WatchKind,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
 enum WatchKind {
-    /// Real: `n` values at `at` in the slave's [`Reads`], all below `end`.
-    Fetched { at: Slots, n: usize, end: usize },
-    /// Integer or Boolean: read as asked.
-    Direct(VarType, Vec<u32>),
+    /// Real: value `from[j]` of the slave's [`Reads`] is the watch's value
+    /// `to[j]`; all `from` are below `end`.
+    Fetched {
+        from: Vec<usize>,
+        to: Vec<usize>,
+        end: usize,
+    },
+    /// Integer or Boolean: read as asked, the watch's values from `start` on.
+    Direct {
+        ty: VarType,
+        vrs: Vec<u32>,
+        start: usize,
+    },
 }
 
 /// What an observer sees: the watched values, and the slaves.
@@ -470,35 +489,38 @@ pub struct View<'a> {
 
 impl View<'_> {
     /// The values of `watch`, in the order it was made with, as f64
-    /// (Boolean 0/1).
+    /// (Boolean 0/1). `out` holds at least as many values.
     pub fn read(&mut self, watch: &Watch, out: &mut [f64]) -> Result<()> {
-        let (Some(slave), Some(reads)) = (
-            self.slaves.get_mut(watch.slave),
-            self.reads.get_mut(watch.slave),
-        ) else {
-            bail!("a watch of another master (slave {})", watch.slave);
-        };
-        match &watch.how {
-            WatchKind::Fetched { at, n, end } => {
-                let values = reads.fetch(&mut **slave)?;
-                if *end > values.len() {
-                    bail!("a watch of another master (slave {})", watch.slave);
-                }
-                match at {
-                    Slots::Run(start) => {
-                        let n = (*n).min(out.len());
-                        out[..n].copy_from_slice(&values[*start..*start + n]);
-                    }
-                    Slots::Scattered(at) => {
-                        for (o, &k) in out.iter_mut().zip(at) {
-                            *o = values[k];
-                        }
-                    }
-                }
-                Ok(())
-            }
-            WatchKind::Direct(ty, vrs) => slave.get_f64s(*ty, vrs, out),
+        if out.len() < watch.n {
+            bail!(
+                "room for {} values to read a watch of {}",
+                out.len(),
+                watch.n
+            );
         }
+        for part in &watch.parts {
+            let (Some(slave), Some(reads)) = (
+                self.slaves.get_mut(part.slave),
+                self.reads.get_mut(part.slave),
+            ) else {
+                bail!("a watch of another master (slave {})", part.slave);
+            };
+            match &part.how {
+                WatchKind::Fetched { from, to, end } => {
+                    let values = reads.fetch(&mut **slave)?;
+                    if *end > values.len() {
+                        bail!("a watch of another master (slave {})", part.slave);
+                    }
+                    for (&k, &o) in from.iter().zip(to) {
+                        out[o] = values[k];
+                    }
+                }
+                WatchKind::Direct { ty, vrs, start } => {
+                    slave.get_f64s(*ty, vrs, &mut out[*start..*start + vrs.len()])?
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Slave `i`, for anything else (its fetched values count as changed).
@@ -666,25 +688,65 @@ impl Master {
     /// at every communication point: Real ones are then fetched with the
     /// master's own reads of that slave (see "Reads").
     pub fn watch(&mut self, slave: usize, ty: VarType, vrs: &[u32]) -> Result<Watch> {
-        let Some(reads) = self.reads.get_mut(slave) else {
-            bail!("watch on slave {slave}, which does not exist");
-        };
-        let how = match ty {
-            VarType::Real => {
-                let at = reads.place(vrs);
-                let end = match &at {
-                    Slots::Run(start) => start + vrs.len(),
-                    Slots::Scattered(at) => at.iter().max().map_or(0, |k| k + 1),
-                };
-                WatchKind::Fetched {
-                    at,
-                    n: vrs.len(),
-                    end,
+        let vars: Vec<(usize, VarRef)> = vrs.iter().map(|&vr| (slave, VarRef { vr, ty })).collect();
+        self.watch_vars(&vars)
+    }
+
+    /// Variables (slave, variable) of any slaves that an observer reads at
+    /// every communication point, read in one [`View::read`], in this
+    /// order: the Real ones are fetched with the master's own reads of
+    /// their slave (see "Reads"), the others read as asked, one call per
+    /// run of consecutive ones of one slave and type.
+    pub fn watch_vars(&mut self, vars: &[(usize, VarRef)]) -> Result<Watch> {
+        let mut parts: Vec<WatchPart> = Vec::new();
+        for (o, &(slave, var)) in vars.iter().enumerate() {
+            let Some(reads) = self.reads.get_mut(slave) else {
+                bail!("watch on slave {slave}, which does not exist");
+            };
+            if var.ty == VarType::Real {
+                let k = reads.add(var.vr);
+                let part = parts
+                    .iter_mut()
+                    .find(|p| p.slave == slave && matches!(p.how, WatchKind::Fetched { .. }));
+                match part {
+                    Some(WatchPart {
+                        how: WatchKind::Fetched { from, to, end },
+                        ..
+                    }) => {
+                        from.push(k);
+                        to.push(o);
+                        *end = (*end).max(k + 1);
+                    }
+                    _ => parts.push(WatchPart {
+                        slave,
+                        how: WatchKind::Fetched {
+                            from: vec![k],
+                            to: vec![o],
+                            end: k + 1,
+                        },
+                    }),
                 }
+                continue;
             }
-            _ => WatchKind::Direct(ty, vrs.to_vec()),
-        };
-        Ok(Watch { slave, how })
+            match parts.last_mut() {
+                Some(WatchPart {
+                    slave: s,
+                    how: WatchKind::Direct { ty, vrs, start },
+                }) if *s == slave && *ty == var.ty && *start + vrs.len() == o => vrs.push(var.vr),
+                _ => parts.push(WatchPart {
+                    slave,
+                    how: WatchKind::Direct {
+                        ty: var.ty,
+                        vrs: vec![var.vr],
+                        start: o,
+                    },
+                }),
+            }
+        }
+        Ok(Watch {
+            parts,
+            n: vars.len(),
+        })
     }
 
     /// Slave `i` before a call that may change its outputs.
@@ -1083,6 +1145,63 @@ mod tests {
         // A source repeated within one group is read once.
         assert_eq!(reads.place(&[8, 8]), Slots::Scattered(vec![6, 6]));
         assert_eq!(reads.vrs, vec![7, 3, 9, 4, 5, 6, 8]);
+    }
+
+    #[test]
+    fn one_watch_reads_each_slave_once_and_each_run_of_other_types_in_one_call() {
+        use crate::mock::Oscillator;
+        let slaves: Vec<Box<dyn Slave>> = vec![
+            Box::new(Oscillator::new("a", 1.0, 0.1, 0.0)),
+            Box::new(Oscillator::new("b", 1.0, 0.1, 0.0)),
+        ];
+        let config = MasterConfig {
+            start: 0,
+            stop: TICKS_PER_SECOND,
+            max_step: DEFAULT_MAX_STEP,
+            event: None,
+            coupling: Coupling::GaussSeidel,
+        };
+        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        let r = |vr| VarRef {
+            vr,
+            ty: VarType::Real,
+        };
+        let b = |vr| VarRef {
+            vr,
+            ty: VarType::Boolean,
+        };
+        let vars = [
+            (0, r(1)),
+            (1, r(0)),
+            (0, b(4)),
+            (0, b(4)),
+            (0, r(3)),
+            (1, b(4)),
+        ];
+        let watch = master.watch_vars(&vars).unwrap();
+        let fetched = |slave, from: Vec<usize>, to: Vec<usize>, end| WatchPart {
+            slave,
+            how: WatchKind::Fetched { from, to, end },
+        };
+        let direct = |slave, vrs, start| WatchPart {
+            slave,
+            how: WatchKind::Direct {
+                ty: VarType::Boolean,
+                vrs,
+                start,
+            },
+        };
+        assert_eq!(
+            watch.parts,
+            vec![
+                fetched(0, vec![0, 1], vec![0, 4], 2),
+                fetched(1, vec![0], vec![1], 1),
+                direct(0, vec![4, 4], 2),
+                direct(1, vec![4], 5),
+            ]
+        );
+        assert_eq!(watch.n, 6);
+        assert!(master.watch_vars(&[(2, r(0))]).is_err());
     }
 
     #[test]

@@ -223,41 +223,11 @@ impl Recording {
 }
 
 struct Recorder {
-    /// Per group of [`read_groups`]: its watch and the recording's column
-    /// of each of its variables.
-    groups: Vec<(Watch, Vec<usize>)>,
-    /// Values read by one group.
-    scratch: Vec<f64>,
+    /// The recorded variables, in the recording's column order.
+    watch: Watch,
+    /// One row of values.
+    row: Vec<f64>,
     rec: Recording,
-}
-
-/// The recorded variables of one slave and one type, read in one call.
-struct ReadGroup {
-    slave: usize,
-    ty: VarType,
-    vrs: Vec<u32>,
-    /// The recording's column of each.
-    columns: Vec<usize>,
-}
-
-/// Groups `vars` (slave, variable) by slave and type.
-fn read_groups(vars: &[(usize, VarRef)]) -> Vec<ReadGroup> {
-    let mut groups: Vec<ReadGroup> = Vec::new();
-    for (column, &(slave, v)) in vars.iter().enumerate() {
-        match groups.iter_mut().find(|g| g.slave == slave && g.ty == v.ty) {
-            Some(g) => {
-                g.vrs.push(v.vr);
-                g.columns.push(column);
-            }
-            None => groups.push(ReadGroup {
-                slave,
-                ty: v.ty,
-                vrs: vec![v.vr],
-                columns: vec![column],
-            }),
-        }
-    }
-    groups
 }
 
 impl Observer for Recorder {
@@ -266,12 +236,9 @@ impl Observer for Recorder {
             bail!("interrupted");
         }
         self.rec.time.push(to_seconds(t));
-        for (watch, columns) in &self.groups {
-            let buf = &mut self.scratch[..columns.len()];
-            view.read(watch, buf)?;
-            for (&column, &value) in columns.iter().zip(buf.iter()) {
-                self.rec.columns[column].push(value);
-            }
+        view.read(&self.watch, &mut self.row)?;
+        for (column, &value) in self.rec.columns.iter_mut().zip(&self.row) {
+            column.push(value);
         }
         Ok(())
     }
@@ -533,18 +500,15 @@ pub fn run_scenario_recorded(
     let mut fmu_warnings = FmuWarnings::new(fmu_logs);
     fmu_warnings.collect(&mut warnings);
 
-    let groups = read_groups(&recorded)
-        .into_iter()
-        .map(|g| Ok((master.watch(g.slave, g.ty, &g.vrs)?, g.columns)))
-        .collect::<Result<Vec<_>>>()?;
+    let watch = master.watch_vars(&recorded)?;
     // Room for every row: one per step of the grid, plus an eighth for the
     // points event location adds (a few per drive period), so that the
     // columns are not copied as they grow.
     let grid_rows = ((scenario.stop - scenario.start) / max_step) as usize + 2;
     let rows = grid_rows + grid_rows / 8;
     let mut recorder = Recorder {
-        scratch: vec![0.0; groups.iter().map(|(_, c)| c.len()).max().unwrap_or(0)],
-        groups,
+        watch,
+        row: vec![0.0; recorded.len()],
         rec: Recording {
             names: record_names.clone(),
             time: Vec::with_capacity(rows),

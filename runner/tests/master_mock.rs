@@ -488,7 +488,9 @@ fn each_slave_is_read_once_per_step_and_as_if_read_directly() {
                 (i, v.expect("variable"))
             })
             .collect();
-        let run = |watched: bool| {
+        // 0: one watch per slave and type (grouped as an observer might),
+        // 1: one watch of all six, 2: read directly.
+        let run = |how: u8| {
             let counts = [Arc::new(Mutex::new(0u64)), Arc::new(Mutex::new(0u64))];
             let slaves: Vec<Box<dyn Slave>> = vec![
                 Box::new(Counted {
@@ -515,8 +517,7 @@ fn each_slave_is_read_once_per_step_and_as_if_read_directly() {
                 to: vars[5],
             }];
             let mut master = Master::new(slaves, connections, vec![], config).expect("master");
-            let mut rows = if watched {
-                // Grouped as the recorder groups them: by slave and type.
+            let mut rows = if how == 0 {
                 let groups = [(0, vec![0, 1, 2]), (0, vec![3]), (1, vec![4, 5])];
                 let watches = groups
                     .iter()
@@ -527,6 +528,9 @@ fn each_slave_is_read_once_per_step_and_as_if_read_directly() {
                     })
                     .collect();
                 Rows::Watched(watches, Vec::new())
+            } else if how == 1 {
+                let w = master.watch_vars(&vars).expect("watch");
+                Rows::Watched(vec![(w, vars.len())], Vec::new())
             } else {
                 Rows::Direct(vars.clone(), Vec::new())
             };
@@ -538,12 +542,16 @@ fn each_slave_is_read_once_per_step_and_as_if_read_directly() {
             let reads = counts.map(|c| *c.lock().expect("lock"));
             (stats, rows, reads)
         };
-        let (stats, watched, reads) = run(true);
-        let (_, direct, _) = run(false);
-        assert_eq!(watched.len(), direct.len());
-        for (k, (a, b)) in watched.iter().zip(&direct).enumerate() {
-            let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(a), bits(b), "{tolerance:?}, point {k}: {a:?} vs {b:?}");
+        let (stats, watched, reads) = run(0);
+        let (_, one_watch, one_watch_reads) = run(1);
+        let (_, direct, _) = run(2);
+        assert_eq!(one_watch_reads, reads, "{tolerance:?}");
+        for rows in [&watched, &one_watch] {
+            assert_eq!(rows.len(), direct.len());
+            for (k, (a, b)) in rows.iter().zip(&direct).enumerate() {
+                let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(a), bits(b), "{tolerance:?}, point {k}: {a:?} vs {b:?}");
+            }
         }
         if tolerance.is_none() {
             // One Real read of each slave per step (the oscillator's for
