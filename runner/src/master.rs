@@ -890,6 +890,7 @@ impl Master {
         Ok(self.reads[0].fetch(&mut *self.slaves[0])?[self.event_at])
     }
 
+    #[inline(always)]
     fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
         let ts = to_seconds(t);
         let hs = to_seconds(t + h) - ts;
