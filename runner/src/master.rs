@@ -32,10 +32,15 @@
 //!
 //! # Reads
 //! The Real outputs of a slave that the master copies, the event signal
-//! and what the observers watch ([`Master::watch`]) are read in one call
+//! and what the observers watch ([`Master::watch_vars`]) are read in one call
 //! per slave: the first read after a call that may change them (a set, a
 //! step, a restored state) fetches them all, and the reads after it, until
-//! the next such call, are served from that fetch.
+//! the next such call, are served from that fetch. The sources of each
+//! group of connections (one source slave, one destination) sit in one run
+//! of that fetch when no earlier group reads any of them, and are handed to
+//! the destination's set call as they are; otherwise they are gathered.
+//! The connections and actions are kept per destination slave, and an
+//! action that sets a value once leaves the list when applied.
 //!
 //! # Time
 //! Time is an integer count of ticks, t = n·tick, with [`TICKS_PER_SECOND`]
@@ -217,8 +222,17 @@ struct RealGroup {
     to: usize,
     from_vrs: Vec<u32>,
     to_vrs: Vec<u32>,
-    /// The positions of `from_vrs` in the reads of slave `from`.
-    from_at: Vec<usize>,
+    /// Where `from_vrs` sit in the reads of slave `from`.
+    at: Slots,
+}
+
+/// Positions in the values of a [`Reads`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Slots {
+    /// `values[start..start + n]`, in order: handed on as they are.
+    Run(usize),
+    /// Anywhere: gathered.
+    Scattered(Vec<usize>),
 }
 
 /// Groups the Real → Real connections by (source, destination) slave;
@@ -243,7 +257,7 @@ fn group_connections(connections: &[Connection]) -> (Vec<RealGroup>, Vec<Connect
                     to: c.to.0,
                     from_vrs: Vec::new(),
                     to_vrs: Vec::new(),
-                    from_at: Vec::new(),
+                    at: Slots::Run(0),
                 });
                 groups.len() - 1
             }
@@ -280,10 +294,11 @@ pub struct Action {
 }
 
 impl Action {
-    /// The value due at `t`, if any; `fired` tracks a Set already applied.
-    fn due(&self, t: Ticks, fired: bool) -> Option<Value> {
+    /// The value due at `t`, if any (a Set is due from `at` on; the master
+    /// drops it once applied).
+    fn due(&self, t: Ticks) -> Option<Value> {
         match self.kind {
-            ActionKind::Set { at, value } => (t >= at && !fired).then_some(value),
+            ActionKind::Set { at, value } => (t >= at).then_some(value),
             ActionKind::Ramp { from, to, v0, v1 } => {
                 if t < from {
                     None
@@ -402,6 +417,24 @@ impl Reads {
         }
     }
 
+    /// Where `vrs` sit, added if needed: one run at the end when none of
+    /// them is there yet (and none repeats), else wherever each one is.
+    fn place(&mut self, vrs: &[u32]) -> Slots {
+        let new = vrs
+            .iter()
+            .enumerate()
+            .all(|(k, vr)| !self.vrs.contains(vr) && !vrs[..k].contains(vr));
+        if new {
+            let start = self.vrs.len();
+            for &vr in vrs {
+                self.add(vr);
+            }
+            Slots::Run(start)
+        } else {
+            Slots::Scattered(vrs.iter().map(|&vr| self.add(vr)).collect())
+        }
+    }
+
     /// The values, fetched from `slave` unless they are fresh.
     #[inline]
     fn fetch(&mut self, slave: &mut dyn Slave) -> Result<&[f64]> {
@@ -413,20 +446,39 @@ impl Reads {
     }
 }
 
-/// Variables of one slave an observer reads at every communication point
-/// (from [`Master::watch`]; read with [`View::read`] of the same master).
+/// Variables an observer reads at every communication point, in one order
+/// (from [`Master::watch_vars`] or [`Master::watch`]; read with
+/// [`View::read`] of the same master).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Watch {
+    /// One per slave with watched Real variables, one per run of
+    /// consecutive other variables of one slave and type.
+    parts: Vec<WatchPart>,
+    /// The number of variables.
+    n: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct WatchPart {
     slave: usize,
     how: WatchKind,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
 enum WatchKind {
-    /// Real: positions in the slave's [`Reads`].
-    Fetched(Vec<usize>),
-    /// Integer or Boolean: read as asked.
-    Direct(VarType, Vec<u32>),
+    /// Real: value `from[j]` of the slave's [`Reads`] is the watch's value
+    /// `to[j]`; all `from` are below `end`.
+    Fetched {
+        from: Vec<usize>,
+        to: Vec<usize>,
+        end: usize,
+    },
+    /// Integer or Boolean: read as asked, the watch's values from `start` on.
+    Direct {
+        ty: VarType,
+        vrs: Vec<u32>,
+        start: usize,
+    },
 }
 
 /// What an observer sees: the watched values, and the slaves.
@@ -437,26 +489,38 @@ pub struct View<'a> {
 
 impl View<'_> {
     /// The values of `watch`, in the order it was made with, as f64
-    /// (Boolean 0/1).
+    /// (Boolean 0/1). `out` holds at least as many values.
     pub fn read(&mut self, watch: &Watch, out: &mut [f64]) -> Result<()> {
-        let (Some(slave), Some(reads)) = (
-            self.slaves.get_mut(watch.slave),
-            self.reads.get_mut(watch.slave),
-        ) else {
-            bail!("a watch of another master (slave {})", watch.slave);
-        };
-        match &watch.how {
-            WatchKind::Fetched(at) => {
-                let values = reads.fetch(&mut **slave)?;
-                for (o, &k) in out.iter_mut().zip(at) {
-                    *o = *values
-                        .get(k)
-                        .with_context(|| format!("a watch of another master (value {k})"))?;
-                }
-                Ok(())
-            }
-            WatchKind::Direct(ty, vrs) => slave.get_f64s(*ty, vrs, out),
+        if out.len() < watch.n {
+            bail!(
+                "room for {} values to read a watch of {}",
+                out.len(),
+                watch.n
+            );
         }
+        for part in &watch.parts {
+            let (Some(slave), Some(reads)) = (
+                self.slaves.get_mut(part.slave),
+                self.reads.get_mut(part.slave),
+            ) else {
+                bail!("a watch of another master (slave {})", part.slave);
+            };
+            match &part.how {
+                WatchKind::Fetched { from, to, end } => {
+                    let values = reads.fetch(&mut **slave)?;
+                    if *end > values.len() {
+                        bail!("a watch of another master (slave {})", part.slave);
+                    }
+                    for (&k, &o) in from.iter().zip(to) {
+                        out[o] = values[k];
+                    }
+                }
+                WatchKind::Direct { ty, vrs, start } => {
+                    slave.get_f64s(*ty, vrs, &mut out[*start..*start + vrs.len()])?
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Slave `i`, for anything else (its fetched values count as changed).
@@ -471,18 +535,28 @@ fn crossed(a: f64, b: f64) -> bool {
     (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0)
 }
 
+/// What [`Master::update_inputs`] copies and applies into one slave, in
+/// this order.
+#[derive(Debug, Default)]
+struct Inputs {
+    /// The Real → Real connections into it, grouped by source slave.
+    groups: Vec<RealGroup>,
+    /// The other connections into it, one by one.
+    single: Vec<Connection>,
+    /// The actions on it still to apply (a Set leaves once applied).
+    actions: Vec<Action>,
+}
+
 /// The master: slaves, connections, actions, settings.
 pub struct Master {
     slaves: Vec<Box<dyn Slave>>,
-    /// The connections: Real → Real ones grouped by slave pair, the rest
-    /// one by one.
-    groups: Vec<RealGroup>,
-    single: Vec<Connection>,
-    /// Values in transit through a group.
+    /// Per slave: the connections into it and the actions on it.
+    inputs: Vec<Inputs>,
+    /// Values in transit through a group whose sources are scattered.
     scratch: Vec<f64>,
-    actions: Vec<Action>,
-    fired: Vec<bool>,
     breakpoints: Vec<Ticks>,
+    /// The index of the first breakpoint after the current time.
+    next_breakpoint: usize,
     config: MasterConfig,
     stats: Stats,
     t: Ticks,
@@ -543,30 +617,47 @@ impl Master {
                 bail!("the event time tolerance must be at least one tick (1 ns)");
             }
         }
+        for a in &actions {
+            if a.slave >= slaves.len() {
+                bail!("action on slave {}, which does not exist", a.slave);
+            }
+        }
         let mut breakpoints: Vec<Ticks> = actions.iter().flat_map(Action::breakpoints).collect();
         breakpoints.sort_unstable();
         breakpoints.dedup();
-        let fired = vec![false; actions.len()];
         let mut stats = Stats::default();
         let caps = slaves[0].capabilities();
         stats.event_location =
             config.event.is_some() && caps.can_get_set_state && caps.can_handle_variable_step;
         let t = config.start;
-        let (mut groups, single) = group_connections(&connections);
-        let scratch = vec![0.0; groups.iter().map(|g| g.from_vrs.len()).max().unwrap_or(0)];
+        let (groups, single) = group_connections(&connections);
+        // The reads of each slave: each group's sources in one run where
+        // they can be (handed to the destination as they are), then the
+        // event signal.
         let mut reads: Vec<Reads> = slaves.iter().map(|_| Reads::default()).collect();
-        let event_at = config.event.map_or(0, |ev| reads[0].add(ev.var.vr));
-        for g in &mut groups {
-            g.from_at = g.from_vrs.iter().map(|&vr| reads[g.from].add(vr)).collect();
+        let mut inputs: Vec<Inputs> = slaves.iter().map(|_| Inputs::default()).collect();
+        let mut scratch_len = 0;
+        for mut g in groups {
+            g.at = reads[g.from].place(&g.from_vrs);
+            if matches!(g.at, Slots::Scattered(_)) {
+                scratch_len = scratch_len.max(g.from_vrs.len());
+            }
+            inputs[g.to].groups.push(g);
         }
+        for c in single {
+            inputs[c.to.0].single.push(c);
+        }
+        for a in actions {
+            inputs[a.slave].actions.push(a);
+        }
+        let event_at = config.event.map_or(0, |ev| reads[0].add(ev.var.vr));
+        let next_breakpoint = breakpoints.partition_point(|&b| b <= t);
         Ok(Master {
             slaves,
-            groups,
-            single,
-            scratch,
-            actions,
-            fired,
+            inputs,
+            scratch: vec![0.0; scratch_len],
             breakpoints,
+            next_breakpoint,
             config,
             stats,
             t,
@@ -597,14 +688,65 @@ impl Master {
     /// at every communication point: Real ones are then fetched with the
     /// master's own reads of that slave (see "Reads").
     pub fn watch(&mut self, slave: usize, ty: VarType, vrs: &[u32]) -> Result<Watch> {
-        let Some(reads) = self.reads.get_mut(slave) else {
-            bail!("watch on slave {slave}, which does not exist");
-        };
-        let how = match ty {
-            VarType::Real => WatchKind::Fetched(vrs.iter().map(|&vr| reads.add(vr)).collect()),
-            _ => WatchKind::Direct(ty, vrs.to_vec()),
-        };
-        Ok(Watch { slave, how })
+        let vars: Vec<(usize, VarRef)> = vrs.iter().map(|&vr| (slave, VarRef { vr, ty })).collect();
+        self.watch_vars(&vars)
+    }
+
+    /// Variables (slave, variable) of any slaves that an observer reads at
+    /// every communication point, read in one [`View::read`], in this
+    /// order: the Real ones are fetched with the master's own reads of
+    /// their slave (see "Reads"), the others read as asked, one call per
+    /// run of consecutive ones of one slave and type.
+    pub fn watch_vars(&mut self, vars: &[(usize, VarRef)]) -> Result<Watch> {
+        let mut parts: Vec<WatchPart> = Vec::new();
+        for (o, &(slave, var)) in vars.iter().enumerate() {
+            let Some(reads) = self.reads.get_mut(slave) else {
+                bail!("watch on slave {slave}, which does not exist");
+            };
+            if var.ty == VarType::Real {
+                let k = reads.add(var.vr);
+                let part = parts
+                    .iter_mut()
+                    .find(|p| p.slave == slave && matches!(p.how, WatchKind::Fetched { .. }));
+                match part {
+                    Some(WatchPart {
+                        how: WatchKind::Fetched { from, to, end },
+                        ..
+                    }) => {
+                        from.push(k);
+                        to.push(o);
+                        *end = (*end).max(k + 1);
+                    }
+                    _ => parts.push(WatchPart {
+                        slave,
+                        how: WatchKind::Fetched {
+                            from: vec![k],
+                            to: vec![o],
+                            end: k + 1,
+                        },
+                    }),
+                }
+                continue;
+            }
+            match parts.last_mut() {
+                Some(WatchPart {
+                    slave: s,
+                    how: WatchKind::Direct { ty, vrs, start },
+                }) if *s == slave && *ty == var.ty && *start + vrs.len() == o => vrs.push(var.vr),
+                _ => parts.push(WatchPart {
+                    slave,
+                    how: WatchKind::Direct {
+                        ty: var.ty,
+                        vrs: vec![var.vr],
+                        start: o,
+                    },
+                }),
+            }
+        }
+        Ok(Watch {
+            parts,
+            n: vars.len(),
+        })
     }
 
     /// Slave `i` before a call that may change its outputs.
@@ -621,23 +763,40 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
-        for g in &self.groups {
-            if g.to != i {
-                continue;
-            }
-            let values = self.reads[g.from].fetch(&mut *self.slaves[g.from])?;
-            let buf = &mut self.scratch[..g.from_at.len()];
-            for (b, &k) in buf.iter_mut().zip(&g.from_at) {
-                *b = values[k];
-            }
-            self.reads[i].fresh = false;
-            self.slaves[i].set_reals(&g.to_vrs, buf)?;
+        let Master {
+            slaves,
+            inputs,
+            reads,
+            scratch,
+            ..
+        } = self;
+        for g in &inputs[i].groups {
+            let values = reads[g.from].fetch(&mut *slaves[g.from])?;
+            let values = match &g.at {
+                Slots::Run(start) => &values[*start..*start + g.to_vrs.len()],
+                Slots::Scattered(at) => {
+                    let buf = &mut scratch[..at.len()];
+                    for (b, &k) in buf.iter_mut().zip(at) {
+                        *b = values[k];
+                    }
+                    buf
+                }
+            };
+            slaves[i].set_reals(&g.to_vrs, values)?;
+            reads[i].fresh = false;
         }
-        for k in 0..self.single.len() {
-            let c = self.single[k];
-            if c.to.0 != i {
-                continue;
-            }
+        if inputs[i].single.is_empty() && inputs[i].actions.is_empty() {
+            return Ok(());
+        }
+        self.update_others(i)
+    }
+
+    /// Copies the connections into slave `i` other than Real → Real, then
+    /// applies the actions due.
+    #[inline(never)]
+    fn update_others(&mut self, i: usize) -> Result<()> {
+        for k in 0..self.inputs[i].single.len() {
+            let c = self.inputs[i].single[k];
             let v = self.slaves[c.from.0].get(c.from.1)?;
             let v = v.convert(c.to.1.ty).with_context(|| {
                 format!(
@@ -649,21 +808,25 @@ impl Master {
             })?;
             self.changing(i).set(c.to.1, v)?;
         }
-        for k in 0..self.actions.len() {
-            let a = self.actions[k];
-            if a.slave != i {
+        let mut k = 0;
+        while k < self.inputs[i].actions.len() {
+            let a = self.inputs[i].actions[k];
+            let Some(v) = a.due(self.t) else {
+                k += 1;
                 continue;
-            }
-            if let Some(v) = a.due(self.t, self.fired[k]) {
-                let v = v.convert(a.var.ty).with_context(|| {
-                    format!(
-                        "action on {}: cannot convert {v} to {}",
-                        self.slaves[i].name(),
-                        a.var.ty.as_str()
-                    )
-                })?;
-                self.changing(i).set(a.var, v)?;
-                self.fired[k] = true;
+            };
+            let v = v.convert(a.var.ty).with_context(|| {
+                format!(
+                    "action on {}: cannot convert {v} to {}",
+                    self.slaves[i].name(),
+                    a.var.ty.as_str()
+                )
+            })?;
+            self.changing(i).set(a.var, v)?;
+            if matches!(a.kind, ActionKind::Set { .. }) {
+                self.inputs[i].actions.remove(k);
+            } else {
+                k += 1;
             }
         }
         Ok(())
@@ -715,7 +878,7 @@ impl Master {
         let h = self.config.max_step;
         let n = (self.t - self.config.start).div_euclid(h) + 1;
         let mut end = (self.config.start + n * h).min(self.config.stop);
-        if let Some(&b) = self.breakpoints.iter().find(|&&b| b > self.t) {
+        if let Some(&b) = self.breakpoints.get(self.next_breakpoint) {
             end = end.min(b);
         }
         end - self.t
@@ -727,6 +890,7 @@ impl Master {
         Ok(self.reads[0].fetch(&mut *self.slaves[0])?[self.event_at])
     }
 
+    #[inline(always)]
     fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
         let ts = to_seconds(t);
         let hs = to_seconds(t + h) - ts;
@@ -865,6 +1029,13 @@ impl Master {
             self.step_slave(i, t, h)?;
         }
         self.t = t + h;
+        while self
+            .breakpoints
+            .get(self.next_breakpoint)
+            .is_some_and(|&b| b <= self.t)
+        {
+            self.next_breakpoint += 1;
+        }
         self.stats.steps += 1;
         Ok(true)
     }
@@ -963,6 +1134,75 @@ mod tests {
             ]
         );
         assert_eq!(single, vec![conns[3]]);
+    }
+
+    #[test]
+    fn reads_place_new_sources_in_one_run_and_shared_ones_where_they_are() {
+        let mut reads = Reads::default();
+        assert_eq!(reads.place(&[7, 3, 9]), Slots::Run(0));
+        assert_eq!(reads.place(&[4, 5]), Slots::Run(3));
+        // 3 is read already: positions, the new one appended.
+        assert_eq!(reads.place(&[3, 6]), Slots::Scattered(vec![1, 5]));
+        // A source repeated within one group is read once.
+        assert_eq!(reads.place(&[8, 8]), Slots::Scattered(vec![6, 6]));
+        assert_eq!(reads.vrs, vec![7, 3, 9, 4, 5, 6, 8]);
+    }
+
+    #[test]
+    fn one_watch_reads_each_slave_once_and_each_run_of_other_types_in_one_call() {
+        use crate::mock::Oscillator;
+        let slaves: Vec<Box<dyn Slave>> = vec![
+            Box::new(Oscillator::new("a", 1.0, 0.1, 0.0)),
+            Box::new(Oscillator::new("b", 1.0, 0.1, 0.0)),
+        ];
+        let config = MasterConfig {
+            start: 0,
+            stop: TICKS_PER_SECOND,
+            max_step: DEFAULT_MAX_STEP,
+            event: None,
+            coupling: Coupling::GaussSeidel,
+        };
+        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        let r = |vr| VarRef {
+            vr,
+            ty: VarType::Real,
+        };
+        let b = |vr| VarRef {
+            vr,
+            ty: VarType::Boolean,
+        };
+        let vars = [
+            (0, r(1)),
+            (1, r(0)),
+            (0, b(4)),
+            (0, b(4)),
+            (0, r(3)),
+            (1, b(4)),
+        ];
+        let watch = master.watch_vars(&vars).unwrap();
+        let fetched = |slave, from: Vec<usize>, to: Vec<usize>, end| WatchPart {
+            slave,
+            how: WatchKind::Fetched { from, to, end },
+        };
+        let direct = |slave, vrs, start| WatchPart {
+            slave,
+            how: WatchKind::Direct {
+                ty: VarType::Boolean,
+                vrs,
+                start,
+            },
+        };
+        assert_eq!(
+            watch.parts,
+            vec![
+                fetched(0, vec![0, 1], vec![0, 4], 2),
+                fetched(1, vec![0], vec![1], 1),
+                direct(0, vec![4, 4], 2),
+                direct(1, vec![4], 5),
+            ]
+        );
+        assert_eq!(watch.n, 6);
+        assert!(master.watch_vars(&[(2, r(0))]).is_err());
     }
 
     #[test]
