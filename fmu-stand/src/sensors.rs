@@ -17,23 +17,64 @@ pub fn sensors(z: f64, pitch: f64, l_front: f64, l_rear: f64) -> (f64, f64, f64)
 use rand_core::RngCore;
 use rand_distr::{Distribution, StandardNormal};
 
+/// SplitMix64's increment, the golden gamma.
+const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
 /// SplitMix64 (Steele, Lea & Flood 2014): a small, good 64-bit mixer.
+#[inline(always)]
 pub fn splitmix64(mut x: u64) -> u64 {
-    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = x.wrapping_add(GAMMA);
     x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     x ^ (x >> 31)
 }
 
-/// SplitMix64's stream from a hashed state: the generator of one cell's
-/// normal deviates (each draw the state advanced by the golden gamma and
-/// mixed, as [`splitmix64`]).
-struct CellRng(u64);
+/// SplitMix64's stream from a hashed state s: the generator of one cell's
+/// normal deviates, draw k being [`splitmix64`] of s + k·γ. The first two
+/// draws are given, computed ahead (a cell's two deviates take at least
+/// two draws; the ziggurat's rare rejections take more, computed here).
+struct CellRng {
+    ahead: [u64; 2],
+    drawn: usize,
+    /// s + k·γ for the next draw k ≥ 2.
+    state: u64,
+}
+
+impl CellRng {
+    /// The stream of state `s`, its first two draws `ahead`.
+    #[inline(always)]
+    fn with_ahead(s: u64, ahead: [u64; 2]) -> Self {
+        CellRng {
+            ahead,
+            drawn: 0,
+            state: s.wrapping_add(GAMMA.wrapping_mul(2)),
+        }
+    }
+
+    /// The stream of state `s`.
+    #[inline(always)]
+    fn new(s: u64) -> Self {
+        CellRng::with_ahead(s, [splitmix64(s), splitmix64(s.wrapping_add(GAMMA))])
+    }
+
+    /// The front and the rear deviate: two successive ziggurat deviates
+    /// (rand_distr's `StandardNormal`, exact) from the stream.
+    #[inline(always)]
+    fn pair(mut self) -> (f64, f64) {
+        let front = StandardNormal.sample(&mut self);
+        (front, StandardNormal.sample(&mut self))
+    }
+}
 
 impl RngCore for CellRng {
+    #[inline(always)]
     fn next_u64(&mut self) -> u64 {
-        let x = splitmix64(self.0);
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        if let Some(&x) = self.ahead.get(self.drawn) {
+            self.drawn += 1;
+            return x;
+        }
+        let x = splitmix64(self.state);
+        self.state = self.state.wrapping_add(GAMMA);
         x
     }
 
@@ -64,9 +105,58 @@ fn seed_key(seed: i32) -> u64 {
 /// [`sensor_noise`] of cell `index` for the seed's key.
 #[inline(always)]
 fn cell_noise(key: u64, index: u64) -> (f64, f64) {
-    let mut rng = CellRng(splitmix64(key ^ index));
-    let front = StandardNormal.sample(&mut rng);
-    (front, StandardNormal.sample(&mut rng))
+    CellRng::new(splitmix64(key ^ index)).pair()
+}
+
+/// Cells whose streams' states and first draws are hashed together, lane
+/// by lane (in vector registers where the target has them).
+const BLOCK: usize = 4;
+
+/// [`sensor_noise`] of the successive cells from `index` on for the
+/// seed's key, the hashing done a block of cells at a time.
+struct Cells {
+    key: u64,
+    /// The first cell of the block.
+    index: u64,
+    /// The block's states s and first two draws, and the next cell in it.
+    block: [[u64; BLOCK]; 3],
+    next: usize,
+}
+
+impl Cells {
+    #[inline(always)]
+    fn new(key: u64, index: u64) -> Self {
+        Cells {
+            key,
+            index,
+            block: hash_block(key, index),
+            next: 0,
+        }
+    }
+
+    /// The next cell's front and rear deviates.
+    #[inline(always)]
+    fn next_pair(&mut self) -> (f64, f64) {
+        if self.next == BLOCK {
+            self.index = self.index.wrapping_add(BLOCK as u64);
+            self.block = hash_block(self.key, self.index);
+            self.next = 0;
+        }
+        let [s, d0, d1] = &self.block;
+        let j = self.next;
+        self.next += 1;
+        CellRng::with_ahead(s[j], [d0[j], d1[j]]).pair()
+    }
+}
+
+/// The states s = splitmix64(key ^ k) of cells k = `index` … `index` +
+/// BLOCK − 1 and the first two draws of their streams.
+#[inline(always)]
+fn hash_block(key: u64, index: u64) -> [[u64; BLOCK]; 3] {
+    let s: [u64; BLOCK] = std::array::from_fn(|j| splitmix64(key ^ index.wrapping_add(j as u64)));
+    let d0 = s.map(splitmix64);
+    let d1 = s.map(|s| splitmix64(s.wrapping_add(GAMMA)));
+    [s, d0, d1]
 }
 
 /// The mean over the times [`from`, `to`] (in cells of the noise
@@ -76,6 +166,25 @@ fn cell_noise(key: u64, index: u64) -> (f64, f64) {
 /// cell (or of zero length) the cell's value. Ends within 1e-6 of a cell
 /// boundary are on it, so that intervals on the cell grid add up exactly.
 pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, the one feature the function enables.
+        return unsafe { sensor_noise_mean_avx2(seed, from, to) };
+    }
+    noise_mean(seed, from, to)
+}
+
+/// [`noise_mean`] compiled for AVX2 (the cells' hashing four lanes at a
+/// time; integer arithmetic, the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sensor_noise_mean_avx2(seed: i32, from: f64, to: f64) -> (f64, f64) {
+    noise_mean(seed, from, to)
+}
+
+/// The body of [`sensor_noise_mean`].
+#[inline(always)]
+fn noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // Non-negative throughout, where truncation is the floor and
     // truncating x + 0.5 rounds (far below 2^52 cells; the casts through
     // i64, one instruction each way).
@@ -99,15 +208,16 @@ pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // by its overlap (k + 1) − a, the last by b − k, those between by 1.
     let end = b as i64;
     let last = if end as f64 == b { end - 1 } else { end };
-    let (f, r) = cell_noise(key, first as u64);
+    let mut cells = Cells::new(key, first as u64);
+    let (f, r) = cells.next_pair();
     let w = k_first + 1.0 - a;
     let (mut front, mut rear) = (w * f, w * r);
-    for index in first + 1..last {
-        let (f, r) = cell_noise(key, index as u64);
+    for _ in first + 1..last {
+        let (f, r) = cells.next_pair();
         front += f;
         rear += r;
     }
-    let (f, r) = cell_noise(key, last as u64);
+    let (f, r) = cells.next_pair();
     let w = b - last as f64;
     front += w * f;
     rear += w * r;
@@ -168,6 +278,85 @@ mod tests {
         assert!((tail - 0.0026998).abs() < 0.00032);
         assert_eq!(sensor_noise(7, 5), sensor_noise(7, 5));
         assert_ne!(sensor_noise(7, 5), sensor_noise(8, 5));
+    }
+
+    /// A plain SplitMix64 stream from state s (draw k = splitmix64(s +
+    /// k·γ)), counting its draws.
+    struct PlainStream(u64, u64);
+
+    impl RngCore for PlainStream {
+        fn next_u64(&mut self) -> u64 {
+            let x = splitmix64(self.0);
+            self.0 = self.0.wrapping_add(GAMMA);
+            self.1 += 1;
+            x
+        }
+        fn next_u32(&mut self) -> u32 {
+            (self.next_u64() >> 32) as u32
+        }
+        fn fill_bytes(&mut self, dst: &mut [u8]) {
+            rand_core::impls::fill_bytes_via_next(self, dst)
+        }
+    }
+
+    /// The mean with the cells hashed a block at a time and their first
+    /// draws computed ahead, in both builds (the AVX2 one where the CPU has
+    /// it), against the cells one by one from plain streams: the same bits,
+    /// over intervals of 0 to 40 cells at every offset in a block.
+    #[test]
+    fn blocked_hashing_gives_the_cells_one_by_one() {
+        let mut longer = 0u64;
+        let mut reference = |seed: i32, a: f64, b: f64| {
+            let (first, end) = (a as i64, b as i64);
+            let key = seed_key(seed);
+            let mut n = |k: i64| {
+                let mut rng = PlainStream(splitmix64(key ^ k as u64), 0);
+                let front: f64 = StandardNormal.sample(&mut rng);
+                let rear: f64 = StandardNormal.sample(&mut rng);
+                longer += u64::from(rng.1 > 2);
+                (front, rear)
+            };
+            if b <= first as f64 + 1.0 {
+                return n(first);
+            }
+            let last = if end as f64 == b { end - 1 } else { end };
+            let w = first as f64 + 1.0 - a;
+            let (f, r) = n(first);
+            let (mut front, mut rear) = (w * f, w * r);
+            for k in first + 1..last {
+                let (f, r) = n(k);
+                front += f;
+                rear += r;
+            }
+            let w = b - last as f64;
+            let (f, r) = n(last);
+            front += w * f;
+            rear += w * r;
+            (front / (b - a), rear / (b - a))
+        };
+        let mut x = 1u64;
+        for i in 0..20_000u64 {
+            x = splitmix64(x);
+            let seed = (x >> 40) as i32 - (1 << 23);
+            let start = (x % 100_000) as f64 + [0.0, 0.25, 0.5][(i % 3) as usize];
+            let length = (i % 41) as f64 + [0.0, 0.5][(i % 2) as usize];
+            let (a, b) = (start, start + length);
+            let expect = reference(seed, a, b);
+            for (build, got) in [
+                ("dispatched", sensor_noise_mean(seed, a, b)),
+                ("generic", noise_mean(seed, a, b)),
+            ] {
+                assert_eq!(
+                    (got.0.to_bits(), got.1.to_bits()),
+                    (expect.0.to_bits(), expect.1.to_bits()),
+                    "{build}: seed {seed}, [{a}, {b}]"
+                );
+            }
+        }
+        // The cells past the draws computed ahead (a deviate's first draw
+        // rejected): the path where the stream goes on by itself.
+        println!("cells that took more than two draws: {longer}");
+        assert!(longer > 1000);
     }
 
     #[test]
