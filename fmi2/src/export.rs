@@ -152,23 +152,33 @@ impl Slot {
 }
 
 /// The variable table as the hot paths use it: one [`Slot`] per value
-/// reference and the Real outputs, whose values every step checks. Error
-/// messages are built from the declarations, on the error path only.
+/// reference and the Real outputs, whose values every step checks, as runs
+/// of consecutive value references. Error messages are built from the
+/// declarations, on the error path only.
 struct Table {
     slots: Box<[Slot]>,
-    real_outputs: Box<[usize]>,
+    /// The slots' types alone (what a get checks).
+    types: Box<[VarType]>,
+    real_outputs: Box<[std::ops::Range<usize>]>,
 }
 
 impl Table {
     fn new(variables: &[Variable]) -> Self {
+        let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+        let outputs = variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output && v.var_type() == VarType::Real);
+        for (vr, _) in outputs {
+            match runs.last_mut() {
+                Some(run) if run.end == vr => run.end = vr + 1,
+                _ => runs.push(vr..vr + 1),
+            }
+        }
         Table {
             slots: variables.iter().map(Slot::new).collect(),
-            real_outputs: variables
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| v.causality == Causality::Output && v.var_type() == VarType::Real)
-                .map(|(vr, _)| vr)
-                .collect(),
+            types: variables.iter().map(Variable::var_type).collect(),
+            real_outputs: runs.into(),
         }
     }
 }
@@ -691,7 +701,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             core.model
                 .initialize(&mut core.values, core.start_time)
                 .map_err(|e| err(format!("{}: {}", f.name(), e.message)))?;
-            if let Some(m) = non_finite_output::<M>(&inst.table, &core.values) {
+            if let Some(m) = non_finite_output(&inst.table, M::INFO.variables, &core.values) {
                 return Err(err(format!("{}: initialization gave {m}", f.name())));
             }
             core.state = State::StepComplete;
@@ -756,8 +766,12 @@ fn initial_values<M: Model>(core: &Core<M>) -> Option<Values> {
 trait BaseType {
     /// The C type of the value arrays.
     type C: Copy;
+    /// The type the values of this base type are held in.
+    type Held: Copy;
     const TYPE: VarType;
-    fn load(values: &Values, vr: usize) -> Self::C;
+    /// The held values of this base type, by value reference.
+    fn column(values: &Values) -> &[Self::Held];
+    fn to_c(held: Self::Held) -> Self::C;
     /// Whether `value` passes [`BaseType::check`], without its message.
     fn admits(slot: &Slot, value: Self::C) -> bool;
     fn check(var: &Variable, value: Self::C) -> Result<(), String>;
@@ -770,9 +784,13 @@ struct BooleanType;
 
 impl BaseType for RealType {
     type C = fmi2Real;
+    type Held = f64;
     const TYPE: VarType = VarType::Real;
-    fn load(values: &Values, vr: usize) -> fmi2Real {
-        values.real(vr)
+    fn column(values: &Values) -> &[f64] {
+        values.reals()
+    }
+    fn to_c(held: f64) -> fmi2Real {
+        held
     }
     fn admits(slot: &Slot, value: fmi2Real) -> bool {
         slot.admits(value)
@@ -787,9 +805,13 @@ impl BaseType for RealType {
 
 impl BaseType for IntegerType {
     type C = fmi2Integer;
+    type Held = i32;
     const TYPE: VarType = VarType::Integer;
-    fn load(values: &Values, vr: usize) -> fmi2Integer {
-        values.integer(vr)
+    fn column(values: &Values) -> &[i32] {
+        values.integers()
+    }
+    fn to_c(held: i32) -> fmi2Integer {
+        held
     }
     fn admits(slot: &Slot, value: fmi2Integer) -> bool {
         slot.admits(f64::from(value))
@@ -804,9 +826,13 @@ impl BaseType for IntegerType {
 
 impl BaseType for BooleanType {
     type C = fmi2Boolean;
+    type Held = bool;
     const TYPE: VarType = VarType::Boolean;
-    fn load(values: &Values, vr: usize) -> fmi2Boolean {
-        if values.boolean(vr) {
+    fn column(values: &Values) -> &[bool] {
+        values.booleans()
+    }
+    fn to_c(held: bool) -> fmi2Boolean {
+        if held {
             fmi2True
         } else {
             fmi2False
@@ -843,7 +869,7 @@ unsafe fn get_values<M: Model, B: BaseType>(
                 .then(|| initial_values(&inst.core))
                 .flatten();
             let values = initial.as_ref().unwrap_or(&inst.core.values);
-            match load_values::<B>(&inst.table.slots, values, vrs, out) {
+            match load_values::<B>(&inst.table.types, values, vrs, out) {
                 Ok(()) => Ok(fmi2Status::fmi2OK),
                 Err(r) => Err(err(inst.variable_error(f, r, B::TYPE))),
             }
@@ -857,14 +883,18 @@ unsafe fn get_values<M: Model, B: BaseType>(
 /// loaded once, not at every value.)
 #[inline]
 fn load_values<B: BaseType>(
-    slots: &[Slot],
+    types: &[VarType],
     values: &Values,
     vrs: &[fmi2ValueReference],
     out: &mut [B::C],
 ) -> Result<(), fmi2ValueReference> {
+    // The column is as long as the table (Values::from_table), so a value
+    // reference found in the table indexes it without a second check.
+    let column = &B::column(values)[..types.len()];
     for (slot, &r) in out.iter_mut().zip(vrs) {
-        match slots.get(r as usize) {
-            Some(s) if s.ty == B::TYPE => *slot = B::load(values, r as usize),
+        let i = r as usize;
+        match types.get(i) {
+            Some(&ty) if ty == B::TYPE => *slot = B::to_c(column[i]),
             _ => return Err(r),
         }
     }
@@ -1320,15 +1350,33 @@ pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 /// finite; ...)": a model whose inputs or parameters carry it out of the
 /// range of f64 (an input of 1e308 through a gain) must not report it as a
 /// result.
-fn non_finite_output<M: Model>(table: &Table, values: &Values) -> Option<String> {
-    let vr = *table
+#[inline]
+fn non_finite_output(table: &Table, variables: &[Variable], values: &Values) -> Option<String> {
+    // All finite, each run without a branch per value (0·x is ±0 for a
+    // finite x, NaN for ±∞ and NaN); the first that is not, only then.
+    let reals = values.reals();
+    let finite = |run: &std::ops::Range<usize>| {
+        reals[run.clone()]
+            .iter()
+            .fold(true, |all, &x| all & (0.0 * x == 0.0))
+    };
+    if table.real_outputs.iter().all(finite) {
+        return None;
+    }
+    first_non_finite(table, variables, reals)
+}
+
+#[cold]
+fn first_non_finite(table: &Table, variables: &[Variable], reals: &[f64]) -> Option<String> {
+    let vr = table
         .real_outputs
         .iter()
-        .find(|&&vr| !values.real(vr).is_finite())?;
+        .flat_map(|run| run.clone())
+        .find(|&vr| !reals[vr].is_finite())?;
     Some(format!(
         "output '{}' = {}, not finite (an input or parameter beyond what the model can compute with)",
-        M::INFO.variables[vr].name,
-        values.real(vr)
+        variables[vr].name,
+        reals[vr]
     ))
 }
 
@@ -1367,7 +1415,8 @@ pub unsafe fn do_step<M: Model>(
             let core = &mut inst.core;
             match core.model.do_step(&mut core.values, t, h) {
                 Ok(()) => {
-                    if let Some(m) = non_finite_output::<M>(&inst.table, &core.values) {
+                    if let Some(m) = non_finite_output(&inst.table, M::INFO.variables, &core.values)
+                    {
                         core.state = State::Error;
                         return Err(err(format!(
                             "{}: step from t = {t} gave {m}; the instance is now in the error state",
@@ -1500,6 +1549,44 @@ pub unsafe fn get_string_status<M: Model>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The non-finite check over the Real outputs in runs of consecutive
+    /// value references: each output's ±∞ or NaN found and named, in every
+    /// position of every run; the other variables' values not looked at.
+    #[test]
+    fn every_non_finite_output_is_found() {
+        let table = [
+            Variable::output("a"),
+            Variable::output("b"),
+            Variable::input("u", 0.0),
+            Variable::output("c"),
+            Variable::output("d"),
+            Variable::output("e"),
+            Variable::parameter("p", 1.0),
+            Variable::output("f"),
+            Variable::integer_parameter("n", 1),
+            Variable::output("g"),
+        ];
+        let t = Table::new(&table);
+        assert_eq!(t.real_outputs.as_ref(), [0..2, 3..6, 7..8, 9..10]);
+        let mut values = Values::from_table(&table);
+        assert_eq!(non_finite_output(&t, &table, &values), None);
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            for (vr, var) in table.iter().enumerate() {
+                let mut v = values.clone();
+                v.set_real(vr, bad);
+                let found = non_finite_output(&t, &table, &v);
+                if var.causality == Causality::Output {
+                    let m = found.unwrap_or_else(|| panic!("{} = {bad} not found", var.name));
+                    assert!(m.starts_with(&format!("output '{}' = ", var.name)), "{m}");
+                } else {
+                    assert_eq!(found, None, "{} is not an output", var.name);
+                }
+            }
+        }
+        values.set_real(1usize, f64::MAX);
+        assert_eq!(non_finite_output(&t, &table, &values), None);
+    }
 
     /// The table's range test is `check_real`'s, on the edges of every
     /// kind of range.

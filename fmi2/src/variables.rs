@@ -451,6 +451,23 @@ impl Values {
     pub fn set_boolean(&mut self, var: impl Into<usize>, value: bool) {
         self.boolean[var.into()] = value;
     }
+
+    /// The Real values of all variables, by value reference (0 where a
+    /// variable is not Real).
+    #[inline]
+    pub(crate) fn reals(&self) -> &[f64] {
+        &self.real
+    }
+    /// The Integer values, as [`Values::reals`].
+    #[inline]
+    pub(crate) fn integers(&self) -> &[i32] {
+        &self.integer
+    }
+    /// The Boolean values, as [`Values::reals`].
+    #[inline]
+    pub(crate) fn booleans(&self) -> &[bool] {
+        &self.boolean
+    }
 }
 
 /// The checks every variable table must pass (its crate's tests call it):
