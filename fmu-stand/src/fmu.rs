@@ -178,24 +178,18 @@ const fn table_point(name: &'static str, i: usize, description: &'static str) ->
 #[derive(Debug, Serialize, Deserialize)]
 pub struct ThrustStand {
     stand: Stand,
-    /// The values of [`CHECKED`] last found in range (their bits): a
-    /// do_step re-checks only those that changed.
-    #[serde(skip)]
-    checked: [Option<u64>; 7],
 }
 
 impl Clone for ThrustStand {
     fn clone(&self) -> Self {
         ThrustStand {
             stand: self.stand.clone(),
-            checked: self.checked,
         }
     }
 
     /// In place (the FMU state saved before every step reuses its memory).
     fn clone_from(&mut self, source: &Self) {
         self.stand.clone_from(&source.stand);
-        self.checked = source.checked;
     }
 }
 
@@ -319,6 +313,43 @@ const CHECKED: [Var; 7] = [
 ];
 /// Which of [`CHECKED`] are Integers (the waveform code).
 const CHECKED_INTEGER: [bool; 7] = [true, false, false, false, false, false, false];
+/// The declared range of each of [`CHECKED`] within the finite numbers
+/// (±f64::MAX where a bound is not declared): a value is in it if and only
+/// if `check_real` (`check_integer`) accepts it.
+const CHECKED_RANGE: [(f64, f64); 7] = {
+    let mut ranges = [(0.0, 0.0); 7];
+    let mut i = 0;
+    while i < ranges.len() {
+        let def = &Var::VARIABLES[CHECKED[i].vr() as usize];
+        let lo = match def.min {
+            Some(m) if m > -f64::MAX => m,
+            _ => -f64::MAX,
+        };
+        let hi = match def.max {
+            Some(m) if m < f64::MAX => m,
+            _ => f64::MAX,
+        };
+        ranges[i] = (lo, hi);
+        i += 1;
+    }
+    ranges
+};
+
+/// Why `var` of [`CHECKED`] is refused (its value out of its range).
+#[cold]
+fn refusal(values: &Values, var: Var, integer: bool) -> ModelError {
+    let def = var.def();
+    let checked = if integer {
+        def.check_integer(values.integer(var))
+    } else {
+        def.check_real(values.real(var))
+    };
+    ModelError::error(
+        checked
+            .err()
+            .unwrap_or_else(|| format!("{} refused", def.name)),
+    )
+}
 
 fn inputs(v: &Values) -> Inputs {
     Inputs {
@@ -364,7 +395,6 @@ impl Model for ThrustStand {
         let params = params_from_values(values).unwrap_or(StandParams::DEFAULT);
         ThrustStand {
             stand: Stand::new(params, 0.0),
-            checked: [None; 7],
         }
     }
 
@@ -394,21 +424,17 @@ impl Model for ThrustStand {
                 "communicationStepSize = {h} is out of range; allowed (0, inf) s"
             )));
         }
-        for ((last, var), integer) in self.checked.iter_mut().zip(CHECKED).zip(CHECKED_INTEGER) {
-            let bits = if integer {
-                values.integer(var) as u64
+        for ((var, integer), (lo, hi)) in
+            CHECKED.into_iter().zip(CHECKED_INTEGER).zip(CHECKED_RANGE)
+        {
+            let x = if integer {
+                f64::from(values.integer(var))
             } else {
-                values.real(var).to_bits()
+                values.real(var)
             };
-            if *last != Some(bits) {
-                let def = var.def();
-                if integer {
-                    def.check_integer(values.integer(var))
-                } else {
-                    def.check_real(values.real(var))
-                }
-                .map_err(ModelError::error)?;
-                *last = Some(bits);
+            // Finite and in range (NaN fails both comparisons).
+            if !(x >= lo && x <= hi) {
+                return Err(refusal(values, var, integer));
             }
         }
         self.stand.set_tunables(
@@ -438,6 +464,47 @@ mod tests {
         for (v, integer) in CHECKED.into_iter().zip(CHECKED_INTEGER) {
             let is_integer = matches!(v.def().start, fmi2::variables::Start::Integer(_));
             assert_eq!(is_integer, integer, "{}", v.def().name);
+        }
+        // The ranges' test against the declarations' own checks, at the
+        // bounds, beyond them and at the non-finite values.
+        for ((v, integer), (lo, hi)) in CHECKED.into_iter().zip(CHECKED_INTEGER).zip(CHECKED_RANGE)
+        {
+            let def = v.def();
+            let next = |x: f64, up: bool| {
+                let step = x.abs().max(1.0) * 1e-15;
+                if up {
+                    x + step
+                } else {
+                    x - step
+                }
+            };
+            let probes = [
+                lo,
+                hi,
+                next(lo, false),
+                next(hi, true),
+                lo - 1.0,
+                hi + 1.0,
+                0.0,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NAN,
+                f64::MAX,
+                -f64::MAX,
+            ];
+            for x in probes {
+                let accepted = x >= lo && x <= hi;
+                let expected = if integer {
+                    // An Integer's value is one of the i32s.
+                    if !(x.is_finite() && x.fract() == 0.0 && x.abs() < 2e9) {
+                        continue;
+                    }
+                    def.check_integer(x as i32).is_ok()
+                } else {
+                    def.check_real(x).is_ok()
+                };
+                assert_eq!(accepted, expected, "{} = {x}", def.name);
+            }
         }
         for t in TUNABLES {
             assert_eq!(
