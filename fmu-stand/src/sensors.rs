@@ -182,9 +182,10 @@ fn sensor_noise_mean_avx2(seed: i32, from: f64, to: f64) -> (f64, f64) {
     noise_mean(seed, from, to)
 }
 
-/// The body of [`sensor_noise_mean`].
+/// The body of [`sensor_noise_mean`] (inlined into callers compiled for
+/// a target of their own).
 #[inline(always)]
-fn noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
+pub(crate) fn noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // Non-negative throughout, where truncation is the floor and
     // truncating x + 0.5 rounds (far below 2^52 cells; the casts through
     // i64, one instruction each way).

@@ -18,7 +18,7 @@ use crate::integrator::{expm, mat_vec, Interpolant, Mat, Vector, INTERPOLATION_T
 use crate::mass::{burn_at, burned_fraction};
 use crate::params::{Actuator, BurnProfile, Dof, StandParams};
 use crate::power_train::{eccentric_weights, mag_amp, DriveMotor};
-use crate::sensors::{sensor_noise_mean, sensors};
+use crate::sensors::{noise_mean, sensors};
 use crate::shaker::{shaker_force, shaker_rate};
 
 /// Number of states.
@@ -226,6 +226,34 @@ impl Stand {
     /// stepping sequence up to t + h (a point within 1e-6 of a step of
     /// t + h is t + h).
     pub fn advance(&mut self, u: &Inputs, h: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the one feature the function enables.
+            return unsafe { self.advance_avx2(u, h) };
+        }
+        self.advance_generic(u, h)
+    }
+
+    /// [`Stand::advance_with`] for any target (its own function, so that
+    /// the dispatch saves no registers).
+    #[inline(never)]
+    fn advance_generic(&mut self, u: &Inputs, h: f64) {
+        self.advance_with(u, h)
+    }
+
+    /// [`Stand::advance_with`] compiled for AVX2: the same operations on
+    /// the same operands (IEEE arithmetic, no contraction into fused
+    /// multiply-adds), so the same bits, with the matrix work four lanes at
+    /// a time and fewer moves between registers.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_avx2(&mut self, u: &Inputs, h: f64) {
+        self.advance_with(u, h)
+    }
+
+    /// The body of [`Stand::advance`].
+    #[inline(always)]
+    fn advance_with(&mut self, u: &Inputs, h: f64) {
         let p = &self.params;
         let dt = p.internal_step;
         let tol = 1e-6 * dt;
@@ -286,6 +314,31 @@ impl Stand {
 
     /// The outputs at the current state with inputs `u`.
     pub fn outputs(&self, u: &Inputs) -> Outputs {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the one feature the function enables.
+            return unsafe { self.outputs_avx2(u) };
+        }
+        self.outputs_generic(u)
+    }
+
+    /// [`Stand::outputs_with`] for any target, as [`Stand::advance_generic`].
+    #[inline(never)]
+    fn outputs_generic(&self, u: &Inputs) -> Outputs {
+        self.outputs_with(u)
+    }
+
+    /// [`Stand::outputs_with`] compiled for AVX2, as [`Stand::advance_avx2`]
+    /// (the sensor noise's hashing four lanes at a time).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn outputs_avx2(&self, u: &Inputs) -> Outputs {
+        self.outputs_with(u)
+    }
+
+    /// The body of [`Stand::outputs`].
+    #[inline(always)]
+    fn outputs_with(&self, u: &Inputs) -> Outputs {
         let p = &self.params;
         let t = self.time();
         let x = &self.state;
@@ -318,7 +371,7 @@ impl Stand {
             // their sum. A cell's RMS is the one whose mean over
             // `noise_reference_step` has the RMS `noise_std`.
             let cell = p.noise_std * (p.noise_reference_step / NOISE_SAMPLE_TIME).sqrt();
-            let (front, rear) = sensor_noise_mean(
+            let (front, rear) = noise_mean(
                 p.noise_seed,
                 (self.sampled_from - self.start) / NOISE_SAMPLE_TIME,
                 (t - self.start) / NOISE_SAMPLE_TIME,
@@ -415,6 +468,7 @@ impl Cache {
     /// E = e^(A(b)·τ) for the mass step applied or not: the exact one if
     /// the key is the last one's; else, with `interpolate`, the
     /// interpolant's (built on first use of its interval); else computed.
+    #[inline(always)]
     fn transition(
         &mut self,
         p: &StandParams,
@@ -635,6 +689,7 @@ fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
 /// if `fresh`, else rotated from the start's.
 ///
 /// One instance per actuator (`SHAKER`), each compiled for its own stages.
+#[inline(always)]
 fn step_with<const SHAKER: bool>(
     p: &StandParams,
     u: &Inputs,
@@ -1051,6 +1106,88 @@ fn rhs_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stand compiled for AVX2 and for any target step to the same
+    /// bits: three stands (2-DOF shaker with noise, a mass step and the
+    /// square jetavator; 1-DOF power train, a tabulated burn and a chunk;
+    /// 2-DOF power train with the triangle jetavator), through a burn, at
+    /// communication steps from 0.3 to 2.5 internal steps, the inputs
+    /// changed every step.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_build_gives_the_generic_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            println!("no AVX2 on this CPU: one build only");
+            return;
+        }
+        let mut shaker = StandParams::DEFAULT;
+        shaker.dof = Dof::Two;
+        shaker.noise_std = 1e-5;
+        shaker.mass_step = 50.0;
+        shaker.t_mass_step = 2.0;
+        shaker.jetavator_waveform = Waveform::Square;
+        let mut power = StandParams::DEFAULT;
+        power.actuator = Actuator::PowerTrain;
+        power.burn_profile = BurnProfile::Tabulated(crate::params::BURN_TABLE_REGRESSIVE);
+        power.chunk_fraction = 0.01;
+        power.chunk_time = 2.5;
+        let mut power_two = power;
+        power_two.dof = Dof::Two;
+        power_two.chunk_fraction = 0.0;
+        power_two.jetavator_waveform = Waveform::Triangle;
+        let bits = |o: &Outputs| {
+            [
+                o.z,
+                o.z_front,
+                o.z_rear,
+                o.z_sensor,
+                o.pitch,
+                o.force,
+                o.force_sin,
+                o.force_cos,
+                o.drive_speed,
+                o.acceleration,
+                o.mass,
+                o.omega_n,
+            ]
+            .map(f64::to_bits)
+        };
+        for (name, mut p) in [
+            ("shaker", shaker),
+            ("power train", power),
+            ("2-DOF power train", power_two),
+        ] {
+            p.t_ignition = 0.5;
+            p.t_burn = 3.0;
+            let mut fast = Stand::new(p, 0.0);
+            let mut plain = Stand::new(p, 0.0);
+            let steps = [1e-3, 1e-3, 0.3e-3, 2.5e-3, 1e-3, 0.7e-3];
+            let (mut t, mut k) = (0.0, 0usize);
+            while t < 4.0 {
+                let h = steps[k % steps.len()];
+                let u = Inputs {
+                    drive_current: 0.5 + 0.01 * (k % 7) as f64,
+                    drive_frequency: 68.0 + 0.001 * (k % 11) as f64,
+                    force_external: 10.0 * ((k % 5) as f64 - 2.0),
+                };
+                // SAFETY: the CPU has AVX2 (checked above).
+                unsafe { fast.advance_avx2(&u, h) };
+                plain.advance_generic(&u, h);
+                let state = |s: &Stand| s.state.map(f64::to_bits);
+                assert_eq!(state(&fast), state(&plain), "{name}: state at step {k}");
+                // SAFETY: as above.
+                let o = unsafe { fast.outputs_avx2(&u) };
+                assert_eq!(
+                    bits(&o),
+                    bits(&plain.outputs_generic(&u)),
+                    "{name}: outputs at step {k}"
+                );
+                t += h;
+                k += 1;
+            }
+            println!("{name}: {k} steps, the same bits");
+        }
+    }
 
     /// The interpolated E(b) of the internal step against the exact
     /// exponential at 20 points in each interval of b over the whole burn
