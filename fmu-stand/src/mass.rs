@@ -31,8 +31,20 @@ pub fn remaining_propellant(profile: &BurnProfile, tau: f64) -> f64 {
 /// [tc, te] = [`chunk_time`, `chunk_time` + `chunk_duration`] on top of the
 /// profile; from te on, the propellant left is the profile's scaled by
 /// (r(te) − f)/r(te), so it still reaches 0 at burnout.
-#[inline]
+#[inline(always)]
 pub fn burned_fraction(p: &StandParams, t: f64) -> f64 {
+    // The linear profile before any chunk (or without one) inline; the
+    // rest in a function of its own.
+    if let BurnProfile::Linear = p.burn_profile {
+        if p.chunk_fraction == 0.0 || t <= p.chunk_time {
+            return burn_fraction(t, p.t_ignition, p.t_burn);
+        }
+    }
+    burned_fraction_profile(p, t)
+}
+
+/// [`burned_fraction`] for any profile and chunk.
+fn burned_fraction_profile(p: &StandParams, t: f64) -> f64 {
     let tau = burn_fraction(t, p.t_ignition, p.t_burn);
     if p.chunk_fraction == 0.0 || t <= p.chunk_time {
         return match &p.burn_profile {

@@ -630,6 +630,7 @@ impl PartialEq for Cache {
 }
 
 /// The earliest breakpoint of the right-hand side in (lo, hi), if any.
+#[inline(always)]
 fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
     if lo >= hi {
         return None;
