@@ -265,16 +265,20 @@ impl Stand {
         let t_end = self.t + h;
         self.sampled_from = self.t;
         // Other inputs than the anchor's: the current point starts anew.
-        if self.anchor.inputs != *u || self.anchor.jetavator != jet {
-            self.anchor = Anchor {
-                t: self.t,
-                state: self.state,
-                inputs: *u,
-                jetavator: jet,
-                sin_cos: self.sin_cos(),
-            };
-        }
-        let (mut t, mut x, mut sc) = (self.anchor.t, self.anchor.state, self.anchor.sin_cos);
+        let (mut t, mut x, mut sc) = if self.anchor.inputs != *u || self.anchor.jetavator != jet {
+            (self.t, self.state, self.sin_cos())
+        } else {
+            (self.anchor.t, self.anchor.state, self.anchor.sin_cos)
+        };
+        // The anchor is the last point of the sequence reached, written
+        // once: before a partial step, or at the end.
+        let anchor = |t: f64, state: State, sin_cos: (f64, f64)| Anchor {
+            t,
+            state,
+            inputs: *u,
+            jetavator: jet,
+            sin_cos,
+        };
         loop {
             // The next grid point after t (t ≥ start: the cast is floor;
             // i64: one instruction), then the first breakpoint before it.
@@ -290,17 +294,12 @@ impl Stand {
                 (x, sc) = step(p, u, (t, &x, sc), next, fresh, &mut self.cache);
                 self.steps += 1;
                 t = next;
-                self.anchor = Anchor {
-                    t,
-                    state: x,
-                    inputs: *u,
-                    jetavator: jet,
-                    sin_cos: sc,
-                };
                 if next >= t_end - tol {
+                    self.anchor = anchor(t, x, sc);
                     break;
                 }
             } else {
+                self.anchor = anchor(t, x, sc);
                 (x, sc) = step(p, u, (t, &x, sc), t_end, false, &mut self.cache);
                 self.steps += 1;
                 t = t_end;
