@@ -360,6 +360,9 @@ fn inputs(v: &Values) -> Inputs {
 }
 
 fn write_outputs(v: &mut Values, o: &Outputs) {
+    // The values hold every variable of the table (Values::from_table):
+    // one check for the twelve stores.
+    assert!(v.len() > Var::OmegaN as usize, "values of another table");
     v.set_real(Var::Z, o.z);
     v.set_real(Var::ZFront, o.z_front);
     v.set_real(Var::ZRear, o.z_rear);
