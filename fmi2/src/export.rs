@@ -865,16 +865,31 @@ unsafe fn get_values<M: Model, B: BaseType>(
         guard::<M>(c, f, |inst| {
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let out = slice_mut(f, "value[]", value, n).map_err(err)?;
-            let initial = (inst.core.state == State::InitializationMode && n > 0)
-                .then(|| initial_values(&inst.core))
-                .flatten();
-            let values = initial.as_ref().unwrap_or(&inst.core.values);
-            match load_values::<B>(&inst.table.types, values, vrs, out) {
+            let loaded = if inst.core.state == State::InitializationMode && n > 0 {
+                load_initial::<M, B>(inst, vrs, out)
+            } else {
+                load_values::<B>(&inst.table.types, &inst.core.values, vrs, out)
+            };
+            match loaded {
                 Ok(()) => Ok(fmi2Status::fmi2OK),
                 Err(r) => Err(err(inst.variable_error(f, r, B::TYPE))),
             }
         })
     }
+}
+
+/// [`load_values`] in initialization mode: from the values the current
+/// parameters and inputs give ([`initial_values`]; the instance's own if
+/// initialization fails).
+#[cold]
+fn load_initial<M: Model, B: BaseType>(
+    inst: &Instance<M>,
+    vrs: &[fmi2ValueReference],
+    out: &mut [B::C],
+) -> Result<(), fmi2ValueReference> {
+    let initial = initial_values(&inst.core);
+    let values = initial.as_ref().unwrap_or(&inst.core.values);
+    load_values::<B>(&inst.table.types, values, vrs, out)
 }
 
 /// `values` of `vrs` into `out` (as many as both have); the first value
