@@ -758,14 +758,13 @@ fn step_with<const SHAKER: bool>(
             let target = p.magamp_gain * u.drive_current;
             let voltage = |decay: f64| target + (x0[VOLTAGE] - target) * (1.0 + decay);
             let (e_half, e_full) = (voltage(lag_half), voltage(lag_full));
-            // One stage with the rows `r`: the remainder without the drift
-            // term, and θ''.
-            let stage = |r: &ForceRows, jet: f64, ys: &Vector, theta: f64, w: f64, e6: f64| {
-                let sc = rotated(sc0, theta - x0[THETA], theta);
-                let force = eccentric_weights(p.unbalance, w, sc.0);
-                let z_accel = dot(&r.z, ys) + (force + u.force_external - jet) * r.inv_mass;
-                let accel = motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
-                (remainder(r, false, jet, ys, force), accel)
+            let stages = PowerTrainStages {
+                p,
+                u,
+                motor,
+                arm,
+                theta0: x0[THETA],
+                sc0,
             };
             let (th0, w0) = (x0[THETA], x0[SPEED]);
             let force0 = eccentric_weights(p.unbalance, w0, sc0.0);
@@ -776,15 +775,15 @@ fn step_with<const SHAKER: bool>(
             let en1 = force_columns(e, &n1);
             let y2 = axpy(&ey0, half, &en1);
             let w2 = w0 + half * a1;
-            let (n2, a2) = stage(&rm, sm.jet, &y2, th0 + half * w0, w2, e_half);
+            let (n2, a2) = stages.stage(&rm, sm.jet, &y2, th0 + half * w0, w2, e_half);
 
             let y3 = axpy(&ey0, half, &n2);
             let w3 = w0 + half * a2;
-            let (n3, a3) = stage(&rm, sm.jet, &y3, th0 + half * w2, w3, e_half);
+            let (n3, a3) = stages.stage(&rm, sm.jet, &y3, th0 + half * w2, w3, e_half);
 
             let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
             let w4 = w0 + h * a3;
-            let (mut n4, a4) = stage(&r1, s1.jet, &y4, th0 + h * w3, w4, e_full);
+            let (mut n4, a4) = stages.stage(&r1, s1.jet, &y4, th0 + h * w3, w4, e_full);
             n4[1] += dot(&d1.z, &y4);
             n4[3] += dot(&d1.pitch, &y4);
 
@@ -833,6 +832,40 @@ fn step_with<const SHAKER: bool>(
         sc_end.unwrap_or_else(|| rotated(sc0, x1[THETA] - x0[THETA], x1[THETA]))
     };
     (x1.into(), sc1)
+}
+
+/// What the power train's stages of one step share: the parameters, the
+/// inputs, the motor, the jetavator's pitching arm, and θ at the step's
+/// start with its (sin θ, cos θ).
+struct PowerTrainStages<'a> {
+    p: &'a StandParams,
+    u: &'a Inputs,
+    motor: DriveMotor,
+    arm: f64,
+    theta0: f64,
+    sc0: (f64, f64),
+}
+
+impl PowerTrainStages<'_> {
+    /// One stage with the rows `r` at phase θ = `theta`, speed `w` and
+    /// armature voltage `e6`: the remainder without the drift term, and θ''.
+    #[inline(always)]
+    fn stage(
+        &self,
+        r: &ForceRows,
+        jet: f64,
+        ys: &Vector,
+        theta: f64,
+        w: f64,
+        e6: f64,
+    ) -> (Vector, f64) {
+        let sc = rotated(self.sc0, theta - self.theta0, theta);
+        let force = eccentric_weights(self.p.unbalance, w, sc.0);
+        let vertical = force + self.u.force_external - jet;
+        let z_accel = dot(&r.z, ys) + vertical * r.inv_mass;
+        let accel = self.motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
+        (remainder(r, false, vertical, self.arm * jet, ys), accel)
+    }
 }
 
 /// [`step_with`] for the stand's actuator.
