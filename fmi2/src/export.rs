@@ -1414,13 +1414,16 @@ pub unsafe fn do_step<M: Model>(
     unsafe {
         guard::<M>(c, f, |inst| {
             // Positive and finite in two comparisons (NaN fails both).
-            if !(h > 0.0 && h < f64::INFINITY) {
+            if !(h > 0.0 && h <= f64::MAX) {
                 return Err(err(format!(
                     "{}: communicationStepSize = {h} must be positive and finite",
                     f.name()
                 )));
             }
-            if !t.is_finite() || (t - inst.core.time).abs() > time_tolerance(inst.core.time) {
+            // Within the tolerance of the instance time (a NaN or infinite
+            // t fails the comparison).
+            let on_time = (t - inst.core.time).abs() <= time_tolerance(inst.core.time);
+            if !on_time {
                 return Err(err(format!(
                     "{}: currentCommunicationPoint = {t} does not match the instance time {}",
                     f.name(),

@@ -399,6 +399,17 @@ fn do_step_checks_the_communication_point_and_step_size() {
     assert_eq!(step(c, 0.0, -0.1), fmi2Status::fmi2Error, "negative step");
     assert_eq!(step(c, 0.0, f64::NAN), fmi2Status::fmi2Error, "NaN step");
     assert_eq!(
+        step(c, 0.0, f64::INFINITY),
+        fmi2Status::fmi2Error,
+        "infinite step"
+    );
+    assert_eq!(step(c, f64::NAN, 0.1), fmi2Status::fmi2Error, "NaN point");
+    assert_eq!(
+        step(c, f64::INFINITY, 0.1),
+        fmi2Status::fmi2Error,
+        "infinite point"
+    );
+    assert_eq!(
         step(c, 0.0, 0.1),
         fmi2Status::fmi2OK,
         "a bad request leaves the instance usable"

@@ -422,7 +422,7 @@ impl Model for ThrustStand {
 
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
         // Positive and finite in two comparisons (NaN fails both).
-        if !(h > 0.0 && h < f64::INFINITY) {
+        if !(h > 0.0 && h <= f64::MAX) {
             return Err(ModelError::error(format!(
                 "communicationStepSize = {h} is out of range; allowed (0, inf) s"
             )));
