@@ -18,7 +18,7 @@ use crate::integrator::{expm, mat_vec, Interpolant, Mat, Vector, INTERPOLATION_T
 use crate::mass::{burn_at, burned_fraction};
 use crate::params::{Actuator, BurnProfile, Dof, StandParams};
 use crate::power_train::{eccentric_weights, mag_amp, DriveMotor};
-use crate::sensors::{sensor_noise_mean, sensors};
+use crate::sensors::{noise_mean, sensors};
 use crate::shaker::{shaker_force, shaker_rate};
 
 /// Number of states.
@@ -226,6 +226,34 @@ impl Stand {
     /// stepping sequence up to t + h (a point within 1e-6 of a step of
     /// t + h is t + h).
     pub fn advance(&mut self, u: &Inputs, h: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the one feature the function enables.
+            return unsafe { self.advance_avx2(u, h) };
+        }
+        self.advance_generic(u, h)
+    }
+
+    /// [`Stand::advance_with`] for any target (its own function, so that
+    /// the dispatch saves no registers).
+    #[inline(never)]
+    fn advance_generic(&mut self, u: &Inputs, h: f64) {
+        self.advance_with(u, h)
+    }
+
+    /// [`Stand::advance_with`] compiled for AVX2: the same operations on
+    /// the same operands (IEEE arithmetic, no contraction into fused
+    /// multiply-adds), so the same bits, with the matrix work four lanes at
+    /// a time and fewer moves between registers.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_avx2(&mut self, u: &Inputs, h: f64) {
+        self.advance_with(u, h)
+    }
+
+    /// The body of [`Stand::advance`].
+    #[inline(always)]
+    fn advance_with(&mut self, u: &Inputs, h: f64) {
         let p = &self.params;
         let dt = p.internal_step;
         let tol = 1e-6 * dt;
@@ -237,16 +265,20 @@ impl Stand {
         let t_end = self.t + h;
         self.sampled_from = self.t;
         // Other inputs than the anchor's: the current point starts anew.
-        if self.anchor.inputs != *u || self.anchor.jetavator != jet {
-            self.anchor = Anchor {
-                t: self.t,
-                state: self.state,
-                inputs: *u,
-                jetavator: jet,
-                sin_cos: self.sin_cos(),
-            };
-        }
-        let (mut t, mut x, mut sc) = (self.anchor.t, self.anchor.state, self.anchor.sin_cos);
+        let (mut t, mut x, mut sc) = if self.anchor.inputs != *u || self.anchor.jetavator != jet {
+            (self.t, self.state, self.sin_cos())
+        } else {
+            (self.anchor.t, self.anchor.state, self.anchor.sin_cos)
+        };
+        // The anchor is the last point of the sequence reached, written
+        // once: before a partial step, or at the end.
+        let anchor = |t: f64, state: State, sin_cos: (f64, f64)| Anchor {
+            t,
+            state,
+            inputs: *u,
+            jetavator: jet,
+            sin_cos,
+        };
         loop {
             // The next grid point after t (t ≥ start: the cast is floor;
             // i64: one instruction), then the first breakpoint before it.
@@ -262,17 +294,12 @@ impl Stand {
                 (x, sc) = step(p, u, (t, &x, sc), next, fresh, &mut self.cache);
                 self.steps += 1;
                 t = next;
-                self.anchor = Anchor {
-                    t,
-                    state: x,
-                    inputs: *u,
-                    jetavator: jet,
-                    sin_cos: sc,
-                };
                 if next >= t_end - tol {
+                    self.anchor = anchor(t, x, sc);
                     break;
                 }
             } else {
+                self.anchor = anchor(t, x, sc);
                 (x, sc) = step(p, u, (t, &x, sc), t_end, false, &mut self.cache);
                 self.steps += 1;
                 t = t_end;
@@ -286,6 +313,31 @@ impl Stand {
 
     /// The outputs at the current state with inputs `u`.
     pub fn outputs(&self, u: &Inputs) -> Outputs {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the one feature the function enables.
+            return unsafe { self.outputs_avx2(u) };
+        }
+        self.outputs_generic(u)
+    }
+
+    /// [`Stand::outputs_with`] for any target, as [`Stand::advance_generic`].
+    #[inline(never)]
+    fn outputs_generic(&self, u: &Inputs) -> Outputs {
+        self.outputs_with(u)
+    }
+
+    /// [`Stand::outputs_with`] compiled for AVX2, as [`Stand::advance_avx2`]
+    /// (the sensor noise's hashing four lanes at a time).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn outputs_avx2(&self, u: &Inputs) -> Outputs {
+        self.outputs_with(u)
+    }
+
+    /// The body of [`Stand::outputs`].
+    #[inline(always)]
+    fn outputs_with(&self, u: &Inputs) -> Outputs {
         let p = &self.params;
         let t = self.time();
         let x = &self.state;
@@ -318,7 +370,7 @@ impl Stand {
             // their sum. A cell's RMS is the one whose mean over
             // `noise_reference_step` has the RMS `noise_std`.
             let cell = p.noise_std * (p.noise_reference_step / NOISE_SAMPLE_TIME).sqrt();
-            let (front, rear) = sensor_noise_mean(
+            let (front, rear) = noise_mean(
                 p.noise_seed,
                 (self.sampled_from - self.start) / NOISE_SAMPLE_TIME,
                 (t - self.start) / NOISE_SAMPLE_TIME,
@@ -415,6 +467,7 @@ impl Cache {
     /// E = e^(A(b)·τ) for the mass step applied or not: the exact one if
     /// the key is the last one's; else, with `interpolate`, the
     /// interpolant's (built on first use of its interval); else computed.
+    #[inline(always)]
     fn transition(
         &mut self,
         p: &StandParams,
@@ -576,6 +629,7 @@ impl PartialEq for Cache {
 }
 
 /// The earliest breakpoint of the right-hand side in (lo, hi), if any.
+#[inline(always)]
 fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
     if lo >= hi {
         return None;
@@ -635,6 +689,7 @@ fn next_breakpoint(p: &StandParams, lo: f64, hi: f64) -> Option<f64> {
 /// if `fresh`, else rotated from the start's.
 ///
 /// One instance per actuator (`SHAKER`), each compiled for its own stages.
+#[inline(always)]
 fn step_with<const SHAKER: bool>(
     p: &StandParams,
     u: &Inputs,
@@ -703,14 +758,13 @@ fn step_with<const SHAKER: bool>(
             let target = p.magamp_gain * u.drive_current;
             let voltage = |decay: f64| target + (x0[VOLTAGE] - target) * (1.0 + decay);
             let (e_half, e_full) = (voltage(lag_half), voltage(lag_full));
-            // One stage with the rows `r`: the remainder without the drift
-            // term, and θ''.
-            let stage = |r: &ForceRows, jet: f64, ys: &Vector, theta: f64, w: f64, e6: f64| {
-                let sc = rotated(sc0, theta - x0[THETA], theta);
-                let force = eccentric_weights(p.unbalance, w, sc.0);
-                let z_accel = dot(&r.z, ys) + (force + u.force_external - jet) * r.inv_mass;
-                let accel = motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
-                (remainder(r, false, jet, ys, force), accel)
+            let stages = PowerTrainStages {
+                p,
+                u,
+                motor,
+                arm,
+                theta0: x0[THETA],
+                sc0,
             };
             let (th0, w0) = (x0[THETA], x0[SPEED]);
             let force0 = eccentric_weights(p.unbalance, w0, sc0.0);
@@ -721,15 +775,15 @@ fn step_with<const SHAKER: bool>(
             let en1 = force_columns(e, &n1);
             let y2 = axpy(&ey0, half, &en1);
             let w2 = w0 + half * a1;
-            let (n2, a2) = stage(&rm, sm.jet, &y2, th0 + half * w0, w2, e_half);
+            let (n2, a2) = stages.stage(&rm, sm.jet, &y2, th0 + half * w0, w2, e_half);
 
             let y3 = axpy(&ey0, half, &n2);
             let w3 = w0 + half * a2;
-            let (n3, a3) = stage(&rm, sm.jet, &y3, th0 + half * w2, w3, e_half);
+            let (n3, a3) = stages.stage(&rm, sm.jet, &y3, th0 + half * w2, w3, e_half);
 
             let y4 = mat_vec(e, &axpy(&ey0, h, &n3));
             let w4 = w0 + h * a3;
-            let (mut n4, a4) = stage(&r1, s1.jet, &y4, th0 + h * w3, w4, e_full);
+            let (mut n4, a4) = stages.stage(&r1, s1.jet, &y4, th0 + h * w3, w4, e_full);
             n4[1] += dot(&d1.z, &y4);
             n4[3] += dot(&d1.pitch, &y4);
 
@@ -778,6 +832,40 @@ fn step_with<const SHAKER: bool>(
         sc_end.unwrap_or_else(|| rotated(sc0, x1[THETA] - x0[THETA], x1[THETA]))
     };
     (x1.into(), sc1)
+}
+
+/// What the power train's stages of one step share: the parameters, the
+/// inputs, the motor, the jetavator's pitching arm, and θ at the step's
+/// start with its (sin θ, cos θ).
+struct PowerTrainStages<'a> {
+    p: &'a StandParams,
+    u: &'a Inputs,
+    motor: DriveMotor,
+    arm: f64,
+    theta0: f64,
+    sc0: (f64, f64),
+}
+
+impl PowerTrainStages<'_> {
+    /// One stage with the rows `r` at phase θ = `theta`, speed `w` and
+    /// armature voltage `e6`: the remainder without the drift term, and θ''.
+    #[inline(always)]
+    fn stage(
+        &self,
+        r: &ForceRows,
+        jet: f64,
+        ys: &Vector,
+        theta: f64,
+        w: f64,
+        e6: f64,
+    ) -> (Vector, f64) {
+        let sc = rotated(self.sc0, theta - self.theta0, theta);
+        let force = eccentric_weights(self.p.unbalance, w, sc.0);
+        let vertical = force + self.u.force_external - jet;
+        let z_accel = dot(&r.z, ys) + vertical * r.inv_mass;
+        let accel = self.motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
+        (remainder(r, false, vertical, self.arm * jet, ys), accel)
+    }
 }
 
 /// [`step_with`] for the stand's actuator.
@@ -1051,6 +1139,88 @@ fn rhs_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stand compiled for AVX2 and for any target step to the same
+    /// bits: three stands (2-DOF shaker with noise, a mass step and the
+    /// square jetavator; 1-DOF power train, a tabulated burn and a chunk;
+    /// 2-DOF power train with the triangle jetavator), through a burn, at
+    /// communication steps from 0.3 to 2.5 internal steps, the inputs
+    /// changed every step.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_build_gives_the_generic_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            println!("no AVX2 on this CPU: one build only");
+            return;
+        }
+        let mut shaker = StandParams::DEFAULT;
+        shaker.dof = Dof::Two;
+        shaker.noise_std = 1e-5;
+        shaker.mass_step = 50.0;
+        shaker.t_mass_step = 2.0;
+        shaker.jetavator_waveform = Waveform::Square;
+        let mut power = StandParams::DEFAULT;
+        power.actuator = Actuator::PowerTrain;
+        power.burn_profile = BurnProfile::Tabulated(crate::params::BURN_TABLE_REGRESSIVE);
+        power.chunk_fraction = 0.01;
+        power.chunk_time = 2.5;
+        let mut power_two = power;
+        power_two.dof = Dof::Two;
+        power_two.chunk_fraction = 0.0;
+        power_two.jetavator_waveform = Waveform::Triangle;
+        let bits = |o: &Outputs| {
+            [
+                o.z,
+                o.z_front,
+                o.z_rear,
+                o.z_sensor,
+                o.pitch,
+                o.force,
+                o.force_sin,
+                o.force_cos,
+                o.drive_speed,
+                o.acceleration,
+                o.mass,
+                o.omega_n,
+            ]
+            .map(f64::to_bits)
+        };
+        for (name, mut p) in [
+            ("shaker", shaker),
+            ("power train", power),
+            ("2-DOF power train", power_two),
+        ] {
+            p.t_ignition = 0.5;
+            p.t_burn = 3.0;
+            let mut fast = Stand::new(p, 0.0);
+            let mut plain = Stand::new(p, 0.0);
+            let steps = [1e-3, 1e-3, 0.3e-3, 2.5e-3, 1e-3, 0.7e-3];
+            let (mut t, mut k) = (0.0, 0usize);
+            while t < 4.0 {
+                let h = steps[k % steps.len()];
+                let u = Inputs {
+                    drive_current: 0.5 + 0.01 * (k % 7) as f64,
+                    drive_frequency: 68.0 + 0.001 * (k % 11) as f64,
+                    force_external: 10.0 * ((k % 5) as f64 - 2.0),
+                };
+                // SAFETY: the CPU has AVX2 (checked above).
+                unsafe { fast.advance_avx2(&u, h) };
+                plain.advance_generic(&u, h);
+                let state = |s: &Stand| s.state.map(f64::to_bits);
+                assert_eq!(state(&fast), state(&plain), "{name}: state at step {k}");
+                // SAFETY: as above.
+                let o = unsafe { fast.outputs_avx2(&u) };
+                assert_eq!(
+                    bits(&o),
+                    bits(&plain.outputs_generic(&u)),
+                    "{name}: outputs at step {k}"
+                );
+                t += h;
+                k += 1;
+            }
+            println!("{name}: {k} steps, the same bits");
+        }
+    }
 
     /// The interpolated E(b) of the internal step against the exact
     /// exponential at 20 points in each interval of b over the whole burn
