@@ -1497,7 +1497,7 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
-        self.rate_eq.absorb(h, &phi_m, y_m, drive, phase);
+        self.rate_eq.absorb(t1, h, &phi_m, y_m, drive);
         let (f, z) = (&self.filters, s.z);
         self.knot
             .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
@@ -1571,10 +1571,9 @@ impl MassEstimator {
             self.curvature.restart();
         }
         let rate_memory = self.cfg.memory * RATE_MEMORY_RATIO;
-        let lagging = if self.knot.time().is_some() && !self.rate.settled() {
-            self.rate_eq.rate()
-        } else {
-            line_rate
+        let lagging = match self.rate_eq.rate() {
+            Some(r) if self.knot.time().is_some() && !self.rate.settled() => r,
+            _ => line_rate,
         };
         // Both take the rate constant over the rate memory: the lag of the
         // curvature added back (see [`rate::Curvature`]).

@@ -269,6 +269,150 @@ fn rate_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f6
     resonator_bound(m, c, w, amplitude, window, h, |t| t)
 }
 
+/// The data before the knot of [`heave_equation_bound`], s: about those
+/// the knot's re-fit keeps before its earliest candidate (`rate.rs`,
+/// `KNOT_PRE_SPAN` and its margins).
+const KNOT_DATA_BEFORE: f64 = 0.6;
+
+/// The unknowns of [`heave_equation_bound`] besides the rate.
+#[derive(Clone, Copy, PartialEq)]
+enum Nuisance {
+    /// The coefficients' values at the knot, their rates and the heave's
+    /// initial state, the knot's time known.
+    Coefficients,
+    /// Those and the knot's time.
+    AndKnot,
+    /// As `Coefficients` with the coupling terms' rates known (K̇c, Ċc).
+    CouplingRatesKnown,
+}
+
+/// The Cramér–Rao bound of the burn rate `window` after the knot from the
+/// heave of the noise-free run `r` (its sampled Z and ψ, the stand's
+/// ignition as the knot t_k), with the unknowns of the heave equation
+/// M Z'' + C Z' + Kc ψ + Cc ψ' = F − K Z that an estimator of it has: each
+/// coefficient θ(τ) = θ₀ + θ̇·(τ − t_k)₊ (on the 1-DOF stand M and C), the
+/// heave's state `pre` before the knot (where the data start) and, with
+/// `Nuisance::AndKnot`, t_k. ψ and F are taken as known exactly and the
+/// noise σ/√2 on Z alone (the two sensors' mean), so that this is the
+/// information in the heave given the pitch: a lower bound for any fit of
+/// the heave equation. x_p = ∂Z/∂p solves M x'' + C x' + K x = ∂(θ·u)/∂p
+/// (u = Z'', Z', ψ, ψ' by central differences of the samples; for t_k,
+/// −Σθ̇ᵢ·uᵢ after it), integrated (RK4, forcing linear between samples)
+/// from rest at t_k − `pre`; the state's, its free responses. var(Ṁ) ≥
+/// (XᵀX)⁻¹₀₀·σ_Z².
+fn heave_equation_bound(r: &Record, dof: i32, pre: f64, window: f64, nuisance: Nuisance) -> f64 {
+    let def = stand_default;
+    let rate_of = |live: S, burnout: S| (def(burnout) - def(live)) / T_BURN;
+    let (c, c_rate, kc_rate, cc_rate) = if dof == 1 {
+        let c = def(S::DampingLive);
+        (c, rate_of(S::DampingLive, S::DampingBurnout), 0.0, 0.0)
+    } else {
+        (
+            def(S::CfPlusCrLive),
+            rate_of(S::CfPlusCrLive, S::CfPlusCrBurnout),
+            rate_of(S::LrKrMinusLfKfLive, S::LrKrMinusLfKfBurnout),
+            rate_of(S::LrCrMinusLfCfLive, S::LrCrMinusLfCfBurnout),
+        )
+    };
+    let m_rate = rate_of(S::MassLive, S::MassBurnout);
+    let (lf, lr) = (def(S::LFront), def(S::LRear));
+    let idx: Vec<usize> = r
+        .idx(T_IGNITION - pre - 2e-3, T_IGNITION + window + 2e-3)
+        .collect();
+    let h = r.t[1] - r.t[0];
+    let heave = |i: usize| {
+        let (zf, zr) = (r.z_front[i], r.z_sensor[i] - r.z_front[i]);
+        ((lr * zf + lf * zr) / (lf + lr), (zr - zf) / (lf + lr))
+    };
+    let (z, psi): (Vec<f64>, Vec<f64>) = idx.iter().map(|&i| heave(i)).unzip();
+    let t: Vec<f64> = idx.iter().map(|&i| r.t[i] - T_IGNITION).collect();
+    let n = t.len();
+    // u = [Z'', Z', ψ, ψ'] at the inner samples 1..n−1.
+    let u: Vec<[f64; 4]> = (1..n - 1)
+        .map(|i| {
+            let zdd = (z[i + 1] - 2.0 * z[i] + z[i - 1]) / (h * h);
+            let zd = (z[i + 1] - z[i - 1]) / (2.0 * h);
+            let pd = (psi[i + 1] - psi[i - 1]) / (2.0 * h);
+            [zdd, zd, psi[i], pd]
+        })
+        .collect();
+    let tt: Vec<f64> = (1..n - 1).map(|i| t[i]).collect();
+    let terms = if dof == 1 { 2 } else { 4 };
+    // The forcings: ∂(θ·u)/∂p for p = Ṁ, then each θ₀, the other θ̇, t_k.
+    let after: Vec<f64> = tt.iter().map(|t| t.max(0.0)).collect();
+    let on: Vec<f64> = tt
+        .iter()
+        .map(|&t| if t > 0.0 { 1.0 } else { 0.0 })
+        .collect();
+    let series = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..tt.len()).map(f).collect() };
+    let mut forcings = vec![series(&|j| after[j] * u[j][0])];
+    forcings.extend((0..terms).map(|k| series(&|j| u[j][k])));
+    let rated = if nuisance == Nuisance::CouplingRatesKnown {
+        2
+    } else {
+        terms
+    };
+    forcings.extend((1..rated).map(|k| series(&|j| after[j] * u[j][k])));
+    if nuisance == Nuisance::AndKnot {
+        let rates = [m_rate, c_rate, kc_rate, cc_rate];
+        forcings.push(series(&|j| {
+            -on[j] * (0..terms).map(|k| rates[k] * u[j][k]).sum::<f64>()
+        }));
+    }
+    let k = def(S::K);
+    let mass: Vec<f64> = after
+        .iter()
+        .map(|a| def(S::MassLive) + m_rate * a)
+        .collect();
+    let start = tt.partition_point(|&x| x < -pre);
+    let last = tt.len() - 1;
+    let accel = |s: f64, x: f64, v: f64, f: &[f64]| {
+        let (j0, a) = (s.floor() as usize, s.fract());
+        let j1 = (j0 + 1).min(last);
+        let force = (1.0 - a) * f[j0] + a * f[j1];
+        let m = (1.0 - a) * mass[j0] + a * mass[j1];
+        (force - c * v - k * x) / m
+    };
+    let zero = vec![0.0; tt.len()];
+    let respond = |f: &[f64], x0: f64, v0: f64| -> Vec<f64> {
+        let (mut x, mut v) = (x0, v0);
+        let mut out = Vec::new();
+        for j in start..last {
+            let s = j as f64;
+            let (k1x, k1v) = (v, accel(s, x, v, f));
+            let (x2, v2) = (x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+            let (k2x, k2v) = (v2, accel(s + 0.5, x2, v2, f));
+            let (x3, v3) = (x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+            let (k3x, k3v) = (v3, accel(s + 0.5, x3, v3, f));
+            let (x4, v4) = (x + h * k3x, v + h * k3v);
+            let (k4x, k4v) = (v4, accel(s + 1.0, x4, v4, f));
+            x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+            v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+            out.push(x);
+        }
+        out
+    };
+    let mut columns: Vec<Vec<f64>> = forcings.iter().map(|f| respond(f, 0.0, 0.0)).collect();
+    columns.push(respond(&zero, 1e-6, 0.0));
+    columns.push(respond(&zero, 0.0, 1e-6));
+    let p = columns.len();
+    let norm: Vec<f64> = columns
+        .iter()
+        .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
+        .collect();
+    let info = nalgebra::DMatrix::from_fn(p, p, |a, b| {
+        columns[a]
+            .iter()
+            .zip(&columns[b])
+            .map(|(x, y)| x * y)
+            .sum::<f64>()
+            / (norm[a] * norm[b])
+    });
+    let inverse = info.try_inverse().expect("information of full rank");
+    let sigma_z = NOISE / 2f64.sqrt();
+    sigma_z * inverse[(0, 0)].sqrt() / norm[0]
+}
+
 /// σ_Z / √(Σ x(t_k)²): the Cramér–Rao bound of a coefficient d of the
 /// force profile(t)·d·Z'' on a 1-DOF resonator driven at resonance with
 /// heave amplitude `amplitude`, x = ∂Z/∂d ([`resonator_response`]) over
@@ -388,7 +532,7 @@ fn mass_rate_follows_the_burn() {
     let mut worst2 = [0.0; 2];
     let mut knots = [0.0; 2];
     let mut worst1 = [0.0; 2];
-    let mut within1 = [0.0; 2];
+    let mut bound1 = [[0.0; 2]; 2];
     for (k, dof) in [2, 1].into_iter().enumerate() {
         let r = live(dof, NOISE, 1e-3, &[]);
         let f = rate_figures(&r);
@@ -437,6 +581,44 @@ fn mass_rate_follows_the_burn() {
             from_mass,
             100.0 * from_mass / rate.abs()
         );
+        // The bound of any fit of the heave equation (the information in
+        // the heave given the pitch, every coefficient's value and rate
+        // unknown, see `heave_equation_bound`) on this run's signals,
+        // noise-free, with the knot's time given and not.
+        let clean = live(dof, 0.0, 1e-3, &[]);
+        let pct = |b: f64| 100.0 * b / rate.abs();
+        for window in [1.0, 1.5, 2.0] {
+            let known = heave_equation_bound(
+                &clean,
+                dof,
+                KNOT_DATA_BEFORE,
+                window,
+                Nuisance::Coefficients,
+            );
+            let unknown =
+                heave_equation_bound(&clean, dof, KNOT_DATA_BEFORE, window, Nuisance::AndKnot);
+            let coupling = if dof == 2 {
+                let b = heave_equation_bound(
+                    &clean,
+                    dof,
+                    KNOT_DATA_BEFORE,
+                    window,
+                    Nuisance::CouplingRatesKnown,
+                );
+                format!(", with the coupling's rates known {:.2} %", pct(b))
+            } else {
+                String::new()
+            };
+            println!(
+                "  Cramér–Rao of the rate {window} s after the knot, the heave equation's unknowns: σ ≥ {:.2} % with the \
+                 knot's time given, {:.2} % without{coupling}",
+                pct(known),
+                pct(unknown)
+            );
+            if window == 1.0 {
+                bound1[k] = [known / rate.abs(), unknown / rate.abs()];
+            }
+        }
         // The rate's own statistics: its mean and scatter about the true
         // rate 1-2 s after ignition and in the steady burn (20 s on), and,
         // where the knot is found, the bias its timing error δt leaves in a
@@ -469,7 +651,6 @@ fn mass_rate_follows_the_burn() {
         worst2[k] = f.worst2;
         knots[k] = f.knot;
         worst1[k] = f.worst1;
-        within1[k] = f.within1;
         let met = |w: f64| if w < 0.02 { "met" } else { "not met" };
         println!(
             "  target 2 % in the steady burn: from 1 s after ignition {}, from 6 s {}",
@@ -480,35 +661,45 @@ fn mass_rate_follows_the_burn() {
     // The figures over noise seeds 1-12 in these comments are those
     // `mass_rate_over_noise_seeds` (ignored: 24 runs) prints; it asserts
     // these bounds on each seed.
-    // 2-DOF: not met from 1 s after ignition, met from 2 s. The detector
-    // does not fire: it is armed 0.4 s before ignition, after 2 s of
-    // learning while the fits still converge, and the r̂ it learns then is
-    // the mass fit's slow wander (about ±100 at a 0.2 s lag, a period near
-    // 1 s), not noise: the learnt scatter is 50, the steady one about 10,
-    // and the ignition's r̂ reaches -190 there: no scatter learnt from that
-    // wander, however robustly, would separate the two. After ignition the
-    // coupling fit, spanning the kink with its line model, moves its
-    // coupling terms, and the mass fit's M first follows the burn, then
-    // stalls (printed: the error of `mass` +0.38 % 1 s after ignition),
-    // and the line through `mass` carries the swing. The knot is found
-    // after the fact when the mass has moved by 1 % (1.39 s after
-    // ignition), on the coupling fit's whole equation (see `rate.rs`; on
-    // the mass equation, its known side carrying the coupling fit's
-    // estimates across the knot, the minimum fell 135-185 ms early), and
-    // all fits re-fitted with it: over noise seeds 1-12 the knot 2 ms
-    // early to 32 ms late (its statistic 638-1264 against the threshold
-    // 64; 313 searches forced once a second on the runs without ignition
-    // of `knot_false_alarms_without_ignition`, a diagnosis not kept, gave
-    // at most 42). Until then `mass_rate` is the line's: from 1 s after
-    // ignition worst 78.8-79.3 %, within 2 % for 99.3 % of the time; from
-    // 2 s worst 0.70-1.46 %, from 6 s 0.68-1.46 % (the steady burn's, the
-    // line's again from 5.7 s after the knot's re-fit; the equation fit's
-    // Ṁ there would be 0.76-2.74 %, its known side carrying the coupling
-    // fit's excursions). Asserted on each seed (`mass_rate_over_noise_seeds`)
-    // and here: the knot within 50 ms (1.5× the twelve's worst; 50 ms is
-    // 2.5 % of the rate at 2 s by R·δt/(t − t_k)), the worst from 2 s and
-    // from 6 s below the 2 % target (the twelve's worst 1.46 %, their
-    // scatter 0.25 %: two of those beyond it).
+    // 2-DOF: not met from 1 s after ignition, met from 2 s. Not reachable
+    // at 1 s by any fit of the heave equation: its Cramér–Rao bound there
+    // (printed: every coefficient's value and rate unknown, the pitch
+    // known exactly) is σ ≥ 1.38 % with the knot's time given, 2.90 %
+    // without, where a 2 % target would want σ below a third of it; with
+    // the coupling terms' rates known it is 0.53 %. The coupling's rates
+    // are told from Ṁ by the ω² difference between the tones, i.e. over
+    // the probe's beat, 2π/(0.07ω) = 1.3 s: at 1.5 s the bound is 0.48 %
+    // (0.65 %), at 2 s 0.14 % (0.15 %). The detector does not fire: it is
+    // armed 0.4 s before ignition, after 2 s of learning while the fits
+    // still converge, and the r̂ it learns then is the mass fit's slow
+    // wander (about ±100 at a 0.2 s lag, a period near 1 s), not noise:
+    // the learnt scatter is 50, the steady one about 10, and the
+    // ignition's r̂ reaches -190 there. After ignition the coupling fit,
+    // spanning the kink with its line model, moves its coupling terms, and
+    // the mass fit's M first follows the burn, then stalls (printed: the
+    // error of `mass` +0.38 % 1 s after ignition), and the line through
+    // `mass` carries the swing. The knot is found after the fact when the
+    // mass has moved by 1 % (1.39 s after ignition), on the coupling fit's
+    // whole equation (see `rate.rs`; on the mass equation, its known side
+    // carrying the coupling fit's estimates across the knot, the minimum
+    // fell 135-185 ms early), and all fits re-fitted with it: over noise
+    // seeds 1-12 the knot 2 ms early to 32 ms late (its statistic
+    // 638-1264 against the threshold 64; 313 searches forced once a second
+    // on the runs without ignition of `knot_false_alarms_without_ignition`,
+    // a diagnosis not kept, gave at most 42). Until then `mass_rate` is the
+    // line's: from 1 s after ignition worst 78.8-79.3 %; 1.5 s after
+    // ignition, the equation fit's from the late knot, within 0.1-2.0 %;
+    // from 2 s worst 0.68-1.46 %, from 6 s 0.68-1.46 % (the steady burn's,
+    // the line's again from 5.7 s after the knot's re-fit; the equation
+    // fit held on there gave 0.45-0.99 %, and 0.02-0.03 % on the 1-DOF
+    // stand, but it lags the regressive burn's curvature otherwise than
+    // the line whose lag `Curvature` adds back: 6.4 % there). Asserted on
+    // each seed (`mass_rate_over_noise_seeds`) and here: the knot within
+    // 50 ms (1.5× the twelve's worst; 50 ms is 2.5 % of the rate at 2 s by
+    // R·δt/(t − t_k)), the worst from 2 s and from 6 s below the 2 %
+    // target (the twelve's worst 1.46 %, their scatter 0.25 %: two of
+    // those beyond it), and the finding: the bound at 1 s with the knot's
+    // time given above half the target (a 2σ draw beyond it).
     assert!(worst2[0] < 0.02, "2-DOF worst from 2 s {:.3}", worst2[0]);
     assert!(worst6[0] < 0.02, "2-DOF worst from 6 s {:.3}", worst6[0]);
     assert!(
@@ -516,41 +707,39 @@ fn mass_rate_follows_the_burn() {
         "2-DOF knot {:.3} s",
         knots[0]
     );
-    // 1-DOF: met from 6 s after ignition on each of noise seeds 1-12, from
-    // 1 s on 11 of them (seed 7: 2.29 %, within 2 % for 99.96 % of the
-    // time). The knot is found on its 20 ms grid, its time refined on
-    // the mass equation (the model exact for a knot at the candidate: each
-    // coefficient constant before it, the filtered hinge after it), the
-    // fits re-fitted, and refined again 0.9 s after the detected knot with
-    // the burn since, when the equation fit is rebuilt from the kept
+    assert!(
+        bound1[0][0] > 0.01,
+        "2-DOF bound at 1 s {:.4}",
+        bound1[0][0]
+    );
+    // 1-DOF: met from 1 s after ignition on each of noise seeds 1-12. The
+    // knot is found on its 20 ms grid, its time refined on the mass
+    // equation's integrals (the model exact for a knot at the candidate:
+    // each coefficient constant before it, the filtered hinge after it),
+    // the fits re-fitted, and refined again 0.9 s after the detected knot
+    // with the burn since, when the equation fit is built from the kept
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
     // which has the burn since the knot, until the line restarted at the
-    // detection has settled (5.7 s after it). Over seeds 1-12 the refined knot
-    // is 7 ms early to 14 ms late (noise-free: 4 ms late, worst from 1 s
-    // 0.15 %); from 1 s after ignition worst 0.66-2.29 %, within 2 % for
-    // 100 % of the time on 11 seeds; from 6 s worst 0.05-0.13 %. What is
-    // left 1 s after ignition is the knot's timing error (about 0.1 % of
-    // the rate per ms, R·δt/(t − t_k)) and the equation fit's own scatter
-    // (measured with the coupling terms always in the mass fit's known
-    // side: with the knot given at the stand's ignition, an oracle for the
-    // diagnosis only, 0.8-1.7 % worst 1-14 s after ignition over the same
-    // seeds), against a Cramér–Rao bound of 0.14 % (printed). With the
-    // second refinement 0.7 s and 0.8 s after the detected knot instead of
-    // 0.9 s (less burn after it) the worst 1-14 s after ignition was
-    // 0.79-2.98 % and 0.80-2.38 % (2 and 1 seeds above 2 %). On the
-    // regressive burn (1.5× the mean rate at ignition; 1-DOF, seeds 1 and
-    // 2) the knots are 10 ms early and 5 ms late (the rate 0.4 % and 1.0 %
-    // off 1 s after ignition), with ignition at 15 s 10 ms late and 2 ms
-    // early (1.2 %, 0.1 %); the linear burn with ignition at 15 s: 11 ms
-    // late and 5 ms early (worst 1-14 s after ignition 1.8 % and 2.2 %;
-    // noise-free 6 ms early). Asserted: the worst from 1 s below 2.5 %, the
-    // twelve seeds' worst 2.29 % with 0.21 % more (a knot 2 ms further off
-    // than seed 7's, at 0.1 % per ms), and within 2 % for 99 % of
-    // the time from 1 s (seed 1 with the second refinement at 0.7 s, worst
-    // 3.0 %, was outside 2 % for 0.32 s, 0.55 % of the window).
-    assert!(worst1[1] < 0.025, "1-DOF worst from 1 s {:.3}", worst1[1]);
+    // detection has settled (5.7 s after it). Over seeds 1-12 the refined
+    // knot is 5 ms early to 13 ms late (noise-free: 5 ms late, `mass_rate`
+    // 0.13 % off 1 s after ignition; with the knot forced at the stand's
+    // ignition, a diagnosis only, 0.48 %: the equation's own knot lies
+    // about 5 ms after the stand's); from 1 s after ignition worst
+    // 0.18-1.35 %, from 2 s 0.09-0.50 %, from 6 s 0.04-0.09 %. 1 s after
+    // ignition the twelve's errors have an RMS of 0.69 % against the bound
+    // of 0.51 % with the knot's time unknown (printed); with the knot
+    // forced at the stand's ignition their scatter is 0.21 % against
+    // 0.27 % with it given. The equation fit with the drive's references
+    // as instruments (the window's edges taking in the equation error's
+    // noise over L's band, see `rate.rs`) had 0.66-2.29 % from 1 s (seed
+    // 7 above 2 %) and with the forced knot 0.8-1.7 % worst 1-14 s after
+    // ignition. On the regressive burn (1.5× the mean rate at ignition) the
+    // rate's figures are those of `tabulated_burn_and_a_chunk`. Asserted:
+    // the 2 % target from 1 s (the twelve's worst 1.35 %, a 2σ draw of the
+    // bound's 0.51 % and the noise-free 0.13 %), from 6 s likewise (within
+    // 2 % all the time follows).
+    assert!(worst1[1] < 0.02, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
-    assert!(within1[1] > 0.99, "1-DOF within 2 % {:.3}", within1[1]);
 }
 
 #[test]
@@ -576,9 +765,8 @@ fn mass_rate_over_noise_seeds() {
                 100.0 * f.within6
             );
             if dof == 1 {
-                assert!(w1 < 0.025, "1-DOF seed {seed} worst from 1 s {w1:.3}");
+                assert!(w1 < 0.02, "1-DOF seed {seed} worst from 1 s {w1:.3}");
                 assert!(w6 < 0.02, "1-DOF seed {seed} worst from 6 s {w6:.3}");
-                assert!(in1 > 0.99, "1-DOF seed {seed} within 2 % {in1:.3}");
             } else {
                 let dt = knot - T_IGNITION;
                 assert!(dt.abs() < 0.05, "2-DOF seed {seed} knot {dt:.3} s off");

@@ -4,19 +4,33 @@
 //! **The rate.** [`RateFit`]: a line through the combined mass over 5
 //! memories of the mass fit, restarted where the burn changes. From the
 //! knot at ignition on, [`EquationRate`]: Ṁ of the mass fit's own
-//! equation (its unknowns [M, Ṁ, C, Ċ], known side and drive-tone
-//! instruments) fitted over the same 5 memories and rebuilt with the knot
-//! (see the re-fit), so that it holds the burn since the knot where the
-//! line, restarted at the detection, has only what came after it. The
-//! knot's error in time δt biases it (by at most R·δt/(t − t_k), the
-//! post-knot line held at the constant before it). Without a knot it
-//! would span the bend with its line model as the line does, but without
-//! the line's restarts: the line is used there, and again once the line,
-//! restarted at the knot, has `LINE_SETTLED` memories of data since its
-//! last (re)start ([`RateFit::settled`]): the equation fit's known side
-//! carries the coupling fit's estimates of each sample, whose excursions
-//! on the coupled stand it takes into Ṁ, where the line through the
-//! combined mass is smoother.
+//! equation (its unknowns [M, Ṁ, C, Ċ] at the knot, its known side),
+//! demodulated at the drive and integrated, fitted with the window of the
+//! same 5 memories and built at the knot (see the re-fit), so that it
+//! holds the burn since the knot where the line, restarted at the
+//! detection, has only what came after it. The knot's error in time δt
+//! biases it (by about R·δt/(t − t_k), the post-knot line held at the
+//! constant before it). It is used until the line, restarted at the
+//! knot, has `LINE_SETTLED` memories of data since its last (re)start
+//! ([`RateFit::settled`]): the line restarts where the burn changes
+//! (burnout, a chunk), and [`Curvature`]'s correction is the line's lag.
+//!
+//! **Why integrated.** The equation error carries the sensor noise n as
+//! (K − Ms² + Cs)·L[n]: small at the drive tone near resonance (iωC·n̂),
+//! growing as 2Mω·ν at an offset ν from it, up to L's corner. A fit whose
+//! instruments are the tone times a window with an edge (the present, the
+//! start of the data) weighs the equation by a spectrum that falls only
+//! as 1/ν, and takes that noise in over the whole band: the
+//! instrumental-variable fit of the equation with the drive's references
+//! was 6-12× its Cramér–Rao bound 1 s after the knot. The integral E_q of
+//! the demodulated equation has that noise as L[n] and its derivative at
+//! the sample (about white from sample to sample: its correlation time is
+//! 1/ωc) plus the small C term's random walk, and its noise at t₀ in
+//! c_q: least squares on E_q weighs the equation by the least-squares
+//! weights summed from the present back, a test function that vanishes at
+//! both ends of the data and varies on the window's scale (the output
+//! error in envelope form). 1 s after the knot its scatter is about the
+//! bound of the heave equation's unknowns (`tests/mode4.rs`).
 //!
 //! **The curvature.** Both take the rate constant over their window, so
 //! that a curvature M̈ of the burn lags them by (18/7)·T·M̈ (T the rate
@@ -41,15 +55,14 @@
 //! data by L's delay: found tens of ms off). Its time is then refined on
 //! the mass equation ([`Knot::refit`]): for candidate samples every
 //! `REFINE_STEP` up to `REFINE_SPAN` before the detected knot (a quarter
-//! of it after), the least squares of the equation over the kept samples
+//! of it after), [`EquationRate`]'s least squares over the kept samples
 //! with the knot there (M, Ṁ, C, Ċ fitted, each constant before the
-//! candidate and with the hinge after it, see the re-fit), its residuals
-//! demodulated at the drive over half cycles as the fits' noise batches
-//! (the broadband rest, the same for all candidates, would drown the
-//! differences); the least residual sum of squares is the knot. With the
-//! hinge the model is exact for a knot at the candidate, and the sum has
-//! one minimum (noise-free, `tests/mode4.rs`: a few ms after the stand's
-//! ignition); the noise moves it. The refinement is done twice: at the
+//! candidate and with the hinge after it, see the re-fit; the integrals'
+//! noise about white, see above); the least residual sum of squares is
+//! the knot. With the hinge the model is exact for a knot at the
+//! candidate, and the sum has one minimum (noise-free, `tests/mode4.rs`:
+//! 5 ms after the stand's ignition); the noise moves it. The refinement
+//! is done twice: at the
 //! detection, for the re-fit of all fits, and `REFIT_AGE` after the
 //! detected knot with the burn since, for the equation fit's. It is
 //! sought once, for ignition (the burn starting from a constant mass):
@@ -91,8 +104,8 @@
 //! copy, A_pre's rate columns replaced by (t_k − t)·ratio times its value
 //! columns; b is unchanged); their memories (at most 3 of the mass fit's)
 //! forget the knot's error within the first second. The equation fit is
-//! rebuilt from the kept samples alone (`KNOT_PRE_SPAN` before the
-//! earliest candidate on, and its noise sums from that replay): its 5
+//! built from the kept samples alone (`KNOT_PRE_SPAN` before the
+//! earliest candidate on; before the knot it absorbs nothing): its 5
 //! memories otherwise reach back seconds before the knot, to the run's
 //! start (the loop's closing 4 s before ignition on the test's firing),
 //! whose transients the model constant before t_k would pin on M(t_k),
@@ -657,7 +670,7 @@ impl Knot {
         let detection = self.pending.is_some() || self.late.is_some();
         let found = match self.late.take() {
             Some(tk) => self.sample_at(tk),
-            None => self.refined_knot(age),
+            None => self.refined_knot(age, eq),
         };
         if let (Some(k), Some(last)) = (found, self.samples.back()) {
             let (tk, age) = (self.samples[k].t, last.t - self.samples[k].t);
@@ -686,16 +699,13 @@ impl Knot {
             }
             let tc = self.coupling_knot.unwrap_or(tk);
             let known = self.known_side(coupling, tc, coupling_gain);
-            let rate_memory = eq.fit.memory;
-            eq.fit = eq.fit.replayed(
-                samples()
-                    .zip(&known)
-                    .map(|((s, phi), &y)| s.mass_equation_with(phi, y, rate_memory)),
+            eq.rebuild(
+                tk,
+                samples().zip(&known).map(|((s, phi), &y)| {
+                    let x = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
+                    (s.t, s.h, x, y, [s.reference[0], s.reference[1]])
+                }),
             );
-            // Solved now: the replay only summed (its estimate would be
-            // the old one until the next sample).
-            eq.fit
-                .resolve(&last.reference[..2], last.phase, rate_memory);
         }
         if detection {
             rate.restart_at_knot();
@@ -826,13 +836,10 @@ impl Knot {
 
     /// The knot's sample refined (see the module documentation): for
     /// candidate samples every `REFINE_STEP` around the knot detected
-    /// `age` ago, the least squares of the mass equation over the kept
-    /// samples with the knot there ([`Knot::knotted`]'s regressors; M, Ṁ,
-    /// C, Ċ at the present fitted), each sample's residual demodulated at
-    /// the drive over half cycles (as the fits' noise batches: the
-    /// broadband rest, the same for all candidates, would drown the
-    /// differences); the sample of the least residual sum of squares.
-    fn refined_knot(&self, age: f64) -> Option<usize> {
+    /// `age` ago, the least squares of the mass equation's integrals over
+    /// the kept samples with the knot there ([`Knot::integrated_residual`],
+    /// `rate`'s window); the sample of the least residual sum of squares.
+    fn refined_knot(&self, age: f64, rate: &EquationRate) -> Option<usize> {
         let t = self.samples.back()?.t;
         let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let detected = t - age;
@@ -846,7 +853,7 @@ impl Knot {
             if tc <= from || self.start_at(tc).is_none() {
                 continue;
             }
-            let (crit, _) = self.residual(&self.knotted(k), t, from);
+            let crit = self.integrated_residual(&self.knotted(k), tc, from, rate);
             if crit < best.1 {
                 best = (Some(k), crit);
             }
@@ -854,42 +861,31 @@ impl Knot {
         best.0
     }
 
-    /// The least sum of squares of the mass equation's residuals
-    /// demodulated over half drive cycles, from the time `from` to the
-    /// present `t`, with the regressors `knotted` (see
-    /// [`Knot::refined_knot`]).
-    fn residual(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> (f64, usize) {
-        let ratio = self.scale[1] / self.scale[0];
-        let (mut ata, mut atb, mut btb) = (SMatrix::<f64, 4, 4>::zeros(), SVector::zeros(), 0.0);
-        let (mut ys, mut yc, mut ps, mut pc) = (0.0, 0.0, SVector::zeros(), SVector::zeros());
-        let mut start = None::<f64>;
-        let mut batches = 0;
+    /// The least sum of squares of [`EquationRate`]'s integrals with the
+    /// knot at `tk` (the regressors `knotted`, the known side as
+    /// recorded), over the kept samples from the time `from` on, with the
+    /// window of `rate`.
+    fn integrated_residual(
+        &self,
+        knotted: &[[f64; NP]],
+        tk: f64,
+        from: f64,
+        rate: &EquationRate,
+    ) -> f64 {
+        let mut fit = rate.clone();
+        fit.rebuild(tk, std::iter::empty());
+        let (mut e2, mut e2_0) = (0.0, 0.0);
         let samples = self.samples.iter().zip(knotted);
         for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
-            let carry = ratio * (s.t - t);
-            let x = SVector::<f64, 4>::new(
-                phi[0],
-                phi[1] + carry * phi[0],
-                phi[2],
-                phi[3] + carry * phi[2],
-            );
-            let p0 = *start.get_or_insert(s.phase);
-            ys += s.y_m * s.reference[0];
-            yc += s.y_m * s.reference[1];
-            ps += x * s.reference[0];
-            pc += x * s.reference[1];
-            if (s.phase - p0).rem_euclid(2.0 * PI) > PI {
-                ata += ps * ps.transpose() + pc * pc.transpose();
-                atb += ps * ys + pc * yc;
-                btb += ys * ys + yc * yc;
-                batches += 1;
-                (ys, yc, ps, pc, start) = (0.0, 0.0, SVector::zeros(), SVector::zeros(), None);
-            }
+            let x = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
+            fit.add(s.t, s.h, &x, s.y_m, &[s.reference[0], s.reference[1]]);
+            let (lambda, q) = (fit.exps.exp(-s.h / fit.memory), s.h / fit.memory);
+            let e = s.h * (fit.e[0] * fit.e[0] + fit.e[1] * fit.e[1]);
+            e2 = (e2 + e2_0 * q) * lambda + e;
+            e2_0 = e2_0 * lambda + e;
         }
-        match ata.cholesky() {
-            Some(c) => (btb - atb.dot(&c.solve(&atb)), batches),
-            None => (f64::INFINITY, batches),
-        }
+        fit.solve();
+        fit.residual(e2)
     }
 
     /// As [`Knot::residual`] for the coupling fit's equation: all its NP
@@ -1280,8 +1276,9 @@ const LATE_SPAN: f64 = 2.5;
 /// it); the latest within the first second after ignition, which the
 /// target of `mass_rate` leaves out, with 0.1 s for the detected knot's
 /// error (tens of ms); after the detection (at most `KNOT_LAG_MAX` +
-/// `KNOT_GRID` after the knot). 0.7 s and 0.8 s left 2 and 1 of the 1-DOF
-/// noise seeds 1-12 above 2 % (`tests/mode4.rs`).
+/// `KNOT_GRID` after the knot). With 0.7 s and 0.8 s the worst of
+/// `mass_rate` from 1 s after ignition over the 1-DOF noise seeds 1-12 was
+/// 1.38 % and 1.35 % (0.9 s: 1.35 %; `tests/mode4.rs`).
 const REFIT_AGE: f64 = 0.9;
 const _: () = assert!(KNOT_LAG_MAX + KNOT_GRID < REFIT_AGE);
 /// Span of the samples kept before the earliest candidate, s (two of the
@@ -1329,61 +1326,160 @@ impl RateFit {
     }
 }
 
-/// Mode 4's `mass_rate` from the knot at ignition on: the equation fit,
-/// the mass fit's unknowns [M, Ṁ, C, Ċ], equation and instruments over
-/// the rate memory, re-fitted with the knot as the mass fit is (see the
-/// module documentation).
+/// Mode 4's `mass_rate` from the knot at ignition on: the mass fit's
+/// equation (its known side; unknowns θ = [M, Ṁ, C, Ċ] at the knot t_k,
+/// M(τ) = M + Ṁ·(τ − t_k)₊, the same for C) demodulated at the drive and
+/// integrated from the first kept sample t₀,
+///   E_q(τ) = ∫_t₀^τ ζ_q y dσ = P_q(τ)ᵀθ + c_q,  P_q(τ) = ∫_t₀^τ ζ_q φ dσ,
+/// ζ_q the drive's noise-free references (q = sin, cos; c_q the noise at
+/// t₀ the integrals share), fitted by least squares over every sample
+/// since t₀ with the rate line's window (1 + a/T)e^(−a/T) (so that a
+/// curvature lags both alike). See the module documentation for why.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EquationRate {
-    fit: IvFit<4>,
+    /// The knot, s (None: not built yet).
+    knot: Option<f64>,
+    /// The window's memory T, s.
+    memory: f64,
+    /// Rate-to-value scale ratio of the unknowns, 1/s.
+    ratio: f64,
     /// Ṁ's scale (the normalized rate's unit), kg/s.
     rate_scale: f64,
+    /// The integrals E_q and P_q.
+    e: [f64; 2],
+    p: [SVector<f64, 4>; 2],
+    /// The normal equations of [θ, c_sin, c_cos] as sums with the weights
+    /// e^(−a/T) (index 0) and (1 + a/T)e^(−a/T) (index 1), and the
+    /// solution.
+    g: [SMatrix<f64, 6, 6>; 2],
+    r: [SVector<f64, 6>; 2],
+    est: SVector<f64, 6>,
+    exps: ExpCache,
 }
 
 impl EquationRate {
     /// `memory`: the mass fit's (the ratio of the parameters' scales);
-    /// `rate_memory`: the fit's; `mass_scale`: the mass fit's mass scale,
-    /// kg.
+    /// `rate_memory`: the window's; `mass_scale`: the mass fit's mass
+    /// scale, kg.
     pub fn new(memory: f64, rate_memory: f64, mass_scale: f64) -> Self {
         EquationRate {
-            fit: IvFit::new(
-                rate_memory,
-                &[1.0 / memory; 2],
-                SVector::<f64, 4>::new(1.0, 0.0, 0.0, 0.0),
-            )
-            .holding_weak_directions(super::HOLD_INFORMATION),
+            knot: None,
+            memory: rate_memory,
+            ratio: 1.0 / memory,
             rate_scale: mass_scale / memory,
+            e: [0.0; 2],
+            p: [SVector::zeros(); 2],
+            g: [SMatrix::zeros(); 2],
+            r: [SVector::zeros(); 2],
+            est: SVector::zeros(),
+            exps: ExpCache::new(),
         }
     }
 
-    /// Absorbs the mass fit's equation of the step (its scaled regressors
-    /// `phi`, known side `y`, drive instruments and phase).
-    pub fn absorb(&mut self, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64], phase: f64) {
-        self.fit.absorb(h, phi, y, drive, phase);
+    /// Starts anew with the knot at `tk` from `samples` (t, h, the mass
+    /// fit's scaled regressors with the rate regressors of
+    /// [`Knot::knotted`], known side, drive references).
+    fn rebuild(
+        &mut self,
+        tk: f64,
+        samples: impl Iterator<Item = (f64, f64, SVector<f64, 4>, f64, [f64; 2])>,
+    ) {
+        let memory = 1.0 / self.ratio;
+        *self = EquationRate {
+            knot: Some(tk),
+            ..EquationRate::new(memory, self.memory, self.rate_scale * memory)
+        };
+        for (t, h, phi, y, drive) in samples {
+            self.add(t, h, &phi, y, &drive);
+        }
+        self.solve();
+    }
+
+    /// Absorbs the mass fit's equation of the step that ends at `t` (its
+    /// scaled regressors `phi`, the rate regressors as recorded, known
+    /// side `y`, drive references); nothing before the knot.
+    pub fn absorb(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64]) {
+        if self.knot.is_none() {
+            return;
+        }
+        self.add(t, h, phi, y, &[drive[0], drive[1]]);
+        self.solve();
+    }
+
+    /// Adds a sample: its rate regressors L[(σ − τ)u] carried to the knot
+    /// (+ (τ − t_k)·ratio·L[u]: the hinge L[(σ − t_k)₊u], L's free
+    /// response from t_k long gone; zero before it as knotted), into the
+    /// integrals, and their rows into the normal equations, aged by h.
+    fn add(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64; 2]) {
+        let tk = self.knot.expect("built");
+        let carry = (t - tk) * self.ratio;
+        let x = SVector::<f64, 4>::new(
+            phi[0],
+            phi[1] + carry * phi[0],
+            phi[2],
+            phi[3] + carry * phi[2],
+        );
+        let lambda = self.exps.exp(-h / self.memory);
+        let q = h / self.memory;
+        let [g0, g1] = &mut self.g;
+        *g1 = (*g1 + *g0 * q) * lambda;
+        *g0 *= lambda;
+        let [r0, r1] = &mut self.r;
+        *r1 = (*r1 + *r0 * q) * lambda;
+        *r0 *= lambda;
+        for (q, &z) in drive.iter().enumerate() {
+            self.e[q] += h * z * y;
+            self.p[q] += x * (h * z);
+            let mut row = SVector::<f64, 6>::zeros();
+            row.fixed_rows_mut::<4>(0).copy_from(&self.p[q]);
+            row[4 + q] = 1.0;
+            let outer = row * row.transpose() * h;
+            let right = row * (h * self.e[q]);
+            for k in 0..2 {
+                self.g[k] += outer;
+                self.r[k] += right;
+            }
+        }
+    }
+
+    /// The least squares, the unknowns scaled to a unit diagonal.
+    fn solve(&mut self) {
+        let (g, r) = (&self.g[1], &self.r[1]);
+        let d = g
+            .diagonal()
+            .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
+        let m = SMatrix::<f64, 6, 6>::from_fn(|i, j| g[(i, j)] * d[i] * d[j]);
+        if let Some(c) = m.cholesky() {
+            self.est = c.solve(&r.component_mul(&d)).component_mul(&d);
+        }
+    }
+
+    /// The residual sum of squares at the solution (the window's), from
+    /// the sum of the squared integrals `e2` that went into it.
+    fn residual(&self, e2: f64) -> f64 {
+        e2 - self.r[1].dot(&self.est)
     }
 
     /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
-    /// the past samples moved by it, as the line's.
+    /// the past samples moved by it (E_q += d·P_q,0, the normal equations
+    /// with it).
     pub fn step(&mut self, d: f64) {
-        self.fit.shift_unknown0(d);
-    }
-
-    /// The rate, kg/s.
-    pub fn rate(&self) -> f64 {
-        self.fit.estimate().0[1] * self.rate_scale
-    }
-}
-
-impl<const N: usize> IvFit<N> {
-    /// Unknown 0 moved by `d` (normalized) with all past samples: b ← b +
-    /// d·A e₀.
-    fn shift_unknown0(&mut self, d: f64) {
+        if self.knot.is_none() {
+            return;
+        }
+        for q in 0..2 {
+            self.e[q] += d * self.p[q][0];
+        }
         for k in 0..2 {
-            let col = self.a[k].column(0).into_owned();
-            self.b[k] += col * d;
+            let col = self.g[k].column(0).into_owned();
+            self.r[k] += col * d;
         }
         self.est[0] += d;
-        self.prior[0] += d;
+    }
+
+    /// The rate, kg/s, once built at a knot.
+    pub fn rate(&self) -> Option<f64> {
+        self.knot.map(|_| self.est[1] * self.rate_scale)
     }
 }
 
