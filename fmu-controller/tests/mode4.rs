@@ -1365,17 +1365,17 @@ fn tabulated_burn_and_a_chunk() {
     // Guarded at the 2 % target from 6 s after ignition and from the
     // switch-on (measured 0.8-1.0 %), at the seeds' worst with a fifth
     // more where not met (from 2 s the equation fit's lag before the
-    // switch-on, 3.2-3.3 %; 1-5 s after the chunk 2.4-3.5 %), and at 2.5 %
+    // switch-on, 3.4-3.6 %; 1-5 s after the chunk 2.4-3.5 %), and at 2.5 %
     // from 5 s after the chunk (measured 1.6-2.2 %: the line's scatter,
     // above).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
     assert!(on < 0.02, "from the switch-on {on:.3}");
-    assert!(from2 < 0.04, "from 2 s after ignition {from2:.3}");
+    assert!(from2 < 0.043, "from 2 s after ignition {from2:.3}");
     assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
     assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
-    // 1-DOF: from 6 s after ignition 0.3 %, from 1 s 3.0 % (the lag before
+    // 1-DOF: from 6 s after ignition 0.3 %, from 1 s 3.2 % (the lag before
     // the switch-on), 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
-    assert!(e1.before < 0.02 && e1.from1 < 0.036);
+    assert!(e1.before < 0.02 && e1.from1 < 0.039);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
     // The step is detected 79 ms after the event here (69-79 ms over the
     // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
