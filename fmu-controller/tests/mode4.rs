@@ -731,7 +731,7 @@ fn mass_rate_follows_the_burn() {
     // 0.09-0.50 %, from 6 s 0.09-0.27 % (the growing quadratic's rate to
     // 20 s, see `tabulated_burn_and_a_chunk`; the equation fit's until
     // 5.7 s after the detection gave 0.04-0.09 %). 1 s after
-    // ignition the twelve's errors have an RMS of 0.69 % against the bound
+    // ignition the twelve's errors have an RMS of 0.68 % against the bound
     // of 0.51 % with the knot's time unknown (printed); with the knot
     // forced at the stand's ignition their scatter is 0.21 % against
     // 0.27 % with it given. The equation fit with the drive's references

@@ -672,7 +672,7 @@ impl Knot {
         let detection = self.pending.is_some() || self.late.is_some();
         let found = match self.late.take() {
             Some(tk) => self.sample_at(tk),
-            None => self.refined_knot(age, eq),
+            None => self.refined_knot(age),
         };
         if let (Some(k), Some(last)) = (found, self.samples.back()) {
             let (tk, age) = (self.samples[k].t, last.t - self.samples[k].t);
@@ -839,9 +839,9 @@ impl Knot {
     /// The knot's sample refined (see the module documentation): for
     /// candidate samples every `REFINE_STEP` around the knot detected
     /// `age` ago, the least squares of the mass equation's integrals over
-    /// the kept samples with the knot there ([`Knot::integrated_residual`],
-    /// `rate`'s window); the sample of the least residual sum of squares.
-    fn refined_knot(&self, age: f64, rate: &EquationRate) -> Option<usize> {
+    /// the kept samples with the knot there ([`Knot::integrated_residual`]);
+    /// the sample of the least residual sum of squares.
+    fn refined_knot(&self, age: f64) -> Option<usize> {
         let t = self.samples.back()?.t;
         let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let detected = t - age;
@@ -855,7 +855,7 @@ impl Knot {
             if tc <= from || self.start_at(tc).is_none() {
                 continue;
             }
-            let crit = self.integrated_residual(&self.knotted(k), tc, from, rate);
+            let crit = self.integrated_residual(&self.knotted(k), tc, from);
             if crit < best.1 {
                 best = (Some(k), crit);
             }
@@ -865,35 +865,70 @@ impl Knot {
 
     /// The least sum of squares of [`EquationRate`]'s integrals with the
     /// knot at `tk` (the regressors `knotted`, the known side as
-    /// recorded), over the kept samples from the time `from` on, with the
-    /// window of `rate`.
-    fn integrated_residual(
-        &self,
-        knotted: &[[f64; NP]],
-        tk: f64,
-        from: f64,
-        rate: &EquationRate,
-    ) -> f64 {
-        let mut fit = rate.clone();
-        fit.rebuild(tk, std::iter::empty());
-        let (mut e2, mut e2_0) = (0.0, 0.0);
+    /// recorded), over the kept samples from the time `from` on, with
+    /// uniform weights (the window of the rate's fit left out: the same
+    /// knots on the test's seeds, at a fraction of the cost), from the
+    /// sums of the integrals' products.
+    fn integrated_residual(&self, knotted: &[[f64; NP]], tk: f64, from: f64) -> f64 {
+        let ratio = self.scale[1] / self.scale[0];
+        let (mut e, mut p) = ([0.0; 2], [SVector::<f64, 4>::zeros(); 2]);
+        // Σh PPᵀ over both quadratures, Σh P and Σh per quadrature, Σh PE,
+        // Σh E per quadrature, Σh E².
+        let mut pp = SMatrix::<f64, 4, 4>::zeros();
+        let (mut p1, mut n1) = ([SVector::<f64, 4>::zeros(); 2], 0.0);
+        let (mut pe, mut e1, mut ee) = (SVector::<f64, 4>::zeros(), [0.0; 2], 0.0);
         let samples = self.samples.iter().zip(knotted);
         for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
-            let x = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
-            fit.add(s.t, s.h, &x, s.y_m, &[s.reference[0], s.reference[1]]);
-            let (lambda, q) = (fit.exps.exp(-s.h / fit.memory), s.h / fit.memory);
-            let e = s.h * (fit.e[0] * fit.e[0] + fit.e[1] * fit.e[1]);
-            e2 = (e2 + e2_0 * q) * lambda + e;
-            e2_0 = e2_0 * lambda + e;
+            let carry = (s.t - tk) * ratio;
+            let x = SVector::<f64, 4>::new(
+                phi[0],
+                phi[1] + carry * phi[0],
+                phi[2],
+                phi[3] + carry * phi[2],
+            );
+            let h = s.h;
+            for q in 0..2 {
+                let z = h * s.reference[q];
+                e[q] += z * s.y_m;
+                p[q] += x * z;
+                let hp = p[q] * h;
+                pp.ger(1.0, &hp, &p[q], 1.0);
+                p1[q] += hp;
+                pe += hp * e[q];
+                e1[q] += h * e[q];
+                ee += h * e[q] * e[q];
+            }
+            n1 += h;
         }
-        fit.solve();
-        fit.residual(e2)
+        let mut g = SMatrix::<f64, 6, 6>::zeros();
+        let mut r = SVector::<f64, 6>::zeros();
+        g.fixed_view_mut::<4, 4>(0, 0).copy_from(&pp);
+        r.fixed_rows_mut::<4>(0).copy_from(&pe);
+        for q in 0..2 {
+            g.fixed_view_mut::<4, 1>(0, 4 + q).copy_from(&p1[q]);
+            g.fixed_view_mut::<1, 4>(4 + q, 0)
+                .copy_from(&p1[q].transpose());
+            g[(4 + q, 4 + q)] = n1;
+            r[4 + q] = e1[q];
+        }
+        let d = g
+            .diagonal()
+            .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
+        let m = SMatrix::<f64, 6, 6>::from_fn(|i, j| g[(i, j)] * d[i] * d[j]);
+        match m.cholesky() {
+            Some(c) => {
+                let est = c.solve(&r.component_mul(&d)).component_mul(&d);
+                ee - r.dot(&est)
+            }
+            None => f64::INFINITY,
+        }
     }
 
-    /// As [`Knot::residual`] for the coupling fit's equation: all its NP
-    /// unknowns fitted, its known side L[F − KZ], the residuals
-    /// demodulated at both tones (4 equations a half cycle); the sum and
-    /// the half cycles.
+    /// The least sum of squares of the coupling fit's equation over the
+    /// kept samples from the time `from` to the present `t` with the
+    /// regressors `knotted`: all its NP unknowns fitted, its known side
+    /// L[F − KZ], the residuals demodulated at both tones over half drive
+    /// cycles (4 equations a half cycle); the sum and the half cycles.
     fn residual_coupled(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> (f64, usize) {
         let (mut ata, mut atb, mut btb) = (SMatrix::<f64, NP, NP>::zeros(), SVector::zeros(), 0.0);
         let mut first = None::<usize>;
@@ -1454,12 +1489,6 @@ impl EquationRate {
         if let Some(c) = m.cholesky() {
             self.est = c.solve(&r.component_mul(&d)).component_mul(&d);
         }
-    }
-
-    /// The residual sum of squares at the solution (the window's), from
-    /// the sum of the squared integrals `e2` that went into it.
-    fn residual(&self, e2: f64) -> f64 {
-        e2 - self.r[1].dot(&self.est)
     }
 
     /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
