@@ -1582,9 +1582,10 @@ impl MassEstimator {
             self.curvature.restart();
         }
         let rate_memory = self.cfg.memory * RATE_MEMORY_RATIO;
-        let lagging = match self.rate_eq.rate() {
-            Some(r) if self.knot.time().is_some() && !self.rate.settled() => r,
-            _ => line_rate,
+        let lagging = if self.knot.time().is_some() && !self.rate.settled() {
+            self.rate_eq.rate().unwrap_or(line_rate)
+        } else {
+            line_rate
         };
         // Both take the rate constant over the rate memory: the lag of the
         // curvature added back, before that the growing quadratic's rate

@@ -61,7 +61,8 @@
 //! with the knot there (M, Ṁ, C, Ċ fitted, each constant before the
 //! candidate and with the hinge after it, see the re-fit; the integrals'
 //! noise about white, see above); the least residual sum of squares is
-//! the knot. With the hinge the model is exact for a knot at the
+//! the knot (sought every `REFINE_COARSE` candidates, then around the
+//! best). With the hinge the model is exact for a knot at the
 //! candidate, and the sum has one minimum (noise-free, `tests/mode4.rs`:
 //! 5 ms after the stand's ignition); the noise moves it. The refinement
 //! is done twice: at the
@@ -846,21 +847,29 @@ impl Knot {
         let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let detected = t - age;
         let n = (REFINE_SPAN / REFINE_STEP).round() as i32;
-        let mut best = (self.sample_at(detected), f64::INFINITY);
-        for j in -n / 4..=n {
-            let Some(k) = self.sample_at(detected - j as f64 * REFINE_STEP) else {
-                continue;
-            };
+        let criterion = |j: i32| -> Option<(usize, f64)> {
+            let k = self.sample_at(detected - j as f64 * REFINE_STEP)?;
             let tc = self.samples[k].t;
             if tc <= from || self.start_at(tc).is_none() {
-                continue;
+                return None;
             }
-            let crit = self.integrated_residual(&self.knotted(k), tc, from);
-            if crit < best.1 {
-                best = (Some(k), crit);
-            }
-        }
-        best.0
+            Some((k, self.integrated_residual(&self.knotted(k), tc, from)))
+        };
+        let least = |c: &(i32, (usize, f64)), d: &(i32, (usize, f64))| c.1 .1.total_cmp(&d.1 .1);
+        let search = |js: &mut dyn Iterator<Item = i32>| {
+            js.filter_map(|j| criterion(j).map(|c| (j, c)))
+                .min_by(least)
+        };
+        let Some((j0, coarse)) = search(&mut (-n / 4..=n).step_by(REFINE_COARSE)) else {
+            return self.sample_at(detected);
+        };
+        let m = REFINE_COARSE as i32 - 1;
+        let fine = search(&mut (j0 - m..=j0 + m).filter(|&j| j != j0 && (-n / 4..=n).contains(&j)));
+        let best = match fine {
+            Some((_, c)) if c.1 < coarse.1 => c,
+            _ => coarse,
+        };
+        Some(best.0)
     }
 
     /// The least sum of squares of [`EquationRate`]'s integrals with the
@@ -1294,6 +1303,10 @@ impl LateSums {
 /// residuals over the kept samples less the oldest `REFINE_MARGIN`.
 const REFINE_SPAN: f64 = 0.1;
 const REFINE_STEP: f64 = 0.001;
+/// The refinement's candidates first every `REFINE_COARSE` of its steps,
+/// then every step around the best of those (the criterion is smooth on
+/// that scale: the same knots as every step on the test's seeds).
+const REFINE_COARSE: usize = 4;
 const REFINE_MARGIN: f64 = 0.01;
 /// Times closer than this are one instant, s: the span's edges fall on
 /// step boundaries, whose times two masters round differently (a sum of
@@ -1386,13 +1399,23 @@ pub struct EquationRate {
     e: [f64; 2],
     p: [SVector<f64, 4>; 2],
     /// The normal equations of [θ, c_sin, c_cos] as sums with the weights
-    /// e^(−a/T) (index 0) and (1 + a/T)e^(−a/T) (index 1), and the
-    /// solution.
-    g: [SMatrix<f64, 6, 6>; 2],
+    /// e^(−a/T) (index 0) and (1 + a/T)e^(−a/T) (index 1), divided by
+    /// `scale` (the product of the steps' e^(−h/T) since they were last
+    /// brought to scale: aging them is then g₁ += q·g₀ alone), the
+    /// matrices' lower triangles packed by rows ((i, j), j ≤ i, at
+    /// i(i+1)/2 + j).
+    g: [[f64; PACKED]; 2],
     r: [SVector<f64, 6>; 2],
+    scale: f64,
+    /// The solution, and whether it is that of the present sums (solved
+    /// when the rate is asked for).
     est: SVector<f64, 6>,
+    solved: bool,
     exps: ExpCache,
 }
+
+/// Entries of a 6×6 lower triangle.
+const PACKED: usize = 21;
 
 impl EquationRate {
     /// `memory`: the mass fit's (the ratio of the parameters' scales);
@@ -1406,9 +1429,11 @@ impl EquationRate {
             rate_scale: mass_scale / memory,
             e: [0.0; 2],
             p: [SVector::zeros(); 2],
-            g: [SMatrix::zeros(); 2],
+            g: [[0.0; PACKED]; 2],
             r: [SVector::zeros(); 2],
+            scale: 1.0,
             est: SVector::zeros(),
+            solved: true,
             exps: ExpCache::new(),
         }
     }
@@ -1429,7 +1454,6 @@ impl EquationRate {
         for (t, h, phi, y, drive) in samples {
             self.add(t, h, &phi, y, &drive);
         }
-        self.solve();
     }
 
     /// Absorbs the mass fit's equation of the step that ends at `t` (its
@@ -1440,13 +1464,13 @@ impl EquationRate {
             return;
         }
         self.add(t, h, phi, y, &[drive[0], drive[1]]);
-        self.solve();
     }
 
     /// Adds a sample: its rate regressors L[(σ − τ)u] carried to the knot
     /// (+ (τ − t_k)·ratio·L[u]: the hinge L[(σ − t_k)₊u], L's free
     /// response from t_k long gone; zero before it as knotted), into the
-    /// integrals, and their rows into the normal equations, aged by h.
+    /// integrals, and their rows [P_q, e_q] (e_q the unit vector of c_q)
+    /// into the normal equations, aged by h.
     fn add(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64; 2]) {
         let tk = self.knot.expect("built");
         let carry = (t - tk) * self.ratio;
@@ -1456,61 +1480,94 @@ impl EquationRate {
             phi[2],
             phi[3] + carry * phi[2],
         );
-        let lambda = self.exps.exp(-h / self.memory);
+        // Every sample aged by h: the (a/T)-weighted sum gains q times the
+        // plain one, both decay by λ (into `scale`); the new one enters
+        // both with age 0.
+        self.scale *= self.exps.exp(-h / self.memory);
         let q = h / self.memory;
         let [g0, g1] = &mut self.g;
-        *g1 = (*g1 + *g0 * q) * lambda;
-        *g0 *= lambda;
+        for (a, b) in g1.iter_mut().zip(g0.iter()) {
+            *a += q * b;
+        }
         let [r0, r1] = &mut self.r;
-        *r1 = (*r1 + *r0 * q) * lambda;
-        *r0 *= lambda;
-        for (q, &z) in drive.iter().enumerate() {
-            self.e[q] += h * z * y;
-            self.p[q] += x * (h * z);
-            let mut row = SVector::<f64, 6>::zeros();
-            row.fixed_rows_mut::<4>(0).copy_from(&self.p[q]);
-            row[4 + q] = 1.0;
-            let outer = row * row.transpose() * h;
-            let right = row * (h * self.e[q]);
-            for k in 0..2 {
-                self.g[k] += outer;
-                self.r[k] += right;
+        *r1 += *r0 * q;
+        let w = h / self.scale;
+        for (k, &z) in drive.iter().enumerate() {
+            self.e[k] += h * z * y;
+            self.p[k] += x * (h * z);
+            let (p, e) = (&self.p[k], self.e[k]);
+            let pw = p * w;
+            // The row's outer product: P Pᵀ, then row 4 + k: Pᵀ and 1.
+            let mut outer = [0.0; PACKED];
+            for i in 0..4 {
+                for j in 0..=i {
+                    outer[i * (i + 1) / 2 + j] = pw[i] * p[j];
+                }
+            }
+            let row = (4 + k) * (5 + k) / 2;
+            outer[row..row + 4].copy_from_slice(pw.as_slice());
+            outer[row + 4 + k] = w;
+            let mut right = SVector::<f64, 6>::zeros();
+            right.fixed_rows_mut::<4>(0).copy_from(&(pw * e));
+            right[4 + k] = w * e;
+            for (g, r) in self.g.iter_mut().zip(&mut self.r) {
+                for (a, b) in g.iter_mut().zip(&outer) {
+                    *a += b;
+                }
+                *r += right;
             }
         }
+        if self.scale < 1e-30 {
+            for (g, r) in self.g.iter_mut().zip(&mut self.r) {
+                g.iter_mut().for_each(|a| *a *= self.scale);
+                *r *= self.scale;
+            }
+            self.scale = 1.0;
+        }
+        self.solved = false;
     }
 
-    /// The least squares, the unknowns scaled to a unit diagonal.
+    /// The least squares of the present sums (their common factor
+    /// `scale` cancels).
     fn solve(&mut self) {
-        let (g, r) = (&self.g[1], &self.r[1]);
-        let d = g
-            .diagonal()
-            .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
-        let m = SMatrix::<f64, 6, 6>::from_fn(|i, j| g[(i, j)] * d[i] * d[j]);
-        if let Some(c) = m.cholesky() {
-            self.est = c.solve(&r.component_mul(&d)).component_mul(&d);
+        if self.solved {
+            return;
         }
+        let g = &self.g[1];
+        let m = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+            let (i, j) = (i.max(j), i.min(j));
+            g[i * (i + 1) / 2 + j]
+        });
+        if let Some(c) = m.cholesky() {
+            self.est = c.solve(&self.r[1]);
+        }
+        self.solved = true;
     }
 
     /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
     /// the past samples moved by it (E_q += d·P_q,0, the normal equations
-    /// with it).
+    /// with it: r += d·G e₀, G's column 0 the first entry of each packed
+    /// row).
     pub fn step(&mut self, d: f64) {
         if self.knot.is_none() {
             return;
         }
-        for q in 0..2 {
-            self.e[q] += d * self.p[q][0];
-        }
         for k in 0..2 {
-            let col = self.g[k].column(0).into_owned();
-            self.r[k] += col * d;
+            self.e[k] += d * self.p[k][0];
         }
-        self.est[0] += d;
+        for (g, r) in self.g.iter().zip(&mut self.r) {
+            for i in 0..6 {
+                r[i] += d * g[i * (i + 1) / 2];
+            }
+        }
+        self.solved = false;
     }
 
     /// The rate, kg/s, once built at a knot.
-    pub fn rate(&self) -> Option<f64> {
-        self.knot.map(|_| self.est[1] * self.rate_scale)
+    pub fn rate(&mut self) -> Option<f64> {
+        self.knot?;
+        self.solve();
+        Some(self.est[1] * self.rate_scale)
     }
 }
 
