@@ -1535,7 +1535,7 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
-        self.rate_eq.absorb(h, &phi_m, y_m, drive, phase);
+        self.rate_eq.absorb(t1, h, &phi_m, y_m, drive);
         let (f, z) = (&self.filters, s.z);
         self.knot
             .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
@@ -1610,7 +1610,7 @@ impl MassEstimator {
         }
         let rate_memory = self.cfg.memory * RATE_MEMORY_RATIO;
         let lagging = if self.knot.time().is_some() && !self.rate.settled() {
-            self.rate_eq.rate()
+            self.rate_eq.rate().unwrap_or(line_rate)
         } else {
             line_rate
         };
