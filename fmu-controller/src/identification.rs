@@ -463,16 +463,20 @@ impl Solving {
     };
 }
 
-/// The mass fit's [`Solving`]: exactly every ninth step, a correction up
+/// The mass fit's [`Solving`]: exactly every 27th step, a correction up
 /// to 1e-4 iterated. Measured on the 1-DOF live firing with noise (max
 /// mass error 0.0150 % solving exactly at every step): with the mass fit's
 /// limit at 1e-4 and 3e-4 0.0149 %, at 1e-3 0.0219 % (the limit
-/// 0.02 %); 1e-4 leaves a factor 10 to that.
-pub const MASS_SOLVE_EVERY: u32 = 9;
+/// 0.02 %); 1e-4 leaves a factor 10 to that. Solving both fits exactly
+/// every 27th step instead of every ninth moved the mode-4 figures by a
+/// few in their last printed digit (1-DOF seeds 1-20 worst 0.0183 →
+/// 0.0182 %); every 81st step broke the independence of the communication
+/// step (noise-free 2-DOF firing at 1 ms: max 0.0171 → 0.0353 %).
+pub const MASS_SOLVE_EVERY: u32 = 27;
 pub const MASS_ITERATION_LIMIT: f64 = 1e-4;
 
-/// The coupling fit's [`Solving`]: exactly every ninth step, a correction
-/// up to 1e-2 iterated. Its pitch terms follow the sensor noise on a stand
+/// The coupling fit's [`Solving`]: exactly every 27th step (as the mass
+/// fit's), a correction up to 1e-2 iterated. Its pitch terms follow the sensor noise on a stand
 /// without pitch and its corrections are large (with a limit of 1e-4 it
 /// was solved exactly at 88 % of the steps of the 1-DOF live firing); with
 /// 1e-3, 1e-2, 3e-2 and 1e-1 the mode-4 figures were those of solving at
@@ -481,7 +485,7 @@ pub const MASS_ITERATION_LIMIT: f64 = 1e-4;
 /// firing at 0.1 ms 8 %). Holding its estimate (carried along its rates)
 /// instead of iterating, solving every second step, raised the 1-DOF max
 /// from 0.015 to 0.026 %.
-pub const COUPLING_SOLVE_EVERY: u32 = 9;
+pub const COUPLING_SOLVE_EVERY: u32 = 27;
 pub const COUPLING_ITERATION_LIMIT: f64 = 1e-2;
 
 /// Growth of an [`IvFit`]'s window (its sum of weights) since the last
