@@ -1738,7 +1738,10 @@ impl Probe {
         if cholesky(&mut m) {
             self.coef = cholesky_solve(&m, self.rhs);
         }
-        self.amplitude = self.coef[0].hypot(self.coef[1]);
+        // √(a² + b²) (not `hypot`, which guards against an overflow and
+        // underflow of the squares that forces and displacements do not
+        // reach, at a few times the cost).
+        self.amplitude = (self.coef[0] * self.coef[0] + self.coef[1] * self.coef[1]).sqrt();
         self.cycles += h * w.max(0.0) / (2.0 * PI);
         let smooth = self.coef[0] * sin + self.coef[1] * cos;
         // The estimator interpolates the sampled displacements linearly,

@@ -57,9 +57,10 @@ impl ProbeRejection {
         z - self.coef[2] * probe.0 - self.coef[3] * probe.1
     }
 
-    /// The fitted amplitude of the drive tone in z.
+    /// The fitted amplitude of the drive tone in z (√(a² + b²), as the
+    /// probe's amplitude: not `hypot`, see [`crate::identification::Probe`]).
     pub fn drive_amplitude(&self) -> f64 {
-        self.coef[0].hypot(self.coef[1])
+        (self.coef[0] * self.coef[0] + self.coef[1] * self.coef[1]).sqrt()
     }
 }
 
