@@ -1102,16 +1102,23 @@ mod tests {
         assert!(!crossed(1.0, 2.0));
     }
 
-    #[test]
-    fn connections_grouped_by_slave_pair_and_real_type() {
-        let r = |vr| VarRef {
+    fn real_ref(vr: u32) -> VarRef {
+        VarRef {
             vr,
             ty: VarType::Real,
-        };
-        let b = |vr| VarRef {
+        }
+    }
+
+    fn boolean_ref(vr: u32) -> VarRef {
+        VarRef {
             vr,
             ty: VarType::Boolean,
-        };
+        }
+    }
+
+    #[test]
+    fn connections_grouped_by_slave_pair_and_real_type() {
+        let (r, b) = (real_ref, boolean_ref);
         let c = |from: (usize, VarRef), to: (usize, VarRef)| Connection { from, to };
         let conns = [
             c((0, r(1)), (1, r(10))),
@@ -1163,14 +1170,7 @@ mod tests {
             coupling: Coupling::GaussSeidel,
         };
         let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
-        let r = |vr| VarRef {
-            vr,
-            ty: VarType::Real,
-        };
-        let b = |vr| VarRef {
-            vr,
-            ty: VarType::Boolean,
-        };
+        let (r, b) = (real_ref, boolean_ref);
         let vars = [
             (0, r(1)),
             (1, r(0)),
