@@ -77,7 +77,7 @@
 //! slow wander before ignition is as large as the bend), the knot is
 //! sought after the fact ([`Knot::late_knot`]) over the samples kept for
 //! it (`LATE_SPAN` back, `KNOT_PRE_SPAN` more): candidates every
-//! `KNOT_GRID`, then every `REFINE_STEP` around the best, each the least
+//! `LATE_GRID`, then finer around the best (as the refinement), each the least
 //! squares of the coupling fit's whole equation with the knot there (all
 //! its unknowns, constant before the candidate and with the hinge after
 //! it; its known side L[F − KZ], free of any fit's estimates: the mass
@@ -1020,9 +1020,11 @@ impl Knot {
     /// The knot sought after the fact, where the test ends without one
     /// (the burn found under way): the least squares of the coupling fit's
     /// equation ([`Knot::residual_coupled`]) over the kept samples for
-    /// candidates every `KNOT_GRID` from `LATE_SPAN` back to
-    /// `KNOT_LAG_MIN` back, then every `REFINE_STEP` within a grid step of
-    /// the best. The knot if its residual sum of squares S_k is below S₀,
+    /// candidates every `LATE_GRID` from `LATE_SPAN` back to
+    /// `KNOT_LAG_MIN` back, then within a grid step of the best every
+    /// `REFINE_COARSE` `REFINE_STEP`s, then every `REFINE_STEP` around the
+    /// best of those (the criterion is smooth on that scale: the same
+    /// knots as every step on the test's seeds). The knot if its residual sum of squares S_k is below S₀,
     /// the equation's with the samples as recorded (the fits' model,
     /// linear throughout: no knot in the span), by more than `KNOT_Z`²
     /// times the residual variance S_k/(4n − NP) (4 equations for each of
@@ -1043,19 +1045,26 @@ impl Knot {
             Some((k, sums.residual(self, k, t, &mut post)))
         };
         let least = |c: &(usize, f64), d: &(usize, f64)| c.1.total_cmp(&d.1);
-        let n = ((LATE_SPAN - KNOT_LAG_MIN) / KNOT_GRID).round() as i32;
+        let n = ((LATE_SPAN - KNOT_LAG_MIN) / LATE_GRID).round() as i32;
         let coarse: Vec<(usize, f64)> = (0..=n)
-            .filter_map(|j| candidate(t - LATE_SPAN + j as f64 * KNOT_GRID))
+            .filter_map(|j| candidate(t - LATE_SPAN + j as f64 * LATE_GRID))
             .collect();
         let best = coarse.iter().copied().min_by(least)?;
         if best.0 == coarse[0].0 {
             return None;
         }
         let tc = self.samples[best.0].t;
-        let m = (KNOT_GRID / REFINE_STEP).round() as i32;
-        let (k, s_k) = (-m..=m)
-            .filter_map(|j| candidate(tc + j as f64 * REFINE_STEP))
-            .chain([best])
+        let m = (LATE_GRID / REFINE_STEP).round() as i32;
+        let mut search = |js: &mut dyn Iterator<Item = i32>| {
+            js.filter_map(|j| candidate(tc + j as f64 * REFINE_STEP).map(|c| (j, c)))
+                .min_by(|c, d| least(&c.1, &d.1))
+        };
+        let (j0, mid) = search(&mut (-m..=m).step_by(REFINE_COARSE)).unwrap_or((0, best));
+        let r = REFINE_COARSE as i32 - 1;
+        let fine = search(&mut (j0 - r..=j0 + r).filter(|&j| j != j0 && (-m..=m).contains(&j)));
+        let (k, s_k) = [best, mid]
+            .into_iter()
+            .chain(fine.map(|f| f.1))
             .min_by(least)?;
         let recorded: Vec<[f64; NP]> = self.samples.iter().map(|s| s.phi).collect();
         let (s_0, batches) = self.residual_coupled(&recorded, t, from);
@@ -1320,6 +1329,8 @@ const SAME_INSTANT: f64 = 1e-7;
 /// the rate line's restart; printed in `tests/mode4.rs`); an older knot is
 /// found at the span's start, and rejected.
 const LATE_SPAN: f64 = 2.5;
+/// [`Knot::late_knot`]'s first candidates every this, s.
+const LATE_GRID: f64 = KNOT_GRID;
 /// Age of the detected knot at which its time is refined again and the
 /// equation fit rebuilt, s: the longer the burn after the knot, the better
 /// its time is found (the mass before the knot against the burn after
