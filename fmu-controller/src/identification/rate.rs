@@ -1329,8 +1329,12 @@ const SAME_INSTANT: f64 = 1e-7;
 /// the rate line's restart; printed in `tests/mode4.rs`); an older knot is
 /// found at the span's start, and rejected.
 const LATE_SPAN: f64 = 2.5;
-/// [`Knot::late_knot`]'s first candidates every this, s.
-const LATE_GRID: f64 = KNOT_GRID;
+/// [`Knot::late_knot`]'s first candidates every this, s: far below the
+/// criterion's basin (on live-firing-mode4's noise seeds 1-12 and
+/// irregular-burn the residual falls monotonically towards its minimum
+/// over more than 1.1 s either side; grids of 20-100 ms found the same
+/// knots as every `REFINE_STEP` over the span).
+const LATE_GRID: f64 = 0.04;
 /// Age of the detected knot at which its time is refined again and the
 /// equation fit rebuilt, s: the longer the burn after the knot, the better
 /// its time is found (the mass before the knot against the burn after
