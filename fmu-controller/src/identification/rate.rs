@@ -1021,10 +1021,9 @@ impl Knot {
     /// (the burn found under way): the least squares of the coupling fit's
     /// equation ([`Knot::residual_coupled`]) over the kept samples for
     /// candidates every `LATE_GRID` from `LATE_SPAN` back to
-    /// `KNOT_LAG_MIN` back, then within a grid step of the best every
-    /// `REFINE_COARSE` `REFINE_STEP`s, then every `REFINE_STEP` around the
-    /// best of those (the criterion is smooth on that scale: the same
-    /// knots as every step on the test's seeds). The knot if its residual sum of squares S_k is below S₀,
+    /// `KNOT_LAG_MIN` back, then in the stages `LATE_STAGES` ever finer
+    /// around the best so far, down to every `REFINE_STEP`. The knot if
+    /// its residual sum of squares S_k is below S₀,
     /// the equation's with the samples as recorded (the fits' model,
     /// linear throughout: no knot in the span), by more than `KNOT_Z`²
     /// times the residual variance S_k/(4n − NP) (4 equations for each of
@@ -1054,18 +1053,20 @@ impl Knot {
             return None;
         }
         let tc = self.samples[best.0].t;
-        let m = (LATE_GRID / REFINE_STEP).round() as i32;
-        let mut search = |js: &mut dyn Iterator<Item = i32>| {
-            js.filter_map(|j| candidate(tc + j as f64 * REFINE_STEP).map(|c| (j, c)))
-                .min_by(|c, d| least(&c.1, &d.1))
-        };
-        let (j0, mid) = search(&mut (-m..=m).step_by(REFINE_COARSE)).unwrap_or((0, best));
-        let r = REFINE_COARSE as i32 - 1;
-        let fine = search(&mut (j0 - r..=j0 + r).filter(|&j| j != j0 && (-m..=m).contains(&j)));
-        let (k, s_k) = [best, mid]
-            .into_iter()
-            .chain(fine.map(|f| f.1))
-            .min_by(least)?;
+        let (mut found, mut span) = ((0, best), (LATE_GRID / REFINE_STEP).round() as i32);
+        for step in LATE_STAGES {
+            let j0 = found.0;
+            let stage = (1..span / step).flat_map(|i| [j0 - i * step, j0 + i * step]);
+            let least_j = |c: &(i32, (usize, f64)), d: &(i32, (usize, f64))| least(&c.1, &d.1);
+            let stage = stage
+                .filter_map(|j| candidate(tc + j as f64 * REFINE_STEP).map(|c| (j, c)))
+                .min_by(least_j);
+            if let Some(c) = stage.filter(|c| c.1 .1 < found.1 .1) {
+                found = c;
+            }
+            span = step;
+        }
+        let (k, s_k) = found.1;
         let recorded: Vec<[f64; NP]> = self.samples.iter().map(|s| s.phi).collect();
         let (s_0, batches) = self.residual_coupled(&recorded, t, from);
         let variance = s_k / ((4 * batches).saturating_sub(NP).max(1) as f64);
@@ -1334,7 +1335,10 @@ const LATE_SPAN: f64 = 2.5;
 /// irregular-burn the residual falls monotonically towards its minimum
 /// over more than 1.1 s either side; grids of 20-100 ms found the same
 /// knots as every `REFINE_STEP` over the span).
-const LATE_GRID: f64 = 0.04;
+const LATE_GRID: f64 = 0.1;
+/// [`Knot::late_knot`]'s later stages, in `REFINE_STEP`s: candidates
+/// every this many within the previous stage's step of its best.
+const LATE_STAGES: [i32; 3] = [20, 4, 1];
 /// Age of the detected knot at which its time is refined again and the
 /// equation fit rebuilt, s: the longer the burn after the knot, the better
 /// its time is found (the mass before the knot against the burn after
