@@ -134,11 +134,12 @@ struct Slot {
 
 impl Slot {
     fn new(var: &Variable) -> Self {
+        let (lo, hi) = var.finite_range();
         Slot {
             ty: var.var_type(),
             settable: Settable::of(var),
-            lo: var.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX),
-            hi: var.max.unwrap_or(f64::INFINITY).min(f64::MAX),
+            lo,
+            hi,
         }
     }
 

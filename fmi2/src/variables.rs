@@ -82,6 +82,21 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// The declared range within the finite numbers (±f64::MAX where a
+    /// bound is not declared or not finite): a value is in it if and only
+    /// if it is finite and within the declared bounds.
+    pub const fn finite_range(&self) -> (f64, f64) {
+        let lo = match self.min {
+            Some(m) if m > -f64::MAX => m,
+            _ => -f64::MAX,
+        };
+        let hi = match self.max {
+            Some(m) if m < f64::MAX => m,
+            _ => f64::MAX,
+        };
+        (lo, hi)
+    }
+
     const fn new(
         name: &'static str,
         causality: Causality,

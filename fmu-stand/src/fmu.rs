@@ -320,16 +320,7 @@ const CHECKED_RANGE: [(f64, f64); 7] = {
     let mut ranges = [(0.0, 0.0); 7];
     let mut i = 0;
     while i < ranges.len() {
-        let def = &Var::VARIABLES[CHECKED[i].vr() as usize];
-        let lo = match def.min {
-            Some(m) if m > -f64::MAX => m,
-            _ => -f64::MAX,
-        };
-        let hi = match def.max {
-            Some(m) if m < f64::MAX => m,
-            _ => f64::MAX,
-        };
-        ranges[i] = (lo, hi);
+        ranges[i] = Var::VARIABLES[CHECKED[i].vr() as usize].finite_range();
         i += 1;
     }
     ranges

@@ -888,13 +888,7 @@ impl Knot {
         let (mut pe, mut e1, mut ee) = (SVector::<f64, 4>::zeros(), [0.0; 2], 0.0);
         let samples = self.samples.iter().zip(knotted);
         for (s, phi) in samples.filter(|(s, _)| s.t >= from) {
-            let carry = (s.t - tk) * ratio;
-            let x = SVector::<f64, 4>::new(
-                phi[0],
-                phi[1] + carry * phi[0],
-                phi[2],
-                phi[3] + carry * phi[2],
-            );
+            let x = carried(phi, (s.t - tk) * ratio);
             let h = s.h;
             for q in 0..2 {
                 let z = h * s.reference[q];
@@ -1433,6 +1427,19 @@ pub struct EquationRate {
     exps: ExpCache,
 }
 
+/// The mass equation's regressors [M, Ṁ, C, Ċ] (the first four of
+/// `phi`) with the rate regressors carried by `carry` times their values'
+/// (the hinge L[(σ − t_k)₊u] from L[(σ − τ)u], `carry` = (τ − t_k)·ratio).
+#[inline(always)]
+fn carried(phi: &[f64], carry: f64) -> SVector<f64, 4> {
+    SVector::<f64, 4>::new(
+        phi[0],
+        phi[1] + carry * phi[0],
+        phi[2],
+        phi[3] + carry * phi[2],
+    )
+}
+
 /// Entries of a 6×6 lower triangle.
 const PACKED: usize = 21;
 
@@ -1492,13 +1499,7 @@ impl EquationRate {
     /// into the normal equations, aged by h.
     fn add(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64; 2]) {
         let tk = self.knot.expect("built");
-        let carry = (t - tk) * self.ratio;
-        let x = SVector::<f64, 4>::new(
-            phi[0],
-            phi[1] + carry * phi[0],
-            phi[2],
-            phi[3] + carry * phi[2],
-        );
+        let x = carried(phi.as_slice(), (t - tk) * self.ratio);
         // Every sample aged by h: the (a/T)-weighted sum gains q times the
         // plain one, both decay by λ (into `scale`); the new one enters
         // both with age 0.
