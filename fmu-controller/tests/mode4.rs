@@ -669,7 +669,9 @@ fn mass_rate_follows_the_burn() {
     // the coupling terms' rates known it is 0.53 %. The coupling's rates
     // are told from Ṁ by the ω² difference between the tones, i.e. over
     // the probe's beat, 2π/(0.07ω) = 1.3 s: at 1.5 s the bound is 0.48 %
-    // (0.65 %), at 2 s 0.14 % (0.15 %). The detector does not fire: it is
+    // (0.65 %), at 2 s 0.14 % (0.15 %). No other probe within the ranges
+    // brings it below 1.85 % at 1 s on a run that keeps the mass target
+    // (`rate_bound_over_probe_designs`). The detector does not fire: it is
     // armed 0.4 s before ignition, after 2 s of learning while the fits
     // still converge, and the r̂ it learns then is the mass fit's slow
     // wander (about ±100 at a 0.2 s lag, a period near 1 s), not noise:
@@ -686,7 +688,17 @@ fn mass_rate_follows_the_burn() {
     // seeds 1-12 the knot 2 ms early to 32 ms late (its statistic
     // 638-1264 against the threshold 64; 313 searches forced once a second
     // on the runs without ignition of `knot_false_alarms_without_ignition`,
-    // a diagnosis not kept, gave at most 42). Until then `mass_rate` is the
+    // a diagnosis not kept, gave at most 42). Searched earlier (every
+    // 0.1 s, seeds 1-3, a diagnosis) the statistic passes 64 0.3-0.4 s
+    // after ignition, but its minimum is not yet the knot (seed 2: 200 ms
+    // early until 0.7 s after ignition): the knot's time trades against
+    // the coupling terms' rates as Ṁ does (the bound's 2.90 % against
+    // 1.38 % with it given). Searched once `mass` has moved 0.4 % (0.56-
+    // 0.60 s after ignition) instead of 1 %, the knot fell 205 ms early to
+    // 65 ms late over seeds 1-12 and the re-fit with it, done once (the
+    // fits keep no copy to re-fit from), left `mass_rate` 2-40 % off at
+    // 1 s and up to 8.9 % at 2 s; at 0.5 % (0.68-0.74 s) 220 ms early to
+    // 65 ms late, 2-40 % and 9.9 %. Until then `mass_rate` is the
     // line's: from 1 s after ignition worst 78.8-79.3 %; 1.5 s after
     // ignition, the equation fit's from the late knot, within 0.1-2.0 %;
     // from 2 s worst 0.68-1.46 %, from 6 s 0.68-1.46 % (the steady burn's;
@@ -745,6 +757,144 @@ fn mass_rate_follows_the_burn() {
     // 2 % all the time follows).
     assert!(worst1[1] < 0.02, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
+}
+
+/// One probe design's figures for [`rate_bound_over_probe_designs`] (the
+/// bounds relative to the burn's `rate`).
+struct ProbeDesign {
+    /// 2-DOF: the bound at 1 s with the knot's time given, unknown, and
+    /// at 1.5 s unknown; 1-DOF: at 1 s given, unknown.
+    two: [f64; 3],
+    one: [f64; 2],
+    /// With noise on the 2-DOF stand: the knot's time after ignition, s,
+    /// the max of `mass` from 2 s after ignition, `mass_rate`'s relative
+    /// error 1 s after ignition.
+    knot: f64,
+    max: f64,
+    rate1: f64,
+}
+
+/// The runs of a probe design (`None`: the probe ran away, which ends the
+/// run in the stand's error on a non-finite probe_force, a panic of
+/// `run_real`).
+fn probe_design(ratio: f64, level: f64, rate: f64) -> Option<ProbeDesign> {
+    let probe = [
+        P::I(Var::Mode, 4),
+        P::R(Var::ProbeFrequencyRatio, ratio),
+        P::R(Var::ProbeLevel, level),
+    ];
+    let run = |dof: i32, noise: f64| {
+        std::panic::catch_unwind(|| run_real(&stand(dof, noise), &probe, 1e-3, T_END, 1.0)).ok()
+    };
+    let (two, one, noisy) = (run(2, 0.0)?, run(1, 0.0)?, run(2, NOISE)?);
+    let bound = |r: &Record, dof: i32, window: f64, nuisance: Nuisance| {
+        heave_equation_bound(r, dof, KNOT_DATA_BEFORE, window, nuisance) / rate
+    };
+    let (max, _, _) = noisy.mass_errors(W0, W1);
+    let i = noisy
+        .idx(T_IGNITION + 1.0 - 5e-4, T_IGNITION + 1.0 + 5e-4)
+        .next()
+        .expect("sample");
+    Some(ProbeDesign {
+        two: [
+            bound(&two, 2, 1.0, Nuisance::Coefficients),
+            bound(&two, 2, 1.0, Nuisance::AndKnot),
+            bound(&two, 2, 1.5, Nuisance::AndKnot),
+        ],
+        one: [
+            bound(&one, 1, 1.0, Nuisance::Coefficients),
+            bound(&one, 1, 1.0, Nuisance::AndKnot),
+        ],
+        knot: noisy.knot[noisy.t.len() - 1] - T_IGNITION,
+        max,
+        rate1: noisy.mass_rate[i] / -rate - 1.0,
+    })
+}
+
+/// The heave equation's bound at 1 s after the knot over probe designs
+/// (`probe_frequency_ratio` × `probe_level`, the ranges' edges 0.97 and
+/// 1.03 and level 10 among them): each design's own noise-free
+/// closed-loop run (its signals in [`heave_equation_bound`]), 2-DOF and
+/// 1-DOF, and the same design on the 2-DOF stand with noise (the knot
+/// found, the max of `mass` from 2 s after ignition, `mass_rate` 1 s after
+/// ignition). The ratio sets the beat over which Ṁ is told from the
+/// coupling terms' rates, the level the probe's share of the information.
+#[test]
+#[ignore = "probe-design scan (144 runs, ≈15 s in release): the bound at 1 s for any probe within the ranges"]
+fn rate_bound_over_probe_designs() {
+    let rate = (stand_default(S::MassLive) - stand_default(S::MassBurnout)) / T_BURN;
+    // The least bound over all designs, and over those that keep the
+    // target of `mass` (max from 2 s after ignition ≤ 0.2 % with noise),
+    // with their designs.
+    let (mut best, mut best_kept) = ((f64::INFINITY, 0.0, 0.0), (f64::INFINITY, 0.0, 0.0));
+    let mut runaways = 0;
+    println!(
+        "ratio level | 2-DOF bound at 1 s: knot given, unknown; at 1.5 s unknown | 1-DOF at 1 s: given, unknown | \
+         noise 0.3 %: knot, max from 2 s, mass_rate at 1 s"
+    );
+    let ratios = [
+        0.8, 0.9, 0.95, 0.97, 1.03, 1.05, 1.07, 1.1, 1.15, 1.2, 1.3, 1.5,
+    ];
+    for (ratio, level) in ratios
+        .into_iter()
+        .flat_map(|r| [2.0, 4.0, 8.0, 10.0].map(|l| (r, l)))
+    {
+        let Some(d) = probe_design(ratio, level, rate) else {
+            println!("{ratio:5.2} {level:5.1} | the probe ran away (non-finite probe_force)");
+            runaways += 1;
+            continue;
+        };
+        println!(
+            "{ratio:5.2} {level:5.1} | {:6.2} % {:6.2} % {:6.2} % | {:5.2} % {:5.2} % | {:+6.0} ms {:.4} % {:+7.1} %",
+            100.0 * d.two[0],
+            100.0 * d.two[1],
+            100.0 * d.two[2],
+            100.0 * d.one[0],
+            100.0 * d.one[1],
+            1e3 * d.knot,
+            100.0 * d.max,
+            100.0 * d.rate1
+        );
+        let unknown = 100.0 * d.two[1];
+        if unknown < best.0 {
+            best = (unknown, ratio, level);
+        }
+        if d.max <= 2e-3 && unknown < best_kept.0 {
+            best_kept = (unknown, ratio, level);
+        }
+    }
+    println!(
+        "least 2-DOF bound at 1 s with the knot's time unknown (a 2 % target wants 0.67 %): over all designs \
+         {:.2} % (ratio {}, level {}); over those keeping the max of `mass` within 0.2 %: {:.2} % (ratio {}, \
+         level {})",
+        best.0, best.1, best.2, best_kept.0, best_kept.1, best_kept.2
+    );
+    println!("{runaways} of 48 designs: the probe ran away");
+    // The finding (README, Open): no probe within the ranges that keeps the
+    // mass target brings the bound at 1 s below a third of the rate's 2 %
+    // target (printed: the least 1.85 %, ratio 1.2 at level 8; the
+    // default's 2.90 %). Below the drive (0.8-0.95) the bound at level 2
+    // is 2-10 times the default's, above 1.2 it grows with the distance
+    // from the resonance; the level divides it where the probe carries
+    // the information (ratios 1.15-1.5). Smaller bounds are printed only
+    // on runs that fail the mass target (1.07 at level 4: 0.11 %, `mass`
+    // 5 % off), where the probe, near running away, drove the heave to
+    // tens of times the resonant amplitude against the fixed noise. The
+    // probe runs away (its scale, the drive amplitude fitted from the
+    // force that carries it, feeds back on itself: see
+    // `identification::PROBE_START_CYCLES`) on 22 of the 48: from level 4
+    // within 5 % of the drive, from level 8 at 0.9-1.15, at level 10 at
+    // 0.8 and 1.2. On the 1-DOF stand the bound at 1 s is 0.14-0.70 % with
+    // the knot unknown whatever the probe, against the 2-DOF's 1.85 % at
+    // best: the coupling terms' rates, which the 1-DOF equation does not
+    // have, are what the probe's beat must resolve.
+    assert!(
+        best_kept.0 > 2.0 / 3.0,
+        "ratio {}, level {}: the bound {:.2} % at 1 s",
+        best_kept.1,
+        best_kept.2,
+        best_kept.0
+    );
 }
 
 #[test]
