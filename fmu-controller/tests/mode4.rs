@@ -691,7 +691,7 @@ fn mass_rate_follows_the_burn() {
     // a diagnosis not kept, gave at most 42). Searched earlier (every
     // 0.1 s, seeds 1-3, a diagnosis) the statistic passes 64 0.3-0.4 s
     // after ignition, but its minimum is not yet the knot (seed 2: 200 ms
-    // early until 0.7 s after ignition): the knot's time trades against
+    // early through 0.6 s after ignition): the knot's time trades against
     // the coupling terms' rates as Ṁ does (the bound's 2.90 % against
     // 1.38 % with it given). Searched once `mass` has moved 0.4 % (0.56-
     // 0.60 s after ignition) instead of 1 %, the knot fell 205 ms early to
