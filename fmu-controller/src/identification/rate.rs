@@ -1390,14 +1390,36 @@ impl RateFit {
 }
 
 /// Mode 4's `mass_rate` from the knot at ignition on: the mass fit's
-/// equation (its known side; unknowns θ = [M, Ṁ, C, Ċ] at the knot t_k,
-/// M(τ) = M + Ṁ·(τ − t_k)₊, the same for C) demodulated at the drive and
-/// integrated from the first kept sample t₀,
+/// equation (its known side; unknowns θ = [M, Ṁ, C, Ċ, M̈] at the knot
+/// t_k, M(τ) = M + Ṁ·(τ − t_k)₊ + ½M̈·(τ − t_k)₊², C(τ) = C + Ċ·(τ −
+/// t_k)₊) demodulated at the drive and integrated from the first kept
+/// sample t₀,
 ///   E_q(τ) = ∫_t₀^τ ζ_q y dσ = P_q(τ)ᵀθ + c_q,  P_q(τ) = ∫_t₀^τ ζ_q φ dσ,
 /// ζ_q the drive's noise-free references (q = sin, cos; c_q the noise at
 /// t₀ the integrals share), fitted by least squares over every sample
-/// since t₀ with the rate line's window (1 + a/T)e^(−a/T) (so that a
-/// curvature lags both alike). See the module documentation for why.
+/// since t₀ with the rate line's window (1 + a/T)e^(−a/T). See the module
+/// documentation for why.
+///
+/// **The curvature.** M̈'s regressor is L[½(σ − t_k)₊²·Z''] (normalized:
+/// ½c²·L[Z''] + c·L[(σ − τ)Z''], c = (τ − t_k)/memory, from the recorded
+/// channels; the term ½L[(σ − τ)²Z''] left out is (L's delay/memory)²
+/// ≈ 1e-3 of L[Z''] times M̈'s normalized ~1e-5: far below the mass's
+/// noise). A constant rate over the window lags a curving burn (the
+/// regressive grain's by up to 3.5 % 2-6 s after ignition), while fitting
+/// M̈ where there is none widens the rate's scatter several times (a
+/// quadratic's slope at the window's end against a line's: about 4× its
+/// σ with uniform weights; fitted throughout, the 2-DOF linear burn was
+/// 3.6 % off 2 s after ignition). So the model is chosen from the data,
+/// M̈ taken where it is resolved: F = (RSS₀ − RSS₁)/(batch·v) (RSS₀
+/// without M̈, RSS₁ with it, v the variance of the batch means of the
+/// curving model's residuals over `batch`, weighted by the window) above
+/// t²(ν) at `CURVE_Z` (Student's t with the batches' degrees of freedom
+/// ν). With a residual white on the batches' scale, F ≤ z² of M̈
+/// (weighted least squares: var M̂̈ ≤ σ²(G⁻¹)_M̈ for the window W ≤ 1),
+/// so the test is conservative. The residuals are not white: their
+/// density grows with the batch (see `BATCH_RATIO`), and the plain
+/// per-sample F was 100-1000 on the linear burn; batches of half the
+/// window's memory measure it on the window's scale.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EquationRate {
     /// The knot, s (None: not built yet).
@@ -1410,22 +1432,84 @@ pub struct EquationRate {
     rate_scale: f64,
     /// The integrals E_q and P_q.
     e: [f64; 2],
-    p: [SVector<f64, 4>; 2],
+    p: [SVector<f64, NT>; 2],
     /// The normal equations of [θ, c_sin, c_cos] as sums with the weights
     /// e^(−a/T) (index 0) and (1 + a/T)e^(−a/T) (index 1), divided by
     /// `scale` (the product of the steps' e^(−h/T) since they were last
     /// brought to scale: aging them is then g₁ += q·g₀ alone), the
     /// matrices' lower triangles packed by rows ((i, j), j ≤ i, at
-    /// i(i+1)/2 + j).
+    /// i(i+1)/2 + j), and the weighted sums of E_q² likewise.
     g: [[f64; PACKED]; 2],
-    r: [SVector<f64, 6>; 2],
+    r: [SVector<f64, NU>; 2],
+    ee: [f64; 2],
     scale: f64,
-    /// The solution, and whether it is that of the present sums (solved
-    /// when the rate is asked for).
-    est: SVector<f64, 6>,
+    /// The last sample's time and step, s.
+    t: f64,
+    h: f64,
+    /// The solution of the model chosen (M̈ zero without the curvature),
+    /// the curving model's, M̈'s F statistic and its critical value, and
+    /// whether they are those of the present sums (solved when the rate is
+    /// asked for).
+    est: SVector<f64, NU>,
+    full: SVector<f64, NU>,
+    f_curve: f64,
+    f_critical: f64,
     solved: bool,
     exps: ExpCache,
+    /// The open batch of the residuals' density (Σh, Σh·E_q, Σh·P_q),
+    /// the closed batches' means, their residuals' variance and degrees
+    /// of freedom (see [`EquationRate::batch_residual_variance`], updated
+    /// as a batch closes) and the batch length, s.
+    open: (f64, [f64; 2], [SVector<f64, NT>; 2]),
+    batches: VecDeque<Batch>,
+    batch_variance: Option<(f64, f64)>,
+    batch: f64,
 }
+
+/// Means of E_q and P_q over a batch of samples, and its middle time.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Batch {
+    t: f64,
+    e: [f64; 2],
+    p: [SVector<f64, NT>; 2],
+}
+
+/// The equation fit's unknowns θ = [M, Ṁ, C, Ċ, M̈], with the two
+/// constants c_q, and the 7×7 lower triangle's entries.
+const NT: usize = 5;
+const NU: usize = NT + 2;
+const PACKED: usize = NU * (NU + 1) / 2;
+/// M̈'s index in θ.
+const I_CURVE: usize = 4;
+
+/// The significance of M̈ at which the equation fit takes the
+/// curvature, as the normal quantile: 3 (two-sided 0.27 %), taken with
+/// Student's t for the residual variance's degrees of freedom.
+pub const CURVE_Z: f64 = 3.0;
+
+/// Student's t quantile with `nu` degrees of freedom at the normal
+/// quantile `z` (Cornish–Fisher, Abramowitz–Stegun 26.7.5: for ν ≥ 3
+/// within 3 % of the exact at z = 3).
+fn t_quantile(z: f64, nu: f64) -> f64 {
+    let z2 = z * z;
+    let g = [
+        z * (z2 + 1.0) / 4.0,
+        z * ((5.0 * z2 + 16.0) * z2 + 3.0) / 96.0,
+        z * (((3.0 * z2 + 19.0) * z2 + 17.0) * z2 - 15.0) / 384.0,
+        z * ((((79.0 * z2 + 776.0) * z2 + 1482.0) * z2 - 1920.0) * z2 - 945.0) / 92160.0,
+    ];
+    z + g.iter().rev().fold(0.0, |acc, gk| (acc + gk) / nu)
+}
+
+/// The batches of [`EquationRate`]'s residual density, in window
+/// memories: half of one long (the scale on which the window's test
+/// functions vary; the batch means' density grew with the batch, about
+/// 40, 190, 480 and 1000 times the per-sample one at 0.02, 0.1, 0.3 and
+/// 0.6 s on the 2-DOF linear burn; with a quarter, the curvature was
+/// taken 2 s after ignition 4 % off on the regressive burn), kept over 8
+/// of them (their window weight there 0.3 %).
+const BATCH_RATIO: f64 = 0.5;
+const BATCH_KEEP: f64 = 8.0;
 
 /// The mass equation's regressors [M, Ṁ, C, Ċ] (the first four of
 /// `phi`) with the rate regressors carried by `carry` times their values'
@@ -1440,8 +1524,47 @@ fn carried(phi: &[f64], carry: f64) -> SVector<f64, 4> {
     )
 }
 
-/// Entries of a 6×6 lower triangle.
-const PACKED: usize = 21;
+/// [`carried`] with M̈'s regressor L[½(σ − t_k)₊²Z''], approximately
+/// c·(L[(σ − τ)Z''] + ½c·L[Z'']), c = `carry` (zero before the knot; see
+/// [`EquationRate`]).
+#[inline(always)]
+fn carried_curving(phi: &[f64], carry: f64) -> SVector<f64, NT> {
+    let curve = if carry > 0.0 {
+        carry * (phi[1] + 0.5 * carry * phi[0])
+    } else {
+        0.0
+    };
+    SVector::<f64, NT>::new(
+        phi[0],
+        phi[1] + carry * phi[0],
+        phi[2],
+        phi[3] + carry * phi[2],
+        curve,
+    )
+}
+
+/// The packed lower triangle `g` as a full symmetric matrix.
+fn unpacked(g: &[f64; PACKED]) -> SMatrix<f64, NU, NU> {
+    SMatrix::<f64, NU, NU>::from_fn(|i, j| {
+        let (i, j) = (i.max(j), i.min(j));
+        g[i * (i + 1) / 2 + j]
+    })
+}
+
+/// The least squares of G x = r with G scaled to a unit diagonal (M̈'s
+/// column is c²-large against M's), and its residual sum ee − rᵀx.
+fn least_squares<const N: usize>(
+    g: &SMatrix<f64, N, N>,
+    r: &SVector<f64, N>,
+    ee: f64,
+) -> Option<(SVector<f64, N>, f64)> {
+    let d = g
+        .diagonal()
+        .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
+    let m = SMatrix::<f64, N, N>::from_fn(|i, j| g[(i, j)] * d[i] * d[j]);
+    let x = m.cholesky()?.solve(&r.component_mul(&d)).component_mul(&d);
+    Some((x, ee - r.dot(&x)))
+}
 
 impl EquationRate {
     /// `memory`: the mass fit's (the ratio of the parameters' scales);
@@ -1457,10 +1580,20 @@ impl EquationRate {
             p: [SVector::zeros(); 2],
             g: [[0.0; PACKED]; 2],
             r: [SVector::zeros(); 2],
+            ee: [0.0; 2],
             scale: 1.0,
+            t: 0.0,
+            h: 0.0,
             est: SVector::zeros(),
+            full: SVector::zeros(),
+            f_curve: 0.0,
+            f_critical: f64::INFINITY,
             solved: true,
             exps: ExpCache::new(),
+            open: (0.0, [0.0; 2], [SVector::zeros(); 2]),
+            batches: VecDeque::new(),
+            batch_variance: None,
+            batch: rate_memory * BATCH_RATIO,
         }
     }
 
@@ -1494,12 +1627,13 @@ impl EquationRate {
 
     /// Adds a sample: its rate regressors L[(σ − τ)u] carried to the knot
     /// (+ (τ − t_k)·ratio·L[u]: the hinge L[(σ − t_k)₊u], L's free
-    /// response from t_k long gone; zero before it as knotted), into the
-    /// integrals, and their rows [P_q, e_q] (e_q the unit vector of c_q)
-    /// into the normal equations, aged by h.
+    /// response from t_k long gone; zero before it as knotted) and M̈'s
+    /// ([`carried_curving`]), into the integrals, and their rows [P_q,
+    /// e_q] (e_q the unit vector of c_q) into the normal equations, aged
+    /// by h.
     fn add(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64; 2]) {
         let tk = self.knot.expect("built");
-        let x = carried(phi.as_slice(), (t - tk) * self.ratio);
+        let x = carried_curving(phi.as_slice(), (t - tk) * self.ratio);
         // Every sample aged by h: the (a/T)-weighted sum gains q times the
         // plain one, both decay by λ (into `scale`); the new one enters
         // both with age 0.
@@ -1511,83 +1645,164 @@ impl EquationRate {
         }
         let [r0, r1] = &mut self.r;
         *r1 += *r0 * q;
+        self.ee[1] += q * self.ee[0];
         let w = h / self.scale;
         for (k, &z) in drive.iter().enumerate() {
             self.e[k] += h * z * y;
             self.p[k] += x * (h * z);
             let (p, e) = (&self.p[k], self.e[k]);
             let pw = p * w;
-            // The row's outer product: P Pᵀ, then row 4 + k: Pᵀ and 1.
+            // The row's outer product: P Pᵀ, then row NT + k: Pᵀ and 1.
             let mut outer = [0.0; PACKED];
-            for i in 0..4 {
+            for i in 0..NT {
                 for j in 0..=i {
                     outer[i * (i + 1) / 2 + j] = pw[i] * p[j];
                 }
             }
-            let row = (4 + k) * (5 + k) / 2;
-            outer[row..row + 4].copy_from_slice(pw.as_slice());
-            outer[row + 4 + k] = w;
-            let mut right = SVector::<f64, 6>::zeros();
-            right.fixed_rows_mut::<4>(0).copy_from(&(pw * e));
-            right[4 + k] = w * e;
-            for (g, r) in self.g.iter_mut().zip(&mut self.r) {
+            let row = (NT + k) * (NT + k + 1) / 2;
+            outer[row..row + NT].copy_from_slice(pw.as_slice());
+            outer[row + NT + k] = w;
+            let mut right = SVector::<f64, NU>::zeros();
+            right.fixed_rows_mut::<NT>(0).copy_from(&(pw * e));
+            right[NT + k] = w * e;
+            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
                 for (a, b) in g.iter_mut().zip(&outer) {
                     *a += b;
                 }
                 *r += right;
+                *ee += w * e * e;
             }
         }
         if self.scale < 1e-30 {
-            for (g, r) in self.g.iter_mut().zip(&mut self.r) {
+            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
                 g.iter_mut().for_each(|a| *a *= self.scale);
                 *r *= self.scale;
+                *ee *= self.scale;
             }
             self.scale = 1.0;
         }
+        self.t = t;
+        self.h = h;
         self.solved = false;
+        // The batch means of E_q and P_q.
+        self.open.0 += h;
+        for k in 0..2 {
+            self.open.1[k] += h * self.e[k];
+            self.open.2[k] += self.p[k] * h;
+        }
+        if self.open.0 > self.batch - 0.5 * h {
+            let (n, e, p) =
+                std::mem::replace(&mut self.open, (0.0, [0.0; 2], [SVector::zeros(); 2]));
+            self.batches.push_back(Batch {
+                t: t - 0.5 * n,
+                e: e.map(|e| e / n),
+                p: p.map(|p| p / n),
+            });
+            while self
+                .batches
+                .front()
+                .is_some_and(|b| b.t < t - BATCH_KEEP * self.memory)
+            {
+                self.batches.pop_front();
+            }
+            self.solved = false;
+            self.solve();
+            self.batch_variance = self.batch_residual_variance();
+        }
     }
 
     /// The least squares of the present sums (their common factor
-    /// `scale` cancels).
+    /// `scale` cancels) with and without M̈, and the model chosen (see
+    /// [`EquationRate`]).
     fn solve(&mut self) {
         if self.solved {
             return;
         }
-        let g = &self.g[1];
-        let m = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
-            let (i, j) = (i.max(j), i.min(j));
-            g[i * (i + 1) / 2 + j]
-        });
-        if let Some(c) = m.cholesky() {
-            self.est = c.solve(&self.r[1]);
+        let (g, r, ee) = (unpacked(&self.g[1]), self.r[1], self.ee[1]);
+        // Without M̈: the rows and columns of the others.
+        let other = |i: usize| if i < I_CURVE { i } else { i + 1 };
+        let g0 = SMatrix::<f64, { NU - 1 }, { NU - 1 }>::from_fn(|i, j| g[(other(i), other(j))]);
+        let r0 = SVector::<f64, { NU - 1 }>::from_fn(|i, _| r[other(i)]);
+        let (with, without) = (least_squares(&g, &r, ee), least_squares(&g0, &r0, ee));
+        self.f_curve = match (&with, &without, self.batch_variance) {
+            (Some((x, rss1)), Some((_, rss0)), Some((v, nu))) if v > 0.0 => {
+                self.full = *x;
+                self.f_critical = t_quantile(CURVE_Z, nu).powi(2);
+                (rss0 - rss1) * self.scale / (self.batch * v)
+            }
+            (Some((x, _)), _, _) => {
+                self.full = *x;
+                0.0
+            }
+            _ => 0.0,
+        };
+        match (with, without) {
+            (Some((x, _)), _) if self.f_curve > self.f_critical => self.est = x,
+            (_, Some((x, _))) => {
+                self.est = SVector::<f64, NU>::from_fn(|i, _| match i {
+                    I_CURVE => 0.0,
+                    i if i < I_CURVE => x[i],
+                    i => x[i - 1],
+                })
+            }
+            _ => {}
         }
         self.solved = true;
+    }
+
+    /// The variance of the batch means of the residuals of the curving
+    /// model's solution, weighted by the window at the batches' ages, with
+    /// the degrees of freedom the fit takes (n_eff/(n_eff − NU), n_eff =
+    /// (ΣW)²/ΣW²); None with too few batches.
+    fn batch_residual_variance(&self) -> Option<(f64, f64)> {
+        let x = &self.full;
+        let theta = x.fixed_rows::<NT>(0);
+        let (mut sw, mut sw2, mut swe) = (0.0, 0.0, 0.0);
+        for b in &self.batches {
+            let a = (self.t - b.t) / self.memory;
+            let w = (1.0 + a) * (-a).exp();
+            for q in 0..2 {
+                let e = b.e[q] - b.p[q].dot(&theta) - x[NT + q];
+                sw += w;
+                sw2 += w * w;
+                swe += w * e * e;
+            }
+        }
+        let n_eff = sw * sw / sw2.max(f64::MIN_POSITIVE);
+        let nu = n_eff - NU as f64;
+        (nu >= 3.0).then(|| (swe / sw * n_eff / nu, nu))
     }
 
     /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
     /// the past samples moved by it (E_q += d·P_q,0, the normal equations
     /// with it: r += d·G e₀, G's column 0 the first entry of each packed
-    /// row).
+    /// row; ΣW E² += 2d·r₀ + d²·G₀₀; the batches' means alike).
     pub fn step(&mut self, d: f64) {
         if self.knot.is_none() {
             return;
         }
         for k in 0..2 {
             self.e[k] += d * self.p[k][0];
+            self.open.1[k] += d * self.open.2[k][0];
+            for b in &mut self.batches {
+                b.e[k] += d * b.p[k][0];
+            }
         }
-        for (g, r) in self.g.iter().zip(&mut self.r) {
-            for i in 0..6 {
+        for ((g, r), ee) in self.g.iter().zip(&mut self.r).zip(&mut self.ee) {
+            *ee += 2.0 * d * r[0] + d * d * g[0];
+            for i in 0..NU {
                 r[i] += d * g[i * (i + 1) / 2];
             }
         }
         self.solved = false;
     }
 
-    /// The rate, kg/s, once built at a knot.
+    /// The rate at the last sample, kg/s, once built at a knot.
     pub fn rate(&mut self) -> Option<f64> {
-        self.knot?;
+        let tk = self.knot?;
         self.solve();
-        Some(self.est[1] * self.rate_scale)
+        let c = (self.t - tk) * self.ratio;
+        Some((self.est[1] + c * self.est[I_CURVE]) * self.rate_scale)
     }
 }
 
