@@ -692,10 +692,11 @@ fn mass_rate_follows_the_burn() {
     // from 2 s worst 0.68-1.46 %, from 6 s 0.68-1.46 % (the steady burn's;
     // the growing quadratic's from 4.5 s after the knot's re-fit, the
     // line's with the correction from 15 s, see `rate::Curvature`; with
-    // the line after 5.7 s and no growing quadratic, the equation fit held
-    // on instead gave 0.45-0.99 %, 0.02-0.03 % on the 1-DOF stand, but 6.4 %
-    // on the regressive burn, whose curvature it lags otherwise than the
-    // line whose lag the correction adds back). Asserted on
+    // the line after 5.7 s and no growing quadratic, the equation fit
+    // (its rate constant) held on instead gave 0.45-0.99 %, 0.02-0.03 % on
+    // the 1-DOF stand, but 6.4 % on the regressive burn, whose curvature
+    // it lags otherwise than the line whose lag the correction adds back).
+    // Asserted on
     // each seed (`mass_rate_over_noise_seeds`) and here: the knot within
     // 50 ms (1.5× the twelve's worst; 50 ms is 2.5 % of the rate at 2 s by
     // R·δt/(t − t_k)), the worst from 2 s and from 6 s below the 2 %
@@ -1055,8 +1056,9 @@ const REGRESSIVE_SEEDS: i32 = 4;
 /// chunk (a central difference over 0.2 s of the stand's mass, clear of the
 /// chunk: exact to the profile's third derivative): the worst relative
 /// error from 1 s, 2 s and 6 s after ignition to the chunk, from the
-/// growing quadratic's switch-on (`on`, see `rate::Curvature`) to the
-/// chunk, 1-5 s after the chunk (the rate's step at the chunk learnt) and
+/// curvature's switch-on (`on`: the equation fit taking M̈, see
+/// `rate::EquationRate`, or the growing quadratic, `rate::Curvature`) to
+/// the chunk, 1-5 s after the chunk (the rate's step at the chunk learnt) and
 /// from 5 s after it to 1 s before burnout.
 struct RegressiveRate {
     from1: f64,
@@ -1080,7 +1082,8 @@ fn regressive_rate_errors(r: &Record) -> RegressiveRate {
             .fold(0.0, f64::max)
     };
     // The switch-on: the first one-step jump of `mass_rate` of more than
-    // 2 kg/s (the lag it ends, (18/7)·T·M̈ ≈ 4-6 kg/s here; the rate
+    // 2 kg/s (the equation fit's M̈ taken, or the growing quadratic's rate;
+    // the lag it ends, (18/7)·T·M̈ ≈ 4-6 kg/s here; the rate
     // moves by hundredths of that per step) from 2 s after ignition (the
     // knot found) to the chunk.
     let on = r
@@ -1101,7 +1104,7 @@ fn regressive_rate_errors(r: &Record) -> RegressiveRate {
 fn print_regressive_rate_errors(seed: i32, e: &RegressiveRate) {
     println!(
         "mass_rate (regressive burn, seed {seed}): worst to the chunk {:.1} % from 1 s after ignition, {:.1} % from 2 s, \
-         {:.1} % from 6 s ({:.1} % from the growing quadratic's switch-on at {:.2} s); {:.1} % 1-5 s after the chunk, \
+         {:.1} % from 6 s ({:.1} % from the curvature's switch-on at {:.2} s); {:.1} % 1-5 s after the chunk, \
          {:.1} % from 5 s after it to 1 s before burnout (target 2 %)",
         100.0 * e.from1,
         100.0 * e.from2,
@@ -1274,7 +1277,7 @@ fn tabulated_burn_and_a_chunk() {
     );
     let (lag_on, rate_on) = lag_at(e.on);
     println!(
-        "  the lag of the rate before the growing quadratic's switch-on (computed at {:.1} s): {:.1} % of the rate",
+        "  the lag of the rate before the curvature's switch-on (computed at {:.1} s): {:.1} % of the rate",
         e.on,
         100.0 * (lag_on / rate_on).abs()
     );
@@ -1289,9 +1292,18 @@ fn tabulated_burn_and_a_chunk() {
     // below a third of the 2 % band: switched on about 5.8 s after
     // ignition (printed), bound there by the 8 batches it needs (3.8 s of
     // data), where its σ computed from the run's quiet S is already below
-    // the gate (printed). Until the switch-on the equation fit's lag of the
-    // curvature remains (printed: computed at the switch-on): from 2 s after
-    // ignition above 2 %. From 1 s the 2-DOF knot, found after the fact
+    // the gate (printed). Before it the equation fit takes M̈ once its
+    // F test passes (`rate::EquationRate`: 3.6-4.5 s after ignition here,
+    // printed as the switch-on); until then its constant rate lags the
+    // curvature (printed: computed at the switch-on): from 2 s after
+    // ignition 2.3-3.0 % over seeds 1-4 (the constant rate taken throughout,
+    // 3.4-3.6 %). The curving model is within 1 % from about 3 s after
+    // ignition on seeds 1, 3 and 4, while the constant rate's lag passes 2 %
+    // 2.7-2.9 s after ignition; there the data since the knot hold 5-6 of
+    // the test's batches, too few for the residual density (the F test's
+    // degrees of freedom below 3 until about 3 s after ignition). At 2σ
+    // instead of 3σ: 2.2-2.4 % (tried, not kept: more curvature taken on
+    // the linear burns, 1-DOF from 2 s up to 0.58 % instead of 0.50 %). From 1 s the 2-DOF knot, found after the fact
     // 1.3 s after ignition (see `mass_rate_follows_the_burn`), leaves the
     // rate 79 % off. At the chunk the stand's rate itself steps: the
     // propellant left is the profile's scaled by (r − f)/r (printed:
@@ -1311,7 +1323,18 @@ fn tabulated_burn_and_a_chunk() {
     // after the chunk printed: ten times the quiet burn's); at the step
     // the M̈ in use held for the correction and both quadratics restarted
     // from after it (not kept): 1-5 s after the chunk 1.6-3.3 %, from 5 s
-    // 1.7-2.3 % over seeds 1-4, no better overall. From 5 s after it to 1 s before burnout about 2 %,
+    // 1.7-2.3 % over seeds 1-4, no better overall. The equation fit
+    // restarted at the detected step (a knot at the detector's start,
+    // `mass_rate` its rate for 5.7 s after; tried, not kept): fresh, 9-12 %
+    // 1-5 s after the chunk and 4-5 % from 5 s; split there, the samples
+    // before it sharing C, Ċ and M̈ with M, Ṁ and the constants free
+    // after it, 12-20 % and 4-5 %; its past moved by the detected step
+    // with a hinge of the rate at its start, 6-34 % and 5-6 %. The rate
+    // after the step then rests on the heave since it (the 2-DOF heave
+    // equation's bound 1 s after a knot of given time 1.4 %, see
+    // `mass_rate_follows_the_burn`) or on the step's size, whose error of
+    // a few kg tilts a line anchored there by about 1.5·δ/L. From 5 s
+    // after the chunk to 1 s before burnout about 2 %,
     // where the rate is half the mean and the line's own scatter (computed
     // above) is 0.6 % of it. T_c = 2T: the correction's scatter a third of
     // the line's (computed above; at T_c = T twice it), its bias from M'''
@@ -1354,7 +1377,7 @@ fn tabulated_burn_and_a_chunk() {
     );
     println!(
         "  over seeds 1-{REGRESSIVE_SEEDS}: worst to the chunk {:.2} % from 2 s after ignition, {:.2} % from 6 s, \
-         {:.2} % from the growing quadratic's switch-on, {:.2} % 1-5 s after the chunk, {:.2} % from 5 s after it \
+         {:.2} % from the curvature's switch-on, {:.2} % 1-5 s after the chunk, {:.2} % from 5 s after it \
          to 1 s before burnout",
         100.0 * from2,
         100.0 * before,
@@ -1363,19 +1386,22 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * after
     );
     // Guarded at the 2 % target from 6 s after ignition and from the
-    // switch-on (measured 0.8-1.0 %), at the seeds' worst with a fifth
+    // switch-on (measured 0.8-1.1 %), at the seeds' worst with a fifth
     // more where not met (from 2 s the equation fit's lag before the
-    // switch-on, 3.4-3.6 %; 1-5 s after the chunk 2.4-3.5 %), and at 2.5 %
-    // from 5 s after the chunk (measured 1.6-2.2 %: the line's scatter,
-    // above).
+    // switch-on, 2.3-3.0 %, worst 2.97 %; 1-5 s after the chunk 2.4-3.5 %),
+    // and at 2.5 % from 5 s after the chunk (measured 1.6-2.2 %: the
+    // line's scatter, above).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
     assert!(on < 0.02, "from the switch-on {on:.3}");
-    assert!(from2 < 0.043, "from 2 s after ignition {from2:.3}");
+    assert!(from2 < 0.036, "from 2 s after ignition {from2:.3}");
     assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
     assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
-    // 1-DOF: from 6 s after ignition 0.3 %, from 1 s 3.2 % (the lag before
-    // the switch-on), 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
-    assert!(e1.before < 0.02 && e1.from1 < 0.039);
+    // 1-DOF: from 6 s after ignition 0.3 %, from 1 s 2.14 % (the lag
+    // before the switch-on 3.5 s after ignition: the curving model within
+    // 1.4 % from 1 s, its F test without degrees of freedom until 3.1 s;
+    // with the constant rate throughout 3.2 %; bound at a fifth more),
+    // 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
+    assert!(e1.before < 0.02 && e1.from1 < 0.026);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
     // The step is detected 79 ms after the event here (69-79 ms over the
     // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at

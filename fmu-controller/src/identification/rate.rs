@@ -32,13 +32,15 @@
 //! error in envelope form). 1 s after the knot its scatter is about the
 //! bound of the heave equation's unknowns (`tests/mode4.rs`).
 //!
-//! **The curvature.** Both take the rate constant over their window, so
-//! that a curvature M̈ of the burn lags them by (18/7)·T·M̈ (T the rate
+//! **The curvature.** The line takes the rate constant over its window,
+//! so that a curvature M̈ of the burn lags it by (18/7)·T·M̈ (T the rate
 //! memory); [`Curvature`] adds the lag back, M̈ from a quadratic through
 //! the combined mass over 2T (its restarts, and why it waits 6 of its
 //! memories after the start of the burn: there); until then a quadratic
 //! with uniform weights from past the fits' transient gives the rate once
-//! its own standard deviation is small against it.
+//! its own standard deviation is small against it. The equation fit takes
+//! M̈ as an unknown of its own where the data resolve it (see
+//! [`EquationRate`]), and its constant rate otherwise.
 //!
 //! **The knot.** The fits model every coefficient as linear in time over
 //! their memories; at ignition M(t) bends from constant to −R, and a line
