@@ -1329,7 +1329,8 @@ fn tabulated_burn_and_a_chunk() {
     // 1-5 s after the chunk and 4-5 % from 5 s; split there, the samples
     // before it sharing C, Ċ and M̈ with M, Ṁ and the constants free
     // after it, 12-20 % and 4-5 %; its past moved by the detected step
-    // with a hinge of the rate at its start, 6-34 % and 5-6 %. The rate
+    // with a hinge of the rate at its start, 6-38 % and 5-6 % (the 1-DOF
+    // burn 5.4 % 1-5 s after the chunk, against 2.1 % here). The rate
     // after the step then rests on the heave since it (the 2-DOF heave
     // equation's bound 1 s after a knot of given time 1.4 %, see
     // `mass_rate_follows_the_burn`) or on the step's size, whose error of
