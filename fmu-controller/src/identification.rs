@@ -901,7 +901,8 @@ impl<const N: usize> NoiseSums<N> {
         self.derive();
     }
 
-    /// The transform applied to the frozen sums, then reset.
+    /// The transform applied to the frozen sums, then reset (`form` and
+    /// `trace` are left for [`Self::derive`], which follows).
     fn bring_up_to_date(&mut self) {
         let (q, [f0, f1, f2]) = (self.age, &self.frozen);
         let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
@@ -910,10 +911,8 @@ impl<const N: usize> NoiseSums<N> {
             carry_instrument_columns(m, self.shift);
             *m *= self.scale;
         }
-        *self = NoiseSums {
-            frozen: now,
-            ..NoiseSums::new()
-        };
+        self.frozen = now;
+        (self.scale, self.age, self.shift, self.steps) = (1.0, 0.0, 0.0, 0);
     }
 
     /// `form` and `trace` from the frozen sums.
@@ -1117,6 +1116,72 @@ fn cholesky_solve<const N: usize>(l: &SMatrix<f64, N, N>, b: SVector<f64, N>) ->
         x[i] = (x[i] - dot) / l[i][i];
     }
     SVector::from_data(nalgebra::ArrayStorage([x]))
+}
+
+/// The lower Cholesky factor of the symmetric matrix of columns `c` in
+/// place (its lower triangle read and replaced, the rest left); false
+/// where a pivot is zero, negative or NaN. nalgebra's `cholesky` operation
+/// for operation (x − g·y for its x + (−g)·y, the same number), as index
+/// loops of fixed length whose conditions fold once the compiler unrolls
+/// them (as iterators they do not): for code compiled without AVX2, where
+/// the whole-column [`cholesky`] costs more than nalgebra's.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn cholesky_unrolled<const N: usize>(c: &mut [[f64; N]; N]) -> bool {
+    for j in 0..N {
+        for k in 0..N {
+            if k < j {
+                let g = c[k][j];
+                for i in 0..N {
+                    if i >= j {
+                        c[j][i] -= g * c[k][i];
+                    }
+                }
+            }
+        }
+        let d = c[j][j];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        c[j][j] = d;
+        for i in 0..N {
+            if i > j {
+                c[j][i] /= d;
+            }
+        }
+    }
+    true
+}
+
+/// x with L Lᵀ x = b, L the lower triangle of the columns `l` (the factor
+/// of [`cholesky_unrolled`]), as nalgebra's `Cholesky::solve` (its dot
+/// products of fewer than eight terms summed in order from zero).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn cholesky_solve_unrolled<const N: usize>(
+    l: &[[f64; N]; N],
+    mut x: [f64; N],
+) -> [f64; N] {
+    for i in 0..N {
+        let c = x[i] / l[i][i];
+        x[i] = c;
+        for k in 0..N {
+            if k > i {
+                x[k] -= c * l[i][k];
+            }
+        }
+    }
+    for i in (0..N).rev() {
+        let mut dot = 0.0;
+        for k in 0..N {
+            if k > i {
+                dot += l[i][k] * x[k];
+            }
+        }
+        x[i] = (x[i] - dot) / l[i][i];
+    }
+    x
 }
 
 /// `x.rem_euclid(2π)` (the same value), without its division for the
@@ -2055,6 +2120,43 @@ mod tests {
     /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
     /// numbers bit for bit (on a CPU without AVX2 there is nothing to
     /// compare: both calls take the baseline).
+    /// The unrolled Cholesky factor and solve give nalgebra's numbers bit
+    /// for bit (5×5 information matrices of sums of outer products of
+    /// mixed magnitudes, from a fixed generator, with a ridge as the
+    /// probe canceller's), and fail where nalgebra does (a negative pivot).
+    #[test]
+    fn unrolled_cholesky_gives_nalgebras_bits() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..200 {
+            let mut m = SMatrix::<f64, 5, 5>::zeros();
+            for _ in 0..(1 + case % 9) {
+                let v = SVector::<f64, 5>::from_fn(|i, _| next() * 10f64.powi(i as i32 - 2));
+                m += v * v.transpose();
+            }
+            let ridge = 1e-12 * m.diagonal().max();
+            m += SMatrix::<f64, 5, 5>::identity() * ridge;
+            let b = SVector::<f64, 5>::from_fn(|_, _| next());
+            let reference = m.cholesky().map(|ch| ch.solve(&b));
+            let mut l = m.data.0;
+            let ours = cholesky_unrolled(&mut l).then(|| cholesky_solve_unrolled(&l, b.data.0[0]));
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            match (reference, ours) {
+                (Some(r), Some(o)) => assert_eq!(bits(r.as_slice()), bits(&o), "case {case}"),
+                (r, o) => assert_eq!(r.is_some(), o.is_some(), "case {case}"),
+            }
+        }
+        let mut indefinite = SMatrix::<f64, 5, 5>::identity();
+        indefinite[(3, 3)] = -1.0;
+        assert!(indefinite.cholesky().is_none());
+        assert!(!cholesky_unrolled(&mut indefinite.data.0));
+    }
+
     #[test]
     fn absorb_gives_the_same_bits_with_and_without_avx2() {
         let prior = SVector::<f64, 8>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });

@@ -18,6 +18,8 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+use crate::identification::{cholesky_solve_unrolled, cholesky_unrolled};
+
 /// Time constant of the fit's window in beat periods 2π/(|ratio − 1|·ω).
 pub const BEATS: f64 = 1.0;
 
@@ -51,8 +53,14 @@ impl ProbeRejection {
         self.info = self.info * lambda + basis * basis.transpose();
         self.rhs = self.rhs * lambda + basis * z;
         let ridge = 1e-12 * self.info.diagonal().max().max(f64::MIN_POSITIVE);
-        if let Some(ch) = (self.info + SMatrix::<f64, 5, 5>::identity() * ridge).cholesky() {
-            self.coef = ch.solve(&self.rhs);
+        // The ridge on the diagonal (off it, adding 0·ρ would change at most
+        // the sign of a zero).
+        let mut l = self.info.data.0;
+        for (i, col) in l.iter_mut().enumerate() {
+            col[i] += ridge;
+        }
+        if cholesky_unrolled(&mut l) {
+            self.coef = SVector::from(cholesky_solve_unrolled(&l, self.rhs.data.0[0]));
         }
         z - self.coef[2] * probe.0 - self.coef[3] * probe.1
     }

@@ -61,7 +61,7 @@
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-use super::{IvFit, RateFit, SvFilterBank, CH_Z, NP};
+use super::{cholesky_solve_unrolled, cholesky_unrolled, IvFit, RateFit, SvFilterBank, CH_Z, NP};
 use nalgebra::{SMatrix, SVector};
 
 /// Age of the model the equation error is taken against, s (≥ `LAG_MAX`).
@@ -376,10 +376,11 @@ impl HeaveFit {
             }
         }
         let ridge = 1e-9 * a.diagonal().max();
-        let Some(ch) = (a + SMatrix::<f64, 5, 5>::identity() * ridge).cholesky() else {
+        let mut l = a + SMatrix::<f64, 5, 5>::identity() * ridge;
+        if !cholesky_unrolled(&mut l.data.0) {
             return (0.0, 0.0);
-        };
-        let c = ch.solve(&SVector::<f64, 5>::from_column_slice(&self.qz));
+        }
+        let c = cholesky_solve_unrolled(&l.data.0, self.qz);
         let [r0, r1] = self.reference;
         // The phase advance over the last step of a (sin, cos) pair.
         let w = |i: usize| {
