@@ -1673,7 +1673,8 @@ impl MassEstimator {
 }
 
 /// The probe: a second tone at `ratio` times the drive frequency with an
-/// amplitude `level` times the measured drive-force amplitude, and the
+/// amplitude `level` times the measured drive-force amplitude (followed
+/// over `PROBE_SCALE_CYCLES` once the probe is sent), and the
 /// split of the measured force into its smooth (drive) part and the part
 /// the master held over the last step (the probe): the drive part is fitted
 /// as a·sinθ + b·cosθ, together with the probe tone, by exponentially
@@ -1692,6 +1693,9 @@ pub struct Probe {
     rhs: SVector<f64, 4>,
     coef: SVector<f64, 4>,
     amplitude: f64,
+    /// The probe's scale: `amplitude` while no probe is sent, then it
+    /// low-passed over `PROBE_SCALE_CYCLES` drive cycles.
+    scale: f64,
     /// Drive cycles the fit has seen.
     cycles: f64,
 }
@@ -1706,6 +1710,21 @@ const PROBE_FIT_CYCLES: f64 = 4.0;
 /// with the loop closed from the start).
 const PROBE_START_CYCLES: f64 = 2.0 * PROBE_FIT_CYCLES;
 
+/// Drive cycles over which the probe's scale follows the fitted drive
+/// amplitude once the probe is sent. A change of the probe's amplitude is
+/// not a tone of the fit's basis: part of it is taken for the drive, and
+/// the probe scaled by that amplitude feeds back on itself, with a gain
+/// that grows with `level` and as the tones close (the split's memory
+/// holds fewer beats); scaled by the amplitude itself the probe ran away
+/// (to a non-finite force) at level 4 at ratios 0.97-1.05 and at level 10
+/// at 0.8-1.1 (the split alone), and on 22 of the 48 designs of
+/// `tests/mode4.rs`'s probe scan in closed loop. Of 10, 20, 50 and 100
+/// cycles, 50 is the shortest with the loop stable over the whole range
+/// (level 10, ratios 0.5-2, 11-50 Hz: `tests/probe_start.rs`; 20 ran away
+/// at 0.97 and 1.03); the drive's own slow changes (the eccentric's ω²
+/// over a burn) are still followed.
+const PROBE_SCALE_CYCLES: f64 = 50.0;
+
 impl Probe {
     pub fn new(ratio: f64, level: f64) -> Self {
         Probe {
@@ -1718,6 +1737,7 @@ impl Probe {
             rhs: SVector::zeros(),
             coef: SVector::zeros(),
             amplitude: 0.0,
+            scale: 0.0,
             cycles: 0.0,
         }
     }
@@ -1760,13 +1780,21 @@ impl Probe {
 
     /// Advances the probe phase over a step at drive frequency `w` and
     /// returns the probe force to hold over the next step (0 when off or
-    /// before the fit has seen `PROBE_START_CYCLES` drive cycles).
+    /// before the fit has seen `PROBE_START_CYCLES` drive cycles): `level`
+    /// times the scale (see `PROBE_SCALE_CYCLES`).
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
         self.phase = wrap_2pi(self.phase + self.omega * h);
         self.sin_cos = self.phase.sin_cos();
-        if on && self.cycles >= PROBE_START_CYCLES {
-            self.level * self.amplitude * self.sin_cos.0
+        let sending = on && self.cycles >= PROBE_START_CYCLES;
+        if sending && self.scale > 0.0 {
+            let weight = -(-h * w.max(0.0) / (2.0 * PI * PROBE_SCALE_CYCLES)).exp_m1();
+            self.scale += (self.amplitude - self.scale) * weight;
+        } else {
+            self.scale = self.amplitude;
+        }
+        if sending {
+            self.level * self.scale * self.sin_cos.0
         } else {
             0.0
         }

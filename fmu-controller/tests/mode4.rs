@@ -660,17 +660,20 @@ fn mass_rate_follows_the_burn() {
     }
     // The figures over noise seeds 1-12 in these comments are those
     // `mass_rate_over_noise_seeds` (ignored: 24 runs) prints; it asserts
-    // these bounds on each seed.
+    // these bounds on each seed. Those of diagnoses not kept (the
+    // statistics, the alternatives, the forced knot) were measured with
+    // the probe scaled by the drive amplitude itself, before
+    // `identification::PROBE_SCALE_CYCLES`.
     // 2-DOF: not met from 1 s after ignition, met from 2 s. Not reachable
     // at 1 s by any fit of the heave equation: its Cramér–Rao bound there
     // (printed: every coefficient's value and rate unknown, the pitch
-    // known exactly) is σ ≥ 1.38 % with the knot's time given, 2.90 %
+    // known exactly) is σ ≥ 1.42 % with the knot's time given, 2.86 %
     // without, where a 2 % target would want σ below a third of it; with
-    // the coupling terms' rates known it is 0.53 %. The coupling's rates
+    // the coupling terms' rates known it is 0.54 %. The coupling's rates
     // are told from Ṁ by the ω² difference between the tones, i.e. over
     // the probe's beat, 2π/(0.07ω) = 1.3 s: at 1.5 s the bound is 0.48 %
-    // (0.65 %), at 2 s 0.14 % (0.15 %). No other probe within the ranges
-    // brings it below 1.85 % at 1 s on a run that keeps the mass target
+    // (0.63 %), at 2 s 0.13 % (0.14 %). No other probe within the ranges
+    // brings it below 0.97 % at 1 s on a run that keeps the mass target
     // (`rate_bound_over_probe_designs`). The detector does not fire: it is
     // armed 0.4 s before ignition, after 2 s of learning while the fits
     // still converge, and the r̂ it learns then is the mass fit's slow
@@ -685,23 +688,23 @@ fn mass_rate_follows_the_burn() {
     // whole equation (see `rate.rs`; on the mass equation, its known side
     // carrying the coupling fit's estimates across the knot, the minimum
     // fell 135-185 ms early), and all fits re-fitted with it: over noise
-    // seeds 1-12 the knot 2 ms early to 32 ms late (its statistic
+    // seeds 1-12 the knot 12 ms early to 20 ms late (its statistic
     // 638-1264 against the threshold 64; 313 searches forced once a second
     // on the runs without ignition of `knot_false_alarms_without_ignition`,
     // a diagnosis not kept, gave at most 42). Searched earlier (every
     // 0.1 s, seeds 1-3, a diagnosis) the statistic passes 64 0.3-0.4 s
     // after ignition, but its minimum is not yet the knot (seed 2: 200 ms
-    // early until 0.7 s after ignition): the knot's time trades against
-    // the coupling terms' rates as Ṁ does (the bound's 2.90 % against
-    // 1.38 % with it given). Searched once `mass` has moved 0.4 % (0.56-
-    // 0.60 s after ignition) instead of 1 %, the knot fell 205 ms early to
-    // 65 ms late over seeds 1-12 and the re-fit with it, done once (the
-    // fits keep no copy to re-fit from), left `mass_rate` 2-40 % off at
-    // 1 s and up to 8.9 % at 2 s; at 0.5 % (0.68-0.74 s) 220 ms early to
-    // 65 ms late, 2-40 % and 9.9 %. Until then `mass_rate` is the
-    // line's: from 1 s after ignition worst 78.8-79.3 %; 1.5 s after
-    // ignition, the equation fit's from the late knot, within 0.1-2.0 %;
-    // from 2 s worst 0.68-1.46 %, from 6 s 0.68-1.46 % (the steady burn's;
+    // early until 0.6 s after ignition): the knot's time trades against
+    // the coupling terms' rates as Ṁ does (the bound's 2.86 % against
+    // 1.42 % with it given). Searched once `mass` has moved 0.4 % (0.53-
+    // 0.57 s after ignition) instead of 1 %, the knot fell 189 ms early to
+    // 45 ms late over seeds 1-12 and the re-fit with it, done once (the
+    // fits keep no copy to re-fit from), left `mass_rate` 2-36 % off at
+    // 1 s and up to 6.9 % at 2 s; at 0.5 % (0.64-0.68 s) 45 ms early to
+    // 62 ms late, 2-25 % and 3.1 %. Until then `mass_rate` is the
+    // line's: from 1 s after ignition worst 79.9-80.4 %; 1.5 s after
+    // ignition, the equation fit's from the late knot, within 0.0-1.9 %;
+    // from 2 s worst 0.72-1.48 %, from 6 s 0.72-1.48 % (the steady burn's;
     // the growing quadratic's from 4.5 s after the knot's re-fit, the
     // line's with the correction from 15 s, see `rate::Curvature`; with
     // the line after 5.7 s and no growing quadratic, the equation fit held
@@ -711,7 +714,7 @@ fn mass_rate_follows_the_burn() {
     // each seed (`mass_rate_over_noise_seeds`) and here: the knot within
     // 50 ms (1.5× the twelve's worst; 50 ms is 2.5 % of the rate at 2 s by
     // R·δt/(t − t_k)), the worst from 2 s and from 6 s below the 2 %
-    // target (the twelve's worst 1.46 %, their scatter 0.25 %: two of
+    // target (the twelve's worst 1.48 %, their scatter 0.25 %: two of
     // those beyond it), and the finding: the bound at 1 s with the knot's
     // time given above half the target (a 2σ draw beyond it).
     assert!(worst2[0] < 0.02, "2-DOF worst from 2 s {:.3}", worst2[0]);
@@ -735,25 +738,25 @@ fn mass_rate_follows_the_burn() {
     // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
     // which has the burn since the knot, until the growing quadratic
     // through `mass` passes its own σ gate (5.5 s after ignition,
-    // `rate::Curvature`). Over seeds 1-12 the refined knot is 5 ms early
-    // to 13 ms late (noise-free: 5 ms late, `mass_rate` 0.13 % off 1 s
+    // `rate::Curvature`). Over seeds 1-12 the refined knot is 10 ms early
+    // to 9 ms late (noise-free: 5 ms late, `mass_rate` 0.13 % off 1 s
     // after ignition; with the knot forced at the stand's ignition, a
     // diagnosis only, 0.48 %: the equation's own knot lies about 5 ms after
-    // the stand's); from 1 s after ignition worst 0.20-1.35 %, from 2 s
-    // 0.09-0.50 %, from 6 s 0.09-0.27 % (the growing quadratic's rate to
+    // the stand's); from 1 s after ignition worst 0.23-1.45 %, from 2 s
+    // 0.10-0.34 %, from 6 s 0.09-0.31 % (the growing quadratic's rate to
     // 20 s, see `tabulated_burn_and_a_chunk`; the equation fit's until
     // 5.7 s after the detection gave 0.04-0.09 %). 1 s after
     // ignition the twelve's errors have an RMS of 0.68 % against the bound
-    // of 0.51 % with the knot's time unknown (printed); with the knot
+    // of 0.53 % with the knot's time unknown (printed); with the knot
     // forced at the stand's ignition their scatter is 0.21 % against
-    // 0.27 % with it given. The equation fit with the drive's references
+    // 0.28 % with it given. The equation fit with the drive's references
     // as instruments (the window's edges taking in the equation error's
     // noise over L's band, see `rate.rs`) had 0.66-2.29 % from 1 s (seed
     // 7 above 2 %) and with the forced knot 0.8-1.7 % worst 1-14 s after
     // ignition. On the regressive burn (1.5× the mean rate at ignition) the
     // rate's figures are those of `tabulated_burn_and_a_chunk`. Asserted:
-    // the 2 % target from 1 s (the twelve's worst 1.35 %, a 2σ draw of the
-    // bound's 0.51 % and the noise-free 0.13 %), from 6 s likewise (within
+    // the 2 % target from 1 s (the twelve's worst 1.45 %, a 2σ draw of the
+    // bound's 0.53 % and the noise-free 0.13 %), from 6 s likewise (within
     // 2 % all the time follows).
     assert!(worst1[1] < 0.02, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
@@ -872,22 +875,19 @@ fn rate_bound_over_probe_designs() {
     println!("{runaways} of 48 designs: the probe ran away");
     // The finding (README, Open): no probe within the ranges that keeps the
     // mass target brings the bound at 1 s below a third of the rate's 2 %
-    // target (printed: the least 1.85 %, ratio 1.2 at level 8; the
-    // default's 2.90 %). Below the drive (0.8-0.95) the bound at level 2
-    // is 2-10 times the default's, above 1.2 it grows with the distance
+    // target (printed: the least 0.97 %, ratio 1.15 at level 8; the
+    // default's 2.86 %). Below the drive (0.8-0.95) the bound at level 2
+    // is 5-10 times the default's, above 1.2 it grows with the distance
     // from the resonance; the level divides it where the probe carries
     // the information (ratios 1.15-1.5). Smaller bounds are printed only
-    // on runs that fail the mass target (1.07 at level 4: 0.11 %, `mass`
-    // 5 % off), where the probe, near running away, drove the heave to
-    // tens of times the resonant amplitude against the fixed noise. The
-    // probe runs away (its scale, the drive amplitude fitted from the
-    // force that carries it, feeds back on itself: see
-    // `identification::PROBE_START_CYCLES`) on 22 of the 48: from level 4
-    // within 5 % of the drive, from level 8 at 0.9-1.15, at level 10 at
-    // 0.8 and 1.2. On the 1-DOF stand the bound at 1 s is 0.14-0.70 % with
-    // the knot unknown whatever the probe, against the 2-DOF's 1.85 % at
-    // best: the coupling terms' rates, which the 1-DOF equation does not
-    // have, are what the probe's beat must resolve.
+    // on runs that fail the mass target (1.03 at levels 8 and 10: 0.56 %
+    // and 0.64 %, `mass` 32 % and 70 % off: a probe of 8-10 times the
+    // drive force 3 % from it). On the 1-DOF stand the bound at 1 s is 0.09-0.63 % with the knot unknown
+    // whatever the probe, against the 2-DOF's 0.97 % at best: the coupling
+    // terms' rates, which the 1-DOF equation does not have, are what the
+    // probe's beat must resolve. No probe runs away (see
+    // `identification::PROBE_SCALE_CYCLES`).
+    assert_eq!(runaways, 0, "designs whose probe ran away");
     assert!(
         best_kept.0 > 2.0 / 3.0,
         "ratio {}, level {}: the bound {:.2} % at 1 s",
