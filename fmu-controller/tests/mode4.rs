@@ -693,8 +693,8 @@ fn mass_rate_follows_the_burn() {
     // on the runs without ignition of `knot_false_alarms_without_ignition`,
     // a diagnosis not kept, gave at most 42). Searched earlier (every
     // 0.1 s, seeds 1-3, a diagnosis) the statistic passes 64 0.3-0.4 s
-    // after ignition, but its minimum is not yet the knot (seed 2: 200 ms
-    // early until 0.6 s after ignition): the knot's time trades against
+    // after ignition, but its minimum is not yet the knot (seed 2: 180-200 ms
+    // early through 0.5 s after ignition): the knot's time trades against
     // the coupling terms' rates as Ṁ does (the bound's 2.86 % against
     // 1.42 % with it given). Searched once `mass` has moved 0.4 % (0.53-
     // 0.57 s after ignition) instead of 1 %, the knot fell 189 ms early to
