@@ -120,7 +120,7 @@ fn two_dof_live_firing_with_the_three_coupling_schedules() {
         // drops while the drive moves from one coupled mode's 90° point to
         // the other's where they cross, and while it coasts through the
         // heave's antiresonance there (a second or two of the 58 s; over
-        // 200 noise seeds of the A10 ramp at least 96.7 % of the burn).
+        // 200 noise seeds of the A10 ramp at least 96.4 % of the burn).
         assert!(locked > 0.96, "{name}: locked {locked:.3}");
     }
 }
@@ -1006,7 +1006,7 @@ fn communication_step_does_not_change_the_estimate() {
         // from what the lock sees, its crossover below the probe's beat).
         // What is left: the fits' response to the noise above the tones and
         // to the interpolation's images, which differ with the step. Over
-        // noise seeds 1-10 the difference was 0.002-0.012 % on nine; on one
+        // noise seeds 1-10 the difference was 0.0001-0.010 % on nine; on one
         // the 0.1 ms estimate has a short spike (the drive steady) that the
         // 2 ms one has not, 0.06 %: the bound holds for most seeds, not all.
         assert!((fine - coarse).abs() < 2e-4);
