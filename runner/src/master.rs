@@ -10,7 +10,8 @@
 //! actions due, and step it. The first slave is the stand.
 //!
 //! [`Coupling::Jacobi`] instead sets every slave's inputs from the outputs
-//! at the start of the step, then steps them all: libcosim's fixed-step
+//! at the start of the step (the Real ones as fetched before any input is
+//! set), then steps them all: libcosim's fixed-step
 //! algorithm (step every simulator, then transfer every connection). With
 //! fixed steps the runner and libcosim give bit-identical results
 //! (`tests/libcosim_agreement.rs`): same initialization order, same
@@ -485,6 +486,8 @@ enum WatchKind {
 pub struct View<'a> {
     slaves: &'a mut [Box<dyn Slave>],
     reads: &'a mut [Reads],
+    /// Values of a [`WatchKind::Direct`] part in transit to strided places.
+    scratch: &'a mut Vec<f64>,
 }
 
 impl View<'_> {
@@ -494,6 +497,25 @@ impl View<'_> {
         if out.len() < watch.n {
             bail!(
                 "room for {} values to read a watch of {}",
+                out.len(),
+                watch.n
+            );
+        }
+        self.read_strided(watch, out, 1)
+    }
+
+    /// As [`View::read`], value `o` of the watch into `out[o * stride]`
+    /// (e.g. one row of a column-major table whose columns are `stride`
+    /// long): `stride` ≥ 1, and `out` holds at least `(n - 1) * stride + 1`
+    /// values.
+    pub fn read_strided(&mut self, watch: &Watch, out: &mut [f64], stride: usize) -> Result<()> {
+        let room = match watch.n.checked_sub(1) {
+            None => return Ok(()),
+            Some(last) => last.checked_mul(stride).is_some_and(|l| l < out.len()),
+        };
+        if !room || stride == 0 {
+            bail!(
+                "room for {} values {stride} apart to read a watch of {}",
                 out.len(),
                 watch.n
             );
@@ -512,11 +534,19 @@ impl View<'_> {
                         bail!("a watch of another master (slave {})", part.slave);
                     }
                     for (&k, &o) in from.iter().zip(to) {
-                        out[o] = values[k];
+                        out[o * stride] = values[k];
                     }
                 }
                 WatchKind::Direct { ty, vrs, start } => {
-                    slave.get_f64s(*ty, vrs, &mut out[*start..*start + vrs.len()])?
+                    if stride == 1 {
+                        slave.get_f64s(*ty, vrs, &mut out[*start..*start + vrs.len()])?;
+                        continue;
+                    }
+                    self.scratch.resize(vrs.len(), 0.0);
+                    slave.get_f64s(*ty, vrs, self.scratch)?;
+                    for (k, &v) in self.scratch.iter().enumerate() {
+                        out[(start + k) * stride] = v;
+                    }
                 }
             }
         }
@@ -569,6 +599,8 @@ pub struct Master {
     reads: Vec<Reads>,
     /// The position of the event signal in the reads of slave 0.
     event_at: usize,
+    /// See [`View`]'s `scratch`.
+    watch_scratch: Vec<f64>,
 }
 
 impl fmt::Debug for Master {
@@ -665,6 +697,7 @@ impl Master {
             saved: None,
             reads,
             event_at,
+            watch_scratch: Vec::new(),
         })
     }
 
@@ -763,6 +796,15 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
+        self.update_inputs_from(i, false)
+    }
+
+    /// As [`Master::update_inputs`]; with `fetched`, the Real sources are
+    /// taken from the values last fetched, fresh or not (Jacobi: the
+    /// outputs at the start of the step, fetched by [`Master::fetch_all`]
+    /// before any input of this step was set).
+    #[inline(always)]
+    fn update_inputs_from(&mut self, i: usize, fetched: bool) -> Result<()> {
         let Master {
             slaves,
             inputs,
@@ -771,7 +813,11 @@ impl Master {
             ..
         } = self;
         for g in &inputs[i].groups {
-            let values = reads[g.from].fetch(&mut *slaves[g.from])?;
+            let values = if fetched {
+                &reads[g.from].values[..]
+            } else {
+                reads[g.from].fetch(&mut *slaves[g.from])?
+            };
             let values = match &g.at {
                 Slots::Run(start) => &values[*start..*start + g.to_vrs.len()],
                 Slots::Scattered(at) => {
@@ -827,6 +873,16 @@ impl Master {
                 self.inputs[i].actions.remove(k);
             } else {
                 k += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Fetches the reads of every slave that are not fresh.
+    fn fetch_all(&mut self) -> Result<()> {
+        for (reads, slave) in self.reads.iter_mut().zip(&mut self.slaves) {
+            if !reads.vrs.is_empty() {
+                reads.fetch(&mut **slave)?;
             }
         }
         Ok(())
@@ -1017,8 +1073,13 @@ impl Master {
         let h = self.next_step();
         let jacobi = self.config.coupling == Coupling::Jacobi;
         let n = self.slaves.len();
-        for i in 0..if jacobi { n } else { 1 } {
-            self.update_inputs(i)?;
+        if jacobi {
+            self.fetch_all()?;
+            for i in 0..n {
+                self.update_inputs_from(i, true)?;
+            }
+        } else {
+            self.update_inputs(0)?;
         }
         let h = self.step_stand(h)?;
         let t = self.t;
@@ -1059,6 +1120,7 @@ impl Master {
         View {
             slaves: &mut self.slaves,
             reads: &mut self.reads,
+            scratch: &mut self.watch_scratch,
         }
     }
 
@@ -1203,6 +1265,52 @@ mod tests {
         );
         assert_eq!(watch.n, 6);
         assert!(master.watch_vars(&[(2, r(0))]).is_err());
+    }
+
+    #[test]
+    fn a_strided_read_puts_value_o_at_o_times_the_stride() {
+        use crate::mock::Oscillator;
+        let slaves: Vec<Box<dyn Slave>> = vec![
+            Box::new(Oscillator::new("a", 1.0, 0.1, 0.3)),
+            Box::new(Oscillator::new("b", 2.0, 0.1, 0.0)),
+        ];
+        let config = MasterConfig {
+            start: 0,
+            stop: TICKS_PER_SECOND,
+            max_step: DEFAULT_MAX_STEP,
+            event: None,
+            coupling: Coupling::GaussSeidel,
+        };
+        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        master.initialize(&[]).unwrap();
+        master.step().unwrap();
+        let (r, b) = (real_ref, boolean_ref);
+        // Real, Boolean, Real of another slave, Boolean run of two.
+        let vars = [(0, r(0)), (0, b(4)), (1, r(1)), (1, b(4)), (1, b(4))];
+        let watch = master.watch_vars(&vars).unwrap();
+        let mut row = [f64::NAN; 5];
+        master.view().read(&watch, &mut row).unwrap();
+        // Columns of 3 rows, this read as row 1.
+        let stride = 3;
+        let mut table = [f64::NAN; 15];
+        master
+            .view()
+            .read_strided(&watch, &mut table[1..], stride)
+            .unwrap();
+        for (o, &v) in row.iter().enumerate() {
+            assert_eq!(table[1 + o * stride].to_bits(), v.to_bits(), "value {o}");
+        }
+        assert!((0..15)
+            .filter(|k| k % stride != 1)
+            .all(|k| table[k].is_nan()));
+        // The last value needs (n - 1)·stride + 1 places.
+        let mut short = [0.0; 12];
+        assert!(master
+            .view()
+            .read_strided(&watch, &mut short, stride)
+            .is_err());
+        assert!(master.view().read_strided(&watch, &mut table, 0).is_err());
+        assert!(master.view().read(&watch, &mut row[..4]).is_err());
     }
 
     #[test]

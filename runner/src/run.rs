@@ -222,12 +222,62 @@ impl Recording {
     }
 }
 
+/// Records every communication point into one column-major table (value
+/// `c` of row `r` at `data[c * cap + r]`): one strided read per point, the
+/// columns cut out at the end.
 struct Recorder {
     /// The recorded variables, in the recording's column order.
     watch: Watch,
-    /// One row of values.
-    row: Vec<f64>,
-    rec: Recording,
+    names: Vec<String>,
+    time: Vec<f64>,
+    data: Vec<f64>,
+    /// Rows of room in each column.
+    cap: usize,
+    /// Rows recorded.
+    rows: usize,
+}
+
+impl Recorder {
+    /// Room for `rows` rows of `watch` (more are made room for as needed).
+    fn new(watch: Watch, names: Vec<String>, rows: usize) -> Self {
+        let cap = rows.max(1);
+        Recorder {
+            watch,
+            time: Vec::with_capacity(cap),
+            data: vec![0.0; names.len() * cap],
+            names,
+            cap,
+            rows: 0,
+        }
+    }
+
+    /// Doubles the room of each column.
+    #[cold]
+    fn grow(&mut self) {
+        let cap = self.cap * 2;
+        let mut data = vec![0.0; self.names.len() * cap];
+        for (new, old) in data.chunks_mut(cap).zip(self.data.chunks(self.cap)) {
+            new[..self.rows].copy_from_slice(&old[..self.rows]);
+        }
+        self.data = data;
+        self.cap = cap;
+    }
+
+    fn into_recording(self) -> Recording {
+        let columns = if self.names.is_empty() {
+            Vec::new()
+        } else {
+            self.data
+                .chunks(self.cap)
+                .map(|c| c[..self.rows].to_vec())
+                .collect()
+        };
+        Recording {
+            names: self.names,
+            time: self.time,
+            columns,
+        }
+    }
 }
 
 impl Observer for Recorder {
@@ -235,11 +285,14 @@ impl Observer for Recorder {
         if interrupted() {
             bail!("interrupted");
         }
-        self.rec.time.push(to_seconds(t));
-        view.read(&self.watch, &mut self.row)?;
-        for (column, &value) in self.rec.columns.iter_mut().zip(&self.row) {
-            column.push(value);
+        self.time.push(to_seconds(t));
+        if self.rows == self.cap {
+            self.grow();
         }
+        // (No columns: nothing to read, and no row to start at.)
+        let row = self.data.get_mut(self.rows..).unwrap_or_default();
+        view.read_strided(&self.watch, row, self.cap)?;
+        self.rows += 1;
         Ok(())
     }
 }
@@ -506,18 +559,7 @@ pub fn run_scenario_recorded(
     // columns are not copied as they grow.
     let grid_rows = ((scenario.stop - scenario.start) / max_step) as usize + 2;
     let rows = grid_rows + grid_rows / 8;
-    let mut recorder = Recorder {
-        watch,
-        row: vec![0.0; recorded.len()],
-        rec: Recording {
-            names: record_names.clone(),
-            time: Vec::with_capacity(rows),
-            // (Not `vec![..; n]`: a cloned Vec does not keep the capacity.)
-            columns: (0..record_names.len())
-                .map(|_| Vec::with_capacity(rows))
-                .collect(),
-        },
-    };
+    let mut recorder = Recorder::new(watch, record_names.clone(), rows);
     let bar = indicatif::ProgressBar::hidden();
     bar.set_length(1000);
     if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -559,7 +601,7 @@ pub fn run_scenario_recorded(
     drop(master);
     drop(fmus);
 
-    let rec = recorder.rec;
+    let rec = recorder.into_recording();
     let metrics = compute_metrics(scenario, &rec);
     let final_values = rec
         .names
@@ -630,7 +672,7 @@ pub fn run_scenario_recorded(
 }
 
 fn master_time_hint(rec: &Recorder) -> Ticks {
-    rec.rec.time.last().map(|t| to_ticks(*t)).unwrap_or(0)
+    rec.time.last().map(|t| to_ticks(*t)).unwrap_or(0)
 }
 
 /// Refuses, before anything is loaded, options that cannot give a
@@ -1044,6 +1086,56 @@ pub fn compute_metrics(scenario: &Scenario, rec: &Recording) -> Metrics {
 mod tests {
     use super::*;
     use crate::scenario::BUILTIN;
+
+    /// A recording of two mock oscillators over 0.1 s in 1 ms steps, with
+    /// room for `rows` rows at the start.
+    fn record_oscillators(rows: usize) -> Recording {
+        use crate::master::{
+            Coupling, MasterConfig, Slave, VarRef, DEFAULT_MAX_STEP, TICKS_PER_SECOND,
+        };
+        use crate::mock::Oscillator;
+        let slaves: Vec<Box<dyn Slave>> = vec![
+            Box::new(Oscillator::new("a", 3.0, 0.1, 0.3)),
+            Box::new(Oscillator::new("b", 5.0, 0.2, 0.0)),
+        ];
+        let config = MasterConfig {
+            start: 0,
+            stop: TICKS_PER_SECOND / 10,
+            max_step: DEFAULT_MAX_STEP,
+            event: None,
+            coupling: Coupling::GaussSeidel,
+        };
+        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        master.initialize(&[]).unwrap();
+        let real = |vr| VarRef {
+            vr,
+            ty: VarType::Real,
+        };
+        // z and v of a, z of b.
+        let vars = [(0, real(0)), (0, real(1)), (1, real(0))];
+        let watch = master.watch_vars(&vars).unwrap();
+        let names = vec!["a.z".into(), "a.v".into(), "b.z".into()];
+        let mut recorder = Recorder::new(watch, names, rows);
+        master.run(&mut recorder, &mut |_| {}).unwrap();
+        recorder.into_recording()
+    }
+
+    #[test]
+    fn the_recorder_grows_its_columns_without_changing_them() {
+        let roomy = record_oscillators(1000);
+        let grown = record_oscillators(1);
+        assert_eq!(roomy.time.len(), 101);
+        assert_eq!(grown.time, roomy.time);
+        assert_eq!(grown.columns.len(), 3);
+        for (g, r) in grown.columns.iter().zip(&roomy.columns) {
+            assert_eq!(g.len(), 101);
+            assert!(g.iter().zip(r).all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
+        // The columns are the variables asked for, not copies of one.
+        assert_ne!(roomy.columns[0], roomy.columns[1]);
+        assert_ne!(roomy.columns[0], roomy.columns[2]);
+        assert_eq!(roomy.column("b.z"), Some(&roomy.columns[2][..]));
+    }
 
     /// A scenario's resolved parameters and models from the registry's
     /// variable tables (what the loaded FMUs report, without loading them).
