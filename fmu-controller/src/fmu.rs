@@ -442,7 +442,43 @@ impl MassController {
     }
 }
 
+/// One more than the largest value reference of `vars`: values that hold
+/// that many hold them all (one check for all their loads or stores).
+const fn end_of(vars: &[Var]) -> usize {
+    let mut end = 0;
+    let mut i = 0;
+    while i < vars.len() {
+        if vars[i] as usize >= end {
+            end = vars[i] as usize + 1;
+        }
+        i += 1;
+    }
+    end
+}
+
+/// What [`inputs`] reads and [`write_outputs`] writes.
+const ADAPTED: [Var; 16] = [
+    Var::ZSensor,
+    Var::ForceSin,
+    Var::ForceCos,
+    Var::DriveSpeed,
+    Var::Enable,
+    Var::ZFront,
+    Var::ZRear,
+    Var::Force,
+    Var::DriveCurrent,
+    Var::DriveFrequency,
+    Var::Mass,
+    Var::Frequency,
+    Var::PhaseError,
+    Var::Locked,
+    Var::MassRate,
+    Var::ProbeForce,
+];
+
+#[inline]
 fn inputs(v: &Values) -> Inputs {
+    assert!(v.len() >= end_of(&ADAPTED), "values of another table");
     Inputs {
         z_sensor: v.real(Var::ZSensor),
         force_sin: v.real(Var::ForceSin),
@@ -455,7 +491,9 @@ fn inputs(v: &Values) -> Inputs {
     }
 }
 
+#[inline]
 fn write_outputs(v: &mut Values, o: &Outputs) {
+    assert!(v.len() >= end_of(&ADAPTED), "values of another table");
     v.set_real(Var::DriveCurrent, o.drive_current);
     v.set_real(Var::DriveFrequency, o.drive_frequency);
     v.set_real(Var::Mass, o.mass);
@@ -528,6 +566,27 @@ impl Model for MassController {
         match self.controller.fault() {
             Some(message) => Err(ModelError::error(message)),
             None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2::Causality;
+
+    /// The one length check of [`inputs`] and [`write_outputs`] holds for
+    /// the table's own values and covers every variable they touch: all the
+    /// inputs and outputs.
+    #[test]
+    fn the_adapted_variables_are_the_inputs_and_outputs_within_the_table() {
+        let end = end_of(&ADAPTED);
+        assert_eq!(Some(end), ADAPTED.iter().map(|&v| v as usize + 1).max());
+        assert!(end <= Values::from_table(Var::VARIABLES).len());
+        for (vr, var) in Var::VARIABLES.iter().enumerate() {
+            let adapted = ADAPTED.iter().any(|&v| v as usize == vr);
+            let exchanged = matches!(var.causality, Causality::Input | Causality::Output);
+            assert_eq!(adapted, exchanged, "{}", var.name);
         }
     }
 }

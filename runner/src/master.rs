@@ -82,10 +82,25 @@ pub fn to_seconds(t: Ticks) -> f64 {
     if t.abs() < EXACT {
         return t as f64 / TICKS_PER_SECOND as f64;
     }
-    // Beyond, split so that the fraction keeps full precision.
+    to_seconds_split(t)
+}
+
+/// [`to_seconds`] beyond 2⁵³ ns: split so that the fraction keeps full
+/// precision (out of line: the usual path does not compute the split).
+#[cold]
+fn to_seconds_split(t: Ticks) -> f64 {
     let whole = t.div_euclid(TICKS_PER_SECOND);
     let frac = t.rem_euclid(TICKS_PER_SECOND);
     whole as f64 + frac as f64 / TICKS_PER_SECOND as f64
+}
+
+/// A step from `t` by `h` as fmi2DoStep's arguments: the communication
+/// point and the step size, (t + h) − t in seconds, so that the slave's
+/// time after the step is the master's.
+#[inline]
+fn step_seconds(t: Ticks, h: Ticks) -> (f64, f64) {
+    let ts = to_seconds(t);
+    (ts, to_seconds(t + h) - ts)
 }
 
 /// A scalar value exchanged with a slave.
@@ -948,8 +963,13 @@ impl Master {
 
     #[inline(always)]
     fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
-        let ts = to_seconds(t);
-        let hs = to_seconds(t + h) - ts;
+        let (ts, hs) = step_seconds(t, h);
+        self.step_slave_at(i, ts, hs)
+    }
+
+    /// [`Master::step_slave`] with the step in seconds ([`step_seconds`]).
+    #[inline(always)]
+    fn step_slave_at(&mut self, i: usize, ts: f64, hs: f64) -> Result<()> {
         self.stats.do_step_calls += 1;
         match self.changing(i).do_step(ts, hs) {
             Ok(_) => Ok(()),
@@ -1083,11 +1103,12 @@ impl Master {
         }
         let h = self.step_stand(h)?;
         let t = self.t;
+        let (ts, hs) = step_seconds(t, h);
         for i in 1..n {
             if !jacobi {
                 self.update_inputs(i)?;
             }
-            self.step_slave(i, t, h)?;
+            self.step_slave_at(i, ts, hs)?;
         }
         self.t = t + h;
         while self
