@@ -602,6 +602,9 @@ pub struct Master {
     breakpoints: Vec<Ticks>,
     /// The index of the first breakpoint after the current time.
     next_breakpoint: usize,
+    /// The first point of the grid start + n·max_step after the current
+    /// time.
+    next_grid: Ticks,
     config: MasterConfig,
     stats: Stats,
     t: Ticks,
@@ -705,6 +708,7 @@ impl Master {
             scratch: vec![0.0; scratch_len],
             breakpoints,
             next_breakpoint,
+            next_grid: t + config.max_step,
             config,
             stats,
             t,
@@ -946,9 +950,13 @@ impl Master {
     /// does not shift it), cut at the stop time and at the next action
     /// breakpoint.
     fn next_step(&self) -> Ticks {
-        let h = self.config.max_step;
-        let n = (self.t - self.config.start).div_euclid(h) + 1;
-        let mut end = (self.config.start + n * h).min(self.config.stop);
+        debug_assert_eq!(
+            self.next_grid,
+            self.config.start
+                + ((self.t - self.config.start).div_euclid(self.config.max_step) + 1)
+                    * self.config.max_step
+        );
+        let mut end = self.next_grid.min(self.config.stop);
         if let Some(&b) = self.breakpoints.get(self.next_breakpoint) {
             end = end.min(b);
         }
@@ -1111,6 +1119,10 @@ impl Master {
             self.step_slave_at(i, ts, hs)?;
         }
         self.t = t + h;
+        // No step passes the next grid point: it is reached or not.
+        if self.t == self.next_grid {
+            self.next_grid += self.config.max_step;
+        }
         while self
             .breakpoints
             .get(self.next_breakpoint)
