@@ -553,8 +553,9 @@ impl View<'_> {
                     }
                 }
                 WatchKind::Direct { ty, vrs, start } => {
-                    if stride == 1 {
-                        slave.get_f64s(*ty, vrs, &mut out[*start..*start + vrs.len()])?;
+                    if stride == 1 || vrs.len() == 1 {
+                        let o = start * stride;
+                        slave.get_f64s(*ty, vrs, &mut out[o..o + vrs.len()])?;
                         continue;
                     }
                     self.scratch.resize(vrs.len(), 0.0);
