@@ -10,7 +10,8 @@
 //! actions due, and step it. The first slave is the stand.
 //!
 //! [`Coupling::Jacobi`] instead sets every slave's inputs from the outputs
-//! at the start of the step, then steps them all: libcosim's fixed-step
+//! at the start of the step (the Real ones as fetched before any input is
+//! set), then steps them all: libcosim's fixed-step
 //! algorithm (step every simulator, then transfer every connection). With
 //! fixed steps the runner and libcosim give bit-identical results
 //! (`tests/libcosim_agreement.rs`): same initialization order, same
@@ -81,10 +82,25 @@ pub fn to_seconds(t: Ticks) -> f64 {
     if t.abs() < EXACT {
         return t as f64 / TICKS_PER_SECOND as f64;
     }
-    // Beyond, split so that the fraction keeps full precision.
+    to_seconds_split(t)
+}
+
+/// [`to_seconds`] beyond 2⁵³ ns: split so that the fraction keeps full
+/// precision (out of line: the usual path does not compute the split).
+#[cold]
+fn to_seconds_split(t: Ticks) -> f64 {
     let whole = t.div_euclid(TICKS_PER_SECOND);
     let frac = t.rem_euclid(TICKS_PER_SECOND);
     whole as f64 + frac as f64 / TICKS_PER_SECOND as f64
+}
+
+/// A step from `t` by `h` as fmi2DoStep's arguments: the communication
+/// point and the step size, (t + h) − t in seconds, so that the slave's
+/// time after the step is the master's.
+#[inline]
+fn step_seconds(t: Ticks, h: Ticks) -> (f64, f64) {
+    let ts = to_seconds(t);
+    (ts, to_seconds(t + h) - ts)
 }
 
 /// A scalar value exchanged with a slave.
@@ -485,6 +501,8 @@ enum WatchKind {
 pub struct View<'a> {
     slaves: &'a mut [Box<dyn Slave>],
     reads: &'a mut [Reads],
+    /// Values of a [`WatchKind::Direct`] part in transit to strided places.
+    scratch: &'a mut Vec<f64>,
 }
 
 impl View<'_> {
@@ -494,6 +512,25 @@ impl View<'_> {
         if out.len() < watch.n {
             bail!(
                 "room for {} values to read a watch of {}",
+                out.len(),
+                watch.n
+            );
+        }
+        self.read_strided(watch, out, 1)
+    }
+
+    /// As [`View::read`], value `o` of the watch into `out[o * stride]`
+    /// (e.g. one row of a column-major table whose columns are `stride`
+    /// long): `stride` ≥ 1, and `out` holds at least `(n - 1) * stride + 1`
+    /// values.
+    pub fn read_strided(&mut self, watch: &Watch, out: &mut [f64], stride: usize) -> Result<()> {
+        let room = match watch.n.checked_sub(1) {
+            None => return Ok(()),
+            Some(last) => last.checked_mul(stride).is_some_and(|l| l < out.len()),
+        };
+        if !room || stride == 0 {
+            bail!(
+                "room for {} values {stride} apart to read a watch of {}",
                 out.len(),
                 watch.n
             );
@@ -512,11 +549,20 @@ impl View<'_> {
                         bail!("a watch of another master (slave {})", part.slave);
                     }
                     for (&k, &o) in from.iter().zip(to) {
-                        out[o] = values[k];
+                        out[o * stride] = values[k];
                     }
                 }
                 WatchKind::Direct { ty, vrs, start } => {
-                    slave.get_f64s(*ty, vrs, &mut out[*start..*start + vrs.len()])?
+                    if stride == 1 || vrs.len() == 1 {
+                        let o = start * stride;
+                        slave.get_f64s(*ty, vrs, &mut out[o..o + vrs.len()])?;
+                        continue;
+                    }
+                    self.scratch.resize(vrs.len(), 0.0);
+                    slave.get_f64s(*ty, vrs, self.scratch)?;
+                    for (k, &v) in self.scratch.iter().enumerate() {
+                        out[(start + k) * stride] = v;
+                    }
                 }
             }
         }
@@ -557,6 +603,9 @@ pub struct Master {
     breakpoints: Vec<Ticks>,
     /// The index of the first breakpoint after the current time.
     next_breakpoint: usize,
+    /// The first point of the grid start + n·max_step after the current
+    /// time.
+    next_grid: Ticks,
     config: MasterConfig,
     stats: Stats,
     t: Ticks,
@@ -569,6 +618,8 @@ pub struct Master {
     reads: Vec<Reads>,
     /// The position of the event signal in the reads of slave 0.
     event_at: usize,
+    /// See [`View`]'s `scratch`.
+    watch_scratch: Vec<f64>,
 }
 
 impl fmt::Debug for Master {
@@ -658,6 +709,7 @@ impl Master {
             scratch: vec![0.0; scratch_len],
             breakpoints,
             next_breakpoint,
+            next_grid: t + config.max_step,
             config,
             stats,
             t,
@@ -665,6 +717,7 @@ impl Master {
             saved: None,
             reads,
             event_at,
+            watch_scratch: Vec::new(),
         })
     }
 
@@ -763,6 +816,15 @@ impl Master {
 
     /// Copies the connections into slave `i`, then applies the actions due.
     fn update_inputs(&mut self, i: usize) -> Result<()> {
+        self.update_inputs_from(i, false)
+    }
+
+    /// As [`Master::update_inputs`]; with `fetched`, the Real sources are
+    /// taken from the values last fetched, fresh or not (Jacobi: the
+    /// outputs at the start of the step, fetched by [`Master::fetch_all`]
+    /// before any input of this step was set).
+    #[inline(always)]
+    fn update_inputs_from(&mut self, i: usize, fetched: bool) -> Result<()> {
         let Master {
             slaves,
             inputs,
@@ -771,7 +833,11 @@ impl Master {
             ..
         } = self;
         for g in &inputs[i].groups {
-            let values = reads[g.from].fetch(&mut *slaves[g.from])?;
+            let values = if fetched {
+                &reads[g.from].values[..]
+            } else {
+                reads[g.from].fetch(&mut *slaves[g.from])?
+            };
             let values = match &g.at {
                 Slots::Run(start) => &values[*start..*start + g.to_vrs.len()],
                 Slots::Scattered(at) => {
@@ -832,6 +898,16 @@ impl Master {
         Ok(())
     }
 
+    /// Fetches the reads of every slave that are not fresh.
+    fn fetch_all(&mut self) -> Result<()> {
+        for (reads, slave) in self.reads.iter_mut().zip(&mut self.slaves) {
+            if !reads.vrs.is_empty() {
+                reads.fetch(&mut **slave)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Sets up and initializes all slaves. `parameters` are applied in the
     /// instantiated state, before fmi2SetupExperiment (as libcosim applies
     /// start values: some FMUs only see them there).
@@ -875,9 +951,13 @@ impl Master {
     /// does not shift it), cut at the stop time and at the next action
     /// breakpoint.
     fn next_step(&self) -> Ticks {
-        let h = self.config.max_step;
-        let n = (self.t - self.config.start).div_euclid(h) + 1;
-        let mut end = (self.config.start + n * h).min(self.config.stop);
+        debug_assert_eq!(
+            self.next_grid,
+            self.config.start
+                + ((self.t - self.config.start).div_euclid(self.config.max_step) + 1)
+                    * self.config.max_step
+        );
+        let mut end = self.next_grid.min(self.config.stop);
         if let Some(&b) = self.breakpoints.get(self.next_breakpoint) {
             end = end.min(b);
         }
@@ -892,8 +972,13 @@ impl Master {
 
     #[inline(always)]
     fn step_slave(&mut self, i: usize, t: Ticks, h: Ticks) -> Result<()> {
-        let ts = to_seconds(t);
-        let hs = to_seconds(t + h) - ts;
+        let (ts, hs) = step_seconds(t, h);
+        self.step_slave_at(i, ts, hs)
+    }
+
+    /// [`Master::step_slave`] with the step in seconds ([`step_seconds`]).
+    #[inline(always)]
+    fn step_slave_at(&mut self, i: usize, ts: f64, hs: f64) -> Result<()> {
         self.stats.do_step_calls += 1;
         match self.changing(i).do_step(ts, hs) {
             Ok(_) => Ok(()),
@@ -1017,18 +1102,28 @@ impl Master {
         let h = self.next_step();
         let jacobi = self.config.coupling == Coupling::Jacobi;
         let n = self.slaves.len();
-        for i in 0..if jacobi { n } else { 1 } {
-            self.update_inputs(i)?;
+        if jacobi {
+            self.fetch_all()?;
+            for i in 0..n {
+                self.update_inputs_from(i, true)?;
+            }
+        } else {
+            self.update_inputs(0)?;
         }
         let h = self.step_stand(h)?;
         let t = self.t;
+        let (ts, hs) = step_seconds(t, h);
         for i in 1..n {
             if !jacobi {
                 self.update_inputs(i)?;
             }
-            self.step_slave(i, t, h)?;
+            self.step_slave_at(i, ts, hs)?;
         }
         self.t = t + h;
+        // No step passes the next grid point: it is reached or not.
+        if self.t == self.next_grid {
+            self.next_grid += self.config.max_step;
+        }
         while self
             .breakpoints
             .get(self.next_breakpoint)
@@ -1059,6 +1154,7 @@ impl Master {
         View {
             slaves: &mut self.slaves,
             reads: &mut self.reads,
+            scratch: &mut self.watch_scratch,
         }
     }
 
@@ -1203,6 +1299,52 @@ mod tests {
         );
         assert_eq!(watch.n, 6);
         assert!(master.watch_vars(&[(2, r(0))]).is_err());
+    }
+
+    #[test]
+    fn a_strided_read_puts_value_o_at_o_times_the_stride() {
+        use crate::mock::Oscillator;
+        let slaves: Vec<Box<dyn Slave>> = vec![
+            Box::new(Oscillator::new("a", 1.0, 0.1, 0.3)),
+            Box::new(Oscillator::new("b", 2.0, 0.1, 0.0)),
+        ];
+        let config = MasterConfig {
+            start: 0,
+            stop: TICKS_PER_SECOND,
+            max_step: DEFAULT_MAX_STEP,
+            event: None,
+            coupling: Coupling::GaussSeidel,
+        };
+        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        master.initialize(&[]).unwrap();
+        master.step().unwrap();
+        let (r, b) = (real_ref, boolean_ref);
+        // Real, Boolean, Real of another slave, Boolean run of two.
+        let vars = [(0, r(0)), (0, b(4)), (1, r(1)), (1, b(4)), (1, b(4))];
+        let watch = master.watch_vars(&vars).unwrap();
+        let mut row = [f64::NAN; 5];
+        master.view().read(&watch, &mut row).unwrap();
+        // Columns of 3 rows, this read as row 1.
+        let stride = 3;
+        let mut table = [f64::NAN; 15];
+        master
+            .view()
+            .read_strided(&watch, &mut table[1..], stride)
+            .unwrap();
+        for (o, &v) in row.iter().enumerate() {
+            assert_eq!(table[1 + o * stride].to_bits(), v.to_bits(), "value {o}");
+        }
+        assert!((0..15)
+            .filter(|k| k % stride != 1)
+            .all(|k| table[k].is_nan()));
+        // The last value needs (n - 1)·stride + 1 places.
+        let mut short = [0.0; 12];
+        assert!(master
+            .view()
+            .read_strided(&watch, &mut short, stride)
+            .is_err());
+        assert!(master.view().read_strided(&watch, &mut table, 0).is_err());
+        assert!(master.view().read(&watch, &mut row[..4]).is_err());
     }
 
     #[test]
