@@ -670,7 +670,7 @@ fn mass_rate_follows_the_burn() {
     // are told from Ṁ by the ω² difference between the tones, i.e. over
     // the probe's beat, 2π/(0.07ω) = 1.3 s: at 1.5 s the bound is 0.48 %
     // (0.65 %), at 2 s 0.14 % (0.15 %). No other probe within the ranges
-    // brings it below 1.85 % at 1 s on a run that keeps the mass target
+    // brings it below 1.88 % at 1 s on a run that keeps the mass target
     // (`rate_bound_over_probe_designs`). The detector does not fire: it is
     // armed 0.4 s before ignition, after 2 s of learning while the fits
     // still converge, and the r̂ it learns then is the mass fit's slow
@@ -873,22 +873,26 @@ fn rate_bound_over_probe_designs() {
     println!("{runaways} of 48 designs: the probe ran away");
     // The finding (README, Open): no probe within the ranges that keeps the
     // mass target brings the bound at 1 s below a third of the rate's 2 %
-    // target (printed: the least 1.85 %, ratio 1.2 at level 8; the
+    // target (printed: the least 1.88 %, ratio 1.15 at level 4; the
     // default's 2.90 %). Below the drive (0.8-0.95) the bound at level 2
     // is 2-10 times the default's, above 1.2 it grows with the distance
     // from the resonance; the level divides it where the probe carries
     // the information (ratios 1.15-1.5). Smaller bounds are printed only
-    // on runs that fail the mass target (1.07 at level 4: 0.11 %, `mass`
-    // 5 % off), where the probe, near running away, drove the heave to
-    // tens of times the resonant amplitude against the fixed noise. The
+    // on runs that fail the mass target: 1.07 at level 4 (0.11 %, `mass`
+    // 3 % off), where the probe, near running away, drove the heave to
+    // tens of times the resonant amplitude against the fixed noise, and
+    // 1.2 at level 8 (1.85 %, next to the probe's runaway at level 10),
+    // where the change-point detector fires on the noise (`mass` 9.6 %
+    // off; 0.14 % with its tests on the other grid times). The
     // probe runs away (its scale, the drive amplitude fitted from the
     // force that carries it, feeds back on itself: see
     // `identification::PROBE_START_CYCLES`) on 22 of the 48: from level 4
     // within 5 % of the drive, from level 8 at 0.9-1.15, at level 10 at
     // 0.8 and 1.2. On the 1-DOF stand the bound at 1 s is 0.14-0.70 % with
-    // the knot unknown whatever the probe, against the 2-DOF's 1.85 % at
-    // best: the coupling terms' rates, which the 1-DOF equation does not
-    // have, are what the probe's beat must resolve.
+    // the knot unknown whatever the probe, against the 2-DOF's 1.88 % at
+    // best on a run that keeps the mass target: the coupling terms' rates,
+    // which the 1-DOF equation does not have, are what the probe's beat
+    // must resolve.
     assert!(
         best_kept.0 > 2.0 / 3.0,
         "ratio {}, level {}: the bound {:.2} % at 1 s",
@@ -1539,7 +1543,7 @@ fn tabulated_burn_and_a_chunk() {
     // Guarded at the 2 % target from 6 s after ignition and from the
     // switch-on (measured 0.8-1.1 %), at the seeds' worst with a fifth
     // more where not met (from 2 s the equation fit's lag before the
-    // switch-on, 2.3-3.0 %, worst 2.97 %; 1-5 s after the chunk 2.4-3.5 %),
+    // switch-on, 2.3-3.0 %, worst 2.97 %; 1-5 s after the chunk 2.0-3.5 %),
     // and at 2.5 % from 5 s after the chunk (measured 1.6-2.2 %: the
     // line's scatter, above).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
@@ -1554,10 +1558,11 @@ fn tabulated_burn_and_a_chunk() {
     // 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
     assert!(e1.before < 0.02 && e1.from1 < 0.026);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
-    // The step is detected 79 ms after the event here (69-79 ms over the
-    // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
-    // once, re-estimated with the data since. Its size at 0.1 s is one draw
-    // of a scatter at the information limit (σ 13 kg over the seeds, the
+    // The step is detected 79 ms after the event here (79 ms on every seed
+    // of `chunk_detection_over_noise_seeds`; 69 or 89 ms with the tests on
+    // the other grid times, `change_point::TEST_EVERY`) and `mass` jumps by
+    // it at once, re-estimated with the data since. Its size at 0.1 s is one
+    // draw of a scatter at the information limit (σ 13 kg over the seeds, the
     // bound with the shape unknown 12.9 kg; measured 93 kg here, 1.38):
     // asserted within 40 % (about 2σ of that scatter); the error after
     // 0.3 s below 0.3 % (measured 0.10 %).
@@ -1589,7 +1594,8 @@ fn chunk_detection_over_noise_seeds() {
              seen {:.1} / {:.1} / {:.1} kg after 0.1 / 0.3 / 1 s",
             c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
         );
-        // The step within 0.1 s (measured 69-79 ms).
+        // The step within 0.1 s (measured 79 ms on every seed; 69 or 89 ms
+        // with the tests on the other grid times).
         assert!(
             c.step > c.chunk / 3.0 && c.step_at < T_CHUNK + 0.1,
             "seed {seed}: no step"

@@ -25,17 +25,18 @@
 //! to about 2Mω·N_Z(t), white, while a step adds d·I_S(t), I_S =
 //! ∫2(φ_M − f_c)e^(−iθ)dt, growing as the resonant response does.
 //!
-//! **The test.** On a grid of `GRID` seconds, for changes starting
-//! `LAG_MIN`-`LAG_MAX` back (a step, or a ramp of `RAMPS` grid steps: the
-//! mean of the steps at its grid times), a least-squares fit over [t −
-//! `LAG_MAX` − `PRE`, t] of I_e = c₀ + c₁τ + c₂τ² (complex: the slowly
-//! varying model error) + b·I_Φ (an error of M through the whole window,
-//! the drive's changes included) + d·I_S (the change; the other unknowns
-//! continuous). The statistic is d̂ over its least-squares scatter (the
-//! residual variance learnt while nothing changes) over its own learnt
-//! scatter per lag and duration (the residuals are correlated; a plain
-//! mean while learning, then clipped at 3σ). A loss of mass above
-//! `Z_FIRE` is a step, at the hypothesis of the largest likelihood.
+//! **The test.** Every `TEST_EVERY` grid times (a grid of `GRID`
+//! seconds), for changes at grid times `LAG_MIN`-`LAG_MAX` back (a step,
+//! or a ramp of `RAMPS` grid steps: the mean of the steps at its grid
+//! times), a least-squares fit over [t − `LAG_MAX` − `PRE`, t] of I_e =
+//! c₀ + c₁τ + c₂τ² (complex: the slowly varying model error) + b·I_Φ (an
+//! error of M through the whole window, the drive's changes included) +
+//! d·I_S (the change; the other unknowns continuous). The statistic is d̂
+//! over its least-squares scatter (the residual variance learnt while
+//! nothing changes) over its own learnt scatter per lag and duration (the
+//! residuals are correlated; a plain mean while learning, then clipped at
+//! 3σ). A loss of mass above `Z_FIRE` is a step, at the hypothesis of the
+//! largest likelihood.
 //!
 //! **The size.** For `REFINE` seconds after the detection, at every grid
 //! time, the change is fitted again against the model of the detection
@@ -71,6 +72,23 @@ pub const DELAY: f64 = 0.08;
 /// show; the cost of a test and of the candidates' upkeep per second falls
 /// as its square.
 pub const GRID: f64 = 0.01;
+/// Grid steps from one test to the next while detecting (a step's
+/// re-estimate runs at every grid time): every change time 20-80 ms back
+/// is tested 3 or 4 times instead of 7, the detection up to one grid step
+/// later (the chunk's 69-79 ms at every grid time leaves room for one
+/// below its 0.1 s). A test costs about 10k instructions (the window's
+/// sums over its 29 grid samples, the candidates' products with the
+/// baseline, the hypotheses): at every grid time 60 % of the detector's
+/// cost; the candidates' upkeep stays at every grid time. The other cuts: a
+/// screen on the baseline's residual, which bounds every hypothesis's
+/// statistic (a column explains at most the residual's sum of squares),
+/// would skip the hypotheses whose statistics learn the slots' scatters
+/// at every test; fewer hypotheses per test would leave out lags (change
+/// times tested unevenly) or ramps (the chunk's shape), and are a third
+/// of a test's cost.
+pub const TEST_EVERY: usize = 2;
+/// Time from one test to the next while detecting, s.
+const TEST_INTERVAL: f64 = GRID * TEST_EVERY as f64;
 /// Lags of the candidate change times behind the present, s.
 pub const LAG_MIN: f64 = 0.02;
 pub const LAG_MAX: f64 = 0.08;
@@ -158,6 +176,8 @@ pub struct StepDetector {
     grid: VecDeque<(f64, Ints)>,
     cands: VecDeque<Candidate>,
     next_grid: f64,
+    /// Grid times to the next test while detecting (`TEST_EVERY`).
+    to_test: usize,
     samples: VecDeque<Absorbed>,
     /// The steps since the last grid time, common to all candidates: their
     /// composed discretization Φ, Σ (e₄ᵀΦ)ᵀ·2h e^(−iθ)·wc² (re, im: the
@@ -569,6 +589,7 @@ impl StepDetector {
             grid: VecDeque::new(),
             cands: VecDeque::new(),
             next_grid: f64::NEG_INFINITY,
+            to_test: 0,
             samples: VecDeque::new(),
             seg_phi: Segment::default(),
             seg_free: [SVector::zeros(); 2],
@@ -778,6 +799,15 @@ impl StepDetector {
         {
             return None;
         }
+        // Detecting: a test every TEST_EVERY grid times; a step's
+        // re-estimate at every one.
+        if self.applied.is_none() {
+            if self.to_test > 0 {
+                self.to_test -= 1;
+                return None;
+            }
+            self.to_test = TEST_EVERY - 1;
+        }
         let (steps, total) = self.test(t, armed)?;
         self.correction(steps, total, filters, wc2)
     }
@@ -867,7 +897,7 @@ impl StepDetector {
             // Nothing to learn and nothing can be declared.
             return None;
         }
-        let w = 1.0 - (-GRID / LEARN_MEMORY).exp();
+        let w = 1.0 - (-TEST_INTERVAL / LEARN_MEMORY).exp();
         // One model for the whole window, the oldest kept (it has seen no
         // sample after any candidate), and the baseline's rows, common to
         // all candidates: the window is [t − LAG_MAX − PRE, t] for every
@@ -1083,7 +1113,7 @@ impl StepDetector {
             } else {
                 r
             };
-            self.learnt += GRID;
+            self.learnt += TEST_INTERVAL;
         }
         // A staircase's sub-steps (size × sign, time, the Z channel's
         // state then).
