@@ -1539,7 +1539,7 @@ fn tabulated_burn_and_a_chunk() {
     // Guarded at the 2 % target from 6 s after ignition and from the
     // switch-on (measured 0.8-1.1 %), at the seeds' worst with a fifth
     // more where not met (from 2 s the equation fit's lag before the
-    // switch-on, 2.3-3.0 %, worst 2.97 %; 1-5 s after the chunk 2.4-3.5 %),
+    // switch-on, 2.3-3.0 %, worst 2.97 %; 1-5 s after the chunk 2.1-3.4 %),
     // and at 2.5 % from 5 s after the chunk (measured 1.6-2.2 %: the
     // line's scatter, above).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
@@ -1554,10 +1554,11 @@ fn tabulated_burn_and_a_chunk() {
     // 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
     assert!(e1.before < 0.02 && e1.from1 < 0.026);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
-    // The step is detected 79 ms after the event here (69-79 ms over the
-    // seeds of `chunk_detection_over_noise_seeds`) and `mass` jumps by it at
-    // once, re-estimated with the data since. Its size at 0.1 s is one draw
-    // of a scatter at the information limit (σ 13 kg over the seeds, the
+    // The step is detected 79 ms after the event here (79 ms on every seed
+    // of `chunk_detection_over_noise_seeds`; 69 or 89 ms with the tests on
+    // the other grid times, `change_point::TEST_EVERY`) and `mass` jumps by
+    // it at once, re-estimated with the data since. Its size at 0.1 s is one
+    // draw of a scatter at the information limit (σ 13 kg over the seeds, the
     // bound with the shape unknown 12.9 kg; measured 93 kg here, 1.38):
     // asserted within 40 % (about 2σ of that scatter); the error after
     // 0.3 s below 0.3 % (measured 0.10 %).
@@ -1589,7 +1590,8 @@ fn chunk_detection_over_noise_seeds() {
              seen {:.1} / {:.1} / {:.1} kg after 0.1 / 0.3 / 1 s",
             c.chunk, c.step, c.step_at, c.seen[0], c.seen[1], c.seen[2]
         );
-        // The step within 0.1 s (measured 69-79 ms).
+        // The step within 0.1 s (measured 79 ms on every seed; 69 or 89 ms
+        // with the tests on the other grid times).
         assert!(
             c.step > c.chunk / 3.0 && c.step_at < T_CHUNK + 0.1,
             "seed {seed}: no step"
@@ -1625,10 +1627,10 @@ fn chunk_detection_over_noise_seeds() {
     // from 0.1 s of data, with the chunk's start and duration unknown (the
     // estimator is told neither), the size's information limit is σ ≥ 0.19
     // of the chunk (computed above), within 10 % for about 40 % of seeds at
-    // the bound (measured 9 of 24; the bound is for unbiased estimates,
+    // the bound (measured 10 of 24; the bound is for unbiased estimates,
     // and the shapes tried, ≤ 80 ms, are a prior of sorts). Asserted: the
     // mean within 0.1 of 1 (measured 1.03; the mean of 24 draws of σ 0.2
-    // scatters by 0.04), the scatter below 1.4× the bound (measured 1.03×;
+    // scatters by 0.04), the scatter below 1.4× the bound (measured 1.05×;
     // the sd of 24 draws scatters by 15 %); at 0.3 s every seed within 10 %
     // (measured 0.99-1.04).
     assert!((mean - 1.0).abs() < 0.1, "mean size at 0.1 s {mean:.3}");
