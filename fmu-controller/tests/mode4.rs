@@ -1637,7 +1637,7 @@ fn chunk_detection_over_noise_seeds() {
     assert!(sd < 1.4 * bound, "scatter at 0.1 s {sd:.3}");
     assert_eq!(inside3, SEEDS as usize, "size at 0.3 s within 10 %");
     // No false alarm: no one-step drop of a third of the chunk (21 kg) in
-    // the chunk-free runs (the fits' own: up to 4 kg). After the chunk the
+    // the chunk-free runs (the fits' own: up to 7.5 kg). After the chunk the
     // linear burn's band, 0.3 % (measured 0.16 %).
     assert!(worst_free < 21.0);
     assert!(worst_after < 3e-3);
