@@ -442,10 +442,15 @@ pub struct IvFit<const N: usize> {
 /// order 1) is therefore taken as such and the step solved exactly, as is
 /// a step whose window has grown by more than [`ITERATION_GROWTH`] since
 /// the exact solve (a young fit, a restart). The limit bounds a step's
-/// correction, not the error left: while the window grows the matrix of
-/// the last exact solve can exceed the present one in a weak direction,
-/// where the iteration then undershoots, and the error reaches a few times
-/// the limit until the next exact solve; where the matrix changes by the
+/// correction, not the error left. The correction is mostly the change
+/// of the solution that the step's new data make, whatever the error (on
+/// the mass fit of `live-firing-mode4` the median contraction per step
+/// of the iteration was 0.1 within 27 steps of the exact solve), so a fit
+/// whose estimate moves by more than the limit at every step is solved
+/// exactly at most steps. While the window grows the matrix of the last
+/// exact solve can exceed the present one in a weak direction, where the
+/// iteration then undershoots, and the error reaches a few times the
+/// limit until the next exact solve; where the matrix changes by the
 /// forgetting alone it stays far below the estimate's own scatter (the
 /// unit test below).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -471,7 +476,19 @@ impl Solving {
 /// every 27th step instead of every ninth moved the mode-4 figures by a
 /// few in their last printed digit (1-DOF seeds 1-20 worst 0.0183 →
 /// 0.0182 %); every 81st step broke the independence of the communication
-/// step (noise-free 2-DOF firing at 1 ms: max 0.0171 → 0.0353 %).
+/// step (noise-free 2-DOF firing at 1 ms: max 0.0171 → 0.0353 %). On
+/// `live-firing-mode4` the iteration is accepted on 32 % of the attempts
+/// (the noise moves the estimate's weak directions by more than 1e-4 a
+/// step). Accepting by the error instead (a second step of the iteration,
+/// its correction the first's error, within 1e-4, with the variance of
+/// unknown 0 updated on those steps: it weighs the fit against the
+/// coupling fit, and held between the exact solves it raised the 1-DOF
+/// max to 0.0236 %) was accepted on 95 % but cost the same instructions
+/// per step (an exact solve of four unknowns costs little more than that
+/// check), its figures no closer to solving at every step: 1-DOF max
+/// 0.0161 % (0.0161 % solving at every step, 0.0161 % with this solving),
+/// 1-DOF seeds 1-20 worst 0.0188 % (0.0183, 0.0182 %), A10 ramp 0.1094 %
+/// (0.1005, 0.1067 %).
 pub const MASS_SOLVE_EVERY: u32 = 27;
 pub const MASS_ITERATION_LIMIT: f64 = 1e-4;
 
