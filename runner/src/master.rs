@@ -1251,12 +1251,13 @@ mod tests {
         assert_eq!(reads.vrs, vec![7, 3, 9, 4, 5, 6, 8]);
     }
 
-    #[test]
-    fn one_watch_reads_each_slave_once_and_each_run_of_other_types_in_one_call() {
+    /// A master over two mock oscillators "a" and "b" (each its frequency
+    /// [Hz] and phase), damping ratio 0.1, 1 s, Gauss–Seidel, unconnected.
+    fn two_oscillators(a: (f64, f64), b: (f64, f64)) -> Master {
         use crate::mock::Oscillator;
         let slaves: Vec<Box<dyn Slave>> = vec![
-            Box::new(Oscillator::new("a", 1.0, 0.1, 0.0)),
-            Box::new(Oscillator::new("b", 1.0, 0.1, 0.0)),
+            Box::new(Oscillator::new("a", a.0, 0.1, a.1)),
+            Box::new(Oscillator::new("b", b.0, 0.1, b.1)),
         ];
         let config = MasterConfig {
             start: 0,
@@ -1265,7 +1266,12 @@ mod tests {
             event: None,
             coupling: Coupling::GaussSeidel,
         };
-        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        Master::new(slaves, Vec::new(), Vec::new(), config).unwrap()
+    }
+
+    #[test]
+    fn one_watch_reads_each_slave_once_and_each_run_of_other_types_in_one_call() {
+        let mut master = two_oscillators((1.0, 0.0), (1.0, 0.0));
         let (r, b) = (real_ref, boolean_ref);
         let vars = [
             (0, r(1)),
@@ -1303,19 +1309,7 @@ mod tests {
 
     #[test]
     fn a_strided_read_puts_value_o_at_o_times_the_stride() {
-        use crate::mock::Oscillator;
-        let slaves: Vec<Box<dyn Slave>> = vec![
-            Box::new(Oscillator::new("a", 1.0, 0.1, 0.3)),
-            Box::new(Oscillator::new("b", 2.0, 0.1, 0.0)),
-        ];
-        let config = MasterConfig {
-            start: 0,
-            stop: TICKS_PER_SECOND,
-            max_step: DEFAULT_MAX_STEP,
-            event: None,
-            coupling: Coupling::GaussSeidel,
-        };
-        let mut master = Master::new(slaves, Vec::new(), Vec::new(), config).unwrap();
+        let mut master = two_oscillators((1.0, 0.3), (2.0, 0.0));
         master.initialize(&[]).unwrap();
         master.step().unwrap();
         let (r, b) = (real_ref, boolean_ref);
