@@ -2162,9 +2162,6 @@ impl IdentificationLoop {
 mod tests {
     use super::*;
 
-    /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
-    /// numbers bit for bit (on a CPU without AVX2 there is nothing to
-    /// compare: both calls take the baseline).
     /// The unrolled Cholesky factor and solve give nalgebra's numbers bit
     /// for bit (5×5 information matrices of sums of outer products of
     /// mixed magnitudes, from a fixed generator, with a ridge as the
@@ -2202,6 +2199,9 @@ mod tests {
         assert!(!cholesky_unrolled(&mut indefinite.data.0));
     }
 
+    /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
+    /// numbers bit for bit (on a CPU without AVX2 there is nothing to
+    /// compare: both calls take the baseline).
     #[test]
     fn absorb_gives_the_same_bits_with_and_without_avx2() {
         let prior = SVector::<f64, 8>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });
