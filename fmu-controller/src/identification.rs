@@ -2158,6 +2158,18 @@ impl IdentificationLoop {
     }
 }
 
+/// Uniform deviates in [0, 1) from a xorshift64 generator seeded with
+/// `state`: the tests' reproducible data.
+#[cfg(test)]
+pub(crate) fn xorshift(mut state: u64) -> impl FnMut() -> f64 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2168,13 +2180,8 @@ mod tests {
     /// probe canceller's), and fail where nalgebra does (a negative pivot).
     #[test]
     fn unrolled_cholesky_gives_nalgebras_bits() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut next = || uniform() * 2.0 - 1.0;
         for case in 0..200 {
             let mut m = SMatrix::<f64, 5, 5>::zeros();
             for _ in 0..(1 + case % 9) {
@@ -2248,13 +2255,8 @@ mod tests {
         let mut prior = SVector::<f64, 8>::zeros();
         prior[0] = 1.0;
         let mut fit = IvFit::new(0.72, &[1.0 / 0.24; 4], prior).holding_weak_directions(1e-8);
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut noise = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut uniform = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut noise = || uniform() - 0.5;
         // Per phase (growing window 0-2 s, steady 2-4 s with the switch,
         // restarted 4-6 s): the largest |ϑ − exact| over the iterated
         // steps; the steady phase's scatter of the exact M about the truth.

@@ -1305,13 +1305,8 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn window_sums_give_the_same_bits_with_and_without_sse2() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = crate::identification::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut next = || uniform() * 2.0 - 1.0;
         let grid: VecDeque<(f64, Ints)> = (0..57)
             .map(|j| {
                 let ints: Ints = std::array::from_fn(|i| {

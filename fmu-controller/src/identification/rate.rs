@@ -2262,15 +2262,9 @@ mod tests {
         // √(192·S/L³)), within the sampling error of 200 draws (5 %) and the
         // batch estimate's own (8 batches: biased low by a few %), 15 %.
         let (s, runs, n) = (0.05, 200, 4000);
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = crate::identification::xorshift(0x2545_f491_4f6c_dd1d);
+        // Box–Muller.
         let mut normal = || {
-            // Box–Muller from a xorshift generator.
-            let mut uniform = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
             let (a, b) = (uniform().max(1e-300), uniform());
             (-2.0 * a.ln()).sqrt() * (2.0 * PI * b).cos()
         };
