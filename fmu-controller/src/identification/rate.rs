@@ -916,17 +916,7 @@ impl Knot {
             g[(4 + q, 4 + q)] = n1;
             r[4 + q] = e1[q];
         }
-        let d = g
-            .diagonal()
-            .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
-        let m = SMatrix::<f64, 6, 6>::from_fn(|i, j| g[(i, j)] * d[i] * d[j]);
-        match m.cholesky() {
-            Some(c) => {
-                let est = c.solve(&r.component_mul(&d)).component_mul(&d);
-                ee - r.dot(&est)
-            }
-            None => f64::INFINITY,
-        }
+        least_squares(&g, &r, ee).map_or(f64::INFINITY, |(_, rss)| rss)
     }
 
     /// The least sum of squares of the coupling fit's equation over the
@@ -1445,9 +1435,8 @@ pub struct EquationRate {
     r: [SVector<f64, NU>; 2],
     ee: [f64; 2],
     scale: f64,
-    /// The last sample's time and step, s.
+    /// The last sample's time, s.
     t: f64,
-    h: f64,
     /// The solution of the model chosen (M̈ zero without the curvature),
     /// the curving model's, M̈'s F statistic and its critical value, and
     /// whether they are those of the present sums (solved when the rate is
@@ -1536,13 +1525,7 @@ fn carried_curving(phi: &[f64], carry: f64) -> SVector<f64, NT> {
     } else {
         0.0
     };
-    SVector::<f64, NT>::new(
-        phi[0],
-        phi[1] + carry * phi[0],
-        phi[2],
-        phi[3] + carry * phi[2],
-        curve,
-    )
+    carried(phi, carry).push(curve)
 }
 
 /// The packed lower triangle `g` as a full symmetric matrix.
@@ -1585,7 +1568,6 @@ impl EquationRate {
             ee: [0.0; 2],
             scale: 1.0,
             t: 0.0,
-            h: 0.0,
             est: SVector::zeros(),
             full: SVector::zeros(),
             f_curve: 0.0,
@@ -1684,7 +1666,6 @@ impl EquationRate {
             self.scale = 1.0;
         }
         self.t = t;
-        self.h = h;
         self.solved = false;
         // The batch means of E_q and P_q.
         self.open.0 += h;
