@@ -165,27 +165,10 @@ fn hash_block(key: u64, index: u64) -> [[u64; BLOCK]; 3] {
 /// weighted by their overlap with the interval. For an interval inside one
 /// cell (or of zero length) the cell's value. Ends within 1e-6 of a cell
 /// boundary are on it, so that intervals on the cell grid add up exactly.
-pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, the one feature the function enables.
-        return unsafe { sensor_noise_mean_avx2(seed, from, to) };
-    }
-    noise_mean(seed, from, to)
-}
-
-/// [`noise_mean`] compiled for AVX2 (the cells' hashing four lanes at a
-/// time; integer arithmetic, the same bits).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn sensor_noise_mean_avx2(seed: i32, from: f64, to: f64) -> (f64, f64) {
-    noise_mean(seed, from, to)
-}
-
-/// The body of [`sensor_noise_mean`] (inlined into callers compiled for
-/// a target of their own).
+/// (Inlined: the stand's outputs compiled for AVX2 hash the cells four
+/// lanes at a time, integer arithmetic, the same bits.)
 #[inline(always)]
-pub(crate) fn noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
+pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // Non-negative throughout, where truncation is the floor and
     // truncating x + 0.5 rounds (far below 2^52 cells; the casts through
     // i64, one instruction each way).
@@ -343,16 +326,12 @@ mod tests {
             let length = (i % 41) as f64 + [0.0, 0.5][(i % 2) as usize];
             let (a, b) = (start, start + length);
             let expect = reference(seed, a, b);
-            for (build, got) in [
-                ("dispatched", sensor_noise_mean(seed, a, b)),
-                ("generic", noise_mean(seed, a, b)),
-            ] {
-                assert_eq!(
-                    (got.0.to_bits(), got.1.to_bits()),
-                    (expect.0.to_bits(), expect.1.to_bits()),
-                    "{build}: seed {seed}, [{a}, {b}]"
-                );
-            }
+            let got = sensor_noise_mean(seed, a, b);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (expect.0.to_bits(), expect.1.to_bits()),
+                "seed {seed}, [{a}, {b}]"
+            );
         }
         // The cells past the draws computed ahead (a deviate's first draw
         // rejected): the path where the stream goes on by itself.

@@ -18,7 +18,7 @@ use crate::integrator::{expm, mat_vec, Interpolant, Mat, Vector, INTERPOLATION_T
 use crate::mass::{burn_at, burned_fraction};
 use crate::params::{Actuator, BurnProfile, Dof, StandParams};
 use crate::power_train::{eccentric_weights, mag_amp, DriveMotor};
-use crate::sensors::{noise_mean, sensors};
+use crate::sensors::{sensor_noise_mean, sensors};
 use crate::shaker::{shaker_force, shaker_rate};
 
 /// Number of states.
@@ -370,7 +370,7 @@ impl Stand {
             // their sum. A cell's RMS is the one whose mean over
             // `noise_reference_step` has the RMS `noise_std`.
             let cell = p.noise_std * (p.noise_reference_step / NOISE_SAMPLE_TIME).sqrt();
-            let (front, rear) = noise_mean(
+            let (front, rear) = sensor_noise_mean(
                 p.noise_seed,
                 (self.sampled_from - self.start) / NOISE_SAMPLE_TIME,
                 (t - self.start) / NOISE_SAMPLE_TIME,
