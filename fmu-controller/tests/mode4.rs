@@ -11,7 +11,7 @@ mod common;
 use common::real::{run_real, stand_default, SP};
 use common::{Record, P};
 use fmi2::{Model, Values};
-use fmu_controller::identification::{PITCH_SNR_FULL, PITCH_SNR_OFF};
+use fmu_controller::identification::{heave_pitch, PITCH_SNR_FULL, PITCH_SNR_OFF};
 use fmu_controller::{MassController, Var};
 use fmu_stand::Var as S;
 
@@ -320,11 +320,10 @@ fn heave_equation_bound(r: &Record, dof: i32, pre: f64, window: f64, nuisance: N
         .idx(T_IGNITION - pre - 2e-3, T_IGNITION + window + 2e-3)
         .collect();
     let h = r.t[1] - r.t[0];
-    let heave = |i: usize| {
-        let (zf, zr) = (r.z_front[i], r.z_sensor[i] - r.z_front[i]);
-        ((lr * zf + lf * zr) / (lf + lr), (zr - zf) / (lf + lr))
-    };
-    let (z, psi): (Vec<f64>, Vec<f64>) = idx.iter().map(|&i| heave(i)).unzip();
+    let (z, psi): (Vec<f64>, Vec<f64>) = idx
+        .iter()
+        .map(|&i| heave_pitch(r.z_front[i], r.z_sensor[i] - r.z_front[i], lf, lr))
+        .unzip();
     let t: Vec<f64> = idx.iter().map(|&i| r.t[i] - T_IGNITION).collect();
     let n = t.len();
     // u = [Z'', Z', ψ, ψ'] at the inner samples 1..n−1.
@@ -1455,7 +1454,7 @@ fn tabulated_burn_and_a_chunk() {
     // instead of 3σ: 2.2-2.4 % (tried, not kept: more curvature taken on
     // the linear burns, 1-DOF from 2 s up to 0.58 % instead of 0.50 %). From 1 s the 2-DOF knot, found after the fact
     // 1.3 s after ignition (see `mass_rate_follows_the_burn`), leaves the
-    // rate 79 % off. At the chunk the stand's rate itself steps: the
+    // rate 50-80 % off (printed). At the chunk the stand's rate itself steps: the
     // propellant left is the profile's scaled by (r − f)/r (printed:
     // against the chunk-free run's), while the line and the quadratic,
     // their past moved by the step, keep the slope (a chunk taken as a
@@ -1544,6 +1543,13 @@ fn tabulated_burn_and_a_chunk() {
     // line's scatter, above).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
     assert!(on < 0.02, "from the switch-on {on:.3}");
+    // The switch-on found on every seed (else "from the switch-on" is an
+    // empty window): measured 3.6-4.6 s after ignition.
+    let latest_on = all.iter().map(|e| e.on).fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        latest_on < T_IGNITION + 6.0,
+        "switch-on at {latest_on:.2} s"
+    );
     assert!(from2 < 0.036, "from 2 s after ignition {from2:.3}");
     assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
     assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
