@@ -11,6 +11,7 @@ mod common;
 use common::real::{run_real, stand_default, SP};
 use common::{Record, P};
 use fmi2::{Model, Values};
+use fmu_controller::identification::rate::KNOT_DATA_BEFORE;
 use fmu_controller::identification::{heave_pitch, PITCH_SNR_FULL, PITCH_SNR_OFF};
 use fmu_controller::{MassController, Var};
 use fmu_stand::Var as S;
@@ -259,22 +260,42 @@ fn no_false_steps_over_noise_seeds() {
     }
 }
 
-/// The information limit of a burn rate: the Cramér–Rao bound of Ṁ from
-/// the sampled heave over `window` after the knot of M(t) (M(τ) = M −
-/// Ṁ·(τ − t_k): the knot's time, the mass there, the state and every other
-/// coefficient known), on a 1-DOF resonator driven at resonance (as
-/// `chunk_bound`): the change adds the force (τ − t_k)·Ṁ·Z'', whose
-/// response x = ∂Z/∂Ṁ builds up with the resonance; var(Ṁ) ≥ σ_Z²/Σx².
-fn rate_bound(m: f64, c: f64, w: f64, amplitude: f64, window: f64, h: f64) -> f64 {
-    resonator_bound(m, c, w, amplitude, window, h, |t| t)
+/// The unknowns of the heave equation's coefficients (index k: M, C, Kc,
+/// Cc; on the 1-DOF stand M and C) in [`HeaveBound`], each a basis
+/// function of τ, the time from the event, times the coefficient's
+/// regressor u_k (Z'', Z', ψ, ψ').
+#[derive(Clone, Copy, PartialEq)]
+enum Unknown {
+    /// Its value (1).
+    Value(usize),
+    /// Its rate from the event on (τ₊): after the knot its rate, at the
+    /// chunk its change of rate.
+    Rate(usize),
+    /// Its rate through the chunk (τ).
+    RateBefore(usize),
+    /// Its step of the chunk's shape, the ramp over `CHUNK_DURATION`.
+    Step(usize),
+    /// M̈: ½τ₊² after the knot, ½τ² through the chunk.
+    Curvature,
+    /// The knot's time (the knot only), M's rate growing by M̈ after it
+    /// (`curving`) or not.
+    KnotTime { curving: bool },
+    /// The heave's state where the data start (displacement, velocity):
+    /// the free responses.
+    State(usize),
 }
 
-/// The data before the knot of [`heave_equation_bound`], s: about those
-/// the knot's re-fit keeps before its earliest candidate (`rate.rs`,
-/// `KNOT_PRE_SPAN` and its margins).
-const KNOT_DATA_BEFORE: f64 = 0.6;
+/// The event of [`HeaveBound`]: ignition (the knot, at `T_IGNITION`:
+/// every coefficient constant before it, a hinge after it) or the chunk
+/// (at `T_CHUNK`, its timing known: every coefficient linear through it,
+/// with a step and a change of rate there).
+#[derive(Clone, Copy, PartialEq)]
+enum Event {
+    Knot,
+    Chunk,
+}
 
-/// The unknowns of [`heave_equation_bound`] besides the rate.
+/// The unknowns of the knot's model besides the rate.
 #[derive(Clone, Copy, PartialEq)]
 enum Nuisance {
     /// The coefficients' values at the knot, their rates and the heave's
@@ -286,130 +307,280 @@ enum Nuisance {
     CouplingRatesKnown,
 }
 
-/// The Cramér–Rao bound of the burn rate `window` after the knot from the
-/// heave of the noise-free run `r` (its sampled Z and ψ, the stand's
-/// ignition as the knot t_k), with the unknowns of the heave equation
-/// M Z'' + C Z' + Kc ψ + Cc ψ' = F − K Z that an estimator of it has: each
-/// coefficient θ(τ) = θ₀ + θ̇·(τ − t_k)₊ (on the 1-DOF stand M and C), the
-/// heave's state `pre` before the knot (where the data start) and, with
-/// `Nuisance::AndKnot`, t_k. ψ and F are taken as known exactly and the
-/// noise σ/√2 on Z alone (the two sensors' mean), so that this is the
-/// information in the heave given the pitch: a lower bound for any fit of
-/// the heave equation. x_p = ∂Z/∂p solves M x'' + C x' + K x = ∂(θ·u)/∂p
-/// (u = Z'', Z', ψ, ψ' by central differences of the samples; for t_k,
-/// −Σθ̇ᵢ·uᵢ after it), integrated (RK4, forcing linear between samples)
-/// from rest at t_k − `pre`; the state's, its free responses. var(Ṁ) ≥
-/// (XᵀX)⁻¹₀₀·σ_Z².
-fn heave_equation_bound(r: &Record, dof: i32, pre: f64, window: f64, nuisance: Nuisance) -> f64 {
-    let def = stand_default;
-    let rate_of = |live: S, burnout: S| (def(burnout) - def(live)) / T_BURN;
-    let (c, c_rate, kc_rate, cc_rate) = if dof == 1 {
-        let c = def(S::DampingLive);
-        (c, rate_of(S::DampingLive, S::DampingBurnout), 0.0, 0.0)
-    } else {
-        (
-            def(S::CfPlusCrLive),
-            rate_of(S::CfPlusCrLive, S::CfPlusCrBurnout),
-            rate_of(S::LrKrMinusLfKfLive, S::LrKrMinusLfKfBurnout),
-            rate_of(S::LrCrMinusLfCfLive, S::LrCrMinusLfCfBurnout),
-        )
-    };
-    let m_rate = rate_of(S::MassLive, S::MassBurnout);
-    let (lf, lr) = (def(S::LFront), def(S::LRear));
-    let idx: Vec<usize> = r
-        .idx(T_IGNITION - pre - 2e-3, T_IGNITION + window + 2e-3)
-        .collect();
-    let h = r.t[1] - r.t[0];
-    let (z, psi): (Vec<f64>, Vec<f64>) = idx
-        .iter()
-        .map(|&i| heave_pitch(r.z_front[i], r.z_sensor[i] - r.z_front[i], lf, lr))
-        .unzip();
-    let t: Vec<f64> = idx.iter().map(|&i| r.t[i] - T_IGNITION).collect();
-    let n = t.len();
-    // u = [Z'', Z', ψ, ψ'] at the inner samples 1..n−1.
-    let u: Vec<[f64; 4]> = (1..n - 1)
-        .map(|i| {
-            let zdd = (z[i + 1] - 2.0 * z[i] + z[i - 1]) / (h * h);
-            let zd = (z[i + 1] - z[i - 1]) / (2.0 * h);
-            let pd = (psi[i + 1] - psi[i - 1]) / (2.0 * h);
-            [zdd, zd, psi[i], pd]
-        })
-        .collect();
-    let tt: Vec<f64> = (1..n - 1).map(|i| t[i]).collect();
+/// The knot's model on a `dof` stand: Ṁ first, then the values, the other
+/// rates (`nuisance`), M̈ if `curving`, the knot's time (`AndKnot`), the
+/// state.
+fn knot_model(dof: i32, nuisance: Nuisance, curving: bool) -> Vec<Unknown> {
     let terms = if dof == 1 { 2 } else { 4 };
-    // The forcings: ∂(θ·u)/∂p for p = Ṁ, then each θ₀, the other θ̇, t_k.
-    let after: Vec<f64> = tt.iter().map(|t| t.max(0.0)).collect();
-    let on: Vec<f64> = tt
-        .iter()
-        .map(|&t| if t > 0.0 { 1.0 } else { 0.0 })
-        .collect();
-    let series = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..tt.len()).map(f).collect() };
-    let mut forcings = vec![series(&|j| after[j] * u[j][0])];
-    forcings.extend((0..terms).map(|k| series(&|j| u[j][k])));
     let rated = if nuisance == Nuisance::CouplingRatesKnown {
         2
     } else {
         terms
     };
-    forcings.extend((1..rated).map(|k| series(&|j| after[j] * u[j][k])));
-    if nuisance == Nuisance::AndKnot {
-        let rates = [m_rate, c_rate, kc_rate, cc_rate];
-        forcings.push(series(&|j| {
-            -on[j] * (0..terms).map(|k| rates[k] * u[j][k]).sum::<f64>()
-        }));
+    let mut model = vec![Unknown::Rate(0)];
+    model.extend((0..terms).map(Unknown::Value));
+    model.extend((1..rated).map(Unknown::Rate));
+    if curving {
+        model.push(Unknown::Curvature);
     }
-    let k = def(S::K);
-    let mass: Vec<f64> = after
-        .iter()
-        .map(|a| def(S::MassLive) + m_rate * a)
-        .collect();
-    let start = tt.partition_point(|&x| x < -pre);
-    let last = tt.len() - 1;
-    let accel = |s: f64, x: f64, v: f64, f: &[f64]| {
-        let (j0, a) = (s.floor() as usize, s.fract());
-        let j1 = (j0 + 1).min(last);
-        let force = (1.0 - a) * f[j0] + a * f[j1];
-        let m = (1.0 - a) * mass[j0] + a * mass[j1];
-        (force - c * v - k * x) / m
-    };
-    let zero = vec![0.0; tt.len()];
-    let respond = |f: &[f64], x0: f64, v0: f64| -> Vec<f64> {
-        let (mut x, mut v) = (x0, v0);
-        let mut out = Vec::new();
-        for j in start..last {
-            let s = j as f64;
-            let (k1x, k1v) = (v, accel(s, x, v, f));
-            let (x2, v2) = (x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-            let (k2x, k2v) = (v2, accel(s + 0.5, x2, v2, f));
-            let (x3, v3) = (x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-            let (k3x, k3v) = (v3, accel(s + 0.5, x3, v3, f));
-            let (x4, v4) = (x + h * k3x, v + h * k3v);
-            let (k4x, k4v) = (v4, accel(s + 1.0, x4, v4, f));
-            x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-            v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-            out.push(x);
-        }
-        out
-    };
-    let mut columns: Vec<Vec<f64>> = forcings.iter().map(|f| respond(f, 0.0, 0.0)).collect();
-    columns.push(respond(&zero, 1e-6, 0.0));
-    columns.push(respond(&zero, 0.0, 1e-6));
-    let p = columns.len();
-    let norm: Vec<f64> = columns
-        .iter()
-        .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
-        .collect();
-    let info = nalgebra::DMatrix::from_fn(p, p, |a, b| {
-        columns[a]
+    if nuisance == Nuisance::AndKnot {
+        model.push(Unknown::KnotTime { curving });
+    }
+    model.extend([Unknown::State(0), Unknown::State(1)]);
+    model
+}
+
+/// The chunk's model on a `dof` stand: every coefficient's value, rate
+/// through it, step and change of rate, M̈ and the state.
+fn chunk_model(dof: i32) -> Vec<Unknown> {
+    let terms = if dof == 1 { 2 } else { 4 };
+    let mut model = Vec::new();
+    for k in 0..terms {
+        model.extend([
+            Unknown::Value(k),
+            Unknown::RateBefore(k),
+            Unknown::Step(k),
+            Unknown::Rate(k),
+        ]);
+    }
+    model.extend([Unknown::Curvature, Unknown::State(0), Unknown::State(1)]);
+    model
+}
+
+/// The Cramér–Rao bound of the burn rate from the heave of the noise-free
+/// run `r` (its sampled Z and ψ) around an [`Event`], with the unknowns of
+/// the heave equation M Z'' + C Z' + Kc ψ + Cc ψ' = F − K Z that an
+/// estimator of it has ([`Unknown`]: each coefficient's polynomial in τ,
+/// M̈, the knot's time, the heave's state `pre` before the event, where
+/// the data start). ψ and F are taken as known exactly and the noise σ/√2
+/// on Z alone (the two sensors' mean), so that this is the information in
+/// the heave given the pitch: a lower bound for any fit of the heave
+/// equation. x_p = ∂Z/∂p solves M x'' + C x' + K x = ∂(θ·u)/∂p (u = Z'',
+/// Z', ψ, ψ' by central differences of the samples; M the run's, C the
+/// stand's at the event, each coefficient linear in the burned-mass
+/// fraction as the stand's;
+/// for t_k, −Σθ̇ᵢ·uᵢ after it, the rates at the knot from the run's
+/// mass), integrated (RK4, forcing linear between samples) from rest at
+/// the data's start; the state's, its free responses. Built once for
+/// every unknown to `window` after the event; [`HeaveBound::rate`] takes a
+/// model and a shorter window.
+struct HeaveBound {
+    unknowns: Vec<Unknown>,
+    /// x_p of each unknown at the samples, and their times after the
+    /// event, s.
+    columns: Vec<Vec<f64>>,
+    t: Vec<f64>,
+    h: f64,
+    event: Event,
+}
+
+impl HeaveBound {
+    fn new(r: &Record, dof: i32, event: Event, pre: f64, window: f64) -> Self {
+        let def = stand_default;
+        let (m_live, m_burnout) = (def(S::MassLive), def(S::MassBurnout));
+        // Each coefficient's change from ignition to burnout (live,
+        // burnout), M first.
+        let ends = if dof == 1 {
+            vec![
+                (S::MassLive, S::MassBurnout),
+                (S::DampingLive, S::DampingBurnout),
+            ]
+        } else {
+            vec![
+                (S::MassLive, S::MassBurnout),
+                (S::CfPlusCrLive, S::CfPlusCrBurnout),
+                (S::LrKrMinusLfKfLive, S::LrKrMinusLfKfBurnout),
+                (S::LrCrMinusLfCfLive, S::LrCrMinusLfCfBurnout),
+            ]
+        };
+        let change: Vec<f64> = ends.iter().map(|&(l, b)| def(b) - def(l)).collect();
+        let (c_live, c_change) = (def(ends[1].0), change[1]);
+        let t_event = match event {
+            Event::Knot => T_IGNITION,
+            Event::Chunk => T_CHUNK,
+        };
+        let burned = |m: f64| (m_live - m) / (m_live - m_burnout);
+        // The burned fraction's rate and curvature at the event (from
+        // after it: one-sided second-order differences over 0.2 s).
+        let b_at = |t: f64| {
+            let i = r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+            burned(r.true_mass[i])
+        };
+        let d = 0.1;
+        let (b0, b1, b2) = (b_at(t_event), b_at(t_event + d), b_at(t_event + 2.0 * d));
+        let (b_rate, b_curve) = (
+            (4.0 * b1 - 3.0 * b0 - b2) / (2.0 * d),
+            (b0 - 2.0 * b1 + b2) / (d * d),
+        );
+        let (lf, lr) = (def(S::LFront), def(S::LRear));
+        let idx: Vec<usize> = r
+            .idx(t_event - pre - 2e-3, t_event + window + 2e-3)
+            .collect();
+        let h = r.t[1] - r.t[0];
+        let (z, psi): (Vec<f64>, Vec<f64>) = idx
             .iter()
-            .zip(&columns[b])
-            .map(|(x, y)| x * y)
-            .sum::<f64>()
-            / (norm[a] * norm[b])
-    });
-    let inverse = info.try_inverse().expect("information of full rank");
-    let sigma_z = NOISE / 2f64.sqrt();
-    sigma_z * inverse[(0, 0)].sqrt() / norm[0]
+            .map(|&i| heave_pitch(r.z_front[i], r.z_sensor[i] - r.z_front[i], lf, lr))
+            .unzip();
+        let n = idx.len();
+        // u = [Z'', Z', ψ, ψ'] at the inner samples 1..n−1.
+        let u: Vec<[f64; 4]> = (1..n - 1)
+            .map(|i| {
+                let zdd = (z[i + 1] - 2.0 * z[i] + z[i - 1]) / (h * h);
+                let zd = (z[i + 1] - z[i - 1]) / (2.0 * h);
+                let pd = (psi[i + 1] - psi[i - 1]) / (2.0 * h);
+                [zdd, zd, psi[i], pd]
+            })
+            .collect();
+        let tt: Vec<f64> = (1..n - 1).map(|i| r.t[idx[i]] - t_event).collect();
+        let mass: Vec<f64> = (1..n - 1).map(|i| r.true_mass[idx[i]]).collect();
+        let terms = change.len();
+        let mut unknowns = Vec::new();
+        for k in 0..terms {
+            unknowns.extend([Unknown::Value(k), Unknown::Rate(k)]);
+            if event == Event::Chunk {
+                unknowns.extend([Unknown::RateBefore(k), Unknown::Step(k)]);
+            }
+        }
+        unknowns.push(Unknown::Curvature);
+        if event == Event::Knot {
+            unknowns.extend([false, true].map(|curving| Unknown::KnotTime { curving }));
+        }
+        let forcing = |p: Unknown| -> Vec<f64> {
+            let basis = |j: usize| -> (usize, f64) {
+                let t = tt[j];
+                match p {
+                    Unknown::Value(k) => (k, 1.0),
+                    Unknown::Rate(k) => (k, t.max(0.0)),
+                    Unknown::RateBefore(k) => (k, t),
+                    Unknown::Step(k) => (k, (t / CHUNK_DURATION).clamp(0.0, 1.0)),
+                    Unknown::Curvature if event == Event::Knot => (0, 0.5 * t.max(0.0).powi(2)),
+                    Unknown::Curvature => (0, 0.5 * t * t),
+                    _ => unreachable!("a coefficient's unknown"),
+                }
+            };
+            (0..tt.len())
+                .map(|j| match p {
+                    Unknown::KnotTime { curving } => {
+                        if tt[j] <= 0.0 {
+                            return 0.0;
+                        }
+                        -(0..terms)
+                            .map(|k| {
+                                let grow = if curving && k == 0 {
+                                    b_curve * tt[j]
+                                } else {
+                                    0.0
+                                };
+                                change[k] * (b_rate + grow) * u[j][k]
+                            })
+                            .sum::<f64>()
+                    }
+                    _ => {
+                        let (k, b) = basis(j);
+                        b * u[j][k]
+                    }
+                })
+                .collect()
+        };
+        let (k, c) = (def(S::K), c_live + c_change * b0);
+        let start = tt.partition_point(|&x| x < -pre);
+        let last = tt.len() - 1;
+        let accel = |s: f64, x: f64, v: f64, f: &[f64]| {
+            let (j0, a) = (s.floor() as usize, s.fract());
+            let j1 = (j0 + 1).min(last);
+            let force = (1.0 - a) * f[j0] + a * f[j1];
+            let m = (1.0 - a) * mass[j0] + a * mass[j1];
+            (force - c * v - k * x) / m
+        };
+        let respond = |f: &[f64], x0: f64, v0: f64| -> Vec<f64> {
+            let (mut x, mut v) = (x0, v0);
+            let mut out = Vec::new();
+            for j in start..last {
+                let s = j as f64;
+                let (k1x, k1v) = (v, accel(s, x, v, f));
+                let (x2, v2) = (x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+                let (k2x, k2v) = (v2, accel(s + 0.5, x2, v2, f));
+                let (x3, v3) = (x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+                let (k3x, k3v) = (v3, accel(s + 0.5, x3, v3, f));
+                let (x4, v4) = (x + h * k3x, v + h * k3v);
+                let (k4x, k4v) = (v4, accel(s + 1.0, x4, v4, f));
+                x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+                v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+                out.push(x);
+            }
+            out
+        };
+        let mut columns: Vec<Vec<f64>> = unknowns
+            .iter()
+            .map(|&p| respond(&forcing(p), 0.0, 0.0))
+            .collect();
+        let zero = vec![0.0; tt.len()];
+        unknowns.extend([Unknown::State(0), Unknown::State(1)]);
+        columns.push(respond(&zero, 1e-6, 0.0));
+        columns.push(respond(&zero, 0.0, 1e-6));
+        HeaveBound {
+            unknowns,
+            columns,
+            t: tt[start + 1..=last].to_vec(),
+            h,
+            event,
+        }
+    }
+
+    /// σ of Σ g·p over the `weights` (unknown, g) with the unknowns of
+    /// `model`, from the data to `window` after the event (as many samples
+    /// past it as a bound built for that window has): σ_Z²·g̃ᵀ(X̃ᵀX̃)⁻¹g̃,
+    /// each column of X scaled to unit norm (g̃ likewise).
+    fn sigma(&self, window: f64, model: &[Unknown], weights: &[(Unknown, f64)]) -> f64 {
+        let n = self
+            .t
+            .partition_point(|&t| t <= window + 2e-3 - 0.5 * self.h);
+        let columns: Vec<&[f64]> = model
+            .iter()
+            .map(|p| {
+                let i = self
+                    .unknowns
+                    .iter()
+                    .position(|q| q == p)
+                    .expect("an unknown built");
+                &self.columns[i][..n]
+            })
+            .collect();
+        let norm: Vec<f64> = columns
+            .iter()
+            .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
+            .collect();
+        let p = columns.len();
+        let info = nalgebra::DMatrix::from_fn(p, p, |a, b| {
+            columns[a]
+                .iter()
+                .zip(columns[b])
+                .map(|(x, y)| x * y)
+                .sum::<f64>()
+                / (norm[a] * norm[b])
+        });
+        let inverse = info.try_inverse().expect("information of full rank");
+        let g = nalgebra::DVector::from_fn(p, |a, _| {
+            weights
+                .iter()
+                .filter(|(q, _)| *q == model[a])
+                .map(|(_, g)| g / norm[a])
+                .sum::<f64>()
+        });
+        let sigma_z = NOISE / 2f64.sqrt();
+        sigma_z * g.dot(&(&inverse * &g)).sqrt()
+    }
+
+    /// The bound of M's rate at `window` after the event with the unknowns
+    /// of `model`, kg/s: Ṁ after the knot, the rate before the chunk and
+    /// its change there, plus window·M̈ where M̈ is unknown.
+    fn rate(&self, window: f64, model: &[Unknown]) -> f64 {
+        let mut weights = vec![(Unknown::Rate(0), 1.0), (Unknown::Curvature, window)];
+        if self.event == Event::Chunk {
+            weights.push((Unknown::RateBefore(0), 1.0));
+        }
+        self.sigma(window, model, &weights)
+    }
 }
 
 /// σ_Z / √(Σ x(t_k)²): the Cramér–Rao bound of a coefficient d of the
@@ -463,18 +634,21 @@ fn resonator_response(
     out
 }
 
-/// The scatter of a rate taken from `mass` itself over `window` after the
-/// knot: a line through the mass at the knot (known) fitted to the mass's
-/// own error, taken as white at its spectral density 2σ²τ_c (σ its RMS,
-/// τ_c its correlation time, both measured over [t0, t1] of a run):
-/// var(Ṁ) = 2σ²τ_c·3/T³.
-fn rate_scatter_from_mass(r: &Record, t0: f64, t1: f64, window: f64) -> (f64, f64, f64) {
+/// The error of `mass` over [t0, t1] of a run as white noise: its RMS σ,
+/// its correlation time τ_c (the autocorrelation summed to its first
+/// zero) and its spectral density S = 2σ²τ_c.
+struct MassNoise {
+    sigma: f64,
+    tau_c: f64,
+    density: f64,
+}
+
+fn mass_noise(r: &Record, t0: f64, t1: f64) -> MassNoise {
     let e: Vec<f64> = r.idx(t0, t1).map(|i| r.mass[i] - r.true_mass[i]).collect();
     let mean = e.iter().sum::<f64>() / e.len() as f64;
     let e: Vec<f64> = e.iter().map(|x| x - mean).collect();
     let var = e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64;
     let h = r.t[1] - r.t[0];
-    // τ_c: the autocorrelation summed to its first zero.
     let mut tau_c = 0.5 * h;
     for lag in 1..e.len() / 4 {
         let rho = e.iter().zip(&e[lag..]).map(|(a, b)| a * b).sum::<f64>()
@@ -484,8 +658,19 @@ fn rate_scatter_from_mass(r: &Record, t0: f64, t1: f64, window: f64) -> (f64, f6
         }
         tau_c += rho * h;
     }
-    let sigma_rate = (2.0 * var * tau_c * 3.0 / window.powi(3)).sqrt();
-    (var.sqrt(), tau_c, sigma_rate)
+    MassNoise {
+        sigma: var.sqrt(),
+        tau_c,
+        density: 2.0 * var * tau_c,
+    }
+}
+
+/// The scatter of a rate taken from `mass` itself over the L = `window`
+/// seconds after a known mass (the knot's, the chunk's): a line through
+/// it fitted with uniform weights to the mass's error of density S,
+/// var(Ṁ) = 3S/L³.
+fn anchored_line_sd(density: f64, window: f64) -> f64 {
+    (3.0 * density / window.powi(3)).sqrt()
 }
 
 /// `mass_rate` against the linear burn's true rate: the worst relative
@@ -554,56 +739,29 @@ fn mass_rate_follows_the_burn() {
                 100.0 * (r.mass[i] / r.true_mass[i] - 1.0)
             );
         }
-        // What is reachable at 1 s after the knot: the information limit of
-        // the heave, and the scatter of a rate taken from this `mass`.
-        let i = at(T_IGNITION + 1.0);
-        let w = 2.0 * std::f64::consts::PI * r.f[i];
-        let amp = r
-            .idx(T_IGNITION - 0.2, T_IGNITION)
-            .map(|k| r.z_front[k].abs())
-            .fold(0.0, f64::max);
-        let crb = rate_bound(
-            r.true_mass[i],
-            stand_default(S::CfPlusCrLive),
-            w,
-            amp,
-            1.0,
-            1e-3,
-        );
-        let (sigma, tau_c, from_mass) = rate_scatter_from_mass(&r, W0, W1, 1.0);
+        // What a rate taken from this `mass` can reach 1 s after the knot.
+        let noise = mass_noise(&r, W0, W1);
+        let from_mass = anchored_line_sd(noise.density, 1.0);
         println!(
-            "  reachable 1 s after the knot: Cramér–Rao of the rate from the heave σ ≥ {:.2} kg/s ({:.2} %); \
-             from `mass` (error RMS {sigma:.2} kg, correlation time {:.0} ms) σ ≈ {:.2} kg/s ({:.2} %)",
-            crb,
-            100.0 * crb / rate.abs(),
-            1e3 * tau_c,
+            "  reachable 1 s after the knot from `mass` (error RMS {:.2} kg, correlation time {:.0} ms): σ ≈ {:.2} kg/s \
+             ({:.2} %)",
+            noise.sigma,
+            1e3 * noise.tau_c,
             from_mass,
             100.0 * from_mass / rate.abs()
         );
         // The bound of any fit of the heave equation (the information in
         // the heave given the pitch, every coefficient's value and rate
-        // unknown, see `heave_equation_bound`) on this run's signals,
-        // noise-free, with the knot's time given and not.
+        // unknown, see `HeaveBound`) on this run's signals, noise-free,
+        // with the knot's time given and not.
         let clean = live(dof, 0.0, 1e-3, &[]);
+        let bound = HeaveBound::new(&clean, dof, Event::Knot, KNOT_DATA_BEFORE, 2.0);
         let pct = |b: f64| 100.0 * b / rate.abs();
         for window in [1.0, 1.5, 2.0] {
-            let known = heave_equation_bound(
-                &clean,
-                dof,
-                KNOT_DATA_BEFORE,
-                window,
-                Nuisance::Coefficients,
-            );
-            let unknown =
-                heave_equation_bound(&clean, dof, KNOT_DATA_BEFORE, window, Nuisance::AndKnot);
+            let of = |nuisance| bound.rate(window, &knot_model(dof, nuisance, false));
+            let (known, unknown) = (of(Nuisance::Coefficients), of(Nuisance::AndKnot));
             let coupling = if dof == 2 {
-                let b = heave_equation_bound(
-                    &clean,
-                    dof,
-                    KNOT_DATA_BEFORE,
-                    window,
-                    Nuisance::CouplingRatesKnown,
-                );
+                let b = of(Nuisance::CouplingRatesKnown);
                 format!(", with the coupling's rates known {:.2} %", pct(b))
             } else {
                 String::new()
@@ -790,8 +948,12 @@ fn probe_design(ratio: f64, level: f64, rate: f64) -> Option<ProbeDesign> {
         std::panic::catch_unwind(|| run_real(&stand(dof, noise), &probe, 1e-3, T_END, 1.0)).ok()
     };
     let (two, one, noisy) = (run(2, 0.0)?, run(1, 0.0)?, run(2, NOISE)?);
-    let bound = |r: &Record, dof: i32, window: f64, nuisance: Nuisance| {
-        heave_equation_bound(r, dof, KNOT_DATA_BEFORE, window, nuisance) / rate
+    let (b2, b1) = (
+        HeaveBound::new(&two, 2, Event::Knot, KNOT_DATA_BEFORE, 1.5),
+        HeaveBound::new(&one, 1, Event::Knot, KNOT_DATA_BEFORE, 1.0),
+    );
+    let bound = |b: &HeaveBound, dof: i32, window: f64, nuisance: Nuisance| {
+        b.rate(window, &knot_model(dof, nuisance, false)) / rate
     };
     let (max, _, _) = noisy.mass_errors(W0, W1);
     let i = noisy
@@ -800,13 +962,13 @@ fn probe_design(ratio: f64, level: f64, rate: f64) -> Option<ProbeDesign> {
         .expect("sample");
     Some(ProbeDesign {
         two: [
-            bound(&two, 2, 1.0, Nuisance::Coefficients),
-            bound(&two, 2, 1.0, Nuisance::AndKnot),
-            bound(&two, 2, 1.5, Nuisance::AndKnot),
+            bound(&b2, 2, 1.0, Nuisance::Coefficients),
+            bound(&b2, 2, 1.0, Nuisance::AndKnot),
+            bound(&b2, 2, 1.5, Nuisance::AndKnot),
         ],
         one: [
-            bound(&one, 1, 1.0, Nuisance::Coefficients),
-            bound(&one, 1, 1.0, Nuisance::AndKnot),
+            bound(&b1, 1, 1.0, Nuisance::Coefficients),
+            bound(&b1, 1, 1.0, Nuisance::AndKnot),
         ],
         knot: noisy.knot[noisy.t.len() - 1] - T_IGNITION,
         max,
@@ -817,7 +979,7 @@ fn probe_design(ratio: f64, level: f64, rate: f64) -> Option<ProbeDesign> {
 /// The heave equation's bound at 1 s after the knot over probe designs
 /// (`probe_frequency_ratio` × `probe_level`, the ranges' edges 0.97 and
 /// 1.03 and level 10 among them): each design's own noise-free
-/// closed-loop run (its signals in [`heave_equation_bound`]), 2-DOF and
+/// closed-loop run (its signals in [`HeaveBound`]), 2-DOF and
 /// 1-DOF, and the same design on the 2-DOF stand with noise (the knot
 /// found, the max of `mass` from 2 s after ignition, `mass_rate` 1 s after
 /// ignition). The ratio sets the beat over which Ṁ is told from the
@@ -1201,34 +1363,125 @@ impl ChunkBounds {
 /// Noise seeds of the regressive burn's rate figures.
 const REGRESSIVE_SEEDS: i32 = 4;
 
+/// The times of the regressive burn's rate bounds: 2 s and 3 s after
+/// ignition, 1 s, 2 s and 5 s after the chunk.
+const BOUND_TIMES: [f64; 5] = [
+    T_IGNITION + 2.0,
+    T_IGNITION + 3.0,
+    T_CHUNK + 1.0,
+    T_CHUNK + 2.0,
+    T_CHUNK + 5.0,
+];
+
+/// The heave equation's bounds of the rate ([`HeaveBound`]) on the
+/// regressive burn with the chunk, from its noise-free run `clean`,
+/// relative to the true rate: after ignition with M̈ unknown (the profile
+/// not given), built to `REACH` after it; after the chunk (its timing
+/// known) with the data from `pre` before it, built to `REACH` after it.
+/// Later than `REACH` the bounds are below those at `REACH` (more data,
+/// the same unknowns): taken there.
+struct RegressiveBounds<'a> {
+    clean: &'a Record,
+    dof: i32,
+    knot: HeaveBound,
+    chunk: [HeaveBound; 2],
+}
+
+const REACH: f64 = 5.0;
+
+impl<'a> RegressiveBounds<'a> {
+    fn of(clean: &'a Record, dof: i32, pre: [f64; 2]) -> Self {
+        RegressiveBounds {
+            clean,
+            dof,
+            knot: HeaveBound::new(clean, dof, Event::Knot, KNOT_DATA_BEFORE, REACH),
+            chunk: pre.map(|pre| HeaveBound::new(clean, dof, Event::Chunk, pre, REACH)),
+        }
+    }
+
+    fn true_rate(&self, t: f64) -> f64 {
+        let r = self.clean;
+        let i = r.idx(t - 5e-4, t + 5e-4).next().expect("sample");
+        (r.true_mass[i + 100] - r.true_mass[i - 100]) / (r.t[i + 100] - r.t[i - 100])
+    }
+
+    /// At `t` after ignition: M̈ unknown with the knot's time given and
+    /// unknown, and the linear model's (knot unknown) for contrast.
+    fn ignition(&self, t: f64) -> [f64; 3] {
+        let w = (t - T_IGNITION).min(REACH);
+        let of = |nuisance, curving| {
+            self.knot.rate(w, &knot_model(self.dof, nuisance, curving)) / self.true_rate(t).abs()
+        };
+        [
+            of(Nuisance::Coefficients, true),
+            of(Nuisance::AndKnot, true),
+            of(Nuisance::AndKnot, false),
+        ]
+    }
+
+    /// At `t` after the chunk, with the data from each `pre` before it:
+    /// [M's step and change of rate unknown (the other coefficients
+    /// continuing through it), every coefficient's change of rate too,
+    /// every coefficient's step too ([`chunk_model`])] (the values, rates
+    /// before it, M̈ and the state unknown throughout).
+    fn chunk(&self, t: f64) -> [[f64; 3]; 2] {
+        let w = (t - T_CHUNK).min(REACH);
+        let terms = if self.dof == 1 { 2 } else { 4 };
+        let mut m_only: Vec<Unknown> = (0..terms)
+            .flat_map(|k| [Unknown::Value(k), Unknown::RateBefore(k)])
+            .collect();
+        m_only.extend([
+            Unknown::Step(0),
+            Unknown::Rate(0),
+            Unknown::Curvature,
+            Unknown::State(0),
+            Unknown::State(1),
+        ]);
+        let mut every = m_only.clone();
+        every.extend((1..terms).map(Unknown::Rate));
+        let all = chunk_model(self.dof);
+        let rate = self.true_rate(t).abs();
+        self.chunk
+            .each_ref()
+            .map(|b| [&m_only, &every, &all].map(|m| b.rate(w, m) / rate))
+    }
+}
+
+/// `mass_rate`'s relative error at the sample `i` against the true dM/dt
+/// (a central difference over 0.2 s of the stand's mass, clear of the
+/// chunk: exact to the profile's third derivative).
+fn rate_error(r: &Record, i: usize) -> f64 {
+    let k = 100;
+    let true_rate = (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k]);
+    r.mass_rate[i] / true_rate - 1.0
+}
+
 /// `mass_rate` against the true dM/dt on the regressive burn with the
-/// chunk (a central difference over 0.2 s of the stand's mass, clear of the
-/// chunk: exact to the profile's third derivative): the worst relative
-/// error from 1 s, 2 s and 6 s after ignition to the chunk, from the
-/// curvature's switch-on (`on`: the equation fit taking M̈, see
-/// `rate::EquationRate`, or the growing quadratic, `rate::Curvature`) to
-/// the chunk, 1-5 s after the chunk (the rate's step at the chunk learnt) and
-/// from 5 s after it to 1 s before burnout.
+/// chunk ([`rate_error`]): the worst relative error from 1 s, 2 s and 6 s
+/// after ignition to the chunk, from the curvature's switch-on (`on`: the
+/// equation fit taking M̈, see `rate::EquationRate`, or the growing
+/// quadratic, `rate::Curvature`) to the chunk, 1-5 s after the chunk (the
+/// rate's step at the chunk learnt) and from 5 s after it to 1 s before
+/// burnout; where the worst from 2 s after ignition, 1-5 s after the chunk
+/// and from 5 s after it fall (`*_at`, s).
 struct RegressiveRate {
     from1: f64,
     from2: f64,
+    from2_at: f64,
     before: f64,
     on: f64,
     from_on: f64,
     settling: f64,
+    settling_at: f64,
     after: f64,
+    after_at: f64,
 }
 
 fn regressive_rate_errors(r: &Record) -> RegressiveRate {
-    let k = 100;
     let rate_err = |t0: f64, t1: f64| {
         r.idx(t0, t1)
-            .map(|i| {
-                let true_rate =
-                    (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k]);
-                ((r.mass_rate[i] - true_rate) / true_rate).abs()
-            })
-            .fold(0.0, f64::max)
+            .map(|i| (rate_error(r, i).abs(), r.t[i]))
+            .fold((0.0, t0), |w, e| if e.0 > w.0 { e } else { w })
     };
     // The switch-on: the first one-step jump of `mass_rate` of more than
     // 2 kg/s (the equation fit's M̈ taken, or the growing quadratic's rate;
@@ -1239,29 +1492,38 @@ fn regressive_rate_errors(r: &Record) -> RegressiveRate {
         .idx(T_IGNITION + 2.0, T_CHUNK)
         .find(|&i| (r.mass_rate[i] - r.mass_rate[i - 1]).abs() > 2.0)
         .map_or(T_CHUNK, |i| r.t[i]);
+    let (from2, from2_at) = rate_err(T_IGNITION + 2.0, T_CHUNK - 0.1);
+    let (settling, settling_at) = rate_err(T_CHUNK + 1.0, T_CHUNK + 5.0);
+    let (after, after_at) = rate_err(T_CHUNK + 5.0, W1 - 1.0);
     RegressiveRate {
-        from1: rate_err(T_IGNITION + 1.0, T_CHUNK - 0.1),
-        from2: rate_err(T_IGNITION + 2.0, T_CHUNK - 0.1),
-        before: rate_err(T_IGNITION + 6.0, T_CHUNK - 0.1),
+        from1: rate_err(T_IGNITION + 1.0, T_CHUNK - 0.1).0,
+        from2,
+        from2_at,
+        before: rate_err(T_IGNITION + 6.0, T_CHUNK - 0.1).0,
         on,
-        from_on: rate_err(on + 0.05, T_CHUNK - 0.1),
-        settling: rate_err(T_CHUNK + 1.0, T_CHUNK + 5.0),
-        after: rate_err(T_CHUNK + 5.0, W1 - 1.0),
+        from_on: rate_err(on + 0.05, T_CHUNK - 0.1).0,
+        settling,
+        settling_at,
+        after,
+        after_at,
     }
 }
 
 fn print_regressive_rate_errors(seed: i32, e: &RegressiveRate) {
     println!(
-        "mass_rate (regressive burn, seed {seed}): worst to the chunk {:.1} % from 1 s after ignition, {:.1} % from 2 s, \
-         {:.1} % from 6 s ({:.1} % from the curvature's switch-on at {:.2} s); {:.1} % 1-5 s after the chunk, \
-         {:.1} % from 5 s after it to 1 s before burnout (target 2 %)",
+        "mass_rate (regressive burn, seed {seed}): worst to the chunk {:.1} % from 1 s after ignition, {:.1} % from 2 s \
+         (at {:.2} s), {:.1} % from 6 s ({:.1} % from the curvature's switch-on at {:.2} s); {:.1} % 1-5 s after the \
+         chunk (at {:.2} s), {:.1} % from 5 s after it to 1 s before burnout (at {:.2} s; target 2 %)",
         100.0 * e.from1,
         100.0 * e.from2,
+        e.from2_at,
         100.0 * e.before,
         100.0 * e.from_on,
         e.on,
         100.0 * e.settling,
-        100.0 * e.after
+        e.settling_at,
+        100.0 * e.after,
+        e.after_at
     );
 }
 
@@ -1356,8 +1618,7 @@ fn tabulated_burn_and_a_chunk() {
     // The correction's noise, computed: over T_c the curvature's variance
     // is e₂·S/T_c⁵ (`window_fit_energies`; S the density of the mass's
     // error, 2σ²τ_c from the chunk-free run), the line's slope's e₁·S/T³.
-    let (sigma, tau_c, _) = rate_scatter_from_mass(&tabulated, W0, W1, 1.0);
-    let density = 2.0 * sigma * sigma * tau_c;
+    let density = mass_noise(&tabulated, W0, W1).density;
     let [line_energy, curvature_energy] = window_fit_energies();
     let line_sd = (density * line_energy / rate_memory.powi(3)).sqrt();
     let correction_sd =
@@ -1377,9 +1638,8 @@ fn tabulated_burn_and_a_chunk() {
     // quadratic with uniform weights over the L seconds since its data
     // start has the rate's variance 192·S/L³ at the present (S of the
     // mass's error from 3 s to 15 s after ignition, quieter than the run's).
-    let (sigma_early, tau_early, _) =
-        rate_scatter_from_mass(&tabulated, T_IGNITION + 3.0, T_IGNITION + 15.0, 1.0);
-    let density_early = 2.0 * sigma_early * sigma_early * tau_early;
+    let early = mass_noise(&tabulated, T_IGNITION + 3.0, T_IGNITION + 15.0);
+    let (density_early, tau_early) = (early.density, early.tau_c);
     let (_, rate_early) = lag_at(T_IGNITION + 4.0);
     let growing_sd = |l: f64| 100.0 * (192.0 * density_early / l.powi(3)).sqrt() / rate_early.abs();
     println!(
@@ -1402,7 +1662,7 @@ fn tabulated_burn_and_a_chunk() {
     };
     let t_after = T_CHUNK + CHUNK_DURATION + 0.15;
     let (free_rate, chunk_rate) = (rate_of(&tabulated, t_after), rate_of(&r, t_after));
-    let anchored = (3.0 * density).sqrt();
+    let anchored = anchored_line_sd(density, 1.0);
     println!(
         "  the stand's rate after the chunk: {chunk_rate:.2} kg/s against {free_rate:.2} kg/s without it ({:+.1} %); a \
          line from the chunk over 1 s of `mass` (computed): σ {anchored:.2} kg/s, {:.1} % of the rate",
@@ -1413,8 +1673,8 @@ fn tabulated_burn_and_a_chunk() {
     // line free in level and slope over the L seconds after it (the step's
     // own error in the level) has σ = √(12·S'/L³), S' the density of the
     // mass's error 0.3-5 s after the chunk.
-    let (sigma_post, tau_post, _) = rate_scatter_from_mass(&r, T_CHUNK + 0.3, T_CHUNK + 5.0, 1.0);
-    let density_post = 2.0 * sigma_post * sigma_post * tau_post;
+    let post = mass_noise(&r, T_CHUNK + 0.3, T_CHUNK + 5.0);
+    let (density_post, tau_post) = (post.density, post.tau_c);
     let post_sd = |l: f64| 100.0 * (12.0 * density_post / l.powi(3)).sqrt() / chunk_rate.abs();
     println!(
         "  a free line after the chunk (computed, S' = {density_post:.2} kg²·s 0.3-5 s after it, τ_c {:.0} ms): σ \
@@ -1510,11 +1770,17 @@ fn tabulated_burn_and_a_chunk() {
     let e1 = regressive_rate_errors(&r1);
     print!("1-DOF: ");
     print_regressive_rate_errors(1, &e1);
+    // The seeds' errors at the bounds' times (below).
+    let errors_at = |r: &Record| {
+        BOUND_TIMES.map(|t| rate_error(r, r.idx(t - 5e-4, t + 5e-4).next().expect("sample")))
+    };
+    let mut errors = vec![errors_at(&r)];
     let mut all = vec![e];
     for seed in 2..=REGRESSIVE_SEEDS {
         let r = live(2, NOISE, 1e-3, &regressive(seed, true));
         let e = regressive_rate_errors(&r);
         print_regressive_rate_errors(seed, &e);
+        errors.push(errors_at(&r));
         all.push(e);
     }
     let worst = |f: fn(&RegressiveRate) -> f64| all.iter().map(f).fold(0.0, f64::max);
@@ -1560,6 +1826,180 @@ fn tabulated_burn_and_a_chunk() {
     // 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
     assert!(e1.before < 0.02 && e1.from1 < 0.026);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
+    // The information limit of each window: the heave equation's bounds
+    // on the noise-free runs' signals (`RegressiveBounds`), beside the
+    // errors there, of the noise-free runs and of the seeds, and where the
+    // windows' worst errors fall.
+    let clean = [2, 1].map(|dof| live(dof, 0.0, 1e-3, &regressive(1, true)));
+    let pre = [curvature_memory, 2.0 * curvature_memory];
+    let bounds = [
+        RegressiveBounds::of(&clean[0], 2, pre),
+        RegressiveBounds::of(&clean[1], 1, pre),
+    ];
+    let clean_errors = clean
+        .each_ref()
+        .map(|r| (errors_at(r), regressive_rate_errors(r)));
+    let pct = |x: f64| 100.0 * x;
+    println!(
+        "  the rate's information limit (Cramér–Rao of the heave equation, its unknowns, the noise-free run's \
+         signals; σ in % of the true rate) beside `mass_rate`'s error there (noise-free; seeds 1-{REGRESSIVE_SEEDS} on \
+         2-DOF, seed 1 on 1-DOF):"
+    );
+    for (d, b) in bounds.iter().enumerate() {
+        let dof = b.dof;
+        let seeds: Vec<[f64; 5]> = if dof == 2 {
+            errors.clone()
+        } else {
+            vec![errors_at(&r1)]
+        };
+        let beside = |j: usize| {
+            let noisy: Vec<String> = seeds.iter().map(|e| format!("{:+.2}", pct(e[j]))).collect();
+            format!(
+                "error {:+.2} % noise-free, {} %",
+                pct(clean_errors[d].0[j]),
+                noisy.join(" / ")
+            )
+        };
+        for (j, &t) in BOUND_TIMES.iter().enumerate() {
+            if t < T_CHUNK {
+                let [given, unknown, linear] = b.ignition(t);
+                println!(
+                    "  {dof}-DOF {:.0} s after ignition, M̈ unknown: σ ≥ {:.2} % with the knot's time given, {:.2} % \
+                     without (a constant rate: {:.2} %) | {}",
+                    t - T_IGNITION,
+                    pct(given),
+                    pct(unknown),
+                    pct(linear),
+                    beside(j)
+                );
+            } else {
+                let [near, far] = b.chunk(t);
+                println!(
+                    "  {dof}-DOF {:.0} s after the chunk (its timing known), the data from {} s before it: σ ≥ {:.2} % \
+                     with M's step and change of rate unknown, {:.2} % with every coefficient's change of rate, {:.2} % \
+                     with every coefficient's step too ({} s before: {:.2} / {:.2} / {:.2} %) | {}",
+                    t - T_CHUNK,
+                    pre[0],
+                    pct(near[0]),
+                    pct(near[1]),
+                    pct(near[2]),
+                    pre[1],
+                    pct(far[0]),
+                    pct(far[1]),
+                    pct(far[2]),
+                    beside(j)
+                );
+            }
+        }
+    }
+    // Where each window's worst falls, the seeds' and the noise-free
+    // run's, with the bound there (from 2 s after ignition: M̈ and the
+    // knot unknown; after the chunk: M's step and change of rate, and
+    // every coefficient's change of rate; later than 5 s after either,
+    // the bound at 5 s, which is above it).
+    let seeds_worst = |f: fn(&RegressiveRate) -> (f64, f64)| {
+        all.iter()
+            .enumerate()
+            .map(|(k, e)| (f(e), k + 1))
+            .fold(((0.0, 0.0), 0), |w, x| if x.0 .0 > w.0 .0 { x } else { w })
+    };
+    let b2 = &bounds[0];
+    type Window = fn(&RegressiveRate) -> (f64, f64);
+    let windows: [(&str, Window); 3] = [
+        ("from 2 s after ignition to the chunk", |e| {
+            (e.from2, e.from2_at)
+        }),
+        ("1-5 s after the chunk", |e| (e.settling, e.settling_at)),
+        ("from 5 s after the chunk to 1 s before burnout", |e| {
+            (e.after, e.after_at)
+        }),
+    ];
+    let bound_at = |t: f64| -> [f64; 2] {
+        if t < T_CHUNK {
+            [b2.ignition(t)[1], f64::NAN]
+        } else {
+            let [near, _] = b2.chunk(t);
+            [near[0], near[1]]
+        }
+    };
+    for (w, (name, f)) in windows.iter().enumerate() {
+        let ((worst, at), seed) = seeds_worst(*f);
+        let (clean_worst, clean_at) = f(&clean_errors[0].1);
+        let [b, b_every] = bound_at(at);
+        let every = if b_every.is_nan() {
+            String::new()
+        } else {
+            format!(
+                " ({:.2} % with every coefficient's change of rate)",
+                pct(b_every)
+            )
+        };
+        println!(
+            "  2-DOF worst {name}: {:.2} % at {at:.2} s (seed {seed}), the bound there {:.2} %{every}; noise-free \
+             {:.2} % at {clean_at:.2} s",
+            pct(worst),
+            pct(b),
+            pct(clean_worst)
+        );
+        // On every seed the window's worst is above 5 times the bound
+        // where it falls (but 1-5 s after the chunk, see below), and the
+        // noise-free run misses by more than half the seeds' worst: a bias
+        // of the estimator's model (present without noise), not its noise.
+        let ratios: Vec<f64> = all
+            .iter()
+            .map(|e| {
+                let (err, at) = f(e);
+                err / bound_at(at)[0]
+            })
+            .collect();
+        let (least, most) = ratios
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        println!("    each seed's worst {least:.1}-{most:.1} times the bound where it falls");
+        if w != 1 {
+            assert!(least > 5.0, "{name}: {least:.1} times the bound");
+        }
+        assert!(
+            clean_worst > 0.5 * worst,
+            "{name}: noise-free {clean_worst:.4}"
+        );
+    }
+    // The bounds' findings, asserted (each a deterministic computation on
+    // the noise-free run's signals; the margins are those of the
+    // statements, 20 % and more):
+    // * 2 s after ignition on the coupled stand, M̈ and the knot's time
+    //   unknown (the estimator is told neither), σ ≥ 0.81 %: above 2 %/3,
+    //   2 % on every sample from 2 s after ignition is beyond any
+    //   estimator of the heave equation (0.57 % with the knot's time
+    //   given; 0.35 % by 3 s). The window's worst falls 3.6-4.5 s after
+    //   ignition, just before the equation fit's F test takes M̈, where the
+    //   bound is about 0.1 %: that miss is the estimator's lag (19-28× the
+    //   bound; noise-free 2.0 %).
+    // * 1 s after the chunk (its timing known, 2.4 s of data before it)
+    //   σ ≥ 1.09 % with only M's step and change of rate unknown, 3.4 % with
+    //   every coefficient's change of rate (the stand's all change: they
+    //   follow the burned mass), 23 % with their steps too: above 2 %/3, 2 %
+    //   at 1 s after the chunk is beyond any estimator. The window's worst
+    //   falls there (36.0 s on three seeds, 3.0-3.1× the first bound; seed
+    //   3's at 38.5 s, 8.7×) and the noise-free run misses by 3.3 %: the
+    //   line's and the quadratic's memory of the rate before the chunk. By
+    //   2 s 0.54 % / 1.10 %, by 5 s 0.16 % / 0.23 %.
+    // * From 5 s after the chunk the bound is below 0.25 % (at 5 s with
+    //   every coefficient's change of rate unknown; half 2 %/3) and the
+    //   worst 10-13× it (noise-free 1.1 %: the curvature correction's bias
+    //   from the profile's third derivative, which the table's cubic
+    //   pieces change at each of its points, 6 s apart): the estimator's.
+    let third = 0.02 / 3.0;
+    assert!(b2.ignition(T_IGNITION + 2.0)[1] > third);
+    let [near, _] = b2.chunk(T_CHUNK + 1.0);
+    assert!(near[0] > third && near[1] > third);
+    assert!(clean_errors[0].0[2].abs() > 2.0 * near[0]);
+    let [near5, _] = b2.chunk(T_CHUNK + 5.0);
+    assert!(near5[1] < 0.5 * third);
+    // 1-DOF: 1 s after the chunk the bound is 0.41 % against the noise-free
+    // run's 2.1 % (the same memory of the old rate): the estimator's.
+    let [near1, _] = bounds[1].chunk(T_CHUNK + 1.0);
+    assert!(clean_errors[1].0[2].abs() > 3.0 * near1[0]);
     // The step is detected 79 ms after the event here (79 ms on every seed
     // of `chunk_detection_over_noise_seeds`; 69 or 89 ms with the tests on
     // the other grid times, `change_point::TEST_EVERY`) and `mass` jumps by

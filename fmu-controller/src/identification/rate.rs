@@ -1340,6 +1340,10 @@ const _: () = assert!(KNOT_LAG_MAX + KNOT_GRID < REFIT_AGE);
 /// mass fit's default memories): the equation fit's mass before the knot
 /// from them alone (see the module documentation).
 const KNOT_PRE_SPAN: f64 = 0.5;
+/// The data the equation fit has before the knot, s: from the
+/// refinement's earliest candidate (`REFINE_SPAN` before the knot),
+/// `KNOT_PRE_SPAN` more (the margins aside).
+pub const KNOT_DATA_BEFORE: f64 = REFINE_SPAN + KNOT_PRE_SPAN;
 
 impl<const N: usize> IvFit<N> {
     /// Re-fits with every coefficient constant before a knot `age` ago:
