@@ -857,21 +857,21 @@ impl Knot {
             }
             Some((k, self.integrated_residual(&self.knotted(k), tc, from)))
         };
-        let least = |c: &(i32, (usize, f64)), d: &(i32, (usize, f64))| c.1 .1.total_cmp(&d.1 .1);
-        let search = |js: &mut dyn Iterator<Item = i32>| {
-            js.filter_map(|j| criterion(j).map(|c| (j, c)))
-                .min_by(least)
-        };
-        let Some((j0, coarse)) = search(&mut (-n / 4..=n).step_by(REFINE_COARSE)) else {
+        let coarse = (-n / 4..=n)
+            .step_by(REFINE_COARSE)
+            .filter_map(|j| criterion(j).map(|c| (j, c)))
+            .min_by(|c, d| c.1 .1.total_cmp(&d.1 .1));
+        let Some(coarse) = coarse else {
             return self.sample_at(detected);
         };
-        let m = REFINE_COARSE as i32 - 1;
-        let fine = search(&mut (j0 - m..=j0 + m).filter(|&j| j != j0 && (-n / 4..=n).contains(&j)));
-        let best = match fine {
-            Some((_, c)) if c.1 < coarse.1 => c,
-            _ => coarse,
+        let inside = |j: i32| {
+            if (-n / 4..=n).contains(&j) {
+                criterion(j)
+            } else {
+                None
+            }
         };
-        Some(best.0)
+        Some(finer(coarse, REFINE_COARSE as i32, &[1], inside).1 .0)
     }
 
     /// The least sum of squares of [`EquationRate`]'s integrals with the
@@ -1039,25 +1039,40 @@ impl Knot {
             return None;
         }
         let tc = self.samples[best.0].t;
-        let (mut found, mut span) = ((0, best), (LATE_GRID / REFINE_STEP).round() as i32);
-        for step in LATE_STAGES {
-            let j0 = found.0;
-            let stage = (1..span / step).flat_map(|i| [j0 - i * step, j0 + i * step]);
-            let least_j = |c: &(i32, (usize, f64)), d: &(i32, (usize, f64))| least(&c.1, &d.1);
-            let stage = stage
-                .filter_map(|j| candidate(tc + j as f64 * REFINE_STEP).map(|c| (j, c)))
-                .min_by(least_j);
-            if let Some(c) = stage.filter(|c| c.1 .1 < found.1 .1) {
-                found = c;
-            }
-            span = step;
-        }
-        let (k, s_k) = found.1;
+        let span = (LATE_GRID / REFINE_STEP).round() as i32;
+        let (_, (k, s_k)) = finer((0, best), span, &LATE_STAGES, |j| {
+            candidate(tc + j as f64 * REFINE_STEP)
+        });
         let recorded: Vec<[f64; NP]> = self.samples.iter().map(|s| s.phi).collect();
         let (s_0, batches) = self.residual_coupled(&recorded, t, from);
         let variance = s_k / ((4 * batches).saturating_sub(NP).max(1) as f64);
         (s_0 - s_k > KNOT_Z * KNOT_Z * variance).then(|| self.samples[k].t)
     }
+}
+
+/// A coarse search's best `found` (index j, (sample, criterion)) refined
+/// in `stages` ever finer: at a stage of step s, the indices j ± i·s for
+/// 0 < i·s < the previous stage's step (the first's `span`), the least
+/// `criterion` among them taken where below the best so far (the first of
+/// equals, in the order j − s, j + s, j − 2s, ...).
+fn finer(
+    mut found: (i32, (usize, f64)),
+    mut span: i32,
+    stages: &[i32],
+    mut criterion: impl FnMut(i32) -> Option<(usize, f64)>,
+) -> (i32, (usize, f64)) {
+    for &step in stages {
+        let j0 = found.0;
+        let stage = (1..span / step)
+            .flat_map(|i| [j0 - i * step, j0 + i * step])
+            .filter_map(|j| criterion(j).map(|c| (j, c)))
+            .min_by(|c, d| c.1 .1.total_cmp(&d.1 .1));
+        if let Some(c) = stage.filter(|c| c.1 .1 < found.1 .1) {
+            found = c;
+        }
+        span = step;
+    }
+    found
 }
 
 /// [`Knot::residual_coupled`] for [`Knot::late_knot`]'s candidates from
