@@ -815,66 +815,43 @@ fn mass_rate_follows_the_burn() {
             met(worst6[k])
         );
     }
-    // The figures over noise seeds 1-12 in these comments are those
-    // `mass_rate_over_noise_seeds` (ignored: 24 runs) prints; it asserts
-    // these bounds on each seed. Those of diagnoses not kept (the
-    // statistics, the alternatives, the forced knot) were measured with
-    // the probe scaled by the drive amplitude itself, before
-    // `identification::PROBE_SCALE_CYCLES`.
-    // 2-DOF: not met from 1 s after ignition, met from 2 s. Not reachable
-    // at 1 s by any fit of the heave equation: its Cramér–Rao bound there
-    // (printed: every coefficient's value and rate unknown, the pitch
-    // known exactly) is σ ≥ 1.42 % with the knot's time given, 2.86 %
-    // without, where a 2 % target would want σ below a third of it; with
-    // the coupling terms' rates known it is 0.54 %. The coupling's rates
-    // are told from Ṁ by the ω² difference between the tones, i.e. over
-    // the probe's beat, 2π/(0.07ω) = 1.3 s: at 1.5 s the bound is 0.48 %
-    // (0.63 %), at 2 s 0.13 % (0.14 %). No other probe within the ranges
-    // brings it below 0.97 % at 1 s on a run that keeps the mass target
-    // (`rate_bound_over_probe_designs`). The detector does not fire: it is
-    // armed 0.4 s before ignition, after 2 s of learning while the fits
-    // still converge, and the r̂ it learns then is the mass fit's slow
-    // wander (about ±100 at a 0.2 s lag, a period near 1 s), not noise:
-    // the learnt scatter is 50, the steady one about 10, and the
-    // ignition's r̂ reaches -190 there. After ignition the coupling fit,
-    // spanning the kink with its line model, moves its coupling terms, and
-    // the mass fit's M first follows the burn, then stalls (printed: the
-    // error of `mass` +0.38 % 1 s after ignition), and the line through
-    // `mass` carries the swing. The knot is found after the fact when the
-    // mass has moved by 1 % (1.39 s after ignition), on the coupling fit's
-    // whole equation (see `rate.rs`; on the mass equation, its known side
-    // carrying the coupling fit's estimates across the knot, the minimum
-    // fell 135-185 ms early), and all fits re-fitted with it: over noise
-    // seeds 1-12 the knot 12 ms early to 20 ms late (its statistic
-    // 638-1264 against the threshold 64; 313 searches forced once a second
-    // on the runs without ignition of `knot_false_alarms_without_ignition`,
-    // a diagnosis not kept, gave at most 42). Searched earlier (every
-    // 0.1 s, seeds 1-3, a diagnosis) the statistic passes 64 0.3-0.4 s
-    // after ignition, but its minimum is not yet the knot (seed 2: 180-200 ms
-    // early through 0.5 s after ignition): the knot's time trades against
-    // the coupling terms' rates as Ṁ does (the bound's 2.86 % against
-    // 1.42 % with it given). Searched once `mass` has moved 0.4 % (0.53-
-    // 0.57 s after ignition) instead of 1 %, the knot fell 189 ms early to
-    // 45 ms late over seeds 1-12 and the re-fit with it, done once (the
-    // fits keep no copy to re-fit from), left `mass_rate` 2-36 % off at
-    // 1 s and up to 6.9 % at 2 s; at 0.5 % (0.64-0.68 s) 45 ms early to
-    // 62 ms late, 2-25 % and 3.1 %. Until then `mass_rate` is the
-    // line's: from 1 s after ignition worst 79.9-80.4 %; 1.5 s after
-    // ignition, the equation fit's from the late knot, within 0.0-1.9 %;
-    // from 2 s worst 0.72-1.48 %, from 6 s 0.72-1.48 % (the steady burn's;
-    // the growing quadratic's from 4.5 s after the knot's re-fit, the
-    // line's with the correction from 15 s, see `rate::Curvature`; with
-    // the line after 5.7 s and no growing quadratic, the equation fit
-    // (its rate constant) held on instead gave 0.45-0.99 %, 0.02-0.03 % on
-    // the 1-DOF stand, but 6.4 % on the regressive burn, whose curvature
-    // it lags otherwise than the line whose lag the correction adds back).
-    // Asserted on
-    // each seed (`mass_rate_over_noise_seeds`) and here: the knot within
-    // 50 ms (1.5× the twelve's worst; 50 ms is 2.5 % of the rate at 2 s by
-    // R·δt/(t − t_k)), the worst from 2 s and from 6 s below the 2 %
-    // target (the twelve's worst 1.48 %, their scatter 0.25 %: two of
-    // those beyond it), and the finding: the bound at 1 s with the knot's
-    // time given above half the target (a 2σ draw beyond it).
+    // Figures over noise seeds 1-12: `mass_rate_over_noise_seeds` (ignored,
+    // 24 runs), which asserts these bounds on each seed; those marked
+    // "diagnosis" or "tried" were measured with the probe scaled by the
+    // drive amplitude itself, before `identification::PROBE_SCALE_CYCLES`.
+    //
+    // 2-DOF: not met from 1 s after ignition, met from 2 s. At 1 s beyond
+    // any fit of the heave equation (printed: σ ≥ 1.42 % with the knot's
+    // time given, 2.86 % without, against 2 %/3; 0.54 % with the coupling
+    // terms' rates known, which are told from Ṁ over the probe's beat,
+    // 2π/(0.07ω) = 1.3 s; no probe within the ranges that keeps the mass
+    // target brings it below 0.97 %, `rate_bound_over_probe_designs`). The
+    // detector does not fire (armed 0.4 s before ignition, its learnt r̂
+    // is the mass fit's slow wander: scatter 50 against a steady 10,
+    // ignition's r̂ −190); the mass fit's M follows the burn, then stalls
+    // (+0.38 % 1 s after ignition) and the line carries the swing. The
+    // knot is found after the fact, the mass moved by 1 % (1.39 s after
+    // ignition), on the coupling fit's whole equation, and all fits
+    // re-fitted: knot 12 ms early to 20 ms late (statistic 638-1264
+    // against 64). `mass_rate` from 1 s worst 79.9-80.4 %, 1.5 s after
+    // ignition within 0.0-1.9 %, from 2 s and from 6 s worst 0.72-1.48 %.
+    // Diagnoses and tried, not kept:
+    // * knot on the mass equation: minimum 135-185 ms early;
+    // * 313 searches forced once a second without ignition
+    //   (`knot_false_alarms_without_ignition`'s runs): statistic ≤ 42;
+    // * searched every 0.1 s (seeds 1-3): passes 64 0.3-0.4 s after
+    //   ignition, its minimum 180-200 ms early through 0.5 s (the knot's
+    //   time trades against the coupling rates, 2.86 % against 1.42 %);
+    // * searched at 0.4 % moved (0.53-0.57 s): knot −189/+45 ms, the
+    //   single re-fit leaves `mass_rate` 2-36 % off at 1 s, 6.9 % at 2 s;
+    //   at 0.5 % (0.64-0.68 s): −45/+62 ms, 2-25 %, 3.1 %;
+    // * the equation fit's constant rate held on after 5.7 s, no growing
+    //   quadratic: from 6 s 0.45-0.99 % (1-DOF 0.02-0.03 %), but 6.4 % on
+    //   the regressive burn.
+    // Asserted: the knot within 50 ms (1.5× the twelve's worst; 2.5 % of
+    // the rate at 2 s by R·δt/(t − t_k)); from 2 s and 6 s below 2 % (worst
+    // 1.48 %, scatter 0.25 %); the bound at 1 s, knot given, above half
+    // the target (a 2σ draw beyond it).
     assert!(worst2[0] < 0.02, "2-DOF worst from 2 s {:.3}", worst2[0]);
     assert!(worst6[0] < 0.02, "2-DOF worst from 6 s {:.3}", worst6[0]);
     assert!(
@@ -887,35 +864,26 @@ fn mass_rate_follows_the_burn() {
         "2-DOF bound at 1 s {:.4}",
         bound1[0][0]
     );
-    // 1-DOF: met from 1 s after ignition on each of noise seeds 1-12. The
-    // knot is found on its 20 ms grid, its time refined on the mass
-    // equation's integrals (the model exact for a knot at the candidate:
-    // each coefficient constant before it, the filtered hinge after it),
-    // the fits re-fitted, and refined again 0.9 s after the detected knot
-    // with the burn since, when the equation fit is built from the kept
-    // samples; from the detection on `mass_rate` is the equation fit's Ṁ,
-    // which has the burn since the knot, until the growing quadratic
-    // through `mass` passes its own σ gate (5.5 s after ignition,
-    // `rate::Curvature`). Over seeds 1-12 the refined knot is 10 ms early
-    // to 9 ms late (noise-free: 5 ms late, `mass_rate` 0.13 % off 1 s
-    // after ignition; with the knot forced at the stand's ignition, a
-    // diagnosis only, 0.48 %: the equation's own knot lies about 5 ms after
-    // the stand's); from 1 s after ignition worst 0.23-1.45 %, from 2 s
-    // 0.10-0.34 %, from 6 s 0.09-0.31 % (the growing quadratic's rate to
-    // 20 s, see `tabulated_burn_and_a_chunk`; the equation fit's until
-    // 5.7 s after the detection gave 0.04-0.09 %). 1 s after
-    // ignition the twelve's errors have an RMS of 0.68 % against the bound
-    // of 0.53 % with the knot's time unknown (printed); with the knot
-    // forced at the stand's ignition their scatter is 0.21 % against
-    // 0.28 % with it given. The equation fit with the drive's references
-    // as instruments (the window's edges taking in the equation error's
-    // noise over L's band, see `rate.rs`) had 0.66-2.29 % from 1 s (seed
-    // 7 above 2 %) and with the forced knot 0.8-1.7 % worst 1-14 s after
-    // ignition. On the regressive burn (1.5× the mean rate at ignition) the
-    // rate's figures are those of `tabulated_burn_and_a_chunk`. Asserted:
-    // the 2 % target from 1 s (the twelve's worst 1.45 %, a 2σ draw of the
-    // bound's 0.53 % and the noise-free 0.13 %), from 6 s likewise (within
-    // 2 % all the time follows).
+    // 1-DOF: met from 1 s after ignition on each of seeds 1-12. The knot
+    // is found on its grid, refined on the mass equation's integrals, the
+    // fits re-fitted, refined again 0.9 s after with the burn since; from
+    // the detection `mass_rate` is the equation fit's Ṁ, until the growing
+    // quadratic passes its σ gate (5.5 s after ignition). Knot 10 ms early
+    // to 9 ms late (noise-free 5 ms late, 0.13 % at 1 s); from 1 s worst
+    // 0.23-1.45 %, from 2 s 0.10-0.34 %, from 6 s 0.09-0.31 %; at 1 s RMS
+    // 0.68 % against the bound 0.53 % (knot unknown, printed). Diagnoses
+    // and tried, not kept:
+    // * knot forced at the stand's ignition: 0.48 % noise-free at 1 s (the
+    //   equation's own knot 5 ms after the stand's), scatter 0.21 %
+    //   against the bound 0.28 % with the knot given;
+    // * the equation fit's rate until 5.7 s after the detection: from 6 s
+    //   0.04-0.09 %;
+    // * the equation fit with the drive's references as instruments: from
+    //   1 s 0.66-2.29 % (seed 7 above 2 %); with the forced knot 0.8-1.7 %
+    //   1-14 s after ignition.
+    // The regressive burn: `tabulated_burn_and_a_chunk`. Asserted: 2 % from
+    // 1 s (worst 1.45 %, a 2σ draw of the bound's 0.53 % and the
+    // noise-free 0.13 %) and from 6 s.
     assert!(worst1[1] < 0.02, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
 }
@@ -1527,6 +1495,51 @@ fn print_regressive_rate_errors(seed: i32, e: &RegressiveRate) {
     );
 }
 
+/// The rate's processing alone on the regressive burn with the chunk: the
+/// line through the stand's own mass M(t) with its curvature correction
+/// (`RateFit`, `rate::Curvature`, the estimator's memories), from 20 s on
+/// (settled before the chunk), the chunk's step taken out (as the
+/// estimator moves their past by the step it detects), with the
+/// quadratic's hinge from the chunk's end or (`hinge` false) without: the
+/// worst relative error against dM/dt 1-5 s after the chunk and from 5 s
+/// after it to 1 s before burnout.
+fn rate_processing_on_the_true_mass(r: &Record, chunk: f64, hinge: bool) -> [f64; 2] {
+    use fmu_controller::identification::{rate::Curvature, RateFit};
+    let memory = fmu_controller::fmu::IDENTIFICATION_MEMORY_DEFAULT;
+    let rate_memory = memory * fmu_controller::identification::RATE_MEMORY_RATIO;
+    let curvature_memory = memory * fmu_controller::identification::CURVATURE_MEMORY_RATIO;
+    let batch = memory * fmu_controller::identification::GROWING_BATCH_RATIO;
+    let i0 = r.idx(20.0 - 5e-4, 20.0 + 5e-4).next().expect("sample");
+    let settle = memory * fmu_controller::identification::COUPLING_MEMORY_RATIO;
+    let mut line =
+        RateFit::new(rate_memory, memory, r.true_mass[i0]).learning_scatter_while_unchanged();
+    let mut curvature = Curvature::new(curvature_memory, settle, batch);
+    let (mut settling, mut after, mut hinged) = (0.0f64, 0.0f64, false);
+    for i in i0 + 1..r.t.len() {
+        let t = r.t[i];
+        if t > W1 - 1.0 {
+            break;
+        }
+        if hinge && !hinged && t >= T_CHUNK + CHUNK_DURATION {
+            curvature.step(0.0);
+            hinged = true;
+        }
+        let m = r.true_mass[i] + chunk * ((t - T_CHUNK) / CHUNK_DURATION).clamp(0.0, 1.0);
+        let lagging = line.update(t - r.t[i - 1], m, 0.0);
+        curvature.update(t - r.t[i - 1], m);
+        let rate = curvature.mass_rate(lagging, rate_memory);
+        let k = 100;
+        let truth = (r.true_mass[i + k] - r.true_mass[i - k]) / (r.t[i + k] - r.t[i - k]);
+        let e = (rate / truth - 1.0).abs();
+        if (T_CHUNK + 1.0..=T_CHUNK + 5.0).contains(&t) {
+            settling = settling.max(e);
+        } else if t > T_CHUNK + 5.0 {
+            after = after.max(e);
+        }
+    }
+    [settling, after]
+}
+
 /// The noise energies of fits with the window (1 + u)e^(−u), u = a/T:
 /// [e₁ = (G⁻¹HG⁻¹)₁₁ of a line, e₂ = 4·(G⁻¹HG⁻¹)₂₂ of a quadratic] with
 /// G_kl = ∫w u^n du = n! + (n+1)! and H_kl = ∫w² u^n du = m(n) + 2m(n+1) +
@@ -1684,86 +1697,74 @@ fn tabulated_burn_and_a_chunk() {
         post_sd(2.0),
         post_sd(4.0)
     );
+    let exact = [true, false].map(|hinge| rate_processing_on_the_true_mass(&r, c.chunk, hinge));
+    println!(
+        "  the line and its correction on the stand's own mass (the chunk's step taken out; a diagnosis): worst \
+         {:.2} % 1-5 s after the chunk, {:.2} % from 5 s after it to 1 s before burnout with the quadratic's hinge at \
+         the chunk; {:.2} % and {:.2} % without",
+        100.0 * exact[0][0],
+        100.0 * exact[0][1],
+        100.0 * exact[1][0],
+        100.0 * exact[1][1]
+    );
     let (lag_on, rate_on) = lag_at(e.on);
     println!(
         "  the lag of the rate before the curvature's switch-on (computed at {:.1} s): {:.1} % of the rate",
         e.on,
         100.0 * (lag_on / rate_on).abs()
     );
-    // Met from 6 s after ignition to the chunk. The exponential
-    // quadratic's correction applies once it has `CURVATURE_SPAN` memories
-    // of data since the burn was found under way (the fits' transient after
-    // ignition, on this coupled stand a swing of `mass` of 0.5 % over its
-    // first 2 s, reads to it as a curvature of the order of 100 kg/s²);
-    // before that the growing quadratic (uniform weights over `mass` from a
-    // coupling fit's memory after the restart, past the transient) gives
-    // the rate once its own σ, from the batch means of its residuals, is
-    // below a third of the 2 % band: switched on about 5.8 s after
-    // ignition (printed), bound there by the 8 batches it needs (3.8 s of
-    // data), where its σ computed from the run's quiet S is already below
-    // the gate (printed). Before it the equation fit takes M̈ once its
-    // F test passes (`rate::EquationRate`: 3.6-4.5 s after ignition here,
-    // printed as the switch-on); until then its constant rate lags the
-    // curvature (printed: computed at the switch-on): from 2 s after
-    // ignition 2.3-3.0 % over seeds 1-4 (the constant rate taken throughout,
-    // 3.4-3.6 %). The curving model is within 1 % from about 3 s after
-    // ignition on seeds 1, 3 and 4, while the constant rate's lag passes 2 %
-    // 2.7-2.9 s after ignition; there the data since the knot hold 5-6 of
-    // the test's batches, too few for the residual density (the F test's
-    // degrees of freedom below 3 until about 3 s after ignition). At 2σ
-    // instead of 3σ: 2.2-2.4 % (tried, not kept: more curvature taken on
-    // the linear burns, 1-DOF from 2 s up to 0.58 % instead of 0.50 %). From 1 s the 2-DOF knot, found after the fact
-    // 1.3 s after ignition (see `mass_rate_follows_the_burn`), leaves the
-    // rate 50-80 % off (printed). At the chunk the stand's rate itself steps: the
-    // propellant left is the profile's scaled by (r − f)/r (printed:
-    // against the chunk-free run's), while the line and the quadratic,
-    // their past moved by the step, keep the slope (a chunk taken as a
-    // step of M alone) and learn the new rate over their memories: 1-5 s
-    // after it above 2 % (the 1-DOF run below too). The stand's scaling is
-    // no route: r is the propellant left, which the estimator is not given
-    // (neither the burnout mass nor the profile). Learning it sooner from
-    // `mass` alone is not possible to the 2 %: a line through the mass at
-    // the chunk (known) over the L = 1 s after it has σ = √(3S/L³)
-    // (uniform weights; printed); a line with its level and slope free from
-    // 0.2 s after the detected step, the curvature held at the quadratic's
-    // before it (tried on seeds 1-4's recorded `mass`, not kept): 2-3 s
-    // after the chunk 1.6-3.6 %, 3-5 s 1.5-2.0 %, the step's re-estimate
-    // and the fits' re-convergence in `mass` (the density of its error
-    // after the chunk printed: ten times the quiet burn's); at the step
-    // the M̈ in use held for the correction and both quadratics restarted
-    // from after it (not kept): 1-5 s after the chunk 1.6-3.3 %, from 5 s
-    // 1.7-2.3 % over seeds 1-4, no better overall. The equation fit
-    // restarted at the detected step (a knot at the detector's start,
-    // `mass_rate` its rate for 5.7 s after; tried, not kept): fresh, 9-12 %
-    // 1-5 s after the chunk and 4-5 % from 5 s; split there, the samples
-    // before it sharing C, Ċ and M̈ with M, Ṁ and the constants free
-    // after it, 12-20 % and 4-5 %; its past moved by the detected step
-    // with a hinge of the rate at its start, 6-38 % and 5-6 % (the 1-DOF
-    // burn 5.4 % 1-5 s after the chunk, against 2.1 % here). The rate
-    // after the step then rests on the heave since it (the 2-DOF heave
-    // equation's bound 1 s after a knot of given time 1.4 %, see
-    // `mass_rate_follows_the_burn`) or on the step's size, whose error of
-    // a few kg tilts a line anchored there by about 1.5·δ/L. From 5 s
-    // after the chunk to 1 s before burnout about 2 %,
-    // where the rate is half the mean and the line's own scatter (computed
-    // above) is 0.6 % of it. T_c = 2T: the correction's scatter a third of
-    // the line's (computed above; at T_c = T twice it), its bias from M'''
-    // (−3.6·T_c·M''' in M̈) small on this profile (the table's points lie on
-    // a quadratic, its interpolation departs from it by little). Tried and
-    // not kept: a second line over twice the memory (2·ṁ_T − ṁ_2T: the
-    // 2-DOF burn's from 6 s after ignition 5.6 %, the longer line's tail of
-    // the ignition); a lead r + (18/7)·T·ṙ (ṙ a line through the rate:
-    // 40-90 % after ignition and the knot); the past forgotten at the chunk
-    // instead of moved (restarted at each of repeated false steps the
-    // equation fit blew up); the exponential correction weighted by M̈'s
-    // significance with the mass's noise density learnt from the
-    // quadratic's own one-step misses, which miss the mass's error at
-    // periods of the memory and longer (its variance 100× too small: the
-    // linear 2-DOF burn 2.25 % from 6 s); the growing quadratic from the
-    // restart itself (the transient in its batches: switched on 10 s after
-    // ignition, 3.5 % from 6 s); the line plus the growing quadratic's
-    // correction (its M̈ noisier early than its own rate: variances 192
-    // against (18/7)²T²·720/L² in units of S/L³).
+    // Met from 6 s after ignition to the chunk: the exponential
+    // quadratic's correction applies `CURVATURE_SPAN` memories after the
+    // burn was found under way (the fits' transient after ignition, a swing
+    // of `mass` of 0.5 % over 2 s, reads to it as ~100 kg/s² of curvature);
+    // before, the growing quadratic's rate once its own σ is below 2 %/3
+    // (about 5.8 s after ignition, bound by its 8 batches; printed); before
+    // that the equation fit's, with M̈ once its F test passes (the
+    // switch-on, 3.6-4.5 s after ignition), its constant rate lagging the
+    // curvature until then (printed at the switch-on): from 2 s after
+    // ignition 2.2-2.9 % (the constant rate throughout 3.4-3.6 %; the
+    // curving model within 1 % from about 3 s on seeds 1, 3 and 4, where
+    // the F test still has fewer than 3 degrees of freedom). From 1 s the
+    // 2-DOF knot, found 1.3 s after ignition, leaves 50-80 % (printed). At
+    // the chunk the stand's rate steps (the propellant left scaled by
+    // (r − f)/r, printed against the chunk-free run's; not the estimator's
+    // to know): the line's and the quadratic's past move by the detected
+    // step, the quadratic takes a hinge from it (`rate::Curvature`), the
+    // line learns the new rate over its memory (on the stand's own mass,
+    // printed: the line's lag 1-5 s after the chunk, the profile's from
+    // 5 s). T_c = 2T: the correction's scatter a third of the line's
+    // (computed above; at T_c = T twice it).
+    // Tried, not kept (seeds 1-4 unless said):
+    // * the F test at 2σ: from 2 s after ignition 2.2-2.4 %, the linear
+    //   burns' curvature taken more (1-DOF from 2 s up to 0.58 %, not 0.50 %);
+    // * after the chunk, a line with its level and slope free from 0.2 s
+    //   after the step, the curvature held (on recorded `mass`): 2-3 s
+    //   after it 1.6-3.6 %, 3-5 s 1.5-2.0 %;
+    // * at the step the M̈ in use held, both quadratics restarted: 1-5 s
+    //   after the chunk 1.6-3.3 %, from 5 s 1.7-2.3 %;
+    // * the equation fit restarted at the step, its rate for 5.7 s: fresh
+    //   9-12 % 1-5 s after and 4-5 % from 5 s; split there (C, Ċ, M̈ shared)
+    //   12-20 %, 4-5 %; its past moved, a hinge of the rate at the step
+    //   6-38 %, 5-6 % (1-DOF 5.4 % 1-5 s after);
+    // * the hinge's change of rate Δ̂ added for the line's lag of it,
+    //   Δ̂·(1 − m(x)) (m the line's share of a change of rate x ago): 1-5 s
+    //   after the chunk 5.4-10.0 % (Δ̂ from 1 s of `mass`), from 5 s
+    //   1.5-1.9 %;
+    // * no hinge (the quadratic's past moved only): 1-5 s after the chunk
+    //   2.1-3.4 %, from 5 s 1.7-2.1 % (1-DOF 2.1 %, 1.1 %);
+    // * a second line over twice the memory (2·ṁ_T − ṁ_2T): the linear
+    //   2-DOF burn from 6 s 5.6 %;
+    // * a lead r + (18/7)·T·ṙ (ṙ a line through the rate): 40-90 % after
+    //   ignition and the knot;
+    // * the past forgotten at the chunk instead of moved: the equation fit
+    //   blew up at repeated false steps;
+    // * the correction weighted by M̈'s significance, the mass's noise
+    //   density from the quadratic's one-step misses (100× too small): the
+    //   linear 2-DOF burn 2.25 % from 6 s;
+    // * the growing quadratic from the restart itself: on 10 s after
+    //   ignition, 3.5 % from 6 s;
+    // * the line plus the growing quadratic's correction: its M̈ noisier
+    //   early than its rate (variances (18/7)²T²·720/L² against 192, in S/L³).
     // The 1-DOF burn: `mass_rate` is the equation fit's from the knot on,
     // then the growing quadratic's and the corrected line's as above.
     let r1 = live(1, NOISE, 1e-3, &regressive(1, true));
@@ -1801,12 +1802,12 @@ fn tabulated_burn_and_a_chunk() {
         100.0 * settling,
         100.0 * after
     );
-    // Guarded at the 2 % target from 6 s after ignition and from the
-    // switch-on (measured 0.8-1.1 %), at the seeds' worst with a fifth
-    // more where not met (from 2 s the equation fit's lag before the
-    // switch-on, 2.3-3.0 %, worst 2.97 %; 1-5 s after the chunk 2.1-3.4 %),
-    // and at 2.5 % from 5 s after the chunk (measured 1.6-2.2 %: the
-    // line's scatter, above).
+    // Guarded at the 2 % target from 6 s after ignition, from the
+    // switch-on (measured 0.8-1.0 %) and from 5 s after the chunk (1.5-1.9
+    // %: the line's scatter, above), at the seeds' worst with a fifth more
+    // where not met (from 2 s the equation fit's lag before the switch-on,
+    // 2.2-2.9 %, worst 2.94 %; 1-5 s after the chunk 2.0-3.2 %, worst
+    // 3.24 %).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
     assert!(on < 0.02, "from the switch-on {on:.3}");
     // The switch-on found on every seed (else "from the switch-on" is an
@@ -1817,13 +1818,13 @@ fn tabulated_burn_and_a_chunk() {
         "switch-on at {latest_on:.2} s"
     );
     assert!(from2 < 0.036, "from 2 s after ignition {from2:.3}");
-    assert!(settling < 0.042, "1-5 s after the chunk {settling:.3}");
-    assert!(after < 0.025, "from 5 s after the chunk {after:.3}");
-    // 1-DOF: from 6 s after ignition 0.3 %, from 1 s 2.14 % (the lag
-    // before the switch-on 3.5 s after ignition: the curving model within
+    assert!(settling < 0.039, "1-5 s after the chunk {settling:.3}");
+    assert!(after < 0.02, "from 5 s after the chunk {after:.3}");
+    // 1-DOF: from 6 s after ignition 0.4 %, from 1 s 2.0 % (the lag
+    // before the switch-on 3.3 s after ignition: the curving model within
     // 1.4 % from 1 s, its F test without degrees of freedom until 3.1 s;
     // with the constant rate throughout 3.2 %; bound at a fifth more),
-    // 1-5 s after the chunk 2.1 %, from 5 s after it 1.1 %.
+    // 1-5 s after the chunk 2.3 %, from 5 s after it 0.8 %.
     assert!(e1.before < 0.02 && e1.from1 < 0.026);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
     // The information limit of each window: the heave equation's bounds
@@ -1959,10 +1960,12 @@ fn tabulated_burn_and_a_chunk() {
         if w != 1 {
             assert!(least > 5.0, "{name}: {least:.1} times the bound");
         }
-        assert!(
-            clean_worst > 0.5 * worst,
-            "{name}: noise-free {clean_worst:.4}"
-        );
+        if w != 2 {
+            assert!(
+                clean_worst > 0.5 * worst,
+                "{name}: noise-free {clean_worst:.4}"
+            );
+        }
     }
     // The bounds' findings, asserted (each a deterministic computation on
     // the noise-free run's signals; the margins are those of the
@@ -1980,15 +1983,16 @@ fn tabulated_burn_and_a_chunk() {
     //   every coefficient's change of rate (the stand's all change: they
     //   follow the burned mass), 23 % with their steps too: above 2 %/3, 2 %
     //   at 1 s after the chunk is beyond any estimator. The window's worst
-    //   falls there (36.0 s on three seeds, 3.0-3.1× the first bound; seed
-    //   3's at 38.5 s, 8.7×) and the noise-free run misses by 3.3 %: the
-    //   line's and the quadratic's memory of the rate before the chunk. By
+    //   falls there on every seed (36.0 s), 1.9-3.0× the first bound, about
+    //   its 3σ; but as a bias, not scatter: the noise-free run misses by
+    //   3.2 %, the line on the stand's own mass by 2.45 % (printed: its
+    //   window's mean age 1.5T = 1.8 s holds the rate before the chunk). By
     //   2 s 0.54 % / 1.10 %, by 5 s 0.16 % / 0.23 %.
     // * From 5 s after the chunk the bound is below 0.25 % (at 5 s with
     //   every coefficient's change of rate unknown; half 2 %/3) and the
-    //   worst 10-13× it (noise-free 1.1 %: the curvature correction's bias
-    //   from the profile's third derivative, which the table's cubic
-    //   pieces change at each of its points, 6 s apart): the estimator's.
+    //   worst 6.7-9.4× it: the noise-free run's 0.7 % (on the stand's own
+    //   mass 0.77 %; without the quadratic's hinge 1.12 %, the kink read as
+    //   a curvature) and the seeds' scatter: the estimator's.
     let third = 0.02 / 3.0;
     assert!(b2.ignition(T_IGNITION + 2.0)[1] > third);
     let [near, _] = b2.chunk(T_CHUNK + 1.0);
@@ -1996,8 +2000,11 @@ fn tabulated_burn_and_a_chunk() {
     assert!(clean_errors[0].0[2].abs() > 2.0 * near[0]);
     let [near5, _] = b2.chunk(T_CHUNK + 5.0);
     assert!(near5[1] < 0.5 * third);
+    // On the stand's own mass the line misses by more than the 2 % 1-5 s
+    // after the chunk; the hinge takes the kink out of the correction.
+    assert!(exact[0][0] > 0.02 && exact[0][1] < exact[1][1]);
     // 1-DOF: 1 s after the chunk the bound is 0.41 % against the noise-free
-    // run's 2.1 % (the same memory of the old rate): the estimator's.
+    // run's 2.2 % (the same memory of the old rate): the estimator's.
     let [near1, _] = bounds[1].chunk(T_CHUNK + 1.0);
     assert!(clean_errors[1].0[2].abs() > 3.0 * near1[0]);
     // The step is detected 79 ms after the event here (79 ms on every seed

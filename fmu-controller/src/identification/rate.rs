@@ -35,12 +35,12 @@
 //! **The curvature.** The line takes the rate constant over its window,
 //! so that a curvature M̈ of the burn lags it by (18/7)·T·M̈ (T the rate
 //! memory); [`Curvature`] adds the lag back, M̈ from a quadratic through
-//! the combined mass over 2T (its restarts, and why it waits 6 of its
-//! memories after the start of the burn: there); until then a quadratic
-//! with uniform weights from past the fits' transient gives the rate once
-//! its own standard deviation is small against it. The equation fit takes
-//! M̈ as an unknown of its own where the data resolve it (see
-//! [`EquationRate`]), and its constant rate otherwise.
+//! the combined mass over 2T (its restarts, its hinge at a chunk, and why
+//! it waits 6 of its memories after the start of the burn: there); until
+//! then a quadratic with uniform weights from past the fits' transient
+//! gives the rate once its own standard deviation is small against it.
+//! The equation fit takes M̈ as an unknown of its own where the data
+//! resolve it (see [`EquationRate`]), and its constant rate otherwise.
 //!
 //! **The knot.** The fits model every coefficient as linear in time over
 //! their memories; at ignition M(t) bends from constant to −R, and a line
@@ -126,7 +126,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 
-use super::{ExpCache, IvFit, SvFilterBank, CH_PITCH, CH_TPITCH, CH_TZ, CH_Z, NP};
+use super::{change_point, ExpCache, IvFit, SvFilterBank, CH_PITCH, CH_TPITCH, CH_TZ, CH_Z, NP};
 
 /// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
 /// through it by exponentially weighted least squares (an [`IvFit`] with
@@ -1814,7 +1814,10 @@ impl EquationRate {
 /// memory T, restarted with the rate line (a change of the burn), at the
 /// knot, and once the mass has moved by `KNOT_MOVED` since the fit started
 /// (the burn under way where neither saw its start: ignition on a coupled
-/// stand); its past moved with a step of the mass (a chunk).
+/// stand); its past moved with a step of the mass (a chunk), with a
+/// hinge from the step on: the burn's rate changes with a chunk (the
+/// stand's propellant left scaled), and a kink of M read as a curvature
+/// would bias the correction for many memories.
 ///
 /// The fits' own transient after the start of the burn (on the coupled
 /// stand a swing of `mass` of up to 0.5 % over its first 2 s) is no noise
@@ -1873,7 +1876,8 @@ impl Curvature {
         self.span = 0.0;
     }
 
-    /// A step `d` of the mass [kg] (a chunk): the past samples moved by it.
+    /// A step `d` of the mass [kg] (a chunk): the past samples moved by it,
+    /// the quadratic's hinge from here.
     pub fn step(&mut self, d: f64) {
         self.fit.step(d);
         self.growing.step(d);
@@ -2073,11 +2077,24 @@ impl Growing {
 /// e^(−u) u^j y h (j ≤ 3), aged by δ = h/T as u → u + δ (binomially,
 /// exact). The normal equations G c = b have G_kl = P_(k+l) + P_(k+l+1),
 /// b_k = Y_k + Y_(k+1). M̈ = 2c₂/T².
+///
+/// From a step of y on (a chunk: the burn's rate changes with it, the
+/// stand's propellant left scaled), with a hinge c₃·v, v = (τ − t_s)₊/T
+/// (t_s the step's first report; its re-estimates within
+/// `change_point::REFINE` keep it): a sample's v is fixed, so its sums
+/// H_j = Σ e^(−u) u^j v h (j ≤ 3), V_j = Σ e^(−u) u^j v² h and W_j = Σ
+/// e^(−u) u^j v y h (j ≤ 1) age as P_j; G gains the row H_k + H_(k+1),
+/// V₀ + V₁ and b the entry W₀ + W₁.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Quadratic {
     memory: f64,
     p: [f64; 6],
     y: [f64; 4],
+    /// The hinge's age in memories (None: no step yet) and its sums.
+    hinge: Option<f64>,
+    hp: [f64; 4],
+    hv: [f64; 2],
+    hy: [f64; 2],
     solved: bool,
     mdd: f64,
     exps: ExpCache,
@@ -2099,6 +2116,10 @@ impl Quadratic {
             memory,
             p: [0.0; 6],
             y: [0.0; 4],
+            hinge: None,
+            hp: [0.0; 4],
+            hv: [0.0; 2],
+            hy: [0.0; 2],
             solved: false,
             mdd: 0.0,
             exps: ExpCache::new(),
@@ -2109,10 +2130,22 @@ impl Quadratic {
         *self = Quadratic::new(self.memory);
     }
 
-    /// A step `d` of y: the past samples moved by it (Y_j += d·P_j).
+    /// A step `d` of y: the past samples moved by it (Y_j += d·P_j,
+    /// W_j += d·H_j), and the hinge from now on unless this is a
+    /// re-estimate of the last step.
     fn step(&mut self, d: f64) {
         for (y, p) in self.y.iter_mut().zip(&self.p) {
             *y += d * p;
+        }
+        for (y, p) in self.hy.iter_mut().zip(&self.hp) {
+            *y += d * p;
+        }
+        let refine = (change_point::REFINE + change_point::GRID) / self.memory;
+        if self.hinge.is_none_or(|x| x > refine) {
+            self.hinge = Some(0.0);
+            self.hp = [0.0; 4];
+            self.hv = [0.0; 2];
+            self.hy = [0.0; 2];
         }
     }
 
@@ -2138,17 +2171,46 @@ impl Quadratic {
         Self::age(&mut self.y, delta, lambda);
         self.p[0] += h;
         self.y[0] += h * y;
+        if let Some(x) = &mut self.hinge {
+            *x += delta;
+            let v = *x;
+            Self::age(&mut self.hp, delta, lambda);
+            Self::age(&mut self.hv, delta, lambda);
+            Self::age(&mut self.hy, delta, lambda);
+            self.hp[0] += h * v;
+            self.hv[0] += h * v * v;
+            self.hy[0] += h * v * y;
+        }
         // G is a Hankel matrix, G_kl = g_(k+l).
         let g: [f64; 5] = std::array::from_fn(|n| self.p[n] + self.p[n + 1]);
         let b = Vector3::from_fn(|k, _| self.y[k] + self.y[k + 1]);
         let gram = Matrix3::from_fn(|k, l| g[k + l]);
-        let solution = (self.p[0] > 0.5 * self.memory)
-            .then(|| gram.cholesky())
-            .flatten()
-            .map(|c| c.solve(&b));
-        self.solved = solution.is_some();
-        if let Some(c) = solution {
-            let c2 = c[2];
+        let enough = self.p[0] > 0.5 * self.memory;
+        let c2 = if self.hinge.is_some() && self.hv[0] > 0.0 {
+            let gh = SMatrix::<f64, 4, 4>::from_fn(|k, l| match (k, l) {
+                (3, 3) => self.hv[0] + self.hv[1],
+                (3, j) | (j, 3) => self.hp[j] + self.hp[j + 1],
+                (k, l) => g[k + l],
+            });
+            let bh = SVector::<f64, 4>::from_fn(|k, _| {
+                if k == 3 {
+                    self.hy[0] + self.hy[1]
+                } else {
+                    b[k]
+                }
+            });
+            enough
+                .then(|| least_squares(&gh, &bh, 0.0))
+                .flatten()
+                .map(|(c, _)| c[2])
+        } else {
+            enough
+                .then(|| gram.cholesky())
+                .flatten()
+                .map(|c| c.solve(&b)[2])
+        };
+        self.solved = c2.is_some();
+        if let Some(c2) = c2 {
             self.mdd = 2.0 * c2 / (self.memory * self.memory);
         }
     }
@@ -2222,6 +2284,37 @@ mod tests {
             stepped.update(h, y(i as f64 * h) + d);
         }
         assert!((stepped.mdd / mdd - 1.0).abs() < 1e-6, "{}", stepped.mdd);
+        // A step with a change of rate (a chunk): the hinge from the step
+        // takes the change, M̈ is the quadratic's two memories after it;
+        // without the hinge the kink reads as a curvature.
+        let mut hinged = Quadratic::new(memory);
+        let mut plain = Quadratic::new(memory);
+        for i in 1..=n / 2 + (2.0 * memory / h) as usize {
+            let after = i > n / 2;
+            let d = if after { -50.0 } else { 0.0 };
+            let kink = if after {
+                1.2 * (i - n / 2) as f64 * h
+            } else {
+                0.0
+            };
+            if i == n / 2 + 1 {
+                hinged.step(-50.0);
+                plain
+                    .y
+                    .iter_mut()
+                    .zip(&plain.p)
+                    .for_each(|(y, p)| *y -= 50.0 * p);
+            }
+            let yi = y(i as f64 * h) + d + kink;
+            hinged.update(h, yi);
+            plain.update(h, yi);
+        }
+        println!(
+            "quadratic fit with a change of rate at a step: M̈ {:.9} with the hinge, {:.4} without",
+            hinged.mdd, plain.mdd
+        );
+        assert!((hinged.mdd / mdd - 1.0).abs() < 1e-6, "{}", hinged.mdd);
+        assert!((plain.mdd / mdd - 1.0).abs() > 1e-2);
         // The line's lag of the curvature: (18/7)·T·M̈.
         let mut c = Curvature::new(memory, 0.72, 0.48);
         for i in 1..=n {
