@@ -1346,8 +1346,8 @@ const BOUND_TIMES: [f64; 5] = [
 /// relative to the true rate: after ignition with M̈ unknown (the profile
 /// not given), built to `REACH` after it; after the chunk (its timing
 /// known) with the data from `pre` before it, built to `REACH` after it.
-/// Later than `REACH` the bounds are below those at `REACH` (more data,
-/// the same unknowns): taken there.
+/// Later than `REACH` the bound at `REACH` (in kg/s) is taken: the bound
+/// of the rate at the data's end falls as they grow (printed: 1, 2, 5 s).
 struct RegressiveBounds<'a> {
     clean: &'a Record,
     dof: i32,
