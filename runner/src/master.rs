@@ -467,8 +467,8 @@ impl Reads {
 /// [`View::read`] of the same master).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Watch {
-    /// One per slave with watched Real variables, one per run of
-    /// consecutive other variables of one slave and type.
+    /// One per slave with watched Real variables, one per slave and other
+    /// type with watched variables of that type.
     parts: Vec<WatchPart>,
     /// The number of variables.
     n: usize,
@@ -489,11 +489,12 @@ enum WatchKind {
         to: Vec<usize>,
         end: usize,
     },
-    /// Integer or Boolean: read as asked, the watch's values from `start` on.
+    /// Integer or Boolean: `vrs` read in one call, value `j` the watch's
+    /// value `to[j]`.
     Direct {
         ty: VarType,
         vrs: Vec<u32>,
-        start: usize,
+        to: Vec<usize>,
     },
 }
 
@@ -501,7 +502,7 @@ enum WatchKind {
 pub struct View<'a> {
     slaves: &'a mut [Box<dyn Slave>],
     reads: &'a mut [Reads],
-    /// Values of a [`WatchKind::Direct`] part in transit to strided places.
+    /// Values of a [`WatchKind::Direct`] part in transit to their places.
     scratch: &'a mut Vec<f64>,
 }
 
@@ -552,16 +553,11 @@ impl View<'_> {
                         out[o * stride] = values[k];
                     }
                 }
-                WatchKind::Direct { ty, vrs, start } => {
-                    if stride == 1 || vrs.len() == 1 {
-                        let o = start * stride;
-                        slave.get_f64s(*ty, vrs, &mut out[o..o + vrs.len()])?;
-                        continue;
-                    }
+                WatchKind::Direct { ty, vrs, to } => {
                     self.scratch.resize(vrs.len(), 0.0);
                     slave.get_f64s(*ty, vrs, self.scratch)?;
-                    for (k, &v) in self.scratch.iter().enumerate() {
-                        out[(start + k) * stride] = v;
+                    for (&v, &o) in self.scratch.iter().zip(to) {
+                        out[o * stride] = v;
                     }
                 }
             }
@@ -748,8 +744,8 @@ impl Master {
     /// Variables (slave, variable) of any slaves that an observer reads at
     /// every communication point, read in one [`View::read`], in this
     /// order: the Real ones are fetched with the master's own reads of
-    /// their slave (see "Reads"), the others read as asked, one call per
-    /// run of consecutive ones of one slave and type.
+    /// their slave (see "Reads"), the others read in one call per slave and
+    /// type.
     pub fn watch_vars(&mut self, vars: &[(usize, VarRef)]) -> Result<Watch> {
         let mut parts: Vec<WatchPart> = Vec::new();
         for (o, &(slave, var)) in vars.iter().enumerate() {
@@ -781,17 +777,23 @@ impl Master {
                 }
                 continue;
             }
-            match parts.last_mut() {
+            let part = parts.iter_mut().find(|p| {
+                p.slave == slave && matches!(p.how, WatchKind::Direct { ty, .. } if ty == var.ty)
+            });
+            match part {
                 Some(WatchPart {
-                    slave: s,
-                    how: WatchKind::Direct { ty, vrs, start },
-                }) if *s == slave && *ty == var.ty && *start + vrs.len() == o => vrs.push(var.vr),
+                    how: WatchKind::Direct { vrs, to, .. },
+                    ..
+                }) => {
+                    vrs.push(var.vr);
+                    to.push(o);
+                }
                 _ => parts.push(WatchPart {
                     slave,
                     how: WatchKind::Direct {
                         ty: var.ty,
                         vrs: vec![var.vr],
-                        start: o,
+                        to: vec![o],
                     },
                 }),
             }
@@ -1270,28 +1272,28 @@ mod tests {
     }
 
     #[test]
-    fn one_watch_reads_each_slave_once_and_each_run_of_other_types_in_one_call() {
+    fn one_watch_reads_each_slave_once_and_each_other_type_of_it_in_one_call() {
         let mut master = two_oscillators((1.0, 0.0), (1.0, 0.0));
         let (r, b) = (real_ref, boolean_ref);
         let vars = [
             (0, r(1)),
             (1, r(0)),
             (0, b(4)),
-            (0, b(4)),
-            (0, r(3)),
             (1, b(4)),
+            (0, r(3)),
+            (0, b(4)),
         ];
         let watch = master.watch_vars(&vars).unwrap();
         let fetched = |slave, from: Vec<usize>, to: Vec<usize>, end| WatchPart {
             slave,
             how: WatchKind::Fetched { from, to, end },
         };
-        let direct = |slave, vrs, start| WatchPart {
+        let direct = |slave, vrs, to| WatchPart {
             slave,
             how: WatchKind::Direct {
                 ty: VarType::Boolean,
                 vrs,
-                start,
+                to,
             },
         };
         assert_eq!(
@@ -1299,8 +1301,8 @@ mod tests {
             vec![
                 fetched(0, vec![0, 1], vec![0, 4], 2),
                 fetched(1, vec![0], vec![1], 1),
-                direct(0, vec![4, 4], 2),
-                direct(1, vec![4], 5),
+                direct(0, vec![4, 4], vec![2, 5]),
+                direct(1, vec![4], vec![3]),
             ]
         );
         assert_eq!(watch.n, 6);

@@ -73,12 +73,7 @@ impl Slave for Instance {
     fn get_f64s(&mut self, ty: VarType, vrs: &[u32], out: &mut [f64]) -> Result<()> {
         match ty {
             VarType::Real => Ok(self.get_reals(vrs, out)?),
-            VarType::Boolean => {
-                for (&vr, o) in vrs.iter().zip(out) {
-                    *o = self.get_boolean(vr)? as i32 as f64;
-                }
-                Ok(())
-            }
+            VarType::Boolean => Ok(self.get_booleans(vrs, out)?),
             _ => {
                 for (&vr, o) in vrs.iter().zip(out) {
                     *o = Slave::get(self, VarRef { vr, ty })?.as_f64();

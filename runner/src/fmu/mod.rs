@@ -24,7 +24,7 @@ pub use model_description::{
     variability_name, Causality, ModelDescription, ScalarVariable, VarType, Variability,
 };
 
-use fmi2::abi::{fmi2Boolean, fmi2FMUstate, fmi2Status};
+use fmi2::abi::{fmi2Boolean, fmi2FMUstate, fmi2False, fmi2Status};
 
 use ffi::{Binary, Exclusive, InstantiateArgs, LogTarget, RawInstance, RawStatus};
 
@@ -309,6 +309,7 @@ impl Fmu {
             name: name.to_owned(),
             md: self.md.clone(),
             log: records,
+            booleans: Vec::new(),
         })
     }
 }
@@ -319,6 +320,8 @@ pub struct Instance {
     name: String,
     md: Arc<ModelDescription>,
     log: Arc<Mutex<Vec<LogRecord>>>,
+    /// fmi2Boolean values in transit (see [`Instance::get_booleans`]).
+    booleans: Vec<fmi2Boolean>,
 }
 
 impl fmt::Debug for Instance {
@@ -495,9 +498,25 @@ impl Instance {
     }
 
     pub fn get_boolean(&mut self, vr: u32) -> Result<bool, FmuError> {
-        let mut v = [0];
-        let s = self.raw().get_boolean(&[vr], &mut v);
-        self.check("fmi2GetBoolean", s).map(|_| v[0] != 0)
+        let mut v = [false];
+        self.get_booleans(&[vr], &mut v).map(|_| v[0])
+    }
+
+    /// The Boolean variables `vrs` in one `fmi2GetBoolean`, as `bool` or
+    /// as a type made from one (`f64`: 0/1).
+    pub fn get_booleans<T: From<bool>>(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [T],
+    ) -> Result<(), FmuError> {
+        let mut values = std::mem::take(&mut self.booleans);
+        values.resize(vrs.len(), fmi2False);
+        let s = self.raw().get_boolean(vrs, &mut values);
+        for (o, &b) in out.iter_mut().zip(&values) {
+            *o = T::from(b != fmi2False);
+        }
+        self.booleans = values;
+        self.check("fmi2GetBoolean", s).map(drop)
     }
 
     pub fn get_string(&mut self, vr: u32) -> Result<String, FmuError> {
