@@ -517,25 +517,6 @@ impl View<'_> {
                 watch.n
             );
         }
-        self.read_strided(watch, out, 1)
-    }
-
-    /// As [`View::read`], value `o` of the watch into `out[o * stride]`
-    /// (e.g. one row of a column-major table whose columns are `stride`
-    /// long): `stride` ≥ 1, and `out` holds at least `(n - 1) * stride + 1`
-    /// values.
-    pub fn read_strided(&mut self, watch: &Watch, out: &mut [f64], stride: usize) -> Result<()> {
-        let room = match watch.n.checked_sub(1) {
-            None => return Ok(()),
-            Some(last) => last.checked_mul(stride).is_some_and(|l| l < out.len()),
-        };
-        if !room || stride == 0 {
-            bail!(
-                "room for {} values {stride} apart to read a watch of {}",
-                out.len(),
-                watch.n
-            );
-        }
         for part in &watch.parts {
             let (Some(slave), Some(reads)) = (
                 self.slaves.get_mut(part.slave),
@@ -550,14 +531,14 @@ impl View<'_> {
                         bail!("a watch of another master (slave {})", part.slave);
                     }
                     for (&k, &o) in from.iter().zip(to) {
-                        out[o * stride] = values[k];
+                        out[o] = values[k];
                     }
                 }
                 WatchKind::Direct { ty, vrs, to } => {
                     self.scratch.resize(vrs.len(), 0.0);
                     slave.get_f64s(*ty, vrs, self.scratch)?;
                     for (&v, &o) in self.scratch.iter().zip(to) {
-                        out[o * stride] = v;
+                        out[o] = v;
                     }
                 }
             }
@@ -1310,37 +1291,33 @@ mod tests {
     }
 
     #[test]
-    fn a_strided_read_puts_value_o_at_o_times_the_stride() {
+    fn a_read_puts_each_watched_value_in_its_place() {
         let mut master = two_oscillators((1.0, 0.3), (2.0, 0.0));
         master.initialize(&[]).unwrap();
         master.step().unwrap();
         let (r, b) = (real_ref, boolean_ref);
-        // Real, Boolean, Real of another slave, Boolean run of two.
-        let vars = [(0, r(0)), (0, b(4)), (1, r(1)), (1, b(4)), (1, b(4))];
-        let watch = master.watch_vars(&vars).unwrap();
-        let mut row = [f64::NAN; 5];
-        master.view().read(&watch, &mut row).unwrap();
-        // Columns of 3 rows, this read as row 1.
-        let stride = 3;
-        let mut table = [f64::NAN; 15];
-        master
-            .view()
-            .read_strided(&watch, &mut table[1..], stride)
+        // The two slaves' Booleans told apart.
+        master.slaves_mut()[0]
+            .set(b(4), Value::Boolean(true))
             .unwrap();
-        for (o, &v) in row.iter().enumerate() {
-            assert_eq!(table[1 + o * stride].to_bits(), v.to_bits(), "value {o}");
+        // Reals and Booleans of both slaves, interleaved, one repeated.
+        let vars = [
+            (0, r(0)),
+            (0, b(4)),
+            (1, r(1)),
+            (1, b(4)),
+            (0, r(1)),
+            (0, b(4)),
+        ];
+        let watch = master.watch_vars(&vars).unwrap();
+        let mut row = [f64::NAN; 6];
+        master.view().read(&watch, &mut row).unwrap();
+        for (o, &(slave, var)) in vars.iter().enumerate() {
+            let v = master.slaves_mut()[slave].get(var).unwrap().as_f64();
+            assert_eq!(row[o].to_bits(), v.to_bits(), "value {o}");
         }
-        assert!((0..15)
-            .filter(|k| k % stride != 1)
-            .all(|k| table[k].is_nan()));
-        // The last value needs (n - 1)·stride + 1 places.
-        let mut short = [0.0; 12];
-        assert!(master
-            .view()
-            .read_strided(&watch, &mut short, stride)
-            .is_err());
-        assert!(master.view().read_strided(&watch, &mut table, 0).is_err());
-        assert!(master.view().read(&watch, &mut row[..4]).is_err());
+        assert_eq!((row[1], row[3], row[5]), (1.0, 0.0, 1.0));
+        assert!(master.view().read(&watch, &mut row[..5]).is_err());
     }
 
     #[test]

@@ -222,61 +222,39 @@ impl Recording {
     }
 }
 
-/// Records every communication point into one column-major table (value
-/// `c` of row `r` at `data[c * cap + r]`): one strided read per point, the
-/// columns cut out at the end.
+/// Records every communication point into the recording's own columns:
+/// one read of the watch per point into a row, each value pushed onto its
+/// column; the columns are handed over at the end, not copied.
 struct Recorder {
     /// The recorded variables, in the recording's column order.
     watch: Watch,
-    names: Vec<String>,
-    time: Vec<f64>,
-    data: Vec<f64>,
-    /// Rows of room in each column.
-    cap: usize,
-    /// Rows recorded.
-    rows: usize,
+    /// One row of values.
+    row: Vec<f64>,
+    rec: Recording,
 }
 
 impl Recorder {
     /// Room for `rows` rows of `watch` (more are made room for as needed).
     fn new(watch: Watch, names: Vec<String>, rows: usize) -> Self {
-        let cap = rows.max(1);
         Recorder {
             watch,
-            time: Vec::with_capacity(cap),
-            data: vec![0.0; names.len() * cap],
-            names,
-            cap,
-            rows: 0,
+            row: vec![0.0; names.len()],
+            rec: Recording {
+                time: Vec::with_capacity(rows),
+                // (Not `vec![..; n]`: a cloned Vec does not keep the capacity.)
+                columns: (0..names.len()).map(|_| Vec::with_capacity(rows)).collect(),
+                names,
+            },
         }
     }
 
-    /// Doubles the room of each column.
-    #[cold]
-    fn grow(&mut self) {
-        let cap = self.cap * 2;
-        let mut data = vec![0.0; self.names.len() * cap];
-        for (new, old) in data.chunks_mut(cap).zip(self.data.chunks(self.cap)) {
-            new[..self.rows].copy_from_slice(&old[..self.rows]);
+    /// The recording, its columns' unused room given back (in place).
+    fn into_recording(mut self) -> Recording {
+        self.rec.time.shrink_to_fit();
+        for column in &mut self.rec.columns {
+            column.shrink_to_fit();
         }
-        self.data = data;
-        self.cap = cap;
-    }
-
-    fn into_recording(self) -> Recording {
-        let columns = if self.names.is_empty() {
-            Vec::new()
-        } else {
-            self.data
-                .chunks(self.cap)
-                .map(|c| c[..self.rows].to_vec())
-                .collect()
-        };
-        Recording {
-            names: self.names,
-            time: self.time,
-            columns,
-        }
+        self.rec
     }
 }
 
@@ -285,14 +263,11 @@ impl Observer for Recorder {
         if interrupted() {
             bail!("interrupted");
         }
-        self.time.push(to_seconds(t));
-        if self.rows == self.cap {
-            self.grow();
+        self.rec.time.push(to_seconds(t));
+        view.read(&self.watch, &mut self.row)?;
+        for (column, &value) in self.rec.columns.iter_mut().zip(&self.row) {
+            column.push(value);
         }
-        // (No columns: nothing to read, and no row to start at.)
-        let row = self.data.get_mut(self.rows..).unwrap_or_default();
-        view.read_strided(&self.watch, row, self.cap)?;
-        self.rows += 1;
         Ok(())
     }
 }
@@ -672,7 +647,7 @@ pub fn run_scenario_recorded(
 }
 
 fn master_time_hint(rec: &Recorder) -> Ticks {
-    rec.time.last().map(|t| to_ticks(*t)).unwrap_or(0)
+    rec.rec.time.last().map(|t| to_ticks(*t)).unwrap_or(0)
 }
 
 /// Refuses, before anything is loaded, options that cannot give a
