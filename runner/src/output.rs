@@ -313,8 +313,9 @@ fn lock_point_masses(summary: &RunSummary, rec: &Recording) -> Option<Vec<(f64, 
 /// A figure: file name, y label, abscissa, series.
 type Figure = (String, String, Axis, Vec<Series>);
 
-/// One figure per available signal group; returns warnings for the ones
-/// that could not be drawn.
+/// One figure per available signal group, each drawn as soon as it is made
+/// (its data dropped before the next is made); returns warnings for the
+/// ones that could not be drawn.
 fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String> {
     let mut warnings = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
@@ -322,7 +323,32 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         values: rec.time.clone(),
         label: "time [s]".into(),
     };
-    let mut plots: Vec<Figure> = Vec::new();
+    let title = plot_title(summary);
+    let drawn = std::cell::Cell::new(0);
+    let mut plot = |(name, ylabel, x, series): Figure| {
+        drawn.set(drawn.get() + 1);
+        let png = dir.join(format!("{name}.png"));
+        let svg = dir.join(format!("{name}.svg"));
+        let r = draw(
+            BitMapBackend::new(&png, (1000, 600)).into_drawing_area(),
+            &title,
+            &x,
+            &ylabel,
+            &series,
+        )
+        .and_then(|_| {
+            draw(
+                SVGBackend::new(&svg, (1000, 600)).into_drawing_area(),
+                &title,
+                &x,
+                &ylabel,
+                &series,
+            )
+        });
+        if let Err(e) = r {
+            warnings.push(format!("plot '{name}' not drawn: {e}"));
+        }
+    };
     let lock = lock_point_masses(summary, rec);
     // An open-loop sweep's controller estimate means nothing.
     let sweep = summary.metrics.kind == Some(crate::scenario::MetricsKind::Sweep);
@@ -350,7 +376,7 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         );
     }
     if !mass.is_empty() {
-        plots.push(("mass".into(), "mass [kg]".into(), time_axis.clone(), mass));
+        plot(("mass".into(), "mass [kg]".into(), time_axis.clone(), mass));
     }
     if let (false, Some(est), Some(truth)) = (
         sweep,
@@ -391,7 +417,7 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
                 },
             );
         }
-        plots.push((
+        plot((
             "mass_error".into(),
             "mass error [%]".into(),
             time_axis.clone(),
@@ -423,7 +449,7 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         ));
     }
     if !freq.is_empty() {
-        plots.push((
+        plot((
             "frequency".into(),
             "frequency [Hz]".into(),
             time_axis.clone(),
@@ -431,7 +457,7 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         ));
     }
     if let Some(c) = rec.column("controller.phase_error") {
-        plots.push((
+        plot((
             "phase_error".into(),
             "phase error [deg]".into(),
             time_axis.clone(),
@@ -443,34 +469,10 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
         ));
     }
     if let Some(p) = sweep_response(rec) {
-        plots.push(p);
+        plot(p);
     }
-    if plots.is_empty() {
-        plots.extend(signal_plots(rec, &time_axis));
-    }
-    let title = plot_title(summary);
-    for (name, ylabel, x, series) in &plots {
-        let png = dir.join(format!("{name}.png"));
-        let svg = dir.join(format!("{name}.svg"));
-        let r = draw(
-            BitMapBackend::new(&png, (1000, 600)).into_drawing_area(),
-            &title,
-            x,
-            ylabel,
-            series,
-        )
-        .and_then(|_| {
-            draw(
-                SVGBackend::new(&svg, (1000, 600)).into_drawing_area(),
-                &title,
-                x,
-                ylabel,
-                series,
-            )
-        });
-        if let Err(e) = r {
-            warnings.push(format!("plot '{name}' not drawn: {e}"));
-        }
+    if drawn.get() == 0 {
+        signal_plots(rec, &time_axis).for_each(plot);
     }
     warnings
 }
@@ -480,8 +482,9 @@ fn write_plots(dir: &Path, rec: &Recording, summary: &RunSummary) -> Vec<String>
 /// each instance that records it, so that e.g. the free-flight vehicle and
 /// the simulated ones of the lunar scenarios are drawn side by side.
 /// Recorded names are `<instance>.<variable>`; figures are named
-/// `signal_<variable>` in the order the names first occur.
-fn signal_plots(rec: &Recording, time_axis: &Axis) -> Vec<Figure> {
+/// `signal_<variable>` in the order the names first occur, each figure's
+/// data copied out as it is taken.
+fn signal_plots<'a>(rec: &'a Recording, time_axis: &'a Axis) -> impl Iterator<Item = Figure> + 'a {
     const COLORS: [RGBColor; 6] = [
         BLUE,
         RED,
@@ -490,34 +493,34 @@ fn signal_plots(rec: &Recording, time_axis: &Axis) -> Vec<Figure> {
         MAGENTA,
         RGBColor(90, 90, 90),
     ];
-    let mut groups: Vec<(String, Vec<Series>)> = Vec::new();
+    // (variable, [(instance, values)]), in the order the names first occur.
+    let mut groups: Vec<(&str, Vec<_>)> = Vec::new();
     for (name, values) in rec.names.iter().zip(&rec.columns) {
         let Some((instance, variable)) = name.split_once('.') else {
             continue;
         };
-        let k = match groups.iter().position(|(v, _)| v == variable) {
+        let k = match groups.iter().position(|(v, _)| *v == variable) {
             Some(k) => k,
             None => {
-                groups.push((variable.to_owned(), Vec::new()));
+                groups.push((variable, Vec::new()));
                 groups.len() - 1
             }
         };
-        let color = COLORS[groups[k].1.len() % COLORS.len()];
-        groups[k]
-            .1
-            .push(Series::line(instance, values.clone(), color));
+        groups[k].1.push((instance, values));
     }
-    groups
-        .into_iter()
-        .map(|(variable, series)| {
-            (
-                format!("signal_{variable}"),
-                variable,
-                time_axis.clone(),
-                series,
-            )
-        })
-        .collect()
+    groups.into_iter().map(|(variable, lines)| {
+        let series = lines
+            .iter()
+            .zip(COLORS.iter().cycle())
+            .map(|(&(instance, values), &color)| Series::line(instance, values.to_vec(), color))
+            .collect();
+        (
+            format!("signal_{variable}"),
+            variable.to_owned(),
+            time_axis.clone(),
+            series,
+        )
+    })
 }
 
 /// Amplitude envelope of `z` against the drive frequency `f` [Hz]: the
