@@ -539,26 +539,17 @@ impl Model for MassController {
             )));
         }
         let u = inputs(v);
-        let values = [
-            u.z_sensor,
-            u.force_sin,
-            u.force_cos,
-            u.drive_speed,
-            u.z_front,
-            u.z_rear,
-            u.force,
+        let reals = [
+            (Var::ZSensor, u.z_sensor),
+            (Var::ForceSin, u.force_sin),
+            (Var::ForceCos, u.force_cos),
+            (Var::DriveSpeed, u.drive_speed),
+            (Var::ZFront, u.z_front),
+            (Var::ZRear, u.z_rear),
+            (Var::Force, u.force),
         ];
-        if let Some(k) = values.iter().position(|x| !x.is_finite()) {
-            let names = [
-                "z_sensor",
-                "force_sin",
-                "force_cos",
-                "drive_speed",
-                "z_front",
-                "z_rear",
-                "force",
-            ];
-            let (name, x) = (names[k], values[k]);
+        if let Some((var, x)) = reals.iter().find(|(_, x)| !x.is_finite()) {
+            let name = var.def().name;
             return Err(ModelError::discard(format!("{name} = {x} is not finite")));
         }
         let out = self.controller.step(&u, time, h);
@@ -574,6 +565,22 @@ impl Model for MassController {
 mod tests {
     use super::*;
     use fmi2::Causality;
+
+    /// A step's inputs are checked before the model sees them: the first
+    /// non-finite one, named, discards the step.
+    #[test]
+    fn a_non_finite_input_discards_the_step_naming_it() {
+        let mut values = Values::from_table(Var::VARIABLES);
+        values.set_integer(Var::Mode, 4);
+        let mut fmu = MassController::new(&values);
+        fmu.initialize(&mut values, 0.0).unwrap();
+        fmu.do_step(&mut values, 0.0, 1e-3).unwrap();
+        values.set_real(Var::ZRear, f64::NAN);
+        values.set_real(Var::Force, f64::INFINITY);
+        let e = fmu.do_step(&mut values, 1e-3, 1e-3).unwrap_err();
+        assert!(e.discard);
+        assert_eq!(e.message, "z_rear = NaN is not finite");
+    }
 
     /// The one length check of [`inputs`] and [`write_outputs`] holds for
     /// the table's own values and covers every variable they touch: all the
