@@ -442,43 +442,17 @@ impl MassController {
     }
 }
 
-/// One more than the largest value reference of `vars`: values that hold
-/// that many hold them all (one check for all their loads or stores).
-const fn end_of(vars: &[Var]) -> usize {
-    let mut end = 0;
-    let mut i = 0;
-    while i < vars.len() {
-        if vars[i] as usize >= end {
-            end = vars[i] as usize + 1;
-        }
-        i += 1;
-    }
-    end
+/// The values hold every variable of the table (`Values::from_table`):
+/// one check for all the loads of [`inputs`] or the stores of
+/// [`write_outputs`].
+#[inline]
+fn assert_table_values(v: &Values) {
+    assert!(v.len() >= Var::VARIABLES.len(), "values of another table");
 }
-
-/// What [`inputs`] reads and [`write_outputs`] writes.
-const ADAPTED: [Var; 16] = [
-    Var::ZSensor,
-    Var::ForceSin,
-    Var::ForceCos,
-    Var::DriveSpeed,
-    Var::Enable,
-    Var::ZFront,
-    Var::ZRear,
-    Var::Force,
-    Var::DriveCurrent,
-    Var::DriveFrequency,
-    Var::Mass,
-    Var::Frequency,
-    Var::PhaseError,
-    Var::Locked,
-    Var::MassRate,
-    Var::ProbeForce,
-];
 
 #[inline]
 fn inputs(v: &Values) -> Inputs {
-    assert!(v.len() >= end_of(&ADAPTED), "values of another table");
+    assert_table_values(v);
     Inputs {
         z_sensor: v.real(Var::ZSensor),
         force_sin: v.real(Var::ForceSin),
@@ -493,7 +467,7 @@ fn inputs(v: &Values) -> Inputs {
 
 #[inline]
 fn write_outputs(v: &mut Values, o: &Outputs) {
-    assert!(v.len() >= end_of(&ADAPTED), "values of another table");
+    assert_table_values(v);
     v.set_real(Var::DriveCurrent, o.drive_current);
     v.set_real(Var::DriveFrequency, o.drive_frequency);
     v.set_real(Var::Mass, o.mass);
@@ -564,7 +538,6 @@ impl Model for MassController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmi2::Causality;
 
     /// A step's inputs are checked before the model sees them: the first
     /// non-finite one, named, discards the step.
@@ -580,20 +553,5 @@ mod tests {
         let e = fmu.do_step(&mut values, 1e-3, 1e-3).unwrap_err();
         assert!(e.discard);
         assert_eq!(e.message, "z_rear = NaN is not finite");
-    }
-
-    /// The one length check of [`inputs`] and [`write_outputs`] holds for
-    /// the table's own values and covers every variable they touch: all the
-    /// inputs and outputs.
-    #[test]
-    fn the_adapted_variables_are_the_inputs_and_outputs_within_the_table() {
-        let end = end_of(&ADAPTED);
-        assert_eq!(Some(end), ADAPTED.iter().map(|&v| v as usize + 1).max());
-        assert!(end <= Values::from_table(Var::VARIABLES).len());
-        for (vr, var) in Var::VARIABLES.iter().enumerate() {
-            let adapted = ADAPTED.iter().any(|&v| v as usize == vr);
-            let exchanged = matches!(var.causality, Causality::Input | Causality::Output);
-            assert_eq!(adapted, exchanged, "{}", var.name);
-        }
     }
 }
