@@ -173,3 +173,20 @@ impl FrontEnd {
         }
     }
 }
+
+/// Test support: the front end's output for a steady drive at `w` [rad/s]
+/// (θ = w·t) with the offset-free displacement sin(θ − φ), over the step
+/// from `t` to `t + h` (the detector's phase error 90° − φ).
+#[cfg(test)]
+pub(crate) fn steady_drive(w: f64, phi: f64, t: f64, h: f64) -> FrontEndOutput {
+    let (th0, th1) = (w * t, w * (t + h));
+    FrontEndOutput {
+        theta: (th0, th1),
+        w_phase: w,
+        force_phase: th1.sin().atan2(th1.cos()),
+        theta_f: (th0, th1),
+        c: ((th0 - phi).sin(), (th1 - phi).sin()),
+        phase_error: Some(std::f64::consts::FRAC_PI_2 - phi),
+        w_detector: w,
+    }
+}

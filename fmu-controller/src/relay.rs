@@ -55,9 +55,9 @@ pub type RelayLoop = SamplingLoop<Relay>;
 mod tests {
     use super::*;
     use crate::controller::DriveCommand;
-    use crate::front_end::FrontEndOutput;
+    use crate::front_end::steady_drive;
     use crate::sampling_loop::{HoldCompensation, SamplingParams};
-    use std::f64::consts::{FRAC_PI_2, PI};
+    use std::f64::consts::PI;
 
     fn relay_loop() -> RelayLoop {
         let c = 1.68 / 3000.0;
@@ -88,16 +88,7 @@ mod tests {
         let h = 1e-3;
         let mut cmd = None;
         for k in k0..k0 + n {
-            let (th0, th1) = (w * k as f64 * h, w * (k + 1) as f64 * h);
-            let fe = FrontEndOutput {
-                theta: (th0, th1),
-                w_phase: w,
-                force_phase: th1.sin().atan2(th1.cos()),
-                theta_f: (th0, th1),
-                c: ((th0 - phi).sin(), (th1 - phi).sin()),
-                phase_error: Some(FRAC_PI_2 - phi),
-                w_detector: w,
-            };
+            let fe = steady_drive(w, phi, k as f64 * h, h);
             cmd = Some(l.step(&fe, w, enabled, h));
         }
         cmd.expect("n > 0")

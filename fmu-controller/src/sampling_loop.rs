@@ -464,6 +464,7 @@ impl<D: ComparatorDrive> SamplingLoop<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::front_end::steady_drive;
     use std::f64::consts::FRAC_PI_2;
 
     fn params() -> SamplingParams {
@@ -479,21 +480,6 @@ mod tests {
             w_max: 2.0 * PI * 20.0,
             preload_on_enable: true,
             hold: HoldCompensation::None,
-        }
-    }
-
-    /// Front-end output of a drive at `w` [rad/s] with the displacement
-    /// `a sin(θ − φ)`, over the step from `t` to `t + h`.
-    fn synthetic(w: f64, phi: f64, t: f64, h: f64) -> FrontEndOutput {
-        let (th0, th1) = (w * t, w * (t + h));
-        FrontEndOutput {
-            theta: (th0, th1),
-            w_phase: w,
-            force_phase: th1.sin().atan2(th1.cos()),
-            theta_f: (th0, th1),
-            c: ((th0 - phi).sin(), (th1 - phi).sin()),
-            phase_error: Some(FRAC_PI_2 - phi),
-            w_detector: w,
         }
     }
 
@@ -513,11 +499,11 @@ mod tests {
         let mut cmd = l.initialize(w);
         let n = 2000;
         for k in 0..n {
-            cmd = l.step(&synthetic(w, phi, k as f64 * h, h), w, false, h);
+            cmd = l.step(&steady_drive(w, phi, k as f64 * h, h), w, false, h);
         }
         let before = cmd.current;
         l.close();
-        let after = l.step(&synthetic(w, phi, n as f64 * h, h), w, true, h);
+        let after = l.step(&steady_drive(w, phi, n as f64 * h, h), w, true, h);
         (l, before, after.current)
     }
 
@@ -621,16 +607,16 @@ mod tests {
         let n = 20_000;
         let (mut top, mut sum) = (0.0f64, 0.0);
         for k in 0..n {
-            let cmd = l.step(&synthetic(w, 0.0, k as f64 * h, h), w, true, h);
+            let cmd = l.step(&steady_drive(w, 0.0, k as f64 * h, h), w, true, h);
             top = top.max(cmd.w_cmd);
             if k >= n - 1000 {
                 sum += cmd.w_cmd;
             }
         }
         let mean = sum / 1000.0;
-        let mut cmd = l.step(&synthetic(w, PI, n as f64 * h, h), w, true, h);
+        let mut cmd = l.step(&steady_drive(w, PI, n as f64 * h, h), w, true, h);
         for k in n + 1..n + 1000 {
-            cmd = l.step(&synthetic(w, PI, k as f64 * h, h), w, true, h);
+            cmd = l.step(&steady_drive(w, PI, k as f64 * h, h), w, true, h);
         }
         println!(
             "after 20 s at +90 deg: w_cmd max {top:.3}, mean over the last s {mean:.3} rad/s (w_max {:.3}); 1 s at -90 deg: {:.3}",
