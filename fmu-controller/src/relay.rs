@@ -56,22 +56,15 @@ mod tests {
     use super::*;
     use crate::controller::DriveCommand;
     use crate::front_end::steady_drive;
-    use crate::sampling_loop::{HoldCompensation, SamplingParams};
+    use crate::sampling_loop::{live_params, SamplingParams};
     use std::f64::consts::PI;
 
+    /// Mode 2 on the live stand, without the tachometer loop or preload.
     fn relay_loop() -> RelayLoop {
-        let c = 1.68 / 3000.0;
         let p = SamplingParams {
-            k1: 80.0,
-            a1: 3e-3,
-            preamp_limit: 0.05,
             k4: 0.0,
-            current_per_speed: c,
-            w_start: 2.0 * PI * 10.55,
-            w_min: 2.0 * PI * 8.0,
-            w_max: 2.0 * PI * 20.0,
             preload_on_enable: false,
-            hold: HoldCompensation::None,
+            ..live_params()
         };
         SamplingLoop::new(p, Relay::new(9.0))
     }

@@ -461,40 +461,49 @@ impl<D: ComparatorDrive> SamplingLoop<D> {
     }
 }
 
+/// Test support: the sampling loop's settings on the live stand (the
+/// FMU's defaults, started at 10.55 cps), without hold compensation.
+#[cfg(test)]
+pub(crate) fn live_params() -> SamplingParams {
+    SamplingParams {
+        k1: 80.0,
+        a1: 3e-3,
+        preamp_limit: 0.05,
+        k4: 10.8e-3,
+        current_per_speed: 1.68 / 3000.0,
+        w_start: 2.0 * PI * 10.55,
+        w_min: 2.0 * PI * 8.0,
+        w_max: 2.0 * PI * 20.0,
+        preload_on_enable: true,
+        hold: HoldCompensation::None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::front_end::steady_drive;
     use std::f64::consts::FRAC_PI_2;
 
-    fn params() -> SamplingParams {
-        let c = 1.68 / 3000.0;
-        SamplingParams {
-            k1: 80.0,
-            a1: 3e-3,
-            preamp_limit: 0.05,
-            k4: 10.8e-3,
-            current_per_speed: c,
-            w_start: 2.0 * PI * 10.55,
-            w_min: 2.0 * PI * 8.0,
-            w_max: 2.0 * PI * 20.0,
-            preload_on_enable: true,
-            hold: HoldCompensation::None,
-        }
+    /// Mode 1 with the pulse amplitude E = 30 V.
+    fn straight(p: SamplingParams) -> StraightSamplingLoop {
+        SamplingLoop::new(
+            p,
+            StraightSampling {
+                pulse_amplitude: 30.0,
+            },
+        )
     }
 
     /// Runs `n` steps of `h` with the loop open at a steady lag φ, then
     /// one closed step; returns the loop and the current before/after.
     fn close_after_open(preload: bool, phi: f64) -> (StraightSamplingLoop, f64, f64) {
-        let mut p = params();
-        p.preload_on_enable = preload;
+        let p = SamplingParams {
+            preload_on_enable: preload,
+            ..live_params()
+        };
         let w = p.w_start;
-        let mut l = SamplingLoop::new(
-            p,
-            StraightSampling {
-                pulse_amplitude: 30.0,
-            },
-        );
+        let mut l = straight(p);
         let h = 1e-4;
         let mut cmd = l.initialize(w);
         let n = 2000;
@@ -571,7 +580,7 @@ mod tests {
         // A1·K1·E·h through the lead's unit high-frequency gain.
         let phi = 15f64.to_radians();
         let u0 = 30.0 * (FRAC_PI_2 - phi) / PI;
-        let p = params();
+        let p = live_params();
         let h = 1e-4;
         let expected = p.a1 * p.k1 * u0 * (2.0 - 1.0 / 11.0 - 1.0 / 50.0 - 549.0 * h) / 550.0;
         let (_, before, with) = close_after_open(true, phi);
@@ -594,14 +603,9 @@ mod tests {
         // the limit's 76), the command stays at or below ω_max (the pulses
         // ripple through the lead while the integrator is pinned).
         // Reversed to −90°, it comes down within a second.
-        let p = params();
+        let p = live_params();
         let w = p.w_start;
-        let mut l = SamplingLoop::new(
-            p,
-            StraightSampling {
-                pulse_amplitude: 30.0,
-            },
-        );
+        let mut l = straight(p);
         let h = 1e-3;
         l.initialize(w);
         let n = 20_000;
