@@ -1254,8 +1254,15 @@ mod tests {
 
     #[test]
     fn one_watch_reads_each_slave_once_and_each_other_type_of_it_in_one_call() {
-        let mut master = two_oscillators((1.0, 0.0), (1.0, 0.0));
+        let mut master = two_oscillators((1.0, 0.3), (2.0, 0.0));
+        master.initialize(&[]).unwrap();
+        master.step().unwrap();
         let (r, b) = (real_ref, boolean_ref);
+        // The two slaves' Booleans told apart.
+        master.slaves_mut()[0]
+            .set(b(4), Value::Boolean(true))
+            .unwrap();
+        // Reals and Booleans of both slaves, interleaved, one repeated.
         let vars = [
             (0, r(1)),
             (1, r(0)),
@@ -1287,37 +1294,16 @@ mod tests {
             ]
         );
         assert_eq!(watch.n, 6);
-        assert!(master.watch_vars(&[(2, r(0))]).is_err());
-    }
-
-    #[test]
-    fn a_read_puts_each_watched_value_in_its_place() {
-        let mut master = two_oscillators((1.0, 0.3), (2.0, 0.0));
-        master.initialize(&[]).unwrap();
-        master.step().unwrap();
-        let (r, b) = (real_ref, boolean_ref);
-        // The two slaves' Booleans told apart.
-        master.slaves_mut()[0]
-            .set(b(4), Value::Boolean(true))
-            .unwrap();
-        // Reals and Booleans of both slaves, interleaved, one repeated.
-        let vars = [
-            (0, r(0)),
-            (0, b(4)),
-            (1, r(1)),
-            (1, b(4)),
-            (0, r(1)),
-            (0, b(4)),
-        ];
-        let watch = master.watch_vars(&vars).unwrap();
+        // Each value in its place.
         let mut row = [f64::NAN; 6];
         master.view().read(&watch, &mut row).unwrap();
         for (o, &(slave, var)) in vars.iter().enumerate() {
             let v = master.slaves_mut()[slave].get(var).unwrap().as_f64();
             assert_eq!(row[o].to_bits(), v.to_bits(), "value {o}");
         }
-        assert_eq!((row[1], row[3], row[5]), (1.0, 0.0, 1.0));
+        assert_eq!((row[2], row[3], row[5]), (1.0, 0.0, 1.0));
         assert!(master.view().read(&watch, &mut row[..5]).is_err());
+        assert!(master.watch_vars(&[(2, r(0))]).is_err());
     }
 
     #[test]
