@@ -55,23 +55,16 @@ pub type RelayLoop = SamplingLoop<Relay>;
 mod tests {
     use super::*;
     use crate::controller::DriveCommand;
-    use crate::front_end::FrontEndOutput;
-    use crate::sampling_loop::{HoldCompensation, SamplingParams};
-    use std::f64::consts::{FRAC_PI_2, PI};
+    use crate::front_end::steady_drive;
+    use crate::sampling_loop::{live_params, SamplingParams};
+    use std::f64::consts::PI;
 
+    /// Mode 2 on the live stand, without the tachometer loop or preload.
     fn relay_loop() -> RelayLoop {
-        let c = 1.68 / 3000.0;
         let p = SamplingParams {
-            k1: 80.0,
-            a1: 3e-3,
-            preamp_limit: 0.05,
             k4: 0.0,
-            current_per_speed: c,
-            w_start: 2.0 * PI * 10.55,
-            w_min: 2.0 * PI * 8.0,
-            w_max: 2.0 * PI * 20.0,
             preload_on_enable: false,
-            hold: HoldCompensation::None,
+            ..live_params()
         };
         SamplingLoop::new(p, Relay::new(9.0))
     }
@@ -88,16 +81,7 @@ mod tests {
         let h = 1e-3;
         let mut cmd = None;
         for k in k0..k0 + n {
-            let (th0, th1) = (w * k as f64 * h, w * (k + 1) as f64 * h);
-            let fe = FrontEndOutput {
-                theta: (th0, th1),
-                w_phase: w,
-                force_phase: th1.sin().atan2(th1.cos()),
-                theta_f: (th0, th1),
-                c: ((th0 - phi).sin(), (th1 - phi).sin()),
-                phase_error: Some(FRAC_PI_2 - phi),
-                w_detector: w,
-            };
+            let fe = steady_drive(w, phi, k as f64 * h, h);
             cmd = Some(l.step(&fe, w, enabled, h));
         }
         cmd.expect("n > 0")

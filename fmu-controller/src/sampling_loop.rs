@@ -461,63 +461,58 @@ impl<D: ComparatorDrive> SamplingLoop<D> {
     }
 }
 
+/// Test support: the sampling loop's settings on the live stand (the
+/// FMU's defaults, started at 10.55 cps), without hold compensation.
+#[cfg(test)]
+pub(crate) fn live_params() -> SamplingParams {
+    SamplingParams {
+        k1: 80.0,
+        a1: 3e-3,
+        preamp_limit: 0.05,
+        k4: 10.8e-3,
+        current_per_speed: 1.68 / 3000.0,
+        w_start: 2.0 * PI * 10.55,
+        w_min: 2.0 * PI * 8.0,
+        w_max: 2.0 * PI * 20.0,
+        preload_on_enable: true,
+        hold: HoldCompensation::None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::front_end::steady_drive;
     use std::f64::consts::FRAC_PI_2;
 
-    fn params() -> SamplingParams {
-        let c = 1.68 / 3000.0;
-        SamplingParams {
-            k1: 80.0,
-            a1: 3e-3,
-            preamp_limit: 0.05,
-            k4: 10.8e-3,
-            current_per_speed: c,
-            w_start: 2.0 * PI * 10.55,
-            w_min: 2.0 * PI * 8.0,
-            w_max: 2.0 * PI * 20.0,
-            preload_on_enable: true,
-            hold: HoldCompensation::None,
-        }
-    }
-
-    /// Front-end output of a drive at `w` [rad/s] with the displacement
-    /// `a sin(θ − φ)`, over the step from `t` to `t + h`.
-    fn synthetic(w: f64, phi: f64, t: f64, h: f64) -> FrontEndOutput {
-        let (th0, th1) = (w * t, w * (t + h));
-        FrontEndOutput {
-            theta: (th0, th1),
-            w_phase: w,
-            force_phase: th1.sin().atan2(th1.cos()),
-            theta_f: (th0, th1),
-            c: ((th0 - phi).sin(), (th1 - phi).sin()),
-            phase_error: Some(FRAC_PI_2 - phi),
-            w_detector: w,
-        }
+    /// Mode 1 with the pulse amplitude E = 30 V.
+    fn straight(p: SamplingParams) -> StraightSamplingLoop {
+        SamplingLoop::new(
+            p,
+            StraightSampling {
+                pulse_amplitude: 30.0,
+            },
+        )
     }
 
     /// Runs `n` steps of `h` with the loop open at a steady lag φ, then
     /// one closed step; returns the loop and the current before/after.
     fn close_after_open(preload: bool, phi: f64) -> (StraightSamplingLoop, f64, f64) {
-        let mut p = params();
-        p.preload_on_enable = preload;
+        let p = SamplingParams {
+            preload_on_enable: preload,
+            ..live_params()
+        };
         let w = p.w_start;
-        let mut l = SamplingLoop::new(
-            p,
-            StraightSampling {
-                pulse_amplitude: 30.0,
-            },
-        );
+        let mut l = straight(p);
         let h = 1e-4;
         let mut cmd = l.initialize(w);
         let n = 2000;
         for k in 0..n {
-            cmd = l.step(&synthetic(w, phi, k as f64 * h, h), w, false, h);
+            cmd = l.step(&steady_drive(w, phi, k as f64 * h, h), w, false, h);
         }
         let before = cmd.current;
         l.close();
-        let after = l.step(&synthetic(w, phi, n as f64 * h, h), w, true, h);
+        let after = l.step(&steady_drive(w, phi, n as f64 * h, h), w, true, h);
         (l, before, after.current)
     }
 
@@ -585,7 +580,7 @@ mod tests {
         // A1·K1·E·h through the lead's unit high-frequency gain.
         let phi = 15f64.to_radians();
         let u0 = 30.0 * (FRAC_PI_2 - phi) / PI;
-        let p = params();
+        let p = live_params();
         let h = 1e-4;
         let expected = p.a1 * p.k1 * u0 * (2.0 - 1.0 / 11.0 - 1.0 / 50.0 - 549.0 * h) / 550.0;
         let (_, before, with) = close_after_open(true, phi);
@@ -608,29 +603,24 @@ mod tests {
         // the limit's 76), the command stays at or below ω_max (the pulses
         // ripple through the lead while the integrator is pinned).
         // Reversed to −90°, it comes down within a second.
-        let p = params();
+        let p = live_params();
         let w = p.w_start;
-        let mut l = SamplingLoop::new(
-            p,
-            StraightSampling {
-                pulse_amplitude: 30.0,
-            },
-        );
+        let mut l = straight(p);
         let h = 1e-3;
         l.initialize(w);
         let n = 20_000;
         let (mut top, mut sum) = (0.0f64, 0.0);
         for k in 0..n {
-            let cmd = l.step(&synthetic(w, 0.0, k as f64 * h, h), w, true, h);
+            let cmd = l.step(&steady_drive(w, 0.0, k as f64 * h, h), w, true, h);
             top = top.max(cmd.w_cmd);
             if k >= n - 1000 {
                 sum += cmd.w_cmd;
             }
         }
         let mean = sum / 1000.0;
-        let mut cmd = l.step(&synthetic(w, PI, n as f64 * h, h), w, true, h);
+        let mut cmd = l.step(&steady_drive(w, PI, n as f64 * h, h), w, true, h);
         for k in n + 1..n + 1000 {
-            cmd = l.step(&synthetic(w, PI, k as f64 * h, h), w, true, h);
+            cmd = l.step(&steady_drive(w, PI, k as f64 * h, h), w, true, h);
         }
         println!(
             "after 20 s at +90 deg: w_cmd max {top:.3}, mean over the last s {mean:.3} rad/s (w_max {:.3}); 1 s at -90 deg: {:.3}",
