@@ -1737,6 +1737,25 @@ fn tabulated_burn_and_a_chunk() {
     // Tried, not kept (seeds 1-4 unless said):
     // * the F test at 2σ: from 2 s after ignition 2.2-2.4 %, the linear
     //   burns' curvature taken more (1-DOF from 2 s up to 0.58 %, not 0.50 %);
+    // * the F test's density learnt before ignition, where a constant mass
+    //   is exact (the equation fit from 2 s after the run's start, its
+    //   batch-mean residual density up to the knot; seeds 1-2, normalized):
+    //   on the 2-DOF stand the fits' convergence, not the sensors (0.09,
+    //   noise-free 0.10-0.12, learnt from 1.5 s 2.8-3.6) against 0.006-0.13
+    //   3 s after the knot and 0.013-0.044 at 7 s; on the 1-DOF 0.006-0.009
+    //   against 0.002-0.016; 1-3 degrees of freedom before ignition. Pooled
+    //   with the density since the knot (Student's t on both's degrees of
+    //   freedom) 2.2-2.95 % from 2 s (noise-free 2.6 %); taken as known (F
+    //   against z² = 9 from the knot on) 2.0-3.0 %, and the linear 1-DOF
+    //   burn takes a curvature (seed 7 from 1 s 5.3 %, not 1.45 %);
+    // * the density since the knot taken as known (z² = 9 from 3 degrees
+    //   of freedom): 2.0-2.2 %, switched on 3.1-3.35 s after ignition, where
+    //   the constant rate already lags by 2 % (with the density learnt
+    //   before ignition F reaches 9 at 3.2-3.3 s, seed 4 at 4.5 s); the
+    //   linear 1-DOF burn from 2 s up to 0.33 % (seed 4, not 0.19 %);
+    // * the two models blended by the least-MSE weight (1 − 1/F)₊ from 3
+    //   degrees of freedom: 2.0-2.2 %, the linear burns from 2 s up to
+    //   0.52 % on the 1-DOF (not 0.34 %), 1.00 % on seed 11's 2-DOF (0.75 %);
     // * after the chunk, a line with its level and slope free from 0.2 s
     //   after the step, the curvature held (on recorded `mass`): 2-3 s
     //   after it 1.6-3.6 %, 3-5 s 1.5-2.0 %;
