@@ -316,10 +316,12 @@ pub struct StateSpace {
     pub d: f64,
     /// State.
     pub x: Vec<f64>,
-    /// The discretizations of the most recent step lengths, most recently
-    /// used first (reused while a step length recurs: the nominal step of a
-    /// master that cuts steps at events, or a fixed-step master's only one).
+    /// The discretizations of the most recent step lengths (reused while a
+    /// step length recurs: the nominal step of a master that cuts steps at
+    /// events, or a fixed-step master's only one), in the order they were
+    /// made; `recent[..cache.len()]` indexes them most recently used first.
     cache: Vec<Discrete>,
+    recent: [u8; CACHE],
     /// With [`StateSpace::series_for_odd_steps`]: the last step length
     /// found in no cache entry and how many times in a row it was so.
     #[serde(default)]
@@ -337,6 +339,7 @@ impl StateSpace {
             d,
             x: vec![0.0; n],
             cache: Vec::with_capacity(CACHE),
+            recent: [0; CACHE],
             odd: None,
         }
     }
@@ -571,50 +574,95 @@ impl StateSpace {
     }
 
     /// [`Self::step_foh`] without the output.
+    #[inline]
     pub fn advance_foh(&mut self, u0: f64, u1: f64, dt: f64) {
         let n = self.order();
         if n > 0 && dt > 0.0 {
-            // Most recently used first; a miss replaces the least recent. A
-            // master that counts time in ticks hands steps that differ in
-            // the last bits (t(k+1) − t(k) in doubles): within 1e-12 of a
-            // cached step they share its discretization (the exponential's
-            // change over a relative 1e-12 of the step is below 1e-12).
-            let near = |c: f64| (c - dt).abs() <= 1e-12 * dt;
-            match self.cache.iter().position(|c| near(c.dt)) {
-                Some(0) => {}
-                Some(k) => self.cache[..=k].rotate_right(1),
-                None if self.odd_step(dt) && self.step_series(u0, u1, dt) => return,
-                None => {
-                    let disc = self.discretize(dt);
-                    if self.cache.len() == CACHE {
-                        self.cache.pop();
-                    }
-                    self.cache.insert(0, disc);
-                }
+            match self.cached(dt) {
+                Some(k) => self.apply(k, u0, u1 - u0),
+                None => self.advance_uncached(u0, u1, dt),
             }
-            let disc = &self.cache[0];
-            let w = u1 - u0;
-            match n {
-                1 => apply_fixed::<1>(disc, &mut self.x, u0, w),
-                2 => apply_fixed::<2>(disc, &mut self.x, u0, w),
-                3 => apply_fixed::<3>(disc, &mut self.x, u0, w),
-                4 => apply_fixed::<4>(disc, &mut self.x, u0, w),
-                5 => apply_fixed::<5>(disc, &mut self.x, u0, w),
-                6 => apply_fixed::<6>(disc, &mut self.x, u0, w),
-                _ => {
-                    let mut xn = vec![0.0; n];
-                    let rows = disc.phi.a.chunks_exact(n);
-                    for (((xi, row), g0), g1) in
-                        xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
-                    {
-                        let mut s = g0 * u0 + g1 * w;
-                        for (p, xj) in row.iter().zip(&self.x) {
-                            s += p * xj;
-                        }
-                        *xi = s;
+        }
+    }
+
+    /// The cache entry for a step of `dt`, made the most recently used: the
+    /// most recent one within 1e-12 of it. A master that counts time in
+    /// ticks hands steps that differ in the last bits (t(k+1) − t(k) in
+    /// doubles): within 1e-12 of a cached step they share its
+    /// discretization (the exponential's change over a relative 1e-12 of
+    /// the step is below 1e-12).
+    #[inline(always)]
+    fn cached(&mut self, dt: f64) -> Option<usize> {
+        let near = |c: &Discrete| (c.dt - dt).abs() <= 1e-12 * dt;
+        let len = self.cache.len().min(CACHE);
+        for pos in 0..len {
+            let k = usize::from(self.recent[pos]);
+            if self.cache.get(k).is_some_and(near) {
+                self.make_recent(pos, k);
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    /// [`Self::advance_foh`] for a step length in no cache entry: by the
+    /// series if it is odd ([`Self::series_for_odd_steps`]), else
+    /// discretized into the cache (the least recently used entry dropped
+    /// when it is full).
+    #[cold]
+    #[inline(never)]
+    fn advance_uncached(&mut self, u0: f64, u1: f64, dt: f64) {
+        if self.odd_step(dt) && self.step_series(u0, u1, dt) {
+            return;
+        }
+        let disc = self.discretize(dt);
+        let len = self.cache.len();
+        let (pos, k) = if len < CACHE {
+            self.cache.push(disc);
+            (len, len)
+        } else {
+            let k = usize::from(self.recent[CACHE - 1]);
+            self.cache[k] = disc;
+            (CACHE - 1, k)
+        };
+        self.make_recent(pos, k);
+        self.apply(k, u0, u1 - u0);
+    }
+
+    /// Entry `k`, at `pos` in the order of use, made the most recent.
+    #[inline(always)]
+    fn make_recent(&mut self, pos: usize, k: usize) {
+        for i in (0..pos.min(CACHE - 1)).rev() {
+            self.recent[i + 1] = self.recent[i];
+        }
+        self.recent[0] = k as u8;
+    }
+
+    /// `x ← Φ x + Γ0 u0 + Γ1 w` with cache entry `k`.
+    #[inline(always)]
+    fn apply(&mut self, k: usize, u0: f64, w: f64) {
+        let n = self.order();
+        let disc = &self.cache[k];
+        match n {
+            1 => apply_fixed::<1>(disc, &mut self.x, u0, w),
+            2 => apply_fixed::<2>(disc, &mut self.x, u0, w),
+            3 => apply_fixed::<3>(disc, &mut self.x, u0, w),
+            4 => apply_fixed::<4>(disc, &mut self.x, u0, w),
+            5 => apply_fixed::<5>(disc, &mut self.x, u0, w),
+            6 => apply_fixed::<6>(disc, &mut self.x, u0, w),
+            _ => {
+                let mut xn = vec![0.0; n];
+                let rows = disc.phi.a.chunks_exact(n);
+                for (((xi, row), g0), g1) in
+                    xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
+                {
+                    let mut s = g0 * u0 + g1 * w;
+                    for (p, xj) in row.iter().zip(&self.x) {
+                        s += p * xj;
                     }
-                    self.x.copy_from_slice(&xn);
+                    *xi = s;
                 }
+                self.x.copy_from_slice(&xn);
             }
         }
     }
@@ -962,7 +1010,7 @@ mod tests {
             assert_eq!(series.cache.len(), 1);
             let long = 2.0 / series.a.norm_inf();
             series.step_zoh(1.0, long);
-            assert_eq!(series.cache[0].dt, long);
+            assert_eq!(series.cache[usize::from(series.recent[0])].dt, long);
         }
         println!("series vs discretization: largest difference {worst:.2} units of roundoff");
         // Both exact to rounding: the discretization's entries are each
