@@ -1165,7 +1165,28 @@ fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, Strin
     if core.values.len() != M::INFO.variables.len() {
         return Err("the serialized state has a different variable table".to_string());
     }
+    check_settable_values(M::INFO.variables, &core.values)
+        .map_err(|m| format!("the serialized state holds {m}"))?;
     Ok(core)
+}
+
+/// Checks the values of the variables that fmi2Set* may set (parameters
+/// and inputs) against their declared ranges: what fmi2Set* admitted,
+/// and so what any state this model made holds. A deserialized state is
+/// checked once here, so that fmi2SetFMUstate and fmi2DoStep can trust it.
+fn check_settable_values(variables: &[Variable], values: &Values) -> Result<(), String> {
+    let settable = variables
+        .iter()
+        .enumerate()
+        .filter(|(_, var)| Settable::of(var) != Settable::Never);
+    for (vr, var) in settable {
+        match var.var_type() {
+            VarType::Real => var.check_real(values.real(vr))?,
+            VarType::Integer => var.check_integer(values.integer(vr))?,
+            VarType::Boolean => {}
+        }
+    }
+    Ok(())
 }
 
 /// # Safety
@@ -1191,6 +1212,10 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     }
 }
 
+/// The state's values need no check: a state made by fmi2GetFMUstate holds
+/// values fmi2Set* admitted, one made by fmi2DeSerializeFMUstate was
+/// checked there ([`check_settable_values`]).
+///
 /// # Safety
 /// `state` is NULL or a state made by this model.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {

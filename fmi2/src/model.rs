@@ -87,7 +87,9 @@ pub trait Model: Sized + Clone + Send + Serialize + DeserializeOwned + 'static {
 
     /// Advances the model from `time` to `time + h`, reading inputs and
     /// tunable parameters from `values` and writing the outputs at
-    /// `time + h` back into it.
+    /// `time + h` back into it. The export layer calls it with `h`
+    /// positive and finite and every parameter and input within its
+    /// declared range.
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result<(), ModelError>;
 
     /// After a successful [`Model::initialize`]: what is valid but likely

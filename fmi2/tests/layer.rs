@@ -712,3 +712,64 @@ fn an_altered_serialized_state_is_refused() {
         x::free_instance::<Lag>(c);
     }
 }
+
+/// FNV-1a, 64 bit, as the serialized state's checksum.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A serialized state whose checksum matches but whose tunable is out of
+/// its declared range (the bytes of its value replaced) is refused at
+/// fmi2DeSerializeFMUstate, naming it; the same bytes with an admissible
+/// value are accepted.
+#[test]
+fn a_deserialized_state_out_of_the_declared_ranges_is_refused() {
+    let c = initialized();
+    assert_eq!(set(c, V::Gain, 7.25), fmi2Status::fmi2OK);
+    unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(x::get_fmu_state::<Lag>(c, &mut s), fmi2Status::fmi2OK);
+        let mut size = 0usize;
+        assert_eq!(
+            x::serialized_fmu_state_size::<Lag>(c, s, &mut size),
+            fmi2Status::fmi2OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            x::serialize_fmu_state::<Lag>(c, s, bytes.as_mut_ptr(), size),
+            fmi2Status::fmi2OK
+        );
+        let raw: Vec<u8> = bytes.iter().map(|&b| b as u8).collect();
+        let gain = 7.25f64.to_le_bytes();
+        let at = raw
+            .windows(8)
+            .position(|w| w == gain)
+            .expect("the gain's bytes in the state");
+        let with_gain = |g: f64| -> Vec<fmi2Byte> {
+            let mut v = raw.clone();
+            v[at..at + 8].copy_from_slice(&g.to_le_bytes());
+            let body = v.len() - 8;
+            let hash = fnv1a(&v[..body]).to_le_bytes();
+            v[body..].copy_from_slice(&hash);
+            v.into_iter().map(|b| b as fmi2Byte).collect()
+        };
+        for (g, accepted) in [(9.5, true), (50.0, false), (f64::NAN, false)] {
+            let data = with_gain(g);
+            let mut s2: fmi2FMUstate = null_mut();
+            let status = x::deserialize_fmu_state::<Lag>(c, data.as_ptr(), data.len(), &mut s2);
+            if accepted {
+                assert_eq!(status, fmi2Status::fmi2OK, "gain {g}");
+                assert_eq!(x::set_fmu_state::<Lag>(c, s2), fmi2Status::fmi2OK);
+                assert_eq!(get(c, V::Gain), g);
+                assert_eq!(x::free_fmu_state::<Lag>(c, &mut s2), fmi2Status::fmi2OK);
+            } else {
+                assert_eq!(status, fmi2Status::fmi2Error, "gain {g}");
+                assert!(s2.is_null(), "gain {g}");
+            }
+        }
+        assert_eq!(x::free_fmu_state::<Lag>(c, &mut s), fmi2Status::fmi2OK);
+        x::free_instance::<Lag>(c);
+    }
+}

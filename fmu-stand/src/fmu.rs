@@ -294,53 +294,7 @@ fn check_declared(v: &Values, vars: impl IntoIterator<Item = Var>) -> Result<(),
     v.check_declared(Var::VARIABLES, vars)
 }
 
-const TUNABLES: [Var; 4] = [
-    Var::JetavatorWaveform,
-    Var::JetavatorAmplitude,
-    Var::JetavatorFrequency,
-    Var::NoiseStd,
-];
 const INPUTS: [Var; 3] = [Var::DriveCurrent, Var::DriveFrequency, Var::ForceExternal];
-/// What do_step checks against the declared ranges.
-const CHECKED: [Var; 7] = [
-    TUNABLES[0],
-    TUNABLES[1],
-    TUNABLES[2],
-    TUNABLES[3],
-    INPUTS[0],
-    INPUTS[1],
-    INPUTS[2],
-];
-/// Which of [`CHECKED`] are Integers (the waveform code).
-const CHECKED_INTEGER: [bool; 7] = [true, false, false, false, false, false, false];
-/// The declared range of each of [`CHECKED`] within the finite numbers
-/// (±f64::MAX where a bound is not declared): a value is in it if and only
-/// if `check_real` (`check_integer`) accepts it.
-const CHECKED_RANGE: [(f64, f64); 7] = {
-    let mut ranges = [(0.0, 0.0); 7];
-    let mut i = 0;
-    while i < ranges.len() {
-        ranges[i] = Var::VARIABLES[CHECKED[i].vr() as usize].finite_range();
-        i += 1;
-    }
-    ranges
-};
-
-/// Why `var` of [`CHECKED`] is refused (its value out of its range).
-#[cold]
-fn refusal(values: &Values, var: Var, integer: bool) -> ModelError {
-    let def = var.def();
-    let checked = if integer {
-        def.check_integer(values.integer(var))
-    } else {
-        def.check_real(values.real(var))
-    };
-    ModelError::error(
-        checked
-            .err()
-            .unwrap_or_else(|| format!("{} refused", def.name)),
-    )
-}
 
 fn inputs(v: &Values) -> Inputs {
     Inputs {
@@ -411,35 +365,18 @@ impl Model for ThrustStand {
         Ok(())
     }
 
+    /// `h` positive and finite, the inputs and tunables in their declared
+    /// ranges: the export layer checks the step and every value set or
+    /// restored.
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
-        // Positive and finite in two comparisons (NaN fails both).
-        if !(h > 0.0 && h <= f64::MAX) {
-            return Err(ModelError::error(format!(
-                "communicationStepSize = {h} is out of range; allowed (0, inf) s"
-            )));
-        }
-        for ((var, integer), (lo, hi)) in
-            CHECKED.into_iter().zip(CHECKED_INTEGER).zip(CHECKED_RANGE)
-        {
-            let x = if integer {
-                f64::from(values.integer(var))
-            } else {
-                values.real(var)
-            };
-            // Finite and in range (NaN fails both comparisons).
-            if !(x >= lo && x <= hi) {
-                return Err(refusal(values, var, integer));
-            }
-        }
         self.stand.set_tunables(
             waveform(values).map_err(ModelError::error)?,
             values.real(Var::JetavatorAmplitude),
             values.real(Var::JetavatorFrequency),
             values.real(Var::NoiseStd),
         );
-        let u = inputs(values);
-        self.stand.advance(&u, h);
-        write_outputs(values, &self.stand.outputs(&u));
+        let o = self.stand.advance_outputs(&inputs(values), h);
+        write_outputs(values, &o);
         Ok(())
     }
 }
@@ -455,52 +392,14 @@ mod tests {
             assert_eq!(Var::ALL[i].vr() as usize, i);
         }
         fmi2::variables::check_table(Var::VARIABLES).unwrap_or_else(|e| panic!("{e}"));
-        for (v, integer) in CHECKED.into_iter().zip(CHECKED_INTEGER) {
-            let is_integer = matches!(v.def().start, fmi2::variables::Start::Integer(_));
-            assert_eq!(is_integer, integer, "{}", v.def().name);
-        }
-        // The ranges' test against the declarations' own checks, at the
-        // bounds, beyond them and at the non-finite values.
-        for ((v, integer), (lo, hi)) in CHECKED.into_iter().zip(CHECKED_INTEGER).zip(CHECKED_RANGE)
-        {
-            let def = v.def();
-            let next = |x: f64, up: bool| {
-                let step = x.abs().max(1.0) * 1e-15;
-                if up {
-                    x + step
-                } else {
-                    x - step
-                }
-            };
-            let probes = [
-                lo,
-                hi,
-                next(lo, false),
-                next(hi, true),
-                lo - 1.0,
-                hi + 1.0,
-                0.0,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::NAN,
-                f64::MAX,
-                -f64::MAX,
-            ];
-            for x in probes {
-                let accepted = x >= lo && x <= hi;
-                let expected = if integer {
-                    // An Integer's value is one of the i32s.
-                    if !(x.is_finite() && x.fract() == 0.0 && x.abs() < 2e9) {
-                        continue;
-                    }
-                    def.check_integer(x as i32).is_ok()
-                } else {
-                    def.check_real(x).is_ok()
-                };
-                assert_eq!(accepted, expected, "{} = {x}", def.name);
-            }
-        }
-        for t in TUNABLES {
+        // What do_step reads as tunables (Stand::set_tunables).
+        let tunables = [
+            Var::JetavatorWaveform,
+            Var::JetavatorAmplitude,
+            Var::JetavatorFrequency,
+            Var::NoiseStd,
+        ];
+        for t in tunables {
             assert_eq!(
                 t.def().variability,
                 Variability::Tunable,

@@ -224,34 +224,51 @@ impl Stand {
 
     /// Advances by `h` with inputs `u` held, through the points of the
     /// stepping sequence up to t + h (a point within 1e-6 of a step of
-    /// t + h is t + h).
-    pub fn advance(&mut self, u: &Inputs, h: f64) {
+    /// t + h is t + h), and returns the outputs there ([`Stand::outputs`]).
+    pub fn advance_outputs(&mut self, u: &Inputs, h: f64) -> Outputs {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, the one feature the function enables.
-            return unsafe { self.advance_avx2(u, h) };
+            return unsafe { self.advance_outputs_avx2(u, h) };
         }
-        self.advance_generic(u, h)
+        self.advance_outputs_generic(u, h)
     }
 
-    /// [`Stand::advance_with`] for any target (its own function, so that
+    /// [`Stand::advance_outputs`] for any target (its own function, so that
     /// the dispatch saves no registers).
     #[inline(never)]
-    fn advance_generic(&mut self, u: &Inputs, h: f64) {
-        self.advance_with(u, h)
+    fn advance_outputs_generic(&mut self, u: &Inputs, h: f64) -> Outputs {
+        self.advance_with(u, h);
+        self.outputs_with(u)
     }
 
-    /// [`Stand::advance_with`] compiled for AVX2: the same operations on
+    /// [`Stand::advance_outputs`] compiled for AVX2: the same operations on
     /// the same operands (IEEE arithmetic, no contraction into fused
-    /// multiply-adds), so the same bits, with the matrix work four lanes at
-    /// a time and fewer moves between registers.
+    /// multiply-adds), so the same bits, with the matrix work and the sensor
+    /// noise's hashing four lanes at a time and fewer moves between
+    /// registers.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
+    fn advance_outputs_avx2(&mut self, u: &Inputs, h: f64) -> Outputs {
+        // SAFETY: this function has AVX2 (a safe call from Rust 1.86 on).
+        #[allow(unused_unsafe)]
+        unsafe {
+            self.advance_avx2(u, h)
+        };
+        self.outputs_with(u)
+    }
+
+    /// The stepping of [`Stand::advance_outputs_avx2`], a function of its
+    /// own: inlined, its register allocation gives a `vmovq` encoding
+    /// (66 0F D6 between registers) that valgrind 3.19 cannot decode.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline(never)]
     fn advance_avx2(&mut self, u: &Inputs, h: f64) {
         self.advance_with(u, h)
     }
 
-    /// The body of [`Stand::advance`].
+    /// The stepping of [`Stand::advance_outputs`].
     #[inline(always)]
     fn advance_with(&mut self, u: &Inputs, h: f64) {
         let p = &self.params;
@@ -313,25 +330,6 @@ impl Stand {
 
     /// The outputs at the current state with inputs `u`.
     pub fn outputs(&self, u: &Inputs) -> Outputs {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, the one feature the function enables.
-            return unsafe { self.outputs_avx2(u) };
-        }
-        self.outputs_generic(u)
-    }
-
-    /// [`Stand::outputs_with`] for any target, as [`Stand::advance_generic`].
-    #[inline(never)]
-    fn outputs_generic(&self, u: &Inputs) -> Outputs {
-        self.outputs_with(u)
-    }
-
-    /// [`Stand::outputs_with`] compiled for AVX2, as [`Stand::advance_avx2`]
-    /// (the sensor noise's hashing four lanes at a time).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn outputs_avx2(&self, u: &Inputs) -> Outputs {
         self.outputs_with(u)
     }
 
@@ -347,19 +345,16 @@ impl Stand {
             Actuator::Shaker => shaker_force(p.shaker_force, sin_cos.0),
         };
         let y = [x[Z], x[Z_RATE], x[PITCH], x[PITCH_RATE]];
-        let vertical = force + u.force_external - jet_at(p, t);
+        let vertical = vertical_force(force, u, jet_at(p, t));
         // M(t) and Z'' from the last step's end, if this is it.
         let (mass, z_accel) = match &self.cache.end {
             Some((te, _, c, rows)) if te.to_bits() == t.to_bits() => {
-                (c.mass, dot(&rows.z, &y) + vertical * rows.inv_mass)
+                (c.mass, rows.z_accel(&y, vertical))
             }
             _ => {
                 let s = schedule(p, t);
                 let rows = force_rows(p, &s.coefficients);
-                (
-                    s.coefficients.mass,
-                    dot(&rows.z, &y) + vertical * rows.inv_mass,
-                )
+                (s.coefficients.mass, rows.z_accel(&y, vertical))
             }
         };
         let pitch = if p.dof == Dof::Two { x[PITCH] } else { 0.0 };
@@ -737,7 +732,7 @@ fn step_with<const SHAKER: bool>(
     // The remainder at a stage with jetavator force `jet` and generator
     // force `force` ([`remainder`]).
     let remainder = |d: &ForceRows, drift: bool, jet: f64, ys: &Vector, force: f64| {
-        remainder(d, drift, force + u.force_external - jet, arm * jet, ys)
+        remainder(d, drift, vertical_force(force, u, jet), arm * jet, ys)
     };
     let x0: [f64; N] = (*x).into();
     let y0 = [x0[Z], x0[Z_RATE], x0[PITCH], x0[PITCH_RATE]];
@@ -768,7 +763,7 @@ fn step_with<const SHAKER: bool>(
             };
             let (th0, w0) = (x0[THETA], x0[SPEED]);
             let force0 = eccentric_weights(p.unbalance, w0, sc0.0);
-            let z_accel0 = dot(&r0.z, &y0) + (force0 + u.force_external - s0.jet) * r0.inv_mass;
+            let z_accel0 = r0.z_accel(&y0, vertical_force(force0, u, s0.jet));
             let a1 = motor.acceleration_sin_cos(x0[VOLTAGE], w0, sc0, y0[0], z_accel0);
             let n1 = remainder(&d0, true, s0.jet, &y0, force0);
 
@@ -861,8 +856,8 @@ impl PowerTrainStages<'_> {
     ) -> (Vector, f64) {
         let sc = rotated(self.sc0, theta - self.theta0, theta);
         let force = eccentric_weights(self.p.unbalance, w, sc.0);
-        let vertical = force + self.u.force_external - jet;
-        let z_accel = dot(&r.z, ys) + vertical * r.inv_mass;
+        let vertical = vertical_force(force, self.u, jet);
+        let z_accel = r.z_accel(ys, vertical);
         let accel = self.motor.acceleration_sin_cos(e6, w, sc, ys[0], z_accel);
         (remainder(r, false, vertical, self.arm * jet, ys), accel)
     }
@@ -939,6 +934,12 @@ struct ForceRows {
 }
 
 impl ForceRows {
+    /// Z'' at `y` under the total vertical force `vertical`.
+    #[inline(always)]
+    fn z_accel(&self, y: &Vector, vertical: f64) -> f64 {
+        dot(&self.z, y) + vertical * self.inv_mass
+    }
+
     /// These rows minus `m`'s, with these gains: the drift rows A(s) − A_m.
     #[inline(always)]
     fn drift(&self, m: &ForceRows) -> ForceRows {
@@ -949,6 +950,13 @@ impl ForceRows {
             ..*self
         }
     }
+}
+
+/// The total vertical force on the structure: the generator's `force`
+/// plus the external force, less the jetavator's `jet` (eq 74).
+#[inline(always)]
+fn vertical_force(force: f64, u: &Inputs, jet: f64) -> f64 {
+    force + u.force_external - jet
 }
 
 /// The [`ForceRows`] of the coefficients `c`.
@@ -1095,7 +1103,7 @@ fn rhs_with(
         Actuator::Shaker => shaker_force(p.shaker_force, sin_cos.0),
     };
     let jet = s.jet;
-    let vertical = force + u.force_external - jet;
+    let vertical = vertical_force(force, u, jet);
     let mut dx = [0.0; N];
     dx[Z] = x[Z_RATE];
     let z_accel = match p.dof {
@@ -1204,16 +1212,15 @@ mod tests {
                     force_external: 10.0 * ((k % 5) as f64 - 2.0),
                 };
                 // SAFETY: the CPU has AVX2 (checked above).
-                unsafe { fast.advance_avx2(&u, h) };
-                plain.advance_generic(&u, h);
+                let o = unsafe { fast.advance_outputs_avx2(&u, h) };
+                let o_plain = plain.advance_outputs_generic(&u, h);
                 let state = |s: &Stand| s.state.map(f64::to_bits);
                 assert_eq!(state(&fast), state(&plain), "{name}: state at step {k}");
-                // SAFETY: as above.
-                let o = unsafe { fast.outputs_avx2(&u) };
+                assert_eq!(bits(&o), bits(&o_plain), "{name}: outputs at step {k}");
                 assert_eq!(
                     bits(&o),
-                    bits(&plain.outputs_generic(&u)),
-                    "{name}: outputs at step {k}"
+                    bits(&plain.outputs(&u)),
+                    "{name}: outputs alone at step {k}"
                 );
                 t += h;
                 k += 1;

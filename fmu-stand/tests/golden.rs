@@ -34,11 +34,10 @@ fn run(name: &str, p: StandParams) -> Vec<(String, f64)> {
             drive_frequency: OMEGA_LIVE * (1.0 + 0.1 * (2.0 * t).sin()),
             force_external: 500.0 * (5.0 * t).cos(),
         };
-        stand.advance(&u, h);
+        let o = stand.advance_outputs(&u, h);
         t += h;
         k += 1;
         if t >= next_sample - 1e-9 {
-            let o = stand.outputs(&u);
             let tag = |f: &str| format!("{name} t={next_sample:.2} {f}");
             for (f, v) in [
                 ("z", o.z),

@@ -1,5 +1,6 @@
 //! Communication-step independence, sensor-noise determinism and
-//! parameter validation, all through the fmi2::Model trait.
+//! parameter validation, through the fmi2::Model trait (and the export
+//! layer for what it checks).
 
 mod common;
 use common::*;
@@ -347,14 +348,71 @@ fn invalid_parameters_are_rejected_by_name() {
     .is_ok());
 }
 
+/// A NaN tunable and a non-positive step are refused by the export layer
+/// (fmi2SetReal, fmi2DoStep), which checks them for every FMU: the model
+/// steps on as before.
 #[test]
 fn invalid_tunable_or_step_is_an_error() {
-    let mut sim = Sim::new(|_| {});
-    sim.values.set_real(Var::JetavatorAmplitude, f64::NAN);
-    let e = fmi2::Model::do_step(&mut sim.model, &mut sim.values, 0.0, 1e-3).unwrap_err();
-    println!("{}", e.message);
-    assert!(e.message.starts_with("jetavator_amplitude"));
-    sim.values.set_real(Var::JetavatorAmplitude, 1.0);
-    let e = fmi2::Model::do_step(&mut sim.model, &mut sim.values, 0.0, -1.0).unwrap_err();
-    assert!(e.message.contains("communicationStepSize"));
+    use fmi2::abi::*;
+    use fmi2::export as x;
+    use fmu_stand::ThrustStand;
+    use std::ffi::CString;
+    use std::ptr::{null, null_mut};
+    let cb = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    };
+    let name = CString::new("stand").expect("name");
+    let guid = CString::new(fmi2::xml::guid(&<ThrustStand as fmi2::Model>::INFO)).expect("GUID");
+    // SAFETY: valid strings and callbacks; the instance is used and freed here.
+    unsafe {
+        let c = x::instantiate::<ThrustStand>(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(
+            x::setup_experiment::<ThrustStand>(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            x::enter_initialization_mode::<ThrustStand>(c),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            x::exit_initialization_mode::<ThrustStand>(c),
+            fmi2Status::fmi2OK
+        );
+        let vr = Var::JetavatorAmplitude.vr();
+        let (nan, mut got) = (f64::NAN, 0.0);
+        assert_eq!(
+            x::set_real::<ThrustStand>(c, &vr, 1, &nan),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(
+            x::get_real::<ThrustStand>(c, &vr, 1, &mut got),
+            fmi2Status::fmi2OK
+        );
+        assert!(got.is_finite(), "the refused value is not stored");
+        for h in [-1e-3, 0.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(
+                x::do_step::<ThrustStand>(c, 0.0, h, 0),
+                fmi2Status::fmi2Error,
+                "h = {h}"
+            );
+        }
+        assert_eq!(
+            x::do_step::<ThrustStand>(c, 0.0, 1e-3, 0),
+            fmi2Status::fmi2OK
+        );
+        x::free_instance::<ThrustStand>(c);
+    }
 }
