@@ -245,13 +245,18 @@ impl Cascade {
                 g[k] = f[k] - (k + 1) as f64 * f[k + 1];
             }
         }
-        // Φ's Σ N^k dt^k/k!, and dt^(k+1) for the Γs.
+        // Φ's Σ N^k dt^k/k!, and dt^(k+1) for the Γs. N^k is zero but
+        // where i − j ≥ k (N strictly lower triangular), N⁰ = I but on its
+        // diagonal: the terms of those zeros, ±0 added to sums that start
+        // at +0, are left out (the same sums to the bit).
         let mut pk = 1.0;
         let mut dk = dt;
         for k in 0..n {
-            for i in 0..n {
-                for j in 0..n {
-                    phi[i * n + j] += e * pk * self.n_pow[k][i * n + j];
+            let ek = e * pk;
+            for i in k..n {
+                let first = if k == 0 { i } else { 0 };
+                for j in first..=i - k {
+                    phi[i * n + j] += ek * self.n_pow[k][i * n + j];
                 }
                 g0[i] += dk * f[k] * self.n_pow_b[k][i];
                 g1[i] += dk * g[k] * self.n_pow_b[k][i];
