@@ -213,6 +213,16 @@ fn exp_fixed<const M: usize>(f: &[f64]) -> Small {
     out
 }
 
+/// `c·x` for N states, summed as `Iterator::sum` sums (the loop unrolled).
+#[inline(always)]
+fn dot_fixed<const N: usize>(c: &[f64], x: &[f64]) -> f64 {
+    let (c, x): (&[f64; N], &[f64; N]) = match (c.try_into(), x.try_into()) {
+        (Ok(c), Ok(x)) => (c, x),
+        _ => return c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>(),
+    };
+    c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>()
+}
+
 /// `x ← Φ x + Γ0 u0 + Γ1 w` for a block of N states (the operations of
 /// the general loop, in its order, unrolled).
 #[inline(always)]
@@ -455,8 +465,16 @@ impl StateSpace {
     }
 
     /// Output for input `u` at the current state.
+    #[inline]
     pub fn output(&self, u: f64) -> f64 {
-        self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum::<f64>() + self.d * u
+        let cx = match self.order() {
+            1 => dot_fixed::<1>(&self.c, &self.x),
+            2 => dot_fixed::<2>(&self.c, &self.x),
+            3 => dot_fixed::<3>(&self.c, &self.x),
+            4 => dot_fixed::<4>(&self.c, &self.x),
+            _ => self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum::<f64>(),
+        };
+        cx + self.d * u
     }
 
     /// Rate of change of the output, `C (A x + B u) + D u'`, for input `u`
