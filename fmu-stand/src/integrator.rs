@@ -119,8 +119,17 @@ pub struct Interpolant {
     pub hi: f64,
     mid: f64,
     inv_half: f64,
-    /// Monomial coefficients, highest degree first.
+    /// Monomial coefficients, highest degree first, each transposed: the
+    /// layout in which the entry-by-entry Horner of [`Interpolant::eval`]
+    /// compiles to whole-register operations where the result is used
+    /// (and not to shuffles).
     coef: [Mat; NODES],
+}
+
+/// mᵀ.
+#[inline(always)]
+fn transposed(m: &Mat) -> Mat {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
 }
 
 impl Interpolant {
@@ -174,7 +183,7 @@ impl Interpolant {
         }
         let mut coef = [[[0.0; M]; M]; NODES];
         for (m, c) in mono.into_iter().enumerate() {
-            coef[n - 1 - m] = c;
+            coef[n - 1 - m] = transposed(&c);
         }
         let p = Interpolant {
             lo,
@@ -195,7 +204,7 @@ impl Interpolant {
         (p, worst)
     }
 
-    /// The interpolant at `b`.
+    /// The interpolant at `b` (Horner, entry by entry).
     #[inline(always)]
     pub fn eval(&self, b: f64) -> Mat {
         let x = (b - self.mid) * self.inv_half;
@@ -207,7 +216,7 @@ impl Interpolant {
                 }
             }
         }
-        e
+        transposed(&e)
     }
 }
 
