@@ -227,17 +227,19 @@ fn dot_fixed<const N: usize>(c: &[f64], x: &[f64]) -> f64 {
 /// the general loop, in its order, unrolled).
 #[inline(always)]
 fn apply_fixed<const N: usize>(disc: &Discrete, x: &mut [f64], u0: f64, w: f64) {
-    let phi = &disc.phi.a[..N * N];
+    let columns = &disc.phi_columns[..N * N];
     let g0: &[f64; N] = disc.gamma0[..N].try_into().expect("N");
     let g1: &[f64; N] = disc.gamma1[..N].try_into().expect("N");
     let x0: [f64; N] = x[..N].try_into().expect("N");
-    for i in 0..N {
-        let mut s = g0[i] * u0 + g1[i] * w;
-        for j in 0..N {
-            s += phi[i * N + j] * x0[j];
+    // Each entry's sum in the order of the general loop, the N entries
+    // side by side (Φ by its columns).
+    let mut s: [f64; N] = std::array::from_fn(|i| g0[i] * u0 + g1[i] * w);
+    for (j, xj) in x0.iter().enumerate() {
+        for (i, si) in s.iter_mut().enumerate() {
+            *si += columns[j * N + i] * xj;
         }
-        x[i] = s;
     }
+    x[..N].copy_from_slice(&s);
 }
 
 /// The state after [`StateSpace::step_series`] for a block of N states, or
@@ -306,11 +308,18 @@ fn exp_small(f: &[f64], m: usize) -> Small {
 /// (least recently used dropped).
 const CACHE: usize = 4;
 
+/// The entries of `m` column by column.
+fn columns(m: &Mat) -> Vec<f64> {
+    (0..m.n * m.n).map(|k| m.get(k % m.n, k / m.n)).collect()
+}
+
 /// The exact discretization of a block for one step length.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct Discrete {
     dt: f64,
     phi: Mat,
+    /// Φᵀ, row-major: Φ by its columns.
+    phi_columns: Vec<f64>,
     /// Response to a constant input (zero-order hold).
     gamma0: Vec<f64>,
     /// Extra response to an input ramping by 1 over the step (first-order hold).
@@ -554,6 +563,7 @@ impl StateSpace {
             }
             return Discrete {
                 dt,
+                phi_columns: columns(&phi),
                 phi,
                 gamma0: (0..n).map(|i| e[i * m + n]).collect(),
                 gamma1: (0..n).map(|i| e[i * m + n + 1] / RAMP).collect(),
@@ -578,6 +588,7 @@ impl StateSpace {
         let gamma1 = (0..n).map(|i| e.get(i, n + 1) / RAMP).collect();
         Discrete {
             dt,
+            phi_columns: columns(&phi),
             phi,
             gamma0,
             gamma1,
