@@ -243,7 +243,8 @@ fn apply_fixed<const N: usize>(disc: &Discrete, x: &mut [f64], u0: f64, w: f64) 
 }
 
 /// The state after [`StateSpace::step_series`] for a block of N states, or
-/// `None` when the series has not converged in [`SERIES_TERMS`] terms.
+/// `None` when ‖A dt‖∞ > 1 or the series has not converged in
+/// [`SERIES_TERMS`] terms.
 #[inline(always)]
 fn series_fixed<const N: usize>(
     ss: &StateSpace,
@@ -252,6 +253,20 @@ fn series_fixed<const N: usize>(
     dt: f64,
 ) -> Option<[f64; MAX_STATES]> {
     let a = &ss.a.a[..N * N];
+    // ‖A‖∞ as `Mat::norm_inf` sums it.
+    let norm = (0..N)
+        .map(|i| a[i * N..(i + 1) * N].iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let reach = norm * dt;
+    if reach.is_nan() || reach > 1.0 {
+        return None;
+    }
+    // A by its columns: each entry of A·term summed in the order of j, the
+    // entries side by side.
+    let mut columns = [0.0; MAX_STATES * MAX_STATES];
+    for (k, c) in columns[..N * N].iter_mut().enumerate() {
+        *c = a[(k % N) * N + k / N];
+    }
     let b: &[f64; N] = ss.b[..N].try_into().expect("N");
     let mut term: [f64; N] = ss.x[..N].try_into().expect("N");
     let mut sum = term;
@@ -260,16 +275,14 @@ fn series_fixed<const N: usize>(
     let mut quiet = 0;
     for k in 1..=SERIES_TERMS {
         let f = dt / k as f64;
-        let mut next = [0.0; N];
-        for i in 0..N {
-            let mut s = b[i] * tu;
-            for j in 0..N {
-                s += a[i * N + j] * term[j];
+        let mut s: [f64; N] = std::array::from_fn(|i| b[i] * tu);
+        for (j, tj) in term.iter().enumerate() {
+            for (i, si) in s.iter_mut().enumerate() {
+                *si += columns[j * N + i] * tj;
             }
-            next[i] = s * f;
         }
         (tu, tw) = (tw / k as f64, 0.0);
-        term = next;
+        term = s.map(|v| v * f);
         let mut small = true;
         for i in 0..N {
             sum[i] += term[i];
@@ -722,10 +735,6 @@ impl StateSpace {
     /// unchanged) when that does not hold or the block is larger than
     /// [`MAX_STATES`].
     fn step_series(&mut self, u0: f64, u1: f64, dt: f64) -> bool {
-        let reach = self.a.norm_inf() * dt;
-        if reach.is_nan() || reach > 1.0 {
-            return false;
-        }
         let x = match self.order() {
             1 => series_fixed::<1>(self, u0, u1, dt),
             2 => series_fixed::<2>(self, u0, u1, dt),
