@@ -320,6 +320,7 @@ fn exp_small(f: &[f64], m: usize) -> Small {
 /// event, and the pieces of a step split at the comparator's pulse edges
 /// (least recently used dropped).
 const CACHE: usize = 4;
+const _: () = assert!(CACHE == 4, "StateSpace::make_recent moves four entries");
 
 /// The entries of `m` column by column.
 fn columns(m: &Mat) -> Vec<f64> {
@@ -671,13 +672,19 @@ impl StateSpace {
         self.apply(k, u0, u1 - u0);
     }
 
-    /// Entry `k`, at `pos` in the order of use, made the most recent.
+    /// Entry `k`, at `pos` in the order of use, made the most recent: the
+    /// entries before it move one place down (written out: a loop becomes
+    /// a call to memmove).
     #[inline(always)]
     fn make_recent(&mut self, pos: usize, k: usize) {
-        for i in (0..pos.min(CACHE - 1)).rev() {
-            self.recent[i + 1] = self.recent[i];
+        let r = &mut self.recent;
+        match pos {
+            0 => {}
+            1 => r[1] = r[0],
+            2 => [r[1], r[2]] = [r[0], r[1]],
+            _ => [r[1], r[2], r[3]] = [r[0], r[1], r[2]],
         }
-        self.recent[0] = k as u8;
+        r[0] = k as u8;
     }
 
     /// `x ← Φ x + Γ0 u0 + Γ1 w` with cache entry `k`.
