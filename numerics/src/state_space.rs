@@ -213,25 +213,38 @@ fn exp_fixed<const M: usize>(f: &[f64]) -> Small {
     out
 }
 
+/// `c·x` for N states, summed as `Iterator::sum` sums (the loop unrolled).
+#[inline(always)]
+fn dot_fixed<const N: usize>(c: &[f64], x: &[f64]) -> f64 {
+    let (c, x): (&[f64; N], &[f64; N]) = match (c.try_into(), x.try_into()) {
+        (Ok(c), Ok(x)) => (c, x),
+        _ => return c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>(),
+    };
+    c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>()
+}
+
 /// `x ← Φ x + Γ0 u0 + Γ1 w` for a block of N states (the operations of
 /// the general loop, in its order, unrolled).
 #[inline(always)]
 fn apply_fixed<const N: usize>(disc: &Discrete, x: &mut [f64], u0: f64, w: f64) {
-    let phi = &disc.phi.a[..N * N];
+    let columns = &disc.phi_columns[..N * N];
     let g0: &[f64; N] = disc.gamma0[..N].try_into().expect("N");
     let g1: &[f64; N] = disc.gamma1[..N].try_into().expect("N");
     let x0: [f64; N] = x[..N].try_into().expect("N");
-    for i in 0..N {
-        let mut s = g0[i] * u0 + g1[i] * w;
-        for j in 0..N {
-            s += phi[i * N + j] * x0[j];
+    // Each entry's sum in the order of the general loop, the N entries
+    // side by side (Φ by its columns).
+    let mut s: [f64; N] = std::array::from_fn(|i| g0[i] * u0 + g1[i] * w);
+    for (j, xj) in x0.iter().enumerate() {
+        for (i, si) in s.iter_mut().enumerate() {
+            *si += columns[j * N + i] * xj;
         }
-        x[i] = s;
     }
+    x[..N].copy_from_slice(&s);
 }
 
 /// The state after [`StateSpace::step_series`] for a block of N states, or
-/// `None` when the series has not converged in [`SERIES_TERMS`] terms.
+/// `None` when ‖A dt‖∞ > 1 or the series has not converged in
+/// [`SERIES_TERMS`] terms.
 #[inline(always)]
 fn series_fixed<const N: usize>(
     ss: &StateSpace,
@@ -240,6 +253,20 @@ fn series_fixed<const N: usize>(
     dt: f64,
 ) -> Option<[f64; MAX_STATES]> {
     let a = &ss.a.a[..N * N];
+    // ‖A‖∞ as `Mat::norm_inf` sums it.
+    let norm = (0..N)
+        .map(|i| a[i * N..(i + 1) * N].iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let reach = norm * dt;
+    if reach.is_nan() || reach > 1.0 {
+        return None;
+    }
+    // A by its columns: each entry of A·term summed in the order of j, the
+    // entries side by side.
+    let mut columns = [0.0; MAX_STATES * MAX_STATES];
+    for (k, c) in columns[..N * N].iter_mut().enumerate() {
+        *c = a[(k % N) * N + k / N];
+    }
     let b: &[f64; N] = ss.b[..N].try_into().expect("N");
     let mut term: [f64; N] = ss.x[..N].try_into().expect("N");
     let mut sum = term;
@@ -248,16 +275,14 @@ fn series_fixed<const N: usize>(
     let mut quiet = 0;
     for k in 1..=SERIES_TERMS {
         let f = dt / k as f64;
-        let mut next = [0.0; N];
-        for i in 0..N {
-            let mut s = b[i] * tu;
-            for j in 0..N {
-                s += a[i * N + j] * term[j];
+        let mut s: [f64; N] = std::array::from_fn(|i| b[i] * tu);
+        for (j, tj) in term.iter().enumerate() {
+            for (i, si) in s.iter_mut().enumerate() {
+                *si += columns[j * N + i] * tj;
             }
-            next[i] = s * f;
         }
         (tu, tw) = (tw / k as f64, 0.0);
-        term = next;
+        term = s.map(|v| v * f);
         let mut small = true;
         for i in 0..N {
             sum[i] += term[i];
@@ -295,12 +320,20 @@ fn exp_small(f: &[f64], m: usize) -> Small {
 /// event, and the pieces of a step split at the comparator's pulse edges
 /// (least recently used dropped).
 const CACHE: usize = 4;
+const _: () = assert!(CACHE == 4, "StateSpace::make_recent moves four entries");
+
+/// The entries of `m` column by column.
+fn columns(m: &Mat) -> Vec<f64> {
+    (0..m.n * m.n).map(|k| m.get(k % m.n, k / m.n)).collect()
+}
 
 /// The exact discretization of a block for one step length.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct Discrete {
     dt: f64,
     phi: Mat,
+    /// Φᵀ, row-major: Φ by its columns.
+    phi_columns: Vec<f64>,
     /// Response to a constant input (zero-order hold).
     gamma0: Vec<f64>,
     /// Extra response to an input ramping by 1 over the step (first-order hold).
@@ -316,10 +349,12 @@ pub struct StateSpace {
     pub d: f64,
     /// State.
     pub x: Vec<f64>,
-    /// The discretizations of the most recent step lengths, most recently
-    /// used first (reused while a step length recurs: the nominal step of a
-    /// master that cuts steps at events, or a fixed-step master's only one).
+    /// The discretizations of the most recent step lengths (reused while a
+    /// step length recurs: the nominal step of a master that cuts steps at
+    /// events, or a fixed-step master's only one), in the order they were
+    /// made; `recent[..cache.len()]` indexes them most recently used first.
     cache: Vec<Discrete>,
+    recent: [u8; CACHE],
     /// With [`StateSpace::series_for_odd_steps`]: the last step length
     /// found in no cache entry and how many times in a row it was so.
     #[serde(default)]
@@ -337,6 +372,7 @@ impl StateSpace {
             d,
             x: vec![0.0; n],
             cache: Vec::with_capacity(CACHE),
+            recent: [0; CACHE],
             odd: None,
         }
     }
@@ -452,8 +488,16 @@ impl StateSpace {
     }
 
     /// Output for input `u` at the current state.
+    #[inline]
     pub fn output(&self, u: f64) -> f64 {
-        self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum::<f64>() + self.d * u
+        let cx = match self.order() {
+            1 => dot_fixed::<1>(&self.c, &self.x),
+            2 => dot_fixed::<2>(&self.c, &self.x),
+            3 => dot_fixed::<3>(&self.c, &self.x),
+            4 => dot_fixed::<4>(&self.c, &self.x),
+            _ => self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum::<f64>(),
+        };
+        cx + self.d * u
     }
 
     /// Rate of change of the output, `C (A x + B u) + D u'`, for input `u`
@@ -533,6 +577,7 @@ impl StateSpace {
             }
             return Discrete {
                 dt,
+                phi_columns: columns(&phi),
                 phi,
                 gamma0: (0..n).map(|i| e[i * m + n]).collect(),
                 gamma1: (0..n).map(|i| e[i * m + n + 1] / RAMP).collect(),
@@ -557,6 +602,7 @@ impl StateSpace {
         let gamma1 = (0..n).map(|i| e.get(i, n + 1) / RAMP).collect();
         Discrete {
             dt,
+            phi_columns: columns(&phi),
             phi,
             gamma0,
             gamma1,
@@ -571,50 +617,101 @@ impl StateSpace {
     }
 
     /// [`Self::step_foh`] without the output.
+    #[inline]
     pub fn advance_foh(&mut self, u0: f64, u1: f64, dt: f64) {
         let n = self.order();
         if n > 0 && dt > 0.0 {
-            // Most recently used first; a miss replaces the least recent. A
-            // master that counts time in ticks hands steps that differ in
-            // the last bits (t(k+1) − t(k) in doubles): within 1e-12 of a
-            // cached step they share its discretization (the exponential's
-            // change over a relative 1e-12 of the step is below 1e-12).
-            let near = |c: f64| (c - dt).abs() <= 1e-12 * dt;
-            match self.cache.iter().position(|c| near(c.dt)) {
-                Some(0) => {}
-                Some(k) => self.cache[..=k].rotate_right(1),
-                None if self.odd_step(dt) && self.step_series(u0, u1, dt) => return,
-                None => {
-                    let disc = self.discretize(dt);
-                    if self.cache.len() == CACHE {
-                        self.cache.pop();
-                    }
-                    self.cache.insert(0, disc);
-                }
+            match self.cached(dt) {
+                Some(k) => self.apply(k, u0, u1 - u0),
+                None => self.advance_uncached(u0, u1, dt),
             }
-            let disc = &self.cache[0];
-            let w = u1 - u0;
-            match n {
-                1 => apply_fixed::<1>(disc, &mut self.x, u0, w),
-                2 => apply_fixed::<2>(disc, &mut self.x, u0, w),
-                3 => apply_fixed::<3>(disc, &mut self.x, u0, w),
-                4 => apply_fixed::<4>(disc, &mut self.x, u0, w),
-                5 => apply_fixed::<5>(disc, &mut self.x, u0, w),
-                6 => apply_fixed::<6>(disc, &mut self.x, u0, w),
-                _ => {
-                    let mut xn = vec![0.0; n];
-                    let rows = disc.phi.a.chunks_exact(n);
-                    for (((xi, row), g0), g1) in
-                        xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
-                    {
-                        let mut s = g0 * u0 + g1 * w;
-                        for (p, xj) in row.iter().zip(&self.x) {
-                            s += p * xj;
-                        }
-                        *xi = s;
+        }
+    }
+
+    /// The cache entry for a step of `dt`, made the most recently used: the
+    /// most recent one within 1e-12 of it. A master that counts time in
+    /// ticks hands steps that differ in the last bits (t(k+1) − t(k) in
+    /// doubles): within 1e-12 of a cached step they share its
+    /// discretization (the exponential's change over a relative 1e-12 of
+    /// the step is below 1e-12).
+    #[inline(always)]
+    fn cached(&mut self, dt: f64) -> Option<usize> {
+        let near = |c: &Discrete| (c.dt - dt).abs() <= 1e-12 * dt;
+        let len = self.cache.len().min(CACHE);
+        for pos in 0..len {
+            let k = usize::from(self.recent[pos]);
+            if self.cache.get(k).is_some_and(near) {
+                self.make_recent(pos, k);
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    /// [`Self::advance_foh`] for a step length in no cache entry: by the
+    /// series if it is odd ([`Self::series_for_odd_steps`]), else
+    /// discretized into the cache (the least recently used entry dropped
+    /// when it is full).
+    #[cold]
+    #[inline(never)]
+    fn advance_uncached(&mut self, u0: f64, u1: f64, dt: f64) {
+        if self.odd_step(dt) && self.step_series(u0, u1, dt) {
+            return;
+        }
+        let disc = self.discretize(dt);
+        let len = self.cache.len();
+        let (pos, k) = if len < CACHE {
+            self.cache.push(disc);
+            (len, len)
+        } else {
+            let k = usize::from(self.recent[CACHE - 1]);
+            self.cache[k] = disc;
+            (CACHE - 1, k)
+        };
+        self.make_recent(pos, k);
+        self.apply(k, u0, u1 - u0);
+    }
+
+    /// Entry `k`, at `pos` in the order of use, made the most recent: the
+    /// entries before it move one place down (written out: a loop becomes
+    /// a call to memmove).
+    #[inline(always)]
+    fn make_recent(&mut self, pos: usize, k: usize) {
+        let r = &mut self.recent;
+        match pos {
+            0 => {}
+            1 => r[1] = r[0],
+            2 => [r[1], r[2]] = [r[0], r[1]],
+            _ => [r[1], r[2], r[3]] = [r[0], r[1], r[2]],
+        }
+        r[0] = k as u8;
+    }
+
+    /// `x ← Φ x + Γ0 u0 + Γ1 w` with cache entry `k`.
+    #[inline(always)]
+    fn apply(&mut self, k: usize, u0: f64, w: f64) {
+        let n = self.order();
+        let disc = &self.cache[k];
+        match n {
+            1 => apply_fixed::<1>(disc, &mut self.x, u0, w),
+            2 => apply_fixed::<2>(disc, &mut self.x, u0, w),
+            3 => apply_fixed::<3>(disc, &mut self.x, u0, w),
+            4 => apply_fixed::<4>(disc, &mut self.x, u0, w),
+            5 => apply_fixed::<5>(disc, &mut self.x, u0, w),
+            6 => apply_fixed::<6>(disc, &mut self.x, u0, w),
+            _ => {
+                let mut xn = vec![0.0; n];
+                let rows = disc.phi.a.chunks_exact(n);
+                for (((xi, row), g0), g1) in
+                    xn.iter_mut().zip(rows).zip(&disc.gamma0).zip(&disc.gamma1)
+                {
+                    let mut s = g0 * u0 + g1 * w;
+                    for (p, xj) in row.iter().zip(&self.x) {
+                        s += p * xj;
                     }
-                    self.x.copy_from_slice(&xn);
+                    *xi = s;
                 }
+                self.x.copy_from_slice(&xn);
             }
         }
     }
@@ -645,10 +742,6 @@ impl StateSpace {
     /// unchanged) when that does not hold or the block is larger than
     /// [`MAX_STATES`].
     fn step_series(&mut self, u0: f64, u1: f64, dt: f64) -> bool {
-        let reach = self.a.norm_inf() * dt;
-        if reach.is_nan() || reach > 1.0 {
-            return false;
-        }
         let x = match self.order() {
             1 => series_fixed::<1>(self, u0, u1, dt),
             2 => series_fixed::<2>(self, u0, u1, dt),
@@ -962,7 +1055,7 @@ mod tests {
             assert_eq!(series.cache.len(), 1);
             let long = 2.0 / series.a.norm_inf();
             series.step_zoh(1.0, long);
-            assert_eq!(series.cache[0].dt, long);
+            assert_eq!(series.cache[usize::from(series.recent[0])].dt, long);
         }
         println!("series vs discretization: largest difference {worst:.2} units of roundoff");
         // Both exact to rounding: the discretization's entries are each
