@@ -199,7 +199,6 @@ fn check_declared(v: &Values, vars: impl IntoIterator<Item = Var>) -> Result<(),
     v.check_declared(Var::VARIABLES, vars)
 }
 
-const TUNABLES: [Var; 2] = [Var::PendulumFrequency, Var::PendulumDamping];
 const INPUTS: [Var; 3] = [
     Var::Delta,
     Var::DisturbanceForce,
@@ -306,12 +305,6 @@ impl Model for LunarSimulator {
     }
 
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(ModelError::error(format!(
-                "communicationStepSize = {h} is out of range; allowed (0, inf) s"
-            )));
-        }
-        check_declared(values, TUNABLES.into_iter().chain(INPUTS)).map_err(ModelError::error)?;
         let (w, z) = (
             values.real(Var::PendulumFrequency),
             values.real(Var::PendulumDamping),
@@ -345,6 +338,9 @@ impl Model for LunarSimulator {
 mod tests {
     use super::*;
     use fmi2::Variability;
+
+    /// The parameters `do_step` reads at every step.
+    const TUNABLES: [Var; 2] = [Var::PendulumFrequency, Var::PendulumDamping];
 
     #[test]
     fn table_is_consistent() {

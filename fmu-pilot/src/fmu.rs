@@ -152,12 +152,6 @@ impl Model for PilotModel {
     }
 
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), ModelError> {
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(ModelError::error(format!(
-                "communicationStepSize = {h} is out of range; allowed (0, inf) s"
-            )));
-        }
-        check_declared(values, INPUTS).map_err(ModelError::error)?;
         self.pilot.step(&inputs(values), h);
         write_outputs(values, &self.pilot.outputs());
         Ok(())
