@@ -441,6 +441,7 @@ impl Window {
     /// The sums over the grid samples against the model of `coef`, the
     /// data y = (I_e − `ie0`)/`sphi` written to `ys`, x_b = (I_Φ −
     /// `ip0`)/`sphi`, τ = (t_j − t)/`PRE`.
+    #[inline(always)]
     fn sums(
         grid: &VecDeque<(f64, Ints)>,
         t: f64,
@@ -506,6 +507,7 @@ impl Window {
     /// operations on each, the same numbers bit for bit (no fused
     /// multiply-add; 1·x = x).
     #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
     fn sums_sse2(
         grid: &VecDeque<(f64, Ints)>,
         t: f64,
@@ -666,6 +668,58 @@ impl StepDetector {
     /// is valid (the scatter is learnt only then).
     #[allow(clippy::too_many_arguments)]
     pub fn observe(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        reference: &[f64; 4],
+        forget: f64,
+        z: f64,
+        filters: &SvFilterBank<5>,
+        scale_m: f64,
+        armed: bool,
+    ) -> Option<Correction> {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe {
+                self.observe_avx2(t, h, phi, y, reference, forget, z, filters, scale_m, armed)
+            };
+        }
+        self.observe_in(t, h, phi, y, reference, forget, z, filters, scale_m, armed)
+    }
+
+    /// [`StepDetector::observe`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn observe_avx2(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        reference: &[f64; 4],
+        forget: f64,
+        z: f64,
+        filters: &SvFilterBank<5>,
+        scale_m: f64,
+        armed: bool,
+    ) -> Option<Correction> {
+        self.observe_in(t, h, phi, y, reference, forget, z, filters, scale_m, armed)
+    }
+
+    /// The body of [`StepDetector::observe`], inlined into the instruction
+    /// set's version.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn observe_in(
         &mut self,
         t: f64,
         h: f64,
@@ -884,6 +938,7 @@ impl StepDetector {
     /// enters through its Schur complement, sᵀs − |L⁻¹A₀ₛ|², and sᵀy −
     /// (L⁻¹A₀ₛ)·u, from the candidates' kept sums.
     #[allow(clippy::type_complexity)]
+    #[inline(always)]
     fn test(&mut self, t: f64, armed: bool) -> Option<(Vec<(f64, f64, [f64; 6])>, f64)> {
         // Refining: the candidates are those of the detection, with the
         // data since.
