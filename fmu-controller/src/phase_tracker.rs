@@ -159,6 +159,7 @@ pub fn segment_integrals(th0: f64, z0: f64, th1: f64, z1: f64, tha: f64) -> (f64
 
 /// [`segment_integrals`] with (sin th0, cos th0) given; without `trig`,
 /// only ∫ z dθ (the others NaN).
+#[inline(always)]
 fn integrals_from(
     th0: f64,
     (s0, c0): (f64, f64),
@@ -198,6 +199,7 @@ fn integrals_from(
 /// rad) by their Taylor polynomials to x¹¹ and x¹² in nested form
 /// (truncation below 3e-21 of the value; the library's `sin_cos` costs
 /// about five times as much), else by `sin_cos`.
+#[inline(always)]
 fn sin_cos_small(x: f64) -> (f64, f64) {
     if x.abs() > 0.125 {
         return x.sin_cos();
@@ -308,6 +310,30 @@ impl SynchronousDemodulator {
     /// Adds a sample at time `t`: unwrapped force phase `theta` [rad],
     /// displacement `z`.
     pub fn update(&mut self, t: f64, theta: f64, z: f64) {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.update_avx2(t, theta, z) };
+        }
+        self.update_in(t, theta, z)
+    }
+
+    /// [`SynchronousDemodulator::update`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn update_avx2(&mut self, t: f64, theta: f64, z: f64) {
+        self.update_in(t, theta, z)
+    }
+
+    /// The body of [`SynchronousDemodulator::update`], inlined into the
+    /// instruction set's version.
+    #[inline(always)]
+    fn update_in(&mut self, t: f64, theta: f64, z: f64) {
         let quadrature = !self.offset_only;
         let sin_cos = if quadrature {
             theta.sin_cos()

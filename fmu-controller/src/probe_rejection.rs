@@ -47,6 +47,37 @@ impl ProbeRejection {
     /// phase φp (sines and cosines given) after a step `h` at drive
     /// frequency `w`, and returns `z` without the fitted probe response.
     pub fn reject(&mut self, z: f64, drive: (f64, f64), probe: (f64, f64), w: f64, h: f64) -> f64 {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.reject_avx2(z, drive, probe, w, h) };
+        }
+        self.reject_in(z, drive, probe, w, h)
+    }
+
+    /// [`ProbeRejection::reject`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn reject_avx2(
+        &mut self,
+        z: f64,
+        drive: (f64, f64),
+        probe: (f64, f64),
+        w: f64,
+        h: f64,
+    ) -> f64 {
+        self.reject_in(z, drive, probe, w, h)
+    }
+
+    /// The body of [`ProbeRejection::reject`], inlined into the instruction
+    /// set's version.
+    #[inline(always)]
+    fn reject_in(&mut self, z: f64, drive: (f64, f64), probe: (f64, f64), w: f64, h: f64) -> f64 {
         let basis = SVector::<f64, 5>::new(drive.0, drive.1, probe.0, probe.1, 1.0);
         let beat = (self.ratio - 1.0).abs() * w.max(1e-9);
         let lambda = (-h * beat / (2.0 * PI * BEATS)).exp();
