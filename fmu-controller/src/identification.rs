@@ -1539,6 +1539,7 @@ impl MassEstimator {
 
     /// [`MassEstimator::update`] with the drive phase `phase` =
     /// atan2(reference[0], reference[1]) given (the front end's).
+    #[inline(always)]
     pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
         let t1 = t0 + h;
@@ -1826,6 +1827,7 @@ impl Probe {
 
     /// Splits the measured `force` at drive phase θ (sin, cos given) into
     /// (smooth, held) and updates the fit. `w` is the drive frequency.
+    #[inline(always)]
     pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
         let (ps, pc) = self.sin_cos;
         let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
@@ -1996,6 +1998,7 @@ impl IdentificationLoop {
         }
     }
 
+    #[inline(always)]
     fn sample(&mut self, u: &Inputs, h: f64) -> Sample {
         let cfg = &self.p.estimator;
         let (z, pitch) = heave_pitch(u.z_front, u.z_rear, cfg.l_front, cfg.l_rear);
@@ -2037,6 +2040,36 @@ impl IdentificationLoop {
 
     /// One communication step of length `h`, inputs `u` at its end.
     pub fn step(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.step_avx2(fe, u, enabled, h) };
+        }
+        self.step_in(fe, u, enabled, h)
+    }
+
+    /// [`IdentificationLoop::step`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(
+        &mut self,
+        fe: &FrontEndOutput,
+        u: &Inputs,
+        enabled: bool,
+        h: f64,
+    ) -> DriveCommand {
+        self.step_in(fe, u, enabled, h)
+    }
+
+    /// The body of [`IdentificationLoop::step`], inlined into the
+    /// instruction set's version.
+    #[inline(always)]
+    fn step_in(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
         self.t += h;
         for (k, x) in [u.z_front, u.z_rear, u.force].into_iter().enumerate() {
             self.moved[k] |= x != self.start[k];
