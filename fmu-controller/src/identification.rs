@@ -1378,6 +1378,7 @@ impl PitchExcitation {
 
     /// Takes L[ψ] after a step `h` with the drive's references and phase;
     /// returns the SNR.
+    #[inline(always)]
     fn update(&mut self, h: f64, lp: f64, drive: &[f64], phase: f64) -> f64 {
         let lambda = self.exps.exp(-h / self.memory);
         self.noise *= lambda * lambda;

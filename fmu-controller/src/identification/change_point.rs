@@ -296,6 +296,7 @@ const SAME_STEP: f64 = 1e-9;
 
 impl Segment {
     /// Appends the step the bank took with `d`: the product so far.
+    #[inline(always)]
     fn step(&mut self, d: &super::Discretization) -> &SMatrix<f64, 6, 6> {
         let same = (d.h - self.h).abs() <= SAME_STEP * self.h;
         if self.n == 0 && !same {
@@ -355,6 +356,7 @@ struct HeaveFit {
 }
 
 impl HeaveFit {
+    #[inline(always)]
     fn absorb(&mut self, h: f64, z: f64, reference: &[f64; 4]) {
         let q = [1.0, reference[0], reference[1], reference[2], reference[3]];
         // Row 0 (q₀ = 1: the products are q itself, bit for bit).
@@ -376,6 +378,7 @@ impl HeaveFit {
     }
 
     /// Ages the sums by `dt`.
+    #[inline(always)]
     fn age(&mut self, dt: f64) {
         let f = (-dt / HEAVE_MEMORY).exp();
         self.qq
@@ -385,6 +388,7 @@ impl HeaveFit {
     }
 
     /// Z and Z' at the last sample (zero without a fit).
+    #[inline(always)]
     fn value_and_rate(&self) -> (f64, f64) {
         let mut a = SMatrix::<f64, 5, 5>::zeros();
         let mut k = 0;
@@ -916,6 +920,7 @@ impl StepDetector {
     /// Z'(t)δ that cutting Z at t adds, x₀, x₁ ← x₀ + δ₀, x₁ + δ₁ with
     /// a₀δ₁ = −Z'/ωc, a₀δ₀ + a₁δ₁ = −Z (D̃(σ) = σ⁶ + … + a₁σ + a₀; Z the
     /// sample, Z' from [`HeaveFit`]).
+    #[inline(always)]
     fn truncated_state(&self, filters: &SvFilterBank<5>) -> SVector<f64, 6> {
         let mut x = filters.x.column(CH_Z).into_owned();
         let (z, dz) = self.heave.value_and_rate();
