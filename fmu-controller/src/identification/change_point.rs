@@ -1019,7 +1019,7 @@ impl StepDetector {
         let g_first = n - nc;
         let mut per = std::mem::take(&mut self.per);
         per.clear();
-        per.extend(cands.iter().enumerate().map(|(k, c)| {
+        for (k, c) in cands.iter().enumerate() {
             let dl = c.tc - t;
             let mut q = Base::zeros();
             for (p, s) in c.sums.iter().enumerate() {
@@ -1036,8 +1036,8 @@ impl StepDetector {
                 .zip(&ys[g_first + k + 1..])
                 .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
                 .sum();
-            (wq, wq.dot(&u), sy)
-        }));
+            per.push((wq, wq.dot(&u), sy));
+        }
         // Per candidate the sums g₁ + … + g_L of its products with those
         // after it (the order of `iter().sum()`, from its empty sum).
         let lmax = if refining {
