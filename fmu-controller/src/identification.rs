@@ -1058,9 +1058,14 @@ fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
 
 /// Aᵀb, each entry the dot product of a column with b.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
     let (a, b) = (columns(a), &b.data.0[0]);
-    SVector::from_fn(|i, _| dot(&a[i], b))
+    let mut r = [0.0; N];
+    for i in 0..N {
+        r[i] = dot(&a[i], b);
+    }
+    SVector::from_data(nalgebra::ArrayStorage([r]))
 }
 
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
@@ -1266,16 +1271,38 @@ impl Default for ExpCache {
     }
 }
 
-/// A x, each row summed over the columns in order.
+/// A x, each row summed over the columns in order: four rows at a time
+/// (one AVX2 register) where N is a multiple of four.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 fn mat_vec<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
-    let mut y = a.column(0) * x[0];
-    for j in 1..N {
+    let (a, x) = (columns(a), &x.data.0[0]);
+    let mut y = [0.0; N];
+    if N % 4 == 0 {
+        for c in 0..N / 4 {
+            let r = 4 * c;
+            let mut acc = [0.0; 4];
+            for l in 0..4 {
+                acc[l] = a[0][r + l] * x[0];
+            }
+            for j in 1..N {
+                for l in 0..4 {
+                    acc[l] += a[j][r + l] * x[j];
+                }
+            }
+            y[r..r + 4].copy_from_slice(&acc);
+        }
+    } else {
         for i in 0..N {
-            y[i] += a[(i, j)] * x[j];
+            y[i] = a[0][i] * x[0];
+        }
+        for j in 1..N {
+            for i in 0..N {
+                y[i] += a[j][i] * x[j];
+            }
         }
     }
-    y
+    SVector::from_data(nalgebra::ArrayStorage([y]))
 }
 
 /// Squared disagreement of the two fits' masses, in units of their
