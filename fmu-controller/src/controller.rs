@@ -69,6 +69,7 @@ impl Mode {
     /// One communication step of length `h` with the front end's `fe` and
     /// the inputs `u` at its end (each mode takes what it uses; modes 1-3
     /// the drive speed).
+    #[inline(always)]
     pub fn step(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
         let speed = u.drive_speed;
         match self {
@@ -82,6 +83,7 @@ impl Mode {
     /// The displacement the front end (and so the phase lock) takes at the
     /// end of a step of length `h`: z_sensor, in mode 4 without its probe
     /// tone ([`IdentificationLoop::lock_signal`]).
+    #[inline(always)]
     pub fn lock_signal(&mut self, u: &Inputs, h: f64) -> f64 {
         match self {
             Mode::Identification(l) => l.lock_signal(u, h),
@@ -226,6 +228,30 @@ impl Controller {
 
     /// One communication step from `time` to `time + h`, the inputs at its end.
     pub fn step(&mut self, u: &Inputs, time: f64, h: f64) -> Outputs {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in the identification's fits).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.step_avx2(u, time, h) };
+        }
+        self.step_in(u, time, h)
+    }
+
+    /// [`Controller::step`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self, u: &Inputs, time: f64, h: f64) -> Outputs {
+        self.step_in(u, time, h)
+    }
+
+    /// The body of [`Controller::step`], inlined into the instruction set's
+    /// version.
+    #[inline(always)]
+    fn step_in(&mut self, u: &Inputs, time: f64, h: f64) -> Outputs {
         if u.enable && !self.enabled {
             self.lock.restart();
             self.mode.close();
@@ -263,6 +289,7 @@ impl Controller {
         }
     }
 
+    #[inline(always)]
     fn outputs(&self, cmd: &DriveCommand) -> Outputs {
         let own: Option<&Estimate> = self.mode.mass();
         Outputs {
