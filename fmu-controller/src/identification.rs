@@ -214,6 +214,7 @@ impl<const C: usize> SvFilterBank<C> {
 
     /// Advances every channel by `h` with its input linear from `u0` to
     /// `u1` (exact).
+    #[inline(always)]
     pub fn step(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
         // A master that counts time in ticks hands steps that differ in the
         // last bits (t(k+1) − t(k) in doubles): those share the
@@ -624,6 +625,7 @@ impl<const N: usize> IvFit<N> {
     /// Absorbs one equation y = φᵀϑ after a step `h`, with base
     /// instruments `base` (n = N/2 values) and the drive phase `phase`
     /// (for the noise batches).
+    #[inline(always)]
     pub fn absorb(&mut self, h: f64, phi: &SVector<f64, N>, y: f64, base: &[f64], phase: f64) {
         self.absorb_forgetting(h, phi, y, base, phase, self.memory);
     }
@@ -631,6 +633,7 @@ impl<const N: usize> IvFit<N> {
     /// As [`IvFit::absorb`], forgetting the past with the time constant
     /// `forget` for this step instead of the memory. A step of no time
     /// (h = 0) solves exactly.
+    #[inline(always)]
     pub fn absorb_forgetting(
         &mut self,
         h: f64,
@@ -906,6 +909,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// N₀ += v vᵀ (a batch).
+    #[inline(always)]
     fn add(&mut self, v: &SVector<f64, N>) {
         self.bring_up_to_date();
         self.frozen[0] += v * v.transpose();
@@ -913,6 +917,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// The sums brought up to date and frozen anew.
+    #[inline(always)]
     fn refreeze(&mut self) {
         self.bring_up_to_date();
         self.derive();
@@ -920,6 +925,7 @@ impl<const N: usize> NoiseSums<N> {
 
     /// The transform applied to the frozen sums, then reset (`form` and
     /// `trace` are left for [`Self::derive`], which follows).
+    #[inline(always)]
     fn bring_up_to_date(&mut self) {
         let (q, [f0, f1, f2]) = (self.age, &self.frozen);
         let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
@@ -933,6 +939,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// `form` and `trace` from the frozen sums.
+    #[inline(always)]
     fn derive(&mut self) {
         let n = N / 2;
         let [f0, f1, f2] = &self.frozen;
@@ -1242,6 +1249,7 @@ impl ExpCache {
         }
     }
 
+    #[inline]
     pub(crate) fn exp(&mut self, x: f64) -> f64 {
         self.eval(x, f64::exp)
     }

@@ -671,6 +671,7 @@ impl StepDetector {
     /// scale), and, on the grid, tests for a step. `armed`: the estimate
     /// is valid (the scatter is learnt only then).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn observe(
         &mut self,
         t: f64,
