@@ -119,6 +119,7 @@ impl Mode {
 
     /// A condition that makes the mode's answer meaningless (mode 4's
     /// inputs not connected).
+    #[inline]
     pub fn fault(&self) -> Option<String> {
         match self {
             Mode::Identification(l) => l.fault(),
@@ -227,6 +228,7 @@ impl Controller {
     }
 
     /// One communication step from `time` to `time + h`, the inputs at its end.
+    #[inline(always)]
     pub fn step(&mut self, u: &Inputs, time: f64, h: f64) -> Outputs {
         // The same operations in AVX2's wider registers where the CPU has
         // them (the same numbers bit for bit, as in the identification's fits).
@@ -272,6 +274,7 @@ impl Controller {
     }
 
     /// A condition that makes the answer meaningless (see [`Mode::fault`]).
+    #[inline]
     pub fn fault(&self) -> Option<String> {
         self.mode.fault()
     }

@@ -2075,6 +2075,7 @@ impl IdentificationLoop {
     }
 
     /// One communication step of length `h`, inputs `u` at its end.
+    #[inline(always)]
     pub fn step(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
         // The same operations in AVX2's wider registers where the CPU has
         // them (the same numbers bit for bit, as in `IvFit`).
@@ -2208,10 +2209,18 @@ impl IdentificationLoop {
 
     /// A message when the inputs mode 4 needs have not moved by
     /// [`INPUTS_DEADLINE`] (not connected).
+    #[inline]
     pub fn fault(&self) -> Option<String> {
         if self.t - self.t0 < INPUTS_DEADLINE || self.moved.iter().all(|&m| m) {
             return None;
         }
+        self.fault_message()
+    }
+
+    /// The message of [`IdentificationLoop::fault`] (out of line: the check
+    /// before it runs at every step).
+    #[cold]
+    fn fault_message(&self) -> Option<String> {
         let names = ["z_front", "z_rear", "force"];
         let missing: Vec<&str> = (0..3)
             .filter(|&k| !self.moved[k])

@@ -309,6 +309,7 @@ impl SynchronousDemodulator {
 
     /// Adds a sample at time `t`: unwrapped force phase `theta` [rad],
     /// displacement `z`.
+    #[inline(always)]
     pub fn update(&mut self, t: f64, theta: f64, z: f64) {
         // The same operations in AVX2's wider registers where the CPU has
         // them (the same numbers bit for bit, as in `IvFit`).

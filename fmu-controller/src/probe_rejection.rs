@@ -46,6 +46,7 @@ impl ProbeRejection {
     /// Updates the fit with the displacement `z` at drive phase θ and probe
     /// phase φp (sines and cosines given) after a step `h` at drive
     /// frequency `w`, and returns `z` without the fitted probe response.
+    #[inline(always)]
     pub fn reject(&mut self, z: f64, drive: (f64, f64), probe: (f64, f64), w: f64, h: f64) -> f64 {
         // The same operations in AVX2's wider registers where the CPU has
         // them (the same numbers bit for bit, as in `IvFit`).
