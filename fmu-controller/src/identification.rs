@@ -1286,7 +1286,7 @@ impl Default for ExpCache {
 fn mat_vec<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
     let (a, x) = (columns(a), &x.data.0[0]);
     let mut y = [0.0; N];
-    if N % 4 == 0 {
+    if N.is_multiple_of(4) {
         for c in 0..N / 4 {
             let r = 4 * c;
             let mut acc = [0.0; 4];
