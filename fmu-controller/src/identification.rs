@@ -651,7 +651,7 @@ impl<const N: usize> IvFit<N> {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.absorb_forgetting_avx2(h, phi, y, base, phase, forget) };
         }
-        self.absorb_forgetting_in(h, phi, y, base, phase, forget)
+        self.absorb_forgetting_in::<false>(h, phi, y, base, phase, forget)
     }
 
     /// [`IvFit::absorb_forgetting`] compiled for AVX2.
@@ -669,13 +669,14 @@ impl<const N: usize> IvFit<N> {
         phase: f64,
         forget: f64,
     ) {
-        self.absorb_forgetting_in(h, phi, y, base, phase, forget)
+        self.absorb_forgetting_in::<true>(h, phi, y, base, phase, forget)
     }
 
     /// The body of [`IvFit::absorb_forgetting`], inlined into the
-    /// instruction set's version.
+    /// instruction set's version (`AVX2`: that of AVX2, whose eight-unknown
+    /// fit takes its matrices through [`carry_age_absorb_avx2`]).
     #[inline(always)]
-    fn absorb_forgetting_in(
+    fn absorb_forgetting_in<const AVX2: bool>(
         &mut self,
         h: f64,
         phi: &SVector<f64, N>,
@@ -696,39 +697,80 @@ impl<const N: usize> IvFit<N> {
         // A ← S A T⁻¹, b ← S b, with S (the instruments' times: row n+i −=
         // shift·row i) and T⁻¹ (each value's column carries its rate's:
         // column 2i+1 −= g·column 2i) applied as the row and column
-        // operations they are.
-        for k in 0..2 {
-            carry_instrument_rows(&mut self.a[k], shift);
-            carry_rate_columns(&mut self.a[k], &rates);
-            carry_instrument_rows(&mut self.b[k], shift);
-        }
-        for i in (0..N).step_by(2) {
-            self.prior[i] += rates[i] * self.prior[i + 1];
-            self.est[i] += rates[i] * self.est[i + 1];
-        }
-        // Age every sample by h: the (a/τ)-weighted sum A₁ gains q times
-        // the plain one A₀, both decay by λ (into `scale`), so the window
-        // W = A₀ + A₁ gains q·A₀; the new sample enters both with age 0.
-        self.scale *= lambda;
-        let [a0, w] = &mut self.a;
-        add_scaled(w.as_mut_slice(), a0.as_slice(), q);
-        let [b0, bw] = &mut self.b;
-        add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
-        let unit = 1.0 / self.scale;
-        let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
-        let z = &z[..n];
-        for ((c0, cw), &p) in a0
-            .data
-            .0
-            .iter_mut()
-            .zip(w.data.0.iter_mut())
-            .zip(phi.iter())
-        {
-            for ((x0, xw), &zi) in c0.iter_mut().zip(cw.iter_mut()).zip(z) {
-                *x0 += zi * p;
-                *xw += zi * p;
+        // operations they are. Age every sample by h: the (a/τ)-weighted
+        // sum A₁ gains q times the plain one A₀, both decay by λ (into
+        // `scale`), so the window W = A₀ + A₁ gains q·A₀; the new sample
+        // enters both with age 0.
+        #[cfg(target_arch = "x86_64")]
+        let fused = AVX2 && N == 8;
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused = false;
+        let z: [f64; N] = if fused {
+            for k in 0..2 {
+                carry_instrument_rows(&mut self.b[k], shift);
             }
-        }
+            for i in (0..N).step_by(2) {
+                self.prior[i] += rates[i] * self.prior[i + 1];
+                self.est[i] += rates[i] * self.est[i + 1];
+            }
+            self.scale *= lambda;
+            let unit = 1.0 / self.scale;
+            let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+            // supports AVX2); N = 8, so the casts are of 8×8 arrays and
+            // 8-vectors to themselves, z's first four entries to four.
+            unsafe {
+                let [a0, w] = &mut self.a;
+                let cast = |m: &mut SMatrix<f64, N, N>| {
+                    &mut *(m.data.0.as_mut_ptr() as *mut [[f64; 8]; 8])
+                };
+                carry_age_absorb_avx2(
+                    cast(a0),
+                    cast(w),
+                    shift,
+                    &*(rates.as_ptr() as *const [f64; 8]),
+                    q,
+                    &*(z.as_ptr() as *const [f64; 4]),
+                    &*(phi.as_slice().as_ptr() as *const [f64; 8]),
+                );
+            }
+            let [b0, bw] = &mut self.b;
+            add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
+            z
+        } else {
+            for k in 0..2 {
+                carry_instrument_rows(&mut self.a[k], shift);
+                carry_rate_columns(&mut self.a[k], &rates);
+                carry_instrument_rows(&mut self.b[k], shift);
+            }
+            for i in (0..N).step_by(2) {
+                self.prior[i] += rates[i] * self.prior[i + 1];
+                self.est[i] += rates[i] * self.est[i + 1];
+            }
+            self.scale *= lambda;
+            let [a0, w] = &mut self.a;
+            add_scaled(w.as_mut_slice(), a0.as_slice(), q);
+            let [b0, bw] = &mut self.b;
+            add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
+            let unit = 1.0 / self.scale;
+            let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
+            for ((c0, cw), &p) in a0
+                .data
+                .0
+                .iter_mut()
+                .zip(w.data.0.iter_mut())
+                .zip(phi.iter())
+            {
+                for ((x0, xw), &zi) in c0.iter_mut().zip(cw.iter_mut()).zip(&z[..n]) {
+                    *x0 += zi * p;
+                    *xw += zi * p;
+                }
+            }
+            z
+        };
+        let [b0, bw] = &mut self.b;
+        let z = &z[..n];
         for ((x0, xw), &zi) in b0.iter_mut().zip(bw.iter_mut()).zip(z) {
             *x0 += zi * y;
             *xw += zi * y;
@@ -1031,6 +1073,79 @@ fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; 
         let (value, rate) = pair.split_at_mut(N);
         for (r, v) in rate.iter_mut().zip(value.iter()) {
             *r -= g * *v;
+        }
+    }
+}
+
+/// The eight-unknown fit's A₀ and W carried (S on the rows, T⁻¹ on the
+/// columns), W aged (+= q·A₀) and the sample absorbed (the value rows +=
+/// z·φⱼ), a pair of columns at a time in AVX2 registers (the value rows of
+/// a column in one, the time rows in the other): each entry gets the
+/// operations of [`carry_instrument_rows`], [`carry_rate_columns`],
+/// [`add_scaled`] and the absorption in their order, the same numbers.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn carry_age_absorb_avx2(
+    a0: &mut [[f64; 8]; 8],
+    w: &mut [[f64; 8]; 8],
+    shift: f64,
+    rates: &[f64; 8],
+    q: f64,
+    z: &[f64; 4],
+    phi: &[f64; 8],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the loads and stores are of four consecutive entries of a
+    // column of the 8×8 arrays (at 0 and 4) through valid references.
+    unsafe {
+        let (s, qv, zv) = (
+            _mm256_set1_pd(shift),
+            _mm256_set1_pd(q),
+            _mm256_loadu_pd(z.as_ptr()),
+        );
+        // A pair of columns (value, rate) as (value rows, time rows) each,
+        // carried: time −= shift·value; rate column −= g·value column.
+        macro_rules! carried {
+            ($m:expr, $j:expr, $g:expr) => {{
+                let v0 = _mm256_loadu_pd($m[$j].as_ptr());
+                let t0 = _mm256_loadu_pd($m[$j][4..].as_ptr());
+                let v1 = _mm256_loadu_pd($m[$j + 1].as_ptr());
+                let t1 = _mm256_loadu_pd($m[$j + 1][4..].as_ptr());
+                let t0 = _mm256_sub_pd(t0, _mm256_mul_pd(s, v0));
+                let t1 = _mm256_sub_pd(t1, _mm256_mul_pd(s, v1));
+                let v1 = _mm256_sub_pd(v1, _mm256_mul_pd($g, v0));
+                let t1 = _mm256_sub_pd(t1, _mm256_mul_pd($g, t0));
+                [v0, t0, v1, t1]
+            }};
+        }
+        macro_rules! store {
+            ($m:expr, $j:expr, $c:expr) => {{
+                _mm256_storeu_pd($m[$j].as_mut_ptr(), $c[0]);
+                _mm256_storeu_pd($m[$j][4..].as_mut_ptr(), $c[1]);
+                _mm256_storeu_pd($m[$j + 1].as_mut_ptr(), $c[2]);
+                _mm256_storeu_pd($m[$j + 1][4..].as_mut_ptr(), $c[3]);
+            }};
+        }
+        for pair in 0..4 {
+            let j = 2 * pair;
+            let g = _mm256_set1_pd(rates[j]);
+            let mut c0 = carried!(a0, j, g);
+            let mut cw = carried!(w, j, g);
+            for k in 0..4 {
+                cw[k] = _mm256_add_pd(cw[k], _mm256_mul_pd(qv, c0[k]));
+            }
+            let zp0 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j]));
+            let zp1 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j + 1]));
+            c0[0] = _mm256_add_pd(c0[0], zp0);
+            cw[0] = _mm256_add_pd(cw[0], zp0);
+            c0[2] = _mm256_add_pd(c0[2], zp1);
+            cw[2] = _mm256_add_pd(cw[2], zp1);
+            store!(a0, j, c0);
+            store!(w, j, cw);
         }
     }
 }
@@ -2303,7 +2418,7 @@ mod tests {
             let base = [w.sin(), w.cos(), p.sin(), p.cos()];
             let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
             fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
-            plain.absorb_forgetting_in(1e-3, &phi, y, &base, w, forget);
+            plain.absorb_forgetting_in::<false>(1e-3, &phi, y, &base, w, forget);
             let (ef, vf) = fast.estimate();
             let (ep, vp) = plain.estimate();
             assert_eq!(vf.to_bits(), vp.to_bits(), "variance at step {k}");
