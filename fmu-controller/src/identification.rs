@@ -2291,6 +2291,7 @@ impl IdentificationLoop {
 
     /// z_sensor at the end of a step of length `h` without the probe's
     /// response, for mode 3's detector (see [`ProbeRejection`]).
+    #[inline(always)]
     pub fn lock_signal(&mut self, u: &Inputs, h: f64) -> f64 {
         if h > 0.0 && self.p.probe_level > 0.0 {
             self.rejection.reject(
