@@ -214,6 +214,7 @@ impl<const C: usize> SvFilterBank<C> {
 
     /// Advances every channel by `h` with its input linear from `u0` to
     /// `u1` (exact).
+    #[inline(always)]
     pub fn step(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
         // A master that counts time in ticks hands steps that differ in the
         // last bits (t(k+1) − t(k) in doubles): those share the
@@ -624,6 +625,7 @@ impl<const N: usize> IvFit<N> {
     /// Absorbs one equation y = φᵀϑ after a step `h`, with base
     /// instruments `base` (n = N/2 values) and the drive phase `phase`
     /// (for the noise batches).
+    #[inline(always)]
     pub fn absorb(&mut self, h: f64, phi: &SVector<f64, N>, y: f64, base: &[f64], phase: f64) {
         self.absorb_forgetting(h, phi, y, base, phase, self.memory);
     }
@@ -631,6 +633,7 @@ impl<const N: usize> IvFit<N> {
     /// As [`IvFit::absorb`], forgetting the past with the time constant
     /// `forget` for this step instead of the memory. A step of no time
     /// (h = 0) solves exactly.
+    #[inline(always)]
     pub fn absorb_forgetting(
         &mut self,
         h: f64,
@@ -648,7 +651,7 @@ impl<const N: usize> IvFit<N> {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.absorb_forgetting_avx2(h, phi, y, base, phase, forget) };
         }
-        self.absorb_forgetting_in(h, phi, y, base, phase, forget)
+        self.absorb_forgetting_in::<false>(h, phi, y, base, phase, forget)
     }
 
     /// [`IvFit::absorb_forgetting`] compiled for AVX2.
@@ -666,13 +669,14 @@ impl<const N: usize> IvFit<N> {
         phase: f64,
         forget: f64,
     ) {
-        self.absorb_forgetting_in(h, phi, y, base, phase, forget)
+        self.absorb_forgetting_in::<true>(h, phi, y, base, phase, forget)
     }
 
     /// The body of [`IvFit::absorb_forgetting`], inlined into the
-    /// instruction set's version.
+    /// instruction set's version (`AVX2`: that of AVX2, whose eight-unknown
+    /// fit takes its matrices through [`carry_age_absorb_avx2`]).
     #[inline(always)]
-    fn absorb_forgetting_in(
+    fn absorb_forgetting_in<const AVX2: bool>(
         &mut self,
         h: f64,
         phi: &SVector<f64, N>,
@@ -693,39 +697,80 @@ impl<const N: usize> IvFit<N> {
         // A ← S A T⁻¹, b ← S b, with S (the instruments' times: row n+i −=
         // shift·row i) and T⁻¹ (each value's column carries its rate's:
         // column 2i+1 −= g·column 2i) applied as the row and column
-        // operations they are.
-        for k in 0..2 {
-            carry_instrument_rows(&mut self.a[k], shift);
-            carry_rate_columns(&mut self.a[k], &rates);
-            carry_instrument_rows(&mut self.b[k], shift);
-        }
-        for i in (0..N).step_by(2) {
-            self.prior[i] += rates[i] * self.prior[i + 1];
-            self.est[i] += rates[i] * self.est[i + 1];
-        }
-        // Age every sample by h: the (a/τ)-weighted sum A₁ gains q times
-        // the plain one A₀, both decay by λ (into `scale`), so the window
-        // W = A₀ + A₁ gains q·A₀; the new sample enters both with age 0.
-        self.scale *= lambda;
-        let [a0, w] = &mut self.a;
-        add_scaled(w.as_mut_slice(), a0.as_slice(), q);
-        let [b0, bw] = &mut self.b;
-        add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
-        let unit = 1.0 / self.scale;
-        let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
-        let z = &z[..n];
-        for ((c0, cw), &p) in a0
-            .data
-            .0
-            .iter_mut()
-            .zip(w.data.0.iter_mut())
-            .zip(phi.iter())
-        {
-            for ((x0, xw), &zi) in c0.iter_mut().zip(cw.iter_mut()).zip(z) {
-                *x0 += zi * p;
-                *xw += zi * p;
+        // operations they are. Age every sample by h: the (a/τ)-weighted
+        // sum A₁ gains q times the plain one A₀, both decay by λ (into
+        // `scale`), so the window W = A₀ + A₁ gains q·A₀; the new sample
+        // enters both with age 0.
+        #[cfg(target_arch = "x86_64")]
+        let fused = AVX2 && N == 8;
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused = false;
+        let z: [f64; N] = if fused {
+            for k in 0..2 {
+                carry_instrument_rows(&mut self.b[k], shift);
             }
-        }
+            for i in (0..N).step_by(2) {
+                self.prior[i] += rates[i] * self.prior[i + 1];
+                self.est[i] += rates[i] * self.est[i + 1];
+            }
+            self.scale *= lambda;
+            let unit = 1.0 / self.scale;
+            let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+            // supports AVX2); N = 8, so the casts are of 8×8 arrays and
+            // 8-vectors to themselves, z's first four entries to four.
+            unsafe {
+                let [a0, w] = &mut self.a;
+                let cast = |m: &mut SMatrix<f64, N, N>| {
+                    &mut *(m.data.0.as_mut_ptr() as *mut [[f64; 8]; 8])
+                };
+                carry_age_absorb_avx2(
+                    cast(a0),
+                    cast(w),
+                    shift,
+                    &*(rates.as_ptr() as *const [f64; 8]),
+                    q,
+                    &*(z.as_ptr() as *const [f64; 4]),
+                    &*(phi.as_slice().as_ptr() as *const [f64; 8]),
+                );
+            }
+            let [b0, bw] = &mut self.b;
+            add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
+            z
+        } else {
+            for k in 0..2 {
+                carry_instrument_rows(&mut self.a[k], shift);
+                carry_rate_columns(&mut self.a[k], &rates);
+                carry_instrument_rows(&mut self.b[k], shift);
+            }
+            for i in (0..N).step_by(2) {
+                self.prior[i] += rates[i] * self.prior[i + 1];
+                self.est[i] += rates[i] * self.est[i + 1];
+            }
+            self.scale *= lambda;
+            let [a0, w] = &mut self.a;
+            add_scaled(w.as_mut_slice(), a0.as_slice(), q);
+            let [b0, bw] = &mut self.b;
+            add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
+            let unit = 1.0 / self.scale;
+            let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
+            for ((c0, cw), &p) in a0
+                .data
+                .0
+                .iter_mut()
+                .zip(w.data.0.iter_mut())
+                .zip(phi.iter())
+            {
+                for ((x0, xw), &zi) in c0.iter_mut().zip(cw.iter_mut()).zip(&z[..n]) {
+                    *x0 += zi * p;
+                    *xw += zi * p;
+                }
+            }
+            z
+        };
+        let [b0, bw] = &mut self.b;
+        let z = &z[..n];
         for ((x0, xw), &zi) in b0.iter_mut().zip(bw.iter_mut()).zip(z) {
             *x0 += zi * y;
             *xw += zi * y;
@@ -906,6 +951,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// N₀ += v vᵀ (a batch).
+    #[inline(always)]
     fn add(&mut self, v: &SVector<f64, N>) {
         self.bring_up_to_date();
         self.frozen[0] += v * v.transpose();
@@ -913,6 +959,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// The sums brought up to date and frozen anew.
+    #[inline(always)]
     fn refreeze(&mut self) {
         self.bring_up_to_date();
         self.derive();
@@ -920,6 +967,7 @@ impl<const N: usize> NoiseSums<N> {
 
     /// The transform applied to the frozen sums, then reset (`form` and
     /// `trace` are left for [`Self::derive`], which follows).
+    #[inline(always)]
     fn bring_up_to_date(&mut self) {
         let (q, [f0, f1, f2]) = (self.age, &self.frozen);
         let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
@@ -933,6 +981,7 @@ impl<const N: usize> NoiseSums<N> {
     }
 
     /// `form` and `trace` from the frozen sums.
+    #[inline(always)]
     fn derive(&mut self) {
         let n = N / 2;
         let [f0, f1, f2] = &self.frozen;
@@ -1028,6 +1077,79 @@ fn carry_rate_columns<const N: usize>(m: &mut SMatrix<f64, N, N>, rates: &[f64; 
     }
 }
 
+/// The eight-unknown fit's A₀ and W carried (S on the rows, T⁻¹ on the
+/// columns), W aged (+= q·A₀) and the sample absorbed (the value rows +=
+/// z·φⱼ), a pair of columns at a time in AVX2 registers (the value rows of
+/// a column in one, the time rows in the other): each entry gets the
+/// operations of [`carry_instrument_rows`], [`carry_rate_columns`],
+/// [`add_scaled`] and the absorption in their order, the same numbers.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn carry_age_absorb_avx2(
+    a0: &mut [[f64; 8]; 8],
+    w: &mut [[f64; 8]; 8],
+    shift: f64,
+    rates: &[f64; 8],
+    q: f64,
+    z: &[f64; 4],
+    phi: &[f64; 8],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the loads and stores are of four consecutive entries of a
+    // column of the 8×8 arrays (at 0 and 4) through valid references.
+    unsafe {
+        let (s, qv, zv) = (
+            _mm256_set1_pd(shift),
+            _mm256_set1_pd(q),
+            _mm256_loadu_pd(z.as_ptr()),
+        );
+        // A pair of columns (value, rate) as (value rows, time rows) each,
+        // carried: time −= shift·value; rate column −= g·value column.
+        macro_rules! carried {
+            ($m:expr, $j:expr, $g:expr) => {{
+                let v0 = _mm256_loadu_pd($m[$j].as_ptr());
+                let t0 = _mm256_loadu_pd($m[$j][4..].as_ptr());
+                let v1 = _mm256_loadu_pd($m[$j + 1].as_ptr());
+                let t1 = _mm256_loadu_pd($m[$j + 1][4..].as_ptr());
+                let t0 = _mm256_sub_pd(t0, _mm256_mul_pd(s, v0));
+                let t1 = _mm256_sub_pd(t1, _mm256_mul_pd(s, v1));
+                let v1 = _mm256_sub_pd(v1, _mm256_mul_pd($g, v0));
+                let t1 = _mm256_sub_pd(t1, _mm256_mul_pd($g, t0));
+                [v0, t0, v1, t1]
+            }};
+        }
+        macro_rules! store {
+            ($m:expr, $j:expr, $c:expr) => {{
+                _mm256_storeu_pd($m[$j].as_mut_ptr(), $c[0]);
+                _mm256_storeu_pd($m[$j][4..].as_mut_ptr(), $c[1]);
+                _mm256_storeu_pd($m[$j + 1].as_mut_ptr(), $c[2]);
+                _mm256_storeu_pd($m[$j + 1][4..].as_mut_ptr(), $c[3]);
+            }};
+        }
+        for pair in 0..4 {
+            let j = 2 * pair;
+            let g = _mm256_set1_pd(rates[j]);
+            let mut c0 = carried!(a0, j, g);
+            let mut cw = carried!(w, j, g);
+            for k in 0..4 {
+                cw[k] = _mm256_add_pd(cw[k], _mm256_mul_pd(qv, c0[k]));
+            }
+            let zp0 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j]));
+            let zp1 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j + 1]));
+            c0[0] = _mm256_add_pd(c0[0], zp0);
+            cw[0] = _mm256_add_pd(cw[0], zp0);
+            c0[2] = _mm256_add_pd(c0[2], zp1);
+            cw[2] = _mm256_add_pd(cw[2], zp1);
+            store!(a0, j, c0);
+            store!(w, j, cw);
+        }
+    }
+}
+
 /// nalgebra's dot product of two N-vectors in its order: for N = 8 the
 /// sums of the products four apart, added in turn to zero; for N = 4 of
 /// those two apart; for N = 2 the two products.
@@ -1058,9 +1180,14 @@ fn columns<const N: usize>(m: &SMatrix<f64, N, N>) -> &[[f64; N]; N] {
 
 /// Aᵀb, each entry the dot product of a column with b.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SVector<f64, N> {
     let (a, b) = (columns(a), &b.data.0[0]);
-    SVector::from_fn(|i, _| dot(&a[i], b))
+    let mut r = [0.0; N];
+    for i in 0..N {
+        r[i] = dot(&a[i], b);
+    }
+    SVector::from_data(nalgebra::ArrayStorage([r]))
 }
 
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
@@ -1237,6 +1364,7 @@ impl ExpCache {
         }
     }
 
+    #[inline]
     pub(crate) fn exp(&mut self, x: f64) -> f64 {
         self.eval(x, f64::exp)
     }
@@ -1266,16 +1394,38 @@ impl Default for ExpCache {
     }
 }
 
-/// A x, each row summed over the columns in order.
+/// A x, each row summed over the columns in order: four rows at a time
+/// (one AVX2 register) where N is a multiple of four.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 fn mat_vec<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
-    let mut y = a.column(0) * x[0];
-    for j in 1..N {
+    let (a, x) = (columns(a), &x.data.0[0]);
+    let mut y = [0.0; N];
+    if N.is_multiple_of(4) {
+        for c in 0..N / 4 {
+            let r = 4 * c;
+            let mut acc = [0.0; 4];
+            for l in 0..4 {
+                acc[l] = a[0][r + l] * x[0];
+            }
+            for j in 1..N {
+                for l in 0..4 {
+                    acc[l] += a[j][r + l] * x[j];
+                }
+            }
+            y[r..r + 4].copy_from_slice(&acc);
+        }
+    } else {
         for i in 0..N {
-            y[i] += a[(i, j)] * x[j];
+            y[i] = a[0][i] * x[0];
+        }
+        for j in 1..N {
+            for i in 0..N {
+                y[i] += a[j][i] * x[j];
+            }
         }
     }
-    y
+    SVector::from_data(nalgebra::ArrayStorage([y]))
 }
 
 /// Squared disagreement of the two fits' masses, in units of their
@@ -1378,6 +1528,7 @@ impl PitchExcitation {
 
     /// Takes L[ψ] after a step `h` with the drive's references and phase;
     /// returns the SNR.
+    #[inline(always)]
     fn update(&mut self, h: f64, lp: f64, drive: &[f64], phase: f64) -> f64 {
         let lambda = self.exps.exp(-h / self.memory);
         self.noise *= lambda * lambda;
@@ -1539,6 +1690,7 @@ impl MassEstimator {
 
     /// [`MassEstimator::update`] with the drive phase `phase` =
     /// atan2(reference[0], reference[1]) given (the front end's).
+    #[inline(always)]
     pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
         let t1 = t0 + h;
@@ -1826,6 +1978,7 @@ impl Probe {
 
     /// Splits the measured `force` at drive phase θ (sin, cos given) into
     /// (smooth, held) and updates the fit. `w` is the drive frequency.
+    #[inline(always)]
     pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
         let (ps, pc) = self.sin_cos;
         let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
@@ -1996,6 +2149,7 @@ impl IdentificationLoop {
         }
     }
 
+    #[inline(always)]
     fn sample(&mut self, u: &Inputs, h: f64) -> Sample {
         let cfg = &self.p.estimator;
         let (z, pitch) = heave_pitch(u.z_front, u.z_rear, cfg.l_front, cfg.l_rear);
@@ -2036,7 +2190,38 @@ impl IdentificationLoop {
     }
 
     /// One communication step of length `h`, inputs `u` at its end.
+    #[inline(always)]
     pub fn step(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.step_avx2(fe, u, enabled, h) };
+        }
+        self.step_in(fe, u, enabled, h)
+    }
+
+    /// [`IdentificationLoop::step`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(
+        &mut self,
+        fe: &FrontEndOutput,
+        u: &Inputs,
+        enabled: bool,
+        h: f64,
+    ) -> DriveCommand {
+        self.step_in(fe, u, enabled, h)
+    }
+
+    /// The body of [`IdentificationLoop::step`], inlined into the
+    /// instruction set's version.
+    #[inline(always)]
+    fn step_in(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
         self.t += h;
         for (k, x) in [u.z_front, u.z_rear, u.force].into_iter().enumerate() {
             self.moved[k] |= x != self.start[k];
@@ -2106,6 +2291,7 @@ impl IdentificationLoop {
 
     /// z_sensor at the end of a step of length `h` without the probe's
     /// response, for mode 3's detector (see [`ProbeRejection`]).
+    #[inline(always)]
     pub fn lock_signal(&mut self, u: &Inputs, h: f64) -> f64 {
         if h > 0.0 && self.p.probe_level > 0.0 {
             self.rejection.reject(
@@ -2139,10 +2325,18 @@ impl IdentificationLoop {
 
     /// A message when the inputs mode 4 needs have not moved by
     /// [`INPUTS_DEADLINE`] (not connected).
+    #[inline]
     pub fn fault(&self) -> Option<String> {
         if self.t - self.t0 < INPUTS_DEADLINE || self.moved.iter().all(|&m| m) {
             return None;
         }
+        self.fault_message()
+    }
+
+    /// The message of [`IdentificationLoop::fault`] (out of line: the check
+    /// before it runs at every step).
+    #[cold]
+    fn fault_message(&self) -> Option<String> {
         let names = ["z_front", "z_rear", "force"];
         let missing: Vec<&str> = (0..3)
             .filter(|&k| !self.moved[k])
@@ -2225,7 +2419,7 @@ mod tests {
             let base = [w.sin(), w.cos(), p.sin(), p.cos()];
             let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
             fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
-            plain.absorb_forgetting_in(1e-3, &phi, y, &base, w, forget);
+            plain.absorb_forgetting_in::<false>(1e-3, &phi, y, &base, w, forget);
             let (ef, vf) = fast.estimate();
             let (ep, vp) = plain.estimate();
             assert_eq!(vf.to_bits(), vp.to_bits(), "variance at step {k}");

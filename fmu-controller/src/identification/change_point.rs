@@ -296,6 +296,7 @@ const SAME_STEP: f64 = 1e-9;
 
 impl Segment {
     /// Appends the step the bank took with `d`: the product so far.
+    #[inline(always)]
     fn step(&mut self, d: &super::Discretization) -> &SMatrix<f64, 6, 6> {
         let same = (d.h - self.h).abs() <= SAME_STEP * self.h;
         if self.n == 0 && !same {
@@ -355,6 +356,7 @@ struct HeaveFit {
 }
 
 impl HeaveFit {
+    #[inline(always)]
     fn absorb(&mut self, h: f64, z: f64, reference: &[f64; 4]) {
         let q = [1.0, reference[0], reference[1], reference[2], reference[3]];
         // Row 0 (q₀ = 1: the products are q itself, bit for bit).
@@ -376,6 +378,7 @@ impl HeaveFit {
     }
 
     /// Ages the sums by `dt`.
+    #[inline(always)]
     fn age(&mut self, dt: f64) {
         let f = (-dt / HEAVE_MEMORY).exp();
         self.qq
@@ -385,6 +388,7 @@ impl HeaveFit {
     }
 
     /// Z and Z' at the last sample (zero without a fit).
+    #[inline(always)]
     fn value_and_rate(&self) -> (f64, f64) {
         let mut a = SMatrix::<f64, 5, 5>::zeros();
         let mut k = 0;
@@ -441,6 +445,7 @@ impl Window {
     /// The sums over the grid samples against the model of `coef`, the
     /// data y = (I_e − `ie0`)/`sphi` written to `ys`, x_b = (I_Φ −
     /// `ip0`)/`sphi`, τ = (t_j − t)/`PRE`.
+    #[inline(always)]
     fn sums(
         grid: &VecDeque<(f64, Ints)>,
         t: f64,
@@ -506,6 +511,7 @@ impl Window {
     /// operations on each, the same numbers bit for bit (no fused
     /// multiply-add; 1·x = x).
     #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
     fn sums_sse2(
         grid: &VecDeque<(f64, Ints)>,
         t: f64,
@@ -665,7 +671,60 @@ impl StepDetector {
     /// scale), and, on the grid, tests for a step. `armed`: the estimate
     /// is valid (the scatter is learnt only then).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn observe(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        reference: &[f64; 4],
+        forget: f64,
+        z: f64,
+        filters: &SvFilterBank<5>,
+        scale_m: f64,
+        armed: bool,
+    ) -> Option<Correction> {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe {
+                self.observe_avx2(t, h, phi, y, reference, forget, z, filters, scale_m, armed)
+            };
+        }
+        self.observe_in(t, h, phi, y, reference, forget, z, filters, scale_m, armed)
+    }
+
+    /// [`StepDetector::observe`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn observe_avx2(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        reference: &[f64; 4],
+        forget: f64,
+        z: f64,
+        filters: &SvFilterBank<5>,
+        scale_m: f64,
+        armed: bool,
+    ) -> Option<Correction> {
+        self.observe_in(t, h, phi, y, reference, forget, z, filters, scale_m, armed)
+    }
+
+    /// The body of [`StepDetector::observe`], inlined into the instruction
+    /// set's version.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn observe_in(
         &mut self,
         t: f64,
         h: f64,
@@ -862,6 +921,7 @@ impl StepDetector {
     /// Z'(t)δ that cutting Z at t adds, x₀, x₁ ← x₀ + δ₀, x₁ + δ₁ with
     /// a₀δ₁ = −Z'/ωc, a₀δ₀ + a₁δ₁ = −Z (D̃(σ) = σ⁶ + … + a₁σ + a₀; Z the
     /// sample, Z' from [`HeaveFit`]).
+    #[inline(always)]
     fn truncated_state(&self, filters: &SvFilterBank<5>) -> SVector<f64, 6> {
         let mut x = filters.x.column(CH_Z).into_owned();
         let (z, dz) = self.heave.value_and_rate();
@@ -884,6 +944,7 @@ impl StepDetector {
     /// enters through its Schur complement, sᵀs − |L⁻¹A₀ₛ|², and sᵀy −
     /// (L⁻¹A₀ₛ)·u, from the candidates' kept sums.
     #[allow(clippy::type_complexity)]
+    #[inline(always)]
     fn test(&mut self, t: f64, armed: bool) -> Option<(Vec<(f64, f64, [f64; 6])>, f64)> {
         // Refining: the candidates are those of the detection, with the
         // data since.
@@ -959,7 +1020,7 @@ impl StepDetector {
         let g_first = n - nc;
         let mut per = std::mem::take(&mut self.per);
         per.clear();
-        per.extend(cands.iter().enumerate().map(|(k, c)| {
+        for (k, c) in cands.iter().enumerate() {
             let dl = c.tc - t;
             let mut q = Base::zeros();
             for (p, s) in c.sums.iter().enumerate() {
@@ -976,8 +1037,8 @@ impl StepDetector {
                 .zip(&ys[g_first + k + 1..])
                 .map(|(s, y)| s[0] * y[0] + s[1] * y[1])
                 .sum();
-            (wq, wq.dot(&u), sy)
-        }));
+            per.push((wq, wq.dot(&u), sy));
+        }
         // Per candidate the sums g₁ + … + g_L of its products with those
         // after it (the order of `iter().sum()`, from its empty sum).
         let lmax = if refining {
