@@ -2330,25 +2330,23 @@ impl IdentificationLoop {
         if self.t - self.t0 < INPUTS_DEADLINE || self.moved.iter().all(|&m| m) {
             return None;
         }
-        self.fault_message()
+        Some(self.fault_message())
     }
 
     /// The message of [`IdentificationLoop::fault`] (out of line: the check
     /// before it runs at every step).
     #[cold]
-    fn fault_message(&self) -> Option<String> {
-        let names = ["z_front", "z_rear", "force"];
-        let missing: Vec<&str> = (0..3)
-            .filter(|&k| !self.moved[k])
-            .map(|k| names[k])
+    fn fault_message(&self) -> String {
+        let missing: Vec<&str> = ["z_front", "z_rear", "force"]
+            .into_iter()
+            .zip(self.moved)
+            .filter_map(|(name, moved)| (!moved).then_some(name))
             .collect();
-        (!missing.is_empty()).then(|| {
-            format!(
-                "mode 4 needs {}: unchanged for {INPUTS_DEADLINE} s since the start (not connected?); \
-                 connect the stand's front and rear displacement sensors and measured drive force",
-                missing.join(", ")
-            )
-        })
+        format!(
+            "mode 4 needs {}: unchanged for {INPUTS_DEADLINE} s since the start (not connected?); \
+             connect the stand's front and rear displacement sensors and measured drive force",
+            missing.join(", ")
+        )
     }
 }
 
