@@ -665,14 +665,15 @@ fn string_requests_are_errors_except_empty_ones() {
     }
 }
 
-#[test]
-fn an_altered_serialized_state_is_refused() {
-    let c = initialized();
-    assert_eq!(step(c, 0.0, 0.1), fmi2Status::fmi2OK);
+/// The state of `c` (an instance from [`initialized`]), taken and
+/// serialized: the state (to free) and its bytes.
+fn serialized_state(c: fmi2Component) -> (fmi2FMUstate, Vec<fmi2Byte>) {
+    let mut s: fmi2FMUstate = null_mut();
+    let mut size = 0usize;
+    // SAFETY: `c` is a live instance; the pointers are to locals and to a
+    // buffer of the size the layer reported.
     unsafe {
-        let mut s: fmi2FMUstate = null_mut();
         assert_eq!(x::get_fmu_state::<Lag>(c, &mut s), fmi2Status::fmi2OK);
-        let mut size = 0usize;
         assert_eq!(
             x::serialized_fmu_state_size::<Lag>(c, s, &mut size),
             fmi2Status::fmi2OK
@@ -682,6 +683,17 @@ fn an_altered_serialized_state_is_refused() {
             x::serialize_fmu_state::<Lag>(c, s, bytes.as_mut_ptr(), size),
             fmi2Status::fmi2OK
         );
+        (s, bytes)
+    }
+}
+
+#[test]
+fn an_altered_serialized_state_is_refused() {
+    let c = initialized();
+    assert_eq!(step(c, 0.0, 0.1), fmi2Status::fmi2OK);
+    unsafe {
+        let (mut s, bytes) = serialized_state(c);
+        let size = bytes.len();
         let refused = |data: &[fmi2Byte], what: &str| {
             let mut s2: fmi2FMUstate = null_mut();
             let status = x::deserialize_fmu_state::<Lag>(c, data.as_ptr(), data.len(), &mut s2);
@@ -729,18 +741,7 @@ fn a_deserialized_state_out_of_the_declared_ranges_is_refused() {
     let c = initialized();
     assert_eq!(set(c, V::Gain, 7.25), fmi2Status::fmi2OK);
     unsafe {
-        let mut s: fmi2FMUstate = null_mut();
-        assert_eq!(x::get_fmu_state::<Lag>(c, &mut s), fmi2Status::fmi2OK);
-        let mut size = 0usize;
-        assert_eq!(
-            x::serialized_fmu_state_size::<Lag>(c, s, &mut size),
-            fmi2Status::fmi2OK
-        );
-        let mut bytes = vec![0 as fmi2Byte; size];
-        assert_eq!(
-            x::serialize_fmu_state::<Lag>(c, s, bytes.as_mut_ptr(), size),
-            fmi2Status::fmi2OK
-        );
+        let (mut s, bytes) = serialized_state(c);
         let raw: Vec<u8> = bytes.iter().map(|&b| b as u8).collect();
         let gain = 7.25f64.to_le_bytes();
         let at = raw
