@@ -206,6 +206,7 @@ impl RateFit {
 
     /// Takes the mass `m` [kg] after a step `h`, at drive phase `phase`;
     /// returns the rate [kg/s].
+    #[inline(always)]
     pub fn update(&mut self, h: f64, m: f64, phase: f64) -> f64 {
         let y = m / self.scale;
         let (t, _) = self.fit.estimate();
@@ -1017,6 +1018,30 @@ impl Knot {
     /// parameter the two models differ by), and not the oldest candidate
     /// (a knot at or before the span's start).
     fn late_knot(&self) -> Option<f64> {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.late_knot_avx2() };
+        }
+        self.late_knot_in()
+    }
+
+    /// [`Knot::late_knot`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn late_knot_avx2(&self) -> Option<f64> {
+        self.late_knot_in()
+    }
+
+    /// The body of [`Knot::late_knot`], inlined into the instruction set's
+    /// version.
+    #[inline(always)]
+    fn late_knot_in(&self) -> Option<f64> {
         let t = self.samples.back()?.t;
         let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let sums = LateSums::new(self, t, from);
@@ -1557,6 +1582,7 @@ fn unpacked(g: &[f64; PACKED]) -> SMatrix<f64, NU, NU> {
 
 /// The least squares of G x = r with G scaled to a unit diagonal (M̈'s
 /// column is c²-large against M's), and its residual sum ee − rᵀx.
+#[inline(always)]
 fn least_squares<const N: usize>(
     g: &SMatrix<f64, N, N>,
     r: &SVector<f64, N>,
@@ -1621,6 +1647,7 @@ impl EquationRate {
     /// Absorbs the mass fit's equation of the step that ends at `t` (its
     /// scaled regressors `phi`, the rate regressors as recorded, known
     /// side `y`, drive references); nothing before the knot.
+    #[inline(always)]
     pub fn absorb(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64]) {
         if self.knot.is_none() {
             return;
@@ -1634,6 +1661,7 @@ impl EquationRate {
     /// ([`carried_curving`]), into the integrals, and their rows [P_q,
     /// e_q] (e_q the unit vector of c_q) into the normal equations, aged
     /// by h.
+    #[inline(always)]
     fn add(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64; 2]) {
         let tk = self.knot.expect("built");
         let x = carried_curving(phi.as_slice(), (t - tk) * self.ratio);
@@ -1716,6 +1744,7 @@ impl EquationRate {
     /// The least squares of the present sums (their common factor
     /// `scale` cancels) with and without M̈, and the model chosen (see
     /// [`EquationRate`]).
+    #[inline(always)]
     fn solve(&mut self) {
         if self.solved {
             return;
@@ -1884,6 +1913,7 @@ impl Curvature {
     }
 
     /// Takes the mass `m` [kg] after a step `h`.
+    #[inline(always)]
     pub fn update(&mut self, h: f64, m: f64) {
         if self.started && !self.moved && (m - self.m_ref).abs() > KNOT_MOVED * self.m_ref.abs() {
             self.restart();
@@ -2018,6 +2048,7 @@ impl Growing {
         }
     }
 
+    #[inline(always)]
     fn update(&mut self, h: f64, y: f64) {
         // As the rate line's holdoff: the step nearest the end.
         if self.wait > 0.5 * h {
@@ -2151,6 +2182,7 @@ impl Quadratic {
 
     /// Ages the sums `p` by δ with the decay `lambda`: p_j ← λ Σ_k C(j,k)
     /// δ^(j−k) p_k (from the highest j down, in place).
+    #[inline(always)]
     fn age<const J: usize>(p: &mut [f64; J], delta: f64, lambda: f64) {
         for j in (0..J).rev() {
             let (mut sum, mut dp) = (0.0, 1.0);
@@ -2164,6 +2196,7 @@ impl Quadratic {
 
     /// Takes y after a step `h`; solved once the data span half a memory
     /// (G well conditioned).
+    #[inline(always)]
     fn update(&mut self, h: f64, y: f64) {
         let delta = h / self.memory;
         let lambda = self.exps.exp(-delta);
