@@ -124,6 +124,7 @@ impl FrontEnd {
 
     /// One step of length `h` from `time`, with the inputs at its end.
     /// Needs |ω h| < π (the phase is unwrapped step to step).
+    #[inline(always)]
     pub fn step(&mut self, z: f64, s: f64, c: f64, time: f64, h: f64) -> FrontEndOutput {
         // Force phase, unwrapped.
         let force_phase = s.atan2(c);

@@ -379,6 +379,7 @@ impl TrackingFilter {
     /// value: z from `z.0` to `z.1`, sin θ from `s.0` to `s.1`, cos θ from
     /// `c.0` to `c.1`. Returns the filtered (z, sin, cos) at the end. A
     /// phase that does not advance leaves the states unchanged.
+    #[inline(always)]
     pub fn step(
         &mut self,
         z: (f64, f64),

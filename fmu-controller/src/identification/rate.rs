@@ -1018,30 +1018,6 @@ impl Knot {
     /// parameter the two models differ by), and not the oldest candidate
     /// (a knot at or before the span's start).
     fn late_knot(&self) -> Option<f64> {
-        // The same operations in AVX2's wider registers where the CPU has
-        // them (the same numbers bit for bit, as in `IvFit`).
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.late_knot_avx2() };
-        }
-        self.late_knot_in()
-    }
-
-    /// [`Knot::late_knot`] compiled for AVX2.
-    ///
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn late_knot_avx2(&self) -> Option<f64> {
-        self.late_knot_in()
-    }
-
-    /// The body of [`Knot::late_knot`], inlined into the instruction set's
-    /// version.
-    #[inline(always)]
-    fn late_knot_in(&self) -> Option<f64> {
         let t = self.samples.back()?.t;
         let from = self.samples.front()?.t + REFINE_MARGIN - SAME_INSTANT;
         let sums = LateSums::new(self, t, from);
@@ -1245,6 +1221,7 @@ impl LateSums {
 
     /// The corrections of [`Knot::hinged`] (with `negligible`) to the
     /// rate regressors after the `k`-th sample, from the rows `free`.
+    #[inline(always)]
     fn hinged(&self, knot: &Knot, k: usize, post: &mut Vec<[f64; 4]>) {
         let Some(free) = &self.free else {
             let mut phi = Vec::new();
@@ -1274,6 +1251,30 @@ impl LateSums {
     /// The residual sum of squares with the knot at the `k`-th sample
     /// (`post`: room for the hinge's regressors).
     fn residual(&self, knot: &Knot, k: usize, t: f64, post: &mut Vec<[f64; 4]>) -> f64 {
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.residual_avx2(knot, k, t, post) };
+        }
+        self.residual_in(knot, k, t, post)
+    }
+
+    /// [`LateSums::residual`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn residual_avx2(&self, knot: &Knot, k: usize, t: f64, post: &mut Vec<[f64; 4]>) -> f64 {
+        self.residual_in(knot, k, t, post)
+    }
+
+    /// The body of [`LateSums::residual`], inlined into the instruction
+    /// set's version.
+    #[inline(always)]
+    fn residual_in(&self, knot: &Knot, k: usize, t: f64, post: &mut Vec<[f64; 4]>) -> f64 {
         let samples = &knot.samples;
         let tk = samples[k].t;
         post.clear();
