@@ -425,17 +425,42 @@ unsafe fn guard<M: Model>(
         return fmi2Status::fmi2Error;
     }
     if !f.allowed_in(inst.core.state) {
-        inst.log(
-            fmi2Status::fmi2Error,
-            &format!(
-                "{}: illegal call sequence (the instance is in state {:?})",
-                f.name(),
-                inst.core.state
-            ),
-        );
-        return fmi2Status::fmi2Error;
+        return illegal_call(inst, f);
     }
     let result = catch_unwind(AssertUnwindSafe(|| body(&mut *inst)));
+    match result {
+        Ok(Ok(status)) => status,
+        failed => failure(inst, f, failed),
+    }
+}
+
+/// [`guard`]'s answer to a call the instance's state does not allow: the
+/// error logged (out of line, so that the path of a call that proceeds
+/// keeps its registers).
+#[cold]
+#[inline(never)]
+fn illegal_call<M: Model>(inst: &mut Instance<M>, f: Function) -> fmi2Status {
+    inst.log(
+        fmi2Status::fmi2Error,
+        &format!(
+            "{}: illegal call sequence (the instance is in state {:?})",
+            f.name(),
+            inst.core.state
+        ),
+    );
+    fmi2Status::fmi2Error
+}
+
+/// [`guard`]'s answer to a body that failed or panicked: the message
+/// logged, and after a panic the instance in the error state (out of
+/// line, as [`illegal_call`]).
+#[cold]
+#[inline(never)]
+fn failure<M: Model>(
+    inst: &mut Instance<M>,
+    f: Function,
+    result: std::thread::Result<Outcome>,
+) -> fmi2Status {
     match result {
         Ok(Ok(status)) => status,
         Ok(Err((status, message))) => {
