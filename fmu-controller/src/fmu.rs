@@ -507,51 +507,15 @@ impl Model for MassController {
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), ModelError> {
-        if h.is_nan() || h <= 0.0 {
-            return Err(ModelError::discard(format!(
-                "communication step h = {h} must be > 0"
-            )));
-        }
+        // h positive and finite, the inputs finite: the export layer checks
+        // the step, every set against its declared range (within the
+        // finite numbers) and a restored state once.
         let u = inputs(v);
-        let reals = [
-            (Var::ZSensor, u.z_sensor),
-            (Var::ForceSin, u.force_sin),
-            (Var::ForceCos, u.force_cos),
-            (Var::DriveSpeed, u.drive_speed),
-            (Var::ZFront, u.z_front),
-            (Var::ZRear, u.z_rear),
-            (Var::Force, u.force),
-        ];
-        if let Some((var, x)) = reals.iter().find(|(_, x)| !x.is_finite()) {
-            let name = var.def().name;
-            return Err(ModelError::discard(format!("{name} = {x} is not finite")));
-        }
         let out = self.controller.step(&u, time, h);
         write_outputs(v, &out);
         match self.controller.fault() {
             Some(message) => Err(ModelError::error(message)),
             None => Ok(()),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A step's inputs are checked before the model sees them: the first
-    /// non-finite one, named, discards the step.
-    #[test]
-    fn a_non_finite_input_discards_the_step_naming_it() {
-        let mut values = Values::from_table(Var::VARIABLES);
-        values.set_integer(Var::Mode, 4);
-        let mut fmu = MassController::new(&values);
-        fmu.initialize(&mut values, 0.0).unwrap();
-        fmu.do_step(&mut values, 0.0, 1e-3).unwrap();
-        values.set_real(Var::ZRear, f64::NAN);
-        values.set_real(Var::Force, f64::INFINITY);
-        let e = fmu.do_step(&mut values, 1e-3, 1e-3).unwrap_err();
-        assert!(e.discard);
-        assert_eq!(e.message, "z_rear = NaN is not finite");
     }
 }
