@@ -118,6 +118,16 @@ impl Settable {
             Settable::Always => true,
         }
     }
+
+    /// The phase of `state` that [`Slot::set_as`] is indexed by: 0 before
+    /// fmi2ExitInitializationMode, 1 after it.
+    #[inline]
+    fn phase(state: State) -> usize {
+        usize::from(!matches!(
+            state,
+            State::Instantiated | State::InitializationMode
+        ))
+    }
 }
 
 /// What the get, set and step bodies need of one variable, read from the
@@ -125,7 +135,10 @@ impl Settable {
 #[derive(Clone, Copy, Debug)]
 struct Slot {
     ty: VarType,
-    settable: Settable,
+    /// `ty` in the phases ([`Settable::phase`]) in which fmi2Set* may set
+    /// the variable, `None` in the others: the type and the settability in
+    /// one test.
+    set_as: [Option<VarType>; 2],
     /// The declared range within the finite numbers (±f64::MAX where
     /// there is no bound), so that being in it is also being finite.
     lo: f64,
@@ -135,9 +148,11 @@ struct Slot {
 impl Slot {
     fn new(var: &Variable) -> Self {
         let (lo, hi) = var.finite_range();
+        let (ty, settable) = (var.var_type(), Settable::of(var));
+        let in_phase = [State::Instantiated, State::StepComplete];
         Slot {
-            ty: var.var_type(),
-            settable: Settable::of(var),
+            ty,
+            set_as: in_phase.map(|state| settable.allows(state).then_some(ty)),
             lo,
             hi,
         }
@@ -959,13 +974,8 @@ unsafe fn set_values<M: Model, B: BaseType>(
         guard::<M>(c, f, |inst| {
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let vals = slice(f, "value[]", value, n).map_err(err)?;
-            let state = inst.core.state;
-            if let Some((r, v, known)) = first_refused::<B>(&inst.table.slots, state, vrs, vals) {
-                return Err(err(if known {
-                    refusal::<M, B>(inst, f, r, v)
-                } else {
-                    inst.variable_error(f, r, B::TYPE)
-                }));
+            if let Some(i) = first_refused::<B>(&inst.table.slots, inst.core.state, vrs, vals) {
+                return Err(err(refused::<M, B>(inst, f, vrs[i], vals[i])));
             }
             store_values::<B>(&mut inst.core.values, vrs, vals);
             Ok(fmi2Status::fmi2OK)
@@ -973,28 +983,23 @@ unsafe fn set_values<M: Model, B: BaseType>(
     }
 }
 
-/// The first of `vrs` (with its value in `vals`) that may not be set in
-/// `state`, and whether it is a variable of type `B` at all (then it is
-/// not settable now or its value is out of range). (A function of its
-/// own, as [`load_values`].)
+/// The index of the first of `vrs` (with its value in `vals`) that may not
+/// be set in `state`: not a variable of type `B`, not settable now, or its
+/// value out of range (one test for all three; [`refused`] tells which).
+/// (A function of its own, as [`load_values`].)
 #[inline]
 fn first_refused<B: BaseType>(
     slots: &[Slot],
     state: State,
     vrs: &[fmi2ValueReference],
     vals: &[B::C],
-) -> Option<(fmi2ValueReference, B::C, bool)> {
-    for (&r, &v) in vrs.iter().zip(vals) {
-        match slots.get(r as usize) {
-            Some(slot) if slot.ty == B::TYPE => {
-                if !(slot.settable.allows(state) && B::admits(slot, v)) {
-                    return Some((r, v, true));
-                }
-            }
-            _ => return Some((r, v, false)),
-        }
-    }
-    None
+) -> Option<usize> {
+    let phase = Settable::phase(state);
+    vrs.iter().zip(vals).position(|(&r, &v)| {
+        !slots
+            .get(r as usize)
+            .is_some_and(|slot| slot.set_as[phase] == Some(B::TYPE) && B::admits(slot, v))
+    })
 }
 
 /// Stores `vals` at `vrs` (checked by [`first_refused`]).
@@ -1002,6 +1007,23 @@ fn first_refused<B: BaseType>(
 fn store_values<B: BaseType>(values: &mut Values, vrs: &[fmi2ValueReference], vals: &[B::C]) {
     for (&r, &v) in vrs.iter().zip(vals) {
         B::store(values, r as usize, v);
+    }
+}
+
+/// Why fmi2Set* refuses `value` for `vr` ([`first_refused`]'s find): the
+/// function and the variable, or that there is no variable of type `B`
+/// with that value reference.
+#[cold]
+#[inline(never)]
+fn refused<M: Model, B: BaseType>(
+    inst: &Instance<M>,
+    f: Function,
+    vr: fmi2ValueReference,
+    value: B::C,
+) -> String {
+    match inst.table.slots.get(vr as usize) {
+        Some(slot) if slot.ty == B::TYPE => refusal::<M, B>(inst, f, vr, value),
+        _ => inst.variable_error(f, vr, B::TYPE),
     }
 }
 
