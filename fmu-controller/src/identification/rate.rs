@@ -1750,6 +1750,30 @@ impl EquationRate {
         if self.solved {
             return;
         }
+        // The same operations in AVX2's wider registers where the CPU has
+        // them (the same numbers bit for bit, as in `IvFit`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.solve_avx2() };
+        }
+        self.solve_in()
+    }
+
+    /// [`EquationRate::solve`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve_avx2(&mut self) {
+        self.solve_in()
+    }
+
+    /// The body of [`EquationRate::solve`] past its `solved` test, inlined
+    /// into the instruction set's version.
+    #[inline(always)]
+    fn solve_in(&mut self) {
         let (g, r, ee) = (unpacked(&self.g[1]), self.r[1], self.ee[1]);
         // Without M̈: the rows and columns of the others.
         let other = |i: usize| if i < I_CURVE { i } else { i + 1 };
