@@ -602,15 +602,14 @@ impl Knot {
         if self.history.len() < NHIST {
             return None;
         }
+        // The history newest first in one array, for the projections' sums.
+        let mut newest_first = [0.0; NHIST];
+        for (a, &y) in newest_first.iter_mut().zip(self.history.iter().rev()) {
+            *a = y;
+        }
         let r: [f64; NLAG] = std::array::from_fn(|l| {
             let w = &self.weights[l];
-            let r: f64 = self
-                .history
-                .iter()
-                .rev()
-                .zip(w.iter())
-                .map(|(y, p)| y * p)
-                .sum();
+            let r: f64 = newest_first.iter().zip(w.iter()).map(|(y, p)| y * p).sum();
             r - self.r_mean[l]
         });
         if self.learnt < KNOT_LEARN_TIME {
