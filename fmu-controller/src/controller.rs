@@ -240,7 +240,11 @@ impl Controller {
         self.step_in(u, time, h)
     }
 
-    /// [`Controller::step`] compiled for AVX2.
+    /// [`Controller::step`] compiled for AVX2. The identification loop,
+    /// the step detector, the demodulator and the probe canceller keep
+    /// their own AVX2 entry points: with them inlined whole into this one,
+    /// LLVM emits an instruction encoding that valgrind 3.19 cannot decode
+    /// (`tests/valgrind.rs`).
     ///
     /// # Safety
     /// The CPU must support AVX2.
