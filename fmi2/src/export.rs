@@ -1222,18 +1222,9 @@ fn deserialize_core<M: Model>(bytes: &[u8], guid: &str) -> Result<Core<M>, Strin
 /// and so what any state this model made holds. A deserialized state is
 /// checked once here, so that fmi2SetFMUstate and fmi2DoStep can trust it.
 fn check_settable_values(variables: &[Variable], values: &Values) -> Result<(), String> {
-    let settable = variables
-        .iter()
-        .enumerate()
-        .filter(|(_, var)| Settable::of(var) != Settable::Never);
-    for (vr, var) in settable {
-        match var.var_type() {
-            VarType::Real => var.check_real(values.real(vr))?,
-            VarType::Integer => var.check_integer(values.integer(vr))?,
-            VarType::Boolean => {}
-        }
-    }
-    Ok(())
+    let settable =
+        (0..variables.len()).filter(|&vr| Settable::of(&variables[vr]) != Settable::Never);
+    values.check_declared(variables, settable)
 }
 
 /// # Safety
