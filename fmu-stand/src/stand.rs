@@ -239,7 +239,7 @@ impl Stand {
     #[inline(never)]
     fn advance_outputs_generic(&mut self, u: &Inputs, h: f64) -> Outputs {
         self.advance_with(u, h);
-        self.outputs_with(u)
+        self.outputs(u)
     }
 
     /// [`Stand::advance_outputs`] compiled for AVX2: the same operations on
@@ -255,7 +255,7 @@ impl Stand {
         unsafe {
             self.advance_avx2(u, h)
         };
-        self.outputs_with(u)
+        self.outputs(u)
     }
 
     /// The stepping of [`Stand::advance_outputs_avx2`], a function of its
@@ -329,13 +329,8 @@ impl Stand {
     }
 
     /// The outputs at the current state with inputs `u`.
-    pub fn outputs(&self, u: &Inputs) -> Outputs {
-        self.outputs_with(u)
-    }
-
-    /// The body of [`Stand::outputs`].
     #[inline(always)]
-    fn outputs_with(&self, u: &Inputs) -> Outputs {
+    pub fn outputs(&self, u: &Inputs) -> Outputs {
         let p = &self.params;
         let t = self.time();
         let x = &self.state;
