@@ -701,21 +701,21 @@ impl<const N: usize> IvFit<N> {
         // sum A₁ gains q times the plain one A₀, both decay by λ (into
         // `scale`), so the window W = A₀ + A₁ gains q·A₀; the new sample
         // enters both with age 0.
+        for k in 0..2 {
+            carry_instrument_rows(&mut self.b[k], shift);
+        }
+        for i in (0..N).step_by(2) {
+            self.prior[i] += rates[i] * self.prior[i + 1];
+            self.est[i] += rates[i] * self.est[i + 1];
+        }
+        self.scale *= lambda;
+        let unit = 1.0 / self.scale;
+        let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
         #[cfg(target_arch = "x86_64")]
         let fused = AVX2 && N == 8;
         #[cfg(not(target_arch = "x86_64"))]
         let fused = false;
-        let z: [f64; N] = if fused {
-            for k in 0..2 {
-                carry_instrument_rows(&mut self.b[k], shift);
-            }
-            for i in (0..N).step_by(2) {
-                self.prior[i] += rates[i] * self.prior[i + 1];
-                self.est[i] += rates[i] * self.est[i + 1];
-            }
-            self.scale *= lambda;
-            let unit = 1.0 / self.scale;
-            let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
+        if fused {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
             // supports AVX2); N = 8, so the casts are of 8×8 arrays and
@@ -735,26 +735,13 @@ impl<const N: usize> IvFit<N> {
                     &*(phi.as_slice().as_ptr() as *const [f64; 8]),
                 );
             }
-            let [b0, bw] = &mut self.b;
-            add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
-            z
         } else {
             for k in 0..2 {
                 carry_instrument_rows(&mut self.a[k], shift);
                 carry_rate_columns(&mut self.a[k], &rates);
-                carry_instrument_rows(&mut self.b[k], shift);
             }
-            for i in (0..N).step_by(2) {
-                self.prior[i] += rates[i] * self.prior[i + 1];
-                self.est[i] += rates[i] * self.est[i + 1];
-            }
-            self.scale *= lambda;
             let [a0, w] = &mut self.a;
             add_scaled(w.as_mut_slice(), a0.as_slice(), q);
-            let [b0, bw] = &mut self.b;
-            add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
-            let unit = 1.0 / self.scale;
-            let z: [f64; N] = std::array::from_fn(|i| if i < n { base[i] * unit } else { 0.0 });
             for ((c0, cw), &p) in a0
                 .data
                 .0
@@ -767,9 +754,9 @@ impl<const N: usize> IvFit<N> {
                     *xw += zi * p;
                 }
             }
-            z
-        };
+        }
         let [b0, bw] = &mut self.b;
+        add_scaled(bw.as_mut_slice(), b0.as_slice(), q);
         let z = &z[..n];
         for ((x0, xw), &zi) in b0.iter_mut().zip(bw.iter_mut()).zip(z) {
             *x0 += zi * y;
