@@ -1756,6 +1756,25 @@ fn tabulated_burn_and_a_chunk() {
     // * the two models blended by the least-MSE weight (1 − 1/F)₊ from 3
     //   degrees of freedom: 2.0-2.2 %, the linear burns from 2 s up to
     //   0.52 % on the 1-DOF (not 0.34 %), 1.00 % on seed 11's 2-DOF (0.75 %);
+    // * a test from the residuals' own correlation (measured with the
+    //   equation fit instrumented, seeds 1-12 and noise-free): the curving
+    //   model's M̈ 3 / 3.5 / 4 s after ignition (true 1.9 kg/s², the bound
+    //   0.32 / 0.11 / 0.08) scatters 0.94 / 0.33 / 0.24 kg/s², where the F
+    //   test's batch σ claims 1.00 / 0.45 / 0.38 (linear 2-DOF burn 0.54
+    //   against 0.49 at 3 s): that σ is honest, its t²(ν) at ν = 3-5 (30-80)
+    //   holds the switch-on back. The sandwich over 50 ms batches
+    //   (Newey–West to 1.2 s) claims 0.24-0.39 / 0.11-0.19 / 0.08-0.16
+    //   (linear 0.20-0.27 at 3 s): the fitted residuals lack the smooth
+    //   error the regressors absorb. AR(1) least squares on 0.1 s batch
+    //   means (ρ̂ 0.5): M̈ scatters 0.63 / 0.24 / 0.19 claiming 0.55 / 0.23 /
+    //   0.18, but on the linear burns half their scatter (2-DOF 0.45 / 0.25
+    //   / 0.19 claiming 0.28 / 0.12 / 0.09): its z at 3 takes a curvature
+    //   on every seed of both linear burns, noise-free too; its estimate
+    //   under the F test 2.2-2.9 % from 2 s (0.1 s grid; as is 2.2-2.94 %).
+    //   Either rate switched at each seed's best time (an oracle): 1.73 /
+    //   2.09 / 1.16 / 2.00 % (seeds 1-4; 12 seeds 0.5-2.16 %): the curving
+    //   rate 2-2.9 s after ignition scatters 1.4-2.3 % (worst 2.5-4.1 %),
+    //   3-4× the bound, while the constant rate's lag passes 2 % at 2.8 s;
     // * after the chunk, a line with its level and slope free from 0.2 s
     //   after the step, the curvature held (on recorded `mass`): 2-3 s
     //   after it 1.6-3.6 %, 3-5 s 1.5-2.0 %;
