@@ -1762,10 +1762,13 @@ fn tabulated_burn_and_a_chunk() {
     //   0.32 / 0.11 / 0.08) scatters 0.94 / 0.33 / 0.24 kg/s², where the F
     //   test's batch σ claims 1.00 / 0.45 / 0.38 (linear 2-DOF burn 0.54
     //   against 0.49 at 3 s): that σ is honest, its t²(ν) at ν = 3-5 (30-80)
-    //   holds the switch-on back. The sandwich over 50 ms batches
-    //   (Newey–West to 1.2 s) claims 0.24-0.39 / 0.11-0.19 / 0.08-0.16
-    //   (linear 0.20-0.27 at 3 s): the fitted residuals lack the smooth
-    //   error the regressors absorb. AR(1) least squares on 0.1 s batch
+    //   holds the switch-on back (on the recorded F with 1.5× or 2× its
+    //   degrees of freedom, as overlapping batches might give: 2.2-2.8 %,
+    //   2.2-2.75 % from 2 s; with t² = 9 2.0-2.3 % over seeds 1-12, the
+    //   linear 1-DOF burn's seed 4 then curving). The sandwich over 50 ms
+    //   batches (Newey–West to 1.2 s) claims 0.24-0.39 / 0.11-0.19 /
+    //   0.08-0.16 (linear 0.20-0.27 at 3 s): the fitted residuals lack the
+    //   smooth error the regressors absorb. AR(1) least squares on 0.1 s batch
     //   means (ρ̂ 0.5): M̈ scatters 0.63 / 0.24 / 0.19 claiming 0.55 / 0.23 /
     //   0.18, but on the linear burns half their scatter (2-DOF 0.45 / 0.25
     //   / 0.19 claiming 0.28 / 0.12 / 0.09): its z at 3 takes a curvature
