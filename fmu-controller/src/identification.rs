@@ -1448,6 +1448,10 @@ pub const CURVATURE_MEMORY_RATIO: f64 = 10.0;
 
 /// Memory of the coupling fit relative to the mass fit's.
 pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
+/// Rate memories after a step of M during which `mass_rate` is
+/// [`rate::ChunkRate`]'s: until the line's window holds 95 % of data
+/// after it (`rate::LINE_SETTLED`).
+pub const CHUNK_RATE_SPAN: f64 = rate::LINE_SETTLED;
 
 /// Noise batches of the growing quadratic ([`rate::Curvature`]) relative
 /// to the mass fit's memory: twice it, where the combined mass's error is
@@ -1594,6 +1598,8 @@ pub struct MassEstimator {
     rate_eq: rate::EquationRate,
     /// The curvature of the combined mass: the rate's lag of it.
     curvature: rate::Curvature,
+    /// The rate after a step of M.
+    chunk_rate: rate::ChunkRate,
     /// The pitch's excitation at the drive tone and its last SNR.
     pitch: PitchExcitation,
     pitch_snr: f64,
@@ -1653,6 +1659,7 @@ impl MassEstimator {
                 cfg.memory * COUPLING_MEMORY_RATIO,
                 cfg.memory * GROWING_BATCH_RATIO,
             ),
+            chunk_rate: rate::ChunkRate::new(cfg.memory, m0),
             pitch: PitchExcitation::new(cfg.memory * PITCH_MEMORY_RATIO),
             pitch_snr: 0.0,
         };
@@ -1761,6 +1768,8 @@ impl MassEstimator {
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
         self.rate_eq.absorb(t1, h, &phi_m, y_m, drive);
+        self.chunk_rate
+            .absorb(t1, h, &phi_m, y_m, drive, &mut self.rate_eq);
         let (f, z) = (&self.filters, s.z);
         self.knot
             .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
@@ -1783,6 +1792,14 @@ impl MassEstimator {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
                 self.rate_eq.step(corr.total);
+                // The rate after the step from the mass equation where it
+                // has no coupling terms (see `rate::ChunkRate`).
+                if coupling_gain == 0.0 {
+                    self.chunk_rate
+                        .step(corr.t_first, &corr.y, corr.total, corr.t_end);
+                } else {
+                    self.chunk_rate.forget();
+                }
                 self.curvature.step(corr.total * self.scale[I_M]);
                 *self.coupling.estimate().0
             }
@@ -1847,6 +1864,10 @@ impl MassEstimator {
             self.curvature.mass_rate(lagging, rate_memory)
         } else {
             lagging
+        };
+        let mass_rate = match self.chunk_rate.rate() {
+            Some((rate, since)) if since < CHUNK_RATE_SPAN * rate_memory => rate,
+            _ => mass_rate,
         };
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;

@@ -1783,13 +1783,40 @@ fn tabulated_burn_and_a_chunk() {
     // * the growing quadratic from the restart itself: on 10 s after
     //   ignition, 3.5 % from 6 s;
     // * the line plus the growing quadratic's correction: its M̈ noisier
-    //   early than its rate (variances (18/7)²T²·720/L² against 192, in S/L³).
+    //   early than its rate (variances (18/7)²T²·720/L² against 192, in S/L³);
+    // * after the chunk, why the fits above stay above the bound: the
+    //   detected step's error (`mass` 1-4 kg off 0.1-0.3 s after the
+    //   chunk, 1.0 kg noise-free, worked off by the mass fit over 0.7 s)
+    //   moved into their past is a level error that a hinge over a second
+    //   reads as percents of the rate (1 kg over 1 s: 1.5 kg/s, 1.4 %),
+    //   and the equation fit's past moved by it includes the samples from
+    //   the step to its detection (68 kg wrong over 80 ms). A quadratic
+    //   through recorded `mass` with the step free (1-DOF, 2.4 s before,
+    //   from 0.2 s after): at 1 s after the chunk noise-free -1.2 %, seeds
+    //   1-4 -2.6 / -0.3 / -1.7 / -5.8 % (`mass`'s transient); the mass
+    //   equation with the step free (`rate::ChunkRate`) is within the
+    //   bound noise-free (below);
+    // * `rate::ChunkRate` on the 2-DOF stand (the coupling fit's terms in
+    //   the mass equation re-converge after the chunk, and the coupling
+    //   coefficients step with it: the bound with every coefficient's step
+    //   unknown is 23 % at 1 s): 1-5 s after the chunk noise-free 8.2 %,
+    //   seeds 1-4 5.5-8.0 % (the line 2.0-3.2 %); used only where the mass
+    //   equation has no coupling terms.
     // The 1-DOF burn: `mass_rate` is the equation fit's from the knot on,
-    // then the growing quadratic's and the corrected line's as above.
-    let r1 = live(1, NOISE, 1e-3, &regressive(1, true));
-    let e1 = regressive_rate_errors(&r1);
-    print!("1-DOF: ");
-    print_regressive_rate_errors(1, &e1);
+    // then the growing quadratic's and the corrected line's as above
+    // (1-5 s after the chunk 2.1-2.7 %, seeds 1-4).
+    // After a chunk on it (the mass equation without coupling terms),
+    // `rate::ChunkRate`'s: the equation fit's model held from before the
+    // step, M's step and change of rate (and C's) fitted on the equation
+    // since the step's end.
+    let ones: Vec<Record> = (1..=REGRESSIVE_SEEDS)
+        .map(|seed| live(1, NOISE, 1e-3, &regressive(seed, true)))
+        .collect();
+    let e1s: Vec<RegressiveRate> = ones.iter().map(regressive_rate_errors).collect();
+    for (seed, e) in e1s.iter().enumerate() {
+        print!("1-DOF: ");
+        print_regressive_rate_errors(seed as i32 + 1, e);
+    }
     // The seeds' errors at the bounds' times (below).
     let errors_at = |r: &Record| {
         BOUND_TIMES.map(|t| rate_error(r, r.idx(t - 5e-4, t + 5e-4).next().expect("sample")))
@@ -1842,10 +1869,18 @@ fn tabulated_burn_and_a_chunk() {
     // 1-DOF: from 6 s after ignition 0.4 %, from 1 s 2.0 % (the lag
     // before the switch-on 3.3 s after ignition: the curving model within
     // 1.4 % from 1 s, its F test without degrees of freedom until 3.1 s;
-    // with the constant rate throughout 3.2 %; bound at a fifth more),
-    // 1-5 s after the chunk 2.3 %, from 5 s after it 0.8 %.
-    assert!(e1.before < 0.02 && e1.from1 < 0.026);
-    assert!(e1.settling < 0.03 && e1.after < 0.02);
+    // with the constant rate throughout 3.2 %; bound at a fifth more;
+    // seeds 2-4 1.9 %), from 5 s after the chunk 0.8 % (seeds 1-4).
+    for e in &e1s {
+        assert!(e.before < 0.02 && e.from1 < 0.026 && e.after < 0.02);
+    }
+    // 1-5 s after the chunk the issue's 2 % on every seed (measured
+    // 0.44-0.96 %: the fit's scatter, about 2σ of the bound at 1 s).
+    let settling1 = e1s.iter().map(|e| e.settling).fold(0.0, f64::max);
+    assert!(
+        settling1 < 0.02,
+        "1-DOF 1-5 s after the chunk {settling1:.3}"
+    );
     // The information limit of each window: the heave equation's bounds
     // on the noise-free runs' signals (`RegressiveBounds`), beside the
     // errors there, of the noise-free runs and of the seeds, and where the
@@ -1862,15 +1897,14 @@ fn tabulated_burn_and_a_chunk() {
     let pct = |x: f64| 100.0 * x;
     println!(
         "  the rate's information limit (Cramér–Rao of the heave equation, its unknowns, the noise-free run's \
-         signals; σ in % of the true rate) beside `mass_rate`'s error there (noise-free; seeds 1-{REGRESSIVE_SEEDS} on \
-         2-DOF, seed 1 on 1-DOF):"
+         signals; σ in % of the true rate) beside `mass_rate`'s error there (noise-free; seeds 1-{REGRESSIVE_SEEDS}):"
     );
     for (d, b) in bounds.iter().enumerate() {
         let dof = b.dof;
         let seeds: Vec<[f64; 5]> = if dof == 2 {
             errors.clone()
         } else {
-            vec![errors_at(&r1)]
+            ones.iter().map(errors_at).collect()
         };
         let beside = |j: usize| {
             let noisy: Vec<String> = seeds.iter().map(|e| format!("{:+.2}", pct(e[j]))).collect();
@@ -2022,10 +2056,29 @@ fn tabulated_burn_and_a_chunk() {
     // On the stand's own mass the line misses by more than the 2 % 1-5 s
     // after the chunk; the hinge takes the kink out of the correction.
     assert!(exact[0][0] > 0.02 && exact[0][1] < exact[1][1]);
-    // 1-DOF: 1 s after the chunk the bound is 0.41 % against the noise-free
-    // run's 2.2 % (the same memory of the old rate): the estimator's.
-    let [near1, _] = bounds[1].chunk(T_CHUNK + 1.0);
-    assert!(clean_errors[1].0[2].abs() > 3.0 * near1[0]);
+    // 1-DOF after the chunk (`rate::ChunkRate`): noise-free below the
+    // bound at 1 s and 2 s (measured -0.10 %, -0.16 % against 0.41 %,
+    // 0.18 %: no bias of the model left at the noise's scale), the seeds'
+    // RMS at 1 s within 3× the bound (measured 1.5×: the fit leaves out
+    // the step's span and 50 ms after it, frees C's step and the
+    // integrals' constants there, and weighs the data uniformly; the line
+    // it replaces missed by 2.2-2.3 % with or without noise, 5.6×).
+    let chunk_times = [T_CHUNK + 1.0, T_CHUNK + 2.0];
+    let bounds1 = chunk_times.map(|t| bounds[1].chunk(t)[0][0]);
+    let seeds1: Vec<[f64; 5]> = ones.iter().map(errors_at).collect();
+    let rms1 = (seeds1.iter().map(|e| e[2] * e[2]).sum::<f64>() / seeds1.len() as f64).sqrt();
+    println!(
+        "  1-DOF after the chunk: noise-free {:+.2} % / {:+.2} % at 1 s / 2 s (bounds {:.2} / {:.2} %); the seeds' RMS at \
+         1 s {:.2} %, {:.1}× the bound",
+        pct(clean_errors[1].0[2]),
+        pct(clean_errors[1].0[3]),
+        pct(bounds1[0]),
+        pct(bounds1[1]),
+        pct(rms1),
+        rms1 / bounds1[0]
+    );
+    assert!(clean_errors[1].0[2].abs() < bounds1[0] && clean_errors[1].0[3].abs() < bounds1[1]);
+    assert!(rms1 < 3.0 * bounds1[0], "1-DOF RMS at 1 s {rms1:.4}");
     // The step is detected 79 ms after the event here (79 ms on every seed
     // of `chunk_detection_over_noise_seeds`; 69 or 89 ms with the tests on
     // the other grid times, `change_point::TEST_EVERY`) and `mass` jumps by

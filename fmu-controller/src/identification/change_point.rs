@@ -420,11 +420,14 @@ impl HeaveFit {
 
 /// A re-fit to apply: from `t_first` on, per sample absorbed since, the
 /// correction of its equation Σₖ dₖ·(freeₖ − φ_M)·1(t > tₖ) over the
-/// sub-steps (dₖ, tₖ), and the total change of the mass (normalized).
+/// sub-steps (dₖ, tₖ), the total change of the mass (normalized), and
+/// where the step now ends.
 pub struct Correction {
-    t_first: f64,
-    y: Vec<f64>,
+    pub t_first: f64,
+    pub y: Vec<f64>,
     pub total: f64,
+    /// The last sub-step's time of the step as now estimated.
+    pub t_end: f64,
 }
 
 /// The window's sums of the test (see [`StepDetector::test`]): of the
@@ -867,8 +870,8 @@ impl StepDetector {
             }
             self.to_test = TEST_EVERY - 1;
         }
-        let (steps, total) = self.test(t, armed)?;
-        self.correction(steps, total, filters, wc2)
+        let (steps, total, t_end) = self.test(t, armed)?;
+        self.correction(steps, total, t_end, filters, wc2)
     }
 
     /// The samples' corrections of the sub-steps `steps` (size, time, the
@@ -879,6 +882,7 @@ impl StepDetector {
         &self,
         mut steps: Vec<(f64, f64, [f64; 6])>,
         total: f64,
+        t_end: f64,
         filters: &SvFilterBank<5>,
         wc2: f64,
     ) -> Option<Correction> {
@@ -912,7 +916,12 @@ impl StepDetector {
                 y
             })
             .collect();
-        Some(Correction { t_first, y, total })
+        Some(Correction {
+            t_first,
+            y,
+            total,
+            t_end,
+        })
     }
 
     /// The Z channel's state whose free response is L[Z''·1(τ < t)] (the
@@ -945,7 +954,7 @@ impl StepDetector {
     /// (L⁻¹A₀ₛ)·u, from the candidates' kept sums.
     #[allow(clippy::type_complexity)]
     #[inline(always)]
-    fn test(&mut self, t: f64, armed: bool) -> Option<(Vec<(f64, f64, [f64; 6])>, f64)> {
+    fn test(&mut self, t: f64, armed: bool) -> Option<(Vec<(f64, f64, [f64; 6])>, f64, f64)> {
         // Refining: the candidates are those of the detection, with the
         // data since.
         let refining = self.applied.is_some();
@@ -1194,11 +1203,12 @@ impl StepDetector {
                 .collect()
         };
         let total = |st: &[(f64, f64)]| st.iter().map(|s| s.1).sum::<f64>();
+        let end = |st: &[(f64, f64)]| st.iter().map(|s| s.0).fold(f64::NEG_INFINITY, f64::max);
         let mut out = None;
         match (self.applied.take(), best) {
             (None, Some(b)) if fire => {
                 let st = staircase(&b);
-                out = Some((sub(&st, 1.0, &self.cands), b.d));
+                out = Some((sub(&st, 1.0, &self.cands), b.d, end(&st)));
                 self.tail = self.tail_state(&st);
                 self.applied = Some(st);
                 self.detected_at = t;
@@ -1209,7 +1219,7 @@ impl StepDetector {
                 Some(st) if st != a => {
                     let mut steps = sub(&a, -1.0, &self.cands);
                     steps.extend(sub(&st, 1.0, &self.cands));
-                    out = Some((steps, total(&st) - total(&a)));
+                    out = Some((steps, total(&st) - total(&a), end(&st)));
                     self.tail = self.tail_state(&st);
                     self.applied = Some(st);
                 }

@@ -15,6 +15,17 @@
 //! ([`RateFit::settled`]): the line restarts where the burn changes
 //! (burnout, a chunk), and [`Curvature`]'s correction is the line's lag.
 //!
+//! **After a step of M** (a chunk; the line's past moved by it, not
+//! restarted) the burn's rate changes too (the stand's propellant left
+//! scaled), and the line learns the new rate over its memory. Where the
+//! mass equation has no coupling terms, [`ChunkRate`] gives the rate for
+//! `LINE_SETTLED` rate memories after the step: the equation fit's model
+//! held from before it, and M's step and change of rate (C's too) fitted
+//! on the mass equation since the step's end, the step's size free (the
+//! detector's error of it, moved into a fit's past, reads as a change of
+//! rate). With coupling terms their fit's estimates re-converge after the
+//! step and their coefficients step too: the line's (`tests/mode4.rs`).
+//!
 //! **Why integrated.** The equation error carries the sensor noise n as
 //! (K − Ms² + Cs)·L[n]: small at the drive tone near resonance (iωC·n̂),
 //! growing as 2Mω·ν at an offset ν from it, up to L's corner. A fit whose
@@ -1858,6 +1869,243 @@ impl EquationRate {
         self.solve();
         let c = (self.t - tk) * self.ratio;
         Some((self.est[1] + c * self.est[I_CURVE]) * self.rate_scale)
+    }
+}
+
+impl EquationRate {
+    /// The knot and the solution θ = [M, Ṁ, C, Ċ, M̈] of the model chosen
+    /// at the last sample (normalized; M̈ zero without the curvature), once
+    /// built at a knot.
+    pub fn model(&mut self) -> Option<(f64, SVector<f64, NT>)> {
+        let tk = self.knot?;
+        self.solve();
+        Some((tk, self.est.fixed_rows::<NT>(0).into_owned()))
+    }
+}
+
+/// One sample of the mass equation as [`ChunkRate`] keeps it: time,
+/// step, the mass fit's scaled regressors (rate regressors as recorded),
+/// the known side with the step applied so far taken out (M continuous
+/// through the chunk), the drive references.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ChunkSample {
+    t: f64,
+    h: f64,
+    phi: [f64; 4],
+    y: f64,
+    drive: [f64; 2],
+}
+
+/// Mode 4's rate after a detected step of M (a chunk): the equation fit's
+/// model from before the step (held, [`EquationRate::model`] at the
+/// latest grid time before its first sub-step), and the mass equation
+/// since the step's end t_e fitted for what changed there: M's step s
+/// and change of rate Δ (the hinge (τ − t_e)₊), C's step and change of
+/// rate, M(τ) = M_pre(τ) + s + Δ·(τ − t_e)₊. The residual of the held
+/// model ε = y − φᵀθ_pre (y with the detected step taken out: the
+/// detector's corrections of the samples since it, L's free response of
+/// it included) is demodulated at the drive and integrated from
+/// `CHUNK_SKIP` after t_e as the equation fit's, R_q = ∫ζ_q ε, and fitted
+/// by least squares with uniform weights as [s, Δ, δC, δĊ]ᵀ∫ζ_q x + c_q
+/// (c_q the noise where the integrals start). The rate is the held
+/// model's at the present plus Δ̂. The step's size is free (the
+/// detector's error of it, a few kg, read as a hinge over a second of
+/// data, is percents of the rate), and the step's shape is not needed
+/// (the samples from t_e + `CHUNK_SKIP` on).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ChunkRate {
+    samples: VecDeque<ChunkSample>,
+    /// The equation fit's models at grid times: (t, knot, θ).
+    models: VecDeque<(f64, f64, SVector<f64, NT>)>,
+    next_model: f64,
+    /// The detected step so far (normalized), and the earliest sub-step
+    /// of the last, s.
+    step: f64,
+    first: f64,
+    /// Rate-to-value scale ratio of the unknowns, 1/s; Ṁ's scale, kg/s.
+    ratio: f64,
+    rate_scale: f64,
+    post: Option<ChunkPost>,
+}
+
+/// The fit after the step (see [`ChunkRate`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ChunkPost {
+    /// The step's end, the start of the data, the held model's knot and θ.
+    t_e: f64,
+    t_s: f64,
+    tk: f64,
+    theta: SVector<f64, NT>,
+    /// The integrals of the columns and of the residual.
+    a: [SVector<f64, CHUNK_NX>; 2],
+    r: [f64; 2],
+    /// The normal equations of [s, Δ, δC, δĊ, c_sin, c_cos] (uniform
+    /// weights).
+    g: SMatrix<f64, CHUNK_NU, CHUNK_NU>,
+    b: SVector<f64, CHUNK_NU>,
+    t: f64,
+}
+
+const CHUNK_NX: usize = 4;
+const CHUNK_NU: usize = CHUNK_NX + 2;
+/// Time after the step's end from which the data are fitted, s.
+pub const CHUNK_SKIP: f64 = 0.05;
+/// Time the samples and models are kept, s (the step's earliest sub-step
+/// is at most `change_point::LAG_MAX` and a few grid steps before its
+/// detection, re-estimated for `change_point::REFINE` after it).
+const CHUNK_KEEP: f64 = 0.6;
+const CHUNK_MODEL_EVERY: f64 = 0.01;
+
+impl ChunkPost {
+    #[inline(always)]
+    fn add(&mut self, s: &ChunkSample, ratio: f64) {
+        if s.t < self.t_s - 0.5 * s.h {
+            return;
+        }
+        let p = &s.phi;
+        let pred = carried_curving(p, (s.t - self.tk) * ratio).dot(&self.theta);
+        let eps = s.y - pred;
+        let c = (s.t - self.t_e) * ratio;
+        let x = SVector::<f64, CHUNK_NX>::new(p[0], p[1] + c * p[0], p[2], p[3] + c * p[2]);
+        for k in 0..2 {
+            self.a[k] += x * (s.h * s.drive[k]);
+            self.r[k] += s.h * s.drive[k] * eps;
+            let mut row = SVector::<f64, CHUNK_NU>::zeros();
+            row.fixed_rows_mut::<CHUNK_NX>(0).copy_from(&self.a[k]);
+            row[CHUNK_NX + k] = 1.0;
+            self.g += row * row.transpose() * s.h;
+            self.b += row * (s.h * self.r[k]);
+        }
+        self.t = s.t;
+    }
+
+    /// Δ̂ (normalized), once the data resolve it.
+    fn change_of_rate(&self) -> Option<f64> {
+        let d = self
+            .g
+            .diagonal()
+            .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
+        if d.iter().any(|&x| x == 0.0) {
+            return None;
+        }
+        let m = SMatrix::<f64, CHUNK_NU, CHUNK_NU>::from_fn(|i, j| self.g[(i, j)] * d[i] * d[j]);
+        let x = m
+            .cholesky()?
+            .solve(&self.b.component_mul(&d))
+            .component_mul(&d);
+        Some(x[1])
+    }
+}
+
+impl ChunkRate {
+    /// `memory`: the mass fit's (the ratio of the parameters' scales);
+    /// `mass_scale`: its mass scale, kg.
+    pub fn new(memory: f64, mass_scale: f64) -> Self {
+        ChunkRate {
+            samples: VecDeque::new(),
+            models: VecDeque::new(),
+            next_model: f64::NEG_INFINITY,
+            step: 0.0,
+            first: f64::NEG_INFINITY,
+            ratio: 1.0 / memory,
+            rate_scale: mass_scale / memory,
+            post: None,
+        }
+    }
+
+    /// Keeps the sample of the step that ends at `t` (as the equation fit
+    /// takes it) and, at grid times, the equation fit's model.
+    #[inline(always)]
+    pub fn absorb(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, 4>,
+        y: f64,
+        drive: &[f64],
+        eq: &mut EquationRate,
+    ) {
+        let s = ChunkSample {
+            t,
+            h,
+            phi: [phi[0], phi[1], phi[2], phi[3]],
+            y: y - self.step * phi[0],
+            drive: [drive[0], drive[1]],
+        };
+        if let Some(post) = &mut self.post {
+            post.add(&s, self.ratio);
+        }
+        self.samples.push_back(s);
+        while self.samples.front().is_some_and(|s| s.t < t - CHUNK_KEEP) {
+            self.samples.pop_front();
+        }
+        if t >= self.next_model - 0.5 * h {
+            self.next_model = t + CHUNK_MODEL_EVERY;
+            if let Some((tk, theta)) = eq.model() {
+                self.models.push_back((t, tk, theta));
+            }
+            while self.models.front().is_some_and(|m| m.0 < t - CHUNK_KEEP) {
+                self.models.pop_front();
+            }
+        }
+    }
+
+    /// A step of M (normalized) detected or re-estimated: the samples
+    /// since `t_first` corrected by `y` (the detector's corrections of
+    /// them), `total` the change of the step, `t_end` the last sub-step
+    /// of the step as now estimated; the fit rebuilt from the kept
+    /// samples.
+    pub fn step(&mut self, t_first: f64, y: &[f64], total: f64, t_end: f64) {
+        for (s, dy) in self.samples.iter_mut().filter(|s| s.t > t_first).zip(y) {
+            s.y += dy;
+        }
+        self.step += total;
+        // The step's earliest sub-step over its re-estimates (a step
+        // starting after the fit's data is another one).
+        self.first = match &self.post {
+            Some(p) if t_first <= p.t_s => self.first.min(t_first),
+            _ => t_first,
+        };
+        let first = self.first;
+        let held = self
+            .models
+            .iter()
+            .rev()
+            .find(|m| m.0 < first - 0.5 * CHUNK_MODEL_EVERY);
+        let Some(&(_, tk, theta)) = held else {
+            self.post = None;
+            return;
+        };
+        let mut post = ChunkPost {
+            t_e: t_end,
+            t_s: t_end + CHUNK_SKIP,
+            tk,
+            theta,
+            a: [SVector::zeros(); 2],
+            r: [0.0; 2],
+            g: SMatrix::zeros(),
+            b: SVector::zeros(),
+            t: t_end,
+        };
+        for s in &self.samples {
+            post.add(s, self.ratio);
+        }
+        self.post = Some(post);
+    }
+
+    /// No fit after the step (the step's rate left to the line).
+    pub fn forget(&mut self) {
+        self.post = None;
+    }
+
+    /// The rate at the last sample, kg/s, and the time since the step's
+    /// end, s, once the fit resolves Δ.
+    pub fn rate(&self) -> Option<(f64, f64)> {
+        let post = self.post.as_ref()?;
+        let delta = post.change_of_rate()?;
+        let c = (post.t - post.tk) * self.ratio;
+        let held = post.theta[1] + c * post.theta[I_CURVE];
+        Some(((held + delta) * self.rate_scale, post.t - post.t_e))
     }
 }
 
