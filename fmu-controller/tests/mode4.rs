@@ -1875,7 +1875,8 @@ fn tabulated_burn_and_a_chunk() {
         assert!(e.before < 0.02 && e.from1 < 0.026 && e.after < 0.02);
     }
     // 1-5 s after the chunk the 2 % on every seed (measured
-    // 0.44-0.96 %: the fit's scatter, about 2σ of the bound at 1 s).
+    // 0.44-0.96 %: the fit's scatter, about 2σ of the bound at 1 s; over
+    // seeds 1-16 0.3-1.0 %, their RMS at 1 s 0.40 %, the bound's 0.41 %).
     let settling1 = e1s.iter().map(|e| e.settling).fold(0.0, f64::max);
     assert!(
         settling1 < 0.02,
@@ -2059,10 +2060,12 @@ fn tabulated_burn_and_a_chunk() {
     // 1-DOF after the chunk (`rate::ChunkRate`): noise-free below the
     // bound at 1 s and 2 s (measured -0.10 %, -0.16 % against 0.41 %,
     // 0.18 %: no bias of the model left at the noise's scale), the seeds'
-    // RMS at 1 s within 3× the bound (measured 1.5×: the fit leaves out
-    // the step's span and 50 ms after it, frees C's step and the
-    // integrals' constants there, and weighs the data uniformly; the line
-    // it replaces missed by 2.2-2.3 % with or without noise, 5.6×).
+    // RMS at 1 s within 3× the bound (measured 1.5× on seeds 1-4, 1.0× on
+    // seeds 1-16; above it by what the fit gives up: the step's span and
+    // 50 ms after it, C's step, the integrals' constants there, uniform
+    // weights; 3× leaves room for four seeds' RMS, a χ² of 4 degrees of
+    // freedom). The line it replaces: at 1 s +2.1-2.7 % on seeds 1-4,
+    // +2.17 % noise-free (5-7× the bound).
     let chunk_times = [T_CHUNK + 1.0, T_CHUNK + 2.0];
     let bounds1 = chunk_times.map(|t| bounds[1].chunk(t)[0][0]);
     let seeds1: Vec<[f64; 5]> = ones.iter().map(errors_at).collect();
