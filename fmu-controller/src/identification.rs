@@ -1452,6 +1452,9 @@ pub const COUPLING_MEMORY_RATIO: f64 = 3.0;
 /// [`rate::ChunkRate`]'s: until the line's window holds 95 % of data
 /// after it (`rate::LINE_SETTLED`).
 pub const CHUNK_RATE_SPAN: f64 = rate::LINE_SETTLED;
+/// The share of a step's change of rate the line still lacks below which
+/// its correction ends (a thousandth of it).
+pub const CHUNK_LAG_END: f64 = 1e-3;
 
 /// Noise batches of the growing quadratic ([`rate::Curvature`]) relative
 /// to the mass fit's memory: twice it, where the combined mass's error is
@@ -1865,9 +1868,20 @@ impl MassEstimator {
         } else {
             lagging
         };
+        // After a step of M (where `rate::ChunkRate` has a fit): its rate,
+        // then the line's with its lag of the change of rate Δ̂ added back
+        // (the line's share of a hinge, `rate::hinge_slope_response`),
+        // until the line holds all but `CHUNK_LAG_END` of it.
         let mass_rate = match self.chunk_rate.rate() {
-            Some((rate, since)) if since < CHUNK_RATE_SPAN * rate_memory => rate,
-            _ => mass_rate,
+            Some((rate, _, since)) if since < CHUNK_RATE_SPAN * rate_memory => rate,
+            Some((_, delta, since)) => {
+                let lag = 1.0 - rate::hinge_slope_response(rate_memory, since);
+                if lag < CHUNK_LAG_END {
+                    self.chunk_rate.forget();
+                }
+                mass_rate + lag * delta
+            }
+            None => mass_rate,
         };
         let mut theta: [f64; NP] = std::array::from_fn(|i| th[i] * self.scale[i]);
         theta[I_M] = mass;

@@ -23,8 +23,11 @@
 //! held from before it, and M's step and change of rate (C's too) fitted
 //! on the mass equation since the step's end, the step's size free (the
 //! detector's error of it, moved into a fit's past, reads as a change of
-//! rate). With coupling terms their fit's estimates re-converge after the
-//! step and their coefficients step too: the line's (`tests/mode4.rs`).
+//! rate); then the line's, with its lag of the change of rate Δ̂ added
+//! back (Δ̂ times one less the line's share of a hinge,
+//! [`hinge_slope_response`]). With coupling terms their fit's estimates
+//! re-converge after the step and their coefficients step too: the
+//! line's (`tests/mode4.rs`).
 //!
 //! **Why integrated.** The equation error carries the sensor noise n as
 //! (K − Ms² + Cs)·L[n]: small at the drive tone near resonance (iωC·n̂),
@@ -392,6 +395,20 @@ fn hinge_response(tau: f64, x: f64) -> f64 {
     let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
     let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
     tau * (8.0 * f0 - 3.0 * f1) / 7.0
+}
+
+/// The fitted slope of the line of [`hinge_response`] through the unit
+/// hinge (its share of a change of rate x = `x` ago): with the same
+/// moments m = (s₁f₀ − s₀f₁)/(s₀s₂ − s₁²) = (3F₀ − 2F₁)/7, 1 for x → ∞.
+pub fn hinge_slope_response(tau: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let big_x = x / tau;
+    let j = lower_gamma_moments(big_x);
+    let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
+    let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
+    (3.0 * f0 - 2.0 * f1) / 7.0
 }
 
 /// J_k = ∫₀^X u^k e^(−u) du for k = 0..3: k!·(1 − e^(−X) Σ_{i≤k} X^i/i!)
@@ -2098,14 +2115,18 @@ impl ChunkRate {
         self.post = None;
     }
 
-    /// The rate at the last sample, kg/s, and the time since the step's
-    /// end, s, once the fit resolves Δ.
-    pub fn rate(&self) -> Option<(f64, f64)> {
+    /// The rate at the last sample and Δ̂, kg/s, and the time since the
+    /// step's end, s, once the fit resolves Δ.
+    pub fn rate(&self) -> Option<(f64, f64, f64)> {
         let post = self.post.as_ref()?;
         let delta = post.change_of_rate()?;
         let c = (post.t - post.tk) * self.ratio;
         let held = post.theta[1] + c * post.theta[I_CURVE];
-        Some(((held + delta) * self.rate_scale, post.t - post.t_e))
+        Some((
+            (held + delta) * self.rate_scale,
+            delta * self.rate_scale,
+            post.t - post.t_e,
+        ))
     }
 }
 
@@ -2563,6 +2584,38 @@ mod tests {
         // Continuity at the branch X = 1.
         let (below, above) = (hinge_response(1.0, 1.0 - 1e-12), hinge_response(1.0, 1.0));
         assert!((below - above).abs() < 1e-12);
+    }
+
+    #[test]
+    fn hinge_slope_closed_form_matches_the_integral() {
+        // The fitted slope (s₁f₀ − s₀f₁)/(s₀s₂ − s₁²) by the same midpoint
+        // integration; 0 at the hinge, 1 far past the window.
+        let numerical = |tau: f64, x: f64| {
+            let n = 60000;
+            let da = 30.0 * tau / n as f64;
+            let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in 0..n {
+                let a = (i as f64 + 0.5) * da;
+                let w = (1.0 + a / tau) * (-a / tau).exp() * da;
+                let f = (x - a).max(0.0);
+                s0 += w;
+                s1 += w * a;
+                s2 += w * a * a;
+                f0 += w * f;
+                f1 += w * a * f;
+            }
+            (s1 * f0 - s0 * f1) / (s0 * s2 - s1 * s1)
+        };
+        let mut worst = 0.0f64;
+        for tau in [0.24, 1.2] {
+            for x in [1e-3, 0.1, 0.5, 1.0, 3.0, 4.744, 10.0].map(|r| r * tau) {
+                worst = worst.max((hinge_slope_response(tau, x) - numerical(tau, x)).abs());
+            }
+        }
+        println!("hinge slope: closed form against the integral, worst |Δ| {worst:.1e}");
+        assert!(worst < 1e-6);
+        assert_eq!(hinge_slope_response(1.2, 0.0), 0.0);
+        assert!((hinge_slope_response(1.2, 40.0 * 1.2) - 1.0).abs() < 1e-12);
     }
 
     #[test]
