@@ -1796,6 +1796,8 @@ fn tabulated_burn_and_a_chunk() {
     //   1-4 -2.6 / -0.3 / -1.7 / -5.8 % (`mass`'s transient); the mass
     //   equation with the step free (`rate::ChunkRate`) is within the
     //   bound noise-free (below);
+    // * `rate::ChunkRate` without C's change of rate: the same to 0.01 %
+    //   (1-DOF seeds 1-16);
     // * `rate::ChunkRate` on the 2-DOF stand (the coupling fit's terms in
     //   the mass equation re-converge after the chunk, and the coupling
     //   coefficients step with it: the bound with every coefficient's step
@@ -1878,6 +1880,29 @@ fn tabulated_burn_and_a_chunk() {
     // 0.44-0.96 %: the fit's scatter, about 2σ of the bound at 1 s; over
     // seeds 1-16 0.3-1.0 %, their RMS at 1 s 0.40 %, the bound's 0.41 %).
     let settling1 = e1s.iter().map(|e| e.settling).fold(0.0, f64::max);
+    // Within the first second (outside the window) the fit has
+    // little data since the step's end: printed, not asserted (measured
+    // up to 31 % 0.3-0.5 s after, 7.4 % 0.5-1 s; the line it replaces
+    // 2.8-3.0 % at 0.3-0.5 s: its lag).
+    let early: Vec<String> = ones
+        .iter()
+        .map(|r| {
+            let worst = |t0: f64, t1: f64| {
+                r.idx(t0, t1)
+                    .map(|i| rate_error(r, i).abs())
+                    .fold(0.0, f64::max)
+            };
+            format!(
+                "{:.1} / {:.1}",
+                100.0 * worst(T_CHUNK + 0.3, T_CHUNK + 0.5),
+                100.0 * worst(T_CHUNK + 0.5, T_CHUNK + 1.0)
+            )
+        })
+        .collect();
+    println!(
+        "  1-DOF worst 0.3-0.5 s / 0.5-1 s after the chunk, seeds 1-{REGRESSIVE_SEEDS}: {} %",
+        early.join(", ")
+    );
     assert!(
         settling1 < 0.02,
         "1-DOF 1-5 s after the chunk {settling1:.3}"
