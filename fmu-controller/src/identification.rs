@@ -1868,11 +1868,22 @@ impl MassEstimator {
         } else {
             lagging
         };
-        // After a step of M (where `rate::ChunkRate` has a fit): its rate,
-        // then the line's with its lag of the change of rate Δ̂ added back
-        // (the line's share of a hinge, `rate::hinge_slope_response`),
-        // until the line holds all but `CHUNK_LAG_END` of it.
-        let mass_rate = match self.chunk_rate.rate() {
+        // After a step of M (where `rate::ChunkRate` has a fit): its rate
+        // once it resolves the change of rate Δ̂, then the line's with its
+        // lag of Δ̂ added back (the line's share of a hinge,
+        // `rate::hinge_slope_response`), until the line holds all but
+        // `CHUNK_LAG_END` of it; the line's while Δ̂ is not resolved, and
+        // after the span without it.
+        let chunk = self.chunk_rate.rate();
+        if chunk.is_none()
+            && self
+                .chunk_rate
+                .since()
+                .is_some_and(|since| since >= CHUNK_RATE_SPAN * rate_memory)
+        {
+            self.chunk_rate.forget();
+        }
+        let mass_rate = match chunk {
             Some((rate, _, since)) if since < CHUNK_RATE_SPAN * rate_memory => rate,
             Some((_, delta, since)) => {
                 let lag = 1.0 - rate::hinge_slope_response(rate_memory, since);

@@ -1825,14 +1825,31 @@ fn tabulated_burn_and_a_chunk() {
     //   coefficients step with it: the bound with every coefficient's step
     //   unknown is 23 % at 1 s): 1-5 s after the chunk noise-free 8.2 %,
     //   seeds 1-4 5.5-8.0 % (the line 2.0-3.2 %); used only where the mass
-    //   equation has no coupling terms.
+    //   equation has no coupling terms;
+    // * `rate::ChunkRate`'s Δ̂ gated otherwise (1-DOF seeds 1-16, from its
+    //   recorded Δ̂ and σ_Δ every 50 ms; worst 0.15-0.3 / 0.3-0.5 / 0.5-1 s
+    //   after the chunk, the line's 3.2 / 3.3 / 3.6 %): shrunk by Δ̂²/(Δ̂² +
+    //   σ_Δ²) (least MSE with Δ² read as Δ̂²) 720 / 12.6 / 5.4 % (Δ̂'s 2σ
+    //   excursions kept at 80 %); taken where |Δ̂| > 3σ_Δ 730 / 9.9 / 5.7 %
+    //   (its excursions pass the test); shrunk towards a prior of 2 % of
+    //   the rate 7.8 / 4.7 / 4.0 %; σ_Δ from the equation fit's density
+    //   before the step (0.6 s batches, 6 degrees of freedom, 2-4× the
+    //   scatter) shrunk 35 / 4.9 / 3.1 %, 1-2 s after 1.1 % (not 0.98 %).
+    //   The density over batches of a fixed length calibrates σ_Δ only at
+    //   one span (the mean of (error/σ_Δ)² 0.3-1 s after the chunk 5-11
+    //   over 5 ms batches, 0.8-1.3 over 80 ms: the residual's density grows
+    //   with the batch); over an eighth of the span 1.0-1.3 (a quarter
+    //   0.6-2.0, a sixteenth 1.3-2.5). Without the wait for the detector's
+    //   re-estimates the noise-free σ_Δ is 0.6 kg/s 0.1 s after the step's
+    //   end, Δ̂ then 14 kg/s off.
     // The 1-DOF burn: `mass_rate` is the equation fit's from the knot on,
     // then the growing quadratic's and the corrected line's as above
     // (1-5 s after the chunk 2.1-2.7 %, seeds 1-4).
     // After a chunk on it (the mass equation without coupling terms),
     // `rate::ChunkRate`'s: the equation fit's model held from before the
     // step, M's step and change of rate (and C's) fitted on the equation
-    // since the step's end.
+    // since the step's end, once its own σ of the change of rate is
+    // within `rate::CHUNK_SIGMA` of the rate (the line's before; below).
     let ones: Vec<Record> = (1..=REGRESSIVE_SEEDS)
         .map(|seed| live(1, NOISE, 1e-3, &regressive(seed, true)))
         .collect();
@@ -1902,33 +1919,60 @@ fn tabulated_burn_and_a_chunk() {
     // 0.44-0.96 %: the fit's scatter, about 2σ of the bound at 1 s; over
     // seeds 1-16 0.3-1.0 %, their RMS at 1 s 0.40 %, the bound's 0.41 %).
     let settling1 = e1s.iter().map(|e| e.settling).fold(0.0, f64::max);
-    // Within the first second (outside the issue's window) the fit has
-    // little data since the step's end: printed, not asserted (measured
-    // up to 31 % 0.3-0.5 s after, 7.4 % 0.5-1 s; the line it replaces
-    // 2.8-3.0 % at 0.3-0.5 s: its lag).
-    let early: Vec<String> = ones
-        .iter()
-        .map(|r| {
-            let worst = |t0: f64, t1: f64| {
-                r.idx(t0, t1)
-                    .map(|i| rate_error(r, i).abs())
-                    .fold(0.0, f64::max)
-            };
-            format!(
-                "{:.1} / {:.1}",
-                100.0 * worst(T_CHUNK + 0.3, T_CHUNK + 0.5),
-                100.0 * worst(T_CHUNK + 0.5, T_CHUNK + 1.0)
-            )
-        })
-        .collect();
-    println!(
-        "  1-DOF worst 0.3-0.5 s / 0.5-1 s after the chunk, seeds 1-{REGRESSIVE_SEEDS}: {} %",
-        early.join(", ")
-    );
     assert!(
         settling1 < 0.02,
         "1-DOF 1-5 s after the chunk {settling1:.3}"
     );
+    // Within the first second (outside the issue's window) the fit has
+    // little data since the step's end (its Δ̂ scattered by up to 740 %
+    // 0.15-0.3 s after the chunk, 31 % at 0.3-0.5 s, 7.4 % at 0.5-1 s on
+    // seeds 1-4): `mass_rate` is the line's until Δ̂'s own σ is within
+    // `rate::CHUNK_SIGMA` of the rate (on 0.75-0.96 s after the chunk over
+    // seeds 1-16, noise-free 0.27 s; printed: the first jump of the rate
+    // by over 1 kg/s). Until then its error is the line's lag of the
+    // stand's change of rate (printed above, -2.7 %), of which it has
+    // taken almost none in the first second, and the line's own scatter:
+    // bound at the change of rate plus 1 %, over 3 of the line's σ
+    // (computed above, 0.30 kg/s: 0.27 %; measured 2.8-3.1 % on seeds
+    // 1-4, up to 3.56 % on seeds 1-16). The windows start 0.15 s after the
+    // chunk, where the true rate's central difference over ±0.1 s clears
+    // its end.
+    let windows = [(0.15, 0.3), (0.3, 0.5), (0.5, 1.0)];
+    let first_second = |r: &Record| {
+        let on = r
+            .idx(T_CHUNK + 0.15, T_CHUNK + 5.0)
+            .find(|&i| (r.mass_rate[i] - r.mass_rate[i - 1]).abs() > 1.0)
+            .map_or(f64::NAN, |i| r.t[i] - T_CHUNK);
+        let worst = windows.map(|(t0, t1)| {
+            r.idx(T_CHUNK + t0, T_CHUNK + t1)
+                .map(|i| rate_error(r, i).abs())
+                .fold(0.0, f64::max)
+        });
+        (worst, on)
+    };
+    let early: Vec<([f64; 3], f64)> = ones.iter().map(first_second).collect();
+    let shown: Vec<String> = early
+        .iter()
+        .map(|(w, on)| {
+            format!(
+                "{:.1} / {:.1} / {:.1} (on at {on:.2} s)",
+                100.0 * w[0],
+                100.0 * w[1],
+                100.0 * w[2]
+            )
+        })
+        .collect();
+    println!(
+        "  1-DOF worst 0.15-0.3 s / 0.3-0.5 s / 0.5-1 s after the chunk, seeds 1-{REGRESSIVE_SEEDS}: {} %",
+        shown.join(", ")
+    );
+    let change_of_rate = (chunk_rate / free_rate - 1.0).abs();
+    for (w, _) in &early {
+        assert!(
+            w.iter().all(|&e| e < change_of_rate + 0.01),
+            "1-DOF first second after the chunk {w:?}"
+        );
+    }
     // The information limit of each window: the heave equation's bounds
     // on the noise-free runs' signals (`RegressiveBounds`), beside the
     // errors there, of the noise-free runs and of the seeds, and where the
@@ -2126,6 +2170,14 @@ fn tabulated_burn_and_a_chunk() {
         pct(bounds1[1]),
         pct(rms1),
         rms1 / bounds1[0]
+    );
+    let (w, on) = first_second(&clean[1]);
+    println!(
+        "  1-DOF noise-free worst 0.15-0.3 s / 0.3-0.5 s / 0.5-1 s after the chunk: {:.2} / {:.2} / {:.2} % (on at \
+         {on:.2} s)",
+        pct(w[0]),
+        pct(w[1]),
+        pct(w[2])
     );
     assert!(clean_errors[1].0[2].abs() < bounds1[0] && clean_errors[1].0[3].abs() < bounds1[1]);
     assert!(rms1 < 3.0 * bounds1[0], "1-DOF RMS at 1 s {rms1:.4}");

@@ -23,9 +23,10 @@
 //! held from before it, and M's step and change of rate (C's too) fitted
 //! on the mass equation since the step's end, the step's size free (the
 //! detector's error of it, moved into a fit's past, reads as a change of
-//! rate); then the line's, with its lag of the change of rate Δ̂ added
-//! back (Δ̂ times one less the line's share of a hinge,
-//! [`hinge_slope_response`]). With coupling terms their fit's estimates
+//! rate), taken once its own standard deviation of Δ̂ is within
+//! `CHUNK_SIGMA` of the rate (the line's until then); then the line's,
+//! with its lag of the change of rate Δ̂ added back (Δ̂ times one less
+//! the line's share of a hinge, [`hinge_slope_response`]). With coupling terms their fit's estimates
 //! re-converge after the step and their coefficients step too: the
 //! line's (`tests/mode4.rs`).
 //!
@@ -1929,6 +1930,23 @@ struct ChunkSample {
 /// detector's error of it, a few kg, read as a hinge over a second of
 /// data, is percents of the rate), and the step's shape is not needed
 /// (the samples from t_e + `CHUNK_SKIP` on).
+///
+/// **Resolved.** Δ̂ over the first tenths of a second scatters by many
+/// times Δ (the hinge's variance falls as the span's cube), so the rate
+/// is given only once Δ̂'s standard deviation σ_Δ = √(S·(G⁻¹)_ΔΔ) (G the
+/// normal equations above) is below `CHUNK_SIGMA` of the held model's
+/// rate, and from then on (its span only grows). S, the density of the
+/// fit's residual at the scale of the span, is measured: the residual's
+/// density grows with the batch it is averaged over (as the equation
+/// fit's, see [`EquationRate`]), so its batch means over an eighth of
+/// the data since t_e + `CHUNK_SKIP` ([`chunk_density`]), S = B·RSS/(n −
+/// 6) over the n = 16 batch rows (two per batch: 10 degrees of freedom).
+/// It is measured once the detector has ended its re-estimates of the
+/// step (`change_point::REFINE` after its detection): before, the step
+/// and the corrections of the samples move with every re-estimate and
+/// the fit is rebuilt, and the unknowns absorb the model's misfit of them
+/// where the residuals do not show it (noise-free 0.1 s after t_e: σ_Δ
+/// 0.6 kg/s, Δ̂ 14 kg/s off).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ChunkRate {
     samples: VecDeque<ChunkSample>,
@@ -1939,6 +1957,8 @@ pub struct ChunkRate {
     /// of the last, s.
     step: f64,
     first: f64,
+    /// The detection of the last step, s.
+    detected: f64,
     /// Rate-to-value scale ratio of the unknowns, 1/s; Ṁ's scale, kg/s.
     ratio: f64,
     rate_scale: f64,
@@ -1961,6 +1981,15 @@ struct ChunkPost {
     g: SMatrix<f64, CHUNK_NU, CHUNK_NU>,
     b: SVector<f64, CHUNK_NU>,
     t: f64,
+    /// The step's detection, s: the density is measured from
+    /// `change_point::REFINE` after it.
+    t_detect: f64,
+    /// The open fine batch (Σh, Σh·A_q, Σh·R_q) and the closed ones' means
+    /// (A_q, R_q), kept until the fit is resolved.
+    open: (f64, [SVector<f64, CHUNK_NX>; 2], [f64; 2]),
+    fine: Vec<([SVector<f64, CHUNK_NX>; 2], [f64; 2])>,
+    /// Whether σ_Δ has been below `CHUNK_SIGMA` of the rate.
+    resolved: bool,
 }
 
 const CHUNK_NX: usize = 4;
@@ -1972,6 +2001,44 @@ pub const CHUNK_SKIP: f64 = 0.05;
 /// detection, re-estimated for `change_point::REFINE` after it).
 const CHUNK_KEEP: f64 = 0.6;
 const CHUNK_MODEL_EVERY: f64 = 0.01;
+/// σ_Δ relative to the rate below which [`ChunkRate`]'s rate is given: a
+/// third of the 2 % band (an excursion of 3σ within it), as the
+/// growing quadratic's ([`GROWING_SIGMA`]). Taken where σ_Δ is about the
+/// lag it replaces (the line's, of Δ itself) it would trade that bias for
+/// a scatter whose excursions are three times it.
+pub const CHUNK_SIGMA: f64 = GROWING_SIGMA;
+/// The fine batches the density's batches are built of, s (its
+/// batches' resolution).
+const CHUNK_FINE: f64 = 0.005;
+/// Batches of the density per span of the data.
+const CHUNK_BATCHES: f64 = 8.0;
+
+/// The density S of the residuals e = R̄ − Āᵀx − c of the fine batches'
+/// means `fine` (A_q, R_q) with the solution `x`: their means over
+/// batches of `CHUNK_BATCHES`-th of the span (whole fine batches, counted
+/// from the latest), S = B·Σe²/(n − `CHUNK_NU`) over the n batch rows;
+/// None without degrees of freedom.
+fn chunk_density(
+    fine: &[([SVector<f64, CHUNK_NX>; 2], [f64; 2])],
+    x: &SVector<f64, CHUNK_NU>,
+) -> Option<f64> {
+    let per = ((fine.len() as f64 / CHUNK_BATCHES).floor() as usize).max(1);
+    let theta = x.fixed_rows::<CHUNK_NX>(0);
+    let (mut ss, mut n) = (0.0, 0usize);
+    for batch in fine.rchunks_exact(per) {
+        for k in 0..2 {
+            let e = batch
+                .iter()
+                .map(|(a, r)| r[k] - a[k].dot(&theta) - x[CHUNK_NX + k])
+                .sum::<f64>()
+                / per as f64;
+            ss += e * e;
+            n += 1;
+        }
+    }
+    let dof = n.checked_sub(CHUNK_NU).filter(|&d| d > 0)? as f64;
+    Some(per as f64 * CHUNK_FINE * ss / dof)
+}
 
 impl ChunkPost {
     #[inline(always)]
@@ -1994,10 +2061,43 @@ impl ChunkPost {
             self.b += row * (s.h * self.r[k]);
         }
         self.t = s.t;
+        if self.resolved {
+            return;
+        }
+        self.open.0 += s.h;
+        for k in 0..2 {
+            self.open.1[k] += self.a[k] * s.h;
+            self.open.2[k] += self.r[k] * s.h;
+        }
+        if self.open.0 > CHUNK_FINE - 0.5 * s.h {
+            let (n, a, r) =
+                std::mem::replace(&mut self.open, (0.0, [SVector::zeros(); 2], [0.0; 2]));
+            self.fine.push((a.map(|a| a / n), r.map(|r| r / n)));
+            if s.t >= self.t_detect + change_point::REFINE - 0.5 * s.h {
+                self.resolve(ratio);
+            }
+        }
     }
 
-    /// Δ̂ (normalized), once the data resolve it.
-    fn change_of_rate(&self) -> Option<f64> {
+    /// Whether σ_Δ is below `CHUNK_SIGMA` of the held model's rate (see
+    /// [`ChunkRate`]); latched, the fine batches then let go.
+    fn resolve(&mut self, ratio: f64) {
+        let Some((x, var)) = self.solution() else {
+            return;
+        };
+        let Some(density) = chunk_density(&self.fine, &x) else {
+            return;
+        };
+        let held = self.theta[1] + (self.t - self.tk) * ratio * self.theta[I_CURVE];
+        if density * var < (CHUNK_SIGMA * held).powi(2) {
+            self.resolved = true;
+            self.fine = Vec::new();
+        }
+    }
+
+    /// The least squares of [s, Δ, δC, δĊ, c_sin, c_cos] and (G⁻¹)_ΔΔ (G
+    /// scaled to a unit diagonal to solve).
+    fn solution(&self) -> Option<(SVector<f64, CHUNK_NU>, f64)> {
         let d = self
             .g
             .diagonal()
@@ -2006,11 +2106,19 @@ impl ChunkPost {
             return None;
         }
         let m = SMatrix::<f64, CHUNK_NU, CHUNK_NU>::from_fn(|i, j| self.g[(i, j)] * d[i] * d[j]);
-        let x = m
-            .cholesky()?
-            .solve(&self.b.component_mul(&d))
-            .component_mul(&d);
-        Some(x[1])
+        let chol = m.cholesky()?;
+        let x = chol.solve(&self.b.component_mul(&d)).component_mul(&d);
+        let mut e = SVector::<f64, CHUNK_NU>::zeros();
+        e[1] = 1.0;
+        Some((x, chol.solve(&e)[1] * d[1] * d[1]))
+    }
+
+    /// Δ̂ (normalized), once the data resolve it (see [`ChunkRate`]).
+    fn change_of_rate(&self) -> Option<f64> {
+        if !self.resolved {
+            return None;
+        }
+        Some(self.solution()?.0[1])
     }
 }
 
@@ -2024,6 +2132,7 @@ impl ChunkRate {
             next_model: f64::NEG_INFINITY,
             step: 0.0,
             first: f64::NEG_INFINITY,
+            detected: f64::NEG_INFINITY,
             ratio: 1.0 / memory,
             rate_scale: mass_scale / memory,
             post: None,
@@ -2077,11 +2186,13 @@ impl ChunkRate {
             s.y += dy;
         }
         self.step += total;
-        // The step's earliest sub-step over its re-estimates (a step
-        // starting after the fit's data is another one).
-        self.first = match &self.post {
-            Some(p) if t_first <= p.t_s => self.first.min(t_first),
-            _ => t_first,
+        // The step's earliest sub-step and its detection over its
+        // re-estimates (a step starting after the fit's data is another
+        // one).
+        let now = self.samples.back().map_or(t_end, |s| s.t);
+        (self.first, self.detected) = match &self.post {
+            Some(p) if t_first <= p.t_s => (self.first.min(t_first), self.detected),
+            _ => (t_first, now),
         };
         let first = self.first;
         let held = self
@@ -2103,6 +2214,10 @@ impl ChunkRate {
             g: SMatrix::zeros(),
             b: SVector::zeros(),
             t: t_end,
+            t_detect: self.detected,
+            open: (0.0, [SVector::zeros(); 2], [0.0; 2]),
+            fine: Vec::new(),
+            resolved: false,
         };
         for s in &self.samples {
             post.add(s, self.ratio);
@@ -2115,8 +2230,14 @@ impl ChunkRate {
         self.post = None;
     }
 
+    /// The time since the step's end of a fit after it, resolved or not,
+    /// s.
+    pub fn since(&self) -> Option<f64> {
+        self.post.as_ref().map(|p| p.t - p.t_e)
+    }
+
     /// The rate at the last sample and Δ̂, kg/s, and the time since the
-    /// step's end, s, once the fit resolves Δ.
+    /// step's end, s, once the fit resolves Δ (see [`ChunkRate`]).
     pub fn rate(&self) -> Option<(f64, f64, f64)> {
         let post = self.post.as_ref()?;
         let delta = post.change_of_rate()?;
