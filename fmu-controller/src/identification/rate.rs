@@ -2933,4 +2933,55 @@ mod tests {
             assert!(recorded > 1e-2, "regressor {j}: recorded {recorded:.2e}");
         }
     }
+
+    #[test]
+    fn chunk_density_measures_a_white_residual() {
+        // Fine batches of R_q = A_qᵀx + c_q + w over 0.8 s, A_q smooth
+        // over the span, w the means over `CHUNK_FINE` of a white noise of
+        // density S (variance S/CHUNK_FINE), x fitted by least squares on
+        // the fine batches: the mean of the density over 400 draws within
+        // 8 % of S: 3σ of the mean (each draw has 10 degrees of freedom,
+        // the mean's σ √(2/10/400) = 2.2 %) and the estimator's own bias,
+        // +3.6 % over 8000 draws (the fit's six directions are not wholly
+        // in the space of the 16 batch rows: fewer than six are taken out
+        // of them; conservative).
+        let s_true = 2.0e-6;
+        let n_fine = 160;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x_true = SVector::<f64, CHUNK_NU>::from_column_slice(&[0.3, -1.2, 0.7, 2.0, 0.1, -0.4]);
+        let draws = 400;
+        let mut mean = 0.0;
+        for _ in 0..draws {
+            let mut fine = Vec::with_capacity(n_fine);
+            let mut g = SMatrix::<f64, CHUNK_NU, CHUNK_NU>::zeros();
+            let mut b = SVector::<f64, CHUNK_NU>::zeros();
+            for i in 0..n_fine {
+                let tau = (i as f64 + 0.5) / n_fine as f64;
+                let mut a = [SVector::<f64, CHUNK_NX>::zeros(); 2];
+                let mut r = [0.0; 2];
+                for k in 0..2 {
+                    let phase = 2.0 * PI * tau + k as f64;
+                    a[k] = SVector::<f64, CHUNK_NX>::new(tau, tau * tau, phase.sin(), tau.powi(3));
+                    let mut row = SVector::<f64, CHUNK_NU>::zeros();
+                    row.fixed_rows_mut::<CHUNK_NX>(0).copy_from(&a[k]);
+                    row[CHUNK_NX + k] = 1.0;
+                    let (u1, u2) = (uniform().max(1e-300), uniform());
+                    let w = (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos();
+                    r[k] = row.dot(&x_true) + w * (s_true / CHUNK_FINE).sqrt();
+                    g += row * row.transpose();
+                    b += row * r[k];
+                }
+                fine.push((a, r));
+            }
+            let x = g.cholesky().expect("full rank").solve(&b);
+            mean += chunk_density(&fine, &x).expect("degrees of freedom") / draws as f64;
+        }
+        assert!((mean / s_true - 1.0).abs() < 0.08, "{}", mean / s_true);
+    }
 }
