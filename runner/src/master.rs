@@ -474,6 +474,20 @@ pub struct Watch {
     n: usize,
 }
 
+impl Watch {
+    /// The place, in the order the watch was made with, of each value in
+    /// the order [`View::read_each`] hands them over.
+    pub fn order(&self) -> Vec<usize> {
+        self.parts
+            .iter()
+            .flat_map(|p| match &p.how {
+                WatchKind::Fetched { to, .. } | WatchKind::Direct { to, .. } => to,
+            })
+            .copied()
+            .collect()
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct WatchPart {
     slave: usize,
@@ -517,6 +531,14 @@ impl View<'_> {
                 watch.n
             );
         }
+        self.read_each(watch, |o, v| out[o] = v)
+    }
+
+    /// The values of `watch` as f64 (Boolean 0/1), each handed to
+    /// `put(o, value)` with its place `o` in the order the watch was made
+    /// with (each place once), in the order of [`Watch::order`].
+    #[inline]
+    pub fn read_each(&mut self, watch: &Watch, mut put: impl FnMut(usize, f64)) -> Result<()> {
         for part in &watch.parts {
             let (Some(slave), Some(reads)) = (
                 self.slaves.get_mut(part.slave),
@@ -531,14 +553,14 @@ impl View<'_> {
                         bail!("a watch of another master (slave {})", part.slave);
                     }
                     for (&k, &o) in from.iter().zip(to) {
-                        out[o] = values[k];
+                        put(o, values[k]);
                     }
                 }
                 WatchKind::Direct { ty, vrs, to } => {
                     self.scratch.resize(vrs.len(), 0.0);
                     slave.get_f64s(*ty, vrs, self.scratch)?;
                     for (&v, &o) in self.scratch.iter().zip(to) {
-                        out[o] = v;
+                        put(o, v);
                     }
                 }
             }

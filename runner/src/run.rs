@@ -223,38 +223,65 @@ impl Recording {
 }
 
 /// Records every communication point into the recording's own columns:
-/// one read of the watch per point into a row, each value pushed onto its
-/// column; the columns are handed over at the end, not copied.
+/// one read of the watch per point, each value written straight into its
+/// column's row as the watch hands it over (the columns are kept in that
+/// order, made as long as the rows expected: zeroed memory, only touched
+/// where written); at the end the columns are cut to the rows recorded and
+/// handed over in the recording's order, not copied.
 struct Recorder {
-    /// The recorded variables, in the recording's column order.
     watch: Watch,
-    /// One row of values.
-    row: Vec<f64>,
-    rec: Recording,
+    /// The recording's column of each value as the watch hands them over
+    /// ([`Watch::order`]).
+    order: Vec<usize>,
+    names: Vec<String>,
+    time: Vec<f64>,
+    /// The columns in the watch's order.
+    columns: Vec<Vec<f64>>,
+    /// Every column's length: the rows there is room for.
+    room: usize,
 }
 
 impl Recorder {
-    /// Room for `rows` rows of `watch` (more are made room for as needed).
+    /// Room for `rows` rows of `watch`, whose variables are called `names`
+    /// (more are made room for as needed).
     fn new(watch: Watch, names: Vec<String>, rows: usize) -> Self {
         Recorder {
+            order: watch.order(),
             watch,
-            row: vec![0.0; names.len()],
-            rec: Recording {
-                time: Vec::with_capacity(rows),
-                // (Not `vec![..; n]`: a cloned Vec does not keep the capacity.)
-                columns: (0..names.len()).map(|_| Vec::with_capacity(rows)).collect(),
-                names,
-            },
+            time: Vec::with_capacity(rows),
+            // (Not `vec![column; n]`: a cloned Vec is not zeroed memory.)
+            columns: (0..names.len()).map(|_| vec![0.0; rows]).collect(),
+            names,
+            room: rows,
         }
     }
 
-    /// The recording, its columns' unused room given back (in place).
-    fn into_recording(mut self) -> Recording {
-        self.rec.time.shrink_to_fit();
-        for column in &mut self.rec.columns {
-            column.shrink_to_fit();
+    /// Room for another eighth of the rows (at least one more) in every
+    /// column.
+    #[cold]
+    fn grow(&mut self) {
+        self.room += (self.room / 8).max(1);
+        for column in &mut self.columns {
+            column.resize(self.room, 0.0);
         }
-        self.rec
+    }
+
+    /// The recording: the columns cut to the rows recorded, their unused
+    /// room given back (in place), in the order of the names.
+    fn into_recording(mut self) -> Recording {
+        let rows = self.time.len();
+        self.time.shrink_to_fit();
+        let mut columns = vec![Vec::new(); self.names.len()];
+        for (mut column, &o) in self.columns.into_iter().zip(&self.order) {
+            column.truncate(rows);
+            column.shrink_to_fit();
+            columns[o] = column;
+        }
+        Recording {
+            names: self.names,
+            time: self.time,
+            columns,
+        }
     }
 }
 
@@ -263,12 +290,17 @@ impl Observer for Recorder {
         if interrupted() {
             bail!("interrupted");
         }
-        self.rec.time.push(to_seconds(t));
-        view.read(&self.watch, &mut self.row)?;
-        for (column, &value) in self.rec.columns.iter_mut().zip(&self.row) {
-            column.push(value);
+        let row = self.time.len();
+        if row == self.room {
+            self.grow();
         }
-        Ok(())
+        self.time.push(to_seconds(t));
+        let mut columns = self.columns.iter_mut();
+        view.read_each(&self.watch, |_, v| {
+            if let Some(column) = columns.next() {
+                column[row] = v;
+            }
+        })
     }
 }
 
@@ -647,7 +679,7 @@ pub fn run_scenario_recorded(
 }
 
 fn master_time_hint(rec: &Recorder) -> Ticks {
-    rec.rec.time.last().map(|t| to_ticks(*t)).unwrap_or(0)
+    rec.time.last().map(|t| to_ticks(*t)).unwrap_or(0)
 }
 
 /// Refuses, before anything is loaded, options that cannot give a
