@@ -2,7 +2,7 @@
 
 use anyhow::{anyhow, bail, Result};
 
-use crate::fmu::{FmuState, Instance, StepOutcome, VarType};
+use crate::fmu::{FmuError, FmuState, Instance, StepOutcome, VarType};
 use crate::master::{Capabilities, SavedState, Slave, Value, VarRef};
 
 impl Slave for Instance {
@@ -39,7 +39,7 @@ impl Slave for Instance {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome> {
-        Ok(Instance::do_step(self, t, h)?)
+        Instance::do_step(self, t, h).map_err(failed)
     }
 
     fn get(&mut self, var: VarRef) -> Result<Value> {
@@ -72,19 +72,13 @@ impl Slave for Instance {
 
     fn get_f64s(&mut self, ty: VarType, vrs: &[u32], out: &mut [f64]) -> Result<()> {
         match ty {
-            VarType::Real => Ok(self.get_reals(vrs, out)?),
-            VarType::Boolean => Ok(self.get_booleans(vrs, out)?),
-            _ => {
-                for (&vr, o) in vrs.iter().zip(out) {
-                    *o = Slave::get(self, VarRef { vr, ty })?.as_f64();
-                }
-                Ok(())
-            }
+            VarType::Real => self.get_reals(vrs, out).map_err(failed),
+            _ => get_others(self, ty, vrs, out),
         }
     }
 
     fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
-        Ok(Instance::set_reals(self, vrs, values)?)
+        Instance::set_reals(self, vrs, values).map_err(failed)
     }
 
     fn save_state(&mut self) -> Result<SavedState> {
@@ -114,4 +108,26 @@ impl Slave for Instance {
     fn terminate(&mut self) -> Result<()> {
         Ok(Instance::terminate(self)?)
     }
+}
+
+/// The error of a failed call, out of line: the calls that succeed (every
+/// get, set and step of a run) keep their few registers.
+#[cold]
+#[inline(never)]
+fn failed(e: FmuError) -> anyhow::Error {
+    e.into()
+}
+
+/// [`Slave::get_f64s`] of other than Real variables (a function of its
+/// own, so that the Real ones' call saves no registers): Boolean in one
+/// call, Integer (or String) one get each.
+#[inline(never)]
+fn get_others(inst: &mut Instance, ty: VarType, vrs: &[u32], out: &mut [f64]) -> Result<()> {
+    if ty == VarType::Boolean {
+        return inst.get_booleans(vrs, out).map_err(failed);
+    }
+    for (&vr, o) in vrs.iter().zip(out) {
+        *o = Slave::get(inst, VarRef { vr, ty })?.as_f64();
+    }
+    Ok(())
 }

@@ -347,11 +347,11 @@ impl Binary {
 /// through `&mut self`, and the drop. The saved FMU states, which share
 /// this instance, never enter the component: a state dropped while the
 /// instance lives is queued in `pending` ([`RawInstance::defer_free`]) and
-/// freed at the next call, or at the drop.
+/// freed after the next call, or at the drop.
 pub struct RawInstance {
     binary: Arc<Binary>,
     component: fmi2Component,
-    /// FMU states dropped, to be freed by the next call.
+    /// FMU states dropped, to be freed after the next call.
     pending: Mutex<Vec<SendState>>,
     /// Whether `pending` is non-empty (read on every call without the lock).
     has_pending: AtomicBool,
@@ -458,8 +458,8 @@ impl RawInstance {
         Exclusive(self)
     }
 
-    /// Frees `state` (a state of this component) at the next call into the
-    /// component, or at the drop: a state may be dropped on any thread,
+    /// Frees `state` (a state of this component) after the next call into
+    /// the component, or at the drop: a state may be dropped on any thread,
     /// while the component is in a call.
     pub fn defer_free(&self, state: fmi2FMUstate) {
         let mut pending = self.pending.lock().unwrap_or_else(|p| p.into_inner());
@@ -469,11 +469,15 @@ impl RawInstance {
 }
 
 impl Exclusive<'_> {
+    /// Calls into the component, then frees the states queued meanwhile
+    /// (after the call: its arguments stay in their registers).
+    #[inline]
     fn call<R>(&self, f: impl FnOnce(&Functions, fmi2Component) -> R) -> R {
+        let r = f(&self.0.binary.functions, self.0.component);
         if self.0.has_pending.load(Ordering::Acquire) {
             self.free_pending();
         }
-        f(&self.0.binary.functions, self.0.component)
+        r
     }
 
     /// Frees the states queued by [`RawInstance::defer_free`].
@@ -639,10 +643,11 @@ impl Drop for RawInstance {
         // SAFETY: the last owner (every `FmuState` holds an `Arc` to this
         // instance, so none outlives it): nothing else can call in.
         let this = unsafe { self.exclusive() };
+        this.free_pending();
         // SAFETY: the component is live and freed exactly once, here, after
-        // the queued states (`call` frees them first). The callback boxes
-        // are dropped after this call.
-        this.call(|f, c| unsafe { (f.free_instance)(c) });
+        // the queued states (freed just above; no state is left to queue
+        // one). The callback boxes are dropped after this call.
+        unsafe { (self.binary.functions.free_instance)(self.component) };
     }
 }
 

@@ -320,7 +320,8 @@ pub struct Instance {
     name: String,
     md: Arc<ModelDescription>,
     log: Arc<Mutex<Vec<LogRecord>>>,
-    /// fmi2Boolean values in transit (see [`Instance::get_booleans`]).
+    /// fmi2Boolean values in transit, more than a few (see
+    /// [`Instance::get_booleans`]).
     booleans: Vec<fmi2Boolean>,
 }
 
@@ -333,8 +334,8 @@ impl fmt::Debug for Instance {
     }
 }
 
-/// A saved FMU state; freed (`fmi2FreeFMUstate`) after its drop, at the
-/// instance's next call or the instance's drop.
+/// A saved FMU state; freed (`fmi2FreeFMUstate`) after its drop: after the
+/// instance's next call, or at the instance's drop.
 pub struct FmuState {
     raw: Arc<RawInstance>,
     ptr: fmi2FMUstate,
@@ -404,6 +405,7 @@ impl Instance {
     }
 
     #[cold]
+    #[inline(never)]
     fn check_not_ok(
         &self,
         function: &'static str,
@@ -509,6 +511,17 @@ impl Instance {
         vrs: &[u32],
         out: &mut [T],
     ) -> Result<(), FmuError> {
+        // A few (what a recording watches) in transit on the stack.
+        const FEW: usize = 8;
+        if vrs.len() <= FEW {
+            let mut values = [fmi2False; FEW];
+            let values = &mut values[..vrs.len()];
+            let s = self.raw().get_boolean(vrs, values);
+            for (o, &b) in out.iter_mut().zip(&*values) {
+                *o = T::from(b != fmi2False);
+            }
+            return self.check("fmi2GetBoolean", s).map(drop);
+        }
         let mut values = std::mem::take(&mut self.booleans);
         values.resize(vrs.len(), fmi2False);
         let s = self.raw().get_boolean(vrs, &mut values);
