@@ -999,16 +999,18 @@ impl Master {
         ))
     }
 
-    /// Steps the stand by `h` from the current time; on a sign change of
-    /// the event signal, rolls back and locates the crossing. Returns the
-    /// step actually taken (the stand is left at `t + step`).
-    fn step_stand(&mut self, h: Ticks) -> Result<Ticks> {
+    /// Steps the stand by `h` from the current time (`seconds`: the step
+    /// as [`step_seconds`] gives it); on a sign change of the event signal,
+    /// rolls back and locates the crossing. Returns the step actually taken
+    /// (the stand is left at `t + step`).
+    fn step_stand(&mut self, h: Ticks, seconds: (f64, f64)) -> Result<Ticks> {
         let t = self.t;
+        let (ts, hs) = seconds;
         let ev = match self.config.event {
             Some(ev) if self.stats.event_location => ev,
             Some(ev) => {
                 // Fixed-step fallback: count crossings, do not locate them.
-                self.step_slave(0, t, h)?;
+                self.step_slave_at(0, ts, hs)?;
                 let z = self.read_event(ev.var)?;
                 if crossed(self.event_value, z) {
                     self.stats.crossings += 1;
@@ -1017,7 +1019,7 @@ impl Master {
                 return Ok(h);
             }
             None => {
-                self.step_slave(0, t, h)?;
+                self.step_slave_at(0, ts, hs)?;
                 return Ok(h);
             }
         };
@@ -1029,7 +1031,7 @@ impl Master {
             None => self.slaves[0].save_state()?,
         };
         let z0 = self.event_value;
-        self.step_slave(0, t, h)?;
+        self.step_slave_at(0, ts, hs)?;
         let z1 = self.read_event(ev.var)?;
         if !crossed(z0, z1) {
             self.event_value = z1;
@@ -1104,7 +1106,7 @@ impl Master {
         if self.t >= self.config.stop {
             return Ok(false);
         }
-        let h = self.next_step();
+        let h_grid = self.next_step();
         let jacobi = self.config.coupling == Coupling::Jacobi;
         let n = self.slaves.len();
         if jacobi {
@@ -1113,14 +1115,19 @@ impl Master {
                 self.update_inputs_from(i, true)?;
             }
         } else {
-            self.update_inputs(0)?;
+            self.update_inputs_from(0, false)?;
         }
-        let h = self.step_stand(h)?;
         let t = self.t;
-        let (ts, hs) = step_seconds(t, h);
+        let seconds = step_seconds(t, h_grid);
+        let h = self.step_stand(h_grid, seconds)?;
+        let (ts, hs) = if h == h_grid {
+            seconds
+        } else {
+            step_seconds(t, h)
+        };
         for i in 1..n {
             if !jacobi {
-                self.update_inputs(i)?;
+                self.update_inputs_from(i, false)?;
             }
             self.step_slave_at(i, ts, hs)?;
         }
