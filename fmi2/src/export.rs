@@ -119,8 +119,8 @@ impl Settable {
         }
     }
 
-    /// The phase of `state` that [`Slot::set_as`] is indexed by: 0 before
-    /// fmi2ExitInitializationMode, 1 after it.
+    /// The phase of `state` that [`Table::set_ranges`] are indexed by: 0
+    /// before fmi2ExitInitializationMode, 1 after it.
     #[inline]
     fn phase(state: State) -> usize {
         usize::from(!matches!(
@@ -130,51 +130,47 @@ impl Settable {
     }
 }
 
-/// What the get, set and step bodies need of one variable, read from the
-/// variable table once per instance.
+/// What the set bodies need of one variable (its [`SetRange`]s are made of
+/// it), read from the variable table once per instance.
 #[derive(Clone, Copy, Debug)]
 struct Slot {
     ty: VarType,
-    /// `ty` in the phases ([`Settable::phase`]) in which fmi2Set* may set
-    /// the variable, `None` in the others: the type and the settability in
-    /// one test.
-    set_as: [Option<VarType>; 2],
     /// The declared range within the finite numbers (±f64::MAX where
     /// there is no bound), so that being in it is also being finite.
     lo: f64,
     hi: f64,
 }
 
+/// What fmi2Set* of one base type in one phase admits for one variable:
+/// the range of the values it may be set to (its [`Slot`]'s), or none
+/// (lo > hi: not of that type, or not settable in that phase).
+type SetRange = (f64, f64);
+
+/// The [`SetRange`] that admits nothing.
+const NOT_SETTABLE: SetRange = (f64::INFINITY, f64::NEG_INFINITY);
+
 impl Slot {
     fn new(var: &Variable) -> Self {
         let (lo, hi) = var.finite_range();
-        let (ty, settable) = (var.var_type(), Settable::of(var));
-        let in_phase = [State::Instantiated, State::StepComplete];
         Slot {
-            ty,
-            set_as: in_phase.map(|state| settable.allows(state).then_some(ty)),
+            ty: var.var_type(),
             lo,
             hi,
         }
     }
-
-    /// The test of [`Variable::check_real`] without its message: finite and
-    /// in the declared range (NaN fails every comparison, ±inf the finite
-    /// bounds).
-    #[inline]
-    fn admits(&self, value: f64) -> bool {
-        value >= self.lo && value <= self.hi
-    }
 }
 
-/// The variable table as the hot paths use it: one [`Slot`] per value
-/// reference and the Real outputs, whose values every step checks, as runs
-/// of consecutive value references. Error messages are built from the
-/// declarations, on the error path only.
+/// The variable table as the hot paths use it: the type of each value
+/// reference, what fmi2Set* admits of each, and the Real outputs, whose
+/// values every step checks, as runs of consecutive value references.
+/// Error messages are built from the declarations, on the error path only.
 struct Table {
-    slots: Box<[Slot]>,
-    /// The slots' types alone (what a get checks).
+    /// The variables' types (what a get checks).
     types: Box<[VarType]>,
+    /// Per base type (by [`VarType`]) and phase ([`Settable::phase`]), per
+    /// value reference: what fmi2Set* may set it to (the type, the
+    /// settability and the range in one test).
+    set_ranges: [[Box<[SetRange]>; 2]; 3],
     real_outputs: Box<[std::ops::Range<usize>]>,
 }
 
@@ -191,9 +187,24 @@ impl Table {
                 _ => runs.push(vr..vr + 1),
             }
         }
+        let in_phase = [State::Instantiated, State::StepComplete];
+        let ranges = |ty: VarType, state: State| -> Box<[SetRange]> {
+            variables
+                .iter()
+                .map(|var| {
+                    let slot = Slot::new(var);
+                    if slot.ty == ty && Settable::of(var).allows(state) {
+                        (slot.lo, slot.hi)
+                    } else {
+                        NOT_SETTABLE
+                    }
+                })
+                .collect()
+        };
+        let types = [VarType::Real, VarType::Integer, VarType::Boolean];
         Table {
-            slots: variables.iter().map(Slot::new).collect(),
             types: variables.iter().map(Variable::var_type).collect(),
+            set_ranges: types.map(|ty| in_phase.map(|state| ranges(ty, state))),
             real_outputs: runs.into(),
         }
     }
@@ -813,8 +824,10 @@ trait BaseType {
     /// The held values of this base type, by value reference.
     fn column(values: &Values) -> &[Self::Held];
     fn to_c(held: Self::Held) -> Self::C;
-    /// Whether `value` passes [`BaseType::check`], without its message.
-    fn admits(slot: &Slot, value: Self::C) -> bool;
+    /// Whether `value` is in `range` (a [`SetRange`]): for a variable of
+    /// this type and its range, whether it passes [`BaseType::check`],
+    /// without its message.
+    fn admits(range: SetRange, value: Self::C) -> bool;
     fn check(var: &Variable, value: Self::C) -> Result<(), String>;
     fn store(values: &mut Values, vr: usize, value: Self::C);
 }
@@ -833,8 +846,11 @@ impl BaseType for RealType {
     fn to_c(held: f64) -> fmi2Real {
         held
     }
-    fn admits(slot: &Slot, value: fmi2Real) -> bool {
-        slot.admits(value)
+    /// The test of [`Variable::check_real`] without its message (for a
+    /// [`Slot`]'s range): finite and in the declared range (NaN fails
+    /// every comparison, ±inf the finite bounds).
+    fn admits((lo, hi): SetRange, value: fmi2Real) -> bool {
+        value >= lo && value <= hi
     }
     fn check(var: &Variable, value: fmi2Real) -> Result<(), String> {
         var.check_real(value)
@@ -854,8 +870,8 @@ impl BaseType for IntegerType {
     fn to_c(held: i32) -> fmi2Integer {
         held
     }
-    fn admits(slot: &Slot, value: fmi2Integer) -> bool {
-        slot.admits(f64::from(value))
+    fn admits(range: SetRange, value: fmi2Integer) -> bool {
+        RealType::admits(range, f64::from(value))
     }
     fn check(var: &Variable, value: fmi2Integer) -> Result<(), String> {
         var.check_integer(value)
@@ -879,8 +895,8 @@ impl BaseType for BooleanType {
             fmi2False
         }
     }
-    fn admits(_slot: &Slot, _value: fmi2Boolean) -> bool {
-        true
+    fn admits((lo, hi): SetRange, _value: fmi2Boolean) -> bool {
+        lo <= hi
     }
     fn check(_var: &Variable, _value: fmi2Boolean) -> Result<(), String> {
         Ok(())
@@ -974,7 +990,8 @@ unsafe fn set_values<M: Model, B: BaseType>(
         guard::<M>(c, f, |inst| {
             let vrs = slice(f, "vr[]", vr, n).map_err(err)?;
             let vals = slice(f, "value[]", value, n).map_err(err)?;
-            if let Some(i) = first_refused::<B>(&inst.table.slots, inst.core.state, vrs, vals) {
+            let ranges = &inst.table.set_ranges[B::TYPE as usize][Settable::phase(inst.core.state)];
+            if let Some(i) = first_refused::<B>(ranges, vrs, vals) {
                 return Err(err(refused::<M, B>(inst, f, vrs[i], vals[i])));
             }
             store_values::<B>(&mut inst.core.values, vrs, vals);
@@ -984,21 +1001,20 @@ unsafe fn set_values<M: Model, B: BaseType>(
 }
 
 /// The index of the first of `vrs` (with its value in `vals`) that may not
-/// be set in `state`: not a variable of type `B`, not settable now, or its
-/// value out of range (one test for all three; [`refused`] tells which).
-/// (A function of its own, as [`load_values`].)
+/// be set now, by the `ranges` of type `B` in the current phase: not a
+/// variable of type `B`, not settable now, or its value out of range (one
+/// test for all three; [`refused`] tells which). (A function of its own,
+/// as [`load_values`].)
 #[inline]
 fn first_refused<B: BaseType>(
-    slots: &[Slot],
-    state: State,
+    ranges: &[SetRange],
     vrs: &[fmi2ValueReference],
     vals: &[B::C],
 ) -> Option<usize> {
-    let phase = Settable::phase(state);
     vrs.iter().zip(vals).position(|(&r, &v)| {
-        !slots
+        !ranges
             .get(r as usize)
-            .is_some_and(|slot| slot.set_as[phase] == Some(B::TYPE) && B::admits(slot, v))
+            .is_some_and(|&range| B::admits(range, v))
     })
 }
 
@@ -1021,8 +1037,8 @@ fn refused<M: Model, B: BaseType>(
     vr: fmi2ValueReference,
     value: B::C,
 ) -> String {
-    match inst.table.slots.get(vr as usize) {
-        Some(slot) if slot.ty == B::TYPE => refusal::<M, B>(inst, f, vr, value),
+    match inst.table.types.get(vr as usize) {
+        Some(&ty) if ty == B::TYPE => refusal::<M, B>(inst, f, vr, value),
         _ => inst.variable_error(f, vr, B::TYPE),
     }
 }
@@ -1677,9 +1693,10 @@ mod tests {
         let (vars, values) = crate::variables::range_edge_cases();
         for var in &vars {
             let slot = Slot::new(var);
+            let range = (slot.lo, slot.hi);
             for &x in &values {
                 assert_eq!(
-                    slot.admits(x),
+                    RealType::admits(range, x),
                     var.check_real(x).is_ok(),
                     "{} = {x}",
                     var.name
@@ -1687,7 +1704,7 @@ mod tests {
             }
             for i in [i32::MIN, -2, -1, 0, 1, 2, i32::MAX] {
                 assert_eq!(
-                    IntegerType::admits(&slot, i),
+                    IntegerType::admits(range, i),
                     var.check_integer(i).is_ok(),
                     "{} = {i}",
                     var.name
