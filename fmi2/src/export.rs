@@ -15,7 +15,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use serde::{Deserialize, Serialize};
 
 use crate::abi::*;
-use crate::model::Model;
+use crate::model::{Model, ModelError};
 use crate::states::{Function, State};
 use crate::variables::{Causality, Values, VarType, Variability, Variable};
 
@@ -1495,20 +1495,13 @@ pub unsafe fn do_step<M: Model>(
         guard::<M>(c, f, |inst| {
             // Positive and finite in two comparisons (NaN fails both).
             if !(h > 0.0 && h <= f64::MAX) {
-                return Err(err(format!(
-                    "{}: communicationStepSize = {h} must be positive and finite",
-                    f.name()
-                )));
+                return Err(bad_step_size(f, h));
             }
             // Within the tolerance of the instance time (a NaN or infinite
             // t fails the comparison).
             let on_time = (t - inst.core.time).abs() <= time_tolerance(inst.core.time);
             if !on_time {
-                return Err(err(format!(
-                    "{}: currentCommunicationPoint = {t} does not match the instance time {}",
-                    f.name(),
-                    inst.core.time
-                )));
+                return Err(off_time(f, t, inst.core.time));
             }
             let core = &mut inst.core;
             match core.model.do_step(&mut core.values, t, h) {
@@ -1516,31 +1509,67 @@ pub unsafe fn do_step<M: Model>(
                     if let Some(m) = non_finite_output(&inst.table, M::INFO.variables, &core.values)
                     {
                         core.state = State::Error;
-                        return Err(err(format!(
-                            "{}: step from t = {t} gave {m}; the instance is now in the error state",
-                            f.name()
-                        )));
+                        return Err(non_finite_step(f, t, m));
                     }
                     core.time = t + h;
                     Ok(fmi2Status::fmi2OK)
                 }
-                Err(e) if e.discard => {
-                    core.state = State::StepFailed;
-                    Err((
-                        fmi2Status::fmi2Discard,
-                        format!("{}: step from t = {t} rejected: {}", f.name(), e.message),
-                    ))
-                }
-                Err(e) => {
-                    core.state = State::Error;
-                    Err(err(format!(
-                        "{}: step from t = {t} failed: {}",
-                        f.name(),
-                        e.message
-                    )))
-                }
+                Err(e) => Err(step_refused(&mut core.state, f, t, e)),
             }
         })
+    }
+}
+
+/// fmi2DoStep's refusal of a step size that is not positive and finite
+/// (the messages out of line, as [`illegal_call`]).
+#[cold]
+#[inline(never)]
+fn bad_step_size(f: Function, h: f64) -> (fmi2Status, String) {
+    err(format!(
+        "{}: communicationStepSize = {h} must be positive and finite",
+        f.name()
+    ))
+}
+
+/// fmi2DoStep's refusal of a communication point off the instance time.
+#[cold]
+#[inline(never)]
+fn off_time(f: Function, t: f64, time: f64) -> (fmi2Status, String) {
+    err(format!(
+        "{}: currentCommunicationPoint = {t} does not match the instance time {time}",
+        f.name()
+    ))
+}
+
+/// fmi2DoStep's error after a step that gave an output that is not finite
+/// (`m`, from [`non_finite_output`]).
+#[cold]
+#[inline(never)]
+fn non_finite_step(f: Function, t: f64, m: String) -> (fmi2Status, String) {
+    err(format!(
+        "{}: step from t = {t} gave {m}; the instance is now in the error state",
+        f.name()
+    ))
+}
+
+/// fmi2DoStep's answer to a step the model refused: fmi2Discard (the
+/// instance in `StepFailed`) or fmi2Error (in `Error`).
+#[cold]
+#[inline(never)]
+fn step_refused(state: &mut State, f: Function, t: f64, e: ModelError) -> (fmi2Status, String) {
+    if e.discard {
+        *state = State::StepFailed;
+        (
+            fmi2Status::fmi2Discard,
+            format!("{}: step from t = {t} rejected: {}", f.name(), e.message),
+        )
+    } else {
+        *state = State::Error;
+        err(format!(
+            "{}: step from t = {t} failed: {}",
+            f.name(),
+            e.message
+        ))
     }
 }
 
