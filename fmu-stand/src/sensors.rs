@@ -112,43 +112,6 @@ fn cell_noise(key: u64, index: u64) -> (f64, f64) {
 /// by lane (in vector registers where the target has them).
 const BLOCK: usize = 4;
 
-/// [`sensor_noise`] of the successive cells from `index` on for the
-/// seed's key, the hashing done a block of cells at a time.
-struct Cells {
-    key: u64,
-    /// The first cell of the block.
-    index: u64,
-    /// The block's states s and first two draws, and the next cell in it.
-    block: [[u64; BLOCK]; 3],
-    next: usize,
-}
-
-impl Cells {
-    #[inline(always)]
-    fn new(key: u64, index: u64) -> Self {
-        Cells {
-            key,
-            index,
-            block: hash_block(key, index),
-            next: 0,
-        }
-    }
-
-    /// The next cell's front and rear deviates.
-    #[inline(always)]
-    fn next_pair(&mut self) -> (f64, f64) {
-        if self.next == BLOCK {
-            self.index = self.index.wrapping_add(BLOCK as u64);
-            self.block = hash_block(self.key, self.index);
-            self.next = 0;
-        }
-        let [s, d0, d1] = &self.block;
-        let j = self.next;
-        self.next += 1;
-        CellRng::with_ahead(s[j], [d0[j], d1[j]]).pair()
-    }
-}
-
 /// The states s = splitmix64(key ^ k) of cells k = `index` … `index` +
 /// BLOCK − 1 and the first two draws of their streams.
 #[inline(always)]
@@ -192,16 +155,29 @@ pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // by its overlap (k + 1) − a, the last by b − k, those between by 1.
     let end = b as i64;
     let last = if end as f64 == b { end - 1 } else { end };
-    let mut cells = Cells::new(key, first as u64);
-    let (f, r) = cells.next_pair();
+    let (f, r) = cell_noise(key, first as u64);
     let w = k_first + 1.0 - a;
     let (mut front, mut rear) = (w * f, w * r);
-    for _ in first + 1..last {
-        let (f, r) = cells.next_pair();
+    // Those between in whole blocks, each block's cells in turn, then the
+    // rest one by one.
+    let mut k = first as u64 + 1;
+    let between = (last - first - 1) as u64;
+    for _ in 0..between / BLOCK as u64 {
+        let [s, d0, d1] = hash_block(key, k);
+        for j in 0..BLOCK {
+            let (f, r) = CellRng::with_ahead(s[j], [d0[j], d1[j]]).pair();
+            front += f;
+            rear += r;
+        }
+        k += BLOCK as u64;
+    }
+    for _ in 0..between % BLOCK as u64 {
+        let (f, r) = cell_noise(key, k);
         front += f;
         rear += r;
+        k += 1;
     }
-    let (f, r) = cells.next_pair();
+    let (f, r) = cell_noise(key, last as u64);
     let w = b - last as f64;
     front += w * f;
     rear += w * r;
