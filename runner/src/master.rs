@@ -378,6 +378,8 @@ pub struct MasterConfig {
 pub const DEFAULT_MAX_STEP: Ticks = TICKS_PER_SECOND / 1000;
 /// Default time tolerance of the crossing location: 1 ns (one tick).
 pub const DEFAULT_TOLERANCE: Ticks = 1;
+/// [`Master::run`] reports progress after every this many steps.
+pub const PROGRESS_EVERY: u32 = 256;
 
 /// Counters of a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
@@ -1148,16 +1150,20 @@ impl Master {
     }
 
     /// Runs from the current time to the stop time. `progress` is called
-    /// after every step with the current time.
+    /// after every [`PROGRESS_EVERY`]th step with the current time.
     pub fn run(
         &mut self,
         observer: &mut dyn Observer,
         progress: &mut dyn FnMut(Ticks),
     ) -> Result<Stats> {
         observer.observe(self.t, &mut self.view())?;
+        let mut steps = 0u32;
         while self.step()? {
             observer.observe(self.t, &mut self.view())?;
-            progress(self.t);
+            steps = steps.wrapping_add(1);
+            if steps.is_multiple_of(PROGRESS_EVERY) {
+                progress(self.t);
+            }
         }
         Ok(self.stats)
     }

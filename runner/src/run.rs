@@ -578,11 +578,10 @@ pub fn run_scenario_recorded(
     let (t0, t1) = (to_ticks(scenario.start), to_ticks(scenario.stop));
     let mut shown = false;
     let show_progress = options.progress;
-    // The clock is read and the bar moved every 256th step only.
-    let mut calls = 0u32;
+    // Called every PROGRESS_EVERY-th step: the clock is read and the bar
+    // moved only then.
     let mut progress = |t: Ticks| {
-        calls = calls.wrapping_add(1);
-        if !show_progress || !calls.is_multiple_of(256) {
+        if !show_progress {
             return;
         }
         if !shown && wall.elapsed() > Duration::from_secs(1) {
