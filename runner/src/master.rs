@@ -378,6 +378,8 @@ pub struct MasterConfig {
 pub const DEFAULT_MAX_STEP: Ticks = TICKS_PER_SECOND / 1000;
 /// Default time tolerance of the crossing location: 1 ns (one tick).
 pub const DEFAULT_TOLERANCE: Ticks = 1;
+/// [`Master::run`] reports progress after every this many steps.
+pub const PROGRESS_EVERY: u32 = 256;
 
 /// Counters of a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
@@ -474,6 +476,20 @@ pub struct Watch {
     n: usize,
 }
 
+impl Watch {
+    /// The place, in the order the watch was made with, of each value in
+    /// the order [`View::read_each`] hands them over.
+    pub fn order(&self) -> Vec<usize> {
+        self.parts
+            .iter()
+            .flat_map(|p| match &p.how {
+                WatchKind::Fetched { to, .. } | WatchKind::Direct { to, .. } => to,
+            })
+            .copied()
+            .collect()
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct WatchPart {
     slave: usize,
@@ -517,6 +533,14 @@ impl View<'_> {
                 watch.n
             );
         }
+        self.read_each(watch, |o, v| out[o] = v)
+    }
+
+    /// The values of `watch` as f64 (Boolean 0/1), each handed to
+    /// `put(o, value)` with its place `o` in the order the watch was made
+    /// with (each place once), in the order of [`Watch::order`].
+    #[inline]
+    pub fn read_each(&mut self, watch: &Watch, mut put: impl FnMut(usize, f64)) -> Result<()> {
         for part in &watch.parts {
             let (Some(slave), Some(reads)) = (
                 self.slaves.get_mut(part.slave),
@@ -531,14 +555,14 @@ impl View<'_> {
                         bail!("a watch of another master (slave {})", part.slave);
                     }
                     for (&k, &o) in from.iter().zip(to) {
-                        out[o] = values[k];
+                        put(o, values[k]);
                     }
                 }
                 WatchKind::Direct { ty, vrs, to } => {
                     self.scratch.resize(vrs.len(), 0.0);
                     slave.get_f64s(*ty, vrs, self.scratch)?;
                     for (&v, &o) in self.scratch.iter().zip(to) {
-                        out[o] = v;
+                        put(o, v);
                     }
                 }
             }
@@ -977,16 +1001,18 @@ impl Master {
         ))
     }
 
-    /// Steps the stand by `h` from the current time; on a sign change of
-    /// the event signal, rolls back and locates the crossing. Returns the
-    /// step actually taken (the stand is left at `t + step`).
-    fn step_stand(&mut self, h: Ticks) -> Result<Ticks> {
+    /// Steps the stand by `h` from the current time (`seconds`: the step
+    /// as [`step_seconds`] gives it); on a sign change of the event signal,
+    /// rolls back and locates the crossing. Returns the step actually taken
+    /// (the stand is left at `t + step`).
+    fn step_stand(&mut self, h: Ticks, seconds: (f64, f64)) -> Result<Ticks> {
         let t = self.t;
+        let (ts, hs) = seconds;
         let ev = match self.config.event {
             Some(ev) if self.stats.event_location => ev,
             Some(ev) => {
                 // Fixed-step fallback: count crossings, do not locate them.
-                self.step_slave(0, t, h)?;
+                self.step_slave_at(0, ts, hs)?;
                 let z = self.read_event(ev.var)?;
                 if crossed(self.event_value, z) {
                     self.stats.crossings += 1;
@@ -995,7 +1021,7 @@ impl Master {
                 return Ok(h);
             }
             None => {
-                self.step_slave(0, t, h)?;
+                self.step_slave_at(0, ts, hs)?;
                 return Ok(h);
             }
         };
@@ -1007,7 +1033,7 @@ impl Master {
             None => self.slaves[0].save_state()?,
         };
         let z0 = self.event_value;
-        self.step_slave(0, t, h)?;
+        self.step_slave_at(0, ts, hs)?;
         let z1 = self.read_event(ev.var)?;
         if !crossed(z0, z1) {
             self.event_value = z1;
@@ -1082,7 +1108,7 @@ impl Master {
         if self.t >= self.config.stop {
             return Ok(false);
         }
-        let h = self.next_step();
+        let h_grid = self.next_step();
         let jacobi = self.config.coupling == Coupling::Jacobi;
         let n = self.slaves.len();
         if jacobi {
@@ -1091,14 +1117,19 @@ impl Master {
                 self.update_inputs_from(i, true)?;
             }
         } else {
-            self.update_inputs(0)?;
+            self.update_inputs_from(0, false)?;
         }
-        let h = self.step_stand(h)?;
         let t = self.t;
-        let (ts, hs) = step_seconds(t, h);
+        let seconds = step_seconds(t, h_grid);
+        let h = self.step_stand(h_grid, seconds)?;
+        let (ts, hs) = if h == h_grid {
+            seconds
+        } else {
+            step_seconds(t, h)
+        };
         for i in 1..n {
             if !jacobi {
-                self.update_inputs(i)?;
+                self.update_inputs_from(i, false)?;
             }
             self.step_slave_at(i, ts, hs)?;
         }
@@ -1119,16 +1150,20 @@ impl Master {
     }
 
     /// Runs from the current time to the stop time. `progress` is called
-    /// after every step with the current time.
+    /// after every [`PROGRESS_EVERY`]th step with the current time.
     pub fn run(
         &mut self,
         observer: &mut dyn Observer,
         progress: &mut dyn FnMut(Ticks),
     ) -> Result<Stats> {
         observer.observe(self.t, &mut self.view())?;
+        let mut steps = 0u32;
         while self.step()? {
             observer.observe(self.t, &mut self.view())?;
-            progress(self.t);
+            steps = steps.wrapping_add(1);
+            if steps.is_multiple_of(PROGRESS_EVERY) {
+                progress(self.t);
+            }
         }
         Ok(self.stats)
     }
