@@ -772,7 +772,7 @@ impl<const N: usize> IvFit<N> {
             return;
         }
         let est_prev = self.est;
-        self.solve(h == 0.0);
+        self.solve::<AVX2>(h == 0.0);
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
         // and aged as A's with the squared window.
@@ -792,9 +792,10 @@ impl<const N: usize> IvFit<N> {
     /// the iteration from the carried estimate, or the exact solution
     /// (`exact`; every `every` steps; where the window has grown by more
     /// than [`ITERATION_GROWTH`] since the last exact solve; where the
-    /// iteration's correction exceeds the fit's `limit`).
+    /// iteration's correction exceeds the fit's `limit`). `AVX2`: in
+    /// AVX2's build (see [`tr_mul_vec_in`]).
     #[inline(always)]
-    fn solve(&mut self, exact: bool) {
+    fn solve<const AVX2: bool>(&mut self, exact: bool) {
         match self.since_exact {
             Some(k)
                 if !exact
@@ -806,8 +807,8 @@ impl<const N: usize> IvFit<N> {
                 let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
                 let (w, bw) = (&self.a[1], &self.b[1]);
                 let v = bw - mat_vec(w, &self.est);
-                let r =
-                    tr_mul_vec(w, &v) * (self.scale * self.scale) + (self.prior - self.est) * ridge;
+                let r = tr_mul_vec_in::<N, AVX2>(w, &v) * (self.scale * self.scale)
+                    + (self.prior - self.est) * ridge;
                 let d = cholesky_solve(&self.factor, r);
                 if d.amax() <= self.solving.limit {
                     self.est += d;
@@ -817,13 +818,13 @@ impl<const N: usize> IvFit<N> {
             }
             _ => {}
         }
-        self.solve_exactly();
+        self.solve_exactly::<AVX2>();
     }
 
     /// The exact solution of the normal equations at the present sums, the
     /// factor of their matrix and the variance of unknown 0.
     #[inline(always)]
-    fn solve_exactly(&mut self) {
+    fn solve_exactly<const AVX2: bool>(&mut self) {
         let a = self.a[1] * self.scale;
         let b = self.b[1] * self.scale;
         let est_prev = self.est;
@@ -851,7 +852,7 @@ impl<const N: usize> IvFit<N> {
         }
         self.est = cholesky_solve(
             &lhs,
-            tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
+            tr_mul_vec_in::<N, AVX2>(&a, &b) + self.prior * ridge + est_prev * hold,
         );
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
@@ -1175,6 +1176,88 @@ fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SV
         r[i] = dot(&a[i], b);
     }
     SVector::from_data(nalgebra::ArrayStorage([r]))
+}
+
+/// [`tr_mul_vec`], in AVX2's build (`AVX2`) for N = 8 and 4 by
+/// [`tr_mul_vec_avx2`]: the same numbers.
+#[inline(always)]
+fn tr_mul_vec_in<const N: usize, const AVX2: bool>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 && (N == 8 || N == 4) {
+        // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+        // supports AVX2).
+        let r = unsafe { tr_mul_vec_avx2(columns(a), &b.data.0[0]) };
+        return SVector::from_data(nalgebra::ArrayStorage([r]));
+    }
+    tr_mul_vec(a, b)
+}
+
+/// Aᵀb for N = 8 or 4, four columns at a time in AVX2 registers, each
+/// entry [`dot`]'s: the products of a column with b (for N = 8 those four
+/// apart added in one register, p_k + p_(k+4)), the four columns'
+/// registers transposed, and summed across them in `dot`'s order (N = 8:
+/// in turn from zero; N = 4: (p₀ + p₂) + (p₁ + p₃)).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn tr_mul_vec_avx2<const N: usize>(a: &[[f64; N]; N], b: &[f64; N]) -> [f64; N] {
+    use std::arch::x86_64::*;
+    assert!(N == 8 || N == 4);
+    let wide = N == 8;
+    let mut r = [0.0; N];
+    // SAFETY: the loads are of four consecutive entries of a column of
+    // `a` or of `b` (at 0 and, for N = 8, at 4), the stores of four
+    // entries of `r`, through valid references (N ≥ 4).
+    unsafe {
+        let b0 = _mm256_loadu_pd(b.as_ptr());
+        let b1 = if wide {
+            _mm256_loadu_pd(b[4..].as_ptr())
+        } else {
+            b0
+        };
+        for g in 0..N / 4 {
+            let p: [__m256d; 4] = std::array::from_fn(|l| {
+                let col = &a[4 * g + l];
+                let p = _mm256_mul_pd(_mm256_loadu_pd(col.as_ptr()), b0);
+                if wide {
+                    _mm256_add_pd(p, _mm256_mul_pd(_mm256_loadu_pd(col[4..].as_ptr()), b1))
+                } else {
+                    p
+                }
+            });
+            // Transposed: t[k] holds term k of the four columns.
+            let (u0, u1) = (
+                _mm256_unpacklo_pd(p[0], p[1]),
+                _mm256_unpackhi_pd(p[0], p[1]),
+            );
+            let (u2, u3) = (
+                _mm256_unpacklo_pd(p[2], p[3]),
+                _mm256_unpackhi_pd(p[2], p[3]),
+            );
+            let t = [
+                _mm256_permute2f128_pd(u0, u2, 0x20),
+                _mm256_permute2f128_pd(u1, u3, 0x20),
+                _mm256_permute2f128_pd(u0, u2, 0x31),
+                _mm256_permute2f128_pd(u1, u3, 0x31),
+            ];
+            let s = if wide {
+                let s = _mm256_add_pd(_mm256_setzero_pd(), t[0]);
+                let s = _mm256_add_pd(s, t[1]);
+                let s = _mm256_add_pd(s, t[2]);
+                _mm256_add_pd(s, t[3])
+            } else {
+                _mm256_add_pd(_mm256_add_pd(t[0], t[2]), _mm256_add_pd(t[1], t[3]))
+            };
+            _mm256_storeu_pd(r[4 * g..].as_mut_ptr(), s);
+        }
+    }
+    r
 }
 
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
@@ -2386,35 +2469,40 @@ mod tests {
     }
 
     /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
-    /// numbers bit for bit (on a CPU without AVX2 there is nothing to
+    /// numbers bit for bit, for the eight unknowns of the coupling fit and
+    /// the four of the mass fit (on a CPU without AVX2 there is nothing to
     /// compare: both calls take the baseline).
     #[test]
     fn absorb_gives_the_same_bits_with_and_without_avx2() {
-        let prior = SVector::<f64, 8>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });
-        let mut fast = IvFit::new(0.3, &[3.3; 4], prior).holding_weak_directions(1e-8);
-        let mut plain = fast.clone();
-        for k in 0..3000 {
-            let t = k as f64 * 1e-3;
-            let (w, p) = (70.0 * t, 75.0 * t);
-            let phi = SVector::<f64, 8>::from_fn(|i, _| {
-                let x = i as f64;
-                (w * (1.0 + 0.1 * x)).sin() + 0.3 * (p + x).cos()
-            });
-            let y = 2.0 * w.sin() + 0.5 * p.cos() + 1e-3 * (1e3 * t).sin();
-            let base = [w.sin(), w.cos(), p.sin(), p.cos()];
-            let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
-            fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
-            plain.absorb_forgetting_in::<false>(1e-3, &phi, y, &base, w, forget);
-            let (ef, vf) = fast.estimate();
-            let (ep, vp) = plain.estimate();
-            assert_eq!(vf.to_bits(), vp.to_bits(), "variance at step {k}");
-            for (a, b) in ef.iter().zip(ep.iter()) {
-                assert_eq!(a.to_bits(), b.to_bits(), "estimate at step {k}");
+        fn compare<const N: usize>() {
+            let prior = SVector::<f64, N>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });
+            let mut fast = IvFit::new(0.3, &[3.3; 4][..N / 2], prior).holding_weak_directions(1e-8);
+            let mut plain = fast.clone();
+            for k in 0..3000 {
+                let t = k as f64 * 1e-3;
+                let (w, p) = (70.0 * t, 75.0 * t);
+                let phi = SVector::<f64, N>::from_fn(|i, _| {
+                    let x = i as f64;
+                    (w * (1.0 + 0.1 * x)).sin() + 0.3 * (p + x).cos()
+                });
+                let y = 2.0 * w.sin() + 0.5 * p.cos() + 1e-3 * (1e3 * t).sin();
+                let base = [w.sin(), w.cos(), p.sin(), p.cos()];
+                let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
+                fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
+                plain.absorb_forgetting_in::<false>(1e-3, &phi, y, &base, w, forget);
+                let (ef, vf) = fast.estimate();
+                let (ep, vp) = plain.estimate();
+                assert_eq!(vf.to_bits(), vp.to_bits(), "N = {N}: variance at step {k}");
+                for (a, b) in ef.iter().zip(ep.iter()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "N = {N}: estimate at step {k}");
+                }
             }
+            let (e, v) = plain.estimate();
+            // The data excite the fit: it moved from its prior.
+            assert!(v > 0.0 && (e - prior).norm() > 1e-3, "N = {N}: {e} {v}");
         }
-        let (e, v) = plain.estimate();
-        // The data excite the fit: it moved from its prior.
-        assert!(v > 0.0 && (e - prior).norm() > 1e-3, "{e} {v}");
+        compare::<8>();
+        compare::<4>();
         #[cfg(target_arch = "x86_64")]
         println!(
             "AVX2 on this CPU (compared with the baseline): {}",
