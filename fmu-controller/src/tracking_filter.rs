@@ -75,20 +75,42 @@ const TERMS: usize = 20;
 /// Terms of the series for |z| ≤ 1/16.
 const SHORT: usize = 11;
 
-/// F_k(z), G_k(z), k < N, by Horner on the first `T` coefficients of
-/// [`SERIES`].
+/// F_k(z), G_k(z), k < [`MAX_ORDER`] (all of them: the orders side by
+/// side, a wide register's lanes), by Horner on the first `T`
+/// coefficients of [`SERIES`] (as [`SERIES_BY_TERM`]).
 #[inline(always)]
-fn horner<const N: usize, const T: usize>(z: f64, f: &mut [f64], g: &mut [f64]) {
-    for k in 0..N {
-        let (c0, c1) = (&SERIES[0][k], &SERIES[1][k]);
-        let (mut s0, mut s1) = (0.0, 0.0);
-        for m in (0..T).rev() {
-            s0 = s0 * z + c0[m];
-            s1 = s1 * z + c1[m];
+fn horner<const T: usize>(z: f64, f: &mut [f64], g: &mut [f64]) {
+    let (mut s0, mut s1) = ([0.0; MAX_ORDER], [0.0; MAX_ORDER]);
+    for m in (0..T).rev() {
+        let (c0, c1) = (&SERIES_BY_TERM[0][m], &SERIES_BY_TERM[1][m]);
+        for k in 0..MAX_ORDER {
+            s0[k] = s0[k] * z + c0[k];
+            s1[k] = s1[k] * z + c1[k];
         }
-        f[k] = s0;
-        g[k] = s1;
     }
+    f[..MAX_ORDER].copy_from_slice(&s0);
+    g[..MAX_ORDER].copy_from_slice(&s1);
+}
+
+/// [`SERIES`] with the orders innermost: `[series][m][k]`.
+const SERIES_BY_TERM: [[[f64; MAX_ORDER]; TERMS]; 2] = by_term(&SERIES);
+
+const fn by_term(c: &Series) -> [[[f64; MAX_ORDER]; TERMS]; 2] {
+    let mut t = [[[0.0; MAX_ORDER]; TERMS]; 2];
+    let mut s = 0;
+    while s < 2 {
+        let mut m = 0;
+        while m < TERMS {
+            let mut k = 0;
+            while k < MAX_ORDER {
+                t[s][m][k] = c[s][k][m];
+                k += 1;
+            }
+            m += 1;
+        }
+        s += 1;
+    }
+    t
 }
 
 /// The coefficients 1/(m! k! (m+k+1)) and 1/(m! k! (m+k+1)(m+k+2)) of the
@@ -231,9 +253,9 @@ impl Cascade {
             // terms to z^(SHORT−1); |z|^SHORT/SHORT! < 2e-21 there, and the
             // coefficients fall at least as 1/m! while each sum is at least
             // e^(−|z|) of its first term, so the rest is below 1e-20 of it.
-            horner::<N, SHORT>(z, &mut f, &mut g);
+            horner::<SHORT>(z, &mut f, &mut g);
         } else if z.abs() <= 1.0 {
-            horner::<N, TERMS>(z, &mut f, &mut g);
+            horner::<TERMS>(z, &mut f, &mut g);
         } else {
             f[0] = (e - 1.0) / z;
             let mut fact = 1.0;
