@@ -1670,21 +1670,20 @@ impl EquationRate {
         // both with age 0.
         self.scale *= self.exps.exp(-h / self.memory);
         let q = h / self.memory;
-        let [g0, g1] = &mut self.g;
-        for (a, b) in g1.iter_mut().zip(g0.iter()) {
-            *a += q * b;
-        }
-        let [r0, r1] = &mut self.r;
-        *r1 += *r0 * q;
-        self.ee[1] += q * self.ee[0];
         let w = h / self.scale;
+        // The two rows' outer products and right sides first, then added
+        // to both sums in one pass (each entry gets the same additions in
+        // the same order: the aging, row 0's, row 1's).
+        let mut outer = [[0.0; PACKED]; 2];
+        let mut right = [SVector::<f64, NU>::zeros(); 2];
+        let mut square = [0.0; 2];
         for (k, &z) in drive.iter().enumerate() {
             self.e[k] += h * z * y;
             self.p[k] += x * (h * z);
             let (p, e) = (&self.p[k], self.e[k]);
             let pw = p * w;
             // The row's outer product: P Pᵀ, then row NT + k: Pᵀ and 1.
-            let mut outer = [0.0; PACKED];
+            let outer = &mut outer[k];
             for i in 0..NT {
                 for j in 0..=i {
                     outer[i * (i + 1) / 2 + j] = pw[i] * p[j];
@@ -1693,17 +1692,21 @@ impl EquationRate {
             let row = (NT + k) * (NT + k + 1) / 2;
             outer[row..row + NT].copy_from_slice(pw.as_slice());
             outer[row + NT + k] = w;
-            let mut right = SVector::<f64, NU>::zeros();
-            right.fixed_rows_mut::<NT>(0).copy_from(&(pw * e));
-            right[NT + k] = w * e;
-            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
-                for (a, b) in g.iter_mut().zip(&outer) {
-                    *a += b;
-                }
-                *r += right;
-                *ee += w * e * e;
-            }
+            right[k].fixed_rows_mut::<NT>(0).copy_from(&(pw * e));
+            right[k][NT + k] = w * e;
+            square[k] = w * e * e;
         }
+        let [g0, g1] = &mut self.g;
+        for (((a0, a1), b0), b1) in g0.iter_mut().zip(g1).zip(&outer[0]).zip(&outer[1]) {
+            *a1 = *a1 + q * *a0 + b0 + b1;
+            *a0 = *a0 + b0 + b1;
+        }
+        let [r0, r1] = &mut self.r;
+        *r1 = *r1 + *r0 * q + right[0] + right[1];
+        *r0 = *r0 + right[0] + right[1];
+        let [ee0, ee1] = &mut self.ee;
+        *ee1 = *ee1 + q * *ee0 + square[0] + square[1];
+        *ee0 = *ee0 + square[0] + square[1];
         if self.scale < 1e-30 {
             for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
                 g.iter_mut().for_each(|a| *a *= self.scale);
