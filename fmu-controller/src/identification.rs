@@ -715,7 +715,31 @@ impl<const N: usize> IvFit<N> {
         let fused = AVX2 && N == 8;
         #[cfg(not(target_arch = "x86_64"))]
         let fused = false;
-        if fused {
+        #[cfg(target_arch = "x86_64")]
+        let fused4 = AVX2 && N == 4;
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused4 = false;
+        if fused4 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+            // supports AVX2); N = 4, so the casts are of 4×4 arrays and
+            // 4-vectors to themselves, z's first two entries to two.
+            unsafe {
+                let [a0, w] = &mut self.a;
+                let cast = |m: &mut SMatrix<f64, N, N>| {
+                    &mut *(m.data.0.as_mut_ptr() as *mut [[f64; 4]; 4])
+                };
+                carry_age_absorb4_avx2(
+                    cast(a0),
+                    cast(w),
+                    shift,
+                    &*(rates.as_ptr() as *const [f64; 4]),
+                    q,
+                    &*(z.as_ptr() as *const [f64; 2]),
+                    &*(phi.as_slice().as_ptr() as *const [f64; 4]),
+                );
+            }
+        } else if fused {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
             // supports AVX2); N = 8, so the casts are of 8×8 arrays and
@@ -1134,6 +1158,57 @@ unsafe fn carry_age_absorb_avx2(
             cw[2] = _mm256_add_pd(cw[2], zp1);
             store!(a0, j, c0);
             store!(w, j, cw);
+        }
+    }
+}
+
+/// [`carry_age_absorb_avx2`] for the four-unknown fit: a column in one
+/// AVX2 register (its two value rows and two time rows), the time rows
+/// carried by the value rows moved up (the value rows less shift·0:
+/// themselves), the absorption blended into the value rows alone; each
+/// entry the same operations in the same order.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn carry_age_absorb4_avx2(
+    a0: &mut [[f64; 4]; 4],
+    w: &mut [[f64; 4]; 4],
+    shift: f64,
+    rates: &[f64; 4],
+    q: f64,
+    z: &[f64; 2],
+    phi: &[f64; 4],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the loads and stores are of the four entries of a column of
+    // the 4×4 arrays through valid references.
+    unsafe {
+        let (s, qv) = (_mm256_set1_pd(shift), _mm256_set1_pd(q));
+        let zv = _mm256_setr_pd(z[0], z[1], 0.0, 0.0);
+        // Rows 2, 3 −= shift·rows 0, 1.
+        let rows =
+            |c: __m256d| _mm256_sub_pd(c, _mm256_mul_pd(s, _mm256_permute2f128_pd(c, c, 0x08)));
+        for j in [0, 2] {
+            let g = _mm256_set1_pd(rates[j]);
+            let v0 = rows(_mm256_loadu_pd(a0[j].as_ptr()));
+            let v1 = rows(_mm256_loadu_pd(a0[j + 1].as_ptr()));
+            let v1 = _mm256_sub_pd(v1, _mm256_mul_pd(g, v0));
+            let u0 = rows(_mm256_loadu_pd(w[j].as_ptr()));
+            let u1 = rows(_mm256_loadu_pd(w[j + 1].as_ptr()));
+            let u1 = _mm256_sub_pd(u1, _mm256_mul_pd(g, u0));
+            let u0 = _mm256_add_pd(u0, _mm256_mul_pd(qv, v0));
+            let u1 = _mm256_add_pd(u1, _mm256_mul_pd(qv, v1));
+            let zp0 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j]));
+            let zp1 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j + 1]));
+            let absorbed =
+                |c: __m256d, zp: __m256d| _mm256_blend_pd(c, _mm256_add_pd(c, zp), 0b0011);
+            _mm256_storeu_pd(a0[j].as_mut_ptr(), absorbed(v0, zp0));
+            _mm256_storeu_pd(a0[j + 1].as_mut_ptr(), absorbed(v1, zp1));
+            _mm256_storeu_pd(w[j].as_mut_ptr(), absorbed(u0, zp0));
+            _mm256_storeu_pd(w[j + 1].as_mut_ptr(), absorbed(u1, zp1));
         }
     }
 }
