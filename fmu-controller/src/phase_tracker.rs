@@ -206,15 +206,45 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
     }
     // 1 − y/(k(k+1))·(…) nested, innermost first.
     let y = x * x;
-    let nest = |ks: &[f64]| {
-        ks.iter()
-            .rev()
-            .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
+    #[cfg(not(target_arch = "x86_64"))]
+    return {
+        let nest = |ks: &[f64]| {
+            ks.iter()
+                .rev()
+                .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
+        };
+        (
+            x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
+            nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
+        )
     };
-    (
-        x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
-        nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
-    )
+    // The two nests side by side in one SSE2 register, sin's in the low
+    // lane with a first step of coefficient 0 (1 − y·0·1 = 1: it starts
+    // from 1 as the fold does), each lane the fold's operations.
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of the x86_64 baseline: every x86_64 CPU has
+    // it (no memory is accessed through pointers here).
+    #[allow(unused_unsafe)]
+    unsafe {
+        use std::arch::x86_64::*;
+        let c = |k: f64| 1.0 / (k * (k + 1.0));
+        let (yv, one) = (_mm_set1_pd(y), _mm_set1_pd(1.0));
+        let mut acc = one;
+        for (ks, kc) in [
+            (0.0, c(11.0)),
+            (c(10.0), c(9.0)),
+            (c(8.0), c(7.0)),
+            (c(6.0), c(5.0)),
+            (c(4.0), c(3.0)),
+            (c(2.0), c(1.0)),
+        ] {
+            let t = _mm_mul_pd(_mm_mul_pd(yv, _mm_set_pd(kc, ks)), acc);
+            acc = _mm_sub_pd(one, t);
+        }
+        let sin = _mm_cvtsd_f64(acc);
+        let cos = _mm_cvtsd_f64(_mm_unpackhi_pd(acc, acc));
+        (x * sin, cos)
+    }
 }
 
 /// Longest history kept (points), a guard against a stalled drive.
@@ -516,6 +546,32 @@ impl LoopFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The nests side by side give the fold's numbers bit for bit.
+    #[test]
+    fn sin_cos_small_gives_the_folds_bits() {
+        let fold = |x: f64| {
+            let y = x * x;
+            let nest = |ks: &[f64]| {
+                ks.iter()
+                    .rev()
+                    .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
+            };
+            (
+                x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
+                nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
+            )
+        };
+        for k in -100_000..=100_000 {
+            let x = 0.125 * f64::from(k) / 100_000.0;
+            let ((s, c), (fs, fc)) = (sin_cos_small(x), fold(x));
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (fs.to_bits(), fc.to_bits()),
+                "{x}"
+            );
+        }
+    }
 
     #[test]
     fn sin_cos_small_is_the_library_s() {
