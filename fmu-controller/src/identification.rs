@@ -469,29 +469,31 @@ impl Solving {
     };
 }
 
-/// The mass fit's [`Solving`]: exactly every 27th step, a correction up
-/// to 1e-4 iterated. Measured on the 1-DOF live firing with noise (max
-/// mass error 0.0150 % solving exactly at every step): with the mass fit's
-/// limit at 1e-4 and 3e-4 0.0149 %, at 1e-3 0.0219 % (the limit
-/// 0.02 %); 1e-4 leaves a factor 10 to that. Solving both fits exactly
-/// every 27th step instead of every ninth moved the mode-4 figures by a
-/// few in their last printed digit (1-DOF seeds 1-20 worst 0.0183 →
+/// The mass fit's [`Solving`]: exactly every 27th step, a correction up to
+/// 3e-4 iterated. Measured on the 1-DOF live firing with noise (max mass
+/// error 0.0150 % solving exactly at every step): with the mass fit's limit
+/// at 1e-4 and 3e-4 0.0149 %, at 1e-3 0.0219 % (the limit 0.02 %);
+/// 3e-4 leaves a factor 3 to that and solves exactly on fewer steps than
+/// 1e-4 (160 instructions a step less on `live-firing-mode4`, the mode-4
+/// figures of `tests/mode4.rs` within their bands). Solving both fits
+/// exactly every 27th step instead of every ninth moved the mode-4 figures
+/// by a few in their last printed digit (1-DOF seeds 1-20 worst 0.0183 →
 /// 0.0182 %); every 81st step broke the independence of the communication
 /// step (noise-free 2-DOF firing at 1 ms: max 0.0171 → 0.0353 %). On
-/// `live-firing-mode4` the iteration is accepted on 32 % of the attempts
-/// (the noise moves the estimate's weak directions by more than 1e-4 a
-/// step). Accepting by the error instead (a second step of the iteration,
-/// its correction the first's error, within 1e-4, with the variance of
-/// unknown 0 updated on those steps: it weighs the fit against the
-/// coupling fit, and held between the exact solves it raised the 1-DOF
-/// max to 0.0236 %) was accepted on 95 % but cost the same instructions
-/// per step (an exact solve of four unknowns costs little more than that
+/// `live-firing-mode4` the iteration was accepted on 32 % of the attempts
+/// at 1e-4 (the noise moves the estimate's weak directions by more than
+/// 1e-4 a step). At 1e-4, accepting by the error instead (a second step of
+/// the iteration, its correction the first's error, within 1e-4, with the
+/// variance of unknown 0 updated on those steps: it weighs the fit against
+/// the coupling fit, and held between the exact solves it raised the 1-DOF
+/// max to 0.0236 %) was accepted on 95 % but cost the same instructions per
+/// step (an exact solve of four unknowns costs little more than that
 /// check), its figures no closer to solving at every step: 1-DOF max
-/// 0.0161 % (0.0161 % solving at every step, 0.0161 % with this solving),
+/// 0.0161 % (0.0161 % solving at every step, 0.0161 % with this solving at 1e-4),
 /// 1-DOF seeds 1-20 worst 0.0188 % (0.0183, 0.0182 %), A10 ramp 0.1094 %
 /// (0.1005, 0.1067 %).
 pub const MASS_SOLVE_EVERY: u32 = 27;
-pub const MASS_ITERATION_LIMIT: f64 = 1e-4;
+pub const MASS_ITERATION_LIMIT: f64 = 3e-4;
 
 /// The coupling fit's [`Solving`]: exactly every 27th step (as the mass
 /// fit's), a correction up to 1e-2 iterated. Its pitch terms follow the sensor noise on a stand
