@@ -469,29 +469,31 @@ impl Solving {
     };
 }
 
-/// The mass fit's [`Solving`]: exactly every 27th step, a correction up
-/// to 1e-4 iterated. Measured on the 1-DOF live firing with noise (max
-/// mass error 0.0150 % solving exactly at every step): with the mass fit's
-/// limit at 1e-4 and 3e-4 0.0149 %, at 1e-3 0.0219 % (the limit
-/// 0.02 %); 1e-4 leaves a factor 10 to that. Solving both fits exactly
-/// every 27th step instead of every ninth moved the mode-4 figures by a
-/// few in their last printed digit (1-DOF seeds 1-20 worst 0.0183 →
+/// The mass fit's [`Solving`]: exactly every 27th step, a correction up to
+/// 3e-4 iterated. Measured on the 1-DOF live firing with noise (max mass
+/// error 0.0150 % solving exactly at every step): with the mass fit's limit
+/// at 1e-4 and 3e-4 0.0149 %, at 1e-3 0.0219 % (the limit 0.02 %);
+/// 3e-4 leaves a factor 3 to that and solves exactly on fewer steps than
+/// 1e-4 (160 instructions a step less on `live-firing-mode4`, the mode-4
+/// figures of `tests/mode4.rs` within their bands). Solving both fits
+/// exactly every 27th step instead of every ninth moved the mode-4 figures
+/// by a few in their last printed digit (1-DOF seeds 1-20 worst 0.0183 →
 /// 0.0182 %); every 81st step broke the independence of the communication
 /// step (noise-free 2-DOF firing at 1 ms: max 0.0171 → 0.0353 %). On
-/// `live-firing-mode4` the iteration is accepted on 32 % of the attempts
-/// (the noise moves the estimate's weak directions by more than 1e-4 a
-/// step). Accepting by the error instead (a second step of the iteration,
-/// its correction the first's error, within 1e-4, with the variance of
-/// unknown 0 updated on those steps: it weighs the fit against the
-/// coupling fit, and held between the exact solves it raised the 1-DOF
-/// max to 0.0236 %) was accepted on 95 % but cost the same instructions
-/// per step (an exact solve of four unknowns costs little more than that
+/// `live-firing-mode4` the iteration was accepted on 32 % of the attempts
+/// at 1e-4 (the noise moves the estimate's weak directions by more than
+/// 1e-4 a step). At 1e-4, accepting by the error instead (a second step of
+/// the iteration, its correction the first's error, within 1e-4, with the
+/// variance of unknown 0 updated on those steps: it weighs the fit against
+/// the coupling fit, and held between the exact solves it raised the 1-DOF
+/// max to 0.0236 %) was accepted on 95 % but cost the same instructions per
+/// step (an exact solve of four unknowns costs little more than that
 /// check), its figures no closer to solving at every step: 1-DOF max
-/// 0.0161 % (0.0161 % solving at every step, 0.0161 % with this solving),
+/// 0.0161 % (0.0161 % solving at every step, 0.0161 % with this solving at 1e-4),
 /// 1-DOF seeds 1-20 worst 0.0188 % (0.0183, 0.0182 %), A10 ramp 0.1094 %
 /// (0.1005, 0.1067 %).
 pub const MASS_SOLVE_EVERY: u32 = 27;
-pub const MASS_ITERATION_LIMIT: f64 = 1e-4;
+pub const MASS_ITERATION_LIMIT: f64 = 3e-4;
 
 /// The coupling fit's [`Solving`]: exactly every 27th step (as the mass
 /// fit's), a correction up to 1e-2 iterated. Its pitch terms follow the sensor noise on a stand
@@ -715,7 +717,31 @@ impl<const N: usize> IvFit<N> {
         let fused = AVX2 && N == 8;
         #[cfg(not(target_arch = "x86_64"))]
         let fused = false;
-        if fused {
+        #[cfg(target_arch = "x86_64")]
+        let fused4 = AVX2 && N == 4;
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused4 = false;
+        if fused4 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+            // supports AVX2); N = 4, so the casts are of 4×4 arrays and
+            // 4-vectors to themselves, z's first two entries to two.
+            unsafe {
+                let [a0, w] = &mut self.a;
+                let cast = |m: &mut SMatrix<f64, N, N>| {
+                    &mut *(m.data.0.as_mut_ptr() as *mut [[f64; 4]; 4])
+                };
+                carry_age_absorb4_avx2(
+                    cast(a0),
+                    cast(w),
+                    shift,
+                    &*(rates.as_ptr() as *const [f64; 4]),
+                    q,
+                    &*(z.as_ptr() as *const [f64; 2]),
+                    &*(phi.as_slice().as_ptr() as *const [f64; 4]),
+                );
+            }
+        } else if fused {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
             // supports AVX2); N = 8, so the casts are of 8×8 arrays and
@@ -772,7 +798,7 @@ impl<const N: usize> IvFit<N> {
             return;
         }
         let est_prev = self.est;
-        self.solve(h == 0.0);
+        self.solve::<AVX2>(h == 0.0);
         let r = y - phi.dot(&est_prev);
         // The batch and the noise sums carried along S as A's rows are,
         // and aged as A's with the squared window.
@@ -792,9 +818,10 @@ impl<const N: usize> IvFit<N> {
     /// the iteration from the carried estimate, or the exact solution
     /// (`exact`; every `every` steps; where the window has grown by more
     /// than [`ITERATION_GROWTH`] since the last exact solve; where the
-    /// iteration's correction exceeds the fit's `limit`).
+    /// iteration's correction exceeds the fit's `limit`). `AVX2`: in
+    /// AVX2's build (see [`tr_mul_vec_in`]).
     #[inline(always)]
-    fn solve(&mut self, exact: bool) {
+    fn solve<const AVX2: bool>(&mut self, exact: bool) {
         match self.since_exact {
             Some(k)
                 if !exact
@@ -806,8 +833,8 @@ impl<const N: usize> IvFit<N> {
                 let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
                 let (w, bw) = (&self.a[1], &self.b[1]);
                 let v = bw - mat_vec(w, &self.est);
-                let r =
-                    tr_mul_vec(w, &v) * (self.scale * self.scale) + (self.prior - self.est) * ridge;
+                let r = tr_mul_vec_in::<N, AVX2>(w, &v) * (self.scale * self.scale)
+                    + (self.prior - self.est) * ridge;
                 let d = cholesky_solve(&self.factor, r);
                 if d.amax() <= self.solving.limit {
                     self.est += d;
@@ -817,13 +844,13 @@ impl<const N: usize> IvFit<N> {
             }
             _ => {}
         }
-        self.solve_exactly();
+        self.solve_exactly::<AVX2>();
     }
 
     /// The exact solution of the normal equations at the present sums, the
     /// factor of their matrix and the variance of unknown 0.
     #[inline(always)]
-    fn solve_exactly(&mut self) {
+    fn solve_exactly<const AVX2: bool>(&mut self) {
         let a = self.a[1] * self.scale;
         let b = self.b[1] * self.scale;
         let est_prev = self.est;
@@ -851,7 +878,7 @@ impl<const N: usize> IvFit<N> {
         }
         self.est = cholesky_solve(
             &lhs,
-            tr_mul_vec(&a, &b) + self.prior * ridge + est_prev * hold,
+            tr_mul_vec_in::<N, AVX2>(&a, &b) + self.prior * ridge + est_prev * hold,
         );
         // The variance of unknown 0 only (the mass, in every fit here):
         // its row of the solution's gain (AᵀA + ρ)⁻¹Aᵀ is (A x)ᵀ with
@@ -1137,6 +1164,57 @@ unsafe fn carry_age_absorb_avx2(
     }
 }
 
+/// [`carry_age_absorb_avx2`] for the four-unknown fit: a column in one
+/// AVX2 register (its two value rows and two time rows), the time rows
+/// carried by the value rows moved up (the value rows less shift·0:
+/// themselves), the absorption blended into the value rows alone; each
+/// entry the same operations in the same order.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn carry_age_absorb4_avx2(
+    a0: &mut [[f64; 4]; 4],
+    w: &mut [[f64; 4]; 4],
+    shift: f64,
+    rates: &[f64; 4],
+    q: f64,
+    z: &[f64; 2],
+    phi: &[f64; 4],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the loads and stores are of the four entries of a column of
+    // the 4×4 arrays through valid references.
+    unsafe {
+        let (s, qv) = (_mm256_set1_pd(shift), _mm256_set1_pd(q));
+        let zv = _mm256_setr_pd(z[0], z[1], 0.0, 0.0);
+        // Rows 2, 3 −= shift·rows 0, 1.
+        let rows =
+            |c: __m256d| _mm256_sub_pd(c, _mm256_mul_pd(s, _mm256_permute2f128_pd(c, c, 0x08)));
+        for j in [0, 2] {
+            let g = _mm256_set1_pd(rates[j]);
+            let v0 = rows(_mm256_loadu_pd(a0[j].as_ptr()));
+            let v1 = rows(_mm256_loadu_pd(a0[j + 1].as_ptr()));
+            let v1 = _mm256_sub_pd(v1, _mm256_mul_pd(g, v0));
+            let u0 = rows(_mm256_loadu_pd(w[j].as_ptr()));
+            let u1 = rows(_mm256_loadu_pd(w[j + 1].as_ptr()));
+            let u1 = _mm256_sub_pd(u1, _mm256_mul_pd(g, u0));
+            let u0 = _mm256_add_pd(u0, _mm256_mul_pd(qv, v0));
+            let u1 = _mm256_add_pd(u1, _mm256_mul_pd(qv, v1));
+            let zp0 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j]));
+            let zp1 = _mm256_mul_pd(zv, _mm256_set1_pd(phi[j + 1]));
+            let absorbed =
+                |c: __m256d, zp: __m256d| _mm256_blend_pd(c, _mm256_add_pd(c, zp), 0b0011);
+            _mm256_storeu_pd(a0[j].as_mut_ptr(), absorbed(v0, zp0));
+            _mm256_storeu_pd(a0[j + 1].as_mut_ptr(), absorbed(v1, zp1));
+            _mm256_storeu_pd(w[j].as_mut_ptr(), absorbed(u0, zp0));
+            _mm256_storeu_pd(w[j + 1].as_mut_ptr(), absorbed(u1, zp1));
+        }
+    }
+}
+
 /// nalgebra's dot product of two N-vectors in its order: for N = 8 the
 /// sums of the products four apart, added in turn to zero; for N = 4 of
 /// those two apart; for N = 2 the two products.
@@ -1175,6 +1253,88 @@ fn tr_mul_vec<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> SV
         r[i] = dot(&a[i], b);
     }
     SVector::from_data(nalgebra::ArrayStorage([r]))
+}
+
+/// [`tr_mul_vec`], in AVX2's build (`AVX2`) for N = 8 and 4 by
+/// [`tr_mul_vec_avx2`]: the same numbers.
+#[inline(always)]
+fn tr_mul_vec_in<const N: usize, const AVX2: bool>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 && (N == 8 || N == 4) {
+        // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+        // supports AVX2).
+        let r = unsafe { tr_mul_vec_avx2(columns(a), &b.data.0[0]) };
+        return SVector::from_data(nalgebra::ArrayStorage([r]));
+    }
+    tr_mul_vec(a, b)
+}
+
+/// Aᵀb for N = 8 or 4, four columns at a time in AVX2 registers, each
+/// entry [`dot`]'s: the products of a column with b (for N = 8 those four
+/// apart added in one register, p_k + p_(k+4)), the four columns'
+/// registers transposed, and summed across them in `dot`'s order (N = 8:
+/// in turn from zero; N = 4: (p₀ + p₂) + (p₁ + p₃)).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn tr_mul_vec_avx2<const N: usize>(a: &[[f64; N]; N], b: &[f64; N]) -> [f64; N] {
+    use std::arch::x86_64::*;
+    assert!(N == 8 || N == 4);
+    let wide = N == 8;
+    let mut r = [0.0; N];
+    // SAFETY: the loads are of four consecutive entries of a column of
+    // `a` or of `b` (at 0 and, for N = 8, at 4), the stores of four
+    // entries of `r`, through valid references (N ≥ 4).
+    unsafe {
+        let b0 = _mm256_loadu_pd(b.as_ptr());
+        let b1 = if wide {
+            _mm256_loadu_pd(b[4..].as_ptr())
+        } else {
+            b0
+        };
+        for g in 0..N / 4 {
+            let p: [__m256d; 4] = std::array::from_fn(|l| {
+                let col = &a[4 * g + l];
+                let p = _mm256_mul_pd(_mm256_loadu_pd(col.as_ptr()), b0);
+                if wide {
+                    _mm256_add_pd(p, _mm256_mul_pd(_mm256_loadu_pd(col[4..].as_ptr()), b1))
+                } else {
+                    p
+                }
+            });
+            // Transposed: t[k] holds term k of the four columns.
+            let (u0, u1) = (
+                _mm256_unpacklo_pd(p[0], p[1]),
+                _mm256_unpackhi_pd(p[0], p[1]),
+            );
+            let (u2, u3) = (
+                _mm256_unpacklo_pd(p[2], p[3]),
+                _mm256_unpackhi_pd(p[2], p[3]),
+            );
+            let t = [
+                _mm256_permute2f128_pd(u0, u2, 0x20),
+                _mm256_permute2f128_pd(u1, u3, 0x20),
+                _mm256_permute2f128_pd(u0, u2, 0x31),
+                _mm256_permute2f128_pd(u1, u3, 0x31),
+            ];
+            let s = if wide {
+                let s = _mm256_add_pd(_mm256_setzero_pd(), t[0]);
+                let s = _mm256_add_pd(s, t[1]);
+                let s = _mm256_add_pd(s, t[2]);
+                _mm256_add_pd(s, t[3])
+            } else {
+                _mm256_add_pd(_mm256_add_pd(t[0], t[2]), _mm256_add_pd(t[1], t[3]))
+            };
+            _mm256_storeu_pd(r[4 * g..].as_mut_ptr(), s);
+        }
+    }
+    r
 }
 
 /// The lower triangle (with the diagonal) of AᵀA, the rest zero.
@@ -2432,35 +2592,40 @@ mod tests {
     }
 
     /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
-    /// numbers bit for bit (on a CPU without AVX2 there is nothing to
+    /// numbers bit for bit, for the eight unknowns of the coupling fit and
+    /// the four of the mass fit (on a CPU without AVX2 there is nothing to
     /// compare: both calls take the baseline).
     #[test]
     fn absorb_gives_the_same_bits_with_and_without_avx2() {
-        let prior = SVector::<f64, 8>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });
-        let mut fast = IvFit::new(0.3, &[3.3; 4], prior).holding_weak_directions(1e-8);
-        let mut plain = fast.clone();
-        for k in 0..3000 {
-            let t = k as f64 * 1e-3;
-            let (w, p) = (70.0 * t, 75.0 * t);
-            let phi = SVector::<f64, 8>::from_fn(|i, _| {
-                let x = i as f64;
-                (w * (1.0 + 0.1 * x)).sin() + 0.3 * (p + x).cos()
-            });
-            let y = 2.0 * w.sin() + 0.5 * p.cos() + 1e-3 * (1e3 * t).sin();
-            let base = [w.sin(), w.cos(), p.sin(), p.cos()];
-            let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
-            fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
-            plain.absorb_forgetting_in::<false>(1e-3, &phi, y, &base, w, forget);
-            let (ef, vf) = fast.estimate();
-            let (ep, vp) = plain.estimate();
-            assert_eq!(vf.to_bits(), vp.to_bits(), "variance at step {k}");
-            for (a, b) in ef.iter().zip(ep.iter()) {
-                assert_eq!(a.to_bits(), b.to_bits(), "estimate at step {k}");
+        fn compare<const N: usize>() {
+            let prior = SVector::<f64, N>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 });
+            let mut fast = IvFit::new(0.3, &[3.3; 4][..N / 2], prior).holding_weak_directions(1e-8);
+            let mut plain = fast.clone();
+            for k in 0..3000 {
+                let t = k as f64 * 1e-3;
+                let (w, p) = (70.0 * t, 75.0 * t);
+                let phi = SVector::<f64, N>::from_fn(|i, _| {
+                    let x = i as f64;
+                    (w * (1.0 + 0.1 * x)).sin() + 0.3 * (p + x).cos()
+                });
+                let y = 2.0 * w.sin() + 0.5 * p.cos() + 1e-3 * (1e3 * t).sin();
+                let base = [w.sin(), w.cos(), p.sin(), p.cos()];
+                let forget = if k % 500 < 20 { 0.3 } else { 0.9 };
+                fast.absorb_forgetting(1e-3, &phi, y, &base, w, forget);
+                plain.absorb_forgetting_in::<false>(1e-3, &phi, y, &base, w, forget);
+                let (ef, vf) = fast.estimate();
+                let (ep, vp) = plain.estimate();
+                assert_eq!(vf.to_bits(), vp.to_bits(), "N = {N}: variance at step {k}");
+                for (a, b) in ef.iter().zip(ep.iter()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "N = {N}: estimate at step {k}");
+                }
             }
+            let (e, v) = plain.estimate();
+            // The data excite the fit: it moved from its prior.
+            assert!(v > 0.0 && (e - prior).norm() > 1e-3, "N = {N}: {e} {v}");
         }
-        let (e, v) = plain.estimate();
-        // The data excite the fit: it moved from its prior.
-        assert!(v > 0.0 && (e - prior).norm() > 1e-3, "{e} {v}");
+        compare::<8>();
+        compare::<4>();
         #[cfg(target_arch = "x86_64")]
         println!(
             "AVX2 on this CPU (compared with the baseline): {}",
