@@ -1760,10 +1760,23 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
-        self.rate_eq.absorb(t1, h, &phi_m, y_m, drive);
+        self.rate_eq
+            .absorb(t1, h, &phi, y, coupling_gain, &s.reference);
         let (f, z) = (&self.filters, s.z);
-        self.knot
-            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
+        self.knot.record(
+            t1,
+            h,
+            &phi,
+            y,
+            y_m,
+            coupling_gain,
+            &s.reference,
+            phase,
+            forget,
+            f,
+            dt,
+            z,
+        );
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);
@@ -1796,10 +1809,7 @@ impl MassEstimator {
             Some(age) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 let e = &mut self.rate_eq;
-                if self
-                    .knot
-                    .refit(age, c, m, r, e, self.cfg.memory, coupling_gain)
-                {
+                if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
                     self.curvature.restart();
                 }
                 *self.coupling.estimate().0

@@ -1479,7 +1479,7 @@ fn regressive_rate_errors(r: &Record) -> RegressiveRate {
 
 fn print_regressive_rate_errors(seed: i32, e: &RegressiveRate) {
     println!(
-        "mass_rate (regressive burn, seed {seed}): worst to the chunk {:.1} % from 1 s after ignition, {:.1} % from 2 s \
+        "mass_rate (regressive burn, seed {seed}): worst to the chunk {:.1} % from 1 s after ignition, {:.2} % from 2 s \
          (at {:.2} s), {:.1} % from 6 s ({:.1} % from the curvature's switch-on at {:.2} s); {:.1} % 1-5 s after the \
          chunk (at {:.2} s), {:.1} % from 5 s after it to 1 s before burnout (at {:.2} s; target 2 %)",
         100.0 * e.from1,
@@ -1720,11 +1720,12 @@ fn tabulated_burn_and_a_chunk() {
     // before, the growing quadratic's rate once its own σ is below 2 %/3
     // (about 5.8 s after ignition, bound by its 8 batches; printed); before
     // that the equation fit's, with M̈ once its F test passes (the
-    // switch-on, 3.6-4.5 s after ignition), its constant rate lagging the
+    // switch-on, 3.0-3.3 s after ignition), its constant rate lagging the
     // curvature until then (printed at the switch-on): from 2 s after
-    // ignition 2.2-2.9 % (the constant rate throughout 3.4-3.6 %; the
-    // curving model within 1 % from about 3 s on seeds 1, 3 and 4, where
-    // the F test still has fewer than 3 degrees of freedom). From 1 s the
+    // ignition 1.94-2.00 %, the worst just before the switch-on (over
+    // seeds 1-12 the equation fit's rate 2-6 s after ignition 1.9-2.1 %;
+    // its curving model's RMS 1.21 / 0.35 / 0.29 % 2 / 3 / 4 s after
+    // ignition, 1.5 / 1.0 / 2.5× the bound there). From 1 s the
     // 2-DOF knot, found 1.3 s after ignition, leaves 50-80 % (printed). At
     // the chunk the stand's rate steps (the propellant left scaled by
     // (r − f)/r, printed against the chunk-free run's; not the estimator's
@@ -1777,7 +1778,26 @@ fn tabulated_burn_and_a_chunk() {
     //   Either rate switched at each seed's best time (an oracle): 1.73 /
     //   2.09 / 1.16 / 2.00 % (seeds 1-4; 12 seeds 0.5-2.16 %): the curving
     //   rate 2-2.9 s after ignition scatters 1.4-2.3 % (worst 2.5-4.1 %),
-    //   3-4× the bound, while the constant rate's lag passes 2 % at 2.8 s;
+    //   3-4× the bound, while the constant rate's lag passes 2 % at 2.8 s
+    //   (all with the coupling fit's terms in the known side, below);
+    // * the coupling fit's terms in the equation fit's known side (as the
+    //   mass fit has them) instead of unknowns of its own, measured beside
+    //   it over seeds 1-12: the curving model's rate RMS 2.24 / 1.00 /
+    //   0.36 % 2 / 3 / 4 s after ignition (2.8 / 2.9 / 3.2× the bound 0.81
+    //   / 0.35 / 0.11 %; kept: 1.21 / 0.35 / 0.29 %), M̈ 3.80 / 0.90 / 0.23
+    //   kg/s² (2.8 / 2.9 / 2.9× the bound 1.37 / 0.32 / 0.08; kept 2.13 /
+    //   0.38 / 0.25), noise-free 1.91 % and +2.9 kg/s² off at 2 s (the
+    //   linear 2-DOF burn 2.31 % and +2.5 kg/s², kept 0.17 % and 0.2: the
+    //   coupling fit's convergence, a slow error of the known side); the
+    //   coupling fit's present estimate held over the window (taken back to
+    //   the knot) 1.41 / 0.63 / 0.48 %;
+    // * the coupling terms unknowns at the drive tone alone: the curving
+    //   rate 1.15 / 0.50 / 0.29 %, but with 11 unknowns the batches of half
+    //   a memory leave the F test without degrees of freedom before 6 s
+    //   (3.6 % from 2 s); on batches of a quarter it switched on 2.1-3.3 s
+    //   after ignition, the rate 2-6 s after ignition 1.9-2.6 % (seeds
+    //   1-12), its σ of M̈ 0.8× the scatter; both tones on batches of a
+    //   quarter: the linear 2-DOF burn curving on 7 of 12 seeds;
     // * after the chunk, a line with its level and slope free from 0.2 s
     //   after the step, the curvature held (on recorded `mass`): 2-3 s
     //   after it 1.6-3.6 %, 3-5 s 1.5-2.0 %;
@@ -1846,27 +1866,25 @@ fn tabulated_burn_and_a_chunk() {
     // Guarded at the 2 % target from 6 s after ignition, from the
     // switch-on (measured 0.8-1.0 %) and from 5 s after the chunk (1.5-1.9
     // %: the line's scatter, above), at the seeds' worst with a fifth more
-    // where not met (from 2 s the equation fit's lag before the switch-on,
-    // 2.2-2.9 %, worst 2.94 %; 1-5 s after the chunk 2.0-3.2 %, worst
+    // where not met or only just (from 2 s the equation fit's lag before
+    // the switch-on, 1.94-2.00 %; 1-5 s after the chunk 2.0-3.2 %, worst
     // 3.24 %).
     assert!(before < 0.02, "from 6 s after ignition {before:.3}");
     assert!(on < 0.02, "from the switch-on {on:.3}");
     // The switch-on found on every seed (else "from the switch-on" is an
-    // empty window): measured 3.6-4.6 s after ignition.
+    // empty window): measured 3.0-3.3 s after ignition.
     let latest_on = all.iter().map(|e| e.on).fold(f64::NEG_INFINITY, f64::max);
     assert!(
         latest_on < T_IGNITION + 6.0,
         "switch-on at {latest_on:.2} s"
     );
-    assert!(from2 < 0.036, "from 2 s after ignition {from2:.3}");
+    assert!(from2 < 0.024, "from 2 s after ignition {from2:.3}");
     assert!(settling < 0.039, "1-5 s after the chunk {settling:.3}");
     assert!(after < 0.02, "from 5 s after the chunk {after:.3}");
-    // 1-DOF: from 6 s after ignition 0.4 %, from 1 s 2.0 % (the lag
-    // before the switch-on 3.3 s after ignition: the curving model within
-    // 1.4 % from 1 s, its F test without degrees of freedom until 3.1 s;
-    // with the constant rate throughout 3.2 %; bound at a fifth more),
-    // 1-5 s after the chunk 2.3 %, from 5 s after it 0.8 %.
-    assert!(e1.before < 0.02 && e1.from1 < 0.026);
+    // 1-DOF: from 6 s after ignition 0.4 %, from 1 s 1.7 % (the lag
+    // before the F test takes M̈), 1-5 s after the chunk 2.3 % (bound at a
+    // fifth more), from 5 s after it 0.8 %.
+    assert!(e1.before < 0.02 && e1.from1 < 0.02);
     assert!(e1.settling < 0.03 && e1.after < 0.02);
     // The information limit of each window: the heave equation's bounds
     // on the noise-free runs' signals (`RegressiveBounds`), beside the
@@ -1983,10 +2001,12 @@ fn tabulated_burn_and_a_chunk() {
             pct(b),
             pct(clean_worst)
         );
-        // On every seed the window's worst is above 5 times the bound
-        // where it falls (but 1-5 s after the chunk, see below), and the
-        // noise-free run misses by more than half the seeds' worst: a bias
-        // of the estimator's model (present without noise), not its noise.
+        // On every seed the window's worst is above 4 times the bound
+        // where it falls (but 1-5 s after the chunk, see below; measured
+        // 5.0-10.8 from 2 s after ignition, 6.7-9.4 from 5 s after the
+        // chunk), and the noise-free run misses by more than half the
+        // seeds' worst: a bias of the estimator's model (present without
+        // noise), not its noise.
         let ratios: Vec<f64> = all
             .iter()
             .map(|e| {
@@ -1999,7 +2019,7 @@ fn tabulated_burn_and_a_chunk() {
             .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
         println!("    each seed's worst {least:.1}-{most:.1} times the bound where it falls");
         if w != 1 {
-            assert!(least > 5.0, "{name}: {least:.1} times the bound");
+            assert!(least > 4.0, "{name}: {least:.1} times the bound");
         }
         if w != 2 {
             assert!(
@@ -2015,10 +2035,10 @@ fn tabulated_burn_and_a_chunk() {
     //   unknown (the estimator is told neither), σ ≥ 0.81 %: above 2 %/3,
     //   2 % on every sample from 2 s after ignition is beyond any
     //   estimator of the heave equation (0.57 % with the knot's time
-    //   given; 0.35 % by 3 s). The window's worst falls 3.6-4.5 s after
+    //   given; 0.35 % by 3 s). The window's worst falls 3.0-3.3 s after
     //   ignition, just before the equation fit's F test takes M̈, where the
-    //   bound is about 0.1 %: that miss is the estimator's lag (19-28× the
-    //   bound; noise-free 2.0 %).
+    //   bound is about 0.3 %: that miss is the estimator's lag (5-11× the
+    //   bound; noise-free 1.5 %, 2.5 s after ignition).
     // * 1 s after the chunk (its timing known, 2.4 s of data before it)
     //   σ ≥ 1.09 % with only M's step and change of rate unknown, 3.4 % with
     //   every coefficient's change of rate (the stand's all change: they

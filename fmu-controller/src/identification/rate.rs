@@ -3,9 +3,9 @@
 //!
 //! **The rate.** [`RateFit`]: a line through the combined mass over 5
 //! memories of the mass fit, restarted where the burn changes. From the
-//! knot at ignition on, [`EquationRate`]: Ṁ of the mass fit's own
-//! equation (its unknowns [M, Ṁ, C, Ċ] at the knot, its known side),
-//! demodulated at the drive and integrated, fitted with the window of the
+//! knot at ignition on, [`EquationRate`]: Ṁ of the heave equation (the
+//! coupling fit's unknowns and M̈ at the knot, known side L[F − KZ]),
+//! demodulated at both tones and integrated, fitted with the window of the
 //! same 5 memories and built at the knot (see the re-fit), so that it
 //! holds the burn since the knot where the line, restarted at the
 //! detection, has only what came after it. The knot's error in time δt
@@ -59,10 +59,11 @@
 //! data by L's delay: found tens of ms off). Its time is then refined on
 //! the mass equation ([`Knot::refit`]): for candidate samples every
 //! `REFINE_STEP` up to `REFINE_SPAN` before the detected knot (a quarter
-//! of it after), [`EquationRate`]'s least squares over the kept samples
-//! with the knot there (M, Ṁ, C, Ċ fitted, each constant before the
-//! candidate and with the hinge after it, see the re-fit; the integrals'
-//! noise about white, see above); the least residual sum of squares is
+//! of it after), the least squares of the mass fit's equation integrated
+//! as [`EquationRate`]'s over the kept samples with the knot there (M, Ṁ,
+//! C, Ċ fitted at the drive, each constant before the candidate and with
+//! the hinge after it, see the re-fit; the integrals' noise about white,
+//! see above); the least residual sum of squares is
 //! the knot (sought every `REFINE_COARSE` candidates, then around the
 //! best). With the hinge the model is exact for a knot at the
 //! candidate, and the sum has one minimum (noise-free, `tests/mode4.rs`:
@@ -114,12 +115,10 @@
 //! memories otherwise reach back seconds before the knot, to the run's
 //! start (the loop's closing 4 s before ignition on the test's firing),
 //! whose transients the model constant before t_k would pin on M(t_k),
-//! C(t_k) and the rate. Its known side is L[F − KZ] less the coupling
-//! terms of the coupling fit as re-fitted (with its knot), not as that
-//! fit estimated them at each sample, spanning the knot; the refinement's
-//! least squares takes the known side as recorded (independent of the
-//! detection's knot). The rate line restarts at the detection (the
-//! masses since the knot lagged it).
+//! C(t_k) and the rate. Its known side L[F − KZ] holds no fit's
+//! estimates; the refinement's least squares takes the mass fit's known
+//! side as recorded (independent of the detection's knot). The rate line
+//! restarts at the detection (the masses since the knot lagged it).
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -278,6 +277,9 @@ struct Absorbed {
     phi: [f64; NP],
     y: f64,
     y_m: f64,
+    /// The coupling terms' gain in the mass fit's known side (see
+    /// `PitchExcitation`).
+    gain: f64,
     reference: [f64; 4],
     phase: f64,
     forget: f64,
@@ -358,8 +360,6 @@ pub struct Knot {
     /// discretizations) for the free responses of the hinge regressors.
     scale: [f64; NP],
     bank: Option<SvFilterBank<5>>,
-    /// The knot of the coupling fit's re-fit (at the detection).
-    coupling_knot: Option<f64>,
     /// The knot found after the fact ([`Knot::late_knot`]), until its
     /// re-fit.
     late: Option<f64>,
@@ -457,7 +457,6 @@ impl Knot {
             m_armed: 0.0,
             scale,
             bank: None,
-            coupling_knot: None,
             late: None,
         }
     }
@@ -467,7 +466,8 @@ impl Knot {
         self.time
     }
 
-    /// Keeps a sample the fits absorbed at `t` (until the knot), with the
+    /// Keeps a sample the fits absorbed at `t` (until the knot; `gain`:
+    /// the coupling terms' in the mass fit's known side `y_m`), with the
     /// states of the `filters` there (`dt`: t less their epoch) and the
     /// heave `z`.
     #[allow(clippy::too_many_arguments)]
@@ -478,6 +478,7 @@ impl Knot {
         phi: &SVector<f64, NP>,
         y: f64,
         y_m: f64,
+        gain: f64,
         reference: &[f64; 4],
         phase: f64,
         forget: f64,
@@ -497,6 +498,7 @@ impl Knot {
             phi: phi.as_slice().try_into().expect("NP"),
             y,
             y_m,
+            gain,
             reference: *reference,
             phase,
             forget,
@@ -659,9 +661,7 @@ impl Knot {
     /// `REFIT_AGE` after the detected knot: refines its time again and
     /// rebuilds the equation fit alone (see the module documentation).
     /// The fits are solved again; true at the detection (the masses of the
-    /// coupling and mass fits changed). `coupling_gain`: that of the
-    /// coupling terms in the mass equation's known side.
-    #[allow(clippy::too_many_arguments)]
+    /// coupling and mass fits changed).
     pub(super) fn refit(
         &mut self,
         age: f64,
@@ -670,7 +670,6 @@ impl Knot {
         rate: &mut RateFit,
         eq: &mut EquationRate,
         memory: f64,
-        coupling_gain: f64,
     ) -> bool {
         let detection = self.pending.is_some() || self.late.is_some();
         let found = match self.late.take() {
@@ -700,16 +699,10 @@ impl Knot {
                 mass.knot(age, post().map(|(s, phi)| s.mass_equation(phi, memory)));
                 coupling.resolve(&last.reference, last.phase, last.forget);
                 mass.resolve(&last.reference[..2], last.phase, memory);
-                self.coupling_knot = Some(tk);
             }
-            let tc = self.coupling_knot.unwrap_or(tk);
-            let known = self.known_side(coupling, tc, coupling_gain);
             eq.rebuild(
                 tk,
-                samples().zip(&known).map(|((s, phi), &y)| {
-                    let x = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
-                    (s.t, s.h, x, y, [s.reference[0], s.reference[1]])
-                }),
+                samples().map(|(s, phi)| (s.t, s.h, phi, s.y, s.gain, &s.reference)),
             );
         }
         if detection {
@@ -721,35 +714,6 @@ impl Knot {
             self.starts = VecDeque::new();
         }
         detection
-    }
-
-    /// The known side of the mass equation for the kept samples, L[F − KZ]
-    /// less the coupling terms (times `coupling_gain`, the mass fit's: see
-    /// `PitchExcitation`) of the `coupling` fit as estimated now, with
-    /// its knot at `tc` (its coefficients constant before it, linear
-    /// after it: [`Knot::knotted`]'s regressors), instead of the coupling
-    /// fit's estimates at each sample's time, which spanned the knot.
-    fn known_side(&self, coupling: &IvFit<NP>, tc: f64, coupling_gain: f64) -> Vec<f64> {
-        let Some(last) = self.samples.back() else {
-            return Vec::new();
-        };
-        let Some(k) = self.sample_at(tc) else {
-            return self.samples.iter().map(|s| s.y_m).collect();
-        };
-        let th = coupling.estimate().0;
-        let ratio = self.scale[1] / self.scale[0];
-        self.samples
-            .iter()
-            .zip(&self.knotted(k))
-            .map(|(s, phi)| {
-                let carry = ratio * (s.t - last.t);
-                let terms: f64 = (4..NP)
-                    .step_by(2)
-                    .map(|i| phi[i] * th[i] + (phi[i + 1] + carry * phi[i]) * th[i + 1])
-                    .sum();
-                s.y - coupling_gain * terms
-            })
-            .collect()
     }
 
     /// The kept samples' regressors with the knot at the `k`-th sample's
@@ -1425,16 +1389,30 @@ impl RateFit {
     }
 }
 
-/// Mode 4's `mass_rate` from the knot at ignition on: the mass fit's
-/// equation (its known side; unknowns θ = [M, Ṁ, C, Ċ, M̈] at the knot
-/// t_k, M(τ) = M + Ṁ·(τ − t_k)₊ + ½M̈·(τ − t_k)₊², C(τ) = C + Ċ·(τ −
-/// t_k)₊) demodulated at the drive and integrated from the first kept
+/// Mode 4's `mass_rate` from the knot at ignition on: the heave equation
+/// M Z'' + C Z' + Kc ψ + Cc ψ' = F − K Z as the fits filter it (known
+/// side L[F − KZ], the mass fit's regressors), its unknowns θ = [M, Ṁ, C,
+/// Ċ, M̈, Kc, K̇c, Cc, Ċc] at the knot t_k (each coefficient constant
+/// before it and linear after it, M(τ) = M + Ṁ·(τ − t_k)₊ + ½M̈·(τ −
+/// t_k)₊²), demodulated at both tones and integrated from the first kept
 /// sample t₀,
 ///   E_q(τ) = ∫_t₀^τ ζ_q y dσ = P_q(τ)ᵀθ + c_q,  P_q(τ) = ∫_t₀^τ ζ_q φ dσ,
-/// ζ_q the drive's noise-free references (q = sin, cos; c_q the noise at
-/// t₀ the integrals share), fitted by least squares over every sample
+/// ζ_q the tones' noise-free references (q = sin, cos of the drive and of
+/// the probe; c_q the noise at t₀ the integrals share), fitted by least
+/// squares (the four equations with equal weights) over every sample
 /// since t₀ with the rate line's window (1 + a/T)e^(−a/T). See the module
 /// documentation for why.
+///
+/// **The coupling terms** are unknowns of its own, as in the heave
+/// equation's information limit (`tests/mode4.rs`), not the coupling
+/// fit's estimates moved to the known side (as the mass fit has them):
+/// that fit's error wanders on its memory, shorter than the window, and
+/// in the known side it is a slow error that the fit over the window
+/// reads as M's rate and curvature (noise-free too; `tests/mode4.rs`
+/// prints the two against the bound). Their regressors are the mass
+/// fit's times the coupling terms' gain there (see `PitchExcitation`):
+/// on a stand without pitch they are zero, and their unknowns are held
+/// at zero.
 ///
 /// **The curvature.** M̈'s regressor is L[½(σ − t_k)₊²·Z''] (normalized:
 /// ½c²·L[Z''] + c·L[(σ − τ)Z''], c = (τ − t_k)/memory, from the recorded
@@ -1444,9 +1422,8 @@ impl RateFit {
 /// regressive grain's by up to 3.5 % 2-6 s after ignition), while fitting
 /// M̈ where there is none widens the rate's scatter several times (a
 /// quadratic's slope at the window's end against a line's: about 4× its
-/// σ with uniform weights; fitted throughout, the 2-DOF linear burn was
-/// 3.6 % off 2 s after ignition). So the model is chosen from the data,
-/// M̈ taken where it is resolved: F = (RSS₀ − RSS₁)/(batch·v) (RSS₀
+/// σ with uniform weights). So the model is chosen from the data, M̈
+/// taken where it is resolved: F = (RSS₀ − RSS₁)/(batch·v) (RSS₀
 /// without M̈, RSS₁ with it, v the variance of the batch means of the
 /// curving model's residuals over `batch`, weighted by the window) above
 /// t²(ν) at `CURVE_Z` (Student's t with the batches' degrees of freedom
@@ -1467,15 +1444,15 @@ pub struct EquationRate {
     /// Ṁ's scale (the normalized rate's unit), kg/s.
     rate_scale: f64,
     /// The integrals E_q and P_q.
-    e: [f64; 2],
-    p: [SVector<f64, NT>; 2],
-    /// The normal equations of [θ, c_sin, c_cos] as sums with the weights
+    e: [f64; NQ],
+    p: [SVector<f64, NT>; NQ],
+    /// The normal equations of [θ, c_q] as sums with the weights
     /// e^(−a/T) (index 0) and (1 + a/T)e^(−a/T) (index 1), divided by
     /// `scale` (the product of the steps' e^(−h/T) since they were last
     /// brought to scale: aging them is then g₁ += q·g₀ alone), the
     /// matrices' lower triangles packed by rows ((i, j), j ≤ i, at
     /// i(i+1)/2 + j), and the weighted sums of E_q² likewise.
-    g: [[f64; PACKED]; 2],
+    g: [SVector<f64, PACKED>; 2],
     r: [SVector<f64, NU>; 2],
     ee: [f64; 2],
     scale: f64,
@@ -1495,7 +1472,7 @@ pub struct EquationRate {
     /// the closed batches' means, their residuals' variance and degrees
     /// of freedom (see [`EquationRate::batch_residual_variance`], updated
     /// as a batch closes) and the batch length, s.
-    open: (f64, [f64; 2], [SVector<f64, NT>; 2]),
+    open: (f64, [f64; NQ], [SVector<f64, NT>; NQ]),
     batches: VecDeque<Batch>,
     batch_variance: Option<(f64, f64)>,
     batch: f64,
@@ -1505,17 +1482,20 @@ pub struct EquationRate {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Batch {
     t: f64,
-    e: [f64; 2],
-    p: [SVector<f64, NT>; 2],
+    e: [f64; NQ],
+    p: [SVector<f64, NT>; NQ],
 }
 
-/// The equation fit's unknowns θ = [M, Ṁ, C, Ċ, M̈], with the two
-/// constants c_q, and the 7×7 lower triangle's entries.
-const NT: usize = 5;
-const NU: usize = NT + 2;
+/// The equation fit's unknowns θ = [M, Ṁ, C, Ċ, M̈, Kc, K̇c, Cc, Ċc], its
+/// demodulated equations (sin and cos of the drive and of the probe),
+/// with one constant c_q each, and the lower triangle's entries.
+const NT: usize = 9;
+const NQ: usize = 4;
+const NU: usize = NT + NQ;
 const PACKED: usize = NU * (NU + 1) / 2;
-/// M̈'s index in θ.
+/// M̈'s index in θ, and the first of the coupling terms'.
 const I_CURVE: usize = 4;
+const I_COUPLING: usize = 5;
 
 /// The significance of M̈ at which the equation fit takes the
 /// curvature, as the normal quantile: 3 (two-sided 0.27 %), taken with
@@ -1559,21 +1539,33 @@ fn carried(phi: &[f64], carry: f64) -> SVector<f64, 4> {
     )
 }
 
-/// [`carried`] with M̈'s regressor L[½(σ − t_k)₊²Z''], approximately
-/// c·(L[(σ − τ)Z''] + ½c·L[Z'']), c = `carry` (zero before the knot; see
-/// [`EquationRate`]).
+/// The equation fit's regressors of θ from the fits' `phi` (the rate
+/// regressors carried as in [`carried`]), M̈'s L[½(σ − t_k)₊²Z''],
+/// approximately c·(L[(σ − τ)Z''] + ½c·L[Z'']), c = `carry` (zero before
+/// the knot; see [`EquationRate`]), and the coupling terms' times `gain`.
 #[inline(always)]
-fn carried_curving(phi: &[f64], carry: f64) -> SVector<f64, NT> {
+fn at_knot(phi: &[f64; NP], carry: f64, gain: f64) -> SVector<f64, NT> {
     let curve = if carry > 0.0 {
         carry * (phi[1] + 0.5 * carry * phi[0])
     } else {
         0.0
     };
-    carried(phi, carry).push(curve)
+    let m = carried(phi, carry);
+    SVector::<f64, NT>::from([
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        curve,
+        gain * phi[4],
+        gain * (phi[5] + carry * phi[4]),
+        gain * phi[6],
+        gain * (phi[7] + carry * phi[6]),
+    ])
 }
 
 /// The packed lower triangle `g` as a full symmetric matrix.
-fn unpacked(g: &[f64; PACKED]) -> SMatrix<f64, NU, NU> {
+fn unpacked(g: &SVector<f64, PACKED>) -> SMatrix<f64, NU, NU> {
     SMatrix::<f64, NU, NU>::from_fn(|i, j| {
         let (i, j) = (i.max(j), i.min(j));
         g[i * (i + 1) / 2 + j]
@@ -1606,9 +1598,9 @@ impl EquationRate {
             memory: rate_memory,
             ratio: 1.0 / memory,
             rate_scale: mass_scale / memory,
-            e: [0.0; 2],
-            p: [SVector::zeros(); 2],
-            g: [[0.0; PACKED]; 2],
+            e: [0.0; NQ],
+            p: [SVector::zeros(); NQ],
+            g: [SVector::zeros(); 2],
             r: [SVector::zeros(); 2],
             ee: [0.0; 2],
             scale: 1.0,
@@ -1619,52 +1611,61 @@ impl EquationRate {
             f_critical: f64::INFINITY,
             solved: true,
             exps: ExpCache::new(),
-            open: (0.0, [0.0; 2], [SVector::zeros(); 2]),
+            open: (0.0, [0.0; NQ], [SVector::zeros(); NQ]),
             batches: VecDeque::new(),
             batch_variance: None,
             batch: rate_memory * BATCH_RATIO,
         }
     }
 
-    /// Starts anew with the knot at `tk` from `samples` (t, h, the mass
-    /// fit's scaled regressors with the rate regressors of
-    /// [`Knot::knotted`], known side, drive references).
-    fn rebuild(
+    /// Starts anew with the knot at `tk` from `samples` (t, h, the fits'
+    /// scaled regressors with the rate regressors of [`Knot::knotted`],
+    /// known side L[F − KZ], the coupling terms' gain, the references).
+    fn rebuild<'a>(
         &mut self,
         tk: f64,
-        samples: impl Iterator<Item = (f64, f64, SVector<f64, 4>, f64, [f64; 2])>,
+        samples: impl Iterator<Item = (f64, f64, &'a [f64; NP], f64, f64, &'a [f64; 4])>,
     ) {
         let memory = 1.0 / self.ratio;
         *self = EquationRate {
             knot: Some(tk),
             ..EquationRate::new(memory, self.memory, self.rate_scale * memory)
         };
-        for (t, h, phi, y, drive) in samples {
-            self.add(t, h, &phi, y, &drive);
+        for (t, h, phi, y, gain, reference) in samples {
+            self.add(t, h, phi, y, gain, reference);
         }
     }
 
-    /// Absorbs the mass fit's equation of the step that ends at `t` (its
-    /// scaled regressors `phi`, the rate regressors as recorded, known
-    /// side `y`, drive references); nothing before the knot.
+    /// Absorbs the step that ends at `t`: the fits' scaled regressors
+    /// `phi` (the rate regressors as recorded), the known side `y` =
+    /// L[F − KZ], the coupling terms' `gain` in the mass fit, the
+    /// references of both tones; nothing before the knot.
     #[inline(always)]
-    pub fn absorb(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64]) {
+    pub fn absorb(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        gain: f64,
+        reference: &[f64; 4],
+    ) {
         if self.knot.is_none() {
             return;
         }
-        self.add(t, h, phi, y, &[drive[0], drive[1]]);
+        let phi: &[f64; NP] = phi.as_slice().try_into().expect("NP");
+        self.add(t, h, phi, y, gain, reference);
     }
 
     /// Adds a sample: its rate regressors L[(σ − τ)u] carried to the knot
     /// (+ (τ − t_k)·ratio·L[u]: the hinge L[(σ − t_k)₊u], L's free
     /// response from t_k long gone; zero before it as knotted) and M̈'s
-    /// ([`carried_curving`]), into the integrals, and their rows [P_q,
-    /// e_q] (e_q the unit vector of c_q) into the normal equations, aged
-    /// by h.
+    /// ([`at_knot`]), into the integrals, and their rows [P_q, e_q] (e_q
+    /// the unit vector of c_q) into the normal equations, aged by h.
     #[inline(always)]
-    fn add(&mut self, t: f64, h: f64, phi: &SVector<f64, 4>, y: f64, drive: &[f64; 2]) {
+    fn add(&mut self, t: f64, h: f64, phi: &[f64; NP], y: f64, gain: f64, reference: &[f64; 4]) {
         let tk = self.knot.expect("built");
-        let x = carried_curving(phi.as_slice(), (t - tk) * self.ratio);
+        let x = at_knot(phi, (t - tk) * self.ratio, gain);
         // Every sample aged by h: the (a/T)-weighted sum gains q times the
         // plain one, both decay by λ (into `scale`); the new one enters
         // both with age 0.
@@ -1678,31 +1679,36 @@ impl EquationRate {
         *r1 += *r0 * q;
         self.ee[1] += q * self.ee[0];
         let w = h / self.scale;
-        for (k, &z) in drive.iter().enumerate() {
+        // The rows' outer products summed over q: P Pᵀ, then row NT + k:
+        // Pᵀ and 1.
+        let mut outer = [0.0; PACKED];
+        let mut right = SVector::<f64, NU>::zeros();
+        let mut e2 = 0.0;
+        for (k, &z) in reference[..NQ].iter().enumerate() {
             self.e[k] += h * z * y;
             self.p[k] += x * (h * z);
             let (p, e) = (&self.p[k], self.e[k]);
             let pw = p * w;
-            // The row's outer product: P Pᵀ, then row NT + k: Pᵀ and 1.
-            let mut outer = [0.0; PACKED];
             for i in 0..NT {
                 for j in 0..=i {
-                    outer[i * (i + 1) / 2 + j] = pw[i] * p[j];
+                    outer[i * (i + 1) / 2 + j] += pw[i] * p[j];
                 }
             }
             let row = (NT + k) * (NT + k + 1) / 2;
             outer[row..row + NT].copy_from_slice(pw.as_slice());
             outer[row + NT + k] = w;
-            let mut right = SVector::<f64, NU>::zeros();
-            right.fixed_rows_mut::<NT>(0).copy_from(&(pw * e));
-            right[NT + k] = w * e;
-            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
-                for (a, b) in g.iter_mut().zip(&outer) {
-                    *a += b;
-                }
-                *r += right;
-                *ee += w * e * e;
+            for i in 0..NT {
+                right[i] += pw[i] * e;
             }
+            right[NT + k] = w * e;
+            e2 += w * e * e;
+        }
+        for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
+            for (a, b) in g.iter_mut().zip(&outer) {
+                *a += b;
+            }
+            *r += right;
+            *ee += e2;
         }
         if self.scale < 1e-30 {
             for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
@@ -1716,13 +1722,13 @@ impl EquationRate {
         self.solved = false;
         // The batch means of E_q and P_q.
         self.open.0 += h;
-        for k in 0..2 {
+        for k in 0..NQ {
             self.open.1[k] += h * self.e[k];
             self.open.2[k] += self.p[k] * h;
         }
         if self.open.0 > self.batch - 0.5 * h {
             let (n, e, p) =
-                std::mem::replace(&mut self.open, (0.0, [0.0; 2], [SVector::zeros(); 2]));
+                std::mem::replace(&mut self.open, (0.0, [0.0; NQ], [SVector::zeros(); NQ]));
             self.batches.push_back(Batch {
                 t: t - 0.5 * n,
                 e: e.map(|e| e / n),
@@ -1773,7 +1779,15 @@ impl EquationRate {
     /// into the instruction set's version.
     #[inline(always)]
     fn solve_in(&mut self) {
-        let (g, r, ee) = (unpacked(&self.g[1]), self.r[1], self.ee[1]);
+        let (mut g, r, ee) = (unpacked(&self.g[1]), self.r[1], self.ee[1]);
+        // The coupling terms' columns are empty where their gain was zero
+        // throughout (no pitch): their unknowns held at zero (r is zero
+        // there too).
+        for i in I_COUPLING..NT {
+            if g[(i, i)] <= 0.0 {
+                g[(i, i)] = 1.0;
+            }
+        }
         // Without M̈: the rows and columns of the others.
         let other = |i: usize| if i < I_CURVE { i } else { i + 1 };
         let g0 = SMatrix::<f64, { NU - 1 }, { NU - 1 }>::from_fn(|i, j| g[(other(i), other(j))]);
@@ -1816,7 +1830,7 @@ impl EquationRate {
         for b in &self.batches {
             let a = (self.t - b.t) / self.memory;
             let w = (1.0 + a) * (-a).exp();
-            for q in 0..2 {
+            for q in 0..NQ {
                 let e = b.e[q] - b.p[q].dot(&theta) - x[NT + q];
                 sw += w;
                 sw2 += w * w;
@@ -1824,8 +1838,15 @@ impl EquationRate {
             }
         }
         let n_eff = sw * sw / sw2.max(f64::MIN_POSITIVE);
-        let nu = n_eff - NU as f64;
+        let nu = n_eff - self.fitted() as f64;
         (nu >= 3.0).then(|| (swe / sw * n_eff / nu, nu))
+    }
+
+    /// The unknowns fitted: all but the coupling terms' without data (see
+    /// [`EquationRate::solve_in`]).
+    fn fitted(&self) -> usize {
+        let diagonal = |i: usize| self.g[1][i * (i + 1) / 2 + i];
+        NU - (I_COUPLING..NT).filter(|&i| diagonal(i) <= 0.0).count()
     }
 
     /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
@@ -1836,7 +1857,7 @@ impl EquationRate {
         if self.knot.is_none() {
             return;
         }
-        for k in 0..2 {
+        for k in 0..NQ {
             self.e[k] += d * self.p[k][0];
             self.open.1[k] += d * self.open.2[k][0];
             for b in &mut self.batches {
@@ -2469,7 +2490,20 @@ mod tests {
             let dt = t1;
             let phi = SVector::<f64, NP>::from(crate::identification::regressors(&bank, dt));
             let refs = [0.0, 1.0, 0.0, 1.0];
-            knot.record(t1, h, &phi, 0.0, 0.0, &refs, 0.0, 0.24, &bank, dt, z(t1)[0]);
+            knot.record(
+                t1,
+                h,
+                &phi,
+                0.0,
+                0.0,
+                0.0,
+                &refs,
+                0.0,
+                0.24,
+                &bank,
+                dt,
+                z(t1)[0],
+            );
             reference.push(std::array::from_fn::<f64, 4, _>(|j| direct.outputs(j)[0]));
         }
         let k = knot.sample_at(tk).expect("sample");
