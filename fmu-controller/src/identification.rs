@@ -1647,7 +1647,7 @@ impl MassEstimator {
             settle_time: 10.0 / wh,
             change: change_point::StepDetector::new(cfg.memory),
             knot: rate::Knot::new(cfg.memory, scale),
-            rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
+            rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0, wc),
             curvature: rate::Curvature::new(
                 cfg.memory * CURVATURE_MEMORY_RATIO,
                 cfg.memory * COUPLING_MEMORY_RATIO,

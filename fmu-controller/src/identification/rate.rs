@@ -1456,8 +1456,11 @@ pub struct EquationRate {
     r: [SVector<f64, NU>; 2],
     ee: [f64; 2],
     scale: f64,
-    /// The last sample's time, s.
+    /// The last sample's time, s; the rows' step and the time since the
+    /// last rows were taken, s (see `ROWS_PER_CYCLE`).
     t: f64,
+    row_step: f64,
+    since_rows: f64,
     /// The solution of the model chosen (M̈ zero without the curvature),
     /// the curving model's, M̈'s F statistic and its critical value, and
     /// whether they are those of the present sums (solved when the rate is
@@ -1526,6 +1529,14 @@ fn t_quantile(z: f64, nu: f64) -> f64 {
 const BATCH_RATIO: f64 = 0.5;
 const BATCH_KEEP: f64 = 8.0;
 
+/// The least squares' rows per period of the highest tone ω_h (taken
+/// every 2π/(16ω_h), each weighing the time since the last; the
+/// integrals themselves every sample): the squared residual's fastest
+/// component, at about 4ω_h (the tones' products, squared), has 4 rows
+/// a period, far from the one a period at which it would alias onto the
+/// sum's mean.
+const ROWS_PER_CYCLE: f64 = 16.0;
+
 /// The mass equation's regressors [M, Ṁ, C, Ċ] (the first four of
 /// `phi`) with the rate regressors carried by `carry` times their values'
 /// (the hinge L[(σ − t_k)₊u] from L[(σ − τ)u], `carry` = (τ − t_k)·ratio).
@@ -1591,8 +1602,8 @@ fn least_squares<const N: usize>(
 impl EquationRate {
     /// `memory`: the mass fit's (the ratio of the parameters' scales);
     /// `rate_memory`: the window's; `mass_scale`: the mass fit's mass
-    /// scale, kg.
-    pub fn new(memory: f64, rate_memory: f64, mass_scale: f64) -> Self {
+    /// scale, kg; `highest`: the highest tone, rad/s.
+    pub fn new(memory: f64, rate_memory: f64, mass_scale: f64, highest: f64) -> Self {
         EquationRate {
             knot: None,
             memory: rate_memory,
@@ -1605,6 +1616,8 @@ impl EquationRate {
             ee: [0.0; 2],
             scale: 1.0,
             t: 0.0,
+            row_step: 2.0 * PI / (ROWS_PER_CYCLE * highest.max(f64::MIN_POSITIVE)),
+            since_rows: 0.0,
             est: SVector::zeros(),
             full: SVector::zeros(),
             f_curve: 0.0,
@@ -1626,10 +1639,13 @@ impl EquationRate {
         tk: f64,
         samples: impl Iterator<Item = (f64, f64, &'a [f64; NP], f64, f64, &'a [f64; 4])>,
     ) {
-        let memory = 1.0 / self.ratio;
+        let (memory, highest) = (
+            1.0 / self.ratio,
+            2.0 * PI / (ROWS_PER_CYCLE * self.row_step),
+        );
         *self = EquationRate {
             knot: Some(tk),
-            ..EquationRate::new(memory, self.memory, self.rate_scale * memory)
+            ..EquationRate::new(memory, self.memory, self.rate_scale * memory, highest)
         };
         for (t, h, phi, y, gain, reference) in samples {
             self.add(t, h, phi, y, gain, reference);
@@ -1660,66 +1676,23 @@ impl EquationRate {
     /// Adds a sample: its rate regressors L[(σ − τ)u] carried to the knot
     /// (+ (τ − t_k)·ratio·L[u]: the hinge L[(σ − t_k)₊u], L's free
     /// response from t_k long gone; zero before it as knotted) and M̈'s
-    /// ([`at_knot`]), into the integrals, and their rows [P_q, e_q] (e_q
-    /// the unit vector of c_q) into the normal equations, aged by h.
+    /// ([`at_knot`]), into the integrals, and every `row_step` their rows
+    /// [P_q, e_q] (e_q the unit vector of c_q) into the normal equations
+    /// ([`EquationRate::add_rows`]).
     #[inline(always)]
     fn add(&mut self, t: f64, h: f64, phi: &[f64; NP], y: f64, gain: f64, reference: &[f64; 4]) {
         let tk = self.knot.expect("built");
         let x = at_knot(phi, (t - tk) * self.ratio, gain);
-        // Every sample aged by h: the (a/T)-weighted sum gains q times the
-        // plain one, both decay by λ (into `scale`); the new one enters
-        // both with age 0.
-        self.scale *= self.exps.exp(-h / self.memory);
-        let q = h / self.memory;
-        let [g0, g1] = &mut self.g;
-        for (a, b) in g1.iter_mut().zip(g0.iter()) {
-            *a += q * b;
-        }
-        let [r0, r1] = &mut self.r;
-        *r1 += *r0 * q;
-        self.ee[1] += q * self.ee[0];
-        let w = h / self.scale;
-        // The rows' outer products summed over q: P Pᵀ, then row NT + k:
-        // Pᵀ and 1.
-        let mut outer = [0.0; PACKED];
-        let mut right = SVector::<f64, NU>::zeros();
-        let mut e2 = 0.0;
         for (k, &z) in reference[..NQ].iter().enumerate() {
             self.e[k] += h * z * y;
             self.p[k] += x * (h * z);
-            let (p, e) = (&self.p[k], self.e[k]);
-            let pw = p * w;
-            for i in 0..NT {
-                for j in 0..=i {
-                    outer[i * (i + 1) / 2 + j] += pw[i] * p[j];
-                }
-            }
-            let row = (NT + k) * (NT + k + 1) / 2;
-            outer[row..row + NT].copy_from_slice(pw.as_slice());
-            outer[row + NT + k] = w;
-            for i in 0..NT {
-                right[i] += pw[i] * e;
-            }
-            right[NT + k] = w * e;
-            e2 += w * e * e;
         }
-        for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
-            for (a, b) in g.iter_mut().zip(&outer) {
-                *a += b;
-            }
-            *r += right;
-            *ee += e2;
-        }
-        if self.scale < 1e-30 {
-            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
-                g.iter_mut().for_each(|a| *a *= self.scale);
-                *r *= self.scale;
-                *ee *= self.scale;
-            }
-            self.scale = 1.0;
+        self.since_rows += h;
+        if self.since_rows > self.row_step - 0.5 * h {
+            let dt = std::mem::take(&mut self.since_rows);
+            self.add_rows(dt);
         }
         self.t = t;
-        self.solved = false;
         // The batch means of E_q and P_q.
         self.open.0 += h;
         for k in 0..NQ {
@@ -1745,6 +1718,65 @@ impl EquationRate {
             self.solve();
             self.batch_variance = self.batch_residual_variance();
         }
+    }
+
+    /// The integrals' present rows [P_q, e_q] into the normal equations,
+    /// each weighing the `dt` since the last rows, every row before aged
+    /// by dt (the (a/T)-weighted sum gains dt/T times the plain one, both
+    /// decay by e^(−dt/T), into `scale`: exact for any dt).
+    #[inline(always)]
+    fn add_rows(&mut self, dt: f64) {
+        self.scale *= self.exps.exp(-dt / self.memory);
+        let q = dt / self.memory;
+        // (On the packed sums as slices: nalgebra's element iterators walk
+        // a general matrix's strides, several times the cost.)
+        let [g0, g1] = &mut self.g;
+        for (a, b) in g1.as_mut_slice().iter_mut().zip(g0.as_slice()) {
+            *a += q * b;
+        }
+        let [r0, r1] = &mut self.r;
+        *r1 += *r0 * q;
+        self.ee[1] += q * self.ee[0];
+        let w = dt / self.scale;
+        // The rows' outer products summed over q: P Pᵀ, then row NT + k:
+        // Pᵀ and 1.
+        let mut outer = [0.0; PACKED];
+        let mut right = SVector::<f64, NU>::zeros();
+        let mut e2 = 0.0;
+        for (k, (p, &e)) in self.p.iter().zip(&self.e).enumerate() {
+            let pw = p * w;
+            let mut at = 0;
+            for i in 0..NT {
+                for j in 0..=i {
+                    outer[at + j] += pw[i] * p[j];
+                }
+                at += i + 1;
+            }
+            let row = (NT + k) * (NT + k + 1) / 2;
+            outer[row..row + NT].copy_from_slice(pw.as_slice());
+            outer[row + NT + k] = w;
+            for i in 0..NT {
+                right[i] += pw[i] * e;
+            }
+            right[NT + k] = w * e;
+            e2 += w * e * e;
+        }
+        for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
+            for (a, b) in g.as_mut_slice().iter_mut().zip(&outer) {
+                *a += b;
+            }
+            *r += right;
+            *ee += e2;
+        }
+        if self.scale < 1e-30 {
+            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
+                *g *= self.scale;
+                *r *= self.scale;
+                *ee *= self.scale;
+            }
+            self.scale = 1.0;
+        }
+        self.solved = false;
     }
 
     /// The least squares of the present sums (their common factor
