@@ -1451,10 +1451,9 @@ pub struct EquationRate {
     /// `scale` (the product of the steps' e^(−h/T) since they were last
     /// brought to scale: aging them is then g₁ += q·g₀ alone), the
     /// matrices' lower triangles packed by rows ((i, j), j ≤ i, at
-    /// i(i+1)/2 + j), and the weighted sums of E_q² likewise.
+    /// i(i+1)/2 + j), and their right-hand sides.
     g: [SVector<f64, PACKED>; 2],
     r: [SVector<f64, NU>; 2],
-    ee: [f64; 2],
     scale: f64,
     /// The last sample's time, s; the rows' step and the time since the
     /// last rows were taken, s (see `ROWS_PER_CYCLE`).
@@ -1613,7 +1612,6 @@ impl EquationRate {
             p: [SVector::zeros(); NQ],
             g: [SVector::zeros(); 2],
             r: [SVector::zeros(); 2],
-            ee: [0.0; 2],
             scale: 1.0,
             t: 0.0,
             row_step: 2.0 * PI / (ROWS_PER_CYCLE * highest.max(f64::MIN_POSITIVE)),
@@ -1736,13 +1734,11 @@ impl EquationRate {
         }
         let [r0, r1] = &mut self.r;
         *r1 += *r0 * q;
-        self.ee[1] += q * self.ee[0];
         let w = dt / self.scale;
         // The rows' outer products summed over q: P Pᵀ, then row NT + k:
         // Pᵀ and 1.
         let mut outer = [0.0; PACKED];
         let mut right = SVector::<f64, NU>::zeros();
-        let mut e2 = 0.0;
         for (k, (p, &e)) in self.p.iter().zip(&self.e).enumerate() {
             let pw = p * w;
             let mut at = 0;
@@ -1759,20 +1755,17 @@ impl EquationRate {
                 right[i] += pw[i] * e;
             }
             right[NT + k] = w * e;
-            e2 += w * e * e;
         }
-        for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
+        for (g, r) in self.g.iter_mut().zip(&mut self.r) {
             for (a, b) in g.as_mut_slice().iter_mut().zip(&outer) {
                 *a += b;
             }
             *r += right;
-            *ee += e2;
         }
         if self.scale < 1e-30 {
-            for ((g, r), ee) in self.g.iter_mut().zip(&mut self.r).zip(&mut self.ee) {
+            for (g, r) in self.g.iter_mut().zip(&mut self.r) {
                 *g *= self.scale;
                 *r *= self.scale;
-                *ee *= self.scale;
             }
             self.scale = 1.0;
         }
@@ -1811,7 +1804,7 @@ impl EquationRate {
     /// into the instruction set's version.
     #[inline(always)]
     fn solve_in(&mut self) {
-        let (mut g, r, ee) = (unpacked(&self.g[1]), self.r[1], self.ee[1]);
+        let (mut g, r) = (unpacked(&self.g[1]), self.r[1]);
         // The coupling terms' columns are empty where their gain was zero
         // throughout (no pitch): their unknowns held at zero (r is zero
         // there too).
@@ -1820,35 +1813,63 @@ impl EquationRate {
                 g[(i, i)] = 1.0;
             }
         }
-        // Without M̈: the rows and columns of the others.
-        let other = |i: usize| if i < I_CURVE { i } else { i + 1 };
-        let g0 = SMatrix::<f64, { NU - 1 }, { NU - 1 }>::from_fn(|i, j| g[(other(i), other(j))]);
-        let r0 = SVector::<f64, { NU - 1 }>::from_fn(|i, _| r[other(i)]);
-        let (with, without) = (least_squares(&g, &r, ee), least_squares(&g0, &r0, ee));
-        self.f_curve = match (&with, &without, self.batch_variance) {
-            (Some((x, rss1)), Some((_, rss0)), Some((v, nu))) if v > 0.0 => {
-                self.full = *x;
-                self.f_critical = t_quantile(CURVE_Z, nu).powi(2);
-                (rss0 - rss1) * self.scale / (self.batch * v)
-            }
-            (Some((x, _)), _, _) => {
-                self.full = *x;
+        // M̈'s column is empty at the knot: M̈ held at zero there.
+        if g[(I_CURVE, I_CURVE)] <= 0.0 {
+            g[(I_CURVE, I_CURVE)] = 1.0;
+        }
+        // One factorization for both models: with the unknowns ordered M̈
+        // last, the Cholesky factor L's leading block is that of the model
+        // without M̈, and z = L⁻¹r gives their residual sums' difference
+        // z_M̈² (the sums are ΣW·E² − |z|² with M̈ and without it less z_M̈²;
+        // G scaled to a unit diagonal as in `least_squares`: M̈'s column is
+        // c²-large against M's).
+        let order = |i: usize| match i {
+            i if i < I_CURVE => i,
+            i if i < NU - 1 => i + 1,
+            _ => I_CURVE,
+        };
+        let d = SVector::<f64, NU>::from_fn(|i, _| {
+            let x = g[(order(i), order(i))];
+            if x > 0.0 {
+                1.0 / x.sqrt()
+            } else {
                 0.0
+            }
+        });
+        let m = SMatrix::<f64, NU, NU>::from_fn(|i, j| g[(order(i), order(j))] * d[i] * d[j]);
+        let rd = SVector::<f64, NU>::from_fn(|i, _| r[order(i)] * d[i]);
+        let solved = m.cholesky().and_then(|c| {
+            let l = c.l();
+            let z = l.solve_lower_triangular(&rd)?;
+            let with = l.tr_solve_lower_triangular(&z)?;
+            let z0 = z.fixed_rows::<{ NU - 1 }>(0).into_owned();
+            let l0 = l.fixed_view::<{ NU - 1 }, { NU - 1 }>(0, 0).into_owned();
+            let without = l0.tr_solve_lower_triangular(&z0)?;
+            Some((with, without, z[NU - 1] * z[NU - 1]))
+        });
+        self.solved = true;
+        let Some((with, without, drop)) = solved else {
+            self.f_curve = 0.0;
+            return;
+        };
+        for i in 0..NU {
+            self.full[order(i)] = with[i] * d[i];
+        }
+        self.f_curve = match self.batch_variance {
+            Some((v, nu)) if v > 0.0 => {
+                self.f_critical = t_quantile(CURVE_Z, nu).powi(2);
+                drop * self.scale / (self.batch * v)
             }
             _ => 0.0,
         };
-        match (with, without) {
-            (Some((x, _)), _) if self.f_curve > self.f_critical => self.est = x,
-            (_, Some((x, _))) => {
-                self.est = SVector::<f64, NU>::from_fn(|i, _| match i {
-                    I_CURVE => 0.0,
-                    i if i < I_CURVE => x[i],
-                    i => x[i - 1],
-                })
+        if self.f_curve > self.f_critical {
+            self.est = self.full;
+        } else {
+            self.est[I_CURVE] = 0.0;
+            for i in 0..NU - 1 {
+                self.est[order(i)] = without[i] * d[i];
             }
-            _ => {}
         }
-        self.solved = true;
     }
 
     /// The variance of the batch means of the residuals of the curving
@@ -1884,7 +1905,7 @@ impl EquationRate {
     /// A step `d` of the mass (a chunk; normalized as the mass fit's M):
     /// the past samples moved by it (E_q += d·P_q,0, the normal equations
     /// with it: r += d·G e₀, G's column 0 the first entry of each packed
-    /// row; ΣW E² += 2d·r₀ + d²·G₀₀; the batches' means alike).
+    /// row; the batches' means alike).
     pub fn step(&mut self, d: f64) {
         if self.knot.is_none() {
             return;
@@ -1896,8 +1917,7 @@ impl EquationRate {
                 b.e[k] += d * b.p[k][0];
             }
         }
-        for ((g, r), ee) in self.g.iter().zip(&mut self.r).zip(&mut self.ee) {
-            *ee += 2.0 * d * r[0] + d * d * g[0];
+        for (g, r) in self.g.iter().zip(&mut self.r) {
             for i in 0..NU {
                 r[i] += d * g[i * (i + 1) / 2];
             }
