@@ -834,7 +834,7 @@ fn mass_rate_follows_the_burn() {
     // ignition), on the coupling fit's whole equation, and all fits
     // re-fitted: knot 12 ms early to 20 ms late (statistic 638-1264
     // against 64). `mass_rate` from 1 s worst 79.9-80.4 %, 1.5 s after
-    // ignition within 0.0-1.9 %, from 2 s and from 6 s worst 0.72-1.48 %.
+    // ignition within 0.0-1.3 %, from 2 s and from 6 s worst 0.72-1.48 %.
     // Diagnoses and tried, not kept:
     // * knot on the mass equation: minimum 135-185 ms early;
     // * 313 searches forced once a second without ignition
@@ -869,9 +869,9 @@ fn mass_rate_follows_the_burn() {
     // fits re-fitted, refined again 0.9 s after with the burn since; from
     // the detection `mass_rate` is the equation fit's Ṁ, until the growing
     // quadratic passes its σ gate (5.5 s after ignition). Knot 10 ms early
-    // to 9 ms late (noise-free 5 ms late, 0.13 % at 1 s); from 1 s worst
-    // 0.23-1.45 %, from 2 s 0.10-0.34 %, from 6 s 0.09-0.31 %; at 1 s RMS
-    // 0.68 % against the bound 0.53 % (knot unknown, printed). Diagnoses
+    // to 9 ms late (noise-free 5 ms late, 0.04 % at 1 s); from 1 s worst
+    // 0.24-1.49 %, from 2 s 0.10-0.31 %, from 6 s 0.09-0.31 %; at 1 s RMS
+    // 0.67 % against the bound 0.53 % (knot unknown, printed). Diagnoses
     // and tried, not kept:
     // * knot forced at the stand's ignition: 0.48 % noise-free at 1 s (the
     //   equation's own knot 5 ms after the stand's), scatter 0.21 %
@@ -882,8 +882,8 @@ fn mass_rate_follows_the_burn() {
     //   1 s 0.66-2.29 % (seed 7 above 2 %); with the forced knot 0.8-1.7 %
     //   1-14 s after ignition.
     // The regressive burn: `tabulated_burn_and_a_chunk`. Asserted: 2 % from
-    // 1 s (worst 1.45 %, a 2σ draw of the bound's 0.53 % and the
-    // noise-free 0.13 %) and from 6 s.
+    // 1 s (worst 1.49 %, a 2σ draw of the bound's 0.53 % and the
+    // noise-free 0.04 %) and from 6 s.
     assert!(worst1[1] < 0.02, "1-DOF worst from 1 s {:.3}", worst1[1]);
     assert!(worst6[1] < 0.02, "1-DOF worst from 6 s {:.3}", worst6[1]);
 }
