@@ -1408,8 +1408,9 @@ impl RateFit {
 /// fit's estimates moved to the known side (as the mass fit has them):
 /// that fit's error wanders on its memory, shorter than the window, and
 /// in the known side it is a slow error that the fit over the window
-/// reads as M's rate and curvature (noise-free too; `tests/mode4.rs`
-/// prints the two against the bound). Their regressors are the mass
+/// reads as M's rate and curvature (noise-free too; both measured
+/// against the bound in `tests/mode4.rs`, `tabulated_burn_and_a_chunk`'s
+/// tried list). Their regressors are the mass
 /// fit's times the coupling terms' gain there (see `PitchExcitation`):
 /// on a stand without pitch they are zero, and their unknowns are held
 /// at zero.
