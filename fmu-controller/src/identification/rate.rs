@@ -15,6 +15,21 @@
 //! ([`RateFit::settled`]): the line restarts where the burn changes
 //! (burnout, a chunk), and [`Curvature`]'s correction is the line's lag.
 //!
+//! **After a step of M** (a chunk; the line's past moved by it, not
+//! restarted) the burn's rate changes too (the stand's propellant left
+//! scaled), and the line learns the new rate over its memory. Where the
+//! mass equation has no coupling terms, [`ChunkRate`] gives the rate for
+//! `LINE_SETTLED` rate memories after the step: the equation fit's model
+//! held from before it, and M's step and change of rate (C's too) fitted
+//! on the mass equation since the step's end, the step's size free (the
+//! detector's error of it, moved into a fit's past, reads as a change of
+//! rate), taken once its own standard deviation of Δ̂ is within
+//! `CHUNK_SIGMA` of the rate (the line's until then); then the line's,
+//! with its lag of the change of rate Δ̂ added back (Δ̂ times one less
+//! the line's share of a hinge, [`hinge_slope_response`]). With coupling terms their fit's estimates
+//! re-converge after the step and their coefficients step too: the
+//! line's (`tests/mode4.rs`).
+//!
 //! **Why integrated.** The equation error carries the sensor noise n as
 //! (K − Ms² + Cs)·L[n]: small at the drive tone near resonance (iωC·n̂),
 //! growing as 2Mω·ν at an offset ν from it, up to L's corner. A fit whose
@@ -381,6 +396,20 @@ fn hinge_response(tau: f64, x: f64) -> f64 {
     let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
     let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
     tau * (8.0 * f0 - 3.0 * f1) / 7.0
+}
+
+/// The fitted slope of the line of [`hinge_response`] through the unit
+/// hinge (its share of a change of rate x = `x` ago): with the same
+/// moments m = (s₁f₀ − s₀f₁)/(s₀s₂ − s₁²) = (3F₀ − 2F₁)/7, 1 for x → ∞.
+pub fn hinge_slope_response(tau: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let big_x = x / tau;
+    let j = lower_gamma_moments(big_x);
+    let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
+    let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
+    (3.0 * f0 - 2.0 * f1) / 7.0
 }
 
 /// J_k = ∫₀^X u^k e^(−u) du for k = 0..3: k!·(1 − e^(−X) Σ_{i≤k} X^i/i!)
@@ -1494,6 +1523,8 @@ struct Batch {
 /// with one constant c_q each, and the lower triangle's entries.
 const NT: usize = 9;
 const NQ: usize = 4;
+/// The mass equation's part of θ, [M, Ṁ, C, Ċ, M̈].
+const NM: usize = 5;
 const NU: usize = NT + NQ;
 const PACKED: usize = NU * (NU + 1) / 2;
 /// M̈'s index in θ, and the first of the coupling terms'.
@@ -1550,24 +1581,31 @@ fn carried(phi: &[f64], carry: f64) -> SVector<f64, 4> {
     )
 }
 
-/// The equation fit's regressors of θ from the fits' `phi` (the rate
-/// regressors carried as in [`carried`]), M̈'s L[½(σ − t_k)₊²Z''],
-/// approximately c·(L[(σ − τ)Z''] + ½c·L[Z'']), c = `carry` (zero before
-/// the knot; see [`EquationRate`]), and the coupling terms' times `gain`.
+/// [`carried`] with M̈'s regressor L[½(σ − t_k)₊²Z''], approximately
+/// c·(L[(σ − τ)Z''] + ½c·L[Z'']), c = `carry` (zero before the knot; see
+/// [`EquationRate`]).
 #[inline(always)]
-fn at_knot(phi: &[f64; NP], carry: f64, gain: f64) -> SVector<f64, NT> {
+fn carried_curving(phi: &[f64], carry: f64) -> SVector<f64, NM> {
     let curve = if carry > 0.0 {
         carry * (phi[1] + 0.5 * carry * phi[0])
     } else {
         0.0
     };
-    let m = carried(phi, carry);
+    carried(phi, carry).push(curve)
+}
+
+/// The equation fit's regressors of θ from the fits' `phi`: the mass
+/// equation's ([`carried_curving`]) and the coupling terms' (their rate
+/// regressors carried alike) times `gain`.
+#[inline(always)]
+fn at_knot(phi: &[f64; NP], carry: f64, gain: f64) -> SVector<f64, NT> {
+    let m = carried_curving(phi, carry);
     SVector::<f64, NT>::from([
         m[0],
         m[1],
         m[2],
         m[3],
-        curve,
+        m[4],
         gain * phi[4],
         gain * (phi[5] + carry * phi[4]),
         gain * phi[6],
@@ -1932,6 +1970,367 @@ impl EquationRate {
         self.solve();
         let c = (self.t - tk) * self.ratio;
         Some((self.est[1] + c * self.est[I_CURVE]) * self.rate_scale)
+    }
+}
+
+impl EquationRate {
+    /// The knot and the mass equation's part θ = [M, Ṁ, C, Ċ, M̈] of the
+    /// model chosen at the last sample (normalized; M̈ zero without the
+    /// curvature), once built at a knot.
+    pub fn model(&mut self) -> Option<(f64, SVector<f64, NM>)> {
+        let tk = self.knot?;
+        self.solve();
+        Some((tk, self.est.fixed_rows::<NM>(0).into_owned()))
+    }
+}
+
+/// One sample of the mass equation as [`ChunkRate`] keeps it: time,
+/// step, the mass fit's scaled regressors (rate regressors as recorded),
+/// the known side with the step applied so far taken out (M continuous
+/// through the chunk), the drive references.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ChunkSample {
+    t: f64,
+    h: f64,
+    phi: [f64; 4],
+    y: f64,
+    drive: [f64; 2],
+}
+
+/// Mode 4's rate after a detected step of M (a chunk): the equation fit's
+/// model from before the step (held, [`EquationRate::model`] at the
+/// latest grid time before its first sub-step), and the mass equation
+/// since the step's end t_e fitted for what changed there: M's step s
+/// and change of rate Δ (the hinge (τ − t_e)₊), C's step and change of
+/// rate, M(τ) = M_pre(τ) + s + Δ·(τ − t_e)₊. The residual of the held
+/// model ε = y − φᵀθ_pre (y with the detected step taken out: the
+/// detector's corrections of the samples since it, L's free response of
+/// it included) is demodulated at the drive and integrated from
+/// `CHUNK_SKIP` after t_e as the equation fit's, R_q = ∫ζ_q ε, and fitted
+/// by least squares with uniform weights as [s, Δ, δC, δĊ]ᵀ∫ζ_q x + c_q
+/// (c_q the noise where the integrals start). The rate is the held
+/// model's at the present plus Δ̂. The step's size is free (the
+/// detector's error of it, a few kg, read as a hinge over a second of
+/// data, is percents of the rate), and the step's shape is not needed
+/// (the samples from t_e + `CHUNK_SKIP` on).
+///
+/// **Resolved.** Δ̂ over the first tenths of a second scatters by many
+/// times Δ (the hinge's variance falls as the span's cube), so the rate
+/// is given only once Δ̂'s standard deviation σ_Δ = √(S·(G⁻¹)_ΔΔ) (G the
+/// normal equations above) is below `CHUNK_SIGMA` of the held model's
+/// rate, and from then on (its span only grows). S, the density of the
+/// fit's residual at the scale of the span, is measured: the residual's
+/// density grows with the batch it is averaged over (as the equation
+/// fit's, see [`EquationRate`]), so its batch means over an eighth of
+/// the data since t_e + `CHUNK_SKIP` ([`chunk_density`]), S = B·RSS/(n −
+/// 6) over the n = 16 batch rows (two per batch: 10 degrees of freedom).
+/// It is measured once the detector has ended its re-estimates of the
+/// step (`change_point::REFINE` after its detection): before, the step
+/// and the corrections of the samples move with every re-estimate and
+/// the fit is rebuilt, and the unknowns absorb the model's misfit of them
+/// where the residuals do not show it (noise-free 0.1 s after t_e: σ_Δ
+/// 0.6 kg/s, Δ̂ 14 kg/s off).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ChunkRate {
+    samples: VecDeque<ChunkSample>,
+    /// The equation fit's models at grid times: (t, knot, θ).
+    models: VecDeque<(f64, f64, SVector<f64, NM>)>,
+    next_model: f64,
+    /// The detected step so far (normalized), and the earliest sub-step
+    /// of the last, s.
+    step: f64,
+    first: f64,
+    /// The detection of the last step, s.
+    detected: f64,
+    /// Rate-to-value scale ratio of the unknowns, 1/s; Ṁ's scale, kg/s.
+    ratio: f64,
+    rate_scale: f64,
+    post: Option<ChunkPost>,
+}
+
+/// The fit after the step (see [`ChunkRate`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ChunkPost {
+    /// The step's end, the start of the data, the held model's knot and θ.
+    t_e: f64,
+    t_s: f64,
+    tk: f64,
+    theta: SVector<f64, NM>,
+    /// The integrals of the columns and of the residual.
+    a: [SVector<f64, CHUNK_NX>; 2],
+    r: [f64; 2],
+    /// The normal equations of [s, Δ, δC, δĊ, c_sin, c_cos] (uniform
+    /// weights).
+    g: SMatrix<f64, CHUNK_NU, CHUNK_NU>,
+    b: SVector<f64, CHUNK_NU>,
+    t: f64,
+    /// The step's detection, s: the density is measured from
+    /// `change_point::REFINE` after it.
+    t_detect: f64,
+    /// The open fine batch (Σh, Σh·A_q, Σh·R_q) and the closed ones' means
+    /// (A_q, R_q), kept until the fit is resolved.
+    open: (f64, [SVector<f64, CHUNK_NX>; 2], [f64; 2]),
+    fine: Vec<([SVector<f64, CHUNK_NX>; 2], [f64; 2])>,
+    /// Whether σ_Δ has been below `CHUNK_SIGMA` of the rate.
+    resolved: bool,
+}
+
+const CHUNK_NX: usize = 4;
+const CHUNK_NU: usize = CHUNK_NX + 2;
+/// Time after the step's end from which the data are fitted, s.
+pub const CHUNK_SKIP: f64 = 0.05;
+/// Time the samples and models are kept, s (the step's earliest sub-step
+/// is at most `change_point::LAG_MAX` and a few grid steps before its
+/// detection, re-estimated for `change_point::REFINE` after it).
+const CHUNK_KEEP: f64 = 0.6;
+const CHUNK_MODEL_EVERY: f64 = 0.01;
+/// σ_Δ relative to the rate below which [`ChunkRate`]'s rate is given: a
+/// third of the 2 % band (an excursion of 3σ within it), as the
+/// growing quadratic's ([`GROWING_SIGMA`]). Taken where σ_Δ is about the
+/// lag it replaces (the line's, of Δ itself) it would trade that bias for
+/// a scatter whose excursions are three times it.
+pub const CHUNK_SIGMA: f64 = GROWING_SIGMA;
+/// The fine batches the density's batches are built of, s (its
+/// batches' resolution).
+const CHUNK_FINE: f64 = 0.005;
+/// Batches of the density per span of the data.
+const CHUNK_BATCHES: f64 = 8.0;
+
+/// The density S of the residuals e = R̄ − Āᵀx − c of the fine batches'
+/// means `fine` (A_q, R_q) with the solution `x`: their means over
+/// batches of `CHUNK_BATCHES`-th of the span (whole fine batches, counted
+/// from the latest), S = B·Σe²/(n − `CHUNK_NU`) over the n batch rows;
+/// None without degrees of freedom.
+fn chunk_density(
+    fine: &[([SVector<f64, CHUNK_NX>; 2], [f64; 2])],
+    x: &SVector<f64, CHUNK_NU>,
+) -> Option<f64> {
+    let per = ((fine.len() as f64 / CHUNK_BATCHES).floor() as usize).max(1);
+    let theta = x.fixed_rows::<CHUNK_NX>(0);
+    let (mut ss, mut n) = (0.0, 0usize);
+    for batch in fine.rchunks_exact(per) {
+        for k in 0..2 {
+            let e = batch
+                .iter()
+                .map(|(a, r)| r[k] - a[k].dot(&theta) - x[CHUNK_NX + k])
+                .sum::<f64>()
+                / per as f64;
+            ss += e * e;
+            n += 1;
+        }
+    }
+    let dof = n.checked_sub(CHUNK_NU).filter(|&d| d > 0)? as f64;
+    Some(per as f64 * CHUNK_FINE * ss / dof)
+}
+
+impl ChunkPost {
+    #[inline(always)]
+    fn add(&mut self, s: &ChunkSample, ratio: f64) {
+        if s.t < self.t_s - 0.5 * s.h {
+            return;
+        }
+        let p = &s.phi;
+        let pred = carried_curving(p, (s.t - self.tk) * ratio).dot(&self.theta);
+        let eps = s.y - pred;
+        let c = (s.t - self.t_e) * ratio;
+        let x = SVector::<f64, CHUNK_NX>::new(p[0], p[1] + c * p[0], p[2], p[3] + c * p[2]);
+        for k in 0..2 {
+            self.a[k] += x * (s.h * s.drive[k]);
+            self.r[k] += s.h * s.drive[k] * eps;
+            let mut row = SVector::<f64, CHUNK_NU>::zeros();
+            row.fixed_rows_mut::<CHUNK_NX>(0).copy_from(&self.a[k]);
+            row[CHUNK_NX + k] = 1.0;
+            self.g += row * row.transpose() * s.h;
+            self.b += row * (s.h * self.r[k]);
+        }
+        self.t = s.t;
+        if self.resolved {
+            return;
+        }
+        self.open.0 += s.h;
+        for k in 0..2 {
+            self.open.1[k] += self.a[k] * s.h;
+            self.open.2[k] += self.r[k] * s.h;
+        }
+        if self.open.0 > CHUNK_FINE - 0.5 * s.h {
+            let (n, a, r) =
+                std::mem::replace(&mut self.open, (0.0, [SVector::zeros(); 2], [0.0; 2]));
+            self.fine.push((a.map(|a| a / n), r.map(|r| r / n)));
+            if s.t >= self.t_detect + change_point::REFINE - 0.5 * s.h {
+                self.resolve(ratio);
+            }
+        }
+    }
+
+    /// Whether σ_Δ is below `CHUNK_SIGMA` of the held model's rate (see
+    /// [`ChunkRate`]); latched, the fine batches then let go.
+    fn resolve(&mut self, ratio: f64) {
+        let Some((x, var)) = self.solution() else {
+            return;
+        };
+        let Some(density) = chunk_density(&self.fine, &x) else {
+            return;
+        };
+        let held = self.theta[1] + (self.t - self.tk) * ratio * self.theta[I_CURVE];
+        if density * var < (CHUNK_SIGMA * held).powi(2) {
+            self.resolved = true;
+            self.fine = Vec::new();
+        }
+    }
+
+    /// The least squares of [s, Δ, δC, δĊ, c_sin, c_cos] and (G⁻¹)_ΔΔ (G
+    /// scaled to a unit diagonal to solve).
+    fn solution(&self) -> Option<(SVector<f64, CHUNK_NU>, f64)> {
+        let d = self
+            .g
+            .diagonal()
+            .map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
+        if d.iter().any(|&x| x == 0.0) {
+            return None;
+        }
+        let m = SMatrix::<f64, CHUNK_NU, CHUNK_NU>::from_fn(|i, j| self.g[(i, j)] * d[i] * d[j]);
+        let chol = m.cholesky()?;
+        let x = chol.solve(&self.b.component_mul(&d)).component_mul(&d);
+        let mut e = SVector::<f64, CHUNK_NU>::zeros();
+        e[1] = 1.0;
+        Some((x, chol.solve(&e)[1] * d[1] * d[1]))
+    }
+
+    /// Δ̂ (normalized), once the data resolve it (see [`ChunkRate`]).
+    fn change_of_rate(&self) -> Option<f64> {
+        if !self.resolved {
+            return None;
+        }
+        Some(self.solution()?.0[1])
+    }
+}
+
+impl ChunkRate {
+    /// `memory`: the mass fit's (the ratio of the parameters' scales);
+    /// `mass_scale`: its mass scale, kg.
+    pub fn new(memory: f64, mass_scale: f64) -> Self {
+        ChunkRate {
+            samples: VecDeque::new(),
+            models: VecDeque::new(),
+            next_model: f64::NEG_INFINITY,
+            step: 0.0,
+            first: f64::NEG_INFINITY,
+            detected: f64::NEG_INFINITY,
+            ratio: 1.0 / memory,
+            rate_scale: mass_scale / memory,
+            post: None,
+        }
+    }
+
+    /// Keeps the sample of the step that ends at `t` (as the equation fit
+    /// takes it) and, at grid times, the equation fit's model.
+    #[inline(always)]
+    pub fn absorb(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, 4>,
+        y: f64,
+        drive: &[f64],
+        eq: &mut EquationRate,
+    ) {
+        let s = ChunkSample {
+            t,
+            h,
+            phi: [phi[0], phi[1], phi[2], phi[3]],
+            y: y - self.step * phi[0],
+            drive: [drive[0], drive[1]],
+        };
+        if let Some(post) = &mut self.post {
+            post.add(&s, self.ratio);
+        }
+        self.samples.push_back(s);
+        while self.samples.front().is_some_and(|s| s.t < t - CHUNK_KEEP) {
+            self.samples.pop_front();
+        }
+        if t >= self.next_model - 0.5 * h {
+            self.next_model = t + CHUNK_MODEL_EVERY;
+            if let Some((tk, theta)) = eq.model() {
+                self.models.push_back((t, tk, theta));
+            }
+            while self.models.front().is_some_and(|m| m.0 < t - CHUNK_KEEP) {
+                self.models.pop_front();
+            }
+        }
+    }
+
+    /// A step of M (normalized) detected or re-estimated: the samples
+    /// since `t_first` corrected by `y` (the detector's corrections of
+    /// them), `total` the change of the step, `t_end` the last sub-step
+    /// of the step as now estimated; the fit rebuilt from the kept
+    /// samples.
+    pub fn step(&mut self, t_first: f64, y: &[f64], total: f64, t_end: f64) {
+        for (s, dy) in self.samples.iter_mut().filter(|s| s.t > t_first).zip(y) {
+            s.y += dy;
+        }
+        self.step += total;
+        // The step's earliest sub-step and its detection over its
+        // re-estimates (a step starting after the fit's data is another
+        // one).
+        let now = self.samples.back().map_or(t_end, |s| s.t);
+        (self.first, self.detected) = match &self.post {
+            Some(p) if t_first <= p.t_s => (self.first.min(t_first), self.detected),
+            _ => (t_first, now),
+        };
+        let first = self.first;
+        let held = self
+            .models
+            .iter()
+            .rev()
+            .find(|m| m.0 < first - 0.5 * CHUNK_MODEL_EVERY);
+        let Some(&(_, tk, theta)) = held else {
+            self.post = None;
+            return;
+        };
+        let mut post = ChunkPost {
+            t_e: t_end,
+            t_s: t_end + CHUNK_SKIP,
+            tk,
+            theta,
+            a: [SVector::zeros(); 2],
+            r: [0.0; 2],
+            g: SMatrix::zeros(),
+            b: SVector::zeros(),
+            t: t_end,
+            t_detect: self.detected,
+            open: (0.0, [SVector::zeros(); 2], [0.0; 2]),
+            fine: Vec::new(),
+            resolved: false,
+        };
+        for s in &self.samples {
+            post.add(s, self.ratio);
+        }
+        self.post = Some(post);
+    }
+
+    /// No fit after the step (the step's rate left to the line).
+    pub fn forget(&mut self) {
+        self.post = None;
+    }
+
+    /// The time since the step's end of a fit after it, resolved or not,
+    /// s.
+    pub fn since(&self) -> Option<f64> {
+        self.post.as_ref().map(|p| p.t - p.t_e)
+    }
+
+    /// The rate at the last sample and Δ̂, kg/s, and the time since the
+    /// step's end, s, once the fit resolves Δ (see [`ChunkRate`]).
+    pub fn rate(&self) -> Option<(f64, f64, f64)> {
+        let post = self.post.as_ref()?;
+        let delta = post.change_of_rate()?;
+        let c = (post.t - post.tk) * self.ratio;
+        let held = post.theta[1] + c * post.theta[I_CURVE];
+        Some((
+            (held + delta) * self.rate_scale,
+            delta * self.rate_scale,
+            post.t - post.t_e,
+        ))
     }
 }
 
@@ -2392,6 +2791,38 @@ mod tests {
     }
 
     #[test]
+    fn hinge_slope_closed_form_matches_the_integral() {
+        // The fitted slope (s₁f₀ − s₀f₁)/(s₀s₂ − s₁²) by the same midpoint
+        // integration; 0 at the hinge, 1 far past the window.
+        let numerical = |tau: f64, x: f64| {
+            let n = 60000;
+            let da = 30.0 * tau / n as f64;
+            let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in 0..n {
+                let a = (i as f64 + 0.5) * da;
+                let w = (1.0 + a / tau) * (-a / tau).exp() * da;
+                let f = (x - a).max(0.0);
+                s0 += w;
+                s1 += w * a;
+                s2 += w * a * a;
+                f0 += w * f;
+                f1 += w * a * f;
+            }
+            (s1 * f0 - s0 * f1) / (s0 * s2 - s1 * s1)
+        };
+        let mut worst = 0.0f64;
+        for tau in [0.24, 1.2] {
+            for x in [1e-3, 0.1, 0.5, 1.0, 3.0, 4.744, 10.0].map(|r| r * tau) {
+                worst = worst.max((hinge_slope_response(tau, x) - numerical(tau, x)).abs());
+            }
+        }
+        println!("hinge slope: closed form against the integral, worst |Δ| {worst:.1e}");
+        assert!(worst < 1e-6);
+        assert_eq!(hinge_slope_response(1.2, 0.0), 0.0);
+        assert!((hinge_slope_response(1.2, 40.0 * 1.2) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn quadratic_fit_is_exact_on_a_quadratic_and_moves_with_a_step() {
         // y = 3 − 40τ + ½·1.9τ² sampled every 1 ms over 20 memories: the
         // fit's M̈ is the quadratic's to the rounding of the moments'
@@ -2597,5 +3028,56 @@ mod tests {
             // L's memory of the input before the knot.
             assert!(recorded > 1e-2, "regressor {j}: recorded {recorded:.2e}");
         }
+    }
+
+    #[test]
+    fn chunk_density_measures_a_white_residual() {
+        // Fine batches of R_q = A_qᵀx + c_q + w over 0.8 s, A_q smooth
+        // over the span, w the means over `CHUNK_FINE` of a white noise of
+        // density S (variance S/CHUNK_FINE), x fitted by least squares on
+        // the fine batches: the mean of the density over 400 draws within
+        // 8 % of S: 3σ of the mean (each draw has 10 degrees of freedom,
+        // the mean's σ √(2/10/400) = 2.2 %) and the estimator's own bias,
+        // +3.6 % over 8000 draws (the fit's six directions are not wholly
+        // in the space of the 16 batch rows: fewer than six are taken out
+        // of them; conservative).
+        let s_true = 2.0e-6;
+        let n_fine = 160;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x_true = SVector::<f64, CHUNK_NU>::from_column_slice(&[0.3, -1.2, 0.7, 2.0, 0.1, -0.4]);
+        let draws = 400;
+        let mut mean = 0.0;
+        for _ in 0..draws {
+            let mut fine = Vec::with_capacity(n_fine);
+            let mut g = SMatrix::<f64, CHUNK_NU, CHUNK_NU>::zeros();
+            let mut b = SVector::<f64, CHUNK_NU>::zeros();
+            for i in 0..n_fine {
+                let tau = (i as f64 + 0.5) / n_fine as f64;
+                let mut a = [SVector::<f64, CHUNK_NX>::zeros(); 2];
+                let mut r = [0.0; 2];
+                for k in 0..2 {
+                    let phase = 2.0 * PI * tau + k as f64;
+                    a[k] = SVector::<f64, CHUNK_NX>::new(tau, tau * tau, phase.sin(), tau.powi(3));
+                    let mut row = SVector::<f64, CHUNK_NU>::zeros();
+                    row.fixed_rows_mut::<CHUNK_NX>(0).copy_from(&a[k]);
+                    row[CHUNK_NX + k] = 1.0;
+                    let (u1, u2) = (uniform().max(1e-300), uniform());
+                    let w = (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos();
+                    r[k] = row.dot(&x_true) + w * (s_true / CHUNK_FINE).sqrt();
+                    g += row * row.transpose();
+                    b += row * r[k];
+                }
+                fine.push((a, r));
+            }
+            let x = g.cholesky().expect("full rank").solve(&b);
+            mean += chunk_density(&fine, &x).expect("degrees of freedom") / draws as f64;
+        }
+        assert!((mean / s_true - 1.0).abs() < 0.08, "{}", mean / s_true);
     }
 }
