@@ -1877,17 +1877,19 @@ impl EquationRate {
         });
         let m = SMatrix::<f64, NU, NU>::from_fn(|i, j| g[(order(i), order(j))] * d[i] * d[j]);
         let rd = SVector::<f64, NU>::from_fn(|i, _| r[order(i)] * d[i]);
-        let solved = m.cholesky().and_then(|c| {
-            let l = c.l();
-            let z = l.solve_lower_triangular(&rd)?;
-            let with = l.tr_solve_lower_triangular(&z)?;
-            let z0 = z.fixed_rows::<{ NU - 1 }>(0).into_owned();
-            let l0 = l.fixed_view::<{ NU - 1 }, { NU - 1 }>(0, 0).into_owned();
-            let without = l0.tr_solve_lower_triangular(&z0)?;
-            Some((with, without, z[NU - 1] * z[NU - 1]))
-        });
+        // (The factor's lower triangle read in place: the triangular
+        // solves use no other entries.)
         self.solved = true;
-        let Some((with, without, drop)) = solved else {
+        let Some(c) = m.cholesky() else {
+            self.f_curve = 0.0;
+            return;
+        };
+        let l = c.l_dirty();
+        let solved = l.solve_lower_triangular(&rd).and_then(|z| {
+            let with = l.tr_solve_lower_triangular(&z)?;
+            Some((z, with))
+        });
+        let Some((z, with)) = solved else {
             self.f_curve = 0.0;
             return;
         };
@@ -1897,13 +1899,17 @@ impl EquationRate {
         self.f_curve = match self.batch_variance {
             Some((v, nu)) if v > 0.0 => {
                 self.f_critical = t_quantile(CURVE_Z, nu).powi(2);
-                drop * self.scale / (self.batch * v)
+                z[NU - 1] * z[NU - 1] * self.scale / (self.batch * v)
             }
             _ => 0.0,
         };
         if self.f_curve > self.f_critical {
             self.est = self.full;
-        } else {
+            return;
+        }
+        let l0 = l.fixed_view::<{ NU - 1 }, { NU - 1 }>(0, 0);
+        let z0 = z.fixed_rows::<{ NU - 1 }>(0);
+        if let Some(without) = l0.tr_solve_lower_triangular(&z0) {
             self.est[I_CURVE] = 0.0;
             for i in 0..NU - 1 {
                 self.est[order(i)] = without[i] * d[i];
