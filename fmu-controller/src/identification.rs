@@ -1816,7 +1816,7 @@ impl MassEstimator {
             settle_time: 10.0 / wh,
             change: change_point::StepDetector::new(cfg.memory),
             knot: rate::Knot::new(cfg.memory, scale),
-            rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0),
+            rate_eq: rate::EquationRate::new(cfg.memory, cfg.memory * RATE_MEMORY_RATIO, m0, wc),
             curvature: rate::Curvature::new(
                 cfg.memory * CURVATURE_MEMORY_RATIO,
                 cfg.memory * COUPLING_MEMORY_RATIO,
@@ -1930,12 +1930,25 @@ impl MassEstimator {
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
-        self.rate_eq.absorb(t1, h, &phi_m, y_m, drive);
+        self.rate_eq
+            .absorb(t1, h, &phi, y, coupling_gain, &s.reference);
         self.chunk_rate
             .absorb(t1, h, &phi_m, y_m, drive, &mut self.rate_eq);
         let (f, z) = (&self.filters, s.z);
-        self.knot
-            .record(t1, h, &phi, y, y_m, &s.reference, phase, forget, f, dt, z);
+        self.knot.record(
+            t1,
+            h,
+            &phi,
+            y,
+            y_m,
+            coupling_gain,
+            &s.reference,
+            phase,
+            forget,
+            f,
+            dt,
+            z,
+        );
         let armed = self.rate_started;
         let ch = &mut self.change;
         let (f, sm) = (&self.filters, self.scale[I_M]);
@@ -1976,10 +1989,7 @@ impl MassEstimator {
             Some(age) => {
                 let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
                 let e = &mut self.rate_eq;
-                if self
-                    .knot
-                    .refit(age, c, m, r, e, self.cfg.memory, coupling_gain)
-                {
+                if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
                     self.curvature.restart();
                 }
                 *self.coupling.estimate().0
