@@ -1932,8 +1932,9 @@ impl MassEstimator {
         self.mass.absorb(h, &phi_m, y_m, drive, phase);
         self.rate_eq
             .absorb(t1, h, &phi, y, coupling_gain, &s.reference);
+        let keep = coupling_gain == 0.0;
         self.chunk_rate
-            .absorb(t1, h, &phi_m, y_m, drive, &mut self.rate_eq);
+            .absorb(t1, h, &phi_m, y_m, drive, &mut self.rate_eq, keep);
         let (f, z) = (&self.filters, s.z);
         self.knot.record(
             t1,

@@ -2229,8 +2229,11 @@ impl ChunkRate {
     }
 
     /// Keeps the sample of the step that ends at `t` (as the equation fit
-    /// takes it) and, at grid times, the equation fit's model.
+    /// takes it) and, at grid times, the equation fit's model, while
+    /// `keep` (the mass equation without coupling terms, where a step
+    /// uses them); otherwise lets them go (a fit after a step goes on).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn absorb(
         &mut self,
         t: f64,
@@ -2239,6 +2242,7 @@ impl ChunkRate {
         y: f64,
         drive: &[f64],
         eq: &mut EquationRate,
+        keep: bool,
     ) {
         let s = ChunkSample {
             t,
@@ -2249,6 +2253,12 @@ impl ChunkRate {
         };
         if let Some(post) = &mut self.post {
             post.add(&s, self.ratio);
+        }
+        if !keep {
+            self.samples.clear();
+            self.models.clear();
+            self.next_model = f64::NEG_INFINITY;
+            return;
         }
         self.samples.push_back(s);
         while self.samples.front().is_some_and(|s| s.t < t - CHUNK_KEEP) {
