@@ -207,17 +207,7 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
     // 1 − y/(k(k+1))·(…) nested, innermost first.
     let y = x * x;
     #[cfg(not(target_arch = "x86_64"))]
-    return {
-        let nest = |ks: &[f64]| {
-            ks.iter()
-                .rev()
-                .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
-        };
-        (
-            x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
-            nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
-        )
-    };
+    return sin_cos_nested(x, y);
     // The two nests side by side in one SSE2 register, sin's in the low
     // lane with a first step of coefficient 0 (1 − y·0·1 = 1: it starts
     // from 1 as the fold does), each lane the fold's operations.
@@ -245,6 +235,22 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
         let cos = _mm_cvtsd_f64(_mm_unpackhi_pd(acc, acc));
         (x * sin, cos)
     }
+}
+
+/// [`sin_cos_small`]'s polynomials as two folds (y = x²): the
+/// operations its SSE2 lanes do, one nest at a time.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+#[inline(always)]
+fn sin_cos_nested(x: f64, y: f64) -> (f64, f64) {
+    let nest = |ks: &[f64]| {
+        ks.iter()
+            .rev()
+            .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
+    };
+    (
+        x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
+        nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
+    )
 }
 
 /// Longest history kept (points), a guard against a stalled drive.
@@ -550,18 +556,7 @@ mod tests {
     /// The nests side by side give the fold's numbers bit for bit.
     #[test]
     fn sin_cos_small_gives_the_folds_bits() {
-        let fold = |x: f64| {
-            let y = x * x;
-            let nest = |ks: &[f64]| {
-                ks.iter()
-                    .rev()
-                    .fold(1.0, |acc, k| 1.0 - y * (1.0 / (k * (k + 1.0))) * acc)
-            };
-            (
-                x * nest(&[2.0, 4.0, 6.0, 8.0, 10.0]),
-                nest(&[1.0, 3.0, 5.0, 7.0, 9.0, 11.0]),
-            )
-        };
+        let fold = |x: f64| sin_cos_nested(x, x * x);
         for k in -100_000..=100_000 {
             let x = 0.125 * f64::from(k) / 100_000.0;
             let ((s, c), (fs, fc)) = (sin_cos_small(x), fold(x));

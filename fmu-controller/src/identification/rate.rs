@@ -2766,22 +2766,26 @@ impl Quadratic {
 mod tests {
     use super::*;
 
-    /// The hinge response by midpoint integration of the window over 30
-    /// memories (its moments and the hinge's, then the line's value).
-    fn hinge_response_numerical(tau: f64, x: f64) -> f64 {
+    /// The window's moments s₀, s₁, s₂ over ages a and the hinge's
+    /// (x − a)₊ moments f₀, f₁, by midpoint integration over 30 memories.
+    fn hinge_moments(tau: f64, x: f64) -> [f64; 5] {
         let n = 60000;
         let da = 30.0 * tau / n as f64;
-        let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut m = [0.0; 5];
         for i in 0..n {
             let a = (i as f64 + 0.5) * da;
             let w = (1.0 + a / tau) * (-a / tau).exp() * da;
             let f = (x - a).max(0.0);
-            s0 += w;
-            s1 += w * a;
-            s2 += w * a * a;
-            f0 += w * f;
-            f1 += w * a * f;
+            for (m, v) in m.iter_mut().zip([w, w * a, w * a * a, w * f, w * a * f]) {
+                *m += v;
+            }
         }
+        m
+    }
+
+    /// The hinge response by [`hinge_moments`]: the fitted line's value.
+    fn hinge_response_numerical(tau: f64, x: f64) -> f64 {
+        let [s0, s1, s2, f0, f1] = hinge_moments(tau, x);
         (s2 * f0 - s1 * f1) / (s0 * s2 - s1 * s1)
     }
 
@@ -2811,19 +2815,7 @@ mod tests {
         // The fitted slope (s₁f₀ − s₀f₁)/(s₀s₂ − s₁²) by the same midpoint
         // integration; 0 at the hinge, 1 far past the window.
         let numerical = |tau: f64, x: f64| {
-            let n = 60000;
-            let da = 30.0 * tau / n as f64;
-            let (mut s0, mut s1, mut s2, mut f0, mut f1) = (0.0, 0.0, 0.0, 0.0, 0.0);
-            for i in 0..n {
-                let a = (i as f64 + 0.5) * da;
-                let w = (1.0 + a / tau) * (-a / tau).exp() * da;
-                let f = (x - a).max(0.0);
-                s0 += w;
-                s1 += w * a;
-                s2 += w * a * a;
-                f0 += w * f;
-                f1 += w * a * f;
-            }
+            let [s0, s1, s2, f0, f1] = hinge_moments(tau, x);
             (s1 * f0 - s0 * f1) / (s0 * s2 - s1 * s1)
         };
         let mut worst = 0.0f64;
