@@ -1229,14 +1229,23 @@ impl LateSums {
         };
         let [z, tz, p, tp] = start.states.map(SVector::<f64, 6>::from);
         let b = SVector::<f64, 6>::from_fn(|i, _| bank.ss.b[i] * start.z);
-        for [r2, r3, r4] in free.iter().take(samples.len() - k - 1) {
-            let d = [
-                r4.dot(&tz) - 2.0 * r3.dot(&z) - r2.dot(&b),
-                r3.dot(&tz) - r2.dot(&z),
-                r2.dot(&tp),
-                r3.dot(&tp) - r2.dot(&p),
-            ];
-            post.push(std::array::from_fn(|i| knot.scale[2 * i + 1] * d[i]));
+        // The corrections d = [r₄·tz − 2 r₃·z − r₂·b, r₃·tz − r₂·z, r₂·tp,
+        // r₃·tp − r₂·p], the dot products summed as `Matrix::dot` sums them
+        // (from zero, in index order) four to a lane: r₂ with
+        // [b, z, tp, p], r₃ with [z, tz, 0, tp] (the same numbers).
+        let with_r2: [[f64; 4]; 6] = std::array::from_fn(|i| [b[i], z[i], tp[i], p[i]]);
+        let with_r3: [[f64; 4]; 6] = std::array::from_fn(|i| [z[i], tz[i], 0.0, tp[i]]);
+        let scale: [f64; 4] = std::array::from_fn(|q| knot.scale[2 * q + 1]);
+        post.resize(free.len().min(samples.len() - k - 1), [0.0; 4]);
+        for (c, [r2, r3, r4]) in post.iter_mut().zip(free) {
+            let (mut a, mut e, mut r4_tz) = ([0.0; 4], [0.0; 4], 0.0);
+            for i in 0..6 {
+                a = std::array::from_fn(|q| a[q] + r2[i] * with_r2[i][q]);
+                e = std::array::from_fn(|q| e[q] + r3[i] * with_r3[i][q]);
+                r4_tz += r4[i] * tz[i];
+            }
+            let d = [r4_tz - 2.0 * e[0] - a[0], e[1] - a[1], a[2], e[3] - a[3]];
+            *c = std::array::from_fn(|q| scale[q] * d[q]);
         }
     }
 
@@ -1304,13 +1313,25 @@ impl LateSums {
                 continue;
             }
             // After the knot: the recorded rows less the corrections.
+            // (The rate entries apart, each one's operations as they
+            // come: the same numbers, in lanes.)
             let (mut p, y) = self.rows[b];
-            for i in f..=l.min(m - 1) {
-                let (s, c) = (&samples[i], &post[i - k - 1]);
-                for (p, r) in p.iter_mut().zip(&s.reference) {
-                    for (q, c) in c.iter().enumerate() {
-                        p[2 * q + 1] -= c * r;
-                    }
+            let mut rates: [[f64; 4]; 4] = std::array::from_fn(|q| p.map(|p| p[2 * q + 1]));
+            let corrections = &post[f - k - 1..=l.min(m - 1) - k - 1];
+            let (front, back) = samples.as_slices();
+            let (front, back) = match front.get(f..) {
+                Some(front) => (front, back),
+                None => (&[][..], &back[f - front.len()..]),
+            };
+            for (s, c) in front.iter().chain(back).zip(corrections) {
+                let r = s.reference;
+                for (rates, c) in rates.iter_mut().zip(c) {
+                    *rates = std::array::from_fn(|j| rates[j] - c * r[j]);
+                }
+            }
+            for (q, rates) in rates.into_iter().enumerate() {
+                for (p, rate) in p.iter_mut().zip(rates) {
+                    p[2 * q + 1] = rate;
                 }
             }
             for (p, y) in p.iter().zip(y) {
