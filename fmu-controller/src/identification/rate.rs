@@ -912,29 +912,6 @@ impl Knot {
         least_squares(&g, &r, ee).map_or(f64::INFINITY, |(_, rss)| rss)
     }
 
-    /// The least sum of squares of the coupling fit's equation over the
-    /// kept samples from the time `from` to the present `t` with the
-    /// regressors `knotted`: all its NP unknowns fitted, its known side
-    /// L[F − KZ], the residuals demodulated at both tones over half drive
-    /// cycles (4 equations a half cycle); the sum and the half cycles.
-    fn residual_coupled(&self, knotted: &[[f64; NP]], t: f64, from: f64) -> (f64, usize) {
-        let (mut ata, mut atb, mut btb) = (SMatrix::<f64, NP, NP>::zeros(), SVector::zeros(), 0.0);
-        let mut first = None::<usize>;
-        let mut batches = 0;
-        for (i, s) in self.samples.iter().enumerate().filter(|(_, s)| s.t >= from) {
-            let f = *first.get_or_insert(i);
-            if (s.phase - self.samples[f].phase).rem_euclid(2.0 * PI) > PI {
-                self.accumulate(f, i, t, |i| knotted[i], &mut ata, &mut atb, &mut btb);
-                batches += 1;
-                first = None;
-            }
-        }
-        match ata.cholesky() {
-            Some(c) => (btb - atb.dot(&c.solve(&atb)), batches),
-            None => (f64::INFINITY, batches),
-        }
-    }
-
     /// The rate regressors' carry ratios (0 at the values').
     fn ratios(&self) -> [f64; NP] {
         std::array::from_fn(|i| {
@@ -946,7 +923,7 @@ impl Knot {
         })
     }
 
-    /// Adds to the normal equations of [`Knot::residual_coupled`] the
+    /// Adds to the normal equations of [`LateSums::residual_coupled`] the
     /// half-cycle batch of the samples `f..=l` with the regressors `phi`.
     #[allow(clippy::too_many_arguments)]
     fn accumulate(
@@ -959,12 +936,7 @@ impl Knot {
         atb: &mut SVector<f64, NP>,
         btb: &mut f64,
     ) {
-        let (p, y) = self.rows(f, l, t, phi);
-        for j in 0..4 {
-            *ata += p[j] * p[j].transpose();
-            *atb += p[j] * y[j];
-            *btb += y[j] * y[j];
-        }
+        add_rows(&self.rows(f, l, t, phi), ata, atb, btb);
     }
 
     /// The demodulated rows and known sides of the half-cycle batch of
@@ -998,7 +970,7 @@ impl Knot {
 
     /// The knot sought after the fact, where the test ends without one
     /// (the burn found under way): the least squares of the coupling fit's
-    /// equation ([`Knot::residual_coupled`]) over the kept samples for
+    /// equation ([`LateSums::residual_coupled`]) over the kept samples for
     /// candidates every `LATE_GRID` from `LATE_SPAN` back to
     /// `KNOT_LAG_MIN` back, then in the stages `LATE_STAGES` ever finer
     /// around the best so far, down to every `REFINE_STEP`. The knot if
@@ -1036,8 +1008,7 @@ impl Knot {
         let (_, (k, s_k)) = finer((0, best), span, &LATE_STAGES, |j| {
             candidate(tc + j as f64 * REFINE_STEP)
         });
-        let recorded: Vec<[f64; NP]> = self.samples.iter().map(|s| s.phi).collect();
-        let (s_0, batches) = self.residual_coupled(&recorded, t, from);
+        let (s_0, batches) = sums.residual_coupled();
         let variance = s_k / ((4 * batches).saturating_sub(NP).max(1) as f64);
         (s_0 - s_k > KNOT_Z * KNOT_Z * variance).then(|| self.samples[k].t)
     }
@@ -1068,7 +1039,23 @@ fn finer(
     found
 }
 
-/// [`Knot::residual_coupled`] for [`Knot::late_knot`]'s candidates from
+/// Adds a half-cycle batch's demodulated rows and known sides to the
+/// normal equations.
+#[inline(always)]
+fn add_rows(
+    (p, y): &([SVector<f64, NP>; 4], [f64; 4]),
+    ata: &mut SMatrix<f64, NP, NP>,
+    atb: &mut SVector<f64, NP>,
+    btb: &mut f64,
+) {
+    for j in 0..4 {
+        *ata += p[j] * p[j].transpose();
+        *atb += p[j] * y[j];
+        *btb += y[j] * y[j];
+    }
+}
+
+/// [`LateSums::residual_coupled`] for [`Knot::late_knot`]'s candidates from
 /// per-batch sums. Before the knot t_k a sample's rate regressors carried
 /// to the present t are (t_k − t)·ratio·φ_value, linear in t_k: a half
 /// cycle's demodulated rows are a + (t_k − t)·c, its normal equations
@@ -1169,10 +1156,14 @@ impl LateSums {
             }
             pre.push(n);
         }
+        let rows: Vec<_> = batches
+            .iter()
+            .map(|&(f, l)| knot.rows(f, l, t, |i| samples[i].phi))
+            .collect();
         let mut rec = vec![(SMatrix::zeros(), SVector::zeros(), 0.0); batches.len() + 1];
-        for (b, &(f, l)) in batches.iter().enumerate().rev() {
+        for (b, rows) in rows.iter().enumerate().rev() {
             let (mut ata, mut atb, mut btb) = rec[b + 1];
-            knot.accumulate(f, l, t, |i| samples[i].phi, &mut ata, &mut atb, &mut btb);
+            add_rows(rows, &mut ata, &mut atb, &mut btb);
             rec[b] = (ata, atb, btb);
         }
         let free = knot.bank.as_ref().and_then(|bank| {
@@ -1198,16 +1189,28 @@ impl LateSums {
             }
             Some(free)
         });
-        let rows = batches
-            .iter()
-            .map(|&(f, l)| knot.rows(f, l, t, |i| samples[i].phi))
-            .collect();
         LateSums {
             batches,
             pre,
             rec,
             rows,
             free,
+        }
+    }
+
+    /// The least sum of squares of the coupling fit's equation over the
+    /// batches (the kept samples from [`LateSums::new`]'s `from` to the
+    /// present `t`) with the regressors as recorded: all its NP unknowns fitted, its known side
+    /// L[F − KZ], the residuals demodulated at both tones over half drive
+    /// cycles (4 equations a half cycle); the sum and the half cycles.
+    fn residual_coupled(&self) -> (f64, usize) {
+        let (mut ata, mut atb, mut btb) = (SMatrix::<f64, NP, NP>::zeros(), SVector::zeros(), 0.0);
+        for rows in &self.rows {
+            add_rows(rows, &mut ata, &mut atb, &mut btb);
+        }
+        match ata.cholesky() {
+            Some(c) => (btb - atb.dot(&c.solve(&atb)), self.batches.len()),
+            None => (f64::INFINITY, self.batches.len()),
         }
     }
 
