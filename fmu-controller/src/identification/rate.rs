@@ -388,28 +388,27 @@ pub struct Knot {
 /// = τ^(k+2)[X(J_k + J_(k+1)) − (J_(k+1) + J_(k+2))], J_k = ∫₀^X u^k e^(−u) du:
 /// c = τ(8F₀ − 3F₁)/7 for F_k the bracket.
 fn hinge_response(tau: f64, x: f64) -> f64 {
+    hinge_brackets(tau, x).map_or(0.0, |(f0, f1)| tau * (8.0 * f0 - 3.0 * f1) / 7.0)
+}
+
+/// The brackets F₀, F₁ of [`hinge_response`] (None for x ≤ 0: no hinge
+/// yet).
+fn hinge_brackets(tau: f64, x: f64) -> Option<(f64, f64)> {
     if x <= 0.0 {
-        return 0.0;
+        return None;
     }
     let big_x = x / tau;
     let j = lower_gamma_moments(big_x);
     let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
     let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
-    tau * (8.0 * f0 - 3.0 * f1) / 7.0
+    Some((f0, f1))
 }
 
 /// The fitted slope of the line of [`hinge_response`] through the unit
 /// hinge (its share of a change of rate x = `x` ago): with the same
 /// moments m = (s₁f₀ − s₀f₁)/(s₀s₂ − s₁²) = (3F₀ − 2F₁)/7, 1 for x → ∞.
 pub fn hinge_slope_response(tau: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 0.0;
-    }
-    let big_x = x / tau;
-    let j = lower_gamma_moments(big_x);
-    let f0 = big_x * (j[0] + j[1]) - (j[1] + j[2]);
-    let f1 = big_x * (j[1] + j[2]) - (j[2] + j[3]);
-    (3.0 * f0 - 2.0 * f1) / 7.0
+    hinge_brackets(tau, x).map_or(0.0, |(f0, f1)| (3.0 * f0 - 2.0 * f1) / 7.0)
 }
 
 /// J_k = ∫₀^X u^k e^(−u) du for k = 0..3: k!·(1 − e^(−X) Σ_{i≤k} X^i/i!)
@@ -2081,9 +2080,9 @@ pub struct ChunkRate {
 /// The fit after the step (see [`ChunkRate`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct ChunkPost {
-    /// The step's end, the start of the data, the held model's knot and θ.
+    /// The step's end (the data start `CHUNK_SKIP` after it, see
+    /// [`ChunkPost::start`]), the held model's knot and θ.
     t_e: f64,
-    t_s: f64,
     tk: f64,
     theta: SVector<f64, NM>,
     /// The integrals of the columns and of the residual.
@@ -2154,9 +2153,14 @@ fn chunk_density(
 }
 
 impl ChunkPost {
+    /// The start of the data fitted, s.
+    fn start(&self) -> f64 {
+        self.t_e + CHUNK_SKIP
+    }
+
     #[inline(always)]
     fn add(&mut self, s: &ChunkSample, ratio: f64) {
-        if s.t < self.t_s - 0.5 * s.h {
+        if s.t < self.start() - 0.5 * s.h {
             return;
         }
         let p = &s.phi;
@@ -2314,7 +2318,7 @@ impl ChunkRate {
         // one).
         let now = self.samples.back().map_or(t_end, |s| s.t);
         (self.first, self.detected) = match &self.post {
-            Some(p) if t_first <= p.t_s => (self.first.min(t_first), self.detected),
+            Some(p) if t_first <= p.start() => (self.first.min(t_first), self.detected),
             _ => (t_first, now),
         };
         let first = self.first;
@@ -2329,7 +2333,6 @@ impl ChunkRate {
         };
         let mut post = ChunkPost {
             t_e: t_end,
-            t_s: t_end + CHUNK_SKIP,
             tk,
             theta,
             a: [SVector::zeros(); 2],
