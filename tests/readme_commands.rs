@@ -9,9 +9,10 @@
 //! `bash .ci/run` is not run (it is the CI run this test is part of).
 //!
 //! CI time: the clone's `target/release` is seeded with a copy of the
-//! release build this test runs from, so the README's `cargo build
-//! --release --workspace` recompiles only the workspace's own crates (their
-//! fingerprints hold the clone's path), not the registry dependencies; for
+//! release build this test runs from (its libraries, not its test
+//! binaries), so the README's `cargo build --release --workspace`
+//! recompiles only the workspace's own crates (their fingerprints hold the
+//! clone's path), not the registry dependencies; for
 //! the `CARGO_TARGET_DIR` case that directory is moved elsewhere and named
 //! in `CARGO_TARGET_DIR`, so the build there is up to date and the same
 //! binaries are reused.
@@ -249,6 +250,40 @@ fn run_all(clone: &Path, target_dir: Option<&Path>, target: &Path) {
     }
 }
 
+/// Copies (timestamps kept, so cargo's freshness checks hold) what the
+/// build needs of `release` into `to`: the build scripts' outputs, the
+/// fingerprints and the libraries and metadata of `deps`. The executables
+/// in `deps` (the test binaries, the largest part of the directory) are
+/// left out: no README command runs a test, and the top-level artifacts
+/// are the workspace's own, rebuilt in the clone anyway.
+fn seed_target(release: &Path, to: &Path) {
+    std::fs::create_dir_all(to.join("deps")).unwrap();
+    let cp = |from: Vec<PathBuf>, to: &Path| {
+        let st = Command::new("cp")
+            .arg("-a")
+            .args(&from)
+            .arg(to)
+            .status()
+            .expect("cp");
+        assert!(
+            st.success(),
+            "cp -a {} files to {}",
+            from.len(),
+            to.display()
+        );
+    };
+    cp(
+        vec![release.join("build"), release.join(".fingerprint")],
+        to,
+    );
+    let libs: Vec<PathBuf> = std::fs::read_dir(release.join("deps"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some())
+        .collect();
+    cp(libs, &to.join("deps"));
+}
+
 #[test]
 fn readme_commands_work_on_a_fresh_clone_with_and_without_cargo_target_dir() {
     let tmp = tempfile::tempdir().unwrap();
@@ -263,14 +298,7 @@ fn readme_commands_work_on_a_fresh_clone_with_and_without_cargo_target_dir() {
     // Seed the clone's target/release with this build (see the top).
     let exe = std::env::current_exe().unwrap();
     let release = exe.parent().unwrap().parent().unwrap();
-    std::fs::create_dir_all(clone.join("target")).unwrap();
-    let st = Command::new("cp")
-        .arg("-a")
-        .arg(release)
-        .arg(clone.join("target/release"))
-        .status()
-        .expect("cp");
-    assert!(st.success());
+    seed_target(release, &clone.join("target/release"));
 
     // CARGO_TARGET_DIR unset: ./target.
     let target = clone.join("target");
