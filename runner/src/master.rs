@@ -488,6 +488,34 @@ impl Watch {
             .copied()
             .collect()
     }
+
+    /// The length of a block of the watch's values ([`View::read_block`]).
+    pub fn block_len(&self) -> usize {
+        self.parts.iter().map(WatchPart::block_len).sum()
+    }
+
+    /// The place in a block ([`View::read_block`]) of each value, in the
+    /// order the watch was made with.
+    pub fn block_places(&self) -> Vec<usize> {
+        let mut places = vec![0; self.n];
+        let mut at = 0;
+        for part in &self.parts {
+            match &part.how {
+                WatchKind::Fetched { from, to, .. } => {
+                    for (&k, &o) in from.iter().zip(to) {
+                        places[o] = at + k;
+                    }
+                }
+                WatchKind::Direct { to, .. } => {
+                    for (j, &o) in to.iter().enumerate() {
+                        places[o] = at + j;
+                    }
+                }
+            }
+            at += part.block_len();
+        }
+        places
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -512,6 +540,17 @@ enum WatchKind {
         vrs: Vec<u32>,
         to: Vec<usize>,
     },
+}
+
+impl WatchPart {
+    /// Its values in a block ([`View::read_block`]): a Real part's
+    /// fetched values up to the last watched one, or the Direct values.
+    fn block_len(&self) -> usize {
+        match &self.how {
+            WatchKind::Fetched { end, .. } => *end,
+            WatchKind::Direct { vrs, .. } => vrs.len(),
+        }
+    }
 }
 
 /// What an observer sees: the watched values, and the slaves.
@@ -566,6 +605,41 @@ impl View<'_> {
                     }
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// The values of `watch` as one block (f64, Boolean 0/1) in `out`, as
+    /// long as [`Watch::block_len`]: per part, in the watch's order, a
+    /// slave's fetched Real values (the watched ones among them, at
+    /// [`Watch::block_places`]) copied as they are, or the values of
+    /// another type read straight into their places. A row of a recording
+    /// in a few copies, not one per value.
+    #[inline]
+    pub fn read_block(&mut self, watch: &Watch, out: &mut [f64]) -> Result<()> {
+        let mut rest = out;
+        for part in &watch.parts {
+            let (Some(slave), Some(reads)) = (
+                self.slaves.get_mut(part.slave),
+                self.reads.get_mut(part.slave),
+            ) else {
+                bail!("a watch of another master (slave {})", part.slave);
+            };
+            let n = part.block_len();
+            if n > rest.len() {
+                bail!("room for {} values to read a watch block", rest.len());
+            }
+            let (block, after) = rest.split_at_mut(n);
+            match &part.how {
+                WatchKind::Fetched { .. } => {
+                    let Some(values) = reads.fetch(&mut **slave)?.get(..n) else {
+                        bail!("a watch of another master (slave {})", part.slave);
+                    };
+                    block.copy_from_slice(values);
+                }
+                WatchKind::Direct { ty, vrs, .. } => slave.get_f64s(*ty, vrs, block)?,
+            }
+            rest = after;
         }
         Ok(())
     }
@@ -1338,6 +1412,19 @@ mod tests {
         }
         assert_eq!((row[2], row[3], row[5]), (1.0, 0.0, 1.0));
         assert!(master.view().read(&watch, &mut row[..5]).is_err());
+        // As a block: each slave's fetched values up to its last watched
+        // one (2 and 1), then the Booleans (2 and 1); each value in its place.
+        assert_eq!(watch.block_len(), 6);
+        let mut block = [f64::NAN; 6];
+        master.view().read_block(&watch, &mut block).unwrap();
+        for (o, &p) in watch.block_places().iter().enumerate() {
+            assert_eq!(
+                block[p].to_bits(),
+                row[o].to_bits(),
+                "value {o} in the block"
+            );
+        }
+        assert!(master.view().read_block(&watch, &mut block[..5]).is_err());
         assert!(master.watch_vars(&[(2, r(0))]).is_err());
     }
 

@@ -222,61 +222,58 @@ impl Recording {
     }
 }
 
-/// Records every communication point into the recording's own columns:
-/// one read of the watch per point, each value written straight into its
-/// column's row as the watch hands it over (the columns are kept in that
-/// order, made as long as the rows expected: zeroed memory, only touched
-/// where written); at the end the columns are cut to the rows recorded and
-/// handed over in the recording's order, not copied.
+/// Records every communication point as one row of blocks: the watch's
+/// block ([`View::read_block`]: each slave's fetched values copied as a
+/// block, not value by value) in a buffer made as long as the rows
+/// expected (zeroed memory, only touched where written); at the end the
+/// recorded variables' columns are picked out of the rows, in the
+/// recording's order.
 struct Recorder {
     watch: Watch,
-    /// The recording's column of each value as the watch hands them over
-    /// ([`Watch::order`]).
-    order: Vec<usize>,
+    /// The place in a row of each recorded variable ([`Watch::block_places`]).
+    places: Vec<usize>,
     names: Vec<String>,
     time: Vec<f64>,
-    /// The columns in the watch's order.
-    columns: Vec<Vec<f64>>,
-    /// Every column's length: the rows there is room for.
-    room: usize,
+    /// The rows, each [`Watch::block_len`] values.
+    rows: Vec<f64>,
+    width: usize,
 }
 
 impl Recorder {
     /// Room for `rows` rows of `watch`, whose variables are called `names`
     /// (more are made room for as needed).
     fn new(watch: Watch, names: Vec<String>, rows: usize) -> Self {
+        let width = watch.block_len();
         Recorder {
-            order: watch.order(),
+            places: watch.block_places(),
             watch,
             time: Vec::with_capacity(rows),
-            // (Not `vec![column; n]`: a cloned Vec is not zeroed memory.)
-            columns: (0..names.len()).map(|_| vec![0.0; rows]).collect(),
+            rows: vec![0.0; rows * width],
             names,
-            room: rows,
+            width,
         }
     }
 
-    /// Room for another eighth of the rows (at least one more) in every
-    /// column.
+    /// Room for another eighth of the rows (at least one more).
     #[cold]
     fn grow(&mut self) {
-        self.room += (self.room / 8).max(1);
-        for column in &mut self.columns {
-            column.resize(self.room, 0.0);
-        }
+        let rows = self.rows.len() / self.width.max(1);
+        let room = rows + (rows / 8).max(1);
+        self.rows.resize(room * self.width, 0.0);
     }
 
-    /// The recording: the columns cut to the rows recorded, their unused
-    /// room given back (in place), in the order of the names.
+    /// The recording: each variable's column picked out of the rows
+    /// recorded, in the order of the names.
     fn into_recording(mut self) -> Recording {
         let rows = self.time.len();
         self.time.shrink_to_fit();
-        let mut columns = vec![Vec::new(); self.names.len()];
-        for (mut column, &o) in self.columns.into_iter().zip(&self.order) {
-            column.truncate(rows);
-            column.shrink_to_fit();
-            columns[o] = column;
-        }
+        let width = self.width.max(1);
+        let recorded = &self.rows[..rows * self.width];
+        let columns = self
+            .places
+            .iter()
+            .map(|&p| recorded.chunks_exact(width).map(|row| row[p]).collect())
+            .collect();
         Recording {
             names: self.names,
             time: self.time,
@@ -290,17 +287,13 @@ impl Observer for Recorder {
         if interrupted() {
             bail!("interrupted");
         }
-        let row = self.time.len();
-        if row == self.room {
+        let start = self.time.len() * self.width;
+        let end = start + self.width;
+        if end > self.rows.len() {
             self.grow();
         }
         self.time.push(to_seconds(t));
-        let mut columns = self.columns.iter_mut();
-        view.read_each(&self.watch, |_, v| {
-            if let Some(column) = columns.next() {
-                column[row] = v;
-            }
-        })
+        view.read_block(&self.watch, &mut self.rows[start..end])
     }
 }
 
