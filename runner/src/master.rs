@@ -684,6 +684,8 @@ pub struct Master {
     config: MasterConfig,
     stats: Stats,
     t: Ticks,
+    /// `t` in seconds ([`to_seconds`]).
+    t_seconds: f64,
     /// Value of the event signal at the current communication point.
     event_value: f64,
     /// The stand's rollback state, kept between steps so that saving it
@@ -788,6 +790,7 @@ impl Master {
             config,
             stats,
             t,
+            t_seconds: to_seconds(t),
             event_value: 0.0,
             saved: None,
             reads,
@@ -1080,7 +1083,6 @@ impl Master {
     /// rolls back and locates the crossing. Returns the step actually taken
     /// (the stand is left at `t + step`).
     fn step_stand(&mut self, h: Ticks, seconds: (f64, f64)) -> Result<Ticks> {
-        let t = self.t;
         let (ts, hs) = seconds;
         let ev = match self.config.event {
             Some(ev) if self.stats.event_location => ev,
@@ -1114,6 +1116,27 @@ impl Master {
             self.saved = Some(state);
             return Ok(h);
         }
+        let (b, fb_true) = self.locate(ev, h, (z0, z1), &state)?;
+        self.saved = Some(state);
+        self.stats.crossings += 1;
+        self.event_value = fb_true;
+        Ok(b)
+    }
+
+    /// Locates the crossing of the event signal over the stand's step by
+    /// `h` from the current time (from `z0` to `z1`), rolling back to
+    /// `state` (the stand at the current time): the step actually taken
+    /// and the signal there (the stand is left at its end). Out of line:
+    /// the steps without a crossing do not carry it.
+    #[inline(never)]
+    fn locate(
+        &mut self,
+        ev: EventLocation,
+        h: Ticks,
+        (z0, z1): (f64, f64),
+        state: &SavedState,
+    ) -> Result<(Ticks, f64)> {
+        let t = self.t;
         // Illinois on the step size: [a, b] brackets the crossing, with
         // f(a) on the old side and f(b) on the new side (or zero).
         let mut stand_steps = 1u64; // the full step above, now rejected
@@ -1141,7 +1164,7 @@ impl Master {
                 x = (a + b) as f64 / 2.0;
             }
             let x = (x.round() as Ticks).clamp(a + 1, b - 1);
-            self.changing(0).restore_state(&state)?;
+            self.changing(0).restore_state(state)?;
             self.step_slave(0, t, x)?;
             stand_steps += 1;
             last = x;
@@ -1164,17 +1187,14 @@ impl Master {
             }
         }
         if last != b {
-            self.changing(0).restore_state(&state)?;
+            self.changing(0).restore_state(state)?;
             self.step_slave(0, t, b)?;
             stand_steps += 1;
             fb_true = self.read_event(ev.var)?;
         }
         // All stand steps but the last (the accepted one) were rolled back.
         self.stats.rejected_steps += stand_steps - 1;
-        self.saved = Some(state);
-        self.stats.crossings += 1;
-        self.event_value = fb_true;
-        Ok(b)
+        Ok((b, fb_true))
     }
 
     /// One communication step. Returns false at the stop time.
@@ -1194,13 +1214,13 @@ impl Master {
             self.update_inputs_from(0, false)?;
         }
         let t = self.t;
-        let seconds = step_seconds(t, h_grid);
-        let h = self.step_stand(h_grid, seconds)?;
-        let (ts, hs) = if h == h_grid {
-            seconds
-        } else {
-            step_seconds(t, h)
-        };
+        // The step in seconds as [`step_seconds`] gives it, its start the
+        // time carried from the last step's end.
+        let ts = self.t_seconds;
+        let t1s = to_seconds(t + h_grid);
+        let h = self.step_stand(h_grid, (ts, t1s - ts))?;
+        let t1s = if h == h_grid { t1s } else { to_seconds(t + h) };
+        let hs = t1s - ts;
         for i in 1..n {
             if !jacobi {
                 self.update_inputs_from(i, false)?;
@@ -1208,6 +1228,7 @@ impl Master {
             self.step_slave_at(i, ts, hs)?;
         }
         self.t = t + h;
+        self.t_seconds = t1s;
         // No step passes the next grid point: it is reached or not.
         if self.t == self.next_grid {
             self.next_grid += self.config.max_step;
