@@ -307,22 +307,19 @@ impl Stand {
                 next = b;
                 fresh = true;
             }
-            // To that point if it is within t + h, else a partial step to
-            // t + h from this last point of the sequence (one call site:
-            // one inlined step per actuator).
-            let on_sequence = next <= t_end + tol;
-            let t1 = if on_sequence { next } else { t_end };
-            if !on_sequence {
+            if next <= t_end + tol {
+                (x, sc) = step(p, u, (t, &x, sc), next, fresh, &mut self.cache);
+                self.steps += 1;
+                t = next;
+                if next >= t_end - tol {
+                    self.anchor = anchor(t, x, sc);
+                    break;
+                }
+            } else {
                 self.anchor = anchor(t, x, sc);
-            }
-            (x, sc) = step(p, u, (t, &x, sc), t1, fresh && on_sequence, &mut self.cache);
-            self.steps += 1;
-            t = t1;
-            if !on_sequence {
-                break;
-            }
-            if next >= t_end - tol {
-                self.anchor = anchor(t, x, sc);
+                (x, sc) = step(p, u, (t, &x, sc), t_end, false, &mut self.cache);
+                self.steps += 1;
+                t = t_end;
                 break;
             }
         }
