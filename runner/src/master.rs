@@ -477,18 +477,6 @@ pub struct Watch {
 }
 
 impl Watch {
-    /// The place, in the order the watch was made with, of each value in
-    /// the order [`View::read_each`] hands them over.
-    pub fn order(&self) -> Vec<usize> {
-        self.parts
-            .iter()
-            .flat_map(|p| match &p.how {
-                WatchKind::Fetched { to, .. } | WatchKind::Direct { to, .. } => to,
-            })
-            .copied()
-            .collect()
-    }
-
     /// The length of a block of the watch's values ([`View::read_block`]).
     pub fn block_len(&self) -> usize {
         self.parts.iter().map(WatchPart::block_len).sum()
