@@ -983,14 +983,22 @@ impl<const N: usize> NoiseSums<N> {
     /// `trace` are left for [`Self::derive`], which follows).
     #[inline(always)]
     fn bring_up_to_date(&mut self) {
-        let (q, [f0, f1, f2]) = (self.age, &self.frozen);
-        let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
-        for m in &mut now {
-            carry_instrument_rows(m, self.shift);
-            carry_instrument_columns(m, self.shift);
-            *m *= self.scale;
+        // In place, entry by entry: F₂ + 2Q F₁ + Q² F₀ before F₁ + Q F₀.
+        let (q, shift, scale) = (self.age, self.shift, self.scale);
+        let (q2, qq) = (2.0 * q, q * q);
+        let [f0, f1, f2] = &mut self.frozen;
+        let (f0, f1, f2) = (f0.as_slice(), f1.as_mut_slice(), f2.as_mut_slice());
+        for ((x0, x1), x2) in f0.iter().zip(f1.iter_mut()).zip(f2.iter_mut()) {
+            *x2 = *x2 + *x1 * q2 + *x0 * qq;
+            *x1 += *x0 * q;
         }
-        self.frozen = now;
+        for m in &mut self.frozen {
+            carry_instrument_rows(m, shift);
+            carry_instrument_columns(m, shift);
+            for x in m.as_mut_slice() {
+                *x *= scale;
+            }
+        }
         (self.scale, self.age, self.shift, self.steps) = (1.0, 0.0, 0.0, 0);
     }
 
@@ -2007,9 +2015,10 @@ impl MassEstimator {
         let m = (w_s * m_s + w_l * m_l) / (w_s + w_l);
         let mass = m * self.scale[I_M];
         let mass_std = (1.0 / (w_s + w_l)).sqrt() * self.scale[I_M];
+        let valid = self.valid(mass, mass_std);
         // The rate from a line through the combined mass over the rate
         // memory (the fits' own rates are noisier by their short memories).
-        if !self.rate_started && self.valid(mass, mass_std) {
+        if !self.rate_started && valid {
             // The line starts at the first valid mass: the fits' own
             // convergence before it is not scatter of the mass.
             self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
@@ -2070,7 +2079,6 @@ impl MassEstimator {
         theta[I_MDOT] = mass_rate;
         theta[2] = tm[2] * self.scale[2];
         theta[3] = tm[3] * self.scale[3];
-        let valid = self.valid(mass, mass_std);
         let model: [f64; NP] = std::array::from_fn(|i| match i {
             I_M => m,
             I_MDOT => mass_rate / self.scale[I_MDOT],
@@ -2103,8 +2111,9 @@ impl MassEstimator {
         let excited = self.excitation.iter().all(|&x| x > 0.0);
         self.data_enough()
             && excited
-            && mass.is_finite()
+            // Finite and positive (two comparisons: false for NaN).
             && mass > 0.0
+            && mass < f64::INFINITY
             && mass_std > 0.0
             && mass_std < VALID_STD * mass
     }
