@@ -1884,9 +1884,7 @@ impl MassEstimator {
         // Move the epoch of the time-weighted channels up now and then
         // (exact: the filters are linear).
         if a1 > 1.0 {
-            self.filters.subtract_scaled(CH_TZ, CH_Z, a1);
-            self.filters.subtract_scaled(CH_TPITCH, CH_PITCH, a1);
-            self.epoch = t1;
+            self.move_epoch(t1, a1);
         }
         let dt = t1 - self.epoch;
         let phi_si = regressors(&self.filters, dt);
@@ -1973,21 +1971,7 @@ impl MassEstimator {
             sm,
             armed,
         ) {
-            Some(corr) => {
-                let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
-                change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
-                self.rate_eq.step(corr.total);
-                // The rate after the step from the mass equation where it
-                // has no coupling terms (see `rate::ChunkRate`).
-                if coupling_gain == 0.0 {
-                    self.chunk_rate
-                        .step(corr.t_first, &corr.y, corr.total, corr.t_end);
-                } else {
-                    self.chunk_rate.forget();
-                }
-                self.curvature.step(corr.total * self.scale[I_M]);
-                *self.coupling.estimate().0
-            }
+            Some(corr) => self.refit_step(&corr, coupling_gain),
             None => th,
         };
         let m_fit = self.mass.estimate().0[I_M] * self.scale[I_M];
@@ -1995,19 +1979,12 @@ impl MassEstimator {
             .knot
             .observe(t1, h, m_fit, self.rate_started, &self.rate)
         {
-            Some(age) => {
-                let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
-                let e = &mut self.rate_eq;
-                if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
-                    self.curvature.restart();
-                }
-                *self.coupling.estimate().0
-            }
+            Some(age) => self.refit_knot(age),
             None => th,
         };
         // M from both fits, weighted by their own variances, the coupling
         // fit's widened by its excess disagreement with the mass fit.
-        let (tm, var_mass) = self.mass.estimate();
+        let (&tm, var_mass) = self.mass.estimate();
         let (m_s, v_s) = (tm[0], var_mass.max(1e-300));
         let (m_l, v_l) = (th[I_M], var_long.max(1e-300));
         self.chi2 = (m_s - m_l).powi(2) / (v_s + v_l);
@@ -2019,12 +1996,7 @@ impl MassEstimator {
         // The rate from a line through the combined mass over the rate
         // memory (the fits' own rates are noisier by their short memories).
         if !self.rate_started && valid {
-            // The line starts at the first valid mass: the fits' own
-            // convergence before it is not scatter of the mass.
-            self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
-                .learning_scatter_while_unchanged();
-            self.rate_started = true;
-            self.curvature.restart();
+            self.start_rate(mass);
         }
         // From the knot on, the equation fit's rate until the line,
         // restarted there, has settled (see `rate.rs`).
@@ -2095,6 +2067,65 @@ impl MassEstimator {
             knot: self.knot.time(),
             pitch_snr: self.pitch_snr,
         }
+    }
+}
+
+/// The rare events of [`MassEstimator::update_at_phase`], out of line (and
+/// out of the hot path's code).
+impl MassEstimator {
+    /// Moves the epoch of the time-weighted channels up to `t1`, `a1`
+    /// after it (exact: the filters are linear).
+    #[cold]
+    #[inline(never)]
+    fn move_epoch(&mut self, t1: f64, a1: f64) {
+        self.filters.subtract_scaled(CH_TZ, CH_Z, a1);
+        self.filters.subtract_scaled(CH_TPITCH, CH_PITCH, a1);
+        self.epoch = t1;
+    }
+
+    /// The re-fits at a step of M the detector found (`corr`) and the
+    /// rates' response to it; returns the coupling fit's estimate after
+    /// them.
+    #[cold]
+    #[inline(never)]
+    fn refit_step(&mut self, corr: &change_point::Correction, coupling_gain: f64) -> Vec6 {
+        let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
+        change_point::refit(&self.change, corr, c, m, r, self.scale[I_M]);
+        self.rate_eq.step(corr.total);
+        // The rate after the step from the mass equation where it has no
+        // coupling terms (see `rate::ChunkRate`).
+        if coupling_gain == 0.0 {
+            self.chunk_rate
+                .step(corr.t_first, &corr.y, corr.total, corr.t_end);
+        } else {
+            self.chunk_rate.forget();
+        }
+        self.curvature.step(corr.total * self.scale[I_M]);
+        *self.coupling.estimate().0
+    }
+
+    /// The re-fits at the knot of M(t) found `age` ago; returns the
+    /// coupling fit's estimate after them.
+    #[cold]
+    #[inline(never)]
+    fn refit_knot(&mut self, age: f64) -> Vec6 {
+        let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
+        let e = &mut self.rate_eq;
+        if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
+            self.curvature.restart();
+        }
+        *self.coupling.estimate().0
+    }
+
+    /// Starts the rate's line at the first valid mass `mass` (the fits' own
+    /// convergence before it is not scatter of the mass).
+    #[cold]
+    #[inline(never)]
+    fn start_rate(&mut self, mass: f64) {
+        self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
+            .learning_scatter_while_unchanged();
+        self.rate_started = true;
+        self.curvature.restart();
     }
 }
 
