@@ -983,14 +983,22 @@ impl<const N: usize> NoiseSums<N> {
     /// `trace` are left for [`Self::derive`], which follows).
     #[inline(always)]
     fn bring_up_to_date(&mut self) {
-        let (q, [f0, f1, f2]) = (self.age, &self.frozen);
-        let mut now = [*f0, f1 + f0 * q, f2 + f1 * (2.0 * q) + f0 * (q * q)];
-        for m in &mut now {
-            carry_instrument_rows(m, self.shift);
-            carry_instrument_columns(m, self.shift);
-            *m *= self.scale;
+        // In place, entry by entry: F₂ + 2Q F₁ + Q² F₀ before F₁ + Q F₀.
+        let (q, shift, scale) = (self.age, self.shift, self.scale);
+        let (q2, qq) = (2.0 * q, q * q);
+        let [f0, f1, f2] = &mut self.frozen;
+        let (f0, f1, f2) = (f0.as_slice(), f1.as_mut_slice(), f2.as_mut_slice());
+        for ((x0, x1), x2) in f0.iter().zip(f1.iter_mut()).zip(f2.iter_mut()) {
+            *x2 = *x2 + *x1 * q2 + *x0 * qq;
+            *x1 += *x0 * q;
         }
-        self.frozen = now;
+        for m in &mut self.frozen {
+            carry_instrument_rows(m, shift);
+            carry_instrument_columns(m, shift);
+            for x in m.as_mut_slice() {
+                *x *= scale;
+            }
+        }
         (self.scale, self.age, self.shift, self.steps) = (1.0, 0.0, 0.0, 0);
     }
 
@@ -1876,9 +1884,7 @@ impl MassEstimator {
         // Move the epoch of the time-weighted channels up now and then
         // (exact: the filters are linear).
         if a1 > 1.0 {
-            self.filters.subtract_scaled(CH_TZ, CH_Z, a1);
-            self.filters.subtract_scaled(CH_TPITCH, CH_PITCH, a1);
-            self.epoch = t1;
+            self.move_epoch(t1, a1);
         }
         let dt = t1 - self.epoch;
         let phi_si = regressors(&self.filters, dt);
@@ -1965,21 +1971,7 @@ impl MassEstimator {
             sm,
             armed,
         ) {
-            Some(corr) => {
-                let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
-                change_point::refit(&self.change, &corr, c, m, r, self.scale[I_M]);
-                self.rate_eq.step(corr.total);
-                // The rate after the step from the mass equation where it
-                // has no coupling terms (see `rate::ChunkRate`).
-                if coupling_gain == 0.0 {
-                    self.chunk_rate
-                        .step(corr.t_first, &corr.y, corr.total, corr.t_end);
-                } else {
-                    self.chunk_rate.forget();
-                }
-                self.curvature.step(corr.total * self.scale[I_M]);
-                *self.coupling.estimate().0
-            }
+            Some(corr) => self.refit_step(&corr, coupling_gain),
             None => th,
         };
         let m_fit = self.mass.estimate().0[I_M] * self.scale[I_M];
@@ -1987,19 +1979,12 @@ impl MassEstimator {
             .knot
             .observe(t1, h, m_fit, self.rate_started, &self.rate)
         {
-            Some(age) => {
-                let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
-                let e = &mut self.rate_eq;
-                if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
-                    self.curvature.restart();
-                }
-                *self.coupling.estimate().0
-            }
+            Some(age) => self.refit_knot(age),
             None => th,
         };
         // M from both fits, weighted by their own variances, the coupling
         // fit's widened by its excess disagreement with the mass fit.
-        let (tm, var_mass) = self.mass.estimate();
+        let (&tm, var_mass) = self.mass.estimate();
         let (m_s, v_s) = (tm[0], var_mass.max(1e-300));
         let (m_l, v_l) = (th[I_M], var_long.max(1e-300));
         self.chi2 = (m_s - m_l).powi(2) / (v_s + v_l);
@@ -2007,15 +1992,11 @@ impl MassEstimator {
         let m = (w_s * m_s + w_l * m_l) / (w_s + w_l);
         let mass = m * self.scale[I_M];
         let mass_std = (1.0 / (w_s + w_l)).sqrt() * self.scale[I_M];
+        let valid = self.valid(mass, mass_std);
         // The rate from a line through the combined mass over the rate
         // memory (the fits' own rates are noisier by their short memories).
-        if !self.rate_started && self.valid(mass, mass_std) {
-            // The line starts at the first valid mass: the fits' own
-            // convergence before it is not scatter of the mass.
-            self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
-                .learning_scatter_while_unchanged();
-            self.rate_started = true;
-            self.curvature.restart();
+        if !self.rate_started && valid {
+            self.start_rate(mass);
         }
         // From the knot on, the equation fit's rate until the line,
         // restarted there, has settled (see `rate.rs`).
@@ -2070,7 +2051,6 @@ impl MassEstimator {
         theta[I_MDOT] = mass_rate;
         theta[2] = tm[2] * self.scale[2];
         theta[3] = tm[3] * self.scale[3];
-        let valid = self.valid(mass, mass_std);
         let model: [f64; NP] = std::array::from_fn(|i| match i {
             I_M => m,
             I_MDOT => mass_rate / self.scale[I_MDOT],
@@ -2090,6 +2070,65 @@ impl MassEstimator {
     }
 }
 
+/// The rare events of [`MassEstimator::update_at_phase`], out of line (and
+/// out of the hot path's code).
+impl MassEstimator {
+    /// Moves the epoch of the time-weighted channels up to `t1`, `a1`
+    /// after it (exact: the filters are linear).
+    #[cold]
+    #[inline(never)]
+    fn move_epoch(&mut self, t1: f64, a1: f64) {
+        self.filters.subtract_scaled(CH_TZ, CH_Z, a1);
+        self.filters.subtract_scaled(CH_TPITCH, CH_PITCH, a1);
+        self.epoch = t1;
+    }
+
+    /// The re-fits at a step of M the detector found (`corr`) and the
+    /// rates' response to it; returns the coupling fit's estimate after
+    /// them.
+    #[cold]
+    #[inline(never)]
+    fn refit_step(&mut self, corr: &change_point::Correction, coupling_gain: f64) -> Vec6 {
+        let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
+        change_point::refit(&self.change, corr, c, m, r, self.scale[I_M]);
+        self.rate_eq.step(corr.total);
+        // The rate after the step from the mass equation where it has no
+        // coupling terms (see `rate::ChunkRate`).
+        if coupling_gain == 0.0 {
+            self.chunk_rate
+                .step(corr.t_first, &corr.y, corr.total, corr.t_end);
+        } else {
+            self.chunk_rate.forget();
+        }
+        self.curvature.step(corr.total * self.scale[I_M]);
+        *self.coupling.estimate().0
+    }
+
+    /// The re-fits at the knot of M(t) found `age` ago; returns the
+    /// coupling fit's estimate after them.
+    #[cold]
+    #[inline(never)]
+    fn refit_knot(&mut self, age: f64) -> Vec6 {
+        let (c, m, r) = (&mut self.coupling, &mut self.mass, &mut self.rate);
+        let e = &mut self.rate_eq;
+        if self.knot.refit(age, c, m, r, e, self.cfg.memory) {
+            self.curvature.restart();
+        }
+        *self.coupling.estimate().0
+    }
+
+    /// Starts the rate's line at the first valid mass `mass` (the fits' own
+    /// convergence before it is not scatter of the mass).
+    #[cold]
+    #[inline(never)]
+    fn start_rate(&mut self, mass: f64) {
+        self.rate = RateFit::new(self.cfg.memory * RATE_MEMORY_RATIO, self.cfg.memory, mass)
+            .learning_scatter_while_unchanged();
+        self.rate_started = true;
+        self.curvature.restart();
+    }
+}
+
 impl MassEstimator {
     /// Two memories of the coupling fit since the start.
     fn data_enough(&self) -> bool {
@@ -2103,8 +2142,9 @@ impl MassEstimator {
         let excited = self.excitation.iter().all(|&x| x > 0.0);
         self.data_enough()
             && excited
-            && mass.is_finite()
+            // Finite and positive (two comparisons: false for NaN).
             && mass > 0.0
+            && mass < f64::INFINITY
             && mass_std > 0.0
             && mass_std < VALID_STD * mass
     }
