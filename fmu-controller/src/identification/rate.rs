@@ -1636,14 +1636,6 @@ fn at_knot(phi: &[f64; NP], carry: f64, gain: f64) -> SVector<f64, NT> {
     ])
 }
 
-/// The packed lower triangle `g` as a full symmetric matrix.
-fn unpacked(g: &SVector<f64, PACKED>) -> SMatrix<f64, NU, NU> {
-    SMatrix::<f64, NU, NU>::from_fn(|i, j| {
-        let (i, j) = (i.max(j), i.min(j));
-        g[i * (i + 1) / 2 + j]
-    })
-}
-
 /// The least squares of G x = r with G scaled to a unit diagonal (M̈'s
 /// column is c²-large against M's), and its residual sum ee − rᵀx.
 #[inline(always)]
@@ -1658,6 +1650,120 @@ fn least_squares<const N: usize>(
     let m = SMatrix::<f64, N, N>::from_fn(|i, j| g[(i, j)] * d[i] * d[j]);
     let x = m.cholesky()?.solve(&r.component_mul(&d)).component_mul(&d);
     Some((x, ee - r.dot(&x)))
+}
+
+/// The unknowns in the order the equation fit factors them (M̈ last, see
+/// [`EquationRate::solve_in`]), and the packed index of G's entry of
+/// each pair of them (symmetric).
+const ORDER: [usize; NU] = {
+    let mut o = [0; NU];
+    let mut i = 0;
+    while i < NU {
+        o[i] = if i < I_CURVE {
+            i
+        } else if i < NU - 1 {
+            i + 1
+        } else {
+            I_CURVE
+        };
+        i += 1;
+    }
+    o
+};
+const PACKED_AT: [[usize; NU]; NU] = {
+    let mut at = [[0; NU]; NU];
+    let mut i = 0;
+    while i < NU {
+        let mut j = 0;
+        while j < NU {
+            let (a, b) = (ORDER[i], ORDER[j]);
+            let (a, b) = if a > b { (a, b) } else { (b, a) };
+            at[i][j] = a * (a + 1) / 2 + b;
+            j += 1;
+        }
+        i += 1;
+    }
+    at
+};
+
+/// nalgebra's `cholesky` of the lower triangle of the columns `c` in
+/// place, each entry of L with nalgebra's operations in its order (x − g·y
+/// for its x + (−g)·y, the same number); false where a pivot is zero,
+/// negative or NaN. The work is done on whole columns (fixed length: the
+/// compiler unrolls and vectorizes it), which leaves other values in the
+/// upper triangle (not part of L).
+#[inline(always)]
+fn cholesky_columns<const N: usize>(c: &mut [[f64; N]; N]) -> bool {
+    for j in 0..N {
+        let mut cj = c[j];
+        for ck in &c[..j] {
+            let g = ck[j];
+            for i in 0..N {
+                cj[i] -= g * ck[i];
+            }
+        }
+        let d = cj[j];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        for x in &mut cj {
+            *x /= d;
+        }
+        cj[j] = d;
+        c[j] = cj;
+    }
+    true
+}
+
+/// L⁻¹b, L the lower triangle of the columns `l`, as nalgebra's
+/// `solve_lower_triangular` (no pivot zero): on whole columns, the rows
+/// up to the pivot's kept (the same numbers).
+#[inline(always)]
+fn solve_lower<const N: usize>(l: &[[f64; N]; N], mut x: [f64; N]) -> [f64; N] {
+    for (i, col) in l.iter().enumerate() {
+        let c = x[i] / col[i];
+        x[i] = c;
+        for k in 0..N {
+            let v = x[k] - c * col[k];
+            x[k] = if k > i { v } else { x[k] };
+        }
+    }
+    x
+}
+
+/// Σ aₖbₖ in the order of nalgebra's `dot` of vectors of dynamic length
+/// (those of its triangular solves): eight partial sums from zero over
+/// the whole blocks of eight terms, added to the sum from zero in pairs
+/// (0 + 4, 1 + 5, 2 + 6, 3 + 7), then the remaining terms in turn.
+#[inline(always)]
+fn dot_as_nalgebra(a: &[f64], b: &[f64]) -> f64 {
+    let (mut res, mut acc) = (0.0, [0.0; 8]);
+    let blocks = a.len() / 8 * 8;
+    for (a, b) in a[..blocks].chunks_exact(8).zip(b[..blocks].chunks_exact(8)) {
+        for k in 0..8 {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    for k in 0..4 {
+        res += acc[k] + acc[k + 4];
+    }
+    for (a, b) in a[blocks..].iter().zip(&b[blocks..]) {
+        res += a * b;
+    }
+    res
+}
+
+/// x with Lᵀx = b in place (`b` the first n rows), L the lower triangle of
+/// the columns `l` (its leading n × n block): nalgebra's
+/// `tr_solve_lower_triangular`, operation for operation (no pivot zero).
+#[inline(always)]
+fn tr_solve_lower<const N: usize>(l: &[[f64; N]; N], b: &mut [f64]) {
+    let n = b.len();
+    for i in (0..n).rev() {
+        let dot = dot_as_nalgebra(&l[i][i + 1..n], &b[i + 1..]);
+        b[i] = (b[i] - dot) / l[i][i];
+    }
 }
 
 impl EquationRate {
@@ -1866,56 +1972,51 @@ impl EquationRate {
     /// into the instruction set's version.
     #[inline(always)]
     fn solve_in(&mut self) {
-        let (mut g, r) = (unpacked(&self.g[1]), self.r[1]);
-        // The coupling terms' columns are empty where their gain was zero
-        // throughout (no pitch): their unknowns held at zero (r is zero
-        // there too).
-        for i in I_COUPLING..NT {
-            if g[(i, i)] <= 0.0 {
-                g[(i, i)] = 1.0;
-            }
-        }
-        // M̈'s column is empty at the knot: M̈ held at zero there.
-        if g[(I_CURVE, I_CURVE)] <= 0.0 {
-            g[(I_CURVE, I_CURVE)] = 1.0;
-        }
+        let (g, r) = (&self.g[1], &self.r[1]);
         // One factorization for both models: with the unknowns ordered M̈
         // last, the Cholesky factor L's leading block is that of the model
         // without M̈, and z = L⁻¹r gives their residual sums' difference
         // z_M̈² (the sums are ΣW·E² − |z|² with M̈ and without it less z_M̈²;
         // G scaled to a unit diagonal as in `least_squares`: M̈'s column is
-        // c²-large against M's).
-        let order = |i: usize| match i {
-            i if i < I_CURVE => i,
-            i if i < NU - 1 => i + 1,
-            _ => I_CURVE,
-        };
-        let d = SVector::<f64, NU>::from_fn(|i, _| {
-            let x = g[(order(i), order(i))];
-            if x > 0.0 {
-                1.0 / x.sqrt()
-            } else {
-                0.0
+        // c²-large against M's). G read from its packed lower triangle.
+        let order = |i: usize| ORDER[i];
+        // The coupling terms' columns are empty where their gain was zero
+        // throughout (no pitch): their unknowns held at zero (r is zero
+        // there too). M̈'s column is empty at the knot: M̈ held at zero
+        // there.
+        let diagonal: [f64; NU] = std::array::from_fn(|i| {
+            let o = order(i);
+            let held = o == I_CURVE || (I_COUPLING..NT).contains(&o);
+            match g[PACKED_AT[i][i]] {
+                x if held && x <= 0.0 => 1.0,
+                x => x,
             }
         });
-        let m = SMatrix::<f64, NU, NU>::from_fn(|i, j| g[(order(i), order(j))] * d[i] * d[j]);
-        let rd = SVector::<f64, NU>::from_fn(|i, _| r[order(i)] * d[i]);
-        // (The factor's lower triangle read in place: the triangular
-        // solves use no other entries.)
+        let d = diagonal.map(|x| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 });
+        // The scaled G by columns (the factorization and the triangular
+        // solves read its lower triangle only).
+        // (Whole columns: the entries above the diagonal are G's too.)
+        let mut l = [[0.0; NU]; NU];
+        for (j, col) in l.iter_mut().enumerate() {
+            for (x, &at) in col.iter_mut().zip(&PACKED_AT[j]) {
+                *x = g[at];
+            }
+            col[j] = diagonal[j];
+            for (x, di) in col.iter_mut().zip(&d) {
+                *x = *x * di * d[j];
+            }
+        }
+        let z: [f64; NU] = std::array::from_fn(|i| r[order(i)] * d[i]);
         self.solved = true;
-        let Some(c) = m.cholesky() else {
+        if !cholesky_columns(&mut l) {
             self.f_curve = 0.0;
             return;
-        };
-        let l = c.l_dirty();
-        let solved = l.solve_lower_triangular(&rd).and_then(|z| {
-            let with = l.tr_solve_lower_triangular(&z)?;
-            Some((z, with))
-        });
-        let Some((z, with)) = solved else {
-            self.f_curve = 0.0;
-            return;
-        };
+        }
+        // z = L⁻¹r and the solution L⁻ᵀz, as nalgebra's triangular solves
+        // (the pivots are square roots of positive numbers: none is zero).
+        let z = solve_lower(&l, z);
+        let mut with = z;
+        tr_solve_lower(&l, &mut with);
         for i in 0..NU {
             self.full[order(i)] = with[i] * d[i];
         }
@@ -1930,13 +2031,12 @@ impl EquationRate {
             self.est = self.full;
             return;
         }
-        let l0 = l.fixed_view::<{ NU - 1 }, { NU - 1 }>(0, 0);
-        let z0 = z.fixed_rows::<{ NU - 1 }>(0);
-        if let Some(without) = l0.tr_solve_lower_triangular(&z0) {
-            self.est[I_CURVE] = 0.0;
-            for i in 0..NU - 1 {
-                self.est[order(i)] = without[i] * d[i];
-            }
+        // Without M̈: L's leading block, z's leading rows.
+        let mut without = z;
+        tr_solve_lower(&l, &mut without[..NU - 1]);
+        self.est[I_CURVE] = 0.0;
+        for i in 0..NU - 1 {
+            self.est[order(i)] = without[i] * d[i];
         }
     }
 
