@@ -1514,9 +1514,10 @@ pub struct EquationRate {
     row_step: f64,
     since_rows: f64,
     /// The solution of the model chosen (M̈ zero without the curvature),
-    /// the curving model's, M̈'s F statistic and its critical value, and
-    /// whether they are those of the present sums (solved when the rate is
-    /// asked for).
+    /// the curving model's (solved where it is chosen and as a batch
+    /// closes, for the batch variance), M̈'s F statistic and its critical
+    /// value, and whether they are those of the present sums (solved when
+    /// the rate is asked for).
     est: SVector<f64, NU>,
     full: SVector<f64, NU>,
     f_curve: f64,
@@ -1881,7 +1882,7 @@ impl EquationRate {
                 self.batches.pop_front();
             }
             self.solved = false;
-            self.solve();
+            self.solve_as(true);
             self.batch_variance = self.batch_residual_variance();
         }
     }
@@ -1945,6 +1946,13 @@ impl EquationRate {
     /// [`EquationRate`]).
     #[inline(always)]
     fn solve(&mut self) {
+        self.solve_as(false)
+    }
+
+    /// [`EquationRate::solve`], the curving model's solution also where it
+    /// is not chosen if `full`.
+    #[inline(always)]
+    fn solve_as(&mut self, full: bool) {
         if self.solved {
             return;
         }
@@ -1953,9 +1961,9 @@ impl EquationRate {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.solve_avx2() };
+            return unsafe { self.solve_avx2(full) };
         }
-        self.solve_in()
+        self.solve_in(full)
     }
 
     /// [`EquationRate::solve`] compiled for AVX2.
@@ -1964,14 +1972,14 @@ impl EquationRate {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn solve_avx2(&mut self) {
-        self.solve_in()
+    unsafe fn solve_avx2(&mut self, full: bool) {
+        self.solve_in(full)
     }
 
     /// The body of [`EquationRate::solve`] past its `solved` test, inlined
     /// into the instruction set's version.
     #[inline(always)]
-    fn solve_in(&mut self) {
+    fn solve_in(&mut self, full: bool) {
         let (g, r) = (&self.g[1], &self.r[1]);
         // One factorization for both models: with the unknowns ordered M̈
         // last, the Cholesky factor L's leading block is that of the model
@@ -2015,11 +2023,6 @@ impl EquationRate {
         // z = L⁻¹r and the solution L⁻ᵀz, as nalgebra's triangular solves
         // (the pivots are square roots of positive numbers: none is zero).
         let z = solve_lower(&l, z);
-        let mut with = z;
-        tr_solve_lower(&l, &mut with);
-        for i in 0..NU {
-            self.full[order(i)] = with[i] * d[i];
-        }
         self.f_curve = match self.batch_variance {
             Some((v, nu)) if v > 0.0 => {
                 self.f_critical = t_quantile(CURVE_Z, nu).powi(2);
@@ -2027,7 +2030,15 @@ impl EquationRate {
             }
             _ => 0.0,
         };
-        if self.f_curve > self.f_critical {
+        let curving = self.f_curve > self.f_critical;
+        if full || curving {
+            let mut with = z;
+            tr_solve_lower(&l, &mut with);
+            for i in 0..NU {
+                self.full[order(i)] = with[i] * d[i];
+            }
+        }
+        if curving {
             self.est = self.full;
             return;
         }
