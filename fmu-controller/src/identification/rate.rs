@@ -1551,6 +1551,8 @@ const NQ: usize = 4;
 const NM: usize = 5;
 const NU: usize = NT + NQ;
 const PACKED: usize = NU * (NU + 1) / 2;
+/// NT rounded up to whole blocks of four.
+const NT_BLOCKS: usize = NT.div_ceil(4) * 4;
 /// M̈'s index in θ, and the first of the coupling terms'.
 const I_CURVE: usize = 4;
 const I_COUPLING: usize = 5;
@@ -1895,28 +1897,36 @@ impl EquationRate {
     fn add_rows(&mut self, dt: f64) {
         self.scale *= self.exps.exp(-dt / self.memory);
         let q = dt / self.memory;
-        // (On the packed sums as slices: nalgebra's element iterators walk
-        // a general matrix's strides, several times the cost.)
-        let [g0, g1] = &mut self.g;
-        for (a, b) in g1.as_mut_slice().iter_mut().zip(g0.as_slice()) {
-            *a += q * b;
-        }
         let [r0, r1] = &mut self.r;
         *r1 += *r0 * q;
         let w = dt / self.scale;
         // The rows' outer products summed over q: P Pᵀ, then row NT + k:
         // Pᵀ and 1.
         let mut outer = [0.0; PACKED];
-        let mut right = SVector::<f64, NU>::zeros();
-        for (k, (p, &e)) in self.p.iter().zip(&self.e).enumerate() {
-            let pw = p * w;
-            let mut at = 0;
-            for i in 0..NT {
-                for j in 0..=i {
-                    outer[at + j] += pw[i] * p[j];
+        let pw: [SVector<f64, NT>; NQ] = std::array::from_fn(|k| self.p[k] * w);
+        // P Pᵀ's lower triangle by rows, each entry summed over q in
+        // order from zero (as the rows come), in blocks of four entries of
+        // a row (vectors): a row's last block runs on into the next row,
+        // which is written after it, as is P Pᵀ's last row's by the rows
+        // NT + k.
+        let p: [[f64; NT_BLOCKS]; NQ] = std::array::from_fn(|k| {
+            std::array::from_fn(|j| self.p[k].get(j).copied().unwrap_or(0.0))
+        });
+        let mut at = 0;
+        for i in 0..NT {
+            for b in (0..=i).step_by(4) {
+                let mut v = [0.0; 4];
+                for (pw, p) in pw.iter().zip(&p) {
+                    for (v, p) in v.iter_mut().zip(&p[b..b + 4]) {
+                        *v += pw[i] * p;
+                    }
                 }
-                at += i + 1;
+                outer[at + b..at + b + 4].copy_from_slice(&v);
             }
+            at += i + 1;
+        }
+        let mut right = SVector::<f64, NU>::zeros();
+        for (k, (pw, &e)) in pw.iter().zip(&self.e).enumerate() {
             let row = (NT + k) * (NT + k + 1) / 2;
             outer[row..row + NT].copy_from_slice(pw.as_slice());
             outer[row + NT + k] = w;
@@ -1925,10 +1935,20 @@ impl EquationRate {
             }
             right[NT + k] = w * e;
         }
-        for (g, r) in self.g.iter_mut().zip(&mut self.r) {
-            for (a, b) in g.as_mut_slice().iter_mut().zip(&outer) {
-                *a += b;
-            }
+        // The sums aged (G₁ += q·G₀) and the rows added, in one pass (on
+        // the packed sums as slices: nalgebra's element iterators walk a
+        // general matrix's strides, several times the cost).
+        let [g0, g1] = &mut self.g;
+        for ((a0, a1), o) in g0
+            .as_mut_slice()
+            .iter_mut()
+            .zip(g1.as_mut_slice())
+            .zip(&outer)
+        {
+            *a1 = *a1 + q * *a0 + o;
+            *a0 += o;
+        }
+        for r in &mut self.r {
             *r += right;
         }
         if self.scale < 1e-30 {
