@@ -82,8 +82,16 @@ impl ProbeRejection {
         let basis = SVector::<f64, 5>::new(drive.0, drive.1, probe.0, probe.1, 1.0);
         let beat = (self.ratio - 1.0).abs() * w.max(1e-9);
         let lambda = (-h * beat / (2.0 * PI * BEATS)).exp();
-        self.info = self.info * lambda + basis * basis.transpose();
-        self.rhs = self.rhs * lambda + basis * z;
+        // info·λ + b bᵀ and rhs·λ + b z by columns (the entries nalgebra's
+        // products give: bᵢbⱼ, bᵢz).
+        for (col, bj) in self.info.data.0.iter_mut().zip(basis.iter()) {
+            for (x, bi) in col.iter_mut().zip(basis.iter()) {
+                *x = *x * lambda + bi * bj;
+            }
+        }
+        for (x, bi) in self.rhs.iter_mut().zip(basis.iter()) {
+            *x = *x * lambda + bi * z;
+        }
         let ridge = 1e-12 * self.info.diagonal().max().max(f64::MIN_POSITIVE);
         // The ridge on the diagonal (off it, adding 0·ρ would change at most
         // the sign of a zero).
