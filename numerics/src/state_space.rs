@@ -227,9 +227,9 @@ fn dot_fixed<const N: usize>(c: &[f64], x: &[f64]) -> f64 {
 /// the general loop, in its order, unrolled).
 #[inline(always)]
 fn apply_fixed<const N: usize>(disc: &Discrete, x: &mut [f64], u0: f64, w: f64) {
-    let columns = &disc.phi_columns[..N * N];
-    let g0: &[f64; N] = disc.gamma0[..N].try_into().expect("N");
-    let g1: &[f64; N] = disc.gamma1[..N].try_into().expect("N");
+    let (columns, gammas) = disc.packed[..N * N + 2 * N].split_at(N * N);
+    let g0: &[f64; N] = gammas[..N].try_into().expect("N");
+    let g1: &[f64; N] = gammas[N..].try_into().expect("N");
     let x0: [f64; N] = x[..N].try_into().expect("N");
     // Each entry's sum in the order of the general loop, the N entries
     // side by side (Φ by its columns).
@@ -322,9 +322,14 @@ fn exp_small(f: &[f64], m: usize) -> Small {
 const CACHE: usize = 4;
 const _: () = assert!(CACHE == 4, "StateSpace::make_recent moves four entries");
 
-/// The entries of `m` column by column.
-fn columns(m: &Mat) -> Vec<f64> {
-    (0..m.n * m.n).map(|k| m.get(k % m.n, k / m.n)).collect()
+/// [`Discrete::packed`]: the entries of Φ column by column, then Γ0, then Γ1.
+fn packed(phi: &Mat, gamma0: &[f64], gamma1: &[f64]) -> Vec<f64> {
+    let n = phi.n;
+    (0..n * n)
+        .map(|k| phi.get(k % n, k / n))
+        .chain(gamma0.iter().copied())
+        .chain(gamma1.iter().copied())
+        .collect()
 }
 
 /// The exact discretization of a block for one step length.
@@ -332,8 +337,9 @@ fn columns(m: &Mat) -> Vec<f64> {
 struct Discrete {
     dt: f64,
     phi: Mat,
-    /// Φᵀ, row-major: Φ by its columns.
-    phi_columns: Vec<f64>,
+    /// What a step reads, in one block: Φᵀ row-major (Φ by its columns),
+    /// then Γ0, then Γ1.
+    packed: Vec<f64>,
     /// Response to a constant input (zero-order hold).
     gamma0: Vec<f64>,
     /// Extra response to an input ramping by 1 over the step (first-order hold).
@@ -575,12 +581,14 @@ impl StateSpace {
             for i in 0..n {
                 phi.a[i * n..(i + 1) * n].copy_from_slice(&e[i * m..i * m + n]);
             }
+            let gamma0: Vec<f64> = (0..n).map(|i| e[i * m + n]).collect();
+            let gamma1: Vec<f64> = (0..n).map(|i| e[i * m + n + 1] / RAMP).collect();
             return Discrete {
                 dt,
-                phi_columns: columns(&phi),
+                packed: packed(&phi, &gamma0, &gamma1),
                 phi,
-                gamma0: (0..n).map(|i| e[i * m + n]).collect(),
-                gamma1: (0..n).map(|i| e[i * m + n + 1] / RAMP).collect(),
+                gamma0,
+                gamma1,
             };
         }
         let mut f = Mat::zeros(m);
@@ -598,11 +606,11 @@ impl StateSpace {
                 phi.set(i, j, e.get(i, j));
             }
         }
-        let gamma0 = (0..n).map(|i| e.get(i, n)).collect();
-        let gamma1 = (0..n).map(|i| e.get(i, n + 1) / RAMP).collect();
+        let gamma0: Vec<f64> = (0..n).map(|i| e.get(i, n)).collect();
+        let gamma1: Vec<f64> = (0..n).map(|i| e.get(i, n + 1) / RAMP).collect();
         Discrete {
             dt,
-            phi_columns: columns(&phi),
+            packed: packed(&phi, &gamma0, &gamma1),
             phi,
             gamma0,
             gamma1,
@@ -612,8 +620,34 @@ impl StateSpace {
     /// Advances the state by `dt` with the input going linearly from `u0`
     /// to `u1` (exact). Returns the output at the end, `C x + D u1`.
     pub fn step_foh(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
+        match self.order() {
+            1 => self.step_foh_fixed::<1>(u0, u1, dt),
+            2 => self.step_foh_fixed::<2>(u0, u1, dt),
+            3 => self.step_foh_fixed::<3>(u0, u1, dt),
+            4 => self.step_foh_fixed::<4>(u0, u1, dt),
+            _ => self.step_foh_any(u0, u1, dt),
+        }
+    }
+
+    /// [`Self::step_foh`] for a block of no or more than four states (out
+    /// of line: the usual blocks' step keeps its registers).
+    #[inline(never)]
+    fn step_foh_any(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
         self.advance_foh(u0, u1, dt);
         self.output(u1)
+    }
+
+    /// [`Self::step_foh`] for a block of N > 0 states (one dispatch on the
+    /// order for the step and the output; the same operations).
+    #[inline(always)]
+    fn step_foh_fixed<const N: usize>(&mut self, u0: f64, u1: f64, dt: f64) -> f64 {
+        if dt > 0.0 {
+            match self.cached(dt) {
+                Some(k) => apply_fixed::<N>(&self.cache[k], &mut self.x, u0, u1 - u0),
+                None => self.advance_uncached(u0, u1, dt),
+            }
+        }
+        dot_fixed::<N>(&self.c, &self.x) + self.d * u1
     }
 
     /// [`Self::step_foh`] without the output.
