@@ -301,23 +301,37 @@ fn channels<const N: usize>(
     u: [(f64, f64); 3],
     dtheta: f64,
 ) -> [f64; 3] {
-    let n = N;
     let (phi, g0, g1) = cascade.transition_fixed::<N>(dtheta);
     let c: &[f64; N] = ss.c[..N].try_into().expect("N outputs");
-    let mut y = [0.0; 3];
-    for ((x, u), y) in x.into_iter().zip(u).zip(&mut y) {
-        let x: &mut [f64; N] = (&mut x[..]).try_into().expect("N states");
-        let mut next = [0.0; N];
-        for (i, v) in next.iter_mut().enumerate() {
-            *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
-            for j in 0..n {
-                *v += phi[i * n + j] * x[j];
-            }
+    let [xz, xs, xc] = x;
+    let [uz, us, uc] = u;
+    let step = &|x: &mut Vec<f64>, u: (f64, f64)| channel::<N>(&phi, &g0, &g1, c, ss.d, x, u);
+    [step(xz, uz), step(xs, us), step(xc, uc)]
+}
+
+/// One channel of [`channels`]: `x ← Φ x + Γ0 u0 + Γ1 (u1 − u0)` (each
+/// entry's sum in the order of the row), the output `C x + D u1`.
+#[inline(always)]
+fn channel<const N: usize>(
+    phi: &[f64; MAX_ORDER * MAX_ORDER],
+    g0: &[f64; MAX_ORDER],
+    g1: &[f64; MAX_ORDER],
+    c: &[f64; N],
+    d: f64,
+    x: &mut [f64],
+    u: (f64, f64),
+) -> f64 {
+    let x: &mut [f64; N] = x.try_into().expect("N states");
+    let du = u.1 - u.0;
+    let mut next = [0.0; N];
+    for (i, v) in next.iter_mut().enumerate() {
+        *v = g0[i] * u.0 + g1[i] * du;
+        for (j, xj) in x.iter().enumerate() {
+            *v += phi[i * N + j] * xj;
         }
-        *x = next;
-        *y = c.iter().zip(x.iter()).map(|(c, x)| c * x).sum::<f64>() + ss.d * u.1;
     }
-    y
+    *x = next;
+    c.iter().zip(x.iter()).map(|(c, x)| c * x).sum::<f64>() + d * u.1
 }
 
 /// One section s/(s + a): x' = −a x + u, y = u − a x.
