@@ -237,6 +237,13 @@ impl Controller {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.step_avx2(u, time, h) };
         }
+        self.step_generic(u, time, h)
+    }
+
+    /// [`Controller::step`] for a CPU without AVX2, out of line: the
+    /// caller's frame stays that of a call.
+    #[inline(never)]
+    fn step_generic(&mut self, u: &Inputs, time: f64, h: f64) -> Outputs {
         self.step_in(u, time, h)
     }
 
