@@ -271,6 +271,10 @@ impl Cascade {
         // where i − j ≥ k (N strictly lower triangular), N⁰ = I but on its
         // diagonal: the terms of those zeros, ±0 added to sums that start
         // at +0, are left out (the same sums to the bit).
+        // N^k and N^k B, k < N, checked once.
+        let n_pow: &[[f64; MAX_ORDER * MAX_ORDER]; N] =
+            self.n_pow[..N].try_into().expect("N powers");
+        let n_pow_b: &[[f64; MAX_ORDER]; N] = self.n_pow_b[..N].try_into().expect("N powers");
         let mut pk = 1.0;
         let mut dk = dt;
         for k in 0..n {
@@ -278,10 +282,10 @@ impl Cascade {
             for i in k..n {
                 let first = if k == 0 { i } else { 0 };
                 for j in first..=i - k {
-                    phi[i * n + j] += ek * self.n_pow[k][i * n + j];
+                    phi[i * n + j] += ek * n_pow[k][i * n + j];
                 }
-                g0[i] += dk * f[k] * self.n_pow_b[k][i];
-                g1[i] += dk * g[k] * self.n_pow_b[k][i];
+                g0[i] += dk * f[k] * n_pow_b[k][i];
+                g1[i] += dk * g[k] * n_pow_b[k][i];
             }
             pk *= dt / (k + 1) as f64;
             dk *= dt;
