@@ -271,6 +271,10 @@ impl Cascade {
         // where i − j ≥ k (N strictly lower triangular), N⁰ = I but on its
         // diagonal: the terms of those zeros, ±0 added to sums that start
         // at +0, are left out (the same sums to the bit).
+        // N^k and N^k B, k < N, checked once.
+        let n_pow: &[[f64; MAX_ORDER * MAX_ORDER]; N] =
+            self.n_pow[..N].try_into().expect("N powers");
+        let n_pow_b: &[[f64; MAX_ORDER]; N] = self.n_pow_b[..N].try_into().expect("N powers");
         let mut pk = 1.0;
         let mut dk = dt;
         for k in 0..n {
@@ -278,10 +282,10 @@ impl Cascade {
             for i in k..n {
                 let first = if k == 0 { i } else { 0 };
                 for j in first..=i - k {
-                    phi[i * n + j] += ek * self.n_pow[k][i * n + j];
+                    phi[i * n + j] += ek * n_pow[k][i * n + j];
                 }
-                g0[i] += dk * f[k] * self.n_pow_b[k][i];
-                g1[i] += dk * g[k] * self.n_pow_b[k][i];
+                g0[i] += dk * f[k] * n_pow_b[k][i];
+                g1[i] += dk * g[k] * n_pow_b[k][i];
             }
             pk *= dt / (k + 1) as f64;
             dk *= dt;
@@ -301,23 +305,37 @@ fn channels<const N: usize>(
     u: [(f64, f64); 3],
     dtheta: f64,
 ) -> [f64; 3] {
-    let n = N;
     let (phi, g0, g1) = cascade.transition_fixed::<N>(dtheta);
     let c: &[f64; N] = ss.c[..N].try_into().expect("N outputs");
-    let mut y = [0.0; 3];
-    for ((x, u), y) in x.into_iter().zip(u).zip(&mut y) {
-        let x: &mut [f64; N] = (&mut x[..]).try_into().expect("N states");
-        let mut next = [0.0; N];
-        for (i, v) in next.iter_mut().enumerate() {
-            *v = g0[i] * u.0 + g1[i] * (u.1 - u.0);
-            for j in 0..n {
-                *v += phi[i * n + j] * x[j];
-            }
+    let [xz, xs, xc] = x;
+    let [uz, us, uc] = u;
+    let step = &|x: &mut Vec<f64>, u: (f64, f64)| channel::<N>(&phi, &g0, &g1, c, ss.d, x, u);
+    [step(xz, uz), step(xs, us), step(xc, uc)]
+}
+
+/// One channel of [`channels`]: `x ← Φ x + Γ0 u0 + Γ1 (u1 − u0)` (each
+/// entry's sum in the order of the row), the output `C x + D u1`.
+#[inline(always)]
+fn channel<const N: usize>(
+    phi: &[f64; MAX_ORDER * MAX_ORDER],
+    g0: &[f64; MAX_ORDER],
+    g1: &[f64; MAX_ORDER],
+    c: &[f64; N],
+    d: f64,
+    x: &mut [f64],
+    u: (f64, f64),
+) -> f64 {
+    let x: &mut [f64; N] = x.try_into().expect("N states");
+    let du = u.1 - u.0;
+    let mut next = [0.0; N];
+    for (i, v) in next.iter_mut().enumerate() {
+        *v = g0[i] * u.0 + g1[i] * du;
+        for (j, xj) in x.iter().enumerate() {
+            *v += phi[i * N + j] * xj;
         }
-        *x = next;
-        *y = c.iter().zip(x.iter()).map(|(c, x)| c * x).sum::<f64>() + ss.d * u.1;
     }
-    y
+    *x = next;
+    c.iter().zip(x.iter()).map(|(c, x)| c * x).sum::<f64>() + d * u.1
 }
 
 /// One section s/(s + a): x' = −a x + u, y = u − a x.
