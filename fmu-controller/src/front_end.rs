@@ -22,8 +22,8 @@ pub struct FrontEndOutput {
     pub theta: (f64, f64),
     /// Mean force-phase rate over the step, Δθ/h [rad/s].
     pub w_phase: f64,
-    /// atan2(sin θ, cos θ) of the references at the end of the step, in
-    /// [−π, π] (0 for sin = cos = 0) [rad].
+    /// The force phase θ at the end of the step wrapped into (−π, π] (0
+    /// for sin = cos = 0) [rad].
     pub force_phase: f64,
     /// Unwrapped phase of the tracking-filtered references at the start and
     /// end of the step [rad]: the phase the comparator and the detector use.
@@ -46,16 +46,21 @@ pub struct FrontEndOutput {
 pub struct FrontEnd {
     tracking: TrackingFilter,
     demod: SynchronousDemodulator,
-    /// Unwrapped force phase and its last raw value.
+    /// Unwrapped force phase, the same wrapped into (−π, π] (the output's
+    /// `force_phase`) and the last references not both zero.
     theta: f64,
     theta_raw: f64,
+    ref_sin: f64,
+    ref_cos: f64,
     /// Previous raw displacement and force references (tracking-filter inputs).
     prev_z: f64,
     prev_sin: f64,
     prev_cos: f64,
-    /// Phase of the filtered references (unwrapped) and its last raw value.
+    /// Phase of the filtered references (unwrapped) and the last filtered
+    /// references not both zero.
     theta_f: f64,
-    theta_f_raw: f64,
+    filtered_sin: f64,
+    filtered_cos: f64,
     /// Previous offset-free displacement.
     prev_c: f64,
 }
@@ -77,6 +82,31 @@ pub fn wrap(x: f64) -> f64 {
     }
 }
 
+/// The phase advance in (−π, π] from the pair (sin, cos) `from` to `to`
+/// (neither both zero; any common or changing amplitude):
+/// atan2(s₁c₀ − c₁s₀, c₁c₀ + s₁s₀). For an advance below 0.2 rad (a step
+/// of the drive: 0.13 rad at 20 Hz and 1 ms) from the series
+/// atan t = Σ (−1)ᵏ t²ᵏ⁺¹/(2k + 1), t = y/x, whose terms from k = 11 on
+/// are below 2e-17 of t there (0.04¹¹/23); otherwise, and for x ≤ 0,
+/// from atan2.
+#[inline(always)]
+pub fn phase_advance(from: (f64, f64), to: (f64, f64)) -> f64 {
+    let ((s0, c0), (s1, c1)) = (from, to);
+    let y = s1 * c0 - c1 * s0;
+    let x = c1 * c0 + s1 * s0;
+    if x > 0.0 && y.abs() <= 0.2 * x {
+        let t = y / x;
+        let t2 = t * t;
+        let mut p = 1.0 / 21.0;
+        for k in (0..10).rev() {
+            p = 1.0 / (2 * k + 1) as f64 - t2 * p;
+        }
+        t * p
+    } else {
+        y.atan2(x)
+    }
+}
+
 impl FrontEnd {
     /// A front end with a tracking high-pass of `order` sections, corner
     /// `corner` × the drive frequency (order 0: off).
@@ -86,11 +116,14 @@ impl FrontEnd {
             demod: SynchronousDemodulator::new(),
             theta: 0.0,
             theta_raw: 0.0,
+            ref_sin: 0.0,
+            ref_cos: 1.0,
             prev_z: 0.0,
             prev_sin: 0.0,
             prev_cos: 1.0,
             theta_f: 0.0,
-            theta_f_raw: 0.0,
+            filtered_sin: 0.0,
+            filtered_cos: 1.0,
             prev_c: 0.0,
         }
     }
@@ -110,9 +143,14 @@ impl FrontEnd {
         self.theta = self.theta_raw;
         self.prev_z = z;
         (self.prev_sin, self.prev_cos) = (s, c);
+        if s != 0.0 || c != 0.0 {
+            (self.ref_sin, self.ref_cos) = (s, c);
+        }
         let (zf, sf, cf) = self.tracking.settle(z, self.theta);
-        self.theta_f_raw = sf.atan2(cf);
-        self.theta_f = self.theta_f_raw;
+        self.theta_f = sf.atan2(cf);
+        if sf != 0.0 || cf != 0.0 {
+            (self.filtered_sin, self.filtered_cos) = (sf, cf);
+        }
         self.demod.update(start_time, self.theta_f, zf);
         self.prev_c = zf;
     }
@@ -126,17 +164,20 @@ impl FrontEnd {
     /// Needs |ω h| < π (the phase is unwrapped step to step).
     #[inline(always)]
     pub fn step(&mut self, z: f64, s: f64, c: f64, time: f64, h: f64) -> FrontEndOutput {
-        // Force phase, unwrapped.
-        let force_phase = s.atan2(c);
-        let raw = if s == 0.0 && c == 0.0 {
-            self.theta_raw
-        } else {
-            force_phase
-        };
+        // Force phase, unwrapped: advanced by the references' phase
+        // advance since the last pair that was not zero (held while both
+        // are zero, when the output's raw phase is 0).
         let theta0 = self.theta;
-        let theta1 = theta0 + wrap(raw - self.theta_raw);
-        self.theta_raw = raw;
-        self.theta = theta1;
+        let force_phase = if s == 0.0 && c == 0.0 {
+            0.0
+        } else {
+            let d = phase_advance((self.ref_sin, self.ref_cos), (s, c));
+            (self.ref_sin, self.ref_cos) = (s, c);
+            self.theta += d;
+            self.theta_raw = wrap(self.theta_raw + d);
+            self.theta_raw
+        };
+        let theta1 = self.theta;
         let w_phase = (theta1 - theta0) / h;
 
         // Tracking high-pass on z and, identically, on the references; the
@@ -149,15 +190,12 @@ impl FrontEnd {
             theta1 - theta0,
         );
         (self.prev_z, self.prev_sin, self.prev_cos) = (z, s, c);
-        let raw_f = if sf == 0.0 && cf == 0.0 {
-            self.theta_f_raw
-        } else {
-            sf.atan2(cf)
-        };
         let thf0 = self.theta_f;
-        let thf1 = thf0 + wrap(raw_f - self.theta_f_raw);
-        self.theta_f_raw = raw_f;
-        self.theta_f = thf1;
+        if sf != 0.0 || cf != 0.0 {
+            self.theta_f += phase_advance((self.filtered_sin, self.filtered_cos), (sf, cf));
+            (self.filtered_sin, self.filtered_cos) = (sf, cf);
+        }
+        let thf1 = self.theta_f;
         // Displacement offset (mean over the last cycle) and the detector.
         self.demod.update(time + h, thf1, zf);
         let c1 = zf - self.demod.offset;
@@ -189,5 +227,44 @@ pub(crate) fn steady_drive(w: f64, phi: f64, t: f64, h: f64) -> FrontEndOutput {
         c: ((th0 - phi).sin(), (th1 - phi).sin()),
         phase_error: Some(std::f64::consts::FRAC_PI_2 - phi),
         w_detector: w,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series against atan2 over advances up to its bound and beyond,
+    /// from pairs of several amplitudes and phases: within 2 ulp of the
+    /// advance (the products and the quotient each round once; the
+    /// series' truncation is below 2e-17 of it), and equal to atan2
+    /// beyond 0.2 rad, where atan2 is what it calls.
+    #[test]
+    fn phase_advance_is_atan2_of_the_advance() {
+        let mut worst = 0.0f64;
+        for i in 0..2000 {
+            let th0 = -3.0 + 0.003 * i as f64;
+            let a = 1.0 + 0.25 * (i % 7) as f64;
+            for j in 0..200 {
+                let d = -0.25 + 0.0025 * j as f64;
+                let (from, to) = (
+                    (th0.sin(), th0.cos()),
+                    (a * (th0 + d).sin(), a * (th0 + d).cos()),
+                );
+                let y = to.0 * from.1 - to.1 * from.0;
+                let x = to.1 * from.1 + to.0 * from.0;
+                let exact = y.atan2(x);
+                let got = phase_advance(from, to);
+                if y.abs() > 0.2 * x {
+                    assert_eq!(got, exact);
+                    continue;
+                }
+                let ulp = f64::EPSILON * exact.abs().max(f64::MIN_POSITIVE);
+                let err = (got - exact).abs() / ulp;
+                worst = worst.max(err);
+                assert!(err <= 2.0, "advance {exact}: {got} is {err} ulp off");
+            }
+        }
+        println!("phase_advance: worst {worst} ulp of atan2 within 0.2 rad");
     }
 }
