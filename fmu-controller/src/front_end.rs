@@ -84,16 +84,20 @@ pub fn wrap(x: f64) -> f64 {
 
 /// The phase advance in (−π, π] from the pair (sin, cos) `from` to `to`
 /// (neither both zero; any common or changing amplitude):
-/// atan2(s₁c₀ − c₁s₀, c₁c₀ + s₁s₀). For an advance below 0.2 rad (a step
-/// of the drive: 0.13 rad at 20 Hz and 1 ms) from the series
-/// atan t = Σ (−1)ᵏ t²ᵏ⁺¹/(2k + 1), t = y/x, whose terms from k = 11 on
-/// are below 2e-17 of t there (0.04¹¹/23); otherwise, and for x ≤ 0,
-/// from atan2.
+/// atan2(s₁c₀ − c₁s₀, c₁c₀ + s₁s₀) by [`atan2_small`] (a step of the
+/// drive is 0.13 rad at 20 Hz and 1 ms).
 #[inline(always)]
 pub fn phase_advance(from: (f64, f64), to: (f64, f64)) -> f64 {
     let ((s0, c0), (s1, c1)) = (from, to);
-    let y = s1 * c0 - c1 * s0;
-    let x = c1 * c0 + s1 * s0;
+    atan2_small(s1 * c0 - c1 * s0, c1 * c0 + s1 * s0)
+}
+
+/// atan2(y, x), for an angle below 0.2 rad from the series
+/// atan t = Σ (−1)ᵏ t²ᵏ⁺¹/(2k + 1), t = y/x, whose terms from k = 11 on
+/// are below 2e-17 of t there (0.04¹¹/23); otherwise, and for x ≤ 0,
+/// from `f64::atan2`.
+#[inline(always)]
+pub fn atan2_small(y: f64, x: f64) -> f64 {
     if x > 0.0 && y.abs() <= 0.2 * x {
         let t = y / x;
         let t2 = t * t;
