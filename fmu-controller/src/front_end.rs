@@ -92,6 +92,13 @@ pub fn phase_advance(from: (f64, f64), to: (f64, f64)) -> f64 {
     atan2_small(s1 * c0 - c1 * s0, c1 * c0 + s1 * s0)
 }
 
+/// The pair (s, c) scaled to unit length: (sin, cos) of its phase.
+#[inline(always)]
+fn unit_pair((s, c): (f64, f64)) -> (f64, f64) {
+    let r = (s * s + c * c).sqrt();
+    (s / r, c / r)
+}
+
 /// atan2(y, x), for an angle below 0.2 rad from the series
 /// atan t = Σ (−1)ᵏ t²ᵏ⁺¹/(2k + 1), t = y/x, whose terms from k = 11 on
 /// are below 2e-17 of t there (0.04¹¹/23); otherwise, and for x ≤ 0,
@@ -155,7 +162,8 @@ impl FrontEnd {
         if sf != 0.0 || cf != 0.0 {
             (self.filtered_sin, self.filtered_cos) = (sf, cf);
         }
-        self.demod.update(start_time, self.theta_f, zf);
+        let unit = unit_pair((self.filtered_sin, self.filtered_cos));
+        self.demod.update_at(start_time, self.theta_f, unit, zf);
         self.prev_c = zf;
     }
 
@@ -201,7 +209,8 @@ impl FrontEnd {
         }
         let thf1 = self.theta_f;
         // Displacement offset (mean over the last cycle) and the detector.
-        self.demod.update(time + h, thf1, zf);
+        let unit = unit_pair((self.filtered_sin, self.filtered_cos));
+        self.demod.update_at(time + h, thf1, unit, zf);
         let c1 = zf - self.demod.offset;
         let c0 = self.prev_c;
         self.prev_c = c1;

@@ -36,6 +36,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::f64::consts::PI;
 
 use crate::blocks::{Mat, StateSpace};
+use crate::front_end::atan2_small;
 
 /// One history point of the running integrals.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -345,16 +346,23 @@ impl SynchronousDemodulator {
 
     /// Adds a sample at time `t`: unwrapped force phase `theta` [rad],
     /// displacement `z`.
-    #[inline(always)]
     pub fn update(&mut self, t: f64, theta: f64, z: f64) {
+        self.update_at(t, theta, theta.sin_cos(), z);
+    }
+
+    /// [`SynchronousDemodulator::update`] with (sin θ, cos θ) given
+    /// (`sin_cos`; the front end's unit pair of the references whose
+    /// phase `theta` is).
+    #[inline(always)]
+    pub fn update_at(&mut self, t: f64, theta: f64, sin_cos: (f64, f64), z: f64) {
         // The same operations in AVX2's wider registers where the CPU has
         // them (the same numbers bit for bit, as in `IvFit`).
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.update_avx2(t, theta, z) };
+            return unsafe { self.update_avx2(t, theta, sin_cos, z) };
         }
-        self.update_in(t, theta, z)
+        self.update_in(t, theta, sin_cos, z)
     }
 
     /// [`SynchronousDemodulator::update`] compiled for AVX2.
@@ -363,20 +371,16 @@ impl SynchronousDemodulator {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn update_avx2(&mut self, t: f64, theta: f64, z: f64) {
-        self.update_in(t, theta, z)
+    unsafe fn update_avx2(&mut self, t: f64, theta: f64, sin_cos: (f64, f64), z: f64) {
+        self.update_in(t, theta, sin_cos, z)
     }
 
     /// The body of [`SynchronousDemodulator::update`], inlined into the
     /// instruction set's version.
     #[inline(always)]
-    fn update_in(&mut self, t: f64, theta: f64, z: f64) {
+    fn update_in(&mut self, t: f64, theta: f64, sin_cos: (f64, f64), z: f64) {
         let quadrature = !self.offset_only;
-        let sin_cos = if quadrature {
-            theta.sin_cos()
-        } else {
-            (0.0, 0.0)
-        };
+        let sin_cos = if quadrature { sin_cos } else { (0.0, 0.0) };
         if let Some((th0, z0)) = self.prev {
             // Exact integrals over the step for θ and z both linear in time
             // (z linear in θ): no quadrature error, whatever the phase
@@ -477,7 +481,7 @@ impl SynchronousDemodulator {
             let (sin, cos) = sin_cos;
             self.i = (now.ss - p.ss) + 2.0 * dc * cos - 2.0 * d1 * sin;
             self.q = (now.sc - p.sc) - 2.0 * dc * sin - 2.0 * d1 * cos;
-            self.phase_error = self.i.atan2(-self.q);
+            self.phase_error = atan2_small(self.i, -self.q);
             self.valid = true;
         } else {
             self.valid = false;
