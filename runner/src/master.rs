@@ -477,16 +477,32 @@ pub struct Watch {
 }
 
 impl Watch {
-    /// The place, in the order the watch was made with, of each value in
-    /// the order [`View::read_each`] hands them over.
-    pub fn order(&self) -> Vec<usize> {
-        self.parts
-            .iter()
-            .flat_map(|p| match &p.how {
-                WatchKind::Fetched { to, .. } | WatchKind::Direct { to, .. } => to,
-            })
-            .copied()
-            .collect()
+    /// The length of a block of the watch's values ([`View::read_block`]).
+    pub fn block_len(&self) -> usize {
+        self.parts.iter().map(WatchPart::block_len).sum()
+    }
+
+    /// The place in a block ([`View::read_block`]) of each value, in the
+    /// order the watch was made with.
+    pub fn block_places(&self) -> Vec<usize> {
+        let mut places = vec![0; self.n];
+        let mut at = 0;
+        for part in &self.parts {
+            match &part.how {
+                WatchKind::Fetched { from, to, .. } => {
+                    for (&k, &o) in from.iter().zip(to) {
+                        places[o] = at + k;
+                    }
+                }
+                WatchKind::Direct { to, .. } => {
+                    for (j, &o) in to.iter().enumerate() {
+                        places[o] = at + j;
+                    }
+                }
+            }
+            at += part.block_len();
+        }
+        places
     }
 }
 
@@ -512,6 +528,17 @@ enum WatchKind {
         vrs: Vec<u32>,
         to: Vec<usize>,
     },
+}
+
+impl WatchPart {
+    /// Its values in a block ([`View::read_block`]): a Real part's
+    /// fetched values up to the last watched one, or the Direct values.
+    fn block_len(&self) -> usize {
+        match &self.how {
+            WatchKind::Fetched { end, .. } => *end,
+            WatchKind::Direct { vrs, .. } => vrs.len(),
+        }
+    }
 }
 
 /// What an observer sees: the watched values, and the slaves.
@@ -570,6 +597,41 @@ impl View<'_> {
         Ok(())
     }
 
+    /// The values of `watch` as one block (f64, Boolean 0/1) in `out`, as
+    /// long as [`Watch::block_len`]: per part, in the watch's order, a
+    /// slave's fetched Real values (the watched ones among them, at
+    /// [`Watch::block_places`]) copied as they are, or the values of
+    /// another type read straight into their places. A row of a recording
+    /// in a few copies, not one per value.
+    #[inline]
+    pub fn read_block(&mut self, watch: &Watch, out: &mut [f64]) -> Result<()> {
+        let mut rest = out;
+        for part in &watch.parts {
+            let (Some(slave), Some(reads)) = (
+                self.slaves.get_mut(part.slave),
+                self.reads.get_mut(part.slave),
+            ) else {
+                bail!("a watch of another master (slave {})", part.slave);
+            };
+            let n = part.block_len();
+            if n > rest.len() {
+                bail!("room for {} values to read a watch block", rest.len());
+            }
+            let (block, after) = rest.split_at_mut(n);
+            match &part.how {
+                WatchKind::Fetched { .. } => {
+                    let Some(values) = reads.fetch(&mut **slave)?.get(..n) else {
+                        bail!("a watch of another master (slave {})", part.slave);
+                    };
+                    block.copy_from_slice(values);
+                }
+                WatchKind::Direct { ty, vrs, .. } => slave.get_f64s(*ty, vrs, block)?,
+            }
+            rest = after;
+        }
+        Ok(())
+    }
+
     /// Slave `i`, for anything else (its fetched values count as changed).
     pub fn slave(&mut self, i: usize) -> &mut dyn Slave {
         self.reads[i].fresh = false;
@@ -610,6 +672,8 @@ pub struct Master {
     config: MasterConfig,
     stats: Stats,
     t: Ticks,
+    /// `t` in seconds ([`to_seconds`]).
+    t_seconds: f64,
     /// Value of the event signal at the current communication point.
     event_value: f64,
     /// The stand's rollback state, kept between steps so that saving it
@@ -714,6 +778,7 @@ impl Master {
             config,
             stats,
             t,
+            t_seconds: to_seconds(t),
             event_value: 0.0,
             saved: None,
             reads,
@@ -1006,7 +1071,6 @@ impl Master {
     /// rolls back and locates the crossing. Returns the step actually taken
     /// (the stand is left at `t + step`).
     fn step_stand(&mut self, h: Ticks, seconds: (f64, f64)) -> Result<Ticks> {
-        let t = self.t;
         let (ts, hs) = seconds;
         let ev = match self.config.event {
             Some(ev) if self.stats.event_location => ev,
@@ -1040,6 +1104,27 @@ impl Master {
             self.saved = Some(state);
             return Ok(h);
         }
+        let (b, fb_true) = self.locate(ev, h, (z0, z1), &state)?;
+        self.saved = Some(state);
+        self.stats.crossings += 1;
+        self.event_value = fb_true;
+        Ok(b)
+    }
+
+    /// Locates the crossing of the event signal over the stand's step by
+    /// `h` from the current time (from `z0` to `z1`), rolling back to
+    /// `state` (the stand at the current time): the step actually taken
+    /// and the signal there (the stand is left at its end). Out of line:
+    /// the steps without a crossing do not carry it.
+    #[inline(never)]
+    fn locate(
+        &mut self,
+        ev: EventLocation,
+        h: Ticks,
+        (z0, z1): (f64, f64),
+        state: &SavedState,
+    ) -> Result<(Ticks, f64)> {
+        let t = self.t;
         // Illinois on the step size: [a, b] brackets the crossing, with
         // f(a) on the old side and f(b) on the new side (or zero).
         let mut stand_steps = 1u64; // the full step above, now rejected
@@ -1067,7 +1152,7 @@ impl Master {
                 x = (a + b) as f64 / 2.0;
             }
             let x = (x.round() as Ticks).clamp(a + 1, b - 1);
-            self.changing(0).restore_state(&state)?;
+            self.changing(0).restore_state(state)?;
             self.step_slave(0, t, x)?;
             stand_steps += 1;
             last = x;
@@ -1090,17 +1175,14 @@ impl Master {
             }
         }
         if last != b {
-            self.changing(0).restore_state(&state)?;
+            self.changing(0).restore_state(state)?;
             self.step_slave(0, t, b)?;
             stand_steps += 1;
             fb_true = self.read_event(ev.var)?;
         }
         // All stand steps but the last (the accepted one) were rolled back.
         self.stats.rejected_steps += stand_steps - 1;
-        self.saved = Some(state);
-        self.stats.crossings += 1;
-        self.event_value = fb_true;
-        Ok(b)
+        Ok((b, fb_true))
     }
 
     /// One communication step. Returns false at the stop time.
@@ -1120,13 +1202,13 @@ impl Master {
             self.update_inputs_from(0, false)?;
         }
         let t = self.t;
-        let seconds = step_seconds(t, h_grid);
-        let h = self.step_stand(h_grid, seconds)?;
-        let (ts, hs) = if h == h_grid {
-            seconds
-        } else {
-            step_seconds(t, h)
-        };
+        // The step in seconds as [`step_seconds`] gives it, its start the
+        // time carried from the last step's end.
+        let ts = self.t_seconds;
+        let t1s = to_seconds(t + h_grid);
+        let h = self.step_stand(h_grid, (ts, t1s - ts))?;
+        let t1s = if h == h_grid { t1s } else { to_seconds(t + h) };
+        let hs = t1s - ts;
         for i in 1..n {
             if !jacobi {
                 self.update_inputs_from(i, false)?;
@@ -1134,6 +1216,7 @@ impl Master {
             self.step_slave_at(i, ts, hs)?;
         }
         self.t = t + h;
+        self.t_seconds = t1s;
         // No step passes the next grid point: it is reached or not.
         if self.t == self.next_grid {
             self.next_grid += self.config.max_step;
@@ -1338,6 +1421,19 @@ mod tests {
         }
         assert_eq!((row[2], row[3], row[5]), (1.0, 0.0, 1.0));
         assert!(master.view().read(&watch, &mut row[..5]).is_err());
+        // As a block: each slave's fetched values up to its last watched
+        // one (2 and 1), then the Booleans (2 and 1); each value in its place.
+        assert_eq!(watch.block_len(), 6);
+        let mut block = [f64::NAN; 6];
+        master.view().read_block(&watch, &mut block).unwrap();
+        for (o, &p) in watch.block_places().iter().enumerate() {
+            assert_eq!(
+                block[p].to_bits(),
+                row[o].to_bits(),
+                "value {o} in the block"
+            );
+        }
+        assert!(master.view().read_block(&watch, &mut block[..5]).is_err());
         assert!(master.watch_vars(&[(2, r(0))]).is_err());
     }
 
