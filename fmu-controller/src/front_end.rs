@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 use crate::phase_tracker::SynchronousDemodulator;
+use crate::series::atan2_small;
 use crate::tracking_filter::TrackingFilter;
 
 /// What the front end gives the modes for one communication step.
@@ -97,25 +98,6 @@ pub fn phase_advance(from: (f64, f64), to: (f64, f64)) -> f64 {
 fn unit_pair((s, c): (f64, f64)) -> (f64, f64) {
     let r = (s * s + c * c).sqrt();
     (s / r, c / r)
-}
-
-/// atan2(y, x), for an angle below 0.2 rad from the series
-/// atan t = Σ (−1)ᵏ t²ᵏ⁺¹/(2k + 1), t = y/x, whose terms from k = 11 on
-/// are below 2e-17 of t there (0.04¹¹/23); otherwise, and for x ≤ 0,
-/// from `f64::atan2`.
-#[inline(always)]
-pub fn atan2_small(y: f64, x: f64) -> f64 {
-    if x > 0.0 && y.abs() <= 0.2 * x {
-        let t = y / x;
-        let t2 = t * t;
-        let mut p = 1.0 / 21.0;
-        for k in (0..10).rev() {
-            p = 1.0 / (2 * k + 1) as f64 - t2 * p;
-        }
-        t * p
-    } else {
-        y.atan2(x)
-    }
 }
 
 impl FrontEnd {

@@ -39,6 +39,7 @@ pub mod pitch_correction;
 pub mod probe_rejection;
 pub mod relay;
 pub mod sampling_loop;
+pub mod series;
 pub mod tracking_filter;
 pub mod tracking_loop;
 

@@ -36,7 +36,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::f64::consts::PI;
 
 use crate::blocks::{Mat, StateSpace};
-use crate::front_end::atan2_small;
+use crate::series::atan2_small;
 
 /// One history point of the running integrals.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -201,7 +201,7 @@ fn integrals_from(
 /// (truncation below 3e-21 of the value; the library's `sin_cos` costs
 /// about five times as much), else by `sin_cos`.
 #[inline(always)]
-fn sin_cos_small(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_small(x: f64) -> (f64, f64) {
     if x.abs() > 0.125 {
         return x.sin_cos();
     }
