@@ -49,7 +49,9 @@ use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 use crate::blocks::{Mat, StateSpace};
 use crate::controller::{DriveCommand, Inputs};
 use crate::front_end::FrontEndOutput;
+use crate::phase_tracker::sin_cos_small;
 use crate::probe_rejection::ProbeRejection;
+use crate::series::{exp_neg, one_minus_exp_neg};
 use crate::tracking_loop::TrackingLoop;
 
 pub mod change_point;
@@ -2162,8 +2164,8 @@ impl MassEstimator {
 pub struct Probe {
     pub ratio: f64,
     pub level: f64,
-    phase: f64,
-    /// sin, cos of `phase`.
+    /// sin, cos of the probe's phase: turned by each step's advance, kept
+    /// at unit length.
     sin_cos: (f64, f64),
     /// Probe frequency of the last step, rad/s.
     omega: f64,
@@ -2208,7 +2210,6 @@ impl Probe {
         Probe {
             ratio,
             level,
-            phase: 0.0,
             sin_cos: (0.0, 1.0),
             omega: 0.0,
             info: SMatrix::zeros(),
@@ -2226,7 +2227,7 @@ impl Probe {
     pub fn split(&mut self, force: f64, sin: f64, cos: f64, w: f64, h: f64) -> (f64, f64) {
         let (ps, pc) = self.sin_cos;
         let basis = SVector::<f64, 4>::new(sin, cos, ps, pc);
-        let lambda = (-h * w.max(1e-9) / (2.0 * PI * PROBE_FIT_CYCLES)).exp();
+        let lambda = exp_neg(h * w.max(1e-9) / (2.0 * PI * PROBE_FIT_CYCLES));
         self.info = self.info * lambda + basis * basis.transpose();
         self.rhs = self.rhs * lambda + basis * force;
         let ridge = 1e-12 * self.info.diagonal().max().max(f64::MIN_POSITIVE);
@@ -2263,11 +2264,14 @@ impl Probe {
     /// times the scale (see `PROBE_SCALE_CYCLES`).
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
-        self.phase = wrap_2pi(self.phase + self.omega * h);
-        self.sin_cos = self.phase.sin_cos();
+        let (sd, cd) = sin_cos_small(self.omega * h);
+        let (s, c) = self.sin_cos;
+        let (s, c) = (s * cd + c * sd, c * cd - s * sd);
+        let r = (s * s + c * c).sqrt();
+        self.sin_cos = (s / r, c / r);
         let sending = on && self.cycles >= PROBE_START_CYCLES;
         if sending && self.scale > 0.0 {
-            let weight = -(-h * w.max(0.0) / (2.0 * PI * PROBE_SCALE_CYCLES)).exp_m1();
+            let weight = one_minus_exp_neg(h * w.max(0.0) / (2.0 * PI * PROBE_SCALE_CYCLES));
             self.scale += (self.amplitude - self.scale) * weight;
         } else {
             self.scale = self.amplitude;
