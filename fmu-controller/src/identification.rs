@@ -1856,7 +1856,8 @@ impl MassEstimator {
     }
 
     /// [`MassEstimator::update`] with the drive phase `phase` =
-    /// atan2(reference[0], reference[1]) given (the front end's).
+    /// atan2(reference[0], reference[1]) given (the front end's force
+    /// phase, wrapped).
     #[inline(always)]
     pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
@@ -2476,7 +2477,7 @@ impl IdentificationLoop {
         }
         let s = self.sample(u, h);
         if let Some(e) = &mut self.estimator {
-            // The front end's atan2 of the same references.
+            // The front end's phase of the same references.
             self.estimate = e.update_at_phase(h, s, fe.force_phase);
         }
         self.valid_for = if enabled && self.estimate.valid {
