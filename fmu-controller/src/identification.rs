@@ -1370,7 +1370,12 @@ fn lower_gram<const N: usize>(a: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
 /// upper triangle.
 #[inline(always)]
 fn cholesky<const N: usize>(m: &mut SMatrix<f64, N, N>) -> bool {
-    let cols = &mut m.data.0;
+    cholesky_columns(&mut m.data.0)
+}
+
+/// [`cholesky`] on the columns `cols` of the matrix.
+#[inline(always)]
+pub(crate) fn cholesky_columns<const N: usize>(cols: &mut [[f64; N]; N]) -> bool {
     for j in 0..N {
         let mut cj = cols[j];
         for ck in &cols[..j] {

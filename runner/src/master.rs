@@ -565,7 +565,7 @@ impl View<'_> {
 
     /// The values of `watch` as f64 (Boolean 0/1), each handed to
     /// `put(o, value)` with its place `o` in the order the watch was made
-    /// with (each place once), in the order of [`Watch::order`].
+    /// with (each place once), part by part.
     #[inline]
     pub fn read_each(&mut self, watch: &Watch, mut put: impl FnMut(usize, f64)) -> Result<()> {
         for part in &watch.parts {

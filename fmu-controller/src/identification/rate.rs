@@ -140,7 +140,10 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 
-use super::{change_point, ExpCache, IvFit, SvFilterBank, CH_PITCH, CH_TPITCH, CH_TZ, CH_Z, NP};
+use super::{
+    change_point, cholesky_columns, ExpCache, IvFit, SvFilterBank, CH_PITCH, CH_TPITCH, CH_TZ,
+    CH_Z, NP,
+};
 
 /// The rate of a measured mass: a line M(τ) = M + Ṁ (τ − t) fitted
 /// through it by exponentially weighted least squares (an [`IvFit`] with
@@ -1688,36 +1691,6 @@ const PACKED_AT: [[usize; NU]; NU] = {
     }
     at
 };
-
-/// nalgebra's `cholesky` of the lower triangle of the columns `c` in
-/// place, each entry of L with nalgebra's operations in its order (x − g·y
-/// for its x + (−g)·y, the same number); false where a pivot is zero,
-/// negative or NaN. The work is done on whole columns (fixed length: the
-/// compiler unrolls and vectorizes it), which leaves other values in the
-/// upper triangle (not part of L).
-#[inline(always)]
-fn cholesky_columns<const N: usize>(c: &mut [[f64; N]; N]) -> bool {
-    for j in 0..N {
-        let mut cj = c[j];
-        for ck in &c[..j] {
-            let g = ck[j];
-            for i in 0..N {
-                cj[i] -= g * ck[i];
-            }
-        }
-        let d = cj[j];
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        for x in &mut cj {
-            *x /= d;
-        }
-        cj[j] = d;
-        c[j] = cj;
-    }
-    true
-}
 
 /// L⁻¹b, L the lower triangle of the columns `l`, as nalgebra's
 /// `solve_lower_triangular` (no pivot zero): on whole columns, the rows
