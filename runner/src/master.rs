@@ -569,15 +569,10 @@ impl View<'_> {
     #[inline]
     pub fn read_each(&mut self, watch: &Watch, mut put: impl FnMut(usize, f64)) -> Result<()> {
         for part in &watch.parts {
-            let (Some(slave), Some(reads)) = (
-                self.slaves.get_mut(part.slave),
-                self.reads.get_mut(part.slave),
-            ) else {
-                bail!("a watch of another master (slave {})", part.slave);
-            };
+            let (slave, reads) = watched_slave(self.slaves, self.reads, part.slave)?;
             match &part.how {
                 WatchKind::Fetched { from, to, end } => {
-                    let values = reads.fetch(&mut **slave)?;
+                    let values = reads.fetch(slave)?;
                     if *end > values.len() {
                         bail!("a watch of another master (slave {})", part.slave);
                     }
@@ -607,12 +602,7 @@ impl View<'_> {
     pub fn read_block(&mut self, watch: &Watch, out: &mut [f64]) -> Result<()> {
         let mut rest = out;
         for part in &watch.parts {
-            let (Some(slave), Some(reads)) = (
-                self.slaves.get_mut(part.slave),
-                self.reads.get_mut(part.slave),
-            ) else {
-                bail!("a watch of another master (slave {})", part.slave);
-            };
+            let (slave, reads) = watched_slave(self.slaves, self.reads, part.slave)?;
             let n = part.block_len();
             if n > rest.len() {
                 bail!("room for {} values to read a watch block", rest.len());
@@ -620,7 +610,7 @@ impl View<'_> {
             let (block, after) = rest.split_at_mut(n);
             match &part.how {
                 WatchKind::Fetched { .. } => {
-                    let Some(values) = reads.fetch(&mut **slave)?.get(..n) else {
+                    let Some(values) = reads.fetch(slave)?.get(..n) else {
                         bail!("a watch of another master (slave {})", part.slave);
                     };
                     block.copy_from_slice(values);
@@ -636,6 +626,20 @@ impl View<'_> {
     pub fn slave(&mut self, i: usize) -> &mut dyn Slave {
         self.reads[i].fresh = false;
         &mut *self.slaves[i]
+    }
+}
+
+/// Slave `i` of a view and its fetched values, for a watch part naming
+/// it (an error where the watch is of another master).
+#[inline]
+fn watched_slave<'s>(
+    slaves: &'s mut [Box<dyn Slave>],
+    reads: &'s mut [Reads],
+    i: usize,
+) -> Result<(&'s mut dyn Slave, &'s mut Reads)> {
+    match (slaves.get_mut(i), reads.get_mut(i)) {
+        (Some(slave), Some(reads)) => Ok((&mut **slave, reads)),
+        _ => bail!("a watch of another master (slave {i})"),
     }
 }
 
