@@ -36,7 +36,9 @@
 //! At a 1 ms step all three masters call the same two FMUs for the same
 //! work, so the FMUs' own compute is a floor common to all of them; a ratio
 //! R = fmpy / skytop is bounded by (fmpy's per-step master overhead + the
-//! FMU compute) / the FMU compute. The split of a coupled step between the
+//! FMU compute) / the FMU compute. The report prints that bound for fmpy
+//! and libcosim in the same run (the `ceilings` line), and the FMU work per step
+//! each ratio target needs. The split of a coupled step between the
 //! models, the export layer and the master is measured with callgrind on a
 //! cut of the run (`valgrind --tool=callgrind skytop run live-firing
 //! --stop 10`, each function's inclusive count over the coupled steps). The
@@ -357,6 +359,22 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
         )?;
     }
     writeln!(out)?;
+    if let (Some(fmpy), Some(libcosim)) = (rows.get(2), rows.get(3)) {
+        let per_step = |r: &Row| r.loop_s / r.steps.max(1) as f64 * 1e6;
+        // Both skytop runs call the FMUs for at least the fixed grid's
+        // work: the faster bounds it and its master's cost from above.
+        let skytop_us = per_step(&rows[0]).min(per_step(&rows[1]));
+        let (mock_steps, mock_s) = mock_master()?;
+        let master_us = s.instances.len() as f64 * mock_s / mock_steps.max(1) as f64 * 1e6;
+        out.push_str(&ceilings(
+            skytop_us,
+            master_us,
+            &[
+                ("fmpy", per_step(fmpy), TARGET_FMPY),
+                ("libcosim", per_step(libcosim), TARGET_LIBCOSIM),
+            ],
+        )?);
+    }
     if !options.skip_overhead {
         out.push_str(&overhead(options)?);
     }
@@ -364,6 +382,77 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
         out.push_str(&sweep_scaling(&s, options.sweep_runs)?);
     }
     Ok(out)
+}
+
+/// What the FMUs' own work allows: every master calls the same FMUs for
+/// the same work `c` per step, so a master whose loop takes `L` per step
+/// is at most `L / c` times slower than one of no cost of its own. `c` is
+/// taken as skytop's faster step, fixed or event-located (both do at
+/// least the fixed grid's FMU work), less its master's cost, `master_us` (the mock slave's step, once
+/// per instance: the mock's own trivial step is in it, so `c` is rather
+/// under- than overestimated and the ceilings rather high than low). For
+/// each `(master, L, target)` the line gives the ceiling and the FMU work
+/// per step the target needs with that master's own cost `L − c`
+/// unchanged: `(L − c + c') / (c' + master_us) ≥ target`.
+fn ceilings(skytop_us: f64, master_us: f64, others: &[(&str, f64, f64)]) -> Result<String> {
+    let mut out = String::new();
+    let c = skytop_us - master_us;
+    if c <= 0.0 {
+        return Ok(out);
+    }
+    write!(
+        out,
+        "ceilings: the FMUs' own work ≈ {c:.2} µs per step (skytop's faster run {skytop_us:.2} µs less its master alone, {master_us:.3} µs); a master of no cost of its own would be"
+    )?;
+    for (i, &(name, l, target)) in others.iter().enumerate() {
+        let need = work_needed(l, c, master_us, target);
+        let need = if need > 0.0 {
+            format!("≤ {need:.2} µs")
+        } else {
+            "< 0 µs: unreachable".to_owned()
+        };
+        let sep = if i == 0 { "" } else { "," };
+        write!(
+            out,
+            "{sep} ≤ {:.1}× faster than {name} ({target}× needs the FMUs' work {need})",
+            l / c
+        )?;
+    }
+    writeln!(out)?;
+    Ok(out)
+}
+
+/// The FMU work per step `c'` at which a master of cost `master_us` per
+/// step is `target` times faster than one whose loop takes `l` with FMU
+/// work `c` (its own cost `l − c` unchanged): the root of
+/// `(l − c + c') / (c' + master_us) = target`. Negative when no work is
+/// small enough.
+fn work_needed(l: f64, c: f64, master_us: f64, target: f64) -> f64 {
+    (l - c - target * master_us) / (target - 1.0)
+}
+
+/// skytop's master on its in-process mock slave (one state, no work, no
+/// FFI), 20,000 fixed 1 ms steps: the steps and the loop's wall time [s].
+fn mock_master() -> Result<(u64, f64)> {
+    use crate::master::{to_ticks, Master, MasterConfig, NoObserver};
+    let n_steps: u64 = 20_000;
+    let config = MasterConfig {
+        start: 0,
+        stop: to_ticks(n_steps as f64 * 1e-3),
+        max_step: to_ticks(1e-3),
+        event: None,
+        coupling: Coupling::Jacobi,
+    };
+    let slaves: Vec<Box<dyn crate::master::Slave>> = vec![Box::new(crate::mock::Oscillator::new(
+        "mock", 10.0, 0.01, 0.0,
+    ))];
+    let mut master = Master::new(slaves, Vec::new(), Vec::new(), config)?;
+    master.initialize(&[])?;
+    let t0 = Instant::now();
+    let stats = master.run(&mut NoObserver, &mut |_| {})?;
+    let loop_s = t0.elapsed().as_secs_f64();
+    master.terminate()?;
+    Ok((stats.steps, loop_s))
 }
 
 /// The smallest registered FMU: the overhead FMU when the `Trivial`
@@ -415,25 +504,8 @@ fmu = {fmu:?}
 ///
 /// [`Master`]: crate::master::Master
 pub fn overhead(options: &BenchOptions) -> Result<String> {
-    use crate::master::{to_ticks, Master, MasterConfig, NoObserver};
     let mut out = String::new();
-    let n_steps: u64 = 20_000;
-    let config = MasterConfig {
-        start: 0,
-        stop: to_ticks(n_steps as f64 * 1e-3),
-        max_step: to_ticks(1e-3),
-        event: None,
-        coupling: Coupling::Jacobi,
-    };
-    let slaves: Vec<Box<dyn crate::master::Slave>> = vec![Box::new(crate::mock::Oscillator::new(
-        "mock", 10.0, 0.01, 0.0,
-    ))];
-    let mut master = Master::new(slaves, Vec::new(), Vec::new(), config)?;
-    master.initialize(&[])?;
-    let t0 = Instant::now();
-    let stats = master.run(&mut NoObserver, &mut |_| {})?;
-    let mock_s = t0.elapsed().as_secs_f64();
-    master.terminate()?;
+    let (mock_steps, mock_s) = mock_master()?;
     let dir = tempfile::tempdir().context("creating a temporary directory")?;
     let (label, s, fmu_dir) = match trivial_library() {
         Some(lib) => {
@@ -467,8 +539,8 @@ pub fn overhead(options: &BenchOptions) -> Result<String> {
         out,
         "{:<44}  {:>8}  {:>9.3}  {:>9}",
         "skytop, mock slave (in process, no work)",
-        stats.steps,
-        us(mock_s, stats.steps),
+        mock_steps,
+        us(mock_s, mock_steps),
         "–"
     )?;
     writeln!(
@@ -559,4 +631,30 @@ pub fn sweep_scaling(s: &Scenario, runs: usize) -> Result<String> {
         times[0].1 / times[1].1
     )?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The FMU work the targets need solves the ratio equation, and a
+    /// master's own cost that no FMU work can beat reads as unreachable.
+    #[test]
+    fn ceilings_solve_the_ratio() {
+        let (l, c, m) = (16.4, 0.71, 0.05);
+        for target in [25.0, 80.0] {
+            let need = work_needed(l, c, m, target);
+            assert!(need > 0.0 && need < c, "{need}");
+            let ratio = (l - c + need) / (need + m);
+            assert!((ratio - target).abs() < 1e-9 * target, "{ratio}");
+        }
+        assert!(work_needed(l, c, 0.25, 80.0) < 0.0);
+        let line = ceilings(c + m, m, &[("libcosim", l, 80.0)]).unwrap();
+        assert!(
+            line.contains(&format!("≤ {:.1}× faster than libcosim", l / c)),
+            "{line}"
+        );
+        let line = ceilings(c + 0.25, 0.25, &[("libcosim", l, 80.0)]).unwrap();
+        assert!(line.contains("unreachable"), "{line}");
+    }
 }
