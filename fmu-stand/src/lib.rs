@@ -24,6 +24,7 @@ pub mod power_train;
 pub mod sensors;
 pub mod shaker;
 pub mod stand;
+mod ziggurat;
 
 pub use fmu::{ThrustStand, Var};
 pub use params::StandParams;

@@ -17,6 +17,8 @@ pub fn sensors(z: f64, pitch: f64, l_front: f64, l_rear: f64) -> (f64, f64, f64)
 use rand_core::RngCore;
 use rand_distr::{Distribution, StandardNormal};
 
+use crate::ziggurat::ZIG_NORM_X;
+
 /// SplitMix64's increment, the golden gamma.
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
@@ -112,14 +114,107 @@ fn cell_noise(key: u64, index: u64) -> (f64, f64) {
 /// by lane (in vector registers where the target has them).
 const BLOCK: usize = 4;
 
-/// The states s = splitmix64(key ^ k) of cells k = `index` … `index` +
-/// BLOCK − 1 and the first two draws of their streams.
+/// The states s = splitmix64(key ^ k) of the cells k of `cells` and the
+/// first two draws of their streams.
 #[inline(always)]
-fn hash_block(key: u64, index: u64) -> [[u64; BLOCK]; 3] {
-    let s: [u64; BLOCK] = std::array::from_fn(|j| splitmix64(key ^ index.wrapping_add(j as u64)));
+fn hash_block(key: u64, cells: [u64; BLOCK]) -> [[u64; BLOCK]; 3] {
+    let s = cells.map(|k| splitmix64(key ^ k));
     let d0 = s.map(splitmix64);
     let d1 = s.map(|s| splitmix64(s.wrapping_add(GAMMA)));
     [s, d0, d1]
+}
+
+/// Cells hashed at a time (whole blocks) before their deviates are drawn.
+const CHUNK: usize = 4 * BLOCK;
+
+/// The cells k0 … k0 + n − 1 of a chunk hashed ([`hash_block`]): each
+/// one's state s and the first two draws d0, d1 of its stream (the lanes
+/// past the n-th up to a block's end hashed too, those past that block
+/// zero).
+struct Chunk {
+    s: [u64; CHUNK],
+    d0: [u64; CHUNK],
+    d1: [u64; CHUNK],
+}
+
+impl Chunk {
+    /// Cells `k0` … `k0` + `n` − 1 (n ≤ CHUNK) of the seed's `key`.
+    #[inline(always)]
+    fn hash(key: u64, k0: u64, n: usize) -> Chunk {
+        let mut chunk = Chunk {
+            s: [0; CHUNK],
+            d0: [0; CHUNK],
+            d1: [0; CHUNK],
+        };
+        let blocks = (chunk.s.chunks_exact_mut(BLOCK))
+            .zip(chunk.d0.chunks_exact_mut(BLOCK))
+            .zip(chunk.d1.chunks_exact_mut(BLOCK));
+        for (i, ((s, d0), d1)) in blocks.take(n.div_ceil(BLOCK)).enumerate() {
+            let k = k0 + (i * BLOCK) as u64;
+            let [hs, h0, h1] = hash_block(key, std::array::from_fn(|j| k + j as u64));
+            s.copy_from_slice(&hs);
+            d0.copy_from_slice(&h0);
+            d1.copy_from_slice(&h1);
+        }
+        chunk
+    }
+
+    /// [`sensor_noise`] of cell `i` of the chunk ([`cell_from`]).
+    #[inline(always)]
+    fn noise(&self, i: usize) -> [f64; 2] {
+        cell_from(self.s[i], self.d0[i], self.d1[i])
+    }
+
+    /// [`sensor_noise`] of cells `cells` of the chunk in turn, each to `f`.
+    #[inline(always)]
+    fn each(&self, cells: std::ops::Range<usize>, mut f: impl FnMut([f64; 2])) {
+        let (s, d0, d1) = (
+            &self.s[cells.clone()],
+            &self.d0[cells.clone()],
+            &self.d1[cells],
+        );
+        for ((&s, &d0), &d1) in s.iter().zip(d0).zip(d1) {
+            f(cell_from(s, d0, d1));
+        }
+    }
+}
+
+/// [`sensor_noise`] of the cell of state `s` whose stream's first two
+/// draws are `d0`, `d1`: both deviates by the ziggurat's fast path where it
+/// takes them (the usual case), else from the stream in full.
+#[inline(always)]
+fn cell_from(s: u64, d0: u64, d1: u64) -> [f64; 2] {
+    let x = [fast_value(d0), fast_value(d1)];
+    if (x[0].abs() < fast_limit(d0)) & (x[1].abs() < fast_limit(d1)) {
+        x
+    } else {
+        let (front, rear) = cell_in_full(s, d0, d1);
+        [front, rear]
+    }
+}
+
+/// The ziggurat's fast path for one draw, as `StandardNormal` takes it:
+/// the layer i from the draw's low 8 bits, u ∈ [−1, 1) from its high 52
+/// (the float 2 + u of exponent 1, less 3), x = u·x_i, which is the
+/// deviate if |x| < x_(i+1) ([`fast_limit`]).
+#[inline(always)]
+fn fast_value(draw: u64) -> f64 {
+    let u = f64::from_bits((draw >> 12) | 0x4000_0000_0000_0000) - 3.0;
+    u * ZIG_NORM_X[(draw & 0xff) as usize]
+}
+
+/// x_(i+1) of [`fast_value`]'s layer i.
+#[inline(always)]
+fn fast_limit(draw: u64) -> f64 {
+    ZIG_NORM_X[(draw & 0xff) as usize + 1]
+}
+
+/// A cell off the fast path: the deviates of state `s`'s stream, whose
+/// first two draws are `d0`, `d1`, in full.
+#[cold]
+#[inline(never)]
+fn cell_in_full(s: u64, d0: u64, d1: u64) -> (f64, f64) {
+    CellRng::with_ahead(s, [d0, d1]).pair()
 }
 
 /// The mean over the times [`from`, `to`] (in cells of the noise
@@ -129,7 +224,8 @@ fn hash_block(key: u64, index: u64) -> [[u64; BLOCK]; 3] {
 /// cell (or of zero length) the cell's value. Ends within 1e-6 of a cell
 /// boundary are on it, so that intervals on the cell grid add up exactly.
 /// (Inlined: the stand's outputs compiled for AVX2 hash the cells four
-/// lanes at a time, integer arithmetic, the same bits.)
+/// lanes at a time and take a cell's two deviates together, the same
+/// operations, the same bits.)
 #[inline(always)]
 pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     // Non-negative throughout, where truncation is the floor and
@@ -151,36 +247,32 @@ pub fn sensor_noise_mean(seed: i32, from: f64, to: f64) -> (f64, f64) {
     if b <= k_first + 1.0 {
         return cell_noise(key, first as u64);
     }
-    // The cells first..=last, b past the first's end: the first weighted
-    // by its overlap (k + 1) − a, the last by b − k, those between by 1.
+    // The cells first..=last, b past the first's end, a chunk at a time:
+    // the first weighted by its overlap (k + 1) − a, the last by b − k,
+    // those between by 1.
     let end = b as i64;
     let last = if end as f64 == b { end - 1 } else { end };
-    let (f, r) = cell_noise(key, first as u64);
+    let n = (last - first) as usize + 1;
+    let first = first as u64;
+    let mut chunk = Chunk::hash(key, first, n.min(CHUNK));
     let w = k_first + 1.0 - a;
-    let (mut front, mut rear) = (w * f, w * r);
-    // Those between in whole blocks, each block's cells in turn, then the
-    // rest one by one.
-    let mut k = first as u64 + 1;
-    let between = (last - first - 1) as u64;
-    for _ in 0..between / BLOCK as u64 {
-        let [s, d0, d1] = hash_block(key, k);
-        for j in 0..BLOCK {
-            let (f, r) = CellRng::with_ahead(s[j], [d0[j], d1[j]]).pair();
-            front += f;
-            rear += r;
+    let mut sum = chunk.noise(0).map(|x| w * x);
+    // Cells i … n − 2 between, of the chunk from cell `base` on.
+    let (mut base, mut i) = (0, 1);
+    loop {
+        chunk.each(i - base..(n - 1).min(base + CHUNK) - base, |x| {
+            sum = [sum[0] + x[0], sum[1] + x[1]];
+        });
+        if n - 1 < base + CHUNK {
+            break;
         }
-        k += BLOCK as u64;
+        base += CHUNK;
+        i = base;
+        chunk = Chunk::hash(key, first + base as u64, (n - base).min(CHUNK));
     }
-    for _ in 0..between % BLOCK as u64 {
-        let (f, r) = cell_noise(key, k);
-        front += f;
-        rear += r;
-        k += 1;
-    }
-    let (f, r) = cell_noise(key, last as u64);
-    let w = b - last as f64;
-    front += w * f;
-    rear += w * r;
+    let (w, x) = (b - last as f64, chunk.noise(n - 1 - base));
+    sum = [sum[0] + w * x[0], sum[1] + w * x[1]];
+    let [front, rear] = sum;
     (front / (b - a), rear / (b - a))
 }
 
@@ -259,10 +351,11 @@ mod tests {
         }
     }
 
-    /// The mean with the cells hashed a block at a time and their first
-    /// draws computed ahead, in both builds (the AVX2 one where the CPU has
-    /// it), against the cells one by one from plain streams: the same bits,
-    /// over intervals of 0 to 40 cells at every offset in a block.
+    /// The mean with the cells hashed a block at a time and their deviates
+    /// by the ziggurat's fast path, in both builds (the AVX2 one where the
+    /// CPU has it), against the cells one by one from plain streams: the
+    /// same bits, over intervals of 0 to 40 cells (up to three chunks) at
+    /// every offset in a block.
     #[test]
     fn blocked_hashing_gives_the_cells_one_by_one() {
         let mut longer = 0u64;
@@ -313,6 +406,61 @@ mod tests {
         // rejected): the path where the stream goes on by itself.
         println!("cells that took more than two draws: {longer}");
         assert!(longer > 1000);
+    }
+
+    /// A stream of the given first draw, then SplitMix64's from state 1.
+    struct FirstDraw(Option<u64>, PlainStream);
+
+    impl RngCore for FirstDraw {
+        fn next_u64(&mut self) -> u64 {
+            self.0.take().unwrap_or_else(|| self.1.next_u64())
+        }
+        fn next_u32(&mut self) -> u32 {
+            (self.next_u64() >> 32) as u32
+        }
+        fn fill_bytes(&mut self, dst: &mut [u8]) {
+            rand_core::impls::fill_bytes_via_next(self, dst)
+        }
+    }
+
+    /// The fast path against `StandardNormal` on a stream of that first
+    /// draw: where the fast path takes the draw, the sample is its deviate
+    /// from that draw alone, else the sample takes more. For every layer at
+    /// u around ±x_(i+1)/x_i (where |u·x_i| crosses x_(i+1)), and at a
+    /// million draws of SplitMix64.
+    #[test]
+    fn the_fast_path_is_standard_normals() {
+        let check = |draw: u64| {
+            let mut rng = FirstDraw(Some(draw), PlainStream(1, 0));
+            let sample: f64 = StandardNormal.sample(&mut rng);
+            let (x, fast) = (fast_value(draw), fast_value(draw).abs() < fast_limit(draw));
+            assert_eq!(rng.1 .1 == 0, fast, "draw {draw:#x}");
+            if fast {
+                assert_eq!(sample.to_bits(), x.to_bits(), "draw {draw:#x}");
+            }
+            fast
+        };
+        let mut taken = 0;
+        for i in 0..255 {
+            let edge = ZIG_NORM_X[i + 1] / ZIG_NORM_X[i];
+            for f in [3.0 + edge, 3.0 - edge] {
+                // 2 + u's fraction bits (u = f − 3), a few ulps either side.
+                let m = f.to_bits() & ((1 << 52) - 1);
+                for m in m - 4..=m + 4 {
+                    taken += u64::from(check((m << 12) | i as u64));
+                }
+            }
+        }
+        assert!(taken > 0 && taken < 255 * 18, "{taken}");
+        let mut x = 0;
+        let taken = (0..1_000_000)
+            .filter(|_| {
+                x = splitmix64(x);
+                check(x)
+            })
+            .count();
+        println!("the fast path took {taken} of a million draws");
+        assert!(taken > 980_000);
     }
 
     #[test]
