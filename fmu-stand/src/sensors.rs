@@ -124,8 +124,9 @@ fn hash_block(key: u64, cells: [u64; BLOCK]) -> [[u64; BLOCK]; 3] {
     [s, d0, d1]
 }
 
-/// Cells hashed at a time (whole blocks) before their deviates are drawn.
-const CHUNK: usize = 4 * BLOCK;
+/// Cells hashed at a time (whole blocks) before their deviates are drawn
+/// (the ten of a 1 ms communication step in one chunk).
+const CHUNK: usize = 3 * BLOCK;
 
 /// The cells k0 … k0 + n − 1 of a chunk hashed ([`hash_block`]): each
 /// one's state s and the first two draws d0, d1 of its stream (the lanes
@@ -354,7 +355,7 @@ mod tests {
     /// The mean with the cells hashed a block at a time and their deviates
     /// by the ziggurat's fast path, in both builds (the AVX2 one where the
     /// CPU has it), against the cells one by one from plain streams: the
-    /// same bits, over intervals of 0 to 40 cells (up to three chunks) at
+    /// same bits, over intervals of 0 to 40 cells (up to four chunks) at
     /// every offset in a block.
     #[test]
     fn blocked_hashing_gives_the_cells_one_by_one() {
