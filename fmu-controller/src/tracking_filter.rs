@@ -51,10 +51,10 @@ pub struct TrackingFilter {
     /// n first-order sections s/(s + a) in series, in the phase variable;
     /// `None` when the filter is off (n = 0).
     ss: Option<StateSpace>,
-    /// States of the z, sin and cos channels.
-    xz: Vec<f64>,
-    xs: Vec<f64>,
-    xc: Vec<f64>,
+    /// States of the z, sin and cos channels (the first `n` of each).
+    xz: [f64; MAX_ORDER],
+    xs: [f64; MAX_ORDER],
+    xc: [f64; MAX_ORDER],
     /// Phase lead ψ = n·atan(a) at the drive frequency [rad].
     pub phase: f64,
     /// Gain |H(j)| = (1 + a²)^(−n/2) at the drive frequency.
@@ -167,10 +167,10 @@ pub type Transition = (
 pub struct Cascade {
     n: usize,
     lambda: f64,
-    /// N^k, k < n (row-major n×n).
-    n_pow: Vec<[f64; MAX_ORDER * MAX_ORDER]>,
-    /// N^k B, k < n.
-    n_pow_b: Vec<[f64; MAX_ORDER]>,
+    /// N^k, k < n (row-major n×n; zero for k ≥ n).
+    n_pow: [[f64; MAX_ORDER * MAX_ORDER]; MAX_ORDER],
+    /// N^k B, k < n (zero for k ≥ n).
+    n_pow_b: [[f64; MAX_ORDER]; MAX_ORDER],
 }
 
 impl Cascade {
@@ -198,14 +198,15 @@ impl Cascade {
         for i in 0..n {
             power[i * n + i] = 1.0;
         }
-        let (mut n_pow, mut n_pow_b) = (Vec::new(), Vec::new());
-        for _ in 0..n {
+        let mut n_pow = [[0.0; MAX_ORDER * MAX_ORDER]; MAX_ORDER];
+        let mut n_pow_b = [[0.0; MAX_ORDER]; MAX_ORDER];
+        for k in 0..n {
             let mut pb = [0.0; MAX_ORDER];
             for (i, v) in pb.iter_mut().enumerate().take(n) {
                 *v = (0..n).map(|j| power[i * n + j] * ss.b[j]).sum();
             }
-            n_pow.push(power);
-            n_pow_b.push(pb);
+            n_pow[k] = power;
+            n_pow_b[k] = pb;
             let mut next = [0.0; MAX_ORDER * MAX_ORDER];
             for i in 0..n {
                 for j in 0..n {
@@ -271,10 +272,7 @@ impl Cascade {
         // where i − j ≥ k (N strictly lower triangular), N⁰ = I but on its
         // diagonal: the terms of those zeros, ±0 added to sums that start
         // at +0, are left out (the same sums to the bit).
-        // N^k and N^k B, k < N, checked once.
-        let n_pow: &[[f64; MAX_ORDER * MAX_ORDER]; N] =
-            self.n_pow[..N].try_into().expect("N powers");
-        let n_pow_b: &[[f64; MAX_ORDER]; N] = self.n_pow_b[..N].try_into().expect("N powers");
+        let (n_pow, n_pow_b) = (&self.n_pow, &self.n_pow_b);
         let mut pk = 1.0;
         let mut dk = dt;
         for k in 0..n {
@@ -301,7 +299,7 @@ impl Cascade {
 fn channels<const N: usize>(
     cascade: &Cascade,
     ss: &StateSpace,
-    x: [&mut Vec<f64>; 3],
+    x: [&mut [f64; MAX_ORDER]; 3],
     u: [(f64, f64); 3],
     dtheta: f64,
 ) -> [f64; 3] {
@@ -309,7 +307,8 @@ fn channels<const N: usize>(
     let c: &[f64; N] = ss.c[..N].try_into().expect("N outputs");
     let [xz, xs, xc] = x;
     let [uz, us, uc] = u;
-    let step = &|x: &mut Vec<f64>, u: (f64, f64)| channel::<N>(&phi, &g0, &g1, c, ss.d, x, u);
+    let step =
+        &|x: &mut [f64; MAX_ORDER], u: (f64, f64)| channel::<N>(&phi, &g0, &g1, c, ss.d, x, u);
     [step(xz, uz), step(xs, us), step(xc, uc)]
 }
 
@@ -322,10 +321,10 @@ fn channel<const N: usize>(
     g1: &[f64; MAX_ORDER],
     c: &[f64; N],
     d: f64,
-    x: &mut [f64],
+    x: &mut [f64; MAX_ORDER],
     u: (f64, f64),
 ) -> f64 {
-    let x: &mut [f64; N] = x.try_into().expect("N states");
+    let x: &mut [f64; N] = (&mut x[..N]).try_into().expect("N states");
     let du = u.1 - u.0;
     let mut next = [0.0; N];
     for (i, v) in next.iter_mut().enumerate() {
@@ -361,7 +360,6 @@ impl TrackingFilter {
                 Some(s) => s.then(&section(corner)),
             })
         });
-        let k = order as usize;
         let (phase, gain, lag) = if ss.is_some() {
             (
                 n * corner.atan(),
@@ -374,9 +372,9 @@ impl TrackingFilter {
         TrackingFilter {
             cascade: ss.as_ref().and_then(Cascade::new),
             ss,
-            xz: vec![0.0; k],
-            xs: vec![0.0; k],
-            xc: vec![0.0; k],
+            xz: [0.0; MAX_ORDER],
+            xs: [0.0; MAX_ORDER],
+            xc: [0.0; MAX_ORDER],
             phase,
             gain,
             lag,
@@ -402,11 +400,13 @@ impl TrackingFilter {
             return (z, theta.sin(), theta.cos());
         };
         ss.set_steady_state(z);
-        self.xz.clone_from(&ss.x);
         let (vr, vi) = ss.phasor_state(1.0);
         let (s, c) = theta.sin_cos();
-        self.xc = vr.iter().zip(&vi).map(|(r, i)| r * c - i * s).collect();
-        self.xs = vr.iter().zip(&vi).map(|(r, i)| r * s + i * c).collect();
+        for (i, x) in ss.x.iter().enumerate() {
+            self.xz[i] = *x;
+            self.xc[i] = vr[i] * c - vi[i] * s;
+            self.xs[i] = vr[i] * s + vi[i] * c;
+        }
         (
             out(ss, &self.xz, z),
             out(ss, &self.xs, s),
@@ -441,14 +441,20 @@ impl TrackingFilter {
             };
             return (y[0], y[1], y[2]);
         }
-        let mut run = |x: &mut Vec<f64>, u: (f64, f64)| {
-            std::mem::swap(&mut ss.x, x);
+        // Each channel's states through the block's (given back after).
+        let swap = |ss: &mut StateSpace, x: &mut [f64; MAX_ORDER]| {
+            for (a, b) in ss.x.iter_mut().zip(x.iter_mut()) {
+                std::mem::swap(a, b);
+            }
+        };
+        let mut run = |x: &mut [f64; MAX_ORDER], u: (f64, f64)| {
+            swap(ss, x);
             let y = if dtheta > 0.0 {
                 ss.step_foh(u.0, u.1, dtheta)
             } else {
                 ss.output(u.1)
             };
-            std::mem::swap(&mut ss.x, x);
+            swap(ss, x);
             y
         };
         // The same step matrices for the three channels (cached by Δθ).
@@ -473,7 +479,7 @@ mod tests {
                     let mut f = TrackingFilter::new(order, corner);
                     let ss = f.ss.clone().expect("on");
                     let x0: Vec<f64> = (0..order).map(|i| 0.3 - 0.7 * i as f64).collect();
-                    f.xz = x0.clone();
+                    f.xz[..x0.len()].copy_from_slice(&x0);
                     let (y, _, _) = f.step((0.4, -1.1), (0.0, 0.0), (1.0, 1.0), dtheta);
                     let mut reference = ss;
                     reference.x = x0;
