@@ -28,6 +28,8 @@ pub const BEATS: f64 = 1.0;
 pub struct ProbeRejection {
     /// Probe frequency over the drive frequency.
     ratio: f64,
+    /// The fit's information matrix: its lower triangle (what the
+    /// factorization reads; the upper one is left at 0).
     info: SMatrix<f64, 5, 5>,
     rhs: SVector<f64, 5>,
     coef: SVector<f64, 5>,
@@ -83,10 +85,16 @@ impl ProbeRejection {
         let beat = (self.ratio - 1.0).abs() * w.max(1e-9);
         let lambda = (-h * beat / (2.0 * PI * BEATS)).exp();
         // info·λ + b bᵀ and rhs·λ + b z by columns (the entries nalgebra's
-        // products give: bᵢbⱼ, bᵢz).
-        for (col, bj) in self.info.data.0.iter_mut().zip(basis.iter()) {
-            for (x, bi) in col.iter_mut().zip(basis.iter()) {
-                *x = *x * lambda + bi * bj;
+        // products give: bᵢbⱼ, bᵢz); of info only the lower triangle, the
+        // part the factorization reads (the rest stays 0).
+        // (Index loops of fixed length, whose condition folds once the
+        // compiler unrolls them, as in `cholesky_unrolled`.)
+        let b = &basis.data.0[0];
+        for (j, col) in self.info.data.0.iter_mut().enumerate() {
+            for i in 0..5 {
+                if i >= j {
+                    col[i] = col[i] * lambda + b[i] * b[j];
+                }
             }
         }
         for (x, bi) in self.rhs.iter_mut().zip(basis.iter()) {
