@@ -502,6 +502,7 @@ impl Knot {
     /// states of the `filters` there (`dt`: t less their epoch) and the
     /// heave `z`.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub(super) fn record(
         &mut self,
         t: f64,
@@ -517,9 +518,40 @@ impl Knot {
         dt: f64,
         z: f64,
     ) {
-        if self.ended || (self.time.is_some() && self.pending.is_none()) {
+        if self.done() {
             return;
         }
+        self.record_active(
+            t, h, phi, y, y_m, gain, reference, phase, forget, filters, dt, z,
+        );
+    }
+
+    /// Whether the test and the re-fits are over (nothing to keep or
+    /// observe any more).
+    #[inline(always)]
+    fn done(&self) -> bool {
+        self.ended || (self.time.is_some() && self.pending.is_none())
+    }
+
+    /// [`Knot::record`] while the test or a re-fit is to come (out of
+    /// line: the steps after them pay only the test of [`Knot::done`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn record_active(
+        &mut self,
+        t: f64,
+        h: f64,
+        phi: &SVector<f64, NP>,
+        y: f64,
+        y_m: f64,
+        gain: f64,
+        reference: &[f64; 4],
+        phase: f64,
+        forget: f64,
+        filters: &SvFilterBank<5>,
+        dt: f64,
+        z: f64,
+    ) {
         if self.bank.is_none() {
             self.bank = Some(filters.clone());
         }
@@ -585,10 +617,25 @@ impl Knot {
     /// leaves the test `KNOT_SPAN` to find the knot: after it, or once the
     /// mass has moved by `KNOT_MOVED`, the burn has begun without one, and a
     /// later bend is no ignition); returns the age of a knot detected now.
+    #[inline(always)]
     pub fn observe(&mut self, t: f64, h: f64, m: f64, valid: bool, rate: &RateFit) -> Option<f64> {
-        if self.ended || (self.time.is_some() && self.pending.is_none()) {
+        if self.done() {
             return None;
         }
+        self.observe_active(t, h, m, valid, rate)
+    }
+
+    /// [`Knot::observe`] while the test or a re-fit is to come (out of
+    /// line, as [`Knot::record_active`]).
+    #[inline(never)]
+    fn observe_active(
+        &mut self,
+        t: f64,
+        h: f64,
+        m: f64,
+        valid: bool,
+        rate: &RateFit,
+    ) -> Option<f64> {
         if let Some(tk) = self.pending {
             // The equation fit's re-fit on the step that ends nearest
             // `REFIT_AGE` after the detected knot (see the rate line's test
