@@ -256,7 +256,8 @@ impl Hypotheses<'_> {
             sy += e;
         }
         let schur = ss * sc * sc + self.ridge - wq.norm_squared() * sc * sc;
-        if schur <= 0.0 || !schur.is_finite() {
+        // Positive and finite (NaN fails both).
+        if !(schur > 0.0 && schur < f64::INFINITY) {
             return None;
         }
         let smy = (sy - wu) * sc;
@@ -1077,9 +1078,6 @@ impl StepDetector {
             dof,
         };
         let (mut res, mut nres) = ([0.0; NLAG], 0);
-        // The first candidate of each duration's last start (the starts
-        // move back by a grid step per lag).
-        let mut hint = [nc; RAMPS.len()];
         // Detecting: the hypotheses of the test (none while refining).
         let lags = if refining { 0 } else { NLAG };
         for lag in 0..lags {
@@ -1089,20 +1087,19 @@ impl StepDetector {
                 // steps.
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
                 // The first candidate within half a grid step (the times
-                // increase).
+                // increase): where the candidates are one a grid time up
+                // to the newest at t, the one (LAG_MIN/GRID + lag + nr −
+                // 1) grid steps back, checked; else the search.
                 let before = |c: &Candidate| c.tc - start_t <= -0.5 * GRID;
-                let mut c = hint[ri];
-                if lag == 0 {
-                    c = cands.partition_point(before);
+                let back = (LAG_MIN / GRID).round() as usize + lag + nr;
+                let guess = nc.saturating_sub(back);
+                let c = if (guess == 0 || before(&cands[guess - 1]))
+                    && (guess == nc || !before(&cands[guess]))
+                {
+                    guess
                 } else {
-                    while c > 0 && !before(&cands[c - 1]) {
-                        c -= 1;
-                    }
-                    while c < nc && before(&cands[c]) {
-                        c += 1;
-                    }
-                }
-                hint[ri] = c;
+                    cands.partition_point(before)
+                };
                 if c == nc || cands[c].tc - start_t >= 0.5 * GRID || c + nr > nc {
                     continue;
                 }
