@@ -539,18 +539,13 @@ impl Window {
             let mut pp = [0.0; 5];
             let (mut pb, mut py) = ([_mm_setzero_pd(); 3], [_mm_setzero_pd(); 3]);
             let (mut bb, mut by, mut yy) = (0.0, 0.0, 0.0);
-            // The deque's two slices in turn (a tight loop over each).
+            // The deque's two slices in turn (a tight loop over each):
+            // the data, the sums of the powers of τ, the other sums (three
+            // loops: each one's numbers fit the registers).
             let (g1, g2) = grid.as_slices();
             let (y1, y2) = ys.split_at_mut(g1.len().min(ys.len()));
-            for (part, ys) in [(g1, y1), (g2, y2)] {
-                for ((tj, g), yj) in part.iter().zip(ys.iter_mut()) {
-                    let tau = (tj - t) / PRE;
-                    let tau2 = tau * tau;
-                    pp[0] += 1.0;
-                    pp[1] += tau;
-                    pp[2] += tau2;
-                    pp[3] += tau2 * tau;
-                    pp[4] += tau2 * tau2;
+            for (part, ys) in [(g1, &mut *y1), (g2, &mut *y2)] {
+                for ((_, g), yj) in part.iter().zip(ys.iter_mut()) {
                     let mut e = ld(&g[0]);
                     for (p, c) in c.iter().enumerate() {
                         let m = _mm_add_pd(
@@ -563,6 +558,25 @@ impl Window {
                         e = _mm_sub_pd(e, m);
                     }
                     let y = _mm_div_pd(_mm_sub_pd(e, ie0), sphi);
+                    *yj = [lo(y), hi(y)];
+                }
+            }
+            for part in [g1, g2] {
+                for (tj, _) in part {
+                    let tau = (tj - t) / PRE;
+                    let tau2 = tau * tau;
+                    pp[0] += 1.0;
+                    pp[1] += tau;
+                    pp[2] += tau2;
+                    pp[3] += tau2 * tau;
+                    pp[4] += tau2 * tau2;
+                }
+            }
+            for (part, ys) in [(g1, &*y1), (g2, &*y2)] {
+                for ((tj, g), yj) in part.iter().zip(ys) {
+                    let tau = (tj - t) / PRE;
+                    let tau2 = tau * tau;
+                    let y = ld(yj);
                     let xb = _mm_div_pd(_mm_sub_pd(ld(&g[1]), ip0), sphi);
                     let (t1, t2) = (_mm_set1_pd(tau), _mm_set1_pd(tau2));
                     pb[0] = _mm_add_pd(pb[0], xb);
@@ -575,7 +589,6 @@ impl Window {
                     bb = bb + lo(xx) + hi(xx);
                     by = by + lo(xy) + hi(xy);
                     yy = yy + lo(y2) + hi(y2);
-                    *yj = [lo(y), hi(y)];
                 }
             }
             Window {
