@@ -401,7 +401,12 @@ impl HeaveFit {
             }
         }
         let ridge = 1e-9 * a.diagonal().max();
-        let mut l = a + SMatrix::<f64, 5, 5>::identity() * ridge;
+        // a + ridge·I (the entries off the diagonal gain nothing: none is
+        // −0).
+        let mut l = a;
+        for i in 0..5 {
+            l[(i, i)] += ridge;
+        }
         if !cholesky_unrolled(&mut l.data.0) {
             return (0.0, 0.0);
         }
@@ -1030,9 +1035,12 @@ impl StepDetector {
         }
         a0[(6, 6)] = bb;
         let ridge = 1e-12 * a0.diagonal().max();
-        let l = (a0 + SMatrix::<f64, D, D>::identity() * ridge)
-            .cholesky()?
-            .unpack();
+        // a0 + ridge·I (the entries off the diagonal gain nothing: sums
+        // from +0, none is −0).
+        for i in 0..D {
+            a0[(i, i)] += ridge;
+        }
+        let l = a0.cholesky()?.unpack();
         let u = l.solve_lower_triangular(&r0)?;
         let uu = u.norm_squared();
         // Per candidate: L⁻¹ of its column's products with the baseline,
