@@ -346,9 +346,9 @@ impl Absorbed {
 /// documentation).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Knot {
-    /// Projection weights of r̂ per lag over the history (newest first),
-    /// and Σ(g − ḡ)² per lag.
-    weights: Vec<Vec<f64>>,
+    /// Projection weights of r̂ over the history, per age (newest first)
+    /// those of every lag, and Σ(g − ḡ)² per lag.
+    weights: Vec<[f64; NLAG]>,
     info: [f64; NLAG],
     /// The mass fit's M at grid times, kg (newest last).
     history: VecDeque<f64>,
@@ -449,7 +449,7 @@ fn lower_gamma_moments(x: f64) -> [f64; 4] {
 impl Knot {
     /// `memory`: the mass fit's; `scale`: the fits' parameter scales.
     pub fn new(memory: f64, scale: [f64; NP]) -> Self {
-        let mut weights = Vec::with_capacity(NLAG);
+        let mut weights = vec![[0.0; NLAG]; NHIST];
         let mut info = [0.0; NLAG];
         let response = |x: f64| hinge_response(memory, x);
         for (l, inf) in info.iter_mut().enumerate() {
@@ -468,7 +468,9 @@ impl Knot {
                 .map(|(x, g)| (g - mg) - sxg / sxx * (x - mx))
                 .collect();
             *inf = perp.iter().map(|p| p * p).sum();
-            weights.push(perp.iter().map(|p| p / *inf).collect());
+            for (w, p) in weights.iter_mut().zip(&perp) {
+                w[l] = p / *inf;
+            }
         }
         Knot {
             weights,
@@ -687,11 +689,15 @@ impl Knot {
         for (a, &y) in newest_first.iter_mut().zip(self.history.iter().rev()) {
             *a = y;
         }
-        let r: [f64; NLAG] = std::array::from_fn(|l| {
-            let w = &self.weights[l];
-            let r: f64 = newest_first.iter().zip(w.iter()).map(|(y, p)| y * p).sum();
-            r - self.r_mean[l]
-        });
+        // Every lag's sum at once, over the ages in turn (each from the
+        // start value and in the order of `Iterator::sum`).
+        let mut r = [[0.0f64; 0].iter().sum::<f64>(); NLAG];
+        for (y, w) in newest_first.iter().zip(&self.weights) {
+            for (r, w) in r.iter_mut().zip(w) {
+                *r += y * w;
+            }
+        }
+        let r: [f64; NLAG] = std::array::from_fn(|l| r[l] - self.r_mean[l]);
         if self.learnt < KNOT_LEARN_TIME {
             self.learnt += KNOT_GRID;
             let n = self.learnt / KNOT_GRID;
