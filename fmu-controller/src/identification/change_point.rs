@@ -256,8 +256,9 @@ impl Hypotheses<'_> {
             sy += e;
         }
         let schur = ss * sc * sc + self.ridge - wq.norm_squared() * sc * sc;
-        // Positive and finite (NaN fails both).
-        if !(schur > 0.0 && schur < f64::INFINITY) {
+        // Positive and finite (NaN fails both; two comparisons, not a
+        // test of the number's class).
+        if !(schur > 0.0 && schur <= f64::MAX) {
             return None;
         }
         let smy = (sy - wu) * sc;
