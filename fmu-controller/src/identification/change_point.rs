@@ -256,7 +256,9 @@ impl Hypotheses<'_> {
             sy += e;
         }
         let schur = ss * sc * sc + self.ridge - wq.norm_squared() * sc * sc;
-        if schur <= 0.0 || !schur.is_finite() {
+        // Positive and finite (NaN fails both; two comparisons, not a
+        // test of the number's class).
+        if !(schur > 0.0 && schur <= f64::MAX) {
             return None;
         }
         let smy = (sy - wu) * sc;
@@ -400,7 +402,12 @@ impl HeaveFit {
             }
         }
         let ridge = 1e-9 * a.diagonal().max();
-        let mut l = a + SMatrix::<f64, 5, 5>::identity() * ridge;
+        // a + ridge·I (the entries off the diagonal gain nothing: none is
+        // −0).
+        let mut l = a;
+        for i in 0..5 {
+            l[(i, i)] += ridge;
+        }
         if !cholesky_unrolled(&mut l.data.0) {
             return (0.0, 0.0);
         }
@@ -538,18 +545,13 @@ impl Window {
             let mut pp = [0.0; 5];
             let (mut pb, mut py) = ([_mm_setzero_pd(); 3], [_mm_setzero_pd(); 3]);
             let (mut bb, mut by, mut yy) = (0.0, 0.0, 0.0);
-            // The deque's two slices in turn (a tight loop over each).
+            // The deque's two slices in turn (a tight loop over each):
+            // the data, the sums of the powers of τ, the other sums (three
+            // loops: each one's numbers fit the registers).
             let (g1, g2) = grid.as_slices();
             let (y1, y2) = ys.split_at_mut(g1.len().min(ys.len()));
-            for (part, ys) in [(g1, y1), (g2, y2)] {
-                for ((tj, g), yj) in part.iter().zip(ys.iter_mut()) {
-                    let tau = (tj - t) / PRE;
-                    let tau2 = tau * tau;
-                    pp[0] += 1.0;
-                    pp[1] += tau;
-                    pp[2] += tau2;
-                    pp[3] += tau2 * tau;
-                    pp[4] += tau2 * tau2;
+            for (part, ys) in [(g1, &mut *y1), (g2, &mut *y2)] {
+                for ((_, g), yj) in part.iter().zip(ys.iter_mut()) {
                     let mut e = ld(&g[0]);
                     for (p, c) in c.iter().enumerate() {
                         let m = _mm_add_pd(
@@ -562,6 +564,25 @@ impl Window {
                         e = _mm_sub_pd(e, m);
                     }
                     let y = _mm_div_pd(_mm_sub_pd(e, ie0), sphi);
+                    *yj = [lo(y), hi(y)];
+                }
+            }
+            for part in [g1, g2] {
+                for (tj, _) in part {
+                    let tau = (tj - t) / PRE;
+                    let tau2 = tau * tau;
+                    pp[0] += 1.0;
+                    pp[1] += tau;
+                    pp[2] += tau2;
+                    pp[3] += tau2 * tau;
+                    pp[4] += tau2 * tau2;
+                }
+            }
+            for (part, ys) in [(g1, &*y1), (g2, &*y2)] {
+                for ((tj, g), yj) in part.iter().zip(ys) {
+                    let tau = (tj - t) / PRE;
+                    let tau2 = tau * tau;
+                    let y = ld(yj);
                     let xb = _mm_div_pd(_mm_sub_pd(ld(&g[1]), ip0), sphi);
                     let (t1, t2) = (_mm_set1_pd(tau), _mm_set1_pd(tau2));
                     pb[0] = _mm_add_pd(pb[0], xb);
@@ -574,7 +595,6 @@ impl Window {
                     bb = bb + lo(xx) + hi(xx);
                     by = by + lo(xy) + hi(xy);
                     yy = yy + lo(y2) + hi(y2);
-                    *yj = [lo(y), hi(y)];
                 }
             }
             Window {
@@ -1016,9 +1036,12 @@ impl StepDetector {
         }
         a0[(6, 6)] = bb;
         let ridge = 1e-12 * a0.diagonal().max();
-        let l = (a0 + SMatrix::<f64, D, D>::identity() * ridge)
-            .cholesky()?
-            .unpack();
+        // a0 + ridge·I (the entries off the diagonal gain nothing: sums
+        // from +0, none is −0).
+        for i in 0..D {
+            a0[(i, i)] += ridge;
+        }
+        let l = a0.cholesky()?.unpack();
         let u = l.solve_lower_triangular(&r0)?;
         let uu = u.norm_squared();
         // Per candidate: L⁻¹ of its column's products with the baseline,
@@ -1077,9 +1100,6 @@ impl StepDetector {
             dof,
         };
         let (mut res, mut nres) = ([0.0; NLAG], 0);
-        // The first candidate of each duration's last start (the starts
-        // move back by a grid step per lag).
-        let mut hint = [nc; RAMPS.len()];
         // Detecting: the hypotheses of the test (none while refining).
         let lags = if refining { 0 } else { NLAG };
         for lag in 0..lags {
@@ -1089,20 +1109,19 @@ impl StepDetector {
                 // steps.
                 let start_t = anchor - lag_t - (nr - 1) as f64 * GRID;
                 // The first candidate within half a grid step (the times
-                // increase).
+                // increase): where the candidates are one a grid time up
+                // to the newest at t, the one (LAG_MIN/GRID + lag + nr −
+                // 1) grid steps back, checked; else the search.
                 let before = |c: &Candidate| c.tc - start_t <= -0.5 * GRID;
-                let mut c = hint[ri];
-                if lag == 0 {
-                    c = cands.partition_point(before);
+                let back = (LAG_MIN / GRID).round() as usize + lag + nr;
+                let guess = nc.saturating_sub(back);
+                let c = if (guess == 0 || before(&cands[guess - 1]))
+                    && (guess == nc || !before(&cands[guess]))
+                {
+                    guess
                 } else {
-                    while c > 0 && !before(&cands[c - 1]) {
-                        c -= 1;
-                    }
-                    while c < nc && before(&cands[c]) {
-                        c += 1;
-                    }
-                }
-                hint[ri] = c;
+                    cands.partition_point(before)
+                };
                 if c == nc || cands[c].tc - start_t >= 0.5 * GRID || c + nr > nc {
                     continue;
                 }
