@@ -723,7 +723,31 @@ impl<const N: usize> IvFit<N> {
         let fused4 = AVX2 && N == 4;
         #[cfg(not(target_arch = "x86_64"))]
         let fused4 = false;
-        if fused4 {
+        #[cfg(target_arch = "x86_64")]
+        let fused2 = AVX2 && N == 2;
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused2 = false;
+        if fused2 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
+            // supports AVX2); N = 2, so the casts are of 2×2 arrays and
+            // 2-vectors to themselves, z's first entry to one.
+            unsafe {
+                let [a0, w] = &mut self.a;
+                let cast = |m: &mut SMatrix<f64, N, N>| {
+                    &mut *(m.data.0.as_mut_ptr() as *mut [[f64; 2]; 2])
+                };
+                carry_age_absorb2_avx2(
+                    cast(a0),
+                    cast(w),
+                    shift,
+                    rates[0],
+                    q,
+                    z[0],
+                    &*(phi.as_slice().as_ptr() as *const [f64; 2]),
+                );
+            }
+        } else if fused4 {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
             // supports AVX2); N = 4, so the casts are of 4×4 arrays and
@@ -824,6 +848,9 @@ impl<const N: usize> IvFit<N> {
     /// AVX2's build (see [`tr_mul_vec_in`]).
     #[inline(always)]
     fn solve<const AVX2: bool>(&mut self, exact: bool) {
+        // The fit's noise level per unknown, the ridge before its floor
+        // (see `solve_exactly`).
+        let noise = self.noise.window_trace() / N as f64;
         match self.since_exact {
             Some(k)
                 if !exact
@@ -832,7 +859,7 @@ impl<const N: usize> IvFit<N> {
             {
                 // The ridge as in `solve_exactly`; the hold term is zero at
                 // the carried estimate.
-                let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
+                let ridge = noise.max(self.floor);
                 let (w, bw) = (&self.a[1], &self.b[1]);
                 let v = bw - mat_vec(w, &self.est);
                 let r = tr_mul_vec_in::<N, AVX2>(w, &v) * (self.scale * self.scale)
@@ -846,13 +873,14 @@ impl<const N: usize> IvFit<N> {
             }
             _ => {}
         }
-        self.solve_exactly::<AVX2>();
+        self.solve_exactly::<AVX2>(noise);
     }
 
     /// The exact solution of the normal equations at the present sums, the
-    /// factor of their matrix and the variance of unknown 0.
+    /// factor of their matrix and the variance of unknown 0; `noise` the
+    /// trace of the fit's noise covariance over N.
     #[inline(always)]
-    fn solve_exactly<const AVX2: bool>(&mut self) {
+    fn solve_exactly<const AVX2: bool>(&mut self, noise: f64) {
         let a = self.a[1] * self.scale;
         let b = self.b[1] * self.scale;
         let est_prev = self.est;
@@ -866,7 +894,7 @@ impl<const N: usize> IvFit<N> {
         let mut lhs = lower_gram(&a);
         let largest = lhs.diagonal().max();
         self.floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
-        let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
+        let ridge = noise.max(self.floor);
         // Directions whose information is below `hold` of the largest are
         // held at the last estimate (see [`IvFit::holding_weak_directions`]).
         let hold = self.hold * largest;
@@ -1222,6 +1250,52 @@ unsafe fn carry_age_absorb4_avx2(
             _mm256_storeu_pd(w[j].as_mut_ptr(), absorbed(u0, zp0));
             _mm256_storeu_pd(w[j + 1].as_mut_ptr(), absorbed(u1, zp1));
         }
+    }
+}
+
+/// [`carry_age_absorb_avx2`] for the two-unknown fit: the whole 2×2
+/// matrix in one AVX2 register (column 0's value and time row, then column
+/// 1's), the time rows carried by the value rows moved over (the value
+/// rows less shift·0: themselves), the rate column by the value column
+/// moved up (the value column less g·0), the absorption blended into the
+/// value rows alone; each entry the same operations in the same order.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn carry_age_absorb2_avx2(
+    a0: &mut [[f64; 2]; 2],
+    w: &mut [[f64; 2]; 2],
+    shift: f64,
+    rate: f64,
+    q: f64,
+    z: f64,
+    phi: &[f64; 2],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the loads and stores are of the four entries of the 2×2
+    // arrays (contiguous) through valid references.
+    unsafe {
+        let (s, g, qv) = (
+            _mm256_set1_pd(shift),
+            _mm256_set1_pd(rate),
+            _mm256_set1_pd(q),
+        );
+        let zero = _mm256_setzero_pd();
+        // Row 1 −= shift·row 0, then column 1 −= g·column 0.
+        let carried = |c: __m256d| {
+            let c = _mm256_sub_pd(c, _mm256_mul_pd(s, _mm256_unpacklo_pd(zero, c)));
+            _mm256_sub_pd(c, _mm256_mul_pd(g, _mm256_permute2f128_pd(c, c, 0x08)))
+        };
+        let v = carried(_mm256_loadu_pd(a0.as_ptr().cast()));
+        let u = carried(_mm256_loadu_pd(w.as_ptr().cast()));
+        let u = _mm256_add_pd(u, _mm256_mul_pd(qv, v));
+        let zp = _mm256_mul_pd(_mm256_set1_pd(z), _mm256_setr_pd(phi[0], 0.0, phi[1], 0.0));
+        let absorbed = |c: __m256d| _mm256_blend_pd(c, _mm256_add_pd(c, zp), 0b0101);
+        _mm256_storeu_pd(a0.as_mut_ptr().cast(), absorbed(v));
+        _mm256_storeu_pd(w.as_mut_ptr().cast(), absorbed(u));
     }
 }
 
@@ -2653,9 +2727,9 @@ mod tests {
     }
 
     /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
-    /// numbers bit for bit, for the eight unknowns of the coupling fit and
-    /// the four of the mass fit (on a CPU without AVX2 there is nothing to
-    /// compare: both calls take the baseline).
+    /// numbers bit for bit, for the eight unknowns of the coupling fit, the
+    /// four of the mass fit and the two of the rate fits (on a CPU without
+    /// AVX2 there is nothing to compare: both calls take the baseline).
     #[test]
     fn absorb_gives_the_same_bits_with_and_without_avx2() {
         fn compare<const N: usize>() {
@@ -2687,6 +2761,7 @@ mod tests {
         }
         compare::<8>();
         compare::<4>();
+        compare::<2>();
         #[cfg(target_arch = "x86_64")]
         println!(
             "AVX2 on this CPU (compared with the baseline): {}",
