@@ -218,6 +218,13 @@ impl<const C: usize> SvFilterBank<C> {
     /// `u1` (exact).
     #[inline(always)]
     pub fn step(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
+        self.step_on::<false>(u0, u1, h)
+    }
+
+    /// [`SvFilterBank::step`] for a caller that knows the CPU has AVX2
+    /// (`AVX2`; else it checks).
+    #[inline(always)]
+    fn step_on<const AVX2: bool>(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
         // A master that counts time in ticks hands steps that differ in the
         // last bits (t(k+1) − t(k) in doubles): those share the
         // discretization (its error from a relative 1e-12 is below 1e-12).
@@ -227,7 +234,7 @@ impl<const C: usize> SvFilterBank<C> {
         // The same operations in AVX2's wider registers where the CPU has
         // them (the same numbers bit for bit, as in `IvFit`).
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if AVX2 || std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.advance_avx2(u0, u1) };
         }
@@ -656,6 +663,26 @@ impl<const N: usize> IvFit<N> {
             return unsafe { self.absorb_forgetting_avx2(h, phi, y, base, phase, forget) };
         }
         self.absorb_forgetting_in::<false>(h, phi, y, base, phase, forget)
+    }
+
+    /// [`IvFit::absorb_forgetting`] for a caller that knows the CPU has
+    /// AVX2 (`AVX2`; else it checks).
+    #[inline(always)]
+    fn absorb_forgetting_on<const AVX2: bool>(
+        &mut self,
+        h: f64,
+        phi: &SVector<f64, N>,
+        y: f64,
+        base: &[f64],
+        phase: f64,
+        forget: f64,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: `AVX2` only where the CPU supports AVX2.
+            return unsafe { self.absorb_forgetting_avx2(h, phi, y, base, phase, forget) };
+        }
+        self.absorb_forgetting(h, phi, y, base, phase, forget)
     }
 
     /// [`IvFit::absorb_forgetting`] compiled for AVX2.
@@ -1939,12 +1966,20 @@ impl MassEstimator {
     /// phase, wrapped).
     #[inline(always)]
     pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
+        self.update_at_phase_on::<false>(h, s, phase)
+    }
+
+    /// [`MassEstimator::update_at_phase`] for a caller that knows the CPU
+    /// has AVX2 (`AVX2`: the fits and filters take their AVX2 builds
+    /// without checking; else they check).
+    #[inline(always)]
+    fn update_at_phase_on<const AVX2: bool>(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
         let t1 = t0 + h;
         let p = self.last;
         let (a0, a1) = (t0 - self.epoch, t1 - self.epoch);
         // The held part of the force is constant over the step.
-        self.filters.step(
+        self.filters.step_on::<AVX2>(
             &[
                 p.z,
                 a0 * p.z,
@@ -2010,14 +2045,16 @@ impl MassEstimator {
             self.cfg.memory * COUPLING_MEMORY_RATIO
         };
         self.coupling
-            .absorb_forgetting(h, &phi, y, &s.reference, phase, forget);
+            .absorb_forgetting_on::<AVX2>(h, &phi, y, &s.reference, phase, forget);
         let (th, var_long) = self.coupling.estimate();
         let th = *th;
         let coupling_force = coupling_gain * (4..NP).map(|i| phi[i] * th[i]).sum::<f64>();
         let phi_m = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
-        self.mass.absorb(h, &phi_m, y_m, drive, phase);
+        let memory = self.mass.memory;
+        self.mass
+            .absorb_forgetting_on::<AVX2>(h, &phi_m, y_m, drive, phase, memory);
         self.rate_eq
             .absorb(t1, h, &phi, y, coupling_gain, &s.reference);
         let keep = coupling_gain == 0.0;
@@ -2527,7 +2564,7 @@ impl IdentificationLoop {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.step_avx2(fe, u, enabled, h) };
         }
-        self.step_in(fe, u, enabled, h)
+        self.step_in::<false>(fe, u, enabled, h)
     }
 
     /// [`IdentificationLoop::step`] compiled for AVX2.
@@ -2543,13 +2580,20 @@ impl IdentificationLoop {
         enabled: bool,
         h: f64,
     ) -> DriveCommand {
-        self.step_in(fe, u, enabled, h)
+        self.step_in::<true>(fe, u, enabled, h)
     }
 
     /// The body of [`IdentificationLoop::step`], inlined into the
-    /// instruction set's version.
+    /// instruction set's version (`AVX2`: that of AVX2, whose estimator
+    /// then takes the AVX2 builds of its parts without checking).
     #[inline(always)]
-    fn step_in(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
+    fn step_in<const AVX2: bool>(
+        &mut self,
+        fe: &FrontEndOutput,
+        u: &Inputs,
+        enabled: bool,
+        h: f64,
+    ) -> DriveCommand {
         self.t += h;
         for (k, x) in [u.z_front, u.z_rear, u.force].into_iter().enumerate() {
             self.moved[k] |= x != self.start[k];
@@ -2557,7 +2601,7 @@ impl IdentificationLoop {
         let s = self.sample(u, h);
         if let Some(e) = &mut self.estimator {
             // The front end's phase of the same references.
-            self.estimate = e.update_at_phase(h, s, fe.force_phase);
+            self.estimate = e.update_at_phase_on::<AVX2>(h, s, fe.force_phase);
         }
         self.valid_for = if enabled && self.estimate.valid {
             self.valid_for + h
