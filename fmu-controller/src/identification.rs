@@ -892,7 +892,10 @@ impl<const N: usize> IvFit<N> {
                 let r = tr_mul_vec_in::<N, AVX2>(w, &v) * (self.scale * self.scale)
                     + (self.prior - self.est) * ridge;
                 let d = cholesky_solve(&self.factor, r);
-                if d.amax() <= self.solving.limit {
+                // Every |dᵢ| within the limit (no NaN), without an early
+                // exit (the comparisons in the registers).
+                let limit = self.solving.limit;
+                if d.iter().fold(true, |within, x| within & (x.abs() <= limit)) {
                     self.est += d;
                     self.since_exact = Some(k + 1);
                     return;
