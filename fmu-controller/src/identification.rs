@@ -194,24 +194,33 @@ impl<const C: usize> SvFilterBank<C> {
     /// Puts the discretization for the step `h` in use: the most recently
     /// used kept one within a relative 1e-12 of `h`, else a new one (see
     /// [`DISCRETIZATIONS`]).
+    #[inline(always)]
     fn use_step(&mut self, h: f64) {
         let n = self.steps.len();
         let found = (0..n).find(|&k| (self.steps[self.order[k]].h - h).abs() <= 1e-12 * h);
         match found {
             Some(k) => self.order[..=k].rotate_right(1),
-            None => {
-                let d = self.discretize(h);
-                if n == DISCRETIZATIONS {
-                    self.steps[self.order[n - 1]] = d;
-                    self.order.rotate_right(1);
-                } else {
-                    self.steps.push(d);
-                    self.order[..=n].rotate_right(1);
-                    self.order[0] = n;
-                }
-            }
+            None => self.add_step(h),
         }
         self.h = h;
+    }
+
+    /// A new discretization for the step `h` put in use (see
+    /// [`SvFilterBank::use_step`]), out of line: the master's few step
+    /// lengths are kept.
+    #[cold]
+    #[inline(never)]
+    fn add_step(&mut self, h: f64) {
+        let n = self.steps.len();
+        let d = self.discretize(h);
+        if n == DISCRETIZATIONS {
+            self.steps[self.order[n - 1]] = d;
+            self.order.rotate_right(1);
+        } else {
+            self.steps.push(d);
+            self.order[..=n].rotate_right(1);
+            self.order[0] = n;
+        }
     }
 
     /// Advances every channel by `h` with its input linear from `u0` to
