@@ -2391,6 +2391,7 @@ impl Probe {
     /// returns the probe force to hold over the next step (0 when off or
     /// before the fit has seen `PROBE_START_CYCLES` drive cycles): `level`
     /// times the scale (see `PROBE_SCALE_CYCLES`).
+    #[inline(always)]
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
         let (sd, cd) = sin_cos_small(self.omega * h);
