@@ -231,7 +231,8 @@ impl<const C: usize> SvFilterBank<C> {
     }
 
     /// [`SvFilterBank::step`] for a caller that knows the CPU has AVX2
-    /// (`AVX2`; else it checks).
+    /// (`AVX2`: compiled for it, into which the step is inlined; else it
+    /// checks).
     #[inline(always)]
     fn step_on<const AVX2: bool>(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
         // A master that counts time in ticks hands steps that differ in the
@@ -241,9 +242,13 @@ impl<const C: usize> SvFilterBank<C> {
             self.use_step(h);
         }
         // The same operations in AVX2's wider registers where the CPU has
-        // them (the same numbers bit for bit, as in `IvFit`).
+        // them (the same numbers bit for bit, as in `IvFit`): inlined into
+        // a caller's AVX2 build (`AVX2`), else in `advance_avx2`.
+        if AVX2 {
+            return self.advance(u0, u1);
+        }
         #[cfg(target_arch = "x86_64")]
-        if AVX2 || std::is_x86_feature_detected!("avx2") {
+        if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.advance_avx2(u0, u1) };
         }
