@@ -680,7 +680,8 @@ impl<const N: usize> IvFit<N> {
     }
 
     /// [`IvFit::absorb_forgetting`] for a caller that knows the CPU has
-    /// AVX2 (`AVX2`; else it checks).
+    /// AVX2 (`AVX2`: compiled for it, into which the body is inlined; else
+    /// it checks).
     #[inline(always)]
     fn absorb_forgetting_on<const AVX2: bool>(
         &mut self,
@@ -691,10 +692,8 @@ impl<const N: usize> IvFit<N> {
         phase: f64,
         forget: f64,
     ) {
-        #[cfg(target_arch = "x86_64")]
         if AVX2 {
-            // SAFETY: `AVX2` only where the CPU supports AVX2.
-            return unsafe { self.absorb_forgetting_avx2(h, phi, y, base, phase, forget) };
+            return self.absorb_forgetting_in::<true>(h, phi, y, base, phase, forget);
         }
         self.absorb_forgetting(h, phi, y, base, phase, forget)
     }
@@ -770,9 +769,9 @@ impl<const N: usize> IvFit<N> {
         let fused2 = false;
         if fused2 {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-            // supports AVX2); N = 2, so the casts are of 2×2 arrays and
-            // 2-vectors to themselves, z's first entry to one.
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+            // (the CPU supports AVX2); N = 2, so the casts are of 2×2 arrays
+            // and 2-vectors to themselves, z's first entry to one.
             unsafe {
                 let [a0, w] = &mut self.a;
                 let cast = |m: &mut SMatrix<f64, N, N>| {
@@ -790,9 +789,9 @@ impl<const N: usize> IvFit<N> {
             }
         } else if fused4 {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-            // supports AVX2); N = 4, so the casts are of 4×4 arrays and
-            // 4-vectors to themselves, z's first two entries to two.
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+            // (the CPU supports AVX2); N = 4, so the casts are of 4×4 arrays
+            // and 4-vectors to themselves, z's first two entries to two.
             unsafe {
                 let [a0, w] = &mut self.a;
                 let cast = |m: &mut SMatrix<f64, N, N>| {
@@ -810,9 +809,9 @@ impl<const N: usize> IvFit<N> {
             }
         } else if fused {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-            // supports AVX2); N = 8, so the casts are of 8×8 arrays and
-            // 8-vectors to themselves, z's first four entries to four.
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+            // (the CPU supports AVX2); N = 8, so the casts are of 8×8 arrays
+            // and 8-vectors to themselves, z's first four entries to four.
             unsafe {
                 let [a0, w] = &mut self.a;
                 let cast = |m: &mut SMatrix<f64, N, N>| {
@@ -1392,8 +1391,8 @@ fn tr_mul_vec_in<const N: usize, const AVX2: bool>(
 ) -> SVector<f64, N> {
     #[cfg(target_arch = "x86_64")]
     if AVX2 && (N == 8 || N == 4) {
-        // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-        // supports AVX2).
+        // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+        // (the CPU supports AVX2).
         let r = unsafe { tr_mul_vec_avx2(columns(a), &b.data.0[0]) };
         return SVector::from_data(nalgebra::ArrayStorage([r]));
     }
