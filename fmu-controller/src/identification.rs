@@ -194,30 +194,47 @@ impl<const C: usize> SvFilterBank<C> {
     /// Puts the discretization for the step `h` in use: the most recently
     /// used kept one within a relative 1e-12 of `h`, else a new one (see
     /// [`DISCRETIZATIONS`]).
+    #[inline(always)]
     fn use_step(&mut self, h: f64) {
         let n = self.steps.len();
         let found = (0..n).find(|&k| (self.steps[self.order[k]].h - h).abs() <= 1e-12 * h);
         match found {
             Some(k) => self.order[..=k].rotate_right(1),
-            None => {
-                let d = self.discretize(h);
-                if n == DISCRETIZATIONS {
-                    self.steps[self.order[n - 1]] = d;
-                    self.order.rotate_right(1);
-                } else {
-                    self.steps.push(d);
-                    self.order[..=n].rotate_right(1);
-                    self.order[0] = n;
-                }
-            }
+            None => self.add_step(h),
         }
         self.h = h;
+    }
+
+    /// A new discretization for the step `h` put in use (see
+    /// [`SvFilterBank::use_step`]), out of line: the master's few step
+    /// lengths are kept.
+    #[cold]
+    #[inline(never)]
+    fn add_step(&mut self, h: f64) {
+        let n = self.steps.len();
+        let d = self.discretize(h);
+        if n == DISCRETIZATIONS {
+            self.steps[self.order[n - 1]] = d;
+            self.order.rotate_right(1);
+        } else {
+            self.steps.push(d);
+            self.order[..=n].rotate_right(1);
+            self.order[0] = n;
+        }
     }
 
     /// Advances every channel by `h` with its input linear from `u0` to
     /// `u1` (exact).
     #[inline(always)]
     pub fn step(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
+        self.step_on::<false>(u0, u1, h)
+    }
+
+    /// [`SvFilterBank::step`] for a caller that knows the CPU has AVX2
+    /// (`AVX2`: compiled for it, into which the step is inlined; else it
+    /// checks).
+    #[inline(always)]
+    fn step_on<const AVX2: bool>(&mut self, u0: &[f64; C], u1: &[f64; C], h: f64) {
         // A master that counts time in ticks hands steps that differ in the
         // last bits (t(k+1) − t(k) in doubles): those share the
         // discretization (its error from a relative 1e-12 is below 1e-12).
@@ -225,7 +242,11 @@ impl<const C: usize> SvFilterBank<C> {
             self.use_step(h);
         }
         // The same operations in AVX2's wider registers where the CPU has
-        // them (the same numbers bit for bit, as in `IvFit`).
+        // them (the same numbers bit for bit, as in `IvFit`): inlined into
+        // a caller's AVX2 build (`AVX2`), else in `advance_avx2`.
+        if AVX2 {
+            return self.advance(u0, u1);
+        }
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
@@ -658,6 +679,25 @@ impl<const N: usize> IvFit<N> {
         self.absorb_forgetting_in::<false>(h, phi, y, base, phase, forget)
     }
 
+    /// [`IvFit::absorb_forgetting`] for a caller that knows the CPU has
+    /// AVX2 (`AVX2`: compiled for it, into which the body is inlined; else
+    /// it checks).
+    #[inline(always)]
+    fn absorb_forgetting_on<const AVX2: bool>(
+        &mut self,
+        h: f64,
+        phi: &SVector<f64, N>,
+        y: f64,
+        base: &[f64],
+        phase: f64,
+        forget: f64,
+    ) {
+        if AVX2 {
+            return self.absorb_forgetting_in::<true>(h, phi, y, base, phase, forget);
+        }
+        self.absorb_forgetting(h, phi, y, base, phase, forget)
+    }
+
     /// [`IvFit::absorb_forgetting`] compiled for AVX2.
     ///
     /// # Safety
@@ -723,11 +763,35 @@ impl<const N: usize> IvFit<N> {
         let fused4 = AVX2 && N == 4;
         #[cfg(not(target_arch = "x86_64"))]
         let fused4 = false;
-        if fused4 {
+        #[cfg(target_arch = "x86_64")]
+        let fused2 = AVX2 && N == 2;
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused2 = false;
+        if fused2 {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-            // supports AVX2); N = 4, so the casts are of 4×4 arrays and
-            // 4-vectors to themselves, z's first two entries to two.
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+            // (the CPU supports AVX2); N = 2, so the casts are of 2×2 arrays
+            // and 2-vectors to themselves, z's first entry to one.
+            unsafe {
+                let [a0, w] = &mut self.a;
+                let cast = |m: &mut SMatrix<f64, N, N>| {
+                    &mut *(m.data.0.as_mut_ptr() as *mut [[f64; 2]; 2])
+                };
+                carry_age_absorb2_avx2(
+                    cast(a0),
+                    cast(w),
+                    shift,
+                    rates[0],
+                    q,
+                    z[0],
+                    &*(phi.as_slice().as_ptr() as *const [f64; 2]),
+                );
+            }
+        } else if fused4 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+            // (the CPU supports AVX2); N = 4, so the casts are of 4×4 arrays
+            // and 4-vectors to themselves, z's first two entries to two.
             unsafe {
                 let [a0, w] = &mut self.a;
                 let cast = |m: &mut SMatrix<f64, N, N>| {
@@ -745,9 +809,9 @@ impl<const N: usize> IvFit<N> {
             }
         } else if fused {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-            // supports AVX2); N = 8, so the casts are of 8×8 arrays and
-            // 8-vectors to themselves, z's first four entries to four.
+            // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+            // (the CPU supports AVX2); N = 8, so the casts are of 8×8 arrays
+            // and 8-vectors to themselves, z's first four entries to four.
             unsafe {
                 let [a0, w] = &mut self.a;
                 let cast = |m: &mut SMatrix<f64, N, N>| {
@@ -824,6 +888,9 @@ impl<const N: usize> IvFit<N> {
     /// AVX2's build (see [`tr_mul_vec_in`]).
     #[inline(always)]
     fn solve<const AVX2: bool>(&mut self, exact: bool) {
+        // The fit's noise level per unknown, the ridge before its floor
+        // (see `solve_exactly`).
+        let noise = self.noise.window_trace() / N as f64;
         match self.since_exact {
             Some(k)
                 if !exact
@@ -832,13 +899,16 @@ impl<const N: usize> IvFit<N> {
             {
                 // The ridge as in `solve_exactly`; the hold term is zero at
                 // the carried estimate.
-                let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
+                let ridge = noise.max(self.floor);
                 let (w, bw) = (&self.a[1], &self.b[1]);
                 let v = bw - mat_vec(w, &self.est);
                 let r = tr_mul_vec_in::<N, AVX2>(w, &v) * (self.scale * self.scale)
                     + (self.prior - self.est) * ridge;
                 let d = cholesky_solve(&self.factor, r);
-                if d.amax() <= self.solving.limit {
+                // Every |dᵢ| within the limit (no NaN), without an early
+                // exit (the comparisons in the registers).
+                let limit = self.solving.limit;
+                if d.iter().fold(true, |within, x| within & (x.abs() <= limit)) {
                     self.est += d;
                     self.since_exact = Some(k + 1);
                     return;
@@ -846,13 +916,14 @@ impl<const N: usize> IvFit<N> {
             }
             _ => {}
         }
-        self.solve_exactly::<AVX2>();
+        self.solve_exactly::<AVX2>(noise);
     }
 
     /// The exact solution of the normal equations at the present sums, the
-    /// factor of their matrix and the variance of unknown 0.
+    /// factor of their matrix and the variance of unknown 0; `noise` the
+    /// trace of the fit's noise covariance over N.
     #[inline(always)]
-    fn solve_exactly<const AVX2: bool>(&mut self) {
+    fn solve_exactly<const AVX2: bool>(&mut self, noise: f64) {
         let a = self.a[1] * self.scale;
         let b = self.b[1] * self.scale;
         let est_prev = self.est;
@@ -866,7 +937,7 @@ impl<const N: usize> IvFit<N> {
         let mut lhs = lower_gram(&a);
         let largest = lhs.diagonal().max();
         self.floor = 1e-12 * largest.max(f64::MIN_POSITIVE);
-        let ridge = (self.noise.window_trace() / N as f64).max(self.floor);
+        let ridge = noise.max(self.floor);
         // Directions whose information is below `hold` of the largest are
         // held at the last estimate (see [`IvFit::holding_weak_directions`]).
         let hold = self.hold * largest;
@@ -1225,6 +1296,52 @@ unsafe fn carry_age_absorb4_avx2(
     }
 }
 
+/// [`carry_age_absorb_avx2`] for the two-unknown fit: the whole 2×2
+/// matrix in one AVX2 register (column 0's value and time row, then column
+/// 1's), the time rows carried by the value rows moved over (the value
+/// rows less shift·0: themselves), the rate column by the value column
+/// moved up (the value column less g·0), the absorption blended into the
+/// value rows alone; each entry the same operations in the same order.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn carry_age_absorb2_avx2(
+    a0: &mut [[f64; 2]; 2],
+    w: &mut [[f64; 2]; 2],
+    shift: f64,
+    rate: f64,
+    q: f64,
+    z: f64,
+    phi: &[f64; 2],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: the loads and stores are of the four entries of the 2×2
+    // arrays (contiguous) through valid references.
+    unsafe {
+        let (s, g, qv) = (
+            _mm256_set1_pd(shift),
+            _mm256_set1_pd(rate),
+            _mm256_set1_pd(q),
+        );
+        let zero = _mm256_setzero_pd();
+        // Row 1 −= shift·row 0, then column 1 −= g·column 0.
+        let carried = |c: __m256d| {
+            let c = _mm256_sub_pd(c, _mm256_mul_pd(s, _mm256_unpacklo_pd(zero, c)));
+            _mm256_sub_pd(c, _mm256_mul_pd(g, _mm256_permute2f128_pd(c, c, 0x08)))
+        };
+        let v = carried(_mm256_loadu_pd(a0.as_ptr().cast()));
+        let u = carried(_mm256_loadu_pd(w.as_ptr().cast()));
+        let u = _mm256_add_pd(u, _mm256_mul_pd(qv, v));
+        let zp = _mm256_mul_pd(_mm256_set1_pd(z), _mm256_setr_pd(phi[0], 0.0, phi[1], 0.0));
+        let absorbed = |c: __m256d| _mm256_blend_pd(c, _mm256_add_pd(c, zp), 0b0101);
+        _mm256_storeu_pd(a0.as_mut_ptr().cast(), absorbed(v));
+        _mm256_storeu_pd(w.as_mut_ptr().cast(), absorbed(u));
+    }
+}
+
 /// nalgebra's dot product of two N-vectors in its order: for N = 8 the
 /// sums of the products four apart, added in turn to zero; for N = 4 of
 /// those two apart; for N = 2 the two products.
@@ -1274,8 +1391,8 @@ fn tr_mul_vec_in<const N: usize, const AVX2: bool>(
 ) -> SVector<f64, N> {
     #[cfg(target_arch = "x86_64")]
     if AVX2 && (N == 8 || N == 4) {
-        // SAFETY: `AVX2` only in `absorb_forgetting_avx2` (the CPU
-        // supports AVX2).
+        // SAFETY: `AVX2` only in `absorb_forgetting_avx2` or an AVX2 build
+        // (the CPU supports AVX2).
         let r = unsafe { tr_mul_vec_avx2(columns(a), &b.data.0[0]) };
         return SVector::from_data(nalgebra::ArrayStorage([r]));
     }
@@ -1865,12 +1982,20 @@ impl MassEstimator {
     /// phase, wrapped).
     #[inline(always)]
     pub fn update_at_phase(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
+        self.update_at_phase_on::<false>(h, s, phase)
+    }
+
+    /// [`MassEstimator::update_at_phase`] for a caller that knows the CPU
+    /// has AVX2 (`AVX2`: the fits and filters take their AVX2 builds
+    /// without checking; else they check).
+    #[inline(always)]
+    fn update_at_phase_on<const AVX2: bool>(&mut self, h: f64, s: Sample, phase: f64) -> Estimate {
         let t0 = self.t;
         let t1 = t0 + h;
         let p = self.last;
         let (a0, a1) = (t0 - self.epoch, t1 - self.epoch);
         // The held part of the force is constant over the step.
-        self.filters.step(
+        self.filters.step_on::<AVX2>(
             &[
                 p.z,
                 a0 * p.z,
@@ -1936,14 +2061,16 @@ impl MassEstimator {
             self.cfg.memory * COUPLING_MEMORY_RATIO
         };
         self.coupling
-            .absorb_forgetting(h, &phi, y, &s.reference, phase, forget);
+            .absorb_forgetting_on::<AVX2>(h, &phi, y, &s.reference, phase, forget);
         let (th, var_long) = self.coupling.estimate();
         let th = *th;
         let coupling_force = coupling_gain * (4..NP).map(|i| phi[i] * th[i]).sum::<f64>();
         let phi_m = SVector::<f64, 4>::from_fn(|i, _| phi[i]);
         let y_m = y - coupling_force;
         let drive = &s.reference[..2];
-        self.mass.absorb(h, &phi_m, y_m, drive, phase);
+        let memory = self.mass.memory;
+        self.mass
+            .absorb_forgetting_on::<AVX2>(h, &phi_m, y_m, drive, phase, memory);
         self.rate_eq
             .absorb(t1, h, &phi, y, coupling_gain, &s.reference);
         let keep = coupling_gain == 0.0;
@@ -2268,6 +2395,7 @@ impl Probe {
     /// returns the probe force to hold over the next step (0 when off or
     /// before the fit has seen `PROBE_START_CYCLES` drive cycles): `level`
     /// times the scale (see `PROBE_SCALE_CYCLES`).
+    #[inline(always)]
     pub fn next(&mut self, w: f64, h: f64, on: bool) -> f64 {
         self.omega = self.ratio * w;
         let (sd, cd) = sin_cos_small(self.omega * h);
@@ -2453,7 +2581,7 @@ impl IdentificationLoop {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.step_avx2(fe, u, enabled, h) };
         }
-        self.step_in(fe, u, enabled, h)
+        self.step_in::<false>(fe, u, enabled, h)
     }
 
     /// [`IdentificationLoop::step`] compiled for AVX2.
@@ -2469,13 +2597,20 @@ impl IdentificationLoop {
         enabled: bool,
         h: f64,
     ) -> DriveCommand {
-        self.step_in(fe, u, enabled, h)
+        self.step_in::<true>(fe, u, enabled, h)
     }
 
     /// The body of [`IdentificationLoop::step`], inlined into the
-    /// instruction set's version.
+    /// instruction set's version (`AVX2`: that of AVX2, whose estimator
+    /// then takes the AVX2 builds of its parts without checking).
     #[inline(always)]
-    fn step_in(&mut self, fe: &FrontEndOutput, u: &Inputs, enabled: bool, h: f64) -> DriveCommand {
+    fn step_in<const AVX2: bool>(
+        &mut self,
+        fe: &FrontEndOutput,
+        u: &Inputs,
+        enabled: bool,
+        h: f64,
+    ) -> DriveCommand {
         self.t += h;
         for (k, x) in [u.z_front, u.z_rear, u.force].into_iter().enumerate() {
             self.moved[k] |= x != self.start[k];
@@ -2483,7 +2618,7 @@ impl IdentificationLoop {
         let s = self.sample(u, h);
         if let Some(e) = &mut self.estimator {
             // The front end's phase of the same references.
-            self.estimate = e.update_at_phase(h, s, fe.force_phase);
+            self.estimate = e.update_at_phase_on::<AVX2>(h, s, fe.force_phase);
         }
         self.valid_for = if enabled && self.estimate.valid {
             self.valid_for + h
@@ -2653,9 +2788,9 @@ mod tests {
     }
 
     /// The AVX2 build of [`IvFit::absorb_forgetting`] gives the baseline's
-    /// numbers bit for bit, for the eight unknowns of the coupling fit and
-    /// the four of the mass fit (on a CPU without AVX2 there is nothing to
-    /// compare: both calls take the baseline).
+    /// numbers bit for bit, for the eight unknowns of the coupling fit, the
+    /// four of the mass fit and the two of the rate fits (on a CPU without
+    /// AVX2 there is nothing to compare: both calls take the baseline).
     #[test]
     fn absorb_gives_the_same_bits_with_and_without_avx2() {
         fn compare<const N: usize>() {
@@ -2687,6 +2822,7 @@ mod tests {
         }
         compare::<8>();
         compare::<4>();
+        compare::<2>();
         #[cfg(target_arch = "x86_64")]
         println!(
             "AVX2 on this CPU (compared with the baseline): {}",
