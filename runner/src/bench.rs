@@ -235,6 +235,11 @@ fn skytop_run(s: &Scenario, fmu_dir: Option<&Path>, fixed: bool) -> Result<RunSu
     run_scenario(s, &options)
 }
 
+/// The time per step [µs] of a loop of `steps` steps taking `loop_s` [s].
+fn us_per_step(loop_s: f64, steps: u64) -> f64 {
+    loop_s / steps.max(1) as f64 * 1e6
+}
+
 /// One row of the table.
 struct Row {
     master: String,
@@ -323,7 +328,7 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
                 .unwrap_or_else(|| "–".into()),
             r.loop_s,
             r.steps,
-            r.loop_s / r.steps.max(1) as f64 * 1e6,
+            us_per_step(r.loop_s, r.steps),
             r.loop_s / event.loop_time_s,
             r.loop_s / fixed.loop_time_s,
             r.note
@@ -339,7 +344,7 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
             libcosim.loop_s / fixed.loop_time_s,
         )?;
     }
-    let us = event.loop_time_s / event.stats.steps.max(1) as f64 * 1e6;
+    let us = us_per_step(event.loop_time_s, event.stats.steps);
     let verdict = |ok: bool| if ok { "met" } else { "not met" };
     write!(
         out,
@@ -360,12 +365,12 @@ pub fn bench(scenario: &Scenario, options: &BenchOptions) -> Result<String> {
     }
     writeln!(out)?;
     if let (Some(fmpy), Some(libcosim)) = (rows.get(2), rows.get(3)) {
-        let per_step = |r: &Row| r.loop_s / r.steps.max(1) as f64 * 1e6;
+        let per_step = |r: &Row| us_per_step(r.loop_s, r.steps);
         // Both skytop runs call the FMUs for at least the fixed grid's
         // work: the faster bounds it and its master's cost from above.
         let skytop_us = per_step(&rows[0]).min(per_step(&rows[1]));
         let (mock_steps, mock_s) = mock_master()?;
-        let master_us = s.instances.len() as f64 * mock_s / mock_steps.max(1) as f64 * 1e6;
+        let master_us = s.instances.len() as f64 * us_per_step(mock_s, mock_steps);
         out.push_str(&ceilings(
             skytop_us,
             master_us,
@@ -533,14 +538,13 @@ pub fn overhead(options: &BenchOptions) -> Result<String> {
         "{:<44}  {:>8}  {:>9}  {:>9}",
         "master", "steps", "µs/step", "÷ skytop"
     )?;
-    let us = |loop_s: f64, steps: u64| loop_s / steps.max(1) as f64 * 1e6;
-    let fmu_us = us(fmu.loop_time_s, fmu.stats.steps);
+    let fmu_us = us_per_step(fmu.loop_time_s, fmu.stats.steps);
     writeln!(
         out,
         "{:<44}  {:>8}  {:>9.3}  {:>9}",
         "skytop, mock slave (in process, no work)",
         mock_steps,
-        us(mock_s, mock_steps),
+        us_per_step(mock_s, mock_steps),
         "–"
     )?;
     writeln!(
@@ -556,7 +560,7 @@ pub fn overhead(options: &BenchOptions) -> Result<String> {
         for tool in ["fmpy", "libcosim"] {
             let spec = cosim_spec(&s, tool, &[], None)?;
             let r = run_python(&py, &spec)?;
-            let u = us(r.loop_s, r.steps);
+            let u = us_per_step(r.loop_s, r.steps);
             writeln!(
                 out,
                 "{:<44}  {:>8}  {:>9.3}  {:>8.1}×",
